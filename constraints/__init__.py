@@ -1,0 +1,32 @@
+"""Pfaffian constraints A(q) v = 0 over any Pinocchio model.
+
+This package knows nothing of mobile manipulators: it takes a Pinocchio
+model, a constraint (A(q) and its drift) and an actuation map E(q), and
+solves Eq. (14) of the paper for the efforts and the Lagrange multipliers by
+orthogonal complements.
+"""
+
+from constraints.actuation import Actuation, JointActuation
+from constraints.errors import ConstraintError, ModelError, ShapeError
+from constraints.inverse_dynamics import InverseDynamics, inverse_dynamics, solve_constrained
+from constraints.nullspace import RANK_RTOL, matrix_rank, orthogonal_complement
+from constraints.pfaffian import PfaffianConstraint, StackedConstraint
+from constraints.wheels import RollingWheelConstraint, Wheel
+
+__all__ = [
+    "RANK_RTOL",
+    "Actuation",
+    "ConstraintError",
+    "InverseDynamics",
+    "JointActuation",
+    "ModelError",
+    "PfaffianConstraint",
+    "RollingWheelConstraint",
+    "ShapeError",
+    "StackedConstraint",
+    "Wheel",
+    "inverse_dynamics",
+    "matrix_rank",
+    "orthogonal_complement",
+    "solve_constrained",
+]

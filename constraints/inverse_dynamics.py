@@ -1,0 +1,131 @@
+"""Inverse dynamics on the constraint manifold, Eq. (14) of the paper.
+
+    M(q) a + V(q, v) = E(q) tau - A(q)^T lambda
+
+Given the motion (q, v, a), h = M a + V comes from Pinocchio's RNEA. The
+actuator efforts follow from the orthogonal complement S (A S = 0): the
+constraint forces A^T lambda do no work along S, so
+
+    S^T E tau = S^T h.                                   (projected Eq. (14))
+
+When S^T E is square (as many actuators as free motions) tau is unique.
+Otherwise tau is its least-squares solution (fewer actuators: the fit
+residual says how far the motion is from being producible) or the
+minimum-norm one (redundant actuators). The multipliers then solve
+A^T lambda = E tau - h: exactly when A has full row rank, and as the
+minimum-norm least-squares solution when rows are redundant (two wheels on
+one axle share the sideways row, so only the sum of their sideways forces is
+determined). The returned fit residual |E tau - A^T lambda - h| is zero
+(to rounding) whenever Eq. (14) has an exact solution.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import NDArray
+
+from constraints.actuation import Actuation
+from constraints.errors import ConstraintError, ShapeError
+from constraints.pfaffian import PfaffianConstraint
+
+
+@dataclass(frozen=True)
+class InverseDynamics:
+    """Efforts and multipliers for N states.
+
+    Attributes:
+        tau: actuator efforts, (N, m) [N m or N, per actuator].
+        lam: Lagrange multipliers, (N, k) [unit of A's row times force].
+        fit_residual: |E tau - A^T lambda - (M a + V)| per state, (N,).
+        constraint_residual: |A(q) v| per state, (N,): zero on a feasible motion.
+    """
+
+    tau: NDArray[np.float64]
+    lam: NDArray[np.float64]
+    fit_residual: NDArray[np.float64]
+    constraint_residual: NDArray[np.float64]
+
+
+def solve_constrained(
+    h: NDArray[np.float64],
+    e: NDArray[np.float64],
+    a: NDArray[np.float64],
+    s: NDArray[np.float64],
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """Solve E tau - A^T lambda = h for stacks of states.
+
+    Args:
+        h: M a + V, (N, nv).
+        e: E(q), (N, nv, m).
+        a: A(q), (N, k, nv).
+        s: null-space bases, (N, nv, d) with A S = 0 (any basis).
+
+    Returns:
+        tau (N, m), lambda (N, k) and the fit residual (N,).
+    """
+    n, nv = h.shape
+    if e.shape[:2] != (n, nv) or a.shape[0] != n or a.shape[2] != nv or s.shape[:2] != (n, nv):
+        raise ShapeError(f"inconsistent shapes: h {h.shape}, E {e.shape}, A {a.shape}, S {s.shape}")
+    st = np.swapaxes(s, 1, 2)
+    p = st @ e  # (N, d, m)
+    b = (st @ h[..., None])[..., 0]  # (N, d)
+    d, m = p.shape[1:]
+    if d == m:
+        try:
+            tau = np.linalg.solve(p, b[..., None])[..., 0]
+        except np.linalg.LinAlgError as exc:
+            raise ConstraintError(
+                "the actuators cannot move the robot along every free direction (S^T E is singular)"
+            ) from exc
+    else:
+        tau = (np.linalg.pinv(p) @ b[..., None])[..., 0]
+    r = (e @ tau[..., None])[..., 0] - h  # = A^T lambda
+    k = a.shape[1]
+    if k == 0:
+        lam = np.zeros((n, 0))
+    elif nv - d == k:  # full row rank: normal equations are exact and cheap
+        aat = a @ np.swapaxes(a, 1, 2)
+        ar = (a @ r[..., None])[..., 0]
+        lam = ar / aat[:, 0, :] if k == 1 else np.linalg.solve(aat, ar[..., None])[..., 0]
+    else:
+        lam = (np.linalg.pinv(np.swapaxes(a, 1, 2)) @ r[..., None])[..., 0]
+    fit = np.linalg.norm(r - (np.swapaxes(a, 1, 2) @ lam[..., None])[..., 0], axis=1)
+    return tau, lam, fit
+
+
+def inverse_dynamics(
+    model: pin.Model,
+    constraint: PfaffianConstraint,
+    actuation: Actuation,
+    q: NDArray[np.float64],
+    v: NDArray[np.float64],
+    a: NDArray[np.float64],
+    data: pin.Data | None = None,
+) -> InverseDynamics:
+    """Efforts and multipliers of Eq. (14) for states stacked by row.
+
+    Args:
+        model: the Pinocchio model (its gravity is included in V).
+        constraint: A(q) over the model's velocities.
+        actuation: E(q).
+        q: configurations (N, nq); v: velocities (N, nv); a: accelerations (N, nv).
+        data: a Pinocchio data to reuse (one is created otherwise).
+    """
+    q, v, a = (np.atleast_2d(np.asarray(x, dtype=float)) for x in (q, v, a))
+    n = q.shape[0]
+    for name, x, width in (("q", q, model.nq), ("v", v, model.nv), ("a", a, model.nv)):
+        if x.shape != (n, width):
+            raise ShapeError(f"{name} must have shape ({n}, {width}), got {x.shape}")
+        if not np.all(np.isfinite(x)):
+            raise ShapeError(f"{name} holds NaN or infinite values")
+    data = model.createData() if data is None else data
+    h = np.empty((n, model.nv))
+    for i in range(n):
+        h[i] = pin.rnea(model, data, q[i], v[i], a[i])
+    mats = constraint.matrices(q)
+    tau, lam, fit = solve_constrained(h, actuation.matrices(q), mats, constraint.null_spaces(q))
+    residual = np.linalg.norm((mats @ v[..., None])[..., 0], axis=1)
+    return InverseDynamics(tau=tau, lam=lam, fit_residual=fit, constraint_residual=residual)

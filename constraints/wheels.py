@@ -1,0 +1,99 @@
+"""Rolling-without-slipping constraints of wheels on flat ground.
+
+A wheel of radius r turns about its joint axis, kept horizontal, with its
+centre at the joint origin. Its ground-contact point C lies at d = -r n below
+the centre (n: the ground normal, world z). The wheel rolls without slipping
+when the material point of the wheel at C has zero velocity in the ground
+plane:
+
+    v_C = v_centre + omega x d = J_lin v - skew(d) J_ang v,
+
+with J the wheel joint's Jacobian in LOCAL_WORLD_ALIGNED. The two
+ground-plane rows of that map are the wheel's rows of A(q): one says the
+wheel rolls (no longitudinal slip), one that it does not slide sideways. Two
+wheels on one axle give the same sideways row: the stacked A(q) is then
+rank-deficient by one, which the orthogonal complement handles.
+
+The drift term is the ground-plane part of the contact point's acceleration
+at zero joint acceleration: a_centre (classical) + alpha x d, d being fixed
+in the world while the wheel stays upright.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import NDArray
+
+from constraints.errors import ModelError, ShapeError
+from constraints.pfaffian import PfaffianConstraint
+
+_GROUND_ROWS = (0, 1)  # x and y of the world: the ground plane z = const
+
+
+@dataclass(frozen=True)
+class Wheel:
+    """A wheel: its Pinocchio joint name and its radius r [m]."""
+
+    joint: str
+    radius: float
+
+
+def _skew(d: NDArray[np.float64]) -> NDArray[np.float64]:
+    return np.array([[0.0, -d[2], d[1]], [d[2], 0.0, -d[0]], [-d[1], d[0], 0.0]])
+
+
+class RollingWheelConstraint(PfaffianConstraint):
+    """No-slip rows (2 per wheel: world x and y of the contact velocity)."""
+
+    def __init__(self, model: pin.Model, wheels: Sequence[Wheel]) -> None:
+        if not wheels:
+            raise ModelError("a rolling-wheel constraint needs at least one wheel")
+        self.model = model
+        self.data = model.createData()
+        self.nq, self.nv = model.nq, model.nv
+        self.wheels = tuple(wheels)
+        self._ids = []
+        self._offsets = []
+        for w in self.wheels:
+            if not model.existJointName(w.joint):
+                raise ModelError(f"wheel joint {w.joint!r} is not in the model")
+            if not (np.isfinite(w.radius) and w.radius > 0):
+                raise ModelError(f"wheel {w.joint!r} has radius {w.radius!r}; it must be positive and finite")
+            self._ids.append(model.getJointId(w.joint))
+            self._offsets.append(np.array([0.0, 0.0, -w.radius]))
+
+    @property
+    def size(self) -> int:
+        return 2 * len(self.wheels)
+
+    def _check(self, q: NDArray[np.float64], v: NDArray[np.float64] | None = None) -> None:
+        if q.shape != (self.nq,):
+            raise ShapeError(f"q must have shape ({self.nq},), got {q.shape}")
+        if v is not None and v.shape != (self.nv,):
+            raise ShapeError(f"v must have shape ({self.nv},), got {v.shape}")
+
+    def matrix(self, q: NDArray[np.float64]) -> NDArray[np.float64]:
+        q = np.asarray(q, dtype=float)
+        self._check(q)
+        pin.computeJointJacobians(self.model, self.data, q)
+        rows = []
+        for jid, d in zip(self._ids, self._offsets):
+            jac = pin.getJointJacobian(self.model, self.data, jid, pin.LOCAL_WORLD_ALIGNED)
+            contact = jac[:3] - _skew(d) @ jac[3:]
+            rows.append(contact[list(_GROUND_ROWS)])
+        return np.vstack(rows)
+
+    def drift(self, q: NDArray[np.float64], v: NDArray[np.float64]) -> NDArray[np.float64]:
+        q, v = np.asarray(q, dtype=float), np.asarray(v, dtype=float)
+        self._check(q, v)
+        pin.forwardKinematics(self.model, self.data, q, v, np.zeros(self.nv))
+        out = []
+        for jid, d in zip(self._ids, self._offsets):
+            acc = pin.getClassicalAcceleration(self.model, self.data, jid, pin.LOCAL_WORLD_ALIGNED)
+            contact = acc.linear + np.cross(acc.angular, d)
+            out.append(contact[list(_GROUND_ROWS)])
+        return np.concatenate(out)

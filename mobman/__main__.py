@@ -1,0 +1,5 @@
+import sys
+
+from mobman.cli import main
+
+sys.exit(main())

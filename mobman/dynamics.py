@@ -1,0 +1,128 @@
+"""Torques over a whole motion: the wheel and hub torques of Eq. (14).
+
+Two formulations, which agree for massless wheels:
+
+- (a) :func:`paper_torques`: the paper's five coordinates, A(q) of Eq. (11),
+  E(q) from virtual work (:mod:`mobman.paper_model`), on the model with the
+  wheels locked.
+- (b) :func:`wheel_torques`: the wheel joints as coordinates, the no-slip
+  rows of each wheel derived from the URDF (:mod:`constraints.wheels`), and
+  each actuator acting on its own joint.
+
+Sign conventions: a positive wheel torque drives the platform forward, a
+positive wheel rate rolls it forward; joint torques are counter-clockwise
+about the vertical. lambda [N] has the sign of Eq. (14) with A(q) of
+Eq. (11); the residual is A(q) q_dot [m/s].
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import NDArray
+from scipy.integrate import cumulative_trapezoid
+
+from constraints import InverseDynamics, JointActuation, RollingWheelConstraint, inverse_dynamics
+from mobman.kinematics import wheel_accelerations, wheel_rates
+from mobman.motion import Motion
+from mobman.paper_model import PaperActuation, PaperConstraint
+from mobman.robot import Robot
+
+
+@dataclass(frozen=True)
+class TorqueResult:
+    """What the motors must deliver along a motion.
+
+    Attributes:
+        motion: the motion the torques produce.
+        actuators: names of the columns of ``tau``: left wheel, right wheel, arm joints.
+        tau: (N, 2 + n) [N m].
+        lam: (N,) multiplier of Eq. (14) with A(q) of Eq. (11) [N].
+        residual: (N,) A(q) q_dot of Eq. (11) [m/s]; zero when the wheels do not slip.
+        wheel_rate: (N, 2) [rad/s]; wheel_acc: (N, 2) [rad/s^2]; wheel_angle: (N, 2) [rad].
+        end_effector: (N, 2) position of the end effector [m].
+        fit_residual: (N,) |E tau - A^T lambda - (M a + V)| [N or N m].
+    """
+
+    motion: Motion
+    actuators: tuple[str, ...]
+    tau: NDArray[np.float64]
+    lam: NDArray[np.float64]
+    residual: NDArray[np.float64]
+    wheel_rate: NDArray[np.float64]
+    wheel_acc: NDArray[np.float64]
+    wheel_angle: NDArray[np.float64]
+    end_effector: NDArray[np.float64]
+    fit_residual: NDArray[np.float64]
+
+    @property
+    def max_residual(self) -> tuple[float, float]:
+        """Largest |A(q) q_dot| [m/s] and the time it occurs [s]."""
+        i = int(np.argmax(np.abs(self.residual)))
+        return float(abs(self.residual[i])), float(self.motion.t[i])
+
+
+def paper_formulation(robot: Robot) -> tuple[PaperConstraint, PaperActuation]:
+    """Constraint and actuation of formulation (a) for ``robot``."""
+    n_arm = len(robot.arm_joints)
+    r, b = robot.wheels[0].radius, robot.track
+    return PaperConstraint(r, b, robot.reference_offset, n_arm), PaperActuation(r, b, robot.actuators)
+
+
+def _wheels(robot: Robot, motion: Motion) -> tuple[NDArray[np.float64], ...]:
+    r, b = robot.wheels[0].radius, robot.track
+    phi = motion.q[:, 2]
+    rate = wheel_rates(phi, motion.q_dot[:, :3], r=r, b=b)
+    acc = wheel_accelerations(phi, motion.q_dot[:, :3], motion.q_ddot[:, :3], r=r, b=b)
+    angle = cumulative_trapezoid(rate, motion.t, axis=0, initial=0.0)
+    return rate, acc, angle
+
+
+def end_effector_positions(robot: Robot, q: NDArray[np.float64]) -> NDArray[np.float64]:
+    """World (x, y) [m] of the end-effector frame for reduced configurations (N, nq)."""
+    model = robot.reduced_model
+    data = model.createData()
+    frame = model.getFrameId(robot.end_effector)
+    out = np.empty((len(q), 2))
+    for i, qi in enumerate(q):
+        pin.framesForwardKinematics(model, data, qi)
+        out[i] = data.oMf[frame].translation[:2]
+    return out
+
+
+def paper_torques(robot: Robot, motion: Motion) -> TorqueResult:
+    """Formulation (a): Eq. (14) in the paper's coordinates."""
+    constraint, actuation = paper_formulation(robot)
+    sol: InverseDynamics = inverse_dynamics(
+        robot.reduced_model, constraint, actuation, motion.q, motion.q_dot, motion.q_ddot
+    )
+    residual = (constraint.matrices(motion.q) @ motion.q_dot[..., None])[:, 0, 0]
+    rate, acc, angle = _wheels(robot, motion)
+    return TorqueResult(
+        motion=motion,
+        actuators=robot.actuators,
+        tau=sol.tau,
+        lam=sol.lam[:, 0],
+        residual=residual,
+        wheel_rate=rate,
+        wheel_acc=acc,
+        wheel_angle=angle,
+        end_effector=end_effector_positions(robot, motion.q),
+        fit_residual=sol.fit_residual,
+    )
+
+
+def wheel_torques(robot: Robot, motion: Motion) -> InverseDynamics:
+    """Formulation (b): wheel joints as coordinates, no-slip rows from the URDF's wheels.
+
+    The wheel states come from the rolling rates of the motion. Returns the
+    constraint layer's result; ``tau`` columns follow ``robot.actuators``,
+    ``lam`` has two rows per wheel (world x and y of the contact force).
+    """
+    rate, acc, angle = _wheels(robot, motion)
+    q, v, a = robot.full_state(motion.q, motion.q_dot, motion.q_ddot, angle, rate, acc)
+    constraint = RollingWheelConstraint(robot.model, robot.wheels)
+    actuation = JointActuation(robot.model, robot.actuators)
+    return inverse_dynamics(robot.model, constraint, actuation, q, v, a)

@@ -1,0 +1,25 @@
+"""Trajectory planners: soft motion, polynomials, platform motions."""
+
+from mobman.trajectories.platform import (
+    HeadingFromConstraint,
+    PlatformMotion,
+    PolynomialPlatform,
+    feasible_paper_platform,
+    published_platform,
+)
+from mobman.trajectories.polynomial import PolynomialTrajectory, poly3, poly5, poly7
+from mobman.trajectories.soft_motion import SoftMotion, soft_motion
+
+__all__ = [
+    "HeadingFromConstraint",
+    "PlatformMotion",
+    "PolynomialPlatform",
+    "PolynomialTrajectory",
+    "SoftMotion",
+    "feasible_paper_platform",
+    "poly3",
+    "poly5",
+    "poly7",
+    "published_platform",
+    "soft_motion",
+]

@@ -1,0 +1,130 @@
+"""Platform motions: the pose (x_F, y_F, phi) of the reference point F in time.
+
+- :class:`PolynomialPlatform`: x, y and phi each an explicit polynomial of
+  time, such as the paper's published x_F = 0.1 t, y_F = 0.1 t,
+  phi = 0.15 t^2. Nothing makes such a motion respect the no-slip
+  constraint; the dynamics report its residual.
+- :class:`HeadingFromConstraint`: x and y polynomials of time, with the
+  heading integrated from the constraint of Eq. (1),
+
+      phi_dot = (y_F_dot cos phi - x_F_dot sin phi) / l_G,  phi(t0) = phi0,
+
+  so the motion is feasible by construction: phi_dot and phi_ddot are
+  evaluated from that formula at the integrated phi, and the residual of
+  Eq. (1) vanishes to rounding.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from collections.abc import Sequence
+
+import numpy as np
+from numpy.polynomial import Polynomial
+from numpy.typing import ArrayLike, NDArray
+from scipy.integrate import solve_ivp
+
+from mobman.errors import SingularKinematicsError, TrajectoryError
+from mobman.kinematics import SINGULAR_L_G
+
+PlatformState = tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]
+INTEGRATION_TOLERANCE = 1e-12
+"""Relative and absolute tolerance of the heading integration [rad]."""
+
+
+def _times(t: ArrayLike) -> NDArray[np.float64]:
+    tt = np.atleast_1d(np.asarray(t, dtype=float))
+    if tt.ndim != 1 or not np.all(np.isfinite(tt)):
+        raise TrajectoryError("platform sample times must be a finite 1-D array")
+    return tt
+
+
+class PlatformMotion(ABC):
+    """A platform pose trajectory."""
+
+    @abstractmethod
+    def at(self, t: ArrayLike) -> PlatformState:
+        """(pose, velocity, acceleration) at times ``t``, each (len(t), 3): [m, m, rad] and derivatives."""
+
+
+class PolynomialPlatform(PlatformMotion):
+    """x(t), y(t), phi(t) given as polynomial coefficients in t (lowest order first)."""
+
+    def __init__(self, x: Sequence[float], y: Sequence[float], phi: Sequence[float]) -> None:
+        self.polys = []
+        for name, coef in (("x", x), ("y", y), ("phi", phi)):
+            arr = np.asarray(coef, dtype=float)
+            if arr.ndim != 1 or arr.size == 0 or not np.all(np.isfinite(arr)):
+                raise TrajectoryError(f"platform {name} coefficients must be a non-empty list of finite numbers")
+            self.polys.append(Polynomial(arr))
+
+    def at(self, t: ArrayLike) -> PlatformState:
+        tt = _times(t)
+        pose = np.stack([p(tt) for p in self.polys], -1)
+        vel = np.stack([p.deriv(1)(tt) for p in self.polys], -1)
+        acc = np.stack([p.deriv(2)(tt) for p in self.polys], -1)
+        return pose, vel, acc
+
+
+def published_platform() -> PolynomialPlatform:
+    """The paper's platform motion: x_F = 0.1 t, y_F = 0.1 t, phi = 0.15 t^2."""
+    return PolynomialPlatform([0.0, 0.1], [0.0, 0.1], [0.0, 0.0, 0.15])
+
+
+class HeadingFromConstraint(PlatformMotion):
+    """A path of F, x(t) and y(t), with phi integrated from Eq. (1).
+
+    Args:
+        x, y: polynomial coefficients in t [m, m/s, ...], lowest order first.
+        l_G: distance from the wheel axle to F [m]; 0 is singular.
+        t_span: (t0, tf) over which phi is integrated [s].
+        phi0: heading at t0 [rad].
+    """
+
+    def __init__(
+        self, x: Sequence[float], y: Sequence[float], l_G: float, t_span: tuple[float, float], phi0: float = 0.0
+    ) -> None:
+        if abs(l_G) < SINGULAR_L_G:
+            raise SingularKinematicsError(
+                f"cannot integrate the heading: l_G={l_G} m puts F on the wheel axle, "
+                "where Eq. (1) does not determine phi_dot"
+            )
+        t0, tf = (float(v) for v in t_span)
+        if not (np.isfinite(t0) and np.isfinite(tf) and tf > t0):
+            raise TrajectoryError(f"t_span must be increasing and finite, got {t_span}")
+        self.path = PolynomialPlatform(x, y, [phi0])
+        self.l_G, self.t0, self.tf = float(l_G), t0, tf
+        px, py = self.path.polys[0].deriv(1), self.path.polys[1].deriv(1)
+
+        def rate(t: float, phi: NDArray[np.float64]) -> NDArray[np.float64]:
+            return (py(t) * np.cos(phi) - px(t) * np.sin(phi)) / self.l_G
+
+        sol = solve_ivp(
+            rate, (t0, tf), [phi0], method="DOP853", dense_output=True,
+            rtol=INTEGRATION_TOLERANCE, atol=INTEGRATION_TOLERANCE,
+        )
+        if not sol.success:
+            raise TrajectoryError(f"heading integration failed: {sol.message}")
+        self._phi = sol.sol
+
+    def at(self, t: ArrayLike) -> PlatformState:
+        tt = _times(t)
+        if np.any(tt < self.t0 - 1e-12) or np.any(tt > self.tf + 1e-12):
+            raise TrajectoryError(
+                f"heading was integrated over [{self.t0}, {self.tf}] s; asked for t in [{tt.min()}, {tt.max()}] s"
+            )
+        (x, y, _), (xd, yd, _), (xdd, ydd, _) = (s.T for s in self.path.at(tt))
+        phi = self._phi(np.clip(tt, self.t0, self.tf))[0]
+        c, s = np.cos(phi), np.sin(phi)
+        phid = (yd * c - xd * s) / self.l_G
+        phidd = (ydd * c - xdd * s - (yd * s + xd * c) * phid) / self.l_G
+        return (
+            np.stack([x, y, phi], -1),
+            np.stack([xd, yd, phid], -1),
+            np.stack([xdd, ydd, phidd], -1),
+        )
+
+
+def feasible_paper_platform(l_G: float, t_span: tuple[float, float]) -> HeadingFromConstraint:
+    """The published path of F (x_F = y_F = 0.1 t) with phi from Eq. (1), phi(0) = 0."""
+    return HeadingFromConstraint([0.0, 0.1], [0.0, 0.1], l_G, t_span, 0.0)
