@@ -119,8 +119,8 @@ class SoftMotion:
             k = np.clip(np.searchsorted(knots[i, 1:7], ti, side="right"), 0, 6)
             h = ti - knots[i, k]
             jk = self.segment_jerks[i, k]
-            # Past the end the final state is held: zero jerk.
-            jk = np.where(tt >= knots[i, 7], 0.0, jk)
+            # Outside [0, end] the nearer end state is held: zero jerk.
+            jk = np.where((tt < 0.0) | (tt >= knots[i, 7]), 0.0, jk)
             out[3][:, i] = jk
             out[2][:, i] = a[i, k] + self.segment_jerks[i, k] * h
             out[1][:, i] = v[i, k] + a[i, k] * h + self.segment_jerks[i, k] * h**2 / 2
