@@ -9,7 +9,7 @@ orthogonal complements.
 from constraints.actuation import Actuation, JointActuation
 from constraints.errors import ConstraintError, ModelError, ShapeError
 from constraints.inverse_dynamics import InverseDynamics, inverse_dynamics, solve_constrained
-from constraints.nullspace import RANK_RTOL, matrix_rank, orthogonal_complement
+from constraints.nullspace import RANK_RTOL, matrix_rank, orthogonal_complement, orthogonal_complements
 from constraints.pfaffian import PfaffianConstraint, StackedConstraint
 from constraints.wheels import RollingWheelConstraint, Wheel
 
@@ -28,5 +28,6 @@ __all__ = [
     "inverse_dynamics",
     "matrix_rank",
     "orthogonal_complement",
+    "orthogonal_complements",
     "solve_constrained",
 ]

@@ -126,6 +126,6 @@ def inverse_dynamics(
     for i in range(n):
         h[i] = pin.rnea(model, data, q[i], v[i], a[i])
     mats = constraint.matrices(q)
-    tau, lam, fit = solve_constrained(h, actuation.matrices(q), mats, constraint.null_spaces(q))
+    tau, lam, fit = solve_constrained(h, actuation.matrices(q), mats, constraint.null_spaces(q, mats))
     residual = np.linalg.norm((mats @ v[..., None])[..., 0], axis=1)
     return InverseDynamics(tau=tau, lam=lam, fit_residual=fit, constraint_residual=residual)

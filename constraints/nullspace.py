@@ -45,3 +45,23 @@ def orthogonal_complement(a: ArrayLike, rtol: float = RANK_RTOL) -> NDArray[np.f
     _, s, vt = np.linalg.svd(a, full_matrices=True)
     rank = int(np.count_nonzero(s > rtol * max(s[0], 1.0)))
     return vt[rank:].T.copy()
+
+
+def orthogonal_complements(a: NDArray[np.float64], rtol: float = RANK_RTOL) -> NDArray[np.float64]:
+    """:func:`orthogonal_complement` of each matrix of a stack (N, k, n): shape (N, n, n - rank).
+
+    The rank must be the same for every matrix of the stack.
+    """
+    a = np.asarray(a, dtype=float)
+    if a.ndim != 3:
+        raise ShapeError(f"constraint matrices must be stacked as (N, k, nv), got shape {a.shape}")
+    n_states, k, n = a.shape
+    if k == 0 or n_states == 0:
+        return np.broadcast_to(np.eye(n), (n_states, n, n)).copy()
+    if not np.all(np.isfinite(a)):
+        raise ShapeError("constraint matrices hold NaN or infinite values")
+    _, s, vt = np.linalg.svd(a, full_matrices=True)
+    ranks = np.count_nonzero(s > rtol * np.maximum(s[:, :1], 1.0), axis=1)
+    if np.any(ranks != ranks[0]):
+        raise ShapeError(f"constraint rank changes along the states: ranks {sorted(set(ranks.tolist()))}")
+    return np.swapaxes(vt[:, ranks[0]:, :], 1, 2).copy()

@@ -19,7 +19,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from constraints.errors import ShapeError
-from constraints.nullspace import orthogonal_complement
+from constraints.nullspace import orthogonal_complement, orthogonal_complements
 
 
 class PfaffianConstraint(ABC):
@@ -58,13 +58,12 @@ class PfaffianConstraint(ABC):
         """drift(q, v) for each row: shape (N, k)."""
         return np.stack([self.drift(q, v) for q, v in zip(qs, vs)]) if len(qs) else np.empty((0, self.size))
 
-    def null_spaces(self, qs: NDArray[np.float64]) -> NDArray[np.float64]:
-        """S(q) for each row of ``qs``: shape (N, nv, nv - rank). The rank must not change."""
-        spaces = [self.null_space(q) for q in qs]
-        widths = {s.shape[1] for s in spaces}
-        if len(widths) > 1:
-            raise ShapeError(f"constraint rank changes along the states: null-space widths {sorted(widths)}")
-        return np.stack(spaces) if spaces else np.empty((0, self.nv, 0))
+    def null_spaces(self, qs: NDArray[np.float64], matrices: NDArray[np.float64] | None = None) -> NDArray[np.float64]:
+        """S(q) for each row of ``qs``: shape (N, nv, nv - rank). The rank must not change.
+
+        ``matrices``, when given, are this constraint's A(q) for ``qs`` (saves recomputing them).
+        """
+        return orthogonal_complements(self.matrices(qs) if matrices is None else matrices)
 
 
 class StackedConstraint(PfaffianConstraint):

@@ -31,7 +31,7 @@ from numpy.typing import NDArray
 from constraints.errors import ModelError, ShapeError
 from constraints.pfaffian import PfaffianConstraint
 
-_GROUND_ROWS = (0, 1)  # x and y of the world: the ground plane z = const
+
 
 
 @dataclass(frozen=True)
@@ -65,6 +65,7 @@ class RollingWheelConstraint(PfaffianConstraint):
                 raise ModelError(f"wheel {w.joint!r} has radius {w.radius!r}; it must be positive and finite")
             self._ids.append(model.getJointId(w.joint))
             self._offsets.append(np.array([0.0, 0.0, -w.radius]))
+        self._skews = [_skew(d) for d in self._offsets]
 
     @property
     def size(self) -> int:
@@ -80,12 +81,11 @@ class RollingWheelConstraint(PfaffianConstraint):
         q = np.asarray(q, dtype=float)
         self._check(q)
         pin.computeJointJacobians(self.model, self.data, q)
-        rows = []
-        for jid, d in zip(self._ids, self._offsets):
+        rows = np.empty((self.size, self.nv))
+        for i, (jid, skew_d) in enumerate(zip(self._ids, self._skews)):
             jac = pin.getJointJacobian(self.model, self.data, jid, pin.LOCAL_WORLD_ALIGNED)
-            contact = jac[:3] - _skew(d) @ jac[3:]
-            rows.append(contact[list(_GROUND_ROWS)])
-        return np.vstack(rows)
+            rows[2 * i : 2 * i + 2] = jac[:2] - skew_d[:2] @ jac[3:]
+        return rows
 
     def drift(self, q: NDArray[np.float64], v: NDArray[np.float64]) -> NDArray[np.float64]:
         q, v = np.asarray(q, dtype=float), np.asarray(v, dtype=float)
@@ -95,5 +95,5 @@ class RollingWheelConstraint(PfaffianConstraint):
         for jid, d in zip(self._ids, self._offsets):
             acc = pin.getClassicalAcceleration(self.model, self.data, jid, pin.LOCAL_WORLD_ALIGNED)
             contact = acc.linear + np.cross(acc.angular, d)
-            out.append(contact[list(_GROUND_ROWS)])
+            out.append(contact[:2])
         return np.concatenate(out)

@@ -62,7 +62,7 @@ class PaperConstraint(PfaffianConstraint):
     def drift(self, q: NDArray[np.float64], v: NDArray[np.float64]) -> NDArray[np.float64]:
         return self.drifts(np.asarray(q, dtype=float)[None], np.asarray(v, dtype=float)[None])[0]
 
-    def null_spaces(self, qs: NDArray[np.float64]) -> NDArray[np.float64]:
+    def null_spaces(self, qs: NDArray[np.float64], matrices: NDArray[np.float64] | None = None) -> NDArray[np.float64]:
         """S(q) of Eq. (2): q_dot = S(q) [theta_l_dot, theta_r_dot, arm rates]."""
         phi = np.asarray(qs, dtype=float)[:, 2]
         c, s = np.cos(phi), np.sin(phi)

@@ -181,3 +181,18 @@ def test_stacked_constraint_stacks_rows(robot):
     np.testing.assert_allclose(stacked.matrix(q), both.matrix(q), atol=TOL)
     np.testing.assert_allclose(stacked.drift(q, v), both.drift(q, v), atol=TOL)
     assert stacked.size == 4
+
+
+def test_batched_complements_match_single_ones_and_refuse_rank_changes(rng):
+    from constraints import orthogonal_complements
+
+    stack = rng.normal(size=(5, 2, 6))
+    batched = orthogonal_complements(stack)
+    for a, s in zip(stack, batched):
+        np.testing.assert_allclose(a @ s, 0, atol=1e-12)
+        single = orthogonal_complement(a)
+        # Same subspace: the projectors agree.
+        np.testing.assert_allclose(s @ s.T, single @ single.T, atol=1e-12)
+    stack[2, 1] = stack[2, 0]
+    with pytest.raises(ShapeError, match=r"ranks \[1, 2\]"):
+        orthogonal_complements(stack)
