@@ -74,6 +74,8 @@ def write_files(files: Mapping[Path, str | bytes]) -> None:
     Raises :class:`OutputError` naming the path that could not be written.
     """
     staged: list[tuple[str, Path]] = []
+    umask = os.umask(0)
+    os.umask(umask)
     try:
         for path, content in files.items():
             try:
@@ -82,6 +84,7 @@ def write_files(files: Mapping[Path, str | bytes]) -> None:
             except OSError as exc:
                 raise OutputError(f"cannot write {path}: {exc.strerror or exc}") from exc
             staged.append((tmp, path))
+            os.chmod(tmp, 0o666 & ~umask)  # as open() would create it, not mkstemp's 0600
             with os.fdopen(fd, "wb") as fh:
                 fh.write(content.encode("utf-8") if isinstance(content, str) else content)
         for tmp, path in staged:

@@ -71,6 +71,13 @@ def test_prints_the_summary_and_the_slip_warning(published):
     assert "--platform feasible" in stderr
 
 
+def test_output_files_get_ordinary_permissions(published):
+    umask = os.umask(0)
+    os.umask(umask)
+    for name in ("soft_motion.csv", "poly7.csv", "summary.txt"):
+        assert (published[0] / name).stat().st_mode & 0o777 == 0o666 & ~umask
+
+
 def test_feasible_platform_has_no_slip(tmp_path, capsys):
     assert main(["paper", "--out", str(tmp_path), "--platform", "feasible", "--dt", "0.05"]) == 0
     captured = capsys.readouterr()
