@@ -58,8 +58,12 @@ def main() -> None:
     # Formulation (b) on a tenth of the states: it loops over Jacobians per state.
     nb = max(n // 10, 1)
     full_model = robot.model
-    qf = np.array([pin.randomConfiguration(full_model, -3 * np.ones(full_model.nq), 3 * np.ones(full_model.nq))
-                   for _ in range(nb)])
+    qf = np.array(
+        [
+            pin.randomConfiguration(full_model, -3 * np.ones(full_model.nq), 3 * np.ones(full_model.nq))
+            for _ in range(nb)
+        ]
+    )
     vf = rng.uniform(-2, 2, (nb, full_model.nv))
     af = rng.uniform(-5, 5, (nb, full_model.nv))
     wheels = RollingWheelConstraint(full_model, robot.wheels)

@@ -85,15 +85,15 @@ def solve_constrained(
     r = (e @ tau[..., None])[..., 0] - h  # = A^T lambda
     k = a.shape[1]
     if k == 0:
-        lam = np.zeros((n, 0))
+        lam: NDArray[np.float64] = np.zeros((n, 0))
     elif nv - d == k:  # full row rank: normal equations are exact and cheap
         aat = a @ np.swapaxes(a, 1, 2)
         ar = (a @ r[..., None])[..., 0]
-        lam = ar / aat[:, 0, :] if k == 1 else np.linalg.solve(aat, ar[..., None])[..., 0]
+        lam = np.asarray(ar / aat[:, 0, :] if k == 1 else np.linalg.solve(aat, ar[..., None])[..., 0], dtype=float)
     else:
         lam = (np.linalg.pinv(np.swapaxes(a, 1, 2)) @ r[..., None])[..., 0]
     fit = np.linalg.norm(r - (np.swapaxes(a, 1, 2) @ lam[..., None])[..., 0], axis=1)
-    return tau, lam, fit
+    return np.asarray(tau, dtype=float), np.asarray(lam, dtype=float), np.asarray(fit, dtype=float)
 
 
 def inverse_dynamics(

@@ -64,4 +64,4 @@ def orthogonal_complements(a: NDArray[np.float64], rtol: float = RANK_RTOL) -> N
     ranks = np.count_nonzero(s > rtol * np.maximum(s[:, :1], 1.0), axis=1)
     if np.any(ranks != ranks[0]):
         raise ShapeError(f"constraint rank changes along the states: ranks {sorted(set(ranks.tolist()))}")
-    return np.swapaxes(vt[:, ranks[0]:, :], 1, 2).copy()
+    return np.swapaxes(vt[:, ranks[0] :, :], 1, 2).copy()

@@ -32,8 +32,6 @@ from constraints.errors import ModelError, ShapeError
 from constraints.pfaffian import PfaffianConstraint
 
 
-
-
 @dataclass(frozen=True)
 class Wheel:
     """A wheel: its Pinocchio joint name and its radius r [m]."""

@@ -57,7 +57,9 @@ def build_parser() -> argparse.ArgumentParser:
     paper.add_argument("--out", default="paper-results", help="output directory (default: paper-results)")
     paper.add_argument("--dt", type=_positive_float, default=0.01, help="time step [s] (default: 0.01)")
     paper.add_argument(
-        "--platform", choices=PLATFORMS, default="published",
+        "--platform",
+        choices=PLATFORMS,
+        default="published",
         help="published: the paper's x=y=0.1t, phi=0.15t^2 (slips); feasible: heading from Eq. (1)",
     )
     paper.set_defaults(func=_cmd_paper)

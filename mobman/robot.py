@@ -92,16 +92,11 @@ class Robot:
         qf = np.empty((n, self.model.nq))
         vf = np.empty((n, self.model.nv))
         af = np.empty((n, self.model.nv))
-        for src, joint_name in enumerate(("root", *self.arm_joints)):
-            if joint_name == "root":
-                cols_r, cols_f = slice(0, 3), slice(0, 3)
-                qf[:, cols_f], vf[:, cols_f], af[:, cols_f] = q[:, cols_r], v[:, cols_r], a[:, cols_r]
-                continue
-            jr = self.reduced_model.joints[self.reduced_model.getJointId(joint_name)]
-            jf = self.model.joints[self.model.getJointId(joint_name)]
-            qf[:, jf.idx_q] = q[:, jr.idx_q]
-            vf[:, jf.idx_v] = v[:, jr.idx_v]
-            af[:, jf.idx_v] = a[:, jr.idx_v]
+        qf[:, :3], vf[:, :3], af[:, :3] = q[:, :3], v[:, :3], a[:, :3]  # the root joint comes first in both
+        for name in self.arm_joints:
+            src = self.reduced_model.joints[self.reduced_model.getJointId(name)]
+            dst = self.model.joints[self.model.getJointId(name)]
+            qf[:, dst.idx_q], vf[:, dst.idx_v], af[:, dst.idx_v] = q[:, src.idx_q], v[:, src.idx_v], a[:, src.idx_v]
         for side, wheel in enumerate(self.wheels):
             j = self.model.joints[self.model.getJointId(wheel.joint)]
             qf[:, j.idx_q] = np.cos(wheel_angle[:, side])

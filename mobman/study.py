@@ -19,7 +19,15 @@ from mobman.dynamics import TorqueResult, paper_torques
 from mobman.errors import MobmanError, MobmanWarning
 from mobman.motion import sample_motion, time_grid
 from mobman.robot import Robot, load_robot
-from mobman.trajectories import feasible_paper_platform, poly7, published_platform, soft_motion
+from mobman.trajectories import (
+    PlatformMotion,
+    PolynomialTrajectory,
+    SoftMotion,
+    feasible_paper_platform,
+    poly7,
+    published_platform,
+    soft_motion,
+)
 
 TOTAL_TIME = 3.5  # [s]
 JOINT_GOAL = 0.5  # [rad], both joints from 0
@@ -57,13 +65,14 @@ def run_paper_study(dt: float = 0.01, platform: str = "published", robot: Robot 
     robot = load_robot() if robot is None else robot
     t = time_grid(TOTAL_TIME, dt)
     n = len(robot.arm_joints)
+    base: PlatformMotion
     if platform == "published":
         base = published_platform()
     else:
         base = feasible_paper_platform(robot.reference_offset, (0.0, TOTAL_TIME))
     zeros, goal = np.zeros(n), np.full(n, JOINT_GOAL)
     jerk = np.full(n, POLY7_BOUNDARY_JERK)
-    joints = {
+    joints: dict[str, SoftMotion | PolynomialTrajectory] = {
         "soft_motion": soft_motion(zeros, goal, **SOFT_MOTION_LIMITS),
         "poly7": poly7(0.0, TOTAL_TIME, (zeros, zeros, zeros, jerk), (goal, zeros, zeros, jerk)),
     }

@@ -121,7 +121,9 @@ def test_write_failure_midway_leaves_no_partial_files(tmp_path, monkeypatch, cap
 def test_bad_time_step_is_refused(dt, tmp_path):
     proc = subprocess.run(
         [sys.executable, "-m", "mobman", "paper", "--out", str(tmp_path / "o"), "--dt", dt],
-        capture_output=True, text=True, check=False,
+        capture_output=True,
+        text=True,
+        check=False,
     )
     assert proc.returncode == 2
     assert "--dt" in proc.stderr and "Traceback" not in proc.stderr

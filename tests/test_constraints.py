@@ -30,7 +30,9 @@ def unicycle(radius: float = 0.3) -> pin.Model:
     """A planar root carrying one wheel (axle along the body y) with mass: built here, by hand."""
     model = pin.Model()
     root = model.addJoint(0, planar_root_joint(), pin.SE3.Identity(), "root")
-    model.appendBodyToJoint(root, pin.Inertia(10.0, np.array([0.1, 0.0, 0.0]), np.diag([1.0, 1.0, 1.5])), pin.SE3.Identity())
+    model.appendBodyToJoint(
+        root, pin.Inertia(10.0, np.array([0.1, 0.0, 0.0]), np.diag([1.0, 1.0, 1.5])), pin.SE3.Identity()
+    )
     placement = pin.SE3(np.eye(3), np.array([0.0, 0.0, radius]))
     wheel = model.addJoint(root, pin.JointModelRUBY(), placement, "wheel")
     model.appendBodyToJoint(wheel, pin.Inertia(1.0, np.zeros(3), np.diag([0.03, 0.05, 0.03])), pin.SE3.Identity())

@@ -12,8 +12,18 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / ".ci"))
 from readme_command import command  # noqa: E402
 
-IGNORE = shutil.ignore_patterns(".git", ".venv", "__pycache__", "*.egg-info", ".pytest_cache", ".hypothesis",
-                                "paper-results", "build", ".ruff_cache", ".mypy_cache")
+IGNORE = shutil.ignore_patterns(
+    ".git",
+    ".venv",
+    "__pycache__",
+    "*.egg-info",
+    ".pytest_cache",
+    ".hypothesis",
+    "paper-results",
+    "build",
+    ".ruff_cache",
+    ".mypy_cache",
+)
 
 
 def test_readme_opens_with_the_main_then_the_test_command():
@@ -29,8 +39,9 @@ def test_ci_runs_the_readme_test_command():
     ci = (ROOT / ".ci" / "run").read_text(encoding="utf-8")
     assert "readme_command.py test" in ci
     assert "set -euo pipefail" in ci
-    out = subprocess.run([sys.executable, str(ROOT / ".ci" / "readme_command.py"), "test"],
-                         capture_output=True, text=True, check=True).stdout.strip()
+    out = subprocess.run(
+        [sys.executable, str(ROOT / ".ci" / "readme_command.py"), "test"], capture_output=True, text=True, check=True
+    ).stdout.strip()
     assert out == command("test")
 
 
@@ -42,8 +53,15 @@ def test_main_command_on_a_fresh_checkout(tmp_path):
     work = tmp_path / "mobman"
     shutil.copytree(ROOT, work, ignore=IGNORE)
     env = {k: v for k, v in os.environ.items() if k not in ("VIRTUAL_ENV", "PYTHONPATH")}
-    proc = subprocess.run(["bash", "-euo", "pipefail", "-c", command("main")], cwd=work, env=env,
-                          capture_output=True, text=True, check=False, timeout=1200)
+    proc = subprocess.run(
+        ["bash", "-euo", "pipefail", "-c", command("main")],
+        cwd=work,
+        env=env,
+        capture_output=True,
+        text=True,
+        check=False,
+        timeout=1200,
+    )
     assert proc.returncode == 0, proc.stderr[-3000:]
     for name, size in (("soft_motion.csv", 100_000), ("poly7.csv", 100_000), ("summary.txt", 500)):
         assert (work / "paper-results" / name).stat().st_size > size

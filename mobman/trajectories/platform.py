@@ -100,8 +100,13 @@ class HeadingFromConstraint(PlatformMotion):
             return (py(t) * np.cos(phi) - px(t) * np.sin(phi)) / self.l_G
 
         sol = solve_ivp(
-            rate, (t0, tf), [phi0], method="DOP853", dense_output=True,
-            rtol=INTEGRATION_TOLERANCE, atol=INTEGRATION_TOLERANCE,
+            rate,
+            (t0, tf),
+            [phi0],
+            method="DOP853",
+            dense_output=True,
+            rtol=INTEGRATION_TOLERANCE,
+            atol=INTEGRATION_TOLERANCE,
         )
         if not sol.success:
             raise TrajectoryError(f"heading integration failed: {sol.message}")
