@@ -1,4 +1,4 @@
-"""Command line: ``mobman paper`` (the paper's study).
+"""Command line: ``mobman paper`` (the paper's study) and ``mobman view`` (animate a result file).
 
 The CLI is a thin shell over the library. Errors print one line on stderr
 and exit with status 2; warnings print one line each and do not change the
@@ -14,8 +14,11 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from mobman.errors import MobmanError, MobmanWarning
-from mobman.results import csv_text, result_columns, write_files
+from mobman.report import paper_files
+from mobman.results import read_csv, write_files
+from mobman.robot import load_robot
 from mobman.study import PLATFORMS, run_paper_study, summary_table
+from mobman.viewer import VIEW_COLUMNS, view_result
 
 
 def _positive_float(text: str) -> float:
@@ -29,21 +32,36 @@ def _positive_float(text: str) -> float:
 
 
 def _cmd_paper(args: argparse.Namespace) -> int:
+    robot = load_robot()
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", MobmanWarning)
-        study = run_paper_study(dt=args.dt, platform=args.platform)
+        study = run_paper_study(dt=args.dt, platform=args.platform, robot=robot)
+    by_platform = {args.platform: study}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", MobmanWarning)  # the comparison study's own slip is shown in its figure
+        for other in PLATFORMS:
+            if other != args.platform:
+                by_platform[other] = run_paper_study(dt=args.dt, platform=other, robot=robot)
+    by_platform = {name: by_platform[name] for name in PLATFORMS}
     out = Path(args.out)
-    files = {out / f"{name}.csv": csv_text(result_columns(res)) for name, res in study.results.items()}
-    table = summary_table(study)
-    files[out / "summary.txt"] = table + "\n"
+    files = {out / name: content for name, content in paper_files(study, by_platform, robot).items()}
     write_files(files)
     n = len(next(iter(study.results.values())).motion.t)
     print(f"mobman paper: {args.platform} platform motion, dt={args.dt} s, {n} samples over 3.5 s")
-    print(table)
+    print(summary_table(study))
     for w in caught:
         if issubclass(w.category, MobmanWarning):
             print(f"warning: {w.message}", file=sys.stderr)
-    print(f"wrote {', '.join(str(p) for p in files)}")
+    print(f"wrote {len(files)} files to {out}/: open {out / 'index.html'}")
+    return 0
+
+
+def _cmd_view(args: argparse.Namespace) -> int:
+    robot = load_robot()
+    columns = read_csv(Path(args.result), VIEW_COLUMNS)
+    page = view_result(robot, columns, str(args.result))
+    write_files({Path(args.out): page})
+    print(f"wrote {args.out}")
     return 0
 
 
@@ -63,6 +81,10 @@ def build_parser() -> argparse.ArgumentParser:
         help="published: the paper's x=y=0.1t, phi=0.15t^2 (slips); feasible: heading from Eq. (1)",
     )
     paper.set_defaults(func=_cmd_paper)
+    view = sub.add_parser("view", help="write a self-contained HTML animation of a result file")
+    view.add_argument("result", help="a result CSV written by mobman (t, x_F, y_F, phi, theta_1, theta_2, ...)")
+    view.add_argument("--out", required=True, help="the HTML file to write")
+    view.set_defaults(func=_cmd_view)
     return parser
 
 

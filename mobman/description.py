@@ -156,7 +156,7 @@ def paper_urdf(p: PaperParameters = PAPER) -> str:
     ball = f'<sphere radius="{_f(CASTER_RADIUS)}"/>'
     stem_length = PLATFORM_BOTTOM - CASTER_RADIUS
     stem = f'<cylinder radius="0.015" length="{_f(stem_length)}"/>'
-    for name, x in (("front", 0.85 * l_g), ("rear", -l_g - 0.85 * l_g)):
+    for name, x in (("front", -l_g + 0.8 * l_g), ("rear", -l_g - 0.8 * l_g)):
         out.append(f'  <link name="caster_{name}">\n')
         out.append(_visual(ball, (0, 0, 0), (0, 0, 0), "wheel_black"))
         out.append(_visual(stem, (0, 0, CASTER_RADIUS + stem_length / 2), (0, 0, 0), "platform_grey"))
@@ -165,7 +165,7 @@ def paper_urdf(p: PaperParameters = PAPER) -> str:
             f'  <joint name="caster_{name}_joint" type="fixed">\n'
             '    <parent link="base_link"/>\n'
             f'    <child link="caster_{name}"/>\n'
-            f'    <origin xyz="{_f(x - 0.0)} 0 {_f(CASTER_RADIUS)}" rpy="0 0 0"/>\n'
+            f'    <origin xyz="{_f(x)} 0 {_f(CASTER_RADIUS)}" rpy="0 0 0"/>\n'
             "  </joint>\n"
         )
 

@@ -94,18 +94,41 @@ def actuator_labels(n_arm: int) -> tuple[str, ...]:
     return ("tau_l", "tau_r", *(f"tau_{i + 1}" for i in range(n_arm)))
 
 
+@dataclass(frozen=True)
+class ActuatorSummary:
+    """Peak and RMS torque of one actuator along one trajectory [N m], the peak's time [s]."""
+
+    trajectory: str
+    duration: float
+    actuator: str
+    peak: float
+    peak_time: float
+    rms: float
+
+
+def summary_rows(study: PaperStudy) -> list[ActuatorSummary]:
+    """One row per trajectory and actuator."""
+    rows = []
+    for name, res in study.results.items():
+        for k, label in enumerate(actuator_labels(res.tau.shape[1] - 2)):
+            col = res.tau[:, k]
+            i = int(np.argmax(np.abs(col)))
+            rms = float(np.sqrt(np.mean(col**2)))
+            rows.append(
+                ActuatorSummary(name, study.durations[name], label, float(abs(col[i])), float(res.motion.t[i]), rms)
+            )
+    return rows
+
+
 def summary_table(study: PaperStudy) -> str:
-    """Peak (with its time) and RMS torque per actuator for both trajectories."""
+    """Peak (with its time) and RMS torque per actuator for both trajectories, as text."""
     lines = [
         f"{'trajectory':<12} {'duration [s]':>12} {'actuator':<8} {'peak |tau| [N m]':>17} "
         f"{'at t [s]':>9} {'RMS [N m]':>10}"
     ]
-    for name, res in study.results.items():
-        labels = actuator_labels(res.tau.shape[1] - 2)
-        for k, label in enumerate(labels):
-            col = res.tau[:, k]
-            i = int(np.argmax(np.abs(col)))
-            rms = float(np.sqrt(np.mean(col**2)))
-            lead = f"{name:<12} {study.durations[name]:>12.4f}" if k == 0 else f"{'':<12} {'':>12}"
-            lines.append(f"{lead} {label:<8} {abs(col[i]):>17.4f} {res.motion.t[i]:>9.2f} {rms:>10.4f}")
+    previous = None
+    for row in summary_rows(study):
+        lead = f"{'':<12} {'':>12}" if row.trajectory == previous else f"{row.trajectory:<12} {row.duration:>12.4f}"
+        previous = row.trajectory
+        lines.append(f"{lead} {row.actuator:<8} {row.peak:>17.4f} {row.peak_time:>9.2f} {row.rms:>10.4f}")
     return "\n".join(lines)

@@ -89,7 +89,7 @@
   <joint name="caster_front_joint" type="fixed">
     <parent link="base_link"/>
     <child link="caster_front"/>
-    <origin xyz="0.425 0 0.05" rpy="0 0 0"/>
+    <origin xyz="-0.1 0 0.05" rpy="0 0 0"/>
   </joint>
   <link name="caster_rear">
     <visual>
@@ -106,7 +106,7 @@
   <joint name="caster_rear_joint" type="fixed">
     <parent link="base_link"/>
     <child link="caster_rear"/>
-    <origin xyz="-0.925 0 0.05" rpy="0 0 0"/>
+    <origin xyz="-0.9 0 0.05" rpy="0 0 0"/>
   </joint>
   <link name="link_1">
     <inertial>

@@ -1,0 +1,150 @@
+"""Everything ``mobman paper`` leaves in its output directory, built in memory.
+
+:func:`paper_files` returns {file name: content}; the caller writes them
+all at once (whole or not at all). ``index.html`` gathers the summary
+table, the residuals, the figures and the animation; every name and value
+in it is HTML-escaped.
+"""
+
+from __future__ import annotations
+
+import html
+
+from mobman.dynamics import TorqueResult
+from mobman.figures import (
+    figure_files,
+    joint_trajectory_figure,
+    platform_path_figure,
+    residual_figure,
+    torque_comparison_figure,
+)
+from mobman.results import csv_text, result_columns
+from mobman.robot import Robot
+from mobman.study import SLIP_TOLERANCE, PaperStudy, summary_rows, summary_table
+from mobman.viewer import animation_html
+
+FIGURES = (
+    ("fig2_soft_motion", "Figure 2: soft-motion trajectory of both joints"),
+    ("fig3_poly7", "Figure 3: seventh-order polynomial trajectory of both joints"),
+    ("fig4_joint1_torque", "Figure 4: torque of joint 1"),
+    ("fig5_joint2_torque", "Figure 5: torque of joint 2"),
+    ("fig6_right_wheel_torque", "Figure 6: right wheel torque"),
+    ("fig7_left_wheel_torque", "Figure 7: left wheel torque"),
+    ("platform_path", "Paths of F, G and the end effector, published and feasible platform motion"),
+    ("constraint_residual", "No-slip residual A(q) q_dot of Eq. (11), published and feasible platform motion"),
+)
+ANIMATED = "soft_motion"  # the trajectory shown in animation.html
+
+
+def result_animation(robot: Robot, result: TorqueResult) -> str:
+    """animation.html of a torque result."""
+    m = result.motion
+    q, _, _ = robot.full_state(m.q, m.q_dot, m.q_ddot, result.wheel_angle, result.wheel_rate, result.wheel_acc)
+    return animation_html(robot, m.t, q)
+
+
+def _figures(study: PaperStudy, by_platform: dict[str, PaperStudy], robot: Robot) -> dict[str, bytes]:
+    res = study.results
+    figs = {
+        "fig2_soft_motion": joint_trajectory_figure(res["soft_motion"], "Soft motion trajectory for both joints"),
+        "fig3_poly7": joint_trajectory_figure(res["poly7"], "Seventh order polynomial trajectory for both joints"),
+        "fig4_joint1_torque": torque_comparison_figure(res, 2, "Torque for joint 1"),
+        "fig5_joint2_torque": torque_comparison_figure(res, 3, "Torque for joint 2"),
+        "fig6_right_wheel_torque": torque_comparison_figure(res, 1, "Right wheel torque"),
+        "fig7_left_wheel_torque": torque_comparison_figure(res, 0, "Left wheel torque"),
+        "platform_path": platform_path_figure(
+            {name: s.results[ANIMATED] for name, s in by_platform.items()}, robot.reference_offset
+        ),
+        "constraint_residual": residual_figure({name: s.results[ANIMATED] for name, s in by_platform.items()}),
+    }
+    out = {}
+    for name, fig in figs.items():
+        for fmt, content in figure_files(fig).items():
+            out[f"{name}.{fmt}"] = content
+    return out
+
+
+def index_html(study: PaperStudy, by_platform: dict[str, PaperStudy]) -> str:
+    """The one page: summary, residuals, animation and figures (all files relative to it)."""
+    e = html.escape
+    rows = []
+    for row in summary_rows(study):
+        rows.append(
+            f"<tr><td>{e(row.trajectory)}</td><td>{row.duration:.4f}</td><td>{e(row.actuator)}</td>"
+            f"<td>{row.peak:.4f}</td><td>{row.peak_time:.2f}</td><td>{row.rms:.4f}</td></tr>"
+        )
+    residuals = []
+    for name, s in by_platform.items():
+        peak, at = s.results[ANIMATED].max_residual
+        verdict = "the wheels would slip" if peak > SLIP_TOLERANCE else "no slip"
+        residuals.append(f"<tr><td>{e(name)}</td><td>{peak:.4g}</td><td>{at:.2f}</td><td>{e(verdict)}</td></tr>")
+    peak, at = study.results[ANIMATED].max_residual
+    warning = ""
+    if peak > SLIP_TOLERANCE:
+        warning = (
+            f'<p class="warning">Warning: the {e(study.platform)} platform motion violates the no-slip '
+            f"constraint (Eq. (1)): largest residual {peak:.4g} m/s at t={at:.2f} s.</p>"
+        )
+    figures = "\n".join(
+        f'<figure><img src="{e(name)}.png" alt="{e(caption)}"><figcaption>{e(caption)} '
+        f'(<a href="{e(name)}.svg">SVG</a>)</figcaption></figure>'
+        for name, caption in FIGURES
+    )
+    n = len(study.results[ANIMATED].motion.t)
+    return f"""<!DOCTYPE html>
+<html lang="en">
+<head>
+<meta charset="utf-8">
+<title>mobman: the paper's study ({e(study.platform)} platform motion)</title>
+<style>
+body {{ font-family: sans-serif; margin: 2em auto; max-width: 1100px; color: #222; }}
+table {{ border-collapse: collapse; margin: 1em 0; }}
+th, td {{ border: 1px solid #bbb; padding: 0.25em 0.6em; text-align: right; }}
+th {{ background: #eee; }}
+td:first-child, td:nth-child(3) {{ text-align: left; }}
+.warning {{ background: #fff3cd; border: 1px solid #e0b000; padding: 0.6em; }}
+iframe {{ width: 100%; height: 560px; border: 1px solid #bbb; }}
+figure {{ margin: 1.5em 0; }} img {{ max-width: 100%; }}
+</style>
+</head>
+<body>
+<h1>Jerk-bounded trajectories of a non-holonomic mobile manipulator</h1>
+<p>{e(study.platform)} platform motion, time step {study.dt:g} s, {n} samples over 3.5 s.
+Result files: <a href="soft_motion.csv">soft_motion.csv</a>, <a href="poly7.csv">poly7.csv</a>.</p>
+{warning}
+<h2>Torques</h2>
+<table>
+<tr><th>trajectory</th><th>duration [s]</th><th>actuator</th><th>peak |tau| [N m]</th><th>at t [s]</th>
+<th>RMS [N m]</th></tr>
+{chr(10).join(rows)}
+</table>
+<h2>No-slip constraint</h2>
+<table>
+<tr><th>platform motion</th><th>max |A(q) q_dot| [m/s]</th><th>at t [s]</th><th>verdict</th></tr>
+{chr(10).join(residuals)}
+</table>
+<h2>Animation ({e(ANIMATED)} trajectory)</h2>
+<iframe src="animation.html" title="animation of the robot"></iframe>
+<h2>Figures</h2>
+{figures}
+</body>
+</html>
+"""
+
+
+def paper_files(study: PaperStudy, by_platform: dict[str, PaperStudy], robot: Robot) -> dict[str, str | bytes]:
+    """All output files of ``mobman paper``, by name.
+
+    Args:
+        study: the study on the chosen platform motion.
+        by_platform: the study on each platform motion (for the side-by-side figures).
+        robot: the robot of the study.
+    """
+    files: dict[str, str | bytes] = {
+        f"{name}.csv": csv_text(result_columns(res)) for name, res in study.results.items()
+    }
+    files["summary.txt"] = summary_table(study) + "\n"
+    files.update(_figures(study, by_platform, robot))
+    files["animation.html"] = result_animation(robot, study.results[ANIMATED])
+    files["index.html"] = index_html(study, by_platform)
+    return files
