@@ -31,7 +31,7 @@ from mobman.trajectories import (
 
 TOTAL_TIME = 3.5  # [s]
 JOINT_GOAL = 0.5  # [rad], both joints from 0
-SOFT_MOTION_LIMITS = {"jmax": 0.5, "amax": 0.75, "vmax": 1.0}  # rad/s^3, rad/s^2, rad/s
+JMAX, AMAX, VMAX = 0.5, 0.75, 1.0  # soft-motion limits [rad/s^3, rad/s^2, rad/s]
 POLY7_BOUNDARY_JERK = 0.5  # [rad/s^3] at both ends
 PLATFORMS = ("published", "feasible")
 SLIP_TOLERANCE = 1e-9  # [m/s]
@@ -73,7 +73,7 @@ def run_paper_study(dt: float = 0.01, platform: str = "published", robot: Robot 
     zeros, goal = np.zeros(n), np.full(n, JOINT_GOAL)
     jerk = np.full(n, POLY7_BOUNDARY_JERK)
     joints: dict[str, SoftMotion | PolynomialTrajectory] = {
-        "soft_motion": soft_motion(zeros, goal, **SOFT_MOTION_LIMITS),
+        "soft_motion": soft_motion(zeros, goal, jmax=JMAX, amax=AMAX, vmax=VMAX),
         "poly7": poly7(0.0, TOTAL_TIME, (zeros, zeros, zeros, jerk), (goal, zeros, zeros, jerk)),
     }
     results = {name: paper_torques(robot, sample_motion(base, traj, t)) for name, traj in joints.items()}

@@ -1,56 +1,65 @@
 """Soft motion: the 7-segment jerk-bounded profile of Eq. (15)-(17).
 
 Each axis follows seven cubic segments whose jerk is +-J_max or 0
-(Broquere et al. 2009): jerk +J, acceleration held at +A, jerk -J, cruise at
-the peak velocity, jerk -J, acceleration held at -A, jerk +J. Segments 2, 4
-and 6 vanish when the acceleration or velocity bound is not reached.
+(Broquere et al. 2009): segments 1, 3, 5 and 7 change the acceleration at
++-J_max (Eq. (15)), segments 2 and 6 hold it at +-A_max (Eq. (16)) and
+segment 4 cruises at the peak velocity (Eq. (17)). Any segment may be
+empty. Profiles are time-optimal (:mod:`mobman.trajectories.jerk_limited`)
+for any boundary velocity and acceleration inside the limits.
 
-This module plans rest-to-rest moves, time-optimally: for a displacement D
-the profile reaches V_max when D is long enough, otherwise the highest peak
-velocity whose profile covers exactly D. With several axes, every axis
-shares the same seven intervals and moves on a straight line in joint space
-(as Broquere's planner does): the path parameter s in [0, 1] is planned with
-the tightest of the limits J_i / |D_i|, A_i / |D_i|, V_i / |D_i|.
+Several axes:
 
-Evaluation is exact (Eq. (15)-(17) integrated segment by segment) and
-vectorised over time. Outside [0, duration] the state at the nearer end is
-returned.
+- ``synchronize=True`` (default): every axis arrives at the slowest axis's
+  time-optimal duration, or at ``duration`` when that is given and longer.
+  Rest-to-rest moves then share the same seven intervals and follow a
+  straight line in joint space, as Broquere's planner does, whenever the
+  straight line can be that fast (it always can when the axes' limits are
+  proportional, e.g. equal); otherwise, and for moves with non-zero
+  boundary states, each axis is time-synchronised on its own (like
+  ruckig's phase synchronisation falling back to time synchronisation).
+- ``synchronize=False``: each axis is an independent problem with its own
+  duration (``traj.durations``), planned in one vectorised call (batch mode).
+
+Evaluation is exact and vectorised over time and axes. Outside
+[0, duration of the axis] the state at the nearer end is returned (time is
+clamped) and the jerk is zero.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from mobman.errors import TrajectoryError
+from mobman.trajectories.jerk_limited import PATTERN, fixed_duration, time_optimal
 
 State = tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]
-SEGMENT_JERK_SIGNS = np.array([1.0, 0.0, -1.0, 0.0, -1.0, 0.0, 1.0])
+SEGMENT_JERK_SIGNS = PATTERN
+LIMIT_SLACK = 1e-12  # boundary states may exceed a limit by this fraction (rounding)
 
 
 def rest_to_rest_segments(d: ArrayLike, jmax: ArrayLike, amax: ArrayLike, vmax: ArrayLike) -> NDArray[np.float64]:
-    """Time-optimal segment durations (..., 7) [s] for a rest-to-rest move of d >= 0.
+    """Time-optimal segment durations (..., 7) [s] for a rest-to-rest move of d >= 0 (closed form).
 
-    Closed form: with peak velocity vp, the acceleration phase lasts
-    t_j = A/J, t_a = vp/A - A/J when vp >= A^2/J (A reached), else
-    t_j = sqrt(vp/J), t_a = 0; accelerating and braking cover vp (2 t_j + t_a).
+    With peak velocity vp, the acceleration phase lasts t_j = A/J,
+    t_a = vp/A - A/J when vp >= A^2/J (A reached), else t_j = sqrt(vp/J),
+    t_a = 0; accelerating and braking cover vp (2 t_j + t_a).
     """
     d, j, a, v = np.broadcast_arrays(*(np.asarray(x, dtype=float) for x in (d, jmax, amax, vmax)))
     knee = a * a / j  # peak velocity from which A is reached
     full = np.where(v >= knee, v * (v / a + a / j), 2.0 * v * np.sqrt(v / j))
     cruise = d >= full
-    # Peak velocity without cruise: solve the distance equation for vp.
-    vp_a = 0.5 * (-knee + np.sqrt(knee * knee + 4.0 * a * d))  # A reached
-    vp_j = np.cbrt(j) * np.cbrt(d / 2.0) ** 2  # A not reached
+    vp_a = 0.5 * (-knee + np.sqrt(knee * knee + 4.0 * a * d))  # A reached, V not
+    vp_j = np.cbrt(j) * np.cbrt(d / 2.0) ** 2  # neither reached
     reach_a = d >= 2.0 * a**3 / (j * j)
     vp = np.where(cruise, v, np.where(reach_a, vp_a, vp_j))
     tj = np.where(vp >= knee, a / j, np.sqrt(vp / j))
-    ta = np.where(vp >= knee, vp / a - a / j, 0.0)
-    tv = np.where(cruise, (d - full) / np.where(v > 0, v, 1.0), 0.0)
-    ta = np.maximum(ta, 0.0)
-    return np.stack([tj, ta, tj, np.maximum(tv, 0.0), tj, ta, tj], axis=-1)
+    ta = np.maximum(np.where(vp >= knee, vp / a - a / j, 0.0), 0.0)
+    tv = np.maximum(np.where(cruise, (d - full) / v, 0.0), 0.0)
+    return np.stack([tj, ta, tj, tv, tj, ta, tj], axis=-1)
 
 
 @dataclass(frozen=True)
@@ -84,8 +93,9 @@ class SoftMotion:
         """Time until every axis has arrived [s]."""
         return float(self.durations.max()) if self.n_axes else 0.0
 
+    @cached_property
     def _knots(self) -> tuple[NDArray[np.float64], ...]:
-        """Segment start times and the state (p, v, a) at each segment start: (n_axes, 8)."""
+        """Segment start times and the state (p, v, a) at each segment start: (n_axes, 8) each."""
         dt, jk = self.segment_durations, self.segment_jerks
         n = self.n_axes
         t = np.zeros((n, 8))
@@ -103,31 +113,29 @@ class SoftMotion:
         """Position, velocity, acceleration and jerk at ``t`` [s].
 
         ``t`` a float gives arrays of shape (n_axes,), an array gives
-        (len(t), n_axes). Before 0 the start state; after an axis's end its
-        final state (held with zero jerk and acceleration at rest).
+        (len(t), n_axes).
         """
         t_arr = np.asarray(t, dtype=float)
         if not np.all(np.isfinite(t_arr)):
             raise TrajectoryError("sample times must be finite")
         scalar = t_arr.ndim == 0
-        tt = np.atleast_1d(t_arr)
-        knots, p, v, a = self._knots()
-        n = self.n_axes
-        out = [np.empty((len(tt), n)) for _ in range(4)]
-        for i in range(n):
-            ti = np.clip(tt, 0.0, knots[i, 7])
-            k = np.clip(np.searchsorted(knots[i, 1:7], ti, side="right"), 0, 6)
-            h = ti - knots[i, k]
-            jk = self.segment_jerks[i, k]
-            # Outside [0, end] the nearer end state is held: zero jerk.
-            jk = np.where((tt < 0.0) | (tt >= knots[i, 7]), 0.0, jk)
-            out[3][:, i] = jk
-            out[2][:, i] = a[i, k] + self.segment_jerks[i, k] * h
-            out[1][:, i] = v[i, k] + a[i, k] * h + self.segment_jerks[i, k] * h**2 / 2
-            out[0][:, i] = p[i, k] + v[i, k] * h + a[i, k] * h**2 / 2 + self.segment_jerks[i, k] * h**3 / 6
+        tt = np.atleast_1d(t_arr).ravel()
+        knots, p, v, a = self._knots
+        tc = np.clip(tt[:, None], 0.0, knots[None, :, 7])
+        k = np.zeros(tc.shape, dtype=np.intp)
+        for m in range(1, 7):  # segment index: the number of inner knots at or before t
+            k += tc >= knots[None, :, m]
+        cols = np.arange(self.n_axes)[None, :]
+        h = tc - knots[cols, k]
+        jk = self.segment_jerks[cols, k]
+        ak, vk, pk = a[cols, k], v[cols, k], p[cols, k]
+        acc = ak + jk * h
+        vel = vk + h * (ak + jk * h / 2)
+        pos = pk + h * (vk + h * (ak / 2 + jk * h / 6))
+        jerk = np.where((tt[:, None] < 0.0) | (tt[:, None] >= knots[None, :, 7]), 0.0, jk)
         if scalar:
-            return out[0][0], out[1][0], out[2][0], out[3][0]
-        return out[0], out[1], out[2], out[3]
+            return pos[0], vel[0], acc[0], jerk[0]
+        return pos, vel, acc, jerk
 
 
 def _axes(name: str, value: ArrayLike, n: int | None = None) -> NDArray[np.float64]:
@@ -144,33 +152,137 @@ def _axes(name: str, value: ArrayLike, n: int | None = None) -> NDArray[np.float
     return arr if n is None else np.broadcast_to(arr, (n,)).copy()
 
 
-def soft_motion(start: ArrayLike, goal: ArrayLike, *, jmax: ArrayLike, amax: ArrayLike, vmax: ArrayLike) -> SoftMotion:
-    """Time-optimal rest-to-rest soft motion from ``start`` to ``goal``, all axes in step.
+def _check_boundary(v0, a0, vf, af, j, a, v) -> None:
+    def where(i: int) -> str:
+        return f"[{i}]" if len(v) > 1 else ""
+
+    for name, value, limit, lname in (
+        ("v0", v0, v, "vmax"),
+        ("vf", vf, v, "vmax"),
+        ("a0", a0, a, "amax"),
+        ("af", af, a, "amax"),
+    ):
+        bad = np.flatnonzero(np.abs(value) > limit * (1 + LIMIT_SLACK))
+        if bad.size:
+            i = bad[0]
+            raise TrajectoryError(f"{name}{where(i)}={value[i]:g} is outside the limit {lname}{where(i)}={limit[i]:g}")
+    # A start state whose velocity overshoots V before the acceleration can be brought to zero.
+    overshoot = np.abs(v0 + a0 * np.abs(a0) / (2 * j)) > v * (1 + LIMIT_SLACK)
+    if np.any(overshoot):
+        i = np.flatnonzero(overshoot)[0]
+        raise TrajectoryError(
+            f"start state v0{where(i)}={v0[i]:g}, a0{where(i)}={a0[i]:g} exceeds vmax={v[i]:g} before jmax={j[i]:g} "
+            "can bring the acceleration to zero"
+        )
+    undershoot = np.abs(vf - af * np.abs(af) / (2 * j)) > v * (1 + LIMIT_SLACK)
+    if np.any(undershoot):
+        i = np.flatnonzero(undershoot)[0]
+        raise TrajectoryError(
+            f"target state vf{where(i)}={vf[i]:g}, af{where(i)}={af[i]:g} cannot be reached without exceeding "
+            f"vmax={v[i]:g} at jmax={j[i]:g}"
+        )
+
+
+def soft_motion(
+    start: ArrayLike,
+    goal: ArrayLike,
+    *,
+    jmax: ArrayLike,
+    amax: ArrayLike,
+    vmax: ArrayLike,
+    v0: ArrayLike = 0.0,
+    a0: ArrayLike = 0.0,
+    vf: ArrayLike = 0.0,
+    af: ArrayLike = 0.0,
+    duration: float | None = None,
+    synchronize: bool = True,
+) -> SoftMotion:
+    """Plan a jerk-bounded 7-segment motion from ``start`` to ``goal``.
 
     Args:
-        start, goal: positions per axis (scalars or arrays of n axes).
-        jmax: jerk bound per axis [unit/s^3], > 0.
-        amax: acceleration bound per axis [unit/s^2], > 0.
-        vmax: velocity bound per axis [unit/s], > 0.
+        start, goal: positions per axis (scalars or arrays of n axes) [unit].
+        jmax, amax, vmax: jerk [unit/s^3], acceleration [unit/s^2] and
+            velocity [unit/s] bounds per axis, positive and finite.
+        v0, a0, vf, af: boundary velocity and acceleration per axis, inside the bounds.
+        duration: arrive at this time [s] instead of the time-optimal one; it
+            must not be shorter than the minimum.
+        synchronize: all axes arrive together (True) or each as fast as it can (False).
+
+    Raises:
+        TrajectoryError: bad shapes or values, a boundary state outside the
+            bounds, a duration shorter than the minimum, or a synchronisation
+            that no profile of this planner achieves.
     """
     p0, p1 = _axes("start", start), _axes("goal", goal)
-    n = max(p0.shape[0], p1.shape[0])
+    if p0.shape[0] != p1.shape[0] and 1 not in (p0.shape[0], p1.shape[0]):
+        raise TrajectoryError(f"start has {p0.shape[0]} axes but goal has {p1.shape[0]}")
+    n = max(p0.shape[0], p1.shape[0])  # the positions say how many axes there are
     p0, p1 = _axes("start", p0, n), _axes("goal", p1, n)
-    limits = {}
+    bounds = {}
     for name, value in (("jmax", jmax), ("amax", amax), ("vmax", vmax)):
         arr = _axes(name, value, n)
         if np.any(arr <= 0):
             raise TrajectoryError(f"{name} must be positive, got {arr.tolist()}")
-        limits[name] = arr
+        bounds[name] = arr
+    j, a, v = bounds["jmax"], bounds["amax"], bounds["vmax"]
+    s0, sa0, sf, saf = (_axes(name, x, n) for name, x in (("v0", v0), ("a0", a0), ("vf", vf), ("af", af)))
+    _check_boundary(s0, sa0, sf, saf, j, a, v)
+    if duration is not None and not (np.isfinite(duration) and duration >= 0):
+        raise TrajectoryError(f"duration must be a non-negative finite time, got {duration!r} s")
+    rest = not (np.any(s0) or np.any(sa0) or np.any(sf) or np.any(saf))
     delta = p1 - p0
+    if rest:
+        seg = rest_to_rest_segments(np.abs(delta), j, a, v)
+        jerks = np.sign(delta)[:, None] * j[:, None] * PATTERN
+        optimal = seg.sum(axis=1)
+    else:
+        seg, jerks, optimal = time_optimal(p0, s0, sa0, p1, sf, saf, j, a, v)
+        missing = np.flatnonzero(~np.isfinite(optimal))
+        if missing.size:
+            raise TrajectoryError(f"no jerk-limited profile found for axis {missing[0]}")
+    target = float(np.max(optimal)) if synchronize else None
+    if duration is not None:
+        shortest = float(np.max(optimal))
+        if duration < shortest * (1 - 1e-12) - 1e-15:
+            raise TrajectoryError(f"duration {duration:g} s is shorter than the minimum {shortest:.10g} s")
+        target = max(float(duration), shortest)
+    if target is None:
+        return SoftMotion(p0, seg, jerks, s0, sa0)
+    if rest:
+        line = _straight_line(delta, j, a, v, target)
+        if line is not None:
+            return SoftMotion(p0, line[0], line[1], s0, sa0)
+    out_t, out_j = seg.copy(), jerks.copy()
+    for i in range(n):
+        found = fixed_duration(p0[i], s0[i], sa0[i], p1[i], sf[i], saf[i], j[i], a[i], v[i], target, optimal[i])
+        if found is None:
+            raise TrajectoryError(
+                f"cannot synchronise axis {i} to {target:.6g} s (its time-optimal duration is {optimal[i]:.6g} s); "
+                "plan with synchronize=False"
+            )
+        out_t[i], out_j[i] = found
+    return SoftMotion(p0, out_t, out_j, s0, sa0)
+
+
+def _straight_line(delta, j, a, v, target):
+    """Shared intervals on the straight line from start to goal, arriving at ``target``; None if slower."""
+    n = len(delta)
     moving = np.abs(delta) > 0
     if not np.any(moving):
-        return SoftMotion(p0, np.zeros((n, 7)), np.zeros((n, 7)), np.zeros(n), np.zeros(n))
+        return np.zeros((n, 7)), np.zeros((n, 7))
     mag = np.abs(delta[moving])
-    js = np.min(limits["jmax"][moving] / mag)
-    as_ = np.min(limits["amax"][moving] / mag)
-    vs = np.min(limits["vmax"][moving] / mag)
+    js, as_, vs = (float(np.min(lim[moving] / mag)) for lim in (j, a, v))
     seg = rest_to_rest_segments(1.0, js, as_, vs)
+    fastest = float(seg.sum())
+    if fastest > target * (1 + 1e-12):
+        return None
+    if target - fastest > 1e-12 * max(target, 1.0):
+        found = fixed_duration(0.0, 0.0, 0.0, 1.0, 0.0, 0.0, js, as_, vs, target, fastest)
+        if found is None:
+            return None
+        seg, signs = found[0], found[1] / js
+    else:
+        signs = PATTERN
     durations = np.broadcast_to(seg, (n, 7)).copy()
-    jerks = delta[:, None] * (js * SEGMENT_JERK_SIGNS)[None, :]
-    return SoftMotion(p0, durations, jerks, np.zeros(n), np.zeros(n))
+    jerks = delta[:, None] * (js * np.asarray(signs))[None, :]
+    return durations, jerks
