@@ -1,4 +1,4 @@
-"""Command line: ``mobman paper`` (the paper's study) and ``mobman view`` (animate a result file).
+"""Command line: ``mobman paper`` (the paper's study), ``mobman plan`` (soft motion) and ``mobman view``.
 
 The CLI is a thin shell over the library. Errors print one line on stderr
 and exit with status 2; warnings print one line each and do not change the
@@ -8,16 +8,21 @@ status.
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 import warnings
 from collections.abc import Sequence
 from pathlib import Path
 
+import numpy as np
+
 from mobman.errors import MobmanError, MobmanWarning
+from mobman.motion import time_grid
 from mobman.report import paper_files
-from mobman.results import read_csv, write_files
+from mobman.results import csv_text, read_csv, write_files
 from mobman.robot import load_robot
 from mobman.study import PLATFORMS, run_paper_study, summary_table
+from mobman.trajectories import soft_motion
 from mobman.viewer import VIEW_COLUMNS, view_result
 
 
@@ -28,6 +33,16 @@ def _positive_float(text: str) -> float:
         raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
     if not (value > 0 and value < float("inf")):
         raise argparse.ArgumentTypeError(f"must be positive and finite, got {text}")
+    return value
+
+
+def _finite_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+    if not np.isfinite(value):
+        raise argparse.ArgumentTypeError(f"must be finite, got {text}")
     return value
 
 
@@ -65,6 +80,39 @@ def _cmd_view(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_plan(args: argparse.Namespace) -> int:
+    traj = soft_motion(
+        args.start, args.goal, jmax=args.jmax, amax=args.amax, vmax=args.vmax, v0=args.v0, a0=args.a0,
+        vf=args.vf, af=args.af, duration=args.duration, synchronize=not args.independent,
+    )  # fmt: skip
+    if args.csv is not None:
+        t = time_grid(traj.duration, args.dt) if traj.duration > 0 else np.zeros(1)
+        if t[-1] < traj.duration:
+            t = np.append(t, traj.duration)
+        pos, vel, acc, jerk = traj.at(t)
+        columns = {"t": t}
+        for i in range(traj.n_axes):
+            for suffix, values in (("", pos), ("_dot", vel), ("_ddot", acc), ("_dddot", jerk)):
+                columns[f"axis_{i + 1}{suffix}"] = values[:, i]
+        write_files({Path(args.csv): csv_text(columns)})
+    if args.json:
+        print(json.dumps({
+            "duration": traj.duration,
+            "durations": traj.durations.tolist(),
+            "segment_durations": traj.segment_durations.tolist(),
+            "segment_jerks": traj.segment_jerks.tolist(),
+        }))  # fmt: skip
+        return 0
+    print(f"duration {traj.duration:.10g} s")
+    print(f"{'axis':>4} {'duration [s]':>13}  segment durations [s] (jerk +-J, 0, ... as Eq. (15)-(17))")
+    for i in range(traj.n_axes):
+        segments = " ".join(f"{x:.6g}" for x in traj.segment_durations[i])
+        print(f"{i + 1:>4} {traj.durations[i]:>13.10g}  {segments}")
+    if args.csv is not None:
+        print(f"wrote {args.csv}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="mobman",
@@ -81,6 +129,23 @@ def build_parser() -> argparse.ArgumentParser:
         help="published: the paper's x=y=0.1t, phi=0.15t^2 (slips); feasible: heading from Eq. (1)",
     )
     paper.set_defaults(func=_cmd_paper)
+    plan = sub.add_parser("plan", help="plan a jerk-bounded soft-motion profile; print its duration and segments")
+    for name, help_text in (
+        ("--start", "start position per axis"),
+        ("--goal", "goal position per axis"),
+        ("--jmax", "jerk bound per axis (one value for all) [unit/s^3]"),
+        ("--amax", "acceleration bound [unit/s^2]"),
+        ("--vmax", "velocity bound [unit/s]"),
+    ):
+        plan.add_argument(name, type=_finite_float, nargs="+", required=True, help=help_text)
+    for name in ("--v0", "--a0", "--vf", "--af"):
+        plan.add_argument(name, type=_finite_float, nargs="+", default=[0.0], help=f"boundary state {name[2:]}")
+    plan.add_argument("--duration", type=_positive_float, help="arrive at this time [s] (not before the minimum)")
+    plan.add_argument("--independent", action="store_true", help="each axis as fast as it can (no synchronisation)")
+    plan.add_argument("--json", action="store_true", help="print JSON for machines")
+    plan.add_argument("--csv", help="write samples (t, axis_i, axis_i_dot, _ddot, _dddot) to this file")
+    plan.add_argument("--dt", type=_positive_float, default=0.01, help="sample step for --csv [s] (default 0.01)")
+    plan.set_defaults(func=_cmd_plan)
     view = sub.add_parser("view", help="write a self-contained HTML animation of a result file")
     view.add_argument("result", help="a result CSV written by mobman (t, x_F, y_F, phi, theta_1, theta_2, ...)")
     view.add_argument("--out", required=True, help="the HTML file to write")

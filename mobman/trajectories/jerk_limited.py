@@ -33,6 +33,8 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.optimize import brentq
 
+from mobman.trajectories import profile_polynomials as poly
+
 PATTERN = np.array([1.0, 0.0, -1.0, 0.0, -1.0, 0.0, 1.0])
 """Jerk signs of the seven segments for direction s = +1."""
 LIMIT_RTOL = 1e-9  # a candidate may exceed a limit by this fraction (rounding)
@@ -126,133 +128,36 @@ def _candidates(pd: Arr, v0: Arr, a0: Arr, vf: Arr, af: Arr, j: Arr, amax: Arr, 
     cruise = (pd - p_end) / vmax
     out.append(np.stack([t1, t2, t3, cruise, t5, t6, t7], -1)[:, None, :])
 
-    dv = vf - v0
-    a0s, afs, v0s, vfs, js, ams = a0 * a0, af * af, v0, vf, j, amax
-    # ACC0_ACC1: quadratic in the first plateau w1.
-    qa = 24 * ams**2 * js**2
-    qb = 24 * ams * js * (3 * ams**2 + 2 * js * v0s - a0s)
-    qc = (
-        48 * ams**4
-        + 84 * ams**2 * js * v0s
-        + 12 * ams**2 * js * vfs
-        - 42 * ams**2 * a0s
-        - 6 * ams**2 * afs
-        - 24 * ams * js**2 * pd
-        - 24 * ams * js * a0 * v0s
-        + 24 * ams * js * af * vfs
-        + 8 * ams * a0**3
-        - 8 * ams * af**3
-        + 12 * js**2 * v0s**2
-        - 12 * js**2 * vfs**2
-        - 12 * js * a0s * v0s
-        + 12 * js * afs * vfs
-        + 3 * a0**4
-        - 3 * af**4
-    )
-    w1 = _quadratic_roots(qa, qb, qc)
-    w2 = ((2 * ams * js)[..., None] * w1 + (2 * js * v0s - 2 * js * vfs - a0s + afs)[..., None]) / (2 * ams * js)[
-        ..., None
-    ]
-    ones = np.ones_like(w1)
+    col = (pd[:, None], v0[:, None], a0[:, None], vf[:, None], af[:, None], j[:, None])  # (N, 1) each
+    a_col = amax[:, None]
+    zc = np.zeros((len(pd), 4))
+
+    def first_to(a_peak: Arr) -> Arr:  # duration of the first segment, from a0 to a_peak
+        return (a_peak - col[2]) / col[5] + zc[:, :1]
+
+    # ACC0_ACC1: both plateaus, the middle segment from +A to -A.
+    c = poly.acc0_acc1_quadratic(pd, v0, a0, vf, af, j, amax)
+    w1 = _quadratic_roots(c[:, 0], c[:, 1], c[:, 2])
+    w2 = poly.acc0_acc1_second_plateau(w1, *col[1:], a_col)
+    zq = np.zeros_like(w1)
     out.append(
-        np.stack(
-            [
-                ((ams - a0) / js)[..., None] * ones,
-                w1,
-                (2 * ams / js)[..., None] * ones,
-                0 * ones,
-                0 * ones,
-                w2,
-                ((af + ams) / js)[..., None] * ones,
-            ],
-            -1,
-        )
+        np.stack([first_to(a_col) + zq, w1, 2 * a_col / col[5] + zq, zq, zq, w2, (col[4] + a_col) / col[5] + zq], -1)
     )
-    # NONE: quartic in y, the duration of the middle (-J) segment.
-    c = np.stack(
-        [
-            12 * js**4,
-            zero,
-            24 * js**2 * (2 * js * v0s + 2 * js * vfs - a0s - afs),
-            -16 * js * (3 * js**2 * pd + 3 * js * a0 * v0s - 3 * js * af * vfs - a0**3 + af**3),
-            -3 * (2 * js * v0s - 2 * js * vfs - a0s + afs) ** 2,
-        ],
-        -1,
-    )
-    y = _quartic_roots(c)
+    # NONE: no limit reached.
+    y = _quartic_roots(poly.none_quartic(pd, v0, a0, vf, af, j))
     with np.errstate(divide="ignore", invalid="ignore"):
-        a1 = ((2 * js * dv + a0s - afs)[..., None] + 2 * (js**2)[..., None] * y * y) / (4 * js[..., None] * y)
-    x = (a1 - a0[..., None]) / js[..., None]
-    z = ((af - a0) / js)[..., None] - x + y
-    zc = np.zeros_like(y)
-    out.append(np.stack([x, zc, y, zc, zc, zc, z], -1))
-    # A single +J segment (the NONE family's y = 0 limit).
-    single = np.stack([(af - a0) / js, zero, zero, zero, zero, zero, zero], -1)
-    out.append(single[:, None, :])
-    # ACC0: plateau at +A, quartic in y.
-    c = np.stack(
-        [
-            12 * js**4,
-            -24 * ams * js**3,
-            12 * js**2 * (ams**2 + 2 * js * vfs - afs),
-            zero,
-            12 * ams**2 * js * v0s
-            - 12 * ams**2 * js * vfs
-            - 6 * ams**2 * a0s
-            + 6 * ams**2 * afs
-            - 24 * ams * js**2 * pd
-            - 24 * ams * js * a0 * v0s
-            + 24 * ams * js * af * vfs
-            + 8 * ams * a0**3
-            - 8 * ams * af**3
-            - 12 * js**2 * v0s**2
-            + 12 * js**2 * vfs**2
-            + 12 * js * a0s * v0s
-            - 12 * js * afs * vfs
-            - 3 * a0**4
-            + 3 * af**4,
-        ],
-        -1,
-    )
-    y = _quartic_roots(c)
-    jj, aa = js[..., None], ams[..., None]
-    w = (-4 * aa * jj * y + 2 * jj**2 * y * y + (-2 * js * v0s + 2 * js * vfs + a0s - afs)[..., None]) / (2 * aa * jj)
-    first = ((ams - a0) / js)[..., None] + zc
-    out.append(np.stack([first, w, y, zc, zc, zc, y + ((af - ams) / js)[..., None]], -1))
-    # ACC1: plateau at -A, quartic in x, the first segment.
-    c = np.stack(
-        [
-            12 * js**4,
-            24 * js**3 * (ams + 2 * a0),
-            12 * js**2 * (ams**2 + 6 * ams * a0 + 2 * js * v0s + 5 * a0s),
-            24 * js * (ams + a0) * (ams * a0 + 2 * js * v0s + a0s),
-            12 * ams**2 * js * v0s
-            + 12 * ams**2 * js * vfs
-            + 6 * ams**2 * a0s
-            - 6 * ams**2 * afs
-            - 24 * ams * js**2 * pd
-            + 24 * ams * js * a0 * v0s
-            + 24 * ams * js * af * vfs
-            + 8 * ams * a0**3
-            - 8 * ams * af**3
-            + 12 * js**2 * v0s**2
-            - 12 * js**2 * vfs**2
-            + 12 * js * a0s * v0s
-            + 12 * js * afs * vfs
-            + 3 * a0**4
-            - 3 * af**4,
-        ],
-        -1,
-    )
-    x = _quartic_roots(c)
-    w = (
-        -2 * aa**2
-        + 2 * jj**2 * x * x
-        + 4 * jj * a0[..., None] * x
-        + (2 * js * v0s - 2 * js * vfs + a0s + afs)[..., None]
-    ) / (2 * aa * jj)
-    last = ((af + ams) / js)[..., None] + zc
-    out.append(np.stack([x, zc, x + ((a0 + ams) / js)[..., None], zc, zc, w, last], -1))
+        x = poly.none_first_segment(y, *col[1:])
+    out.append(np.stack([x, zc, y, zc, zc, zc, (col[4] - col[2]) / col[5] - x + y], -1))
+    # The NONE family's y = 0 limit: a single +J segment.
+    out.append(np.stack([(af - a0) / j, *(np.zeros_like(pd) for _ in range(6))], -1)[:, None, :])
+    # ACC0: plateau at +A.
+    y = _quartic_roots(poly.acc0_quartic(pd, v0, a0, vf, af, j, amax))
+    w = poly.acc0_plateau(y, *col[1:], a_col)
+    out.append(np.stack([first_to(a_col) + zc, w, y, zc, zc, zc, y + (col[4] - a_col) / col[5]], -1))
+    # ACC1: plateau at -A.
+    x = _quartic_roots(poly.acc1_quartic(pd, v0, a0, vf, af, j, amax))
+    w = poly.acc1_plateau(x, *col[1:], a_col)
+    out.append(np.stack([x, zc, x + (col[2] + a_col) / col[5], zc, zc, w, (col[4] + a_col) / col[5] + zc], -1))
     return np.concatenate(out, axis=1)
 
 

@@ -39,6 +39,7 @@ from mobman.trajectories.jerk_limited import PATTERN, fixed_duration, time_optim
 State = tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]
 SEGMENT_JERK_SIGNS = PATTERN
 LIMIT_SLACK = 1e-12  # boundary states may exceed a limit by this fraction (rounding)
+EVAL_CHUNK = 1 << 16  # samples x axes evaluated at once (blocks that stay in cache)
 
 
 def rest_to_rest_segments(d: ArrayLike, jmax: ArrayLike, amax: ArrayLike, vmax: ArrayLike) -> NDArray[np.float64]:
@@ -109,6 +110,12 @@ class SoftMotion:
             p[:, k + 1] = p[:, k] + v[:, k] * h + a[:, k] * h**2 / 2 + jk[:, k] * h**3 / 6
         return t, p, v, a
 
+    @cached_property
+    def _table(self) -> NDArray[np.float64]:
+        """(5, n_axes * 7): each segment's start time, p, v, a and jerk, flattened for ``take``."""
+        t, p, v, a = self._knots
+        return np.stack([t[:, :7], p[:, :7], v[:, :7], a[:, :7], self.segment_jerks]).reshape(5, -1)
+
     def at(self, t: ArrayLike) -> State:
         """Position, velocity, acceleration and jerk at ``t`` [s].
 
@@ -120,21 +127,30 @@ class SoftMotion:
             raise TrajectoryError("sample times must be finite")
         scalar = t_arr.ndim == 0
         tt = np.atleast_1d(t_arr).ravel()
-        knots, p, v, a = self._knots
+        out = tuple(np.empty((len(tt), self.n_axes)) for _ in range(4))
+        rows = max(1, EVAL_CHUNK // max(self.n_axes, 1))  # blocks that stay in cache
+        for lo in range(0, len(tt), rows):
+            block = self._evaluate(tt[lo : lo + rows])
+            for dst, src in zip(out, block):
+                dst[lo : lo + rows] = src
+        if scalar:
+            return out[0][0], out[1][0], out[2][0], out[3][0]
+        return out
+
+    def _evaluate(self, tt: NDArray[np.float64]) -> State:
+        knots = self._knots[0]
         tc = np.clip(tt[:, None], 0.0, knots[None, :, 7])
-        k = np.zeros(tc.shape, dtype=np.intp)
-        for m in range(1, 7):  # segment index: the number of inner knots at or before t
+        k = (tc >= knots[None, :, 1]).astype(np.intp)
+        for m in range(2, 7):  # segment index: the number of inner knots at or before t
             k += tc >= knots[None, :, m]
-        cols = np.arange(self.n_axes)[None, :]
-        h = tc - knots[cols, k]
-        jk = self.segment_jerks[cols, k]
-        ak, vk, pk = a[cols, k], v[cols, k], p[cols, k]
+        k += np.arange(0, 7 * self.n_axes, 7)[None, :]  # flat index into the (n_axes, 7) tables
+        table = self._table
+        h = tc - table[0].take(k)
+        jk, ak, vk = table[4].take(k), table[3].take(k), table[2].take(k)
         acc = ak + jk * h
         vel = vk + h * (ak + jk * h / 2)
-        pos = pk + h * (vk + h * (ak / 2 + jk * h / 6))
+        pos = table[1].take(k) + h * (vk + h * (ak / 2 + jk * h / 6))
         jerk = np.where((tt[:, None] < 0.0) | (tt[:, None] >= knots[None, :, 7]), 0.0, jk)
-        if scalar:
-            return pos[0], vel[0], acc[0], jerk[0]
         return pos, vel, acc, jerk
 
 
@@ -254,6 +270,8 @@ def soft_motion(
             return SoftMotion(p0, line[0], line[1], s0, sa0)
     out_t, out_j = seg.copy(), jerks.copy()
     for i in range(n):
+        if target - optimal[i] <= 1e-12 * max(target, 1.0):
+            continue  # this axis sets the pace: its time-optimal profile stays
         found = fixed_duration(p0[i], s0[i], sa0[i], p1[i], sf[i], saf[i], j[i], a[i], v[i], target, optimal[i])
         if found is None:
             raise TrajectoryError(
