@@ -127,7 +127,7 @@ class SoftMotion:
             raise TrajectoryError("sample times must be finite")
         scalar = t_arr.ndim == 0
         tt = np.atleast_1d(t_arr).ravel()
-        out = tuple(np.empty((len(tt), self.n_axes)) for _ in range(4))
+        out = [np.empty((len(tt), self.n_axes)) for _ in range(4)]
         rows = max(1, EVAL_CHUNK // max(self.n_axes, 1))  # blocks that stay in cache
         for lo in range(0, len(tt), rows):
             block = self._evaluate(tt[lo : lo + rows])
@@ -135,7 +135,7 @@ class SoftMotion:
                 dst[lo : lo + rows] = src
         if scalar:
             return out[0][0], out[1][0], out[2][0], out[3][0]
-        return out
+        return out[0], out[1], out[2], out[3]
 
     def _evaluate(self, tt: NDArray[np.float64]) -> State:
         knots = self._knots[0]
