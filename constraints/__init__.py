@@ -8,6 +8,12 @@ orthogonal complements.
 
 from constraints.actuation import Actuation, JointActuation
 from constraints.errors import ConstraintError, ModelError, ShapeError
+from constraints.forward_dynamics import (
+    ForwardDynamics,
+    kkt_forward_dynamics,
+    partitioned_basis,
+    reduced_forward_dynamics,
+)
 from constraints.inverse_dynamics import InverseDynamics, inverse_dynamics, solve_constrained
 from constraints.nullspace import RANK_RTOL, matrix_rank, orthogonal_complement, orthogonal_complements
 from constraints.pfaffian import PfaffianConstraint, StackedConstraint
@@ -17,6 +23,7 @@ __all__ = [
     "RANK_RTOL",
     "Actuation",
     "ConstraintError",
+    "ForwardDynamics",
     "InverseDynamics",
     "JointActuation",
     "ModelError",
@@ -26,8 +33,11 @@ __all__ = [
     "StackedConstraint",
     "Wheel",
     "inverse_dynamics",
+    "kkt_forward_dynamics",
     "matrix_rank",
     "orthogonal_complement",
     "orthogonal_complements",
+    "partitioned_basis",
+    "reduced_forward_dynamics",
     "solve_constrained",
 ]

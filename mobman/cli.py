@@ -21,6 +21,7 @@ from mobman.motion import time_grid
 from mobman.report import paper_files
 from mobman.results import csv_text, read_csv, write_files
 from mobman.robot import load_robot
+from mobman.simulation import SIMULATE_COLUMNS, SimulationOptions, replay, simulation_columns
 from mobman.study import PLATFORMS, run_paper_study, summary_table
 from mobman.trajectories import soft_motion
 from mobman.viewer import VIEW_COLUMNS, view_result
@@ -68,6 +69,24 @@ def _cmd_paper(args: argparse.Namespace) -> int:
         if issubclass(w.category, MobmanWarning):
             print(f"warning: {w.message}", file=sys.stderr)
     print(f"wrote {len(files)} files to {out}/: open {out / 'index.html'}")
+    return 0
+
+
+def _cmd_simulate(args: argparse.Namespace) -> int:
+    robot = load_robot()
+    columns = read_csv(Path(args.result), SIMULATE_COLUMNS)
+    options = SimulationOptions(rtol=args.rtol, atol=args.rtol * 1e-2, saturate=args.saturate)
+    sim = replay(robot, columns, options, str(args.result))
+    out = Path(args.out)
+    write_files({out / "simulated.csv": csv_text(simulation_columns(robot, sim, columns))})
+    names = ("x_F", "y_F", "phi", "theta_1", "theta_2")
+    worst = ", ".join(f"{n} {np.max(np.abs(sim.q[:, i] - columns[n])):.3g}" for i, n in enumerate(names))
+    print(
+        f"simulated {sim.t[-1] - sim.t[0]:g} s ({len(sim.t)} samples{', torques saturated' if args.saturate else ''})"
+    )
+    print(f"largest deviation from the planned motion [m, rad]: {worst}")
+    print(f"largest wheel-slip residual {np.max(sim.residual):.3g} m/s")
+    print(f"wrote {out / 'simulated.csv'}")
     return 0
 
 
@@ -146,6 +165,12 @@ def build_parser() -> argparse.ArgumentParser:
     plan.add_argument("--csv", help="write samples (t, axis_i, axis_i_dot, _ddot, _dddot) to this file")
     plan.add_argument("--dt", type=_positive_float, default=0.01, help="sample step for --csv [s] (default 0.01)")
     plan.set_defaults(func=_cmd_plan)
+    simulate_p = sub.add_parser("simulate", help="replay a result file's torques through the constrained dynamics")
+    simulate_p.add_argument("result", help="a result CSV written by mobman (initial state, torque columns)")
+    simulate_p.add_argument("--out", required=True, help="output directory (gets simulated.csv)")
+    simulate_p.add_argument("--saturate", action="store_true", help="clip the torques at the URDF effort limits")
+    simulate_p.add_argument("--rtol", type=_positive_float, default=1e-10, help="integrator tolerance (1e-10)")
+    simulate_p.set_defaults(func=_cmd_simulate)
     view = sub.add_parser("view", help="write a self-contained HTML animation of a result file")
     view.add_argument("result", help="a result CSV written by mobman (t, x_F, y_F, phi, theta_1, theta_2, ...)")
     view.add_argument("--out", required=True, help="the HTML file to write")

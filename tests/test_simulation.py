@@ -1,0 +1,134 @@
+"""Forward simulation: KKT = reduced, round trip of computed torques, no slip, energy conservation."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from constraints import (
+    JointActuation,
+    RollingWheelConstraint,
+    kkt_forward_dynamics,
+    partitioned_basis,
+    reduced_forward_dynamics,
+)
+from mobman import load_robot, paper_torques, poly7, sample_motion, soft_motion, time_grid
+from mobman.errors import MobmanError
+from mobman.parameters import PaperParameters
+from mobman.simulation import SimulationOptions, simulate
+from mobman.trajectories import HeadingFromConstraint
+
+T = 3.5
+ROUND_TRIP_TOL = 1e-6  # [m, rad] over 3.5 s
+RESIDUAL_TOL = 1e-9  # [m/s]
+
+
+def _joints(kind: str):
+    z, g = np.zeros(2), np.full(2, 0.5)
+    if kind == "poly7":
+        return poly7(0.0, T, (z, z, z, np.full(2, 0.5)), (g, z, z, np.full(2, 0.5)))
+    return soft_motion(z, g, jmax=0.5, amax=0.75, vmax=1.0)
+
+
+def _planned(robot, kind: str):
+    # The feasible paper platform, integrated a little beyond [0, 3.5] s so torques can be asked near the ends.
+    platform = HeadingFromConstraint([0.0, 0.1], [0.0, 0.1], robot.reference_offset, (-0.1, T + 0.1))
+    joints = _joints(kind)
+
+    def torque(t: float) -> np.ndarray:
+        return paper_torques(robot, sample_motion(platform, joints, [t, t + 1e-6])).tau[0]
+
+    planned = paper_torques(robot, sample_motion(platform, joints, time_grid(T, 0.01)))
+    nu0 = np.concatenate([planned.wheel_rate[0], planned.motion.q_dot[0, 3:]])
+    return planned, torque, nu0
+
+
+def test_kkt_and_reduced_forward_dynamics_agree(robot, rng):
+    for model_robot in (robot, load_robot(PaperParameters(wheel_mass=2.0))):
+        model, data = model_robot.model, model_robot.model.createData()
+        c = RollingWheelConstraint(model, model_robot.wheels)
+        e = JointActuation(model, model_robot.actuators).matrix(np.zeros(model.nq))
+        ind = np.array([model.joints[model.getJointId(n)].idx_v for n in model_robot.actuators])
+        for _ in range(10):
+            q = pin.randomConfiguration(model, -3 * np.ones(model.nq), 3 * np.ones(model.nq))
+            s = partitioned_basis(c.matrix(q), ind)
+            v = s @ rng.uniform(-2, 2, len(ind))
+            force = e @ rng.uniform(-3, 3, len(ind))
+            kkt = kkt_forward_dynamics(model, data, c, q, v, force)
+            _, a = reduced_forward_dynamics(model, data, c, s, q, v, force)
+            np.testing.assert_allclose(kkt.a, a, atol=1e-10)
+            np.testing.assert_allclose(c.matrix(q) @ a + c.drift(q, v), 0.0, atol=1e-10)
+            # The KKT multipliers close Eq. (14): M a + V = Q - A^T lambda.
+            m = pin.crba(model, data, q)
+            m = np.triu(m) + np.triu(m, 1).T
+            lhs = m @ a + pin.rnea(model, data, q, v, np.zeros(model.nv))
+            np.testing.assert_allclose(lhs, force - c.matrix(q).T @ kkt.lam, atol=1e-9)
+
+
+@pytest.mark.parametrize("kind", ["poly7", "soft_motion"])
+def test_round_trip_reproduces_the_planned_motion(robot, kind):
+    planned, torque, nu0 = _planned(robot, kind)
+    sim = simulate(robot, torque, planned.motion.t, planned.motion.q[0], nu0)
+    deviation = np.abs(sim.q - planned.motion.q).max()
+    assert deviation < ROUND_TRIP_TOL, f"{kind}: positions deviate by {deviation:.3g}"
+    np.testing.assert_allclose(sim.wheel_rate, planned.wheel_rate, atol=1e-6)
+    assert sim.residual.max() < RESIDUAL_TOL
+
+
+def test_zero_torque_conserves_kinetic_energy(robot):
+    nu0 = np.array([1.0, 2.0, 0.5, -0.8])  # turning while the arm swings
+    t = np.linspace(0.0, 3.0, 61)
+    sim = simulate(robot, lambda _t: np.zeros(4), t, np.zeros(5), nu0, options=SimulationOptions(rtol=1e-11))
+    drift = np.abs(sim.kinetic_energy - sim.kinetic_energy[0]).max() / sim.kinetic_energy[0]
+    assert drift < 1e-8, f"kinetic energy drifts by {drift:.3g} (relative)"
+    assert sim.residual.max() < RESIDUAL_TOL
+    assert np.ptp(sim.q[:, 2]) > 0.5  # it really moved
+
+
+def test_saturation_clips_at_the_effort_limits(robot):
+    planned, torque, nu0 = _planned(robot, "poly7")
+    scaled = lambda t: 100.0 * torque(t)  # noqa: E731 (peaks far above the URDF limits of 20 and 30 N m)
+    sim = simulate(robot, scaled, planned.motion.t[:50], planned.motion.q[0], nu0,
+                   options=SimulationOptions(saturate=True))  # fmt: skip
+    limits = np.array([robot.model.effortLimit[robot.model.joints[robot.model.getJointId(n)].idx_v]
+                       for n in robot.actuators])  # fmt: skip
+    assert np.all(np.abs(sim.tau) <= limits + 1e-12)
+    assert np.any(np.isclose(np.abs(sim.tau), limits))
+
+
+def test_bad_inputs_are_named(robot):
+    t = np.linspace(0, 1, 5)
+    with pytest.raises(MobmanError, match="initial state must be"):
+        simulate(robot, lambda _t: np.zeros(4), t, np.zeros(3), np.zeros(4))
+    with pytest.raises(MobmanError, match="NaN"):
+        simulate(robot, lambda _t: np.zeros(4), t, np.full(5, np.nan), np.zeros(4))
+    with pytest.raises(MobmanError, match="torque input must give 4 finite values"):
+        simulate(robot, lambda _t: np.zeros(3), t, np.zeros(5), np.zeros(4))
+    with pytest.raises(MobmanError, match="increase strictly"):
+        simulate(robot, lambda _t: np.zeros(4), np.array([0.0, 0.2, 0.1]), np.zeros(5), np.zeros(4))
+
+
+def test_simulate_command_replays_a_result_file(tmp_path, capsys):
+    from mobman.cli import main
+    from mobman.results import read_csv
+
+    assert main(["paper", "--out", str(tmp_path / "paper"), "--platform", "feasible", "--dt", "0.02"]) == 0
+    assert main(["simulate", str(tmp_path / "paper" / "poly7.csv"), "--out", str(tmp_path / "sim")]) == 0
+    out = capsys.readouterr().out
+    assert "largest deviation from the planned motion" in out
+    cols = read_csv(tmp_path / "sim" / "simulated.csv", ("t", "x_F", "tau_l", "dev_phi", "residual", "x_E"))
+    # The spline through 0.02 s torque samples of a 7th-order motion keeps the replay within 1e-6.
+    for name in ("dev_x_F", "dev_y_F", "dev_phi", "dev_theta_1", "dev_theta_2"):
+        assert np.max(np.abs(cols[name])) < ROUND_TRIP_TOL, name
+    assert np.max(np.abs(cols["residual"])) < RESIDUAL_TOL
+
+
+def test_simulate_command_bad_file(tmp_path, capsys):
+    from mobman.cli import main
+
+    bad = tmp_path / "bad.csv"
+    bad.write_text("t,x_F\n0,0\n1,0\n")
+    assert main(["simulate", str(bad), "--out", str(tmp_path / "o")]) == 2
+    assert "lacks the column(s) y_F" in capsys.readouterr().err
+    assert not (tmp_path / "o").exists()
