@@ -5,8 +5,11 @@
 Replays the feasible paper study's torques (seventh-order trajectory,
 3.5 s) through the constrained forward dynamics at the default tolerance,
 and prints the simulated-to-wall-clock ratio beside the inverse-dynamics
-throughput of the same motion (both formulations). TIAGo is not measured
-yet: it needs the general URDF loader (its own issue).
+throughput of the same motion (both formulations). Then TIAGo (without
+its hand: 12 actuators, wheel inertia, gravity) driving an arc while its arm
+moves, for 1 s, at the default and at a looser tolerance. Open-loop torques
+on a 3-D arm under gravity are unstable, so TIAGo's deviation is printed as
+information, not as a round-trip figure.
 """
 
 from __future__ import annotations
@@ -15,10 +18,12 @@ import time
 
 import numpy as np
 
-from mobman import load_robot, paper_torques, wheel_torques
+from mobman import load_robot, paper_torques, sample_motion, soft_motion, time_grid, wheel_torques
+from mobman.dynamics import torques
 from mobman.results import result_columns
-from mobman.simulation import SimulationOptions, replay
+from mobman.simulation import SimulationOptions, replay, simulate
 from mobman.study import run_paper_study
+from mobman.trajectories import Unicycle
 
 
 def main() -> None:
@@ -44,6 +49,33 @@ def main() -> None:
           f"({wall:.2f} s), largest deviation from the plan {deviation:.2g} m or rad")  # fmt: skip
     print(f"inverse dynamics (a), {n} samples:         {n / t_a:12,.0f} samples/s ({span / t_a:,.0f} simulated s/s)")
     print(f"inverse dynamics (b), {n} samples:         {n / t_b:12,.0f} samples/s ({span / t_b:,.0f} simulated s/s)")
+
+    tiago = load_robot("tiago_no_hand")
+    n = len(tiago.arm_joints)
+    arm = soft_motion(np.zeros(n), np.linspace(0.05, 0.4, n), jmax=2.0, amax=1.0, vmax=0.5)
+    platform = Unicycle([0.0, 0.3, -0.05], [0.0, 0.2], tiago.reference_offset, (-0.1, 1.1))
+    t = time_grid(1.0, 0.02)
+    planned = torques(tiago, sample_motion(platform, arm, t))
+    nu0 = np.concatenate([planned.wheel_rate[0], planned.motion.q_dot[0, 3:]])
+
+    def tau(time_s: float) -> np.ndarray:
+        return torques(tiago, sample_motion(platform, arm, [time_s, time_s + 1e-6])).tau[0]
+
+    start = time.perf_counter()
+    for _ in range(20):
+        torques(tiago, planned.motion)
+    t_id = (time.perf_counter() - start) / 20
+    print(f"TIAGo (no hand), arc + arm soft motion, 1 s; inverse dynamics {len(t) / t_id:,.0f} samples/s")
+    for rtol in (1e-10, 1e-8):
+        start = time.perf_counter()
+        options = SimulationOptions(rtol=rtol, atol=rtol / 100)
+        sim = simulate(tiago, tau, t, planned.motion.q[0], nu0, options=options)
+        wall = time.perf_counter() - start
+        deviation = np.max(np.abs(sim.q - planned.motion.q))
+        print(
+            f"forward simulation (DOP853, rtol {rtol:g}): {1.0 / wall:8.3f} simulated s per wall-clock s "
+            f"({wall:.2f} s), deviation {deviation:.2g}, largest slip residual {sim.residual.max():.2g} m/s"
+        )
 
 
 if __name__ == "__main__":

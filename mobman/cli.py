@@ -20,7 +20,7 @@ from mobman.errors import MobmanError, MobmanWarning
 from mobman.motion import time_grid
 from mobman.report import paper_files
 from mobman.results import csv_text, read_csv, write_files
-from mobman.robot import load_robot
+from mobman.robot import load_robot, robot_info
 from mobman.simulation import SIMULATE_COLUMNS, SimulationOptions, replay, simulation_columns
 from mobman.study import PLATFORMS, run_paper_study, summary_table
 from mobman.trajectories import soft_motion
@@ -87,6 +87,12 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     print(f"largest deviation from the planned motion [m, rad]: {worst}")
     print(f"largest wheel-slip residual {np.max(sim.residual):.3g} m/s")
     print(f"wrote {out / 'simulated.csv'}")
+    return 0
+
+
+def _cmd_info(args: argparse.Namespace) -> int:
+    robot = load_robot(None if args.robot == "paper" else args.robot)
+    print(robot_info(robot))
     return 0
 
 
@@ -171,6 +177,9 @@ def build_parser() -> argparse.ArgumentParser:
     simulate_p.add_argument("--saturate", action="store_true", help="clip the torques at the URDF effort limits")
     simulate_p.add_argument("--rtol", type=_positive_float, default=1e-10, help="integrator tolerance (1e-10)")
     simulate_p.set_defaults(func=_cmd_simulate)
+    info = sub.add_parser("info", help="what mobman finds in a robot: joints, wheels, masses, limits")
+    info.add_argument("robot", help="'paper', a name of example-robot-data (tiago, tiago_no_hand) or a URDF path")
+    info.set_defaults(func=_cmd_info)
     view = sub.add_parser("view", help="write a self-contained HTML animation of a result file")
     view.add_argument("result", help="a result CSV written by mobman (t, x_F, y_F, phi, theta_1, theta_2, ...)")
     view.add_argument("--out", required=True, help="the HTML file to write")

@@ -114,6 +114,48 @@ def paper_torques(robot: Robot, motion: Motion) -> TorqueResult:
     )
 
 
+def wheels_have_inertia(robot: Robot) -> bool:
+    """Do the wheel bodies carry mass or inertia? (Then only formulation (b) is exact.)"""
+    model = robot.model
+    for wheel in robot.wheels:
+        inertia = model.inertias[model.getJointId(wheel.joint)]
+        if inertia.mass > 0 or np.any(inertia.inertia != 0):
+            return True
+    return False
+
+
+def torques(robot: Robot, motion: Motion) -> TorqueResult:
+    """Wheel and joint torques for any loaded robot.
+
+    Formulation (a) when the wheels are massless (the paper's case), else
+    (b), whose wheel joints carry their inertia. With (b), ``lam`` is the
+    sideways no-slip force that Eq. (14)'s lambda stands for: the sum over
+    the wheels of the contact forces along -n(phi) (their two sideways rows
+    are redundant, so only this sum is determined).
+    """
+    if not wheels_have_inertia(robot):
+        return paper_torques(robot, motion)
+    sol = wheel_torques(robot, motion)
+    constraint, _ = paper_formulation(robot)
+    residual = (constraint.matrices(motion.q) @ motion.q_dot[..., None])[:, 0, 0]
+    phi = motion.q[:, 2]
+    normal = np.stack([-np.sin(phi), np.cos(phi)], -1)
+    sideways = -sum(np.sum(sol.lam[:, 2 * i : 2 * i + 2] * normal, axis=1) for i in range(len(robot.wheels)))
+    rate, acc, angle = _wheels(robot, motion)
+    return TorqueResult(
+        motion=motion,
+        actuators=robot.actuators,
+        tau=sol.tau,
+        lam=sideways,
+        residual=residual,
+        wheel_rate=rate,
+        wheel_acc=acc,
+        wheel_angle=angle,
+        end_effector=end_effector_positions(robot, motion.q),
+        fit_residual=sol.fit_residual,
+    )
+
+
 def wheel_torques(robot: Robot, motion: Motion) -> InverseDynamics:
     """Formulation (b): wheel joints as coordinates, no-slip rows from the URDF's wheels.
 

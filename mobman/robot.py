@@ -19,7 +19,9 @@ Two models are built:
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
@@ -29,6 +31,7 @@ from constraints import Wheel
 from mobman.description import paper_urdf
 from mobman.errors import RobotError
 from mobman.parameters import PAPER, PaperParameters
+from mobman.wheel_detection import find_drive, parse_urdf
 
 ROOT_JOINT = "root_joint"
 PAPER_ARM_JOINTS = ("joint_1", "joint_2")
@@ -60,6 +63,7 @@ class Robot:
         arm_joints: the arm's joint names, in model order.
         end_effector: name of the end-effector frame.
         params: the paper's parameters when this is the paper's robot.
+        source: where the URDF came from.
     """
 
     name: str
@@ -72,6 +76,7 @@ class Robot:
     arm_joints: tuple[str, ...]
     end_effector: str
     params: PaperParameters | None = None
+    source: str = "the paper's tables"
 
     @property
     def actuators(self) -> tuple[str, ...]:
@@ -113,12 +118,11 @@ def _build(urdf: str) -> pin.Model:
         raise RobotError(f"URDF does not load into Pinocchio: {str(exc).splitlines()[0]}") from exc
 
 
-def load_robot(params: PaperParameters = PAPER) -> Robot:
-    """The paper's robot (Tables 1 and 2), built from :func:`mobman.description.paper_urdf`.
+EXAMPLE_ROBOTS = ("tiago", "tiago_no_hand")
+"""Robots of example-robot-data that :func:`load_robot` knows by name."""
 
-    The text is identical to the committed ``urdf/paper_robot.urdf`` for the
-    default parameters (a test checks it).
-    """
+
+def _paper_robot(params: PaperParameters) -> Robot:
     urdf = paper_urdf(params)
     model = _build(urdf)
     wheel_ids = [model.getJointId(name) for name in PAPER_WHEEL_JOINTS]
@@ -138,3 +142,119 @@ def load_robot(params: PaperParameters = PAPER) -> Robot:
         end_effector=END_EFFECTOR_FRAME,
         params=params,
     )
+
+
+def _example_robot_urdf(name: str) -> tuple[str, str]:
+    import example_robot_data
+
+    try:
+        path = example_robot_data.load(name).urdf
+    except Exception as exc:  # the loader raises its own error types
+        raise RobotError(f"example-robot-data cannot load {name!r}: {exc}") from exc
+    return Path(path).read_text(encoding="utf-8"), str(path)
+
+
+def load_robot(
+    source: str | Path | None = None, *, wheels: Sequence[str] | None = None, params: PaperParameters = PAPER
+) -> Robot:
+    """Load a differential-drive mobile manipulator with a planar root joint.
+
+    Args:
+        source: None for the paper's robot (Tables 1 and 2, built from
+            :func:`mobman.description.paper_urdf`, identical to the committed
+            ``urdf/paper_robot.urdf``); a name of :data:`EXAMPLE_ROBOTS`; or a URDF file path.
+        wheels: the driven wheels' joint names (left, right), to override the search.
+        params: the paper robot's parameters (only with ``source=None``).
+
+    F, the reference point of the platform kinematics, is the root link's
+    origin; its coordinates are the first three of q. Arm joints are every
+    other revolute or prismatic joint; continuous joints that are not
+    wheels (casters) are locked.
+    """
+    if source is None:
+        return _paper_robot(params)
+    if str(source) in EXAMPLE_ROBOTS:
+        text, where = _example_robot_urdf(str(source))
+    else:
+        path = Path(source)
+        try:
+            text = path.read_text(encoding="utf-8")
+        except OSError as exc:
+            known = ", ".join(EXAMPLE_ROBOTS)
+            raise RobotError(
+                f"cannot read robot {str(source)!r}: {exc.strerror or exc} (known names: {known})"
+            ) from exc
+        where = str(path)
+    return robot_from_urdf(text, where, wheels)
+
+
+def robot_from_urdf(text: str, source: str = "URDF", wheels: Sequence[str] | None = None) -> Robot:
+    """A :class:`Robot` from URDF text (see :func:`load_robot`)."""
+    urdf = parse_urdf(text, source)
+    model = _build(text)
+    drive = find_drive(urdf, model, source, wheels)
+    if drive.passive:
+        ids = [model.getJointId(n) for n in drive.passive]
+        model = pin.buildReducedModel(model, ids, pin.neutral(model))
+    wheel_ids = [model.getJointId(n) for n in (drive.left, drive.right)]
+    reduced = pin.buildReducedModel(model, wheel_ids, pin.neutral(model))
+    arm = []
+    for jid in range(2, reduced.njoints):
+        joint = reduced.joints[jid]
+        if joint.nq != 1 or joint.nv != 1:
+            raise RobotError(
+                f"joint {reduced.names[jid]!r} has nq={joint.nq}, nv={joint.nv}: only 1-DoF revolute or prismatic "
+                "arm joints are supported"
+            )
+        arm.append(reduced.names[jid])
+    frames = [f.name for f in reduced.frames]
+    end = next((n for n in ("end_effector", "arm_tool_link", "ee_link", "tool0") if n in frames), frames[-1])
+    radius = drive.radius
+    return Robot(
+        name=urdf.robot.name,
+        urdf=text,
+        model=model,
+        reduced_model=reduced,
+        wheels=(Wheel(drive.left, radius), Wheel(drive.right, radius)),
+        track=drive.track,
+        reference_offset=-drive.axle_x,
+        arm_joints=tuple(arm),
+        end_effector=end,
+        params=None,
+        source=source,
+    )
+
+
+SINGULAR_NOTE = "  (on the axle: Eq. (3) is singular, F cannot move sideways)"
+
+
+def robot_info(robot: Robot) -> str:
+    """A plain-text report: wheels (radius, track, reference point), masses, joints with their limits."""
+    model = robot.model
+    mass = sum(inertia.mass for inertia in model.inertias)
+    lines = [
+        f"robot {robot.name} (from {robot.source})",
+        f"total mass {mass:.3f} kg; planar root joint {ROOT_JOINT!r}: q[0:3] = x, y, phi of the root link's origin F",
+        f"driven wheels: left {robot.wheels[0].joint!r}, right {robot.wheels[1].joint!r}; "
+        f"radius {robot.wheels[0].radius * 1000:.1f} mm, track {robot.track * 1000:.1f} mm",
+        f"reference point F: the root link's origin, {robot.reference_offset * 1000 + 0.0:.1f} mm ahead of the "
+        "wheel axle" + (SINGULAR_NOTE if abs(robot.reference_offset) < 1e-9 else ""),
+        f"{'joint':<28} {'type':<14} {'mass [kg]':>10} {'effort limit':>13} {'velocity limit':>15}",
+    ]
+    for jid in range(1, model.njoints):
+        joint = model.joints[jid]
+        name = model.names[jid]
+        role = "wheel" if name in (w.joint for w in robot.wheels) else ("root" if name == ROOT_JOINT else "actuated")
+        kind = joint.shortname().replace("JointModel", "")
+        if role == "root":
+            effort = velocity = "-"
+        else:
+            effort = f"{model.effortLimit[joint.idx_v]:g}"
+            velocity = f"{model.velocityLimit[joint.idx_v]:g}"
+        lines.append(
+            f"{name:<28} {kind + ' ' + role:<14} {model.inertias[jid].mass:>10.3f} {effort:>13} {velocity:>15}"
+        )
+    lines.append(f"actuators ({len(robot.actuators)}): {', '.join(robot.actuators)}")
+    lines.append("casters and passive continuous joints are locked (ignored, as in the paper); the platform stays on")
+    lines.append("flat ground: no tipping and no vertical wheel loads are modelled; gravity acts on the arm")
+    return "\n".join(lines)

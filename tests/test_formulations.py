@@ -101,7 +101,7 @@ def test_power_balance_on_feasible_motion(robot, joint):
 def test_power_balance_with_wheel_inertia():
     """Formulation (b) with 3 kg wheels: power = d/dt (T of Eq. (12) + the wheels' own kinetic energy)."""
     mass, r, b, l_g = 3.0, 0.2, 0.6, 0.5
-    heavy = load_robot(PaperParameters(wheel_mass=mass))
+    heavy = load_robot(params=PaperParameters(wheel_mass=mass))
     i_axle = mass * r**2 / 2
     i_diam = mass * (3 * r**2 + 0.06**2) / 12  # WHEEL_WIDTH = 0.06 m in the URDF
     sym = derive()

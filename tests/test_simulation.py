@@ -45,7 +45,7 @@ def _planned(robot, kind: str):
 
 
 def test_kkt_and_reduced_forward_dynamics_agree(robot, rng):
-    for model_robot in (robot, load_robot(PaperParameters(wheel_mass=2.0))):
+    for model_robot in (robot, load_robot(params=PaperParameters(wheel_mass=2.0))):
         model, data = model_robot.model, model_robot.model.createData()
         c = RollingWheelConstraint(model, model_robot.wheels)
         e = JointActuation(model, model_robot.actuators).matrix(np.zeros(model.nq))

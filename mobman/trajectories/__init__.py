@@ -4,6 +4,7 @@ from mobman.trajectories.platform import (
     HeadingFromConstraint,
     PlatformMotion,
     PolynomialPlatform,
+    Unicycle,
     feasible_paper_platform,
     published_platform,
 )
@@ -16,6 +17,7 @@ __all__ = [
     "PolynomialPlatform",
     "PolynomialTrajectory",
     "SoftMotion",
+    "Unicycle",
     "feasible_paper_platform",
     "poly3",
     "poly5",

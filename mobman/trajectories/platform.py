@@ -133,3 +133,59 @@ class HeadingFromConstraint(PlatformMotion):
 def feasible_paper_platform(l_G: float, t_span: tuple[float, float]) -> HeadingFromConstraint:
     """The published path of F (x_F = y_F = 0.1 t) with phi from Eq. (1), phi(0) = 0."""
     return HeadingFromConstraint([0.0, 0.1], [0.0, 0.1], l_G, t_span, 0.0)
+
+
+class Unicycle(PlatformMotion):
+    """Forward speed u(t) of the axle midpoint and turn rate w(t), integrated: feasible by construction.
+
+    F lies l_G ahead of the axle midpoint, so v_F = u e(phi) + l_G w n(phi);
+    phi = phi0 + integral of w (exact), x and y by DOP853 quadrature, and the
+    derivatives from those formulas.
+
+    Args:
+        speed, turn_rate: polynomial coefficients in t [m/s, rad/s, ...], lowest order first.
+        l_G: distance of F ahead of the axle midpoint [m] (0 allowed).
+        t_span: (t0, tf) [s]; pose0: (x_F, y_F, phi) at t0.
+    """
+
+    def __init__(
+        self,
+        speed: Sequence[float],
+        turn_rate: Sequence[float],
+        l_G: float,
+        t_span: tuple[float, float],
+        pose0: tuple[float, float, float] = (0.0, 0.0, 0.0),
+    ) -> None:
+        t0, tf = (float(v) for v in t_span)
+        if not (np.isfinite(t0) and np.isfinite(tf) and tf > t0):
+            raise TrajectoryError(f"t_span must be increasing and finite, got {t_span}")
+        polys = PolynomialPlatform(speed, turn_rate, [0.0]).polys
+        self.u, self.w = polys[0], polys[1]
+        self.l_G, self.t0, self.tf = float(l_G), t0, tf
+        x0, y0, phi0 = (float(v) for v in pose0)
+        self.heading = self.w.integ(1, lbnd=t0, k=phi0)
+
+        def rate(t: float, xy: NDArray[np.float64]) -> NDArray[np.float64]:
+            phi, u, w = self.heading(t), self.u(t), self.w(t)
+            return np.array(
+                [u * np.cos(phi) - self.l_G * w * np.sin(phi), u * np.sin(phi) + self.l_G * w * np.cos(phi)]
+            )
+
+        sol = solve_ivp(rate, (t0, tf), [x0, y0], method="DOP853", dense_output=True,
+                        rtol=INTEGRATION_TOLERANCE, atol=INTEGRATION_TOLERANCE)  # fmt: skip
+        if not sol.success:
+            raise TrajectoryError(f"unicycle integration failed: {sol.message}")
+        self._xy = sol.sol
+
+    def at(self, t: ArrayLike) -> PlatformState:
+        tt = _times(t)
+        if np.any(tt < self.t0 - 1e-12) or np.any(tt > self.tf + 1e-12):
+            raise TrajectoryError(f"the unicycle was integrated over [{self.t0}, {self.tf}] s")
+        phi, u, w = self.heading(tt), self.u(tt), self.w(tt)
+        ud, wd = self.u.deriv(1)(tt), self.w.deriv(1)(tt)
+        c, s, lg = np.cos(phi), np.sin(phi), self.l_G
+        x, y = self._xy(np.clip(tt, self.t0, self.tf))
+        xd, yd = u * c - lg * w * s, u * s + lg * w * c
+        xdd = ud * c - u * w * s - lg * (wd * s + w * w * c)
+        ydd = ud * s + u * w * c + lg * (wd * c - w * w * s)
+        return np.stack([x, y, phi], -1), np.stack([xd, yd, w], -1), np.stack([xdd, ydd, wd], -1)

@@ -1,0 +1,123 @@
+"""Other robots: TIAGo from example-robot-data, URDF files, wheel detection, gravity, errors."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from mobman import RobotError, load_robot, sample_motion, soft_motion, time_grid
+from mobman.cli import main
+from mobman.dynamics import torques, wheels_have_inertia
+from mobman.trajectories import Unicycle
+
+POWER_RTOL = 1e-6
+
+
+@pytest.fixture(scope="module")
+def tiago():
+    return load_robot("tiago_no_hand")
+
+
+def test_tiago_loads_with_its_base_mass_and_wheels(tiago):
+    full = load_robot("tiago")
+    assert sum(i.mass for i in full.model.inertias) == pytest.approx(65.894067, abs=1e-6)  # base moves with it
+    assert tiago.wheels[0].joint == "wheel_left_joint" and tiago.wheels[1].joint == "wheel_right_joint"
+    assert tiago.wheels[0].radius == pytest.approx(0.0985, abs=1e-4)
+    assert tiago.track == pytest.approx(0.4044, abs=1e-4)
+    assert tiago.reference_offset == pytest.approx(0.0, abs=1e-12)
+    assert "arm_7_joint" in tiago.arm_joints and "torso_lift_joint" in tiago.arm_joints
+    assert wheels_have_inertia(tiago)
+
+
+def test_paper_urdf_file_loads_like_the_bundled_robot(robot):
+    from mobman.description import DEFAULT_PATH
+
+    loaded = load_robot(DEFAULT_PATH)
+    assert loaded.wheels == robot.wheels
+    assert loaded.track == pytest.approx(0.6, abs=1e-12)
+    assert loaded.reference_offset == pytest.approx(0.5, abs=1e-12)
+    assert loaded.arm_joints == ("joint_1", "joint_2")
+
+
+def _arc(robot, duration=3.0):
+    n = len(robot.arm_joints)
+    arm = soft_motion(np.zeros(n), np.linspace(0.05, 0.4, n), jmax=2.0, amax=1.0, vmax=0.5)
+    platform = Unicycle([0.0, 0.3, -0.05], [0.0, 0.2], robot.reference_offset, (0.0, duration))
+    return platform, arm
+
+
+def test_tiago_power_balance_with_gravity(tiago):
+    """sum tau * rate = d/dt (kinetic + potential energy), energies from Pinocchio's own energy functions."""
+    platform, arm = _arc(tiago)
+    t = np.linspace(0.2, 2.8, 40)
+    h = 1e-5
+    res = torques(tiago, sample_motion(platform, arm, t))
+    assert np.max(np.abs(res.residual)) < 1e-12
+
+    def energy(times):
+        m = sample_motion(platform, arm, times)
+        r = torques(tiago, m)
+        q, v, _ = tiago.full_state(m.q, m.q_dot, m.q_ddot, r.wheel_angle, r.wheel_rate, r.wheel_acc)
+        data = tiago.model.createData()
+        return np.array([pin.computeKineticEnergy(tiago.model, data, qi, vi)
+                         + pin.computePotentialEnergy(tiago.model, data, qi) for qi, vi in zip(q, v)])  # fmt: skip
+
+    rates = np.hstack([res.wheel_rate, res.motion.q_dot[:, 3:]])
+    power = np.sum(res.tau * rates, axis=1)
+    d_energy = (energy(t + h) - energy(t - h)) / (2 * h)
+    np.testing.assert_allclose(power, d_energy, atol=POWER_RTOL * np.max(np.abs(power)))
+    # Gravity is in the hub torques: the torso lift holds up what it carries.
+    torso = tiago.actuators.index("torso_lift_joint")
+    assert np.min(res.tau[:, torso]) > 100.0
+
+
+def test_wheel_contact_points_do_not_slip(tiago):
+    platform, arm = _arc(tiago)
+    m = sample_motion(platform, arm, time_grid(3.0, 0.1))
+    res = torques(tiago, m)
+    q, v, _ = tiago.full_state(m.q, m.q_dot, m.q_ddot, res.wheel_angle, res.wheel_rate, res.wheel_acc)
+    data = tiago.model.createData()
+    for qi, vi in zip(q, v):
+        pin.forwardKinematics(tiago.model, data, qi, vi)
+        for wheel in tiago.wheels:
+            vel = pin.getVelocity(tiago.model, data, tiago.model.getJointId(wheel.joint), pin.LOCAL_WORLD_ALIGNED)
+            contact = vel.linear + np.cross(vel.angular, [0.0, 0.0, -wheel.radius])
+            assert np.max(np.abs(contact[:2])) < 1e-12
+
+
+WHEELLESS = '<robot name="box"><link name="base"><inertial><mass value="1"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link></robot>'  # noqa: E501
+
+
+@pytest.mark.parametrize(
+    "content, wheels, message",
+    [
+        ("<robot", None, "does not parse as URDF"),
+        ("<robot><link/></robot>", None, "lacks its 'name' attribute"),
+        (WHEELLESS, None, "has 0 driven wheels"),
+        (WHEELLESS, ("left", "right"), "has no joint named 'left'"),
+        (WHEELLESS, ("only_one",), "name exactly two driven wheels"),
+    ],
+)
+def test_bad_robots_are_named(tmp_path, content, wheels, message):
+    path = tmp_path / "robot.urdf"
+    path.write_text(content)
+    with pytest.raises(RobotError, match=message):
+        load_robot(path, wheels=wheels)
+
+
+def test_unknown_robot_name(capsys):
+    assert main(["info", "tiagoo"]) == 2
+    err = capsys.readouterr().err
+    assert "cannot read robot 'tiagoo'" in err and "known names: tiago, tiago_no_hand" in err and err.count("\n") == 1
+
+
+def test_info_reports_wheels_masses_and_limits(capsys):
+    assert main(["info", "tiago_no_hand"]) == 0
+    out = capsys.readouterr().out
+    assert "radius 98.5 mm, track 404.4 mm" in out
+    assert "Eq. (3) is singular" in out  # TIAGo's root frame is on the wheel axle
+    assert "arm_1_joint" in out and "39" in out  # effort limit of arm_1
+    assert "total mass 64.962 kg" in out
+    assert main(["info", "paper"]) == 0
+    assert "500.0 mm ahead of the wheel axle" in capsys.readouterr().out
