@@ -92,19 +92,16 @@ def end_effector_positions(robot: Robot, q: NDArray[np.float64]) -> NDArray[np.f
     return out
 
 
-def paper_torques(robot: Robot, motion: Motion) -> TorqueResult:
-    """Formulation (a): Eq. (14) in the paper's coordinates."""
-    constraint, actuation = paper_formulation(robot)
-    sol: InverseDynamics = inverse_dynamics(
-        robot.reduced_model, constraint, actuation, motion.q, motion.q_dot, motion.q_ddot
-    )
+def _result(robot: Robot, motion: Motion, sol: InverseDynamics, lam: NDArray[np.float64], wheels) -> TorqueResult:
+    """A TorqueResult with the Eq. (11) residual and the end-effector positions of ``motion``."""
+    constraint, _ = paper_formulation(robot)
     residual = (constraint.matrices(motion.q) @ motion.q_dot[..., None])[:, 0, 0]
-    rate, acc, angle = _wheels(robot, motion)
+    rate, acc, angle = wheels
     return TorqueResult(
         motion=motion,
         actuators=robot.actuators,
         tau=sol.tau,
-        lam=sol.lam[:, 0],
+        lam=lam,
         residual=residual,
         wheel_rate=rate,
         wheel_acc=acc,
@@ -112,6 +109,13 @@ def paper_torques(robot: Robot, motion: Motion) -> TorqueResult:
         end_effector=end_effector_positions(robot, motion.q),
         fit_residual=sol.fit_residual,
     )
+
+
+def paper_torques(robot: Robot, motion: Motion) -> TorqueResult:
+    """Formulation (a): Eq. (14) in the paper's coordinates."""
+    constraint, actuation = paper_formulation(robot)
+    sol = inverse_dynamics(robot.reduced_model, constraint, actuation, motion.q, motion.q_dot, motion.q_ddot)
+    return _result(robot, motion, sol, sol.lam[:, 0], _wheels(robot, motion))
 
 
 def wheels_have_inertia(robot: Robot) -> bool:
@@ -135,35 +139,24 @@ def torques(robot: Robot, motion: Motion) -> TorqueResult:
     """
     if not wheels_have_inertia(robot):
         return paper_torques(robot, motion)
-    sol = wheel_torques(robot, motion)
-    constraint, _ = paper_formulation(robot)
-    residual = (constraint.matrices(motion.q) @ motion.q_dot[..., None])[:, 0, 0]
+    wheels = _wheels(robot, motion)
+    sol = wheel_torques(robot, motion, wheels)
     phi = motion.q[:, 2]
     normal = np.stack([-np.sin(phi), np.cos(phi)], -1)
     sideways = -sum(np.sum(sol.lam[:, 2 * i : 2 * i + 2] * normal, axis=1) for i in range(len(robot.wheels)))
-    rate, acc, angle = _wheels(robot, motion)
-    return TorqueResult(
-        motion=motion,
-        actuators=robot.actuators,
-        tau=sol.tau,
-        lam=sideways,
-        residual=residual,
-        wheel_rate=rate,
-        wheel_acc=acc,
-        wheel_angle=angle,
-        end_effector=end_effector_positions(robot, motion.q),
-        fit_residual=sol.fit_residual,
-    )
+    return _result(robot, motion, sol, np.asarray(sideways, dtype=float), wheels)
 
 
-def wheel_torques(robot: Robot, motion: Motion) -> InverseDynamics:
+def wheel_torques(
+    robot: Robot, motion: Motion, wheels: tuple[NDArray[np.float64], ...] | None = None
+) -> InverseDynamics:
     """Formulation (b): wheel joints as coordinates, no-slip rows from the URDF's wheels.
 
     The wheel states come from the rolling rates of the motion. Returns the
     constraint layer's result; ``tau`` columns follow ``robot.actuators``,
     ``lam`` has two rows per wheel (world x and y of the contact force).
     """
-    rate, acc, angle = _wheels(robot, motion)
+    rate, acc, angle = _wheels(robot, motion) if wheels is None else wheels
     q, v, a = robot.full_state(motion.q, motion.q_dot, motion.q_ddot, angle, rate, acc)
     constraint = RollingWheelConstraint(robot.model, robot.wheels)
     actuation = JointActuation(robot.model, robot.actuators)
