@@ -106,3 +106,21 @@ def test_view_bad_files_fail_cleanly(tmp_path, content, message):
 def test_view_missing_file(tmp_path, capsys):
     assert main(["view", str(tmp_path / "nope.csv"), "--out", str(tmp_path / "o.html")]) == 2
     assert "cannot read" in capsys.readouterr().err
+
+
+def _meshcat_servers() -> int:
+    count = 0
+    for entry in Path("/proc").iterdir():
+        if entry.name.isdigit():
+            try:
+                if b"meshcat" in (entry / "cmdline").read_bytes():
+                    count += 1
+            except OSError:
+                continue
+    return count
+
+
+def test_no_meshcat_server_is_left_running(paper_dir, tmp_path):
+    before = _meshcat_servers()
+    assert main(["view", str(paper_dir / "poly7.csv"), "--out", str(tmp_path / "v.html")]) == 0
+    assert _meshcat_servers() == before

@@ -132,3 +132,11 @@ def test_simulate_command_bad_file(tmp_path, capsys):
     assert main(["simulate", str(bad), "--out", str(tmp_path / "o")]) == 2
     assert "lacks the column(s) y_F" in capsys.readouterr().err
     assert not (tmp_path / "o").exists()
+
+
+def test_progress_bar_only_when_asked_or_on_a_terminal(robot, capsys):
+    t = np.linspace(0.0, 0.5, 6)
+    simulate(robot, lambda _t: np.zeros(4), t, np.zeros(5), np.ones(4), options=SimulationOptions(progress=True))
+    assert "simulating" in capsys.readouterr().err
+    simulate(robot, lambda _t: np.zeros(4), t, np.zeros(5), np.ones(4))  # stderr is not a terminal under pytest
+    assert "simulating" not in capsys.readouterr().err
