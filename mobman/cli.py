@@ -16,11 +16,14 @@ from pathlib import Path
 
 import numpy as np
 
-from mobman.errors import MobmanError, MobmanWarning
+from mobman.dynamics import torques
+from mobman.errors import MobmanError, MobmanWarning, SlipError
+from mobman.limits import check_limits, limits_table
 from mobman.motion import time_grid
 from mobman.report import paper_files
-from mobman.results import csv_text, read_csv, write_files
+from mobman.results import csv_text, read_csv, result_columns, write_files
 from mobman.robot import load_robot, robot_info
+from mobman.scenario import load_scenario
 from mobman.simulation import SIMULATE_COLUMNS, SimulationOptions, replay, simulation_columns
 from mobman.study import PLATFORMS, run_paper_study, summary_table
 from mobman.trajectories import soft_motion
@@ -87,6 +90,40 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     print(f"largest deviation from the planned motion [m, rad]: {worst}")
     print(f"largest wheel-slip residual {np.max(sim.residual):.3g} m/s")
     print(f"wrote {out / 'simulated.csv'}")
+    return 0
+
+
+def _cmd_torques(args: argparse.Namespace) -> int:
+    scenario = load_scenario(args.scenario)
+    robot = scenario.robot
+    result = torques(robot, scenario.motion())
+    checks = check_limits(robot, result)
+    residual, at = result.max_residual
+    slips = residual > scenario.slip_tolerance
+    if args.strict:
+        bad = [c for c in checks if c.exceeded]
+        if bad:
+            c = bad[0]
+            what = (f"torque {c.peak_torque:.4g} > {c.effort_limit:.4g} at t={c.torque_time:.2f} s"
+                    if c.torque_margin < 0 else
+                    f"speed {c.peak_speed:.4g} > {c.velocity_limit:.4g} at t={c.speed_time:.2f} s")  # fmt: skip
+            raise MobmanError(f"{c.name} exceeds its URDF limit: {what} (--strict)")
+        if slips:
+            raise SlipError(
+                f"the motion violates the no-slip constraint by {residual:.4g} m/s at t={at:.2f} s "
+                f"(tolerance {scenario.slip_tolerance:g} m/s, --strict)"
+            )
+    joints = None if robot.params is not None else robot.arm_joints
+    table = limits_table(checks)
+    out = Path(args.out)
+    files = {out / "result.csv": csv_text(result_columns(result, joints)), out / "summary.txt": table + "\n"}
+    write_files(files)
+    print(f"mobman torques: {robot.name}, {len(result.motion.t)} samples over {result.motion.t[-1]:g} s")
+    print(table)
+    if slips:
+        print(f"warning: the motion violates the no-slip constraint by {residual:.4g} m/s at t={at:.2f} s",
+              file=sys.stderr)  # fmt: skip
+    print(f"wrote {', '.join(str(p) for p in files)}")
     return 0
 
 
@@ -177,6 +214,11 @@ def build_parser() -> argparse.ArgumentParser:
     simulate_p.add_argument("--saturate", action="store_true", help="clip the torques at the URDF effort limits")
     simulate_p.add_argument("--rtol", type=_positive_float, default=1e-10, help="integrator tolerance (1e-10)")
     simulate_p.set_defaults(func=_cmd_simulate)
+    torq = sub.add_parser("torques", help="wheel and joint torques of a scenario file (TOML)")
+    torq.add_argument("scenario", help="the scenario file")
+    torq.add_argument("--out", required=True, help="output directory (result.csv, summary.txt)")
+    torq.add_argument("--strict", action="store_true", help="exceeded limits or slip are errors")
+    torq.set_defaults(func=_cmd_torques)
     info = sub.add_parser("info", help="what mobman finds in a robot: joints, wheels, masses, limits")
     info.add_argument("robot", help="'paper', a name of example-robot-data (tiago, tiago_no_hand) or a URDF path")
     info.set_defaults(func=_cmd_info)

@@ -31,24 +31,32 @@ from mobman.errors import MobmanError, OutputError
 COORDINATES = ("x_F", "y_F", "phi")
 
 
-def coordinate_names(n_arm: int) -> tuple[str, ...]:
-    """x_F, y_F, phi, theta_1, ..., theta_n."""
-    return (*COORDINATES, *(f"theta_{i + 1}" for i in range(n_arm)))
+def coordinate_names(n_arm: int, joints: tuple[str, ...] | None = None) -> tuple[str, ...]:
+    """x_F, y_F, phi, then theta_1, ..., theta_n (the paper's names) or the URDF's joint names."""
+    arm = joints if joints is not None else tuple(f"theta_{i + 1}" for i in range(n_arm))
+    return (*COORDINATES, *arm)
 
 
-def result_columns(result: TorqueResult) -> dict[str, NDArray[np.float64]]:
-    """The result as named columns, in file order."""
+def result_columns(result: TorqueResult, joints: tuple[str, ...] | None = None) -> dict[str, NDArray[np.float64]]:
+    """The result as named columns, in file order.
+
+    ``joints``: the arm coordinates' names; None gives the paper's theta_i and tau_i (the contract of
+    ``mobman paper``), a robot's joint names give ``<joint>``, ``<joint>_dot``... and ``tau_<joint>``.
+    """
     m = result.motion
     n_arm = m.joint_jerk.shape[1]
+    names = coordinate_names(n_arm, joints)
+    arm = names[3:]
+    torques = [f"tau_{k + 1}" for k in range(n_arm)] if joints is None else [f"tau_{j}" for j in joints]
     cols: dict[str, NDArray[np.float64]] = {"t": m.t}
-    for i, name in enumerate(coordinate_names(n_arm)):
+    for i, name in enumerate(names):
         cols[name] = m.q[:, i]
         cols[f"{name}_dot"] = m.q_dot[:, i]
         cols[f"{name}_ddot"] = m.q_ddot[:, i]
-    for i in range(n_arm):
-        cols[f"theta_{i + 1}_dddot"] = m.joint_jerk[:, i]
+    for i, name in enumerate(arm):
+        cols[f"{name}_dddot"] = m.joint_jerk[:, i]
     cols["theta_l_dot"], cols["theta_r_dot"] = result.wheel_rate.T
-    for i, name in enumerate(("tau_l", "tau_r", *(f"tau_{k + 1}" for k in range(n_arm)))):
+    for i, name in enumerate(("tau_l", "tau_r", *torques)):
         cols[name] = result.tau[:, i]
     cols["lambda"] = result.lam
     cols["residual"] = result.residual

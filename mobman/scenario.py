@@ -1,0 +1,245 @@
+"""Scenario files (TOML): a robot, a time grid, a platform motion and each joint's motion.
+
+```toml
+robot = "tiago_no_hand"          # "paper", a name of example-robot-data, or a URDF path
+[time]
+duration = 4.0                   # [s]
+dt = 0.02                        # [s]
+[platform]
+type = "unicycle"                # "polynomial" | "unicycle" | "path"
+speed = [0.0, 0.3]               # unicycle: forward speed coefficients in t [m/s, m/s^2, ...]
+turn_rate = [0.2]                # unicycle: turn-rate coefficients [rad/s, ...]
+[joints.arm_1_joint]
+type = "soft_motion"             # "soft_motion" | "poly7" | "poly5" | "poly3" | "hold"
+start = 0.0
+goal = 0.5
+jmax = 2.0
+amax = 1.0
+vmax = 0.5
+[check]
+slip_tolerance = 1e-9            # [m/s]
+```
+
+Polynomial platforms give x, y, phi coefficients; "path" gives x, y and
+``phi0`` (heading integrated from Eq. (1)). Polynomial joints give
+``start``/``goal`` lists of boundary values and optionally ``t0``/``tf``.
+Joints not listed hold their ``start`` (0). Values are data: nothing is
+evaluated. Every error names the key and the value, and a misspelt key gets
+a suggestion.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from mobman.errors import MobmanError
+from mobman.motion import Motion, sample_motion, time_grid
+from mobman.robot import Robot, load_robot
+from mobman.trajectories import (
+    HeadingFromConstraint,
+    PlatformMotion,
+    PolynomialPlatform,
+    Unicycle,
+    poly3,
+    poly5,
+    poly7,
+    soft_motion,
+)
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover - Python 3.10
+    import tomli as tomllib
+
+
+class ScenarioError(MobmanError, ValueError):
+    """A scenario file cannot be used; the message names the key and the value."""
+
+
+TOP_KEYS = {"robot", "wheels", "time", "platform", "joints", "check"}
+TIME_KEYS = {"duration", "dt"}
+PLATFORM_KEYS = {
+    "polynomial": {"type", "x", "y", "phi"},
+    "unicycle": {"type", "speed", "turn_rate", "start"},
+    "path": {"type", "x", "y", "phi0"},
+}
+JOINT_KEYS = {
+    "soft_motion": {"type", "start", "goal", "jmax", "amax", "vmax", "v0", "a0", "vf", "af"},
+    "poly7": {"type", "start", "goal", "t0", "tf"},
+    "poly5": {"type", "start", "goal", "t0", "tf"},
+    "poly3": {"type", "start", "goal", "t0", "tf"},
+    "hold": {"type", "value"},
+}
+CHECK_KEYS = {"slip_tolerance"}
+
+
+def _check_keys(table: dict[str, Any], allowed: set[str], where: str) -> None:
+    for key in table:
+        if key not in allowed:
+            close = difflib.get_close_matches(key, sorted(allowed), n=1)
+            hint = f"; did you mean {close[0]!r}?" if close else f"; expected one of {', '.join(sorted(allowed))}"
+            raise ScenarioError(f"unknown key {where}{key!r}{hint}")
+
+
+def _table(value: Any, where: str) -> dict[str, Any]:
+    if not isinstance(value, dict):
+        raise ScenarioError(f"{where} must be a table, got {type(value).__name__} {value!r}")
+    return value
+
+
+def _number(value: Any, where: str, positive: bool = False) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ScenarioError(f"{where} must be a number, got {type(value).__name__} {value!r}")
+    if not math.isfinite(value):
+        raise ScenarioError(f"{where} must be finite, got {value!r}")
+    if positive and not value > 0:
+        raise ScenarioError(f"{where} must be positive, got {value!r}")
+    return float(value)
+
+
+def _numbers(value: Any, where: str) -> list[float]:
+    if not isinstance(value, list) or not value:
+        raise ScenarioError(f"{where} must be a non-empty list of numbers, got {value!r}")
+    return [_number(v, f"{where}[{i}]") for i, v in enumerate(value)]
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A parsed scenario: the robot, the time grid, the platform and the joints' trajectories."""
+
+    robot: Robot
+    t: NDArray[np.float64]
+    platform: PlatformMotion
+    joints: tuple[Any, ...]
+    slip_tolerance: float
+    source: str
+
+    def motion(self) -> Motion:
+        return sample_motion(self.platform, _JointSet(self.joints), self.t)
+
+
+class _JointSet:
+    """Single-axis trajectories side by side, as one ``at(t)``."""
+
+    def __init__(self, parts: tuple[Any, ...]) -> None:
+        self.parts = parts
+
+    def at(self, t: ArrayLike) -> tuple[NDArray[np.float64], ...]:
+        samples = [part.at(t) for part in self.parts]
+        return tuple(np.hstack([s[k] for s in samples]) for k in range(4))
+
+
+class _Hold:
+    def __init__(self, value: float) -> None:
+        self.value = value
+
+    def at(self, t: ArrayLike) -> tuple[NDArray[np.float64], ...]:
+        n = len(np.atleast_1d(t))
+        return (np.full((n, 1), self.value), *(np.zeros((n, 1)) for _ in range(3)))
+
+
+def _platform(spec: dict[str, Any], robot: Robot, duration: float) -> PlatformMotion:
+    kind = spec.get("type")
+    if kind not in PLATFORM_KEYS:
+        close = difflib.get_close_matches(str(kind), sorted(PLATFORM_KEYS), n=1)
+        hint = f"; did you mean {close[0]!r}?" if close else ""
+        raise ScenarioError(f"platform.type must be one of {', '.join(sorted(PLATFORM_KEYS))}, got {kind!r}{hint}")
+    _check_keys(spec, PLATFORM_KEYS[kind], "platform.")
+    span = (0.0, duration)
+    if kind == "polynomial":
+        return PolynomialPlatform(*(_numbers(spec.get(k, [0.0]), f"platform.{k}") for k in ("x", "y", "phi")))
+    if kind == "unicycle":
+        start = _numbers(spec.get("start", [0.0, 0.0, 0.0]), "platform.start")
+        if len(start) != 3:
+            raise ScenarioError(f"platform.start must be [x, y, phi], got {start}")
+        speed = _numbers(spec.get("speed", [0.0]), "platform.speed")
+        turn = _numbers(spec.get("turn_rate", [0.0]), "platform.turn_rate")
+        return Unicycle(speed, turn, robot.reference_offset, span, (start[0], start[1], start[2]))
+    x, y = _numbers(spec.get("x", [0.0]), "platform.x"), _numbers(spec.get("y", [0.0]), "platform.y")
+    return HeadingFromConstraint(x, y, robot.reference_offset, span, _number(spec.get("phi0", 0.0), "platform.phi0"))
+
+
+def _joint(name: str, spec: dict[str, Any], duration: float) -> Any:
+    where = f"joints.{name}."
+    kind = spec.get("type", "hold")
+    if kind not in JOINT_KEYS:
+        close = difflib.get_close_matches(str(kind), sorted(JOINT_KEYS), n=1)
+        hint = f"; did you mean {close[0]!r}?" if close else ""
+        raise ScenarioError(f"{where}type must be one of {', '.join(sorted(JOINT_KEYS))}, got {kind!r}{hint}")
+    _check_keys(spec, JOINT_KEYS[kind], where)
+    if kind == "hold":
+        return _Hold(_number(spec.get("value", 0.0), where + "value"))
+    if kind == "soft_motion":
+        for key in ("goal", "jmax", "amax", "vmax"):
+            if key not in spec:
+                raise ScenarioError(f"{where}{key} is missing")
+        args = {k: _number(spec[k], where + k, positive=k in ("jmax", "amax", "vmax")) for k in spec if k != "type"}
+        return soft_motion(
+            args.get("start", 0.0), args["goal"], jmax=args["jmax"], amax=args["amax"], vmax=args["vmax"],
+            v0=args.get("v0", 0.0), a0=args.get("a0", 0.0), vf=args.get("vf", 0.0), af=args.get("af", 0.0),
+        )  # fmt: skip
+    order = {"poly7": 4, "poly5": 3, "poly3": 2}[kind]
+    bounds = []
+    for key in ("start", "goal"):
+        values = _numbers(spec.get(key, [0.0]), where + key)
+        if len(values) > order:
+            raise ScenarioError(f"{where}{key} gives {len(values)} values; {kind} takes at most {order}")
+        bounds.append(tuple(values + [0.0] * (order - len(values))))
+    t0 = _number(spec.get("t0", 0.0), where + "t0")
+    tf = _number(spec.get("tf", duration), where + "tf")
+    return {"poly7": poly7, "poly5": poly5, "poly3": poly3}[kind](t0, tf, bounds[0], bounds[1])
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    """Parse and check a scenario file; every problem is a :class:`ScenarioError` (or another MobmanError)."""
+    path = Path(path)
+    try:
+        raw = path.read_bytes()
+    except OSError as exc:
+        raise ScenarioError(f"cannot read scenario {path}: {exc.strerror or exc}") from exc
+    try:
+        data = tomllib.loads(raw.decode("utf-8"))
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        raise ScenarioError(f"{path} is not valid TOML: {exc}") from exc
+    _check_keys(data, TOP_KEYS, "")
+    robot_name = data.get("robot", "paper")
+    if not isinstance(robot_name, str):
+        raise ScenarioError(f"robot must be a string (a name or a URDF path), got {robot_name!r}")
+    wheels = data.get("wheels")
+    if wheels is not None and (not isinstance(wheels, list) or not all(isinstance(w, str) for w in wheels)):
+        raise ScenarioError(f"wheels must be a list of two joint names, got {wheels!r}")
+    if robot_name == "paper":
+        robot = load_robot()
+    else:
+        candidate = (path.parent / robot_name) if robot_name.endswith(".urdf") else robot_name
+        robot = load_robot(candidate, wheels=wheels)
+    time_spec = _table(data.get("time", {}), "time")
+    _check_keys(time_spec, TIME_KEYS, "time.")
+    if "duration" not in time_spec:
+        raise ScenarioError("time.duration is missing")
+    duration = _number(time_spec["duration"], "time.duration", positive=True)
+    dt = _number(time_spec.get("dt", 0.01), "time.dt", positive=True)
+    t = time_grid(duration, dt)
+    platform = _platform(_table(data.get("platform", {"type": "polynomial"}), "platform"), robot, duration)
+    joint_specs = _table(data.get("joints", {}), "joints")
+    for name in joint_specs:
+        if name not in robot.arm_joints:
+            close = difflib.get_close_matches(name, robot.arm_joints, n=1)
+            hint = f"; did you mean {close[0]!r}?" if close else ""
+            raise ScenarioError(f"joints.{name}: {robot.name} has no actuated joint {name!r}{hint}")
+    joints = tuple(
+        _joint(name, _table(joint_specs[name], f"joints.{name}"), duration) if name in joint_specs else _Hold(0.0)
+        for name in robot.arm_joints
+    )
+    check = _table(data.get("check", {}), "check")
+    _check_keys(check, CHECK_KEYS, "check.")
+    tolerance = _number(check.get("slip_tolerance", 1e-9), "check.slip_tolerance", positive=True)
+    return Scenario(robot, t, platform, joints, tolerance, str(path))

@@ -1,0 +1,226 @@
+"""Scenario files and mobman torques: the examples, limits, --strict, clean errors, a fuzz test."""
+
+from __future__ import annotations
+
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from mobman.cli import main
+from mobman.dynamics import torques
+from mobman.errors import MobmanError
+from mobman.limits import check_limits
+from mobman.results import read_csv
+from mobman.scenario import ScenarioError, load_scenario
+from mobman.study import run_paper_study
+
+EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
+POWER_RTOL = 1e-6
+
+
+def test_paper_scenario_gives_the_paper_numbers():
+    scenario = load_scenario(EXAMPLES / "paper.toml")
+    result = torques(scenario.robot, scenario.motion())
+    study = run_paper_study(dt=0.01, platform="feasible")
+    np.testing.assert_allclose(result.tau, study.results["soft_motion"].tau, atol=1e-12)
+
+
+def test_tiago_arc_balances_power_with_gravity_and_does_not_slip():
+    scenario = load_scenario(EXAMPLES / "tiago_arc.toml")
+    robot = scenario.robot
+    t = scenario.t[5:-5:4]
+    h = 1e-5
+
+    def sample(times):
+        from mobman.motion import sample_motion
+        from mobman.scenario import _JointSet
+
+        return torques(robot, sample_motion(scenario.platform, _JointSet(scenario.joints), times))
+
+    def energy(times):
+        r = sample(times)
+        q, v, _ = robot.full_state(r.motion.q, r.motion.q_dot, r.motion.q_ddot, r.wheel_angle, r.wheel_rate,
+                                   r.wheel_acc)  # fmt: skip
+        data = robot.model.createData()
+        return np.array([pin.computeKineticEnergy(robot.model, data, a, b) + pin.computePotentialEnergy(robot.model,
+                         data, a) for a, b in zip(q, v)])  # fmt: skip
+
+    res = sample(t)
+    power = np.sum(res.tau * np.hstack([res.wheel_rate, res.motion.q_dot[:, 3:]]), axis=1)
+    d_energy = (energy(t + h) - energy(t - h)) / (2 * h)
+    np.testing.assert_allclose(power, d_energy, atol=POWER_RTOL * np.max(np.abs(power)))
+    assert np.max(np.abs(res.residual)) < 1e-12
+    assert not any(c.exceeded for c in check_limits(robot, torques(robot, scenario.motion())))
+
+
+def test_torques_command_writes_the_result_with_urdf_joint_names(tmp_path, capsys):
+    assert main(["torques", str(EXAMPLES / "tiago_arc.toml"), "--out", str(tmp_path), "--strict"]) == 0
+    cols = read_csv(tmp_path / "result.csv", ("t", "x_F", "arm_1_joint", "arm_1_joint_dot", "tau_arm_1_joint",
+                                              "tau_l", "tau_r", "lambda", "residual"))  # fmt: skip
+    assert cols["arm_1_joint"][-1] == pytest.approx(0.8, abs=1e-12)
+    assert "peak |tau|" in capsys.readouterr().out
+
+
+def _write(tmp_path: Path, text: str) -> Path:
+    path = tmp_path / "s.toml"
+    path.write_text(text)
+    return path
+
+
+GOOD = """robot = "paper"
+[time]
+duration = 1.0
+dt = 0.1
+[platform]
+type = "path"
+x = [0.0, 0.1]
+y = [0.0, 0.1]
+"""
+
+
+def test_limits_are_marked_and_strict_refuses(tmp_path, capsys):
+    fast = GOOD + '[joints.joint_1]\ntype = "poly5"\ngoal = [3.0]\n'  # 3 rad in 1 s: beyond 2 rad/s
+    path = _write(tmp_path, fast)
+    assert main(["torques", str(path), "--out", str(tmp_path / "out")]) == 0
+    assert "!! EXCEEDS" in capsys.readouterr().out
+    assert main(["torques", str(path), "--out", str(tmp_path / "strict"), "--strict"]) == 2
+    err = capsys.readouterr().err
+    assert "joint_1 exceeds its URDF limit: torque 39.57 > 20 at t=0.80 s" in err
+    assert not (tmp_path / "strict").exists()
+
+
+def test_strict_refuses_a_slipping_motion(tmp_path, capsys):
+    slipping = GOOD.replace('type = "path"', 'type = "polynomial"\nphi = [0.0, 0.0, 0.15]')
+    path = _write(tmp_path, slipping)
+    assert main(["torques", str(path), "--out", str(tmp_path / "o"), "--strict"]) == 2
+    assert "violates the no-slip constraint by" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        (GOOD.replace("[time]", "[tiem]"), "unknown key 'tiem'; did you mean 'time'?"),
+        (GOOD.replace("dt = 0.1", "dtt = 0.1"), "unknown key time.'dtt'; did you mean 'dt'?"),
+        (GOOD.replace("dt = 0.1", 'dt = "fast"'), "time.dt must be a number, got str 'fast'"),
+        (GOOD.replace("dt = 0.1", "dt = -0.1"), "time.dt must be positive, got -0.1"),
+        (GOOD.replace("duration = 1.0", "duration = nan"), "time.duration must be finite, got nan"),
+        (GOOD.replace("duration = 1.0\n", ""), "time.duration is missing"),
+        (GOOD.replace('type = "path"', 'type = "pth"'), "did you mean 'path'?"),
+        (GOOD + '[joints.joint_3]\ntype = "hold"\n', "has no actuated joint 'joint_3'; did you mean 'joint_2'?"),
+        (
+            GOOD + '[joints.joint_1]\ntype = "soft_motion"\ngoal = 1.0\njmax = 0\namax = 1\nvmax = 1\n',
+            "joints.joint_1.jmax must be positive, got 0",
+        ),
+        (
+            GOOD + '[joints.joint_1]\ntype = "soft_motion"\ngoal = 1.0\namax = 1\nvmax = 1\n',
+            "joints.joint_1.jmax is missing",
+        ),
+        (GOOD + '[joints.joint_1]\ntype = "poly7"\nstart = [0, 0, 0, 0, 0]\n', "poly7 takes at most 4"),
+        (GOOD.replace('robot = "paper"', 'robot = "nobody"'), "cannot read robot 'nobody'"),
+        (GOOD.replace('robot = "paper"', "robot = 3"), "robot must be a string"),
+        ("robot = \n", "is not valid TOML"),
+        (GOOD.replace("x = [0.0, 0.1]", "x = \"__import__('os')\""), "platform.x must be a non-empty list of numbers"),
+    ],
+)
+def test_bad_scenarios_are_one_clean_line(tmp_path, text, message):
+    path = _write(tmp_path, text)
+    proc = subprocess.run([sys.executable, "-m", "mobman", "torques", str(path), "--out", str(tmp_path / "out")],
+                          capture_output=True, text=True)  # fmt: skip
+    assert proc.returncode == 2, proc.stdout
+    assert message in proc.stderr and proc.stderr.count("\n") == 1 and "Traceback" not in proc.stderr
+    assert not (tmp_path / "out").exists()
+
+
+def test_singular_reference_point_is_refused(tmp_path):
+    text = 'robot = "tiago_no_hand"\n[time]\nduration = 1.0\n[platform]\ntype = "path"\nx = [0.0, 0.1]\n'
+    with pytest.raises(MobmanError, match="l_G=0.0 m puts F on the wheel axle"):
+        load_scenario(_write(tmp_path, text))
+
+
+def test_unwritable_output(tmp_path, capsys):
+    blocker = tmp_path / "file"
+    blocker.write_text("x")
+    assert main(["torques", str(_write(tmp_path, GOOD)), "--out", str(blocker / "o")]) == 2
+    assert "cannot write" in capsys.readouterr().err
+
+
+KEYS = [
+    "robot",
+    "time",
+    "duration",
+    "dt",
+    "platform",
+    "type",
+    "x",
+    "y",
+    "phi",
+    "speed",
+    "turn_rate",
+    "joints",
+    "joint_1",
+    "goal",
+    "jmax",
+    "amax",
+    "vmax",
+    "check",
+    "slip_tolerance",
+    "start",
+    "phi0",
+    "value",
+    "bogus",
+]
+values = st.recursive(
+    st.one_of(st.none(), st.booleans(), st.integers(-5, 5), st.floats(allow_nan=True, allow_infinity=True),
+              st.text(max_size=8), st.sampled_from(["paper", "path", "unicycle", "poly7", "soft_motion", "hold"])),
+    lambda inner: st.one_of(st.lists(inner, max_size=4), st.dictionaries(st.sampled_from(KEYS), inner, max_size=4)),
+    max_leaves=12,
+)  # fmt: skip
+
+
+def _toml(value, depth=0) -> str:
+    """Render a random structure as TOML text (None becomes a missing key)."""
+
+    def scalar(v):
+        if isinstance(v, bool):
+            return "true" if v else "false"
+        if isinstance(v, float):
+            return "nan" if math.isnan(v) else ("inf" if v == math.inf else ("-inf" if v == -math.inf else repr(v)))
+        if isinstance(v, int):
+            return str(v)
+        if isinstance(v, str):
+            return '"' + v.replace("\\\\", "").replace('"', "").replace("\\n", "") + '"'
+        if isinstance(v, list):
+            return "[" + ", ".join(scalar(x) for x in v if x is not None and not isinstance(x, dict)) + "]"
+        if isinstance(v, dict):
+            return "{" + ", ".join(f"{k} = {scalar(x)}" for k, x in v.items() if x is not None) + "}"
+        return '""'
+
+    if not isinstance(value, dict):
+        return f"robot = {scalar(value)}\n"
+    return "".join(f"{k} = {scalar(v)}\n" for k, v in value.items() if v is not None)
+
+
+@settings(max_examples=150, deadline=None)
+@given(st.dictionaries(st.sampled_from(KEYS), values, max_size=6))
+def test_fuzz_malformed_scenarios_fail_cleanly(tmp_path_factory, data):
+    path = tmp_path_factory.mktemp("fuzz") / "s.toml"
+    path.write_text(_toml(data))
+    try:
+        scenario = load_scenario(path)
+        torques(scenario.robot, scenario.motion())
+    except MobmanError as exc:
+        assert str(exc) and "\n" not in str(exc)
+
+
+def test_scenario_errors_are_scenario_errors(tmp_path):
+    with pytest.raises(ScenarioError, match="did you mean 'time'"):
+        load_scenario(_write(tmp_path, GOOD.replace("[time]", "[tim]")))
+    with pytest.raises(ScenarioError, match="cannot read scenario"):
+        load_scenario(tmp_path / "missing.toml")
