@@ -6,11 +6,11 @@ robot = "tiago_no_hand"          # "paper", a name of example-robot-data, or a U
 duration = 4.0                   # [s]
 dt = 0.02                        # [s]
 [platform]
-type = "unicycle"                # "polynomial" | "unicycle" | "path"
+type = "unicycle"                # "polynomial" | "unicycle" | "path" | "waypoints"
 speed = [0.0, 0.3]               # unicycle: forward speed coefficients in t [m/s, m/s^2, ...]
 turn_rate = [0.2]                # unicycle: turn-rate coefficients [rad/s, ...]
 [joints.arm_1_joint]
-type = "soft_motion"             # "soft_motion" | "poly7" | "poly5" | "poly3" | "hold"
+type = "soft_motion"             # "soft_motion" | "poly7" | "poly5" | "poly3" | "hold" | "csv"
 start = 0.0
 goal = 0.5
 jmax = 2.0
@@ -21,9 +21,13 @@ slip_tolerance = 1e-9            # [m/s]
 ```
 
 Polynomial platforms give x, y, phi coefficients; "path" gives x, y and
-``phi0`` (heading integrated from Eq. (1)). Polynomial joints give
+``phi0`` (heading integrated from Eq. (1)); "waypoints" gives ``points`` =
+[[t, x, y], ...] of F (a clamped cubic spline, at rest at both ends) and
+``phi0``. Polynomial joints give
 ``start``/``goal`` lists of boundary values and optionally ``t0``/``tf``.
-Joints not listed hold their ``start`` (0). Values are data: nothing is
+"csv" joints read ``file`` (relative to the scenario), ``column`` (default: the joint's
+name), ``time_column`` (default ``t``) and ``smoothing`` (see
+:mod:`mobman.trajectories.sampled`). Joints not listed hold 0. Values are data: nothing is
 evaluated. Every error names the key and the value, and a misspelt key gets
 a suggestion.
 """
@@ -42,17 +46,21 @@ from numpy.typing import ArrayLike, NDArray
 
 from mobman.errors import MobmanError
 from mobman.motion import Motion, sample_motion, time_grid
+from mobman.results import read_csv
 from mobman.robot import Robot, load_robot
 from mobman.trajectories import (
+    HeadingAlongPath,
     HeadingFromConstraint,
     PlatformMotion,
     PolynomialPlatform,
     Unicycle,
+    WaypointPath,
     poly3,
     poly5,
     poly7,
     soft_motion,
 )
+from mobman.trajectories.sampled import SampledJoint
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -70,6 +78,7 @@ PLATFORM_KEYS = {
     "polynomial": {"type", "x", "y", "phi"},
     "unicycle": {"type", "speed", "turn_rate", "start"},
     "path": {"type", "x", "y", "phi0"},
+    "waypoints": {"type", "points", "phi0"},
 }
 JOINT_KEYS = {
     "soft_motion": {"type", "start", "goal", "jmax", "amax", "vmax", "v0", "a0", "vf", "af"},
@@ -77,6 +86,7 @@ JOINT_KEYS = {
     "poly5": {"type", "start", "goal", "t0", "tf"},
     "poly3": {"type", "start", "goal", "t0", "tf"},
     "hold": {"type", "value"},
+    "csv": {"type", "file", "column", "time_column", "smoothing"},
 }
 CHECK_KEYS = {"slip_tolerance"}
 
@@ -163,11 +173,37 @@ def _platform(spec: dict[str, Any], robot: Robot, duration: float) -> PlatformMo
         speed = _numbers(spec.get("speed", [0.0]), "platform.speed")
         turn = _numbers(spec.get("turn_rate", [0.0]), "platform.turn_rate")
         return Unicycle(speed, turn, robot.reference_offset, span, (start[0], start[1], start[2]))
+    phi0 = _number(spec.get("phi0", 0.0), "platform.phi0")
+    if kind == "waypoints":
+        points = spec.get("points")
+        if not isinstance(points, list) or len(points) < 2:
+            raise ScenarioError(f"platform.points must be a list of at least two [t, x, y], got {points!r}")
+        triples = [_numbers(p, f"platform.points[{i}]") for i, p in enumerate(points)]
+        if any(len(p) != 3 for p in triples):
+            raise ScenarioError("each of platform.points must be [t, x, y]")
+        path = WaypointPath(triples)
+        if path.t0 > 0.0 or path.tf < duration:
+            raise ScenarioError(f"platform.points span [{path.t0}, {path.tf}] s, not the scenario's [0, {duration}] s")
+        return HeadingAlongPath(path, robot.reference_offset, span, phi0)
     x, y = _numbers(spec.get("x", [0.0]), "platform.x"), _numbers(spec.get("y", [0.0]), "platform.y")
-    return HeadingFromConstraint(x, y, robot.reference_offset, span, _number(spec.get("phi0", 0.0), "platform.phi0"))
+    return HeadingFromConstraint(x, y, robot.reference_offset, span, phi0)
 
 
-def _joint(name: str, spec: dict[str, Any], duration: float) -> Any:
+def _csv_joint(name: str, spec: dict[str, Any], base: Path) -> SampledJoint:
+    where = f"joints.{name}."
+    file = spec.get("file")
+    if not isinstance(file, str):
+        raise ScenarioError(f"{where}file must be the path of a CSV file, got {file!r}")
+    column = spec.get("column", name)
+    time_column = spec.get("time_column", "t")
+    if not isinstance(column, str) or not isinstance(time_column, str):
+        raise ScenarioError(f"{where}column and time_column must be column names")
+    columns = read_csv(base / file, (time_column, column))
+    smoothing = _number(spec.get("smoothing", 0.0), where + "smoothing")
+    return SampledJoint(columns[time_column], columns[column], smoothing, f"{file}, column {column!r}")
+
+
+def _joint(name: str, spec: dict[str, Any], duration: float, base: Path = Path(".")) -> Any:
     where = f"joints.{name}."
     kind = spec.get("type", "hold")
     if kind not in JOINT_KEYS:
@@ -177,6 +213,8 @@ def _joint(name: str, spec: dict[str, Any], duration: float) -> Any:
     _check_keys(spec, JOINT_KEYS[kind], where)
     if kind == "hold":
         return _Hold(_number(spec.get("value", 0.0), where + "value"))
+    if kind == "csv":
+        return _csv_joint(name, spec, base)
     if kind == "soft_motion":
         for key in ("goal", "jmax", "amax", "vmax"):
             if key not in spec:
@@ -236,7 +274,9 @@ def load_scenario(path: str | Path) -> Scenario:
             hint = f"; did you mean {close[0]!r}?" if close else ""
             raise ScenarioError(f"joints.{name}: {robot.name} has no actuated joint {name!r}{hint}")
     joints = tuple(
-        _joint(name, _table(joint_specs[name], f"joints.{name}"), duration) if name in joint_specs else _Hold(0.0)
+        _joint(name, _table(joint_specs[name], f"joints.{name}"), duration, path.parent)
+        if name in joint_specs
+        else _Hold(0.0)
         for name in robot.arm_joints
     )
     check = _table(data.get("check", {}), "check")

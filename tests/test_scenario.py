@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -224,3 +225,70 @@ def test_scenario_errors_are_scenario_errors(tmp_path):
         load_scenario(_write(tmp_path, GOOD.replace("[time]", "[tim]")))
     with pytest.raises(ScenarioError, match="cannot read scenario"):
         load_scenario(tmp_path / "missing.toml")
+
+
+def _samples_csv(path: Path, t: np.ndarray, values: np.ndarray, name: str = "joint_1") -> None:
+    path.write_text("t," + name + "\n" + "".join(f"{float(a)!r},{float(b)!r}\n" for a, b in zip(t, values)))
+
+
+def test_csv_joint_reproduces_a_smooth_motion_and_its_torques(tmp_path):
+    """Samples of 0.3 sin(2t) every 0.01 s: the spline's derivatives and the torques match the exact motion."""
+    t = np.arange(0, 2.0 + 1e-9, 0.01)
+    _samples_csv(tmp_path / "log.csv", t, 0.3 * np.sin(2 * t))
+    text = GOOD.replace("duration = 1.0", "duration = 2.0") + '[joints.joint_1]\ntype = "csv"\nfile = "log.csv"\n'
+    scenario = load_scenario(_write(tmp_path, text))
+    m = scenario.motion()
+    inner = (m.t > 0.1) & (m.t < 1.9)  # away from the not-a-knot ends
+    np.testing.assert_allclose(m.q_dot[inner, 3], 0.6 * np.cos(2 * m.t[inner]), atol=1e-8)
+    np.testing.assert_allclose(m.q_ddot[inner, 3], -1.2 * np.sin(2 * m.t[inner]), atol=1e-6)
+    exact = GOOD.replace("duration = 1.0", "duration = 2.0")
+    reference = load_scenario(_write(tmp_path, exact))
+    ref_motion = reference.motion()
+    from mobman.motion import Motion
+
+    q, qd, qdd = ref_motion.q.copy(), ref_motion.q_dot.copy(), ref_motion.q_ddot.copy()
+    q[:, 3], qd[:, 3], qdd[:, 3] = 0.3 * np.sin(2 * m.t), 0.6 * np.cos(2 * m.t), -1.2 * np.sin(2 * m.t)
+    exact_tau = torques(reference.robot, Motion(m.t, q, qd, qdd, ref_motion.joint_jerk)).tau
+    np.testing.assert_allclose(torques(scenario.robot, m).tau[inner], exact_tau[inner], atol=1e-5)
+
+
+def test_smoothing_damps_noise_in_the_torques(tmp_path, rng):
+    t = np.arange(0, 2.0 + 1e-9, 0.01)
+    noisy = 0.3 * np.sin(2 * t) + rng.normal(0, 1e-4, t.size)
+    _samples_csv(tmp_path / "log.csv", t, noisy)
+    base = GOOD.replace("duration = 1.0", "duration = 2.0") + '[joints.joint_1]\ntype = "csv"\nfile = "log.csv"\n'
+    rough = load_scenario(_write(tmp_path, base))
+    smooth = load_scenario(_write(tmp_path, base + "smoothing = 1e-4\n"))
+    exact = -1.2 * np.sin(2 * rough.t)
+    err_rough = np.std(rough.motion().q_ddot[2:-2, 3] - exact[2:-2])
+    err_smooth = np.std(smooth.motion().q_ddot[2:-2, 3] - exact[2:-2])
+    assert err_smooth < err_rough / 10, (err_rough, err_smooth)
+
+
+@pytest.mark.parametrize(
+    "content, message",
+    [
+        ("t,other\n0,0\n", "lacks the column(s) joint_1"),
+        ("t,joint_1\n" + "".join(f"{k * 0.1},0\n" for k in (0, 1, 2, 2, 3, 4, 5)), "times must increase strictly"),
+        ("t,joint_1\n" + "".join(f"{k * 0.1},{'nan' if k == 3 else 0}\n" for k in range(8)), "not finite at t=0.3"),
+        ("t,joint_1\n0,0\n0.1,0\n", "needs at least 6 samples"),
+    ],
+)
+def test_bad_csv_samples_are_named(tmp_path, content, message):
+    (tmp_path / "log.csv").write_text(content)
+    text = GOOD + '[joints.joint_1]\ntype = "csv"\nfile = "log.csv"\n'
+    with pytest.raises(MobmanError, match=re.escape(message)):
+        load_scenario(_write(tmp_path, text)).motion()
+
+
+def test_waypoints_platform_is_feasible(tmp_path):
+    text = GOOD.replace('type = "path"\nx = [0.0, 0.1]\ny = [0.0, 0.1]\n',
+                        'type = "waypoints"\npoints = [[0, 0, 0], [0.5, 0.1, 0.05], [1.0, 0.2, 0.2]]\n')  # fmt: skip
+    scenario = load_scenario(_write(tmp_path, text))
+    m = scenario.motion()
+    assert m.q[-1, 0] == pytest.approx(0.2, abs=1e-12) and m.q[-1, 1] == pytest.approx(0.2, abs=1e-12)
+    np.testing.assert_allclose(m.q_dot[[0, -1], :2], 0.0, atol=1e-12)  # at rest at both ends
+    assert np.max(np.abs(torques(scenario.robot, m).residual)) < 1e-9
+    bad = text.replace("[1.0, 0.2, 0.2]", "[0.4, 0.2, 0.2]")
+    with pytest.raises(MobmanError, match="waypoint times must increase strictly"):
+        load_scenario(_write(tmp_path, bad))

@@ -1,10 +1,12 @@
 """Trajectory planners: soft motion, polynomials, platform motions."""
 
 from mobman.trajectories.platform import (
+    HeadingAlongPath,
     HeadingFromConstraint,
     PlatformMotion,
     PolynomialPlatform,
     Unicycle,
+    WaypointPath,
     feasible_paper_platform,
     published_platform,
 )
@@ -12,6 +14,8 @@ from mobman.trajectories.polynomial import PolynomialTrajectory, poly3, poly5, p
 from mobman.trajectories.soft_motion import SoftMotion, soft_motion
 
 __all__ = [
+    "HeadingAlongPath",
+    "WaypointPath",
     "HeadingFromConstraint",
     "PlatformMotion",
     "PolynomialPlatform",

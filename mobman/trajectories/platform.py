@@ -71,19 +71,17 @@ def published_platform() -> PolynomialPlatform:
     return PolynomialPlatform([0.0, 0.1], [0.0, 0.1], [0.0, 0.0, 0.15])
 
 
-class HeadingFromConstraint(PlatformMotion):
-    """A path of F, x(t) and y(t), with phi integrated from Eq. (1).
+class HeadingAlongPath(PlatformMotion):
+    """A path of F, x(t) and y(t) from any platform motion, with phi integrated from Eq. (1).
 
     Args:
-        x, y: polynomial coefficients in t [m, m/s, ...], lowest order first.
+        path: its x and y (and their derivatives) are used; its phi is ignored.
         l_G: distance from the wheel axle to F [m]; 0 is singular.
         t_span: (t0, tf) over which phi is integrated [s].
         phi0: heading at t0 [rad].
     """
 
-    def __init__(
-        self, x: Sequence[float], y: Sequence[float], l_G: float, t_span: tuple[float, float], phi0: float = 0.0
-    ) -> None:
+    def __init__(self, path: PlatformMotion, l_G: float, t_span: tuple[float, float], phi0: float = 0.0) -> None:
         if abs(l_G) < SINGULAR_L_G:
             raise SingularKinematicsError(
                 f"cannot integrate the heading: l_G={l_G} m puts F on the wheel axle, "
@@ -92,22 +90,14 @@ class HeadingFromConstraint(PlatformMotion):
         t0, tf = (float(v) for v in t_span)
         if not (np.isfinite(t0) and np.isfinite(tf) and tf > t0):
             raise TrajectoryError(f"t_span must be increasing and finite, got {t_span}")
-        self.path = PolynomialPlatform(x, y, [phi0])
-        self.l_G, self.t0, self.tf = float(l_G), t0, tf
-        px, py = self.path.polys[0].deriv(1), self.path.polys[1].deriv(1)
+        self.path, self.l_G, self.t0, self.tf = path, float(l_G), t0, tf
 
         def rate(t: float, phi: NDArray[np.float64]) -> NDArray[np.float64]:
-            return (py(t) * np.cos(phi) - px(t) * np.sin(phi)) / self.l_G
+            vel = path.at([t])[1][0]
+            return (vel[1] * np.cos(phi) - vel[0] * np.sin(phi)) / self.l_G
 
-        sol = solve_ivp(
-            rate,
-            (t0, tf),
-            [phi0],
-            method="DOP853",
-            dense_output=True,
-            rtol=INTEGRATION_TOLERANCE,
-            atol=INTEGRATION_TOLERANCE,
-        )
+        sol = solve_ivp(rate, (t0, tf), [float(phi0)], method="DOP853", dense_output=True,
+                        rtol=INTEGRATION_TOLERANCE, atol=INTEGRATION_TOLERANCE)  # fmt: skip
         if not sol.success:
             raise TrajectoryError(f"heading integration failed: {sol.message}")
         self._phi = sol.sol
@@ -128,6 +118,45 @@ class HeadingFromConstraint(PlatformMotion):
             np.stack([xd, yd, phid], -1),
             np.stack([xdd, ydd, phidd], -1),
         )
+
+
+class HeadingFromConstraint(HeadingAlongPath):
+    """x(t), y(t) polynomial coefficients [m, m/s, ...] (lowest order first), phi from Eq. (1)."""
+
+    def __init__(
+        self, x: Sequence[float], y: Sequence[float], l_G: float, t_span: tuple[float, float], phi0: float = 0.0
+    ) -> None:
+        super().__init__(PolynomialPlatform(x, y, [0.0]), l_G, t_span, phi0)
+
+
+class WaypointPath(PlatformMotion):
+    """F through waypoints (t_i, x_i, y_i): a clamped cubic spline, at rest at the first and last waypoint.
+
+    Its phi is 0: use it as the path of :class:`HeadingAlongPath`.
+    """
+
+    def __init__(self, points: Sequence[Sequence[float]]) -> None:
+        from scipy.interpolate import CubicSpline
+
+        arr = np.asarray(points, dtype=float)
+        if arr.ndim != 2 or arr.shape[1] != 3 or len(arr) < 2:
+            raise TrajectoryError(f"waypoints must be at least two [t, x, y] triples, got shape {arr.shape}")
+        if not np.all(np.isfinite(arr)):
+            raise TrajectoryError("waypoints hold NaN or infinite values")
+        step = np.diff(arr[:, 0])
+        if np.any(step <= 0):
+            i = int(np.flatnonzero(step <= 0)[0])
+            raise TrajectoryError(f"waypoint times must increase strictly: {arr[i + 1, 0]} s follows {arr[i, 0]} s")
+        self.t0, self.tf = float(arr[0, 0]), float(arr[-1, 0])
+        self.splines = [CubicSpline(arr[:, 0], arr[:, k], bc_type="clamped") for k in (1, 2)]
+
+    def at(self, t: ArrayLike) -> PlatformState:
+        tt = np.clip(_times(t), self.t0, self.tf)
+        out = []
+        for order in range(3):
+            values = [s(tt, order) for s in self.splines]
+            out.append(np.stack([*values, np.zeros_like(tt)], -1))
+        return out[0], out[1], out[2]
 
 
 def feasible_paper_platform(l_G: float, t_span: tuple[float, float]) -> HeadingFromConstraint:
