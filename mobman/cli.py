@@ -20,8 +20,8 @@ from mobman.dynamics import torques
 from mobman.errors import MobmanError, MobmanWarning, SlipError
 from mobman.limits import check_limits, limits_table
 from mobman.motion import time_grid
-from mobman.report import paper_files
-from mobman.results import csv_text, read_csv, result_columns, write_files
+from mobman.report import paper_files, scenario_files
+from mobman.results import csv_text, read_csv, write_files
 from mobman.robot import load_robot, robot_info
 from mobman.scenario import load_scenario
 from mobman.simulation import SIMULATE_COLUMNS, SimulationOptions, replay, simulation_columns
@@ -113,17 +113,16 @@ def _cmd_torques(args: argparse.Namespace) -> int:
                 f"the motion violates the no-slip constraint by {residual:.4g} m/s at t={at:.2f} s "
                 f"(tolerance {scenario.slip_tolerance:g} m/s, --strict)"
             )
-    joints = None if robot.params is not None else robot.arm_joints
     table = limits_table(checks)
     out = Path(args.out)
-    files = {out / "result.csv": csv_text(result_columns(result, joints)), out / "summary.txt": table + "\n"}
+    files = {out / name: content for name, content in scenario_files(robot, result, table + "\n").items()}
     write_files(files)
     print(f"mobman torques: {robot.name}, {len(result.motion.t)} samples over {result.motion.t[-1]:g} s")
     print(table)
     if slips:
         print(f"warning: the motion violates the no-slip constraint by {residual:.4g} m/s at t={at:.2f} s",
               file=sys.stderr)  # fmt: skip
-    print(f"wrote {', '.join(str(p) for p in files)}")
+    print(f"wrote {len(files)} files to {out}/ (result.csv, summary.txt, figures, animation.html)")
     return 0
 
 
@@ -216,7 +215,7 @@ def build_parser() -> argparse.ArgumentParser:
     simulate_p.set_defaults(func=_cmd_simulate)
     torq = sub.add_parser("torques", help="wheel and joint torques of a scenario file (TOML)")
     torq.add_argument("scenario", help="the scenario file")
-    torq.add_argument("--out", required=True, help="output directory (result.csv, summary.txt)")
+    torq.add_argument("--out", required=True, help="output directory (result.csv, summary.txt, figures, animation)")
     torq.add_argument("--strict", action="store_true", help="exceeded limits or slip are errors")
     torq.set_defaults(func=_cmd_torques)
     info = sub.add_parser("info", help="what mobman finds in a robot: joints, wheels, masses, limits")

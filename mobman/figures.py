@@ -113,3 +113,20 @@ def figure_files(fig: Figure) -> dict[str, bytes]:
         fig.savefig(buf, format=fmt, dpi=110)
         out[fmt] = buf.getvalue()
     return out
+
+
+def actuator_torques_figure(result: TorqueResult, names: tuple[str, ...], title: str) -> Figure:
+    """Every actuator's torque against time: the wheels above, the other joints below."""
+    fig = Figure(figsize=(8, 7), layout="constrained")
+    wheels, arm = fig.subplots(2, 1, sharex=True)
+    t = result.motion.t
+    for k, name in enumerate(names):
+        (wheels if k < 2 else arm).plot(t, result.tau[:, k], label=name)
+    wheels.set_ylabel("wheel torque [N m]")
+    arm.set_ylabel("joint effort [N m or N]")
+    arm.set_xlabel("time [s]")
+    for ax in (wheels, arm):
+        ax.grid(True, alpha=0.3)
+        ax.legend(loc="best", fontsize="x-small", ncol=2)
+    fig.suptitle(title)
+    return fig

@@ -12,6 +12,7 @@ import html
 
 from mobman.dynamics import TorqueResult
 from mobman.figures import (
+    actuator_torques_figure,
     figure_files,
     joint_trajectory_figure,
     platform_path_figure,
@@ -147,4 +148,21 @@ def paper_files(study: PaperStudy, by_platform: dict[str, PaperStudy], robot: Ro
     files.update(_figures(study, by_platform, robot))
     files["animation.html"] = result_animation(robot, study.results[ANIMATED])
     files["index.html"] = index_html(study, by_platform)
+    return files
+
+
+def scenario_files(robot: Robot, result: TorqueResult, summary: str) -> dict[str, str | bytes]:
+    """What ``mobman torques`` writes: result.csv, summary.txt, figures (PNG, SVG) and animation.html."""
+    joints = None if robot.params is not None else robot.arm_joints
+    files: dict[str, str | bytes] = {"result.csv": csv_text(result_columns(result, joints)), "summary.txt": summary}
+    figs = {
+        "joint_motion": joint_trajectory_figure(result, f"{robot.name}: joint motion"),
+        "torques": actuator_torques_figure(result, robot.actuators, f"{robot.name}: actuator efforts"),
+        "platform_path": platform_path_figure({"scenario": result}, robot.reference_offset),
+        "constraint_residual": residual_figure({"scenario": result}),
+    }
+    for name, fig in figs.items():
+        for fmt, content in figure_files(fig).items():
+            files[f"{name}.{fmt}"] = content
+    files["animation.html"] = result_animation(robot, result)
     return files

@@ -64,6 +64,7 @@ class Robot:
         end_effector: name of the end-effector frame.
         params: the paper's parameters when this is the paper's robot.
         source: where the URDF came from.
+        package_dirs: where ``package://`` mesh paths are looked up (for the viewer).
     """
 
     name: str
@@ -77,6 +78,7 @@ class Robot:
     end_effector: str
     params: PaperParameters | None = None
     source: str = "the paper's tables"
+    package_dirs: tuple[str, ...] = ()
 
     @property
     def actuators(self) -> tuple[str, ...]:
@@ -145,6 +147,7 @@ def _paper_robot(params: PaperParameters) -> Robot:
 
 
 def _example_robot_urdf(name: str) -> tuple[str, str]:
+    """The URDF text and path of an example-robot-data robot (its meshes are package://example-robot-data/...)."""
     import example_robot_data
 
     try:
@@ -185,10 +188,14 @@ def load_robot(
                 f"cannot read robot {str(source)!r}: {exc.strerror or exc} (known names: {known})"
             ) from exc
         where = str(path)
-    return robot_from_urdf(text, where, wheels)
+    # package://pkg/... resolves below one of these: the file's folder and its ancestors.
+    folders = tuple(str(p) for p in Path(where).resolve().parents[:5])
+    return robot_from_urdf(text, where, wheels, folders)
 
 
-def robot_from_urdf(text: str, source: str = "URDF", wheels: Sequence[str] | None = None) -> Robot:
+def robot_from_urdf(
+    text: str, source: str = "URDF", wheels: Sequence[str] | None = None, package_dirs: tuple[str, ...] = ()
+) -> Robot:
     """A :class:`Robot` from URDF text (see :func:`load_robot`)."""
     urdf = parse_urdf(text, source)
     model = _build(text)
@@ -222,6 +229,7 @@ def robot_from_urdf(text: str, source: str = "URDF", wheels: Sequence[str] | Non
         end_effector=end,
         params=None,
         source=source,
+        package_dirs=package_dirs,
     )
 
 

@@ -13,6 +13,7 @@ import contextlib
 import io
 import subprocess
 from collections.abc import Iterator
+from pathlib import Path
 
 import meshcat
 import meshcat.geometry as mg
@@ -49,16 +50,23 @@ def meshcat_server() -> Iterator[meshcat.Visualizer]:
                 proc.wait()
 
 
-def _shape(geometry: object) -> tuple[mg.Geometry, bool]:
-    """meshcat geometry of a coal primitive, and whether it is a z-axis cylinder."""
+MESH_LOADERS = {".stl": mg.StlMeshGeometry, ".obj": mg.ObjMeshGeometry, ".dae": mg.DaeMeshGeometry}
+
+
+def _shape(obj: pin.GeometryObject) -> tuple[mg.Geometry, bool]:
+    """meshcat geometry of a geometry object (a coal primitive or a mesh file), and whether it is a z cylinder."""
+    geometry = obj.geometry
     name = type(geometry).__name__
+    path = Path(obj.meshPath) if obj.meshPath else None
+    if path is not None and path.suffix.lower() in MESH_LOADERS and path.is_file():
+        return MESH_LOADERS[path.suffix.lower()].from_file(str(path)), False
     if name == "Box":
         return mg.Box((2.0 * np.asarray(geometry.halfSide)).tolist()), False  # type: ignore[attr-defined]
     if name == "Cylinder":
         return mg.Cylinder(float(2.0 * geometry.halfLength), float(geometry.radius)), True  # type: ignore[attr-defined]
     if name == "Sphere":
         return mg.Sphere(float(geometry.radius)), False  # type: ignore[attr-defined]
-    raise MobmanError(f"the viewer draws boxes, cylinders and spheres; this robot has a {name}")
+    raise MobmanError(f"the viewer draws boxes, cylinders, spheres and STL/OBJ/DAE meshes; this robot has a {name}")
 
 
 def _material(rgba: NDArray[np.float64]) -> mg.MeshPhongMaterial:
@@ -80,10 +88,16 @@ def animation_html(robot: Robot, t: NDArray[np.float64], q_full: NDArray[np.floa
     model = robot.model
     if q_full.ndim != 2 or q_full.shape[1] != model.nq or len(t) != len(q_full):
         raise MobmanError(f"configurations must be ({len(t)}, {model.nq}), got {q_full.shape}")
-    geom = pin.buildGeomFromUrdfString(model, robot.urdf, pin.GeometryType.VISUAL)
+    try:
+        geom = pin.buildGeomFromUrdfString(
+            model, robot.urdf, pin.GeometryType.VISUAL, package_dirs=list(robot.package_dirs)
+        )
+    except ValueError as exc:
+        raise MobmanError(f"cannot build the robot's visuals: {exc}") from exc
     data, gdata = model.createData(), geom.createData()
     frame_times = np.arange(0.0, t[-1] - t[0] + 1e-12, 1.0 / FRAME_RATE) + t[0]
-    shapes = [(g.name, *_shape(g.geometry), g.meshColor) for g in geom.geometryObjects]
+    shapes = [(g.name, *_shape(g), g.meshColor) for g in geom.geometryObjects]
+    scales = [np.diag([*g.meshScale, 1.0]) for g in geom.geometryObjects]
     with meshcat_server() as vis:
         root = vis["robot"]
         for name, shape, _, rgba in shapes:
@@ -102,8 +116,8 @@ def animation_html(robot: Robot, t: NDArray[np.float64], q_full: NDArray[np.floa
             traces["F"].append(q[:2].copy())
             traces["E"].append(data.oMf[ee].translation[:2].copy())
             with anim.at_frame(vis, k) as frame:
-                for g, (name, _, is_cylinder, _) in zip(gdata.oMg, shapes):
-                    pose = g.homogeneous @ _CYLINDER_TO_MESHCAT if is_cylinder else g.homogeneous
+                for g, (name, _, is_cylinder, _), scale in zip(gdata.oMg, shapes, scales):
+                    pose = g.homogeneous @ _CYLINDER_TO_MESHCAT if is_cylinder else g.homogeneous @ scale
                     frame["robot"][name].set_transform(pose)
         paths["F"].set_object(_path_line(np.array(traces["F"]), 0xE0A000))
         paths["end_effector"].set_object(_path_line(np.array(traces["E"]), 0xD01010))

@@ -105,3 +105,23 @@ def test_index_page_shows_table_figures_and_animation(browser, paper_dir):
     assert len(images) == 8 and all(width > 100 for _, width in images), images
     assert rows >= 9 + 3
     assert _robot_pixels(shot) > MIN_ROBOT_PIXELS
+
+
+def test_tiago_animation_draws_its_meshes_and_moves(browser, tmp_path_factory):
+    out = tmp_path_factory.mktemp("tiago")
+    examples = Path(__file__).resolve().parent.parent / "examples"
+    assert main(["torques", str(examples / "tiago_arc.toml"), "--out", str(out)]) == 0
+    context, page, errors = _open(browser, (out / "animation.html").as_uri())
+    try:
+        page.wait_for_selector("canvas", timeout=30_000)
+        page.wait_for_timeout(400)
+        early = _pixels(page.screenshot())
+        page.wait_for_timeout(2500)
+        late = _pixels(page.screenshot())
+    finally:
+        context.close()
+    assert not errors, errors
+    # TIAGo is drawn in white and grey over the blue sky: count near-white pixels.
+    for shot in (early, late):
+        assert np.sum(np.all(shot > 0.85, axis=-1)) > 2000
+    assert np.mean(np.any(np.abs(early - late) > 0.05, axis=-1)) > MIN_FRAME_DIFFERENCE
