@@ -244,8 +244,8 @@ def robot_info(robot: Robot) -> str:
         f"robot {robot.name} (from {robot.source})",
         f"total mass {mass:.3f} kg; planar root joint {ROOT_JOINT!r}: q[0:3] = x, y, phi of the root link's origin F",
         f"driven wheels: left {robot.wheels[0].joint!r}, right {robot.wheels[1].joint!r}; "
-        f"radius {robot.wheels[0].radius * 1000:.1f} mm, track {robot.track * 1000:.1f} mm",
-        f"reference point F: the root link's origin, {robot.reference_offset * 1000 + 0.0:.1f} mm ahead of the "
+        f"radius {robot.wheels[0].radius:.4f} m, track {robot.track:.4f} m",
+        f"reference point F: the root link's origin, {robot.reference_offset + 0.0:.4f} m ahead of the "
         "wheel axle" + (SINGULAR_NOTE if abs(robot.reference_offset) < 1e-9 else ""),
         f"{'joint':<28} {'type':<14} {'mass [kg]':>10} {'effort limit':>13} {'velocity limit':>15}",
     ]

@@ -115,9 +115,9 @@ def test_unknown_robot_name(capsys):
 def test_info_reports_wheels_masses_and_limits(capsys):
     assert main(["info", "tiago_no_hand"]) == 0
     out = capsys.readouterr().out
-    assert "radius 98.5 mm, track 404.4 mm" in out
+    assert "radius 0.0985 m, track 0.4044 m" in out
     assert "Eq. (3) is singular" in out  # TIAGo's root frame is on the wheel axle
     assert "arm_1_joint" in out and "39" in out  # effort limit of arm_1
     assert "total mass 64.962 kg" in out
     assert main(["info", "paper"]) == 0
-    assert "500.0 mm ahead of the wheel axle" in capsys.readouterr().out
+    assert "0.5000 m ahead of the wheel axle" in capsys.readouterr().out

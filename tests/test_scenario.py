@@ -33,8 +33,10 @@ def test_paper_scenario_gives_the_paper_numbers():
     np.testing.assert_allclose(result.tau, study.results["soft_motion"].tau, atol=1e-12)
 
 
-def test_tiago_arc_balances_power_with_gravity_and_does_not_slip():
-    scenario = load_scenario(EXAMPLES / "tiago_arc.toml")
+@pytest.mark.parametrize("example", ["tiago_arc.toml", "paper.toml"])
+def test_examples_balance_power_and_do_not_slip(example):
+    """Power = d/dt (kinetic + potential energy): gravity does work on TIAGo's arm, none in the paper's plane."""
+    scenario = load_scenario(EXAMPLES / example)
     robot = scenario.robot
     t = scenario.t[5:-5:4]
     h = 1e-5
@@ -129,6 +131,11 @@ def test_strict_refuses_a_slipping_motion(tmp_path, capsys):
         (GOOD + '[joints.joint_1]\ntype = "poly7"\nstart = [0, 0, 0, 0, 0]\n', "poly7 takes at most 4"),
         (GOOD.replace('robot = "paper"', 'robot = "nobody"'), "cannot read robot 'nobody'"),
         (GOOD.replace('robot = "paper"', "robot = 3"), "robot must be a string"),
+        (
+            GOOD + '[joints.joint_1]\ntype = "soft_motion"\ngoal = 1.0\njmax = 1\namax = 1\nvmax = 1\nv0 = 2\n',
+            "v0=2 is outside the limit vmax=1",
+        ),
+        (GOOD.replace("dt = 0.1", 'dt = "10 ms"'), "time.dt must be a number, got str '10 ms'"),
         ("robot = \n", "is not valid TOML"),
         (GOOD.replace("x = [0.0, 0.1]", "x = \"__import__('os')\""), "platform.x must be a non-empty list of numbers"),
     ],
