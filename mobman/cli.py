@@ -115,14 +115,17 @@ def _cmd_torques(args: argparse.Namespace) -> int:
             )
     table = limits_table(checks)
     out = Path(args.out)
-    files = {out / name: content for name, content in scenario_files(robot, result, table + "\n").items()}
+    files = {
+        out / name: content
+        for name, content in scenario_files(robot, result, table + "\n", scenario.figures, scenario.animation).items()
+    }
     write_files(files)
     print(f"mobman torques: {robot.name}, {len(result.motion.t)} samples over {result.motion.t[-1]:g} s")
     print(table)
     if slips:
         print(f"warning: the motion violates the no-slip constraint by {residual:.4g} m/s at t={at:.2f} s",
               file=sys.stderr)  # fmt: skip
-    print(f"wrote {len(files)} files to {out}/ (result.csv, summary.txt, figures, animation.html)")
+    print(f"wrote {len(files)} files to {out}/: {', '.join(sorted(p.name for p in files))}")
     return 0
 
 

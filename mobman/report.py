@@ -151,10 +151,16 @@ def paper_files(study: PaperStudy, by_platform: dict[str, PaperStudy], robot: Ro
     return files
 
 
-def scenario_files(robot: Robot, result: TorqueResult, summary: str) -> dict[str, str | bytes]:
+def scenario_files(
+    robot: Robot, result: TorqueResult, summary: str, figures: bool = True, animation: bool = True
+) -> dict[str, str | bytes]:
     """What ``mobman torques`` writes: result.csv, summary.txt, figures (PNG, SVG) and animation.html."""
     joints = None if robot.params is not None else robot.arm_joints
     files: dict[str, str | bytes] = {"result.csv": csv_text(result_columns(result, joints)), "summary.txt": summary}
+    if animation:
+        files["animation.html"] = result_animation(robot, result)
+    if not figures:
+        return files
     figs = {
         "joint_motion": joint_trajectory_figure(result, f"{robot.name}: joint motion"),
         "torques": actuator_torques_figure(result, robot.actuators, f"{robot.name}: actuator efforts"),
@@ -164,5 +170,4 @@ def scenario_files(robot: Robot, result: TorqueResult, summary: str) -> dict[str
     for name, fig in figs.items():
         for fmt, content in figure_files(fig).items():
             files[f"{name}.{fmt}"] = content
-    files["animation.html"] = result_animation(robot, result)
     return files

@@ -18,7 +18,12 @@ amax = 1.0
 vmax = 0.5
 [check]
 slip_tolerance = 1e-9            # [m/s]
+[outputs]
+figures = true                   # PNG and SVG figures
+animation = true                 # animation.html
 ```
+
+A unicycle may give ``heading`` coefficients instead of ``turn_rate``.
 
 Polynomial platforms give x, y, phi coefficients; "path" gives x, y and
 ``phi0`` (heading integrated from Eq. (1)); "waypoints" gives ``points`` =
@@ -72,11 +77,12 @@ class ScenarioError(MobmanError, ValueError):
     """A scenario file cannot be used; the message names the key and the value."""
 
 
-TOP_KEYS = {"robot", "wheels", "time", "platform", "joints", "check"}
+TOP_KEYS = {"robot", "wheels", "time", "platform", "joints", "check", "outputs"}
+OUTPUT_KEYS = {"figures", "animation"}
 TIME_KEYS = {"duration", "dt"}
 PLATFORM_KEYS = {
     "polynomial": {"type", "x", "y", "phi"},
-    "unicycle": {"type", "speed", "turn_rate", "start"},
+    "unicycle": {"type", "speed", "turn_rate", "heading", "start"},
     "path": {"type", "x", "y", "phi0"},
     "waypoints": {"type", "points", "phi0"},
 }
@@ -131,6 +137,8 @@ class Scenario:
     joints: tuple[Any, ...]
     slip_tolerance: float
     source: str
+    figures: bool = True
+    animation: bool = True
 
     def motion(self) -> Motion:
         return sample_motion(self.platform, _JointSet(self.joints), self.t)
@@ -171,7 +179,14 @@ def _platform(spec: dict[str, Any], robot: Robot, duration: float) -> PlatformMo
         if len(start) != 3:
             raise ScenarioError(f"platform.start must be [x, y, phi], got {start}")
         speed = _numbers(spec.get("speed", [0.0]), "platform.speed")
-        turn = _numbers(spec.get("turn_rate", [0.0]), "platform.turn_rate")
+        if "heading" in spec:
+            if "turn_rate" in spec:
+                raise ScenarioError("platform: give either heading or turn_rate, not both")
+            heading = np.polynomial.Polynomial(_numbers(spec["heading"], "platform.heading"))
+            turn = [float(c) for c in heading.deriv(1).coef] if len(heading.coef) > 1 else [0.0]
+            start[2] = float(heading(0.0))
+        else:
+            turn = _numbers(spec.get("turn_rate", [0.0]), "platform.turn_rate")
         return Unicycle(speed, turn, robot.reference_offset, span, (start[0], start[1], start[2]))
     phi0 = _number(spec.get("phi0", 0.0), "platform.phi0")
     if kind == "waypoints":
@@ -282,4 +297,12 @@ def load_scenario(path: str | Path) -> Scenario:
     check = _table(data.get("check", {}), "check")
     _check_keys(check, CHECK_KEYS, "check.")
     tolerance = _number(check.get("slip_tolerance", 1e-9), "check.slip_tolerance", positive=True)
-    return Scenario(robot, t, platform, joints, tolerance, str(path))
+    outputs = _table(data.get("outputs", {}), "outputs")
+    _check_keys(outputs, OUTPUT_KEYS, "outputs.")
+    flags = {}
+    for key in sorted(OUTPUT_KEYS):
+        value = outputs.get(key, True)
+        if not isinstance(value, bool):
+            raise ScenarioError(f"outputs.{key} must be true or false, got {value!r}")
+        flags[key] = value
+    return Scenario(robot, t, platform, joints, tolerance, str(path), flags["figures"], flags["animation"])

@@ -302,3 +302,20 @@ def test_waypoints_platform_is_feasible(tmp_path):
     bad = text.replace("[1.0, 0.2, 0.2]", "[0.4, 0.2, 0.2]")
     with pytest.raises(MobmanError, match="waypoint times must increase strictly"):
         load_scenario(_write(tmp_path, bad))
+
+
+def test_outputs_and_heading_options(tmp_path):
+    text = (
+        'robot = "paper"\n[time]\nduration = 1.0\ndt = 0.1\n[platform]\ntype = "unicycle"\nspeed = [0.2]\n'
+        "heading = [0.3, 0.0, 0.5]\n[outputs]\nfigures = false\nanimation = false\n"
+    )
+    path = _write(tmp_path, text)
+    scenario = load_scenario(path)
+    m = scenario.motion()
+    np.testing.assert_allclose(m.q[:, 2], 0.3 + 0.5 * m.t**2, atol=1e-12)  # the heading as given
+    assert main(["torques", str(path), "--out", str(tmp_path / "o")]) == 0
+    assert sorted(p.name for p in (tmp_path / "o").iterdir()) == ["result.csv", "summary.txt"]
+    with pytest.raises(ScenarioError, match="outputs.figures must be true or false, got 'yes'"):
+        load_scenario(_write(tmp_path, text.replace("figures = false", 'figures = "yes"')))
+    with pytest.raises(ScenarioError, match="either heading or turn_rate"):
+        load_scenario(_write(tmp_path, text.replace("speed = [0.2]", "speed = [0.2]\nturn_rate = [0.1]")))
