@@ -39,6 +39,31 @@ def _times(t: ArrayLike) -> NDArray[np.float64]:
     return tt
 
 
+def _span(t_span: tuple[float, float]) -> tuple[float, float]:
+    t0, tf = (float(v) for v in t_span)
+    if not (np.isfinite(t0) and np.isfinite(tf) and tf > t0):
+        raise TrajectoryError(f"t_span must be increasing and finite, got {t_span}")
+    return t0, tf
+
+
+def _integrate(rate, span: tuple[float, float], y0: list[float], what: str):  # type: ignore[no-untyped-def]
+    """Dense DOP853 solution of y' = rate(t, y) over ``span`` at :data:`INTEGRATION_TOLERANCE`."""
+    sol = solve_ivp(rate, span, y0, method="DOP853", dense_output=True,
+                    rtol=INTEGRATION_TOLERANCE, atol=INTEGRATION_TOLERANCE)  # fmt: skip
+    if not sol.success:
+        raise TrajectoryError(f"{what} integration failed: {sol.message}")
+    return sol.sol
+
+
+def _inside(t: ArrayLike, span: tuple[float, float], what: str) -> NDArray[np.float64]:
+    tt = _times(t)
+    if np.any(tt < span[0] - 1e-12) or np.any(tt > span[1] + 1e-12):
+        raise TrajectoryError(
+            f"{what} was integrated over [{span[0]}, {span[1]}] s; asked for t in [{tt.min()}, {tt.max()}] s"
+        )
+    return tt
+
+
 class PlatformMotion(ABC):
     """A platform pose trajectory."""
 
@@ -87,29 +112,19 @@ class HeadingAlongPath(PlatformMotion):
                 f"cannot integrate the heading: l_G={l_G} m puts F on the wheel axle, "
                 "where Eq. (1) does not determine phi_dot"
             )
-        t0, tf = (float(v) for v in t_span)
-        if not (np.isfinite(t0) and np.isfinite(tf) and tf > t0):
-            raise TrajectoryError(f"t_span must be increasing and finite, got {t_span}")
-        self.path, self.l_G, self.t0, self.tf = path, float(l_G), t0, tf
+        self.span = _span(t_span)
+        self.path, self.l_G = path, float(l_G)
 
         def rate(t: float, phi: NDArray[np.float64]) -> NDArray[np.float64]:
             vel = path.at([t])[1][0]
             return (vel[1] * np.cos(phi) - vel[0] * np.sin(phi)) / self.l_G
 
-        sol = solve_ivp(rate, (t0, tf), [float(phi0)], method="DOP853", dense_output=True,
-                        rtol=INTEGRATION_TOLERANCE, atol=INTEGRATION_TOLERANCE)  # fmt: skip
-        if not sol.success:
-            raise TrajectoryError(f"heading integration failed: {sol.message}")
-        self._phi = sol.sol
+        self._phi = _integrate(rate, self.span, [float(phi0)], "heading")
 
     def at(self, t: ArrayLike) -> PlatformState:
-        tt = _times(t)
-        if np.any(tt < self.t0 - 1e-12) or np.any(tt > self.tf + 1e-12):
-            raise TrajectoryError(
-                f"heading was integrated over [{self.t0}, {self.tf}] s; asked for t in [{tt.min()}, {tt.max()}] s"
-            )
+        tt = _inside(t, self.span, "heading")
         (x, y, _), (xd, yd, _), (xdd, ydd, _) = (s.T for s in self.path.at(tt))
-        phi = self._phi(np.clip(tt, self.t0, self.tf))[0]
+        phi = self._phi(np.clip(tt, *self.span))[0]
         c, s = np.cos(phi), np.sin(phi)
         phid = (yd * c - xd * s) / self.l_G
         phidd = (ydd * c - xdd * s - (yd * s + xd * c) * phid) / self.l_G
@@ -185,14 +200,12 @@ class Unicycle(PlatformMotion):
         t_span: tuple[float, float],
         pose0: tuple[float, float, float] = (0.0, 0.0, 0.0),
     ) -> None:
-        t0, tf = (float(v) for v in t_span)
-        if not (np.isfinite(t0) and np.isfinite(tf) and tf > t0):
-            raise TrajectoryError(f"t_span must be increasing and finite, got {t_span}")
+        self.span = _span(t_span)
         polys = PolynomialPlatform(speed, turn_rate, [0.0]).polys
         self.u, self.w = polys[0], polys[1]
-        self.l_G, self.t0, self.tf = float(l_G), t0, tf
+        self.l_G = float(l_G)
         x0, y0, phi0 = (float(v) for v in pose0)
-        self.heading = self.w.integ(1, lbnd=t0, k=phi0)
+        self.heading = self.w.integ(1, lbnd=self.span[0], k=phi0)
 
         def rate(t: float, xy: NDArray[np.float64]) -> NDArray[np.float64]:
             phi, u, w = self.heading(t), self.u(t), self.w(t)
@@ -200,20 +213,14 @@ class Unicycle(PlatformMotion):
                 [u * np.cos(phi) - self.l_G * w * np.sin(phi), u * np.sin(phi) + self.l_G * w * np.cos(phi)]
             )
 
-        sol = solve_ivp(rate, (t0, tf), [x0, y0], method="DOP853", dense_output=True,
-                        rtol=INTEGRATION_TOLERANCE, atol=INTEGRATION_TOLERANCE)  # fmt: skip
-        if not sol.success:
-            raise TrajectoryError(f"unicycle integration failed: {sol.message}")
-        self._xy = sol.sol
+        self._xy = _integrate(rate, self.span, [x0, y0], "unicycle")
 
     def at(self, t: ArrayLike) -> PlatformState:
-        tt = _times(t)
-        if np.any(tt < self.t0 - 1e-12) or np.any(tt > self.tf + 1e-12):
-            raise TrajectoryError(f"the unicycle was integrated over [{self.t0}, {self.tf}] s")
+        tt = _inside(t, self.span, "the unicycle")
         phi, u, w = self.heading(tt), self.u(tt), self.w(tt)
         ud, wd = self.u.deriv(1)(tt), self.w.deriv(1)(tt)
         c, s, lg = np.cos(phi), np.sin(phi), self.l_G
-        x, y = self._xy(np.clip(tt, self.t0, self.tf))
+        x, y = self._xy(np.clip(tt, *self.span))
         xd, yd = u * c - lg * w * s, u * s + lg * w * c
         xdd = ud * c - u * w * s - lg * (wd * s + w * w * c)
         ydd = ud * s + u * w * c + lg * (wd * c - w * w * s)
