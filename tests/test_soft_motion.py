@@ -299,3 +299,16 @@ def test_mismatched_shapes_are_named():
         soft_motion([0, 0], [1, 1], jmax=1, amax=1, vmax=1, v0=[0.0, 5.0])
     with pytest.raises(TrajectoryError, match="start must be finite"):
         soft_motion(np.nan, 1, jmax=1, amax=1, vmax=1)
+
+
+def test_batch_evaluation_in_blocks_matches_each_axis_alone(rng):
+    """More axes than one evaluation block holds: every block must land in its own columns."""
+    n = 20_000  # > EVAL_CHUNK axes, so the axes are evaluated in several blocks
+    goal = rng.uniform(-2, 2, n)
+    batch = soft_motion(np.zeros(n), goal, jmax=1.0, amax=1.0, vmax=1.0, synchronize=False)
+    t = np.linspace(0.0, float(batch.duration), 7)
+    got = batch.at(t)
+    for i in (0, 16_383, 16_384, n - 1):
+        alone = soft_motion(0.0, goal[i], jmax=1.0, amax=1.0, vmax=1.0).at(t)
+        for k in range(4):
+            np.testing.assert_allclose(got[k][:, i], alone[k][:, 0], atol=1e-12)

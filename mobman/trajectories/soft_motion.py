@@ -27,6 +27,7 @@ clamped) and the jerk is zero.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -39,7 +40,7 @@ from mobman.trajectories.jerk_limited import PATTERN, fixed_duration, time_optim
 State = tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]
 SEGMENT_JERK_SIGNS = PATTERN
 LIMIT_SLACK = 1e-12  # boundary states may exceed a limit by this fraction (rounding)
-EVAL_CHUNK = 1 << 16  # samples x axes evaluated at once (blocks that stay in cache)
+EVAL_CHUNK = 1 << 14  # samples x axes evaluated at once (blocks that stay in cache)
 
 
 def rest_to_rest_segments(d: ArrayLike, jmax: ArrayLike, amax: ArrayLike, vmax: ArrayLike) -> NDArray[np.float64]:
@@ -128,23 +129,27 @@ class SoftMotion:
         scalar = t_arr.ndim == 0
         tt = np.atleast_1d(t_arr).ravel()
         out = [np.empty((len(tt), self.n_axes)) for _ in range(4)]
-        rows = max(1, EVAL_CHUNK // max(self.n_axes, 1))  # blocks that stay in cache
-        for lo in range(0, len(tt), rows):
-            block = self._evaluate(tt[lo : lo + rows])
-            for dst, src in zip(out, block):
-                dst[lo : lo + rows] = src
+        # Blocks of samples x axes that stay in cache.
+        cols = min(self.n_axes, EVAL_CHUNK) or 1
+        rows = max(1, EVAL_CHUNK // cols)
+        for c0 in range(0, self.n_axes, cols):
+            axes = slice(c0, c0 + cols)
+            for r0 in range(0, len(tt), rows):
+                block = self._evaluate(tt[r0 : r0 + rows], axes)
+                for dst, src in zip(out, block):
+                    dst[r0 : r0 + rows, axes] = src
         if scalar:
             return out[0][0], out[1][0], out[2][0], out[3][0]
         return out[0], out[1], out[2], out[3]
 
-    def _evaluate(self, tt: NDArray[np.float64]) -> State:
-        knots = self._knots[0]
+    def _evaluate(self, tt: NDArray[np.float64], axes: slice) -> State:
+        knots = self._knots[0][axes]
         tc = np.clip(tt[:, None], 0.0, knots[None, :, 7])
         k = (tc >= knots[None, :, 1]).astype(np.intp)
         for m in range(2, 7):  # segment index: the number of inner knots at or before t
             k += tc >= knots[None, :, m]
-        k += np.arange(0, 7 * self.n_axes, 7)[None, :]  # flat index into the (n_axes, 7) tables
-        table = self._table
+        k += np.arange(7 * (axes.start or 0), 7 * (axes.start or 0) + 7 * knots.shape[0], 7)[None, :]
+        table = self._table  # flat (n_axes * 7) tables: index = 7 * axis + segment
         h = tc - table[0].take(k)
         jk, ak, vk = table[4].take(k), table[3].take(k), table[2].take(k)
         acc = ak + jk * h
@@ -155,6 +160,10 @@ class SoftMotion:
 
 
 def _axes(name: str, value: ArrayLike, n: int | None = None) -> NDArray[np.float64]:
+    if isinstance(value, (int, float)) and not isinstance(value, bool):  # the common scalar case, quickly
+        if not math.isfinite(value):
+            raise TrajectoryError(f"{name} must be finite, got {[float(value)]}")
+        return np.full(1 if n is None else n, float(value))
     try:
         arr = np.atleast_1d(np.asarray(value, dtype=float))
     except (TypeError, ValueError) as exc:
@@ -262,8 +271,8 @@ def soft_motion(
         if duration < shortest * (1 - 1e-12) - 1e-15:
             raise TrajectoryError(f"duration {duration:g} s is shorter than the minimum {shortest:.10g} s")
         target = max(float(duration), shortest)
-    if target is None:
-        return SoftMotion(p0, seg, jerks, s0, sa0)
+    if target is None or (n == 1 and target - optimal[0] <= 1e-12 * max(target, 1.0)):
+        return SoftMotion(p0, seg, jerks, s0, sa0)  # independent axes, or one axis at its own pace
     if rest:
         line = _straight_line(delta, j, a, v, target)
         if line is not None:
