@@ -1,6 +1,6 @@
 """mobman: dynamics and jerk-bounded trajectory planning of non-holonomic mobile manipulators."""
 
-from mobman.dynamics import TorqueResult, paper_torques, wheel_torques
+from mobman.dynamics import TorqueResult, paper_torques, torques, wheel_torques
 from mobman.errors import (
     MobmanError,
     MobmanWarning,
@@ -13,12 +13,16 @@ from mobman.errors import (
 from mobman.motion import Motion, sample_motion, time_grid
 from mobman.parameters import PAPER, PaperParameters
 from mobman.robot import Robot, load_robot
+from mobman.scenario import Scenario, ScenarioError, load_scenario
+from mobman.simulation import Simulation, SimulationOptions, simulate
 from mobman.study import PaperStudy, run_paper_study
 from mobman.trajectories import (
     HeadingFromConstraint,
     PolynomialPlatform,
     PolynomialTrajectory,
     SoftMotion,
+    Unicycle,
+    WaypointPath,
     feasible_paper_platform,
     poly3,
     poly5,
@@ -42,13 +46,20 @@ __all__ = [
     "PolynomialTrajectory",
     "Robot",
     "RobotError",
+    "Scenario",
+    "ScenarioError",
+    "Simulation",
+    "SimulationOptions",
     "SingularKinematicsError",
     "SlipError",
     "SoftMotion",
     "TorqueResult",
     "TrajectoryError",
+    "Unicycle",
+    "WaypointPath",
     "feasible_paper_platform",
     "load_robot",
+    "load_scenario",
     "paper_torques",
     "poly3",
     "poly5",
@@ -56,7 +67,9 @@ __all__ = [
     "published_platform",
     "run_paper_study",
     "sample_motion",
+    "simulate",
     "soft_motion",
     "time_grid",
+    "torques",
     "wheel_torques",
 ]
