@@ -42,6 +42,7 @@ from __future__ import annotations
 import difflib
 import math
 import sys
+from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -97,11 +98,16 @@ JOINT_KEYS = {
 CHECK_KEYS = {"slip_tolerance"}
 
 
+def _hint(value: object, choices: Iterable[str], otherwise: str = "") -> str:
+    """ "; did you mean 'x'?" for the closest of ``choices``, else ``otherwise``."""
+    close = difflib.get_close_matches(str(value), sorted(choices), n=1)
+    return f"; did you mean {close[0]!r}?" if close else otherwise
+
+
 def _check_keys(table: dict[str, Any], allowed: set[str], where: str) -> None:
     for key in table:
         if key not in allowed:
-            close = difflib.get_close_matches(key, sorted(allowed), n=1)
-            hint = f"; did you mean {close[0]!r}?" if close else f"; expected one of {', '.join(sorted(allowed))}"
+            hint = _hint(key, allowed, f"; expected one of {', '.join(sorted(allowed))}")
             raise ScenarioError(f"unknown key {where}{key!r}{hint}")
 
 
@@ -167,8 +173,7 @@ class _Hold:
 def _platform(spec: dict[str, Any], robot: Robot, duration: float) -> PlatformMotion:
     kind = spec.get("type")
     if kind not in PLATFORM_KEYS:
-        close = difflib.get_close_matches(str(kind), sorted(PLATFORM_KEYS), n=1)
-        hint = f"; did you mean {close[0]!r}?" if close else ""
+        hint = _hint(kind, PLATFORM_KEYS)
         raise ScenarioError(f"platform.type must be one of {', '.join(sorted(PLATFORM_KEYS))}, got {kind!r}{hint}")
     _check_keys(spec, PLATFORM_KEYS[kind], "platform.")
     span = (0.0, duration)
@@ -222,8 +227,7 @@ def _joint(name: str, spec: dict[str, Any], duration: float, base: Path = Path("
     where = f"joints.{name}."
     kind = spec.get("type", "hold")
     if kind not in JOINT_KEYS:
-        close = difflib.get_close_matches(str(kind), sorted(JOINT_KEYS), n=1)
-        hint = f"; did you mean {close[0]!r}?" if close else ""
+        hint = _hint(kind, JOINT_KEYS)
         raise ScenarioError(f"{where}type must be one of {', '.join(sorted(JOINT_KEYS))}, got {kind!r}{hint}")
     _check_keys(spec, JOINT_KEYS[kind], where)
     if kind == "hold":
@@ -285,8 +289,7 @@ def load_scenario(path: str | Path) -> Scenario:
     joint_specs = _table(data.get("joints", {}), "joints")
     for name in joint_specs:
         if name not in robot.arm_joints:
-            close = difflib.get_close_matches(name, robot.arm_joints, n=1)
-            hint = f"; did you mean {close[0]!r}?" if close else ""
+            hint = _hint(name, robot.arm_joints)
             raise ScenarioError(f"joints.{name}: {robot.name} has no actuated joint {name!r}{hint}")
     joints = tuple(
         _joint(name, _table(joint_specs[name], f"joints.{name}"), duration, path.parent)

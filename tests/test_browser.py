@@ -70,16 +70,22 @@ def _robot_pixels(img: np.ndarray) -> int:
     return count
 
 
-def test_animation_draws_the_robot_and_moves(browser, paper_dir):
-    context, page, errors = _open(browser, (paper_dir / "animation.html").as_uri())
+def _two_shots(browser, page_file: Path, gap_ms: int) -> tuple[np.ndarray, np.ndarray, list[str]]:
+    """Screenshots of an animation page 0.4 s after its canvas appears and ``gap_ms`` later, with console errors."""
+    context, page, errors = _open(browser, page_file.as_uri())
     try:
         page.wait_for_selector("canvas", timeout=30_000)
         page.wait_for_timeout(400)
         early = _pixels(page.screenshot())
-        page.wait_for_timeout(2000)
+        page.wait_for_timeout(gap_ms)
         late = _pixels(page.screenshot())
     finally:
         context.close()
+    return early, late, errors
+
+
+def test_animation_draws_the_robot_and_moves(browser, paper_dir):
+    early, late, errors = _two_shots(browser, paper_dir / "animation.html", 2000)
     assert not errors, errors
     for shot in (early, late):
         assert shot.std() > 0.02, "blank canvas"
@@ -111,15 +117,7 @@ def test_tiago_animation_draws_its_meshes_and_moves(browser, tmp_path_factory):
     out = tmp_path_factory.mktemp("tiago")
     examples = Path(__file__).resolve().parent.parent / "examples"
     assert main(["torques", str(examples / "tiago_arc.toml"), "--out", str(out)]) == 0
-    context, page, errors = _open(browser, (out / "animation.html").as_uri())
-    try:
-        page.wait_for_selector("canvas", timeout=30_000)
-        page.wait_for_timeout(400)
-        early = _pixels(page.screenshot())
-        page.wait_for_timeout(2500)
-        late = _pixels(page.screenshot())
-    finally:
-        context.close()
+    early, late, errors = _two_shots(browser, out / "animation.html", 2500)
     assert not errors, errors
     # TIAGo is drawn in white and grey over the blue sky: count near-white pixels.
     for shot in (early, late):

@@ -38,7 +38,6 @@ from mobman.errors import TrajectoryError
 from mobman.trajectories.jerk_limited import PATTERN, fixed_duration, time_optimal
 
 State = tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]
-SEGMENT_JERK_SIGNS = PATTERN
 LIMIT_SLACK = 1e-12  # boundary states may exceed a limit by this fraction (rounding)
 EVAL_CHUNK = 1 << 14  # samples x axes evaluated at once (blocks that stay in cache)
 
