@@ -20,7 +20,7 @@ import numpy as np
 
 from mobman import load_robot, paper_torques, sample_motion, soft_motion, time_grid, wheel_torques
 from mobman.dynamics import torques
-from mobman.results import result_columns
+from mobman.results import layout, result_columns
 from mobman.simulation import SimulationOptions, replay, simulate
 from mobman.study import run_paper_study
 from mobman.trajectories import Unicycle
@@ -30,7 +30,7 @@ def main() -> None:
     robot = load_robot()
     study = run_paper_study(dt=0.01, platform="feasible", robot=robot)
     result = study.results["poly7"]
-    columns = result_columns(result)
+    columns = result_columns(result, layout(robot))
     span = float(result.motion.t[-1] - result.motion.t[0])
     start = time.perf_counter()
     sim = replay(robot, columns, SimulationOptions())

@@ -6,6 +6,7 @@ from mobman.errors import (
     MobmanWarning,
     OutputError,
     RobotError,
+    ScenarioError,
     SingularKinematicsError,
     SlipError,
     TrajectoryError,
@@ -13,7 +14,7 @@ from mobman.errors import (
 from mobman.motion import Motion, sample_motion, time_grid
 from mobman.parameters import PAPER, PaperParameters
 from mobman.robot import Robot, load_robot
-from mobman.scenario import Scenario, ScenarioError, load_scenario
+from mobman.scenario import Scenario, load_scenario
 from mobman.simulation import Simulation, SimulationOptions, simulate
 from mobman.study import PaperStudy, run_paper_study
 from mobman.trajectories import (

@@ -21,7 +21,8 @@ from mobman.errors import MobmanError, MobmanWarning, SlipError
 from mobman.limits import check_limits, limits_table
 from mobman.motion import time_grid
 from mobman.report import paper_files, scenario_files
-from mobman.results import csv_text, read_csv, write_files
+from mobman.output import write_directory, write_file
+from mobman.results import csv_text, read_csv
 from mobman.robot import load_robot, robot_info
 from mobman.scenario import load_scenario
 from mobman.simulation import SIMULATE_COLUMNS, SimulationOptions, replay, simulation_columns
@@ -63,8 +64,8 @@ def _cmd_paper(args: argparse.Namespace) -> int:
                 by_platform[other] = run_paper_study(dt=args.dt, platform=other, robot=robot)
     by_platform = {name: by_platform[name] for name in PLATFORMS}
     out = Path(args.out)
-    files = {out / name: content for name, content in paper_files(study, by_platform, robot).items()}
-    write_files(files)
+    files = paper_files(study, by_platform, robot)
+    write_directory(out, files)
     n = len(next(iter(study.results.values())).motion.t)
     print(f"mobman paper: {args.platform} platform motion, dt={args.dt} s, {n} samples over 3.5 s")
     print(summary_table(study))
@@ -81,7 +82,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     options = SimulationOptions(rtol=args.rtol, atol=args.rtol * 1e-2, saturate=args.saturate)
     sim = replay(robot, columns, options, str(args.result))
     out = Path(args.out)
-    write_files({out / "simulated.csv": csv_text(simulation_columns(robot, sim, columns))})
+    write_directory(out, {"simulated.csv": csv_text(simulation_columns(robot, sim, columns))})
     names = ("x_F", "y_F", "phi", "theta_1", "theta_2")
     worst = ", ".join(f"{n} {np.max(np.abs(sim.q[:, i] - columns[n])):.3g}" for i, n in enumerate(names))
     print(
@@ -109,23 +110,17 @@ def _cmd_torques(args: argparse.Namespace) -> int:
                     f"speed {c.peak_speed:.4g} > {c.velocity_limit:.4g} at t={c.speed_time:.2f} s")  # fmt: skip
             raise MobmanError(f"{c.name} exceeds its URDF limit: {what} (--strict)")
         if slips:
-            raise SlipError(
-                f"the motion violates the no-slip constraint by {residual:.4g} m/s at t={at:.2f} s "
-                f"(tolerance {scenario.slip_tolerance:g} m/s, --strict)"
-            )
+            raise SlipError(residual, at, scenario.slip_tolerance, ", --strict")
     table = limits_table(checks)
     out = Path(args.out)
-    files = {
-        out / name: content
-        for name, content in scenario_files(robot, result, table + "\n", scenario.figures, scenario.animation).items()
-    }
-    write_files(files)
+    files = scenario_files(robot, result, table + "\n", scenario.figures, scenario.animation)
+    write_directory(out, files)
     print(f"mobman torques: {robot.name}, {len(result.motion.t)} samples over {result.motion.t[-1]:g} s")
     print(table)
     if slips:
         print(f"warning: the motion violates the no-slip constraint by {residual:.4g} m/s at t={at:.2f} s",
               file=sys.stderr)  # fmt: skip
-    print(f"wrote {len(files)} files to {out}/: {', '.join(sorted(p.name for p in files))}")
+    print(f"wrote {len(files)} files to {out}/: {', '.join(sorted(files))}")
     return 0
 
 
@@ -139,7 +134,7 @@ def _cmd_view(args: argparse.Namespace) -> int:
     robot = load_robot()
     columns = read_csv(Path(args.result), VIEW_COLUMNS)
     page = view_result(robot, columns, str(args.result))
-    write_files({Path(args.out): page})
+    write_file(Path(args.out), page)
     print(f"wrote {args.out}")
     return 0
 
@@ -158,7 +153,7 @@ def _cmd_plan(args: argparse.Namespace) -> int:
         for i in range(traj.n_axes):
             for suffix, values in (("", pos), ("_dot", vel), ("_ddot", acc), ("_dddot", jerk)):
                 columns[f"axis_{i + 1}{suffix}"] = values[:, i]
-        write_files({Path(args.csv): csv_text(columns)})
+        write_file(Path(args.csv), csv_text(columns))
     if args.json:
         print(json.dumps({
             "duration": traj.duration,

@@ -42,7 +42,7 @@ class TorqueResult:
         lam: (N,) multiplier of Eq. (14) with A(q) of Eq. (11) [N].
         residual: (N,) A(q) q_dot of Eq. (11) [m/s]; zero when the wheels do not slip.
         wheel_rate: (N, 2) [rad/s]; wheel_acc: (N, 2) [rad/s^2]; wheel_angle: (N, 2) [rad].
-        end_effector: (N, 2) position of the end effector [m].
+        end_effector: (N, 3) world position of the end-effector frame [m].
         fit_residual: (N,) |E tau - A^T lambda - (M a + V)| [N or N m].
     """
 
@@ -81,14 +81,14 @@ def _wheels(robot: Robot, motion: Motion) -> tuple[NDArray[np.float64], ...]:
 
 
 def end_effector_positions(robot: Robot, q: NDArray[np.float64]) -> NDArray[np.float64]:
-    """World (x, y) [m] of the end-effector frame for reduced configurations (N, nq)."""
+    """World (x, y, z) [m] of the end-effector frame for reduced configurations (N, nq)."""
     model = robot.reduced_model
     data = model.createData()
     frame = model.getFrameId(robot.end_effector)
-    out = np.empty((len(q), 2))
+    out = np.empty((len(q), 3))
     for i, qi in enumerate(q):
         pin.framesForwardKinematics(model, data, qi)
-        out[i] = data.oMf[frame].translation[:2]
+        out[i] = data.oMf[frame].translation
     return out
 
 

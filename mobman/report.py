@@ -19,7 +19,7 @@ from mobman.figures import (
     residual_figure,
     torque_comparison_figure,
 )
-from mobman.results import csv_text, result_columns
+from mobman.results import layout, result_columns, result_files
 from mobman.robot import Robot
 from mobman.study import SLIP_TOLERANCE, PaperStudy, summary_rows, summary_table
 from mobman.viewer import animation_html
@@ -141,9 +141,9 @@ def paper_files(study: PaperStudy, by_platform: dict[str, PaperStudy], robot: Ro
         by_platform: the study on each platform motion (for the side-by-side figures).
         robot: the robot of the study.
     """
-    files: dict[str, str | bytes] = {
-        f"{name}.csv": csv_text(result_columns(res)) for name, res in study.results.items()
-    }
+    files: dict[str, str | bytes] = {}
+    for name, res in study.results.items():
+        files.update(result_files(name, robot, result_columns(res, layout(robot))))
     files["summary.txt"] = summary_table(study) + "\n"
     files.update(_figures(study, by_platform, robot))
     files["animation.html"] = result_animation(robot, study.results[ANIMATED])
@@ -155,8 +155,8 @@ def scenario_files(
     robot: Robot, result: TorqueResult, summary: str, figures: bool = True, animation: bool = True
 ) -> dict[str, str | bytes]:
     """What ``mobman torques`` writes: result.csv, summary.txt, figures (PNG, SVG) and animation.html."""
-    joints = None if robot.params is not None else robot.arm_joints
-    files: dict[str, str | bytes] = {"result.csv": csv_text(result_columns(result, joints)), "summary.txt": summary}
+    files: dict[str, str | bytes] = {**result_files("result", robot, result_columns(result, layout(robot)))}
+    files["summary.txt"] = summary
     if animation:
         files["animation.html"] = result_animation(robot, result)
     if not figures:

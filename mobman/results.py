@@ -1,66 +1,155 @@
-"""Result files: one writer and one reader for the CSV column contract.
+"""Result files: one definition of their columns, a JSON sidecar naming the robot, one reader.
 
-Columns (other tools read these; more columns may follow them):
-``t``; for each of x_F, y_F, phi, theta_1, theta_2 the value, ``_dot`` and
-``_ddot``; ``theta_1_dddot``, ``theta_2_dddot``; ``theta_l_dot``,
-``theta_r_dot``; ``tau_l``, ``tau_r``, ``tau_1``, ``tau_2`` [N m];
-``lambda`` [N]; ``residual`` [m/s]; ``x_E``, ``y_E`` [m]. Extra columns:
-``theta_l``, ``theta_r`` (wheel angles [rad], integrated from the rates by
-the trapezoidal rule, for the viewer), ``theta_l_ddot``, ``theta_r_ddot``
-and ``fit_residual``.
+Columns (other tools read these; more columns may follow them), for a robot
+whose arm coordinates are named c_1, ..., c_n (the paper's robot:
+``theta_1``, ``theta_2``; any other robot: its URDF joint names):
 
-Files are written whole or not at all: to a temporary file beside the
-target, then renamed.
+- ``t`` [s];
+- ``x_F``, ``y_F``, ``phi``, c_1, ..., c_n, each with ``_dot`` and ``_ddot``
+  (exact derivatives); ``c_i_dddot`` (joint jerks);
+- ``theta_l_dot``, ``theta_r_dot`` (wheel rates, Eq. (2)) [rad/s];
+- ``tau_l``, ``tau_r`` [N m] and one effort per arm joint (the paper:
+  ``tau_1``, ``tau_2``; otherwise ``tau_<joint>``) [N m, or N for a
+  prismatic joint];
+- ``lambda`` [N], ``residual`` [m/s], ``x_E``, ``y_E`` [m];
+- extra: ``z_E`` [m], ``theta_l``, ``theta_r`` (wheel angles, trapezoidal
+  integral of the rates) [rad], ``theta_l_ddot``, ``theta_r_ddot``
+  [rad/s^2], ``fit_residual``.
+
+Units follow each joint's type: revolute rad, rad/s, N m; prismatic m, m/s,
+N. Beside every ``NAME.csv`` mobman writes ``NAME.json`` (the sidecar): the
+robot's source (the paper's tables with their parameters, an
+example-robot-data name, or a URDF path with its SHA-256), the wheel joints,
+the reference point, the end effector, every column's unit and joint, and
+mobman's version. :func:`read_result` loads the robot back from it, so any
+result file can be viewed or replayed.
 """
 
 from __future__ import annotations
 
-import csv
-import io
-import os
-import tempfile
+import dataclasses
+import hashlib
+import json
 from collections.abc import Mapping
+from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-from mobman.dynamics import TorqueResult
-from mobman.errors import MobmanError, OutputError
+from mobman.errors import ResultFileError
 
+FORMAT = "mobman-result"
+FORMAT_VERSION = 1
 COORDINATES = ("x_F", "y_F", "phi")
+WHEEL_COLUMNS = ("theta_l", "theta_r")
+MAX_CSV_BYTES = 2 * 1024**3
+"""Result files larger than this [bytes] are refused before they are read."""
+
+_PRISMATIC = ("PX", "PY", "PZ", "PrismaticUnaligned", "Prismatic")
 
 
-def coordinate_names(n_arm: int, joints: tuple[str, ...] | None = None) -> tuple[str, ...]:
-    """x_F, y_F, phi, then theta_1, ..., theta_n (the paper's names) or the URDF's joint names."""
-    arm = joints if joints is not None else tuple(f"theta_{i + 1}" for i in range(n_arm))
-    return (*COORDINATES, *arm)
+def joint_kind(model: Any, name: str) -> str:
+    """'prismatic' or 'revolute' for a 1-DoF joint of a Pinocchio model."""
+    label = model.joints[model.getJointId(name)].shortname().replace("JointModel", "")
+    return "prismatic" if label.startswith(_PRISMATIC) else "revolute"
 
 
-def result_columns(result: TorqueResult, joints: tuple[str, ...] | None = None) -> dict[str, NDArray[np.float64]]:
-    """The result as named columns, in file order.
+UNITS = {
+    "revolute": ("rad", "rad/s", "rad/s^2", "rad/s^3", "N m"),
+    "prismatic": ("m", "m/s", "m/s^2", "m/s^3", "N"),
+}
+"""Units by joint type: position, velocity, acceleration, jerk, effort."""
 
-    ``joints``: the arm coordinates' names; None gives the paper's theta_i and tau_i (the contract of
-    ``mobman paper``), a robot's joint names give ``<joint>``, ``<joint>_dot``... and ``tau_<joint>``.
+
+@dataclass(frozen=True)
+class Layout:
+    """The columns of a robot's result file, with their units and joints.
+
+    Attributes:
+        arm: column stem of each arm coordinate (``theta_1``... or URDF joint names).
+        joints: the URDF joint of each arm coordinate.
+        kinds: "revolute" or "prismatic" per arm joint.
+        efforts: effort column of each actuator: ``tau_l``, ``tau_r``, then one per arm joint.
+        wheels: the URDF joints of the left and right wheel.
     """
+
+    arm: tuple[str, ...]
+    joints: tuple[str, ...]
+    kinds: tuple[str, ...]
+    efforts: tuple[str, ...]
+    wheels: tuple[str, str]
+
+    @property
+    def coordinates(self) -> tuple[str, ...]:
+        """x_F, y_F, phi, then the arm coordinates."""
+        return (*COORDINATES, *self.arm)
+
+    @property
+    def rates(self) -> tuple[str, ...]:
+        """The actuated rates in actuator order: wheel rates, then arm joint rates."""
+        return ("theta_l_dot", "theta_r_dot", *(f"{a}_dot" for a in self.arm))
+
+    def units(self) -> dict[str, str]:
+        """Unit of every column this layout defines."""
+        out = {"t": "s"}
+        kinds = ("prismatic", "prismatic", "revolute", *self.kinds)
+        for name, kind in zip(self.coordinates, kinds):
+            pos, vel, acc, jerk, _ = UNITS[kind]
+            out.update({name: pos, f"{name}_dot": vel, f"{name}_ddot": acc})
+            if name in self.arm:
+                out[f"{name}_dddot"] = jerk
+        out.update({"theta_l_dot": "rad/s", "theta_r_dot": "rad/s"})
+        for name, kind in zip(self.efforts, ("revolute", "revolute", *self.kinds)):
+            out[name] = UNITS[kind][4]
+        out.update({"lambda": "N", "residual": "m/s", "x_E": "m", "y_E": "m", "z_E": "m"})
+        out.update({"theta_l": "rad", "theta_r": "rad", "theta_l_ddot": "rad/s^2", "theta_r_ddot": "rad/s^2"})
+        out["fit_residual"] = "N, N m"
+        return out
+
+    def column_joints(self) -> dict[str, str]:
+        """The URDF joint behind each joint-specific column."""
+        out = {}
+        for stem, joint, effort in zip(self.arm, self.joints, self.efforts[2:]):
+            out.update({stem: joint, f"{stem}_dot": joint, f"{stem}_ddot": joint, f"{stem}_dddot": joint})
+            out[effort] = joint
+        for side, joint, effort in zip("lr", self.wheels, self.efforts[:2]):
+            out.update({f"theta_{side}": joint, f"theta_{side}_dot": joint, f"theta_{side}_ddot": joint})
+            out[effort] = joint
+        return out
+
+
+def layout(robot: Any) -> Layout:
+    """The result-file layout of ``robot``: the paper's names for the paper's robot, URDF names otherwise."""
+    joints = tuple(robot.arm_joints)
+    kinds = tuple(joint_kind(robot.model, j) for j in joints)
+    wheels = (robot.wheels[0].joint, robot.wheels[1].joint)
+    if robot.params is not None:
+        arm = tuple(f"theta_{i + 1}" for i in range(len(joints)))
+        efforts = ("tau_l", "tau_r", *(f"tau_{i + 1}" for i in range(len(joints))))
+    else:
+        arm = joints
+        efforts = ("tau_l", "tau_r", *(f"tau_{j}" for j in joints))
+    return Layout(arm, joints, kinds, efforts, wheels)
+
+
+def result_columns(result: Any, columns: Layout) -> dict[str, NDArray[np.float64]]:
+    """A :class:`mobman.dynamics.TorqueResult` as named columns, in file order."""
     m = result.motion
-    n_arm = m.joint_jerk.shape[1]
-    names = coordinate_names(n_arm, joints)
-    arm = names[3:]
-    torques = [f"tau_{k + 1}" for k in range(n_arm)] if joints is None else [f"tau_{j}" for j in joints]
     cols: dict[str, NDArray[np.float64]] = {"t": m.t}
-    for i, name in enumerate(names):
+    for i, name in enumerate(columns.coordinates):
         cols[name] = m.q[:, i]
         cols[f"{name}_dot"] = m.q_dot[:, i]
         cols[f"{name}_ddot"] = m.q_ddot[:, i]
-    for i, name in enumerate(arm):
+    for i, name in enumerate(columns.arm):
         cols[f"{name}_dddot"] = m.joint_jerk[:, i]
     cols["theta_l_dot"], cols["theta_r_dot"] = result.wheel_rate.T
-    for i, name in enumerate(("tau_l", "tau_r", *torques)):
+    for i, name in enumerate(columns.efforts):
         cols[name] = result.tau[:, i]
     cols["lambda"] = result.lam
     cols["residual"] = result.residual
-    cols["x_E"], cols["y_E"] = result.end_effector.T
+    cols["x_E"], cols["y_E"], cols["z_E"] = result.end_effector.T
     cols["theta_l"], cols["theta_r"] = result.wheel_angle.T
     cols["theta_l_ddot"], cols["theta_r_ddot"] = result.wheel_acc.T
     cols["fit_residual"] = result.fit_residual
@@ -76,53 +165,185 @@ def csv_text(columns: Mapping[str, NDArray[np.float64]]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def write_files(files: Mapping[Path, str | bytes]) -> None:
-    """Write every file whole, or none: each goes to a temporary file, then all are renamed.
+def urdf_sha256(text: str) -> str:
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()
 
-    Raises :class:`OutputError` naming the path that could not be written.
-    """
-    staged: list[tuple[str, Path]] = []
-    umask = os.umask(0)
-    os.umask(umask)
+
+def robot_record(robot: Any) -> dict[str, Any]:
+    """How to load ``robot`` again: what the sidecar's "robot" entry holds."""
+    record: dict[str, Any] = {"name": robot.name, "loaded_as": robot.loaded_as}
+    if robot.params is not None:
+        record["kind"] = "paper"
+        record["params"] = dataclasses.asdict(robot.params)
+    elif robot.loaded_as in _example_names():
+        record["kind"] = "example-robot-data"
+    else:
+        record["kind"] = "urdf"
+        record["path"] = str(Path(robot.source).resolve())
+    record["urdf_sha256"] = urdf_sha256(robot.urdf)
+    record["wheels"] = [w.joint for w in robot.wheels]
+    record["wheel_radius"] = robot.wheels[0].radius
+    record["track"] = robot.track
+    record["reference_offset"] = robot.reference_offset
+    record["end_effector"] = robot.end_effector
+    return record
+
+
+def _example_names() -> tuple[str, ...]:
+    from mobman.robot import EXAMPLE_ROBOTS
+
+    return EXAMPLE_ROBOTS
+
+
+def sidecar(robot: Any, columns: Layout, names: list[str], extra_units: Mapping[str, str] | None = None) -> str:
+    """The JSON sidecar of a result file with columns ``names`` (in file order)."""
+    from mobman import __version__
+
+    units = {**columns.units(), **(extra_units or {})}
+    joints = columns.column_joints()
+    described = {}
+    for name in names:
+        entry = {"unit": units.get(name, "")}
+        if name in joints:
+            entry["joint"] = joints[name]
+        described[name] = entry
+    doc = {
+        "format": FORMAT,
+        "format_version": FORMAT_VERSION,
+        "mobman_version": __version__,
+        "robot": robot_record(robot),
+        "arm": {"columns": list(columns.arm), "joints": list(columns.joints), "kinds": list(columns.kinds)},
+        "efforts": list(columns.efforts),
+        "columns": described,
+    }
+    return json.dumps(doc, indent=1) + "\n"
+
+
+def sidecar_path(csv_path: Path) -> Path:
+    return Path(csv_path).with_suffix(".json")
+
+
+def result_files(
+    stem: str, robot: Any, columns: Mapping[str, NDArray[np.float64]], extra_units: Mapping[str, str] | None = None
+) -> dict[str, str]:
+    """``{stem}.csv`` and its sidecar ``{stem}.json``."""
+    return {
+        f"{stem}.csv": csv_text(columns),
+        f"{stem}.json": sidecar(robot, layout(robot), list(columns), extra_units),
+    }
+
+
+def read_csv(path: Path, required: tuple[str, ...] = ("t",), max_bytes: int = MAX_CSV_BYTES) -> dict[str, NDArray]:
+    """Read a CSV of numbers with a header row into named columns; errors name the file and the problem."""
+    path = Path(path)
     try:
-        for path, content in files.items():
-            try:
-                path.parent.mkdir(parents=True, exist_ok=True)
-                fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
-            except OSError as exc:
-                raise OutputError(f"cannot write {path}: {exc.strerror or exc}") from exc
-            staged.append((tmp, path))
-            os.chmod(tmp, 0o666 & ~umask)  # as open() would create it, not mkstemp's 0600
-            with os.fdopen(fd, "wb") as fh:
-                fh.write(content.encode("utf-8") if isinstance(content, str) else content)
-        for tmp, path in staged:
-            os.replace(tmp, path)
-        staged = []
-    finally:
-        for tmp, _ in staged:
-            try:
-                os.unlink(tmp)
-            except FileNotFoundError:
-                pass
-
-
-def read_csv(path: Path, required: tuple[str, ...] = ("t",)) -> dict[str, NDArray[np.float64]]:
-    """Read a result file into named columns; errors name the file and the problem."""
+        if not path.is_file():
+            what = "is a directory" if path.is_dir() else "does not exist" if not path.exists() else "is not a file"
+            raise ResultFileError(f"cannot read {path}: it {what}")
+        size = path.stat().st_size
+    except (OSError, ValueError) as exc:
+        raise ResultFileError(f"cannot read {path}: {getattr(exc, 'strerror', None) or exc}") from exc
+    if size > max_bytes:
+        raise ResultFileError(f"{path} has {size} bytes, more than the limit of {max_bytes} bytes")
     try:
-        text = Path(path).read_text(encoding="utf-8")
+        with open(path, encoding="utf-8-sig", newline="") as fh:
+            header_line = fh.readline()
+            header = [h.strip() for h in header_line.rstrip("\r\n").split(",")]
+            if not header_line.strip():
+                raise ResultFileError(f"{path} is empty")
+            bad = [h for h in header if not h]
+            if bad:
+                raise ResultFileError(f"{path}: the header row has an empty column name")
+            missing = [c for c in required if c not in header]
+            if missing:
+                raise ResultFileError(f"{path} lacks the column(s) {', '.join(missing)}")
+            try:
+                table = np.loadtxt(fh, delimiter=",", dtype=float, ndmin=2)
+            except ValueError as exc:
+                raise ResultFileError(f"{path}: {_first_line(exc)}") from exc
+    except UnicodeDecodeError as exc:
+        raise ResultFileError(f"{path} is not a text CSV file (byte {exc.start} is not UTF-8)") from exc
     except OSError as exc:
-        raise MobmanError(f"cannot read {path}: {exc.strerror or exc}") from exc
-    rows = list(csv.reader(io.StringIO(text)))
-    if not rows:
-        raise MobmanError(f"{path} is empty")
-    header, body = rows[0], rows[1:]
-    missing = [c for c in required if c not in header]
-    if missing:
-        raise MobmanError(f"{path} lacks the column(s) {', '.join(missing)}")
-    try:
-        table = np.array([[float(x) for x in row] for row in body if row], dtype=float)
-    except ValueError as exc:
-        raise MobmanError(f"{path}: {exc}") from exc
-    if table.ndim != 2 or table.shape[1] != len(header):
-        raise MobmanError(f"{path}: every row must have {len(header)} values")
+        raise ResultFileError(f"cannot read {path}: {exc.strerror or exc}") from exc
+    if table.shape[0] == 0:
+        raise ResultFileError(f"{path} has a header but no rows of values")
+    if table.shape[1] != len(header):
+        raise ResultFileError(f"{path}: rows have {table.shape[1]} values, the header names {len(header)} columns")
     return {name: table[:, i] for i, name in enumerate(header)}
+
+
+def _first_line(exc: BaseException) -> str:
+    text = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+    return text if len(text) <= 200 else text[:200] + "..."
+
+
+@dataclass(frozen=True)
+class ResultFile:
+    """A result file read back: its robot, its layout and its columns."""
+
+    path: Path
+    robot: Any
+    layout: Layout
+    columns: dict[str, NDArray[np.float64]]
+
+
+def read_sidecar(csv_path: Path) -> dict[str, Any] | None:
+    """The sidecar of ``csv_path`` as a dict, None when there is none."""
+    side = sidecar_path(csv_path)
+    if not side.is_file():
+        return None
+    try:
+        doc = json.loads(side.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise ResultFileError(f"cannot read the sidecar {side}: {_first_line(exc)}") from exc
+    if not isinstance(doc, dict) or doc.get("format") != FORMAT or not isinstance(doc.get("robot"), dict):
+        raise ResultFileError(f"{side} is not a mobman result sidecar (no \"format\": \"{FORMAT}\")")
+    return doc
+
+
+def robot_from_record(record: dict[str, Any], where: str) -> Any:
+    """Load the robot a sidecar names; a moved or changed URDF is an error naming both hashes."""
+    from mobman.parameters import PaperParameters
+    from mobman.robot import load_robot
+
+    kind = record.get("kind")
+    wheels = record.get("wheels")
+    if kind == "paper":
+        robot = load_robot(params=PaperParameters(**record.get("params", {})))
+    elif kind == "example-robot-data":
+        robot = load_robot(str(record.get("loaded_as")), wheels=wheels)
+    elif kind == "urdf":
+        path = Path(str(record.get("path")))
+        if not path.is_file():
+            raise ResultFileError(
+                f"{where} names the robot {path}, which is not there any more; give it with --robot PATH"
+            )
+        robot = load_robot(path, wheels=wheels)
+    else:
+        raise ResultFileError(f"{where}: unknown robot kind {kind!r}")
+    expected, found = record.get("urdf_sha256"), urdf_sha256(robot.urdf)
+    if expected != found:
+        raise ResultFileError(
+            f"the robot of {where} has changed: its URDF had SHA-256 {expected}, {robot.source} has {found}; "
+            "give the robot with --robot to use it anyway"
+        )
+    return robot
+
+
+def read_result(path: Path, robot: Any = None, required: tuple[str, ...] = ()) -> ResultFile:
+    """Read a result file and its robot (from the sidecar, or ``robot`` when given).
+
+    The time and coordinate columns must be there, plus ``required``.
+    """
+    path = Path(path)
+    doc = read_sidecar(path)
+    if robot is None:
+        if doc is None:
+            raise ResultFileError(
+                f"{path} has no sidecar {sidecar_path(path).name} naming its robot; give the robot with --robot"
+            )
+        robot = robot_from_record(doc["robot"], str(sidecar_path(path)))
+    columns = layout(robot)
+    needed = ("t", *columns.coordinates, *required)
+    data = read_csv(path, tuple(dict.fromkeys(needed)))
+    return ResultFile(path, robot, columns, data)

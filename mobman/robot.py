@@ -19,6 +19,7 @@ Two models are built:
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -65,6 +66,7 @@ class Robot:
         params: the paper's parameters when this is the paper's robot.
         source: where the URDF came from.
         package_dirs: where ``package://`` mesh paths are looked up (for the viewer).
+        loaded_as: what :func:`load_robot` was given ("paper", an example name, a path).
     """
 
     name: str
@@ -79,6 +81,7 @@ class Robot:
     params: PaperParameters | None = None
     source: str = "the paper's tables"
     package_dirs: tuple[str, ...] = ()
+    loaded_as: str = "paper"
 
     @property
     def actuators(self) -> tuple[str, ...]:
@@ -190,7 +193,7 @@ def load_robot(
         where = str(path)
     # package://pkg/... resolves below one of these: the file's folder and its ancestors.
     folders = tuple(str(p) for p in Path(where).resolve().parents[:5])
-    return robot_from_urdf(text, where, wheels, folders)
+    return dataclasses.replace(robot_from_urdf(text, where, wheels, folders), loaded_as=str(source))
 
 
 def robot_from_urdf(

@@ -50,7 +50,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from mobman.errors import MobmanError
+from mobman.errors import ScenarioError
 from mobman.motion import Motion, sample_motion, time_grid
 from mobman.results import read_csv
 from mobman.robot import Robot, load_robot
@@ -72,10 +72,6 @@ if sys.version_info >= (3, 11):
     import tomllib
 else:  # pragma: no cover - Python 3.10
     import tomli as tomllib
-
-
-class ScenarioError(MobmanError, ValueError):
-    """A scenario file cannot be used; the message names the key and the value."""
 
 
 TOP_KEYS = {"robot", "wheels", "time", "platform", "joints", "check", "outputs"}

@@ -227,7 +227,7 @@ def simulation_columns(robot: Robot, sim: Simulation, planned: dict[str, Arr]) -
         cols[name] = sim.tau[:, k]
     phi, qd = sim.q[:, 2], sim.q_dot
     cols["residual"] = qd[:, 0] * np.sin(phi) - qd[:, 1] * np.cos(phi) + robot.reference_offset * qd[:, 2]
-    cols["x_E"], cols["y_E"] = end_effector_positions(robot, sim.q).T
+    cols["x_E"], cols["y_E"], cols["z_E"] = end_effector_positions(robot, sim.q).T
     cols["theta_l"], cols["theta_r"] = sim.wheel_angle.T
     cols["wheel_residual"] = sim.residual
     cols["kinetic_energy"] = sim.kinetic_energy

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from mobman.dynamics import TorqueResult, paper_torques
-from mobman.errors import MobmanError, MobmanWarning
+from mobman.errors import MobmanError, SlipWarning
 from mobman.motion import sample_motion, time_grid
 from mobman.robot import Robot, load_robot
 from mobman.trajectories import (
@@ -35,10 +35,6 @@ JMAX, AMAX, VMAX = 0.5, 0.75, 1.0  # soft-motion limits [rad/s^3, rad/s^2, rad/s
 POLY7_BOUNDARY_JERK = 0.5  # [rad/s^3] at both ends
 PLATFORMS = ("published", "feasible")
 SLIP_TOLERANCE = 1e-9  # [m/s]
-
-
-class SlipWarning(MobmanWarning):
-    """The platform motion needs the wheels to slip sideways."""
 
 
 @dataclass(frozen=True)

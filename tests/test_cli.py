@@ -99,22 +99,22 @@ def test_unwritable_output_is_one_line_and_writes_nothing(tmp_path, capsys):
 
 
 def test_write_failure_midway_leaves_no_partial_files(tmp_path, monkeypatch, capsys):
-    """If the second file cannot be written, the first is not left behind either."""
-    import mobman.results as results
+    """If the third file cannot be written, nothing of the set is left behind, and no staging either."""
+    import mobman.output as output
 
-    real = results.tempfile.mkstemp
+    real = output._write_bytes
     calls = {"n": 0}
 
     def flaky(*args, **kwargs):
         calls["n"] += 1
-        if calls["n"] == 2:
+        if calls["n"] == 3:
             raise PermissionError(13, "Permission denied")
         return real(*args, **kwargs)
 
-    monkeypatch.setattr(results.tempfile, "mkstemp", flaky)
+    monkeypatch.setattr(output, "_write_bytes", flaky)
     assert main(["paper", "--out", str(tmp_path / "out"), "--dt", "0.1"]) == 2
     assert "Permission denied" in capsys.readouterr().err
-    assert list((tmp_path / "out").iterdir()) == []
+    assert list(tmp_path.iterdir()) == []
 
 
 @pytest.mark.parametrize("dt", ["0", "-0.01", "nan", "abc", "inf"])

@@ -1,0 +1,203 @@
+"""The one writer of mobman's outputs: a whole set of files or one file, never a mix.
+
+:func:`write_directory` stages every file of a set in a hidden directory
+beside ``--out``, then swaps it into place: with ``renameat2(RENAME_EXCHANGE)``
+where Linux offers it, so that a reader sees the old set or the new one and
+never a mix (elsewhere: two renames, so at worst briefly no set). A reused
+output directory is replaced whole, so no stale figure survives beside a new
+result; only a directory that mobman wrote (it holds the marker file
+:data:`MARKER`) or an empty one is replaced. :func:`write_file` writes one
+file through a temporary file and a rename. Signals are blocked during the
+swap; on any failure or interruption the staging is removed and the old
+output is intact. A staging directory left by a killed run (SIGKILL cannot
+be caught) is removed by the next run writing to the same place.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import ctypes
+import os
+import shutil
+import signal
+import tempfile
+from collections.abc import Iterator, Mapping
+from pathlib import Path
+
+from mobman.errors import OutputError
+
+MARKER = ".mobman-output"
+"""A file in every output directory mobman writes: only such directories are replaced."""
+_STAGING = ".mobman-staging-"
+_BLOCKED = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
+
+written: list[Path] = []
+"""Outputs completed by this process (the CLI's interruption message says whether anything was written)."""
+
+
+def _fail(path: Path, exc: BaseException) -> OutputError:
+    reason = getattr(exc, "strerror", None) or str(exc) or type(exc).__name__
+    return OutputError(f"cannot write {path}: {reason}")
+
+
+def _check_target(path: Path, what: str) -> Path:
+    text = str(path)
+    if not text or text.strip() != text or "\0" in text:
+        raise OutputError(f"{what} {text!r} is not a usable path")
+    return Path(os.path.abspath(path))
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+def _write_bytes(path: Path, content: str | bytes, mode: int) -> None:
+    data = content.encode("utf-8") if isinstance(content, str) else content
+    fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, mode)
+    with os.fdopen(fd, "wb") as fh:
+        fh.write(data)
+
+
+@contextlib.contextmanager
+def _signals_blocked() -> Iterator[None]:
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, _BLOCKED)
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
+
+
+def _exchange(a: Path, b: Path) -> bool:
+    """Swap two paths atomically (Linux renameat2); False where the system cannot."""
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        renameat2 = libc.renameat2
+    except (OSError, AttributeError):
+        return False
+    at_fdcwd, rename_exchange = -100, 2
+    if renameat2(at_fdcwd, os.fsencode(a), at_fdcwd, os.fsencode(b), rename_exchange) == 0:
+        return True
+    err = ctypes.get_errno()
+    if err in (22, 38, 95):  # EINVAL, ENOSYS, EOPNOTSUPP: the file system cannot exchange
+        return False
+    raise OSError(err, os.strerror(err))
+
+
+def _pid_alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+def _remove_stale(parent: Path, name: str) -> None:
+    """Staging left beside ``name`` by runs that no longer exist (killed with SIGKILL)."""
+    prefix = f".{name}{_STAGING}"
+    try:
+        entries = list(parent.iterdir())
+    except OSError:
+        return
+    for entry in entries:
+        if not entry.name.startswith(prefix):
+            continue
+        pid_text = entry.name[len(prefix) :].split("-", 1)[0]
+        if pid_text.isdigit() and not _pid_alive(int(pid_text)):
+            shutil.rmtree(entry, ignore_errors=True)
+            with contextlib.suppress(OSError):
+                entry.unlink()
+
+
+def _replaceable(out: Path) -> None:
+    """Refuse to replace a directory mobman did not write, or one holding subdirectories."""
+    if not out.exists() and not out.is_symlink():
+        return
+    if out.is_symlink() or not out.is_dir():
+        raise OutputError(f"cannot write the output directory {out}: a file of that name exists")
+    entries = list(out.iterdir())
+    if not entries:
+        return
+    if not (out / MARKER).is_file():
+        raise OutputError(
+            f"cannot write to {out}: it holds files that mobman did not write; choose a new or empty directory"
+        )
+    for entry in entries:
+        if entry.is_dir() and not entry.is_symlink():
+            raise OutputError(f"cannot replace {out}: it holds a directory {entry.name!r} that mobman did not write")
+
+
+def write_directory(out: Path, files: Mapping[str, str | bytes]) -> None:
+    """Write ``files`` ({name: content}) as the whole content of directory ``out``, or nothing.
+
+    Raises :class:`OutputError` naming the path and the reason; the old
+    content of ``out`` is then intact.
+    """
+    out = _check_target(Path(out), "output directory")
+    for name in files:
+        if not name or "/" in name or name in (".", "..") or "\0" in name:
+            raise OutputError(f"output file name {name!r} is not a plain file name")
+    parent = out.parent
+    try:
+        parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise _fail(parent, exc) from exc
+    _remove_stale(parent, out.name)
+    _replaceable(out)
+    mode = 0o666 & ~_umask()
+    staging: Path | None = None
+    try:
+        staging = Path(tempfile.mkdtemp(prefix=f".{out.name}{_STAGING}{os.getpid()}-", dir=parent))
+        os.chmod(staging, 0o777 & ~_umask())
+        for name, content in {MARKER: "written by mobman; replaced whole by its next run here\n", **files}.items():
+            try:
+                _write_bytes(staging / name, content, mode)
+            except OSError as exc:
+                raise _fail(out / name, exc) from exc
+        with _signals_blocked():
+            if out.exists():
+                if _exchange(staging, out):
+                    shutil.rmtree(staging, ignore_errors=True)  # now the old set
+                else:
+                    old = Path(tempfile.mkdtemp(prefix=f".{out.name}{_STAGING}{os.getpid()}-old-", dir=parent))
+                    os.rename(out, old / "set")
+                    os.rename(staging, out)
+                    shutil.rmtree(old, ignore_errors=True)
+            else:
+                os.rename(staging, out)
+            staging = None
+            written.append(out)
+    except OSError as exc:
+        raise _fail(out, exc) from exc
+    finally:
+        if staging is not None:
+            shutil.rmtree(staging, ignore_errors=True)
+
+
+def write_file(path: Path, content: str | bytes) -> None:
+    """Write one file whole or not at all (a temporary file beside it, then a rename)."""
+    path = _check_target(Path(path), "output file")
+    if path.is_dir():
+        raise OutputError(f"cannot write {path}: it is a directory; give a file name")
+    mode = 0o666 & ~_umask()
+    tmp: Path | None = None
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, name = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
+        os.close(fd)
+        tmp = Path(name)
+        os.chmod(tmp, mode)  # as open() would create it, not mkstemp's 0600
+        tmp.write_bytes(content.encode("utf-8") if isinstance(content, str) else content)
+        with _signals_blocked():
+            os.replace(tmp, path)
+            tmp = None
+            written.append(path)
+    except OSError as exc:
+        raise _fail(path, exc) from exc
+    finally:
+        if tmp is not None:
+            with contextlib.suppress(OSError):
+                tmp.unlink()
