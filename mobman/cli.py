@@ -20,8 +20,8 @@ from mobman.dynamics import torques
 from mobman.errors import MobmanError, MobmanWarning, SlipError
 from mobman.limits import check_limits, limits_table
 from mobman.motion import time_grid
-from mobman.report import paper_files, scenario_files
 from mobman.output import write_directory, write_file
+from mobman.report import paper_files, scenario_files
 from mobman.results import csv_text, read_csv
 from mobman.robot import load_robot, robot_info
 from mobman.scenario import load_scenario

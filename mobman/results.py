@@ -297,7 +297,7 @@ def read_sidecar(csv_path: Path) -> dict[str, Any] | None:
     except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
         raise ResultFileError(f"cannot read the sidecar {side}: {_first_line(exc)}") from exc
     if not isinstance(doc, dict) or doc.get("format") != FORMAT or not isinstance(doc.get("robot"), dict):
-        raise ResultFileError(f"{side} is not a mobman result sidecar (no \"format\": \"{FORMAT}\")")
+        raise ResultFileError(f'{side} is not a mobman result sidecar (no "format": "{FORMAT}")')
     return doc
 
 

@@ -314,7 +314,12 @@ def test_outputs_and_heading_options(tmp_path):
     m = scenario.motion()
     np.testing.assert_allclose(m.q[:, 2], 0.3 + 0.5 * m.t**2, atol=1e-12)  # the heading as given
     assert main(["torques", str(path), "--out", str(tmp_path / "o")]) == 0
-    assert sorted(p.name for p in (tmp_path / "o").iterdir()) == [".mobman-output", "result.csv", "result.json", "summary.txt"]
+    assert sorted(p.name for p in (tmp_path / "o").iterdir()) == [
+        ".mobman-output",
+        "result.csv",
+        "result.json",
+        "summary.txt",
+    ]
     with pytest.raises(ScenarioError, match="outputs.figures must be true or false, got 'yes'"):
         load_scenario(_write(tmp_path, text.replace("figures = false", 'figures = "yes"')))
     with pytest.raises(ScenarioError, match="either heading or turn_rate"):
