@@ -1,64 +1,94 @@
-"""Command line: ``mobman paper`` (the paper's study), ``mobman plan`` (soft motion) and ``mobman view``.
+"""Command line: ``mobman paper | torques | view | simulate | plan | info``.
 
-The CLI is a thin shell over the library. Errors print one line on stderr
-and exit with status 2; warnings print one line each and do not change the
-status.
+The CLI is a thin shell over the library. Each command imports what it
+needs when it runs, so ``mobman --help`` and ``mobman plan`` start quickly.
+Errors print one line on stderr and exit with status 2; warnings print one
+line each and do not change the status. Ctrl-C, SIGTERM and SIGHUP end a
+run with one line and status 130, 143 or 129; an interrupted run leaves its
+previous output as it was (outputs are swapped into place whole).
 """
 
 from __future__ import annotations
 
 import argparse
-import json
+import math
+import re
+import signal
 import sys
 import warnings
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
-import numpy as np
+MAX_SAMPLES_HELP = "largest number of time samples (or animation frames) a run may compute (default 10^7)"
 
-from mobman.dynamics import torques
-from mobman.errors import MobmanError, MobmanWarning, SlipError
-from mobman.limits import check_limits, limits_table
-from mobman.motion import time_grid
-from mobman.output import write_directory, write_file
-from mobman.report import paper_files, scenario_files
-from mobman.results import csv_text, read_csv
-from mobman.robot import load_robot, robot_info
-from mobman.scenario import load_scenario
-from mobman.simulation import SIMULATE_COLUMNS, SimulationOptions, replay, simulation_columns
-from mobman.study import PLATFORMS, run_paper_study, summary_table
-from mobman.trajectories import soft_motion
-from mobman.viewer import VIEW_COLUMNS, view_result
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM or SIGHUP, raised where the program is so that clean-up runs."""
+
+    def __init__(self, signum: int) -> None:
+        super().__init__(signal.Signals(signum).name)
+        self.signum = signum
+
+
+def _raise_terminated(signum: int, frame: object) -> None:
+    raise Terminated(signum)
+
+
+def _number(text: str, *, positive: bool = False) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {text[:40]!r}") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"must be finite, got {text[:40]}")
+    if positive and not value > 0:
+        raise argparse.ArgumentTypeError(f"must be positive, got {text[:40]}")
+    return value
 
 
 def _positive_float(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
-    if not (value > 0 and value < float("inf")):
-        raise argparse.ArgumentTypeError(f"must be positive and finite, got {text}")
-    return value
+    return _number(text, positive=True)
 
 
 def _finite_float(text: str) -> float:
+    return _number(text)
+
+
+def _positive_int(text: str) -> int:
     try:
-        value = float(text)
+        value = int(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
-    if not np.isfinite(value):
-        raise argparse.ArgumentTypeError(f"must be finite, got {text}")
+        raise argparse.ArgumentTypeError(f"not a whole number: {text[:40]!r}") from None
+    if value <= 0:
+        raise argparse.ArgumentTypeError(f"must be positive, got {value}")
     return value
 
 
+def _captured(caught: list[warnings.WarningMessage]) -> list[str]:
+    from mobman.errors import MobmanWarning
+
+    return [str(w.message) for w in caught if issubclass(w.category, MobmanWarning)]
+
+
+def _warn(lines: Sequence[str]) -> None:
+    for line in lines:
+        print(f"warning: {line}", file=sys.stderr)
+
+
 def _cmd_paper(args: argparse.Namespace) -> int:
+    from mobman.output import write_directory
+    from mobman.report import paper_files
+    from mobman.robot import load_robot
+    from mobman.study import PLATFORMS, TOTAL_TIME, run_paper_study, summary_table
+
     robot = load_robot()
     with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always", MobmanWarning)
-        study = run_paper_study(dt=args.dt, platform=args.platform, robot=robot)
+        warnings.simplefilter("always")
+        study = run_paper_study(dt=args.dt, platform=args.platform, robot=robot, max_samples=args.max_samples)
     by_platform = {args.platform: study}
     with warnings.catch_warnings():
-        warnings.simplefilter("ignore", MobmanWarning)  # the comparison study's own slip is shown in its figure
+        warnings.simplefilter("ignore")  # the comparison study's own slip is shown in its figure
         for other in PLATFORMS:
             if other != args.platform:
                 by_platform[other] = run_paper_study(dt=args.dt, platform=other, robot=robot)
@@ -67,16 +97,64 @@ def _cmd_paper(args: argparse.Namespace) -> int:
     files = paper_files(study, by_platform, robot)
     write_directory(out, files)
     n = len(next(iter(study.results.values())).motion.t)
-    print(f"mobman paper: {args.platform} platform motion, dt={args.dt} s, {n} samples over 3.5 s")
+    print(f"mobman paper: {args.platform} platform motion, dt={args.dt} s, {n} samples over {TOTAL_TIME} s")
     print(summary_table(study))
-    for w in caught:
-        if issubclass(w.category, MobmanWarning):
-            print(f"warning: {w.message}", file=sys.stderr)
+    _warn(_captured(caught))
     print(f"wrote {len(files)} files to {out}/: open {out / 'index.html'}")
     return 0
 
 
+def _cmd_torques(args: argparse.Namespace) -> int:
+    from mobman.dynamics import torques
+    from mobman.output import write_directory
+    from mobman.report import scenario_files
+    from mobman.scenario import load_scenario
+    from mobman.summary import scenario_summary
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        scenario = load_scenario(args.scenario, max_samples=args.max_samples)
+        result = torques(scenario.robot, scenario.motion())
+    summary = scenario_summary(scenario, result, [*scenario.warnings, *_captured(caught)])
+    if args.strict:
+        summary.raise_for_strict()
+    out = Path(args.out)
+    files = scenario_files(scenario, result, summary)
+    write_directory(out, files)
+    print(summary.text, end="")
+    _warn(summary.warnings)
+    print(f"wrote {len(files)} files to {out}/: open {out / 'index.html'}")
+    return 0
+
+
+def _robot_option(name: str | None) -> Any:
+    if name is None:
+        return None
+    from mobman.robot import load_robot
+
+    return load_robot(name)
+
+
+def _cmd_view(args: argparse.Namespace) -> int:
+    from mobman.output import write_file
+    from mobman.results import read_result
+    from mobman.view import view_result
+
+    result = read_result(Path(args.result), _robot_option(args.robot))
+    page = view_result(result, max_frames=args.max_samples)
+    write_file(Path(args.out), page)
+    print(f"wrote {args.out}")
+    return 0
+
+
 def _cmd_simulate(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from mobman.output import write_directory
+    from mobman.results import csv_text, read_csv
+    from mobman.robot import load_robot
+    from mobman.simulation import SIMULATE_COLUMNS, SimulationOptions, replay, simulation_columns
+
     robot = load_robot()
     columns = read_csv(Path(args.result), SIMULATE_COLUMNS)
     options = SimulationOptions(rtol=args.rtol, atol=args.rtol * 1e-2, saturate=args.saturate)
@@ -94,58 +172,42 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     return 0
 
 
-def _cmd_torques(args: argparse.Namespace) -> int:
-    scenario = load_scenario(args.scenario)
-    robot = scenario.robot
-    result = torques(robot, scenario.motion())
-    checks = check_limits(robot, result)
-    residual, at = result.max_residual
-    slips = residual > scenario.slip_tolerance
-    if args.strict:
-        bad = [c for c in checks if c.exceeded]
-        if bad:
-            c = bad[0]
-            what = (f"torque {c.peak_torque:.4g} > {c.effort_limit:.4g} at t={c.torque_time:.2f} s"
-                    if c.torque_margin < 0 else
-                    f"speed {c.peak_speed:.4g} > {c.velocity_limit:.4g} at t={c.speed_time:.2f} s")  # fmt: skip
-            raise MobmanError(f"{c.name} exceeds its URDF limit: {what} (--strict)")
-        if slips:
-            raise SlipError(residual, at, scenario.slip_tolerance, ", --strict")
-    table = limits_table(checks)
-    out = Path(args.out)
-    files = scenario_files(robot, result, table + "\n", scenario.figures, scenario.animation)
-    write_directory(out, files)
-    print(f"mobman torques: {robot.name}, {len(result.motion.t)} samples over {result.motion.t[-1]:g} s")
-    print(table)
-    if slips:
-        print(f"warning: the motion violates the no-slip constraint by {residual:.4g} m/s at t={at:.2f} s",
-              file=sys.stderr)  # fmt: skip
-    print(f"wrote {len(files)} files to {out}/: {', '.join(sorted(files))}")
-    return 0
-
-
 def _cmd_info(args: argparse.Namespace) -> int:
-    robot = load_robot(None if args.robot == "paper" else args.robot)
-    print(robot_info(robot))
+    from mobman.robot import load_robot, robot_info
+
+    print(robot_info(load_robot(args.robot)))
     return 0
 
 
-def _cmd_view(args: argparse.Namespace) -> int:
-    robot = load_robot()
-    columns = read_csv(Path(args.result), VIEW_COLUMNS)
-    page = view_result(robot, columns, str(args.result))
-    write_file(Path(args.out), page)
-    print(f"wrote {args.out}")
-    return 0
+def _axes_option(name: str, values: list[float], n: int) -> list[float]:
+    from mobman.errors import TrajectoryError
+
+    if len(values) not in (1, n):
+        raise TrajectoryError(f"--{name} gives {len(values)} values for {n} axes: give one value or {n}")
+    return values
 
 
 def _cmd_plan(args: argparse.Namespace) -> int:
-    traj = soft_motion(
-        args.start, args.goal, jmax=args.jmax, amax=args.amax, vmax=args.vmax, v0=args.v0, a0=args.a0,
-        vf=args.vf, af=args.af, duration=args.duration, synchronize=not args.independent,
-    )  # fmt: skip
+    import json
+
+    import numpy as np
+
+    from mobman.errors import TrajectoryError
+    from mobman.motion import MAX_SAMPLES, time_grid
+    from mobman.output import write_file
+    from mobman.results import csv_text
+    from mobman.trajectories import soft_motion
+
+    n = len(args.start)
+    if len(args.goal) != n:
+        raise TrajectoryError(f"--start gives {n} axes and --goal {len(args.goal)}: give one value per axis to both")
+    if args.independent and args.duration is not None:
+        raise TrajectoryError("--independent plans each axis as fast as it can; it cannot go with --duration")
+    limits = {k: _axes_option(k, getattr(args, k), n) for k in ("jmax", "amax", "vmax", "v0", "a0", "vf", "af")}
+    traj = soft_motion(args.start, args.goal, **limits, duration=args.duration, synchronize=not args.independent)
     if args.csv is not None:
-        t = time_grid(traj.duration, args.dt) if traj.duration > 0 else np.zeros(1)
+        budget = args.max_samples or MAX_SAMPLES
+        t = time_grid(traj.duration, args.dt, budget) if traj.duration > 0 else np.zeros(1)
         if t[-1] < traj.duration:
             t = np.append(t, traj.duration)
         pos, vel, acc, jerk = traj.at(t)
@@ -172,22 +234,54 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     return 0
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse that reads '-1e3' as a number, not as an option."""
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$|^-(inf|nan)$", re.I)
+
+
+def _max_samples(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--max-samples", type=_positive_int, default=None, metavar="N", help=MAX_SAMPLES_HELP)
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
-        prog="mobman",
-        description="Dynamics and jerk-bounded planning of non-holonomic mobile manipulators.",
-    )
-    sub = parser.add_subparsers(dest="command", required=True)
+    parser = _Parser(prog="mobman", description="Dynamics and jerk-bounded planning of non-holonomic mobile manipulators.")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     paper = sub.add_parser("paper", help="reproduce the paper's study: wheel and hub torques of both trajectories")
     paper.add_argument("--out", default="paper-results", help="output directory (default: paper-results)")
     paper.add_argument("--dt", type=_positive_float, default=0.01, help="time step [s] (default: 0.01)")
     paper.add_argument(
         "--platform",
-        choices=PLATFORMS,
+        choices=("published", "feasible"),
         default="published",
         help="published: the paper's x=y=0.1t, phi=0.15t^2 (slips); feasible: heading from Eq. (1)",
     )
+    _max_samples(paper)
     paper.set_defaults(func=_cmd_paper)
+
+    torq = sub.add_parser("torques", help="wheel and joint efforts of a scenario file (TOML)")
+    torq.add_argument("scenario", help="the scenario file")
+    torq.add_argument("--out", required=True, help="output directory (result.csv + .json, summary, figures, pages)")
+    torq.add_argument("--strict", action="store_true", help="exceeded limits, slip or a cut-off profile are errors")
+    _max_samples(torq)
+    torq.set_defaults(func=_cmd_torques)
+
+    view = sub.add_parser("view", help="write a self-contained HTML animation of a result file")
+    view.add_argument("result", help="a result CSV written by mobman (its .json sidecar names the robot)")
+    view.add_argument("--out", required=True, help="the HTML file to write")
+    view.add_argument("--robot", help="the robot to use instead of the sidecar's ('paper', a name or a URDF path)")
+    _max_samples(view)
+    view.set_defaults(func=_cmd_view)
+
+    simulate_p = sub.add_parser("simulate", help="replay a result file's efforts through the constrained dynamics")
+    simulate_p.add_argument("result", help="a result CSV written by mobman (initial state, effort columns)")
+    simulate_p.add_argument("--out", required=True, help="output directory (gets simulated.csv)")
+    simulate_p.add_argument("--saturate", action="store_true", help="clip the efforts at the URDF effort limits")
+    simulate_p.add_argument("--rtol", type=_positive_float, default=1e-10, help="integrator tolerance (1e-10)")
+    simulate_p.set_defaults(func=_cmd_simulate)
+
     plan = sub.add_parser("plan", help="plan a jerk-bounded soft-motion profile; print its duration and segments")
     for name, help_text in (
         ("--start", "start position per axis"),
@@ -204,36 +298,45 @@ def build_parser() -> argparse.ArgumentParser:
     plan.add_argument("--json", action="store_true", help="print JSON for machines")
     plan.add_argument("--csv", help="write samples (t, axis_i, axis_i_dot, _ddot, _dddot) to this file")
     plan.add_argument("--dt", type=_positive_float, default=0.01, help="sample step for --csv [s] (default 0.01)")
+    _max_samples(plan)
     plan.set_defaults(func=_cmd_plan)
-    simulate_p = sub.add_parser("simulate", help="replay a result file's torques through the constrained dynamics")
-    simulate_p.add_argument("result", help="a result CSV written by mobman (initial state, torque columns)")
-    simulate_p.add_argument("--out", required=True, help="output directory (gets simulated.csv)")
-    simulate_p.add_argument("--saturate", action="store_true", help="clip the torques at the URDF effort limits")
-    simulate_p.add_argument("--rtol", type=_positive_float, default=1e-10, help="integrator tolerance (1e-10)")
-    simulate_p.set_defaults(func=_cmd_simulate)
-    torq = sub.add_parser("torques", help="wheel and joint torques of a scenario file (TOML)")
-    torq.add_argument("scenario", help="the scenario file")
-    torq.add_argument("--out", required=True, help="output directory (result.csv, summary.txt, figures, animation)")
-    torq.add_argument("--strict", action="store_true", help="exceeded limits or slip are errors")
-    torq.set_defaults(func=_cmd_torques)
+
     info = sub.add_parser("info", help="what mobman finds in a robot: joints, wheels, masses, limits")
     info.add_argument("robot", help="'paper', a name of example-robot-data (tiago, tiago_no_hand) or a URDF path")
     info.set_defaults(func=_cmd_info)
-    view = sub.add_parser("view", help="write a self-contained HTML animation of a result file")
-    view.add_argument("result", help="a result CSV written by mobman (t, x_F, y_F, phi, theta_1, theta_2, ...)")
-    view.add_argument("--out", required=True, help="the HTML file to write")
-    view.set_defaults(func=_cmd_view)
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    """Run one command; returns the exit status (0 ok, 2 error, 128 + signal when interrupted)."""
     parser = build_parser()
     args = parser.parse_args(argv)
+    from mobman import output
+    from mobman.errors import MobmanError
+
+    before = len(output.written)
+    handlers = {}
+    for signum in (signal.SIGTERM, signal.SIGHUP):
+        try:
+            handlers[signum] = signal.signal(signum, _raise_terminated)
+        except ValueError:  # not the main thread: leave signals alone
+            pass
     try:
-        return int(args.func(args))
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)  # every result is checked for finiteness instead
+            return int(args.func(args))
     except MobmanError as exc:
-        print(f"mobman: error: {exc}", file=sys.stderr)
+        print(f"mobman: error: {str(exc).splitlines()[0] if str(exc) else type(exc).__name__}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt as exc:
+        signum = exc.signum if isinstance(exc, Terminated) else signal.SIGINT
+        done = output.written[before:]
+        what = "nothing written" if not done else f"wrote only {', '.join(str(p) for p in done)}"
+        print(f"mobman: interrupted ({signal.Signals(signum).name}); {what}", file=sys.stderr)
+        return 128 + int(signum)
+    finally:
+        for signum, handler in handlers.items():
+            signal.signal(signum, handler)
 
 
 if __name__ == "__main__":

@@ -7,14 +7,23 @@ finite differences).
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Protocol
+from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from mobman.errors import TrajectoryError
-from mobman.trajectories.platform import PlatformMotion
+from mobman.errors import BudgetError, TrajectoryError
+
+if TYPE_CHECKING:
+    from mobman.trajectories.platform import PlatformMotion
+
+MAX_SAMPLES = 10_000_000
+"""Default budget of time samples in one motion (override: ``max_samples``, ``--max-samples``)."""
+CONSISTENCY_RTOL = 1e-7
+"""Sampled velocities must integrate to the positions (and accelerations to the velocities) within this
+fraction of the motion's scale, beyond the integration rule's own error (see :func:`check_consistency`)."""
 
 
 class JointTrajectory(Protocol):
@@ -56,20 +65,65 @@ def check_times(t: ArrayLike) -> NDArray[np.float64]:
     return tt
 
 
-def time_grid(duration: float, dt: float) -> NDArray[np.float64]:
-    """0, dt, 2 dt, ... up to ``duration`` [s] (included when it is a whole number of steps)."""
+def time_grid(duration: float, dt: float, max_samples: int = MAX_SAMPLES) -> NDArray[np.float64]:
+    """0, dt, 2 dt, ... up to ``duration`` [s] (included when it is a whole number of steps).
+
+    More than ``max_samples`` samples is a :class:`BudgetError`, before anything is allocated.
+    """
     if not (np.isfinite(duration) and duration > 0):
         raise TrajectoryError(f"duration must be positive and finite, got {duration} s")
     if not (np.isfinite(dt) and dt > 0):
         raise TrajectoryError(f"time step must be positive and finite, got dt={dt} s")
     if dt > duration:
         raise TrajectoryError(f"time step dt={dt} s is longer than the duration {duration} s")
-    n = int(np.floor(duration / dt + 1e-9))
-    return check_times(np.arange(n + 1) * dt)
+    steps = np.floor(duration / dt + 1e-9)
+    if steps + 1 > max_samples:
+        raise BudgetError("time samples", steps + 1, max_samples, "--max-samples")
+    n = int(steps)
+    tt = check_times(np.arange(n + 1) * dt)
+    if np.any(np.diff(tt) <= 0) or tt[-1] <= tt[0]:
+        raise TrajectoryError(f"time step dt={dt} s is too small to be resolved at t={duration} s")
+    return tt
 
 
-def sample_motion(platform: PlatformMotion, joints: JointTrajectory, t: ArrayLike) -> Motion:
-    """Sample the platform and the arm joints at times ``t`` [s]."""
+class JointMotions:
+    """Each arm joint's own trajectory, side by side as one ``at(t)`` (in the robot's joint order).
+
+    Every part is a single-axis trajectory (``soft_motion`` or ``poly7`` of one axis, a
+    :class:`Hold`, a :class:`mobman.trajectories.sampled.SampledJoint`...) or a multi-axis one;
+    their axes are concatenated in order.
+    """
+
+    def __init__(self, parts: Sequence[JointTrajectory]) -> None:
+        self.parts = tuple(parts)
+
+    def at(self, t: ArrayLike) -> tuple[NDArray[np.float64], ...]:
+        samples = [part.at(t) for part in self.parts]
+        n = len(np.atleast_1d(t))
+        return tuple(
+            np.hstack([np.asarray(s[k], dtype=float).reshape(n, -1) for s in samples]) if samples else np.zeros((n, 0))
+            for k in range(4)
+        )
+
+
+class Hold:
+    """A joint at rest at ``value`` [rad or m]."""
+
+    def __init__(self, value: float = 0.0) -> None:
+        self.value = float(value)
+
+    def at(self, t: ArrayLike) -> tuple[NDArray[np.float64], ...]:
+        n = len(np.atleast_1d(t))
+        return (np.full((n, 1), self.value), *(np.zeros((n, 1)) for _ in range(3)))
+
+
+def sample_motion(
+    platform: PlatformMotion, joints: JointTrajectory, t: ArrayLike, names: Sequence[str] | None = None
+) -> Motion:
+    """Sample the platform and the arm joints at times ``t`` [s], then :func:`check_consistency`.
+
+    ``names``: the coordinates' names for error messages (x_F, y_F, phi, then the joints).
+    """
     tt = check_times(t)
     pose, vel, acc = platform.at(tt)
     jp, jv, ja, jj = (np.asarray(x, dtype=float) for x in joints.at(tt))
@@ -81,4 +135,47 @@ def sample_motion(platform: PlatformMotion, joints: JointTrajectory, t: ArrayLik
         if bad.size:
             i = bad[0][0]
             raise TrajectoryError(f"motion {name} is not finite at t={tt[i]} s")
+    check_consistency(motion, names)
     return motion
+
+
+def check_consistency(motion: Motion, names: Sequence[str] | None = None, rtol: float = CONSISTENCY_RTOL) -> None:
+    """Check that the sampled velocities integrate to the positions, and accelerations to the velocities.
+
+    Over each step h, position changes are compared with the corrected
+    trapezoidal rule h (v_0 + v_1) / 2 + h^2 (a_0 - a_1) / 12, exact for cubic
+    motions; velocity changes with the trapezoidal rule h (a_0 + a_1) / 2. Where
+    the acceleration has a kink (a jerk switch) inside a step, the rules err by
+    up to about h |jerk| h / 4 in velocity and h^2 |jerk| h / 8 in position;
+    with D = |a_1 - a_0| plus the largest second difference of a at either end
+    (which sees such a kink), the allowed error is h D / 2 and h^2 D / 8. Beyond those
+    bounds, a mismatch larger than ``rtol`` times the coordinate's range (and
+    1e-12) is a :class:`TrajectoryError` naming the coordinate and the time:
+    for example a profile that holds its position while its velocity stays
+    non-zero.
+    """
+    t, q, v, a = motion.t, motion.q, motion.q_dot, motion.q_ddot
+    if len(t) < 2:
+        return
+    h = np.diff(t)[:, None]
+    da = np.abs(np.diff(a, axis=0))
+    if len(t) > 2:
+        d2 = np.abs(np.diff(a, 2, axis=0))
+        da = da + np.maximum(np.vstack([d2[:1], d2]), np.vstack([d2, d2[-1:]]))
+    labels = list(names) if names is not None else ["x_F", "y_F", "phi", *(f"joint {i + 1}" for i in range(q.shape[1] - 3))]
+    checks = (
+        ("position", np.diff(q, axis=0), h * (v[:-1] + v[1:]) / 2 + h * h * (a[:-1] - a[1:]) / 12, h * h * da / 8, q),
+        ("velocity", np.diff(v, axis=0), h * (a[:-1] + a[1:]) / 2, h * da / 2, v),
+    )
+    for what, change, rule, bound, values in checks:
+        scale = np.ptp(values, axis=0) + np.max(np.abs(values), axis=0)
+        excess = np.abs(change - rule) - bound - rtol * scale - 1e-12
+        bad = np.argwhere(excess > 0)
+        if bad.size:
+            i, k = bad[0]
+            source = "velocities" if what == "position" else "accelerations"
+            raise TrajectoryError(
+                f"the motion of {labels[k]} is inconsistent at t={t[i]:.6g} s: its {source} do not integrate to its "
+                f"{what} (change {change[i, k]:.6g}, expected {rule[i, k]:.6g}); a trajectory must continue its "
+                "motion outside its span (see the README's out-of-span rule)"
+            )

@@ -68,7 +68,7 @@ def test_torques_command_writes_the_result_with_urdf_joint_names(tmp_path, capsy
     cols = read_csv(tmp_path / "result.csv", ("t", "x_F", "arm_1_joint", "arm_1_joint_dot", "tau_arm_1_joint",
                                               "tau_l", "tau_r", "lambda", "residual"))  # fmt: skip
     assert cols["arm_1_joint"][-1] == pytest.approx(0.8, abs=1e-12)
-    assert "peak |tau|" in capsys.readouterr().out
+    assert "peak |effort|" in capsys.readouterr().out
     for name in ("joint_motion", "torques", "platform_path", "constraint_residual"):
         assert (tmp_path / f"{name}.png").stat().st_size > 10_000
     assert (tmp_path / "animation.html").stat().st_size > 1_000_000  # TIAGo's STL meshes are inlined

@@ -1,0 +1,92 @@
+"""What ``mobman torques`` tells: verdicts, warnings and the limits table, as text and as data.
+
+The same :class:`Summary` feeds stdout, ``summary.txt``, ``index.html`` and
+``--strict`` (which turns every exceeded limit, a slip beyond the tolerance
+and every warning into an error), so that what the user sees is kept.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from mobman.dynamics import TorqueResult
+from mobman.errors import MobmanError, ScenarioError, SlipError
+from mobman.limits import ActuatorCheck, check_limits, limits_table
+
+
+@dataclass(frozen=True)
+class Summary:
+    """Verdicts of one motion.
+
+    Attributes:
+        text: the whole summary as printed and written to summary.txt.
+        checks: each actuator against its limits.
+        residual, residual_time: the largest no-slip residual [m/s] and its time [s].
+        slip_tolerance: [m/s]; slips: residual > slip_tolerance.
+        warnings: one line each (also in ``text``).
+    """
+
+    text: str
+    checks: tuple[ActuatorCheck, ...]
+    residual: float
+    residual_time: float
+    slip_tolerance: float
+    warnings: tuple[str, ...]
+
+    @property
+    def slips(self) -> bool:
+        return self.residual > self.slip_tolerance
+
+    def strict_errors(self) -> list[MobmanError]:
+        """What ``--strict`` refuses: exceeded limits, slip, warnings."""
+        errors: list[MobmanError] = [c.error() for c in self.checks if c.exceeded]
+        if self.slips:
+            errors.append(SlipError(self.residual, self.residual_time, self.slip_tolerance, ", --strict"))
+        errors.extend(ScenarioError(f"{w} (--strict)") for w in self.warnings)
+        return errors
+
+    def raise_for_strict(self) -> None:
+        errors = self.strict_errors()
+        if errors:
+            raise errors[0]
+
+
+def slip_verdict(residual: float, at: float, tolerance: float) -> str:
+    if residual > tolerance:
+        return (
+            f"!! SLIPS: the no-slip constraint is violated by {residual:.4g} m/s at t={at:.2f} s "
+            f"(tolerance {tolerance:g} m/s): the wheels would have to slide sideways"
+        )
+    return f"no slip: largest residual {residual:.3g} m/s at t={at:.2f} s (tolerance {tolerance:g} m/s)"
+
+
+def motion_summary(
+    robot, result: TorqueResult, slip_tolerance: float, warnings: Sequence[str], title: str
+) -> Summary:  # type: ignore[no-untyped-def]
+    """The summary of ``result`` for ``robot``; ``title`` is its first line."""
+    t = result.motion.t
+    residual, at = result.max_residual
+    checks = tuple(check_limits(robot, result))
+    k = int(np.argmax(np.abs(result.lam)))
+    lines = [
+        title,
+        f"robot {robot.name} from {robot.source}; {len(t)} samples over {t[-1] - t[0]:g} s",
+        f"reference point F: {robot.reference_offset + 0.0:.4f} m ahead of the wheel axle; "
+        f"end effector: frame {robot.end_effector!r}",
+        slip_verdict(residual, at, slip_tolerance),
+        f"sideways constraint force lambda: peak {abs(result.lam[k]):.4g} N at t={t[k]:.2f} s",
+        "",
+        limits_table(list(checks)),
+    ]
+    if warnings:
+        lines += ["", "warnings:", *(f"  - {w}" for w in warnings)]
+    return Summary("\n".join(lines) + "\n", checks, residual, at, slip_tolerance, tuple(warnings))
+
+
+def scenario_summary(scenario, result: TorqueResult, warnings: Sequence[str]) -> Summary:  # type: ignore[no-untyped-def]
+    """The summary of a scenario's torques (``mobman torques``)."""
+    title = f"mobman torques: scenario {scenario.source}"
+    return motion_summary(scenario.robot, result, scenario.slip_tolerance, warnings, title)
