@@ -9,10 +9,16 @@ Two formulations, which agree for massless wheels:
   rows of each wheel derived from the URDF (:mod:`constraints.wheels`), and
   each actuator acting on its own joint.
 
-Sign conventions: a positive wheel torque drives the platform forward, a
-positive wheel rate rolls it forward; joint torques are counter-clockwise
-about the vertical. lambda [N] has the sign of Eq. (14) with A(q) of
-Eq. (11); the residual is A(q) q_dot [m/s].
+Sign conventions (also in the README's "Conventions"): a positive wheel
+torque drives the platform forward and a positive wheel rate rolls it
+forward; a joint effort acts along the joint's positive axis (a torque about
+it for a revolute joint, a force along it for a prismatic one). ``lam`` [N]
+is the sideways force of the ground on the platform along its left normal
+n(phi) = (-sin phi, cos phi): in formulation (a) it is Eq. (14)'s lambda
+with A(q) = [sin phi, -cos phi, l_G, 0...] of Eq. (11), whose generalised
+force -A^T lambda is that push; in (b) the sum over the wheels of their
+contact forces along n(phi). The residual is A(q) q_dot [m/s]: the
+sideways velocity of the axle's midpoint, positive to the right.
 """
 
 from __future__ import annotations
@@ -26,6 +32,7 @@ from scipy.integrate import cumulative_trapezoid
 
 from constraints import InverseDynamics, JointActuation, RollingWheelConstraint, inverse_dynamics
 from mobman.kinematics import wheel_accelerations, wheel_rates
+from mobman.errors import DynamicsError, NonFiniteError
 from mobman.motion import Motion
 from mobman.paper_model import PaperActuation, PaperConstraint
 from mobman.robot import Robot
@@ -39,7 +46,8 @@ class TorqueResult:
         motion: the motion the torques produce.
         actuators: names of the columns of ``tau``: left wheel, right wheel, arm joints.
         tau: (N, 2 + n) [N m].
-        lam: (N,) multiplier of Eq. (14) with A(q) of Eq. (11) [N].
+        lam: (N,) sideways force of the ground on the platform along n(phi), its left [N]
+            (Eq. (14)'s lambda; see the module docstring).
         residual: (N,) A(q) q_dot of Eq. (11) [m/s]; zero when the wheels do not slip.
         wheel_rate: (N, 2) [rad/s]; wheel_acc: (N, 2) [rad/s^2]; wheel_angle: (N, 2) [rad].
         end_effector: (N, 3) world position of the end-effector frame [m].
@@ -128,17 +136,58 @@ def wheels_have_inertia(robot: Robot) -> bool:
     return False
 
 
-def torques(robot: Robot, motion: Motion) -> TorqueResult:
-    """Wheel and joint torques for any loaded robot.
+FORMULATIONS = ("auto", "a", "b")
 
-    Formulation (a) when the wheels are massless (the paper's case), else
-    (b), whose wheel joints carry their inertia. With (b), ``lam`` is the
-    sideways no-slip force that Eq. (14)'s lambda stands for: the sum over
-    the wheels of the contact forces along -n(phi) (their two sideways rows
-    are redundant, so only this sum is determined).
+
+def torques(robot: Robot, motion: Motion, formulation: str = "auto") -> TorqueResult:
+    """Wheel and joint efforts of any loaded robot along ``motion``: the one entry point.
+
+    Args:
+        formulation: "a" (the paper's coordinates, Eq. (11) and (14), exact for massless
+            wheels), "b" (the wheel joints as coordinates, rows from the URDF's wheels: wheel
+            inertia included) or "auto": (a) when the wheels are massless, else (b).
+
+    Returns a :class:`TorqueResult` whose ``lam`` is, for both formulations, the
+    sideways no-slip force [N] that the ground exerts on the platform along
+    n(phi) = (-sin phi, cos phi), the platform's left: positive when the ground
+    pushes the robot to its left (towards the centre of a left turn:
+    lambda = m u omega for a rigid platform of mass m turning at forward speed u
+    and rate omega). Every effort and multiplier is checked for finiteness.
     """
-    if not wheels_have_inertia(robot):
-        return paper_torques(robot, motion)
+    from constraints import ConstraintError
+
+    if formulation not in FORMULATIONS:
+        raise DynamicsError(f"formulation must be one of {', '.join(FORMULATIONS)}, got {formulation!r}")
+    n = len(robot.arm_joints) + 3
+    if motion.q.shape[1] != n:
+        raise DynamicsError(
+            f"the motion has {motion.q.shape[1]} coordinates, the robot {n} (x_F, y_F, phi and "
+            f"{len(robot.arm_joints)} joints: {', '.join(robot.arm_joints)})"
+        )
+    if formulation == "auto":
+        formulation = "b" if wheels_have_inertia(robot) else "a"
+    try:
+        result = paper_torques(robot, motion) if formulation == "a" else _formulation_b(robot, motion)
+    except ConstraintError as exc:
+        raise DynamicsError(f"the dynamics cannot be solved for this motion: {exc}") from exc
+    _check_finite(result)
+    return result
+
+
+def _check_finite(result: TorqueResult) -> None:
+    t = result.motion.t
+    for name in ("tau", "lam", "residual", "wheel_rate", "wheel_acc", "wheel_angle", "end_effector"):
+        values = np.asarray(getattr(result, name))
+        bad = ~np.isfinite(values.reshape(len(t), -1))
+        if bad.any():
+            i = int(np.argmax(bad.any(axis=1)))
+            raise NonFiniteError(
+                name, float(t[i]), "the motion's values overflow the dynamics: check its magnitudes and units"
+            )
+
+
+def _formulation_b(robot: Robot, motion: Motion) -> TorqueResult:
+    """Formulation (b) as a TorqueResult; ``lam`` the sideways force (module docstring of :func:`torques`)."""
     wheels = _wheels(robot, motion)
     sol = wheel_torques(robot, motion, wheels)
     phi = motion.q[:, 2]

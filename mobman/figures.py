@@ -9,7 +9,7 @@ that the caller writes every output whole or not at all. In a notebook,
 from __future__ import annotations
 
 import io
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 
 import numpy as np
 from matplotlib.figure import Figure
@@ -17,31 +17,50 @@ from matplotlib.figure import Figure
 from mobman.dynamics import TorqueResult
 
 LABELS = {"soft_motion": "soft motion", "poly7": "7th-order polynomial"}
-_DERIVATIVES = (
-    ("position", "rad", "q"),
-    ("velocity", "rad/s", "q_dot"),
-    ("acceleration", "rad/s$^2$", "q_ddot"),
-    ("jerk", "rad/s$^3$", "joint_jerk"),
-)
+_DERIVATIVES = (("position", "q"), ("velocity", "q_dot"), ("acceleration", "q_ddot"), ("jerk", "joint_jerk"))
+_UNITS = {
+    "revolute": ("rad", "rad/s", "rad/s$^2$", "rad/s$^3$", "N m"),
+    "prismatic": ("m", "m/s", "m/s$^2$", "m/s$^3$", "N"),
+}
+_STYLES = ("-", "--", "-.", ":")
 
 
-def joint_trajectory_figure(result: TorqueResult, title: str) -> Figure:
-    """Position, velocity, acceleration and jerk of every arm joint against time (Figures 2, 3)."""
+def joint_trajectory_figure(
+    result: TorqueResult, title: str, names: Sequence[str] | None = None, kinds: Sequence[str] | None = None
+) -> Figure:
+    """Position, velocity, acceleration and jerk of every arm joint against time (Figures 2, 3).
+
+    ``names``: legend labels (default "joint 1", ...); ``kinds``: "revolute" or "prismatic" per
+    joint (default revolute). Revolute and prismatic joints get their own column of axes, each with
+    its units; legends sit beside the axes, never over the curves.
+    """
     m = result.motion
     n_arm = m.joint_jerk.shape[1]
-    fig = Figure(figsize=(7, 8), layout="constrained")
-    axes = fig.subplots(4, 1, sharex=True)
-    for ax, (name, unit, attr) in zip(axes, _DERIVATIVES):
-        values = getattr(m, attr)
-        values = values if attr == "joint_jerk" else values[:, 3:]
-        for j in range(n_arm):
-            ax.plot(m.t, values[:, j], label=f"joint {j + 1}", linestyle="-" if j == 0 else "--")
-        ax.set_ylabel(f"{name} [{unit}]")
-        ax.grid(True, alpha=0.3)
-    axes[0].legend(loc="best")
-    axes[-1].set_xlabel("time [s]")
+    names = list(names) if names is not None else [f"joint {j + 1}" for j in range(n_arm)]
+    kinds = list(kinds) if kinds is not None else ["revolute"] * n_arm
+    groups = [k for k in ("revolute", "prismatic") if k in kinds]
+    fig = Figure(figsize=(7 if len(groups) == 1 else 12, 8), layout="constrained")
+    axes = fig.subplots(4, len(groups), sharex=True, squeeze=False)
+    for col, kind in enumerate(groups):
+        members = [j for j in range(n_arm) if kinds[j] == kind]
+        for row, (name, attr) in enumerate(_DERIVATIVES):
+            ax = axes[row, col]
+            values = getattr(m, attr)
+            values = values if attr == "joint_jerk" else values[:, 3:]
+            for i, j in enumerate(members):
+                ax.plot(m.t, values[:, j], label=names[j], linestyle=_STYLES[i % len(_STYLES)])
+            ax.set_ylabel(f"{name} [{_UNITS[kind][row]}]")
+            ax.grid(True, alpha=0.3)
+        axes[0, col].set_title(f"{kind} joints")
+        _legend_beside(axes[0, col], len(members))
+        axes[-1, col].set_xlabel("time [s]")
     fig.suptitle(title)
     return fig
+
+
+def _legend_beside(ax, n: int) -> None:  # type: ignore[no-untyped-def]
+    """A legend to the right of the axes, outside them, so that it covers no curve."""
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="small" if n < 8 else "x-small", borderaxespad=0)
 
 
 def torque_comparison_figure(results: Mapping[str, TorqueResult], column: int, title: str) -> Figure:
@@ -112,21 +131,61 @@ def figure_files(fig: Figure) -> dict[str, bytes]:
         buf = io.BytesIO()
         fig.savefig(buf, format=fmt, dpi=110)
         out[fmt] = buf.getvalue()
+        fig.set_layout_engine("none")  # the layout found for PNG serves SVG too: it is not solved twice
     return out
 
 
-def actuator_torques_figure(result: TorqueResult, names: tuple[str, ...], title: str) -> Figure:
-    """Every actuator's torque against time: the wheels above, the other joints below."""
-    fig = Figure(figsize=(8, 7), layout="constrained")
-    wheels, arm = fig.subplots(2, 1, sharex=True)
+def actuator_torques_figure(result: TorqueResult, names: Sequence[str], kinds: Sequence[str], title: str) -> Figure:
+    """Every actuator's effort against time: wheels, revolute joints [N m] and prismatic joints [N] apart.
+
+    ``kinds``: "wheel", "revolute" or "prismatic" per actuator.
+    """
+    groups = [(k, label) for k, label in _EFFORT_GROUPS if k in kinds]
+    fig = Figure(figsize=(9, 2.6 * len(groups) + 1), layout="constrained")
+    axes = fig.subplots(len(groups), 1, sharex=True, squeeze=False)[:, 0]
     t = result.motion.t
-    for k, name in enumerate(names):
-        (wheels if k < 2 else arm).plot(t, result.tau[:, k], label=name)
-    wheels.set_ylabel("wheel torque [N m]")
-    arm.set_ylabel("joint effort [N m or N]")
-    arm.set_xlabel("time [s]")
-    for ax in (wheels, arm):
+    for ax, (kind, label) in zip(axes, groups):
+        members = [k for k in range(len(names)) if kinds[k] == kind]
+        for i, k in enumerate(members):
+            ax.plot(t, result.tau[:, k], label=names[k], linestyle=_STYLES[(i // 10) % len(_STYLES)])
+        ax.set_ylabel(label)
         ax.grid(True, alpha=0.3)
-        ax.legend(loc="best", fontsize="x-small", ncol=2)
+        _legend_beside(ax, len(members))
+    axes[-1].set_xlabel("time [s]")
+    fig.suptitle(title)
+    return fig
+
+
+_EFFORT_GROUPS = (
+    ("wheel", "wheel torque [N m]"),
+    ("revolute", "joint torque [N m]"),
+    ("prismatic", "joint force [N]"),
+)
+
+
+def utilisation_figure(
+    result: TorqueResult, names: Sequence[str], effort_limits: Sequence[float], speed_limits: Sequence[float],
+    title: str,
+) -> Figure:  # fmt: skip
+    """Each actuator's |effort| and |speed| as a percentage of its URDF limit over time.
+
+    Actuators of any size read on one page (a 180 N torso beside a 0.1 N m
+    wrist); the 100 % line is the limit. Actuators without a limit are left out.
+    """
+    t = result.motion.t
+    speeds = np.hstack([result.wheel_rate, result.motion.q_dot[:, 3:]])
+    fig = Figure(figsize=(9, 6.5), layout="constrained")
+    axes = fig.subplots(2, 1, sharex=True)
+    for ax, values, limits, what in ((axes[0], result.tau, effort_limits, "|effort|"), (axes[1], speeds,
+                                     speed_limits, "|speed|")):  # fmt: skip
+        for k, name in enumerate(names):
+            if np.isfinite(limits[k]) and limits[k] > 0:
+                ax.plot(t, 100.0 * np.abs(values[:, k]) / limits[k], label=name,
+                        linestyle=_STYLES[(k // 10) % len(_STYLES)])  # fmt: skip
+        ax.axhline(100.0, color="red", linewidth=1.0, label="limit")
+        ax.set_ylabel(f"{what} [% of URDF limit]")
+        ax.grid(True, alpha=0.3)
+        _legend_beside(ax, len(names))
+    axes[-1].set_xlabel("time [s]")
     fig.suptitle(title)
     return fig

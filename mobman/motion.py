@@ -139,43 +139,66 @@ def sample_motion(
     return motion
 
 
+def _excess(change, rule, bound, values, rtol):  # type: ignore[no-untyped-def]
+    scale = np.ptp(values, axis=0) + np.max(np.abs(values), axis=0)
+    return np.abs(change - rule) - bound - rtol * scale - 1e-12
+
+
+def _with_neighbours(d: NDArray[np.float64], x: NDArray[np.float64]) -> NDArray[np.float64]:
+    """|x_1 - x_0| plus the largest second difference of x at either end of each step (which sees a kink)."""
+    if len(x) > 2:
+        d2 = np.abs(np.diff(x, 2, axis=0))
+        return d + np.maximum(np.vstack([d2[:1], d2]), np.vstack([d2, d2[-1:]]))
+    return d
+
+
 def check_consistency(motion: Motion, names: Sequence[str] | None = None, rtol: float = CONSISTENCY_RTOL) -> None:
     """Check that the sampled velocities integrate to the positions, and accelerations to the velocities.
 
-    Over each step h, position changes are compared with the corrected
-    trapezoidal rule h (v_0 + v_1) / 2 + h^2 (a_0 - a_1) / 12, exact for cubic
-    motions; velocity changes with the trapezoidal rule h (a_0 + a_1) / 2. Where
-    the acceleration has a kink (a jerk switch) inside a step, the rules err by
-    up to about h |jerk| h / 4 in velocity and h^2 |jerk| h / 8 in position;
-    with D = |a_1 - a_0| plus the largest second difference of a at either end
-    (which sees such a kink), the allowed error is h D / 2 and h^2 D / 8. Beyond those
-    bounds, a mismatch larger than ``rtol`` times the coordinate's range (and
-    1e-12) is a :class:`TrajectoryError` naming the coordinate and the time:
-    for example a profile that holds its position while its velocity stays
+    Over each step h, the changes are compared with two-point Hermite rules:
+    for the arm joints, whose jerks j are sampled too, position changes with
+    h (v_0 + v_1) / 2 + h^2 (a_0 - a_1) / 10 + h^3 (j_0 + j_1) / 120 (exact for
+    quintic motions) and velocity changes with h (a_0 + a_1) / 2 + h^2 (j_0 - j_1) / 12
+    (exact for quartic ones); for the platform, h (v_0 + v_1) / 2 + h^2 (a_0 - a_1) / 12
+    and h (a_0 + a_1) / 2. Where the highest sampled derivative has a kink or a
+    jump inside a step (a jerk switch of a soft motion), the rules err by up to
+    about h^k D / 8, with D that derivative's change over the step plus its
+    largest second difference at either end (which sees such a kink); that is
+    allowed, and so is ``rtol`` times the coordinate's range (and 1e-12). A
+    larger mismatch is a :class:`TrajectoryError` naming the coordinate and the
+    time: for example a profile that holds its position while its velocity stays
     non-zero.
     """
-    t, q, v, a = motion.t, motion.q, motion.q_dot, motion.q_ddot
+    t, q, v, a, j = motion.t, motion.q, motion.q_dot, motion.q_ddot, motion.joint_jerk
     if len(t) < 2:
         return
-    h = np.diff(t)[:, None]
-    da = np.abs(np.diff(a, axis=0))
-    if len(t) > 2:
-        d2 = np.abs(np.diff(a, 2, axis=0))
-        da = da + np.maximum(np.vstack([d2[:1], d2]), np.vstack([d2, d2[-1:]]))
     labels = list(names) if names is not None else ["x_F", "y_F", "phi", *(f"joint {i + 1}" for i in range(q.shape[1] - 3))]
-    checks = (
-        ("position", np.diff(q, axis=0), h * (v[:-1] + v[1:]) / 2 + h * h * (a[:-1] - a[1:]) / 12, h * h * da / 8, q),
-        ("velocity", np.diff(v, axis=0), h * (a[:-1] + a[1:]) / 2, h * da / 2, v),
-    )
-    for what, change, rule, bound, values in checks:
-        scale = np.ptp(values, axis=0) + np.max(np.abs(values), axis=0)
-        excess = np.abs(change - rule) - bound - rtol * scale - 1e-12
-        bad = np.argwhere(excess > 0)
+    h = np.diff(t)[:, None]
+    dq, dv = np.diff(q, axis=0), np.diff(v, axis=0)
+    d_acc = _with_neighbours(np.abs(np.diff(a, axis=0)), a)
+    rules = {
+        "position": h * (v[:-1] + v[1:]) / 2 + h * h * (a[:-1] - a[1:]) / 12,
+        "velocity": h * (a[:-1] + a[1:]) / 2,
+    }
+    bounds = {"position": h * h * d_acc / 8, "velocity": h * d_acc / 2}
+    n_arm = j.shape[1]
+    if n_arm:
+        arm = slice(3, 3 + n_arm)
+        d_jerk = _with_neighbours(np.abs(np.diff(j, axis=0)), j)
+        aa, vv = a[:, arm], v[:, arm]
+        rules["position"][:, arm] = (
+            h * (vv[:-1] + vv[1:]) / 2 + h**2 * (aa[:-1] - aa[1:]) / 10 + h**3 * (j[:-1] + j[1:]) / 120
+        )
+        rules["velocity"][:, arm] = h * (aa[:-1] + aa[1:]) / 2 + h**2 * (j[:-1] - j[1:]) / 12
+        bounds["position"][:, arm] = h**3 * d_jerk / 8
+        bounds["velocity"][:, arm] = h**2 * d_jerk / 8
+    for what, change, values in (("position", dq, q), ("velocity", dv, v)):
+        bad = np.argwhere(_excess(change, rules[what], bounds[what], values, rtol) > 0)
         if bad.size:
             i, k = bad[0]
             source = "velocities" if what == "position" else "accelerations"
             raise TrajectoryError(
                 f"the motion of {labels[k]} is inconsistent at t={t[i]:.6g} s: its {source} do not integrate to its "
-                f"{what} (change {change[i, k]:.6g}, expected {rule[i, k]:.6g}); a trajectory must continue its "
-                "motion outside its span (see the README's out-of-span rule)"
+                f"{what} (change {change[i, k]:.6g}, expected {rules[what][i, k]:.6g}); a trajectory must continue "
+                "its motion outside its span (see the README's out-of-span rule)"
             )

@@ -11,6 +11,7 @@ from __future__ import annotations
 import html
 
 from mobman.dynamics import TorqueResult
+from mobman.errors import BudgetError
 from mobman.figures import (
     actuator_torques_figure,
     figure_files,
@@ -18,10 +19,12 @@ from mobman.figures import (
     platform_path_figure,
     residual_figure,
     torque_comparison_figure,
+    utilisation_figure,
 )
 from mobman.results import layout, result_columns, result_files
 from mobman.robot import Robot
 from mobman.study import SLIP_TOLERANCE, PaperStudy, summary_rows, summary_table
+from mobman.summary import Summary, slip_verdict
 from mobman.viewer import animation_html
 
 FIGURES = (
@@ -37,9 +40,24 @@ FIGURES = (
 ANIMATED = "soft_motion"  # the trajectory shown in animation.html
 
 
-def result_animation(robot: Robot, result: TorqueResult) -> str:
+MAX_FRAMES = 20_000
+"""An animation longer than this many frames (11 minutes at 30 frames/s) is refused before it is recorded."""
+
+
+def check_frames(span: float, max_frames: int | None = None) -> None:
+    """A :class:`BudgetError` when an animation of ``span`` seconds needs more than ``max_frames`` frames."""
+    from mobman.viewer import FRAME_RATE
+
+    limit = MAX_FRAMES if max_frames is None else max_frames
+    if span * FRAME_RATE > limit:
+        raise BudgetError(f"animation frames ({FRAME_RATE} per second over {span:g} s)", span * FRAME_RATE, limit,
+                          "--max-samples, or [outputs] animation = false")  # fmt: skip
+
+
+def result_animation(robot: Robot, result: TorqueResult, max_frames: int | None = None) -> str:
     """animation.html of a torque result."""
     m = result.motion
+    check_frames(float(m.t[-1] - m.t[0]), max_frames)
     q, _, _ = robot.full_state(m.q, m.q_dot, m.q_ddot, result.wheel_angle, result.wheel_rate, result.wheel_acc)
     return animation_html(robot, m.t, q)
 
@@ -151,23 +169,113 @@ def paper_files(study: PaperStudy, by_platform: dict[str, PaperStudy], robot: Ro
     return files
 
 
-def scenario_files(
-    robot: Robot, result: TorqueResult, summary: str, figures: bool = True, animation: bool = True
-) -> dict[str, str | bytes]:
-    """What ``mobman torques`` writes: result.csv, summary.txt, figures (PNG, SVG) and animation.html."""
+SCENARIO_FIGURES = (
+    ("joint_motion", "Joint motion: position, velocity, acceleration and jerk of every arm joint"),
+    ("torques", "Actuator efforts: wheel torques, joint torques [N m] and forces [N]"),
+    ("utilisation", "Each actuator's |effort| and |speed| as a percentage of its URDF limit"),
+    ("platform_path", "Paths of F, G and the end effector"),
+    ("constraint_residual", "No-slip residual A(q) q_dot of Eq. (11)"),
+)
+
+
+def scenario_files(scenario, result: TorqueResult, summary: Summary) -> dict[str, str | bytes]:  # type: ignore[no-untyped-def]
+    """What ``mobman torques`` writes: result.csv + .json, summary.txt, figures, animation.html, index.html."""
+    robot = scenario.robot
     files: dict[str, str | bytes] = {**result_files("result", robot, result_columns(result, layout(robot)))}
-    files["summary.txt"] = summary
-    if animation:
+    files["summary.txt"] = summary.text
+    if scenario.animation:
         files["animation.html"] = result_animation(robot, result)
-    if not figures:
-        return files
-    figs = {
-        "joint_motion": joint_trajectory_figure(result, f"{robot.name}: joint motion"),
-        "torques": actuator_torques_figure(result, robot.actuators, f"{robot.name}: actuator efforts"),
-        "platform_path": platform_path_figure({"scenario": result}, robot.reference_offset),
-        "constraint_residual": residual_figure({"scenario": result}),
-    }
-    for name, fig in figs.items():
-        for fmt, content in figure_files(fig).items():
-            files[f"{name}.{fmt}"] = content
+    if scenario.figures:
+        cols = layout(robot)
+        kinds = ("wheel", "wheel", *cols.kinds)
+        checks = summary.checks
+        figs = {
+            "joint_motion": joint_trajectory_figure(result, f"{robot.name}: joint motion", cols.joints, cols.kinds),
+            "torques": actuator_torques_figure(result, robot.actuators, kinds, f"{robot.name}: actuator efforts"),
+            "utilisation": utilisation_figure(
+                result, robot.actuators, [c.effort_limit for c in checks], [c.velocity_limit for c in checks],
+                f"{robot.name}: effort and speed against the URDF limits",
+            ),
+            "platform_path": platform_path_figure({"scenario": result}, robot.reference_offset),
+            "constraint_residual": residual_figure({"scenario": result}),
+        }
+        for name, fig in figs.items():
+            for fmt, content in figure_files(fig).items():
+                files[f"{name}.{fmt}"] = content
+    files["index.html"] = scenario_index_html(scenario, summary, files)
     return files
+
+
+def scenario_index_html(scenario, summary: Summary, files: dict[str, str | bytes]) -> str:  # type: ignore[no-untyped-def]
+    """The one page of ``mobman torques``: verdicts, warnings, limits, animation, figures (escaped)."""
+    e = html.escape
+    robot = scenario.robot
+    rows = []
+    for c in summary.checks:
+        pos_u, vel_u, eff_u = c.units
+        flag = ' class="exceeds"' if c.exceeded else ""
+        rows.append(
+            f"<tr{flag}><td>{e(c.name)}</td><td>{e(c.kind)}</td><td>{c.peak_torque:.4g} {e(eff_u)}</td>"
+            f"<td>{c.torque_time:.2f}</td><td>{c.effort_limit:.4g}</td><td>{c.torque_margin:.4g}</td>"
+            f"<td>{c.peak_speed:.4g} {e(vel_u)}</td><td>{c.speed_time:.2f}</td><td>{c.velocity_limit:.4g}</td>"
+            f"<td>{c.speed_margin:.4g}</td><td>{c.position_min:.4g}..{c.position_max:.4g} {e(pos_u)}</td>"
+            f"<td>{c.position_margin:.4g}</td></tr>"
+        )
+    verdict = slip_verdict(summary.residual, summary.residual_time, summary.slip_tolerance)
+    warning_items = "".join(f"<li>{e(w)}</li>" for w in summary.warnings)
+    warnings = f'<div class="warning"><p>Warnings:</p><ul>{warning_items}</ul></div>' if summary.warnings else ""
+    exceeded = [c.name for c in summary.checks if c.exceeded]
+    limits_verdict = (
+        f'<p class="warning">!! EXCEEDS: {e(", ".join(exceeded))} beyond their URDF limits.</p>'
+        if exceeded
+        else "<p>Every actuator stays within its URDF effort, speed and position limits.</p>"
+    )
+    figures = "\n".join(
+        f'<figure><img src="{e(name)}.png" alt="{e(caption)}"><figcaption>{e(caption)} '
+        f'(<a href="{e(name)}.svg">SVG</a>)</figcaption></figure>'
+        for name, caption in SCENARIO_FIGURES
+        if f"{name}.png" in files
+    )
+    animation = (
+        '<h2>Animation</h2>\n<iframe src="animation.html" title="animation of the robot"></iframe>'
+        if "animation.html" in files
+        else ""
+    )
+    slip_class = ' class="warning"' if summary.slips else ""
+    return f"""<!DOCTYPE html>
+<html lang="en">
+<head>
+<meta charset="utf-8">
+<title>mobman torques: {e(robot.name)}, {e(scenario.source)}</title>
+<style>
+body {{ font-family: sans-serif; margin: 2em auto; max-width: 1200px; color: #222; }}
+table {{ border-collapse: collapse; margin: 1em 0; font-size: 0.9em; }}
+th, td {{ border: 1px solid #bbb; padding: 0.25em 0.5em; text-align: right; }}
+th {{ background: #eee; }}
+td:first-child, td:nth-child(2) {{ text-align: left; }}
+tr.exceeds td {{ background: #fdd; }}
+.warning {{ background: #fff3cd; border: 1px solid #e0b000; padding: 0.6em; }}
+iframe {{ width: 100%; height: 560px; border: 1px solid #bbb; }}
+figure {{ margin: 1.5em 0; }} img {{ max-width: 100%; }}
+</style>
+</head>
+<body>
+<h1>{e(robot.name)}: efforts along {e(scenario.source)}</h1>
+<p>Robot from {e(robot.source)}; {len(scenario.t)} samples over {scenario.t[-1]:g} s.
+Result: <a href="result.csv">result.csv</a> (units and joints in <a href="result.json">result.json</a>),
+<a href="summary.txt">summary.txt</a>.</p>
+<p{slip_class}>{e(verdict)}</p>
+{limits_verdict}
+{warnings}
+<h2>Actuators against their URDF limits</h2>
+<table>
+<tr><th>actuator</th><th>type</th><th>peak |effort|</th><th>at t [s]</th><th>limit</th><th>margin</th>
+<th>peak |speed|</th><th>at t [s]</th><th>limit</th><th>margin</th><th>position range</th><th>margin</th></tr>
+{chr(10).join(rows)}
+</table>
+{animation}
+<h2>Figures</h2>
+{figures}
+</body>
+</html>
+"""

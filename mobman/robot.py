@@ -177,7 +177,7 @@ def load_robot(
     other revolute or prismatic joint; continuous joints that are not
     wheels (casters) are locked.
     """
-    if source is None:
+    if source is None or str(source) == "paper":
         return _paper_robot(params)
     if str(source) in EXAMPLE_ROBOTS:
         text, where = _example_robot_urdf(str(source))

@@ -55,10 +55,10 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from mobman.errors import ScenarioError
-from mobman.motion import Motion, sample_motion, time_grid
+from mobman.errors import MobmanError, ScenarioError, TrajectoryError, shown
+from mobman.motion import MAX_SAMPLES, Hold, JointMotions, Motion, sample_motion, time_grid
 from mobman.payload import Payload, attach_payload
-from mobman.results import read_csv
+from mobman.results import layout, read_csv
 from mobman.robot import Robot, load_robot
 from mobman.trajectories import (
     HeadingAlongPath,
@@ -99,6 +99,10 @@ JOINT_KEYS = {
     "csv": {"type", "file", "column", "time_column", "smoothing"},
 }
 CHECK_KEYS = {"slip_tolerance"}
+MAX_SCENARIO_BYTES = 16 * 1024**2
+MAX_MAGNITUDE = 1e9
+"""Numbers in a scenario beyond this magnitude (in SI units) are refused: they cannot describe a robot's motion
+and overflow the dynamics (1e200 rad of heading, 1e300 m of path)."""
 
 
 def _hint(value: object, choices: Iterable[str], otherwise: str = "") -> str:
@@ -116,23 +120,29 @@ def _check_keys(table: dict[str, Any], allowed: set[str], where: str) -> None:
 
 def _table(value: Any, where: str) -> dict[str, Any]:
     if not isinstance(value, dict):
-        raise ScenarioError(f"{where} must be a table, got {type(value).__name__} {value!r}")
+        raise ScenarioError(f"{where} must be a table, got {type(value).__name__} {shown(value)}")
     return value
 
 
 def _number(value: Any, where: str, positive: bool = False) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise ScenarioError(f"{where} must be a number, got {type(value).__name__} {value!r}")
-    if not math.isfinite(value):
-        raise ScenarioError(f"{where} must be finite, got {value!r}")
-    if positive and not value > 0:
-        raise ScenarioError(f"{where} must be positive, got {value!r}")
-    return float(value)
+        raise ScenarioError(f"{where} must be a number, got {type(value).__name__} {shown(value)}")
+    try:
+        number = float(value)
+    except OverflowError:
+        raise ScenarioError(f"{where} must be finite, got an integer of {len(str(value))} digits") from None
+    if not math.isfinite(number):
+        raise ScenarioError(f"{where} must be finite, got {shown(value)}")
+    if abs(number) > MAX_MAGNITUDE:
+        raise ScenarioError(f"{where} is {number:g}: values beyond {MAX_MAGNITUDE:g} in magnitude are refused")
+    if positive and not number > 0:
+        raise ScenarioError(f"{where} must be positive, got {shown(value)}")
+    return number
 
 
 def _numbers(value: Any, where: str) -> list[float]:
     if not isinstance(value, list) or not value:
-        raise ScenarioError(f"{where} must be a non-empty list of numbers, got {value!r}")
+        raise ScenarioError(f"{where} must be a non-empty list of numbers, got {shown(value)}")
     return [_number(v, f"{where}[{i}]") for i, v in enumerate(value)]
 
 
@@ -149,29 +159,17 @@ class Scenario:
     figures: bool = True
     animation: bool = True
     payload: Payload | None = None
+    warnings: tuple[str, ...] = ()
 
-    def motion(self) -> Motion:
-        return sample_motion(self.platform, _JointSet(self.joints), self.t)
+    @property
+    def joint_motions(self) -> JointMotions:
+        """The arm joints' trajectories, in the robot's joint order."""
+        return JointMotions(self.joints)
 
-
-class _JointSet:
-    """Single-axis trajectories side by side, as one ``at(t)``."""
-
-    def __init__(self, parts: tuple[Any, ...]) -> None:
-        self.parts = parts
-
-    def at(self, t: ArrayLike) -> tuple[NDArray[np.float64], ...]:
-        samples = [part.at(t) for part in self.parts]
-        return tuple(np.hstack([s[k] for s in samples]) for k in range(4))
-
-
-class _Hold:
-    def __init__(self, value: float) -> None:
-        self.value = value
-
-    def at(self, t: ArrayLike) -> tuple[NDArray[np.float64], ...]:
-        n = len(np.atleast_1d(t))
-        return (np.full((n, 1), self.value), *(np.zeros((n, 1)) for _ in range(3)))
+    def motion(self, t: ArrayLike | None = None) -> Motion:
+        """The motion sampled on the scenario's time grid (or at times ``t`` [s])."""
+        names = layout(self.robot).coordinates
+        return sample_motion(self.platform, self.joint_motions, self.t if t is None else t, names)
 
 
 def _platform(spec: dict[str, Any], robot: Robot, duration: float) -> PlatformMotion:
@@ -235,7 +233,7 @@ def _joint(name: str, spec: dict[str, Any], duration: float, base: Path = Path("
         raise ScenarioError(f"{where}type must be one of {', '.join(sorted(JOINT_KEYS))}, got {kind!r}{hint}")
     _check_keys(spec, JOINT_KEYS[kind], where)
     if kind == "hold":
-        return _Hold(_number(spec.get("value", 0.0), where + "value"))
+        return Hold(_number(spec.get("value", 0.0), where + "value"))
     if kind == "csv":
         return _csv_joint(name, spec, base)
     if kind == "soft_motion":
@@ -280,10 +278,13 @@ def _payload(spec: dict[str, Any]) -> Payload:
     return Payload(mass, link, (com[0], com[1], com[2]), tuple(inertia))  # type: ignore[arg-type]
 
 
-def load_scenario(path: str | Path) -> Scenario:
-    """Parse and check a scenario file; every problem is a :class:`ScenarioError` (or another MobmanError)."""
+def load_scenario(path: str | Path, *, max_samples: int | None = None) -> Scenario:
+    """Parse and check a scenario file; every problem is a :class:`ScenarioError` (or another MobmanError).
+
+    ``max_samples``: the largest time grid allowed (default :data:`mobman.motion.MAX_SAMPLES`).
+    """
     path = Path(path)
-    return scenario_from_data(read_toml(path), path.parent, str(path))
+    return scenario_from_data(read_toml(path), path.parent, str(path), max_samples=max_samples)
 
 
 def read_toml(path: Path) -> dict[str, Any]:
@@ -292,10 +293,14 @@ def read_toml(path: Path) -> dict[str, Any]:
         raw = path.read_bytes()
     except OSError as exc:
         raise ScenarioError(f"cannot read scenario {path}: {exc.strerror or exc}") from exc
+    if len(raw) > MAX_SCENARIO_BYTES:
+        raise ScenarioError(f"scenario {path} has {len(raw)} bytes, more than {MAX_SCENARIO_BYTES}")
     try:
-        return tomllib.loads(raw.decode("utf-8"))
+        return tomllib.loads(raw.decode("utf-8-sig"))
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-        raise ScenarioError(f"{path} is not valid TOML: {exc}") from exc
+        raise ScenarioError(f"{path} is not valid TOML: {str(exc).splitlines()[0][:200]}") from exc
+    except RecursionError:
+        raise ScenarioError(f"{path} is not a usable scenario: its arrays or tables are nested too deeply") from None
 
 
 RobotLoader = Callable[[str | Path | None, "tuple[str, ...] | None"], Robot]
@@ -306,7 +311,11 @@ def _load_robot(source: str | Path | None, wheels: tuple[str, ...] | None) -> Ro
 
 
 def scenario_from_data(
-    data: dict[str, Any], base: Path, source: str, robot_loader: RobotLoader = _load_robot
+    data: dict[str, Any],
+    base: Path,
+    source: str,
+    robot_loader: RobotLoader = _load_robot,
+    max_samples: int | None = None,
 ) -> Scenario:
     """Check a scenario given as tables (as :func:`load_scenario` reads them) and build it.
 
@@ -316,6 +325,7 @@ def scenario_from_data(
         source: where the data came from (for messages).
         robot_loader: ``(None for the paper's robot | name | URDF path, wheels) -> Robot``; a sweep
             passes a cached one.
+        max_samples: the largest time grid allowed (default :data:`mobman.motion.MAX_SAMPLES`).
     """
     _check_keys(data, TOP_KEYS, "")
     robot_name = data.get("robot", "paper")
@@ -339,17 +349,37 @@ def scenario_from_data(
         raise ScenarioError("time.duration is missing")
     duration = _number(time_spec["duration"], "time.duration", positive=True)
     dt = _number(time_spec.get("dt", 0.01), "time.dt", positive=True)
-    t = time_grid(duration, dt)
-    platform = _platform(_table(data.get("platform", {"type": "polynomial"}), "platform"), robot, duration)
+    t = time_grid(duration, dt, MAX_SAMPLES if max_samples is None else max_samples)
+    try:
+        platform = _platform(_table(data.get("platform", {"type": "polynomial"}), "platform"), robot, duration)
+    except ScenarioError:
+        raise
+    except MobmanError as exc:
+        raise type(exc)(f"platform: {exc}") from None
     joint_specs = _table(data.get("joints", {}), "joints")
     for name in joint_specs:
         if name not in robot.arm_joints:
             hint = _hint(name, robot.arm_joints)
             raise ScenarioError(f"joints.{name}: {robot.name} has no actuated joint {name!r}{hint}")
-    joints = tuple(
-        _joint(name, _table(joint_specs[name], f"joints.{name}"), duration, base) if name in joint_specs else _Hold(0.0)
-        for name in robot.arm_joints
-    )
+    joints = []
+    warnings = []
+    for name in robot.arm_joints:
+        if name not in joint_specs:
+            joints.append(Hold(0.0))
+            continue
+        try:
+            joint = _joint(name, _table(joint_specs[name], f"joints.{name}"), duration, base)
+        except ScenarioError:
+            raise
+        except TrajectoryError as exc:
+            raise TrajectoryError(f"joints.{name}: {exc}") from None
+        joints.append(joint)
+        end = _end_time(joint)
+        if end is not None and end > duration + 1e-9:
+            warnings.append(
+                f"joints.{name}: its motion lasts until t={end:.4g} s, beyond the scenario's {duration:g} s: "
+                "it is cut off"
+            )
     check = _table(data.get("check", {}), "check")
     _check_keys(check, CHECK_KEYS, "check.")
     tolerance = _number(check.get("slip_tolerance", 1e-9), "check.slip_tolerance", positive=True)
@@ -361,4 +391,15 @@ def scenario_from_data(
         if not isinstance(value, bool):
             raise ScenarioError(f"outputs.{key} must be true or false, got {value!r}")
         flags[key] = value
-    return Scenario(robot, t, platform, joints, tolerance, source, flags["figures"], flags["animation"], payload)
+    return Scenario(
+        robot, t, platform, tuple(joints), tolerance, source, flags["figures"], flags["animation"], payload,
+        tuple(warnings),
+    )  # fmt: skip
+
+
+def _end_time(joint: Any) -> float | None:
+    """When a joint trajectory ends [s]: a profile's duration, a polynomial's or a sample set's tf."""
+    if hasattr(joint, "durations"):
+        return float(joint.duration)
+    end = getattr(joint, "tf", None)
+    return None if end is None else float(np.max(end))

@@ -17,7 +17,7 @@ import numpy as np
 
 from mobman.dynamics import TorqueResult, paper_torques
 from mobman.errors import MobmanError, SlipWarning
-from mobman.motion import sample_motion, time_grid
+from mobman.motion import MAX_SAMPLES, sample_motion, time_grid
 from mobman.robot import Robot, load_robot
 from mobman.trajectories import (
     PlatformMotion,
@@ -54,12 +54,14 @@ class PaperStudy:
     durations: dict[str, float]
 
 
-def run_paper_study(dt: float = 0.01, platform: str = "published", robot: Robot | None = None) -> PaperStudy:
+def run_paper_study(
+    dt: float = 0.01, platform: str = "published", robot: Robot | None = None, max_samples: int | None = None
+) -> PaperStudy:
     """Run the study; warns with :class:`SlipWarning` when the platform motion slips."""
     if platform not in PLATFORMS:
         raise MobmanError(f"unknown platform motion {platform!r}; choose one of {', '.join(PLATFORMS)}")
     robot = load_robot() if robot is None else robot
-    t = time_grid(TOTAL_TIME, dt)
+    t = time_grid(TOTAL_TIME, dt, MAX_SAMPLES if max_samples is None else max_samples)
     n = len(robot.arm_joints)
     base: PlatformMotion
     if platform == "published":

@@ -42,10 +42,7 @@ def test_examples_balance_power_and_do_not_slip(example):
     h = 1e-5
 
     def sample(times):
-        from mobman.motion import sample_motion
-        from mobman.scenario import _JointSet
-
-        return torques(robot, sample_motion(scenario.platform, _JointSet(scenario.joints), times))
+        return torques(robot, scenario.motion(times))
 
     def energy(times):
         r = sample(times)
@@ -98,7 +95,7 @@ def test_limits_are_marked_and_strict_refuses(tmp_path, capsys):
     assert "!! EXCEEDS" in capsys.readouterr().out
     assert main(["torques", str(path), "--out", str(tmp_path / "strict"), "--strict"]) == 2
     err = capsys.readouterr().err
-    assert "joint_1 exceeds its URDF limit: torque 39.57 > 20 at t=0.80 s" in err
+    assert "joint_1 exceeds its URDF limit: effort 39.57 > 20 N m at t=0.80 s" in err
     assert not (tmp_path / "strict").exists()
 
 
@@ -316,6 +313,7 @@ def test_outputs_and_heading_options(tmp_path):
     assert main(["torques", str(path), "--out", str(tmp_path / "o")]) == 0
     assert sorted(p.name for p in (tmp_path / "o").iterdir()) == [
         ".mobman-output",
+        "index.html",
         "result.csv",
         "result.json",
         "summary.txt",

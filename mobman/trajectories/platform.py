@@ -22,7 +22,6 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.polynomial import Polynomial
 from numpy.typing import ArrayLike, NDArray
-from scipy.integrate import solve_ivp
 
 from mobman.errors import SingularKinematicsError, TrajectoryError
 from mobman.kinematics import SINGULAR_L_G
@@ -30,6 +29,12 @@ from mobman.kinematics import SINGULAR_L_G
 PlatformState = tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]
 INTEGRATION_TOLERANCE = 1e-12
 """Relative and absolute tolerance of the heading integration [rad]."""
+MAX_EVALUATIONS = 500_000
+"""The heading and unicycle integrations give up after this many right-hand-side evaluations."""
+
+
+class _TooLong(Exception):
+    pass
 
 
 def _times(t: ArrayLike) -> NDArray[np.float64]:
@@ -47,9 +52,30 @@ def _span(t_span: tuple[float, float]) -> tuple[float, float]:
 
 
 def _integrate(rate, span: tuple[float, float], y0: list[float], what: str):  # type: ignore[no-untyped-def]
-    """Dense DOP853 solution of y' = rate(t, y) over ``span`` at :data:`INTEGRATION_TOLERANCE`."""
-    sol = solve_ivp(rate, span, y0, method="DOP853", dense_output=True,
-                    rtol=INTEGRATION_TOLERANCE, atol=INTEGRATION_TOLERANCE)  # fmt: skip
+    """Dense DOP853 solution of y' = rate(t, y) over ``span`` at :data:`INTEGRATION_TOLERANCE`.
+
+    Bounded: more than :data:`MAX_EVALUATIONS` evaluations (a path so fast that the heading turns
+    millions of times) is a :class:`TrajectoryError` naming the time reached.
+    """
+    from scipy.integrate import solve_ivp
+    
+    calls = [0, span[0]]
+
+    def counted(t, y):  # type: ignore[no-untyped-def]
+        calls[0] += 1
+        calls[1] = t
+        if calls[0] > MAX_EVALUATIONS:
+            raise _TooLong
+        return rate(t, y)
+
+    try:
+        sol = solve_ivp(counted, span, y0, method="DOP853", dense_output=True,
+                        rtol=INTEGRATION_TOLERANCE, atol=INTEGRATION_TOLERANCE)  # fmt: skip
+    except _TooLong:
+        raise TrajectoryError(
+            f"{what} integration gave up after {MAX_EVALUATIONS} steps at t={calls[1]:.6g} s of [{span[0]}, "
+            f"{span[1]}] s: the motion is too fast to integrate (check the path's speed and the heading it needs)"
+        ) from None
     if not sol.success:
         raise TrajectoryError(f"{what} integration failed: {sol.message}")
     return sol.sol
