@@ -247,7 +247,9 @@ def _max_samples(parser: argparse.ArgumentParser) -> None:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = _Parser(prog="mobman", description="Dynamics and jerk-bounded planning of non-holonomic mobile manipulators.")
+    parser = _Parser(
+        prog="mobman", description="Dynamics and jerk-bounded planning of non-holonomic mobile manipulators."
+    )
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     paper = sub.add_parser("paper", help="reproduce the paper's study: wheel and hub torques of both trajectories")
     paper.add_argument("--out", default="paper-results", help="output directory (default: paper-results)")

@@ -31,8 +31,8 @@ from numpy.typing import NDArray
 from scipy.integrate import cumulative_trapezoid
 
 from constraints import InverseDynamics, JointActuation, RollingWheelConstraint, inverse_dynamics
-from mobman.kinematics import wheel_accelerations, wheel_rates
 from mobman.errors import DynamicsError, NonFiniteError
+from mobman.kinematics import wheel_accelerations, wheel_rates
 from mobman.motion import Motion
 from mobman.paper_model import PaperActuation, PaperConstraint
 from mobman.robot import Robot

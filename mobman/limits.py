@@ -81,9 +81,7 @@ class ActuatorCheck:
         if self.speed_margin < 0:
             return LimitError(self.name, "speed", self.peak_speed, self.velocity_limit, self.speed_time, vel_u)
         if self.position_max > self.upper_limit:
-            return LimitError(
-                self.name, "position", self.position_max, self.upper_limit, self.position_max_time, pos_u
-            )
+            return LimitError(self.name, "position", self.position_max, self.upper_limit, self.position_max_time, pos_u)
         return LimitError(self.name, "position", self.position_min, self.lower_limit, self.position_min_time, pos_u)
 
 

@@ -172,7 +172,7 @@ def check_consistency(motion: Motion, names: Sequence[str] | None = None, rtol: 
     t, q, v, a, j = motion.t, motion.q, motion.q_dot, motion.q_ddot, motion.joint_jerk
     if len(t) < 2:
         return
-    labels = list(names) if names is not None else ["x_F", "y_F", "phi", *(f"joint {i + 1}" for i in range(q.shape[1] - 3))]
+    labels = list(names) if names is not None else ["x_F", "y_F", "phi"] + [f"joint {i + 1}" for i in range(j.shape[1])]
     h = np.diff(t)[:, None]
     dq, dv = np.diff(q, axis=0), np.diff(v, axis=0)
     d_acc = _with_neighbours(np.abs(np.diff(a, axis=0)), a)

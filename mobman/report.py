@@ -193,7 +193,10 @@ def scenario_files(scenario, result: TorqueResult, summary: Summary) -> dict[str
             "joint_motion": joint_trajectory_figure(result, f"{robot.name}: joint motion", cols.joints, cols.kinds),
             "torques": actuator_torques_figure(result, robot.actuators, kinds, f"{robot.name}: actuator efforts"),
             "utilisation": utilisation_figure(
-                result, robot.actuators, [c.effort_limit for c in checks], [c.velocity_limit for c in checks],
+                result,
+                robot.actuators,
+                [c.effort_limit for c in checks],
+                [c.velocity_limit for c in checks],
                 f"{robot.name}: effort and speed against the URDF limits",
             ),
             "platform_path": platform_path_figure({"scenario": result}, robot.reference_offset),

@@ -63,9 +63,7 @@ def slip_verdict(residual: float, at: float, tolerance: float) -> str:
     return f"no slip: largest residual {residual:.3g} m/s at t={at:.2f} s (tolerance {tolerance:g} m/s)"
 
 
-def motion_summary(
-    robot, result: TorqueResult, slip_tolerance: float, warnings: Sequence[str], title: str
-) -> Summary:  # type: ignore[no-untyped-def]
+def motion_summary(robot, result: TorqueResult, slip_tolerance: float, warnings: Sequence[str], title: str) -> Summary:  # type: ignore[no-untyped-def]
     """The summary of ``result`` for ``robot``; ``title`` is its first line."""
     t = result.motion.t
     residual, at = result.max_residual

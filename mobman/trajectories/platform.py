@@ -58,7 +58,7 @@ def _integrate(rate, span: tuple[float, float], y0: list[float], what: str):  # 
     millions of times) is a :class:`TrajectoryError` naming the time reached.
     """
     from scipy.integrate import solve_ivp
-    
+
     calls = [0, span[0]]
 
     def counted(t, y):  # type: ignore[no-untyped-def]
