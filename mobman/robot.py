@@ -2,25 +2,40 @@
 
 The root joint is a composite of a prismatic joint along world x, one along
 world y and a revolute joint about z, so that its three coordinates and
-velocities are the world-frame (x, y, phi) of ``base_link`` and their time
-derivatives (nq = nv = 3). For the paper's robot ``base_link`` sits at F,
-the arm mount point: the first three coordinates are the paper's
-(x_F, y_F, phi).
+velocities are the world-frame (x_F, y_F, phi) of the reference point F and
+their time derivatives (nq = nv = 3). F lies on the heading, l_G
+(``Robot.reference_offset``, Eq. (1)) ahead of the wheel axle's midpoint. By
+default F is the root link's origin (the paper's robot: the arm mount point,
+l_G = 0.5 m; TIAGo: on the axle, l_G = 0). With ``reference_offset=d`` the
+URDF gets a new root link ``mobman_reference_point`` at F, d ahead of the
+axle, from which the old root link hangs by a fixed joint: Pinocchio merges
+them into one body, so q[0:3] is exactly F's pose and every consumer of the
+URDF text (the viewer's geometry) sees the same frames.
 
 Two models are built:
 
-- ``model``: every joint of the URDF, the wheels included (continuous
-  joints: nq = 2 as (cos, sin), nv = 1). This is formulation (b), whose
-  no-slip constraints come from the wheel geometry.
-- ``reduced_model``: the wheels locked, so that q = [x_F, y_F, phi,
-  theta_1, theta_2] exactly, the paper's coordinates (formulation (a)).
+- ``model``: every joint of the URDF except the locked ones, the wheels
+  included (continuous joints: nq = 2 as (cos, sin), nv = 1). This is
+  formulation (b), whose no-slip constraints come from the wheel geometry.
+- ``reduced_model``: the wheels locked too, so that q = [x_F, y_F, phi,
+  theta_1, ..., theta_n] exactly, the paper's coordinates (formulation (a)).
   With massless wheels the two models have the same dynamics.
+
+Locked in both: passive joints named by the user (at 0, or the nearest URDF
+position limit when 0 lies outside them) and the continuous joints that are
+not driven wheels (casters, at angle 0).
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-from dataclasses import dataclass
+import contextlib
+import difflib
+import math
+import os
+import stat
+import sys
+from collections.abc import Iterator, Sequence
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -31,12 +46,50 @@ from constraints import Wheel
 from mobman.description import paper_urdf
 from mobman.errors import RobotError
 from mobman.parameters import PAPER, PaperParameters
-from mobman.wheel_detection import find_drive, parse_urdf
+from mobman.urdf_tree import UrdfTree, parse_tree, with_reference_link
+from mobman.wheel_detection import find_drive, wheel_names
 
 ROOT_JOINT = "root_joint"
 PAPER_ARM_JOINTS = ("joint_1", "joint_2")
 PAPER_WHEEL_JOINTS = ("wheel_left_joint", "wheel_right_joint")
 END_EFFECTOR_FRAME = "end_effector"
+REFERENCE_LINK = "mobman_reference_point"
+REFERENCE_JOINT = "mobman_reference_joint"
+OFFSET_TOL = 1e-9  # [m] a reference offset this close to the root link's own needs no new link
+DISTANCE_TOL = 1e-9  # [m] end-effector candidates this close in distance are tied
+
+JOINT_KINDS = ("revolute", "prismatic", "continuous wheel", "passive", "locked caster")
+"""What :meth:`Robot.joint_kind` returns for a URDF joint (the root joint is "planar root")."""
+
+
+@dataclass(frozen=True)
+class Units:
+    """SI units of a coordinate and of what acts along it, as text ("rad", "N m"...)."""
+
+    position: str
+    velocity: str
+    acceleration: str
+    jerk: str
+    effort: str
+
+
+ANGULAR = Units("rad", "rad/s", "rad/s^2", "rad/s^3", "N m")
+LINEAR = Units("m", "m/s", "m/s^2", "m/s^3", "N")
+ROOT_UNITS = {"x_F": LINEAR, "y_F": LINEAR, "phi": ANGULAR}
+"""Units of the root joint's three coordinates (x_F, y_F, phi); effort is the generalised force."""
+
+
+@dataclass(frozen=True)
+class ActuatorLimits:
+    """One actuator's URDF limits: position lower/upper [rad or m], velocity [rad/s or m/s], effort [N m or N].
+
+    A limit the URDF does not give (or gives as 0 for velocity or effort) is inf (-inf for lower).
+    """
+
+    lower: float
+    upper: float
+    velocity: float
+    effort: float
 
 
 def planar_root_joint() -> pin.JointModelComposite:
@@ -54,17 +107,22 @@ class Robot:
 
     Attributes:
         name: the URDF's robot name.
-        urdf: the URDF text.
-        model: all joints, wheels included (formulation (b)).
-        reduced_model: wheels locked; q = [x, y, phi, arm joints...] (formulation (a)).
+        urdf: the URDF text the models are built from (with the reference link when one was added).
+        model: all joints but the locked ones, wheels included (formulation (b)).
+        reduced_model: wheels locked; q = [x_F, y_F, phi, arm joints...] (formulation (a)).
         wheels: left then right driven wheel (joint name, radius [m]).
         track: distance between the wheel contact points b [m].
-        reference_offset: l_G, how far ``base_link`` lies ahead of the wheel axle [m].
-        arm_joints: the arm's joint names, in model order.
+        reference_offset: l_G, how far F lies ahead of the wheel axle's midpoint [m].
+        arm_joints: the actuated joints other than the wheels, in model order.
         end_effector: name of the end-effector frame.
         params: the paper's parameters when this is the paper's robot.
-        source: where the URDF came from.
+        source: where the URDF came from (a normalised path, or a description).
         package_dirs: where ``package://`` mesh paths are looked up (for the viewer).
+        joint_kinds: (joint name, kind of :data:`JOINT_KINDS`) for every non-fixed URDF joint, in file order.
+        passive: the joints named passive (locked, never actuators).
+        end_effector_rule: how the end effector was chosen (for ``mobman info``).
+        wheel_radius_source: where the wheel radius came from.
+        root_link: the URDF's root link.
     """
 
     name: str
@@ -79,11 +137,50 @@ class Robot:
     params: PaperParameters | None = None
     source: str = "the paper's tables"
     package_dirs: tuple[str, ...] = ()
+    joint_kinds: tuple[tuple[str, str], ...] = ()
+    passive: tuple[str, ...] = ()
+    end_effector_rule: str = "given"
+    wheel_radius_source: str = ""
+    root_link: str = "base_link"
 
     @property
     def actuators(self) -> tuple[str, ...]:
         """Actuator names: left wheel, right wheel, then the arm joints."""
         return (self.wheels[0].joint, self.wheels[1].joint, *self.arm_joints)
+
+    @property
+    def locked(self) -> tuple[str, ...]:
+        """Joints locked in both models: the passive ones and the casters."""
+        return tuple(name for name, kind in self.joint_kinds if kind in ("passive", "locked caster"))
+
+    def joint_kind(self, name: str) -> str:
+        """ "revolute", "prismatic", "continuous wheel", "passive", "locked caster", or "planar root"."""
+        if name == ROOT_JOINT:
+            return "planar root"
+        for joint, kind in self.joint_kinds:
+            if joint == name:
+                return kind
+        raise RobotError(f"{self.name} has no joint {name!r}{_hint(name, [j for j, _ in self.joint_kinds])}")
+
+    def actuator_units(self, name: str) -> Units:
+        """Units of an actuator's position, velocity, acceleration, jerk and effort (:data:`ANGULAR` or :data:`LINEAR`)."""
+        if name not in self.actuators:
+            raise RobotError(f"{self.name} has no actuator {name!r}{_hint(name, self.actuators)}")
+        return LINEAR if self.joint_kind(name) == "prismatic" else ANGULAR
+
+    def actuator_limits(self, name: str) -> ActuatorLimits:
+        """The URDF's position, velocity and effort limits of an actuator (inf where none)."""
+        if name not in self.actuators:
+            raise RobotError(f"{self.name} has no actuator {name!r}{_hint(name, self.actuators)}")
+        model = self.model
+        joint = model.joints[model.getJointId(name)]
+        velocity, effort = float(model.velocityLimit[joint.idx_v]), float(model.effortLimit[joint.idx_v])
+        if self.joint_kind(name) == "continuous wheel":
+            lower, upper = -math.inf, math.inf
+        else:
+            lower, upper = float(model.lowerPositionLimit[joint.idx_q]), float(model.upperPositionLimit[joint.idx_q])
+            lower, upper = (-math.inf if lower <= -1e300 else lower), (math.inf if upper >= 1e300 else upper)
+        return ActuatorLimits(lower, upper, velocity if velocity > 0 else math.inf, effort if effort > 0 else math.inf)
 
     def full_state(
         self,
@@ -113,156 +210,339 @@ class Robot:
         return qf, vf, af
 
 
-def _build(urdf: str) -> pin.Model:
+def _hint(name: str, choices: Sequence[str]) -> str:
+    close = difflib.get_close_matches(name, list(choices), n=1)
+    return f"; did you mean {close[0]!r}?" if close else ""
+
+
+@contextlib.contextmanager
+def _c_stderr_silenced() -> Iterator[None]:
+    """Send file descriptor 2 to /dev/null: urdfdom prints its C++ errors there before Pinocchio raises."""
+    sys.stderr.flush()
     try:
-        return pin.buildModelFromXML(urdf, planar_root_joint(), ROOT_JOINT)
+        saved = os.dup(2)
+    except OSError:  # no descriptor 2 (a daemon): nothing to silence
+        yield
+        return
+    sink = os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(sink, 2)
+        yield
+    finally:
+        os.dup2(saved, 2)
+        os.close(saved)
+        os.close(sink)
+
+
+def _build(urdf: str, source: str) -> pin.Model:
+    try:
+        with _c_stderr_silenced():
+            return pin.buildModelFromXML(urdf, planar_root_joint(), ROOT_JOINT)
     except (RuntimeError, ValueError) as exc:
-        raise RobotError(f"URDF does not load into Pinocchio: {str(exc).splitlines()[0]}") from exc
+        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise RobotError(f"{source} does not load into Pinocchio: {first}") from exc
 
 
 EXAMPLE_ROBOTS = ("tiago", "tiago_no_hand")
 """Robots of example-robot-data that :func:`load_robot` knows by name."""
 
 
-def _paper_robot(params: PaperParameters) -> Robot:
-    urdf = paper_urdf(params)
-    model = _build(urdf)
-    wheel_ids = [model.getJointId(name) for name in PAPER_WHEEL_JOINTS]
-    reduced = pin.buildReducedModel(model, wheel_ids, pin.neutral(model))
-    if reduced.nq != 3 + len(PAPER_ARM_JOINTS) or reduced.nv != reduced.nq:
-        raise RobotError(f"reduced model has nq={reduced.nq}, nv={reduced.nv}; expected 5 and 5")
-    wheels = (Wheel(PAPER_WHEEL_JOINTS[0], params.r), Wheel(PAPER_WHEEL_JOINTS[1], params.r))
-    return Robot(
-        name="paper_mobile_manipulator",
-        urdf=urdf,
-        model=model,
-        reduced_model=reduced,
-        wheels=wheels,
-        track=params.b,
-        reference_offset=params.l_G,
-        arm_joints=PAPER_ARM_JOINTS,
-        end_effector=END_EFFECTOR_FRAME,
-        params=params,
+def _paper_robot(params: PaperParameters, end_effector: str | None) -> Robot:
+    robot = robot_from_urdf(
+        paper_urdf(params),
+        "the paper's tables",
+        wheels=PAPER_WHEEL_JOINTS,
+        end_effector=end_effector or END_EFFECTOR_FRAME,
     )
+    if robot.reduced_model.nq != 3 + len(PAPER_ARM_JOINTS) or robot.arm_joints != PAPER_ARM_JOINTS:
+        raise RobotError(f"the paper robot's reduced model has nq={robot.reduced_model.nq}; expected 5")
+    wheels = (Wheel(PAPER_WHEEL_JOINTS[0], params.r), Wheel(PAPER_WHEEL_JOINTS[1], params.r))
+    rule = "given" if end_effector is not None else "the paper's arm tip, l_2 along link 2"
+    return replace(robot, wheels=wheels, track=params.b, reference_offset=params.l_G, params=params,
+                   wheel_radius_source="Table 1 (r)", end_effector_rule=rule)  # fmt: skip
 
 
 def _example_robot_urdf(name: str) -> tuple[str, str]:
-    """The URDF text and path of an example-robot-data robot (its meshes are package://example-robot-data/...)."""
-    import example_robot_data
+    """The URDF text and normalised path of an example-robot-data robot (meshes: package://example-robot-data/...).
+
+    The path comes from the loader's class attributes: instantiating a loader would build the robot, meshes included.
+    """
+    from example_robot_data import robots_loader
 
     try:
-        path = example_robot_data.load(name).urdf
+        loader = robots_loader.ROBOTS[name]
+        subpath = os.path.join(loader.path, loader.urdf_subpath, loader.urdf_filename)
+        path = Path(loader.model_path or robots_loader.getModelPath(subpath), subpath).resolve()
+        return path.read_text(encoding="utf-8"), str(path)
     except Exception as exc:  # the loader raises its own error types
-        raise RobotError(f"example-robot-data cannot load {name!r}: {exc}") from exc
-    return Path(path).read_text(encoding="utf-8"), str(path)
+        raise RobotError(f"example-robot-data cannot give the URDF of {name!r}: {exc}") from exc
+
+
+def _read_urdf(source: str | Path) -> tuple[str, str]:
+    """The text and normalised path of a URDF file; non-regular files (FIFOs, directories) are refused unopened."""
+    known = ", ".join(("paper", *EXAMPLE_ROBOTS))
+    raw = str(source)
+    if "\x00" in raw:
+        raise RobotError(f"robot path {raw!r} contains a NUL byte")
+    path = Path(source)
+    try:
+        info = path.stat()
+    except OSError as exc:
+        raise RobotError(f"cannot read robot {raw!r}: {exc.strerror or exc} (known names: {known})") from exc
+    if not stat.S_ISREG(info.st_mode):
+        raise RobotError(f"robot {raw!r} is not a regular file (a URDF file or one of: {known})")
+    where = str(path.resolve())
+    try:
+        return path.read_text(encoding="utf-8"), where
+    except OSError as exc:
+        raise RobotError(f"cannot read robot {where}: {exc.strerror or exc}") from exc
+    except UnicodeDecodeError as exc:
+        raise RobotError(f"robot {where} is not UTF-8 text (byte {exc.start})") from exc
 
 
 def load_robot(
-    source: str | Path | None = None, *, wheels: Sequence[str] | None = None, params: PaperParameters = PAPER
+    source: str | Path | None = None,
+    *,
+    wheels: Sequence[str] | None = None,
+    params: PaperParameters | None = None,
+    reference_offset: float | None = None,
+    wheel_radius: float | None = None,
+    passive: Sequence[str] = (),
+    end_effector: str | None = None,
 ) -> Robot:
     """Load a differential-drive mobile manipulator with a planar root joint.
 
     Args:
-        source: None for the paper's robot (Tables 1 and 2, built from
+        source: None or "paper" for the paper's robot (Tables 1 and 2, from
             :func:`mobman.description.paper_urdf`, identical to the committed
             ``urdf/paper_robot.urdf``); a name of :data:`EXAMPLE_ROBOTS`; or a URDF file path.
         wheels: the driven wheels' joint names (left, right), to override the search.
-        params: the paper robot's parameters (only with ``source=None``).
+        params: the paper robot's parameters (only for the paper's robot).
+        reference_offset: l_G of Eq. (1): F lies this far ahead of the wheel
+            axle's midpoint along the heading [m] (negative: behind). Default:
+            F is the root link's origin. Not for the paper's robot, whose F
+            is its l_G (``params``).
+        wheel_radius: the driven wheels' radius [m], instead of reading it from their shapes.
+        passive: joints no motor drives (a suspension...): locked at 0 (or the
+            nearest position limit) and never actuators.
+        end_effector: the end-effector frame's name. Default (URDF robots):
+            the deepest actuated joint (most actuated joints between it and
+            the root; where the deepest chains branch, as into a hand's
+            fingers, the joint where they branch) carries it; of the links
+            fixed to that joint, the one farthest from the joint's origin.
+            The paper's robot: ``end_effector``.
 
-    F, the reference point of the platform kinematics, is the root link's
-    origin; its coordinates are the first three of q. Arm joints are every
-    other revolute or prismatic joint; continuous joints that are not
-    wheels (casters) are locked.
+    Every other revolute or prismatic joint is an actuator; continuous joints
+    that are not wheels (casters) are locked. Errors are :class:`RobotError`
+    with one line naming the file and the problem.
     """
-    if source is None:
-        return _paper_robot(params)
+    if source is None or str(source) == "paper":
+        for key, value in (("wheels", wheels), ("reference_offset", reference_offset),
+                           ("wheel_radius", wheel_radius), ("passive", tuple(passive) or None)):  # fmt: skip
+            if value is not None:
+                hint = (
+                    " (its F is l_G ahead of the axle: set PaperParameters(l_G=...))"
+                    if key == "reference_offset"
+                    else ""
+                )
+                raise RobotError(f"{key} does not apply to the paper's robot{hint}")
+        if params is not None and not isinstance(params, PaperParameters):
+            raise RobotError(f"params must be PaperParameters, got {type(params).__name__}")
+        return _paper_robot(PAPER if params is None else params, end_effector)
+    if params is not None:
+        raise RobotError(f"params applies to the paper's robot only, not to {str(source)!r}")
     if str(source) in EXAMPLE_ROBOTS:
         text, where = _example_robot_urdf(str(source))
     else:
-        path = Path(source)
-        try:
-            text = path.read_text(encoding="utf-8")
-        except OSError as exc:
-            known = ", ".join(EXAMPLE_ROBOTS)
-            raise RobotError(
-                f"cannot read robot {str(source)!r}: {exc.strerror or exc} (known names: {known})"
-            ) from exc
-        where = str(path)
+        text, where = _read_urdf(source)
     # package://pkg/... resolves below one of these: the file's folder and its ancestors.
-    folders = tuple(str(p) for p in Path(where).resolve().parents[:5])
-    return robot_from_urdf(text, where, wheels, folders)
+    folders = tuple(str(p) for p in Path(where).parents[:5])
+    return robot_from_urdf(text, where, wheels, folders, reference_offset=reference_offset,
+                           wheel_radius=wheel_radius, passive=passive, end_effector=end_effector,
+                           base=Path(where).parent)  # fmt: skip
+
+
+def _lock(model: pin.Model, tree: UrdfTree, names: Sequence[str]) -> pin.Model:
+    """``model`` with ``names`` locked: revolute/prismatic at 0 clipped into the URDF limits, continuous at angle 0."""
+    if not names:
+        return model
+    q = pin.neutral(model)
+    for name in names:
+        joint = tree.joint(name)
+        jid = model.getJointId(name)
+        if joint is not None and joint.type in ("revolute", "prismatic"):
+            lower = -math.inf if joint.lower is None else joint.lower
+            upper = math.inf if joint.upper is None else joint.upper
+            q[model.joints[jid].idx_q] = min(max(0.0, lower), upper)
+    return pin.buildReducedModel(model, [model.getJointId(n) for n in names], q)
+
+
+def _end_effector(model: pin.Model) -> tuple[str, str]:
+    """The default end effector of a reduced model (see :func:`load_robot`) and the sentence saying why."""
+    depth = [0] * model.njoints
+    for jid in range(2, model.njoints):
+        depth[jid] = depth[model.parents[jid]] + 1
+    deepest = max(depth)
+    tips = [jid for jid in range(model.njoints) if depth[jid] == deepest]
+
+    def chain(jid: int) -> list[int]:
+        out = [jid]
+        while jid > 0:
+            jid = model.parents[jid]
+            out.append(jid)
+        return out
+
+    common = set(chain(tips[0])).intersection(*(chain(t) for t in tips[1:]))
+    joint = max(common, key=lambda j: depth[j]) if deepest > 0 else 1
+    candidates = [f for f in model.frames if f.parentJoint == joint and f.type == pin.FrameType.BODY]
+    best = max(np.linalg.norm(f.placement.translation) for f in candidates)
+    name = [f.name for f in candidates if np.linalg.norm(f.placement.translation) >= best - DISTANCE_TOL][-1]
+    where = "the root joint (no actuated joints)" if joint == 1 else f"{model.names[joint]!r}"
+    if deepest > 0 and len(tips) > 1:
+        where += f", where the {len(tips)} deepest chains of actuated joints branch"
+    elif deepest > 0:
+        where += f", the end of the longest chain of actuated joints ({deepest})"
+    return name, f"the link farthest ({best:.4f} m) from {where}; name another with end_effector="
 
 
 def robot_from_urdf(
-    text: str, source: str = "URDF", wheels: Sequence[str] | None = None, package_dirs: tuple[str, ...] = ()
+    text: str,
+    source: str = "URDF",
+    wheels: Sequence[str] | None = None,
+    package_dirs: tuple[str, ...] = (),
+    *,
+    reference_offset: float | None = None,
+    wheel_radius: float | None = None,
+    passive: Sequence[str] = (),
+    end_effector: str | None = None,
+    base: Path | None = None,
 ) -> Robot:
-    """A :class:`Robot` from URDF text (see :func:`load_robot`)."""
-    urdf = parse_urdf(text, source)
-    model = _build(text)
-    drive = find_drive(urdf, model, source, wheels)
-    if drive.passive:
-        ids = [model.getJointId(n) for n in drive.passive]
-        model = pin.buildReducedModel(model, ids, pin.neutral(model))
-    wheel_ids = [model.getJointId(n) for n in (drive.left, drive.right)]
-    reduced = pin.buildReducedModel(model, wheel_ids, pin.neutral(model))
-    arm = []
-    for jid in range(2, reduced.njoints):
-        joint = reduced.joints[jid]
-        if joint.nq != 1 or joint.nv != 1:
+    """A :class:`Robot` from URDF text (see :func:`load_robot`; ``base``: the folder relative mesh paths start from)."""
+    tree = parse_tree(text, source)
+    names = wheel_names(tree, source, wheels)
+    passive = tuple(passive)
+    for name in passive:
+        joint = tree.joint(name)
+        if joint is None:
             raise RobotError(
-                f"joint {reduced.names[jid]!r} has nq={joint.nq}, nv={joint.nv}: only 1-DoF revolute or prismatic "
-                "arm joints are supported"
+                f"{source} has no joint {name!r} to make passive{_hint(name, [j.name for j in tree.joints])}"
             )
-        arm.append(reduced.names[jid])
-    frames = [f.name for f in reduced.frames]
-    end = next((n for n in ("end_effector", "arm_tool_link", "ee_link", "tool0") if n in frames), frames[-1])
-    radius = drive.radius
+        if joint.type == "fixed" or name in names:
+            raise RobotError(
+                f"{source}: joint {name!r} cannot be passive: it is {'a driven wheel' if name in names else 'fixed'}"
+            )
+    kinds = []
+    for joint in tree.joints:
+        if joint.type == "fixed":
+            continue
+        if joint.name in names:
+            kinds.append((joint.name, "continuous wheel"))
+        elif joint.name in passive:
+            kinds.append((joint.name, "passive"))
+        elif joint.type == "continuous":
+            kinds.append((joint.name, "locked caster"))
+        elif joint.type in ("revolute", "prismatic"):
+            kinds.append((joint.name, joint.type))
+        else:
+            raise RobotError(
+                f"{source}: joint {joint.name!r} is {joint.type}: only 1-DoF revolute or prismatic arm joints are "
+                "supported (name it passive to lock it)"
+            )
+    locked = [name for name, kind in kinds if kind in ("passive", "locked caster")]
+    if reference_offset is not None and not (
+        isinstance(reference_offset, (int, float)) and math.isfinite(reference_offset)
+    ):
+        raise RobotError(f"reference_offset must be a finite number of metres, got {reference_offset!r}")
+    model = _lock(_build(text, source), tree, locked)
+    drive = find_drive(tree, model, pin.neutral(model), source, names, wheel_radius, package_dirs, base)
+    offset = 0.0 - drive.axle_x  # (not -axle_x: no negative zero)
+    if reference_offset is not None and abs(reference_offset - offset) > OFFSET_TOL:
+        if any(link.name == REFERENCE_LINK for link in tree.links):
+            raise RobotError(f"{source} already has a link named {REFERENCE_LINK!r}")
+        how = drive.radius_source
+        text = with_reference_link(text, tree.root, drive.axle_x + reference_offset, REFERENCE_LINK, REFERENCE_JOINT)
+        model = _lock(_build(text, source), tree, locked)
+        drive = find_drive(tree, model, pin.neutral(model), source, names, drive.radius, package_dirs, base)
+        drive = replace(drive, radius_source=how)
+        if abs(drive.axle_x + reference_offset) > OFFSET_TOL:
+            raise RobotError(
+                f"{source}: the new reference link is {-drive.axle_x} m ahead of the axle, not {reference_offset}"
+            )
+        offset = float(reference_offset)
+    reduced = pin.buildReducedModel(model, [model.getJointId(n) for n in (drive.left, drive.right)], pin.neutral(model))
+    arm = tuple(reduced.names[jid] for jid in range(2, reduced.njoints))
+    if end_effector is None:
+        end_effector, rule = _end_effector(reduced)
+    else:
+        if not isinstance(end_effector, str) or not reduced.existFrame(end_effector):
+            frames = [f.name for f in reduced.frames]
+            raise RobotError(f"{source} has no frame named {end_effector!r}{_hint(str(end_effector), frames)}")
+        rule = "given"
     return Robot(
-        name=urdf.robot.name,
+        name=tree.name,
         urdf=text,
         model=model,
         reduced_model=reduced,
-        wheels=(Wheel(drive.left, radius), Wheel(drive.right, radius)),
+        wheels=(Wheel(drive.left, drive.radius), Wheel(drive.right, drive.radius)),
         track=drive.track,
-        reference_offset=0.0 - drive.axle_x,  # (not -axle_x: no negative zero)
-        arm_joints=tuple(arm),
-        end_effector=end,
+        reference_offset=offset,
+        arm_joints=arm,
+        end_effector=end_effector,
         params=None,
         source=source,
         package_dirs=package_dirs,
+        joint_kinds=tuple(kinds),
+        passive=passive,
+        end_effector_rule=rule,
+        wheel_radius_source=drive.radius_source,
+        root_link=tree.root,
     )
 
 
-SINGULAR_NOTE = "  (on the axle: Eq. (3) is singular, F cannot move sideways)"
+SINGULAR_NOTE = " (on the axle: Eq. (3) is singular, F cannot move sideways; set reference_offset)"
+
+
+def _limit(value: float) -> str:
+    return "-" if math.isinf(value) else f"{value:g}"
 
 
 def robot_info(robot: Robot) -> str:
-    """A plain-text report: wheels (radius, track, reference point), masses, joints with their limits."""
+    """A plain-text report: reference point, wheels, end effector, masses, joints with their kinds, units and limits."""
     model = robot.model
     mass = sum(inertia.mass for inertia in model.inertias)
+    l_g = robot.reference_offset + 0.0
+    if robot.params is not None:
+        where = "the arm mount point (base_link's origin), l_G of Table 1"
+    elif robot.model.existFrame(REFERENCE_LINK):
+        where = f"the frame {REFERENCE_LINK!r} added by reference_offset; root link {robot.root_link!r} hangs from it"
+    else:
+        where = f"the root link {robot.root_link!r}'s origin"
+    passive = ", ".join(robot.passive) if robot.passive else "none"
+    casters = ", ".join(n for n, k in robot.joint_kinds if k == "locked caster") or "none"
     lines = [
         f"robot {robot.name} (from {robot.source})",
-        f"total mass {mass:.3f} kg; planar root joint {ROOT_JOINT!r}: q[0:3] = x, y, phi of the root link's origin F",
+        f"total mass {mass:.3f} kg; planar root joint {ROOT_JOINT!r}: q[0:3] = x_F [m], y_F [m], phi [rad] of F",
+        f"reference point F: {l_g:.4f} m ahead of the wheel axle's midpoint on the heading (l_G of Eq. (1)); "
+        f"{where}" + (SINGULAR_NOTE if abs(l_g) < OFFSET_TOL else ""),
         f"driven wheels: left {robot.wheels[0].joint!r}, right {robot.wheels[1].joint!r}; "
-        f"radius {robot.wheels[0].radius:.4f} m, track {robot.track:.4f} m",
-        f"reference point F: the root link's origin, {robot.reference_offset + 0.0:.4f} m ahead of the "
-        "wheel axle" + (SINGULAR_NOTE if abs(robot.reference_offset) < 1e-9 else ""),
-        f"{'joint':<28} {'type':<14} {'mass [kg]':>10} {'effort limit':>13} {'velocity limit':>15}",
+        f"radius {robot.wheels[0].radius:.4f} m ({robot.wheel_radius_source}), track {robot.track:.4f} m",
+        f"end effector: {robot.end_effector!r} ({robot.end_effector_rule})",
+        f"passive joints (locked, not actuators): {passive}; locked casters: {casters}",
+        f"{'joint':<28} {'kind':<17} {'mass [kg]':>9} {'lower':>9} {'upper':>9} {'velocity':>9} {'effort':>9}  units",
     ]
-    for jid in range(1, model.njoints):
-        joint = model.joints[jid]
-        name = model.names[jid]
-        role = "wheel" if name in (w.joint for w in robot.wheels) else ("root" if name == ROOT_JOINT else "actuated")
-        kind = joint.shortname().replace("JointModel", "")
-        if role == "root":
-            effort = velocity = "-"
+    for name, kind in robot.joint_kinds:
+        if name in robot.actuators:
+            jid = model.getJointId(name)
+            lim, units = robot.actuator_limits(name), robot.actuator_units(name)
+            values = " ".join(f"{_limit(v):>9}" for v in (lim.lower, lim.upper, lim.velocity, lim.effort))
+            lines.append(f"{name:<28} {kind:<17} {model.inertias[jid].mass:>9.3f} {values}  "
+                         f"[{units.position}, {units.velocity}, {units.effort}]")  # fmt: skip
         else:
-            effort = f"{model.effortLimit[joint.idx_v]:g}"
-            velocity = f"{model.velocityLimit[joint.idx_v]:g}"
-        lines.append(
-            f"{name:<28} {kind + ' ' + role:<14} {model.inertias[jid].mass:>10.3f} {effort:>13} {velocity:>15}"
-        )
+            lines.append(f"{name:<28} {kind:<17} {'-':>9} {'-':>9} {'-':>9} {'-':>9} {'-':>9}  (locked)")
     lines.append(f"actuators ({len(robot.actuators)}): {', '.join(robot.actuators)}")
-    lines.append("casters and passive continuous joints are locked (ignored, as in the paper); the platform stays on")
-    lines.append("flat ground: no tipping and no vertical wheel loads are modelled; gravity acts on the arm")
+    lines.append("limits: lower and upper position [rad or m], velocity [rad/s or m/s], effort [N m or N]; '-': none")
+    lines.append(
+        "the platform stays on flat ground: no tipping, no vertical wheel loads, no caster forces; gravity acts on"
+    )
+    lines.append("the arm; locked joints move with the body they belong to (their mass counts)")
     return "\n".join(lines)

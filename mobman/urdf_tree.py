@@ -1,0 +1,243 @@
+"""Read a URDF's kinematic tree with the standard library, and check it before Pinocchio sees it.
+
+Only what mobman needs is read: links with their collision and visual
+geometry (cylinder, sphere, box, mesh), joints with their type, parent,
+child, origin, axis and limits. The checks give one-line errors naming the
+file and the element (urdfdom would print C++ lines first): a document that
+is not XML or not a ``<robot>``, an element without its name, a joint whose
+parent or child link does not exist, a link with two parent joints, a joint
+loop, no or several root links.
+
+Reading with ``xml.etree`` costs about a millisecond for TIAGo, where
+yourdfpy would import trimesh (about 1 s).
+"""
+
+from __future__ import annotations
+
+import math
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from mobman.errors import RobotError
+
+JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed", "floating", "planar")
+
+
+@dataclass(frozen=True)
+class Geometry:
+    """One collision or visual shape of a link.
+
+    Attributes:
+        kind: "cylinder", "sphere", "box", "mesh" (or "unknown").
+        origin: (4, 4) placement of the shape in its link's frame [m].
+        radius: cylinder or sphere radius [m] (else None).
+        length: cylinder length [m] (else None).
+        filename: the mesh's file name as written (else None).
+        scale: the mesh's scale factors (x, y, z).
+    """
+
+    kind: str
+    origin: NDArray[np.float64]
+    radius: float | None = None
+    length: float | None = None
+    filename: str | None = None
+    scale: tuple[float, float, float] = (1.0, 1.0, 1.0)
+
+
+@dataclass(frozen=True)
+class Link:
+    name: str
+    collisions: tuple[Geometry, ...]
+    visuals: tuple[Geometry, ...]
+
+
+@dataclass(frozen=True)
+class Joint:
+    """A URDF joint: origin (4, 4) of the child link in the parent link [m]; axis (3,) in the child frame.
+
+    lower, upper: position limits [rad or m] (None when the URDF gives none).
+    """
+
+    name: str
+    type: str
+    parent: str
+    child: str
+    origin: NDArray[np.float64]
+    axis: NDArray[np.float64]
+    lower: float | None
+    upper: float | None
+
+
+@dataclass(frozen=True)
+class UrdfTree:
+    """The links and joints of a URDF, in file order, with its root link."""
+
+    name: str
+    links: tuple[Link, ...]
+    joints: tuple[Joint, ...]
+    root: str
+
+    def link(self, name: str) -> Link:
+        return next(link for link in self.links if link.name == name)
+
+    def joint(self, name: str) -> Joint | None:
+        return next((j for j in self.joints if j.name == name), None)
+
+
+def rpy_matrix(roll: float, pitch: float, yaw: float) -> NDArray[np.float64]:
+    """URDF's fixed-axis roll, pitch, yaw: R = Rz(yaw) Ry(pitch) Rx(roll)."""
+    cr, sr, cp, sp, cy, sy = (f(a) for a in (roll, pitch, yaw) for f in (math.cos, math.sin))
+    return np.array(
+        [
+            [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+            [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+            [-sp, cp * sr, cp * cr],
+        ]
+    )
+
+
+def _floats(text: str | None, n: int, what: str, source: str, default: tuple[float, ...]) -> tuple[float, ...]:
+    if text is None:
+        return default
+    try:
+        values = tuple(float(v) for v in text.split())
+    except ValueError:
+        values = ()
+    if len(values) != n or not all(math.isfinite(v) for v in values):
+        raise RobotError(f"{source}: {what} must be {n} finite numbers, got {text!r}")
+    return values
+
+
+def _origin(element: ET.Element | None, what: str, source: str) -> NDArray[np.float64]:
+    out = np.eye(4)
+    if element is not None:
+        xyz = _floats(element.get("xyz"), 3, f"{what} origin xyz", source, (0.0, 0.0, 0.0))
+        rpy = _floats(element.get("rpy"), 3, f"{what} origin rpy", source, (0.0, 0.0, 0.0))
+        out[:3, :3] = rpy_matrix(*rpy)
+        out[:3, 3] = xyz
+    return out
+
+
+def _number(element: ET.Element, key: str, what: str, source: str) -> float | None:
+    text = element.get(key)
+    return None if text is None else _floats(text, 1, f"{what} {key}", source, ())[0]
+
+
+def _geometry(element: ET.Element, what: str, source: str) -> Geometry:
+    origin = _origin(element.find("origin"), what, source)
+    shape = element.find("geometry")
+    first = None if shape is None else next(iter(shape), None)
+    if first is None:
+        return Geometry("unknown", origin)
+    if first.tag == "cylinder":
+        return Geometry(
+            "cylinder", origin, _number(first, "radius", what, source), _number(first, "length", what, source)
+        )
+    if first.tag == "sphere":
+        return Geometry("sphere", origin, _number(first, "radius", what, source))
+    if first.tag == "mesh":
+        scale = _floats(first.get("scale"), 3, f"{what} mesh scale", source, (1.0, 1.0, 1.0))
+        return Geometry("mesh", origin, filename=first.get("filename"), scale=(scale[0], scale[1], scale[2]))
+    return Geometry(first.tag if first.tag == "box" else "unknown", origin)
+
+
+def _name(element: ET.Element, what: str, source: str) -> str:
+    name = element.get("name")
+    if not name:
+        raise RobotError(f"{source}: a <{what}> element lacks its 'name' attribute")
+    return name
+
+
+def parse_tree(text: str, source: str) -> UrdfTree:
+    """Parse and check the URDF ``text`` (``source`` names it in errors)."""
+    try:
+        root = ET.fromstring(text)
+    except ET.ParseError as exc:
+        raise RobotError(f"{source} does not parse as URDF: not well-formed XML ({exc})") from exc
+    if root.tag != "robot":
+        raise RobotError(f"{source} does not parse as URDF: its top element is <{root.tag}>, not <robot>")
+    robot_name = _name(root, "robot", source)
+    links: list[Link] = []
+    for element in root.findall("link"):
+        name = _name(element, "link", source)
+        if any(link.name == name for link in links):
+            raise RobotError(f"{source}: link {name!r} is defined twice")
+        collisions = tuple(_geometry(g, f"link {name!r} collision", source) for g in element.findall("collision"))
+        visuals = tuple(_geometry(g, f"link {name!r} visual", source) for g in element.findall("visual"))
+        links.append(Link(name, collisions, visuals))
+    if not links:
+        raise RobotError(f"{source} does not parse as URDF: it has no <link>")
+    names = {link.name for link in links}
+    joints: list[Joint] = []
+    parent_of: dict[str, str] = {}
+    for element in root.findall("joint"):
+        name = _name(element, "joint", source)
+        if any(j.name == name for j in joints):
+            raise RobotError(f"{source}: joint {name!r} is defined twice")
+        kind = element.get("type")
+        if kind not in JOINT_TYPES:
+            raise RobotError(f"{source}: joint {name!r} has type {kind!r}; URDF types are {', '.join(JOINT_TYPES)}")
+        ends = []
+        for tag in ("parent", "child"):
+            end = element.find(tag)
+            link = None if end is None else end.get("link")
+            if link is None:
+                raise RobotError(f"{source}: joint {name!r} lacks its <{tag} link=...>")
+            if link not in names:
+                raise RobotError(f"{source}: joint {name!r} names {tag} link {link!r}, which is not defined")
+            ends.append(link)
+        parent, child = ends
+        if child in parent_of:
+            raise RobotError(
+                f"{source}: link {child!r} has two parent joints, {parent_of[child]!r} and {name!r}; "
+                "a URDF must be a tree"
+            )
+        parent_of[child] = name
+        axis_element = element.find("axis")
+        axis = np.array(_floats(None if axis_element is None else axis_element.get("xyz"), 3,
+                                f"joint {name!r} axis", source, (1.0, 0.0, 0.0)))  # fmt: skip
+        if kind in ("revolute", "continuous", "prismatic"):
+            norm = float(np.linalg.norm(axis))
+            if not norm > 0:
+                raise RobotError(f"{source}: joint {name!r} has a zero axis")
+            axis = axis / norm
+        limit = element.find("limit")
+        lower = None if limit is None else _number(limit, "lower", f"joint {name!r} limit", source)
+        upper = None if limit is None else _number(limit, "upper", f"joint {name!r} limit", source)
+        origin = _origin(element.find("origin"), f"joint {name!r}", source)
+        joints.append(Joint(name, kind, parent, child, origin, axis, lower, upper))
+    roots = [link.name for link in links if link.name not in parent_of]
+    by_child = {j.child: j for j in joints}
+    for link in names:  # walking up from every link must end at a root, not in a loop
+        seen, at = {link}, link
+        while at in by_child:
+            at = by_child[at].parent
+            if at in seen:
+                loop = [j.name for j in joints if j.child in seen]
+                raise RobotError(f"{source}: the joints {', '.join(loop)} form a loop; a URDF must be a tree")
+            seen.add(at)
+    if len(roots) != 1:
+        raise RobotError(f"{source}: {len(roots)} links have no parent joint ({', '.join(roots)}); a URDF has one root")
+    return UrdfTree(robot_name, tuple(links), tuple(joints), roots[0])
+
+
+def with_reference_link(text: str, root: str, shift: float, link: str, joint: str) -> str:
+    """The URDF with a new root link ``link`` whose frame is ``shift`` [m] ahead of ``root``'s along its x axis.
+
+    ``root`` hangs from the new link by the fixed joint ``joint`` at x = -shift;
+    Pinocchio merges the two into one body, so the planar root joint then
+    carries the new frame.
+    """
+    end = text.rindex("</robot>")
+    addition = (
+        f'  <link name="{link}"/>\n'
+        f'  <joint name="{joint}" type="fixed">\n'
+        f'    <parent link="{link}"/>\n'
+        f'    <child link="{root}"/>\n'
+        f'    <origin xyz="{-shift!r} 0 0" rpy="0 0 0"/>\n'
+        "  </joint>\n"
+    )
+    return text[:end] + addition + text[end:]
