@@ -7,7 +7,13 @@ along the heading. Table 1 gives the platform length as 2 l_G = 1 m.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import math
+from dataclasses import dataclass, fields
+
+from mobman.errors import RobotError
+
+NON_NEGATIVE = ("l_11", "l_22", "wheel_mass")
+"""Fields that may be 0; every other field must be positive."""
 
 
 @dataclass(frozen=True)
@@ -48,6 +54,20 @@ class PaperParameters:
     J_1: float = 0.030
     J_2: float = 0.036
     wheel_mass: float = 0.0
+
+    def __post_init__(self) -> None:
+        for field in fields(self):
+            value = getattr(self, field.name)
+            ok = isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+            if not ok or value < 0 or (value == 0 and field.name not in NON_NEGATIVE):
+                need = "finite and at least 0" if field.name in NON_NEGATIVE else "finite and positive"
+                raise RobotError(f"PaperParameters.{field.name} must be {need}, got {value!r}")
+        for part, whole in (("l_11", "l_1"), ("l_22", "l_2")):
+            if getattr(self, part) > getattr(self, whole):
+                raise RobotError(
+                    f"PaperParameters.{part}={getattr(self, part)!r} m lies beyond the link's length "
+                    f"{whole}={getattr(self, whole)!r} m"
+                )
 
 
 PAPER = PaperParameters()

@@ -163,7 +163,7 @@ class Robot:
         raise RobotError(f"{self.name} has no joint {name!r}{_hint(name, [j for j, _ in self.joint_kinds])}")
 
     def actuator_units(self, name: str) -> Units:
-        """Units of an actuator's position, velocity, acceleration, jerk and effort (:data:`ANGULAR` or :data:`LINEAR`)."""
+        """Units of an actuator's position, velocity, acceleration, jerk, effort: :data:`ANGULAR` or :data:`LINEAR`."""
         if name not in self.actuators:
             raise RobotError(f"{self.name} has no actuator {name!r}{_hint(name, self.actuators)}")
         return LINEAR if self.joint_kind(name) == "prismatic" else ANGULAR

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import math
+from pathlib import Path
+
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -9,9 +12,11 @@ import pytest
 from mobman import RobotError, load_robot, sample_motion, soft_motion, time_grid
 from mobman.cli import main
 from mobman.dynamics import torques, wheels_have_inertia
+from mobman.robot import ANGULAR, LINEAR, Units
 from mobman.trajectories import Unicycle
 
 POWER_RTOL = 1e-6
+LIMIT_TOL = 1e-12  # URDF limits read by two parsers
 
 
 @pytest.fixture(scope="module")
@@ -109,15 +114,72 @@ def test_bad_robots_are_named(tmp_path, content, wheels, message):
 def test_unknown_robot_name(capsys):
     assert main(["info", "tiagoo"]) == 2
     err = capsys.readouterr().err
-    assert "cannot read robot 'tiagoo'" in err and "known names: tiago, tiago_no_hand" in err and err.count("\n") == 1
+    assert "cannot read robot 'tiagoo'" in err and "known names: paper, tiago, tiago_no_hand" in err
+    assert err.count("\n") == 1
 
 
 def test_info_reports_wheels_masses_and_limits(capsys):
     assert main(["info", "tiago_no_hand"]) == 0
     out = capsys.readouterr().out
-    assert "radius 0.0985 m, track 0.4044 m" in out
+    assert "radius 0.0985 m (collision cylinder), track 0.4044 m" in out
     assert "Eq. (3) is singular" in out  # TIAGo's root frame is on the wheel axle
-    assert "arm_1_joint" in out and "39" in out  # effort limit of arm_1
     assert "total mass 64.962 kg" in out
+    assert "end effector: 'wrist_ft_tool_link' (the link farthest" in out
+    assert "passive joints (locked, not actuators): none" in out
+    rows = {line.split()[0]: line for line in out.splitlines() if line.split() and line.split()[0].endswith("_joint")}
+    # Words, not Pinocchio's class labels; units on every row; limits from the URDF.
+    assert "JointModel" not in out and "/../" not in out
+    assert rows["torso_lift_joint"].split()[1:7] == ["prismatic", "6.932", "0", "0.35", "0.07", "2000"]
+    assert rows["torso_lift_joint"].endswith("[m, m/s, N]")
+    assert rows["arm_1_joint"].split()[1] == "revolute" and rows["arm_1_joint"].split()[6] == "39"
+    assert rows["wheel_left_joint"].split()[1:3] == ["continuous", "wheel"]
+    assert rows["wheel_left_joint"].endswith("[rad, rad/s, N m]")
+    header = next(line for line in out.splitlines() if line.startswith("joint "))
+    assert "mass [kg]" in header and "units" in header
+    assert "limits: lower and upper position [rad or m], velocity [rad/s or m/s], effort [N m or N]" in out
     assert main(["info", "paper"]) == 0
     assert "0.5000 m ahead of the wheel axle" in capsys.readouterr().out
+
+
+def test_info_lists_passive_joints_and_casters(tmp_path):
+    from mobman.robot import robot_info
+
+    data = Path(__file__).parent / "data"
+    text = robot_info(load_robot(data / "suspension.urdf", passive=("suspension_left_joint", "suspension_right_joint")))
+    assert "passive joints (locked, not actuators): suspension_left_joint, suspension_right_joint" in text
+    assert any(line.split()[:2] == ["suspension_left_joint", "passive"] for line in text.splitlines())
+    # A caster: a continuous joint that is not a driven wheel is locked.
+    caster = '<link name="caster_link"/><joint name="caster_joint" type="continuous"><parent link="base_link"/>'
+    caster += '<child link="caster_link"/><origin xyz="-0.3 0 0.05"/><axis xyz="0 0 1"/></joint></robot>'
+    (tmp_path / "caster.urdf").write_text((data / "suspension.urdf").read_text().replace("</robot>", caster))
+    robot = load_robot(tmp_path / "caster.urdf", passive=("suspension_left_joint", "suspension_right_joint"))
+    assert robot.joint_kind("caster_joint") == "locked caster" and "caster_joint" in robot.locked
+    assert "locked casters: caster_joint" in robot_info(robot)
+
+
+def test_units_kinds_and_limits_follow_the_urdf(tiago):
+    """Each actuator's units from its URDF type (read by yourdfpy, independently of mobman's reader)."""
+    import yourdfpy
+
+    urdf = yourdfpy.URDF.load(tiago.source, load_meshes=False, build_scene_graph=False)
+    types = {j.name: j.type for j in urdf.robot.joints}
+    limits = {j.name: j.limit for j in urdf.robot.joints}
+    for name in tiago.actuators:
+        units = tiago.actuator_units(name)
+        kind = tiago.joint_kind(name)
+        expected = {"prismatic": "prismatic", "revolute": "revolute", "continuous": "continuous wheel"}[types[name]]
+        assert kind == expected
+        assert units == (LINEAR if types[name] == "prismatic" else ANGULAR)
+        lim = tiago.actuator_limits(name)
+        assert lim.effort == pytest.approx(limits[name].effort, abs=LIMIT_TOL)
+        assert lim.velocity == pytest.approx(limits[name].velocity, abs=LIMIT_TOL)
+        if types[name] == "continuous":
+            assert (lim.lower, lim.upper) == (-math.inf, math.inf)
+        else:
+            assert (lim.lower, lim.upper) == pytest.approx((limits[name].lower, limits[name].upper), abs=LIMIT_TOL)
+    assert LINEAR == Units("m", "m/s", "m/s^2", "m/s^3", "N") and ANGULAR.effort == "N m"
+    assert tiago.joint_kind("root_joint") == "planar root"
+    with pytest.raises(RobotError, match="has no actuator 'arm_8_joint'; did you mean 'arm_7_joint'"):
+        tiago.actuator_units("arm_8_joint")
+    with pytest.raises(RobotError, match="has no joint 'torso_lift'; did you mean 'torso_lift_joint'"):
+        tiago.joint_kind("torso_lift")
