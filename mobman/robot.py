@@ -31,6 +31,7 @@ from __future__ import annotations
 import contextlib
 import difflib
 import math
+import numbers
 import os
 import stat
 import sys
@@ -450,7 +451,9 @@ def robot_from_urdf(
             )
     locked = [name for name, kind in kinds if kind in ("passive", "locked caster")]
     if reference_offset is not None and not (
-        isinstance(reference_offset, (int, float)) and math.isfinite(reference_offset)
+        isinstance(reference_offset, numbers.Real)
+        and not isinstance(reference_offset, bool)
+        and math.isfinite(reference_offset)
     ):
         raise RobotError(f"reference_offset must be a finite number of metres, got {reference_offset!r}")
     model = _lock(_build(text, source), tree, locked)

@@ -15,8 +15,10 @@ yourdfpy would import trimesh (about 1 s).
 from __future__ import annotations
 
 import math
+import re
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
+from xml.sax.saxutils import quoteattr
 
 import numpy as np
 from numpy.typing import NDArray
@@ -231,13 +233,16 @@ def with_reference_link(text: str, root: str, shift: float, link: str, joint: st
     Pinocchio merges the two into one body, so the planar root joint then
     carries the new frame.
     """
-    end = text.rindex("</robot>")
+    closing = list(re.finditer(r"</robot\s*>", text))
+    if not closing:
+        raise RobotError(f"the URDF has no closing </robot> tag to add the reference link {link!r} before")
+    end = closing[-1].start()
     addition = (
-        f'  <link name="{link}"/>\n'
-        f'  <joint name="{joint}" type="fixed">\n'
-        f'    <parent link="{link}"/>\n'
-        f'    <child link="{root}"/>\n'
-        f'    <origin xyz="{-shift!r} 0 0" rpy="0 0 0"/>\n'
+        f"  <link name={quoteattr(link)}/>\n"
+        f'  <joint name={quoteattr(joint)} type="fixed">\n'
+        f"    <parent link={quoteattr(link)}/>\n"
+        f"    <child link={quoteattr(root)}/>\n"
+        f'    <origin xyz="{float(-shift)!r} 0 0" rpy="0 0 0"/>\n'
         "  </joint>\n"
     )
     return text[:end] + addition + text[end:]

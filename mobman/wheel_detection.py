@@ -23,6 +23,7 @@ wheel's axis must be horizontal and lateral.
 from __future__ import annotations
 
 import math
+import numbers
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -71,7 +72,7 @@ def _primitive_radius(geom: Geometry, axis: NDArray[np.float64]) -> float | None
     return None
 
 
-def resolve_mesh(filename: str, package_dirs: Sequence[str], base: Path | None) -> Path:
+def resolve_mesh(filename: str, package_dirs: Sequence[str], base: Path | None, source: str = "URDF") -> Path:
     """The file a URDF mesh name refers to: package://, file://, absolute, or relative to the URDF's folder."""
     if filename.startswith("package://"):
         rest = filename[len("package://") :]
@@ -79,32 +80,36 @@ def resolve_mesh(filename: str, package_dirs: Sequence[str], base: Path | None) 
             candidate = Path(folder) / rest
             if candidate.is_file():
                 return candidate
-        raise RobotError(f"mesh {filename!r} is not found below any of {list(package_dirs)}")
+        raise RobotError(f"{source}: mesh {filename!r} is not found below any of {list(package_dirs)}")
     path = Path(filename[len("file://") :] if filename.startswith("file://") else filename)
     if not path.is_absolute() and base is not None:
         path = base / path
     if not path.is_file():
-        raise RobotError(f"mesh {filename!r} is not found (looked at {path})")
+        raise RobotError(f"{source}: mesh {filename!r} is not found (looked at {path})")
     return path
 
 
-def _mesh_extent(geom: Geometry, axis: NDArray[np.float64], package_dirs: Sequence[str], base: Path | None) -> float:
+def _mesh_extent(
+    geom: Geometry, axis: NDArray[np.float64], package_dirs: Sequence[str], base: Path | None, source: str
+) -> float:
     import trimesh  # heavy (about 1 s): only when a wheel's radius must come from a mesh
 
-    path = resolve_mesh(str(geom.filename), package_dirs, base)
+    path = resolve_mesh(str(geom.filename), package_dirs, base, source)
     try:
         mesh = trimesh.load(str(path), force="mesh")
         vertices = np.asarray(mesh.vertices, dtype=float)
     except Exception as exc:  # trimesh raises many types for unreadable files
-        raise RobotError(f"mesh {path} does not load: {str(exc).splitlines()[0] if str(exc) else exc}") from exc
+        raise RobotError(
+            f"{source}: mesh {path} does not load: {str(exc).splitlines()[0] if str(exc) else exc}"
+        ) from exc
     if vertices.ndim != 2 or len(vertices) == 0:
-        raise RobotError(f"mesh {path} has no vertices")
+        raise RobotError(f"{source}: mesh {path} has no vertices")
     points = (vertices * np.asarray(geom.scale)) @ geom.origin[:3, :3].T + geom.origin[:3, 3]
     return float(np.max(_distance_to_axle(points, axis)))
 
 
 def wheel_radius(
-    tree: UrdfTree, joint: Joint, package_dirs: Sequence[str] = (), base: Path | None = None
+    tree: UrdfTree, joint: Joint, package_dirs: Sequence[str] = (), base: Path | None = None, source: str = "URDF"
 ) -> tuple[float, str] | None:
     """The radius [m] of the wheel on ``joint`` from its link's shapes and where it came from, or None."""
     link = tree.link(joint.child)
@@ -115,7 +120,7 @@ def wheel_radius(
             return radius, f"{group} {kind}"
         meshes = [g for g in shapes if g.kind == "mesh" and g.filename]
         if meshes:
-            radius = max(_mesh_extent(g, joint.axis, package_dirs, base) for g in meshes)
+            radius = max(_mesh_extent(g, joint.axis, package_dirs, base, source) for g in meshes)
             return radius, f"{group} mesh extent about the axle"
     return None
 
@@ -169,14 +174,16 @@ def find_drive(
 ) -> DriveGeometry:
     """Radius, sides, track and axle position of the wheels ``names`` on ``model`` at configuration ``q_ref``."""
     if radius is not None:
-        if not (isinstance(radius, (int, float)) and math.isfinite(radius) and radius > 0):
+        if not (
+            isinstance(radius, numbers.Real) and not isinstance(radius, bool) and math.isfinite(radius) and radius > 0
+        ):
             raise RobotError(f"wheel_radius must be a positive number of metres, got {radius!r}")
         radii = [(float(radius), "given (wheel_radius)")] * 2
     else:
         radii = []
         for name in names:
             joint = _joint(tree, name, source)
-            found = wheel_radius(tree, joint, package_dirs, base)
+            found = wheel_radius(tree, joint, package_dirs, base, source)
             if found is None or not found[0] > 0:
                 raise RobotError(
                     f"{source}: wheel {name!r}: its link {joint.child!r} has no cylinder or sphere about the axle "
@@ -197,13 +204,17 @@ def find_drive(
         centres.append(placement.translation.copy())
         axis = placement.rotation @ joint.axis
         if abs(abs(axis[1]) - 1.0) > AXIS_TOL:
-            raise RobotError(f"wheel {name!r} turns about {axis.round(6).tolist()} in the root frame, not sideways")
+            raise RobotError(
+                f"{source}: wheel {name!r} turns about {axis.round(6).tolist()} in the root frame, not sideways"
+            )
         if axis[1] < 0:
-            raise RobotError(f"wheel {name!r} has its axis along -y: a positive rate would roll backwards")
+            raise RobotError(f"{source}: wheel {name!r} has its axis along -y: a positive rate would roll backwards")
     left, right = (0, 1) if centres[0][1] > centres[1][1] else (1, 0)
     mid = (centres[0] + centres[1]) / 2
     if abs(mid[1]) > CENTRE_TOL:
-        raise RobotError(f"the wheel axle's midpoint is at y={mid[1]:.6g} m: the root frame must be on the centre line")
+        raise RobotError(
+            f"{source}: the wheel axle's midpoint is at y={mid[1]:.6g} m: the root frame must be on the centre line"
+        )
     value = (radii[0][0] + radii[1][0]) / 2
     how = radii[0][1] if radii[0][1] == radii[1][1] else f"{radii[0][1]}; {radii[1][1]}"
     return DriveGeometry(names[left], names[right], value, how, float(abs(centres[0][1] - centres[1][1])),
