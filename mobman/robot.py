@@ -217,7 +217,7 @@ def _hint(name: str, choices: Sequence[str]) -> str:
 
 
 @contextlib.contextmanager
-def _c_stderr_silenced() -> Iterator[None]:
+def quiet_c_stderr() -> Iterator[None]:
     """Send file descriptor 2 to /dev/null: urdfdom prints its C++ errors there before Pinocchio raises."""
     sys.stderr.flush()
     try:
@@ -237,7 +237,7 @@ def _c_stderr_silenced() -> Iterator[None]:
 
 def _build(urdf: str, source: str) -> pin.Model:
     try:
-        with _c_stderr_silenced():
+        with quiet_c_stderr():
             return pin.buildModelFromXML(urdf, planar_root_joint(), ROOT_JOINT)
     except (RuntimeError, ValueError) as exc:
         first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
@@ -378,12 +378,14 @@ def _lock(model: pin.Model, tree: UrdfTree, names: Sequence[str]) -> pin.Model:
     return pin.buildReducedModel(model, [model.getJointId(n) for n in names], q)
 
 
-def _end_effector(model: pin.Model) -> tuple[str, str]:
+def _end_effector(model: pin.Model, root_link: str) -> tuple[str, str]:
     """The default end effector of a reduced model (see :func:`load_robot`) and the sentence saying why."""
     depth = [0] * model.njoints
     for jid in range(2, model.njoints):
         depth[jid] = depth[model.parents[jid]] + 1
     deepest = max(depth)
+    if deepest == 0:
+        return root_link, "the root link: the robot has no actuated joints besides its wheels"
     tips = [jid for jid in range(model.njoints) if depth[jid] == deepest]
 
     def chain(jid: int) -> list[int]:
@@ -394,14 +396,14 @@ def _end_effector(model: pin.Model) -> tuple[str, str]:
         return out
 
     common = set(chain(tips[0])).intersection(*(chain(t) for t in tips[1:]))
-    joint = max(common, key=lambda j: depth[j]) if deepest > 0 else 1
+    joint = max(common, key=lambda j: depth[j])
     candidates = [f for f in model.frames if f.parentJoint == joint and f.type == pin.FrameType.BODY]
     best = max(np.linalg.norm(f.placement.translation) for f in candidates)
     name = [f.name for f in candidates if np.linalg.norm(f.placement.translation) >= best - DISTANCE_TOL][-1]
-    where = "the root joint (no actuated joints)" if joint == 1 else f"{model.names[joint]!r}"
-    if deepest > 0 and len(tips) > 1:
+    where = f"{model.names[joint]!r}"
+    if len(tips) > 1:
         where += f", where the {len(tips)} deepest chains of actuated joints branch"
-    elif deepest > 0:
+    else:
         where += f", the end of the longest chain of actuated joints ({deepest})"
     return name, f"the link farthest ({best:.4f} m) from {where}; name another with end_effector="
 
@@ -419,6 +421,9 @@ def robot_from_urdf(
     base: Path | None = None,
 ) -> Robot:
     """A :class:`Robot` from URDF text (see :func:`load_robot`; ``base``: the folder relative mesh paths start from)."""
+    for key, value in (("wheels", wheels), ("passive", passive)):
+        if isinstance(value, str) or not (value is None or all(isinstance(v, str) for v in value)):
+            raise RobotError(f"{key} must be a sequence of joint names, got {value!r}")
     tree = parse_tree(text, source)
     names = wheel_names(tree, source, wheels)
     passive = tuple(passive)
@@ -475,7 +480,7 @@ def robot_from_urdf(
     reduced = pin.buildReducedModel(model, [model.getJointId(n) for n in (drive.left, drive.right)], pin.neutral(model))
     arm = tuple(reduced.names[jid] for jid in range(2, reduced.njoints))
     if end_effector is None:
-        end_effector, rule = _end_effector(reduced)
+        end_effector, rule = _end_effector(reduced, tree.root)
     else:
         if not isinstance(end_effector, str) or not reduced.existFrame(end_effector):
             frames = [f.name for f in reduced.frames]

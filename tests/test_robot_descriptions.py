@@ -238,3 +238,16 @@ def test_paper_robot_by_name_and_arguments_that_do_not_apply():
 def test_bad_paper_parameters_are_named(kwargs, message):
     with pytest.raises(RobotError, match=message):
         PaperParameters(**kwargs)
+
+
+def test_platform_without_arm_has_its_root_link_as_end_effector(tmp_path):
+    text = (DATA / "bare_wheels.urdf").read_text()
+    start, end = text.index('<link name="lift_link">'), text.index("</robot>")
+    (tmp_path / "platform.urdf").write_text(text[:start] + text[end:])
+    robot = load_robot(tmp_path / "platform.urdf", wheels=WHEELS, wheel_radius=0.1)
+    assert robot.actuators == WHEELS and robot.end_effector == "base_link"
+    assert robot.end_effector_rule.startswith("the root link")
+    with pytest.raises(RobotError, match="wheels must be a sequence of joint names, got 'ab'"):
+        load_robot(tmp_path / "platform.urdf", wheels="ab")
+    with pytest.raises(RobotError, match="passive must be a sequence of joint names"):
+        load_robot(tmp_path / "platform.urdf", wheels=WHEELS, passive="lift_joint")
