@@ -408,6 +408,17 @@ def _end_effector(model: pin.Model, root_link: str) -> tuple[str, str]:
     return name, f"the link farthest ({best:.4f} m) from {where}; name another with end_effector="
 
 
+def _actuated_ancestor(tree: UrdfTree, name: str, passive: Sequence[str]) -> str | None:
+    """The nearest revolute or prismatic joint (not passive) between joint ``name`` and the root, or None."""
+    by_child = {j.child: j for j in tree.joints}
+    joint = tree.joint(name)
+    while joint is not None and joint.parent in by_child:
+        joint = by_child[joint.parent]
+        if joint.type in ("revolute", "prismatic") and joint.name not in passive:
+            return joint.name
+    return None
+
+
 def robot_from_urdf(
     text: str,
     source: str = "URDF",
@@ -446,6 +457,12 @@ def robot_from_urdf(
         elif joint.name in passive:
             kinds.append((joint.name, "passive"))
         elif joint.type == "continuous":
+            driver = _actuated_ancestor(tree, joint.name, passive)
+            if driver is not None:
+                raise RobotError(
+                    f"{source}: continuous joint {joint.name!r} moves with actuated joint {driver!r}: only revolute or "
+                    "prismatic arm joints are supported (name it passive to lock it)"
+                )
             kinds.append((joint.name, "locked caster"))
         elif joint.type in ("revolute", "prismatic"):
             kinds.append((joint.name, joint.type))

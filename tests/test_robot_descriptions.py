@@ -251,3 +251,13 @@ def test_platform_without_arm_has_its_root_link_as_end_effector(tmp_path):
         load_robot(tmp_path / "platform.urdf", wheels="ab")
     with pytest.raises(RobotError, match="passive must be a sequence of joint names"):
         load_robot(tmp_path / "platform.urdf", wheels=WHEELS, passive="lift_joint")
+
+
+def test_continuous_joint_in_the_arm_is_not_taken_for_a_caster(tmp_path):
+    wrist = '<link name="wrist_link"/><joint name="wrist_joint" type="continuous"><parent link="forearm_link"/>'
+    wrist += '<child link="wrist_link"/><axis xyz="1 0 0"/></joint></robot>'
+    (tmp_path / "robot.urdf").write_text((DATA / "sphere_wheels.urdf").read_text().replace("</robot>", wrist))
+    with pytest.raises(RobotError, match="continuous joint 'wrist_joint' moves with actuated joint 'elbow_joint'"):
+        load_robot(tmp_path / "robot.urdf", wheels=WHEELS)
+    robot = load_robot(tmp_path / "robot.urdf", wheels=WHEELS, passive=("wrist_joint",))
+    assert robot.joint_kind("wrist_joint") == "passive" and "wrist_joint" not in robot.actuators
