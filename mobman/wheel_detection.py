@@ -27,6 +27,7 @@ import numbers
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
@@ -96,7 +97,7 @@ def _mesh_extent(
 
     path = resolve_mesh(str(geom.filename), package_dirs, base, source)
     try:
-        mesh = trimesh.load(str(path), force="mesh")
+        mesh: Any = trimesh.load(str(path), force="mesh")
         vertices = np.asarray(mesh.vertices, dtype=float)
     except Exception as exc:  # trimesh raises many types for unreadable files
         raise RobotError(
