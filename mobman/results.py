@@ -180,6 +180,7 @@ def robot_record(robot: Any) -> dict[str, Any]:
     else:
         record["kind"] = "urdf"
         record["path"] = str(Path(robot.source).resolve())
+    record["options"] = {k: list(v) if isinstance(v, tuple) else v for k, v in robot.options}
     record["urdf_sha256"] = urdf_sha256(robot.urdf)
     record["wheels"] = [w.joint for w in robot.wheels]
     record["wheel_radius"] = robot.wheels[0].radius
@@ -307,20 +308,26 @@ def robot_from_record(record: dict[str, Any], where: str) -> Any:
     from mobman.robot import load_robot
 
     kind = record.get("kind")
-    wheels = record.get("wheels")
-    if kind == "paper":
-        robot = load_robot(params=PaperParameters(**record.get("params", {})))
-    elif kind == "example-robot-data":
-        robot = load_robot(str(record.get("loaded_as")), wheels=wheels)
-    elif kind == "urdf":
-        path = Path(str(record.get("path")))
-        if not path.is_file():
-            raise ResultFileError(
-                f"{where} names the robot {path}, which is not there any more; give it with --robot PATH"
-            )
-        robot = load_robot(path, wheels=wheels)
-    else:
-        raise ResultFileError(f"{where}: unknown robot kind {kind!r}")
+    options = record.get("options", {})
+    if not isinstance(options, dict):
+        raise ResultFileError(f"{where}: the robot's options must be a table, got {options!r}")
+    options = {k: tuple(v) if isinstance(v, list) else v for k, v in options.items()}
+    try:
+        if kind == "paper":
+            robot = load_robot(params=PaperParameters(**record.get("params", {})), **options)
+        elif kind == "example-robot-data":
+            robot = load_robot(str(record.get("loaded_as")), **options)
+        elif kind == "urdf":
+            path = Path(str(record.get("path")))
+            if not path.is_file():
+                raise ResultFileError(
+                    f"{where} names the robot {path}, which is not there any more; give it with --robot PATH"
+                )
+            robot = load_robot(path, **options)
+        else:
+            raise ResultFileError(f"{where}: unknown robot kind {kind!r}")
+    except TypeError as exc:
+        raise ResultFileError(f"{where}: the robot entry does not fit this mobman: {exc}") from None
     expected, found = record.get("urdf_sha256"), urdf_sha256(robot.urdf)
     if expected != found:
         raise ResultFileError(
