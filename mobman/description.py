@@ -13,8 +13,9 @@ Frames (all z up, x along the heading):
   G +- b/2 sideways and height r. A positive rate rolls the platform forward.
   The paper takes the wheels as massless: with ``wheel_mass = 0`` the wheel
   links carry no ``<inertial>`` element.
-- ``caster_front`` / ``caster_rear``: massless ball casters, fixed, visual
-  only (the paper ignores the casters).
+- ``caster_front`` / ``caster_rear``: massless ball casters, fixed (the paper
+  ignores the casters); their collision spheres touch the ground, which gives
+  the support polygon of :mod:`mobman.contact`.
 - ``joint_1`` at F (revolute about z, theta_1 measured from the heading),
   ``joint_2`` at l_1 along link 1 (theta_2 measured from link 1), and the
   ``end_effector`` frame at l_2 along link 2.
@@ -160,6 +161,7 @@ def paper_urdf(p: PaperParameters = PAPER) -> str:
         out.append(f'  <link name="caster_{name}">\n')
         out.append(_visual(ball, (0, 0, 0), (0, 0, 0), "wheel_black"))
         out.append(_visual(stem, (0, 0, CASTER_RADIUS + stem_length / 2), (0, 0, 0), "platform_grey"))
+        out.append(_collision(ball, (0, 0, 0), (0, 0, 0)))
         out.append("  </link>\n")
         out.append(
             f'  <joint name="caster_{name}_joint" type="fixed">\n'

@@ -85,6 +85,10 @@
       <geometry><cylinder radius="0.015" length="0.05"/></geometry>
       <material name="platform_grey"/>
     </visual>
+    <collision>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.05"/></geometry>
+    </collision>
   </link>
   <joint name="caster_front_joint" type="fixed">
     <parent link="base_link"/>
@@ -102,6 +106,10 @@
       <geometry><cylinder radius="0.015" length="0.05"/></geometry>
       <material name="platform_grey"/>
     </visual>
+    <collision>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><sphere radius="0.05"/></geometry>
+    </collision>
   </link>
   <joint name="caster_rear_joint" type="fixed">
     <parent link="base_link"/>
