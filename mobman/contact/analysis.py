@@ -33,9 +33,11 @@ class ContactResult:
 
     Attributes:
         t: (N,) times [s].
+        pose: (N, 3) world (x, y, phi) of the root frame, in which the contacts are fixed [m, m, rad].
         geometry: the contacts and the support polygon (root frame).
         wrench: ground reaction force [N] and moment about the centre of mass [N m], the centre of mass [m].
         zmp: (N, 2) zero-moment point on the ground [m]; NaN where the ground does not push (F_z <= 0).
+        zmp_root: (N, 2) the same in the root frame (x ahead, y left) [m].
         tip_margin: (N,) signed distance of the ZMP to the support polygon's nearest edge [m];
             negative: the robot tips (-inf where it lifts off).
         force_angle: (N,) force-angle stability measure (Papadopoulos and Rey) [N rad]; negative: tips.
@@ -46,9 +48,11 @@ class ContactResult:
     """
 
     t: NDArray[np.float64]
+    pose: NDArray[np.float64]
     geometry: ContactGeometry
     wrench: GroundWrench
     zmp: NDArray[np.float64]
+    zmp_root: NDArray[np.float64]
     tip_margin: NDArray[np.float64]
     force_angle: NDArray[np.float64]
     normal: NDArray[np.float64]
@@ -56,6 +60,16 @@ class ContactResult:
     lateral: NDArray[np.float64]
     friction_usage: NDArray[np.float64]
     mu: float
+
+    def to_world(self, points: NDArray[np.float64]) -> NDArray[np.float64]:
+        """(N, P, 2) world (x, y) [m] of points (P, 2) fixed in the root frame, at every sample."""
+        c, s = np.cos(self.pose[:, 2])[:, None], np.sin(self.pose[:, 2])[:, None]
+        x, y = points[None, :, 0], points[None, :, 1]
+        return np.stack([self.pose[:, :1] + c * x - s * y, self.pose[:, 1:2] + s * x + c * y], -1)
+
+    def polygon_world(self) -> NDArray[np.float64]:
+        """(N, P, 2) the support polygon's vertices in the world at every sample [m] (for an animation overlay)."""
+        return self.to_world(self.geometry.polygon)
 
     @property
     def min_tip_margin(self) -> tuple[float, float]:
@@ -100,15 +114,15 @@ def analyse_contact(
     geom = contact_geometry(robot) if geometry is None else geometry
     wrench = ground_wrench(robot, result)
     zmp = zero_moment_point(wrench, geom.ground_z)
-    phi = result.motion.q[:, 2]
-    c, s = np.cos(phi), np.sin(phi)
+    pose = result.motion.q[:, :3].copy()
+    c, s = np.cos(pose[:, 2]), np.sin(pose[:, 2])
     rot = np.stack([np.stack([c, -s], -1), np.stack([s, c], -1)], -2)  # (N, 2, 2) root -> world
-    origin = result.motion.q[:, :2]
+    origin = pose[:, :2]
     zmp_root = np.einsum("nji,nj->ni", rot, zmp - origin)
     lifted = ~np.isfinite(zmp_root[:, 0])
     margin = signed_distance(np.where(lifted[:, None], 0.0, zmp_root), geom.polygon)
     margin = np.where(lifted, -np.inf, margin)
-    polygon_world = origin[:, None, :] + np.einsum("nij,pj->npi", rot, geom.polygon)
+    polygon_world = origin[:, None, :] + np.einsum("nij,pj->npi", rot, geom.polygon)  # (N, P, 2)
     beta = force_angle_measure(wrench, polygon_world, geom.ground_z)
     vertical = np.maximum(wrench.force[:, 2], 0.0)
     normal = distribution(geom.points[:, :2], vertical, np.where(lifted[:, None], 0.0, zmp_root))
@@ -119,8 +133,9 @@ def analyse_contact(
     usage = np.divide(demand, capacity, out=np.full_like(demand, np.inf), where=capacity > 0)
     usage = np.where((capacity <= 0) & (demand == 0), 0.0, usage)
     return ContactResult(
-        t=result.motion.t, geometry=geom, wrench=wrench, zmp=zmp, tip_margin=margin, force_angle=beta,
-        normal=normal, longitudinal=longitudinal, lateral=lateral, friction_usage=usage, mu=mu,
+        t=result.motion.t, pose=pose, geometry=geom, wrench=wrench, zmp=zmp, zmp_root=zmp_root,
+        tip_margin=margin, force_angle=beta, normal=normal, longitudinal=longitudinal, lateral=lateral,
+        friction_usage=usage, mu=mu,
     )  # fmt: skip
 
 
