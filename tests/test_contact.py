@@ -273,7 +273,11 @@ def test_hard_braking_tips_tiago_and_the_slowed_motion_does_not():
     assert hard.min_tip_margin[1] == pytest.approx(0.25, abs=1e-9)  # at the peak deceleration
     assert not slow.tips and slow.min_tip_margin[0] > 0.05 and not slow.slides
     assert "!! TIPS" in contact_summary(hard)[0]
-    assert not any("!!" in line for line in contact_summary(slow))
+    assert not any("!!" in line for line in contact_summary(slow)) and slow.violations() == []
+    assert (
+        hard.violations()[0]
+        == f"the robot tips: its ZMP leaves the support polygon by {-hard.min_tip_margin[0]:.4g} m at t=0.25 s"
+    )
     # The force-angle measure changes sign where the ZMP crosses the polygon's edge.
     clear = np.abs(hard.tip_margin) > 1e-6
     np.testing.assert_array_equal(np.sign(hard.force_angle[clear]), np.sign(hard.tip_margin[clear]))

@@ -93,6 +93,20 @@ class ContactResult:
         """Does a drive wheel need more than mu times its normal load at some sample?"""
         return self.max_friction_usage[0] > 1.0
 
+    def violations(self) -> list[str]:
+        """One sentence per broken margin (tips, slides), for a strict check; empty when the robot is safe."""
+        out = []
+        if self.tips:
+            margin, at = self.min_tip_margin
+            out.append(f"the robot tips: its ZMP leaves the support polygon by {-margin:.4g} m at t={at:.2f} s")
+        if self.slides:
+            usage, at, wheel = self.max_friction_usage
+            out.append(
+                f"the {('left', 'right')[wheel]} drive wheel slides: it needs {usage:.3g} times the friction "
+                f"mu N (mu={self.mu:g}) at t={at:.2f} s"
+            )
+        return out
+
 
 def analyse_contact(
     robot: Robot,

@@ -36,7 +36,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
-from mobman.dynamics import TorqueResult
+from mobman.dynamics import TorqueResult, wheels_have_inertia
 from mobman.robot import Robot
 
 LoadDistribution = Callable[[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]], NDArray[np.float64]]
@@ -57,9 +57,11 @@ def wheel_spin_torques(robot: Robot, result: TorqueResult) -> NDArray[np.float64
 
     The wheel is a leaf body, so RNEA's torque at its joint is the axle
     component of its rate of momentum minus gravity (I_w theta_ddot for a
-    balanced, symmetric wheel; exact for any wheel body).
+    balanced, symmetric wheel; exact for any wheel body). Zero for massless wheels.
     """
     m = result.motion
+    if not wheels_have_inertia(robot):
+        return np.zeros((len(m.t), 2))
     q, v, a = robot.full_state(m.q, m.q_dot, m.q_ddot, result.wheel_angle, result.wheel_rate, result.wheel_acc)
     model = robot.model
     data = model.createData()
