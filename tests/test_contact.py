@@ -23,6 +23,7 @@ from mobman.contact import (
     minimum_norm_loads,
     parse_ground,
     signed_distance,
+    unilateral_loads,
     zero_moment_point,
 )
 from mobman.contact_figures import contact_figure
@@ -327,3 +328,26 @@ def test_errors_name_the_problem(robot):
         parse_ground({"muu": 0.5})
     with pytest.raises(ContactError, match="ground must be a table"):
         parse_ground(0.8)
+
+
+def test_unilateral_loads_push_only_and_balance(tiago):
+    """Springs that cannot pull: non-negative, in equilibrium, a plane where touching, below it where lifted."""
+    geom = contact_geometry(tiago)
+    pts = geom.points[:, :2]
+    rng = np.random.default_rng(11)
+    cop = np.column_stack([rng.uniform(-0.17, 0.14, 200), rng.uniform(-0.09, 0.09, 200)])
+    cop = cop[signed_distance(cop, geom.polygon) > 1e-3]
+    vertical = np.full(len(cop), 600.0)
+    linear = minimum_norm_loads(pts, vertical, cop)
+    loads = unilateral_loads(pts, vertical, cop)
+    assert np.any(linear < 0) and np.all(loads >= 0.0)  # the cases include lift-off
+    np.testing.assert_allclose(loads.sum(axis=1), vertical, atol=FORCE_TOL * 600)
+    np.testing.assert_allclose(loads @ pts, vertical[:, None] * cop, atol=FORCE_TOL * 600)
+    basis = np.column_stack([np.ones(len(pts)), pts])
+    for row in loads:
+        touching = row > 0
+        plane, *_ = np.linalg.lstsq(basis[touching], row[touching], rcond=None)
+        np.testing.assert_allclose(basis[touching] @ plane, row[touching], atol=FORCE_TOL * 600)
+        assert np.all(basis[~touching] @ plane <= FORCE_TOL * 600)  # lifted: the deflection would be a pull
+    keep = np.all(linear >= 0, axis=1)
+    np.testing.assert_allclose(loads[keep], linear[keep], atol=0.0)

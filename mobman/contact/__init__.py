@@ -15,7 +15,7 @@ from mobman.contact.analysis import (
     parse_ground,
 )
 from mobman.contact.geometry import ContactError, ContactGeometry, contact_geometry, convex_hull, signed_distance
-from mobman.contact.loads import LoadDistribution, minimum_norm_loads, wheel_traction
+from mobman.contact.loads import LoadDistribution, minimum_norm_loads, unilateral_loads, wheel_traction
 from mobman.contact.wrench import GroundWrench, force_angle_measure, ground_wrench, zero_moment_point
 
 __all__ = [
@@ -35,6 +35,7 @@ __all__ = [
     "minimum_norm_loads",
     "parse_ground",
     "signed_distance",
+    "unilateral_loads",
     "wheel_traction",
     "zero_moment_point",
 ]

@@ -13,8 +13,10 @@ solution, which is also the linear compliant suspension with equal
 stiffness at every contact under a rigid chassis (spring deflections are a
 plane, so the loads lie in the span of [1, x_k, y_k], which is exactly the
 minimum-norm solution). A negative load means that contact would have to
-pull: it lifts off, and the rule no longer holds there. Any callable with
-the signature of :data:`LoadDistribution` can replace it.
+pull: it lifts off, and the rule no longer holds there.
+:func:`unilateral_loads` is the same suspension with springs that cannot
+pull (contacts lift off). Any callable with the signature of
+:data:`LoadDistribution` can replace either.
 
 Traction: casters roll and swivel freely (no tangential force), so the
 drive wheels carry the whole horizontal ground force. Along its heading a
@@ -50,6 +52,39 @@ def minimum_norm_loads(
     a = np.vstack([np.ones(len(points)), points.T])  # (3, K)
     b = np.stack([vertical, vertical * cop[:, 0], vertical * cop[:, 1]], 0)  # (3, N)
     return (np.linalg.pinv(a) @ b).T
+
+
+LIFT_OFF_ITERATIONS = 50
+"""Most active-set updates :func:`unilateral_loads` tries per sample."""
+
+
+def unilateral_loads(
+    points: NDArray[np.float64], vertical: NDArray[np.float64], cop: NDArray[np.float64]
+) -> NDArray[np.float64]:
+    """Equal-stiffness springs that only push: N_k = max(d_k, 0), d = a + b x + c y the chassis' plane.
+
+    Where :func:`minimum_norm_loads` is non-negative it is the answer; at
+    the other samples an active-set iteration (solve on the touching
+    contacts, keep those whose deflection is positive, repeat) finds the
+    plane. When the centre of pressure is outside the support polygon no
+    such plane exists (the robot tips) and the minimum-norm loads are kept.
+    """
+    loads = minimum_norm_loads(points, vertical, cop)
+    basis = np.column_stack([np.ones(len(points)), points])  # (K, 3): deflection = basis @ plane
+    for i in np.flatnonzero(np.any(loads < 0.0, axis=1)):
+        target = vertical[i] * np.array([1.0, cop[i, 0], cop[i, 1]])
+        active = loads[i] > 0.0
+        for _ in range(LIFT_OFF_ITERATIONS):
+            a = basis[active]
+            plane = np.linalg.pinv(a.T @ a) @ target  # a.T @ (a @ plane) = target
+            deflection = basis @ plane
+            touching = deflection > 0.0
+            if np.array_equal(touching, active):
+                if np.allclose(basis[active].T @ deflection[active], target, rtol=1e-9, atol=1e-9):
+                    loads[i] = np.where(active, deflection, 0.0)
+                break
+            active = touching
+    return loads
 
 
 def wheel_spin_torques(robot: Robot, result: TorqueResult) -> NDArray[np.float64]:
