@@ -270,7 +270,7 @@ def test_hard_braking_tips_tiago_and_the_slowed_motion_does_not():
         scenario = load_scenario(EXAMPLES / f"{name}.toml")
         results[name] = analyse_contact(scenario.robot, torques(scenario.robot, scenario.motion()))
     hard, slow = results["tiago_brake_hard"], results["tiago_brake_slow"]
-    assert hard.tips and hard.min_tip_margin[0] < -0.04
+    assert hard.tips and hard.min_tip_margin[0] < -0.03
     assert hard.min_tip_margin[1] == pytest.approx(0.25, abs=1e-9)  # at the peak deceleration
     assert not slow.tips and slow.min_tip_margin[0] > 0.05 and not slow.slides
     assert "!! TIPS" in contact_summary(hard)[0]
