@@ -241,6 +241,11 @@ def test_wheel_traction_carries_the_whole_horizontal_ground_force(tiago):
     left = np.stack([-np.sin(phi), np.cos(phi)], -1)
     wheels = res.longitudinal.sum(1)[:, None] * ahead + res.lateral.sum(1)[:, None] * left
     np.testing.assert_allclose(wheels, res.wrench.force[:, :2], atol=FORCE_TOL * 700)
+    # ... and their moment about the vertical through the centre of mass is the ground's yaw moment.
+    at = res.to_world(res.geometry.points[:2, :2]) - res.wrench.com[:, None, :2]  # (N, 2 wheels, 2)
+    forces = res.longitudinal[..., None] * ahead[:, None, :] + res.lateral[..., None] * left[:, None, :]
+    yaw = np.sum(at[..., 0] * forces[..., 1] - at[..., 1] * forces[..., 0], axis=1)
+    np.testing.assert_allclose(yaw, res.wrench.moment[:, 2], atol=FORCE_TOL * 700)
     share = res.lateral / res.lateral.sum(axis=1, keepdims=True)
     drive = res.normal[:, :2] / res.normal[:, :2].sum(axis=1, keepdims=True)
     np.testing.assert_allclose(share, drive, rtol=1e-12)  # the sideways force goes with the wheel loads
