@@ -1,0 +1,194 @@
+"""A meshcat scene recorded in memory and written as one self-contained HTML page, with no server.
+
+meshcat-python sends each drawing command (set_object, set_transform,
+set_property, set_animation: a dict packed with msgpack) to a server
+process, which keeps the latest per scene path and, asked for a static
+page, writes them after the viewer's JavaScript bundle. :class:`Recorder`
+offers the same path API as ``meshcat.Visualizer`` (``rec["robot"]["link"]
+.set_object(...)``, ``set_transform``, ``set_property``, ``set_animation``;
+``meshcat.animation.Animation.at_frame(rec, k)`` works on it), keeps the
+packed commands itself and writes the page: three.js and the viewer are
+inlined from the meshcat package, so the file opens from disk with no
+network, and recording starts no process and opens no socket.
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+import json
+from functools import cache
+from pathlib import Path as FilePath
+from typing import Any
+
+import meshcat
+import meshcat.geometry as mg
+import msgpack
+import numpy as np
+import umsgpack
+from meshcat.animation import Animation
+from meshcat.commands import SetAnimation, SetObject, SetProperty, SetTransform
+from meshcat.path import Path
+from numpy.typing import ArrayLike
+
+from mobman.errors import MobmanError
+
+VIEWER_BUNDLE = FilePath(meshcat.__file__).parent / "viewer" / "dist" / "main.min.js"
+
+_PAGE = """<!DOCTYPE html>
+<html>
+<head>
+<meta charset="utf-8">
+<title>{title}</title>
+<style>body {{ margin: 0; }} #meshcat-pane {{ width: 100vw; height: 100vh; overflow: hidden; }}</style>
+</head>
+<body>
+<div id="meshcat-pane"></div>
+<script>
+{bundle}
+</script>
+<script>
+var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
+for (const packed of {commands}) {{
+  const text = atob(packed);
+  const bytes = new Uint8Array(text.length);
+  for (let i = 0; i < text.length; i++) bytes[i] = text.charCodeAt(i);
+  viewer.handle_command_bytearray(bytes);
+}}
+{script}
+</script>
+</body>
+</html>
+"""
+
+
+@cache
+def _bundle() -> str:
+    try:
+        text = VIEWER_BUNDLE.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise MobmanError(f"cannot read meshcat's viewer bundle {VIEWER_BUNDLE}: {exc.strerror or exc}") from exc
+    if "</script" in text.lower():  # it could not be inlined in a <script> element
+        raise MobmanError(f"meshcat's viewer bundle {VIEWER_BUNDLE} cannot be inlined: it contains '</script'")
+    return text
+
+
+def _ext(value: object) -> msgpack.ExtType:
+    """meshcat marks typed arrays (STL bytes, vertex buffers) as umsgpack extension values."""
+    if isinstance(value, umsgpack.Ext):
+        return msgpack.ExtType(value.type, value.data)
+    if isinstance(value, np.generic):
+        return value.item()
+    raise TypeError(f"cannot pack {type(value).__name__}")
+
+
+def pack(command: dict[str, Any]) -> bytes:
+    """The msgpack bytes of a lowered meshcat command, as meshcat's viewer decodes them."""
+    return msgpack.packb(command, default=_ext, use_bin_type=True)
+
+
+class _Node:
+    __slots__ = ("object", "properties", "transform")
+
+    def __init__(self) -> None:
+        self.object: bytes | None = None
+        self.properties: list[bytes] = []
+        self.transform: bytes | None = None
+
+
+class _Commands:
+    """The latest commands per scene path, kept as meshcat's server keeps them."""
+
+    def __init__(self) -> None:
+        self.nodes: dict[str, _Node] = {}
+        self.animation: bytes | None = None
+
+    def add(self, lowered: dict[str, Any]) -> None:
+        kind = lowered["type"]
+        packed = pack(lowered)
+        if kind == "set_animation":
+            self.animation = packed
+            return
+        node = self.nodes.setdefault(lowered["path"], _Node())
+        if kind == "set_object":
+            node.object, node.properties = packed, []
+        elif kind == "set_transform":
+            node.transform = packed
+        else:
+            node.properties.append(packed)
+
+    def ordered(self) -> list[bytes]:
+        out: list[bytes] = []
+        for node in self.nodes.values():
+            out += [c for c in (node.object, *node.properties, node.transform) if c is not None]
+        if self.animation is not None:
+            out.append(self.animation)
+        return out
+
+
+class Recorder:
+    """meshcat.Visualizer's path API, recording the commands instead of sending them to a server.
+
+    ``Recorder()`` is the scene root (path ``/meshcat``, as meshcat's);
+    indexing returns the recorder of a sub-path sharing the same commands
+    (a name starting with "/" is absolute, for example ``"/Cameras/default"``).
+    """
+
+    __slots__ = ("_commands", "path")
+
+    def __init__(self) -> None:
+        self._commands = _Commands()
+        self.path = Path(("meshcat",))
+
+    def __getitem__(self, name: str) -> Recorder:
+        child = Recorder.__new__(Recorder)
+        child._commands, child.path = self._commands, self.path.append(name)
+        return child
+
+    def set_object(self, geometry: Any, material: Any = None) -> None:
+        """A meshcat geometry with a material, or an object (``mg.Object`` subclass), at this path."""
+        self._commands.add(SetObject(geometry, material, self.path).lower())
+
+    def set_transform(self, matrix: ArrayLike) -> None:
+        """This path's placement in its parent's frame: a 4x4 homogeneous matrix [m]."""
+        self._commands.add(SetTransform(np.asarray(matrix, dtype=float), self.path).lower())
+
+    def set_property(self, key: str, value: Any) -> None:
+        """A three.js property of the object at this path (``"position"``, ``"visible"``, ...)."""
+        self._commands.add(SetProperty(key, value, self.path).lower())
+
+    def set_animation(self, animation: Animation, play: bool = True, repetitions: int = 1) -> None:
+        """The scene's animation (one per scene: a new one replaces it)."""
+        self._commands.add(SetAnimation(animation, play=play, repetitions=repetitions).lower())
+
+    def static_html(self, title: str = "mobman", script: str = "") -> str:
+        """The self-contained page replaying the recorded commands; ``script`` is JavaScript run after them."""
+        commands = [base64.b64encode(c).decode("ascii") for c in self._commands.ordered()]
+        return _PAGE.format(title=html.escape(title), bundle=_bundle(), commands=json.dumps(commands), script=script)
+
+
+class MeshFile(mg.Object):
+    """A mesh file drawn with the materials it carries (meshcat's ``_meshfile_object``).
+
+    three.js's loaders read the file in the page: a COLLADA file's effects,
+    an OBJ file's MTL library (``mtl``). ``resources`` maps a file name the
+    mesh refers to (a texture image) to its content as a ``data:`` URI.
+    """
+
+    def __init__(self, mesh_format: str, data: str, mtl: str | None = None, resources: dict[str, str] | None = None):
+        mg.SceneElement.__init__(self)
+        self.mesh_format, self.data, self.mtl = mesh_format, data, mtl
+        self.resources = dict(resources or {})
+
+    def lower(self) -> dict[str, Any]:
+        obj: dict[str, Any] = {
+            "uuid": self.uuid,
+            "type": "_meshfile_object",
+            "format": self.mesh_format,
+            "data": self.data,
+            "resources": self.resources,
+            "matrix": np.eye(4).flatten().tolist(),
+        }
+        if self.mtl is not None:
+            obj["mtl_library"] = self.mtl
+        return {"metadata": {"version": 4.5, "type": "Object"}, "geometries": [], "materials": [], "object": obj}
