@@ -23,7 +23,6 @@ from typing import Any
 
 import meshcat
 import meshcat.geometry as mg
-import msgpack
 import numpy as np
 import umsgpack
 from meshcat.animation import Animation
@@ -73,18 +72,9 @@ def _bundle() -> str:
     return text
 
 
-def _ext(value: object) -> msgpack.ExtType:
-    """meshcat marks typed arrays (STL bytes, vertex buffers) as umsgpack extension values."""
-    if isinstance(value, umsgpack.Ext):
-        return msgpack.ExtType(value.type, value.data)
-    if isinstance(value, np.generic):
-        return value.item()
-    raise TypeError(f"cannot pack {type(value).__name__}")
-
-
 def pack(command: dict[str, Any]) -> bytes:
-    """The msgpack bytes of a lowered meshcat command, as meshcat's viewer decodes them."""
-    return msgpack.packb(command, default=_ext, use_bin_type=True)
+    """The msgpack bytes of a lowered meshcat command, packed as meshcat-python packs what it sends."""
+    return umsgpack.packb(command)
 
 
 class _Node:

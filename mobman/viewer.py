@@ -36,7 +36,7 @@ FRAME_RATE = 30  # animation frames per second
 CAMERA_FOV = 75.0  # meshcat's vertical field of view [deg]; the page is assumed at least as wide as high
 CAMERA_ELEVATION = 30.0  # the camera looks down at the swept box from this angle above the horizon [deg]
 CAMERA_MARGIN = 1.1  # the box is framed with this much room
-MARKER_RADIUS = 0.03  # an overlay point's sphere [m]
+MARKER_RADIUS = 0.04  # an overlay point's sphere [m]
 LINE_RADIUS = 0.006  # an overlay polyline's tubes [m]
 _CYLINDER_TO_MESHCAT = mt.rotation_matrix(np.pi / 2, [1.0, 0.0, 0.0])  # URDF z-axis cylinders, meshcat y-axis
 # Start the animation once the first frames (mesh upload, shader compilation) are drawn, so that it does not
@@ -125,7 +125,11 @@ def _own_colours(path: Path) -> MeshFile | None:
 
 
 def _visual(obj: pin.GeometryObject) -> tuple[Any, mg.Material | None, NDArray[np.float64]]:
-    """A geometry object's meshcat object (or geometry and material) and its transform in the geometry's frame."""
+    """A geometry object's meshcat object (or geometry and material) and its placement in the geometry's frame.
+
+    The placement carries a mesh's URDF scale (an animation moves and turns,
+    it does not scale) and turns meshcat's y-axis cylinders onto URDF's z axis.
+    """
     geometry = obj.geometry
     name = type(geometry).__name__
     path = Path(obj.meshPath) if obj.meshPath else None
@@ -258,8 +262,9 @@ def animation_html(
     alphas = np.clip((frame_times - t[lower]) / (t[lower + 1] - t[lower]), 0.0, 1.0)
     visuals = [(g.name, *_visual(g)) for g in geom.geometryObjects]
     rec = Recorder()
-    for name, shape, material, _ in visuals:
-        rec["robot"][name].set_object(shape, material)
+    for name, shape, material, local in visuals:  # the animation moves robot/<name>; its shape sits below
+        rec["robot"][name]["shape"].set_object(shape, material)
+        rec["robot"][name]["shape"].set_transform(local)
     _draw_overlays(rec, overlays)
     ee = model.getFrameId(robot.end_effector)
     traces: dict[str, list[NDArray[np.float64]]] = {"F": [], "E": []}
@@ -272,9 +277,9 @@ def animation_html(
         traces["F"].append(q[:2].copy())
         traces["E"].append(data.oMf[ee].translation[:2].copy())
         with anim.at_frame(rec, k) as frame:
-            for j, (g, (name, _, _, local)) in enumerate(zip(gdata.oMg, visuals)):
+            for j, (g, (name, *_)) in enumerate(zip(gdata.oMg, visuals)):
                 placements[k, j] = g.homogeneous
-                frame["robot"][name].set_transform(placements[k, j] @ local)
+                frame["robot"][name].set_transform(placements[k, j])
             for o in overlays:
                 points = (1.0 - alpha) * o.points[i] + alpha * o.points[i + 1]
                 _overlay_frame(frame["overlays"][o.name], o, points)

@@ -123,3 +123,104 @@ def test_tiago_animation_draws_its_meshes_and_moves(browser, tmp_path_factory):
     for shot in (early, late):
         assert np.sum(np.all(shot > 0.85, axis=-1)) > 2000
     assert np.mean(np.any(np.abs(early - late) > 0.05, axis=-1)) > MIN_FRAME_DIFFERENCE
+
+
+def _paused_shots(browser, page_file: Path, times: tuple[float, ...]) -> tuple[list[np.ndarray], list[str]]:
+    """Screenshots of an animation page paused at each of ``times`` [s] (clamped to its span), with console errors."""
+    context, page, errors = _open(browser, page_file.as_uri())
+    try:
+        page.wait_for_selector("canvas", timeout=30_000)
+        page.wait_for_timeout(500)  # the page restarts its animation once its first frames are drawn
+        shots = []
+        for t in times:
+            page.evaluate(f"viewer.animator.pause(); viewer.animator.seek({t})")
+            page.wait_for_timeout(300)
+            shots.append(_pixels(page.screenshot()))
+    finally:
+        context.close()
+    return shots, errors
+
+
+CONTROLS_BAR = 30  # rows at the top of the page where meshcat's black "Open Controls" bar sits
+EDGE = 3  # [px] what is in view keeps this far from the page's edges
+MIN_COLOUR_PIXELS = 150
+MIN_OVERLAY_PIXELS = 40
+MIN_OVERLAY_SHIFT = 20  # [px] between the start and the end of a 1.5 m drive
+
+
+def _orange(img: np.ndarray) -> np.ndarray:
+    """TIAGo's orange base ring (URDF 1, 0.51, 0.05), lit: red-dominant, green about half of red, no blue."""
+    r, g, b = img[..., 0], img[..., 1], img[..., 2]
+    return (r > 0.5) & (b < 0.25) & (g > 0.35 * r) & (g < 0.62 * r)
+
+
+def _in_view(mask: np.ndarray) -> bool:
+    rows, cols = np.nonzero(mask)
+    h, w = mask.shape
+    return rows.min() > CONTROLS_BAR + EDGE and rows.max() < h - EDGE and cols.min() > EDGE and cols.max() < w - EDGE
+
+
+def test_tiago_page_is_coloured_and_keeps_the_robot_in_view(browser, tmp_path):
+    from mobman.dynamics import torques
+    from mobman.report import result_animation
+    from mobman.scenario import load_scenario
+
+    scenario = load_scenario(Path(__file__).resolve().parent.parent / "examples" / "tiago_arc.toml")
+    page_file = tmp_path / "tiago.html"
+    page_file.write_text(result_animation(scenario.robot, torques(scenario.robot, scenario.motion())))
+    (start, end), errors = _paused_shots(browser, page_file, (0.0, 1e6))
+    assert not errors, errors
+    for shot in (start, end):
+        shot[:CONTROLS_BAR] = 0.5  # neither robot nor background
+        white = np.all(shot > 0.85, axis=-1)
+        dark = np.all(shot < 0.2, axis=-1)
+        assert np.sum(_orange(shot)) > MIN_COLOUR_PIXELS, "TIAGo's orange ring is not drawn"
+        assert np.sum(white) > 2000 and np.sum(dark) > MIN_COLOUR_PIXELS
+        assert _in_view(white | dark | _orange(shot)), "TIAGo leaves the view"
+    assert np.mean(np.any(np.abs(start - end) > 0.05, axis=-1)) > MIN_FRAME_DIFFERENCE
+
+
+def _overlay_pixels(page, name: str, shot: np.ndarray) -> np.ndarray:
+    """The pixels an overlay covers in ``shot``: those that change when it is hidden."""
+    node = f'viewer.scene_tree.find(["meshcat", "overlays", "{name}"]).object'
+    page.evaluate(f"{node}.visible = false; viewer.set_dirty()")
+    page.wait_for_timeout(300)
+    hidden = _pixels(page.screenshot())
+    page.evaluate(f"{node}.visible = true; viewer.set_dirty()")
+    page.wait_for_timeout(300)
+    return np.any(np.abs(shot - hidden) > 0.1, axis=-1)
+
+
+def test_mesh_file_colours_and_overlays_are_drawn(browser, tmp_path):
+    from mobman.viewer import Overlay, animation_html
+    from tests.test_viewer import cube_dae, robot_with_platform_mesh, straight_motion
+
+    (tmp_path / "cube.dae").write_text(cube_dae((0.1, 0.8, 0.2)))  # the platform, green by its DAE effect
+    robot = robot_with_platform_mesh(tmp_path, "cube.dae")
+    t, q = straight_motion(robot, n=21, length=1.5, duration=2.0)
+    ahead = np.c_[q[:, 0] + 0.6, np.zeros(len(t)), np.full(len(t), 0.6)][:, None, :]  # a point above the arm
+    corners = np.array([[-1.1, -0.45, 0.02], [0.2, -0.45, 0.02], [0.2, 0.45, 0.02], [-1.1, 0.45, 0.02]])
+    polygon = corners[None] + np.c_[q[:, 0], np.zeros((len(t), 2))][:, None, :]
+    overlays = [Overlay("zmp", (1.0, 0.0, 1.0), ahead), Overlay("support", (1.0, 0.0, 1.0), polygon)]
+    page_file = tmp_path / "cube.html"
+    page_file.write_text(animation_html(robot, t, q, overlays=overlays))
+    context, page, errors = _open(browser, page_file.as_uri())
+    covered: dict[str, list[np.ndarray]] = {"zmp": [], "support": []}
+    try:
+        page.wait_for_selector("canvas", timeout=30_000)
+        page.wait_for_timeout(500)
+        for when in (0.0, 1e6):  # the start and the end
+            page.evaluate(f"viewer.animator.pause(); viewer.animator.seek({when})")
+            page.wait_for_timeout(300)
+            shot = _pixels(page.screenshot())
+            r, g, b = shot[..., 0], shot[..., 1], shot[..., 2]
+            assert np.sum((g > 0.5) & (r < 0.35) & (b < 0.4)) > 2000, "the DAE's green is not drawn"
+            for name in covered:
+                covered[name].append(_overlay_pixels(page, name, shot))
+    finally:
+        context.close()
+    assert not errors, errors
+    for name, (start, end) in covered.items():
+        assert start.sum() > MIN_OVERLAY_PIXELS and end.sum() > MIN_OVERLAY_PIXELS, f"{name} is not drawn"
+        moved = np.mean(np.nonzero(end), axis=1) - np.mean(np.nonzero(start), axis=1)
+        assert np.linalg.norm(moved) > MIN_OVERLAY_SHIFT, f"{name} does not move with the motion"
