@@ -31,6 +31,12 @@ ROBOT_COLOURS = {"link_orange": (0.95, 0.45, 0.1), "hub_yellow": (0.95, 0.75, 0.
 COLOUR_TOL = 0.2
 MIN_ROBOT_PIXELS = 200
 MIN_FRAME_DIFFERENCE = 0.002  # share of pixels that change between the two animation times
+CONTROLS_BAR = 30  # rows at the top of the page where meshcat's black "Open Controls" bar sits
+EDGE = 3  # [px] what is in view keeps this far from the page's edges
+MIN_COLOUR_PIXELS = 150  # of a colour the sky and the grid never show
+MIN_WHITE_PIXELS = 2000  # TIAGo is mostly white
+MIN_OVERLAY_PIXELS = 40
+MIN_OVERLAY_SHIFT = 20  # [px] between the start and the end of a 1.5 m drive
 
 
 @pytest.fixture(scope="module")
@@ -113,18 +119,6 @@ def test_index_page_shows_table_figures_and_animation(browser, paper_dir):
     assert _robot_pixels(shot) > MIN_ROBOT_PIXELS
 
 
-def test_tiago_animation_draws_its_meshes_and_moves(browser, tmp_path_factory):
-    out = tmp_path_factory.mktemp("tiago")
-    examples = Path(__file__).resolve().parent.parent / "examples"
-    assert main(["torques", str(examples / "tiago_arc.toml"), "--out", str(out)]) == 0
-    early, late, errors = _two_shots(browser, out / "animation.html", 2500)
-    assert not errors, errors
-    # TIAGo is drawn in white and grey over the blue sky: count near-white pixels.
-    for shot in (early, late):
-        assert np.sum(np.all(shot > 0.85, axis=-1)) > 2000
-    assert np.mean(np.any(np.abs(early - late) > 0.05, axis=-1)) > MIN_FRAME_DIFFERENCE
-
-
 def _paused_shots(browser, page_file: Path, times: tuple[float, ...]) -> tuple[list[np.ndarray], list[str]]:
     """Screenshots of an animation page paused at each of ``times`` [s] (clamped to its span), with console errors."""
     context, page, errors = _open(browser, page_file.as_uri())
@@ -139,13 +133,6 @@ def _paused_shots(browser, page_file: Path, times: tuple[float, ...]) -> tuple[l
     finally:
         context.close()
     return shots, errors
-
-
-CONTROLS_BAR = 30  # rows at the top of the page where meshcat's black "Open Controls" bar sits
-EDGE = 3  # [px] what is in view keeps this far from the page's edges
-MIN_COLOUR_PIXELS = 150
-MIN_OVERLAY_PIXELS = 40
-MIN_OVERLAY_SHIFT = 20  # [px] between the start and the end of a 1.5 m drive
 
 
 def _orange(img: np.ndarray) -> np.ndarray:
@@ -175,7 +162,7 @@ def test_tiago_page_is_coloured_and_keeps_the_robot_in_view(browser, tmp_path):
         white = np.all(shot > 0.85, axis=-1)
         dark = np.all(shot < 0.2, axis=-1)
         assert np.sum(_orange(shot)) > MIN_COLOUR_PIXELS, "TIAGo's orange ring is not drawn"
-        assert np.sum(white) > 2000 and np.sum(dark) > MIN_COLOUR_PIXELS
+        assert np.sum(white) > MIN_WHITE_PIXELS and np.sum(dark) > MIN_COLOUR_PIXELS
         assert _in_view(white | dark | _orange(shot)), "TIAGo leaves the view"
     assert np.mean(np.any(np.abs(start - end) > 0.05, axis=-1)) > MIN_FRAME_DIFFERENCE
 
