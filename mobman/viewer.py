@@ -131,7 +131,7 @@ def _visual(obj: pin.GeometryObject) -> tuple[Any, mg.Material | None, NDArray[n
     it does not scale) and turns meshcat's y-axis cylinders onto URDF's z axis.
     """
     geometry = obj.geometry
-    name = type(geometry).__name__
+    kind = type(geometry).__name__
     path = Path(obj.meshPath) if obj.meshPath else None
     if path is not None and path.suffix.lower() in MESH_LOADERS and path.is_file():
         scale = np.diag([*obj.meshScale, 1.0])
@@ -140,14 +140,14 @@ def _visual(obj: pin.GeometryObject) -> tuple[Any, mg.Material | None, NDArray[n
             return own, None, scale
         return MESH_LOADERS[path.suffix.lower()].from_file(str(path)), _material(obj.meshColor), scale
     material = _material(obj.meshColor)
-    if name == "Box":
+    if kind == "Box":
         return mg.Box((2.0 * np.asarray(geometry.halfSide)).tolist()), material, np.eye(4)  # type: ignore[attr-defined]
-    if name == "Cylinder":
+    if kind == "Cylinder":
         cylinder = mg.Cylinder(float(2.0 * geometry.halfLength), float(geometry.radius))  # type: ignore[attr-defined]
         return cylinder, material, _CYLINDER_TO_MESHCAT
-    if name == "Sphere":
+    if kind == "Sphere":
         return mg.Sphere(float(geometry.radius)), material, np.eye(4)  # type: ignore[attr-defined]
-    raise MobmanError(f"the viewer draws boxes, cylinders, spheres and STL/OBJ/DAE meshes; this robot has a {name}")
+    raise MobmanError(f"the viewer draws boxes, cylinders, spheres and STL/OBJ/DAE meshes; this robot has a {kind}")
 
 
 def _path_line(points: NDArray[np.float64], color: int) -> mg.Line:
@@ -165,7 +165,9 @@ def _local_boxes(geom: pin.GeometryModel) -> NDArray[np.float64]:
     return np.array(corners, dtype=float).reshape(len(corners), 8, 3)
 
 
-def _camera(lo: NDArray[np.float64], hi: NDArray[np.float64], heading: NDArray[np.float64]) -> tuple[NDArray, NDArray]:
+def _camera(
+    lo: NDArray[np.float64], hi: NDArray[np.float64], heading: NDArray[np.float64]
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Camera target and position [m, world] that keep the box [lo, hi] in view.
 
     The camera looks across ``heading`` (a horizontal direction, the way the
@@ -293,7 +295,7 @@ def animation_html(
     target, eye = _camera(swept.min(axis=0), swept.max(axis=0), heading)
     camera = rec["/Cameras/default/rotated/<object>"]
     camera.set_property("position", _to_camera_frame(eye))
-    camera.set_property("far", float(max(100.0, 4.0 * np.linalg.norm(eye - target))))
+    camera.set_property("far", max(100.0, 4.0 * float(np.linalg.norm(eye - target))))  # [m]
     rec.set_animation(anim, play=True, repetitions=1000)
     x, y, z = _to_camera_frame(target)
     return rec.static_html(
