@@ -14,9 +14,11 @@ from constraints.forward_dynamics import (
     partitioned_basis,
     reduced_forward_dynamics,
 )
-from constraints.inverse_dynamics import InverseDynamics, inverse_dynamics, solve_constrained
+from constraints.heading import HeadingFrame, solve_in_heading_frame
+from constraints.inverse_dynamics import InverseDynamics, batched_rnea, inverse_dynamics, solve_constrained
 from constraints.nullspace import RANK_RTOL, matrix_rank, orthogonal_complement, orthogonal_complements
 from constraints.pfaffian import PfaffianConstraint, StackedConstraint
+from constraints.planar_wheels import PlanarRollingConstraint, WheelGeometry
 from constraints.wheels import RollingWheelConstraint, Wheel
 
 __all__ = [
@@ -24,14 +26,18 @@ __all__ = [
     "Actuation",
     "ConstraintError",
     "ForwardDynamics",
+    "HeadingFrame",
     "InverseDynamics",
     "JointActuation",
     "ModelError",
     "PfaffianConstraint",
+    "PlanarRollingConstraint",
     "RollingWheelConstraint",
     "ShapeError",
     "StackedConstraint",
     "Wheel",
+    "WheelGeometry",
+    "batched_rnea",
     "inverse_dynamics",
     "kkt_forward_dynamics",
     "matrix_rank",
@@ -40,4 +46,5 @@ __all__ = [
     "partitioned_basis",
     "reduced_forward_dynamics",
     "solve_constrained",
+    "solve_in_heading_frame",
 ]

@@ -10,6 +10,7 @@ import pinocchio as pin
 from numpy.typing import NDArray
 
 from constraints.errors import ModelError
+from constraints.heading import HeadingFrame
 
 
 class Actuation(ABC):
@@ -27,6 +28,10 @@ class Actuation(ABC):
         if not len(qs):
             return np.empty((0, self.nv, len(self.names)))
         return np.stack([self.matrix(q) for q in qs])
+
+    def heading_matrix(self, frame: HeadingFrame) -> NDArray[np.float64] | None:
+        """T(phi) E(q) (:mod:`constraints.heading`) when it is one constant (nv, m) for all q, else None."""
+        return None
 
 
 class JointActuation(Actuation):
@@ -53,3 +58,7 @@ class JointActuation(Actuation):
 
     def matrices(self, qs: NDArray[np.float64]) -> NDArray[np.float64]:
         return np.broadcast_to(self._e, (len(qs), *self._e.shape))
+
+    def heading_matrix(self, frame: HeadingFrame) -> NDArray[np.float64] | None:
+        """E itself when no actuator acts on the root's x or y (T leaves E unchanged), else None."""
+        return None if np.any(self._e[[frame.x, frame.y]]) else self._e.copy()

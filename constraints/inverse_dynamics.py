@@ -17,6 +17,17 @@ minimum-norm least-squares solution when rows are redundant (two wheels on
 one axle share the sideways row, so only the sum of their sideways forces is
 determined). The returned fit residual |E tau - A^T lambda - h| is zero
 (to rounding) whenever Eq. (14) has an exact solution.
+
+Sign of lambda: -A(q)^T lambda is the generalised constraint force, so a
+row whose A(q) v is the velocity of a point along a direction (a wheel's
+world x or y contact velocity) has -lambda as the force the constraint
+exerts on the robot at that point along that direction.
+
+M a + V comes from Pinocchio's batched RNEA (``pin.rneaInParallel`` over a
+``pin.ModelPool``, one thread) when this Pinocchio has it, else from a loop
+of ``pin.rnea``. A constraint with a heading frame (:mod:`constraints.heading`)
+is solved for all states with constant matrices; any other constraint with
+stacked per-state matrices and null spaces (:func:`solve_constrained`).
 """
 
 from __future__ import annotations
@@ -29,6 +40,7 @@ from numpy.typing import NDArray
 
 from constraints.actuation import Actuation
 from constraints.errors import ConstraintError, ShapeError
+from constraints.heading import solve_in_heading_frame
 from constraints.pfaffian import PfaffianConstraint
 
 
@@ -38,7 +50,8 @@ class InverseDynamics:
 
     Attributes:
         tau: actuator efforts, (N, m) [N m or N, per actuator].
-        lam: Lagrange multipliers, (N, k) [unit of A's row times force].
+        lam: Lagrange multipliers, (N, k) [N for rows in m/s]: -A^T lambda is the
+            generalised constraint force (module docstring for the sign).
         fit_residual: |E tau - A^T lambda - (M a + V)| per state, (N,).
         constraint_residual: |A(q) v| per state, (N,): zero on a feasible motion.
     """
@@ -96,6 +109,32 @@ def solve_constrained(
     return np.asarray(tau, dtype=float), np.asarray(lam, dtype=float), np.asarray(fit, dtype=float)
 
 
+def batched_rnea(
+    model: pin.Model,
+    q: NDArray[np.float64],
+    v: NDArray[np.float64],
+    a: NDArray[np.float64],
+    data: pin.Data | None = None,
+) -> NDArray[np.float64]:
+    """M(q) a + V(q, v) for states stacked by row (N, nq), (N, nv), (N, nv): shape (N, nv).
+
+    Pinocchio's ``rneaInParallel`` on one thread where available (Pinocchio >= 3.4),
+    a ``pin.rnea`` loop (reusing ``data``) otherwise.
+    """
+    n = q.shape[0]
+    if n and hasattr(pin, "rneaInParallel"):
+        out = np.empty((model.nv, n), order="F")  # out.T is (N, nv), C-ordered
+        pool = pin.ModelPool(model, 1)
+        # (N, nq) C-ordered arrays are (nq, N) Fortran-ordered ones once transposed: no copy.
+        pin.rneaInParallel(1, pool, q.T, v.T, a.T, out)
+        return out.T
+    data = model.createData() if data is None else data
+    h = np.empty((n, model.nv))
+    for i in range(n):
+        h[i] = pin.rnea(model, data, q[i], v[i], a[i])
+    return h
+
+
 def inverse_dynamics(
     model: pin.Model,
     constraint: PfaffianConstraint,
@@ -112,7 +151,7 @@ def inverse_dynamics(
         constraint: A(q) over the model's velocities.
         actuation: E(q).
         q: configurations (N, nq); v: velocities (N, nv); a: accelerations (N, nv).
-        data: a Pinocchio data to reuse (one is created otherwise).
+        data: a Pinocchio data to reuse when the RNEA runs as a loop.
     """
     q, v, a = (np.atleast_2d(np.asarray(x, dtype=float)) for x in (q, v, a))
     n = q.shape[0]
@@ -121,10 +160,18 @@ def inverse_dynamics(
             raise ShapeError(f"{name} must have shape ({n}, {width}), got {x.shape}")
         if not np.all(np.isfinite(x)):
             raise ShapeError(f"{name} holds NaN or infinite values")
-    data = model.createData() if data is None else data
-    h = np.empty((n, model.nv))
-    for i in range(n):
-        h[i] = pin.rnea(model, data, q[i], v[i], a[i])
+    if (constraint.nq, constraint.nv) != (model.nq, model.nv) or actuation.nv != model.nv:
+        raise ShapeError(
+            f"constraint (nq={constraint.nq}, nv={constraint.nv}) and actuation (nv={actuation.nv}) "
+            f"do not fit the model (nq={model.nq}, nv={model.nv})"
+        )
+    h = batched_rnea(model, q, v, a, data)
+    frame = constraint.heading_frame
+    if frame is not None:
+        e_heading = actuation.heading_matrix(frame)
+        e = actuation.matrices(q) if e_heading is None else None
+        tau, lam, fit, residual = solve_in_heading_frame(frame, q, v, h, e, e_heading)
+        return InverseDynamics(tau=tau, lam=lam, fit_residual=fit, constraint_residual=residual)
     mats = constraint.matrices(q)
     tau, lam, fit = solve_constrained(h, actuation.matrices(q), mats, constraint.null_spaces(q, mats))
     residual = np.linalg.norm((mats @ v[..., None])[..., 0], axis=1)

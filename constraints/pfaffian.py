@@ -7,7 +7,10 @@ differentiating A(q) v = 0 in time gives the acceleration-level constraint
 
 Rows may be redundant. Subclasses implement :meth:`matrix` and
 :meth:`drift`; they may override :meth:`null_space` (a closed-form basis)
-and the batch methods (a vectorised version) when they have one.
+and the batch methods (a vectorised version) when they have one. A
+constraint that is constant in a planar root's heading frame sets
+:attr:`PfaffianConstraint.heading_frame` (:mod:`constraints.heading`):
+:func:`constraints.inverse_dynamics` then solves all states at once.
 """
 
 from __future__ import annotations
@@ -19,6 +22,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from constraints.errors import ShapeError
+from constraints.heading import HeadingFrame
 from constraints.nullspace import orthogonal_complement, orthogonal_complements
 
 
@@ -27,6 +31,8 @@ class PfaffianConstraint(ABC):
 
     nq: int
     nv: int
+    heading_frame: HeadingFrame | None = None
+    """A(q) = W(phi) A_h T(phi) with a constant A_h (:mod:`constraints.heading`), or None."""
 
     @property
     @abstractmethod

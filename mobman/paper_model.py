@@ -26,18 +26,34 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from constraints import Actuation, PfaffianConstraint
+from constraints import Actuation, HeadingFrame, PfaffianConstraint
 
 
 class PaperConstraint(PfaffianConstraint):
     """A(q) of Eq. (11) [m/s per unit q_dot], with the null space of Eq. (2).
 
-    Everything is vectorised over stacks of states.
+    A(q) q_dot = x_dot sin phi - y_dot cos phi + l_G phi_dot = -n(phi) . v_G is
+    minus the sideways velocity of G, the axle midpoint, along
+    n(phi) = (-sin phi, cos phi) (to the platform's left). With Eq. (14),
+    M a + V = E tau - A^T lambda, the constraint force -A^T lambda is the
+    generalised force of the force lambda n(phi) applied at G: lambda [N] is
+    the ground's sideways push on the platform, positive towards its left
+    (towards the centre of a left turn: driving G at speed u on a left turn
+    of rate omega with the centre of mass on the heading line through G gives
+    lambda = +m u omega).
+
+    In heading-frame velocities (forward, leftward velocity of F, phi_dot) the
+    row is the constant [0, -1, l_G, 0, ...] (:attr:`heading_frame`, used by
+    :func:`constraints.inverse_dynamics`). Everything is vectorised over
+    stacks of states.
     """
 
     def __init__(self, r: float, b: float, l_g: float, n_arm: int) -> None:
         self.r, self.b, self.l_g, self.n_arm = float(r), float(b), float(l_g), n_arm
         self.nq = self.nv = 3 + n_arm
+        row = np.zeros((1, self.nv))
+        row[0, 1], row[0, 2] = -1.0, self.l_g
+        self.heading_frame = HeadingFrame(0, 1, 2, 2, row)
 
     @property
     def size(self) -> int:
@@ -100,6 +116,12 @@ class PaperActuation(Actuation):
         out[:, 2, 1] = self.b / (2 * self.r)
         out[:, 3:, 2:] = np.eye(m - 2)
         return out
+
+    def heading_matrix(self, frame: HeadingFrame) -> NDArray[np.float64] | None:
+        """T(phi) E(q): the wheel forces along the heading are (1/r, 0) in the heading frame, for every phi."""
+        if (frame.x, frame.y) != (0, 1):
+            return None
+        return self.matrices(np.zeros((1, self.nv)))[0]  # E at phi = 0, where T is the identity
 
     def matrix(self, q: NDArray[np.float64]) -> NDArray[np.float64]:
         return self.matrices(np.asarray(q, dtype=float)[None])[0]
