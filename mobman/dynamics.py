@@ -20,15 +20,22 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import pinocchio as pin
 from numpy.typing import NDArray
 from scipy.integrate import cumulative_trapezoid
 
-from constraints import InverseDynamics, JointActuation, RollingWheelConstraint, inverse_dynamics
+from constraints import (
+    InverseDynamics,
+    JointActuation,
+    ModelError,
+    PlanarRollingConstraint,
+    RollingWheelConstraint,
+    inverse_dynamics,
+)
+from mobman.frame_positions import frame_positions
 from mobman.kinematics import wheel_accelerations, wheel_rates
 from mobman.motion import Motion
 from mobman.paper_model import PaperActuation, PaperConstraint
-from mobman.robot import Robot
+from mobman.robot import ROOT_JOINT, Robot
 
 
 @dataclass(frozen=True)
@@ -81,15 +88,8 @@ def _wheels(robot: Robot, motion: Motion) -> tuple[NDArray[np.float64], ...]:
 
 
 def end_effector_positions(robot: Robot, q: NDArray[np.float64]) -> NDArray[np.float64]:
-    """World (x, y) [m] of the end-effector frame for reduced configurations (N, nq)."""
-    model = robot.reduced_model
-    data = model.createData()
-    frame = model.getFrameId(robot.end_effector)
-    out = np.empty((len(q), 2))
-    for i, qi in enumerate(q):
-        pin.framesForwardKinematics(model, data, qi)
-        out[i] = data.oMf[frame].translation[:2]
-    return out
+    """World (x, y) [m] of the end-effector frame for reduced configurations (N, nq), all at once."""
+    return frame_positions(robot.reduced_model, robot.end_effector, q)[:, :2]
 
 
 def _result(robot: Robot, motion: Motion, sol: InverseDynamics, lam: NDArray[np.float64], wheels) -> TorqueResult:
@@ -134,7 +134,7 @@ def torques(robot: Robot, motion: Motion) -> TorqueResult:
     Formulation (a) when the wheels are massless (the paper's case), else
     (b), whose wheel joints carry their inertia. With (b), ``lam`` is the
     sideways no-slip force that Eq. (14)'s lambda stands for: the sum over
-    the wheels of the contact forces along -n(phi) (their two sideways rows
+    the wheels of the ground's contact forces along +n(phi) (their two sideways rows
     are redundant, so only this sum is determined).
     """
     if not wheels_have_inertia(robot):
@@ -154,10 +154,21 @@ def wheel_torques(
 
     The wheel states come from the rolling rates of the motion. Returns the
     constraint layer's result; ``tau`` columns follow ``robot.actuators``,
-    ``lam`` has two rows per wheel (world x and y of the contact force).
+    ``lam`` has two columns per wheel, the rows world x and world y of the
+    wheel's contact velocity: -lam[:, 2i:2i + 2] is the world (x, y) force [N]
+    the ground exerts on wheel i (the sideways split between two wheels on one
+    axle is the minimum-norm one; their sum is determined).
+
+    The rows come from the wheel geometry for all states at once
+    (:class:`constraints.PlanarRollingConstraint`) when the wheels hang on the
+    root body, else from the wheel Jacobians state by state.
     """
     rate, acc, angle = _wheels(robot, motion) if wheels is None else wheels
     q, v, a = robot.full_state(motion.q, motion.q_dot, motion.q_ddot, angle, rate, acc)
-    constraint = RollingWheelConstraint(robot.model, robot.wheels)
+    constraint: PlanarRollingConstraint | RollingWheelConstraint
+    try:
+        constraint = PlanarRollingConstraint.from_model(robot.model, ROOT_JOINT, robot.wheels)
+    except ModelError:  # e.g. a wheel behind a suspension joint: the general path
+        constraint = RollingWheelConstraint(robot.model, robot.wheels)
     actuation = JointActuation(robot.model, robot.actuators)
     return inverse_dynamics(robot.model, constraint, actuation, q, v, a)
