@@ -1,36 +1,140 @@
-"""Inverse dynamics throughput of the paper robot, against a bare Pinocchio RNEA loop.
+"""Constrained inverse dynamics throughput, against a bare Pinocchio RNEA loop over the same states.
 
-    python benchmarks/inverse_dynamics.py [--states 100000]
+    python benchmarks/inverse_dynamics.py [--states 100000] [--repeats 3]
 
-Prints states per second for:
-- the bare loop ``pinocchio.rnea(model, data, q, v, a)`` over the states (baseline);
-- formulation (a): the full constrained solve of Eq. (14) (RNEA + A(q), S(q),
-  E(q), tau and lambda), as :func:`constraints.inverse_dynamics` runs it;
-- formulation (b): wheels as coordinates, constraint rows from the wheel
-  Jacobians (one Jacobian computation per state).
-and each one's cost relative to the baseline. Goal for (a): at most 2x.
+For each case, on the same random states (seeded), prints microseconds per
+state and the ratio to the baseline, the bare Python loop
+``pinocchio.rnea(model, data, q, v, a)`` over those states:
+
+- formulation (a): the paper robot's five coordinates, Eq. (14) solved with
+  A(q) of Eq. (11) and E(q) (:func:`constraints.inverse_dynamics`);
+- formulation (b): wheels as joints, on TIAGo (``tiago_no_hand``) and on the
+  paper robot with 3 kg wheels: rolling rows from the wheel geometry
+  (:class:`constraints.PlanarRollingConstraint`), and for reference from the
+  wheel Jacobians state by state (:class:`constraints.RollingWheelConstraint`,
+  on a tenth of the states);
+- Pinocchio's batched ``rneaInParallel`` on one thread (what the solves use);
+- the whole ``mobman.torques`` call over a sampled motion of as many states
+  (wheel states, Eq. (11) residual and end-effector positions included).
+
+Goals (issue 11): (a) at most 1.0x the bare loop, (b) at most 1.5x.
+
+Everything runs on one thread, like the bare loop: OpenBLAS is limited to one
+thread (``OPENBLAS_NUM_THREADS=1`` unless set otherwise), and each candidate is
+timed alternately with its baseline (best of the repeats), so that load from
+other processes hits both alike.
 """
 
+# ruff: noqa: E402  (the thread limit must be set before NumPy loads)
 from __future__ import annotations
+
+import os
+
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import argparse
 import time
+from collections.abc import Callable
 
 import numpy as np
 import pinocchio as pin
 
-from constraints import JointActuation, RollingWheelConstraint, inverse_dynamics
-from mobman import load_robot
+from constraints import JointActuation, PlanarRollingConstraint, RollingWheelConstraint, inverse_dynamics
+from mobman import load_robot, sample_motion, soft_motion, torques
 from mobman.dynamics import paper_formulation
+from mobman.motion import Motion
+from mobman.parameters import PaperParameters
+from mobman.robot import ROOT_JOINT, Robot
+from mobman.trajectories import Unicycle
+
+GOAL_A = 1.0
+GOAL_B = 1.5
+WHEEL_MASS = 3.0  # [kg]
+Row = tuple[str, int, float, float]  # label, states, seconds, the baseline's seconds
 
 
-def best_of(repeats: int, fn) -> float:
-    times = []
+def timed(repeats: int, candidate: Callable[[], object], baseline: Callable[[], object]) -> tuple[float, float]:
+    """Best-of-repeats times of ``candidate`` and ``baseline``, run alternately."""
+    best_c = best_b = float("inf")
     for _ in range(repeats):
         start = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - start)
-    return min(times)
+        candidate()
+        mid = time.perf_counter()
+        baseline()
+        best_c, best_b = min(best_c, mid - start), min(best_b, time.perf_counter() - mid)
+    return best_c, best_b
+
+
+def bare_loop(model: pin.Model, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> Callable[[], None]:
+    data = model.createData()
+
+    def run() -> None:
+        for i in range(len(q)):
+            pin.rnea(model, data, q[i], v[i], a[i])
+
+    return run
+
+
+def full_states(robot: Robot, n: int, rng: np.random.Generator) -> tuple[np.ndarray, ...]:
+    """Random states of the full model (wheel joints as (cos, sin)), from random reduced and wheel states."""
+    nr = robot.reduced_model.nv
+    q, v, a = rng.uniform(-3, 3, (n, nr)), rng.uniform(-2, 2, (n, nr)), rng.uniform(-5, 5, (n, nr))
+    angle, rate, acc = rng.uniform(-3, 3, (n, 2)), rng.uniform(-5, 5, (n, 2)), rng.uniform(-9, 9, (n, 2))
+    return robot.full_state(q, v, a, angle, rate, acc)
+
+
+def arc_motion(robot: Robot, n: int) -> Motion:
+    """A sampled motion of n states: an arc of the platform with every arm joint moving."""
+    k = len(robot.arm_joints)
+    arm = soft_motion(np.zeros(k), np.linspace(0.05, 0.4, k), jmax=2.0, amax=1.0, vmax=0.5)
+    platform = Unicycle([0.0, 0.3, -0.05], [0.0, 0.2], robot.reference_offset, (0.0, 3.0))
+    return sample_motion(platform, arm, np.linspace(0.0, 3.0, n))
+
+
+def formulation_a(n: int, rep: int, rng: np.random.Generator) -> tuple[list[Row], float]:
+    robot = load_robot()
+    model = robot.reduced_model
+    q, v, a = rng.uniform(-3, 3, (n, model.nq)), rng.uniform(-2, 2, (n, model.nv)), rng.uniform(-5, 5, (n, model.nv))
+    constraint, actuation = paper_formulation(robot)
+    pool = pin.ModelPool(model, 1)
+    loop = bare_loop(model, q, v, a)
+    t_a, base = timed(rep, lambda: inverse_dynamics(model, constraint, actuation, q, v, a), loop)
+    t_par, base_par = timed(rep, lambda: pin.rneaInParallel(1, pool, q.T, v.T, a.T), loop)
+    motion = arc_motion(robot, n)
+    t_m, base_m = timed(rep, lambda: torques(robot, motion), bare_loop(model, motion.q, motion.q_dot, motion.q_ddot))
+    rows = [
+        (f"paper robot ({model.nv} velocities): bare pin.rnea loop", n, base, base),
+        ("  pin.rneaInParallel, 1 thread", n, t_par, base_par),
+        ("  (a) Eq. (14) constrained solve", n, t_a, base),
+        ("  torques() over a motion, (a) + EE positions", n, t_m, base_m),
+    ]
+    return rows, t_a / base
+
+
+def formulation_b(label: str, robot: Robot, n: int, rep: int, rng: np.random.Generator) -> tuple[list[Row], float]:
+    model = robot.model
+    nj = max(n // 10, 1)
+    q, v, a = full_states(robot, n, rng)
+    geometric = PlanarRollingConstraint.from_model(model, ROOT_JOINT, robot.wheels)
+    jacobian = RollingWheelConstraint(model, robot.wheels)
+    joints = JointActuation(model, robot.actuators)
+    t_b, base = timed(rep, lambda: inverse_dynamics(model, geometric, joints, q, v, a), bare_loop(model, q, v, a))
+    t_j, base_j = timed(
+        rep,
+        lambda: inverse_dynamics(model, jacobian, joints, q[:nj], v[:nj], a[:nj]),
+        bare_loop(model, q[:nj], v[:nj], a[:nj]),
+    )
+    motion = arc_motion(robot, n)
+    zeros = np.zeros((n, 2))
+    fq, fv, fa = robot.full_state(motion.q, motion.q_dot, motion.q_ddot, zeros, zeros, zeros)
+    t_m, base_m = timed(rep, lambda: torques(robot, motion), bare_loop(model, fq, fv, fa))
+    rows = [
+        (f"{label} ({model.nv} velocities): bare pin.rnea loop", n, base, base),
+        ("  (b) rolling rows from the wheel geometry", n, t_b, base),
+        ("  (b) rolling rows from wheel Jacobians", nj, t_j, base_j),
+        ("  torques() over a motion, (b) + EE positions", n, t_m, base_m),
+    ]
+    return rows, t_b / base
 
 
 def main() -> None:
@@ -38,60 +142,25 @@ def main() -> None:
     parser.add_argument("--states", type=int, default=100_000)
     parser.add_argument("--repeats", type=int, default=3)
     args = parser.parse_args()
-    n = args.states
-    robot = load_robot()
-    model = robot.reduced_model
-    data = model.createData()
+    n, rep = args.states, args.repeats
     rng = np.random.default_rng(0)
-    q = rng.uniform(-3, 3, (n, model.nq))
-    v = rng.uniform(-2, 2, (n, model.nv))
-    a = rng.uniform(-5, 5, (n, model.nv))
-    constraint, actuation = paper_formulation(robot)
-
-    def bare() -> None:
-        for i in range(n):
-            pin.rnea(model, data, q[i], v[i], a[i])
-
-    def full_a() -> None:
-        inverse_dynamics(model, constraint, actuation, q, v, a, data)
-
-    # Formulation (b) on a tenth of the states: it loops over Jacobians per state.
-    nb = max(n // 10, 1)
-    full_model = robot.model
-    qf = np.array(
-        [
-            pin.randomConfiguration(full_model, -3 * np.ones(full_model.nq), 3 * np.ones(full_model.nq))
-            for _ in range(nb)
-        ]
-    )
-    vf = rng.uniform(-2, 2, (nb, full_model.nv))
-    af = rng.uniform(-5, 5, (nb, full_model.nv))
-    wheels = RollingWheelConstraint(full_model, robot.wheels)
-    joints = JointActuation(full_model, robot.actuators)
-    fdata = full_model.createData()
-
-    def bare_b() -> None:
-        for i in range(nb):
-            pin.rnea(full_model, fdata, qf[i], vf[i], af[i])
-
-    def full_b() -> None:
-        inverse_dynamics(full_model, wheels, joints, qf, vf, af, fdata)
-
-    t_bare = best_of(args.repeats, bare)
-    t_a = best_of(args.repeats, full_a)
-    t_bare_b = best_of(args.repeats, bare_b)
-    t_b = best_of(args.repeats, full_b)
-    print(f"paper robot, {n} random states (best of {args.repeats})")
-    print(f"{'':44} {'states/s':>12} {'us/state':>9} {'x RNEA':>7}")
-    for label, count, t, base in (
-        ("bare pinocchio.rnea loop (5 coordinates)", n, t_bare, t_bare),
-        ("(a) Eq. (14) full constrained solve", n, t_a, t_bare),
-        (f"bare pinocchio.rnea loop (7 coords, {nb})", nb, t_bare_b, t_bare_b),
-        (f"(b) wheel-Jacobian constraints ({nb})", nb, t_b, t_bare_b),
+    rows, ratio_a = formulation_a(n, rep, rng)
+    goals = [("(a) paper robot", ratio_a, GOAL_A)]
+    for label, robot in (
+        ("TIAGo (tiago_no_hand)", load_robot("tiago_no_hand")),
+        (f"paper robot, {WHEEL_MASS:g} kg wheels", load_robot(params=PaperParameters(wheel_mass=WHEEL_MASS))),
     ):
-        print(f"{label:44} {count / t:>12,.0f} {t / count * 1e6:>9.2f} {t / base:>7.2f}")
-    ratio = t_a / t_bare
-    print(f"goal: (a) at most 2x the bare RNEA loop -> {ratio:.2f}x: {'met' if ratio <= 2.0 else 'NOT met'}")
+        more, ratio = formulation_b(label, robot, n, rep, rng)
+        rows += more
+        goals.append((f"(b) {label}", ratio, GOAL_B))
+    threads = os.environ["OPENBLAS_NUM_THREADS"]
+    print(f"{n} random states per case, best of {rep}, OPENBLAS_NUM_THREADS={threads}")
+    print(f"{'':52} {'states':>7} {'us/state':>9} {'x loop':>7}")
+    for label, count, t, baseline in rows:
+        print(f"{label:52} {count:>7} {t / count * 1e6:>9.2f} {t / baseline:>7.2f}")
+    for label, ratio, goal in goals:
+        verdict = "met" if ratio <= goal else "NOT met"
+        print(f"goal: {label}: at most {goal:.1f}x the bare loop -> {ratio:.2f}x, {verdict}")
 
 
 if __name__ == "__main__":

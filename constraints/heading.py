@@ -140,19 +140,16 @@ def solve_in_heading_frame(
     c, s = frame.cos_sin(qs)
     s_h = frame.null_space
     h_h = frame.to_heading(h, c, s)
-    b = h_h @ s_h  # S^T h = S_h^T T h, (N, d)
     d = s_h.shape[1]
     if e_heading is not None:
         p = s_h.T @ e_heading  # (d, m), one for all states
-        if p.shape[0] == p.shape[1]:
-            try:
-                tau = np.linalg.solve(p, b.T).T
-            except np.linalg.LinAlgError as exc:
-                raise ConstraintError(
-                    "the actuators cannot move the robot along every free direction (S^T E is singular)"
-                ) from exc
-        else:
-            tau = b @ np.linalg.pinv(p).T
+        try:
+            inverse = np.linalg.inv(p) if p.shape[0] == p.shape[1] else np.linalg.pinv(p)
+        except np.linalg.LinAlgError as exc:
+            raise ConstraintError(
+                "the actuators cannot move the robot along every free direction (S^T E is singular)"
+            ) from exc
+        tau = h_h @ (s_h @ inverse.T)  # tau = P^-1 S_h^T T h, one constant (nv, m) map
         r = tau @ e_heading.T - h_h  # T (E tau - h), (N, nv)
     else:
         if e is None:
@@ -160,6 +157,7 @@ def solve_in_heading_frame(
         e_h = frame.to_heading(e, c, s)  # (N, nv, m)
         p = np.swapaxes(e_h, 1, 2) @ s_h  # (N, m, d) = (S_h^T T E)^T
         p = np.swapaxes(p, 1, 2)
+        b = h_h @ s_h  # S^T h = S_h^T T h, (N, d)
         if d == p.shape[2]:
             try:
                 tau = np.linalg.solve(p, b[..., None])[..., 0]
@@ -171,7 +169,12 @@ def solve_in_heading_frame(
             tau = (np.linalg.pinv(p) @ b[..., None])[..., 0]
         r = (e_h @ tau[..., None])[..., 0] - h_h
     mu = r @ frame.multiplier_map.T  # heading-frame multipliers, (N, k)
-    fit = np.linalg.norm(r - mu @ frame.matrix, axis=1)
+    fit = _norms(r - mu @ frame.matrix)
     lam = frame.rows_to_world(mu, c, s)
-    residual = np.linalg.norm(frame.to_heading(vs, c, s) @ frame.matrix.T, axis=1)
+    residual = _norms(frame.to_heading(vs, c, s) @ frame.matrix.T)
     return tau, lam, fit, residual
+
+
+def _norms(x: Arr) -> Arr:
+    """Euclidean norm of each row."""
+    return np.sqrt(np.einsum("ij,ij->i", x, x))
