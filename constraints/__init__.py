@@ -10,13 +10,14 @@ from constraints.actuation import Actuation, JointActuation
 from constraints.errors import ConstraintError, ModelError, ShapeError
 from constraints.forward_dynamics import (
     ForwardDynamics,
+    ReducedAcceleration,
     kkt_forward_dynamics,
     partitioned_basis,
     reduced_forward_dynamics,
 )
 from constraints.heading import HeadingFrame, solve_in_heading_frame
 from constraints.inverse_dynamics import InverseDynamics, batched_rnea, inverse_dynamics, solve_constrained
-from constraints.nullspace import RANK_RTOL, matrix_rank, orthogonal_complement, orthogonal_complements
+from constraints.nullspace import RANK_RTOL, matrix_rank, orthogonal_complement, orthogonal_complements, rank_threshold
 from constraints.pfaffian import PfaffianConstraint, StackedConstraint
 from constraints.planar_wheels import PlanarRollingConstraint, WheelGeometry
 from constraints.wheels import RollingWheelConstraint, Wheel
@@ -32,6 +33,7 @@ __all__ = [
     "ModelError",
     "PfaffianConstraint",
     "PlanarRollingConstraint",
+    "ReducedAcceleration",
     "RollingWheelConstraint",
     "ShapeError",
     "StackedConstraint",
@@ -44,6 +46,7 @@ __all__ = [
     "orthogonal_complement",
     "orthogonal_complements",
     "partitioned_basis",
+    "rank_threshold",
     "reduced_forward_dynamics",
     "solve_constrained",
     "solve_in_heading_frame",

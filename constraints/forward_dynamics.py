@@ -7,19 +7,22 @@ A a + drift(q, v) = 0, two equivalent forms:
 - KKT: [M A^T; A 0] [a; lambda] = [Q - V; -drift]. Redundant rows (two
   wheels on one axle) make the matrix singular; it is then solved in the
   least-squares sense, which gives the unique a and the minimum-norm lambda.
-- Reduced (null space): a = S nu_dot + a_p, with A S = 0 and a_p any
+- Reduced (null space): a = S w + a_p, with A S = 0 and a_p any
   solution of A a_p = -drift (here the minimum-norm one, -A^+ drift), so
 
-      S^T M S nu_dot = S^T (Q - V - M a_p).
+      S^T M S w = S^T (Q - V - M a_p).
 
   This is S^T M S nu_dot + S^T (M S_dot nu + V) = S^T Q written without
   S_dot: A S_dot nu = -drift along the motion, so S_dot nu and a_p differ by
-  a null-space direction, which the projection absorbs into nu_dot.
+  a null-space direction, which the projection absorbs into w. So w is not
+  d nu/dt (v = S nu): w = nu_dot + S^+ (S_dot nu - a_p), equal to nu_dot only
+  when S_dot nu = a_p (e.g. S constant and no drift).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 import pinocchio as pin
@@ -37,6 +40,18 @@ class ForwardDynamics:
 
     a: Arr
     lam: Arr
+
+
+class ReducedAcceleration(NamedTuple):
+    """The reduced solve's a = S w + a_p (module docstring).
+
+    Attributes:
+        null_space_part: w (d,), coordinates along S's columns of a - a_p; not d nu/dt.
+        a: the full acceleration (nv,) [unit/s^2], the same as the KKT form's.
+    """
+
+    null_space_part: Arr
+    a: Arr
 
 
 def _mass(model: pin.Model, data: pin.Data, q: Arr) -> Arr:
@@ -66,11 +81,11 @@ def reduced_forward_dynamics(
     q: Arr,
     v: Arr,
     generalised_force: Arr,
-) -> tuple[Arr, Arr]:
-    """The reduced coordinates' rate nu_dot and the full acceleration a = S nu_dot + a_p.
+) -> ReducedAcceleration:
+    """The full acceleration a = S w + a_p and its null-space part w (not d nu/dt; module docstring).
 
     (When S holds an identity on some velocities, their rates are the
-    corresponding entries of a, not of nu_dot: a_p may move them too.)
+    corresponding entries of a, not of w: a_p may move them too.)
 
     Args:
         basis: S(q), (nv, d) with A(q) S = 0 (any basis; its columns define nu).
@@ -82,10 +97,10 @@ def reduced_forward_dynamics(
     a_p = -np.linalg.pinv(a_mat) @ constraint.drift(q, v) if a_mat.size else np.zeros(model.nv)
     reduced_mass = basis.T @ m @ basis
     try:
-        nu_dot = np.linalg.solve(reduced_mass, basis.T @ (generalised_force - bias - m @ a_p))
+        w = np.linalg.solve(reduced_mass, basis.T @ (generalised_force - bias - m @ a_p))
     except np.linalg.LinAlgError as exc:
         raise ConstraintError("the reduced mass matrix S^T M S is singular: some free motion has no inertia") from exc
-    return nu_dot, basis @ nu_dot + a_p
+    return ReducedAcceleration(null_space_part=w, a=basis @ w + a_p)
 
 
 def partitioned_basis(a_mat: Arr, independent: NDArray[np.intp]) -> Arr:

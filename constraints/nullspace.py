@@ -16,23 +16,34 @@ from numpy.typing import ArrayLike, NDArray
 from constraints.errors import ShapeError
 
 RANK_RTOL = 1e-10
-"""Singular values below RANK_RTOL times the largest one count as zero."""
+"""Rank tolerance: singular values at or below RANK_RTOL * max(s_max, 1) count as zero.
+
+Relative to the largest singular value s_max when s_max >= 1, absolute
+(RANK_RTOL itself) below: a matrix made only of rounding noise has rank 0
+instead of full rank.
+"""
+
+
+def rank_threshold(s_max: ArrayLike, rtol: float = RANK_RTOL) -> NDArray[np.float64]:
+    """The singular value at or below which a direction counts as null: rtol * max(s_max, 1) (:data:`RANK_RTOL`)."""
+    return rtol * np.maximum(np.asarray(s_max, dtype=float), 1.0)
 
 
 def matrix_rank(a: ArrayLike, rtol: float = RANK_RTOL) -> int:
-    """Numerical rank of ``a`` (k, n), with the tolerance of :data:`RANK_RTOL`."""
+    """Numerical rank of ``a`` (k, n): singular values above :func:`rank_threshold` count."""
     a = np.asarray(a, dtype=float)
     if a.size == 0:
         return 0
     s = np.linalg.svd(a, compute_uv=False)
-    return int(np.count_nonzero(s > rtol * max(s[0], 1.0)))
+    return int(np.count_nonzero(s > rank_threshold(s[0], rtol)))
 
 
 def orthogonal_complement(a: ArrayLike, rtol: float = RANK_RTOL) -> NDArray[np.float64]:
     """An orthonormal basis S (n, n - rank) of the null space of ``a`` (k, n).
 
-    ``a`` may have redundant rows; its rank is decided with singular values
-    relative to the largest (``rtol``). ``a`` with no rows gives the identity.
+    ``a`` may have redundant rows; its rank is decided by :func:`rank_threshold`
+    (relative to the largest singular value, absolute below 1). ``a`` with no
+    rows gives the identity.
     """
     a = np.asarray(a, dtype=float)
     if a.ndim != 2:
@@ -43,7 +54,7 @@ def orthogonal_complement(a: ArrayLike, rtol: float = RANK_RTOL) -> NDArray[np.f
     if a.shape[0] == 0:
         return np.eye(n)
     _, s, vt = np.linalg.svd(a, full_matrices=True)
-    rank = int(np.count_nonzero(s > rtol * max(s[0], 1.0)))
+    rank = int(np.count_nonzero(s > rank_threshold(s[0], rtol)))
     return vt[rank:].T.copy()
 
 
@@ -61,7 +72,7 @@ def orthogonal_complements(a: NDArray[np.float64], rtol: float = RANK_RTOL) -> N
     if not np.all(np.isfinite(a)):
         raise ShapeError("constraint matrices hold NaN or infinite values")
     _, s, vt = np.linalg.svd(a, full_matrices=True)
-    ranks = np.count_nonzero(s > rtol * np.maximum(s[:, :1], 1.0), axis=1)
+    ranks = np.count_nonzero(s > rank_threshold(s[:, :1], rtol), axis=1)
     if np.any(ranks != ranks[0]):
         raise ShapeError(f"constraint rank changes along the states: ranks {sorted(set(ranks.tolist()))}")
     return np.swapaxes(vt[:, ranks[0] :, :], 1, 2).copy()

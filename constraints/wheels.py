@@ -9,10 +9,19 @@ plane:
     v_C = v_centre + omega x d = J_lin v - skew(d) J_ang v,
 
 with J the wheel joint's Jacobian in LOCAL_WORLD_ALIGNED. The two
-ground-plane rows of that map are the wheel's rows of A(q): one says the
-wheel rolls (no longitudinal slip), one that it does not slide sideways. Two
-wheels on one axle give the same sideways row: the stacked A(q) is then
-rank-deficient by one, which the orthogonal complement handles.
+ground-plane rows of that map are the wheel's rows of A(q): world x and
+world y of the contact velocity [m/s]. (Only in the wheel's heading frame do
+they split into rolling along the wheel and sliding across it.) With
+Eq. (14), M a + V = E tau - A^T lambda, -(lambda[2i], lambda[2i + 1]) is the
+world (x, y) force [N] the ground exerts on wheel i at its contact point.
+Two wheels on one axle give the same sideways row: the stacked A(q) is then
+rank-deficient by one, which the orthogonal complement handles (only the
+sum of the two sideways forces is determined).
+
+This is the general path: any model, one Jacobian computation per state.
+:class:`constraints.PlanarRollingConstraint` builds the same rows from the
+wheel geometry for all states at once when the wheels sit on a planar
+root's body.
 
 The drift term is the ground-plane part of the contact point's acceleration
 at zero joint acceleration: a_centre (classical) + alpha x d, d being fixed
@@ -45,7 +54,7 @@ def _skew(d: NDArray[np.float64]) -> NDArray[np.float64]:
 
 
 class RollingWheelConstraint(PfaffianConstraint):
-    """No-slip rows (2 per wheel: world x and y of the contact velocity)."""
+    """No-slip rows, 2 per wheel: world x and world y of the contact velocity [m/s] (module docstring)."""
 
     def __init__(self, model: pin.Model, wheels: Sequence[Wheel]) -> None:
         if not wheels:
