@@ -7,6 +7,7 @@ import pinocchio as pin
 import pytest
 
 from constraints import (
+    Actuation,
     ConstraintError,
     HeadingFrame,
     JointActuation,
@@ -385,3 +386,43 @@ def test_reduced_forward_dynamics_names_its_parts(rng):
     a_p = -np.linalg.pinv(c.matrix(q[0])) @ c.drift(q[0], v)
     np.testing.assert_allclose(reduced.a, s @ reduced.null_space_part + a_p, atol=TOL)
     np.testing.assert_allclose(reduced.a, kkt_forward_dynamics(model, data, c, q[0], v, force).a, atol=1e-9)
+
+
+class _PerState(Actuation):
+    """A JointActuation that does not declare its constant heading-frame form: the per-state branch."""
+
+    def __init__(self, inner: JointActuation) -> None:
+        self.inner, self.nv, self.names = inner, inner.nv, inner.names
+
+    def matrix(self, q: np.ndarray) -> np.ndarray:
+        return self.inner.matrix(q)
+
+
+@pytest.mark.parametrize(
+    "joints", [("wheel_left", "wheel_right", "shoulder", "elbow"), ("wheel_left", "wheel_right", "elbow")]
+)
+@pytest.mark.parametrize("constant", [True, False])
+def test_heading_frame_solve_matches_the_general_solve(joints, constant, rng):
+    """Square (exact) and fewer actuators than free motions (least squares, fit residual > 0), both E branches."""
+    model = cart()
+    act = JointActuation(model, list(joints))
+    q, v, a = random_state(model, rng, 30)
+    ref = inverse_dynamics(model, RollingWheelConstraint(model, CART_WHEELS), act, q, v, a)
+    geometric = PlanarRollingConstraint.from_model(model, "root", CART_WHEELS)
+    fast = inverse_dynamics(model, geometric, act if constant else _PerState(act), q, v, a)
+    scale = max(1.0, np.max(np.abs(ref.tau)))  # the fit residual is a force: compared on the efforts' scale
+    for name in ("tau", "lam", "fit_residual"):
+        x, y = getattr(fast, name), getattr(ref, name)
+        np.testing.assert_allclose(x, y, atol=AGREE_RTOL * max(scale, np.max(np.abs(y))), rtol=0, err_msg=name)
+    if len(joints) < 4:
+        assert np.min(ref.fit_residual) > 1e-3  # the motion is not producible: the residual says so
+
+
+def test_heading_frame_solve_refuses_a_singular_actuation():
+    model = cart()
+    both_wheels_one_motor = JointActuation(model, ["wheel_left", "wheel_left", "shoulder", "elbow"])
+    q, v, a = random_state(model, np.random.default_rng(1), 2)
+    geometric = PlanarRollingConstraint.from_model(model, "root", CART_WHEELS)
+    for act in (both_wheels_one_motor, _PerState(both_wheels_one_motor)):
+        with pytest.raises(ConstraintError, match="singular"):
+            inverse_dynamics(model, geometric, act, q, v, a)
