@@ -141,6 +141,7 @@ def solve_in_heading_frame(
     s_h = frame.null_space
     h_h = frame.to_heading(h, c, s)
     d = s_h.shape[1]
+    tau: NDArray[np.floating]
     if e_heading is not None:
         p = s_h.T @ e_heading  # (d, m), one for all states
         try:
@@ -172,7 +173,7 @@ def solve_in_heading_frame(
     fit = _norms(r - mu @ frame.matrix)
     lam = frame.rows_to_world(mu, c, s)
     residual = _norms(frame.to_heading(vs, c, s) @ frame.matrix.T)
-    return tau, lam, fit, residual
+    return np.asarray(tau, dtype=float), lam, fit, residual
 
 
 def _norms(x: Arr) -> Arr:

@@ -91,7 +91,8 @@ class PlanarRollingConstraint(PfaffianConstraint):
             rows = a_h[2 * i : 2 * i + 2]
             rows[0, x], rows[0, turn], rows[0, w.velocity] = 1.0, -centre[1], -w.radius * axis[1]
             rows[1, y], rows[1, turn], rows[1, w.velocity] = 1.0, centre[0], w.radius * axis[0]
-        self.heading_frame = HeadingFrame(x, y, root_q + 2, turn, a_h, row_pairs=range(0, a_h.shape[0], 2))
+        self._frame = HeadingFrame(x, y, root_q + 2, turn, a_h, row_pairs=range(0, a_h.shape[0], 2))
+        self.heading_frame = self._frame
 
     @classmethod
     def from_model(cls, model: pin.Model, root_joint: str, wheels: Sequence[Wheel]) -> PlanarRollingConstraint:
@@ -150,14 +151,14 @@ class PlanarRollingConstraint(PfaffianConstraint):
         return self.null_spaces(self._stack(q, self.nq, "q"))[0]
 
     def matrices(self, qs: Arr) -> Arr:
-        return self.heading_frame.matrices(np.asarray(qs, dtype=float))
+        return self._frame.matrices(np.asarray(qs, dtype=float))
 
     def drifts(self, qs: Arr, vs: Arr) -> Arr:
-        return self.heading_frame.drifts(np.asarray(qs, dtype=float), np.asarray(vs, dtype=float))
+        return self._frame.drifts(np.asarray(qs, dtype=float), np.asarray(vs, dtype=float))
 
     def null_spaces(self, qs: Arr, matrices: Arr | None = None) -> Arr:
         """S(q) = T(phi)^T S_h, orthonormal (``matrices`` is not needed)."""
-        return self.heading_frame.null_spaces(np.asarray(qs, dtype=float))
+        return self._frame.null_spaces(np.asarray(qs, dtype=float))
 
     @staticmethod
     def _stack(x: Arr, n: int, name: str) -> Arr:
