@@ -66,10 +66,17 @@ def _chain(model: pin.Model, joint_id: int) -> list[tuple[pin.SE3, str, Arr, int
 
 
 def _rotate(p: Arr, axis: Arr, c: Arr, s: Arr) -> Arr:
-    """Rodrigues' formula for points (N, 3) about a unit axis by angles given as cos, sin (N,)."""
-    k = np.array([[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]], [-axis[1], axis[0], 0.0]])
-    along = (p @ axis)[:, None] * axis
-    return c[:, None] * (p - along) + s[:, None] * (p @ k.T) + along
+    """Points (N, 3) turned about a unit axis by angles given as cos, sin (N,)."""
+    i = int(np.argmax(np.abs(axis)))
+    if abs(axis[i]) == 1.0:  # a coordinate axis (+-x, y or z): turn the other two coordinates
+        j, k = (i + 1) % 3, (i + 2) % 3
+        s = s if axis[i] > 0 else -s
+        out = p.copy()
+        out[:, j] = c * p[:, j] - s * p[:, k]
+        out[:, k] = s * p[:, j] + c * p[:, k]
+        return out
+    along = (p @ axis)[:, None] * axis  # Rodrigues' formula
+    return c[:, None] * (p - along) + s[:, None] * np.cross(axis, p) + along
 
 
 def frame_positions(model: pin.Model, frame: str, q: Arr) -> Arr:
@@ -98,5 +105,7 @@ def frame_positions(model: pin.Model, frame: str, q: Arr) -> Arr:
             p = _rotate(p, axis, np.cos(q[:, iq]), np.sin(q[:, iq]))
         else:  # "C": (cos, sin) stored
             p = _rotate(p, axis, q[:, iq], q[:, iq + 1])
-        p = p @ placement.rotation.T + placement.translation
+        if not np.array_equal(placement.rotation, np.eye(3)):
+            p = p @ placement.rotation.T
+        p = p + placement.translation
     return p
