@@ -109,6 +109,10 @@ def solve_constrained(
     return np.asarray(tau, dtype=float), np.asarray(lam, dtype=float), np.asarray(fit, dtype=float)
 
 
+POOL_MIN_STATES = 32
+"""Fewer states than this run as a ``pin.rnea`` loop: building a ``pin.ModelPool`` costs about 20 RNEA calls."""
+
+
 def batched_rnea(
     model: pin.Model,
     q: NDArray[np.float64],
@@ -118,11 +122,11 @@ def batched_rnea(
 ) -> NDArray[np.float64]:
     """M(q) a + V(q, v) for states stacked by row (N, nq), (N, nv), (N, nv): shape (N, nv).
 
-    Pinocchio's ``rneaInParallel`` on one thread where available (Pinocchio >= 3.4),
-    a ``pin.rnea`` loop (reusing ``data``) otherwise.
+    Pinocchio's ``rneaInParallel`` on one thread where this Pinocchio has it (4.1 does)
+    for :data:`POOL_MIN_STATES` states or more, a ``pin.rnea`` loop (reusing ``data``) otherwise.
     """
     n = q.shape[0]
-    if n and hasattr(pin, "rneaInParallel"):
+    if n >= POOL_MIN_STATES and hasattr(pin, "rneaInParallel"):
         out = np.empty((model.nv, n), order="F")  # out.T is (N, nv), C-ordered
         pool = pin.ModelPool(model, 1)
         # (N, nq) C-ordered arrays are (nq, N) Fortran-ordered ones once transposed: no copy.

@@ -119,7 +119,7 @@ class PaperActuation(Actuation):
 
     def heading_matrix(self, frame: HeadingFrame) -> NDArray[np.float64] | None:
         """T(phi) E(q): the wheel forces along the heading are (1/r, 0) in the heading frame, for every phi."""
-        if (frame.x, frame.y) != (0, 1):
+        if (frame.x, frame.y, frame.heading) != (0, 1, 2):
             return None
         return self.matrices(np.zeros((1, self.nv)))[0]  # E at phi = 0, where T is the identity
 

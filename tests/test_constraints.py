@@ -27,6 +27,7 @@ from constraints import (
     reduced_forward_dynamics,
     solve_constrained,
 )
+from constraints.inverse_dynamics import POOL_MIN_STATES
 
 TOL = 1e-12
 AGREE_RTOL = 1e-12  # geometric and Jacobian rows, relative to the largest magnitude compared
@@ -358,7 +359,7 @@ def test_geometric_rows_refuse_what_they_cannot_describe():
 def test_batched_rnea_is_the_rnea_loop(rng, monkeypatch):
     model = cart()
     data = model.createData()
-    q, v, a = random_state(model, rng, 30)
+    q, v, a = random_state(model, rng, 2 * POOL_MIN_STATES)
     loop = np.array([pin.rnea(model, data, *state) for state in zip(q, v, a)])
     np.testing.assert_allclose(batched_rnea(model, q, v, a), loop, atol=TOL, rtol=0)
     monkeypatch.delattr(pin, "rneaInParallel")  # an older Pinocchio: the loop
