@@ -12,7 +12,7 @@ theta_dot, the contact point C = centre - r z has, in the heading frame,
 
 and world x, world y of v_C = R(phi) of that: A(q) = W(phi) A_h T(phi) with a
 constant A_h. These are the same rows as :class:`RollingWheelConstraint`
-derives from the wheel Jacobians (the general path), built without Pinocchio.
+derives from the wheel Jacobians (the general path), with no per-state Pinocchio call.
 """
 
 from __future__ import annotations
