@@ -25,7 +25,7 @@ from numpy.typing import NDArray
 
 from mobman.errors import MobmanError
 from mobman.robot import Robot
-from mobman.wheel_detection import parse_urdf
+from mobman.urdf_tree import parse_tree
 
 CONTACT_TOL = 1e-3
 """[m] a collision shape whose lowest point is this close to the ground touches it."""
@@ -104,8 +104,8 @@ def contact_geometry(robot: Robot) -> ContactGeometry:
         names.append(wheel.joint)
         points.append(centre - np.array([0.0, 0.0, wheel.radius]))
     ground = float(np.mean([p[2] for p in points]))
-    urdf = parse_urdf(robot.urdf, robot.source)
-    for link in urdf.robot.links:
+    tree = parse_tree(robot.urdf, robot.source)
+    for link in tree.links:
         if not model.existFrame(link.name, pin.FrameType.BODY):
             continue
         frame = model.frames[model.getFrameId(link.name, pin.FrameType.BODY)]
@@ -113,12 +113,10 @@ def contact_geometry(robot: Robot) -> ContactGeometry:
             continue
         lowest = None
         for geom in link.collisions:
-            g = geom.geometry
-            if g is None or (g.sphere is None and g.cylinder is None):
+            if geom.kind not in ("sphere", "cylinder") or geom.radius is None:
                 continue
-            local = pin.SE3(np.eye(4) if geom.origin is None else np.asarray(geom.origin, dtype=float))
-            kind, size = ("sphere", (g.sphere.radius, 0.0)) if g.sphere is not None else (
-                "cylinder", (g.cylinder.radius, g.cylinder.length))  # fmt: skip
+            local = pin.SE3(np.asarray(geom.origin, dtype=float))
+            kind, size = geom.kind, (geom.radius, geom.length or 0.0)
             point = _lowest_point(kind, (float(size[0]), float(size[1])), data.oMf[model.getFrameId(link.name)] * local)
             if abs(point[2] - ground) <= CONTACT_TOL and (lowest is None or point[2] < lowest[2]):
                 lowest = point
