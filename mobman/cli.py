@@ -183,7 +183,8 @@ def _axes_option(name: str, values: list[float], n: int) -> list[float]:
     from mobman.errors import TrajectoryError
 
     if len(values) not in (1, n):
-        raise TrajectoryError(f"--{name} gives {len(values)} values for {n} axes: give one value or {n}")
+        axes = "1 axis: give one value" if n == 1 else f"{n} axes: give one value for all or one per axis"
+        raise TrajectoryError(f"--{name} gives {len(values)} values for {axes}")
     return values
 
 

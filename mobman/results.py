@@ -343,6 +343,8 @@ def read_result(path: Path, robot: Any = None, required: tuple[str, ...] = ()) -
     The time and coordinate columns must be there, plus ``required``.
     """
     path = Path(path)
+    if not path.is_file():
+        read_csv(path)  # the error says why it cannot be read
     doc = read_sidecar(path)
     if robot is None:
         if doc is None:

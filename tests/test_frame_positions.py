@@ -35,7 +35,7 @@ def test_frames_match_pinocchio(source, rng):
         for frame in (robot.end_effector, robot.wheels[1].joint):
             np.testing.assert_allclose(frame_positions(model, frame, q), _reference(model, frame, q), atol=TOL, rtol=0)
     q = _configurations(robot.reduced_model, rng)
-    expected = _reference(robot.reduced_model, robot.end_effector, q)[:, :2]
+    expected = _reference(robot.reduced_model, robot.end_effector, q)
     np.testing.assert_allclose(end_effector_positions(robot, q), expected, atol=TOL, rtol=0)
 
 

@@ -59,7 +59,7 @@ def test_duration_option(tmp_path):
         (["--jmax", "1", "--amax", "1", "--vmax", "nan"], "must be finite"),
         (["--jmax", "1", "--amax", "1", "--vmax", "1", "--v0", "3"], "v0=3 is outside the limit vmax=1"),
         (["--jmax", "1", "--amax", "1", "--vmax", "1", "--duration", "1"], "shorter than the minimum"),
-        (["--jmax", "1", "2", "3", "--amax", "1", "--vmax", "1"], "jmax has 3 axes, expected 1"),
+        (["--jmax", "1", "2", "3", "--amax", "1", "--vmax", "1"], "--jmax gives 3 values for 1 axis: give one value"),
     ],
 )
 def test_bad_input_is_one_line_and_exit_2(args, message, tmp_path):

@@ -77,6 +77,7 @@ def test_view_integrates_wheel_rates_when_angles_are_missing(paper_dir, tmp_path
     text = "\n".join(",".join(row.split(",")[i] for i in keep) for row in lines) + "\n"
     src = tmp_path / "no_angles.csv"
     src.write_text(text)
+    (tmp_path / "no_angles.json").write_text((paper_dir / "poly7.json").read_text())
     assert main(["view", str(src), "--out", str(tmp_path / "v.html")]) == 0
 
 
@@ -91,21 +92,24 @@ def test_view_integrates_wheel_rates_when_angles_are_missing(paper_dir, tmp_path
         ("", "is empty"),
     ],
 )
-def test_view_bad_files_fail_cleanly(tmp_path, content, message):
+def test_view_bad_files_fail_cleanly(tmp_path, content, message, capsys):
     src = tmp_path / "bad.csv"
     src.write_text(content)
     out = tmp_path / "out.html"
-    proc = subprocess.run(
-        [sys.executable, "-m", "mobman", "view", str(src), "--out", str(out)], capture_output=True, text=True
-    )
-    assert proc.returncode == 2
-    assert message in proc.stderr and proc.stderr.count("\n") == 1, proc.stderr
+    assert main(["view", str(src), "--out", str(out), "--robot", "paper"]) == 2
+    err = capsys.readouterr().err
+    assert message in err and err.count("\n") == 1, err
     assert not out.exists()
 
 
-def test_view_missing_file(tmp_path, capsys):
+def test_view_missing_file_and_missing_sidecar(tmp_path, paper_dir, capsys):
     assert main(["view", str(tmp_path / "nope.csv"), "--out", str(tmp_path / "o.html")]) == 2
-    assert "cannot read" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "cannot read" in err and "it does not exist" in err
+    (tmp_path / "copy.csv").write_text((paper_dir / "poly7.csv").read_text())
+    assert main(["view", str(tmp_path / "copy.csv"), "--out", str(tmp_path / "o.html")]) == 2
+    assert "has no sidecar copy.json naming its robot; give the robot with --robot" in capsys.readouterr().err
+    assert main(["view", str(tmp_path / "copy.csv"), "--out", str(tmp_path / "o.html"), "--robot", "paper"]) == 0
 
 
 def _meshcat_servers() -> int:
