@@ -21,6 +21,11 @@ slip_tolerance = 1e-9            # [m/s]
 [outputs]
 figures = true                   # PNG and SVG figures
 animation = true                 # animation.html
+[payload]                        # optional: a rigid body carried by a link (mobman.payload)
+mass = 2.0                       # [kg]
+link = "arm_tool_link"           # default: the robot's end-effector frame
+com = [0.0, 0.0, 0.05]           # centre of mass in that link's frame [m]
+inertia = [1e-3, 1e-3, 1e-3]     # about the com [kg m^2]: ixx, iyy, izz or ixx, ixy, ixz, iyy, iyz, izz
 ```
 
 A unicycle may give ``heading`` coefficients instead of ``turn_rate``.
@@ -42,7 +47,7 @@ from __future__ import annotations
 import difflib
 import math
 import sys
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -52,6 +57,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from mobman.errors import MobmanError
 from mobman.motion import Motion, sample_motion, time_grid
+from mobman.payload import Payload, attach_payload
 from mobman.results import read_csv
 from mobman.robot import Robot, load_robot
 from mobman.trajectories import (
@@ -78,7 +84,8 @@ class ScenarioError(MobmanError, ValueError):
     """A scenario file cannot be used; the message names the key and the value."""
 
 
-TOP_KEYS = {"robot", "wheels", "time", "platform", "joints", "check", "outputs"}
+TOP_KEYS = {"robot", "wheels", "time", "platform", "joints", "check", "outputs", "payload"}
+PAYLOAD_KEYS = {"mass", "link", "com", "inertia"}
 OUTPUT_KEYS = {"figures", "animation"}
 TIME_KEYS = {"duration", "dt"}
 PLATFORM_KEYS = {
@@ -145,6 +152,7 @@ class Scenario:
     source: str
     figures: bool = True
     animation: bool = True
+    payload: Payload | None = None
 
     def motion(self) -> Motion:
         return sample_motion(self.platform, _JointSet(self.joints), self.t)
@@ -255,17 +263,64 @@ def _joint(name: str, spec: dict[str, Any], duration: float, base: Path = Path("
     return {"poly7": poly7, "poly5": poly5, "poly3": poly3}[kind](t0, tf, bounds[0], bounds[1])
 
 
+def _payload(spec: dict[str, Any]) -> Payload:
+    _check_keys(spec, PAYLOAD_KEYS, "payload.")
+    if "mass" not in spec:
+        raise ScenarioError("payload.mass is missing")
+    mass = _number(spec["mass"], "payload.mass")
+    if mass < 0:
+        raise ScenarioError(f"payload.mass must be zero or positive, got {mass!r}")
+    link = spec.get("link")
+    if link is not None and not isinstance(link, str):
+        raise ScenarioError(f"payload.link must be a frame name, got {link!r}")
+    com = _numbers(spec.get("com", [0.0, 0.0, 0.0]), "payload.com")
+    if len(com) != 3:
+        raise ScenarioError(f"payload.com must be [x, y, z] [m], got {com}")
+    inertia = _numbers(spec.get("inertia", [0.0, 0.0, 0.0]), "payload.inertia")
+    if len(inertia) not in (3, 6):
+        raise ScenarioError(f"payload.inertia must be [ixx, iyy, izz] or [ixx, ixy, ixz, iyy, iyz, izz], got {inertia}")
+    if len(inertia) == 3:
+        inertia = [inertia[0], 0.0, 0.0, inertia[1], 0.0, inertia[2]]
+    return Payload(mass, link, (com[0], com[1], com[2]), tuple(inertia))  # type: ignore[arg-type]
+
+
 def load_scenario(path: str | Path) -> Scenario:
     """Parse and check a scenario file; every problem is a :class:`ScenarioError` (or another MobmanError)."""
     path = Path(path)
+    return scenario_from_data(read_toml(path), path.parent, str(path))
+
+
+def read_toml(path: Path) -> dict[str, Any]:
+    """The tables of a TOML file, or a :class:`ScenarioError` naming the file."""
     try:
         raw = path.read_bytes()
     except OSError as exc:
         raise ScenarioError(f"cannot read scenario {path}: {exc.strerror or exc}") from exc
     try:
-        data = tomllib.loads(raw.decode("utf-8"))
+        return tomllib.loads(raw.decode("utf-8"))
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
         raise ScenarioError(f"{path} is not valid TOML: {exc}") from exc
+
+
+RobotLoader = Callable[[str | Path | None, "tuple[str, ...] | None"], Robot]
+
+
+def _load_robot(source: str | Path | None, wheels: tuple[str, ...] | None) -> Robot:
+    return load_robot(source, wheels=wheels)
+
+
+def scenario_from_data(
+    data: dict[str, Any], base: Path, source: str, robot_loader: RobotLoader = _load_robot
+) -> Scenario:
+    """Check a scenario given as tables (as :func:`load_scenario` reads them) and build it.
+
+    Args:
+        data: the scenario's tables.
+        base: the folder that relative paths (URDF, CSV files) are taken from.
+        source: where the data came from (for messages).
+        robot_loader: ``(None for the paper's robot | name | URDF path, wheels) -> Robot``; a sweep
+            passes a cached one.
+    """
     _check_keys(data, TOP_KEYS, "")
     robot_name = data.get("robot", "paper")
     if not isinstance(robot_name, str):
@@ -274,10 +329,14 @@ def load_scenario(path: str | Path) -> Scenario:
     if wheels is not None and (not isinstance(wheels, list) or not all(isinstance(w, str) for w in wheels)):
         raise ScenarioError(f"wheels must be a list of two joint names, got {wheels!r}")
     if robot_name == "paper":
-        robot = load_robot()
+        robot = robot_loader(None, None)
     else:
-        candidate = (path.parent / robot_name) if robot_name.endswith(".urdf") else robot_name
-        robot = load_robot(candidate, wheels=wheels)
+        candidate = (base / robot_name) if robot_name.endswith(".urdf") else robot_name
+        robot = robot_loader(candidate, None if wheels is None else tuple(wheels))
+    payload = None
+    if "payload" in data:
+        payload = _payload(_table(data["payload"], "payload"))
+        robot = attach_payload(robot, payload)
     time_spec = _table(data.get("time", {}), "time")
     _check_keys(time_spec, TIME_KEYS, "time.")
     if "duration" not in time_spec:
@@ -292,9 +351,7 @@ def load_scenario(path: str | Path) -> Scenario:
             hint = _hint(name, robot.arm_joints)
             raise ScenarioError(f"joints.{name}: {robot.name} has no actuated joint {name!r}{hint}")
     joints = tuple(
-        _joint(name, _table(joint_specs[name], f"joints.{name}"), duration, path.parent)
-        if name in joint_specs
-        else _Hold(0.0)
+        _joint(name, _table(joint_specs[name], f"joints.{name}"), duration, base) if name in joint_specs else _Hold(0.0)
         for name in robot.arm_joints
     )
     check = _table(data.get("check", {}), "check")
@@ -308,4 +365,4 @@ def load_scenario(path: str | Path) -> Scenario:
         if not isinstance(value, bool):
             raise ScenarioError(f"outputs.{key} must be true or false, got {value!r}")
         flags[key] = value
-    return Scenario(robot, t, platform, joints, tolerance, str(path), flags["figures"], flags["animation"])
+    return Scenario(robot, t, platform, joints, tolerance, source, flags["figures"], flags["animation"], payload)

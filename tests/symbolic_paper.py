@@ -16,11 +16,13 @@ from mobman.parameters import PAPER
 
 
 @cache
-def derive() -> dict[str, object]:
+def derive(payload_mass: float = 0.0) -> dict[str, object]:
+    """Lambdified M, V, E, A and T; ``payload_mass`` [kg] adds a point mass at the end of link 2 (l_2 from joint 2)."""
     x, y, phi, t1, t2 = q = sp.symbols("x y phi theta1 theta2")
     qd = sp.symbols("xd yd phid theta1d theta2d")
     p = PAPER
-    l_g, l1, l11, l22 = (sp.nsimplify(v) for v in (p.l_G, p.l_1, p.l_11, p.l_22))
+    l_g, l1, l2, l11, l22 = (sp.nsimplify(v) for v in (p.l_G, p.l_1, p.l_2, p.l_11, p.l_22))
+    m_p = sp.nsimplify(payload_mass)
     r, b = sp.nsimplify(p.r), sp.nsimplify(p.b)
     m0, m1, m2 = (sp.nsimplify(v) for v in (p.m_0, p.m_1, p.m_2))
     j0, j1, j2 = (sp.nsimplify(v) for v in (p.J_0, p.J_1, p.J_2))
@@ -32,6 +34,7 @@ def derive() -> dict[str, object]:
     g = f - l_g * e(phi)
     a_ = f + l11 * e(phi + t1)
     b_ = f + l1 * e(phi + t1) + l22 * e(phi + t1 + t2)
+    tip = f + l1 * e(phi + t1) + l2 * e(phi + t1 + t2)  # the end of link 2, where a payload sits
     qv = sp.Matrix(q)
     qdv = sp.Matrix(qd)
 
@@ -45,7 +48,8 @@ def derive() -> dict[str, object]:
         + j1 * (qd[2] + qd[3]) ** 2 / 2
         + m2 * vel(b_).dot(vel(b_)) / 2
         + j2 * (qd[2] + qd[3] + qd[4]) ** 2 / 2
-    )  # Eq. (12); no potential energy in the horizontal plane
+        + m_p * vel(tip).dot(vel(tip)) / 2
+    )  # Eq. (12) (+ the payload's point mass); no potential energy in the horizontal plane
     mass = sp.hessian(kinetic, qdv)
     grad_qd = sp.Matrix([sp.diff(kinetic, v) for v in qd])
     velocity_terms = grad_qd.jacobian(qv) * qdv - sp.Matrix([sp.diff(kinetic, c) for c in q])
