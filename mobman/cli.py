@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 import warnings
 from collections.abc import Sequence
@@ -47,6 +48,16 @@ def _finite_float(text: str) -> float:
         raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
     if not np.isfinite(value):
         raise argparse.ArgumentTypeError(f"must be finite, got {text}")
+    return value
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be at least 1, got {text}")
     return value
 
 
@@ -177,6 +188,37 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    """``mobman sweep``: a thin shell over mobman.sweep (imported here: pyarrow and dask only when sweeping)."""
+    from mobman.sweep import SweepOptions, run_sweep
+    from mobman.sweep_report import write_sweep
+    from mobman.sweep_spec import SweepError, load_sweep
+
+    sweep = load_sweep(args.sweep)
+    bad = [k for k in args.keep if not 0 <= k < len(sweep.cases)]
+    if bad:
+        raise SweepError(f"--keep {bad[0]}: the sweep has cases 0 to {len(sweep.cases) - 1}")
+    scheduler = args.scheduler or os.environ.get("DASK_SCHEDULER_ADDRESS") or None
+    options = SweepOptions(
+        workers=args.workers, scheduler=scheduler, chunk_size=args.chunk_size, resume=args.resume,
+        progress=True if args.progress else None,
+    )  # fmt: skip
+    try:
+        run = run_sweep(sweep, args.out, options)
+    except KeyboardInterrupt:
+        print(f"mobman sweep: interrupted; finished chunks are kept in {args.out}/: rerun with --resume",
+              file=sys.stderr)  # fmt: skip
+        return 130
+    paths = write_sweep(run, args.out, csv=args.csv, figures=not args.no_figures, keep=args.keep)
+    ok = sum(run.table.column("ok").to_pylist())
+    where = f"Dask scheduler {scheduler}" if scheduler else f"{run.workers} local worker(s)"
+    rate = run.computed / run.wall if run.wall > 0 else float("inf")
+    print(f"mobman sweep: {len(sweep.cases)} cases, computed {run.computed} ({run.reused} from an earlier run) "
+          f"in {run.chunks} chunks on {where}, {run.wall:.1f} s ({rate:.1f} cases/s)")  # fmt: skip
+    print(f"feasible {ok} of {len(sweep.cases)}; wrote {len(paths)} files to {args.out}/ (summary.txt, sweep.parquet)")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="mobman",
@@ -228,6 +270,20 @@ def build_parser() -> argparse.ArgumentParser:
     view.add_argument("result", help="a result CSV written by mobman (t, x_F, y_F, phi, theta_1, theta_2, ...)")
     view.add_argument("--out", required=True, help="the HTML file to write")
     view.set_defaults(func=_cmd_view)
+    sweep = sub.add_parser("sweep", help="run many scenarios (a sweep file, TOML) into one table")
+    sweep.add_argument("sweep", help="the sweep file: base scenario, mode, [vary] key paths")
+    sweep.add_argument("--out", required=True, help="output directory (sweep.parquet, summary.txt, figures)")
+    sweep.add_argument("--workers", type=_positive_int, default=os.cpu_count() or 1,
+                       help="local worker processes (default: one per CPU)")  # fmt: skip
+    sweep.add_argument("--scheduler", help="run on this Dask scheduler, tcp://HOST:PORT (or DASK_SCHEDULER_ADDRESS)")
+    sweep.add_argument("--resume", action="store_true", help="keep the rows of an interrupted run in --out")
+    sweep.add_argument("--csv", action="store_true", help="also write sweep.csv")
+    sweep.add_argument("--keep", type=int, nargs="+", default=[], metavar="CASE_ID",
+                       help="write cases/CASE_ID/result.csv of these cases")  # fmt: skip
+    sweep.add_argument("--chunk-size", type=_positive_int, help="cases per task (default: about 8 tasks per worker)")
+    sweep.add_argument("--no-figures", action="store_true", help="skip the figures")
+    sweep.add_argument("--progress", action="store_true", help="show the progress bar even when not on a terminal")
+    sweep.set_defaults(func=_cmd_sweep)
     return parser
 
 

@@ -1,0 +1,287 @@
+"""Design sweeps: many scenarios in chunks on local worker processes or a Dask cluster, one table of rows.
+
+The flow: :func:`mobman.sweep_spec.load_sweep` resolves the cases; every
+case is validated like a scenario before anything runs (:func:`validate`);
+the cases not yet computed are cut into chunks, each chunk is one task
+(:func:`mobman.sweep_cases.run_chunk`) for a local process pool (``workers``)
+or an existing Dask scheduler (``scheduler``); only the submission differs.
+Each finished chunk's rows are written at once into a staging folder inside
+the output directory, so an interrupted sweep resumes (``resume=True``) with
+only the missing cases; the table is assembled from rows by case key, so it
+is the same whatever the order, chunking or executor.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import ctypes
+import hashlib
+import json
+import math
+import multiprocessing
+import os
+import shutil
+import signal
+import sys
+import time
+from collections.abc import Iterable, Iterator, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import pyarrow as pa
+import pyarrow.parquet as pq
+
+from mobman.errors import RobotError
+from mobman.results import write_files
+from mobman.scenario import ScenarioError
+from mobman.sweep_cases import CHECKS, METRICS, Check, Chunk, ChunkResult, Metric, Task, Value, build_case, run_chunk
+from mobman.sweep_spec import Sweep, SweepError
+
+STAGING = ".sweep-parts"
+TABLE = "sweep.parquet"
+ROW_COLUMNS_KEY = b"mobman.row_columns"
+FIXED_COLUMNS = ("ok", "status", "error", "duration")
+CHUNKS_PER_WORKER = 8  # enough chunks to balance the load, few enough to keep each task long
+
+
+@dataclass(frozen=True)
+class SweepOptions:
+    """How a sweep runs.
+
+    Attributes:
+        workers: local worker processes (1: in this process); ignored with a scheduler.
+        scheduler: address of a Dask scheduler (``tcp://HOST:PORT``) to run the chunks on.
+        chunk_size: cases per task; None: about 8 tasks per worker.
+        resume: keep the rows of an earlier, interrupted run in the same directory.
+        progress: show a progress bar; None: only on a terminal.
+        metrics, checks: the per-case functions (:mod:`mobman.sweep_cases`).
+    """
+
+    workers: int = 1
+    scheduler: str | None = None
+    chunk_size: int | None = None
+    resume: bool = False
+    progress: bool | None = None
+    metrics: tuple[Metric, ...] = field(default_factory=lambda: tuple(METRICS))
+    checks: tuple[Check, ...] = field(default_factory=lambda: tuple(CHECKS))
+
+
+@dataclass(frozen=True)
+class SweepRun:
+    """A finished sweep: its table and what this run did.
+
+    Attributes:
+        sweep: the resolved sweep.
+        table: one row per case (see :func:`sweep_table`).
+        computed: cases computed by this run; reused: rows taken from an earlier run.
+        chunks: tasks submitted; workers: processes or Dask threads that ran them.
+        wall: wall-clock time of the computation [s]; busy: time the workers spent in chunks [s].
+    """
+
+    sweep: Sweep
+    table: pa.Table
+    computed: int
+    reused: int
+    chunks: int
+    workers: int
+    wall: float
+    busy: float
+
+
+def validate(sweep: Sweep) -> None:
+    """Build every case's scenario; a bad one is a :class:`SweepError` naming the case and the key.
+
+    Errors of the dynamics itself (a limit that cannot be met, singular kinematics) are left to the
+    run: they become rows with their error.
+    """
+    for case in sweep.cases:
+        try:
+            build_case(case.data, sweep.base, f"{sweep.source} {case.label(sweep.keys)}")
+        except (ScenarioError, RobotError) as exc:
+            raise SweepError(f"{sweep.source}: {case.label(sweep.keys)}: {exc}") from None
+        except Exception:  # noqa: BLE001 - judged when the case runs, where it becomes an error row
+            pass
+
+
+def _worker_init() -> None:
+    """Local workers die with the sweep (even when it is killed) and leave Ctrl-C to it."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if sys.platform.startswith("linux"):
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
+        if os.getppid() == 1:  # the parent died before prctl
+            os._exit(1)
+
+
+@contextlib.contextmanager
+def _local(chunks: Sequence[Chunk], workers: int) -> Iterator[Iterable[ChunkResult]]:
+    if workers <= 1 or len(chunks) <= 1:
+        yield map(run_chunk, chunks)
+        return
+    method = "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn"
+    pool = multiprocessing.get_context(method).Pool(min(workers, len(chunks)), initializer=_worker_init)
+    try:
+        yield pool.imap_unordered(run_chunk, chunks)
+        pool.close()
+    finally:
+        pool.terminate()
+        pool.join()
+
+
+@contextlib.contextmanager
+def _dask_client(address: str) -> Iterator[Any]:
+    from distributed import Client
+
+    try:
+        client = Client(address, timeout="20s", set_as_default=False)
+    except (OSError, TimeoutError, ValueError) as exc:
+        raise SweepError(f"cannot reach the Dask scheduler at {address!r}: {exc}") from exc
+    try:
+        yield client
+    finally:
+        client.close()
+
+
+def _dask(client: Any, chunks: Sequence[Chunk]) -> Iterator[ChunkResult]:
+    from distributed import as_completed
+
+    futures = client.map(run_chunk, chunks, pure=False)
+    try:
+        for future in as_completed(futures):
+            yield future.result()
+    finally:
+        client.cancel(futures)
+
+
+def _chunks(tasks: list[Task], workers: int, size: int | None, options: SweepOptions) -> list[Chunk]:
+    if size is None:
+        size = max(1, math.ceil(len(tasks) / (CHUNKS_PER_WORKER * max(1, workers))))
+    return [Chunk(tuple(tasks[i : i + size]), options.metrics, options.checks) for i in range(0, len(tasks), size)]
+
+
+def _part_name(rows: Sequence[dict[str, Value]]) -> str:
+    digest = hashlib.sha256("".join(str(r["key"]) for r in rows).encode()).hexdigest()[:16]
+    return f"part-{digest}.json"
+
+
+def _done_rows(out: Path) -> dict[str, dict[str, Value]]:
+    """Rows of an earlier run in ``out``: the staging folder's parts and a finished table."""
+    done: dict[str, dict[str, Value]] = {}
+    table_path = out / TABLE
+    if table_path.exists():
+        try:
+            table = pq.read_table(table_path)
+            names = json.loads((table.schema.metadata or {}).get(ROW_COLUMNS_KEY, b"[]"))
+        except (OSError, pa.ArrowException, ValueError) as exc:
+            raise SweepError(f"cannot resume from {table_path}: {exc}") from exc
+        for row in table.select(names).to_pylist():
+            done[str(row["key"])] = {k: v for k, v in row.items() if v is not None or k == "error"}
+    for part in sorted((out / STAGING).glob("part-*.json")):
+        try:
+            rows = json.loads(part.read_text(encoding="utf-8"))
+        except (OSError, ValueError):
+            continue  # a part being written when the run died: its cases are computed again
+        for row in rows:
+            done[str(row["key"])] = row
+    return done
+
+
+def run_sweep(sweep: Sweep, out: str | Path, options: SweepOptions | None = None) -> SweepRun:
+    """Validate, then compute every case not already done; rows of finished chunks are kept in ``out``.
+
+    Worker processes and the Dask client are closed on every exit path (an error, Ctrl-C); local
+    workers also die if this process is killed.
+    """
+    options = options or SweepOptions()
+    out = Path(out)
+    validate(sweep)
+    if options.resume:
+        done = _done_rows(out)
+    else:
+        shutil.rmtree(out / STAGING, ignore_errors=True)
+        done = {}
+    wanted = {case.key for case in sweep.cases}
+    reused = len(wanted & set(done))
+    tasks, seen = [], set(done)
+    for case in sweep.cases:
+        if case.key not in seen:
+            seen.add(case.key)
+            tasks.append(Task(case.key, case.data, sweep.base, f"{sweep.source} {case.label(sweep.keys)}"))
+    start = time.perf_counter()
+    busy, n_chunks, workers = 0.0, 0, 0
+    with contextlib.ExitStack() as stack:
+        if options.scheduler:
+            client = stack.enter_context(_dask_client(options.scheduler))
+            workers = max(1, sum(client.nthreads().values()))
+            chunks = _chunks(tasks, workers, options.chunk_size, options)
+            results: Iterable[ChunkResult] = _dask(client, chunks)
+        else:
+            workers = max(1, options.workers)
+            chunks = _chunks(tasks, workers, options.chunk_size, options)
+            results = stack.enter_context(_local(chunks, workers))
+        n_chunks = len(chunks)
+        bar = stack.enter_context(_progress(len(tasks), options.progress))
+        for result in results:
+            write_files({out / STAGING / _part_name(result.rows): json.dumps(list(result.rows))})
+            for row in result.rows:
+                done[str(row["key"])] = row
+            busy += result.seconds
+            bar.update(len(result.rows))
+    wall = time.perf_counter() - start
+    table = sweep_table(sweep, done)
+    return SweepRun(sweep, table, len(tasks), reused, n_chunks, workers, wall, busy)
+
+
+@contextlib.contextmanager
+def _progress(total: int, show: bool | None) -> Iterator[Any]:
+    from tqdm import tqdm
+
+    enabled = sys.stderr.isatty() if show is None else show
+    bar = tqdm(total=total, unit="case", disable=not enabled, file=sys.stderr, smoothing=0.1, dynamic_ncols=True)
+    try:
+        yield bar
+    finally:
+        bar.close()
+
+
+def _column(values: list[Any]) -> list[Any]:
+    """Varied values as one Parquet type: bool, int, float or str as they are; anything else as JSON text."""
+    if all(isinstance(v, bool) for v in values):
+        return values
+    if all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in values):
+        return values if all(isinstance(v, int) for v in values) else [float(v) for v in values]
+    if all(isinstance(v, str) for v in values):
+        return values
+    return [json.dumps(v, sort_keys=True) for v in values]
+
+
+def sweep_table(sweep: Sweep, rows: dict[str, dict[str, Value]]) -> pa.Table:
+    """One row per case, in case order.
+
+    Columns: ``case`` (the id), ``key`` (hash of the resolved scenario), the varied keys (named by their
+    key paths; tables as JSON text), ``ok``, ``status``, ``error``, ``duration`` [s], then the metrics'
+    columns in the order they first appear (null where a case has none: failed cases).
+    """
+    missing = [case.index for case in sweep.cases if case.key not in rows]
+    if missing:
+        raise SweepError(f"the sweep lacks rows for cases {missing[:5]}")
+    ordered = [rows[case.key] for case in sweep.cases]
+    names = list(FIXED_COLUMNS)
+    for row in ordered:
+        names.extend(k for k in row if k not in names and k != "key")
+    columns: dict[str, list[Any]] = {
+        "case": [case.index for case in sweep.cases],
+        "key": [case.key for case in sweep.cases],
+    }
+    for i, key in enumerate(sweep.keys):
+        columns[key] = _column([case.values[i] for case in sweep.cases])
+    for name in names:
+        columns[name] = [row.get(name) for row in ordered]
+    table = pa.table({name: pa.array(values) for name, values in columns.items()})
+    return table.replace_schema_metadata({ROW_COLUMNS_KEY: json.dumps(["key", *names]).encode()})
+
+
+def clear_staging(out: str | Path) -> None:
+    """Remove the staging folder of a finished sweep (its rows are in the table now)."""
+    shutil.rmtree(Path(out) / STAGING, ignore_errors=True)
