@@ -56,6 +56,7 @@ class SweepOptions:
         resume: keep the rows of an earlier, interrupted run in the same directory.
         progress: show a progress bar; None: only on a terminal.
         metrics, checks: the per-case functions (:mod:`mobman.sweep_cases`).
+        connect_timeout: how long to try to reach the scheduler [s].
     """
 
     workers: int = 1
@@ -65,6 +66,7 @@ class SweepOptions:
     progress: bool | None = None
     metrics: tuple[Metric, ...] = field(default_factory=lambda: tuple(METRICS))
     checks: tuple[Check, ...] = field(default_factory=lambda: tuple(CHECKS))
+    connect_timeout: float = 20.0
 
 
 @dataclass(frozen=True)
@@ -130,11 +132,11 @@ def _local(chunks: Sequence[Chunk], workers: int) -> Iterator[Iterable[ChunkResu
 
 
 @contextlib.contextmanager
-def _dask_client(address: str) -> Iterator[Any]:
+def _dask_client(address: str, timeout: float) -> Iterator[Any]:
     from distributed import Client
 
     try:
-        client = Client(address, timeout="20s", set_as_default=False)
+        client = Client(address, timeout=f"{timeout}s", set_as_default=False)
     except (OSError, TimeoutError, ValueError) as exc:
         raise SweepError(f"cannot reach the Dask scheduler at {address!r}: {exc}") from exc
     try:
@@ -148,7 +150,7 @@ def _dask(client: Any, chunks: Sequence[Chunk]) -> Iterator[ChunkResult]:
 
     futures = client.map(run_chunk, chunks, pure=False)
     try:
-        for future in as_completed(futures):
+        for future in as_completed(futures, loop=client.loop):
             yield future.result()
     finally:
         client.cancel(futures)
@@ -212,7 +214,7 @@ def run_sweep(sweep: Sweep, out: str | Path, options: SweepOptions | None = None
     busy, n_chunks, workers = 0.0, 0, 0
     with contextlib.ExitStack() as stack:
         if options.scheduler:
-            client = stack.enter_context(_dask_client(options.scheduler))
+            client = stack.enter_context(_dask_client(options.scheduler, options.connect_timeout))
             workers = max(1, sum(client.nthreads().values()))
             chunks = _chunks(tasks, workers, options.chunk_size, options)
             results: Iterable[ChunkResult] = _dask(client, chunks)

@@ -72,3 +72,16 @@ def derive(payload_mass: float = 0.0) -> dict[str, object]:
         "A": sp.lambdify(args, a_mat, "numpy"),
         "T": sp.lambdify(args, kinetic, "numpy"),
     }
+
+
+def symbolic_torques(sym: dict, q: object, q_dot: object, q_ddot: object) -> object:
+    """Eq. (14) solved with the symbolic M, V, E, A at each sample: S^T E tau = S^T (M a + V), A S = 0."""
+    import numpy as np
+    from scipy.linalg import null_space
+
+    out = []
+    for qi, vi, ai in zip(q, q_dot, q_ddot):
+        m, h = np.array(sym["M"](qi, vi), dtype=float), np.array(sym["V"](qi, vi), dtype=float).ravel()
+        e, s = np.array(sym["E"](qi, vi), dtype=float), null_space(np.array(sym["A"](qi, vi), dtype=float))
+        out.append(np.linalg.solve(s.T @ e, s.T @ (m @ ai + h)))
+    return np.array(out)

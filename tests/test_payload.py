@@ -7,13 +7,12 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 import pytest
-from scipy.linalg import null_space
 
 from mobman.dynamics import torques, wheel_torques
 from mobman.errors import MobmanError, RobotError
 from mobman.payload import Payload, attach_payload
 from mobman.scenario import ScenarioError, load_scenario, read_toml, scenario_from_data
-from tests.symbolic_paper import derive
+from tests.symbolic_paper import derive, symbolic_torques
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 MASS = 2.5  # [kg]
@@ -30,13 +29,7 @@ def _paper_case(payload: dict | None) -> dict:
 
 
 def _symbolic_torques(sym: dict, motion) -> np.ndarray:
-    """Eq. (14) solved with the symbolic M, V, E, A: S^T E tau = S^T (M a + V), S spanning the null space of A."""
-    out = []
-    for q, v, a in zip(motion.q, motion.q_dot, motion.q_ddot):
-        m, h = np.array(sym["M"](q, v), dtype=float), np.array(sym["V"](q, v), dtype=float).ravel()
-        e, s = np.array(sym["E"](q, v), dtype=float), null_space(np.array(sym["A"](q, v), dtype=float))
-        out.append(np.linalg.solve(s.T @ e, s.T @ (m @ a + h)))
-    return np.array(out)
+    return symbolic_torques(sym, motion.q, motion.q_dot, motion.q_ddot)
 
 
 def test_payload_at_end_of_link_2_matches_the_lagrangian_with_the_point_mass(robot, rng):
