@@ -78,7 +78,8 @@ class SweepRun:
         table: one row per case (see :func:`sweep_table`).
         computed: cases computed by this run; reused: rows taken from an earlier run.
         chunks: tasks submitted; workers: processes or Dask threads that ran them.
-        wall: wall-clock time of the computation [s]; busy: time the workers spent in chunks [s].
+        wall: wall-clock time of the computation [s]; busy: time the workers spent in chunks [s];
+        cpu: the CPU time they got in them [s] (below ``busy`` when other processes share the cores).
     """
 
     sweep: Sweep
@@ -89,6 +90,7 @@ class SweepRun:
     workers: int
     wall: float
     busy: float
+    cpu: float
 
 
 def validate(sweep: Sweep) -> None:
@@ -133,8 +135,10 @@ def _local(chunks: Sequence[Chunk], workers: int) -> Iterator[Iterable[ChunkResu
 
 @contextlib.contextmanager
 def _dask_client(address: str, timeout: float) -> Iterator[Any]:
-    from distributed import Client
-
+    try:
+        from distributed import Client
+    except ImportError as exc:
+        raise SweepError(f"--scheduler needs dask.distributed ({exc}): pip install 'mobman[sweep]'") from exc
     try:
         client = Client(address, timeout=f"{timeout}s", set_as_default=False)
     except (OSError, TimeoutError, ValueError) as exc:
@@ -211,7 +215,7 @@ def run_sweep(sweep: Sweep, out: str | Path, options: SweepOptions | None = None
             seen.add(case.key)
             tasks.append(Task(case.key, case.data, sweep.base, f"{sweep.source} {case.label(sweep.keys)}"))
     start = time.perf_counter()
-    busy, n_chunks, workers = 0.0, 0, 0
+    busy, cpu, n_chunks, workers = 0.0, 0.0, 0, 0
     with contextlib.ExitStack() as stack:
         if options.scheduler:
             client = stack.enter_context(_dask_client(options.scheduler, options.connect_timeout))
@@ -229,10 +233,11 @@ def run_sweep(sweep: Sweep, out: str | Path, options: SweepOptions | None = None
             for row in result.rows:
                 done[str(row["key"])] = row
             busy += result.seconds
+            cpu += result.cpu_seconds
             bar.update(len(result.rows))
     wall = time.perf_counter() - start
     table = sweep_table(sweep, done)
-    return SweepRun(sweep, table, len(tasks), reused, n_chunks, workers, wall, busy)
+    return SweepRun(sweep, table, len(tasks), reused, n_chunks, workers, wall, busy, cpu)
 
 
 @contextlib.contextmanager

@@ -137,14 +137,15 @@ class Chunk:
 
 @dataclass(frozen=True)
 class ChunkResult:
-    """The rows of a chunk and the time its worker spent on them [s] (for the overhead figure)."""
+    """The rows of a chunk, the wall-clock time its worker spent on them and the CPU time it got [s]."""
 
     rows: tuple[dict[str, Value], ...]
     seconds: float
+    cpu_seconds: float
 
 
 def run_chunk(chunk: Chunk) -> ChunkResult:
     """Every case of a chunk, in order."""
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     rows = tuple(run_case(task, chunk.metrics, chunk.checks) for task in chunk.tasks)
-    return ChunkResult(rows, time.perf_counter() - start)
+    return ChunkResult(rows, time.perf_counter() - start, time.process_time() - cpu)
