@@ -19,6 +19,7 @@ from mobman.cli import main
 from mobman.results import read_csv
 from mobman.scenario import load_scenario
 from mobman.sweep import STAGING, SweepOptions, run_sweep
+from mobman.sweep_report import write_sweep
 from mobman.sweep_spec import SweepError, load_sweep, sweep_from_data
 from tests.symbolic_paper import derive, symbolic_torques
 
@@ -180,17 +181,31 @@ def test_sweep_killed_midway_resumes_to_the_identical_table(tmp_path):
     out = tmp_path / "killed"
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     command = [sys.executable, "-m", "mobman", "sweep", str(sweep_file), "--out", str(out), "--workers", "2"]
-    proc = subprocess.Popen([*command, "--chunk-size", "1", "--no-figures"], env=env, stderr=subprocess.PIPE)
-    try:
-        while len(list((out / STAGING).glob("part-*.json"))) < 2 and proc.poll() is None:
-            time.sleep(0.01)
-        os.kill(proc.pid, signal.SIGKILL)
-    finally:
-        proc.wait(timeout=20)
-    assert proc.returncode == -signal.SIGKILL
-    assert _wait_gone(str(out)) == []  # the worker processes died with it
-    done = sum(len(json.loads(p.read_text())) for p in (out / STAGING).glob("part-*.json"))
-    assert 2 <= done < 24 and not (out / "sweep.parquet").exists()
+
+    def stop(how: signal.Signals, parts: int, *extra: str) -> int:
+        """Run the sweep one case per chunk, send ``how`` once ``parts`` chunks are staged; the rows staged."""
+        proc = subprocess.Popen(
+            [*command, "--chunk-size", "1", "--no-figures", *extra], env=env, stderr=subprocess.PIPE
+        )
+        try:
+            while len(list((out / STAGING).glob("part-*.json"))) < parts and proc.poll() is None:
+                time.sleep(0.01)
+            os.kill(proc.pid, how)
+            _, err = proc.communicate(timeout=30)
+        finally:
+            proc.kill()
+            proc.wait()
+        if how == signal.SIGINT:
+            assert proc.returncode == 130 and b"rerun with --resume" in err
+        else:
+            assert proc.returncode == -signal.SIGKILL
+        assert _wait_gone(str(out)) == []  # no worker process outlives the sweep, even a killed one
+        assert not (out / "sweep.parquet").exists()
+        return sum(len(json.loads(p.read_text())) for p in (out / STAGING).glob("part-*.json"))
+
+    first = stop(signal.SIGINT, 2)  # Ctrl-C
+    done = stop(signal.SIGKILL, first + 2, "--resume")
+    assert 2 <= first < done < 24
     resumed = subprocess.run([*command, "--resume"], env=env, capture_output=True, text=True, timeout=120)
     assert resumed.returncode == 0, resumed.stderr
     assert f"computed {24 - done} ({done} from an earlier run)" in resumed.stdout
@@ -215,3 +230,12 @@ def test_cli_errors_are_one_line(tmp_path, capsys):
     with pytest.raises(SweepError, match="cannot reach the Dask scheduler"):
         run_sweep(load_sweep(good), tmp_path / "o", SweepOptions(scheduler="tcp://127.0.0.1:9", connect_timeout=1.0))
     assert not (tmp_path / "o" / "sweep.parquet").exists()
+
+
+def test_resuming_a_finished_sweep_computes_nothing(tmp_path):
+    sweep = sweep_from_data(_paper_sweep({"payload.mass": [0.0, 1.0]}), EXAMPLES, "twice")
+    first = run_sweep(sweep, tmp_path)
+    write_sweep(first, tmp_path, figures=False)
+    again = run_sweep(sweep, tmp_path, SweepOptions(resume=True))
+    assert (first.computed, again.computed, again.reused) == (2, 0, 2)
+    assert again.table.equals(first.table)
