@@ -6,7 +6,8 @@ where Linux offers it, so that a reader sees the old set or the new one and
 never a mix (elsewhere: two renames, so at worst briefly no set). A reused
 output directory is replaced whole, so no stale figure survives beside a new
 result; only a directory that mobman wrote (it holds the marker file
-:data:`MARKER`) or an empty one is replaced. :func:`write_file` writes one
+:data:`MARKER`) or an empty one is replaced, and whatever else was put into
+it goes with the old set. :func:`write_file` writes one
 file through a temporary file and a rename. Signals are blocked during the
 swap; on any failure or interruption the staging is removed and the old
 output is intact. A staging directory left by a killed run (SIGKILL cannot
@@ -113,7 +114,7 @@ def _remove_stale(parent: Path, name: str) -> None:
 
 
 def _replaceable(out: Path) -> None:
-    """Refuse to replace a directory mobman did not write, or one holding subdirectories."""
+    """Refuse to replace a directory mobman did not write (one without :data:`MARKER` that is not empty)."""
     if not out.exists() and not out.is_symlink():
         return
     if out.is_symlink() or not out.is_dir():
@@ -125,9 +126,6 @@ def _replaceable(out: Path) -> None:
         raise OutputError(
             f"cannot write to {out}: it holds files that mobman did not write; choose a new or empty directory"
         )
-    for entry in entries:
-        if entry.is_dir() and not entry.is_symlink():
-            raise OutputError(f"cannot replace {out}: it holds a directory {entry.name!r} that mobman did not write")
 
 
 def write_directory(out: Path, files: Mapping[str, str | bytes]) -> None:
@@ -138,8 +136,9 @@ def write_directory(out: Path, files: Mapping[str, str | bytes]) -> None:
     """
     out = _check_target(Path(out), "output directory")
     for name in files:
-        if not name or "/" in name or name in (".", "..") or "\0" in name:
-            raise OutputError(f"output file name {name!r} is not a plain file name")
+        parts = name.split("/")
+        if not name or "\0" in name or name.startswith("/") or any(p in ("", ".", "..") for p in parts):
+            raise OutputError(f"output file name {name!r} is not a relative path inside the output directory")
     parent = out.parent
     try:
         parent.mkdir(parents=True, exist_ok=True)
@@ -154,6 +153,7 @@ def write_directory(out: Path, files: Mapping[str, str | bytes]) -> None:
         os.chmod(staging, 0o777 & ~_umask())
         for name, content in {MARKER: "written by mobman; replaced whole by its next run here\n", **files}.items():
             try:
+                (staging / name).parent.mkdir(parents=True, exist_ok=True)
                 _write_bytes(staging / name, content, mode)
             except OSError as exc:
                 raise _fail(out / name, exc) from exc
