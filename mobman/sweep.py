@@ -47,6 +47,8 @@ def staging_dir(out: Path) -> Path:
     """Where the rows of finished chunks of a sweep writing to ``out`` are kept until it ends."""
     out = Path(out).absolute()
     return out.parent / f".{out.name}{STAGING}"
+
+
 TABLE = "sweep.parquet"
 ROW_COLUMNS_KEY = b"mobman.row_columns"
 FIXED_COLUMNS = ("ok", "status", "error", "duration")

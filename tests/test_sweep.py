@@ -18,7 +18,7 @@ import tomllib
 from mobman.cli import main
 from mobman.results import read_csv
 from mobman.scenario import load_scenario
-from mobman.sweep import STAGING, SweepOptions, run_sweep
+from mobman.sweep import SweepOptions, run_sweep, staging_dir
 from mobman.sweep_report import write_sweep
 from mobman.sweep_spec import SweepError, load_sweep, sweep_from_data
 from tests.symbolic_paper import derive, symbolic_torques
@@ -188,7 +188,7 @@ def test_sweep_killed_midway_resumes_to_the_identical_table(tmp_path):
             [*command, "--chunk-size", "1", "--no-figures", *extra], env=env, stderr=subprocess.PIPE
         )
         try:
-            while len(list((out / STAGING).glob("part-*.json"))) < parts and proc.poll() is None:
+            while len(list(staging_dir(out).glob("part-*.json"))) < parts and proc.poll() is None:
                 time.sleep(0.01)
             os.kill(proc.pid, how)
             _, err = proc.communicate(timeout=30)
@@ -201,7 +201,7 @@ def test_sweep_killed_midway_resumes_to_the_identical_table(tmp_path):
             assert proc.returncode == -signal.SIGKILL
         assert _wait_gone(str(out)) == []  # no worker process outlives the sweep, even a killed one
         assert not (out / "sweep.parquet").exists()
-        return sum(len(json.loads(p.read_text())) for p in (out / STAGING).glob("part-*.json"))
+        return sum(len(json.loads(p.read_text())) for p in staging_dir(out).glob("part-*.json"))
 
     first = stop(signal.SIGINT, 2)  # Ctrl-C
     done = stop(signal.SIGKILL, first + 2, "--resume")
@@ -210,7 +210,7 @@ def test_sweep_killed_midway_resumes_to_the_identical_table(tmp_path):
     assert resumed.returncode == 0, resumed.stderr
     assert f"computed {24 - done} ({done} from an earlier run)" in resumed.stdout
     assert pq.read_table(out / "sweep.parquet").equals(reference)
-    assert not (out / STAGING).exists()
+    assert not staging_dir(out).exists()
     for name in ("summary.txt", "pass_fail.png", "peak_effort_vs_payload.mass.png", "peak_effort_vs_platform.png"):
         assert (out / name).stat().st_size > 1000
 
