@@ -238,6 +238,8 @@ def _cmd_plan(args: argparse.Namespace) -> int:
 
 def _cmd_sweep(args: argparse.Namespace) -> int:
     """``mobman sweep``: a thin shell over mobman.sweep (imported here: pyarrow and dask only when sweeping)."""
+    from mobman.errors import MobmanError
+
     try:
         from mobman.sweep import SweepOptions, run_sweep
         from mobman.sweep_report import write_sweep
