@@ -10,6 +10,10 @@ from __future__ import annotations
 
 import html
 
+import numpy as np
+
+from mobman.contact import contact_columns, contact_summary
+from mobman.contact_figures import contact_figure
 from mobman.dynamics import TorqueResult
 from mobman.errors import BudgetError
 from mobman.figures import (
@@ -25,7 +29,7 @@ from mobman.results import layout, result_columns, result_files
 from mobman.robot import Robot
 from mobman.study import SLIP_TOLERANCE, PaperStudy, summary_rows, summary_table
 from mobman.summary import Summary, slip_verdict
-from mobman.viewer import animation_html
+from mobman.viewer import Overlay, animation_html
 
 FIGURES = (
     ("fig2_soft_motion", "Figure 2: soft-motion trajectory of both joints"),
@@ -54,12 +58,23 @@ def check_frames(span: float, max_frames: int | None = None) -> None:
                           "--max-samples, or [outputs] animation = false")  # fmt: skip
 
 
-def result_animation(robot: Robot, result: TorqueResult, max_frames: int | None = None) -> str:
-    """animation.html of a torque result."""
+def contact_overlays(contact) -> list[Overlay]:  # type: ignore[no-untyped-def]
+    """The zero-moment point (a moving red sphere) and the support polygon (a moving green outline)."""
+    if contact is None:
+        return []
+    z = contact.geometry.ground_z + 0.005
+    zmp = np.concatenate([contact.zmp, np.full((len(contact.zmp), 1), z)], axis=1)[:, None, :]
+    poly = contact.polygon_world()
+    poly = np.concatenate([poly, np.full((*poly.shape[:2], 1), z)], axis=2)
+    return [Overlay("zmp", (0.85, 0.1, 0.1), zmp), Overlay("support_polygon", (0.1, 0.6, 0.2), poly)]
+
+
+def result_animation(robot: Robot, result: TorqueResult, max_frames: int | None = None, contact=None) -> str:  # type: ignore[no-untyped-def]
+    """animation.html of a torque result (with the ZMP and support polygon of ``contact`` when given)."""
     m = result.motion
     check_frames(float(m.t[-1] - m.t[0]), max_frames)
     q, _, _ = robot.full_state(m.q, m.q_dot, m.q_ddot, result.wheel_angle, result.wheel_rate, result.wheel_acc)
-    return animation_html(robot, m.t, q)
+    return animation_html(robot, m.t, q, overlays=contact_overlays(contact))
 
 
 def _figures(study: PaperStudy, by_platform: dict[str, PaperStudy], robot: Robot) -> dict[str, bytes]:
@@ -159,12 +174,32 @@ def paper_files(study: PaperStudy, by_platform: dict[str, PaperStudy], robot: Ro
         by_platform: the study on each platform motion (for the side-by-side figures).
         robot: the robot of the study.
     """
+    from mobman.contact.analysis import DEFAULT_MU
+    from mobman.summary import ground_contact
+
     files: dict[str, str | bytes] = {}
+    peak, at = study.results[ANIMATED].max_residual
+    lines = [
+        summary_table(study),
+        "",
+        f"{study.platform} platform motion: {slip_verdict(peak, at, SLIP_TOLERANCE)}",
+        "",
+        f"ground contact (mu={DEFAULT_MU:g}, the paper's robot on its ball casters):",
+    ]
+    contacts = {}
     for name, res in study.results.items():
-        files.update(result_files(name, robot, result_columns(res, layout(robot))))
-    files["summary.txt"] = summary_table(study) + "\n"
+        columns, units = result_columns(res, layout(robot)), {}
+        contact, notes = ground_contact(robot, res, DEFAULT_MU)
+        if contact is not None:
+            more, units = contact_columns(contact)
+            columns.update(more)
+            contacts[name] = contact
+            lines += [f"  {name}: {line}" for line in contact_summary(contact)]
+        lines += [f"  {name}: warning: {note}" for note in notes]
+        files.update(result_files(name, robot, columns, units))
+    files["summary.txt"] = "\n".join(lines) + "\n"
     files.update(_figures(study, by_platform, robot))
-    files["animation.html"] = result_animation(robot, study.results[ANIMATED])
+    files["animation.html"] = result_animation(robot, study.results[ANIMATED], contact=contacts.get(ANIMATED))
     files["index.html"] = index_html(study, by_platform)
     return files
 
@@ -175,16 +210,21 @@ SCENARIO_FIGURES = (
     ("utilisation", "Each actuator's |effort| and |speed| as a percentage of its URDF limit"),
     ("platform_path", "Paths of F, G and the end effector"),
     ("constraint_residual", "No-slip residual A(q) q_dot of Eq. (11)"),
+    ("ground_contact", "Ground contact: ZMP inside the support polygon, tip-over margin, friction usage, loads"),
 )
 
 
 def scenario_files(scenario, result: TorqueResult, summary: Summary) -> dict[str, str | bytes]:  # type: ignore[no-untyped-def]
     """What ``mobman torques`` writes: result.csv + .json, summary.txt, figures, animation.html, index.html."""
     robot = scenario.robot
-    files: dict[str, str | bytes] = {**result_files("result", robot, result_columns(result, layout(robot)))}
+    columns, units = result_columns(result, layout(robot)), {}
+    if summary.contact is not None:
+        more, units = contact_columns(summary.contact)
+        columns.update(more)
+    files: dict[str, str | bytes] = {**result_files("result", robot, columns, units)}
     files["summary.txt"] = summary.text
     if scenario.animation:
-        files["animation.html"] = result_animation(robot, result)
+        files["animation.html"] = result_animation(robot, result, contact=summary.contact)
     if scenario.figures:
         cols = layout(robot)
         kinds = ("wheel", "wheel", *cols.kinds)
@@ -202,6 +242,8 @@ def scenario_files(scenario, result: TorqueResult, summary: Summary) -> dict[str
             "platform_path": platform_path_figure({"scenario": result}, robot.reference_offset),
             "constraint_residual": residual_figure({"scenario": result}),
         }
+        if summary.contact is not None:
+            figs["ground_contact"] = contact_figure(summary.contact, f"{robot.name}: ground contact")
         for name, fig in figs.items():
             for fmt, content in figure_files(fig).items():
                 files[f"{name}.{fmt}"] = content

@@ -55,6 +55,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from mobman.contact.analysis import DEFAULT_MU, parse_ground
 from mobman.errors import MobmanError, ScenarioError, TrajectoryError, shown
 from mobman.motion import MAX_SAMPLES, Hold, JointMotions, Motion, sample_motion, time_grid
 from mobman.payload import Payload, attach_payload
@@ -80,7 +81,8 @@ else:  # pragma: no cover - Python 3.10
     import tomli as tomllib
 
 
-TOP_KEYS = {"robot", "wheels", "time", "platform", "joints", "check", "outputs", "payload"}
+TOP_KEYS = {"robot", "wheels", "reference_offset", "wheel_radius", "passive", "end_effector", "time", "platform",
+            "joints", "check", "outputs", "payload", "ground"}  # fmt: skip
 PAYLOAD_KEYS = {"mass", "link", "com", "inertia"}
 OUTPUT_KEYS = {"figures", "animation"}
 TIME_KEYS = {"duration", "dt"}
@@ -160,6 +162,7 @@ class Scenario:
     animation: bool = True
     payload: Payload | None = None
     warnings: tuple[str, ...] = ()
+    mu: float = DEFAULT_MU
 
     @property
     def joint_motions(self) -> JointMotions:
@@ -303,11 +306,35 @@ def read_toml(path: Path) -> dict[str, Any]:
         raise ScenarioError(f"{path} is not a usable scenario: its arrays or tables are nested too deeply") from None
 
 
-RobotLoader = Callable[[str | Path | None, "tuple[str, ...] | None"], Robot]
+RobotOptions = tuple[tuple[str, Any], ...]
+"""Keyword arguments of :func:`mobman.robot.load_robot` as sorted (key, value) pairs (hashable, for caches)."""
+RobotLoader = Callable[[str | Path | None, RobotOptions], Robot]
 
 
-def _load_robot(source: str | Path | None, wheels: tuple[str, ...] | None) -> Robot:
-    return load_robot(source, wheels=wheels)
+def _load_robot(source: str | Path | None, options: RobotOptions) -> Robot:
+    return load_robot(source, **dict(options))
+
+
+ROBOT_KEYS = {"wheels", "reference_offset", "wheel_radius", "passive", "end_effector"}
+"""Top-level scenario keys passed to :func:`mobman.robot.load_robot`."""
+
+
+def _robot_options(data: dict[str, Any]) -> RobotOptions:
+    options: dict[str, Any] = {}
+    for key in ("wheels", "passive"):
+        if key in data:
+            value = data[key]
+            if not isinstance(value, list) or not all(isinstance(w, str) for w in value):
+                raise ScenarioError(f"{key} must be a list of joint names, got {shown(value)}")
+            options[key] = tuple(value)
+    for key in ("reference_offset", "wheel_radius"):
+        if key in data:
+            options[key] = _number(data[key], key, positive=key == "wheel_radius")
+    if "end_effector" in data:
+        if not isinstance(data["end_effector"], str):
+            raise ScenarioError(f"end_effector must be a frame name, got {shown(data['end_effector'])}")
+        options["end_effector"] = data["end_effector"]
+    return tuple(sorted(options.items()))
 
 
 def scenario_from_data(
@@ -331,14 +358,12 @@ def scenario_from_data(
     robot_name = data.get("robot", "paper")
     if not isinstance(robot_name, str):
         raise ScenarioError(f"robot must be a string (a name or a URDF path), got {robot_name!r}")
-    wheels = data.get("wheels")
-    if wheels is not None and (not isinstance(wheels, list) or not all(isinstance(w, str) for w in wheels)):
-        raise ScenarioError(f"wheels must be a list of two joint names, got {wheels!r}")
+    options = _robot_options(data)
     if robot_name == "paper":
-        robot = robot_loader(None, None)
+        robot = robot_loader(None, options)
     else:
         candidate = (base / robot_name) if robot_name.endswith(".urdf") else robot_name
-        robot = robot_loader(candidate, None if wheels is None else tuple(wheels))
+        robot = robot_loader(candidate, options)
     payload = None
     if "payload" in data:
         payload = _payload(_table(data["payload"], "payload"))
@@ -391,9 +416,13 @@ def scenario_from_data(
         if not isinstance(value, bool):
             raise ScenarioError(f"outputs.{key} must be true or false, got {value!r}")
         flags[key] = value
+    try:
+        mu = parse_ground(data.get("ground"))
+    except MobmanError as exc:
+        raise ScenarioError(str(exc)) from None
     return Scenario(
         robot, t, platform, tuple(joints), tolerance, source, flags["figures"], flags["animation"], payload,
-        tuple(warnings),
+        tuple(warnings), mu,
     )  # fmt: skip
 
 

@@ -9,9 +9,11 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
+from mobman.contact import ContactError, analyse_contact, contact_summary
 from mobman.dynamics import TorqueResult
 from mobman.errors import MobmanError, ScenarioError, SlipError
 from mobman.limits import ActuatorCheck, check_limits, limits_table
@@ -35,6 +37,8 @@ class Summary:
     residual_time: float
     slip_tolerance: float
     warnings: tuple[str, ...]
+    contact: Any = None
+    """The :class:`mobman.contact.ContactResult` of the motion, None when it could not be analysed."""
 
     @property
     def slips(self) -> bool:
@@ -45,6 +49,8 @@ class Summary:
         errors: list[MobmanError] = [c.error() for c in self.checks if c.exceeded]
         if self.slips:
             errors.append(SlipError(self.residual, self.residual_time, self.slip_tolerance, ", --strict"))
+        if self.contact is not None:
+            errors.extend(ContactError(f"{v} (--strict)") for v in self.contact.violations())
         errors.extend(ScenarioError(f"{w} (--strict)") for w in self.warnings)
         return errors
 
@@ -63,9 +69,30 @@ def slip_verdict(residual: float, at: float, tolerance: float) -> str:
     return f"no slip: largest residual {residual:.3g} m/s at t={at:.2f} s (tolerance {tolerance:g} m/s)"
 
 
-def motion_summary(robot, result: TorqueResult, slip_tolerance: float, warnings: Sequence[str], title: str) -> Summary:  # type: ignore[no-untyped-def]
-    """The summary of ``result`` for ``robot``; ``title`` is its first line."""
+def ground_contact(robot, result: TorqueResult, mu: float) -> tuple[Any, list[str]]:  # type: ignore[no-untyped-def]
+    """The contact analysis of ``result`` (or None) and the warnings of why it is missing or incomplete."""
+    try:
+        contact = analyse_contact(robot, result, mu)
+    except ContactError as exc:
+        return None, [f"no ground-contact analysis: {exc}"]
+    lifts = ~np.isfinite(contact.zmp).all(axis=1)
+    if lifts.any():
+        at = float(contact.t[int(np.argmax(lifts))])
+        return None, [f"!! LIFTS OFF: the ground would have to pull the robot down at t={at:.2f} s; "
+                      "no zero-moment point or loads there (no contact columns written)"]  # fmt: skip
+    return contact, []
+
+
+def motion_summary(
+    robot, result: TorqueResult, slip_tolerance: float, warnings: Sequence[str], title: str, mu: float | None = None
+) -> Summary:  # type: ignore[no-untyped-def]
+    """The summary of ``result`` for ``robot``; ``title`` is its first line; ``mu``: analyse the ground contact."""
     t = result.motion.t
+    warnings = list(warnings)
+    contact = None
+    if mu is not None:
+        contact, more = ground_contact(robot, result, mu)
+        warnings = [*more, *warnings]
     residual, at = result.max_residual
     checks = tuple(check_limits(robot, result))
     k = int(np.argmax(np.abs(result.lam)))
@@ -76,15 +103,16 @@ def motion_summary(robot, result: TorqueResult, slip_tolerance: float, warnings:
         f"end effector: frame {robot.end_effector!r}",
         slip_verdict(residual, at, slip_tolerance),
         f"sideways constraint force lambda: peak {abs(result.lam[k]):.4g} N at t={t[k]:.2f} s",
+        *(contact_summary(contact) if contact is not None else []),
         "",
         limits_table(list(checks)),
     ]
     if warnings:
         lines += ["", "warnings:", *(f"  - {w}" for w in warnings)]
-    return Summary("\n".join(lines) + "\n", checks, residual, at, slip_tolerance, tuple(warnings))
+    return Summary("\n".join(lines) + "\n", checks, residual, at, slip_tolerance, tuple(warnings), contact)
 
 
 def scenario_summary(scenario, result: TorqueResult, warnings: Sequence[str]) -> Summary:  # type: ignore[no-untyped-def]
     """The summary of a scenario's torques (``mobman torques``)."""
     title = f"mobman torques: scenario {scenario.source}"
-    return motion_summary(scenario.robot, result, scenario.slip_tolerance, warnings, title)
+    return motion_summary(scenario.robot, result, scenario.slip_tolerance, warnings, title, scenario.mu)

@@ -82,9 +82,9 @@ CHECKS: list[Check] = [limits_check, slip_check]
 
 
 @functools.lru_cache(maxsize=8)
-def cached_robot(source: str | Path | None, wheels: tuple[str, ...] | None) -> Robot:
+def cached_robot(source: str | Path | None, options: tuple[tuple[str, Any], ...]) -> Robot:
     """:func:`load_robot`, once per process and robot (a payload copies the models, never changes these)."""
-    return load_robot(source, wheels=wheels)
+    return load_robot(source, **dict(options))
 
 
 def build_case(data: dict[str, Any], base: Path, source: str) -> Scenario:
