@@ -25,7 +25,6 @@ from mobman.report import paper_files, scenario_files
 from mobman.results import csv_text, read_csv
 from mobman.robot import load_robot, robot_info
 from mobman.scenario import load_scenario
-from mobman.simulation import SIMULATE_COLUMNS, SimulationOptions, replay, simulation_columns
 from mobman.study import PLATFORMS, run_paper_study, summary_table
 from mobman.trajectories import soft_motion
 from mobman.viewer import VIEW_COLUMNS, view_result
@@ -77,20 +76,26 @@ def _cmd_paper(args: argparse.Namespace) -> int:
 
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
-    robot = load_robot()
-    columns = read_csv(Path(args.result), SIMULATE_COLUMNS)
-    options = SimulationOptions(rtol=args.rtol, atol=args.rtol * 1e-2, saturate=args.saturate)
-    sim = replay(robot, columns, options, str(args.result))
+    from mobman.replay import needed_columns, replay
+    from mobman.results import layout, read_result
+    from mobman.simulation import SimulationOptions
+
+    robot = None
+    if args.robot is not None:
+        robot = load_robot(None if args.robot == "paper" else args.robot)
+    track = None if args.track is None else (args.track[0], args.track[1])
+    required = needed_columns(layout(robot), track is not None) if robot is not None else ()
+    result = read_result(Path(args.result), robot, required)
+    options = SimulationOptions(rtol=args.rtol, atol=args.rtol * 1e-2, saturate=args.saturate,
+                                max_evaluations=args.max_evaluations, max_seconds=args.max_seconds)  # fmt: skip
+    done = replay(result, options, track, args.tolerance)
     out = Path(args.out)
-    write_directory(out, {"simulated.csv": csv_text(simulation_columns(robot, sim, columns))})
-    names = ("x_F", "y_F", "phi", "theta_1", "theta_2")
-    worst = ", ".join(f"{n} {np.max(np.abs(sim.q[:, i] - columns[n])):.3g}" for i, n in enumerate(names))
-    print(
-        f"simulated {sim.t[-1] - sim.t[0]:g} s ({len(sim.t)} samples{', torques saturated' if args.saturate else ''})"
-    )
-    print(f"largest deviation from the planned motion [m, rad]: {worst}")
-    print(f"largest wheel-slip residual {np.max(sim.residual):.3g} m/s")
-    print(f"wrote {out / 'simulated.csv'}")
+    write_directory(out, done.files())
+    lines = done.report()
+    for line in lines:
+        diverging = line.startswith(("the open-loop replay diverges", "the tracked replay diverges"))
+        print(f"warning: {line}" if diverging else line, file=sys.stderr if diverging else sys.stdout)
+    print(f"wrote {out / 'simulated.csv'}, simulated.json and summary.txt")
     return 0
 
 
@@ -205,11 +210,21 @@ def build_parser() -> argparse.ArgumentParser:
     plan.add_argument("--csv", help="write samples (t, axis_i, axis_i_dot, _ddot, _dddot) to this file")
     plan.add_argument("--dt", type=_positive_float, default=0.01, help="sample step for --csv [s] (default 0.01)")
     plan.set_defaults(func=_cmd_plan)
-    simulate_p = sub.add_parser("simulate", help="replay a result file's torques through the constrained dynamics")
-    simulate_p.add_argument("result", help="a result CSV written by mobman (initial state, torque columns)")
-    simulate_p.add_argument("--out", required=True, help="output directory (gets simulated.csv)")
-    simulate_p.add_argument("--saturate", action="store_true", help="clip the torques at the URDF effort limits")
+    simulate_p = sub.add_parser("simulate", help="replay a result file's efforts through the constrained dynamics")
+    simulate_p.add_argument("result", help="a result CSV written by mobman (its sidecar .json names the robot)")
+    simulate_p.add_argument("--out", required=True, help="output directory (simulated.csv, .json, summary.txt)")
+    simulate_p.add_argument("--robot", help="'paper', an example-robot-data name or a URDF path (not the sidecar's)")
+    simulate_p.add_argument("--track", type=_finite_float, nargs=2, metavar=("KP", "KD"),
+                            help="PD about the planned motion, gains scaled by each actuator's inertia "
+                                 "[1/s^2, 1/s] (e.g. 400 40)")  # fmt: skip
+    simulate_p.add_argument("--saturate", action="store_true", help="clip the efforts at the URDF effort limits")
     simulate_p.add_argument("--rtol", type=_positive_float, default=1e-10, help="integrator tolerance (1e-10)")
+    simulate_p.add_argument("--tolerance", type=_positive_float, default=1e-3,
+                            help="largest deviation from the plan that still follows it [m or rad] (1e-3)")  # fmt: skip
+    simulate_p.add_argument("--max-evaluations", type=int, default=1_000_000,
+                            help="right-hand-side evaluations allowed (1000000)")  # fmt: skip
+    simulate_p.add_argument("--max-seconds", type=_positive_float, default=600.0,
+                            help="wall-clock budget of the integration [s] (600)")  # fmt: skip
     simulate_p.set_defaults(func=_cmd_simulate)
     torq = sub.add_parser("torques", help="wheel and joint torques of a scenario file (TOML)")
     torq.add_argument("scenario", help="the scenario file")

@@ -4,41 +4,90 @@ The robot's full model (wheel joints included, so wheel inertia counts) is
 integrated in reduced velocities: v = S(q) nu, where nu are the actuated
 joints' velocities (wheel rates, arm rates) and S(q) is the partitioned
 null-space basis of the rolling constraints (smooth in q). The no-slip
-constraint then holds by construction at every instant; positions follow
-by ``pin.integrate`` from the accumulated tangent displacement. scipy's
+constraint then holds by construction at every instant. scipy's
 ``solve_ivp`` (DOP853 by default) integrates with the tolerances given.
+
+Positions: the state holds the accumulated tangent displacement
+delta = integral of v dt, and q = ``pin.integrate(model, q0, delta)``. That
+is exact only when every joint's configuration space is a commutative group,
+R^n or SO(2): true of every mobman robot (the planar root is PX + PY + RZ,
+arm joints are 1-DoF revolute or prismatic, wheels continuous joints). A
+model with any other joint (planar SE(2), spherical, free-flyer) is refused
+with a :class:`SimulationError` rather than integrated wrongly.
+
+The work is bounded: at most ``max_evaluations`` right-hand-side evaluations
+and ``max_seconds`` of wall-clock time, or a :class:`SimulationError` naming
+the figure and how to raise it.
 """
 
 from __future__ import annotations
 
 import sys
+import time as clock
 from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
-from scipy.integrate import solve_ivp
 
-from constraints import JointActuation, RollingWheelConstraint, partitioned_basis, reduced_forward_dynamics
-from mobman.errors import MobmanError
+from constraints import (
+    ConstraintError,
+    JointActuation,
+    RollingWheelConstraint,
+    partitioned_basis,
+    reduced_forward_dynamics,
+)
+from mobman.errors import SimulationError
 from mobman.motion import check_times
 from mobman.robot import Robot
 
 Arr = NDArray[np.float64]
 TorqueInput = Callable[[float], Arr]
-"""tau(t) [N m], one value per actuator in ``robot.actuators`` order."""
+"""tau(t) [N m or N], one value per actuator in ``robot.actuators`` order."""
+Feedback = Callable[[float, Arr, Arr], Arr]
+"""effort(t, positions, rates) [N m or N] per actuator; positions are the wheel angles then the arm joints."""
+
+METHODS = ("RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA")
+MIN_RTOL = 100 * np.finfo(float).eps
+"""The smallest relative tolerance solve_ivp honours (it silently raises smaller ones to this)."""
 
 
 @dataclass(frozen=True)
 class SimulationOptions:
-    """rtol, atol: solve_ivp tolerances; method: its integrator; saturate: clip at the URDF effort limits."""
+    """How to integrate.
+
+    Attributes:
+        rtol, atol: solve_ivp tolerances (rtol >= :data:`MIN_RTOL`).
+        method: its integrator (one of :data:`METHODS`).
+        saturate: clip the applied efforts at the URDF effort limits.
+        progress: a progress bar on stderr; None: only on a terminal.
+        max_evaluations: right-hand-side evaluations allowed (CLI ``--max-evaluations``).
+        max_seconds: wall-clock budget [s] (CLI ``--max-seconds``).
+    """
 
     rtol: float = 1e-10
     atol: float = 1e-12
     method: str = "DOP853"
     saturate: bool = False
-    progress: bool | None = None  # None: a progress bar only on a terminal
+    progress: bool | None = None
+    max_evaluations: int = 1_000_000
+    max_seconds: float = 600.0
+
+    def __post_init__(self) -> None:
+        if not (np.isfinite(self.rtol) and MIN_RTOL <= self.rtol < 1):
+            raise SimulationError(
+                f"rtol={self.rtol:g} is outside [{MIN_RTOL:.3g}, 1): the integrator cannot honour a relative "
+                "tolerance below 100 machine epsilons"
+            )
+        if not (np.isfinite(self.atol) and self.atol > 0):
+            raise SimulationError(f"atol={self.atol:g} must be positive and finite")
+        if self.method not in METHODS:
+            raise SimulationError(f"method {self.method!r} is not one of {', '.join(METHODS)}")
+        if not (isinstance(self.max_evaluations, int) and self.max_evaluations > 0):
+            raise SimulationError(f"max_evaluations={self.max_evaluations!r} must be a positive whole number")
+        if not (np.isfinite(self.max_seconds) and self.max_seconds > 0):
+            raise SimulationError(f"max_seconds={self.max_seconds!r} must be positive and finite")
 
 
 @dataclass(frozen=True)
@@ -46,11 +95,16 @@ class Simulation:
     """The simulated motion at the requested times.
 
     Attributes:
-        t: (N,) [s]. q, q_dot, q_ddot: (N, 3 + n_arm) in the paper's coordinates
-        (x, y, phi of base_link, then the arm joints). wheel_angle, wheel_rate: (N, 2).
-        tau: (N, m) the torques applied (after saturation) [N m].
+        t: (N,) [s]. q, q_dot, q_ddot: (N, 3 + n_arm) in the result-file coordinates
+            (x, y, phi of the root link, then the arm joints) [m, rad; per joint type].
+        wheel_angle, wheel_rate: (N, 2) [rad, rad/s], starting at the given initial angles.
+        tau: (N, m) the efforts applied (after saturation) [N m or N].
+        tau_command: (N, m) the efforts asked for: feed-forward plus feedback, before saturation.
+        tau_feedback: (N, m) the feedback part of ``tau_command`` (zero without feedback).
+        positions: (N, m) actuator positions: wheel angles, then arm joints [rad or m].
         residual: (N,) largest |A(q) v| of the rolling rows [m/s].
         kinetic_energy: (N,) [J].
+        evaluations: right-hand-side evaluations the integration took.
     """
 
     t: Arr
@@ -60,8 +114,12 @@ class Simulation:
     wheel_angle: Arr
     wheel_rate: Arr
     tau: Arr
+    tau_command: Arr
+    tau_feedback: Arr
+    positions: Arr
     residual: Arr
     kinetic_energy: Arr
+    evaluations: int
 
 
 class _Progress:
@@ -85,6 +143,62 @@ class _Progress:
             self.bar.close()
 
 
+class _Stop(Exception):
+    """Raised inside the right-hand side to end an integration (carries the message)."""
+
+
+def check_commutative(model: pin.Model) -> None:
+    """Refuse a model whose positions cannot be rebuilt from accumulated tangent displacements."""
+    for jid in range(1, model.njoints):
+        joint = model.joints[jid]
+        if not (joint.nq == joint.nv or (joint.nq == 2 and joint.nv == 1)):
+            raise SimulationError(
+                f"joint {model.names[jid]!r} ({joint.shortname()}) is neither R^n nor SO(2): the simulator "
+                "rebuilds positions from accumulated tangent displacements, exact only for those"
+            )
+
+
+class _Dynamics:
+    """The right-hand side and the quantities derived from a state y = [delta (nv), nu (m)]."""
+
+    def __init__(self, robot: Robot, q_start: Arr, angles0: Arr, torque: TorqueInput, feedback: Feedback | None,
+                 options: SimulationOptions) -> None:  # fmt: skip
+        model = robot.model
+        self.robot, self.model, self.data = robot, model, model.createData()
+        self.constraint = RollingWheelConstraint(model, robot.wheels)
+        self.e = JointActuation(model, robot.actuators).matrix(np.zeros(model.nq))
+        self.independent = np.array([model.joints[model.getJointId(n)].idx_v for n in robot.actuators])
+        self.limits = effort_limits(robot)
+        self.arm_q = np.array([model.joints[model.getJointId(j)].idx_q for j in robot.arm_joints], dtype=int)
+        self.arm_v = np.array([model.joints[model.getJointId(j)].idx_v for j in robot.arm_joints], dtype=int)
+        self.wheel_v = np.array([model.joints[model.getJointId(w.joint)].idx_v for w in robot.wheels])
+        self.q_start, self.angles0 = q_start, angles0
+        self.torque, self.feedback, self.options = torque, feedback, options
+        self.n = len(self.independent)
+
+    def efforts(self, time: float, positions: Arr, rates: Arr) -> tuple[Arr, Arr, Arr]:
+        """(applied, commanded, feedback) efforts at ``time``."""
+        tau = np.asarray(self.torque(time), dtype=float)
+        if tau.shape != (self.n,) or not np.all(np.isfinite(tau)):
+            raise SimulationError(f"torque input must give {self.n} finite values at t={time} s, got {tau}")
+        fb = np.zeros(self.n) if self.feedback is None else np.asarray(self.feedback(time, positions, rates))
+        command = tau + fb
+        applied = np.clip(command, -self.limits, self.limits) if self.options.saturate else command
+        return applied, command, fb
+
+    def evaluate(self, time: float, y: Arr) -> tuple[Arr, Arr, Arr, Arr, tuple[Arr, Arr, Arr]]:
+        """q, v, a, actuator positions and the efforts at state y."""
+        nv = self.model.nv
+        q = pin.integrate(self.model, self.q_start, y[:nv])
+        s = partitioned_basis(self.constraint.matrix(q), self.independent)
+        nu = y[nv:]
+        v = s @ nu
+        positions = np.concatenate([self.angles0 + y[self.wheel_v], q[self.arm_q]])
+        efforts = self.efforts(time, positions, nu)
+        _, a = reduced_forward_dynamics(self.model, self.data, self.constraint, s, q, v, self.e @ efforts[0])
+        return q, v, a, positions, efforts
+
+
 def simulate(
     robot: Robot,
     torque: TorqueInput,
@@ -93,144 +207,101 @@ def simulate(
     nu0: Arr,
     wheel_angle0: Arr | None = None,
     options: SimulationOptions = SimulationOptions(),  # noqa: B008 (frozen)
+    feedback: Feedback | None = None,
 ) -> Simulation:
-    """Integrate the constrained dynamics from (q0, nu0) under ``torque`` and sample at times ``t``.
+    """Integrate the constrained dynamics from (q0, nu0) under ``torque`` (+ ``feedback``), sampled at ``t``.
 
     Args:
-        q0: initial paper coordinates (3 + n_arm,) [m, m, rad, rad...].
-        nu0: initial actuated velocities (wheel rates, arm rates) [rad/s].
-        wheel_angle0: initial wheel angles [rad] (zeros by default).
+        torque: feed-forward efforts tau(t), one per actuator [N m or N].
+        q0: initial coordinates (3 + n_arm,) [m, m, rad, then per joint type].
+        nu0: initial actuated velocities (wheel rates, arm rates) [rad/s or m/s].
+        wheel_angle0: initial wheel angles [rad] (zeros by default); the output's angles start there.
+        feedback: an effort added to ``torque`` from the actuator state (see :data:`Feedback`).
+
+    Raises:
+        SimulationError: bad initial state or torque input, a failed integration, or a spent budget.
     """
     t = check_times(t)
-    model, data = robot.model, robot.model.createData()
-    constraint = RollingWheelConstraint(model, robot.wheels)
-    e = JointActuation(model, robot.actuators).matrix(np.zeros(model.nq))
-    independent = np.array([model.joints[model.getJointId(n)].idx_v for n in robot.actuators])
-    limits = np.array([model.effortLimit[i] for i in independent])
-    n_act = len(independent)
+    check_commutative(robot.model)
+    n_arm, n_act = len(robot.arm_joints), len(robot.actuators)
     q0 = np.asarray(q0, dtype=float)
     nu0 = np.asarray(nu0, dtype=float)
-    if q0.shape != (3 + len(robot.arm_joints),) or nu0.shape != (n_act,):
-        raise MobmanError(f"initial state must be q0 ({3 + len(robot.arm_joints)},) and nu0 ({n_act},)")
-    if not (np.all(np.isfinite(q0)) and np.all(np.isfinite(nu0))):
-        raise MobmanError("initial state holds NaN or infinite values")
     angles0 = np.zeros(2) if wheel_angle0 is None else np.asarray(wheel_angle0, dtype=float)
+    if q0.shape != (3 + n_arm,) or nu0.shape != (n_act,) or angles0.shape != (2,):
+        raise SimulationError(
+            f"initial state must be q0 ({3 + n_arm},), nu0 ({n_act},) and wheel_angle0 (2,); got "
+            f"{q0.shape}, {nu0.shape} and {angles0.shape}"
+        )
+    if not (np.all(np.isfinite(q0)) and np.all(np.isfinite(nu0)) and np.all(np.isfinite(angles0))):
+        raise SimulationError("initial state holds NaN or infinite values")
     zeros = np.zeros((1, len(q0)))
     q_start = robot.full_state(q0[None], zeros, zeros, angles0[None], np.zeros((1, 2)), np.zeros((1, 2)))[0][0]
-
-    def applied(time: float) -> Arr:
-        tau = np.asarray(torque(time), dtype=float)
-        if tau.shape != (n_act,) or not np.all(np.isfinite(tau)):
-            raise MobmanError(f"torque input must give {n_act} finite values at t={time} s, got {tau}")
-        return np.clip(tau, -limits, limits) if options.saturate else tau
-
-    def state(y: Arr) -> tuple[Arr, Arr, Arr]:
-        q = pin.integrate(model, q_start, y[: model.nv])
-        s = partitioned_basis(constraint.matrix(q), independent)
-        return q, s, s @ y[model.nv :]
-
+    dyn = _Dynamics(robot, q_start, angles0, torque, feedback, options)
+    model = robot.model
     progress = _Progress(float(t[-1] - t[0]), options.progress)
+    count, reached = [0], [float(t[0])]
+    started = clock.perf_counter()
 
     def rhs(time: float, y: Arr) -> Arr:
-        q, s, v = state(y)
-        _, a = reduced_forward_dynamics(model, data, constraint, s, q, v, e @ applied(time))
+        count[0] += 1
+        reached[0] = max(reached[0], time)
+        if count[0] > options.max_evaluations:
+            raise _Stop(f"stopped after {options.max_evaluations} right-hand-side evaluations (the limit; raise "
+                        f"it with --max-evaluations or SimulationOptions.max_evaluations)")  # fmt: skip
+        if count[0] % 64 == 0 and clock.perf_counter() - started > options.max_seconds:
+            raise _Stop(f"stopped after {options.max_seconds:g} s of wall-clock time (the limit; raise it with "
+                        f"--max-seconds or SimulationOptions.max_seconds)")  # fmt: skip
+        if not np.all(np.isfinite(y)):
+            raise _Stop("the state is no longer finite")
+        _, v, a, _, _ = dyn.evaluate(time, y)
         progress.update(time - t[0])
         # nu are the independent velocities themselves, so their rates are those entries of a
         # (the reduced coordinate nu_dot differs from them by the particular solution a_p).
-        return np.concatenate([v, a[independent]])
+        return np.concatenate([v, a[dyn.independent]])
+
+    from scipy.integrate import solve_ivp
 
     y0 = np.concatenate([np.zeros(model.nv), nu0])
     try:
         sol = solve_ivp(rhs, (t[0], t[-1]), y0, method=options.method, t_eval=t, rtol=options.rtol,
                         atol=options.atol)  # fmt: skip
+    except _Stop as stop:
+        raise SimulationError(f"simulation {stop} at t={reached[0]:.6g} s of [{t[0]:g}, {t[-1]:g}] s: "
+                              "the motion is stiff or diverging, or the span is long") from None  # fmt: skip
+    except ConstraintError as exc:
+        raise SimulationError(f"simulation failed at t={reached[0]:.6g} s: {exc}") from exc
     finally:
         progress.close()
-    if not sol.success:
-        raise MobmanError(f"simulation failed at t={sol.t[-1] if sol.t.size else t[0]} s: {sol.message}")
-    return _samples(robot, constraint, e, independent, q_start, sol.y.T, t, applied, data)
+    ts = np.asarray(sol.t, dtype=float).ravel()
+    if not sol.success or ts.size != t.size:
+        at = ts[-1] if ts.size else reached[0]
+        raise SimulationError(f"simulation failed at t={at:.6g} s: {sol.message}")
+    return _samples(dyn, np.asarray(sol.y).T, t, count[0])
 
 
-def _samples(robot, constraint, e, independent, q_start, ys, t, applied, data) -> Simulation:
-    model = robot.model
-    n = len(t)
-    red = robot.reduced_model
-    arm_full = [model.joints[model.getJointId(j)].idx_q for j in robot.arm_joints]
-    arm_v = [model.joints[model.getJointId(j)].idx_v for j in robot.arm_joints]
-    wheel_v = [model.joints[model.getJointId(w.joint)].idx_v for w in robot.wheels]
-    q_out, qd_out, qdd_out = (np.empty((n, red.nq)) for _ in range(3))
-    angle, rate, tau_out = np.empty((n, 2)), np.empty((n, 2)), np.empty((n, len(independent)))
+def _samples(dyn: _Dynamics, ys: Arr, t: Arr, evaluations: int) -> Simulation:
+    robot, model = dyn.robot, dyn.model
+    n, m = len(t), dyn.n
+    q_out, qd_out, qdd_out = (np.empty((n, 3 + len(robot.arm_joints))) for _ in range(3))
+    angle, rate = np.empty((n, 2)), np.empty((n, 2))
+    applied, command, feedback, positions = (np.empty((n, m)) for _ in range(4))
     residual, energy = np.empty(n), np.empty(n)
     for i, y in enumerate(ys):
-        q = pin.integrate(model, q_start, y[: model.nv])
-        s = partitioned_basis(constraint.matrix(q), independent)
-        v = s @ y[model.nv :]
-        tau = applied(float(t[i]))
-        _, a = reduced_forward_dynamics(model, data, constraint, s, q, v, e @ tau)
-        q_out[i] = np.concatenate([q[:3], q[arm_full]])
-        qd_out[i] = np.concatenate([v[:3], v[arm_v]])
-        qdd_out[i] = np.concatenate([a[:3], a[arm_v]])
-        angle[i] = y[wheel_v]
-        rate[i] = v[wheel_v]
-        tau_out[i] = tau
-        residual[i] = np.max(np.abs(constraint.matrix(q) @ v))
-        energy[i] = pin.computeKineticEnergy(model, data, q, v)
-    return Simulation(t, q_out, qd_out, qdd_out, angle, rate, tau_out, residual, energy)
+        q, v, a, pos, (tau, cmd, fb) = dyn.evaluate(float(t[i]), y)
+        q_out[i] = np.concatenate([q[:3], q[dyn.arm_q]])
+        qd_out[i] = np.concatenate([v[:3], v[dyn.arm_v]])
+        qdd_out[i] = np.concatenate([a[:3], a[dyn.arm_v]])
+        angle[i] = pos[:2]
+        rate[i] = v[dyn.wheel_v]
+        applied[i], command[i], feedback[i], positions[i] = tau, cmd, fb, pos
+        residual[i] = np.max(np.abs(dyn.constraint.matrix(q) @ v))
+        energy[i] = pin.computeKineticEnergy(model, dyn.data, q, v)
+    return Simulation(t, q_out, qd_out, qdd_out, angle, rate, applied, command, feedback, positions, residual,
+                      energy, evaluations)  # fmt: skip
 
 
-SIMULATE_COLUMNS = ("t", "x_F", "y_F", "phi", "theta_1", "theta_2", "theta_l_dot", "theta_r_dot", "theta_1_dot",
-                    "theta_2_dot", "tau_l", "tau_r", "tau_1", "tau_2")  # fmt: skip
-"""Columns a result file needs for :func:`replay`."""
-
-
-def replay(robot: Robot, columns: dict[str, Arr], options: SimulationOptions, source: str = "result") -> Simulation:
-    """Simulate the torque columns of a result file from its first state, on its time grid.
-
-    Between samples the torques are interpolated by a cubic spline
-    (scipy's not-a-knot ``CubicSpline``): exact for polynomial torques of
-    degree <= 3 and O(dt^4) for smooth ones; at a kink (a soft-motion
-    profile switching segments) the spline rounds the corner over one step.
-    """
-    from scipy.interpolate import CubicSpline
-
-    missing = [c for c in SIMULATE_COLUMNS if c not in columns]
-    if missing:
-        raise MobmanError(f"{source} lacks the column(s) {', '.join(missing)}")
-    t = check_times(columns["t"])
-    for name in SIMULATE_COLUMNS:
-        bad = np.flatnonzero(~np.isfinite(columns[name]))
-        if bad.size:
-            raise MobmanError(f"{source}: {name} is not finite at t={t[bad[0]]} s")
-    tau = np.column_stack([columns[c] for c in ("tau_l", "tau_r", "tau_1", "tau_2")])
-    spline = CubicSpline(t, tau, axis=0) if len(t) >= 4 else None
-
-    def torque(time: float) -> Arr:
-        if spline is None:
-            return np.array([np.interp(time, t, tau[:, k]) for k in range(tau.shape[1])])
-        return spline(np.clip(time, t[0], t[-1]))
-
-    q0 = np.array([columns[c][0] for c in ("x_F", "y_F", "phi", "theta_1", "theta_2")])
-    nu0 = np.array([columns[c][0] for c in ("theta_l_dot", "theta_r_dot", "theta_1_dot", "theta_2_dot")])
-    angles0 = np.array([columns.get("theta_l", np.zeros(1))[0], columns.get("theta_r", np.zeros(1))[0]])
-    return simulate(robot, torque, t, q0, nu0, angles0, options)
-
-
-def simulation_columns(robot: Robot, sim: Simulation, planned: dict[str, Arr]) -> dict[str, Arr]:
-    """The simulated motion in the result-file column format, plus deviations from ``planned``."""
-    from mobman.dynamics import end_effector_positions
-
-    names = ("x_F", "y_F", "phi", "theta_1", "theta_2")
-    cols: dict[str, Arr] = {"t": sim.t}
-    for i, name in enumerate(names):
-        cols[name], cols[f"{name}_dot"], cols[f"{name}_ddot"] = sim.q[:, i], sim.q_dot[:, i], sim.q_ddot[:, i]
-    cols["theta_l_dot"], cols["theta_r_dot"] = sim.wheel_rate.T
-    for k, name in enumerate(("tau_l", "tau_r", "tau_1", "tau_2")):
-        cols[name] = sim.tau[:, k]
-    phi, qd = sim.q[:, 2], sim.q_dot
-    cols["residual"] = qd[:, 0] * np.sin(phi) - qd[:, 1] * np.cos(phi) + robot.reference_offset * qd[:, 2]
-    cols["x_E"], cols["y_E"], cols["z_E"] = end_effector_positions(robot, sim.q).T
-    cols["theta_l"], cols["theta_r"] = sim.wheel_angle.T
-    cols["wheel_residual"] = sim.residual
-    cols["kinetic_energy"] = sim.kinetic_energy
-    for name in names:
-        cols[f"dev_{name}"] = sim.q[:, names.index(name)] - planned[name]
-    return cols
+def effort_limits(robot: Robot) -> Arr:
+    """URDF effort limit of each actuator [N m or N]; inf where the URDF gives none."""
+    model = robot.model
+    limits = np.array([model.effortLimit[model.joints[model.getJointId(n)].idx_v] for n in robot.actuators])
+    return np.where(np.isfinite(limits) & (limits > 0), limits, np.inf)

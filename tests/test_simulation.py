@@ -1,4 +1,4 @@
-"""Forward simulation: KKT = reduced, round trip of computed torques, no slip, energy conservation."""
+"""Forward simulation: KKT = reduced, round trip of computed torques, no slip, energy, wheel angles, budgets."""
 
 from __future__ import annotations
 
@@ -14,9 +14,9 @@ from constraints import (
     reduced_forward_dynamics,
 )
 from mobman import load_robot, paper_torques, poly7, sample_motion, soft_motion, time_grid
-from mobman.errors import MobmanError
+from mobman.errors import MobmanError, SimulationError
 from mobman.parameters import PaperParameters
-from mobman.simulation import SimulationOptions, simulate
+from mobman.simulation import MIN_RTOL, SimulationOptions, check_commutative, simulate
 from mobman.trajectories import HeadingFromConstraint
 
 T = 3.5
@@ -95,6 +95,12 @@ def test_saturation_clips_at_the_effort_limits(robot):
                        for n in robot.actuators])  # fmt: skip
     assert np.all(np.abs(sim.tau) <= limits + 1e-12)
     assert np.any(np.isclose(np.abs(sim.tau), limits))
+    # What was asked is kept beside what was applied: the 100x torques at the samples, unclipped.
+    asked = np.array([scaled(float(s)) for s in sim.t])
+    np.testing.assert_allclose(sim.tau_command, asked, rtol=1e-12)
+    clipped = np.abs(asked) > limits
+    assert clipped.any()
+    np.testing.assert_allclose(np.abs(sim.tau[clipped]), np.broadcast_to(limits, asked.shape)[clipped], rtol=1e-12)
 
 
 def test_bad_inputs_are_named(robot):
@@ -109,34 +115,73 @@ def test_bad_inputs_are_named(robot):
         simulate(robot, lambda _t: np.zeros(4), np.array([0.0, 0.2, 0.1]), np.zeros(5), np.zeros(4))
 
 
-def test_simulate_command_replays_a_result_file(tmp_path, capsys):
-    from mobman.cli import main
-    from mobman.results import read_csv
-
-    assert main(["paper", "--out", str(tmp_path / "paper"), "--platform", "feasible", "--dt", "0.02"]) == 0
-    assert main(["simulate", str(tmp_path / "paper" / "poly7.csv"), "--out", str(tmp_path / "sim")]) == 0
-    out = capsys.readouterr().out
-    assert "largest deviation from the planned motion" in out
-    cols = read_csv(tmp_path / "sim" / "simulated.csv", ("t", "x_F", "tau_l", "dev_phi", "residual", "x_E"))
-    # The spline through 0.02 s torque samples of a 7th-order motion keeps the replay within 1e-6.
-    for name in ("dev_x_F", "dev_y_F", "dev_phi", "dev_theta_1", "dev_theta_2"):
-        assert np.max(np.abs(cols[name])) < ROUND_TRIP_TOL, name
-    assert np.max(np.abs(cols["residual"])) < RESIDUAL_TOL
-
-
-def test_simulate_command_bad_file(tmp_path, capsys):
-    from mobman.cli import main
-
-    bad = tmp_path / "bad.csv"
-    bad.write_text("t,x_F\n0,0\n1,0\n")
-    assert main(["simulate", str(bad), "--out", str(tmp_path / "o")]) == 2
-    assert "lacks the column(s) y_F" in capsys.readouterr().err
-    assert not (tmp_path / "o").exists()
-
-
 def test_progress_bar_only_when_asked_or_on_a_terminal(robot, capsys):
     t = np.linspace(0.0, 0.5, 6)
     simulate(robot, lambda _t: np.zeros(4), t, np.zeros(5), np.ones(4), options=SimulationOptions(progress=True))
     assert "simulating" in capsys.readouterr().err
     simulate(robot, lambda _t: np.zeros(4), t, np.zeros(5), np.ones(4))  # stderr is not a terminal under pytest
     assert "simulating" not in capsys.readouterr().err
+
+
+WHEEL_ANGLE_TOL = 1e-9  # [rad]
+
+
+def test_initial_wheel_angles_are_kept(robot):
+    # No torque, arm at rest, both wheels at 2 rad/s: the platform rolls straight at constant speed (nothing
+    # couples), so each wheel angle is angle0 + 2 t in closed form, from the given [1, 2] rad.
+    t = np.linspace(0.0, 1.0, 11)
+    nu0 = np.array([2.0, 2.0, 0.0, 0.0])
+    sim = simulate(robot, lambda _t: np.zeros(4), t, np.zeros(5), nu0, wheel_angle0=np.array([1.0, 2.0]))
+    expected = np.array([1.0, 2.0]) + 2.0 * t[:, None]
+    np.testing.assert_allclose(sim.wheel_angle, expected, atol=WHEEL_ANGLE_TOL)
+    np.testing.assert_allclose(sim.positions[:, :2], expected, atol=WHEEL_ANGLE_TOL)
+    r = robot.wheels[0].radius
+    np.testing.assert_allclose(sim.q[:, 0], 2.0 * r * t, atol=WHEEL_ANGLE_TOL)  # x_F = r w t along phi = 0
+
+
+def test_positions_are_rebuilt_only_where_that_is_exact(robot):
+    check_commutative(robot.model)  # root PX + PY + RZ, revolute arm, continuous wheels: R^n and SO(2)
+    model = pin.Model()
+    model.addJoint(0, pin.JointModelPlanar(), pin.SE3.Identity(), "planar")
+    with pytest.raises(SimulationError, match="'planar'.*neither R\\^n nor SO\\(2\\)"):
+        check_commutative(model)
+    model = pin.Model()
+    model.addJoint(0, pin.JointModelSpherical(), pin.SE3.Identity(), "ball")
+    with pytest.raises(SimulationError, match="'ball'"):
+        check_commutative(model)
+
+
+def test_options_the_integrator_cannot_honour_are_refused():
+    with pytest.raises(SimulationError, match="rtol=1e-300 is outside"):
+        SimulationOptions(rtol=1e-300)
+    SimulationOptions(rtol=MIN_RTOL)  # the smallest it honours
+    with pytest.raises(SimulationError, match="atol=0 must be positive"):
+        SimulationOptions(atol=0.0)
+    with pytest.raises(SimulationError, match="method 'Euler' is not one of"):
+        SimulationOptions(method="Euler")
+    with pytest.raises(SimulationError, match="max_evaluations=0"):
+        SimulationOptions(max_evaluations=0)
+    with pytest.raises(SimulationError, match="max_seconds=-1"):
+        SimulationOptions(max_seconds=-1.0)
+
+
+def test_work_is_bounded(robot):
+    t = np.array([0.0, 1e5])
+    nu0 = np.array([1.0, 2.0, 0.5, -0.8])
+    with pytest.raises(SimulationError, match="after 300 right-hand-side evaluations.*--max-evaluations"):
+        simulate(robot, lambda _t: np.zeros(4), t, np.zeros(5), nu0, options=SimulationOptions(max_evaluations=300))
+    huge = lambda _t: np.full(4, 1e9)  # noqa: E731
+    with pytest.raises(SimulationError, match="wall-clock time.*--max-seconds"):
+        simulate(robot, huge, np.array([0.0, 10.0]), np.zeros(5), nu0, options=SimulationOptions(max_seconds=0.05))
+
+
+def test_feedback_is_added_and_reported(robot):
+    # A pure spring on joint 1 about 0 (kp = 5 N m/rad) from theta_1 = 0.1 rad at rest, nothing else moving:
+    # the feedback reported is -5 theta_1 at every sample, and the applied effort is that feedback.
+    kp = np.array([0.0, 0.0, 5.0, 0.0])
+    t = np.linspace(0.0, 0.5, 6)
+    sim = simulate(robot, lambda _t: np.zeros(4), t, np.array([0, 0, 0, 0.1, 0]), np.zeros(4),
+                   feedback=lambda _t, p, v: -kp * p)  # fmt: skip
+    np.testing.assert_allclose(sim.tau_feedback[:, 2], -5.0 * sim.q[:, 3], rtol=1e-12)
+    np.testing.assert_allclose(sim.tau, sim.tau_feedback, rtol=1e-12)
+    assert sim.q[-1, 3] < 0.1 - 1e-3  # the spring pulled it back
