@@ -221,10 +221,10 @@ def build_parser() -> argparse.ArgumentParser:
     simulate_p.add_argument("--rtol", type=_positive_float, default=1e-10, help="integrator tolerance (1e-10)")
     simulate_p.add_argument("--tolerance", type=_positive_float, default=1e-3,
                             help="largest deviation from the plan that still follows it [m or rad] (1e-3)")  # fmt: skip
-    simulate_p.add_argument("--max-evaluations", type=int, default=1_000_000,
-                            help="right-hand-side evaluations allowed (1000000)")  # fmt: skip
-    simulate_p.add_argument("--max-seconds", type=_positive_float, default=600.0,
-                            help="wall-clock budget of the integration [s] (600)")  # fmt: skip
+    simulate_p.add_argument("--max-evaluations", type=int, default=200_000,
+                            help="right-hand-side evaluations allowed (200000)")  # fmt: skip
+    simulate_p.add_argument("--max-seconds", type=_positive_float, default=120.0,
+                            help="wall-clock budget of the integration [s] (120)")  # fmt: skip
     simulate_p.set_defaults(func=_cmd_simulate)
     torq = sub.add_parser("torques", help="wheel and joint torques of a scenario file (TOML)")
     torq.add_argument("scenario", help="the scenario file")

@@ -18,6 +18,7 @@ slips in the file cannot be followed.
 
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass
 
 import numpy as np
@@ -212,6 +213,13 @@ class Replay:
     def files(self) -> dict[str, str]:
         """simulated.csv, its sidecar simulated.json and summary.txt."""
         files = result_files("simulated", self.robot, self.columns(), self.extra_units())
+        doc = json.loads(files["simulated.json"])
+        joints = self.layout.column_joints()
+        for name, entry in doc["columns"].items():
+            base = name.split("_", 1)[1] if name.startswith(("dev_", "feedback_", "command_")) else None
+            if base in joints:
+                entry["joint"] = joints[base]
+        files["simulated.json"] = json.dumps(doc, indent=1) + "\n"
         files["summary.txt"] = "\n".join(self.report()) + "\n"
         return files
 

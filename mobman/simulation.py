@@ -71,8 +71,8 @@ class SimulationOptions:
     method: str = "DOP853"
     saturate: bool = False
     progress: bool | None = None
-    max_evaluations: int = 1_000_000
-    max_seconds: float = 600.0
+    max_evaluations: int = 200_000
+    max_seconds: float = 120.0
 
     def __post_init__(self) -> None:
         if not (np.isfinite(self.rtol) and MIN_RTOL <= self.rtol < 1):
