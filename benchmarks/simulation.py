@@ -8,20 +8,27 @@ and prints the simulated-to-wall-clock ratio beside the inverse-dynamics
 throughput of the same motion (both formulations). Then TIAGo (without
 its hand: 12 actuators, wheel inertia, gravity) driving an arc while its arm
 moves, for 1 s, at the default and at a looser tolerance. Open-loop torques
-on a 3-D arm under gravity are unstable, so TIAGo's deviation is printed as
-information, not as a round-trip figure.
+on a 3-D arm under gravity are unstable, so TIAGo's open-loop deviation is
+printed as information, not as a round-trip figure. Last, the replay of
+examples/tiago_arc.toml's 4 s result file as ``mobman simulate`` does it,
+open loop and tracked (``--track 400 40``), at rtol 1e-6 and 1e-8:
+simulated seconds per wall-clock second, right-hand-side evaluations and the
+largest deviation from the plan.
 """
 
 from __future__ import annotations
 
 import time
+from pathlib import Path
 
 import numpy as np
 
 from mobman import load_robot, paper_torques, sample_motion, soft_motion, time_grid, wheel_torques
 from mobman.dynamics import torques
-from mobman.results import layout, result_columns
-from mobman.simulation import SimulationOptions, replay, simulate
+from mobman.replay import replay
+from mobman.results import ResultFile, layout, result_columns
+from mobman.scenario import load_scenario
+from mobman.simulation import SimulationOptions, simulate
 from mobman.study import run_paper_study
 from mobman.trajectories import Unicycle
 
@@ -33,7 +40,7 @@ def main() -> None:
     columns = result_columns(result, layout(robot))
     span = float(result.motion.t[-1] - result.motion.t[0])
     start = time.perf_counter()
-    sim = replay(robot, columns, SimulationOptions())
+    sim = replay(ResultFile(Path("poly7.csv"), robot, layout(robot), columns), SimulationOptions()).simulation
     wall = time.perf_counter() - start
     deviation = np.max(np.abs(sim.q - result.motion.q))
     n = len(result.motion.t)
@@ -76,6 +83,29 @@ def main() -> None:
             f"forward simulation (DOP853, rtol {rtol:g}): {1.0 / wall:8.3f} simulated s per wall-clock s "
             f"({wall:.2f} s), deviation {deviation:.2g}, largest slip residual {sim.residual.max():.2g} m/s"
         )
+    tracking_replay()
+
+
+def tracking_replay() -> None:
+    """The 4 s TIAGo arc's result file replayed as `mobman simulate` does, open loop and tracked."""
+    scenario = load_scenario(Path(__file__).resolve().parents[1] / "examples" / "tiago_arc.toml")
+    robot = scenario.robot
+    result = torques(robot, scenario.motion())
+    file = ResultFile(Path("tiago-arc/result.csv"), robot, layout(robot), result_columns(result, layout(robot)))
+    span = float(result.motion.t[-1] - result.motion.t[0])
+    print(f"TIAGo arc (examples/tiago_arc.toml), {span:g} s, {len(result.motion.t)} samples, mobman simulate:")
+    for rtol in (1e-6, 1e-8):
+        for track in (None, (400.0, 40.0)):
+            start = time.perf_counter()
+            done = replay(file, SimulationOptions(rtol=rtol, atol=rtol / 100), track)
+            wall = time.perf_counter() - start
+            value, name, at = done.largest_deviation()
+            what = "open loop      " if track is None else "--track 400 40 "
+            print(
+                f"  {what} rtol {rtol:g}: {span / wall:6.3f} simulated s per wall-clock s ({wall:5.2f} s, "
+                f"{done.simulation.evaluations:6d} evaluations, {1e3 * wall / done.simulation.evaluations:.2f} ms "
+                f"each), largest deviation {value:.2g} in {name} at t={at:.2f} s"
+            )
 
 
 if __name__ == "__main__":

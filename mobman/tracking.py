@@ -51,35 +51,39 @@ class Reference:
     """
 
     def __init__(self, columns: Mapping[str, Arr], layout: Layout) -> None:
-        from scipy.interpolate import CubicHermiteSpline, CubicSpline
+        from scipy.interpolate import CubicHermiteSpline, CubicSpline, PPoly
 
         t = np.asarray(columns["t"], dtype=float)
         self.t0, self.t1 = float(t[0]), float(t[-1])
         rates = np.column_stack([columns["theta_l_dot"], columns["theta_r_dot"]])
         if "theta_l_ddot" in columns and "theta_r_ddot" in columns:
-            wheel_rate = CubicHermiteSpline(t, rates, np.column_stack([columns["theta_l_ddot"],
-                                                                         columns["theta_r_ddot"]]))  # fmt: skip
+            acc = np.column_stack([columns["theta_l_ddot"], columns["theta_r_ddot"]])
+            wheel_rate = CubicHermiteSpline(t, rates, acc)
         else:
             wheel_rate = CubicSpline(t, rates) if len(t) >= 4 else CubicHermiteSpline(t, rates, np.zeros_like(rates))
-        self._wheel_rate = wheel_rate
-        self._wheel_angle = wheel_rate.antiderivative()
-        first = [float(columns[c][0]) if c in columns else 0.0 for c in ("theta_l", "theta_r")]
-        self._angle0 = np.array(first)
-        self._arm = None
+        first = np.array([float(columns[c][0]) if c in columns else 0.0 for c in ("theta_l", "theta_r")])
+        angle = wheel_rate.antiderivative()  # quartic pieces, zero at t[0]
+        angle.c[-1] += first  # the constant terms: the angle starts at the file's first angle
+        pieces = [angle.c, _quartic(wheel_rate.c)]
         if layout.arm:
             pos = np.column_stack([columns[a] for a in layout.arm])
             vel = np.column_stack([columns[f"{a}_dot"] for a in layout.arm])
             acc = np.column_stack([columns[f"{a}_ddot"] for a in layout.arm])
-            self._arm = (CubicHermiteSpline(t, pos, vel), CubicHermiteSpline(t, vel, acc))
+            pieces[1:1] = [_quartic(CubicHermiteSpline(t, pos, vel).c)]
+            pieces.append(_quartic(CubicHermiteSpline(t, vel, acc).c))
+        # One piecewise polynomial for every value: [wheel angles, arm positions, wheel rates, arm rates].
+        self._poly = PPoly(np.concatenate(pieces, axis=2), t, extrapolate=False)
+        self._m = 2 + len(layout.arm)
 
     def at(self, time: float) -> tuple[Arr, Arr]:
         """Planned (positions, rates) of every actuator at ``time`` [s] (held at the ends of the file)."""
-        s = min(max(time, self.t0), self.t1)
-        angles = self._angle0 + self._wheel_angle(s)
-        rates = self._wheel_rate(s)
-        if self._arm is None:
-            return angles, rates
-        return np.concatenate([angles, self._arm[0](s)]), np.concatenate([rates, self._arm[1](s)])
+        values = self._poly(min(max(time, self.t0), self.t1))
+        return values[: self._m], values[self._m :]
+
+
+def _quartic(c: Arr) -> Arr:
+    """Cubic PPoly coefficients (4, n, k) padded to quartic (5, n, k) (highest degree first)."""
+    return np.concatenate([np.zeros((1, *c.shape[1:])), c], axis=0)
 
 
 @dataclass(frozen=True)

@@ -185,3 +185,26 @@ def test_feedback_is_added_and_reported(robot):
     np.testing.assert_allclose(sim.tau_feedback[:, 2], -5.0 * sim.q[:, 3], rtol=1e-12)
     np.testing.assert_allclose(sim.tau, sim.tau_feedback, rtol=1e-12)
     assert sim.q[-1, 3] < 0.1 - 1e-3  # the spring pulled it back
+
+
+REFERENCE_TOL = 1e-12  # [rad, rad/s]
+
+
+def test_tracking_reference_is_exact_for_cubic_motions(robot):
+    # Wheel rates 1 + t^2 and an arm joint at t^3: the Hermite pieces through the file's derivatives are exact
+    # for them, and the wheel angle is the closed-form integral 0.5 + t + t^3 / 3 from the file's first angle.
+    from mobman.results import layout
+    from mobman.tracking import Reference
+
+    t = np.linspace(0.0, 2.0, 9)
+    cols = {"t": t, "theta_l_dot": 1 + t**2, "theta_r_dot": 2 * (1 + t**2), "theta_l_ddot": 2 * t,
+            "theta_r_ddot": 4 * t, "theta_l": np.full_like(t, 0.5), "theta_r": np.zeros_like(t),
+            "theta_1": t**3, "theta_1_dot": 3 * t**2, "theta_1_ddot": 6 * t,
+            "theta_2": np.zeros_like(t), "theta_2_dot": np.zeros_like(t), "theta_2_ddot": np.zeros_like(t)}  # fmt: skip
+    reference = Reference(cols, layout(robot))
+    for s in (0.0, 0.13, 0.77, 1.5, 2.0):
+        positions, rates = reference.at(s)
+        np.testing.assert_allclose(positions, [0.5 + s + s**3 / 3, 2 * (s + s**3 / 3), s**3, 0.0],
+                                   atol=REFERENCE_TOL)  # fmt: skip
+        np.testing.assert_allclose(rates, [1 + s**2, 2 * (1 + s**2), 3 * s**2, 0.0], atol=REFERENCE_TOL)
+    np.testing.assert_allclose(reference.at(5.0)[0], reference.at(2.0)[0], atol=0)  # held after the file's end
