@@ -91,10 +91,12 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     done = replay(result, options, track, args.tolerance)
     out = Path(args.out)
     write_directory(out, done.files())
-    lines = done.report()
-    for line in lines:
-        diverging = line.startswith(("the open-loop replay diverges", "the tracked replay diverges"))
-        print(f"warning: {line}" if diverging else line, file=sys.stderr if diverging else sys.stdout)
+    verdict = done.verdict()
+    for line in done.report():
+        if line == verdict and done.diverges:  # a replay that does not follow its plan is a warning
+            print(f"warning: {line}", file=sys.stderr)
+        else:
+            print(line)
     print(f"wrote {out / 'simulated.csv'}, simulated.json and summary.txt")
     return 0
 

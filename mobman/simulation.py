@@ -144,7 +144,11 @@ class _Progress:
 
 
 class _Stop(Exception):
-    """Raised inside the right-hand side to end an integration (carries the message)."""
+    """Raised inside the right-hand side to end an integration: the message, the option and its limit."""
+
+    def __init__(self, message: str, option: str | None = None, limit: float | None = None) -> None:
+        super().__init__(message)
+        self.option, self.limit = option, limit
 
 
 def check_commutative(model: pin.Model) -> None:
@@ -219,7 +223,8 @@ def simulate(
         feedback: an effort added to ``torque`` from the actuator state (see :data:`Feedback`).
 
     Raises:
-        SimulationError: bad initial state or torque input, a failed integration, or a spent budget.
+        SimulationError: bad initial state or torque input, a failed integration, or a spent budget (then
+            its attributes ``time`` [s], ``option`` ("max_evaluations" or "max_seconds") and ``limit``).
     """
     t = check_times(t)
     check_commutative(robot.model)
@@ -246,13 +251,15 @@ def simulate(
         count[0] += 1
         reached[0] = max(reached[0], time)
         if count[0] > options.max_evaluations:
-            raise _Stop(f"stopped after {options.max_evaluations} right-hand-side evaluations (the limit; raise "
-                        f"it with --max-evaluations or SimulationOptions.max_evaluations)")  # fmt: skip
+            what = f"{options.max_evaluations} right-hand-side evaluations"
+            raise _Stop(f"stopped after {what} (the limit; raise it with --max-evaluations or "
+                        "SimulationOptions.max_evaluations)", "max_evaluations", options.max_evaluations)  # fmt: skip
         if count[0] % 64 == 0 and clock.perf_counter() - started > options.max_seconds:
-            raise _Stop(f"stopped after {options.max_seconds:g} s of wall-clock time (the limit; raise it with "
-                        f"--max-seconds or SimulationOptions.max_seconds)")  # fmt: skip
+            what = f"{options.max_seconds:g} s of wall-clock time"
+            raise _Stop(f"stopped after {what} (the limit; raise it with --max-seconds or "
+                        "SimulationOptions.max_seconds)", "max_seconds", options.max_seconds)  # fmt: skip
         if not np.all(np.isfinite(y)):
-            raise _Stop("the state is no longer finite")
+            raise _Stop("stopped: its state is no longer finite")
         _, v, a, _, _ = dyn.evaluate(time, y)
         progress.update(time - t[0])
         # nu are the independent velocities themselves, so their rates are those entries of a
@@ -263,11 +270,14 @@ def simulate(
 
     y0 = np.concatenate([np.zeros(model.nv), nu0])
     try:
-        sol = solve_ivp(rhs, (t[0], t[-1]), y0, method=options.method, t_eval=t, rtol=options.rtol,
-                        atol=options.atol)  # fmt: skip
+        with np.errstate(all="ignore"):  # overflow shows as a non-finite state or a failed step, reported below
+            sol = solve_ivp(rhs, (t[0], t[-1]), y0, method=options.method, t_eval=t, rtol=options.rtol,
+                            atol=options.atol)  # fmt: skip
     except _Stop as stop:
-        raise SimulationError(f"simulation {stop} at t={reached[0]:.6g} s of [{t[0]:g}, {t[-1]:g}] s: "
-                              "the motion is stiff or diverging, or the span is long") from None  # fmt: skip
+        error = SimulationError(f"simulation {stop} at t={reached[0]:.6g} s of [{t[0]:g}, {t[-1]:g}] s: "
+                                "the motion is stiff or diverging, or the span is long")  # fmt: skip
+        error.time, error.option, error.limit = reached[0], stop.option, stop.limit  # for programs
+        raise error from None
     except ConstraintError as exc:
         raise SimulationError(f"simulation failed at t={reached[0]:.6g} s: {exc}") from exc
     finally:

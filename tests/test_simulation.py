@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -168,9 +170,14 @@ def test_options_the_integrator_cannot_honour_are_refused():
 def test_work_is_bounded(robot):
     t = np.array([0.0, 1e5])
     nu0 = np.array([1.0, 2.0, 0.5, -0.8])
-    with pytest.raises(SimulationError, match="after 300 right-hand-side evaluations.*--max-evaluations"):
+    with pytest.raises(SimulationError, match="after 300 right-hand-side evaluations.*--max-evaluations") as caught:
         simulate(robot, lambda _t: np.zeros(4), t, np.zeros(5), nu0, options=SimulationOptions(max_evaluations=300))
+    assert (caught.value.option, caught.value.limit) == ("max_evaluations", 300) and 0 < caught.value.time < 1e5
     huge = lambda _t: np.full(4, 1e9)  # noqa: E731
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no numpy RuntimeWarning leaks out of the failing integration
+        with pytest.raises(SimulationError, match="simulation failed at t=.*Required step size"):
+            simulate(robot, huge, np.array([0.0, 10.0]), np.zeros(5), nu0, options=SimulationOptions(atol=1e-300))
     with pytest.raises(SimulationError, match="wall-clock time.*--max-seconds"):
         simulate(robot, huge, np.array([0.0, 10.0]), np.zeros(5), nu0, options=SimulationOptions(max_seconds=0.05))
 
