@@ -276,7 +276,7 @@ def simulate(
     except _Stop as stop:
         error = SimulationError(f"simulation {stop} at t={reached[0]:.6g} s of [{t[0]:g}, {t[-1]:g}] s: "
                                 "the motion is stiff or diverging, or the span is long")  # fmt: skip
-        error.time, error.option, error.limit = reached[0], stop.option, stop.limit  # for programs
+        vars(error).update(time=reached[0], option=stop.option, limit=stop.limit)  # values for programs
         raise error from None
     except ConstraintError as exc:
         raise SimulationError(f"simulation failed at t={reached[0]:.6g} s: {exc}") from exc
