@@ -17,7 +17,9 @@ with a :class:`SimulationError` rather than integrated wrongly.
 
 The work is bounded: at most ``max_evaluations`` right-hand-side evaluations
 and ``max_seconds`` of wall-clock time, or a :class:`SimulationError` naming
-the figure and how to raise it.
+the figure and how to raise it; a run whose pace projects more than
+:data:`PROJECTION_FACTOR` times its evaluation budget stops early, without
+spending the whole budget first.
 """
 
 from __future__ import annotations
@@ -151,6 +153,43 @@ class _Stop(Exception):
         self.option, self.limit = option, limit
 
 
+PROJECTION_FACTOR = 10
+"""An integration whose pace so far projects more than this many times its evaluation budget stops early."""
+
+
+class _Budget:
+    """Counts right-hand-side evaluations and wall-clock time against the options' limits."""
+
+    def __init__(self, options: SimulationOptions, t0: float, span: float) -> None:
+        self.options, self.t0, self.span = options, t0, span
+        self.count, self.reached = 0, t0
+        self.started = clock.perf_counter()
+
+    def spend(self, time: float) -> None:
+        """One evaluation at ``time`` [s]; raises :class:`_Stop` when a limit is reached."""
+        self.count += 1
+        self.reached = max(self.reached, time)
+        limit = self.options.max_evaluations
+        option = "(raise it with --max-evaluations or SimulationOptions.max_evaluations)"
+        if self.count > limit:
+            raise _Stop(f"stopped after {limit} right-hand-side evaluations, the limit {option}", "max_evaluations",
+                        limit)  # fmt: skip
+        if self.count % 64:
+            return
+        seconds = self.options.max_seconds
+        if clock.perf_counter() - self.started > seconds:
+            raise _Stop(f"stopped after {seconds:g} s of wall-clock time, the limit (raise it with --max-seconds "
+                        "or SimulationOptions.max_seconds)", "max_seconds", seconds)  # fmt: skip
+        # Judged once a twentieth of the budget (at least 1000 evaluations) is spent, so that a slow
+        # start (a transient) does not end a run that would finish.
+        if self.count >= max(1000, limit // 20):
+            projected = self.count * self.span / max(self.reached - self.t0, self.span * 1e-12)
+            if projected > PROJECTION_FACTOR * limit:
+                raise _Stop(f"stopped after {self.count} right-hand-side evaluations: at its pace so far it would "
+                            f"need about {projected:.2g}, more than {PROJECTION_FACTOR} times the limit of {limit} "
+                            f"{option}", "max_evaluations", limit)  # fmt: skip
+
+
 def check_commutative(model: pin.Model) -> None:
     """Refuse a model whose positions cannot be rebuilt from accumulated tangent displacements."""
     for jid in range(1, model.njoints):
@@ -244,20 +283,10 @@ def simulate(
     dyn = _Dynamics(robot, q_start, angles0, torque, feedback, options)
     model = robot.model
     progress = _Progress(float(t[-1] - t[0]), options.progress)
-    count, reached = [0], [float(t[0])]
-    started = clock.perf_counter()
+    budget = _Budget(options, float(t[0]), float(t[-1] - t[0]))
 
     def rhs(time: float, y: Arr) -> Arr:
-        count[0] += 1
-        reached[0] = max(reached[0], time)
-        if count[0] > options.max_evaluations:
-            what = f"{options.max_evaluations} right-hand-side evaluations"
-            raise _Stop(f"stopped after {what} (the limit; raise it with --max-evaluations or "
-                        "SimulationOptions.max_evaluations)", "max_evaluations", options.max_evaluations)  # fmt: skip
-        if count[0] % 64 == 0 and clock.perf_counter() - started > options.max_seconds:
-            what = f"{options.max_seconds:g} s of wall-clock time"
-            raise _Stop(f"stopped after {what} (the limit; raise it with --max-seconds or "
-                        "SimulationOptions.max_seconds)", "max_seconds", options.max_seconds)  # fmt: skip
+        budget.spend(time)
         if not np.all(np.isfinite(y)):
             raise _Stop("stopped: its state is no longer finite")
         _, v, a, _, _ = dyn.evaluate(time, y)
@@ -274,19 +303,19 @@ def simulate(
             sol = solve_ivp(rhs, (t[0], t[-1]), y0, method=options.method, t_eval=t, rtol=options.rtol,
                             atol=options.atol)  # fmt: skip
     except _Stop as stop:
-        error = SimulationError(f"simulation {stop} at t={reached[0]:.6g} s of [{t[0]:g}, {t[-1]:g}] s: "
+        error = SimulationError(f"simulation {stop} at t={budget.reached:.6g} s of [{t[0]:g}, {t[-1]:g}] s: "
                                 "the motion is stiff or diverging, or the span is long")  # fmt: skip
-        vars(error).update(time=reached[0], option=stop.option, limit=stop.limit)  # values for programs
+        vars(error).update(time=budget.reached, option=stop.option, limit=stop.limit)  # values for programs
         raise error from None
     except ConstraintError as exc:
-        raise SimulationError(f"simulation failed at t={reached[0]:.6g} s: {exc}") from exc
+        raise SimulationError(f"simulation failed at t={budget.reached:.6g} s: {exc}") from exc
     finally:
         progress.close()
     ts = np.asarray(sol.t, dtype=float).ravel()
     if not sol.success or ts.size != t.size:
-        at = ts[-1] if ts.size else reached[0]
+        at = ts[-1] if ts.size else budget.reached
         raise SimulationError(f"simulation failed at t={at:.6g} s: {sol.message}")
-    return _samples(dyn, np.asarray(sol.y).T, t, count[0])
+    return _samples(dyn, np.asarray(sol.y).T, t, budget.count)
 
 
 def _samples(dyn: _Dynamics, ys: Arr, t: Arr, evaluations: int) -> Simulation:

@@ -198,7 +198,8 @@ def test_unbounded_work_is_refused(files, tmp_path, capsys):
     long = _cut(src, tmp_path / "long.csv", 2, t_end=1e5)  # 2 rows spanning 1e5 s
     assert main(["simulate", str(long), "--out", str(tmp_path / "a"), "--max-evaluations", "2000"]) == 2
     err = capsys.readouterr().err
-    assert "simulation stopped after 2000 right-hand-side evaluations" in err and "--max-evaluations" in err
+    assert "simulation stopped after 1024 right-hand-side evaluations: at its pace so far it would need" in err
+    assert "the limit of 2000 (raise it with --max-evaluations" in err
     assert len(err.strip().splitlines()) == 1 and not (tmp_path / "a").exists()
     huge = _cut(src, tmp_path / "huge.csv", 26, scale=1e9)
     assert main(["simulate", str(huge), "--out", str(tmp_path / "b"), "--max-seconds", "0.3"]) == 2

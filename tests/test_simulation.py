@@ -173,6 +173,9 @@ def test_work_is_bounded(robot):
     with pytest.raises(SimulationError, match="after 300 right-hand-side evaluations.*--max-evaluations") as caught:
         simulate(robot, lambda _t: np.zeros(4), t, np.zeros(5), nu0, options=SimulationOptions(max_evaluations=300))
     assert (caught.value.option, caught.value.limit) == ("max_evaluations", 300) and 0 < caught.value.time < 1e5
+    # A pace that cannot finish stops early, long before the budget is spent: here at 1024 of 20000.
+    with pytest.raises(SimulationError, match="after 1024 .* would need about .* 10 times the limit of 20000"):
+        simulate(robot, lambda _t: np.zeros(4), t, np.zeros(5), nu0, options=SimulationOptions(max_evaluations=20000))
     huge = lambda _t: np.full(4, 1e9)  # noqa: E731
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # no numpy RuntimeWarning leaks out of the failing integration
