@@ -94,8 +94,12 @@ class Replay:
         unit = self.layout.units()[name]
         what = "the tracked replay" if self.gains is not None else "the open-loop replay"
         if value > self.tolerance:
-            advice = ("raise the gains" if self.gains is not None
-                      else "replay with --track KP KD to simulate a controller")  # fmt: skip
+            if self.slip_hint() is not None:
+                advice = "the planned motion slips: see the hint"
+            elif self.gains is not None:
+                advice = "raise the gains"
+            else:
+                advice = "replay with --track KP KD to simulate a controller"
             return (f"{what} diverges from the plan: largest deviation {value:.3g} {unit} in {name} at "
                     f"t={at:.3g} s (tolerance {self.tolerance:g}; {advice})")  # fmt: skip
         return f"{what} follows the plan: largest deviation {value:.3g} {unit} in {name} at t={at:.3g} s"

@@ -188,7 +188,8 @@ def test_a_slipping_file_says_why_it_drifts(files, tmp_path, capsys):
     captured = capsys.readouterr()
     assert "hint: the planned motion makes the wheels slip (no-slip residual " in captured.out
     assert "the replay rolls without slipping, so it cannot follow that motion" in captured.out
-    assert "diverges" in captured.err
+    assert "diverges" in captured.err and "the planned motion slips: see the hint" in captured.err
+    assert "--track" not in captured.err  # no controller can follow a motion that slips
     assert main(["simulate", str(files / "feasible" / "poly7.csv"), "--out", str(tmp_path / "b")]) == 0
     assert "hint:" not in capsys.readouterr().out
 
