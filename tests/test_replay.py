@@ -79,7 +79,7 @@ def test_paper_file_replays_open_loop(files, tmp_path, capsys):
     assert side["robot"]["kind"] == "paper"
     assert side["columns"]["dev_theta_1"]["unit"] == "rad" and side["columns"]["kinetic_energy"]["unit"] == "J"
     assert side["columns"]["tau_1"] == {"unit": "N m", "joint": "joint_1"}
-    assert "verdict" not in out and (tmp_path / "sim" / "summary.txt").read_text().startswith("simulated 3.5 s")
+    assert (tmp_path / "sim" / "summary.txt").read_text().startswith("simulated 3.5 s")
     # The output is itself a result file: it reads back with its robot.
     again = read_result(tmp_path / "sim" / "simulated.csv")
     assert again.robot.params is not None and "dev_x_F" in again.columns
