@@ -11,7 +11,8 @@ moves, for 1 s, at the default and at a looser tolerance. Open-loop torques
 on a 3-D arm under gravity are unstable, so TIAGo's open-loop deviation is
 printed as information, not as a round-trip figure. Last, the replay of
 examples/tiago_arc.toml's 4 s result file as ``mobman simulate`` does it,
-open loop and tracked (``--track 400 40``), at rtol 1e-6 and 1e-8:
+open loop and tracked (``--track 400 40``), at rtol 1e-6 and 1e-10 (the
+default):
 simulated seconds per wall-clock second, right-hand-side evaluations and the
 largest deviation from the plan.
 """
@@ -94,18 +95,22 @@ def tracking_replay() -> None:
     file = ResultFile(Path("tiago-arc/result.csv"), robot, layout(robot), result_columns(result, layout(robot)))
     span = float(result.motion.t[-1] - result.motion.t[0])
     print(f"TIAGo arc (examples/tiago_arc.toml), {span:g} s, {len(result.motion.t)} samples, mobman simulate:")
-    for rtol in (1e-6, 1e-8):
+    for rtol in (1e-6, 1e-10):
+        cost = []
         for track in (None, (400.0, 40.0)):
             start = time.perf_counter()
             done = replay(file, SimulationOptions(rtol=rtol, atol=rtol / 100), track)
             wall = time.perf_counter() - start
             value, name, at = done.largest_deviation()
             what = "open loop      " if track is None else "--track 400 40 "
+            cost.append((wall, wall / done.simulation.evaluations))
             print(
                 f"  {what} rtol {rtol:g}: {span / wall:6.3f} simulated s per wall-clock s ({wall:5.2f} s, "
-                f"{done.simulation.evaluations:6d} evaluations, {1e3 * wall / done.simulation.evaluations:.2f} ms "
+                f"{done.simulation.evaluations:6d} evaluations, {1e3 * cost[-1][1]:.2f} ms "
                 f"each), largest deviation {value:.2g} in {name} at t={at:.2f} s"
             )
+        print(f"  tracked / open loop at rtol {rtol:g}: {cost[1][0] / cost[0][0]:.2f}x the wall-clock time, "
+              f"{cost[1][1] / cost[0][1]:.2f}x per evaluation")  # fmt: skip
 
 
 if __name__ == "__main__":
