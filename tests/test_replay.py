@@ -210,3 +210,17 @@ def test_unbounded_work_is_refused(files, tmp_path, capsys):
     err = capsys.readouterr().err
     assert err.startswith("mobman: error: rtol=1e-300 is outside [") and len(err.strip().splitlines()) == 1
     assert not (tmp_path / "c").exists()
+
+
+@pytest.mark.parametrize(
+    ("option", "message"),
+    [
+        (["--track", "-1", "5"], "tracking gain KP=-1.0 must be finite and not negative"),
+        (["--max-evaluations", "0"], "max_evaluations=0 must be a positive whole number"),
+    ],
+)
+def test_bad_options_are_one_line(files, tmp_path, capsys, option, message):
+    assert main(["simulate", str(files / "feasible" / "poly7.csv"), "--out", str(tmp_path / "o"), *option]) == 2
+    err = capsys.readouterr().err
+    assert message in err and len(err.strip().splitlines()) == 1
+    assert not (tmp_path / "o").exists()
