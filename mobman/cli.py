@@ -149,27 +149,30 @@ def _cmd_view(args: argparse.Namespace) -> int:
 
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
-    import numpy as np
-
     from mobman.output import write_directory
-    from mobman.results import csv_text, read_csv
+    from mobman.replay import needed_columns, replay
+    from mobman.results import layout, read_result
     from mobman.robot import load_robot
-    from mobman.simulation import SIMULATE_COLUMNS, SimulationOptions, replay, simulation_columns
+    from mobman.simulation import SimulationOptions
 
-    robot = load_robot()
-    columns = read_csv(Path(args.result), SIMULATE_COLUMNS)
-    options = SimulationOptions(rtol=args.rtol, atol=args.rtol * 1e-2, saturate=args.saturate)
-    sim = replay(robot, columns, options, str(args.result))
+    robot = None
+    if args.robot is not None:
+        robot = load_robot(args.robot)
+    track = None if args.track is None else (args.track[0], args.track[1])
+    required = needed_columns(layout(robot), track is not None) if robot is not None else ()
+    result = read_result(Path(args.result), robot, required)
+    options = SimulationOptions(rtol=args.rtol, atol=args.rtol * 1e-2, saturate=args.saturate,
+                                max_evaluations=args.max_evaluations, max_seconds=args.max_seconds)  # fmt: skip
+    done = replay(result, options, track, args.tolerance)
     out = Path(args.out)
-    write_directory(out, {"simulated.csv": csv_text(simulation_columns(robot, sim, columns))})
-    names = ("x_F", "y_F", "phi", "theta_1", "theta_2")
-    worst = ", ".join(f"{n} {np.max(np.abs(sim.q[:, i] - columns[n])):.3g}" for i, n in enumerate(names))
-    print(
-        f"simulated {sim.t[-1] - sim.t[0]:g} s ({len(sim.t)} samples{', torques saturated' if args.saturate else ''})"
-    )
-    print(f"largest deviation from the planned motion [m, rad]: {worst}")
-    print(f"largest wheel-slip residual {np.max(sim.residual):.3g} m/s")
-    print(f"wrote {out / 'simulated.csv'}")
+    write_directory(out, done.files())
+    verdict = done.verdict()
+    for line in done.report():
+        if line == verdict and done.diverges:  # a replay that does not follow its plan is a warning
+            print(f"warning: {line}", file=sys.stderr)
+        else:
+            print(line)
+    print(f"wrote {out / 'simulated.csv'}, simulated.json and summary.txt")
     return 0
 
 
@@ -315,13 +318,6 @@ def build_parser() -> argparse.ArgumentParser:
     _max_samples(view)
     view.set_defaults(func=_cmd_view)
 
-    simulate_p = sub.add_parser("simulate", help="replay a result file's efforts through the constrained dynamics")
-    simulate_p.add_argument("result", help="a result CSV written by mobman (initial state, effort columns)")
-    simulate_p.add_argument("--out", required=True, help="output directory (gets simulated.csv)")
-    simulate_p.add_argument("--saturate", action="store_true", help="clip the efforts at the URDF effort limits")
-    simulate_p.add_argument("--rtol", type=_positive_float, default=1e-10, help="integrator tolerance (1e-10)")
-    simulate_p.set_defaults(func=_cmd_simulate)
-
     plan = sub.add_parser("plan", help="plan a jerk-bounded soft-motion profile; print its duration and segments")
     for name, help_text in (
         ("--start", "start position per axis"),
@@ -340,6 +336,22 @@ def build_parser() -> argparse.ArgumentParser:
     plan.add_argument("--dt", type=_positive_float, default=0.01, help="sample step for --csv [s] (default 0.01)")
     _max_samples(plan)
     plan.set_defaults(func=_cmd_plan)
+    simulate_p = sub.add_parser("simulate", help="replay a result file's efforts through the constrained dynamics")
+    simulate_p.add_argument("result", help="a result CSV written by mobman (its sidecar .json names the robot)")
+    simulate_p.add_argument("--out", required=True, help="output directory (simulated.csv, .json, summary.txt)")
+    simulate_p.add_argument("--robot", help="'paper', an example-robot-data name or a URDF path (not the sidecar's)")
+    simulate_p.add_argument("--track", type=_finite_float, nargs=2, metavar=("KP", "KD"),
+                            help="PD about the planned motion, gains scaled by each actuator's inertia "
+                                 "[1/s^2, 1/s] (e.g. 400 40)")  # fmt: skip
+    simulate_p.add_argument("--saturate", action="store_true", help="clip the efforts at the URDF effort limits")
+    simulate_p.add_argument("--rtol", type=_positive_float, default=1e-10, help="integrator tolerance (1e-10)")
+    simulate_p.add_argument("--tolerance", type=_positive_float, default=1e-3,
+                            help="largest deviation from the plan that still follows it [m or rad] (1e-3)")  # fmt: skip
+    simulate_p.add_argument("--max-evaluations", type=_positive_int, default=200_000,
+                            help="right-hand-side evaluations allowed (200000)")  # fmt: skip
+    simulate_p.add_argument("--max-seconds", type=_positive_float, default=120.0,
+                            help="wall-clock budget of the integration [s] (120)")  # fmt: skip
+    simulate_p.set_defaults(func=_cmd_simulate)
 
     info = sub.add_parser("info", help="what mobman finds in a robot: joints, wheels, masses, limits")
     info.add_argument("robot", help="'paper', a name of example-robot-data (tiago, tiago_no_hand) or a URDF path")
