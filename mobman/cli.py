@@ -347,7 +347,7 @@ def build_parser() -> argparse.ArgumentParser:
     simulate_p.add_argument("--rtol", type=_positive_float, default=1e-10, help="integrator tolerance (1e-10)")
     simulate_p.add_argument("--tolerance", type=_positive_float, default=1e-3,
                             help="largest deviation from the plan that still follows it [m or rad] (1e-3)")  # fmt: skip
-    simulate_p.add_argument("--max-evaluations", type=_positive_int, default=200_000,
+    simulate_p.add_argument("--max-evaluations", type=int, default=200_000,
                             help="right-hand-side evaluations allowed (200000)")  # fmt: skip
     simulate_p.add_argument("--max-seconds", type=_positive_float, default=120.0,
                             help="wall-clock budget of the integration [s] (120)")  # fmt: skip
