@@ -1,0 +1,23 @@
+"""Retiming a path: the fastest time law under the motors' limits, and the jerk-bounded uniform scaling.
+
+See :func:`retime` (TOPP-RA over a grid) and :func:`scale_uniformly` (q(k t), the soft-motion shape kept).
+"""
+
+from mobman.retime.limits import RetimeLimits, urdf_limits
+from mobman.retime.optimal import LimitSegment, Retiming, retime
+from mobman.retime.path import GeometricPath, PathCoefficients, path_coefficients
+from mobman.retime.reachability import Reachability, RetimeError, reachability
+
+__all__ = [
+    "GeometricPath",
+    "LimitSegment",
+    "PathCoefficients",
+    "Reachability",
+    "RetimeError",
+    "RetimeLimits",
+    "Retiming",
+    "path_coefficients",
+    "reachability",
+    "retime",
+    "urdf_limits",
+]

@@ -1,0 +1,60 @@
+"""The limits a retiming keeps: URDF effort and velocity limits (times a margin) and a lateral-force bound."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from mobman.retime.reachability import RetimeError
+from mobman.robot import Robot
+
+LATERAL = "lambda"
+"""Name of the lateral constraint force of Eq. (14) among the constrained quantities."""
+
+
+@dataclass(frozen=True)
+class RetimeLimits:
+    """Bounds of the retiming, in ``robot.actuators`` order (inf: no limit).
+
+    Attributes:
+        names: the actuators.
+        effort: (m,) |tau| bound [N m or N] (URDF effortLimit x margin).
+        velocity: (m,) |speed| bound [rad/s or m/s] (URDF velocityLimit x margin; wheel rates for the wheels).
+        lateral_force: |lambda| bound [N] (inf: none).
+        margin: the factor applied to the URDF limits.
+    """
+
+    names: tuple[str, ...]
+    effort: NDArray[np.float64]
+    velocity: NDArray[np.float64]
+    lateral_force: float
+    margin: float
+
+    @property
+    def bounds(self) -> NDArray[np.float64]:
+        """(m + 1,) bound of each constrained quantity: the efforts, then lambda."""
+        return np.append(self.effort, self.lateral_force)
+
+    @property
+    def quantity_names(self) -> tuple[str, ...]:
+        return (*self.names, LATERAL)
+
+
+def urdf_limits(robot: Robot, margin: float = 1.0, lateral_force: float | None = None) -> RetimeLimits:
+    """Effort and velocity limits of every actuator from the URDF (0 or less: none), times ``margin``."""
+    if not (isinstance(margin, (int, float)) and math.isfinite(margin) and margin > 0):
+        raise RetimeError(f"margin must be a positive number, got {margin!r}")
+    if lateral_force is not None and not (math.isfinite(lateral_force) and lateral_force > 0):
+        raise RetimeError(f"the lateral force bound must be positive and finite [N], got {lateral_force!r}")
+    model = robot.model
+    effort, velocity = [], []
+    for name in robot.actuators:
+        idx = model.joints[model.getJointId(name)].idx_v
+        e, v = float(model.effortLimit[idx]), float(model.velocityLimit[idx])
+        effort.append(e * margin if e > 0 else np.inf)
+        velocity.append(v * margin if v > 0 else np.inf)
+    lateral = np.inf if lateral_force is None else float(lateral_force)
+    return RetimeLimits(robot.actuators, np.array(effort), np.array(velocity), lateral, float(margin))

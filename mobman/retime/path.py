@@ -1,0 +1,134 @@
+"""A geometric path q(s) and the coefficients of Eq. (14) along it.
+
+A scenario's motion is taken as the path, with its own time as the path
+parameter: s = t of the original motion, so that q_s = q_dot and q_ss =
+q_ddot of that motion (exact derivatives from the trajectories'
+definitions). Any time law s(t) then gives
+
+    q_dot = q_s s',   q_ddot = q_s s'' + q_ss s'^2,
+
+and with h = M q_ddot + V(q, q_dot) of Eq. (14) linear in (s'', s'^2) for
+fixed q, the actuator efforts and the multiplier of the orthogonal-complement
+solve are too:
+
+    tau(s) = a(s) s'' + b(s) s'^2 + c(s),
+
+with c = tau(q, 0, 0) (gravity), a = tau(q, 0, q_s) - c and
+b = tau(q, q_s, q_ss) - c: three states per point, solved as one stack. The
+wheel rates scale with s' (theta_dot = w(s) s'), as do the arm joint speeds.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import NDArray
+
+from constraints import JointActuation, RollingWheelConstraint, solve_constrained
+from mobman.dynamics import paper_formulation, wheels_have_inertia
+from mobman.kinematics import wheel_accelerations, wheel_rates
+from mobman.motion import Motion, check_times
+from mobman.robot import Robot
+from mobman.scenario import Scenario
+
+Arr = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class GeometricPath:
+    """q(s) for s in [0, length] [s]: ``sample(s)`` returns a Motion whose t is s.
+
+    The Motion's q_dot, q_ddot and joint_jerk are q_s, q_ss and q_sss of the
+    arm joints (the original motion's derivatives when s is its time).
+    """
+
+    sample: Callable[[Arr], Motion]
+    length: float
+
+    @staticmethod
+    def of_scenario(scenario: Scenario) -> GeometricPath:
+        """The scenario's motion as a path, s = its time, over [0, duration] [s]."""
+
+        def sample(s: Arr) -> Motion:
+            return dataclasses.replace(scenario, t=check_times(s)).motion()
+
+        return GeometricPath(sample, float(scenario.t[-1]))
+
+
+@dataclass(frozen=True)
+class PathCoefficients:
+    """tau = a s'' + b s'^2 + c and speed = w s' at path points s.
+
+    Attributes:
+        s: (N,) path points [s].
+        a, b, c: (N, m + 1): the actuators of ``robot.actuators`` then the
+            lateral force lambda of Eq. (14) [N m or N; lambda in N].
+        w: (N, m) actuator speed per unit s' (wheel rates, then arm joints) [rad/s or m/s].
+        path: the path samples at s (q, q_s, q_ss, arm q_sss).
+    """
+
+    s: Arr
+    a: Arr
+    b: Arr
+    c: Arr
+    w: Arr
+    path: Motion
+
+
+def _rnea(model: pin.Model, q: Arr, v: Arr, a: Arr) -> Arr:
+    data = model.createData()
+    h = np.empty((len(q), model.nv))
+    for i in range(len(q)):
+        h[i] = pin.rnea(model, data, q[i], v[i], a[i])
+    return h
+
+
+def _sideways(robot: Robot, phi: Arr, lam: Arr) -> Arr:
+    """The sideways no-slip force of formulation (b), as in :func:`mobman.dynamics.torques`."""
+    normal = np.stack([-np.sin(phi), np.cos(phi)], -1)
+    return -sum(np.sum(lam[:, 2 * i : 2 * i + 2] * normal, axis=1) for i in range(len(robot.wheels)))
+
+
+def path_coefficients(robot: Robot, path: Motion) -> PathCoefficients:
+    """a, b, c and w at every sample of ``path`` (its t is s; its derivatives are q_s, q_ss).
+
+    Formulation (a) for massless wheels, (b) otherwise, as :func:`mobman.dynamics.torques`.
+    The wheel angles (formulation (b)) are the trapezoidal integral of the rates over s.
+    """
+    q, qs, qss = path.q, path.q_dot, path.q_ddot
+    n = len(q)
+    zero = np.zeros_like(qs)
+    r, track = robot.wheels[0].radius, robot.track
+    phi = q[:, 2]
+    w = np.hstack([wheel_rates(phi, qs[:, :3], r=r, b=track), qs[:, 3:]])
+    states = [(zero, zero), (zero, qs), (qs, qss)]  # c, a + c, b + c
+    if not wheels_have_inertia(robot):
+        constraint, actuation = paper_formulation(robot)
+        model = robot.reduced_model
+        qq = q
+        h = np.vstack([_rnea(model, q, v, acc) for v, acc in states])
+    else:
+        constraint = RollingWheelConstraint(robot.model, robot.wheels)
+        actuation = JointActuation(robot.model, robot.actuators)
+        model = robot.model
+        rate = w[:, :2]
+        angle = np.vstack([np.zeros((1, 2)), np.cumsum(0.5 * (rate[1:] + rate[:-1]) * np.diff(path.t)[:, None], 0)])
+        h_parts = []
+        for v, acc in states:
+            wr = wheel_rates(phi, v[:, :3], r=r, b=track)
+            wa = wheel_accelerations(phi, v[:, :3], acc[:, :3], r=r, b=track)
+            qq, vf, af = robot.full_state(q, v, acc, angle, wr, wa)
+            h_parts.append(_rnea(model, qq, vf, af))
+        h = np.vstack(h_parts)
+    mats = constraint.matrices(qq)
+    spaces = constraint.null_spaces(qq, mats)
+    e = actuation.matrices(qq)
+    tau, lam, _ = solve_constrained(h, *(np.concatenate([x, x, x]) for x in (np.asarray(e), mats, spaces)))
+    lateral = lam[:, 0] if lam.shape[1] == 1 else _sideways(robot, np.concatenate([phi, phi, phi]), lam)
+    eff = np.hstack([tau, lateral[:, None]])
+    c, ac, bc = eff[:n], eff[n : 2 * n], eff[2 * n :]
+    return PathCoefficients(path.t, ac - c, bc - c, c, w, path)
