@@ -129,6 +129,28 @@ def _cmd_torques(args: argparse.Namespace) -> int:
     return 0
 
 
+def _grid_points(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a whole number: {text!r}") from None
+    if value < 3:
+        raise argparse.ArgumentTypeError(f"the grid needs at least 3 points, got {text}")
+    return value
+
+
+def _cmd_retime(args: argparse.Namespace) -> int:
+    from mobman.retime.report import retime_files, run_retime, summary_text  # matplotlib only when retiming
+
+    run = run_retime(load_scenario(args.scenario), grid=args.grid, margin=args.margin, jerk_bounded=args.jerk_bounded)
+    out = Path(args.out)
+    files = {out / name: content for name, content in retime_files(run).items()}
+    write_files(files)
+    print(summary_text(run), end="")
+    print(f"wrote {len(files)} files to {out}/: {', '.join(sorted(p.name for p in files))}")
+    return 0
+
+
 def _cmd_info(args: argparse.Namespace) -> int:
     robot = load_robot(None if args.robot == "paper" else args.robot)
     print(robot_info(robot))
@@ -221,6 +243,13 @@ def build_parser() -> argparse.ArgumentParser:
     torq.add_argument("--out", required=True, help="output directory (result.csv, summary.txt, figures, animation)")
     torq.add_argument("--strict", action="store_true", help="exceeded limits or slip are errors")
     torq.set_defaults(func=_cmd_torques)
+    ret = sub.add_parser("retime", help="the fastest time law of a scenario's motion under the URDF limits")
+    ret.add_argument("scenario", help="the scenario file; its motion is the path (s = its time)")
+    ret.add_argument("--out", required=True, help="output directory (result.csv, summary.txt, figures, animation)")
+    ret.add_argument("--jerk-bounded", action="store_true", help="scale the whole motion uniformly instead (q(k t))")
+    ret.add_argument("--margin", type=_positive_float, default=1.0, help="factor on every effort and velocity limit")
+    ret.add_argument("--grid", type=_grid_points, default=1000, help="grid points along the path (default 1000)")
+    ret.set_defaults(func=_cmd_retime)
     info = sub.add_parser("info", help="what mobman finds in a robot: joints, wheels, masses, limits")
     info.add_argument("robot", help="'paper', a name of example-robot-data (tiago, tiago_no_hand) or a URDF path")
     info.set_defaults(func=_cmd_info)

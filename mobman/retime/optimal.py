@@ -34,6 +34,8 @@ ROUNDS = 8
 """Most solves of the grid problem while tightening between grid points."""
 EXCESS_RTOL = 1e-10
 """Relative excess over a limit between grid points that ends the tightening."""
+SAFETY = 1e-10
+"""Relative distance kept from every limit, so that rounding never reports one as exceeded."""
 AT_LIMIT = 1e-4
 """An actuator within this fraction of its limit counts as at its limit (bang-bang)."""
 
@@ -222,11 +224,11 @@ def retime(
     s = fine[::2]
     ds = np.diff(s)
     keep = np.flatnonzero(np.isfinite(limits.bounds))
-    bound = limits.bounds[keep]
+    bound = limits.bounds[keep] * (1 - SAFETY)
     a, b, c = co.a[::2][:, keep], co.b[::2][:, keep], co.c[::2][:, keep]
     lo, hi = np.tile(-bound, (grid - 1, 1)), np.tile(bound, (grid - 1, 1))
     with np.errstate(divide="ignore"):
-        speed_limit = np.min(limits.velocity**2 / co.w[::2] ** 2, axis=1, initial=np.inf)
+        speed_limit = np.min((limits.velocity * (1 - SAFETY)) ** 2 / co.w[::2] ** 2, axis=1, initial=np.inf)
     xmax = speed_limit.copy()
     rounds = 0
     while True:
@@ -241,7 +243,8 @@ def retime(
         over_lo = -bound - bottom[:, keep]
         speed = np.maximum(vtop, -vbottom)
         with np.errstate(invalid="ignore"):
-            vratio = np.max(np.where(np.isfinite(limits.velocity), speed / limits.velocity, 0.0), axis=1)
+            vmax = limits.velocity * (1 - SAFETY)
+            vratio = np.max(np.where(np.isfinite(vmax), speed / vmax, 0.0), axis=1)
         tol = EXCESS_RTOL * bound
         exceeds = (over_hi > tol).any() or (over_lo > tol).any() or (vratio > 1 + EXCESS_RTOL).any()
         if not (check_between and exceeds) or rounds == ROUNDS:

@@ -68,6 +68,7 @@ class PathCoefficients:
         a, b, c: (N, m + 1): the actuators of ``robot.actuators`` then the
             lateral force lambda of Eq. (14) [N m or N; lambda in N].
         w: (N, m) actuator speed per unit s' (wheel rates, then arm joints) [rad/s or m/s].
+        wheel_angle: (N, 2) wheel angles along the path [rad] (they enter formulation (b) only).
         path: the path samples at s (q, q_s, q_ss, arm q_sss).
     """
 
@@ -76,6 +77,7 @@ class PathCoefficients:
     b: Arr
     c: Arr
     w: Arr
+    wheel_angle: Arr
     path: Motion
 
 
@@ -93,11 +95,11 @@ def _sideways(robot: Robot, phi: Arr, lam: Arr) -> Arr:
     return -sum(np.sum(lam[:, 2 * i : 2 * i + 2] * normal, axis=1) for i in range(len(robot.wheels)))
 
 
-def path_coefficients(robot: Robot, path: Motion) -> PathCoefficients:
+def path_coefficients(robot: Robot, path: Motion, angle_start: Arr | None = None) -> PathCoefficients:
     """a, b, c and w at every sample of ``path`` (its t is s; its derivatives are q_s, q_ss).
 
     Formulation (a) for massless wheels, (b) otherwise, as :func:`mobman.dynamics.torques`.
-    The wheel angles (formulation (b)) are the trapezoidal integral of the rates over s.
+    The wheel angles are ``angle_start`` [rad] (default 0) plus the trapezoidal integral of the rates over s.
     """
     q, qs, qss = path.q, path.q_dot, path.q_ddot
     n = len(q)
@@ -106,6 +108,9 @@ def path_coefficients(robot: Robot, path: Motion) -> PathCoefficients:
     phi = q[:, 2]
     w = np.hstack([wheel_rates(phi, qs[:, :3], r=r, b=track), qs[:, 3:]])
     states = [(zero, zero), (zero, qs), (qs, qss)]  # c, a + c, b + c
+    rate = w[:, :2]
+    steps = 0.5 * (rate[1:] + rate[:-1]) * np.diff(path.t)[:, None]
+    angle = np.vstack([np.zeros((1, 2)), np.cumsum(steps, 0)]) + (0.0 if angle_start is None else angle_start)
     if not wheels_have_inertia(robot):
         constraint, actuation = paper_formulation(robot)
         model = robot.reduced_model
@@ -115,8 +120,6 @@ def path_coefficients(robot: Robot, path: Motion) -> PathCoefficients:
         constraint = RollingWheelConstraint(robot.model, robot.wheels)
         actuation = JointActuation(robot.model, robot.actuators)
         model = robot.model
-        rate = w[:, :2]
-        angle = np.vstack([np.zeros((1, 2)), np.cumsum(0.5 * (rate[1:] + rate[:-1]) * np.diff(path.t)[:, None], 0)])
         h_parts = []
         for v, acc in states:
             wr = wheel_rates(phi, v[:, :3], r=r, b=track)
@@ -131,4 +134,4 @@ def path_coefficients(robot: Robot, path: Motion) -> PathCoefficients:
     lateral = lam[:, 0] if lam.shape[1] == 1 else _sideways(robot, np.concatenate([phi, phi, phi]), lam)
     eff = np.hstack([tau, lateral[:, None]])
     c, ac, bc = eff[:n], eff[n : 2 * n], eff[2 * n :]
-    return PathCoefficients(path.t, ac - c, bc - c, c, w, path)
+    return PathCoefficients(path.t, ac - c, bc - c, c, w, angle, path)
