@@ -14,8 +14,14 @@ and discretises by interpolation, as mobman does.
 from __future__ import annotations
 
 import numpy as np
+import pinocchio as pin
 import toppra
-from toppra.constraint import DiscretizationType, JointVelocityConstraint, SecondOrderConstraint
+from toppra.constraint import (
+    DiscretizationType,
+    JointTorqueConstraint,
+    JointVelocityConstraint,
+    SecondOrderConstraint,
+)
 from toppra.interpolator import AbstractGeometricPath
 
 from constraints import JointActuation, RollingWheelConstraint, inverse_dynamics
@@ -88,9 +94,9 @@ def inverse_dynamics_callable(robot: Robot, n: int):
 
 
 def toppra_retime(
-    robot: Robot, path: GeometricPath, grid: int, margin: float = 1.0, lateral_force: float | None = None
+    robot: Robot, path: GeometricPath, s: np.ndarray, margin: float = 1.0, lateral_force: float | None = None
 ) -> tuple[float, np.ndarray]:
-    """toppra's duration [s] and s' at the grid points, rest to rest, on ``grid`` uniform points."""
+    """toppra's duration [s] and s' at the grid points ``s`` [s], rest to rest."""
     limits = urdf_limits(robot, margin, lateral_force)
     geo = ScenarioPath(robot, path)
     bounds = limits.bounds
@@ -109,9 +115,47 @@ def toppra_retime(
     vmax[3 : geo.n] = np.minimum(limits.velocity[2:], UNBOUNDED)
     vmax[geo.n :] = np.minimum(limits.velocity[:2], UNBOUNDED)
     speeds = JointVelocityConstraint(np.stack([-vmax, vmax], -1))
-    s = np.linspace(0.0, path.length, grid)
     algo = toppra.algorithm.TOPPRA([speeds, dynamics], geo, gridpoints=s, solver_wrapper="seidel")
     _, sd, _, _ = algo.compute_parameterization(0.0, 0.0, return_data=True)
     if sd is None:
         raise RuntimeError("toppra found the path infeasible")
     return float(np.sum(2.0 * np.diff(s) / (sd[:-1] + sd[1:]))), sd
+
+
+class ArmPath(AbstractGeometricPath):
+    """The arm coordinates of a mobman path alone (for a platform held still: a fixed-base arm)."""
+
+    def __init__(self, path: GeometricPath, n_arm: int) -> None:
+        self.path, self.n_arm = path, n_arm
+
+    def __call__(self, s, order: int = 0):
+        m = self.path.sample(np.atleast_1d(np.asarray(s, dtype=float)))
+        out = (m.q, m.q_dot, m.q_ddot)[order][:, 3:]
+        return out[0] if np.ndim(s) == 0 else out
+
+    @property
+    def dof(self) -> int:
+        return self.n_arm
+
+    @property
+    def path_interval(self):
+        return np.array([0.0, self.path.length])
+
+
+def toppra_fixed_base(
+    arm: pin.Model, path: GeometricPath, effort: np.ndarray, velocity: np.ndarray, s: np.ndarray
+) -> float:
+    """toppra's duration [s] on the grid ``s`` for a fixed-base Pinocchio arm: its own torque constraint on RNEA."""
+    data = arm.createData()
+    torque = JointTorqueConstraint(
+        lambda q, v, a: pin.rnea(arm, data, q, v, a),
+        np.stack([-effort, effort], -1),
+        np.zeros(arm.nv),
+        discretization_scheme=DiscretizationType.Interpolation,
+    )
+    speeds = JointVelocityConstraint(np.stack([-velocity, velocity], -1))
+    algo = toppra.algorithm.TOPPRA([speeds, torque], ArmPath(path, arm.nv), gridpoints=s, solver_wrapper="seidel")
+    _, sd, _, _ = algo.compute_parameterization(0.0, 0.0, return_data=True)
+    if sd is None:
+        raise RuntimeError("toppra found the path infeasible")
+    return float(np.sum(2.0 * np.diff(s) / (sd[:-1] + sd[1:])))

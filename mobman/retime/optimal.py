@@ -146,14 +146,19 @@ def _between(co: PathCoefficients, x: Arr, u: Arr, ds: Arr) -> tuple[Arr, Arr, A
     return top, bottom, vtop, vbottom
 
 
-def _standstill(co: PathCoefficients, limits: RetimeLimits) -> None:
+def _prismatic(robot: Robot, name: str) -> bool:
+    model = robot.model
+    return "P" in model.joints[model.getJointId(name)].shortname().replace("JointModel", "")
+
+
+def _standstill(robot: Robot, co: PathCoefficients, limits: RetimeLimits) -> None:
     """A limit broken at rest (gravity beyond an effort limit) makes the path infeasible."""
     bounds = limits.bounds
     over = np.abs(co.c) > bounds * (1 + 1e-12)
     if over.any():
         i, k = np.argwhere(over)[0]
         name = limits.quantity_names[k]
-        unit = "N" if name == LATERAL else "N m (or N)"
+        unit = "N" if name == LATERAL or _prismatic(robot, name) else "N m"
         raise RetimeError(
             f"{name} needs {abs(co.c[i, k]):.4g} {unit} at rest at s={co.s[i]:.4g} s of the path "
             f"(q={np.round(co.path.q[i], 4).tolist()}), beyond its limit {bounds[k]:.4g} "
@@ -205,7 +210,7 @@ def retime(
     Args:
         robot: the robot.
         path: the geometric path (e.g. ``GeometricPath.of_scenario(scenario)``: s = the scenario's time).
-        grid: grid points, uniform in s.
+        grid: grid points, uniform in s (the path's breakpoints replace their nearest ones).
         margin: factor on every effort and velocity limit (e.g. 0.9).
         lateral_force: bound on |lambda| of Eq. (14) [N], None for none.
         start_speed, end_speed: s' at the ends (0: rest to rest; 1: the original motion's speed there).
@@ -218,15 +223,16 @@ def retime(
     """
     _check(grid, start_speed, end_speed, dt)
     limits = urdf_limits(robot, margin, lateral_force)
-    fine = np.linspace(0.0, path.length, 2 * grid - 1)
+    s = path.grid(grid)
+    fine = np.empty(2 * len(s) - 1)
+    fine[::2], fine[1::2] = s, 0.5 * (s[:-1] + s[1:])
     co = path_coefficients(robot, path.sample(fine))
-    _standstill(co, limits)
-    s = fine[::2]
+    _standstill(robot, co, limits)
     ds = np.diff(s)
     keep = np.flatnonzero(np.isfinite(limits.bounds))
     bound = limits.bounds[keep] * (1 - SAFETY)
     a, b, c = co.a[::2][:, keep], co.b[::2][:, keep], co.c[::2][:, keep]
-    lo, hi = np.tile(-bound, (grid - 1, 1)), np.tile(bound, (grid - 1, 1))
+    lo, hi = np.tile(-bound, (len(s) - 1, 1)), np.tile(bound, (len(s) - 1, 1))
     with np.errstate(divide="ignore"):
         speed_limit = np.min((limits.velocity * (1 - SAFETY)) ** 2 / co.w[::2] ** 2, axis=1, initial=np.inf)
     xmax = speed_limit.copy()
@@ -236,7 +242,7 @@ def retime(
         try:
             sol = reachability(ds, a, b, c, lo, hi, xmax, start_speed**2, end_speed**2)
         except StageInfeasible as exc:
-            where = s[min(exc.stage, grid - 1)]
+            where = s[min(exc.stage, len(s) - 1)]
             raise RetimeError(f"cannot retime the path: {exc} (s={where:.4g} s of the path)") from exc
         top, bottom, vtop, vbottom = _between(co, sol.x, sol.u, ds)
         over_hi = top[:, keep] - bound  # excess over the true limit between the grid points

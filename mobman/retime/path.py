@@ -34,6 +34,7 @@ from mobman.kinematics import wheel_accelerations, wheel_rates
 from mobman.motion import Motion, check_times
 from mobman.robot import Robot
 from mobman.scenario import Scenario
+from mobman.trajectories import PolynomialTrajectory, SoftMotion, WaypointPath
 
 Arr = NDArray[np.float64]
 
@@ -44,19 +45,47 @@ class GeometricPath:
 
     The Motion's q_dot, q_ddot and joint_jerk are q_s, q_ss and q_sss of the
     arm joints (the original motion's derivatives when s is its time).
+    ``breakpoints`` are the s where q_sss jumps (q_ss has a corner, and so
+    have the efforts): the retiming puts grid points there.
     """
 
     sample: Callable[[Arr], Motion]
     length: float
+    breakpoints: tuple[float, ...] = ()
 
     @staticmethod
     def of_scenario(scenario: Scenario) -> GeometricPath:
-        """The scenario's motion as a path, s = its time, over [0, duration] [s]."""
+        """The scenario's motion as a path, s = its time, over [0, duration] [s].
+
+        Breakpoints: the soft-motion segment switches, a polynomial's ends, the waypoint knots.
+        """
 
         def sample(s: Arr) -> Motion:
             return dataclasses.replace(scenario, t=check_times(s)).motion()
 
-        return GeometricPath(sample, float(scenario.t[-1]))
+        length = float(scenario.t[-1])
+        times: list[float] = []
+        for part in scenario.joints:
+            if isinstance(part, SoftMotion):
+                times.extend(np.cumsum(part.segment_durations, axis=1).ravel().tolist())
+            elif isinstance(part, PolynomialTrajectory):
+                times.extend([part.t0, part.tf])
+        inner = getattr(scenario.platform, "path", None)
+        if isinstance(inner, WaypointPath):
+            times.extend(float(x) for x in inner.splines[0].x)
+        inside = sorted({t for t in times if 1e-9 * length < t < length * (1 - 1e-9)})
+        return GeometricPath(sample, length, tuple(inside))
+
+    def grid(self, points: int) -> Arr:
+        """``points`` uniform points over [0, length] with the breakpoints in place of their nearest neighbours."""
+        s = np.linspace(0.0, self.length, points)
+        if not self.breakpoints:
+            return s
+        ds = self.length / (points - 1)
+        bps = np.asarray(self.breakpoints)
+        near = np.min(np.abs(s[:, None] - bps[None, :]), axis=1) < 0.3 * ds
+        near[[0, -1]] = False
+        return np.unique(np.concatenate([s[~near], bps]))
 
 
 @dataclass(frozen=True)

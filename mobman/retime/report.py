@@ -111,7 +111,9 @@ def phase_plane_figure(run: RetimeRun) -> Figure:
     law = np.sqrt(opt.s_dot_squared)
     top = 1.6 * max(float(np.max(law)), run.scaling.k if run.scaling else 0.0)
     mid = 0.5 * (opt.s[:-1] + opt.s[1:])
-    ax.plot(mid, np.sqrt(np.minimum(opt.max_velocity, top**2)), color="tab:red", label="limit curve (efforts and speeds)")
+    ax.plot(
+        mid, np.sqrt(np.minimum(opt.max_velocity, top**2)), color="tab:red", label="limit curve (efforts and speeds)"
+    )
     ax.plot(opt.s, np.sqrt(np.minimum(opt.speed_limit, top**2)), color="tab:orange", ls=":", label="speed limits alone")
     ax.plot(opt.s, np.sqrt(np.minimum(opt.controllable[:, 1], top**2)), color="tab:gray", ls="--",
             label="controllable set (upper bound)")  # fmt: skip

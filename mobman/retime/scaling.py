@@ -7,7 +7,7 @@ s = k t (s' = k, s'' = 0) every effort is tau = b(s) k^2 + c(s) and every
 speed w(s) k, so the largest k within the limits is a closed form at each
 path point: k^2 <= (E - c) / b for b > 0, (E + c) / (-b) for b < 0,
 V^2 / w^2 for the speeds. It is the minimum over a dense sampling of the
-path (the retiming grid and its midpoints), refined by zooming twice into
+path (the retiming grid and its midpoints, breakpoints included), refined by zooming twice into
 the neighbourhood of the minimising point (32 times finer each). A closed
 form replaces the bisection on k: k^2 enters linearly, so a bisection
 converges to the same number; the tests check that k keeps every limit and
@@ -92,16 +92,16 @@ def scale_uniformly(
     if isinstance(grid, bool) or not isinstance(grid, (int, np.integer)) or grid < 3:
         raise RetimeError(f"the grid needs at least 3 points, got {grid!r}")
     limits = urdf_limits(robot, margin, lateral_force)
-    s = np.linspace(0.0, path.length, 2 * grid - 1)
+    s = path.grid(2 * grid - 1)
     co = path_coefficients(robot, path.sample(s))
-    _standstill(co, limits)
+    _standstill(robot, co, limits)
     bounds = _bounds(co, limits)
     for _ in range(2):
         i = int(np.argmin(np.min(bounds, axis=1)))
         lo, hi = co.s[max(i - 1, 0)], co.s[min(i + 1, len(co.s) - 1)]
         start = co.wheel_angle[max(i - 1, 0)]
         co = path_coefficients(robot, path.sample(np.linspace(lo, hi, ZOOM)), start)
-        _standstill(co, limits)
+        _standstill(robot, co, limits)
         bounds = _bounds(co, limits)
     i, j = np.unravel_index(int(np.argmin(bounds)), bounds.shape)
     k2 = float(bounds[i, j])
