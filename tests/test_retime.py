@@ -15,6 +15,7 @@ from mobman.dynamics import torques, wheel_torques
 from mobman.kinematics import wheel_accelerations, wheel_rates
 from mobman.retime import GeometricPath, RetimeError, path_coefficients, reachability, retime, urdf_limits
 from mobman.retime.optimal import AT_LIMIT, retimed_motion
+from mobman.retime.report import run_retime, summary_text
 from mobman.retime.scaling import scale_uniformly, scaled_motion
 from tests.toppra_reference import toppra_fixed_base, toppra_retime
 
@@ -307,14 +308,19 @@ def test_cli_writes_the_torques_columns_and_figures(tmp_path, capsys):
     assert "original duration 3.5000 s" in summary and "joint_1 effort" in summary
     assert "!! EXCEEDS" not in summary
     out = tmp_path / "full"
-    assert (
-        main(["retime", str(EXAMPLES / "tiago_retime.toml"), "--out", str(out), "--grid", "60", "--jerk-bounded"]) == 0
-    )
+    assert main(["retime", str(EXAMPLES / "paper.toml"), "--out", str(out), "--grid", "60", "--jerk-bounded"]) == 0
     for name in ("result.csv", "summary.txt", "phase_plane.png", "torque_limits.svg", "animation.html"):
         assert (out / name).stat().st_size > 1000, name
     text = (out / "summary.txt").read_text(encoding="utf-8")
     assert "jerk-bounded (q(k t)" in text and "written: the jerk-bounded motion" in text
     capsys.readouterr()
+
+
+def test_retiming_example_is_governed_by_the_wheels():
+    run = run_retime(load_scenario(EXAMPLES / "tiago_retime.toml"), grid=80, margin=0.9, jerk_bounded=True)
+    assert run.optimal.duration < run.scaling.duration and run.optimal_same_ends.duration < run.scaling.duration
+    assert {g.name for g in run.optimal.segments} >= {"wheel_left_joint", "wheel_right_joint"}
+    assert "wheel_right_joint effort" in summary_text(run)
 
 
 def test_cli_infeasible_path_is_one_line(tiago, capsys):

@@ -7,6 +7,7 @@ from mobman.retime.limits import RetimeLimits, urdf_limits
 from mobman.retime.optimal import LimitSegment, Retiming, retime
 from mobman.retime.path import GeometricPath, PathCoefficients, path_coefficients
 from mobman.retime.reachability import Reachability, RetimeError, reachability
+from mobman.retime.scaling import UniformScaling, scale_uniformly, smoothness
 
 __all__ = [
     "GeometricPath",
@@ -16,8 +17,11 @@ __all__ = [
     "RetimeError",
     "RetimeLimits",
     "Retiming",
+    "UniformScaling",
     "path_coefficients",
     "reachability",
     "retime",
+    "scale_uniformly",
+    "smoothness",
     "urdf_limits",
 ]

@@ -1,0 +1,118 @@
+"""Wall time of a time-optimal retiming per path, against toppra in the same run.
+
+    python benchmarks/retime.py [--grids 100 1000 10000] [--repeat 3]
+
+For the paper robot (examples/paper.toml, platform moving) and TIAGo
+(examples/tiago_arc.toml) on 100, 1 000 and 10 000 grid points, it prints
+the best of ``--repeat`` runs of
+
+- mobman: ``retime()`` whole (coefficients at the grid and midpoints, the
+  grid problem, the checks between grid points, the retimed motion sampled
+  every 0.01 s with its torques), and its two main parts: the coefficients
+  (three stacked states per point) and one solve of the grid problem;
+- toppra: the same path, limits and grid (tests/toppra_reference.py): its
+  ``TOPPRA`` set-up, which evaluates the constraints (its inverse-dynamics
+  callable, three states per grid point, one call each), and
+  ``compute_parameterization`` (its Cython Seidel LP per stage);
+
+and the ratio toppra / mobman per path (goal: at least 1). The durations
+found are printed beside it.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import toppra
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+from mobman import load_scenario  # noqa: E402
+from mobman.retime import GeometricPath, path_coefficients, reachability, retime, urdf_limits  # noqa: E402
+from tests.toppra_reference import (  # noqa: E402
+    DiscretizationType,
+    JointVelocityConstraint,
+    ScenarioPath,
+    SecondOrderConstraint,
+    inverse_dynamics_callable,
+)
+
+
+def best(repeat: int, fn, *args, **kwargs) -> tuple[float, object]:
+    """The shortest wall time of ``repeat`` calls [s] and the last result."""
+    times, out = [], None
+    for _ in range(repeat):
+        start = time.perf_counter()
+        out = fn(*args, **kwargs)
+        times.append(time.perf_counter() - start)
+    return min(times), out
+
+
+def toppra_parts(robot, path, s):
+    """(set-up seconds, parameterisation seconds, duration) of toppra on the grid ``s``."""
+    limits = urdf_limits(robot)
+    geo = ScenarioPath(robot, path)
+    bounds = limits.bounds
+    rows = np.flatnonzero(np.isfinite(bounds))
+    select = np.eye(len(bounds))[rows]
+    f, g = np.vstack([select, -select]), np.concatenate([bounds[rows], bounds[rows]])
+    dyn = SecondOrderConstraint(
+        inverse_dynamics_callable(robot, geo.n), lambda q: f, lambda q: g, geo.dof,
+        discretization_scheme=DiscretizationType.Interpolation,
+    )  # fmt: skip
+    vmax = np.full(geo.dof, 1e9)
+    vmax[3 : geo.n] = np.minimum(limits.velocity[2:], 1e9)
+    vmax[geo.n :] = np.minimum(limits.velocity[:2], 1e9)
+    speeds = JointVelocityConstraint(np.stack([-vmax, vmax], -1))
+    t0 = time.perf_counter()
+    algo = toppra.algorithm.TOPPRA([speeds, dyn], geo, gridpoints=s, solver_wrapper="seidel")
+    t1 = time.perf_counter()
+    _, sd, _, _ = algo.compute_parameterization(0.0, 0.0, return_data=True)
+    t2 = time.perf_counter()
+    return t1 - t0, t2 - t1, float(np.sum(2.0 * np.diff(s) / (sd[:-1] + sd[1:])))
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--grids", type=int, nargs="+", default=[100, 1000, 10000])
+    parser.add_argument("--repeat", type=int, default=3)
+    args = parser.parse_args()
+    print(
+        f"{'robot':<8} {'grid':>6} {'mobman [s]':>11} {'coeffs':>8} {'solve':>8} "
+        f"{'toppra [s]':>11} {'set-up':>8} {'param.':>8} {'toppra/mobman':>14} {'T mobman':>9} {'T toppra':>9}"
+    )
+    for name, file in (("paper", "paper.toml"), ("tiago", "tiago_arc.toml")):
+        scenario = load_scenario(ROOT / "examples" / file)
+        robot, path = scenario.robot, GeometricPath.of_scenario(scenario)
+        limits = urdf_limits(robot)
+        for grid in args.grids:
+            reps = args.repeat if grid < 10000 else 1
+            whole, res = best(reps, retime, robot, path, grid=grid)
+            s = res.s
+            fine = np.empty(2 * len(s) - 1)
+            fine[::2], fine[1::2] = s, 0.5 * (s[:-1] + s[1:])
+            coeff_time, co = best(reps, path_coefficients, robot, path.sample(fine))
+            keep = np.flatnonzero(np.isfinite(limits.bounds))
+            bound = limits.bounds[keep]
+            a, b, c = co.a[::2][:, keep], co.b[::2][:, keep], co.c[::2][:, keep]
+            lo, hi = np.tile(-bound, (len(s) - 1, 1)), np.tile(bound, (len(s) - 1, 1))
+            xmax = res.speed_limit
+            solve_time, _ = best(reps, reachability, np.diff(s), a, b, c, lo, hi, xmax, 0.0, 0.0)
+            runs = [toppra_parts(robot, path, s) for _ in range(reps)]
+            setup, param = min(r[0] for r in runs), min(r[1] for r in runs)
+            total = min(r[0] + r[1] for r in runs)
+            print(
+                f"{name:<8} {len(s):>6} {whole:>11.4f} {coeff_time:>8.4f} {solve_time:>8.4f} "
+                f"{total:>11.4f} {setup:>8.4f} {param:>8.4f} {total / whole:>14.2f} "
+                f"{res.duration:>9.5f} {runs[0][2]:>9.5f}",
+                flush=True,
+            )
+
+
+if __name__ == "__main__":
+    main()
