@@ -8,8 +8,9 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 import pytest
+from scipy.interpolate import BarycentricInterpolator
 
-from mobman import load_scenario
+from mobman import SimulationOptions, load_scenario, simulate
 from mobman.cli import main
 from mobman.dynamics import torques, wheel_torques
 from mobman.kinematics import wheel_accelerations, wheel_rates
@@ -32,6 +33,8 @@ COEFF_TOL = 1e-9
 """a s'' + b s'^2 + c against the inverse dynamics of the same state [N m, relative to the largest effort]."""
 FD_TOL = 1e-7
 """Central difference of the scaled positions against the scaled velocity [m/s, rad/s]."""
+REPLAY_TOL = 1e-9
+"""Forward simulation of the retimed torques against the retimed motion at every grid time [m, rad, /s]."""
 CLOSED_FORM_RTOL = 1e-12
 """Grid time law of a double integrator against its closed form."""
 
@@ -232,6 +235,38 @@ def test_time_law_is_bang_bang(which, paper, tiago, paper_retimed, tiago_retimed
     free = np.flatnonzero(usage < 1 - 10 * AT_LIMIT)
     assert np.all(np.diff(free) > 1), "two intervals in a row below every limit"
     assert np.sum(np.diff(retimed.t)[free]) < 0.05 * retimed.duration
+
+
+def test_forward_simulation_of_the_torques_replays_the_retimed_motion(paper):
+    """The retimed torques, integrated through the constrained forward dynamics, give the retimed motion back.
+
+    Interval by interval (the torques jump where s'' does): on each, the exact torques at 9 Chebyshev-Lobatto
+    times, interpolated by their polynomial, drive mobman.simulate from the previous interval's end state.
+    """
+    robot, path = paper.robot, GeometricPath.of_scenario(paper)
+    r = retime(robot, path, grid=40)
+    k = 9
+    nodes = 0.5 - 0.5 * np.cos(np.pi * np.arange(k) / (k - 1))
+    times = r.t[:-1, None] + np.diff(r.t)[:, None] * nodes
+    s, sd, _ = (x.reshape(-1, k) for x in r.time_law(times.ravel()))
+    s[:, 0], s[:, -1] = r.s[:-1], r.s[1:]
+    sd[:, 0], sd[:, -1] = np.sqrt(r.s_dot_squared[:-1]), np.sqrt(r.s_dot_squared[1:])
+    sdd = np.repeat(r.s_ddot, k)  # each interval's own s'' at both of its ends
+    res = torques(robot, retimed_motion(path, np.arange(s.size, dtype=float), s.ravel(), sd.ravel(), sdd))
+    tau = res.tau.reshape(len(r.s_ddot), k, -1)
+    planned = retimed_motion(path, r.t, r.s, np.sqrt(r.s_dot_squared), np.append(r.s_ddot, 0.0))
+    q, angle = planned.q[0], np.zeros(2)
+    nu = np.concatenate([res.wheel_rate[0], planned.q_dot[0, 3:]])
+    options = SimulationOptions(rtol=1e-10, atol=1e-12, progress=False)
+    worst = 0.0
+    for i in range(len(r.s_ddot)):
+        torque = BarycentricInterpolator(times[i], tau[i])
+        sim = simulate(robot, torque, r.t[i : i + 2], q, nu, angle, options)
+        q, angle = sim.q[-1], sim.wheel_angle[-1]
+        nu = np.concatenate([sim.wheel_rate[-1], sim.q_dot[-1, 3:]])
+        worst = max(worst, np.max(np.abs(q - planned.q[i + 1])), np.max(np.abs(sim.q_dot[-1] - planned.q_dot[i + 1])))
+        assert np.max(sim.residual) < SLIP_TOL
+    assert worst < REPLAY_TOL
 
 
 def test_tiago_segments_name_the_limiting_actuators(tiago_retimed):
