@@ -28,7 +28,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
-from constraints import JointActuation, RollingWheelConstraint, solve_constrained
+from constraints import Actuation, JointActuation, PfaffianConstraint, RollingWheelConstraint, solve_constrained
 from mobman.dynamics import paper_formulation, wheels_have_inertia
 from mobman.kinematics import wheel_accelerations, wheel_rates
 from mobman.motion import Motion, check_times
@@ -140,6 +140,8 @@ def path_coefficients(robot: Robot, path: Motion, angle_start: Arr | None = None
     rate = w[:, :2]
     steps = 0.5 * (rate[1:] + rate[:-1]) * np.diff(path.t)[:, None]
     angle = np.vstack([np.zeros((1, 2)), np.cumsum(steps, 0)]) + (0.0 if angle_start is None else angle_start)
+    constraint: PfaffianConstraint
+    actuation: Actuation
     if not wheels_have_inertia(robot):
         constraint, actuation = paper_formulation(robot)
         model = robot.reduced_model

@@ -103,7 +103,7 @@ def scale_uniformly(
         co = path_coefficients(robot, path.sample(np.linspace(lo, hi, ZOOM)), start)
         _standstill(robot, co, limits)
         bounds = _bounds(co, limits)
-    i, j = np.unravel_index(int(np.argmin(bounds)), bounds.shape)
+    i, j = (int(x) for x in np.unravel_index(int(np.argmin(bounds)), bounds.shape))
     k2 = float(bounds[i, j])
     if not np.isfinite(k2):
         raise RetimeError("no limit bounds the speed of this path: give its actuators effort or velocity limits")
