@@ -1,6 +1,9 @@
 """Retiming a path: the fastest time law under the motors' limits, and the jerk-bounded uniform scaling.
 
 See :func:`retime` (TOPP-RA over a grid) and :func:`scale_uniformly` (q(k t), the soft-motion shape kept).
+Assumptions: a rigid robot on flat ground (the dynamics of Eq. (14)), the geometric path as given (a
+scenario's motion with s = its time; only the time law changes), effort and velocity limits constant
+(not functions of speed, as the URDF gives them), wheels that do not slip.
 """
 
 from mobman.retime.limits import RetimeLimits, urdf_limits

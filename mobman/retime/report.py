@@ -66,7 +66,7 @@ def summary_text(run: RetimeRun) -> str:
     """Durations, which actuator limits where, the jerk-bounded comparison and the limit margins."""
     opt, robot = run.optimal, run.scenario.robot
     lines = [
-        f"mobman retime: {run.scenario.source} (robot {robot.name}), grid {run.grid} points, "
+        f"mobman retime: {run.scenario.source} (robot {robot.name}), grid {len(opt.s)} points, "
         f"margin {run.margin:g} on every URDF effort and velocity limit",
         f"path: the scenario's motion, s = its time; original duration {opt.path_duration:.4f} s",
         f"time-optimal, rest to rest: {opt.duration:.4f} s ({opt.duration / opt.path_duration:.3f} of the original)",
@@ -98,6 +98,8 @@ def summary_text(run: RetimeRun) -> str:
         ]
     else:
         lines.append("written: the time-optimal motion")
+    residual, at = run.written.max_residual
+    lines.append(f"largest no-slip residual of the written motion: {residual:.3g} m/s at t={at:.4f} s")
     lines.append(f"peaks of the written motion against the URDF limits (the retiming kept {run.margin:g} x these):")
     lines.append(limits_table(check_limits(robot, run.written)))
     return "\n".join(lines) + "\n"
