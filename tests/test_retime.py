@@ -321,6 +321,16 @@ def test_bad_arguments(paper, kwargs, match):
         retime(paper.robot, GeometricPath.of_scenario(paper), **kwargs)
 
 
+def test_a_path_at_rest_is_refused(tmp_path):
+    scenario = tmp_path / "dwell.toml"
+    scenario.write_text(
+        'robot = "paper"\n[time]\nduration = 2.0\n[joints.joint_1]\ntype = "poly5"\ngoal = [0.5]\ntf = 1.0\n'
+    )
+    path = GeometricPath.of_scenario(load_scenario(scenario))
+    with pytest.raises(RetimeError, match=r"does not move between s=1 s and s=2 s"):
+        retime(load_scenario(scenario).robot, path, grid=50)
+
+
 def test_start_speed_beyond_the_controllable_set(paper):
     with pytest.raises(RetimeError, match="start speed"):
         retime(paper.robot, GeometricPath.of_scenario(paper), grid=50, start_speed=100.0)

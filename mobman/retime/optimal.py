@@ -26,7 +26,7 @@ from mobman.dynamics import TorqueResult, torques
 from mobman.motion import Motion
 from mobman.retime.limits import LATERAL, RetimeLimits, urdf_limits
 from mobman.retime.path import GeometricPath, PathCoefficients, path_coefficients
-from mobman.retime.reachability import Reachability, RetimeError, StageInfeasible, reachability
+from mobman.retime.reachability import Reachability, RetimeError, StageInfeasible, Unbounded, reachability
 from mobman.robot import Robot
 
 Arr = NDArray[np.float64]
@@ -166,6 +166,26 @@ def _standstill(robot: Robot, co: PathCoefficients, limits: RetimeLimits) -> Non
         )
 
 
+def _unbounded(co: PathCoefficients, s: Arr, stage: int) -> str:
+    """Why nothing bounds the speed near grid point ``stage``: a path at rest there, or actuators without limits."""
+    moving = np.max(np.abs(co.path.q_dot), axis=1) > 0  # at the grid points and midpoints
+    i = min(2 * stage, len(moving) - 1)
+    if not moving[i : i + 3].any():
+        start, end = i, i
+        while start > 0 and not moving[start - 1]:
+            start -= 1
+        while end < len(moving) - 1 and not moving[end + 1]:
+            end += 1
+        return (
+            f"the path does not move between s={co.s[start]:.4g} s and s={co.s[end]:.4g} s (every coordinate at "
+            "rest): nothing bounds its speed there; trim the scenario's time span to the motion"
+        )
+    return (
+        f"nothing bounds the speed at s={s[stage]:.4g} s of the path: the actuators that move there have no "
+        "effort or velocity limit in the URDF"
+    )
+
+
 def _segments(util: Arr, vutil: Arr, limits: RetimeLimits, s: Arr, t: Arr) -> tuple[LimitSegment, ...]:
     both = np.hstack([util, vutil])
     kinds = ["effort"] * len(limits.names) + ["lateral force"] + ["speed"] * len(limits.names)
@@ -241,6 +261,8 @@ def retime(
         rounds += 1
         try:
             sol = reachability(ds, a, b, c, lo, hi, xmax, start_speed**2, end_speed**2)
+        except Unbounded as exc:
+            raise RetimeError(_unbounded(co, s, exc.stage)) from exc
         except StageInfeasible as exc:
             where = s[min(exc.stage, len(s) - 1)]
             raise RetimeError(f"cannot retime the path: {exc} (s={where:.4g} s of the path)") from exc

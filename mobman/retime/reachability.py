@@ -51,6 +51,14 @@ class StageInfeasible(RetimeError):
         self.function = function
 
 
+class Unbounded(RetimeError):
+    """Nothing bounds s' at grid point ``stage`` (the path does not move there, or no limit acts)."""
+
+    def __init__(self, message: str, stage: int) -> None:
+        super().__init__(message)
+        self.stage = stage
+
+
 @dataclass(frozen=True)
 class Reachability:
     """The solution of the grid problem.
@@ -121,6 +129,7 @@ def reachability(
 
     Raises:
         StageInfeasible: the first stage (from the end) whose set is empty.
+        Unbounded: the first stage (from the end) where nothing bounds s'.
     """
     n = len(xmax)
     ds2 = (2.0 * ds)[:, None]
@@ -157,6 +166,8 @@ def reachability(
         r = coef[i] @ vec
         klo = max(s_lo[i], r[two_g:].max())
         khi = min(s_hi[i], r[:two_g].min())
+        if not np.isfinite(khi):
+            raise Unbounded(f"nothing bounds the speed at grid point {i}", i)
         if klo > khi + SLACK * max(1.0, abs(khi)):
             raise StageInfeasible(f"no feasible speed at grid point {i}", i)
         k_sets[i] = klo, max(khi, klo)
