@@ -33,7 +33,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from mobman import load_scenario  # noqa: E402
-from mobman.retime import GeometricPath, path_coefficients, reachability, retime, urdf_limits  # noqa: E402
+from mobman.retime import GeometricPath, path_coefficients, retime, solve_reachability, urdf_limits  # noqa: E402
 from tests.toppra_reference import (  # noqa: E402
     DiscretizationType,
     JointVelocityConstraint,
@@ -102,7 +102,7 @@ def main() -> None:
             a, b, c = co.a[::2][:, keep], co.b[::2][:, keep], co.c[::2][:, keep]
             lo, hi = np.tile(-bound, (len(s) - 1, 1)), np.tile(bound, (len(s) - 1, 1))
             xmax = res.speed_limit
-            solve_time, _ = best(reps, reachability, np.diff(s), a, b, c, lo, hi, xmax, 0.0, 0.0)
+            solve_time, _ = best(reps, solve_reachability, np.diff(s), a, b, c, lo, hi, xmax, 0.0, 0.0)
             runs = [toppra_parts(robot, path, s) for _ in range(reps)]
             setup, param = min(r[0] for r in runs), min(r[1] for r in runs)
             total = min(r[0] + r[1] for r in runs)

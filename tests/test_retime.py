@@ -14,7 +14,7 @@ from mobman import SimulationOptions, load_scenario, simulate
 from mobman.cli import main
 from mobman.dynamics import torques, wheel_torques
 from mobman.kinematics import wheel_accelerations, wheel_rates
-from mobman.retime import GeometricPath, RetimeError, path_coefficients, reachability, retime, urdf_limits
+from mobman.retime import GeometricPath, RetimeError, path_coefficients, retime, solve_reachability, urdf_limits
 from mobman.retime.optimal import AT_LIMIT, retimed_motion
 from mobman.retime.report import run_retime, summary_text
 from mobman.retime.scaling import scale_uniformly, scaled_motion
@@ -138,7 +138,7 @@ def test_double_integrator_matches_closed_form():
     ones, zeros = np.ones((n, 1)), np.zeros((n, 1))
     bounds = np.full((n - 1, 1), accel)
     for vmax, expected in ((np.inf, 2 * np.sqrt(length / accel)), (1.0, length / 1.0 + 1.0 / accel)):
-        sol = reachability(np.diff(s), ones, zeros, zeros, -bounds, bounds, np.full(n, vmax**2), 0.0, 0.0)
+        sol = solve_reachability(np.diff(s), ones, zeros, zeros, -bounds, bounds, np.full(n, vmax**2), 0.0, 0.0)
         sd = np.sqrt(sol.x)
         duration = np.sum(2 * np.diff(s) / (sd[:-1] + sd[1:]))
         assert duration == pytest.approx(expected, rel=CLOSED_FORM_RTOL)

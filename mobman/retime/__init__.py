@@ -9,7 +9,7 @@ scenario's motion with s = its time; only the time law changes), effort and velo
 from mobman.retime.limits import RetimeLimits, urdf_limits
 from mobman.retime.optimal import LimitSegment, Retiming, retime
 from mobman.retime.path import GeometricPath, PathCoefficients, path_coefficients
-from mobman.retime.reachability import Reachability, RetimeError, reachability
+from mobman.retime.reachability import Reachability, RetimeError, solve_reachability
 from mobman.retime.scaling import UniformScaling, scale_uniformly, smoothness
 
 __all__ = [
@@ -22,7 +22,7 @@ __all__ = [
     "Retiming",
     "UniformScaling",
     "path_coefficients",
-    "reachability",
+    "solve_reachability",
     "retime",
     "scale_uniformly",
     "smoothness",

@@ -26,7 +26,7 @@ from mobman.dynamics import TorqueResult, torques
 from mobman.motion import Motion
 from mobman.retime.limits import LATERAL, RetimeLimits, urdf_limits
 from mobman.retime.path import GeometricPath, PathCoefficients, path_coefficients
-from mobman.retime.reachability import Reachability, RetimeError, StageInfeasible, Unbounded, reachability
+from mobman.retime.reachability import Reachability, RetimeError, StageInfeasible, Unbounded, solve_reachability
 from mobman.robot import Robot
 
 Arr = NDArray[np.float64]
@@ -260,7 +260,7 @@ def retime(
     while True:
         rounds += 1
         try:
-            sol = reachability(ds, a, b, c, lo, hi, xmax, start_speed**2, end_speed**2)
+            sol = solve_reachability(ds, a, b, c, lo, hi, xmax, start_speed**2, end_speed**2)
         except Unbounded as exc:
             raise RetimeError(_unbounded(co, s, exc.stage)) from exc
         except StageInfeasible as exc:

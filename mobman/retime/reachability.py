@@ -22,6 +22,7 @@ Pham, TOPP-RA, 2018).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -34,7 +35,7 @@ TINY = 1e-12
 """A u or x coefficient below TINY times the constraint's magnitude counts as zero."""
 SLACK = 1e-9
 """Relative slack when an interval of x is tested for emptiness."""
-CHUNK = 2048
+CHUNK = 256
 """Stages per block of the static elimination (bounds memory: CHUNK x G^2 pairs)."""
 
 
@@ -115,7 +116,7 @@ def _static(pu: Arr, pl: Arr, q: Arr) -> tuple[Arr, Arr]:
     return lo, hi
 
 
-def reachability(
+def solve_reachability(
     ds: Arr, a: Arr, b: Arr, c: Arr, lo: Arr, hi: Arr, xmax: Arr, x_start: float, x_end: float
 ) -> Reachability:
     """The fastest grid time law.
@@ -145,41 +146,41 @@ def reachability(
     # next-stage lines: x + 2 ds u in [lo', hi'], i.e. Ymax_k(x) = A_k + e_k x >= lo', Ymin_j(x) = B_j + e_j x <= hi'
     big_a, big_b, e = ds2 * pu, ds2 * pl, 1.0 + ds2 * q
     e = np.where(e == 0.0, 1e-300, e)
-    gcount = g.shape[1]
-    coef = np.zeros((n - 1, 4 * gcount, 3))
-    down, up = e < 0, e > 0
-    for half, (mask_k, mask_j, pad) in enumerate(((down, up, np.inf), (up, down, -np.inf))):
-        rows = slice(2 * gcount * half, 2 * gcount * (half + 1))
-        p = np.hstack([np.where(mask_k, -big_a / e, pad), np.where(mask_j, -big_b / e, pad)])
-        qlo = np.hstack([np.where(mask_k, 1.0 / e, 0.0), np.zeros_like(e)])
-        qhi = np.hstack([np.zeros_like(e), np.where(mask_j, 1.0 / e, 0.0)])
-        coef[:, rows] = np.stack([p, qlo, qhi], -1)
+    # per stage, each constraint bounds x once from above and once from below (which, by the sign of e):
+    # Ymax_k(x) >= lo' gives [-A/e, 1/e, 0] . [1, lo', hi'], Ymin_j(x) <= hi' gives [-B/e, 0, 1/e] . [1, lo', hi']
+    inv, zero = 1.0 / e, np.zeros_like(e)
+    from_lo = np.stack([-big_a * inv, inv, zero], -1)
+    from_hi = np.stack([-big_b * inv, zero, inv], -1)
+    neg = (e < 0)[..., None]
+    coef = np.concatenate([np.where(neg, from_lo, from_hi), np.where(neg, from_hi, from_lo)], axis=1)
     coef = np.nan_to_num(coef, nan=0.0, posinf=np.inf, neginf=-np.inf)
-    k_sets = np.empty((n, 2))
+    gcount = g.shape[1]
     if not (0.0 <= x_end <= xmax[-1] * (1 + SLACK)):
         raise StageInfeasible(f"the end speed s'^2={x_end:g} exceeds the speed limit {xmax[-1]:g} there", n - 1)
-    k_sets[-1] = x_end
+    lows, highs = s_lo.tolist(), s_hi.tolist()
+    k_lo, k_hi = [0.0] * n, [0.0] * n
+    k_lo[-1] = k_hi[-1] = float(x_end)
     vec = np.ones(3)
-    two_g = 2 * gcount
     for i in range(n - 2, -1, -1):
-        vec[1], vec[2] = k_sets[i + 1]
+        vec[1], vec[2] = k_lo[i + 1], k_hi[i + 1]
         r = coef[i] @ vec
-        klo = max(s_lo[i], r[two_g:].max())
-        khi = min(s_hi[i], r[:two_g].min())
-        if not np.isfinite(khi):
+        klo = max(lows[i], float(r[gcount:].max()))
+        khi = min(highs[i], float(r[:gcount].min()))
+        if not math.isfinite(khi):
             raise Unbounded(f"nothing bounds the speed at grid point {i}", i)
         if klo > khi + SLACK * max(1.0, abs(khi)):
             raise StageInfeasible(f"no feasible speed at grid point {i}", i)
-        k_sets[i] = klo, max(khi, klo)
+        k_lo[i], k_hi[i] = klo, max(khi, klo)
+    k_sets = np.array([k_lo, k_hi]).T
     if not (k_sets[0, 0] - SLACK * max(1.0, k_sets[0, 1]) <= x_start <= k_sets[0, 1] * (1 + SLACK) + SLACK):
         raise StageInfeasible(
             f"the start speed s'^2={x_start:g} is outside the controllable set [{k_sets[0, 0]:g}, {k_sets[0, 1]:g}]",
             0,
         )
-    x = np.empty(n)
-    x[0] = x_start
+    xs = [float(x_start)]
     for i in range(n - 1):
-        nxt = min(float(np.min(big_a[i] + e[i] * x[i])), k_sets[i + 1, 1])
-        x[i + 1] = max(nxt, k_sets[i + 1, 0])
+        nxt = min(float(np.min(big_a[i] + e[i] * xs[i])), k_hi[i + 1])
+        xs.append(max(nxt, k_lo[i + 1]))
+    x = np.array(xs)
     u = np.diff(x) / (2.0 * ds)
     return Reachability(x, u, k_sets, np.stack([s_lo, s_hi], -1))
