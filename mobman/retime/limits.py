@@ -8,6 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from mobman.retime.path import PathCoefficients
 from mobman.retime.reachability import RetimeError
 from mobman.robot import Robot
 
@@ -58,3 +59,23 @@ def urdf_limits(robot: Robot, margin: float = 1.0, lateral_force: float | None =
         velocity.append(v * margin if v > 0 else np.inf)
     lateral = np.inf if lateral_force is None else float(lateral_force)
     return RetimeLimits(robot.actuators, np.array(effort), np.array(velocity), lateral, float(margin))
+
+
+def _prismatic(robot: Robot, name: str) -> bool:
+    model = robot.model
+    return "P" in model.joints[model.getJointId(name)].shortname().replace("JointModel", "")
+
+
+def check_standstill(robot: Robot, co: PathCoefficients, limits: RetimeLimits) -> None:
+    """A limit broken at rest (gravity beyond an effort limit) makes the path infeasible: a RetimeError naming it."""
+    bounds = limits.bounds
+    over = np.abs(co.c) > bounds * (1 + 1e-12)
+    if over.any():
+        i, k = np.argwhere(over)[0]
+        name = limits.quantity_names[k]
+        unit = "N" if name == LATERAL or _prismatic(robot, name) else "N m"
+        raise RetimeError(
+            f"{name} needs {abs(co.c[i, k]):.4g} {unit} at rest at s={co.s[i]:.4g} s of the path "
+            f"(q={np.round(co.path.q[i], 4).tolist()}), beyond its limit {bounds[k]:.4g} "
+            f"(margin {limits.margin:g}): no speed makes this path feasible"
+        )

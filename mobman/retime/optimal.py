@@ -24,7 +24,8 @@ from numpy.typing import NDArray
 
 from mobman.dynamics import TorqueResult, torques
 from mobman.motion import Motion
-from mobman.retime.limits import LATERAL, RetimeLimits, urdf_limits
+from mobman.retime.between import extremes_between
+from mobman.retime.limits import RetimeLimits, check_standstill, urdf_limits
 from mobman.retime.path import GeometricPath, PathCoefficients, path_coefficients
 from mobman.retime.reachability import Reachability, RetimeError, StageInfeasible, Unbounded, solve_reachability
 from mobman.robot import Robot
@@ -118,54 +119,6 @@ def output_times(duration: float, dt: float) -> Arr:
     return np.append(t[t < duration - 1e-9 * dt], duration)
 
 
-def _parabola_extremes(f0: Arr, fm: Arr, f1: Arr) -> tuple[Arr, Arr]:
-    """Largest and smallest value on [0, 1] of the parabola through (0, f0), (1/2, fm), (1, f1)."""
-    lin = -3.0 * f0 + 4.0 * fm - f1
-    quad = 2.0 * f0 - 4.0 * fm + 2.0 * f1
-    with np.errstate(divide="ignore", invalid="ignore"):
-        z = -lin / (2.0 * quad)
-        vertex = f0 - lin**2 / (4.0 * quad)
-    inside = (quad != 0) & (z > 0) & (z < 1)
-    top = np.maximum.reduce([f0, fm, f1, np.where(inside & (quad < 0), vertex, -np.inf)])
-    bottom = np.minimum.reduce([f0, fm, f1, np.where(inside & (quad > 0), vertex, np.inf)])
-    return top, bottom
-
-
-def _between(co: PathCoefficients, x: Arr, u: Arr, ds: Arr) -> tuple[Arr, Arr, Arr, Arr]:
-    """Extremes of the efforts (N - 1, m + 1) and |speeds| (N - 1, m) on every interval."""
-    a, b, c, w = co.a, co.b, co.c, co.w
-    uu = u[:, None]
-    f0 = a[0:-2:2] * uu + b[0:-2:2] * x[:-1, None] + c[0:-2:2]
-    fm = a[1::2] * uu + b[1::2] * (x[:-1] + u * ds)[:, None] + c[1::2]
-    f1 = a[2::2] * uu + b[2::2] * x[1:, None] + c[2::2]
-    top, bottom = _parabola_extremes(f0, fm, f1)
-    v0 = w[0:-2:2] * np.sqrt(x[:-1])[:, None]
-    vm = w[1::2] * np.sqrt(np.maximum(x[:-1] + u * ds, 0.0))[:, None]
-    v1 = w[2::2] * np.sqrt(x[1:])[:, None]
-    vtop, vbottom = _parabola_extremes(v0, vm, v1)
-    return top, bottom, vtop, vbottom
-
-
-def _prismatic(robot: Robot, name: str) -> bool:
-    model = robot.model
-    return "P" in model.joints[model.getJointId(name)].shortname().replace("JointModel", "")
-
-
-def _standstill(robot: Robot, co: PathCoefficients, limits: RetimeLimits) -> None:
-    """A limit broken at rest (gravity beyond an effort limit) makes the path infeasible."""
-    bounds = limits.bounds
-    over = np.abs(co.c) > bounds * (1 + 1e-12)
-    if over.any():
-        i, k = np.argwhere(over)[0]
-        name = limits.quantity_names[k]
-        unit = "N" if name == LATERAL or _prismatic(robot, name) else "N m"
-        raise RetimeError(
-            f"{name} needs {abs(co.c[i, k]):.4g} {unit} at rest at s={co.s[i]:.4g} s of the path "
-            f"(q={np.round(co.path.q[i], 4).tolist()}), beyond its limit {bounds[k]:.4g} "
-            f"(margin {limits.margin:g}): no speed makes this path feasible"
-        )
-
-
 def _unbounded(co: PathCoefficients, s: Arr, stage: int) -> str:
     """Why nothing bounds the speed near grid point ``stage``: a path at rest there, or actuators without limits."""
     moving = np.max(np.abs(co.path.q_dot), axis=1) > 0  # at the grid points and midpoints
@@ -247,7 +200,7 @@ def retime(
     fine = np.empty(2 * len(s) - 1)
     fine[::2], fine[1::2] = s, 0.5 * (s[:-1] + s[1:])
     co = path_coefficients(robot, path.sample(fine))
-    _standstill(robot, co, limits)
+    check_standstill(robot, co, limits)
     ds = np.diff(s)
     keep = np.flatnonzero(np.isfinite(limits.bounds))
     bound = limits.bounds[keep] * (1 - SAFETY)
@@ -266,7 +219,7 @@ def retime(
         except StageInfeasible as exc:
             where = s[min(exc.stage, len(s) - 1)]
             raise RetimeError(f"cannot retime the path: {exc} (s={where:.4g} s of the path)") from exc
-        top, bottom, vtop, vbottom = _between(co, sol.x, sol.u, ds)
+        top, bottom, vtop, vbottom = extremes_between(co, sol.x, sol.u, ds)
         over_hi = top[:, keep] - bound  # excess over the true limit between the grid points
         over_lo = -bound - bottom[:, keep]
         speed = np.maximum(vtop, -vbottom)

@@ -23,8 +23,8 @@ from numpy.typing import NDArray
 
 from mobman.dynamics import TorqueResult, torques
 from mobman.motion import Motion
-from mobman.retime.limits import RetimeLimits, urdf_limits
-from mobman.retime.optimal import SAFETY, _standstill, output_times
+from mobman.retime.limits import RetimeLimits, check_standstill, urdf_limits
+from mobman.retime.optimal import SAFETY, output_times
 from mobman.retime.path import GeometricPath, PathCoefficients, path_coefficients
 from mobman.retime.reachability import RetimeError
 from mobman.robot import Robot
@@ -94,14 +94,14 @@ def scale_uniformly(
     limits = urdf_limits(robot, margin, lateral_force)
     s = path.grid(2 * grid - 1)
     co = path_coefficients(robot, path.sample(s))
-    _standstill(robot, co, limits)
+    check_standstill(robot, co, limits)
     bounds = _bounds(co, limits)
     for _ in range(2):
         i = int(np.argmin(np.min(bounds, axis=1)))
         lo, hi = co.s[max(i - 1, 0)], co.s[min(i + 1, len(co.s) - 1)]
         start = co.wheel_angle[max(i - 1, 0)]
         co = path_coefficients(robot, path.sample(np.linspace(lo, hi, ZOOM)), start)
-        _standstill(robot, co, limits)
+        check_standstill(robot, co, limits)
         bounds = _bounds(co, limits)
     i, j = (int(x) for x in np.unravel_index(int(np.argmin(bounds)), bounds.shape))
     k2 = float(bounds[i, j])
