@@ -33,6 +33,8 @@ COEFF_TOL = 1e-9
 """a s'' + b s'^2 + c against the inverse dynamics of the same state [N m, relative to the largest effort]."""
 FD_TOL = 1e-7
 """Central difference of the scaled positions against the scaled velocity [m/s, rad/s]."""
+POWER_RTOL = 1e-6
+"""Actuator power against the finite-difference rate of energy, relative to the peak power."""
 REPLAY_TOL = 1e-9
 """Forward simulation of the retimed torques against the retimed motion at every grid time [m, rad, /s]."""
 CLOSED_FORM_RTOL = 1e-12
@@ -267,6 +269,30 @@ def test_forward_simulation_of_the_torques_replays_the_retimed_motion(paper):
         worst = max(worst, np.max(np.abs(q - planned.q[i + 1])), np.max(np.abs(sim.q_dot[-1] - planned.q_dot[i + 1])))
         assert np.max(sim.residual) < SLIP_TOL
     assert worst < REPLAY_TOL
+
+
+def test_power_of_the_retimed_efforts_is_the_rate_of_energy(tiago, tiago_retimed):
+    """TIAGo (wheel inertia, gravity on the arm): sum tau * speed = d/dt (kinetic + potential energy)."""
+    robot, path, r = tiago.robot, GeometricPath.of_scenario(tiago), tiago_retimed
+    mids = 0.5 * (r.t[:-1] + r.t[1:])[::7]
+    h = 1e-5 * np.min(np.diff(r.t))  # inside each interval: one s'' on both sides
+    data = robot.model.createData()
+
+    def at(times):
+        return torques(robot, retimed_motion(path, times, *r.time_law(times)))
+
+    def energy(res):
+        m = res.motion
+        q, v, _ = robot.full_state(m.q, m.q_dot, m.q_ddot, res.wheel_angle, res.wheel_rate, res.wheel_acc)
+        return np.array(
+            [pin.computeKineticEnergy(robot.model, data, a, b) + pin.computePotentialEnergy(robot.model, data, a)
+             for a, b in zip(q, v)]
+        )  # fmt: skip
+
+    res = at(mids)
+    power = np.sum(res.tau * np.hstack([res.wheel_rate, res.motion.q_dot[:, 3:]]), axis=1)
+    rate = (energy(at(mids + h)) - energy(at(mids - h))) / (2 * h)
+    np.testing.assert_allclose(power, rate, atol=POWER_RTOL * np.max(np.abs(power)))
 
 
 def test_tiago_segments_name_the_limiting_actuators(tiago_retimed):
