@@ -136,6 +136,34 @@ def _robot_option(name: str | None) -> Any:
     return load_robot(name)
 
 
+def _grid_points(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a whole number: {text!r}") from None
+    if value < 3:
+        raise argparse.ArgumentTypeError(f"the grid needs at least 3 points, got {text}")
+    return value
+
+
+def _cmd_retime(args: argparse.Namespace) -> int:
+    from mobman.output import write_directory
+    from mobman.retime.report import retime_files, run_retime, summary_text  # matplotlib only when retiming
+    from mobman.scenario import load_scenario
+
+    scenario = load_scenario(args.scenario, max_samples=args.max_samples)
+    run = run_retime(scenario, grid=args.grid, margin=args.margin, jerk_bounded=args.jerk_bounded)
+    out = Path(args.out)
+    files = retime_files(run)
+    write_directory(out, files)
+    print(summary_text(run), end="")
+    print(f"wrote {len(files)} files to {out}/: open {out / 'index.html'}" if "index.html" in files
+          else f"wrote {len(files)} files to {out}/")  # fmt: skip
+    return 0
+
+
+
+
 def _cmd_view(args: argparse.Namespace) -> int:
     from mobman.output import write_file
     from mobman.results import read_result
@@ -352,6 +380,14 @@ def build_parser() -> argparse.ArgumentParser:
     simulate_p.add_argument("--max-seconds", type=_positive_float, default=120.0,
                             help="wall-clock budget of the integration [s] (120)")  # fmt: skip
     simulate_p.set_defaults(func=_cmd_simulate)
+    ret = sub.add_parser("retime", help="the fastest time law of a scenario's motion under the URDF limits")
+    ret.add_argument("scenario", help="the scenario file; its motion is the path (s = its time)")
+    ret.add_argument("--out", required=True, help="output directory (result.csv, summary.txt, figures, animation)")
+    ret.add_argument("--jerk-bounded", action="store_true", help="scale the whole motion uniformly instead (q(k t))")
+    ret.add_argument("--margin", type=_positive_float, default=1.0, help="factor on every effort and velocity limit")
+    ret.add_argument("--grid", type=_grid_points, default=1000, help="grid points along the path (default 1000)")
+    _max_samples(ret)
+    ret.set_defaults(func=_cmd_retime)
 
     info = sub.add_parser("info", help="what mobman finds in a robot: joints, wheels, masses, limits")
     info.add_argument("robot", help="'paper', a name of example-robot-data (tiago, tiago_no_hand) or a URDF path")
