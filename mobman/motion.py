@@ -118,11 +118,18 @@ class Hold:
 
 
 def sample_motion(
-    platform: PlatformMotion, joints: JointTrajectory, t: ArrayLike, names: Sequence[str] | None = None
+    platform: PlatformMotion,
+    joints: JointTrajectory,
+    t: ArrayLike,
+    names: Sequence[str] | None = None,
+    *,
+    check: bool = True,
 ) -> Motion:
     """Sample the platform and the arm joints at times ``t`` [s], then :func:`check_consistency`.
 
     ``names``: the coordinates' names for error messages (x_F, y_F, phi, then the joints).
+    ``check``: run the consistency check (it needs samples fine enough to follow the motion;
+    pass False for a few scattered times).
     """
     tt = check_times(t)
     pose, vel, acc = platform.at(tt)
@@ -135,7 +142,8 @@ def sample_motion(
         if bad.size:
             i = bad[0][0]
             raise TrajectoryError(f"motion {name} is not finite at t={tt[i]} s")
-    check_consistency(motion, names)
+    if check:
+        check_consistency(motion, names)
     return motion
 
 

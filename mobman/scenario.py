@@ -169,10 +169,14 @@ class Scenario:
         """The arm joints' trajectories, in the robot's joint order."""
         return JointMotions(self.joints)
 
-    def motion(self, t: ArrayLike | None = None) -> Motion:
-        """The motion sampled on the scenario's time grid (or at times ``t`` [s])."""
+    def motion(self, t: ArrayLike | None = None, *, check: bool = True) -> Motion:
+        """The motion sampled on the scenario's time grid (or at times ``t`` [s]).
+
+        ``check``: run :func:`mobman.motion.check_consistency` (meaningful on a grid fine enough
+        for the motion, such as the scenario's own).
+        """
         names = layout(self.robot).coordinates
-        return sample_motion(self.platform, self.joint_motions, self.t if t is None else t, names)
+        return sample_motion(self.platform, self.joint_motions, self.t if t is None else t, names, check=check)
 
 
 def _platform(spec: dict[str, Any], robot: Robot, duration: float) -> PlatformMotion:

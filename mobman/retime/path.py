@@ -58,10 +58,13 @@ class GeometricPath:
         """The scenario's motion as a path, s = its time, over [0, duration] [s].
 
         Breakpoints: the soft-motion segment switches, a polynomial's ends, the waypoint knots.
+        The motion is checked for consistency once, on the scenario's own time grid
+        (:func:`mobman.motion.check_consistency`); samples at other points are not re-checked.
         """
+        scenario.motion()  # the consistency check, on the scenario's grid
 
         def sample(s: Arr) -> Motion:
-            return dataclasses.replace(scenario, t=check_times(s)).motion()
+            return dataclasses.replace(scenario, t=check_times(s)).motion(check=False)
 
         length = float(scenario.t[-1])
         times: list[float] = []
