@@ -16,10 +16,13 @@ problem is mirrored to s = +1 and every family of active limits is solved:
   eliminating the plateau time or the first segment with the velocity
   equation; derived with sympy, and a test re-derives them).
 
-Quartic roots come from the eigenvalues of stacked companion matrices and
-are polished by Newton steps. Every candidate is then integrated exactly
-and kept only if it reaches the target and stays within the limits; the
-shortest one wins.
+Quartic roots come from Ferrari's closed form (no eigenvalue solver: it was
+most of the batch planner's time) and are polished by Newton steps. Every
+candidate is screened cheaply (finite, non-negative durations, acceleration
+within A at the knots); then, shortest first, candidates are integrated
+exactly until one reaches the target and keeps within V: the shortest valid
+candidate wins. :mod:`mobman.trajectories.one_axis` runs the same steps on
+Python floats for a single problem.
 
 For a prescribed duration T (time synchronisation), a profile that
 accelerates to a velocity vp, cruises at it and brakes is searched by
@@ -37,17 +40,26 @@ from mobman.trajectories import profile_polynomials as poly
 
 PATTERN = np.array([1.0, 0.0, -1.0, 0.0, -1.0, 0.0, 1.0])
 """Jerk signs of the seven segments for direction s = +1."""
+PATTERN_COLUMN = PATTERN[:, None]
+FAMILIES = (("VEL", 1), ("ACC0_ACC1", 2), ("NONE", 4), ("ONE_SEGMENT", 1), ("ACC0", 4), ("ACC1", 4))
+"""Candidate families per direction and how many candidates each gives, in the order they are listed."""
+IMAG_RTOL = 1e-6  # a quartic root pair this close to the real axis (relative to 1 + |root|) is a real double root
+CHUNK = 4096  # problems planned at once by the batch planner
+POLISH_STEPS = 2  # Newton steps on each quartic root (Ferrari's error is squared by each)
+WINDOW_RTOL = 1e-6  # quartic roots this far (relative) outside their family's window [0, 2 A / J] are dropped
 LIMIT_RTOL = 1e-9  # a candidate may exceed a limit by this fraction (rounding)
 TARGET_RTOL = 1e-9  # a candidate must hit the target to this fraction of the natural scale
 
 Arr = NDArray[np.float64]
 
 
-def integrate(durations: Arr, jerks: Arr, p0: Arr | float, v0: Arr | float, a0: Arr | float) -> tuple[Arr, Arr, Arr]:
-    """Exact end state (p, v, a) of segments with constant jerk; broadcasts over leading axes."""
-    p, v, a = (np.asarray(x, dtype=float) for x in (p0, v0, a0))
-    for k in range(durations.shape[-1]):
-        h, j = durations[..., k], jerks[..., k]
+def integrate(durations, jerks, p0, v0, a0) -> tuple[Arr, Arr, Arr]:
+    """Exact end state (p, v, a) of segments with constant jerk; segment k is ``durations[k]``, ``jerks[k]``.
+
+    Works on sequences of floats and on arrays whose first axis is the segment (the rest broadcasts).
+    """
+    p, v, a = p0, v0, a0
+    for h, j in zip(durations, jerks):
         p = p + v * h + a * h * h / 2 + j * h * h * h / 6
         v = v + a * h + j * h * h / 2
         a = a + j * h
@@ -58,8 +70,7 @@ def _peak_speed(durations: Arr, jerks: Arr, v0: Arr, a0: Arr) -> Arr:
     """Largest |velocity| along the profile: at the knots and where the acceleration crosses zero."""
     v, a = v0, a0
     peak = np.abs(v)
-    for k in range(durations.shape[-1]):
-        h, j = durations[..., k], jerks[..., k]
+    for h, j in zip(durations, jerks):
         with np.errstate(divide="ignore", invalid="ignore"):
             hz = np.where(j != 0, -a / j, -1.0)
         inside = (hz > 0) & (hz < h)
@@ -71,94 +82,143 @@ def _peak_speed(durations: Arr, jerks: Arr, v0: Arr, a0: Arr) -> Arr:
     return peak
 
 
-def _quartic_roots(c: Arr) -> Arr:
-    """Real roots of c[...,0] x^4 + ... + c[...,4] (leading coefficient non-zero), NaN where complex."""
-    lead = c[..., :1]
-    monic = c[..., 1:] / lead
-    n = c.shape[:-1]
-    comp = np.zeros((*n, 4, 4))
-    comp[..., 0, :] = -monic
-    comp[..., 1, 0] = comp[..., 2, 1] = comp[..., 3, 2] = 1.0
-    bad = ~np.all(np.isfinite(comp), axis=(-1, -2))
-    comp[bad] = 0.0
-    roots = np.linalg.eigvals(comp)
-    scale = 1.0 + np.abs(roots)
-    real = np.where(np.abs(roots.imag) <= 1e-6 * scale, roots.real, np.nan)
-    real[bad] = np.nan
-    # Newton polish on the original polynomial.
-    d = c[..., None, :]
-    for _ in range(3):
-        f = (((d[..., 0] * real + d[..., 1]) * real + d[..., 2]) * real + d[..., 3]) * real + d[..., 4]
-        df = ((4 * d[..., 0] * real + 3 * d[..., 1]) * real + 2 * d[..., 2]) * real + d[..., 3]
+def real_quartic_roots(c0: Arr, c1: Arr, c2: Arr, c3: Arr, c4: Arr, lo: Arr, hi: Arr) -> tuple[Arr, Arr, Arr]:
+    """Real roots in [lo, hi] of c0 x^4 + c1 x^3 + c2 x^2 + c3 x + c4 (c0 > 0), N problems (1-D arrays).
+
+    Returns (roots, which, problem), 1-D: root number ``which`` (0-3, the order of Ferrari's formula) of
+    problem ``problem``.
+
+    Ferrari's method: the depressed quartic y^4 + p y^2 + q y + r (x = y - c1 / (4 c0)) factors into two
+    quadratics through the largest root m >= 0 of the resolvent cubic m^3 + p m^2 + (p^2/4 - r) m - q^2/8.
+    A root pair whose imaginary part is below ``IMAG_RTOL`` (1 + |real part|) counts as a double real root.
+    Roots outside [lo, hi] widened by ``WINDOW_RTOL`` (1 + |lo| + |hi|) are dropped before ``POLISH_STEPS``
+    Newton steps polish the rest on the original polynomial. :mod:`mobman.trajectories.one_axis` runs the same
+    steps on Python floats.
+    """
+    b4 = c1 / c0 / 4
+    c, d, e = c2 / c0, c3 / c0, c4 / c0
+    bb = b4 * b4
+    p = c - 6 * bb
+    q = d - 2 * c * b4 + 8 * bb * b4
+    r = e - d * b4 + c * bb - 3 * bb * bb
+    # Largest real root of the resolvent cubic, depressed: u^3 + P u + Q with m = u - p/3.
+    P = -p * p / 12 - r
+    Q = -p * p * p / 108 + p * r / 3 - q * q / 8
+    disc = Q * Q / 4 + P * P * P / 27
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+        cb = np.cbrt(-Q / 2 - np.copysign(np.sqrt(np.maximum(disc, 0.0)), Q))
+        u = cb - P / (3 * cb)  # one real root (Cardano)
+        i = np.flatnonzero(~(disc > 0))  # three real roots: the largest, in trigonometric form
+        Pi, Qi = P.take(i), Q.take(i)
+        u[i] = 2 * np.sqrt(-Pi / 3) * np.cos(np.arccos(np.clip(1.5 * Qi / Pi * np.sqrt(-3 / Pi), -1.0, 1.0)) / 3)
+        u = np.where(np.isfinite(u), u, 0.0)  # P = Q = 0: a triple root at 0
+        m = u - p / 3
+        c3r, d3r = p * p / 4 - r, -q * q / 8
+        for _ in range(2):
+            g = ((m + p) * m + c3r) * m + d3r
+            dg = (3 * m + 2 * p) * m + c3r
+            step = g / dg
+            m = m - np.where(np.isfinite(step), step, 0.0)
+        s = np.sqrt(2 * m)  # NaN where m < 0 (rounding of m = 0)
+        candidates = []
+        for s1 in (1.0, -1.0):
+            dd = -(2 * p + 2 * m + s1 * 2 * q / s)
+            re = s1 * s / 2 - b4
+            # A pair with a tiny imaginary part is a double real root: dd in [-tol, 0) counts as 0.
+            dd = np.maximum(dd, 0.0) + np.minimum(dd + 4 * IMAG_RTOL**2 * (1 + np.abs(re)) ** 2, 0.0)
+            h = np.sqrt(dd) / 2
+            candidates += [re + h, re - h]
+    flat = np.flatnonzero(~(m > 0))
+    if flat.size:  # m = 0 (q = 0): a quadratic in y^2, y^2 = z
+        pm, rm, bm = p[flat], r[flat], b4[flat]
+        with np.errstate(invalid="ignore"):
+            sq = np.sqrt(pm * pm - 4 * rm)
+            for n_root, s1 in ((0, 1.0), (2, -1.0)):
+                z = (-pm + s1 * sq) / 2
+                y = np.sqrt(np.maximum(z, 0.0) + np.minimum(z + IMAG_RTOL**2, 0.0))
+                candidates[n_root][flat], candidates[n_root + 1][flat] = y - bm, -y - bm
+    margin = WINDOW_RTOL * (1 + np.abs(lo) + np.abs(hi))
+    low, high = lo - margin, hi + margin
+    roots, which, problem = [], [], []
+    for n_root, x in enumerate(candidates):
+        i = np.flatnonzero((x >= low) & (x <= high))  # False for NaN
+        roots.append(x.take(i))
+        which.append(np.full(i.size, n_root))
+        problem.append(i)
+    x, which, problem = np.concatenate(roots), np.concatenate(which), np.concatenate(problem)
+    k = [np.broadcast_to(k, b4.shape).take(problem) for k in (c0, c1, c2, c3, c4)]
+    for _ in range(POLISH_STEPS):
+        f = (((k[0] * x + k[1]) * x + k[2]) * x + k[3]) * x + k[4]
+        df = ((4 * k[0] * x + 3 * k[1]) * x + 2 * k[2]) * x + k[3]
         with np.errstate(divide="ignore", invalid="ignore"):
-            step = np.where(df != 0, f / df, 0.0)
-        real = real - np.where(np.isfinite(step), step, 0.0)
-    return real
+            step = f / df
+        x = x - np.where(np.isfinite(step), step, 0.0)
+    return x, which, problem
 
 
 def _quadratic_roots(a: Arr, b: Arr, c: Arr) -> Arr:
+    """Real roots of a x^2 + b x + c (a > 0): (2, ...), NaN where complex."""
     disc = b * b - 4 * a * c
     disc = np.where((disc < 0) & (disc > -1e-12 * (b * b + np.abs(4 * a * c))), 0.0, disc)
     sq = np.sqrt(np.where(disc >= 0, disc, np.nan))
-    return np.stack([(-b + sq) / (2 * a), (-b - sq) / (2 * a)], axis=-1)
+    return np.stack([(-b + sq) / (2 * a), (-b - sq) / (2 * a)])
 
 
 def _half_to_cruise(dv: Arr, a_start: Arr, j: Arr, amax: Arr) -> tuple[Arr, Arr, Arr]:
     """(+J, plateau, -J) durations changing the velocity by dv >= 0 from a_start to acceleration 0."""
     with np.errstate(invalid="ignore"):
         peak = np.sqrt(j * dv + a_start * a_start / 2)
-    plateau = np.zeros_like(peak)
     over = peak > amax
     peak = np.where(over, amax, peak)
     plateau = np.where(over, (dv - (2 * amax * amax - a_start * a_start) / (2 * j)) / amax, 0.0)
     return (peak - a_start) / j, plateau, peak / j
 
 
-def _candidates(pd: Arr, v0: Arr, a0: Arr, vf: Arr, af: Arr, j: Arr, amax: Arr, vmax: Arr) -> Arr:
-    """Candidate durations (N, C, 7) for direction s = +1; NaN marks a candidate that does not exist."""
+def _dense(count: int, columns: list) -> tuple:
+    """A family of ``count`` candidates for every problem: columns (count, N) or (N,) flattened."""
+    n = next(np.shape(c)[-1] for c in columns if c is not None)
+    slots, problems = np.repeat(np.arange(count), n), np.tile(np.arange(n), count)
+    flat = [None if c is None else np.broadcast_to(c, (count, n)).ravel() for c in columns]
+    return slots, problems, flat
+
+
+def _families(pd: Arr, v0: Arr, a0: Arr, vf: Arr, af: Arr, j: Arr, amax: Arr, vmax: Arr) -> list[tuple]:
+    """Candidates for direction s = +1, family by family, in the order of :data:`FAMILIES`.
+
+    Each family is (slot, problem, 7 segment durations), 1-D arrays over its candidates: candidate ``slot``
+    (0 to the family's count - 1) of problem ``problem``; None stands for an empty segment. NaN marks a
+    candidate that does not exist.
+    """
     out = []
-    # VEL: cruise at +V.
+    # VEL: cruise at +V. The braking half, reversed in time, is the same construction from (vf, -af)
+    # (time reversal flips the acceleration and keeps the jerk): its segments are t7, t6, t5 in forward order.
     t1, t2, t3 = _half_to_cruise(vmax - v0, a0, j, amax)
-    # The braking half, reversed in time, is the same construction from (vf, -af) (time reversal
-    # flips the acceleration and keeps the jerk): its segments are t7, t6, t5 in forward order.
     t7, t6, t5 = _half_to_cruise(vmax - vf, -af, j, amax)
-    zero = np.zeros_like(pd)
-    base = np.stack([t1, t2, t3, zero, t5, t6, t7], -1)
-    p_end, _, _ = integrate(base, j[..., None] * PATTERN, zero, v0, a0)
-    cruise = (pd - p_end) / vmax
-    out.append(np.stack([t1, t2, t3, cruise, t5, t6, t7], -1)[:, None, :])
-
-    col = (pd[:, None], v0[:, None], a0[:, None], vf[:, None], af[:, None], j[:, None])  # (N, 1) each
-    a_col = amax[:, None]
-    zc = np.zeros((len(pd), 4))
-
-    def first_to(a_peak: Arr) -> Arr:  # duration of the first segment, from a0 to a_peak
-        return (a_peak - col[2]) / col[5] + zc[:, :1]
-
-    # ACC0_ACC1: both plateaus, the middle segment from +A to -A.
-    c = poly.acc0_acc1_quadratic(pd, v0, a0, vf, af, j, amax)
-    w1 = _quadratic_roots(c[:, 0], c[:, 1], c[:, 2])
-    w2 = poly.acc0_acc1_second_plateau(w1, *col[1:], a_col)
-    zq = np.zeros_like(w1)
-    out.append(
-        np.stack([first_to(a_col) + zq, w1, 2 * a_col / col[5] + zq, zq, zq, w2, (col[4] + a_col) / col[5] + zq], -1)
-    )
-    # NONE: no limit reached.
-    y = _quartic_roots(poly.none_quartic(pd, v0, a0, vf, af, j))
-    with np.errstate(divide="ignore", invalid="ignore"):
-        x = poly.none_first_segment(y, *col[1:])
-    out.append(np.stack([x, zc, y, zc, zc, zc, (col[4] - col[2]) / col[5] - x + y], -1))
-    # The NONE family's y = 0 limit: a single +J segment.
-    out.append(np.stack([(af - a0) / j, *(np.zeros_like(pd) for _ in range(6))], -1)[:, None, :])
-    # ACC0: plateau at +A.
-    y = _quartic_roots(poly.acc0_quartic(pd, v0, a0, vf, af, j, amax))
-    w = poly.acc0_plateau(y, *col[1:], a_col)
-    out.append(np.stack([first_to(a_col) + zc, w, y, zc, zc, zc, y + (col[4] - a_col) / col[5]], -1))
-    # ACC1: plateau at -A.
-    x = _quartic_roots(poly.acc1_quartic(pd, v0, a0, vf, af, j, amax))
-    w = poly.acc1_plateau(x, *col[1:], a_col)
-    out.append(np.stack([x, zc, x + (col[2] + a_col) / col[5], zc, zc, w, (col[4] + a_col) / col[5] + zc], -1))
-    return np.concatenate(out, axis=1)
+    p_end, _, _ = integrate([t1, t2, t3, 0.0, t5, t6, t7], [j, 0.0, -j, 0.0, -j, 0.0, j], 0.0, v0, a0)
+    out.append(_dense(1, [t1, t2, t3, (pd - p_end) / vmax, t5, t6, t7]))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        # ACC0_ACC1: both plateaus, the middle segment from +A to -A.
+        w1 = _quadratic_roots(*poly.acc0_acc1_quadratic(pd, v0, a0, vf, af, j, amax))
+        w2 = poly.acc0_acc1_second_plateau(w1, v0, a0, vf, af, j, amax)
+        out.append(_dense(2, [(amax - a0) / j, w1, 2 * amax / j, None, None, w2, (af + amax) / j]))
+        window = 2 * amax / j
+        # NONE: no limit reached; its y = 0 limit is a single +J segment.
+        y, slot, i = real_quartic_roots(*poly.none_quartic(pd, v0, a0, vf, af, j), 0.0, window)
+        v0i, a0i, vfi, afi, ji, ai = v0[i], a0[i], vf[i], af[i], j[i], amax[i]
+        x = poly.none_first_segment(y, v0i, a0i, vfi, afi, ji)
+        out.append((slot, i, [x, None, y, None, None, None, (afi - a0i) / ji - x + y]))
+        out.append(_dense(1, [(af - a0) / j, None, None, None, None, None, None]))
+        # ACC0: plateau at +A.
+        y, slot, i = real_quartic_roots(*poly.acc0_quartic(pd, v0, a0, vf, af, j, amax), 0.0, window)
+        v0i, a0i, vfi, afi, ji, ai = v0[i], a0[i], vf[i], af[i], j[i], amax[i]
+        w = poly.acc0_plateau(y, v0i, a0i, vfi, afi, ji, ai)
+        out.append((slot, i, [(ai - a0i) / ji, w, y, None, None, None, y + (afi - ai) / ji]))
+        # ACC1: plateau at -A.
+        x, slot, i = real_quartic_roots(*poly.acc1_quartic(pd, v0, a0, vf, af, j, amax), 0.0, window)
+        v0i, a0i, vfi, afi, ji, ai = v0[i], a0[i], vf[i], af[i], j[i], amax[i]
+        w = poly.acc1_plateau(x, v0i, a0i, vfi, afi, ji, ai)
+        out.append((slot, i, [x, None, x + (a0i + ai) / ji, None, None, w, (afi + ai) / ji]))
+    return out
 
 
 def _reaches(p_end, v_end, a_end, pd, v0, a0, vf, af, j, total):
@@ -173,26 +233,57 @@ def _reaches(p_end, v_end, a_end, pd, v0, a0, vf, af, j, total):
     )
 
 
-def _select(pd, v0, a0, vf, af, j, amax, vmax, cand: Arr) -> tuple[Arr, Arr]:
-    """The shortest valid candidate per problem: (durations (N, 7), total (N,)); inf where none."""
-    total_guess = np.nansum(np.abs(cand), axis=-1)
-    t_tol = 1e-12 * (1.0 + total_guess)
-    ok = np.all(np.isfinite(cand), axis=-1) & np.all(cand >= -t_tol[..., None], axis=-1)
-    cand = np.where(ok[..., None], np.maximum(cand, 0.0), 0.0)
-    jerks = j[:, None, None] * PATTERN
-    total = cand.sum(-1)
-    p_end, v_end, a_end = integrate(cand, jerks, 0.0, v0[:, None], a0[:, None])
-    ok &= _reaches(
-        p_end, v_end, a_end, pd[:, None], v0[:, None], a0[:, None], vf[:, None], af[:, None], j[:, None], total
-    )
-    # Acceleration limits at the knots (it is linear between them).
-    acc = a0[:, None, None] + np.cumsum(jerks * cand, axis=-1)
-    ok &= np.all(np.abs(acc) <= amax[:, None, None] * (1 + LIMIT_RTOL), axis=-1)
-    ok &= _peak_speed(cand, jerks, v0[:, None], a0[:, None]) <= vmax[:, None] * (1 + LIMIT_RTOL)
-    total = np.where(ok, total, np.inf)
-    best = np.argmin(total, axis=1)
-    rows = np.arange(len(pd))
-    return cand[rows, best], total[rows, best]
+def _screen(columns: list, a0: Arr, j: Arr, amax: Arr) -> tuple[Arr, list, Arr]:
+    """Cheap checks of one family's candidates (1-D arrays): (passed, segments clamped at zero, totals).
+
+    A candidate passes when its durations are finite and not below -1e-12 (1 + sum |t|) (rounding; they are
+    then clamped at zero) and the acceleration stays within A at its knots (it is linear between them).
+    """
+    present = [(k, c) for k, c in enumerate(columns) if c is not None]
+    size = 0.0
+    for _, c in present:
+        size = size + np.abs(c)
+    tol = 1e-12 * (1.0 + size)
+    ok = np.ones(len(present[0][1]), dtype=bool)
+    for _, c in present:
+        ok &= c >= -tol  # False for NaN
+    total = 0.0
+    acc = a0
+    limit = amax * (1 + LIMIT_RTOL)
+    clamped = [None] * 7
+    for k, c in present:
+        c = np.maximum(c, 0.0)
+        clamped[k] = c
+        total = total + c
+        if PATTERN[k] != 0.0:
+            acc = acc + (PATTERN[k] * j) * c
+            ok &= np.abs(acc) <= limit
+    return ok, clamped, total
+
+
+def _passes(t: Arr, j: Arr, pd: Arr, v0: Arr, a0: Arr, vf: Arr, af: Arr, vmax: Arr, total: Arr) -> Arr:
+    """Does the profile t (7, ...) with jerks j PATTERN reach (pd, vf, af) from (0, v0, a0) within V?
+
+    The exact integration of :func:`integrate` and the peak speed of :func:`_peak_speed`, written out for
+    the jerk pattern: the acceleration only crosses zero in the segments where the jerk is not zero.
+    """
+    p, v, a = 0.0, v0, a0
+    peak = np.abs(v)
+    for k in range(7):
+        h = t[k]
+        if PATTERN[k] == 0.0:
+            p = p + v * h + a * h * h / 2
+            v = v + a * h
+        else:
+            jk = PATTERN[k] * j
+            hz = -a / jk
+            vz = v + a * hz + jk * hz * hz / 2
+            peak = np.maximum(peak, np.where((hz > 0) & (hz < h), np.abs(vz), 0.0))
+            p = p + v * h + a * h * h / 2 + jk * h * h * h / 6
+            v = v + a * h + jk * h * h / 2
+            a = a + jk * h
+        peak = np.maximum(peak, np.abs(v))
+    return _reaches(p, v, a, pd, v0, a0, vf, af, j, total) & (peak <= vmax * (1 + LIMIT_RTOL))
 
 
 def time_optimal(
@@ -200,20 +291,64 @@ def time_optimal(
 ) -> tuple[Arr, Arr, Arr]:
     """Time-optimal profiles of N independent problems (1-D arrays, limits positive).
 
+    Every candidate of both directions is screened cheaply (:func:`_screen`); then, shortest first, a
+    candidate is integrated exactly and kept if it reaches the target and keeps within the velocity bound.
+    Ties go to the earlier candidate (direction +1 first, then the order of :data:`FAMILIES`).
+
     Returns segment durations (N, 7) [s], segment jerks (N, 7) and durations
-    (N,); a duration is inf where no profile was found.
+    (N,); a duration is inf (and the segments NaN) where no profile was found.
     """
-    pd = pf - p0
-    best_t = np.full((len(pd), 7), np.nan)
-    best_total = np.full(len(pd), np.inf)
-    best_sign = np.ones(len(pd))
-    for sign in (1.0, -1.0):
-        args = (sign * pd, sign * v0, sign * a0, sign * vf, sign * af, jmax, amax, vmax)
-        durations, total = _select(*args, _candidates(*args))
-        better = total < best_total
-        best_t[better], best_total[better], best_sign[better] = durations[better], total[better], sign
-    jerks = (best_sign * jmax)[:, None] * PATTERN
-    return best_t, jerks, best_total
+    n = len(p0)
+    if n > CHUNK:  # blocks of problems whose temporaries stay in cache
+        parts = [time_optimal(*(x[k : k + CHUNK] for x in (p0, v0, a0, pf, vf, af, jmax, amax, vmax)))
+                 for k in range(0, n, CHUNK)]  # fmt: skip
+        return tuple(np.concatenate(x) for x in zip(*parts))  # type: ignore[return-value]
+    half = sum(count for _, count in FAMILIES)
+    # Both directions as one mirrored problem set of 2N: problem i + N is problem i mirrored (s = -1).
+    mirrored = [np.concatenate([x, -x]) for x in (pf - p0, v0, a0, vf, af)]
+    limits = [np.concatenate([x, x]) for x in (jmax, amax, vmax)]
+    slots, problems, totals, segments = [], [], [], []
+    first = 0
+    for (slot, i, columns), (_, count) in zip(_families(*mirrored, *limits), FAMILIES):
+        ok, clamped, total = _screen(columns, mirrored[2].take(i), limits[0].take(i), limits[1].take(i))
+        keep = np.flatnonzero(ok)
+        i = i.take(keep)
+        slots.append(first + slot.take(keep) + half * (i >= n))
+        problems.append(i)
+        totals.append(total.take(keep))
+        segments.append([np.zeros(keep.size) if c is None else c.take(keep) for c in clamped])
+        first += count
+    slot, problem, total = np.concatenate(slots), np.concatenate(problems), np.concatenate(totals)
+    problem[problem >= n] -= n
+    seg = np.concatenate([np.stack(c) for c in segments], axis=1)  # (7, candidates)
+    rest = np.full((n, 2 * half), np.inf)  # candidates not yet tried, by problem and slot
+    rest[problem, slot] = total
+    where = np.zeros((n, 2 * half), dtype=np.intp)
+    where[problem, slot] = np.arange(len(slot))
+    durations = np.full((7, n), np.nan)
+    best = np.full(n, np.inf)
+    upward = np.ones(n, dtype=bool)
+    pending = np.arange(n)
+    for _ in range(2 * half):
+        rows = rest[pending]
+        k = np.argmin(rows, axis=1)  # the first of the shortest, as a stable sort would give
+        tot = rows[np.arange(len(pending)), k]
+        alive = np.isfinite(tot)
+        if not np.all(alive):
+            keep = np.flatnonzero(alive)
+            pending, k, tot = pending.take(keep), k.take(keep), tot.take(keep)
+        if not pending.size:
+            break
+        t = seg[:, where[pending, k]]
+        i = pending + n * (k >= half)
+        m = [x.take(i) for x in mirrored]
+        valid = _passes(t, jmax.take(pending), *m, vmax.take(pending), tot)
+        done = pending[valid]
+        durations[:, done], best[done], upward[done] = t[:, valid], tot[valid], k[valid] < half
+        rest[pending[~valid], k[~valid]] = np.inf
+        pending = pending[~valid]
+    jerks = (np.where(upward, jmax, -jmax))[:, None] * PATTERN
+    return durations.T.copy(), jerks, best
 
 
 def _velocity_half(v: float, a: float, target: float, j: float, amax: float) -> tuple[list[float], list[float]]:

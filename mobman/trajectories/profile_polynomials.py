@@ -10,89 +10,87 @@ the position equation as a polynomial in the other (derived with sympy;
 - ACC1, t = [x, 0, x + (a0 + A)/J, 0, 0, w, (af + A)/J]: a quartic in x;
 - ACC0_ACC1, t = [(A - a0)/J, w1, 2A/J, 0, 0, w2, (af + A)/J]: a quadratic in w1.
 
-Coefficients are stacked on the last axis, highest power first; ``pd`` is
-pf - p0 and every argument broadcasts.
+Each function returns its coefficients as a tuple, highest power first, and
+uses plain arithmetic only, so that the same formulas serve NumPy arrays (the
+batch planner) and Python floats (the one-problem planner); ``pd`` is
+pf - p0. Powers are written as products (``x**4`` costs a ``pow`` per element).
 """
 
 from __future__ import annotations
 
+from typing import TypeVar
+
 import numpy as np
-from numpy.typing import NDArray
 
-Arr = NDArray[np.float64]
+Arr = TypeVar("Arr", float, np.ndarray)
 
 
-def none_quartic(pd: Arr, v0: Arr, a0: Arr, vf: Arr, af: Arr, j: Arr) -> Arr:
-    k = 2 * j * v0 - 2 * j * vf - a0**2 + af**2
-    return np.stack(
-        np.broadcast_arrays(
-            12 * j**4,
-            0.0 * pd,
-            24 * j**2 * (2 * j * v0 + 2 * j * vf - a0**2 - af**2),
-            -16 * j * (3 * j**2 * pd + 3 * j * a0 * v0 - 3 * j * af * vf - a0**3 + af**3),
-            -3 * k**2,
-        ),
-        -1,
+def none_quartic(pd: Arr, v0: Arr, a0: Arr, vf: Arr, af: Arr, j: Arr) -> tuple[Arr, ...]:
+    a02, af2, j2 = a0 * a0, af * af, j * j
+    k = 2 * j * (v0 - vf) - a02 + af2
+    return (
+        12 * j2 * j2,
+        0.0 * pd,
+        24 * j2 * (2 * j * (v0 + vf) - a02 - af2),
+        -16 * j * (3 * j2 * pd + 3 * j * (a0 * v0 - af * vf) - a02 * a0 + af2 * af),
+        -3 * k * k,
     )
 
 
 def none_first_segment(y: Arr, v0: Arr, a0: Arr, vf: Arr, af: Arr, j: Arr) -> Arr:
     """x of the NONE profile from y (the velocity equation); y must be non-zero."""
-    peak = (2 * j * (vf - v0) + a0**2 - af**2 + 2 * j**2 * y**2) / (4 * j * y)
+    peak = (2 * j * (vf - v0) + a0 * a0 - af * af + 2 * j * j * y * y) / (4 * j * y)
     return (peak - a0) / j
 
 
-def acc0_quartic(pd: Arr, v0: Arr, a0: Arr, vf: Arr, af: Arr, j: Arr, amax: Arr) -> Arr:
-    A = amax
+def acc0_quartic(pd: Arr, v0: Arr, a0: Arr, vf: Arr, af: Arr, j: Arr, amax: Arr) -> tuple[Arr, ...]:
+    A, A2, a02, af2, j2 = amax, amax * amax, a0 * a0, af * af, j * j
     c0 = (
-        12 * A**2 * j * v0 - 12 * A**2 * j * vf - 6 * A**2 * a0**2 + 6 * A**2 * af**2 - 24 * A * j**2 * pd
-        - 24 * A * j * a0 * v0 + 24 * A * j * af * vf + 8 * A * a0**3 - 8 * A * af**3 - 12 * j**2 * v0**2
-        + 12 * j**2 * vf**2 + 12 * j * a0**2 * v0 - 12 * j * af**2 * vf - 3 * a0**4 + 3 * af**4
+        12 * A2 * j * (v0 - vf) + 6 * A2 * (af2 - a02) - 24 * A * j2 * pd + 24 * A * j * (af * vf - a0 * v0)
+        + 8 * A * (a02 * a0 - af2 * af) + 12 * j2 * (vf * vf - v0 * v0) + 12 * j * (a02 * v0 - af2 * vf)
+        + 3 * (af2 * af2 - a02 * a02)
     )  # fmt: skip
-    return np.stack(
-        np.broadcast_arrays(12 * j**4, -24 * A * j**3, 12 * j**2 * (A**2 + 2 * j * vf - af**2), 0.0 * pd, c0), -1
-    )
+    return 12 * j2 * j2, -24 * A * j2 * j, 12 * j2 * (A2 + 2 * j * vf - af2), 0.0 * pd, c0
 
 
 def acc0_plateau(y: Arr, v0: Arr, a0: Arr, vf: Arr, af: Arr, j: Arr, amax: Arr) -> Arr:
     """w of the ACC0 profile from y."""
-    return (-4 * amax * j * y + 2 * j**2 * y**2 - 2 * j * v0 + 2 * j * vf + a0**2 - af**2) / (2 * amax * j)
+    return (-4 * amax * j * y + 2 * j * j * y * y + 2 * j * (vf - v0) + a0 * a0 - af * af) / (2 * amax * j)
 
 
-def acc1_quartic(pd: Arr, v0: Arr, a0: Arr, vf: Arr, af: Arr, j: Arr, amax: Arr) -> Arr:
-    A = amax
+def acc1_quartic(pd: Arr, v0: Arr, a0: Arr, vf: Arr, af: Arr, j: Arr, amax: Arr) -> tuple[Arr, ...]:
+    A, A2, a02, af2, j2 = amax, amax * amax, a0 * a0, af * af, j * j
     c0 = (
-        12 * A**2 * j * v0 + 12 * A**2 * j * vf + 6 * A**2 * a0**2 - 6 * A**2 * af**2 - 24 * A * j**2 * pd
-        + 24 * A * j * a0 * v0 + 24 * A * j * af * vf + 8 * A * a0**3 - 8 * A * af**3 + 12 * j**2 * v0**2
-        - 12 * j**2 * vf**2 + 12 * j * a0**2 * v0 + 12 * j * af**2 * vf + 3 * a0**4 - 3 * af**4
+        12 * A2 * j * (v0 + vf) + 6 * A2 * (a02 - af2) - 24 * A * j2 * pd + 24 * A * j * (a0 * v0 + af * vf)
+        + 8 * A * (a02 * a0 - af2 * af) + 12 * j2 * (v0 * v0 - vf * vf) + 12 * j * (a02 * v0 + af2 * vf)
+        + 3 * (a02 * a02 - af2 * af2)
     )  # fmt: skip
-    return np.stack(
-        np.broadcast_arrays(
-            12 * j**4,
-            24 * j**3 * (A + 2 * a0),
-            12 * j**2 * (A**2 + 6 * A * a0 + 2 * j * v0 + 5 * a0**2),
-            24 * j * (A + a0) * (A * a0 + 2 * j * v0 + a0**2),
-            c0,
-        ),
-        -1,
+    return (
+        12 * j2 * j2,
+        24 * j2 * j * (A + 2 * a0),
+        12 * j2 * (A2 + 6 * A * a0 + 2 * j * v0 + 5 * a02),
+        24 * j * (A + a0) * (A * a0 + 2 * j * v0 + a02),
+        c0,
     )
 
 
 def acc1_plateau(x: Arr, v0: Arr, a0: Arr, vf: Arr, af: Arr, j: Arr, amax: Arr) -> Arr:
     """w of the ACC1 profile from x."""
-    return (-2 * amax**2 + 2 * j**2 * x**2 + 4 * j * a0 * x + 2 * j * v0 - 2 * j * vf + a0**2 + af**2) / (2 * amax * j)
+    return (-2 * amax * amax + 2 * j * j * x * x + 4 * j * a0 * x + 2 * j * (v0 - vf) + a0 * a0 + af * af) / (
+        2 * amax * j
+    )
 
 
-def acc0_acc1_quadratic(pd: Arr, v0: Arr, a0: Arr, vf: Arr, af: Arr, j: Arr, amax: Arr) -> Arr:
-    A = amax
+def acc0_acc1_quadratic(pd: Arr, v0: Arr, a0: Arr, vf: Arr, af: Arr, j: Arr, amax: Arr) -> tuple[Arr, ...]:
+    A, A2, a02, af2, j2 = amax, amax * amax, a0 * a0, af * af, j * j
     c0 = (
-        48 * A**4 + 84 * A**2 * j * v0 + 12 * A**2 * j * vf - 42 * A**2 * a0**2 - 6 * A**2 * af**2
-        - 24 * A * j**2 * pd - 24 * A * j * a0 * v0 + 24 * A * j * af * vf + 8 * A * a0**3 - 8 * A * af**3
-        + 12 * j**2 * v0**2 - 12 * j**2 * vf**2 - 12 * j * a0**2 * v0 + 12 * j * af**2 * vf + 3 * a0**4 - 3 * af**4
+        48 * A2 * A2 + A2 * (j * (84 * v0 + 12 * vf) - 42 * a02 - 6 * af2) - 24 * A * j2 * pd
+        + 24 * A * j * (af * vf - a0 * v0) + 8 * A * (a02 * a0 - af2 * af) + 12 * j2 * (v0 * v0 - vf * vf)
+        + 12 * j * (af2 * vf - a02 * v0) + 3 * (a02 * a02 - af2 * af2)
     )  # fmt: skip
-    return np.stack(np.broadcast_arrays(24 * A**2 * j**2, 24 * A * j * (3 * A**2 + 2 * j * v0 - a0**2), c0), -1)
+    return 24 * A2 * j2, 24 * A * j * (3 * A2 + 2 * j * v0 - a02), c0
 
 
 def acc0_acc1_second_plateau(w1: Arr, v0: Arr, a0: Arr, vf: Arr, af: Arr, j: Arr, amax: Arr) -> Arr:
     """w2 of the ACC0_ACC1 profile from w1."""
-    return (2 * amax * j * w1 + 2 * j * v0 - 2 * j * vf - a0**2 + af**2) / (2 * amax * j)
+    return (2 * amax * j * w1 + 2 * j * (v0 - vf) - a0 * a0 + af * af) / (2 * amax * j)
