@@ -38,13 +38,18 @@ def assert_as_fast_as_ruckig(traj, problem) -> None:
 
 
 def check_profile(traj, goal, vf, af, j, a, v):
-    """Sampled profile within the bounds (relative), every axis at its target state at its end."""
-    t = np.linspace(-0.1, traj.duration + 0.1, SAMPLES)
+    """Sampled profile within the bounds (relative) over each axis's span, every axis at its target state at its end.
+
+    Outside its span an axis continues with its boundary acceleration (tested on its own below), so
+    the bounds are checked from 0 to each axis's own duration.
+    """
+    t = np.linspace(0.0, traj.duration, SAMPLES)
     t = np.sort(np.concatenate([t, np.cumsum(traj.segment_durations, axis=1).ravel()]))
     _, vel, acc, jerk = traj.at(t)
-    assert np.all(np.abs(vel) <= np.asarray(v) * (1 + BOUND_RTOL))
-    assert np.all(np.abs(acc) <= np.asarray(a) * (1 + BOUND_RTOL))
-    assert np.all(np.abs(jerk) <= np.asarray(j) * (1 + BOUND_RTOL))
+    inside = t[:, None] <= traj.durations[None, :]
+    assert np.all(np.abs(vel) <= np.asarray(v) * (1 + BOUND_RTOL), where=inside)
+    assert np.all(np.abs(acc) <= np.asarray(a) * (1 + BOUND_RTOL), where=inside)
+    assert np.all(np.abs(jerk) <= np.asarray(j) * (1 + BOUND_RTOL), where=inside)
     for i, end in enumerate(traj.durations):
         p, vv, aa, _ = traj.at(end)
         scale = 1.0 + np.abs(goal[i])

@@ -125,7 +125,8 @@ def real_quartic_roots(c0: Arr, c1: Arr, c2: Arr, c3: Arr, c4: Arr, lo: Arr, hi:
             dd = -(2 * p + 2 * m + s1 * 2 * q / s)
             re = s1 * s / 2 - b4
             # A pair with a tiny imaginary part is a double real root: dd in [-tol, 0) counts as 0.
-            dd = np.maximum(dd, 0.0) + np.minimum(dd + 4 * IMAG_RTOL**2 * (1 + np.abs(re)) ** 2, 0.0)
+            width = 1 + np.abs(re)
+            dd = np.maximum(dd, 0.0) + np.minimum(dd + 4 * IMAG_RTOL**2 * (width * width), 0.0)
             h = np.sqrt(dd) / 2
             candidates += [re + h, re - h]
     flat = np.flatnonzero(~(m > 0))

@@ -20,9 +20,16 @@ Several axes:
 - ``synchronize=False``: each axis is an independent problem with its own
   duration (``traj.durations``), planned in one vectorised call (batch mode).
 
-Evaluation is exact and vectorised over time and axes. Outside
-[0, duration of the axis] the state at the nearer end is returned (time is
-clamped) and the jerk is zero.
+One axis given as plain numbers is planned on Python floats
+(:mod:`mobman.trajectories.one_axis`), with the batch planner's candidates
+and results, without its per-call array overhead.
+
+Evaluation is exact and vectorised over time and axes. Outside its span
+[0, duration of the axis] an axis continues with its boundary acceleration
+(zero jerk), the rule of every joint trajectory here and of ruckig's
+``at_time`` past the duration: after the end p = pf + vf dt + af dt^2/2,
+v = vf + af dt, a = af (dt = t - duration), and likewise backwards from the
+start state before 0. A profile that ends at rest therefore holds its goal.
 """
 
 from __future__ import annotations
@@ -35,6 +42,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from mobman.errors import TrajectoryError
+from mobman.trajectories import one_axis
 from mobman.trajectories.jerk_limited import PATTERN, fixed_duration, time_optimal
 
 State = tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]
@@ -112,15 +120,29 @@ class SoftMotion:
 
     @cached_property
     def _table(self) -> NDArray[np.float64]:
-        """(5, n_axes * 7): each segment's start time, p, v, a and jerk, flattened for ``take``."""
+        """(5, n_axes * 9): start time, p, v, a and jerk of each piece, flattened for ``take``.
+
+        Per axis: the extrapolation before 0 (start state, no jerk), the seven segments, and the
+        extrapolation after the end (end state, no jerk).
+        """
         t, p, v, a = self._knots
-        return np.stack([t[:, :7], p[:, :7], v[:, :7], a[:, :7], self.segment_jerks]).reshape(5, -1)
+        n = self.n_axes
+        zero = np.zeros((n, 1))
+        pieces = [
+            np.hstack([zero, t]),
+            np.hstack([p[:, :1], p]),
+            np.hstack([v[:, :1], v]),
+            np.hstack([a[:, :1], a]),
+            np.hstack([zero, self.segment_jerks, zero]),
+        ]
+        return np.stack(pieces).reshape(5, -1)
 
     def at(self, t: ArrayLike) -> State:
         """Position, velocity, acceleration and jerk at ``t`` [s].
 
         ``t`` a float gives arrays of shape (n_axes,), an array gives
-        (len(t), n_axes).
+        (len(t), n_axes). Outside [0, duration of the axis] the axis
+        continues with its boundary acceleration and zero jerk.
         """
         t_arr = np.asarray(t, dtype=float)
         if not np.all(np.isfinite(t_arr)):
@@ -143,19 +165,45 @@ class SoftMotion:
 
     def _evaluate(self, tt: NDArray[np.float64], axes: slice) -> State:
         knots = self._knots[0][axes]
-        tc = np.clip(tt[:, None], 0.0, knots[None, :, 7])
-        k = (tc >= knots[None, :, 1]).astype(np.intp)
-        for m in range(2, 7):  # segment index: the number of inner knots at or before t
+        tc = tt[:, None]
+        k = np.broadcast_to(tc >= 0.0, (len(tt), knots.shape[0])).astype(np.intp)
+        for m in range(1, 8):  # piece index: the number of knots at or before t (0: before the start)
             k += tc >= knots[None, :, m]
-        k += np.arange(7 * (axes.start or 0), 7 * (axes.start or 0) + 7 * knots.shape[0], 7)[None, :]
-        table = self._table  # flat (n_axes * 7) tables: index = 7 * axis + segment
+        first = 9 * (axes.start or 0)
+        k += np.arange(first, first + 9 * knots.shape[0], 9)[None, :]
+        table = self._table  # flat (n_axes * 9) tables: index = 9 * axis + piece
         h = tc - table[0].take(k)
         jk, ak, vk = table[4].take(k), table[3].take(k), table[2].take(k)
         acc = ak + jk * h
         vel = vk + h * (ak + jk * h / 2)
         pos = table[1].take(k) + h * (vk + h * (ak / 2 + jk * h / 6))
-        jerk = np.where((tt[:, None] < 0.0) | (tt[:, None] >= knots[None, :, 7]), 0.0, jk)
-        return pos, vel, acc, jerk
+        return pos, vel, acc, jk
+
+
+class _OneAxis(SoftMotion):
+    """A one-axis :class:`SoftMotion` from the float planner, its arrays built when first read.
+
+    A single planning call then costs no array construction at all; every attribute and method of
+    :class:`SoftMotion` works as for the batch planner's result.
+    """
+
+    def __init__(self, start: float, durations: tuple, jerks: tuple, v0: float, a0: float) -> None:
+        object.__setattr__(self, "_floats", (start, durations, jerks, v0, a0))
+
+    @cached_property
+    def _arrays(self) -> tuple[NDArray[np.float64], ...]:
+        start, durations, jerks, v0, a0 = self._floats
+        return np.array([start]), np.array([durations]), np.array([jerks]), np.array([v0]), np.array([a0])
+
+    start = property(lambda self: self._arrays[0])  # type: ignore[assignment]
+    segment_durations = property(lambda self: self._arrays[1])  # type: ignore[assignment]
+    segment_jerks = property(lambda self: self._arrays[2])  # type: ignore[assignment]
+    v0 = property(lambda self: self._arrays[3])  # type: ignore[assignment]
+    a0 = property(lambda self: self._arrays[4])  # type: ignore[assignment]
+
+    @property
+    def n_axes(self) -> int:
+        return 1
 
 
 def _axes(name: str, value: ArrayLike, n: int | None = None) -> NDArray[np.float64]:
@@ -237,6 +285,10 @@ def soft_motion(
             bounds, a duration shorter than the minimum, or a synchronisation
             that no profile of this planner achieves.
     """
+    if duration is None or type(duration) in (float, int):
+        fast = _one_axis(start, goal, jmax, amax, vmax, v0, a0, vf, af, duration)
+        if fast is not None:
+            return fast
     p0, p1 = _axes("start", start), _axes("goal", goal)
     if p0.shape[0] != p1.shape[0] and 1 not in (p0.shape[0], p1.shape[0]):
         raise TrajectoryError(f"start has {p0.shape[0]} axes but goal has {p1.shape[0]}")
@@ -288,6 +340,48 @@ def soft_motion(
             )
         out_t[i], out_j[i] = found
     return SoftMotion(p0, out_t, out_j, s0, sa0)
+
+
+def _one_axis(start, goal, jmax, amax, vmax, v0, a0, vf, af, duration) -> SoftMotion | None:
+    """One axis given as plain numbers, planned on floats; None hands the call to the array path.
+
+    Any argument that is not a finite real number, or a problem the checks of :func:`soft_motion`
+    would refuse, goes to the array path, which raises its error.
+    """
+    values = (start, goal, jmax, amax, vmax, v0, a0, vf, af)
+    for x in values:
+        if type(x) is not float and (type(x) is not int and not isinstance(x, float)):
+            return None
+        if not -math.inf < x < math.inf:
+            return None
+    p0, p1, j, a, v, s0, sa0, sf, saf = (float(x) for x in values)
+    slack = 1 + LIMIT_SLACK
+    if not (j > 0 and a > 0 and v > 0):
+        return None
+    if abs(s0) > v * slack or abs(sf) > v * slack or abs(sa0) > a * slack or abs(saf) > a * slack:
+        return None
+    if abs(s0 + sa0 * abs(sa0) / (2 * j)) > v * slack or abs(sf - saf * abs(saf) / (2 * j)) > v * slack:
+        return None
+    delta = p1 - p0
+    if s0 == 0 and sa0 == 0 and sf == 0 and saf == 0:
+        seg = one_axis.rest_to_rest(abs(delta), j, a, v)
+        sign = 1.0 if delta > 0 else (-1.0 if delta < 0 else 0.0)
+    else:
+        found = one_axis.time_optimal(p0, s0, sa0, p1, sf, saf, j, a, v)
+        if found is None:
+            return None
+        seg, sign, _ = found
+    jerks = tuple(sign * j * x for x in one_axis.PATTERN)
+    if duration is not None:
+        optimal = 0.0
+        for x in seg:  # as NumPy sums a row of seven
+            optimal += x
+        if not (math.isfinite(duration) and duration >= 0) or duration < optimal * (1 - 1e-12) - 1e-15:
+            return None
+        target = max(float(duration), optimal)
+        if target - optimal > 1e-12 * max(target, 1.0):
+            return None  # a longer duration: the array path's fixed-duration search
+    return _OneAxis(p0, tuple(seg), jerks, s0, sa0)
 
 
 def _straight_line(delta, j, a, v, target):
