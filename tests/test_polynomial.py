@@ -1,4 +1,4 @@
-"""Eq. (18)/(19) and the lower orders: boundary conditions, clamping, errors."""
+"""Eq. (18)/(19) and the lower orders: boundary conditions, the out-of-span rule, errors."""
 
 from __future__ import annotations
 
@@ -8,6 +8,7 @@ import pytest
 from mobman import TrajectoryError, poly3, poly5, poly7
 
 TOL = 1e-9
+FD_TOL = 1e-6  # central differences with h = 1e-5 s on motions of O(1)
 
 
 @pytest.mark.parametrize("t0, tf", [(0.0, 3.5), (-2.0, 0.3), (1000.0, 1003.5), (0.0, 1e-3), (5.0, 500.0)])
@@ -68,6 +69,30 @@ def test_outside_the_interval_holds_the_end_states():
     p, v, a, j = traj.at(np.array([-5.0, 0.999, 2.001, 10.0]))
     np.testing.assert_allclose(p[:, 0], [0.0, 0.0, 1.0, 1.0], atol=1e-15)
     np.testing.assert_allclose(v[:, 0], 0.0, atol=1e-12)
+
+
+def test_outside_the_interval_the_boundary_acceleration_continues():
+    """After tf: p = pf + vf dt + af dt^2/2, v = vf + af dt, a = af, no jerk; before t0 the same backwards."""
+    start, goal = (0.2, -0.4, 0.3, 0.1), (1.0, 0.3, -0.5, 0.2)
+    traj = poly7(1.0, 2.5, start, goal)
+    for edge, (p0, v0, a0, _) in ((2.5, goal), (1.0, start)):
+        dt = np.array([0.0, 0.01, 0.7, 3.0]) * (1 if edge == 2.5 else -1)
+        p, v, a, j = traj.at(edge + dt)
+        np.testing.assert_allclose(p[:, 0], p0 + v0 * dt + a0 * dt**2 / 2, atol=TOL)
+        np.testing.assert_allclose(v[:, 0], v0 + a0 * dt, atol=TOL)
+        np.testing.assert_allclose(a[:, 0], a0, atol=TOL)
+        np.testing.assert_allclose(j[1:, 0], 0.0, atol=0)
+
+
+def test_samples_across_the_ends_are_consistent_by_finite_differences():
+    """Velocity is the derivative of position, and acceleration of velocity, on both sides of t0 and tf."""
+    traj = poly5(0.0, 2.0, (0.0, 0.5, -0.2), (1.5, 0.4, 0.3))
+    h = 1e-5
+    for edge in (0.0, 2.0):
+        t = edge + np.array([-0.3, -0.05, -2 * h, 2 * h, 0.05, 0.3])
+        for k in range(2):
+            fd = (traj.at(t + h)[k] - traj.at(t - h)[k]) / (2 * h)
+            np.testing.assert_allclose(traj.at(t)[k + 1], fd, atol=FD_TOL)
 
 
 def test_shapes():

@@ -8,8 +8,11 @@ it is solved in normalised time s = (t - t0) / T, T = tf - t0, where the
 matrix is fixed and well conditioned, and the k-th derivative condition is
 scaled by T^k.
 
-``at(t)`` outside [t0, tf] returns the state at the nearer end (time is
-clamped): before t0 the start state, after tf the goal state.
+Outside [t0, tf] a trajectory continues with its boundary acceleration
+(zero jerk), the rule of every joint trajectory here: after tf,
+p = pf + vf dt + af dt^2/2, v = vf + af dt, a = af with dt = t - tf, and
+likewise backwards from the start state before t0. A polynomial that ends
+at rest (vf = af = 0) therefore holds its goal.
 """
 
 from __future__ import annotations
@@ -64,7 +67,8 @@ class PolynomialTrajectory:
         """Position, velocity, acceleration and jerk at ``t`` [s].
 
         ``t`` a float gives arrays of shape (n_axes,); an array gives
-        (len(t), n_axes). Time is clamped to [t0, tf].
+        (len(t), n_axes). Outside [t0, tf] the state continues from the
+        nearer end with that end's acceleration and zero jerk.
         """
         t_arr = np.asarray(t, dtype=float)
         if not np.all(np.isfinite(t_arr)):
@@ -81,6 +85,11 @@ class PolynomialTrajectory:
             for k in range(self.order, d - 1, -1):
                 acc = acc * s + (factorial(k) / factorial(k - d)) * c[:, k]
             out.append(acc / span**d)
+        dt = (tt - np.clip(tt, self.t0, self.tf))[:, None]  # time beyond the nearer end, 0 inside
+        outside = dt != 0
+        if np.any(outside):
+            p, v, a, j = out
+            out = [p + dt * (v + dt * a / 2), v + dt * a, a, np.where(outside, 0.0, j)]
         if scalar:
             return out[0][0], out[1][0], out[2][0], out[3][0]
         return out[0], out[1], out[2], out[3]

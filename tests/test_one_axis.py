@@ -1,0 +1,159 @@
+"""The float planner of single calls against the batch planner, ruckig, and the out-of-span rule."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from mobman import soft_motion
+from mobman.trajectories import jerk_limited, one_axis
+from mobman.trajectories.soft_motion import _OneAxis
+from tests import ruckig_reference as rk
+
+SAME_RTOL = 1e-12  # float planner vs batch planner: durations, relative
+SAME_ATOL = 1e-12  # segment durations [s] and sampled states, relative to 1 + the profile's scale
+DURATION_RTOL = 1e-8  # against ruckig, as in test_soft_motion
+FD_TOL = 1e-6  # central differences, h = 1e-5 s
+STEP = 1e-5
+
+
+def _problems(rng, n):
+    """Random limits and reachable boundary states, the benchmark's distribution."""
+    j, a, v = (10 ** rng.uniform(-1, 1.5, n) for _ in range(3))
+    v0, vf = rng.uniform(-1, 1, (2, n)) * v
+    a0, af = rng.uniform(-1, 1, (2, n)) * a
+    p0, pf = rng.uniform(-5, 5, (2, n))
+    ok = (np.abs(v0 + a0 * np.abs(a0) / (2 * j)) <= v) & (np.abs(vf - af * np.abs(af) / (2 * j)) <= v)
+    return [x[ok] for x in (p0, v0, a0, pf, vf, af, j, a, v)]
+
+
+def _edge_cases():
+    j, a, v = 2.0, 1.0, 1.0
+    cases = [
+        (0.0, 0, 0, 1e-9, 0, 0),  # tiny move
+        (0.0, 0.9, 0.5, 0.1, 0, 0),  # fast towards a near target: overshoot, come back
+        (0.0, 0.8, 0.0, -0.5, -0.3, 0.2),  # moving away from the target
+        (0.0, -0.5, -0.9, 3.0, 0.9, 0.0),  # asymmetric states, both limits
+        (1.0, 0.5, 0.0, 1.0, -0.5, 0.0),  # same place, reversed velocity
+        (0.0, 1.0, 0.0, 5.0, 1.0, 0.0),  # cruise at the limit
+        (0.0, 0.0, 1.0, 0.0, 0.0, -1.0),  # acceleration limits at both ends, no move
+        (0.0, 0.5, 0.0, 0.0, 0.5, 0.0),  # moving, no displacement, same velocity
+    ]
+    return [x + (j, a, v) for x in cases]
+
+
+def test_float_planner_equals_the_batch_planner_on_thousands_of_problems(rng):
+    args = _problems(rng, 6000)
+    n = len(args[0])
+    assert n > 3000
+    seg, jerks, total = jerk_limited.time_optimal(*args)
+    found = [one_axis.time_optimal(*map(float, x)) for x in zip(*args)]
+    for i, got in enumerate(found):
+        assert got is not None, f"problem {i}: no profile, batch {total[i]} s"
+        durations, sign, duration = got
+        assert duration == pytest.approx(total[i], rel=SAME_RTOL)
+        np.testing.assert_allclose(durations, seg[i], rtol=0, atol=SAME_ATOL * (1 + duration))
+        assert sign * args[6][i] == jerks[i, 0]
+
+
+def test_single_calls_equal_batch_mode_with_samples(rng):
+    args = _problems(rng, 800)
+    p0, v0, a0, pf, vf, af, j, a, v = args
+    batch = soft_motion(p0, pf, jmax=j, amax=a, vmax=v, v0=v0, a0=a0, vf=vf, af=af, synchronize=False)
+    cases = list(zip(*(x.tolist() for x in args))) + _edge_cases()
+    for i, (s, sv, sa, g, gv, ga, jj, aa, vv) in enumerate(cases):
+        single = soft_motion(s, g, jmax=jj, amax=aa, vmax=vv, v0=sv, a0=sa, vf=gv, af=ga)
+        assert isinstance(single, _OneAxis)  # the float path, not the array path
+        if i < len(p0):
+            ref_seg, ref_jerk, ref_duration = batch.segment_durations[i], batch.segment_jerks[i], batch.durations[i]
+        else:
+            alone = soft_motion(*(np.array([x]) for x in (s, g)), jmax=jj, amax=aa, vmax=vv, v0=sv, a0=sa, vf=gv, af=ga)
+            assert not isinstance(alone, _OneAxis)
+            ref_seg, ref_jerk, ref_duration = alone.segment_durations[0], alone.segment_jerks[0], alone.duration
+        assert single.duration == pytest.approx(ref_duration, rel=SAME_RTOL, abs=SAME_ATOL)
+        np.testing.assert_allclose(single.segment_durations[0], ref_seg, rtol=0, atol=SAME_ATOL * (1 + ref_duration))
+        np.testing.assert_array_equal(single.segment_jerks[0], ref_jerk)
+        if i % 20 == 0:
+            t = np.linspace(-0.5, ref_duration + 0.5, 41)
+            ours = single.at(t)
+            theirs = (batch.at(t) if i < len(p0) else alone.at(t))[:4]
+            scale = 1 + abs(s) + abs(g) + vv * (ref_duration + 1) + aa + jj
+            for k in range(4):
+                col = theirs[k][:, i] if i < len(p0) else theirs[k][:, 0]
+                np.testing.assert_allclose(ours[k][:, 0], col, rtol=0, atol=SAME_ATOL * scale)
+
+
+def test_rest_to_rest_single_calls_equal_batch_mode_and_ruckig(rng):
+    n = 2000
+    j, a, v = (10 ** rng.uniform(-1, 1.5, n) for _ in range(3))
+    d = rng.uniform(-10, 10, n)
+    d[:3] = [0.0, 1e-12, -1e-12]
+    batch = soft_motion(np.zeros(n), d, jmax=j, amax=a, vmax=v, synchronize=False)
+    for i in range(n):
+        single = soft_motion(0.0, float(d[i]), jmax=float(j[i]), amax=float(a[i]), vmax=float(v[i]))
+        assert isinstance(single, _OneAxis)
+        np.testing.assert_allclose(single.segment_durations[0], batch.segment_durations[i], rtol=SAME_RTOL, atol=0)
+        np.testing.assert_array_equal(single.segment_jerks[0], batch.segment_jerks[i])
+        if i % 50 == 3:
+            expected = rk.duration(0, 0, 0, d[i], 0, 0, j[i], a[i], v[i])
+            assert single.duration == pytest.approx(expected, rel=DURATION_RTOL, abs=1e-9)
+
+
+def test_float_planner_matches_ruckig(rng):
+    args = _problems(rng, 300)
+    for x in zip(*args):
+        traj = soft_motion(x[0], x[3], jmax=x[6], amax=x[7], vmax=x[8], v0=x[1], a0=x[2], vf=x[4], af=x[5])
+        assert traj.duration == pytest.approx(rk.duration(*x), rel=DURATION_RTOL)
+
+
+def test_past_the_end_the_motion_continues_as_ruckig_does(rng):
+    """After the duration both continue with the final acceleration and zero jerk (ruckig's at_time)."""
+    for _ in range(20):
+        problem = (0.0, 0.2, 0.1, rng.uniform(-3, 3), rng.uniform(-0.6, 0.6), rng.uniform(-0.5, 0.5), 1.5, 1.0, 0.8)
+        p0, v0, a0, pf, vf, af, j, a, v = problem
+        ours = soft_motion(p0, pf, jmax=j, amax=a, vmax=v, v0=v0, a0=a0, vf=vf, af=af)
+        ref = rk.plan(*problem)
+        for dt in (0.0, 0.3, 2.0, 10.0):
+            p, vel, acc = (x[0] for x in ref.at_time(ref.duration + dt))
+            got = [x[0] for x in ours.at(ours.duration + dt)]
+            scale = 1 + abs(pf) + abs(vf) * dt + abs(af) * dt * dt
+            assert got[0] == pytest.approx(p, abs=1e-8 * scale)
+            assert got[1] == pytest.approx(vel, abs=1e-8 * scale)
+            assert got[2] == pytest.approx(acc, abs=1e-8)
+            assert got[3] == 0.0
+
+
+def test_outside_the_span_the_boundary_acceleration_continues():
+    """Closed form of constant acceleration from each end: after the end and, backwards, before the start."""
+    start, goal, v0, a0, vf, af = 0.5, 2.0, 0.3, -0.2, 0.4, 0.25
+    traj = soft_motion(start, goal, jmax=2.0, amax=1.0, vmax=1.0, v0=v0, a0=a0, vf=vf, af=af)
+    for origin, (p, vel, acc) in ((traj.duration, (goal, vf, af)), (0.0, (start, v0, a0))):
+        dt = np.array([0.1, 1.0, 4.0]) * (1 if origin > 0 else -1)
+        got = traj.at(origin + dt)
+        np.testing.assert_allclose(got[0][:, 0], p + vel * dt + acc * dt**2 / 2, atol=1e-9)
+        np.testing.assert_allclose(got[1][:, 0], vel + acc * dt, atol=1e-9)
+        np.testing.assert_allclose(got[2][:, 0], acc, atol=1e-9)
+        np.testing.assert_array_equal(got[3][:, 0], 0.0)
+
+
+def test_a_profile_that_ends_at_rest_holds():
+    traj = soft_motion([0.0, 1.0], [1.0, -2.0], jmax=1.0, amax=1.0, vmax=1.0, v0=[0.3, 0.0])
+    p, v, a, j = traj.at(traj.duration + np.array([0.0, 1.0, 100.0]))
+    np.testing.assert_allclose(p, [[1.0, -2.0]] * 3, atol=1e-9)
+    np.testing.assert_allclose(v, 0.0, atol=1e-9)
+    np.testing.assert_allclose(a, 0.0, atol=1e-9)
+
+
+@pytest.mark.parametrize("synchronize", [True, False])
+def test_samples_across_the_ends_are_consistent_by_finite_differences(synchronize):
+    """Velocity is the derivative of position and acceleration of velocity, across the start and each end."""
+    traj = soft_motion(
+        [0.0, 0.5], [1.0, 2.5], jmax=2.0, amax=1.0, vmax=1.0, v0=[0.2, -0.3], a0=[0.4, 0.0], vf=[0.3, 0.6],
+        af=[-0.5, 0.2], synchronize=synchronize,
+    )  # fmt: skip
+    for axis, end in enumerate(traj.durations):
+        for edge in (0.0, end):
+            t = edge + np.array([-0.2, -3 * STEP, 3 * STEP, 0.2])
+            for k in range(2):
+                fd = (traj.at(t + STEP)[k][:, axis] - traj.at(t - STEP)[k][:, axis]) / (2 * STEP)
+                np.testing.assert_allclose(traj.at(t)[k + 1][:, axis], fd, atol=FD_TOL)
