@@ -24,17 +24,14 @@ exactly until one reaches the target and keeps within V: the shortest valid
 candidate wins. :mod:`mobman.trajectories.one_axis` runs the same steps on
 Python floats for a single problem.
 
-For a prescribed duration T (time synchronisation), a profile that
-accelerates to a velocity vp, cruises at it and brakes is searched by
-bracketing; failing that, the jerk bound is lowered by bisection until the
-time-optimal duration equals T.
+Profiles of a prescribed duration (time synchronisation) are in
+:mod:`mobman.trajectories.fixed_duration`.
 """
 
 from __future__ import annotations
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.optimize import brentq
 
 from mobman.trajectories import profile_polynomials as poly
 
@@ -350,107 +347,3 @@ def time_optimal(
         pending = pending[~valid]
     jerks = (np.where(upward, jmax, -jmax))[:, None] * PATTERN
     return durations.T.copy(), jerks, best
-
-
-def _velocity_half(v: float, a: float, target: float, j: float, amax: float) -> tuple[list[float], list[float]]:
-    """Shortest (jerk, 0, -jerk) segments from (v, a) to (target, 0): durations and jerks."""
-    v_stop = v + a * abs(a) / (2 * j)  # velocity if the acceleration is brought straight to zero
-    s = 1.0 if target >= v_stop else -1.0
-    dv, a_s = s * (target - v), s * a
-    t1, t2, t3 = (float(x) for x in _half_to_cruise(np.array(dv), np.array(a_s), np.array(j), np.array(amax)))
-    return [t1, t2, t3], [s * j, 0.0, -s * j]
-
-
-def _cruise_profile(p0, v0, a0, pf, vf, af, j, amax, vmax, duration):
-    """Accelerate to vp, cruise, brake to (vf, af), taking exactly ``duration``; None if none is found."""
-
-    def build(vp: float):
-        t_a, j_a = _velocity_half(v0, a0, vp, j, amax)
-        # Second half, reversed in time: from (vf, -af) to (vp, 0) with the same construction.
-        t_b, j_b = _velocity_half(vf, -af, vp, j, amax)
-        t_b, j_b = t_b[::-1], j_b[::-1]  # time reversal keeps the jerk's sign
-        cruise = duration - sum(t_a) - sum(t_b)
-        return np.array(t_a + [cruise] + t_b), np.array(j_a + [0.0] + j_b)
-
-    def error(vp: float) -> float:
-        t, jk = build(vp)
-        p, _, _ = integrate(t, jk, p0, v0, a0)
-        return float(p - pf)
-
-    grid = np.linspace(-vmax, vmax, 257)
-    feasible = []
-    for vp in grid:
-        t, _ = build(vp)
-        feasible.append(bool(np.all(np.isfinite(t)) and t[3] >= 0))
-    values = [error(vp) if f else np.nan for vp, f in zip(grid, feasible)]
-    for k in range(len(grid) - 1):
-        fa, fb = values[k], values[k + 1]
-        if not (np.isfinite(fa) and np.isfinite(fb)):
-            continue
-        if fa == 0.0 or fa * fb < 0:
-            vp = grid[k] if fa == 0.0 else brentq(error, grid[k], grid[k + 1], xtol=1e-15, rtol=1e-15)
-            t, jk = build(vp)
-            if np.all(t >= -1e-12) and _valid(np.maximum(t, 0.0), jk, p0, v0, a0, pf, vf, af, amax, vmax):
-                return np.maximum(t, 0.0), jk
-    return None
-
-
-def _valid(t: Arr, jk: Arr, p0, v0, a0, pf, vf, af, amax, vmax) -> bool:
-    """Does the profile reach (pf, vf, af) and keep within the acceleration and velocity bounds?"""
-    p, v, a = integrate(t, jk, 0.0, v0, a0)
-    total = float(t.sum())
-    acc = a0 + np.cumsum(jk * t)
-    reaches = _reaches(p, v, a, pf - p0, v0, a0, vf, af, float(np.max(np.abs(jk))), total)
-    return bool(
-        reaches
-        and np.all(np.abs(acc) <= amax * (1 + LIMIT_RTOL))
-        and _peak_speed(t, jk, np.asarray(v0), np.asarray(a0)) <= vmax * (1 + LIMIT_RTOL)
-    )
-
-
-def fixed_duration(
-    p0: float,
-    v0: float,
-    a0: float,
-    pf: float,
-    vf: float,
-    af: float,
-    jmax: float,
-    amax: float,
-    vmax: float,
-    duration: float,
-    optimal: float,
-) -> tuple[Arr, Arr] | None:
-    """A profile taking exactly ``duration`` (>= the time-optimal ``optimal``), or None.
-
-    First a profile that cruises at some velocity vp (found by bracketing);
-    failing that, the time-optimal profile for a jerk bound lowered (by
-    bisection) until its duration is ``duration``.
-    """
-
-    def solve(jerk: float) -> tuple[Arr, Arr, Arr]:
-        return time_optimal(*(np.array([x], dtype=float) for x in (p0, v0, a0, pf, vf, af, jerk, amax, vmax)))
-
-    if duration - optimal <= 1e-12 * max(duration, 1.0):
-        t, jk, _ = solve(jmax)
-        return t[0], jk[0]
-    found = _cruise_profile(p0, v0, a0, pf, vf, af, jmax, amax, vmax, duration)
-    if found is not None:
-        return found
-
-    def excess(scale: float) -> float:
-        return float(solve(jmax * scale)[2][0]) - duration  # inf where no profile exists
-
-    lo = 1.0
-    for _ in range(60):  # a jerk scale slow enough, with a profile
-        lo /= 2.0
-        e = excess(lo)
-        if np.isfinite(e) and e >= 0:
-            break
-    else:
-        return None
-    scale = brentq(lambda s: min(excess(s), 1e300), lo, 1.0, xtol=1e-15, rtol=1e-15)
-    t, jk, total = solve(jmax * scale)
-    if not abs(total[0] - duration) <= 1e-9 * max(duration, 1.0):
-        return None
-    return t[0], jk[0]

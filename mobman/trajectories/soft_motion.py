@@ -43,10 +43,12 @@ from numpy.typing import ArrayLike, NDArray
 
 from mobman.errors import TrajectoryError
 from mobman.trajectories import one_axis
-from mobman.trajectories.jerk_limited import PATTERN, fixed_duration, time_optimal
+from mobman.trajectories.fixed_duration import fixed_duration
+from mobman.trajectories.jerk_limited import PATTERN, time_optimal
 
 State = tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]
 LIMIT_SLACK = 1e-12  # boundary states may exceed a limit by this fraction (rounding)
+FEW_AXES = 16  # up to this many axes, each is planned on floats (mobman.trajectories.one_axis)
 EVAL_CHUNK = 1 << 14  # samples x axes evaluated at once (blocks that stay in cache)
 
 
@@ -312,7 +314,10 @@ def soft_motion(
         jerks = np.sign(delta)[:, None] * j[:, None] * PATTERN
         optimal = seg.sum(axis=1)
     else:
-        seg, jerks, optimal = time_optimal(p0, s0, sa0, p1, sf, saf, j, a, v)
+        if n <= FEW_AXES:  # one float solve per axis beats the batch planner's array overhead
+            seg, jerks, optimal = _each_axis(p0, s0, sa0, p1, sf, saf, j, a, v)
+        else:
+            seg, jerks, optimal = time_optimal(p0, s0, sa0, p1, sf, saf, j, a, v)
         missing = np.flatnonzero(~np.isfinite(optimal))
         if missing.size:
             raise TrajectoryError(f"no jerk-limited profile found for axis {missing[0]}")
@@ -340,6 +345,19 @@ def soft_motion(
             )
         out_t[i], out_j[i] = found
     return SoftMotion(p0, out_t, out_j, s0, sa0)
+
+
+def _each_axis(p0, v0, a0, pf, vf, af, j, a, v) -> tuple[NDArray[np.float64], ...]:
+    """:func:`mobman.trajectories.jerk_limited.time_optimal` for a few axes, one float solve each."""
+    n = len(p0)
+    seg, jerks, optimal = np.full((n, 7), np.nan), np.zeros((n, 7)), np.full(n, np.inf)
+    for i, problem in enumerate(zip(*(x.tolist() for x in (p0, v0, a0, pf, vf, af, j, a, v)))):
+        found = one_axis.time_optimal(*problem)
+        sign = 1.0
+        if found is not None:
+            seg[i], sign, optimal[i] = found
+        jerks[i] = (sign * problem[6]) * PATTERN
+    return seg, jerks, optimal
 
 
 def _one_axis(start, goal, jmax, amax, vmax, v0, a0, vf, af, duration) -> SoftMotion | None:
