@@ -63,6 +63,24 @@ def integrate(durations, jerks, p0, v0, a0) -> tuple[Arr, Arr, Arr]:
     return p, v, a
 
 
+def braking_position(t1, t2, t3, t5, t6, t7, j, v0, a0):
+    """Position after the jerk pattern j (1, 0, -1, 0, -1, 0, 1) with no cruise, from (0, v0, a0).
+
+    :func:`integrate` written out for this pattern: the zero-jerk terms and the empty cruise are left out
+    (they add exact zeros). Works on floats and arrays alike.
+    """
+    p, v, a = 0.0, v0, a0
+    for h, jk in ((t1, j), (t2, None), (t3, -j), (t5, -j), (t6, None), (t7, j)):
+        if jk is None:
+            p = p + v * h + a * h * h / 2
+            v = v + a * h
+        else:
+            p = p + v * h + a * h * h / 2 + jk * h * h * h / 6
+            v = v + a * h + jk * h * h / 2
+            a = a + jk * h
+    return p
+
+
 def _peak_speed(durations: Arr, jerks: Arr, v0: Arr, a0: Arr) -> Arr:
     """Largest |velocity| along the profile: at the knots and where the acceleration crosses zero."""
     v, a = v0, a0
@@ -111,11 +129,10 @@ def real_quartic_roots(c0: Arr, c1: Arr, c2: Arr, c3: Arr, c4: Arr, lo: Arr, hi:
         u = np.where(np.isfinite(u), u, 0.0)  # P = Q = 0: a triple root at 0
         m = u - p / 3
         c3r, d3r = p * p / 4 - r, -q * q / 8
-        for _ in range(2):
-            g = ((m + p) * m + c3r) * m + d3r
-            dg = (3 * m + 2 * p) * m + c3r
-            step = g / dg
-            m = m - np.where(np.isfinite(step), step, 0.0)
+        g = ((m + p) * m + c3r) * m + d3r  # one Newton step on the resolvent
+        dg = (3 * m + 2 * p) * m + c3r
+        step = g / dg
+        m = m - np.where(np.isfinite(step), step, 0.0)
         s = np.sqrt(2 * m)  # NaN where m < 0 (rounding of m = 0)
         candidates = []
         for s1 in (1.0, -1.0):
@@ -175,6 +192,8 @@ def _half_to_cruise(dv: Arr, a_start: Arr, j: Arr, amax: Arr) -> tuple[Arr, Arr,
 def _dense(count: int, columns: list) -> tuple:
     """A family of ``count`` candidates for every problem: columns (count, N) or (N,) flattened."""
     n = next(np.shape(c)[-1] for c in columns if c is not None)
+    if count == 1:
+        return np.zeros(n, dtype=np.intp), None, columns  # problem i is candidate i
     slots, problems = np.repeat(np.arange(count), n), np.tile(np.arange(n), count)
     flat = [None if c is None else np.broadcast_to(c, (count, n)).ravel() for c in columns]
     return slots, problems, flat
@@ -184,15 +203,15 @@ def _families(pd: Arr, v0: Arr, a0: Arr, vf: Arr, af: Arr, j: Arr, amax: Arr, vm
     """Candidates for direction s = +1, family by family, in the order of :data:`FAMILIES`.
 
     Each family is (slot, problem, 7 segment durations), 1-D arrays over its candidates: candidate ``slot``
-    (0 to the family's count - 1) of problem ``problem``; None stands for an empty segment. NaN marks a
-    candidate that does not exist.
+    (0 to the family's count - 1) of problem ``problem`` (None: candidate i of problem i); None stands for
+    an empty segment. NaN marks a candidate that does not exist.
     """
     out = []
     # VEL: cruise at +V. The braking half, reversed in time, is the same construction from (vf, -af)
     # (time reversal flips the acceleration and keeps the jerk): its segments are t7, t6, t5 in forward order.
     t1, t2, t3 = _half_to_cruise(vmax - v0, a0, j, amax)
     t7, t6, t5 = _half_to_cruise(vmax - vf, -af, j, amax)
-    p_end, _, _ = integrate([t1, t2, t3, 0.0, t5, t6, t7], [j, 0.0, -j, 0.0, -j, 0.0, j], 0.0, v0, a0)
+    p_end = braking_position(t1, t2, t3, t5, t6, t7, j, v0, a0)
     out.append(_dense(1, [t1, t2, t3, (pd - p_end) / vmax, t5, t6, t7]))
     with np.errstate(invalid="ignore", divide="ignore"):
         # ACC0_ACC1: both plateaus, the middle segment from +A to -A.
@@ -308,9 +327,14 @@ def time_optimal(
     slots, problems, totals, segments = [], [], [], []
     first = 0
     for (slot, i, columns), (_, count) in zip(_families(*mirrored, *limits), FAMILIES):
-        ok, clamped, total = _screen(columns, mirrored[2].take(i), limits[0].take(i), limits[1].take(i))
-        keep = np.flatnonzero(ok)
-        i = i.take(keep)
+        if i is None:  # one candidate per problem
+            ok, clamped, total = _screen(columns, mirrored[2], limits[0], limits[1])
+            keep = np.flatnonzero(ok)
+            i = keep
+        else:
+            ok, clamped, total = _screen(columns, mirrored[2].take(i), limits[0].take(i), limits[1].take(i))
+            keep = np.flatnonzero(ok)
+            i = i.take(keep)
         slots.append(first + slot.take(keep) + half * (i >= n))
         problems.append(i)
         totals.append(total.take(keep))
@@ -328,7 +352,7 @@ def time_optimal(
     upward = np.ones(n, dtype=bool)
     pending = np.arange(n)
     for _ in range(2 * half):
-        rows = rest[pending]
+        rows = rest if len(pending) == n else rest[pending]
         k = np.argmin(rows, axis=1)  # the first of the shortest, as a stable sort would give
         tot = rows[np.arange(len(pending)), k]
         alive = np.isfinite(tot)

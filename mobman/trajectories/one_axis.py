@@ -23,7 +23,7 @@ from mobman.trajectories.jerk_limited import (
     POLISH_STEPS,
     TARGET_RTOL,
     WINDOW_RTOL,
-    integrate,
+    braking_position,
 )
 
 NAN = math.nan
@@ -79,13 +79,12 @@ def quartic_roots(c0: float, c1: float, c2: float, c3: float, c4: float, lo: flo
         u = 0.0
     m = u - p / 3
     c3r, d3r = p * p / 4 - r, -q * q / 8
-    for _ in range(2):
-        g = ((m + p) * m + c3r) * m + d3r
-        dg = (3 * m + 2 * p) * m + c3r
-        if dg != 0:
-            step = g / dg
-            if math.isfinite(step):
-                m = m - step
+    g = ((m + p) * m + c3r) * m + d3r  # one Newton step on the resolvent
+    dg = (3 * m + 2 * p) * m + c3r
+    if dg != 0:
+        step = g / dg
+        if math.isfinite(step):
+            m = m - step
     found = []
     if m > 0:
         s = math.sqrt(2 * m)
@@ -161,7 +160,7 @@ def _cheap(pd: float, v0: float, a0: float, vf: float, af: float, j: float, amax
     """Closed-form candidates of direction s = +1 (VEL, ACC0_ACC1, ONE_SEGMENT): [(slot, segment durations)]."""
     t1, t2, t3 = _half_to_cruise(vmax - v0, a0, j, amax)
     t7, t6, t5 = _half_to_cruise(vmax - vf, -af, j, amax)
-    p_end, _, _ = integrate((t1, t2, t3, 0.0, t5, t6, t7), (j, 0.0, -j, 0.0, -j, 0.0, j), 0.0, v0, a0)
+    p_end = braking_position(t1, t2, t3, t5, t6, t7, j, v0, a0)
     out = [(_FIRST["VEL"], (t1, t2, t3, (pd - p_end) / vmax, t5, t6, t7))]
     qa, qb, qc = poly.acc0_acc1_quadratic(pd, v0, a0, vf, af, j, amax)
     disc = qb * qb - 4 * qa * qc
