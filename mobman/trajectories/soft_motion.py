@@ -48,6 +48,7 @@ from mobman.trajectories.jerk_limited import PATTERN, time_optimal
 
 State = tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]
 LIMIT_SLACK = 1e-12  # boundary states may exceed a limit by this fraction (rounding)
+_REAL = frozenset((float, int, np.float64))  # argument types of the float planner
 FEW_AXES = 16  # up to this many axes, each is planned on floats (mobman.trajectories.one_axis)
 EVAL_CHUNK = 1 << 14  # samples x axes evaluated at once (blocks that stay in cache)
 
@@ -366,22 +367,25 @@ def _one_axis(start, goal, jmax, amax, vmax, v0, a0, vf, af, duration) -> SoftMo
     Any argument that is not a finite real number, or a problem the checks of :func:`soft_motion`
     would refuse, goes to the array path, which raises its error.
     """
-    values = (start, goal, jmax, amax, vmax, v0, a0, vf, af)
-    for x in values:
-        if type(x) is not float and (type(x) is not int and not isinstance(x, float)):
-            return None
-        if not -math.inf < x < math.inf:
-            return None
-    p0, p1, j, a, v, s0, sa0, sf, saf = (float(x) for x in values)
-    slack = 1 + LIMIT_SLACK
+    real = _REAL
+    if not (
+        type(start) in real and type(goal) in real and type(jmax) in real and type(amax) in real
+        and type(vmax) in real and type(v0) in real and type(a0) in real and type(vf) in real and type(af) in real
+    ):  # fmt: skip
+        return None
+    p0, p1, j, a, v = float(start), float(goal), float(jmax), float(amax), float(vmax)
+    s0, sa0, sf, saf = float(v0), float(a0), float(vf), float(af)
+    if not math.isfinite(p0 + p1 + j + a + v + s0 + sa0 + sf + saf):  # NaN or inf anywhere (or overflow)
+        return None
     if not (j > 0 and a > 0 and v > 0):
         return None
-    if abs(s0) > v * slack or abs(sf) > v * slack or abs(sa0) > a * slack or abs(saf) > a * slack:
+    vs, as_ = v * (1 + LIMIT_SLACK), a * (1 + LIMIT_SLACK)
+    if abs(s0) > vs or abs(sf) > vs or abs(sa0) > as_ or abs(saf) > as_:
         return None
-    if abs(s0 + sa0 * abs(sa0) / (2 * j)) > v * slack or abs(sf - saf * abs(saf) / (2 * j)) > v * slack:
+    if abs(s0 + sa0 * abs(sa0) / (2 * j)) > vs or abs(sf - saf * abs(saf) / (2 * j)) > vs:
         return None
     delta = p1 - p0
-    if s0 == 0 and sa0 == 0 and sf == 0 and saf == 0:
+    if not (s0 or sa0 or sf or saf):
         seg = one_axis.rest_to_rest(abs(delta), j, a, v)
         sign = 1.0 if delta > 0 else (-1.0 if delta < 0 else 0.0)
     else:
@@ -389,7 +393,9 @@ def _one_axis(start, goal, jmax, amax, vmax, v0, a0, vf, af, duration) -> SoftMo
         if found is None:
             return None
         seg, sign, _ = found
-    jerks = tuple(sign * j * x for x in one_axis.PATTERN)
+    sj = sign * j
+    zero = sj * 0.0
+    jerks = (sj, zero, -sj, zero, -sj, zero, sj)  # sign j PATTERN, as the array path multiplies it
     if duration is not None:
         optimal = 0.0
         for x in seg:  # as NumPy sums a row of seven
