@@ -26,7 +26,7 @@ import time
 import numpy as np
 import ruckig
 
-from mobman import soft_motion
+from mobman import TrajectoryError, soft_motion
 
 
 def best_of(repeat: int, fn, *args) -> float:
@@ -73,6 +73,17 @@ def single_calls(args) -> None:
 def multi_calls(problems) -> None:
     for p0, v0, a0, pf, vf, af, j, a, v in problems:
         soft_motion(p0, pf, jmax=j, amax=a, vmax=v, v0=v0, a0=a0, vf=vf, af=af)
+
+
+def synchronises(problem) -> bool:
+    """Can soft_motion time-synchronise these axes? (Some boundary states cannot be slowed to the slowest
+    axis's duration by this planner's profiles; ruckig would use other profile shapes. Those are left out.)"""
+    p0, v0, a0, pf, vf, af, j, a, v = problem
+    try:
+        soft_motion(p0, pf, jmax=j, amax=a, vmax=v, v0=v0, a0=a0, vf=vf, af=af)
+    except TrajectoryError:
+        return False
+    return True
 
 
 def batch(args):
@@ -128,6 +139,8 @@ def main() -> None:
     for label, data in (("rest to rest", rest), ("boundary states", general)):
         k = min(s // 5, len(data[0]) // m)
         multi = [tuple(x[i * m : (i + 1) * m].tolist() for x in data) for i in range(k)]
+        multi = [problem for problem in multi if synchronises(problem)]
+        k = len(multi)
         ours = best_of(r, multi_calls, multi)
         theirs = best_of(r, ruckig_multi, multi)
         row(f"single call, {m} synchronised axes, {label} ({k})", k, ours, theirs, "(shown)", None)
