@@ -30,6 +30,8 @@ Profiles of a prescribed duration (time synchronisation) are in
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -97,7 +99,9 @@ def _peak_speed(durations: Arr, jerks: Arr, v0: Arr, a0: Arr) -> Arr:
     return peak
 
 
-def real_quartic_roots(c0: Arr, c1: Arr, c2: Arr, c3: Arr, c4: Arr, lo: Arr, hi: Arr) -> tuple[Arr, Arr, Arr]:
+def real_quartic_roots(
+    c0: Any, c1: Any, c2: Any, c3: Any, c4: Any, lo: Any, hi: Any
+) -> tuple[Arr, NDArray[np.intp], NDArray[np.intp]]:
     """Real roots in [lo, hi] of c0 x^4 + c1 x^3 + c2 x^2 + c3 x + c4 (c0 > 0), N problems (1-D arrays).
 
     Returns (roots, which, problem), 1-D: root number ``which`` (0-3, the order of Ferrari's formula) of
@@ -154,13 +158,13 @@ def real_quartic_roots(c0: Arr, c1: Arr, c2: Arr, c3: Arr, c4: Arr, lo: Arr, hi:
                 candidates[n_root][flat], candidates[n_root + 1][flat] = y - bm, -y - bm
     margin = WINDOW_RTOL * (1 + np.abs(lo) + np.abs(hi))
     low, high = lo - margin, hi + margin
-    roots, which, problem = [], [], []
-    for n_root, x in enumerate(candidates):
-        i = np.flatnonzero((x >= low) & (x <= high))  # False for NaN
-        roots.append(x.take(i))
-        which.append(np.full(i.size, n_root))
-        problem.append(i)
-    x, which, problem = np.concatenate(roots), np.concatenate(which), np.concatenate(problem)
+    kept, numbers, problems = [], [], []
+    for n_root, root in enumerate(candidates):
+        i = np.flatnonzero((root >= low) & (root <= high))  # False for NaN
+        kept.append(root.take(i))
+        numbers.append(np.full(i.size, n_root))
+        problems.append(i)
+    x, which, problem = np.concatenate(kept), np.concatenate(numbers), np.concatenate(problems)
     k = [np.broadcast_to(k, b4.shape).take(problem) for k in (c0, c1, c2, c3, c4)]
     for _ in range(POLISH_STEPS):
         f = (((k[0] * x + k[1]) * x + k[2]) * x + k[3]) * x + k[4]
@@ -250,7 +254,7 @@ def _reaches(p_end, v_end, a_end, pd, v0, a0, vf, af, j, total):
     )
 
 
-def _screen(columns: list, a0: Arr, j: Arr, amax: Arr) -> tuple[Arr, list, Arr]:
+def _screen(columns: list, a0: Arr, j: Arr, amax: Arr) -> tuple[Any, list[Any], Any]:
     """Cheap checks of one family's candidates (1-D arrays): (passed, segments clamped at zero, totals).
 
     A candidate passes when its durations are finite and not below -1e-12 (1 + sum |t|) (rounding; they are
@@ -267,7 +271,7 @@ def _screen(columns: list, a0: Arr, j: Arr, amax: Arr) -> tuple[Arr, list, Arr]:
     total = 0.0
     acc = a0
     limit = amax * (1 + LIMIT_RTOL)
-    clamped = [None] * 7
+    clamped: list[Any] = [None] * 7
     for k, c in present:
         c = np.maximum(c, 0.0)
         clamped[k] = c
@@ -278,7 +282,7 @@ def _screen(columns: list, a0: Arr, j: Arr, amax: Arr) -> tuple[Arr, list, Arr]:
     return ok, clamped, total
 
 
-def _passes(t: Arr, j: Arr, pd: Arr, v0: Arr, a0: Arr, vf: Arr, af: Arr, vmax: Arr, total: Arr) -> Arr:
+def _passes(t: Arr, j: Arr, pd: Arr, v0: Arr, a0: Arr, vf: Arr, af: Arr, vmax: Arr, total: Arr) -> NDArray[np.bool_]:
     """Does the profile t (7, ...) with jerks j PATTERN reach (pd, vf, af) from (0, v0, a0) within V?
 
     The exact integration of :func:`integrate` and the peak speed of :func:`_peak_speed`, written out for
@@ -364,7 +368,7 @@ def time_optimal(
         t = seg[:, where[pending, k]]
         i = pending + n * (k >= half)
         m = [x.take(i) for x in mirrored]
-        valid = _passes(t, jmax.take(pending), *m, vmax.take(pending), tot)
+        valid = _passes(t, jmax.take(pending), m[0], m[1], m[2], m[3], m[4], vmax.take(pending), tot)
         done = pending[valid]
         durations[:, done], best[done], upward[done] = t[:, valid], tot[valid], k[valid] < half
         rest[pending[~valid], k[~valid]] = np.inf

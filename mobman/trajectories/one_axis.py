@@ -161,7 +161,7 @@ def _cheap(pd: float, v0: float, a0: float, vf: float, af: float, j: float, amax
     t1, t2, t3 = _half_to_cruise(vmax - v0, a0, j, amax)
     t7, t6, t5 = _half_to_cruise(vmax - vf, -af, j, amax)
     p_end = braking_position(t1, t2, t3, t5, t6, t7, j, v0, a0)
-    out = [(_FIRST["VEL"], (t1, t2, t3, (pd - p_end) / vmax, t5, t6, t7))]
+    out: list[tuple[int, tuple]] = [(_FIRST["VEL"], (t1, t2, t3, (pd - p_end) / vmax, t5, t6, t7))]
     qa, qb, qc = poly.acc0_acc1_quadratic(pd, v0, a0, vf, af, j, amax)
     disc = qb * qb - 4 * qa * qc
     if disc < 0 and disc > -1e-12 * (qb * qb + abs(4 * qa * qc)):
@@ -194,7 +194,7 @@ def _sign_changes(c0: float, c1: float, c2: float, c3: float, c4: float, x: floa
     return count
 
 
-def _may_have_root(coeffs: tuple, lo: float, hi: float) -> bool:
+def _may_have_root(coeffs: tuple[float, float, float, float, float], lo: float, hi: float) -> bool:
     """False when Budan-Fourier rules out a root of the quartic in (lo, hi].
 
     A complex pair close to the real axis inside the interval counts as roots as well (the sign changes

@@ -25,7 +25,7 @@ import numpy as np
 Arr = TypeVar("Arr", float, np.ndarray)
 
 
-def none_quartic(pd: Arr, v0: Arr, a0: Arr, vf: Arr, af: Arr, j: Arr) -> tuple[Arr, ...]:
+def none_quartic(pd: Arr, v0: Arr, a0: Arr, vf: Arr, af: Arr, j: Arr) -> tuple[Arr, Arr, Arr, Arr, Arr]:
     a02, af2, j2 = a0 * a0, af * af, j * j
     k = 2 * j * (v0 - vf) - a02 + af2
     return (
@@ -43,7 +43,7 @@ def none_first_segment(y: Arr, v0: Arr, a0: Arr, vf: Arr, af: Arr, j: Arr) -> Ar
     return (peak - a0) / j
 
 
-def acc0_quartic(pd: Arr, v0: Arr, a0: Arr, vf: Arr, af: Arr, j: Arr, amax: Arr) -> tuple[Arr, ...]:
+def acc0_quartic(pd: Arr, v0: Arr, a0: Arr, vf: Arr, af: Arr, j: Arr, amax: Arr) -> tuple[Arr, Arr, Arr, Arr, Arr]:
     A, A2, a02, af2, j2 = amax, amax * amax, a0 * a0, af * af, j * j
     c0 = (
         12 * A2 * j * (v0 - vf) + 6 * A2 * (af2 - a02) - 24 * A * j2 * pd + 24 * A * j * (af * vf - a0 * v0)
@@ -58,7 +58,7 @@ def acc0_plateau(y: Arr, v0: Arr, a0: Arr, vf: Arr, af: Arr, j: Arr, amax: Arr) 
     return (-4 * amax * j * y + 2 * j * j * y * y + 2 * j * (vf - v0) + a0 * a0 - af * af) / (2 * amax * j)
 
 
-def acc1_quartic(pd: Arr, v0: Arr, a0: Arr, vf: Arr, af: Arr, j: Arr, amax: Arr) -> tuple[Arr, ...]:
+def acc1_quartic(pd: Arr, v0: Arr, a0: Arr, vf: Arr, af: Arr, j: Arr, amax: Arr) -> tuple[Arr, Arr, Arr, Arr, Arr]:
     A, A2, a02, af2, j2 = amax, amax * amax, a0 * a0, af * af, j * j
     c0 = (
         12 * A2 * j * (v0 + vf) + 6 * A2 * (a02 - af2) - 24 * A * j2 * pd + 24 * A * j * (a0 * v0 + af * vf)
@@ -81,7 +81,7 @@ def acc1_plateau(x: Arr, v0: Arr, a0: Arr, vf: Arr, af: Arr, j: Arr, amax: Arr) 
     )
 
 
-def acc0_acc1_quadratic(pd: Arr, v0: Arr, a0: Arr, vf: Arr, af: Arr, j: Arr, amax: Arr) -> tuple[Arr, ...]:
+def acc0_acc1_quadratic(pd: Arr, v0: Arr, a0: Arr, vf: Arr, af: Arr, j: Arr, amax: Arr) -> tuple[Arr, Arr, Arr]:
     A, A2, a02, af2, j2 = amax, amax * amax, a0 * a0, af * af, j * j
     c0 = (
         48 * A2 * A2 + A2 * (j * (84 * v0 + 12 * vf) - 42 * a02 - 6 * af2) - 24 * A * j2 * pd

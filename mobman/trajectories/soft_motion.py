@@ -190,6 +190,8 @@ class _OneAxis(SoftMotion):
     :class:`SoftMotion` works as for the batch planner's result.
     """
 
+    _floats: tuple[float, tuple, tuple, float, float]
+
     def __init__(self, start: float, durations: tuple, jerks: tuple, v0: float, a0: float) -> None:
         object.__setattr__(self, "_floats", (start, durations, jerks, v0, a0))
 
