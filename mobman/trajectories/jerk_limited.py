@@ -222,21 +222,29 @@ def _families(pd: Arr, v0: Arr, a0: Arr, vf: Arr, af: Arr, j: Arr, amax: Arr, vm
         w1 = _quadratic_roots(*poly.acc0_acc1_quadratic(pd, v0, a0, vf, af, j, amax))
         w2 = poly.acc0_acc1_second_plateau(w1, v0, a0, vf, af, j, amax)
         out.append(_dense(2, [(amax - a0) / j, w1, 2 * amax / j, None, None, w2, (af + amax) / j]))
+        # The three quartic families solved as one stack of 3 N problems (one pass of array operations).
+        quartics = (poly.none_quartic(pd, v0, a0, vf, af, j), poly.acc0_quartic(pd, v0, a0, vf, af, j, amax),
+                    poly.acc1_quartic(pd, v0, a0, vf, af, j, amax))  # fmt: skip
+        n = len(pd)
         window = 2 * amax / j
+        stacked = [np.concatenate(np.broadcast_arrays(*(q[k] for q in quartics))) for k in range(5)]
+        roots, numbers, problems = real_quartic_roots(*stacked, 0.0, np.concatenate([window] * 3))
+        found = []
+        for f in range(3):  # each family's roots, in the order the family alone would give them
+            keep = np.flatnonzero((problems >= f * n) & (problems < (f + 1) * n))
+            i = problems.take(keep) - f * n
+            found.append((roots.take(keep), numbers.take(keep), i, v0[i], a0[i], vf[i], af[i], j[i], amax[i]))
         # NONE: no limit reached; its y = 0 limit is a single +J segment.
-        y, slot, i = real_quartic_roots(*poly.none_quartic(pd, v0, a0, vf, af, j), 0.0, window)
-        v0i, a0i, vfi, afi, ji, ai = v0[i], a0[i], vf[i], af[i], j[i], amax[i]
+        y, slot, i, v0i, a0i, vfi, afi, ji, ai = found[0]
         x = poly.none_first_segment(y, v0i, a0i, vfi, afi, ji)
         out.append((slot, i, [x, None, y, None, None, None, (afi - a0i) / ji - x + y]))
         out.append(_dense(1, [(af - a0) / j, None, None, None, None, None, None]))
         # ACC0: plateau at +A.
-        y, slot, i = real_quartic_roots(*poly.acc0_quartic(pd, v0, a0, vf, af, j, amax), 0.0, window)
-        v0i, a0i, vfi, afi, ji, ai = v0[i], a0[i], vf[i], af[i], j[i], amax[i]
+        y, slot, i, v0i, a0i, vfi, afi, ji, ai = found[1]
         w = poly.acc0_plateau(y, v0i, a0i, vfi, afi, ji, ai)
         out.append((slot, i, [(ai - a0i) / ji, w, y, None, None, None, y + (afi - ai) / ji]))
         # ACC1: plateau at -A.
-        x, slot, i = real_quartic_roots(*poly.acc1_quartic(pd, v0, a0, vf, af, j, amax), 0.0, window)
-        v0i, a0i, vfi, afi, ji, ai = v0[i], a0[i], vf[i], af[i], j[i], amax[i]
+        x, slot, i, v0i, a0i, vfi, afi, ji, ai = found[2]
         w = poly.acc1_plateau(x, v0i, a0i, vfi, afi, ji, ai)
         out.append((slot, i, [x, None, x + (a0i + ai) / ji, None, None, w, (afi + ai) / ji]))
     return out
