@@ -228,7 +228,8 @@ def _families(pd: Arr, v0: Arr, a0: Arr, vf: Arr, af: Arr, j: Arr, amax: Arr, vm
         n = len(pd)
         window = 2 * amax / j
         stacked = [np.concatenate(np.broadcast_arrays(*(q[k] for q in quartics))) for k in range(5)]
-        roots, numbers, problems = real_quartic_roots(*stacked, 0.0, np.concatenate([window] * 3))
+        c0, c1, c2, c3, c4 = stacked
+        roots, numbers, problems = real_quartic_roots(c0, c1, c2, c3, c4, 0.0, np.concatenate([window] * 3))
         found = []
         for f in range(3):  # each family's roots, in the order the family alone would give them
             keep = np.flatnonzero((problems >= f * n) & (problems < (f + 1) * n))
