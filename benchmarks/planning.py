@@ -150,7 +150,7 @@ def main() -> None:
         n = len(data[0])
         ours = best_of(r, batch, data)
         results[label] = batch(data)
-        theirs = best_of(1, ruckig_loop, *data)
+        theirs = best_of(r, ruckig_loop, *data)
         row(f"batch mode, {label} ({n})", n, ours, theirs, "<= 1x ruckig's loop", ours <= theirs)
 
     traj = results["rest to rest"]
