@@ -16,50 +16,78 @@ problem is mirrored to s = +1 and every family of active limits is solved:
   eliminating the plateau time or the first segment with the velocity
   equation; derived with sympy, and a test re-derives them).
 
-Quartic roots come from the eigenvalues of stacked companion matrices and
-are polished by Newton steps. Every candidate is then integrated exactly
-and kept only if it reaches the target and stays within the limits; the
-shortest one wins.
+Quartic roots come from Ferrari's closed form (no eigenvalue solver: it was
+most of the batch planner's time) and are polished by Newton steps. Every
+candidate is screened cheaply (finite, non-negative durations, acceleration
+within A at the knots); then, shortest first, candidates are integrated
+exactly until one reaches the target and keeps within V: the shortest valid
+candidate wins. :mod:`mobman.trajectories.one_axis` runs the same steps on
+Python floats for a single problem.
 
-For a prescribed duration T (time synchronisation), a profile that
-accelerates to a velocity vp, cruises at it and brakes is searched by
-bracketing; failing that, the jerk bound is lowered by bisection until the
-time-optimal duration equals T.
+Profiles of a prescribed duration (time synchronisation) are in
+:mod:`mobman.trajectories.fixed_duration`.
 """
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 from numpy.typing import NDArray
-from scipy.optimize import brentq
 
 from mobman.trajectories import profile_polynomials as poly
 
 PATTERN = np.array([1.0, 0.0, -1.0, 0.0, -1.0, 0.0, 1.0])
 """Jerk signs of the seven segments for direction s = +1."""
+PATTERN_COLUMN = PATTERN[:, None]
+FAMILIES = (("VEL", 1), ("ACC0_ACC1", 2), ("NONE", 4), ("ONE_SEGMENT", 1), ("ACC0", 4), ("ACC1", 4))
+"""Candidate families per direction and how many candidates each gives, in the order they are listed."""
+IMAG_RTOL = 1e-6  # a quartic root pair this close to the real axis (relative to 1 + |root|) is a real double root
+CHUNK = 4096  # problems planned at once by the batch planner
+POLISH_STEPS = 2  # Newton steps on each quartic root (Ferrari's error is squared by each)
+WINDOW_RTOL = 1e-6  # quartic roots this far (relative) outside their family's window [0, 2 A / J] are dropped
 LIMIT_RTOL = 1e-9  # a candidate may exceed a limit by this fraction (rounding)
 TARGET_RTOL = 1e-9  # a candidate must hit the target to this fraction of the natural scale
 
 Arr = NDArray[np.float64]
 
 
-def integrate(durations: Arr, jerks: Arr, p0: Arr | float, v0: Arr | float, a0: Arr | float) -> tuple[Arr, Arr, Arr]:
-    """Exact end state (p, v, a) of segments with constant jerk; broadcasts over leading axes."""
-    p, v, a = (np.asarray(x, dtype=float) for x in (p0, v0, a0))
-    for k in range(durations.shape[-1]):
-        h, j = durations[..., k], jerks[..., k]
+def integrate(durations, jerks, p0, v0, a0) -> tuple[Arr, Arr, Arr]:
+    """Exact end state (p, v, a) of segments with constant jerk; segment k is ``durations[k]``, ``jerks[k]``.
+
+    Works on sequences of floats and on arrays whose first axis is the segment (the rest broadcasts).
+    """
+    p, v, a = p0, v0, a0
+    for h, j in zip(durations, jerks):
         p = p + v * h + a * h * h / 2 + j * h * h * h / 6
         v = v + a * h + j * h * h / 2
         a = a + j * h
     return p, v, a
 
 
+def braking_position(t1, t2, t3, t5, t6, t7, j, v0, a0):
+    """Position after the jerk pattern j (1, 0, -1, 0, -1, 0, 1) with no cruise, from (0, v0, a0).
+
+    :func:`integrate` written out for this pattern: the zero-jerk terms and the empty cruise are left out
+    (they add exact zeros). Works on floats and arrays alike.
+    """
+    p, v, a = 0.0, v0, a0
+    for h, jk in ((t1, j), (t2, None), (t3, -j), (t5, -j), (t6, None), (t7, j)):
+        if jk is None:
+            p = p + v * h + a * h * h / 2
+            v = v + a * h
+        else:
+            p = p + v * h + a * h * h / 2 + jk * h * h * h / 6
+            v = v + a * h + jk * h * h / 2
+            a = a + jk * h
+    return p
+
+
 def _peak_speed(durations: Arr, jerks: Arr, v0: Arr, a0: Arr) -> Arr:
     """Largest |velocity| along the profile: at the knots and where the acceleration crosses zero."""
     v, a = v0, a0
     peak = np.abs(v)
-    for k in range(durations.shape[-1]):
-        h, j = durations[..., k], jerks[..., k]
+    for h, j in zip(durations, jerks):
         with np.errstate(divide="ignore", invalid="ignore"):
             hz = np.where(j != 0, -a / j, -1.0)
         inside = (hz > 0) & (hz < h)
@@ -71,94 +99,156 @@ def _peak_speed(durations: Arr, jerks: Arr, v0: Arr, a0: Arr) -> Arr:
     return peak
 
 
-def _quartic_roots(c: Arr) -> Arr:
-    """Real roots of c[...,0] x^4 + ... + c[...,4] (leading coefficient non-zero), NaN where complex."""
-    lead = c[..., :1]
-    monic = c[..., 1:] / lead
-    n = c.shape[:-1]
-    comp = np.zeros((*n, 4, 4))
-    comp[..., 0, :] = -monic
-    comp[..., 1, 0] = comp[..., 2, 1] = comp[..., 3, 2] = 1.0
-    bad = ~np.all(np.isfinite(comp), axis=(-1, -2))
-    comp[bad] = 0.0
-    roots = np.linalg.eigvals(comp)
-    scale = 1.0 + np.abs(roots)
-    real = np.where(np.abs(roots.imag) <= 1e-6 * scale, roots.real, np.nan)
-    real[bad] = np.nan
-    # Newton polish on the original polynomial.
-    d = c[..., None, :]
-    for _ in range(3):
-        f = (((d[..., 0] * real + d[..., 1]) * real + d[..., 2]) * real + d[..., 3]) * real + d[..., 4]
-        df = ((4 * d[..., 0] * real + 3 * d[..., 1]) * real + 2 * d[..., 2]) * real + d[..., 3]
+def real_quartic_roots(
+    c0: Any, c1: Any, c2: Any, c3: Any, c4: Any, lo: Any, hi: Any
+) -> tuple[Arr, NDArray[np.intp], NDArray[np.intp]]:
+    """Real roots in [lo, hi] of c0 x^4 + c1 x^3 + c2 x^2 + c3 x + c4 (c0 > 0), N problems (1-D arrays).
+
+    Returns (roots, which, problem), 1-D: root number ``which`` (0-3, the order of Ferrari's formula) of
+    problem ``problem``.
+
+    Ferrari's method: the depressed quartic y^4 + p y^2 + q y + r (x = y - c1 / (4 c0)) factors into two
+    quadratics through the largest root m >= 0 of the resolvent cubic m^3 + p m^2 + (p^2/4 - r) m - q^2/8.
+    A root pair whose imaginary part is below ``IMAG_RTOL`` (1 + |real part|) counts as a double real root.
+    Roots outside [lo, hi] widened by ``WINDOW_RTOL`` (1 + |lo| + |hi|) are dropped before ``POLISH_STEPS``
+    Newton steps polish the rest on the original polynomial. :mod:`mobman.trajectories.one_axis` runs the same
+    steps on Python floats.
+    """
+    b4 = c1 / c0 / 4
+    c, d, e = c2 / c0, c3 / c0, c4 / c0
+    bb = b4 * b4
+    p = c - 6 * bb
+    q = d - 2 * c * b4 + 8 * bb * b4
+    r = e - d * b4 + c * bb - 3 * bb * bb
+    # Largest real root of the resolvent cubic, depressed: u^3 + P u + Q with m = u - p/3.
+    P = -p * p / 12 - r
+    Q = -p * p * p / 108 + p * r / 3 - q * q / 8
+    disc = Q * Q / 4 + P * P * P / 27
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+        cb = np.cbrt(-Q / 2 - np.copysign(np.sqrt(np.maximum(disc, 0.0)), Q))
+        u = cb - P / (3 * cb)  # one real root (Cardano)
+        i = np.flatnonzero(~(disc > 0))  # three real roots: the largest, in trigonometric form
+        Pi, Qi = P.take(i), Q.take(i)
+        u[i] = 2 * np.sqrt(-Pi / 3) * np.cos(np.arccos(np.clip(1.5 * Qi / Pi * np.sqrt(-3 / Pi), -1.0, 1.0)) / 3)
+        u = np.where(np.isfinite(u), u, 0.0)  # P = Q = 0: a triple root at 0
+        m = u - p / 3
+        c3r, d3r = p * p / 4 - r, -q * q / 8
+        g = ((m + p) * m + c3r) * m + d3r  # one Newton step on the resolvent
+        dg = (3 * m + 2 * p) * m + c3r
+        step = g / dg
+        m = m - np.where(np.isfinite(step), step, 0.0)
+        s = np.sqrt(2 * m)  # NaN where m < 0 (rounding of m = 0)
+        candidates = []
+        for s1 in (1.0, -1.0):
+            dd = -(2 * p + 2 * m + s1 * 2 * q / s)
+            re = s1 * s / 2 - b4
+            # A pair with a tiny imaginary part is a double real root: dd in [-tol, 0) counts as 0.
+            width = 1 + np.abs(re)
+            dd = np.maximum(dd, 0.0) + np.minimum(dd + 4 * IMAG_RTOL**2 * (width * width), 0.0)
+            h = np.sqrt(dd) / 2
+            candidates += [re + h, re - h]
+    flat = np.flatnonzero(~(m > 0))
+    if flat.size:  # m = 0 (q = 0): a quadratic in y^2, y^2 = z
+        pm, rm, bm = p[flat], r[flat], b4[flat]
+        with np.errstate(invalid="ignore"):
+            sq = np.sqrt(pm * pm - 4 * rm)
+            for n_root, s1 in ((0, 1.0), (2, -1.0)):
+                z = (-pm + s1 * sq) / 2
+                y = np.sqrt(np.maximum(z, 0.0) + np.minimum(z + IMAG_RTOL**2, 0.0))
+                candidates[n_root][flat], candidates[n_root + 1][flat] = y - bm, -y - bm
+    margin = WINDOW_RTOL * (1 + np.abs(lo) + np.abs(hi))
+    low, high = lo - margin, hi + margin
+    kept, numbers, problems = [], [], []
+    for n_root, root in enumerate(candidates):
+        i = np.flatnonzero((root >= low) & (root <= high))  # False for NaN
+        kept.append(root.take(i))
+        numbers.append(np.full(i.size, n_root))
+        problems.append(i)
+    x, which, problem = np.concatenate(kept), np.concatenate(numbers), np.concatenate(problems)
+    k = [np.broadcast_to(k, b4.shape).take(problem) for k in (c0, c1, c2, c3, c4)]
+    for _ in range(POLISH_STEPS):
+        f = (((k[0] * x + k[1]) * x + k[2]) * x + k[3]) * x + k[4]
+        df = ((4 * k[0] * x + 3 * k[1]) * x + 2 * k[2]) * x + k[3]
         with np.errstate(divide="ignore", invalid="ignore"):
-            step = np.where(df != 0, f / df, 0.0)
-        real = real - np.where(np.isfinite(step), step, 0.0)
-    return real
+            step = f / df
+        x = x - np.where(np.isfinite(step), step, 0.0)
+    return x, which, problem
 
 
 def _quadratic_roots(a: Arr, b: Arr, c: Arr) -> Arr:
+    """Real roots of a x^2 + b x + c (a > 0): (2, ...), NaN where complex."""
     disc = b * b - 4 * a * c
     disc = np.where((disc < 0) & (disc > -1e-12 * (b * b + np.abs(4 * a * c))), 0.0, disc)
     sq = np.sqrt(np.where(disc >= 0, disc, np.nan))
-    return np.stack([(-b + sq) / (2 * a), (-b - sq) / (2 * a)], axis=-1)
+    return np.stack([(-b + sq) / (2 * a), (-b - sq) / (2 * a)])
 
 
 def _half_to_cruise(dv: Arr, a_start: Arr, j: Arr, amax: Arr) -> tuple[Arr, Arr, Arr]:
     """(+J, plateau, -J) durations changing the velocity by dv >= 0 from a_start to acceleration 0."""
     with np.errstate(invalid="ignore"):
         peak = np.sqrt(j * dv + a_start * a_start / 2)
-    plateau = np.zeros_like(peak)
     over = peak > amax
     peak = np.where(over, amax, peak)
     plateau = np.where(over, (dv - (2 * amax * amax - a_start * a_start) / (2 * j)) / amax, 0.0)
     return (peak - a_start) / j, plateau, peak / j
 
 
-def _candidates(pd: Arr, v0: Arr, a0: Arr, vf: Arr, af: Arr, j: Arr, amax: Arr, vmax: Arr) -> Arr:
-    """Candidate durations (N, C, 7) for direction s = +1; NaN marks a candidate that does not exist."""
+def _dense(count: int, columns: list) -> tuple:
+    """A family of ``count`` candidates for every problem: columns (count, N) or (N,) flattened."""
+    n = next(np.shape(c)[-1] for c in columns if c is not None)
+    if count == 1:
+        return np.zeros(n, dtype=np.intp), None, columns  # problem i is candidate i
+    slots, problems = np.repeat(np.arange(count), n), np.tile(np.arange(n), count)
+    flat = [None if c is None else np.broadcast_to(c, (count, n)).ravel() for c in columns]
+    return slots, problems, flat
+
+
+def _families(pd: Arr, v0: Arr, a0: Arr, vf: Arr, af: Arr, j: Arr, amax: Arr, vmax: Arr) -> list[tuple]:
+    """Candidates for direction s = +1, family by family, in the order of :data:`FAMILIES`.
+
+    Each family is (slot, problem, 7 segment durations), 1-D arrays over its candidates: candidate ``slot``
+    (0 to the family's count - 1) of problem ``problem`` (None: candidate i of problem i); None stands for
+    an empty segment. NaN marks a candidate that does not exist.
+    """
     out = []
-    # VEL: cruise at +V.
+    # VEL: cruise at +V. The braking half, reversed in time, is the same construction from (vf, -af)
+    # (time reversal flips the acceleration and keeps the jerk): its segments are t7, t6, t5 in forward order.
     t1, t2, t3 = _half_to_cruise(vmax - v0, a0, j, amax)
-    # The braking half, reversed in time, is the same construction from (vf, -af) (time reversal
-    # flips the acceleration and keeps the jerk): its segments are t7, t6, t5 in forward order.
     t7, t6, t5 = _half_to_cruise(vmax - vf, -af, j, amax)
-    zero = np.zeros_like(pd)
-    base = np.stack([t1, t2, t3, zero, t5, t6, t7], -1)
-    p_end, _, _ = integrate(base, j[..., None] * PATTERN, zero, v0, a0)
-    cruise = (pd - p_end) / vmax
-    out.append(np.stack([t1, t2, t3, cruise, t5, t6, t7], -1)[:, None, :])
-
-    col = (pd[:, None], v0[:, None], a0[:, None], vf[:, None], af[:, None], j[:, None])  # (N, 1) each
-    a_col = amax[:, None]
-    zc = np.zeros((len(pd), 4))
-
-    def first_to(a_peak: Arr) -> Arr:  # duration of the first segment, from a0 to a_peak
-        return (a_peak - col[2]) / col[5] + zc[:, :1]
-
-    # ACC0_ACC1: both plateaus, the middle segment from +A to -A.
-    c = poly.acc0_acc1_quadratic(pd, v0, a0, vf, af, j, amax)
-    w1 = _quadratic_roots(c[:, 0], c[:, 1], c[:, 2])
-    w2 = poly.acc0_acc1_second_plateau(w1, *col[1:], a_col)
-    zq = np.zeros_like(w1)
-    out.append(
-        np.stack([first_to(a_col) + zq, w1, 2 * a_col / col[5] + zq, zq, zq, w2, (col[4] + a_col) / col[5] + zq], -1)
-    )
-    # NONE: no limit reached.
-    y = _quartic_roots(poly.none_quartic(pd, v0, a0, vf, af, j))
-    with np.errstate(divide="ignore", invalid="ignore"):
-        x = poly.none_first_segment(y, *col[1:])
-    out.append(np.stack([x, zc, y, zc, zc, zc, (col[4] - col[2]) / col[5] - x + y], -1))
-    # The NONE family's y = 0 limit: a single +J segment.
-    out.append(np.stack([(af - a0) / j, *(np.zeros_like(pd) for _ in range(6))], -1)[:, None, :])
-    # ACC0: plateau at +A.
-    y = _quartic_roots(poly.acc0_quartic(pd, v0, a0, vf, af, j, amax))
-    w = poly.acc0_plateau(y, *col[1:], a_col)
-    out.append(np.stack([first_to(a_col) + zc, w, y, zc, zc, zc, y + (col[4] - a_col) / col[5]], -1))
-    # ACC1: plateau at -A.
-    x = _quartic_roots(poly.acc1_quartic(pd, v0, a0, vf, af, j, amax))
-    w = poly.acc1_plateau(x, *col[1:], a_col)
-    out.append(np.stack([x, zc, x + (col[2] + a_col) / col[5], zc, zc, w, (col[4] + a_col) / col[5] + zc], -1))
-    return np.concatenate(out, axis=1)
+    p_end = braking_position(t1, t2, t3, t5, t6, t7, j, v0, a0)
+    out.append(_dense(1, [t1, t2, t3, (pd - p_end) / vmax, t5, t6, t7]))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        # ACC0_ACC1: both plateaus, the middle segment from +A to -A.
+        w1 = _quadratic_roots(*poly.acc0_acc1_quadratic(pd, v0, a0, vf, af, j, amax))
+        w2 = poly.acc0_acc1_second_plateau(w1, v0, a0, vf, af, j, amax)
+        out.append(_dense(2, [(amax - a0) / j, w1, 2 * amax / j, None, None, w2, (af + amax) / j]))
+        # The three quartic families solved as one stack of 3 N problems (one pass of array operations).
+        quartics = (poly.none_quartic(pd, v0, a0, vf, af, j), poly.acc0_quartic(pd, v0, a0, vf, af, j, amax),
+                    poly.acc1_quartic(pd, v0, a0, vf, af, j, amax))  # fmt: skip
+        n = len(pd)
+        window = 2 * amax / j
+        stacked = [np.concatenate(np.broadcast_arrays(*(q[k] for q in quartics))) for k in range(5)]
+        c0, c1, c2, c3, c4 = stacked
+        roots, numbers, problems = real_quartic_roots(c0, c1, c2, c3, c4, 0.0, np.concatenate([window] * 3))
+        found = []
+        for f in range(3):  # each family's roots, in the order the family alone would give them
+            keep = np.flatnonzero((problems >= f * n) & (problems < (f + 1) * n))
+            i = problems.take(keep) - f * n
+            found.append((roots.take(keep), numbers.take(keep), i, v0[i], a0[i], vf[i], af[i], j[i], amax[i]))
+        # NONE: no limit reached; its y = 0 limit is a single +J segment.
+        y, slot, i, v0i, a0i, vfi, afi, ji, ai = found[0]
+        x = poly.none_first_segment(y, v0i, a0i, vfi, afi, ji)
+        out.append((slot, i, [x, None, y, None, None, None, (afi - a0i) / ji - x + y]))
+        out.append(_dense(1, [(af - a0) / j, None, None, None, None, None, None]))
+        # ACC0: plateau at +A.
+        y, slot, i, v0i, a0i, vfi, afi, ji, ai = found[1]
+        w = poly.acc0_plateau(y, v0i, a0i, vfi, afi, ji, ai)
+        out.append((slot, i, [(ai - a0i) / ji, w, y, None, None, None, y + (afi - ai) / ji]))
+        # ACC1: plateau at -A.
+        x, slot, i, v0i, a0i, vfi, afi, ji, ai = found[2]
+        w = poly.acc1_plateau(x, v0i, a0i, vfi, afi, ji, ai)
+        out.append((slot, i, [x, None, x + (a0i + ai) / ji, None, None, w, (afi + ai) / ji]))
+    return out
 
 
 def _reaches(p_end, v_end, a_end, pd, v0, a0, vf, af, j, total):
@@ -173,26 +263,57 @@ def _reaches(p_end, v_end, a_end, pd, v0, a0, vf, af, j, total):
     )
 
 
-def _select(pd, v0, a0, vf, af, j, amax, vmax, cand: Arr) -> tuple[Arr, Arr]:
-    """The shortest valid candidate per problem: (durations (N, 7), total (N,)); inf where none."""
-    total_guess = np.nansum(np.abs(cand), axis=-1)
-    t_tol = 1e-12 * (1.0 + total_guess)
-    ok = np.all(np.isfinite(cand), axis=-1) & np.all(cand >= -t_tol[..., None], axis=-1)
-    cand = np.where(ok[..., None], np.maximum(cand, 0.0), 0.0)
-    jerks = j[:, None, None] * PATTERN
-    total = cand.sum(-1)
-    p_end, v_end, a_end = integrate(cand, jerks, 0.0, v0[:, None], a0[:, None])
-    ok &= _reaches(
-        p_end, v_end, a_end, pd[:, None], v0[:, None], a0[:, None], vf[:, None], af[:, None], j[:, None], total
-    )
-    # Acceleration limits at the knots (it is linear between them).
-    acc = a0[:, None, None] + np.cumsum(jerks * cand, axis=-1)
-    ok &= np.all(np.abs(acc) <= amax[:, None, None] * (1 + LIMIT_RTOL), axis=-1)
-    ok &= _peak_speed(cand, jerks, v0[:, None], a0[:, None]) <= vmax[:, None] * (1 + LIMIT_RTOL)
-    total = np.where(ok, total, np.inf)
-    best = np.argmin(total, axis=1)
-    rows = np.arange(len(pd))
-    return cand[rows, best], total[rows, best]
+def _screen(columns: list, a0: Arr, j: Arr, amax: Arr) -> tuple[Any, list[Any], Any]:
+    """Cheap checks of one family's candidates (1-D arrays): (passed, segments clamped at zero, totals).
+
+    A candidate passes when its durations are finite and not below -1e-12 (1 + sum |t|) (rounding; they are
+    then clamped at zero) and the acceleration stays within A at its knots (it is linear between them).
+    """
+    present = [(k, c) for k, c in enumerate(columns) if c is not None]
+    size = 0.0
+    for _, c in present:
+        size = size + np.abs(c)
+    tol = 1e-12 * (1.0 + size)
+    ok = np.ones(len(present[0][1]), dtype=bool)
+    for _, c in present:
+        ok &= c >= -tol  # False for NaN
+    total = 0.0
+    acc = a0
+    limit = amax * (1 + LIMIT_RTOL)
+    clamped: list[Any] = [None] * 7
+    for k, c in present:
+        c = np.maximum(c, 0.0)
+        clamped[k] = c
+        total = total + c
+        if PATTERN[k] != 0.0:
+            acc = acc + (PATTERN[k] * j) * c
+            ok &= np.abs(acc) <= limit
+    return ok, clamped, total
+
+
+def _passes(t: Arr, j: Arr, pd: Arr, v0: Arr, a0: Arr, vf: Arr, af: Arr, vmax: Arr, total: Arr) -> NDArray[np.bool_]:
+    """Does the profile t (7, ...) with jerks j PATTERN reach (pd, vf, af) from (0, v0, a0) within V?
+
+    The exact integration of :func:`integrate` and the peak speed of :func:`_peak_speed`, written out for
+    the jerk pattern: the acceleration only crosses zero in the segments where the jerk is not zero.
+    """
+    p, v, a = 0.0, v0, a0
+    peak = np.abs(v)
+    for k in range(7):
+        h = t[k]
+        if PATTERN[k] == 0.0:
+            p = p + v * h + a * h * h / 2
+            v = v + a * h
+        else:
+            jk = PATTERN[k] * j
+            hz = -a / jk
+            vz = v + a * hz + jk * hz * hz / 2
+            peak = np.maximum(peak, np.where((hz > 0) & (hz < h), np.abs(vz), 0.0))
+            p = p + v * h + a * h * h / 2 + jk * h * h * h / 6
+            v = v + a * h + jk * h * h / 2
+            a = a + jk * h
+        peak = np.maximum(peak, np.abs(v))
+    return _reaches(p, v, a, pd, v0, a0, vf, af, j, total) & (peak <= vmax * (1 + LIMIT_RTOL))
 
 
 def time_optimal(
@@ -200,121 +321,66 @@ def time_optimal(
 ) -> tuple[Arr, Arr, Arr]:
     """Time-optimal profiles of N independent problems (1-D arrays, limits positive).
 
+    Every candidate of both directions is screened cheaply (:func:`_screen`); then, shortest first, a
+    candidate is integrated exactly and kept if it reaches the target and keeps within the velocity bound.
+    Ties go to the earlier candidate (direction +1 first, then the order of :data:`FAMILIES`).
+
     Returns segment durations (N, 7) [s], segment jerks (N, 7) and durations
-    (N,); a duration is inf where no profile was found.
+    (N,); a duration is inf (and the segments NaN) where no profile was found.
     """
-    pd = pf - p0
-    best_t = np.full((len(pd), 7), np.nan)
-    best_total = np.full(len(pd), np.inf)
-    best_sign = np.ones(len(pd))
-    for sign in (1.0, -1.0):
-        args = (sign * pd, sign * v0, sign * a0, sign * vf, sign * af, jmax, amax, vmax)
-        durations, total = _select(*args, _candidates(*args))
-        better = total < best_total
-        best_t[better], best_total[better], best_sign[better] = durations[better], total[better], sign
-    jerks = (best_sign * jmax)[:, None] * PATTERN
-    return best_t, jerks, best_total
-
-
-def _velocity_half(v: float, a: float, target: float, j: float, amax: float) -> tuple[list[float], list[float]]:
-    """Shortest (jerk, 0, -jerk) segments from (v, a) to (target, 0): durations and jerks."""
-    v_stop = v + a * abs(a) / (2 * j)  # velocity if the acceleration is brought straight to zero
-    s = 1.0 if target >= v_stop else -1.0
-    dv, a_s = s * (target - v), s * a
-    t1, t2, t3 = (float(x) for x in _half_to_cruise(np.array(dv), np.array(a_s), np.array(j), np.array(amax)))
-    return [t1, t2, t3], [s * j, 0.0, -s * j]
-
-
-def _cruise_profile(p0, v0, a0, pf, vf, af, j, amax, vmax, duration):
-    """Accelerate to vp, cruise, brake to (vf, af), taking exactly ``duration``; None if none is found."""
-
-    def build(vp: float):
-        t_a, j_a = _velocity_half(v0, a0, vp, j, amax)
-        # Second half, reversed in time: from (vf, -af) to (vp, 0) with the same construction.
-        t_b, j_b = _velocity_half(vf, -af, vp, j, amax)
-        t_b, j_b = t_b[::-1], j_b[::-1]  # time reversal keeps the jerk's sign
-        cruise = duration - sum(t_a) - sum(t_b)
-        return np.array(t_a + [cruise] + t_b), np.array(j_a + [0.0] + j_b)
-
-    def error(vp: float) -> float:
-        t, jk = build(vp)
-        p, _, _ = integrate(t, jk, p0, v0, a0)
-        return float(p - pf)
-
-    grid = np.linspace(-vmax, vmax, 257)
-    feasible = []
-    for vp in grid:
-        t, _ = build(vp)
-        feasible.append(bool(np.all(np.isfinite(t)) and t[3] >= 0))
-    values = [error(vp) if f else np.nan for vp, f in zip(grid, feasible)]
-    for k in range(len(grid) - 1):
-        fa, fb = values[k], values[k + 1]
-        if not (np.isfinite(fa) and np.isfinite(fb)):
-            continue
-        if fa == 0.0 or fa * fb < 0:
-            vp = grid[k] if fa == 0.0 else brentq(error, grid[k], grid[k + 1], xtol=1e-15, rtol=1e-15)
-            t, jk = build(vp)
-            if np.all(t >= -1e-12) and _valid(np.maximum(t, 0.0), jk, p0, v0, a0, pf, vf, af, amax, vmax):
-                return np.maximum(t, 0.0), jk
-    return None
-
-
-def _valid(t: Arr, jk: Arr, p0, v0, a0, pf, vf, af, amax, vmax) -> bool:
-    """Does the profile reach (pf, vf, af) and keep within the acceleration and velocity bounds?"""
-    p, v, a = integrate(t, jk, 0.0, v0, a0)
-    total = float(t.sum())
-    acc = a0 + np.cumsum(jk * t)
-    reaches = _reaches(p, v, a, pf - p0, v0, a0, vf, af, float(np.max(np.abs(jk))), total)
-    return bool(
-        reaches
-        and np.all(np.abs(acc) <= amax * (1 + LIMIT_RTOL))
-        and _peak_speed(t, jk, np.asarray(v0), np.asarray(a0)) <= vmax * (1 + LIMIT_RTOL)
-    )
-
-
-def fixed_duration(
-    p0: float,
-    v0: float,
-    a0: float,
-    pf: float,
-    vf: float,
-    af: float,
-    jmax: float,
-    amax: float,
-    vmax: float,
-    duration: float,
-    optimal: float,
-) -> tuple[Arr, Arr] | None:
-    """A profile taking exactly ``duration`` (>= the time-optimal ``optimal``), or None.
-
-    First a profile that cruises at some velocity vp (found by bracketing);
-    failing that, the time-optimal profile for a jerk bound lowered (by
-    bisection) until its duration is ``duration``.
-    """
-
-    def solve(jerk: float) -> tuple[Arr, Arr, Arr]:
-        return time_optimal(*(np.array([x], dtype=float) for x in (p0, v0, a0, pf, vf, af, jerk, amax, vmax)))
-
-    if duration - optimal <= 1e-12 * max(duration, 1.0):
-        t, jk, _ = solve(jmax)
-        return t[0], jk[0]
-    found = _cruise_profile(p0, v0, a0, pf, vf, af, jmax, amax, vmax, duration)
-    if found is not None:
-        return found
-
-    def excess(scale: float) -> float:
-        return float(solve(jmax * scale)[2][0]) - duration  # inf where no profile exists
-
-    lo = 1.0
-    for _ in range(60):  # a jerk scale slow enough, with a profile
-        lo /= 2.0
-        e = excess(lo)
-        if np.isfinite(e) and e >= 0:
+    n = len(p0)
+    if n > CHUNK:  # blocks of problems whose temporaries stay in cache
+        parts = [time_optimal(*(x[k : k + CHUNK] for x in (p0, v0, a0, pf, vf, af, jmax, amax, vmax)))
+                 for k in range(0, n, CHUNK)]  # fmt: skip
+        return tuple(np.concatenate(x) for x in zip(*parts))  # type: ignore[return-value]
+    half = sum(count for _, count in FAMILIES)
+    # Both directions as one mirrored problem set of 2N: problem i + N is problem i mirrored (s = -1).
+    mirrored = [np.concatenate([x, -x]) for x in (pf - p0, v0, a0, vf, af)]
+    limits = [np.concatenate([x, x]) for x in (jmax, amax, vmax)]
+    slots, problems, totals, segments = [], [], [], []
+    first = 0
+    for (slot, i, columns), (_, count) in zip(_families(*mirrored, *limits), FAMILIES):
+        if i is None:  # one candidate per problem
+            ok, clamped, total = _screen(columns, mirrored[2], limits[0], limits[1])
+            keep = np.flatnonzero(ok)
+            i = keep
+        else:
+            ok, clamped, total = _screen(columns, mirrored[2].take(i), limits[0].take(i), limits[1].take(i))
+            keep = np.flatnonzero(ok)
+            i = i.take(keep)
+        slots.append(first + slot.take(keep) + half * (i >= n))
+        problems.append(i)
+        totals.append(total.take(keep))
+        segments.append([np.zeros(keep.size) if c is None else c.take(keep) for c in clamped])
+        first += count
+    slot, problem, total = np.concatenate(slots), np.concatenate(problems), np.concatenate(totals)
+    problem[problem >= n] -= n
+    seg = np.concatenate([np.stack(c) for c in segments], axis=1)  # (7, candidates)
+    rest = np.full((n, 2 * half), np.inf)  # candidates not yet tried, by problem and slot
+    rest[problem, slot] = total
+    where = np.zeros((n, 2 * half), dtype=np.intp)
+    where[problem, slot] = np.arange(len(slot))
+    durations = np.full((7, n), np.nan)
+    best = np.full(n, np.inf)
+    upward = np.ones(n, dtype=bool)
+    pending = np.arange(n)
+    for _ in range(2 * half):
+        rows = rest if len(pending) == n else rest[pending]
+        k = np.argmin(rows, axis=1)  # the first of the shortest, as a stable sort would give
+        tot = rows[np.arange(len(pending)), k]
+        alive = np.isfinite(tot)
+        if not np.all(alive):
+            keep = np.flatnonzero(alive)
+            pending, k, tot = pending.take(keep), k.take(keep), tot.take(keep)
+        if not pending.size:
             break
-    else:
-        return None
-    scale = brentq(lambda s: min(excess(s), 1e300), lo, 1.0, xtol=1e-15, rtol=1e-15)
-    t, jk, total = solve(jmax * scale)
-    if not abs(total[0] - duration) <= 1e-9 * max(duration, 1.0):
-        return None
-    return t[0], jk[0]
+        t = seg[:, where[pending, k]]
+        i = pending + n * (k >= half)
+        m = [x.take(i) for x in mirrored]
+        valid = _passes(t, jmax.take(pending), m[0], m[1], m[2], m[3], m[4], vmax.take(pending), tot)
+        done = pending[valid]
+        durations[:, done], best[done], upward[done] = t[:, valid], tot[valid], k[valid] < half
+        rest[pending[~valid], k[~valid]] = np.inf
+        pending = pending[~valid]
+    jerks = (np.where(upward, jmax, -jmax))[:, None] * PATTERN
+    return durations.T.copy(), jerks, best
