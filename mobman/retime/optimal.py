@@ -121,7 +121,8 @@ def output_times(duration: float, dt: float) -> Arr:
 
 def _unbounded(co: PathCoefficients, s: Arr, stage: int) -> str:
     """Why nothing bounds the speed near grid point ``stage``: a path at rest there, or actuators without limits."""
-    moving = np.max(np.abs(co.path.q_dot), axis=1) > 0  # at the grid points and midpoints
+    speed = np.max(np.abs(co.path.q_dot), axis=1)  # at the grid points and midpoints
+    moving = speed > 1e-12 * max(float(np.max(speed)), 1e-300)  # rounding of a profile's final state is rest
     i = min(2 * stage, len(moving) - 1)
     if not moving[i : i + 3].any():
         start, end = i, i
