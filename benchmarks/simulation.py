@@ -24,7 +24,8 @@ from pathlib import Path
 
 import numpy as np
 
-from mobman import load_robot, paper_torques, sample_motion, soft_motion, time_grid, wheel_torques
+from mobman.dynamics import wheel_solution
+from mobman import load_robot, paper_torques, sample_motion, soft_motion, time_grid
 from mobman.dynamics import torques
 from mobman.replay import replay
 from mobman.results import ResultFile, layout, result_columns
@@ -50,7 +51,7 @@ def main() -> None:
         paper_torques(robot, result.motion)
     t_a = (time.perf_counter() - start) / 20
     start = time.perf_counter()
-    wheel_torques(robot, result.motion)
+    wheel_solution(robot, result.motion)
     t_b = time.perf_counter() - start
     print("paper robot, feasible study, 7th-order trajectory, 3.5 s")
     print(f"forward simulation (DOP853, rtol 1e-10): {span / wall:8.2f} simulated s per wall-clock s "

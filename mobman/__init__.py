@@ -15,6 +15,7 @@ __version__ = "0.1.0"
 _EXPORTS = {
     "PAPER": "mobman.parameters",
     "BudgetError": "mobman.errors",
+    "DependencyError": "mobman.errors",
     "DynamicsError": "mobman.errors",
     "HeadingAlongPath": "mobman.trajectories",
     "HeadingFromConstraint": "mobman.trajectories",
@@ -44,6 +45,7 @@ _EXPORTS = {
     "TorqueResult": "mobman.dynamics",
     "TrajectoryError": "mobman.errors",
     "Unicycle": "mobman.trajectories",
+    "ViewerError": "mobman.errors",
     "WaypointPath": "mobman.trajectories",
     "feasible_paper_platform": "mobman.trajectories",
     "load_robot": "mobman.robot",
@@ -83,6 +85,7 @@ if TYPE_CHECKING:  # for type checkers and IDEs: the same names, imported eagerl
     from mobman.dynamics import TorqueResult, paper_torques, torques, wheel_torques
     from mobman.errors import (
         BudgetError,
+        DependencyError,
         DynamicsError,
         LimitError,
         MobmanError,
@@ -97,6 +100,7 @@ if TYPE_CHECKING:  # for type checkers and IDEs: the same names, imported eagerl
         SlipError,
         SlipWarning,
         TrajectoryError,
+        ViewerError,
     )
     from mobman.motion import JointMotions, Motion, sample_motion, time_grid
     from mobman.parameters import PAPER, PaperParameters

@@ -162,8 +162,6 @@ def _cmd_retime(args: argparse.Namespace) -> int:
     return 0
 
 
-
-
 def _cmd_view(args: argparse.Namespace) -> int:
     from mobman.output import write_file
     from mobman.results import read_result
@@ -269,14 +267,14 @@ def _cmd_plan(args: argparse.Namespace) -> int:
 
 def _cmd_sweep(args: argparse.Namespace) -> int:
     """``mobman sweep``: a thin shell over mobman.sweep (imported here: pyarrow and dask only when sweeping)."""
-    from mobman.errors import MobmanError
+    from mobman.errors import DependencyError
 
     try:
         from mobman.sweep import SweepOptions, run_sweep
         from mobman.sweep_report import write_sweep
         from mobman.sweep_spec import SweepError, load_sweep
     except ImportError as exc:
-        raise MobmanError(f"mobman sweep needs pyarrow ({exc}): pip install 'mobman[sweep]'") from exc
+        raise DependencyError(f"mobman sweep needs pyarrow ({exc}): pip install 'mobman[sweep]'") from exc
 
     sweep = load_sweep(args.sweep)
     bad = [k for k in args.keep if not 0 <= k < len(sweep.cases)]

@@ -2,10 +2,11 @@
 
 Two formulations, which agree for massless wheels:
 
-- (a) :func:`paper_torques`: the paper's five coordinates, A(q) of Eq. (11),
+- (a) (``torques(..., "a")``, alias :func:`paper_torques`): the paper's five coordinates, A(q) of Eq. (11),
   E(q) from virtual work (:mod:`mobman.paper_model`), on the model with the
   wheels locked.
-- (b) :func:`wheel_torques`: the wheel joints as coordinates, the no-slip
+- (b) (``torques(..., "b")``, alias :func:`wheel_torques`; the constraint layer's raw
+  solution with each wheel's contact force: :func:`wheel_solution`): the wheel joints as coordinates, the no-slip
   rows of each wheel derived from the URDF (:mod:`constraints.wheels`), and
   each actuator acting on its own joint.
 
@@ -120,6 +121,16 @@ def _result(robot: Robot, motion: Motion, sol: InverseDynamics, lam: NDArray[np.
 
 
 def paper_torques(robot: Robot, motion: Motion) -> TorqueResult:
+    """Formulation (a) by name: ``torques(robot, motion, "a")``."""
+    return torques(robot, motion, "a")
+
+
+def wheel_torques(robot: Robot, motion: Motion) -> TorqueResult:
+    """Formulation (b) by name: ``torques(robot, motion, "b")``."""
+    return torques(robot, motion, "b")
+
+
+def _formulation_a(robot: Robot, motion: Motion) -> TorqueResult:
     """Formulation (a): Eq. (14) in the paper's coordinates."""
     constraint, actuation = paper_formulation(robot)
     sol = inverse_dynamics(robot.reduced_model, constraint, actuation, motion.q, motion.q_dot, motion.q_ddot)
@@ -167,7 +178,7 @@ def torques(robot: Robot, motion: Motion, formulation: str = "auto") -> TorqueRe
     if formulation == "auto":
         formulation = "b" if wheels_have_inertia(robot) else "a"
     try:
-        result = paper_torques(robot, motion) if formulation == "a" else _formulation_b(robot, motion)
+        result = _formulation_a(robot, motion) if formulation == "a" else _formulation_b(robot, motion)
     except ConstraintError as exc:
         raise DynamicsError(f"the dynamics cannot be solved for this motion: {exc}") from exc
     _check_finite(result)
@@ -189,14 +200,14 @@ def _check_finite(result: TorqueResult) -> None:
 def _formulation_b(robot: Robot, motion: Motion) -> TorqueResult:
     """Formulation (b) as a TorqueResult; ``lam`` the sideways force (module docstring of :func:`torques`)."""
     wheels = _wheels(robot, motion)
-    sol = wheel_torques(robot, motion, wheels)
+    sol = wheel_solution(robot, motion, wheels)
     phi = motion.q[:, 2]
     normal = np.stack([-np.sin(phi), np.cos(phi)], -1)
     sideways = -sum(np.sum(sol.lam[:, 2 * i : 2 * i + 2] * normal, axis=1) for i in range(len(robot.wheels)))
     return _result(robot, motion, sol, np.asarray(sideways, dtype=float), wheels)
 
 
-def wheel_torques(
+def wheel_solution(
     robot: Robot, motion: Motion, wheels: tuple[NDArray[np.float64], ...] | None = None
 ) -> InverseDynamics:
     """Formulation (b): wheel joints as coordinates, no-slip rows from the URDF's wheels.

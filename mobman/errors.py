@@ -97,6 +97,14 @@ class LimitError(MobmanError):
         )
 
 
+class ViewerError(MobmanError, ValueError):
+    """The robot or an overlay cannot be drawn (a geometry the viewer does not know, bad overlay data)."""
+
+
+class DependencyError(MobmanError, ImportError):
+    """An optional dependency of a command is missing (the message says what to install)."""
+
+
 class OutputError(MobmanError, OSError):
     """An output file or directory cannot be written."""
 

@@ -30,7 +30,7 @@ from meshcat.commands import SetAnimation, SetObject, SetProperty, SetTransform
 from meshcat.path import Path
 from numpy.typing import ArrayLike
 
-from mobman.errors import MobmanError
+from mobman.errors import ViewerError
 
 VIEWER_BUNDLE = FilePath(meshcat.__file__).parent / "viewer" / "dist" / "main.min.js"
 
@@ -66,9 +66,9 @@ def _bundle() -> str:
     try:
         text = VIEWER_BUNDLE.read_text(encoding="utf-8")
     except OSError as exc:
-        raise MobmanError(f"cannot read meshcat's viewer bundle {VIEWER_BUNDLE}: {exc.strerror or exc}") from exc
+        raise ViewerError(f"cannot read meshcat's viewer bundle {VIEWER_BUNDLE}: {exc.strerror or exc}") from exc
     if "</script" in text.lower():  # it could not be inlined in a <script> element
-        raise MobmanError(f"meshcat's viewer bundle {VIEWER_BUNDLE} cannot be inlined: it contains '</script'")
+        raise ViewerError(f"meshcat's viewer bundle {VIEWER_BUNDLE} cannot be inlined: it contains '</script'")
     return text
 
 

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from mobman.dynamics import TorqueResult, paper_torques
-from mobman.errors import MobmanError, SlipWarning
+from mobman.errors import SlipWarning, TrajectoryError
 from mobman.motion import MAX_SAMPLES, sample_motion, time_grid
 from mobman.robot import Robot, load_robot
 from mobman.trajectories import (
@@ -59,7 +59,7 @@ def run_paper_study(
 ) -> PaperStudy:
     """Run the study; warns with :class:`SlipWarning` when the platform motion slips."""
     if platform not in PLATFORMS:
-        raise MobmanError(f"unknown platform motion {platform!r}; choose one of {', '.join(PLATFORMS)}")
+        raise TrajectoryError(f"unknown platform motion {platform!r}; choose one of {', '.join(PLATFORMS)}")
     robot = load_robot() if robot is None else robot
     t = time_grid(TOTAL_TIME, dt, MAX_SAMPLES if max_samples is None else max_samples)
     n = len(robot.arm_joints)

@@ -28,7 +28,7 @@ import pinocchio as pin
 from meshcat.animation import Animation
 from numpy.typing import ArrayLike, NDArray
 
-from mobman.errors import MobmanError
+from mobman.errors import ViewerError
 from mobman.robot import Robot
 from mobman.scene import MeshFile, Recorder
 
@@ -64,18 +64,18 @@ class Overlay:
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name or "/" in self.name:
-            raise MobmanError(f"an overlay's name must be a non-empty string without '/', got {self.name!r}")
+            raise ViewerError(f"an overlay's name must be a non-empty string without '/', got {self.name!r}")
         try:
             rgb = tuple(float(c) for c in self.color)
             points = np.array(self.points, dtype=float)
         except (TypeError, ValueError) as exc:
-            raise MobmanError(f"overlay {self.name!r}: colour and points must be numbers ({exc})") from exc
+            raise ViewerError(f"overlay {self.name!r}: colour and points must be numbers ({exc})") from exc
         if len(rgb) != 3 or not all(0.0 <= c <= 1.0 for c in rgb):
-            raise MobmanError(f"overlay {self.name!r}: colour must be 3 values in [0, 1], got {self.color!r}")
+            raise ViewerError(f"overlay {self.name!r}: colour must be 3 values in [0, 1], got {self.color!r}")
         if points.ndim != 3 or points.shape[2] != 3 or points.shape[1] < 1:
-            raise MobmanError(f"overlay {self.name!r}: points must be (N, k, 3) with k >= 1, got {points.shape}")
+            raise ViewerError(f"overlay {self.name!r}: points must be (N, k, 3) with k >= 1, got {points.shape}")
         if not np.all(np.isfinite(points)):
-            raise MobmanError(
+            raise ViewerError(
                 f"overlay {self.name!r}: points are not finite at sample {np.argwhere(~np.isfinite(points))[0][0]}"
             )
         object.__setattr__(self, "color", rgb)
@@ -147,7 +147,7 @@ def _visual(obj: pin.GeometryObject) -> tuple[Any, mg.Material | None, NDArray[n
         return cylinder, material, _CYLINDER_TO_MESHCAT
     if kind == "Sphere":
         return mg.Sphere(float(geometry.radius)), material, np.eye(4)  # type: ignore[attr-defined]
-    raise MobmanError(f"the viewer draws boxes, cylinders, spheres and STL/OBJ/DAE meshes; this robot has a {kind}")
+    raise ViewerError(f"the viewer draws boxes, cylinders, spheres and STL/OBJ/DAE meshes; this robot has a {kind}")
 
 
 def _path_line(points: NDArray[np.float64], color: int) -> mg.Line:
@@ -245,19 +245,19 @@ def animation_html(
     t = np.asarray(t, dtype=float)
     q_full = np.asarray(q_full, dtype=float)
     if q_full.ndim != 2 or q_full.shape[1] != model.nq or len(t) != len(q_full) or len(t) < 2:
-        raise MobmanError(f"configurations must be ({len(t)}, {model.nq}) with at least 2 samples, got {q_full.shape}")
+        raise ViewerError(f"configurations must be ({len(t)}, {model.nq}) with at least 2 samples, got {q_full.shape}")
     names = [o.name for o in overlays]
     for o in overlays:
         if len(o.points) != len(t):
-            raise MobmanError(f"overlay {o.name!r} has {len(o.points)} samples, the motion {len(t)}")
+            raise ViewerError(f"overlay {o.name!r} has {len(o.points)} samples, the motion {len(t)}")
         if names.count(o.name) > 1:
-            raise MobmanError(f"two overlays are named {o.name!r}")
+            raise ViewerError(f"two overlays are named {o.name!r}")
     try:
         geom = pin.buildGeomFromUrdfString(
             model, robot.urdf, pin.GeometryType.VISUAL, package_dirs=list(robot.package_dirs)
         )
     except ValueError as exc:
-        raise MobmanError(f"cannot build the robot's visuals: {exc}") from exc
+        raise ViewerError(f"cannot build the robot's visuals: {exc}") from exc
     data, gdata = model.createData(), geom.createData()
     frame_times = np.arange(0.0, t[-1] - t[0] + 1e-12, 1.0 / FRAME_RATE) + t[0]
     lower = np.clip(np.searchsorted(t, frame_times, side="right") - 1, 0, len(t) - 2)
@@ -302,43 +302,3 @@ def animation_html(
         title=f"mobman: {robot.name}",
         script=f"viewer.controls.target.set({x!r}, {y!r}, {z!r});\nviewer.controls.update();\n{_RESTART}",
     )
-
-
-VIEW_COLUMNS = ("t", "x_F", "y_F", "phi", "theta_1", "theta_2")
-"""Columns a result file needs for :func:`view_result`, beside the wheel angles or rates."""
-
-
-def view_result(robot: Robot, columns: dict[str, NDArray[np.float64]], source: str = "result") -> str:
-    """animation.html of a result file's columns (as :func:`mobman.results.read_csv` returns them).
-
-    The wheel angles come from ``theta_l``/``theta_r``, or else from the
-    trapezoidal integral of ``theta_l_dot``/``theta_r_dot``.
-    """
-    from scipy.integrate import cumulative_trapezoid
-
-    from mobman.motion import check_times
-
-    missing = [c for c in VIEW_COLUMNS if c not in columns]
-    if missing:
-        raise MobmanError(f"{source} lacks the column(s) {', '.join(missing)}")
-    t = check_times(columns["t"])
-    coords = ["x_F", "y_F", "phi", *(f"theta_{i + 1}" for i in range(len(robot.arm_joints)))]
-    for name in coords:
-        if name not in columns:
-            raise MobmanError(f"{source} lacks the column {name}")
-        bad = np.flatnonzero(~np.isfinite(columns[name]))
-        if bad.size:
-            raise MobmanError(f"{source}: {name} is not finite at t={t[bad[0]]} s")
-    q = np.column_stack([columns[c] for c in coords])
-    if "theta_l" in columns and "theta_r" in columns:
-        wheel = np.column_stack([columns["theta_l"], columns["theta_r"]])
-    elif "theta_l_dot" in columns and "theta_r_dot" in columns:
-        rates = np.column_stack([columns["theta_l_dot"], columns["theta_r_dot"]])
-        wheel = cumulative_trapezoid(rates, t, axis=0, initial=0.0)
-    else:
-        raise MobmanError(f"{source} has neither wheel angles (theta_l, theta_r) nor rates (theta_l_dot, theta_r_dot)")
-    if not np.all(np.isfinite(wheel)):
-        raise MobmanError(f"{source}: wheel angles or rates are not finite")
-    zeros = np.zeros_like(q)
-    q_full, _, _ = robot.full_state(q, zeros, zeros, wheel, np.zeros_like(wheel), np.zeros_like(wheel))
-    return animation_html(robot, t, q_full)

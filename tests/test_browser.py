@@ -148,13 +148,15 @@ def _in_view(mask: np.ndarray) -> bool:
 
 
 def test_tiago_page_is_coloured_and_keeps_the_robot_in_view(browser, tmp_path):
-    from mobman.dynamics import torques
-    from mobman.report import result_animation
-    from mobman.scenario import load_scenario
+    """The page ``mobman view`` makes of TIAGo's result file (the robot loaded through its sidecar)."""
+    from mobman.cli import main
 
-    scenario = load_scenario(Path(__file__).resolve().parent.parent / "examples" / "tiago_arc.toml")
+    example = (Path(__file__).resolve().parent.parent / "examples" / "tiago_arc.toml").read_text()
+    scenario = tmp_path / "tiago_arc.toml"
+    scenario.write_text(example + "\n[outputs]\nfigures = false\nanimation = false\n")
+    assert main(["torques", str(scenario), "--out", str(tmp_path / "arc")]) == 0
     page_file = tmp_path / "tiago.html"
-    page_file.write_text(result_animation(scenario.robot, torques(scenario.robot, scenario.motion())))
+    assert main(["view", str(tmp_path / "arc" / "result.csv"), "--out", str(page_file)]) == 0
     (start, end), errors = _paused_shots(browser, page_file, (0.0, 1e6))
     assert not errors, errors
     for shot in (start, end):

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from mobman import feasible_paper_platform, load_robot, paper_torques, poly7, published_platform, soft_motion
-from mobman.dynamics import wheel_torques
+from mobman.dynamics import wheel_solution
 from mobman.motion import sample_motion, time_grid
 from mobman.parameters import PaperParameters
 from mobman.trajectories import HeadingFromConstraint
@@ -40,7 +40,7 @@ def test_formulations_agree_on_feasible_motions(robot, joint, platform):
     t = time_grid(T, 0.01)
     motion = sample_motion(_feasible_platforms(robot.reference_offset)[platform], _joint_trajectories()[joint], t)
     a = paper_torques(robot, motion)
-    b = wheel_torques(robot, motion)
+    b = wheel_solution(robot, motion)
     assert np.max(np.abs(a.residual)) < 1e-12
     assert np.max(b.constraint_residual) < 1e-12
     np.testing.assert_allclose(a.tau, b.tau, atol=AGREE_TOL, rtol=0)
@@ -124,7 +124,7 @@ def test_power_balance_with_wheel_inertia():
         return total
 
     motion = sample_motion(platform, traj, t)
-    sol = wheel_torques(heavy, motion)
+    sol = wheel_solution(heavy, motion)
     light = paper_torques(heavy, motion)  # wheels locked: their inertia is left out
     rates = np.hstack([light.wheel_rate, motion.q_dot[:, 3:]])
     power = np.sum(sol.tau * rates, axis=1)

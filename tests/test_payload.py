@@ -8,7 +8,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from mobman.dynamics import torques, wheel_torques
+from mobman.dynamics import torques, wheel_solution
 from mobman.errors import MobmanError, RobotError
 from mobman.payload import Payload, attach_payload
 from mobman.scenario import ScenarioError, load_scenario, read_toml, scenario_from_data
@@ -61,7 +61,7 @@ def test_both_formulations_carry_the_payload(robot):
     scenario = scenario_from_data(_paper_case({"mass": MASS, "com": [0.05, 0.02, 0.0]}), EXAMPLES, "paper + payload")
     motion = scenario.motion()
     a = torques(scenario.robot, motion).tau
-    b = wheel_torques(scenario.robot, motion).tau
+    b = wheel_solution(scenario.robot, motion).tau
     np.testing.assert_allclose(b, a, atol=TOL, rtol=0)
     assert robot.model.inertias[robot.model.getJointId("joint_2")].mass == pytest.approx(3.5, abs=TOL)  # unchanged
 

@@ -12,7 +12,7 @@ from scipy.interpolate import BarycentricInterpolator
 
 from mobman import SimulationOptions, load_scenario, simulate
 from mobman.cli import main
-from mobman.dynamics import torques, wheel_torques
+from mobman.dynamics import torques, wheel_solution
 from mobman.kinematics import wheel_accelerations, wheel_rates
 from mobman.retime import GeometricPath, RetimeError, path_coefficients, retime, solve_reachability, urdf_limits
 from mobman.retime.optimal import AT_LIMIT, retimed_motion
@@ -164,7 +164,7 @@ def test_efforts_are_affine_in_s_ddot_and_quadratic_in_s_dot(which, paper, tiago
         r, b = robot.wheels[0].radius, robot.track
         rate = wheel_rates(motion.q[:, 2], motion.q_dot[:, :3], r=r, b=b)
         acc = wheel_accelerations(motion.q[:, 2], motion.q_dot[:, :3], motion.q_ddot[:, :3], r=r, b=b)
-        tau = wheel_torques(robot, motion, (rate, acc, co.wheel_angle)).tau
+        tau = wheel_solution(robot, motion, (rate, acc, co.wheel_angle)).tau
     np.testing.assert_allclose(predicted[:, :-1], tau, atol=COEFF_TOL * np.max(np.abs(tau)))
 
 

@@ -14,7 +14,7 @@ from constraints import (
     inverse_dynamics,
 )
 from mobman import load_robot, paper_torques, poly7, sample_motion, torques
-from mobman.dynamics import wheel_torques
+from mobman.dynamics import wheel_solution
 from mobman.parameters import PaperParameters
 from mobman.robot import ROOT_JOINT
 from mobman.trajectories import Unicycle
@@ -60,13 +60,13 @@ def test_geometric_rows_agree_with_the_jacobian_rows(robots, name, rng):
 def test_wheel_torques_fall_back_to_the_jacobian_rows(robots, monkeypatch):
     robot = robots["heavy paper"]
     motion = _left_turn(robot)
-    fast = wheel_torques(robot, motion)
+    fast = wheel_solution(robot, motion)
 
     def refuse(*args, **kwargs):
         raise ModelError("wheel not on the root body")
 
     monkeypatch.setattr(PlanarRollingConstraint, "from_model", refuse)
-    general = wheel_torques(robot, motion)
+    general = wheel_solution(robot, motion)
     np.testing.assert_allclose(fast.tau, general.tau, atol=AGREE_RTOL * np.max(np.abs(general.tau)), rtol=0)
 
 

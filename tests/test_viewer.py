@@ -25,8 +25,10 @@ import zmq
 import mobman
 from mobman.description import paper_urdf
 from mobman.errors import MobmanError
+from mobman.results import ResultFile, layout
 from mobman.scene import Recorder
-from mobman.viewer import CAMERA_FOV, FRAME_RATE, Overlay, animation_html, view_result
+from mobman.view import view_result
+from mobman.viewer import CAMERA_FOV, FRAME_RATE, Overlay, animation_html
 
 POSITION_TOL = 1e-9  # [m] packed values are float64
 NDC_LIMIT = 1.0  # a point is in view when its normalised device coordinates lie within +-1
@@ -179,7 +181,8 @@ def test_recording_starts_no_process_and_opens_no_socket(monkeypatch, robot):
     page = animation_html(robot, t, q)
     wheels = np.zeros((len(t), 2))
     columns = {"t": t, "x_F": q[:, 0], "y_F": q[:, 1], "phi": q[:, 2], "theta_1": t, "theta_2": -t}
-    page_of_result = view_result(robot, {**columns, "theta_l": wheels[:, 0], "theta_r": wheels[:, 1]})
+    columns.update({"theta_l": wheels[:, 0], "theta_r": wheels[:, 1]})
+    page_of_result = view_result(ResultFile(Path("straight.csv"), robot, layout(robot), columns))
     monkeypatch.undo()
     assert {p.pid for p in me.children(recursive=True)} == children
     assert {c.laddr for c in me.net_connections(kind="inet") if c.status == psutil.CONN_LISTEN} == listening

@@ -1,0 +1,183 @@
+"""Every robot first-class: sidecars, view and replay of any result, units, position limits, F anywhere,
+consistent motions, kept verdicts, ground contact and retiming on the command line."""
+
+from __future__ import annotations
+
+import json
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from mobman.cli import main
+from mobman.results import read_csv, read_result
+
+ROOT = Path(__file__).resolve().parent.parent
+EXAMPLES = ROOT / "examples"
+QUIET = "\n[outputs]\nfigures = false\nanimation = false\n"
+SLIP_TOL = 1e-12  # [m/s]
+
+
+def _scenario(tmp_path: Path, text: str, name: str = "s.toml") -> Path:
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+def _example(tmp_path: Path, name: str, extra: str = QUIET) -> Path:
+    return _scenario(tmp_path, (EXAMPLES / name).read_text() + extra, name)
+
+
+@pytest.fixture(scope="module")
+def tiago_arc(tmp_path_factory) -> Path:
+    tmp = tmp_path_factory.mktemp("arc")
+    assert main(["torques", str(_example(tmp, "tiago_arc.toml")), "--out", str(tmp / "out")]) == 0
+    return tmp / "out"
+
+
+def test_sidecar_names_the_robot_units_and_joints(tiago_arc):
+    doc = json.loads((tiago_arc / "result.json").read_text())
+    assert doc["format"] == "mobman-result" and doc["robot"]["kind"] == "example-robot-data"
+    assert doc["robot"]["loaded_as"] == "tiago_no_hand" and len(doc["robot"]["urdf_sha256"]) == 64
+    cols = doc["columns"]
+    assert cols["torso_lift_joint"] == {"unit": "m", "joint": "torso_lift_joint"}  # prismatic
+    assert cols["torso_lift_joint_dot"]["unit"] == "m/s" and cols["tau_torso_lift_joint"]["unit"] == "N"
+    assert cols["arm_1_joint"]["unit"] == "rad" and cols["tau_arm_1_joint"]["unit"] == "N m"
+    assert cols["tau_l"] == {"unit": "N m", "joint": "wheel_left_joint"} and cols["lambda"]["unit"] == "N"
+    assert cols["tip_margin"]["unit"] == "m" and cols["friction_usage_l"]["unit"] == "-"
+    header = (tiago_arc / "result.csv").read_text().splitlines()[0].split(",")
+    assert list(cols) == header  # every column described, in file order
+
+
+def test_summary_and_index_keep_the_verdicts_and_units(tiago_arc):
+    summary = (tiago_arc / "summary.txt").read_text()
+    assert "no slip: largest residual" in summary and "tip-over margin" in summary
+    assert "peak |effort|" in summary and " N m " in summary and " m/s " in summary
+    assert (tiago_arc / "index.html").read_text().count("<tr") >= 13  # header + 12 actuators
+
+
+def test_view_and_tracked_replay_of_a_tiago_result(tiago_arc, tmp_path):
+    assert main(["view", str(tiago_arc / "result.csv"), "--out", str(tmp_path / "v.html")]) == 0
+    assert (tmp_path / "v.html").stat().st_size > 1_000_000  # TIAGo's meshes inlined
+    short = tmp_path / "short"
+    assert main(["simulate", str(tiago_arc / "result.csv"), "--out", str(short), "--track", "400", "40"]) == 0
+    sim = read_csv(short / "simulated.csv", ("dev_arm_1_joint",))
+    assert max(np.max(np.abs(v)) for k, v in sim.items() if k.startswith("dev_")) < 1e-3
+
+
+def test_a_urdf_given_by_path_is_viewed_and_a_changed_or_moved_one_refused(tmp_path, capsys):
+    urdf = tmp_path / "robot.urdf"
+    shutil.copy(ROOT / "urdf" / "paper_robot.urdf", urdf)
+    text = f'robot = "{urdf}"\n[time]\nduration = 1.0\ndt = 0.05\n[joints.joint_1]\ntype = "poly5"\ngoal = [0.3]\n'
+    assert main(["torques", str(_scenario(tmp_path, text + QUIET)), "--out", str(tmp_path / "o")]) == 0
+    result = tmp_path / "o" / "result.csv"
+    assert "tau_joint_1" in result.read_text().splitlines()[0]  # URDF names, not the paper's contract
+    assert read_result(result).robot.source == str(urdf)
+    assert main(["view", str(result), "--out", str(tmp_path / "v.html")]) == 0
+    assert main(["simulate", str(result), "--out", str(tmp_path / "sim")]) == 0
+    expected = json.loads((tmp_path / "o" / "result.json").read_text())["robot"]["urdf_sha256"]
+    urdf.write_text(urdf.read_text().replace('<mass value="50"', '<mass value="51"', 1))
+    capsys.readouterr()
+    assert main(["view", str(result), "--out", str(tmp_path / "w.html")]) == 2
+    err = capsys.readouterr().err
+    assert "has changed" in err and expected in err and err.count("\n") == 1
+    urdf.unlink()
+    assert main(["simulate", str(result), "--out", str(tmp_path / "sim2")]) == 2
+    assert "is not there any more; give it with --robot" in capsys.readouterr().err
+    assert not (tmp_path / "w.html").exists() and not (tmp_path / "sim2").exists()
+
+
+def test_position_limits_are_checked_and_strict_refuses(tmp_path, capsys):
+    text = 'robot = "tiago_no_hand"\n[time]\nduration = 0.5\ndt = 0.05\n'
+    text += '[joints.torso_lift_joint]\ntype = "hold"\nvalue = 1.0\n' + QUIET
+    path = _scenario(tmp_path, text)
+    assert main(["torques", str(path), "--out", str(tmp_path / "o")]) == 0
+    line = next(x for x in (tmp_path / "o" / "summary.txt").read_text().splitlines() if "torso_lift" in x)
+    assert "!! EXCEEDS" in line and "1..1 m" in line
+    assert main(["torques", str(path), "--out", str(tmp_path / "s"), "--strict"]) == 2
+    assert "torso_lift_joint exceeds its URDF limit: position 1 > 0.35 m" in capsys.readouterr().err
+
+
+SOFT = (
+    'robot = "paper"\n[time]\nduration = {duration}\ndt = 0.01\n[platform]\ntype = "path"\nx = [0.0, 0.1]\n'
+    'y = [0.0, 0.1]\n[joints.joint_1]\ntype = "soft_motion"\ngoal = {goal}\njmax = 1.0\namax = 1.0\nvmax = {vmax}\n'
+    "vf = {vf}\n"
+)
+
+
+def test_a_profile_that_ends_moving_keeps_moving(tmp_path):
+    from mobman.scenario import load_scenario
+
+    scenario = load_scenario(_scenario(tmp_path, SOFT.format(duration=4.0, goal=0.5, vmax=1.0, vf=0.3)))
+    m = scenario.motion()
+    duration = scenario.joints[0].duration
+    after = m.t > duration + 1e-9
+    assert after.sum() > 10
+    np.testing.assert_allclose(m.q_dot[after, 3], 0.3, atol=1e-12)  # af = 0: it continues at vf
+    np.testing.assert_allclose(m.q[after, 3], 0.5 + 0.3 * (m.t[after] - duration), atol=1e-12)
+
+
+def test_a_profile_longer_than_the_scenario_is_a_warning_and_strict_refuses(tmp_path, capsys):
+    path = _scenario(tmp_path, SOFT.format(duration=4.0, goal=3.0, vmax=0.5, vf=0.0) + QUIET)
+    assert main(["torques", str(path), "--out", str(tmp_path / "o")]) == 0
+    err = capsys.readouterr().err
+    assert "joints.joint_1: its motion lasts until t=" in err and "it is cut off" in err
+    assert "it is cut off" in (tmp_path / "o" / "summary.txt").read_text()
+    assert main(["torques", str(path), "--out", str(tmp_path / "s"), "--strict"]) == 2
+    assert "it is cut off (--strict)" in capsys.readouterr().err and not (tmp_path / "s").exists()
+
+
+class _Frozen:
+    """A joint that holds its position while claiming a velocity: a motion that cannot exist."""
+
+    def at(self, t):
+        n = len(np.atleast_1d(t))
+        return np.zeros((n, 1)), np.full((n, 1), 0.3), np.zeros((n, 1)), np.zeros((n, 1))
+
+
+def test_an_inconsistent_motion_is_refused_naming_the_joint_and_time(robot):
+    from mobman import JointMotions, TrajectoryError, published_platform, sample_motion, time_grid
+    from mobman.motion import Hold
+
+    names = ("x_F", "y_F", "phi", "theta_1", "theta_2")
+    with pytest.raises(TrajectoryError, match=r"the motion of theta_2 is inconsistent at t=0 s: its velocities"):
+        sample_motion(published_platform(), JointMotions([Hold(0.1), _Frozen()]), time_grid(1.0, 0.01), names)
+
+
+def test_tiago_follows_waypoints_with_f_ahead_of_the_axle(tmp_path):
+    text = (
+        'robot = "tiago_no_hand"\nreference_offset = 0.2\n[time]\nduration = 4.0\ndt = 0.02\n[platform]\n'
+        'type = "waypoints"\npoints = [[0.0, 0.0, 0.0], [2.0, 0.5, 0.2], [4.0, 1.0, 0.6]]\n' + QUIET
+    )
+    from mobman.dynamics import torques
+    from mobman.scenario import load_scenario
+
+    scenario = load_scenario(_scenario(tmp_path, text))
+    assert scenario.robot.reference_offset == pytest.approx(0.2, abs=1e-15)
+    result = torques(scenario.robot, scenario.motion())
+    assert result.max_residual[0] < SLIP_TOL
+    np.testing.assert_allclose(result.motion.q[-1, :2], [1.0, 0.6], atol=1e-12)  # F reached the last waypoint
+    assert main(["torques", str(_scenario(tmp_path, text)), "--out", str(tmp_path / "o"), "--strict"]) == 0
+
+
+def test_braking_hard_tips_and_slowly_does_not(tmp_path, capsys):
+    hard, slow = _example(tmp_path, "tiago_brake_hard.toml"), _example(tmp_path, "tiago_brake_slow.toml")
+    assert main(["torques", str(hard), "--out", str(tmp_path / "h")]) == 0
+    assert "!! TIPS" in (tmp_path / "h" / "summary.txt").read_text()
+    assert np.min(read_csv(tmp_path / "h" / "result.csv", ("tip_margin",))["tip_margin"]) < 0
+    assert main(["torques", str(slow), "--out", str(tmp_path / "s")]) == 0
+    assert "!! TIPS" not in (tmp_path / "s" / "summary.txt").read_text()
+    capsys.readouterr()
+    assert main(["torques", str(hard), "--out", str(tmp_path / "strict"), "--strict"]) == 2
+    assert capsys.readouterr().err.count("\n") == 1
+
+
+def test_a_retimed_motion_is_replayed_by_simulate_with_tracking(tmp_path):
+    scenario = _example(tmp_path, "paper.toml")
+    assert main(["retime", str(scenario), "--out", str(tmp_path / "r"), "--grid", "200"]) == 0
+    assert (tmp_path / "r" / "result.json").exists()
+    assert main(["simulate", str(tmp_path / "r" / "result.csv"), "--out", str(tmp_path / "sim"), "--track",
+                 "400", "40"]) == 0  # fmt: skip
+    sim = read_csv(tmp_path / "sim" / "simulated.csv", ("dev_theta_1",))
+    assert max(np.max(np.abs(v)) for k, v in sim.items() if k.startswith("dev_")) < 1e-3
