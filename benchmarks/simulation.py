@@ -24,9 +24,8 @@ from pathlib import Path
 
 import numpy as np
 
-from mobman.dynamics import wheel_solution
 from mobman import load_robot, paper_torques, sample_motion, soft_motion, time_grid
-from mobman.dynamics import torques
+from mobman.dynamics import torques, wheel_solution
 from mobman.replay import replay
 from mobman.results import ResultFile, layout, result_columns
 from mobman.scenario import load_scenario
