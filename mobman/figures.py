@@ -8,8 +8,10 @@ that the caller writes every output whole or not at all. In a notebook,
 
 from __future__ import annotations
 
+import contextlib
 import io
-from collections.abc import Mapping, Sequence
+import threading
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 
 import numpy as np
 from matplotlib.figure import Figure
@@ -122,6 +124,77 @@ def residual_figure(results: Mapping[str, TorqueResult]) -> Figure:
         ax.set_ylabel("A(q) q_dot [m/s]")
         ax.grid(True, alpha=0.3)
     return fig
+
+
+FIGURE_WORKERS = 1
+"""Processes that draw a report's figures by default. Measured on the 2-core machine under load
+(benchmarks/end_to_end.py): two workers did not pay (3.2-5.4 s against 2.4-3.0 s for the paper's
+16 files), so figures are drawn in-process unless asked."""
+_PENDING: dict[str, Figure] = {}  # figures a forked renderer draws (inherited, never pickled)
+
+
+def _render(name: str) -> tuple[str, dict[str, bytes]]:
+    return name, figure_files(_PENDING[name])
+
+
+def _die_with_parent() -> None:  # pragma: no cover - runs in the worker
+    import ctypes
+    import signal as sig
+
+    with contextlib.suppress(OSError, AttributeError):
+        ctypes.CDLL(None, use_errno=True).prctl(1, int(sig.SIGKILL))  # PR_SET_PDEATHSIG
+    sig.signal(sig.SIGINT, sig.SIG_IGN)  # the parent handles Ctrl-C and ends the workers
+
+
+@contextlib.contextmanager
+def rendering(figs: Mapping[str, Figure], workers: int | None = None) -> Iterator[Callable[[], dict[str, bytes]]]:
+    """Draw ``{name}.png`` and ``{name}.svg`` of every figure in forked processes while the caller works on.
+
+    ``with rendering(figs) as files: ...; out.update(files())``: drawing is most of the time a
+    report takes, so up to ``workers`` processes (default: the cores) draw the figures, each
+    once per format (its layout solved once), while this process goes on (recording the
+    animation, say); ``files()`` waits for them. The workers are forked (they inherit the
+    figures, nothing is pickled but the bytes back), ignore Ctrl-C, die with this process
+    and are ended when the block is left, whatever happens. With one core or no fork, the
+    figures are drawn here when ``files()`` is called.
+    """
+    import multiprocessing
+
+    n = min(len(figs), workers if workers is not None else FIGURE_WORKERS)
+    if n <= 1 or "fork" not in multiprocessing.get_all_start_methods() or threading.active_count() > 1:
+        # forking a process that runs other threads (a Dask client, say) could copy a held lock
+        yield lambda: _collect(_render_here(name, fig) for name, fig in figs.items())
+        return
+    _PENDING.clear()
+    _PENDING.update(figs)
+    pool = multiprocessing.get_context("fork").Pool(n, initializer=_die_with_parent)
+    try:
+        pending = pool.map_async(_render, list(figs), chunksize=1)
+        _PENDING.clear()  # the workers have their copies
+        yield lambda: _collect(pending.get())
+        pool.close()
+    finally:
+        pool.terminate()
+        pool.join()
+        _PENDING.clear()
+
+
+def render_files(figs: Mapping[str, Figure], workers: int | None = None) -> dict[str, bytes]:
+    """``{name}.png`` and ``{name}.svg`` of every figure (see :func:`rendering`)."""
+    with rendering(figs, workers) as files:
+        return files()
+
+
+def _collect(rendered: Iterable[tuple[str, dict[str, bytes]]]) -> dict[str, bytes]:
+    out: dict[str, bytes] = {}
+    for name, files in rendered:
+        for fmt, content in files.items():
+            out[f"{name}.{fmt}"] = content
+    return out
+
+
+def _render_here(name: str, fig: Figure) -> tuple[str, dict[str, bytes]]:
+    return name, figure_files(fig)
 
 
 def figure_files(fig: Figure) -> dict[str, bytes]:

@@ -11,6 +11,7 @@ from __future__ import annotations
 import html
 
 import numpy as np
+from matplotlib.figure import Figure
 
 from mobman.contact import contact_columns, contact_summary
 from mobman.contact_figures import contact_figure
@@ -18,9 +19,9 @@ from mobman.dynamics import TorqueResult
 from mobman.errors import BudgetError
 from mobman.figures import (
     actuator_torques_figure,
-    figure_files,
     joint_trajectory_figure,
     platform_path_figure,
+    rendering,
     residual_figure,
     torque_comparison_figure,
     utilisation_figure,
@@ -77,7 +78,7 @@ def result_animation(robot: Robot, result: TorqueResult, max_frames: int | None 
     return animation_html(robot, m.t, q, overlays=contact_overlays(contact))
 
 
-def _figures(study: PaperStudy, by_platform: dict[str, PaperStudy], robot: Robot) -> dict[str, bytes]:
+def _figures(study: PaperStudy, by_platform: dict[str, PaperStudy], robot: Robot) -> dict[str, Figure]:
     res = study.results
     figs = {
         "fig2_soft_motion": joint_trajectory_figure(res["soft_motion"], "Soft motion trajectory for both joints"),
@@ -91,11 +92,7 @@ def _figures(study: PaperStudy, by_platform: dict[str, PaperStudy], robot: Robot
         ),
         "constraint_residual": residual_figure({name: s.results[ANIMATED] for name, s in by_platform.items()}),
     }
-    out = {}
-    for name, fig in figs.items():
-        for fmt, content in figure_files(fig).items():
-            out[f"{name}.{fmt}"] = content
-    return out
+    return figs
 
 
 def index_html(study: PaperStudy, by_platform: dict[str, PaperStudy]) -> str:
@@ -198,8 +195,9 @@ def paper_files(study: PaperStudy, by_platform: dict[str, PaperStudy], robot: Ro
         lines += [f"  {name}: warning: {note}" for note in notes]
         files.update(result_files(name, robot, columns, units))
     files["summary.txt"] = "\n".join(lines) + "\n"
-    files.update(_figures(study, by_platform, robot))
-    files["animation.html"] = result_animation(robot, study.results[ANIMATED], contact=contacts.get(ANIMATED))
+    with rendering(_figures(study, by_platform, robot)) as figure_bytes:  # drawn beside the animation
+        files["animation.html"] = result_animation(robot, study.results[ANIMATED], contact=contacts.get(ANIMATED))
+        files.update(figure_bytes())
     files["index.html"] = index_html(study, by_platform)
     return files
 
@@ -214,8 +212,13 @@ SCENARIO_FIGURES = (
 )
 
 
-def scenario_files(scenario, result: TorqueResult, summary: Summary) -> dict[str, str | bytes]:  # type: ignore[no-untyped-def]
-    """What ``mobman torques`` writes: result.csv + .json, summary.txt, figures, animation.html, index.html."""
+def scenario_files(
+    scenario, result: TorqueResult, summary: Summary, extra_figures: dict[str, Figure] | None = None
+) -> dict[str, str | bytes]:  # type: ignore[no-untyped-def]
+    """What ``mobman torques`` writes: result.csv + .json, summary.txt, figures, animation.html, index.html.
+
+    ``extra_figures``: more figures by name (drawn and written like the others when figures are on).
+    """
     robot = scenario.robot
     columns, units = result_columns(result, layout(robot)), {}
     if summary.contact is not None:
@@ -223,8 +226,7 @@ def scenario_files(scenario, result: TorqueResult, summary: Summary) -> dict[str
         columns.update(more)
     files: dict[str, str | bytes] = {**result_files("result", robot, columns, units)}
     files["summary.txt"] = summary.text
-    if scenario.animation:
-        files["animation.html"] = result_animation(robot, result, contact=summary.contact)
+    figs: dict[str, Figure] = {}
     if scenario.figures:
         cols = layout(robot)
         kinds = ("wheel", "wheel", *cols.kinds)
@@ -244,9 +246,11 @@ def scenario_files(scenario, result: TorqueResult, summary: Summary) -> dict[str
         }
         if summary.contact is not None:
             figs["ground_contact"] = contact_figure(summary.contact, f"{robot.name}: ground contact")
-        for name, fig in figs.items():
-            for fmt, content in figure_files(fig).items():
-                files[f"{name}.{fmt}"] = content
+        figs.update(extra_figures or {})
+    with rendering(figs) as figure_bytes:  # drawn beside the animation
+        if scenario.animation:
+            files["animation.html"] = result_animation(robot, result, contact=summary.contact)
+        files.update(figure_bytes())
     files["index.html"] = scenario_index_html(scenario, summary, files)
     return files
 

@@ -15,7 +15,6 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from mobman.dynamics import TorqueResult
-from mobman.figures import figure_files
 from mobman.limits import check_limits, limits_table
 from mobman.report import scenario_files
 from mobman.retime.optimal import Retiming, retime
@@ -168,9 +167,5 @@ def retime_files(run: RetimeRun) -> dict[str, str | bytes]:
     sc = run.scenario
     verdicts = motion_summary(sc.robot, run.written, sc.slip_tolerance, sc.warnings, "the retimed motion:", sc.mu)
     summary = dataclasses.replace(verdicts, text=summary_text(run) + "\n" + verdicts.text)
-    files = scenario_files(sc, run.written, summary)
-    if sc.figures:
-        for name, fig in (("phase_plane", phase_plane_figure(run)), ("torque_limits", torque_limits_figure(run))):
-            for fmt, content in figure_files(fig).items():
-                files[f"{name}.{fmt}"] = content
-    return files
+    extra = {"phase_plane": phase_plane_figure(run), "torque_limits": torque_limits_figure(run)} if sc.figures else {}
+    return scenario_files(sc, run.written, summary, extra)
