@@ -56,14 +56,22 @@ def _finite_float(text: str) -> float:
     return _number(text)
 
 
-def _positive_int(text: str) -> int:
+def _whole(text: str, minimum: int, what: str) -> int:
     try:
         value = int(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"not a whole number: {text[:40]!r}") from None
-    if value <= 0:
-        raise argparse.ArgumentTypeError(f"must be positive, got {value}")
+    if value < minimum:
+        raise argparse.ArgumentTypeError(f"{what}, got {value}")
     return value
+
+
+def _positive_int(text: str) -> int:
+    return _whole(text, 1, "must be at least 1")
+
+
+def _grid_points(text: str) -> int:
+    return _whole(text, 3, "the grid needs at least 3 points")
 
 
 def _captured(caught: list[warnings.WarningMessage]) -> list[str]:
@@ -134,16 +142,6 @@ def _robot_option(name: str | None) -> Any:
     from mobman.robot import load_robot
 
     return load_robot(name)
-
-
-def _grid_points(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not a whole number: {text!r}") from None
-    if value < 3:
-        raise argparse.ArgumentTypeError(f"the grid needs at least 3 points, got {text}")
-    return value
 
 
 def _cmd_retime(args: argparse.Namespace) -> int:

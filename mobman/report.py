@@ -43,6 +43,14 @@ FIGURES = (
     ("constraint_residual", "No-slip residual A(q) q_dot of Eq. (11), published and feasible platform motion"),
 )
 ANIMATED = "soft_motion"  # the trajectory shown in animation.html
+PAGE_STYLE = """body { font-family: sans-serif; margin: 2em auto; max-width: 1200px; color: #222; }
+table { border-collapse: collapse; margin: 1em 0; font-size: 0.95em; }
+th, td { border: 1px solid #bbb; padding: 0.25em 0.5em; text-align: right; }
+th { background: #eee; }
+.warning { background: #fff3cd; border: 1px solid #e0b000; padding: 0.6em; }
+iframe { width: 100%; height: 560px; border: 1px solid #bbb; }
+figure { margin: 1.5em 0; } img { max-width: 100%; }"""
+"""The style both pages share (index.html of mobman paper and of mobman torques)."""
 
 
 MAX_FRAMES = 20_000
@@ -128,14 +136,8 @@ def index_html(study: PaperStudy, by_platform: dict[str, PaperStudy]) -> str:
 <meta charset="utf-8">
 <title>mobman: the paper's study ({e(study.platform)} platform motion)</title>
 <style>
-body {{ font-family: sans-serif; margin: 2em auto; max-width: 1100px; color: #222; }}
-table {{ border-collapse: collapse; margin: 1em 0; }}
-th, td {{ border: 1px solid #bbb; padding: 0.25em 0.6em; text-align: right; }}
-th {{ background: #eee; }}
+{PAGE_STYLE}
 td:first-child, td:nth-child(3) {{ text-align: left; }}
-.warning {{ background: #fff3cd; border: 1px solid #e0b000; padding: 0.6em; }}
-iframe {{ width: 100%; height: 560px; border: 1px solid #bbb; }}
-figure {{ margin: 1.5em 0; }} img {{ max-width: 100%; }}
 </style>
 </head>
 <body>
@@ -297,15 +299,9 @@ def scenario_index_html(scenario, summary: Summary, files: dict[str, str | bytes
 <meta charset="utf-8">
 <title>mobman torques: {e(robot.name)}, {e(scenario.source)}</title>
 <style>
-body {{ font-family: sans-serif; margin: 2em auto; max-width: 1200px; color: #222; }}
-table {{ border-collapse: collapse; margin: 1em 0; font-size: 0.9em; }}
-th, td {{ border: 1px solid #bbb; padding: 0.25em 0.5em; text-align: right; }}
-th {{ background: #eee; }}
+{PAGE_STYLE}
 td:first-child, td:nth-child(2) {{ text-align: left; }}
 tr.exceeds td {{ background: #fdd; }}
-.warning {{ background: #fff3cd; border: 1px solid #e0b000; padding: 0.6em; }}
-iframe {{ width: 100%; height: 560px; border: 1px solid #bbb; }}
-figure {{ margin: 1.5em 0; }} img {{ max-width: 100%; }}
 </style>
 </head>
 <body>
