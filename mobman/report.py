@@ -187,7 +187,7 @@ def paper_files(study: PaperStudy, by_platform: dict[str, PaperStudy], robot: Ro
     ]
     contacts = {}
     for name, res in study.results.items():
-        columns, units = result_columns(res, layout(robot)), {}
+        columns, units = result_columns(res, layout(robot)), dict[str, str]()
         contact, notes = ground_contact(robot, res, DEFAULT_MU)
         if contact is not None:
             more, units = contact_columns(contact)
@@ -222,7 +222,7 @@ def scenario_files(
     ``extra_figures``: more figures by name (drawn and written like the others when figures are on).
     """
     robot = scenario.robot
-    columns, units = result_columns(result, layout(robot)), {}
+    columns, units = result_columns(result, layout(robot)), dict[str, str]()
     if summary.contact is not None:
         more, units = contact_columns(summary.contact)
         columns.update(more)
