@@ -427,11 +427,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"mobman: error: {str(exc).splitlines()[0] if str(exc) else type(exc).__name__}", file=sys.stderr)
         return 2
     except KeyboardInterrupt as exc:
-        signum = exc.signum if isinstance(exc, Terminated) else int(signal.SIGINT)
+        number = exc.signum if isinstance(exc, Terminated) else int(signal.SIGINT)
         done = output.written[before:]
         what = "nothing written" if not done else f"wrote only {', '.join(str(p) for p in done)}"
-        print(f"mobman: interrupted ({signal.Signals(signum).name}); {what}", file=sys.stderr)
-        return 128 + int(signum)
+        print(f"mobman: interrupted ({signal.Signals(number).name}); {what}", file=sys.stderr)
+        return 128 + number
     finally:
         for signum, handler in handlers.items():
             signal.signal(signum, handler)
