@@ -269,8 +269,13 @@ def scenario_index_html(scenario, summary: Summary, files: dict[str, str | bytes
             f"<tr{flag}><td>{e(c.name)}</td><td>{e(c.kind)}</td><td>{c.peak_torque:.4g} {e(eff_u)}</td>"
             f"<td>{c.torque_time:.2f}</td><td>{c.effort_limit:.4g}</td><td>{c.torque_margin:.4g}</td>"
             f"<td>{c.peak_speed:.4g} {e(vel_u)}</td><td>{c.speed_time:.2f}</td><td>{c.velocity_limit:.4g}</td>"
-            f"<td>{c.speed_margin:.4g}</td><td>{c.position_min:.4g}..{c.position_max:.4g} {e(pos_u)}</td>"
-            f"<td>{c.position_margin:.4g}</td></tr>"
+            f"<td>{c.speed_margin:.4g}</td>"
+            + (
+                "<td>turns freely</td><td>-</td></tr>"
+                if c.kind == "wheel"
+                else f"<td>{c.position_min:.4g}..{c.position_max:.4g} {e(pos_u)}</td>"
+                f"<td>{c.position_margin:.4g}</td></tr>"
+            )
         )
     verdict = slip_verdict(summary.residual, summary.residual_time, summary.slip_tolerance)
     warning_items = "".join(f"<li>{e(w)}</li>" for w in summary.warnings)
@@ -293,6 +298,12 @@ def scenario_index_html(scenario, summary: Summary, files: dict[str, str | bytes
         else ""
     )
     slip_class = ' class="warning"' if summary.slips else ""
+    contact = ""
+    if summary.contact is not None:
+        lines = contact_summary(summary.contact)
+        flagged = summary.contact.tips or summary.contact.slides
+        css = ' class="warning"' if flagged else ""
+        contact = f"<p{css}>" + "<br>".join(e(x) for x in lines) + "</p>"
     return f"""<!DOCTYPE html>
 <html lang="en">
 <head>
@@ -310,6 +321,7 @@ tr.exceeds td {{ background: #fdd; }}
 Result: <a href="result.csv">result.csv</a> (units and joints in <a href="result.json">result.json</a>),
 <a href="summary.txt">summary.txt</a>.</p>
 <p{slip_class}>{e(verdict)}</p>
+{contact}
 {limits_verdict}
 {warnings}
 <h2>Actuators against their URDF limits</h2>
