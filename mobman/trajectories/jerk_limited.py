@@ -43,6 +43,7 @@ PATTERN_COLUMN = PATTERN[:, None]
 FAMILIES = (("VEL", 1), ("ACC0_ACC1", 2), ("NONE", 4), ("ONE_SEGMENT", 1), ("ACC0", 4), ("ACC1", 4))
 """Candidate families per direction and how many candidates each gives, in the order they are listed."""
 IMAG_RTOL = 1e-6  # a quartic root pair this close to the real axis (relative to 1 + |root|) is a real double root
+PAIR_TOL = 4 * IMAG_RTOL**2  # the same on the discriminant of the pair
 CHUNK = 4096  # problems planned at once by the batch planner
 POLISH_STEPS = 2  # Newton steps on each quartic root (Ferrari's error is squared by each)
 WINDOW_RTOL = 1e-6  # quartic roots this far (relative) outside their family's window [0, 2 A / J] are dropped
@@ -139,12 +140,13 @@ def real_quartic_roots(
         m = m - np.where(np.isfinite(step), step, 0.0)
         s = np.sqrt(2 * m)  # NaN where m < 0 (rounding of m = 0)
         candidates = []
-        for s1 in (1.0, -1.0):
-            dd = -(2 * p + 2 * m + s1 * 2 * q / s)
-            re = s1 * s / 2 - b4
+        base, lin, half = 2 * p + 2 * m, 2 * q / s, s / 2
+        for s1 in (1.0, -1.0):  # y = (s1 s +- sqrt(-(2 p + 2 m + s1 2 q / s))) / 2
+            dd = -(base + lin) if s1 > 0 else -(base - lin)
+            re = (half if s1 > 0 else -half) - b4
             # A pair with a tiny imaginary part is a double real root: dd in [-tol, 0) counts as 0.
             width = 1 + np.abs(re)
-            dd = np.maximum(dd, 0.0) + np.minimum(dd + 4 * IMAG_RTOL**2 * (width * width), 0.0)
+            dd = np.maximum(dd, 0.0) + np.minimum(dd + PAIR_TOL * (width * width), 0.0)
             h = np.sqrt(dd) / 2
             candidates += [re + h, re - h]
     flat = np.flatnonzero(~(m > 0))
@@ -179,7 +181,8 @@ def _quadratic_roots(a: Arr, b: Arr, c: Arr) -> Arr:
     """Real roots of a x^2 + b x + c (a > 0): (2, ...), NaN where complex."""
     disc = b * b - 4 * a * c
     disc = np.where((disc < 0) & (disc > -1e-12 * (b * b + np.abs(4 * a * c))), 0.0, disc)
-    sq = np.sqrt(np.where(disc >= 0, disc, np.nan))
+    with np.errstate(invalid="ignore"):
+        sq = np.sqrt(disc)  # NaN where complex
     return np.stack([(-b + sq) / (2 * a), (-b - sq) / (2 * a)])
 
 
@@ -308,7 +311,7 @@ def _passes(t: Arr, j: Arr, pd: Arr, v0: Arr, a0: Arr, vf: Arr, af: Arr, vmax: A
             jk = PATTERN[k] * j
             hz = -a / jk
             vz = v + a * hz + jk * hz * hz / 2
-            peak = np.maximum(peak, np.where((hz > 0) & (hz < h), np.abs(vz), 0.0))
+            peak = np.maximum(peak, np.abs(vz) * ((hz > 0) & (hz < h)))  # vz is finite: no NaN * 0
             p = p + v * h + a * h * h / 2 + jk * h * h * h / 6
             v = v + a * h + jk * h * h / 2
             a = a + jk * h

@@ -20,6 +20,7 @@ from mobman.trajectories.jerk_limited import (
     FAMILIES,
     IMAG_RTOL,
     LIMIT_RTOL,
+    PAIR_TOL,
     POLISH_STEPS,
     TARGET_RTOL,
     WINDOW_RTOL,
@@ -88,11 +89,10 @@ def quartic_roots(c0: float, c1: float, c2: float, c3: float, c4: float, lo: flo
     found = []
     if m > 0:
         s = math.sqrt(2 * m)
-        for s1 in (1.0, -1.0):
-            dd = -(2 * p + 2 * m + s1 * 2 * q / s)
-            re = s1 * s / 2 - b4
+        base, lin, half = 2 * p + 2 * m, 2 * q / s, s / 2
+        for dd, re in ((-(base + lin), half - b4), (-(base - lin), -half - b4)):
             width = 1 + abs(re)
-            dd = max(dd, 0.0) + min(dd + 4 * IMAG_RTOL**2 * (width * width), 0.0)
+            dd = max(dd, 0.0) + min(dd + PAIR_TOL * (width * width), 0.0)
             h = math.sqrt(dd) / 2 if dd >= 0 else NAN
             found += [re + h, re - h]
     else:
