@@ -319,6 +319,17 @@ def _passes(t: Arr, j: Arr, pd: Arr, v0: Arr, a0: Arr, vf: Arr, af: Arr, vmax: A
     return _reaches(p, v, a, pd, v0, a0, vf, af, j, total) & (peak <= vmax * (1 + LIMIT_RTOL))
 
 
+def _one_segment_passes(t: Arr, j: Arr, pd: Arr, v0: Arr, a0: Arr, vf: Arr, af: Arr, vmax: Arr) -> NDArray[np.bool_]:
+    """:func:`_passes` for the ONE_SEGMENT candidates (t, 0, ..., 0): the same numbers, one segment long."""
+    p = v0 * t + a0 * t * t / 2 + j * t * t * t / 6
+    v = v0 + a0 * t + j * t * t / 2
+    a = a0 + j * t
+    hz = -a0 / j
+    vz = v0 + a0 * hz + j * hz * hz / 2
+    peak = np.maximum(np.maximum(np.abs(v0), np.abs(vz) * ((hz > 0) & (hz < t))), np.abs(v))
+    return _reaches(p, v, a, pd, v0, a0, vf, af, j, t) & (peak <= vmax * (1 + LIMIT_RTOL))
+
+
 def time_optimal(
     p0: Arr, v0: Arr, a0: Arr, pf: Arr, vf: Arr, af: Arr, jmax: Arr, amax: Arr, vmax: Arr
 ) -> tuple[Arr, Arr, Arr]:
@@ -342,9 +353,12 @@ def time_optimal(
     limits = [np.concatenate([x, x]) for x in (jmax, amax, vmax)]
     slots, problems, totals, segments = [], [], [], []
     first = 0
-    for (slot, i, columns), (_, count) in zip(_families(*mirrored, *limits), FAMILIES):
+    for (slot, i, columns), (name, count) in zip(_families(*mirrored, *limits), FAMILIES):
         if i is None:  # one candidate per problem
             ok, clamped, total = _screen(columns, mirrored[2], limits[0], limits[1])
+            if name == "ONE_SEGMENT":  # the shortest candidate, and rarely valid: checked in full at once
+                pd_m, v0_m, a0_m, vf_m, af_m = mirrored
+                ok &= _one_segment_passes(clamped[0], limits[0], pd_m, v0_m, a0_m, vf_m, af_m, limits[2])
             keep = np.flatnonzero(ok)
             i = keep
         else:

@@ -172,7 +172,10 @@ def _cheap(pd: float, v0: float, a0: float, vf: float, af: float, j: float, amax
             w2 = poly.acc0_acc1_second_plateau(w1, v0, a0, vf, af, j, amax)
             plateaus = ((amax - a0) / j, w1, 2 * amax / j, None, None, w2, (af + amax) / j)
             out.append((_FIRST["ACC0_ACC1"] + n, plateaus))
-    out.append((_FIRST["ONE_SEGMENT"], ((af - a0) / j, None, None, None, None, None, None)))
+    single = ((af - a0) / j, None, None, None, None, None, None)
+    screened = _screen(single, a0, j, amax)  # the shortest candidate and rarely valid: checked in full here
+    if screened is not None and _passes(screened[1], j, pd, v0, a0, vf, af, vmax, screened[0]):
+        out.append((_FIRST["ONE_SEGMENT"], single))
     return out
 
 
