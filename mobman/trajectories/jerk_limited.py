@@ -223,6 +223,11 @@ def _families(pd: Arr, v0: Arr, a0: Arr, vf: Arr, af: Arr, j: Arr, amax: Arr, vm
     with np.errstate(invalid="ignore", divide="ignore"):
         # ACC0_ACC1: both plateaus, the middle segment from +A to -A.
         w1 = _quadratic_roots(*poly.acc0_acc1_quadratic(pd, v0, a0, vf, af, j, amax))
+        # Its peak speed, where the acceleration crosses zero in the third segment, must not exceed V: drop
+        # the candidates that clearly do (a margin of LIMIT_RTOL above the validation's own limit).
+        t1 = (amax - a0) / j
+        peak = v0 + a0 * t1 + j * t1 * t1 / 2 + amax * w1 + amax * amax / (2 * j)
+        w1 = np.where(peak > vmax * (1 + 2 * LIMIT_RTOL), np.nan, w1)
         w2 = poly.acc0_acc1_second_plateau(w1, v0, a0, vf, af, j, amax)
         out.append(_dense(2, [(amax - a0) / j, w1, 2 * amax / j, None, None, w2, (af + amax) / j]))
         # The three quartic families solved as one stack of 3 N problems (one pass of array operations).

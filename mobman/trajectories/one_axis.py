@@ -168,7 +168,11 @@ def _cheap(pd: float, v0: float, a0: float, vf: float, af: float, j: float, amax
         disc = 0.0
     if disc >= 0:
         sq = math.sqrt(disc)
+        t1 = (amax - a0) / j
+        v1 = v0 + a0 * t1 + j * t1 * t1 / 2
         for n, w1 in enumerate(((-qb + sq) / (2 * qa), (-qb - sq) / (2 * qa))):
+            if v1 + amax * w1 + amax * amax / (2 * j) > vmax * (1 + 2 * LIMIT_RTOL):
+                continue  # its peak speed clearly exceeds V (as in the batch planner)
             w2 = poly.acc0_acc1_second_plateau(w1, v0, a0, vf, af, j, amax)
             plateaus = ((amax - a0) / j, w1, 2 * amax / j, None, None, w2, (af + amax) / j)
             out.append((_FIRST["ACC0_ACC1"] + n, plateaus))
