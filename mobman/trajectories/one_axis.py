@@ -6,9 +6,16 @@ Here the same candidates (:data:`mobman.trajectories.jerk_limited.FAMILIES`,
 both directions), the same closed forms, the same Ferrari roots and Newton
 steps, the same screening and the same shortest-first validation run on
 floats with :mod:`math`, so that one problem gives the batch planner's
-profile (tests compare both on thousands of random problems). Pure Python
-rather than a JIT: numba is not a dependency, and importing it would cost a
-command-line user more at start-up than all the single calls of a run.
+profile (tests compare both on thousands of random problems). Two rounds
+keep the work down: the closed-form families first, then the quartic
+families only where Budan-Fourier cannot rule out a shorter candidate.
+
+Pure Python rather than a JIT: numba is not a dependency, its import alone
+(about half a second) and the first-call compilation of these functions
+(seconds, or a cache to keep valid) would be paid by every ``mobman`` run
+that plans one motion, far more than the single calls of such a run cost
+(a rest-to-rest call takes about 2 us, one with boundary states about
+80 us). Reaching ruckig's 1-2 us with boundary states needs compiled code.
 """
 
 from __future__ import annotations
