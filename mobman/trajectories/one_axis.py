@@ -6,9 +6,16 @@ Here the same candidates (:data:`mobman.trajectories.jerk_limited.FAMILIES`,
 both directions), the same closed forms, the same Ferrari roots and Newton
 steps, the same screening and the same shortest-first validation run on
 floats with :mod:`math`, so that one problem gives the batch planner's
-profile (tests compare both on thousands of random problems). Pure Python
-rather than a JIT: numba is not a dependency, and importing it would cost a
-command-line user more at start-up than all the single calls of a run.
+profile (tests compare both on thousands of random problems). Two rounds
+keep the work down: the closed-form families first, then the quartic
+families only where Budan-Fourier cannot rule out a shorter candidate.
+
+Pure Python rather than a JIT: numba is not a dependency, its import alone
+(about half a second) and the first-call compilation of these functions
+(seconds, or a cache to keep valid) would be paid by every ``mobman`` run
+that plans one motion, far more than the single calls of such a run cost
+(a rest-to-rest call takes about 2 us, one with boundary states about
+80 us). Reaching ruckig's 1-2 us with boundary states needs compiled code.
 """
 
 from __future__ import annotations
@@ -20,6 +27,7 @@ from mobman.trajectories.jerk_limited import (
     FAMILIES,
     IMAG_RTOL,
     LIMIT_RTOL,
+    PAIR_TOL,
     POLISH_STEPS,
     TARGET_RTOL,
     WINDOW_RTOL,
@@ -88,11 +96,10 @@ def quartic_roots(c0: float, c1: float, c2: float, c3: float, c4: float, lo: flo
     found = []
     if m > 0:
         s = math.sqrt(2 * m)
-        for s1 in (1.0, -1.0):
-            dd = -(2 * p + 2 * m + s1 * 2 * q / s)
-            re = s1 * s / 2 - b4
+        base, lin, half = 2 * p + 2 * m, 2 * q / s, s / 2
+        for dd, re in ((-(base + lin), half - b4), (-(base - lin), -half - b4)):
             width = 1 + abs(re)
-            dd = max(dd, 0.0) + min(dd + 4 * IMAG_RTOL**2 * (width * width), 0.0)
+            dd = max(dd, 0.0) + min(dd + PAIR_TOL * (width * width), 0.0)
             h = math.sqrt(dd) / 2 if dd >= 0 else NAN
             found += [re + h, re - h]
     else:
@@ -168,11 +175,18 @@ def _cheap(pd: float, v0: float, a0: float, vf: float, af: float, j: float, amax
         disc = 0.0
     if disc >= 0:
         sq = math.sqrt(disc)
+        t1 = (amax - a0) / j
+        v1 = v0 + a0 * t1 + j * t1 * t1 / 2
         for n, w1 in enumerate(((-qb + sq) / (2 * qa), (-qb - sq) / (2 * qa))):
+            if v1 + amax * w1 + amax * amax / (2 * j) > vmax * (1 + 2 * LIMIT_RTOL):
+                continue  # its peak speed clearly exceeds V (as in the batch planner)
             w2 = poly.acc0_acc1_second_plateau(w1, v0, a0, vf, af, j, amax)
             plateaus = ((amax - a0) / j, w1, 2 * amax / j, None, None, w2, (af + amax) / j)
             out.append((_FIRST["ACC0_ACC1"] + n, plateaus))
-    out.append((_FIRST["ONE_SEGMENT"], ((af - a0) / j, None, None, None, None, None, None)))
+    single = ((af - a0) / j, None, None, None, None, None, None)
+    screened = _screen(single, a0, j, amax)  # the shortest candidate and rarely valid: checked in full here
+    if screened is not None and _passes(screened[1], j, pd, v0, a0, vf, af, vmax, screened[0]):
+        out.append((_FIRST["ONE_SEGMENT"], single))
     return out
 
 
