@@ -404,6 +404,11 @@ def scenario_from_data(
             raise TrajectoryError(f"joints.{name}: {exc}") from None
         joints.append(joint)
         end = _end_time(joint)
+        if isinstance(joint, SampledJoint) and (joint.t0 > 1e-9 or joint.tf < duration - 1e-9):
+            warnings.append(
+                f"joints.{name}: its samples cover [{joint.t0:g}, {joint.tf:g}] s, not the scenario's "
+                f"[0, {duration:g}] s: outside them it continues with its boundary acceleration"
+            )
         if end is not None and end > duration + 1e-9:
             warnings.append(
                 f"joints.{name}: its motion lasts until t={end:.4g} s, beyond the scenario's {duration:g} s: "

@@ -181,3 +181,16 @@ def test_a_retimed_motion_is_replayed_by_simulate_with_tracking(tmp_path):
                  "400", "40"]) == 0  # fmt: skip
     sim = read_csv(tmp_path / "sim" / "simulated.csv", ("dev_theta_1",))
     assert max(np.max(np.abs(v)) for k, v in sim.items() if k.startswith("dev_")) < 1e-3
+
+
+def test_csv_samples_that_end_moving_continue_and_are_said(tmp_path):
+    from mobman.scenario import load_scenario
+
+    t = np.arange(0.0, 1.0 + 1e-9, 0.01)
+    lines = ["t,joint_1"] + [f"{x:.17g},{0.2 * x:.17g}" for x in t]  # 0.2 rad/s, ending moving at t = 1 s
+    (tmp_path / "log.csv").write_text("\n".join(lines) + "\n")
+    text = 'robot = "paper"\n[time]\nduration = 2.0\ndt = 0.01\n[joints.joint_1]\ntype = "csv"\nfile = "log.csv"\n'
+    scenario = load_scenario(_scenario(tmp_path, text))
+    assert any("its samples cover [0, 1] s" in w for w in scenario.warnings)
+    m = scenario.motion()  # consistent: no error
+    np.testing.assert_allclose(m.q[-1, 3], 0.4, atol=1e-9)  # continued at 0.2 rad/s to t = 2 s

@@ -9,8 +9,8 @@ like noise / dt^2. With ``smoothing`` > 0 a penalised cubic smoothing
 spline (scipy ``make_smoothing_spline``, lam = smoothing) replaces it: it no
 longer passes through the samples, its acceleration is continuous and its
 jerk piecewise constant, and it damps that noise at the cost of rounding
-fast features of the motion. Outside the samples' span the end state is
-held (time is clamped), like every trajectory here.
+fast features of the motion. Outside the samples' span the motion continues
+with its boundary acceleration (zero jerk), like every trajectory here.
 """
 
 from __future__ import annotations
@@ -52,8 +52,17 @@ class SampledJoint:
         return self.tf - self.t0
 
     def at(self, t: ArrayLike) -> tuple[NDArray[np.float64], ...]:
-        """Position, velocity, acceleration, jerk, each (len(t), 1); time clamped to the samples' span."""
-        tt = np.clip(np.atleast_1d(np.asarray(t, dtype=float)), self.t0, self.tf)
-        inside = (np.atleast_1d(t) >= self.t0) & (np.atleast_1d(t) <= self.tf)
-        out = [self.spline(tt)] + [np.where(inside, d(tt), 0.0) for d in self.derivatives]
-        return tuple(np.asarray(x, dtype=float)[:, None] for x in out)
+        """Position, velocity, acceleration, jerk, each (len(t), 1).
+
+        Outside the samples' span the motion continues from the nearer end with that end's
+        acceleration and zero jerk (the out-of-span rule of every trajectory).
+        """
+        tt = np.atleast_1d(np.asarray(t, dtype=float))
+        tc = np.clip(tt, self.t0, self.tf)
+        p, v, a, j = self.spline(tc), *(d(tc) for d in self.derivatives)
+        dt = tt - tc
+        outside = dt != 0
+        p = p + dt * (v + dt * a / 2)
+        v = v + dt * a
+        j = np.where(outside, 0.0, j)
+        return tuple(np.asarray(x, dtype=float)[:, None] for x in (p, v, a, j))
