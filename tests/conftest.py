@@ -1,11 +1,14 @@
-"""Shared fixtures: each robot is loaded once per session; randomness is seeded.
+"""Shared fixtures: each robot is loaded once per session, ``mobman paper`` runs once; randomness is seeded.
 
-mobman is imported only inside the robot fixture, so that the tests of the
+mobman is imported only inside the fixtures, so that the tests of the
 generic constraints/ layer (tests/test_constraints.py) run without it.
 """
 
 from __future__ import annotations
 
+import contextlib
+import io
+from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -24,6 +27,22 @@ def robot() -> Robot:
     from mobman import load_robot
 
     return load_robot()
+
+
+@pytest.fixture(scope="session")
+def paper_run(tmp_path_factory) -> tuple[Path, str, str]:
+    """One ``mobman paper --out DIR`` (the defaults) for the whole session, in-process: (DIR, stdout, stderr).
+
+    Tests read DIR and never write into it.
+    """
+    from mobman.cli import main
+
+    out = tmp_path_factory.mktemp("paper")
+    stdout, stderr = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(stdout), contextlib.redirect_stderr(stderr):
+        code = main(["paper", "--out", str(out)])
+    assert code == 0, stderr.getvalue()
+    return out, stdout.getvalue(), stderr.getvalue()
 
 
 @pytest.fixture

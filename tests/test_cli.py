@@ -1,4 +1,4 @@
-"""mobman paper: the column contract, the summary, the slip warning, errors."""
+"""mobman paper: the column contract, the summary, the slip warning, errors; the console script and smoke runs."""
 
 from __future__ import annotations
 
@@ -13,6 +13,7 @@ import pytest
 
 from mobman.cli import main
 from mobman.results import read_csv
+from tests.cli_run import run
 
 CONTRACT = (
     ["t"]
@@ -23,13 +24,9 @@ CONTRACT = (
 
 
 @pytest.fixture(scope="module")
-def published(tmp_path_factory) -> tuple[Path, str, str]:
-    out = tmp_path_factory.mktemp("published")
-    proc = subprocess.run(
-        [sys.executable, "-m", "mobman", "paper", "--out", str(out)], capture_output=True, text=True, check=False
-    )
-    assert proc.returncode == 0, proc.stderr
-    return out, proc.stdout, proc.stderr
+def published(paper_run) -> tuple[Path, str, str]:
+    """The session's one ``mobman paper`` run (conftest.py): its directory, stdout and stderr."""
+    return paper_run
 
 
 def test_writes_both_files_with_the_contract_columns(published):
@@ -118,15 +115,10 @@ def test_write_failure_midway_leaves_no_partial_files(tmp_path, monkeypatch, cap
 
 
 @pytest.mark.parametrize("dt", ["0", "-0.01", "nan", "abc", "inf"])
-def test_bad_time_step_is_refused(dt, tmp_path):
-    proc = subprocess.run(
-        [sys.executable, "-m", "mobman", "paper", "--out", str(tmp_path / "o"), "--dt", dt],
-        capture_output=True,
-        text=True,
-        check=False,
-    )
+def test_bad_time_step_is_refused(dt, tmp_path, capsys):
+    proc = run(capsys, "paper", "--out", str(tmp_path / "o"), "--dt", dt)  # an exception would fail the test
     assert proc.returncode == 2
-    assert "--dt" in proc.stderr and "Traceback" not in proc.stderr
+    assert "--dt" in proc.stderr
     assert not (tmp_path / "o").exists()
 
 

@@ -19,10 +19,9 @@ MIN_INK_FRACTION = 0.01  # share of non-white pixels in a figure
 
 
 @pytest.fixture(scope="module")
-def paper_dir(tmp_path_factory) -> Path:
-    out = tmp_path_factory.mktemp("paper")
-    assert main(["paper", "--out", str(out)]) == 0
-    return out
+def paper_dir(paper_run) -> Path:
+    """The directory of the session's one ``mobman paper`` run (conftest.py)."""
+    return paper_run[0]
 
 
 def test_every_figure_is_written_with_content(paper_dir):

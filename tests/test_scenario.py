@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import math
 import re
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -21,6 +19,7 @@ from mobman.limits import check_limits
 from mobman.results import read_csv
 from mobman.scenario import ScenarioError, load_scenario
 from mobman.study import run_paper_study
+from tests.cli_run import run, run_process
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 POWER_RTOL = 1e-6
@@ -137,13 +136,26 @@ def test_strict_refuses_a_slipping_motion(tmp_path, capsys):
         (GOOD.replace("x = [0.0, 0.1]", "x = \"__import__('os')\""), "platform.x must be a non-empty list of numbers"),
     ],
 )
-def test_bad_scenarios_are_one_clean_line(tmp_path, text, message):
+def test_bad_scenarios_are_one_clean_line(tmp_path, text, message, capsys):
     path = _write(tmp_path, text)
-    proc = subprocess.run([sys.executable, "-m", "mobman", "torques", str(path), "--out", str(tmp_path / "out")],
-                          capture_output=True, text=True)  # fmt: skip
+    proc = run(capsys, "torques", str(path), "--out", str(tmp_path / "out"))  # an exception would fail the test
     assert proc.returncode == 2, proc.stdout
-    assert message in proc.stderr and proc.stderr.count("\n") == 1 and "Traceback" not in proc.stderr
+    assert message in proc.stderr and proc.stderr.count("\n") == 1
     assert not (tmp_path / "out").exists()
+
+
+def test_smoke_torques_in_a_fresh_process(tmp_path):
+    """The one subprocess run of torques: a small scenario, then a bad one (one line, no traceback)."""
+    path = _write(tmp_path, GOOD + "[outputs]\nfigures = false\nanimation = false\n")
+    proc = run_process(["torques", str(path), "--out", str(tmp_path / "out")])
+    assert proc.returncode == 0, proc.stderr
+    assert "peak |effort|" in proc.stdout and proc.stderr == ""
+    assert len(read_csv(tmp_path / "out" / "result.csv", ("t", "tau_l"))["t"]) == 11
+    bad = _write(tmp_path, GOOD.replace("[time]", "[tiem]"))
+    proc = run_process(["torques", str(bad), "--out", str(tmp_path / "bad")])
+    assert proc.returncode == 2
+    assert proc.stderr.startswith("mobman: error: ") and proc.stderr.count("\n") == 1
+    assert "did you mean 'time'?" in proc.stderr and not (tmp_path / "bad").exists()
 
 
 def test_singular_reference_point_is_refused(tmp_path):

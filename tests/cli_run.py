@@ -1,0 +1,42 @@
+"""Run the command line in-process (``mobman.cli.main``) or, for the smoke tests, in a fresh process."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import pytest
+
+
+@dataclass(frozen=True)
+class Run:
+    """What a run of ``mobman ARGV`` gave: its exit status and what it printed."""
+
+    returncode: int
+    stdout: str
+    stderr: str
+
+
+def run(capsys: pytest.CaptureFixture[str], *argv: str) -> Run:
+    """``mobman ARGV`` in this process: argparse's refusals (SystemExit) give their status like the console script.
+
+    Any other exception is not caught: it fails the test, as a traceback would fail a user.
+    """
+    capsys.readouterr()  # drop what the test printed before
+    from mobman.cli import main
+
+    try:
+        code = main(list(argv))
+    except SystemExit as exc:
+        code = 0 if exc.code is None else exc.code if isinstance(exc.code, int) else 1
+    captured = capsys.readouterr()
+    return Run(code, captured.out, captured.err)
+
+
+def run_process(argv: Sequence[str], **kwargs: object) -> Run:
+    """``python -m mobman ARGV`` in a fresh interpreter (for the one smoke test per subcommand)."""
+    proc = subprocess.run([sys.executable, "-m", "mobman", *argv], capture_output=True, text=True, check=False,
+                          timeout=600, **kwargs)  # fmt: skip
+    return Run(proc.returncode, proc.stdout, proc.stderr)
