@@ -4,7 +4,7 @@ Baselines in the same run: a bare ``python -c pass`` and ``python -c "import num
 pays at least). The commands take turns, REPEATS rounds, so that a load on the machine falls on all of them alike;
 each figure is the median of its rounds (the minimum beside it). The goal (issue 10) is GOAL_S for both commands.
 Then ``python -X importtime`` shows what ``mobman plan`` still imports: the top-level imports by their
-cumulative time, so a regression names its module.
+cumulative time, and each other package that a mobman module imports, so a regression names its module.
 
     python benchmarks/startup.py [--repeats N]
 """
@@ -23,7 +23,8 @@ ROOT = Path(__file__).resolve().parent.parent
 GOAL_S = 0.5
 REPEATS = 9
 PLAN_ARGS = ["plan", "--start", "0", "--goal", "1", "--jmax", "1", "--amax", "1", "--vmax", "1"]
-TOP_IMPORTS = 12
+TOP_IMPORTS = 8
+HEAVY_S = 0.005  # [s]
 
 
 def _mobman() -> list[str]:
@@ -54,18 +55,24 @@ def _wall(cmd: list[str], env: dict[str, str]) -> float:
     return time.perf_counter() - start
 
 
-def import_profile(env: dict[str, str]) -> list[tuple[float, str]]:
-    """Top-level imports of ``python -X importtime -m mobman plan ...``: (cumulative [s], module), largest first."""
+def import_profile(env: dict[str, str]) -> list[tuple[float, str, str]]:
+    """``python -X importtime -m mobman plan ...``: (cumulative [s], module, importer) per import, largest first.
+
+    The importer is the module whose import statement loaded it ("" at the top level).
+    """
     proc = subprocess.run([sys.executable, "-X", "importtime", "-m", "mobman", *PLAN_ARGS], capture_output=True,
                           text=True, check=True, env=env, cwd=ROOT)  # fmt: skip
-    rows = []
+    rows, pending = [], {}  # importtime prints a module after its children; pending[depth]: awaiting their parent
     for line in proc.stderr.splitlines():
         if not line.startswith("import time:") or "cumulative" in line:
             continue
-        _, cumulative, name = line[len("import time:") :].split("|")
-        if not name.startswith(" ") or name.startswith("  "):  # depth 1 only: " module"
-            continue
-        rows.append((int(cumulative) * 1e-6, name.strip()))
+        _, cumulative, field = line[len("import time:") :].split("|")
+        name = field.strip()
+        depth = (len(field) - len(field.lstrip()) - 1) // 2
+        for child_seconds, child in pending.pop(depth + 1, []):
+            rows.append((child_seconds, child, name))
+        pending.setdefault(depth, []).append((int(cumulative) * 1e-6, name))
+    rows += [(seconds, name, "") for seconds, name in pending.get(0, [])]
     return sorted(rows, reverse=True)
 
 
@@ -90,9 +97,15 @@ def main(argv: list[str] | None = None) -> None:
         if name.startswith("mobman"):
             verdict = "  meets the goal" if median < GOAL_S else f"  MISSES the goal by {median - GOAL_S:.3f} s"
         print(f"  {name:28s} {median:7.3f} s ({min(values):.3f})  {median / bare:5.1f}x python -c pass{verdict}")
-    print(f"\nwhat `mobman {' '.join(PLAN_ARGS)}` imports (top level, cumulative, one run):")
-    for seconds, module in import_profile(env)[:TOP_IMPORTS]:
+    profile = import_profile(env)
+    print(f"\nwhat `mobman {' '.join(PLAN_ARGS)}` imports, one run, cumulative:")
+    print("  at the top level:")
+    for seconds, module, _ in [row for row in profile if not row[2]][:TOP_IMPORTS]:
         print(f"  {seconds * 1e3:8.1f} ms  {module}")
+    print(f"  other packages imported by mobman modules (over {HEAVY_S * 1e3:g} ms):")
+    for seconds, module, importer in profile:
+        if importer.startswith("mobman") and not module.startswith("mobman") and seconds > HEAVY_S:
+            print(f"  {seconds * 1e3:8.1f} ms  {module:24s} by {importer}")
 
 
 if __name__ == "__main__":

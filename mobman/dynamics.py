@@ -27,7 +27,6 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.integrate import cumulative_trapezoid
 
 from constraints import (
     InverseDynamics,
@@ -39,7 +38,7 @@ from constraints import (
 )
 from mobman.errors import DynamicsError, NonFiniteError
 from mobman.frame_positions import frame_positions
-from mobman.kinematics import wheel_accelerations, wheel_rates
+from mobman.kinematics import wheel_accelerations, wheel_angles, wheel_rates
 from mobman.motion import Motion
 from mobman.paper_model import PaperActuation, PaperConstraint
 from mobman.robot import ROOT_JOINT, Robot
@@ -91,7 +90,7 @@ def _wheels(robot: Robot, motion: Motion) -> tuple[NDArray[np.float64], ...]:
     phi = motion.q[:, 2]
     rate = wheel_rates(phi, motion.q_dot[:, :3], r=r, b=b)
     acc = wheel_accelerations(phi, motion.q_dot[:, :3], motion.q_ddot[:, :3], r=r, b=b)
-    angle = cumulative_trapezoid(rate, motion.t, axis=0, initial=0.0)
+    angle = wheel_angles(motion.t, rate)
     return rate, acc, angle
 
 

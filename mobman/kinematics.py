@@ -85,6 +85,18 @@ def wheel_accelerations(
     return np.stack([(forward_dot - b / 2 * a[..., 2]) / r, (forward_dot + b / 2 * a[..., 2]) / r], axis=-1)
 
 
+def wheel_angles(t: ArrayLike, rates: ArrayLike) -> NDArray[np.float64]:
+    """Wheel angles [rad], 0 at t[0]: the trapezoidal running integral of ``rates`` (N, k) [rad/s] over ``t`` (N,) [s].
+
+    The same sums as ``scipy.integrate.cumulative_trapezoid(rates, t, axis=0, initial=0)``, without importing
+    SciPy's integrate package (0.4 s at start-up) for them.
+    """
+    t = np.asarray(t, dtype=float)
+    rates = np.asarray(rates, dtype=float)
+    steps = np.diff(t)[:, None] * (rates[1:] + rates[:-1]) / 2.0
+    return np.concatenate([np.zeros((1, rates.shape[1])), np.cumsum(steps, axis=0)])
+
+
 def arm_jacobian(theta: ArrayLike, *, l_1: float, l_2: float) -> NDArray[np.float64]:
     """Eq. (9): the fixed-base 2x2 Jacobian J(theta) of the arm, shape (..., 2, 2) [m/rad]."""
     th = np.asarray(theta, dtype=float)

@@ -12,20 +12,13 @@ import html
 
 from mobman.dynamics import TorqueResult
 from mobman.errors import BudgetError
-from mobman.figures import (
-    actuator_torques_figure,
-    figure_files,
-    joint_trajectory_figure,
-    platform_path_figure,
-    residual_figure,
-    torque_comparison_figure,
-    utilisation_figure,
-)
 from mobman.results import layout, result_columns, result_files
 from mobman.robot import Robot
 from mobman.study import SLIP_TOLERANCE, PaperStudy, summary_rows, summary_table
 from mobman.summary import Summary, slip_verdict
-from mobman.viewer import animation_html
+
+# mobman.figures (matplotlib) and mobman.viewer (meshcat) are imported where a figure or an animation is made,
+# so that `mobman view` and a scenario without figures or animation do not load them.
 
 FIGURES = (
     ("fig2_soft_motion", "Figure 2: soft-motion trajectory of both joints"),
@@ -56,6 +49,8 @@ def check_frames(span: float, max_frames: int | None = None) -> None:
 
 def result_animation(robot: Robot, result: TorqueResult, max_frames: int | None = None) -> str:
     """animation.html of a torque result."""
+    from mobman.viewer import animation_html
+
     m = result.motion
     check_frames(float(m.t[-1] - m.t[0]), max_frames)
     q, _, _ = robot.full_state(m.q, m.q_dot, m.q_ddot, result.wheel_angle, result.wheel_rate, result.wheel_acc)
@@ -63,6 +58,14 @@ def result_animation(robot: Robot, result: TorqueResult, max_frames: int | None 
 
 
 def _figures(study: PaperStudy, by_platform: dict[str, PaperStudy], robot: Robot) -> dict[str, bytes]:
+    from mobman.figures import (
+        figure_files,
+        joint_trajectory_figure,
+        platform_path_figure,
+        residual_figure,
+        torque_comparison_figure,
+    )
+
     res = study.results
     figs = {
         "fig2_soft_motion": joint_trajectory_figure(res["soft_motion"], "Soft motion trajectory for both joints"),
@@ -186,6 +189,15 @@ def scenario_files(scenario, result: TorqueResult, summary: Summary) -> dict[str
     if scenario.animation:
         files["animation.html"] = result_animation(robot, result)
     if scenario.figures:
+        from mobman.figures import (
+            actuator_torques_figure,
+            figure_files,
+            joint_trajectory_figure,
+            platform_path_figure,
+            residual_figure,
+            utilisation_figure,
+        )
+
         cols = layout(robot)
         kinds = ("wheel", "wheel", *cols.kinds)
         checks = summary.checks

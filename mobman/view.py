@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 import numpy as np
-from scipy.integrate import cumulative_trapezoid
 
 from mobman.errors import ResultFileError
+from mobman.kinematics import wheel_angles
 from mobman.motion import check_times
 from mobman.report import check_frames
 from mobman.results import ResultFile
@@ -37,7 +37,7 @@ def view_result(result: ResultFile, max_frames: int | None = None) -> str:
         wheel = np.column_stack([columns["theta_l"], columns["theta_r"]])
     elif "theta_l_dot" in columns and "theta_r_dot" in columns:
         rates = np.column_stack([columns["theta_l_dot"], columns["theta_r_dot"]])
-        wheel = cumulative_trapezoid(rates, t, axis=0, initial=0.0)
+        wheel = wheel_angles(t, rates)
     else:
         raise ResultFileError(
             f"{source} has neither wheel angles (theta_l, theta_r) nor rates (theta_l_dot, theta_r_dot)"

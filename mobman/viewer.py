@@ -314,8 +314,7 @@ def view_result(robot: Robot, columns: dict[str, NDArray[np.float64]], source: s
     The wheel angles come from ``theta_l``/``theta_r``, or else from the
     trapezoidal integral of ``theta_l_dot``/``theta_r_dot``.
     """
-    from scipy.integrate import cumulative_trapezoid
-
+    from mobman.kinematics import wheel_angles
     from mobman.motion import check_times
 
     missing = [c for c in VIEW_COLUMNS if c not in columns]
@@ -334,7 +333,7 @@ def view_result(robot: Robot, columns: dict[str, NDArray[np.float64]], source: s
         wheel = np.column_stack([columns["theta_l"], columns["theta_r"]])
     elif "theta_l_dot" in columns and "theta_r_dot" in columns:
         rates = np.column_stack([columns["theta_l_dot"], columns["theta_r_dot"]])
-        wheel = cumulative_trapezoid(rates, t, axis=0, initial=0.0)
+        wheel = wheel_angles(t, rates)
     else:
         raise MobmanError(f"{source} has neither wheel angles (theta_l, theta_r) nor rates (theta_l_dot, theta_r_dot)")
     if not np.all(np.isfinite(wheel)):

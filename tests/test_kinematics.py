@@ -1,4 +1,4 @@
-"""Eq. (2), (3), (8)-(10) against Pinocchio's frame velocities; the l_G = 0 singularity."""
+"""Eq. (2), (3), (8)-(10) against Pinocchio's frame velocities; the l_G = 0 singularity; wheel angles."""
 
 from __future__ import annotations
 
@@ -12,6 +12,7 @@ from mobman.kinematics import (
     end_effector_velocity,
     platform_velocity,
     system_jacobian,
+    wheel_angles,
     wheel_rates,
     wheel_rates_from_point_velocity,
 )
@@ -118,3 +119,21 @@ def test_integrated_heading_outside_its_span_is_an_error():
     motion = HeadingFromConstraint([0.0, 0.1], [0.0, 0.1], 0.5, (0.0, 1.0))
     with pytest.raises(TrajectoryError, match=r"integrated over \[0.0, 1.0\] s"):
         motion.at([2.0])
+
+
+def test_wheel_angles_integrate_the_rates(rng):
+    """theta_dot = (cos t, 2 t) on an uneven grid: theta = (sin t, t^2) within the trapezoid rule's error bound.
+
+    The bound: the sum over the steps of h^3 max|d^2 theta_dot/dt^2| / 12, with max |cos| = 1; the linear 2 t is
+    integrated exactly. SciPy's cumulative_trapezoid, written independently, gives the same sums to rounding.
+    """
+    from scipy.integrate import cumulative_trapezoid
+
+    t = np.sort(np.concatenate([[0.0, 2.0], rng.uniform(0.0, 2.0, 198)]))
+    rates = np.column_stack([np.cos(t), 2 * t])
+    angles = wheel_angles(t, rates)
+    bound = np.sum(np.diff(t) ** 3) / 12
+    np.testing.assert_allclose(angles[:, 0], np.sin(t), rtol=0, atol=bound)
+    np.testing.assert_allclose(angles[:, 1], t**2, rtol=0, atol=10 * TOL)
+    np.testing.assert_allclose(angles, cumulative_trapezoid(rates, t, axis=0, initial=0.0), rtol=0, atol=TOL)
+    assert wheel_angles([0.5], [[1.0, -1.0]]).tolist() == [[0.0, 0.0]]  # one sample: the angles start at 0
