@@ -13,7 +13,9 @@ import pytest
 
 from mobman.cli import main
 from mobman.results import read_csv
-from tests.cli_run import run
+from tests.cli_run import run, run_process
+
+EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 
 CONTRACT = (
     ["t"]
@@ -75,16 +77,6 @@ def test_output_files_get_ordinary_permissions(published):
         assert (published[0] / name).stat().st_mode & 0o777 == 0o666 & ~umask
 
 
-def test_feasible_platform_has_no_slip(tmp_path, capsys):
-    assert main(["paper", "--out", str(tmp_path), "--platform", "feasible", "--dt", "0.05"]) == 0
-    captured = capsys.readouterr()
-    assert "violates" not in captured.err
-    for name in ("soft_motion", "poly7"):
-        cols = read_csv(tmp_path / f"{name}.csv")
-        assert len(cols["t"]) == 71
-        assert np.max(np.abs(cols["residual"])) < 1e-9
-
-
 def test_unwritable_output_is_one_line_and_writes_nothing(tmp_path, capsys):
     blocker = tmp_path / "file"
     blocker.write_text("not a directory")
@@ -132,3 +124,58 @@ def test_console_script_is_installed():
     script = Path(sys.executable).parent / "mobman"
     proc = subprocess.run([str(script), "--help"], capture_output=True, text=True, check=False)
     assert proc.returncode == 0 and "paper" in proc.stdout
+
+
+# One run of each subcommand in a fresh interpreter (python -m mobman): the entry point, the exit status and
+# the commands' own imports, which the in-process tests above cannot see once other tests have imported them.
+# mobman plan's and mobman torques' are in test_plan_cli.py and test_scenario.py.
+
+
+@pytest.fixture(scope="module")
+def smoke_paper(tmp_path_factory) -> tuple[Path, str, str]:
+    out = tmp_path_factory.mktemp("smoke") / "paper"
+    proc = run_process(["paper", "--platform", "feasible", "--dt", "0.05", "--out", str(out)])
+    assert proc.returncode == 0, proc.stderr
+    return out, proc.stdout, proc.stderr
+
+
+def test_smoke_paper_in_a_fresh_process_feasible_platform_has_no_slip(smoke_paper):
+    out, stdout, stderr = smoke_paper
+    assert stderr == ""  # the feasible platform motion does not slip: no warning
+    assert "feasible platform motion, dt=0.05 s, 71 samples" in stdout and "3.1748" in stdout
+    assert f"wrote 23 files to {out}/" in stdout and len(list(out.iterdir())) == 24  # and the .mobman-output mark
+    for name in ("soft_motion", "poly7"):
+        cols = read_csv(out / f"{name}.csv", tuple(CONTRACT))
+        assert len(cols["t"]) == 71
+        assert np.max(np.abs(cols["residual"])) < 1e-9
+
+
+def test_smoke_view_in_a_fresh_process(smoke_paper):
+    page = smoke_paper[0].parent / "poly7.html"
+    proc = run_process(["view", str(smoke_paper[0] / "poly7.csv"), "--out", str(page)])
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout == f"wrote {page}\n" and proc.stderr == ""
+    assert page.stat().st_size > 500_000  # three.js inlined
+
+
+def test_smoke_simulate_in_a_fresh_process(smoke_paper):
+    out = smoke_paper[0].parent / "sim"
+    proc = run_process(["simulate", str(smoke_paper[0] / "poly7.csv"), "--out", str(out), "--rtol", "1e-6"])
+    assert proc.returncode == 0, proc.stderr
+    assert "simulated 3.5 s (71 samples)" in proc.stdout and proc.stderr == ""
+    assert len(read_csv(out / "simulated.csv", ("t", "x_F"))["t"]) == 71
+
+
+def test_smoke_info_in_a_fresh_process():
+    proc = run_process(["info", "paper"])
+    assert proc.returncode == 0, proc.stderr
+    assert "wheel_left_joint" in proc.stdout and "joint_2" in proc.stdout and proc.stderr == ""
+
+
+def test_smoke_sweep_in_a_fresh_process(tmp_path):
+    sweep = tmp_path / "sweep.toml"
+    sweep.write_text(f'scenario = "{EXAMPLES / "paper.toml"}"\n[vary]\n"payload.mass" = [0.0, 1.0]\n')
+    proc = run_process(["sweep", str(sweep), "--out", str(tmp_path / "o"), "--workers", "1", "--no-figures"])
+    assert proc.returncode == 0, proc.stderr
+    assert "mobman sweep: 2 cases, computed 2" in proc.stdout and "feasible 2 of 2" in proc.stdout
+    assert (tmp_path / "o" / "sweep.parquet").stat().st_size > 0
