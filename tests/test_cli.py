@@ -108,9 +108,9 @@ def test_write_failure_midway_leaves_no_partial_files(tmp_path, monkeypatch, cap
 
 @pytest.mark.parametrize("dt", ["0", "-0.01", "nan", "abc", "inf"])
 def test_bad_time_step_is_refused(dt, tmp_path, capsys):
-    proc = run(capsys, "paper", "--out", str(tmp_path / "o"), "--dt", dt)  # an exception would fail the test
+    proc = run(capsys, "paper", "--out", str(tmp_path / "o"), "--dt", dt)  # in-process: an exception fails the test
     assert proc.returncode == 2
-    assert "--dt" in proc.stderr
+    assert "--dt" in proc.stderr and "Traceback" not in proc.stderr
     assert not (tmp_path / "o").exists()
 
 

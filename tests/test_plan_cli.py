@@ -81,7 +81,7 @@ def test_duration_option(plan):
 )
 def test_bad_input_is_one_line_and_exit_2(plan, args, message, tmp_path):
     csv = tmp_path / "x.csv"
-    proc = plan("--start", "0", "--goal", "1", *args, "--csv", str(csv))  # an exception would fail the test
+    proc = plan("--start", "0", "--goal", "1", *args, "--csv", str(csv))  # in-process: an exception fails the test
     assert proc.returncode == 2
-    assert message in proc.stderr
+    assert message in proc.stderr and "Traceback" not in proc.stderr
     assert not csv.exists()

@@ -138,9 +138,9 @@ def test_strict_refuses_a_slipping_motion(tmp_path, capsys):
 )
 def test_bad_scenarios_are_one_clean_line(tmp_path, text, message, capsys):
     path = _write(tmp_path, text)
-    proc = run(capsys, "torques", str(path), "--out", str(tmp_path / "out"))  # an exception would fail the test
+    proc = run(capsys, "torques", str(path), "--out", str(tmp_path / "out"))  # in-process: an exception fails the test
     assert proc.returncode == 2, proc.stdout
-    assert message in proc.stderr and proc.stderr.count("\n") == 1
+    assert message in proc.stderr and proc.stderr.count("\n") == 1 and "Traceback" not in proc.stderr
     assert not (tmp_path / "out").exists()
 
 
