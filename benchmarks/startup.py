@@ -62,7 +62,8 @@ def import_profile(env: dict[str, str]) -> list[tuple[float, str, str]]:
     """
     proc = subprocess.run([sys.executable, "-X", "importtime", "-m", "mobman", *PLAN_ARGS], capture_output=True,
                           text=True, check=True, env=env, cwd=ROOT)  # fmt: skip
-    rows, pending = [], {}  # importtime prints a module after its children; pending[depth]: awaiting their parent
+    rows: list[tuple[float, str, str]] = []
+    pending: dict[int, list[tuple[float, str]]] = {}  # importtime prints a module after its children: these await it
     for line in proc.stderr.splitlines():
         if not line.startswith("import time:") or "cumulative" in line:
             continue
