@@ -35,8 +35,8 @@ def run(capsys: pytest.CaptureFixture[str], *argv: str) -> Run:
     return Run(code, captured.out, captured.err)
 
 
-def run_process(argv: Sequence[str], **kwargs: object) -> Run:
+def run_process(argv: Sequence[str]) -> Run:
     """``python -m mobman ARGV`` in a fresh interpreter (for the one smoke test per subcommand)."""
     proc = subprocess.run([sys.executable, "-m", "mobman", *argv], capture_output=True, text=True, check=False,
-                          timeout=600, **kwargs)  # fmt: skip
+                          timeout=600)  # fmt: skip
     return Run(proc.returncode, proc.stdout, proc.stderr)
