@@ -9,28 +9,25 @@ in it is HTML-escaped.
 from __future__ import annotations
 
 import html
+from typing import TYPE_CHECKING
 
 import numpy as np
-from matplotlib.figure import Figure
 
 from mobman.contact import contact_columns, contact_summary
-from mobman.contact_figures import contact_figure
 from mobman.dynamics import TorqueResult
 from mobman.errors import BudgetError
-from mobman.figures import (
-    actuator_torques_figure,
-    joint_trajectory_figure,
-    platform_path_figure,
-    rendering,
-    residual_figure,
-    torque_comparison_figure,
-    utilisation_figure,
-)
 from mobman.results import layout, result_columns, result_files
 from mobman.robot import Robot
 from mobman.study import SLIP_TOLERANCE, PaperStudy, summary_rows, summary_table
 from mobman.summary import Summary, slip_verdict
-from mobman.viewer import Overlay, animation_html
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+    from mobman.viewer import Overlay
+
+# mobman.figures (matplotlib) and mobman.viewer (meshcat) are imported where a figure or an animation is made,
+# so that `mobman view` and a scenario without figures or animation do not load them.
 
 FIGURES = (
     ("fig2_soft_motion", "Figure 2: soft-motion trajectory of both joints"),
@@ -69,6 +66,8 @@ def check_frames(span: float, max_frames: int | None = None) -> None:
 
 def contact_overlays(contact) -> list[Overlay]:  # type: ignore[no-untyped-def]
     """The zero-moment point (a moving red sphere) and the support polygon (a moving green outline)."""
+    from mobman.viewer import Overlay
+
     if contact is None:
         return []
     z = contact.geometry.ground_z + 0.005
@@ -80,6 +79,8 @@ def contact_overlays(contact) -> list[Overlay]:  # type: ignore[no-untyped-def]
 
 def result_animation(robot: Robot, result: TorqueResult, max_frames: int | None = None, contact=None) -> str:  # type: ignore[no-untyped-def]
     """animation.html of a torque result (with the ZMP and support polygon of ``contact`` when given)."""
+    from mobman.viewer import animation_html
+
     m = result.motion
     check_frames(float(m.t[-1] - m.t[0]), max_frames)
     q, _, _ = robot.full_state(m.q, m.q_dot, m.q_ddot, result.wheel_angle, result.wheel_rate, result.wheel_acc)
@@ -87,6 +88,8 @@ def result_animation(robot: Robot, result: TorqueResult, max_frames: int | None 
 
 
 def _figures(study: PaperStudy, by_platform: dict[str, PaperStudy], robot: Robot) -> dict[str, Figure]:
+    from mobman.figures import joint_trajectory_figure, platform_path_figure, residual_figure, torque_comparison_figure
+
     res = study.results
     figs = {
         "fig2_soft_motion": joint_trajectory_figure(res["soft_motion"], "Soft motion trajectory for both joints"),
@@ -197,6 +200,8 @@ def paper_files(study: PaperStudy, by_platform: dict[str, PaperStudy], robot: Ro
         lines += [f"  {name}: warning: {note}" for note in notes]
         files.update(result_files(name, robot, columns, units))
     files["summary.txt"] = "\n".join(lines) + "\n"
+    from mobman.figures import rendering
+
     with rendering(_figures(study, by_platform, robot)) as figure_bytes:  # drawn beside the animation
         files["animation.html"] = result_animation(robot, study.results[ANIMATED], contact=contacts.get(ANIMATED))
         files.update(figure_bytes())
@@ -228,8 +233,17 @@ def scenario_files(
         columns.update(more)
     files: dict[str, str | bytes] = {**result_files("result", robot, columns, units)}
     files["summary.txt"] = summary.text
-    figs: dict[str, Figure] = {}
     if scenario.figures:
+        from mobman.contact_figures import contact_figure
+        from mobman.figures import (
+            actuator_torques_figure,
+            joint_trajectory_figure,
+            platform_path_figure,
+            rendering,
+            residual_figure,
+            utilisation_figure,
+        )
+
         cols = layout(robot)
         kinds = ("wheel", "wheel", *cols.kinds)
         checks = summary.checks
@@ -249,10 +263,12 @@ def scenario_files(
         if summary.contact is not None:
             figs["ground_contact"] = contact_figure(summary.contact, f"{robot.name}: ground contact")
         figs.update(extra_figures or {})
-    with rendering(figs) as figure_bytes:  # drawn beside the animation
-        if scenario.animation:
-            files["animation.html"] = result_animation(robot, result, contact=summary.contact)
-        files.update(figure_bytes())
+        with rendering(figs) as figure_bytes:  # drawn beside the animation
+            if scenario.animation:
+                files["animation.html"] = result_animation(robot, result, contact=summary.contact)
+            files.update(figure_bytes())
+    elif scenario.animation:
+        files["animation.html"] = result_animation(robot, result, contact=summary.contact)
     files["index.html"] = scenario_index_html(scenario, summary, files)
     return files
 
