@@ -7,7 +7,7 @@ import pytest
 
 from mobman import soft_motion
 from mobman.trajectories import jerk_limited, one_axis
-from mobman.trajectories.soft_motion import _OneAxis
+from mobman.trajectories.seven_segment import _OneAxis
 from tests import ruckig_reference as rk
 
 SAME_RTOL = 1e-12  # float planner vs batch planner: durations, relative

@@ -16,9 +16,6 @@ import pytest
 ROOT = Path(__file__).resolve().parent.parent
 HEAVY = ("pinocchio", "matplotlib", "meshcat", "trimesh", "yourdfpy", "pyarrow", "dask", "scipy")
 PLAN_ARGS = ["plan", "--start", "0", "--goal", "1", "--jmax", "1", "--amax", "1", "--vmax", "1"]
-# mobman.trajectories.jerk_limited imports scipy.optimize (for brentq) when it is imported, so `mobman plan`
-# loads scipy.optimize and what it needs; nothing else of SciPy may come in.
-PLAN_SCIPY = ("scipy.integrate", "scipy.interpolate", "scipy.signal", "scipy.stats")
 
 
 def _loaded_after(code: str) -> set[str]:
@@ -55,9 +52,8 @@ def test_import_mobman_loads_no_heavy_package():
 
 def test_plan_loads_neither_pinocchio_nor_plotting():
     loaded = _loaded_after(_cli(PLAN_ARGS))
-    assert "mobman.trajectories.soft_motion" in loaded  # it did plan
-    assert _heavy(loaded, tuple(n for n in HEAVY if n != "scipy")) == []
-    assert _heavy(loaded, PLAN_SCIPY) == []
+    assert "mobman.trajectories.seven_segment" in loaded  # it did plan
+    assert _heavy(loaded, HEAVY) == []  # SciPy neither: brentq is imported for prescribed durations only
 
 
 def test_constraint_tests_run_without_mobman():

@@ -11,7 +11,7 @@ from mobman.trajectories.platform import (
     published_platform,
 )
 from mobman.trajectories.polynomial import PolynomialTrajectory, poly3, poly5, poly7
-from mobman.trajectories.soft_motion import SoftMotion, soft_motion
+from mobman.trajectories.seven_segment import SoftMotion, soft_motion
 
 __all__ = [
     "HeadingAlongPath",

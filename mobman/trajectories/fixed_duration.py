@@ -14,7 +14,6 @@ import math
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.optimize import brentq
 
 from mobman.trajectories import one_axis
 from mobman.trajectories.jerk_limited import LIMIT_RTOL, PATTERN, _half_to_cruise, _peak_speed, _reaches, integrate
@@ -87,7 +86,7 @@ def _cruise_profile(p0, v0, a0, pf, vf, af, j, amax, vmax, duration) -> tuple[Ar
         if not (math.isfinite(fa) and math.isfinite(fb)):
             continue
         if fa == 0.0 or fa * fb < 0:
-            vp = grid[k] if fa == 0.0 else brentq(error, grid[k], grid[k + 1], xtol=1e-15, rtol=1e-15)
+            vp = grid[k] if fa == 0.0 else _brentq()(error, grid[k], grid[k + 1], xtol=1e-15, rtol=1e-15)
             t, jk = (np.array(x) for x in build(vp))
             if np.all(t >= -1e-12) and _valid(np.maximum(t, 0.0), jk, p0, v0, a0, pf, vf, af, amax, vmax):
                 return np.maximum(t, 0.0), jk
@@ -140,8 +139,15 @@ def fixed_duration(
             break
     else:
         return None
-    scale = brentq(lambda s: min(excess(s), 1e300), lo, 1.0, xtol=1e-15, rtol=1e-15)
+    scale = _brentq()(lambda s: min(excess(s), 1e300), lo, 1.0, xtol=1e-15, rtol=1e-15)
     t, jk, total = solve(jmax * scale)
     if not abs(total - duration) <= 1e-9 * max(duration, 1.0):
         return None
     return t, jk
+
+
+def _brentq():  # type: ignore[no-untyped-def]
+    """scipy's brentq, imported when a duration is prescribed (``mobman plan`` starts without SciPy)."""
+    from scipy.optimize import brentq
+
+    return brentq

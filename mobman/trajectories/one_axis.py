@@ -46,7 +46,7 @@ Profile = tuple[tuple[float, ...], float, float]  # segment durations [s], jerk 
 
 
 def rest_to_rest(d: float, j: float, a: float, v: float) -> tuple[float, ...]:
-    """:func:`mobman.trajectories.soft_motion.rest_to_rest_segments` for one move d >= 0."""
+    """:func:`mobman.trajectories.seven_segment.rest_to_rest_segments` for one move d >= 0."""
     knee = a * a / j
     full = v * (v / a + a / j) if v >= knee else 2.0 * v * math.sqrt(v / j)
     cruise = d >= full
