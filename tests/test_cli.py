@@ -162,7 +162,7 @@ def test_smoke_simulate_in_a_fresh_process(smoke_paper):
     out = smoke_paper[0].parent / "sim"
     proc = run_process(["simulate", str(smoke_paper[0] / "poly7.csv"), "--out", str(out), "--rtol", "1e-6"])
     assert proc.returncode == 0, proc.stderr
-    assert "simulated 3.5 s (71 samples)" in proc.stdout and proc.stderr == ""
+    assert "simulated 3.5 s of " in proc.stdout and "(71 samples" in proc.stdout and proc.stderr == ""
     assert len(read_csv(out / "simulated.csv", ("t", "x_F"))["t"]) == 71
 
 
