@@ -56,6 +56,14 @@ def _finite_float(text: str) -> float:
     return _number(text)
 
 
+def _path(text: str) -> str:
+    if not text.strip():
+        raise argparse.ArgumentTypeError(f"must be a path, got {text!r}")
+    if "\0" in text:
+        raise argparse.ArgumentTypeError("the path contains a NUL byte")
+    return text
+
+
 def _positive_int(text: str) -> int:
     try:
         value = int(text)
@@ -120,7 +128,7 @@ def _cmd_torques(args: argparse.Namespace) -> int:
     if args.strict:
         summary.raise_for_strict()
     out = Path(args.out)
-    files = scenario_files(scenario, result, summary)
+    files = scenario_files(scenario, result, summary, max_frames=args.max_samples)
     write_directory(out, files)
     print(summary.text, end="")
     _warn(summary.warnings)
@@ -273,11 +281,19 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 
 
 class _Parser(argparse.ArgumentParser):
-    """argparse that reads '-1e3' as a number, not as an option."""
+    """argparse that reads '-1e3' as a number, not as an option, and reports a usage error on one line."""
 
     def __init__(self, *args: Any, **kwargs: Any) -> None:
         super().__init__(*args, **kwargs)
         self._negative_number_matcher = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$|^-(inf|nan)$", re.I)
+
+    def error(self, message: str) -> Any:
+        from mobman.errors import shown
+
+        line = " ".join(message.split())
+        if len(line) > 200:
+            line = shown(line)
+        self.exit(2, f"{self.prog}: error: {line} (see {self.prog} --help)\n")
 
 
 def _max_samples(parser: argparse.ArgumentParser) -> None:
@@ -290,7 +306,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     paper = sub.add_parser("paper", help="reproduce the paper's study: wheel and hub torques of both trajectories")
-    paper.add_argument("--out", default="paper-results", help="output directory (default: paper-results)")
+    paper.add_argument("--out", type=_path, default="paper-results", help="output directory (default: paper-results)")
     paper.add_argument("--dt", type=_positive_float, default=0.01, help="time step [s] (default: 0.01)")
     paper.add_argument(
         "--platform",
@@ -303,21 +319,23 @@ def build_parser() -> argparse.ArgumentParser:
 
     torq = sub.add_parser("torques", help="wheel and joint efforts of a scenario file (TOML)")
     torq.add_argument("scenario", help="the scenario file")
-    torq.add_argument("--out", required=True, help="output directory (result.csv + .json, summary, figures, pages)")
+    torq.add_argument(
+        "--out", type=_path, required=True, help="output directory (result.csv + .json, summary, figures, pages)"
+    )
     torq.add_argument("--strict", action="store_true", help="exceeded limits, slip or a cut-off profile are errors")
     _max_samples(torq)
     torq.set_defaults(func=_cmd_torques)
 
     view = sub.add_parser("view", help="write a self-contained HTML animation of a result file")
     view.add_argument("result", help="a result CSV written by mobman (its .json sidecar names the robot)")
-    view.add_argument("--out", required=True, help="the HTML file to write")
+    view.add_argument("--out", type=_path, required=True, help="the HTML file to write")
     view.add_argument("--robot", help="the robot to use instead of the sidecar's ('paper', a name or a URDF path)")
     _max_samples(view)
     view.set_defaults(func=_cmd_view)
 
     simulate_p = sub.add_parser("simulate", help="replay a result file's efforts through the constrained dynamics")
     simulate_p.add_argument("result", help="a result CSV written by mobman (initial state, effort columns)")
-    simulate_p.add_argument("--out", required=True, help="output directory (gets simulated.csv)")
+    simulate_p.add_argument("--out", type=_path, required=True, help="output directory (gets simulated.csv)")
     simulate_p.add_argument("--saturate", action="store_true", help="clip the efforts at the URDF effort limits")
     simulate_p.add_argument("--rtol", type=_positive_float, default=1e-10, help="integrator tolerance (1e-10)")
     simulate_p.set_defaults(func=_cmd_simulate)
@@ -336,7 +354,7 @@ def build_parser() -> argparse.ArgumentParser:
     plan.add_argument("--duration", type=_positive_float, help="arrive at this time [s] (not before the minimum)")
     plan.add_argument("--independent", action="store_true", help="each axis as fast as it can (no synchronisation)")
     plan.add_argument("--json", action="store_true", help="print JSON for machines")
-    plan.add_argument("--csv", help="write samples (t, axis_i, axis_i_dot, _ddot, _dddot) to this file")
+    plan.add_argument("--csv", type=_path, help="write samples (t, axis_i, axis_i_dot, _ddot, _dddot) to this file")
     plan.add_argument("--dt", type=_positive_float, default=0.01, help="sample step for --csv [s] (default 0.01)")
     _max_samples(plan)
     plan.set_defaults(func=_cmd_plan)
@@ -346,7 +364,9 @@ def build_parser() -> argparse.ArgumentParser:
     info.set_defaults(func=_cmd_info)
     sweep = sub.add_parser("sweep", help="run many scenarios (a sweep file, TOML) into one table")
     sweep.add_argument("sweep", help="the sweep file: base scenario, mode, [vary] key paths")
-    sweep.add_argument("--out", required=True, help="output directory (sweep.parquet, summary.txt, figures)")
+    sweep.add_argument(
+        "--out", type=_path, required=True, help="output directory (sweep.parquet, summary.txt, figures)"
+    )
     sweep.add_argument("--workers", type=_positive_int, default=os.cpu_count() or 1,
                        help="local worker processes (default: one per CPU)")  # fmt: skip
     sweep.add_argument("--scheduler", help="run on this Dask scheduler, tcp://HOST:PORT (or DASK_SCHEDULER_ADDRESS)")

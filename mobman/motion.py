@@ -133,8 +133,11 @@ def sample_motion(
         values = getattr(motion, name)
         bad = np.argwhere(~np.isfinite(values))
         if bad.size:
-            i = bad[0][0]
-            raise TrajectoryError(f"motion {name} is not finite at t={tt[i]} s")
+            i, k = bad[0]
+            column = k + 3 if name == "joint_jerk" else k
+            labels = list(names) if names is not None else []
+            which = labels[column] if column < len(labels) else f"coordinate {column}"
+            raise TrajectoryError(f"motion {name} of {which} is not finite at t={tt[i]} s")
     check_consistency(motion, names)
     return motion
 

@@ -48,6 +48,17 @@ def _check_target(path: Path, what: str) -> Path:
     return Path(os.path.abspath(path))
 
 
+def _make_parent(parent: Path) -> None:
+    """Create the folder an output goes into; a file standing where a folder must be is named."""
+    try:
+        parent.mkdir(parents=True, exist_ok=True)
+    except (FileExistsError, NotADirectoryError) as exc:
+        blocker = next((p for p in (parent, *parent.parents) if p.exists() and not p.is_dir()), parent)
+        raise OutputError(f"cannot write into {parent}: {blocker} is a file, not a directory") from exc
+    except OSError as exc:
+        raise _fail(parent, exc) from exc
+
+
 def _umask() -> int:
     mask = os.umask(0)
     os.umask(mask)
@@ -140,10 +151,7 @@ def write_directory(out: Path, files: Mapping[str, str | bytes]) -> None:
         if not name or "\0" in name or name.startswith("/") or any(p in ("", ".", "..") for p in parts):
             raise OutputError(f"output file name {name!r} is not a relative path inside the output directory")
     parent = out.parent
-    try:
-        parent.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise _fail(parent, exc) from exc
+    _make_parent(parent)
     _remove_stale(parent, out.name)
     _replaceable(out)
     mode = 0o666 & ~_umask()
@@ -184,8 +192,8 @@ def write_file(path: Path, content: str | bytes) -> None:
         raise OutputError(f"cannot write {path}: it is a directory; give a file name")
     mode = 0o666 & ~_umask()
     tmp: Path | None = None
+    _make_parent(path.parent)
     try:
-        path.parent.mkdir(parents=True, exist_ok=True)
         fd, name = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
         os.close(fd)
         tmp = Path(name)

@@ -178,13 +178,18 @@ SCENARIO_FIGURES = (
 )
 
 
-def scenario_files(scenario, result: TorqueResult, summary: Summary) -> dict[str, str | bytes]:  # type: ignore[no-untyped-def]
-    """What ``mobman torques`` writes: result.csv + .json, summary.txt, figures, animation.html, index.html."""
+def scenario_files(
+    scenario, result: TorqueResult, summary: Summary, max_frames: int | None = None
+) -> dict[str, str | bytes]:  # type: ignore[no-untyped-def]
+    """What ``mobman torques`` writes: result.csv + .json, summary.txt, figures, animation.html, index.html.
+
+    ``max_frames``: the animation's frame budget (default :data:`MAX_FRAMES`; ``--max-samples``).
+    """
     robot = scenario.robot
     files: dict[str, str | bytes] = {**result_files("result", robot, result_columns(result, layout(robot)))}
     files["summary.txt"] = summary.text
     if scenario.animation:
-        files["animation.html"] = result_animation(robot, result)
+        files["animation.html"] = result_animation(robot, result, max_frames)
     if scenario.figures:
         cols = layout(robot)
         kinds = ("wheel", "wheel", *cols.kinds)

@@ -30,6 +30,7 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 import json
+import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -259,7 +260,9 @@ def read_csv(path: Path, required: tuple[str, ...] = ("t",), max_bytes: int = MA
             if missing:
                 raise ResultFileError(f"{path} lacks the column(s) {', '.join(missing)}")
             try:
-                table = np.loadtxt(fh, delimiter=",", dtype=float, ndmin=2)
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore")  # "input contained no data": the empty table is reported below
+                    table = np.loadtxt(fh, delimiter=",", dtype=float, ndmin=2)
             except ValueError as exc:
                 raise ResultFileError(f"{path}: {_first_line(exc)}") from exc
     except UnicodeDecodeError as exc:

@@ -43,7 +43,7 @@ import pinocchio as pin
 
 from constraints import Wheel
 from mobman.description import paper_urdf
-from mobman.errors import RobotError
+from mobman.errors import RobotError, shown
 from mobman.parameters import PAPER, PaperParameters
 from mobman.robot_model import ANGULAR as ANGULAR  # re-exported: the Robot API lives in mobman.robot_model
 from mobman.robot_model import JOINT_KINDS as JOINT_KINDS
@@ -132,14 +132,14 @@ def _read_urdf(source: str | Path) -> tuple[str, str]:
     known = ", ".join(("paper", *EXAMPLE_ROBOTS))
     raw = str(source)
     if "\x00" in raw:
-        raise RobotError(f"robot path {raw!r} contains a NUL byte")
+        raise RobotError(f"robot path {shown(raw)} contains a NUL byte")
     path = Path(source)
     try:
         info = path.stat()
     except OSError as exc:
-        raise RobotError(f"cannot read robot {raw!r}: {exc.strerror or exc} (known names: {known})") from exc
+        raise RobotError(f"cannot read robot {shown(raw)}: {exc.strerror or exc} (known names: {known})") from exc
     if not stat.S_ISREG(info.st_mode):
-        raise RobotError(f"robot {raw!r} is not a regular file (a URDF file or one of: {known})")
+        raise RobotError(f"robot {shown(raw)} is not a regular file (a URDF file or one of: {known})")
     where = str(path.resolve())
     try:
         return path.read_text(encoding="utf-8"), where

@@ -46,6 +46,7 @@ from __future__ import annotations
 
 import difflib
 import math
+import stat
 import sys
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
@@ -115,7 +116,7 @@ def _check_keys(table: dict[str, Any], allowed: set[str], where: str) -> None:
     for key in table:
         if key not in allowed:
             hint = _hint(key, allowed, f"; expected one of {', '.join(sorted(allowed))}")
-            raise ScenarioError(f"unknown key {where}{key!r}{hint}")
+            raise ScenarioError(f"unknown key {where}{shown(key)}{hint}")
 
 
 def _table(value: Any, where: str) -> dict[str, Any]:
@@ -289,12 +290,19 @@ def load_scenario(path: str | Path, *, max_samples: int | None = None) -> Scenar
 
 def read_toml(path: Path) -> dict[str, Any]:
     """The tables of a TOML file, or a :class:`ScenarioError` naming the file."""
+    where = shown(str(path))
+    if "\0" in str(path):
+        raise ScenarioError(f"scenario path {where} contains a NUL byte")
     try:
-        raw = path.read_bytes()
+        if not stat.S_ISREG(path.stat().st_mode):  # a FIFO or a device would block or never end
+            what = "a directory" if path.is_dir() else "not a regular file"
+            raise ScenarioError(f"cannot read scenario {where}: it is {what}")
+        with open(path, "rb") as fh:
+            raw = fh.read(MAX_SCENARIO_BYTES + 1)
     except OSError as exc:
-        raise ScenarioError(f"cannot read scenario {path}: {exc.strerror or exc}") from exc
+        raise ScenarioError(f"cannot read scenario {where}: {exc.strerror or exc}") from exc
     if len(raw) > MAX_SCENARIO_BYTES:
-        raise ScenarioError(f"scenario {path} has {len(raw)} bytes, more than {MAX_SCENARIO_BYTES}")
+        raise ScenarioError(f"scenario {where} has more than {MAX_SCENARIO_BYTES} bytes, the limit")
     try:
         return tomllib.loads(raw.decode("utf-8-sig"))
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
