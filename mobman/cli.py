@@ -159,6 +159,8 @@ def _cmd_view(args: argparse.Namespace) -> int:
 def _cmd_simulate(args: argparse.Namespace) -> int:
     import numpy as np
 
+    from mobman.errors import ResultFileError, TrajectoryError
+    from mobman.motion import check_times
     from mobman.output import write_directory
     from mobman.results import csv_text, read_csv
     from mobman.robot import load_robot
@@ -166,6 +168,10 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
 
     robot = load_robot()
     columns = read_csv(Path(args.result), SIMULATE_COLUMNS)
+    try:
+        check_times(columns["t"])
+    except TrajectoryError as exc:
+        raise ResultFileError(f"{args.result}: {exc}") from None
     options = SimulationOptions(rtol=args.rtol, atol=args.rtol * 1e-2, saturate=args.saturate)
     sim = replay(robot, columns, options, str(args.result))
     out = Path(args.out)
@@ -385,6 +391,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Run one command; returns the exit status (0 ok, 2 error, 128 + signal when interrupted)."""
     parser = build_parser()
     args = parser.parse_args(argv)
+    from constraints.errors import ConstraintError
     from mobman import output
     from mobman.errors import MobmanError
 
@@ -399,7 +406,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", RuntimeWarning)  # every result is checked for finiteness instead
             return int(args.func(args))
-    except MobmanError as exc:
+    except (MobmanError, ConstraintError) as exc:  # ConstraintError: one the library did not translate
         print(f"mobman: error: {str(exc).splitlines()[0] if str(exc) else type(exc).__name__}", file=sys.stderr)
         return 2
     except KeyboardInterrupt as exc:

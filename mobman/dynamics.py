@@ -158,6 +158,7 @@ def torques(robot: Robot, motion: Motion, formulation: str = "auto") -> TorqueRe
 
     if formulation not in FORMULATIONS:
         raise DynamicsError(f"formulation must be one of {', '.join(FORMULATIONS)}, got {formulation!r}")
+    _check_times(motion)
     n = len(robot.arm_joints) + 3
     if motion.q.shape[1] != n:
         raise DynamicsError(
@@ -172,6 +173,23 @@ def torques(robot: Robot, motion: Motion, formulation: str = "auto") -> TorqueRe
         raise DynamicsError(f"the dynamics cannot be solved for this motion: {exc}") from exc
     _check_finite(result)
     return result
+
+
+def _check_times(motion: Motion) -> None:
+    """Times finite and strictly increasing, one per sample (a Motion built by hand need not be)."""
+    t = np.asarray(motion.t, dtype=float)
+    rows = {len(np.asarray(getattr(motion, k))) for k in ("q", "q_dot", "q_ddot", "joint_jerk")}
+    if t.ndim != 1 or rows != {len(t)}:
+        raise DynamicsError(f"the motion has {t.size} times for {sorted(rows)} samples: give one time per sample")
+    bad = np.flatnonzero(~np.isfinite(t))
+    if bad.size:
+        raise DynamicsError(f"the motion's time t[{bad[0]}]={t[bad[0]]} s is not finite")
+    back = np.flatnonzero(np.diff(t) <= 0)
+    if back.size:
+        i = back[0]
+        raise DynamicsError(
+            f"the motion's times must increase strictly: t[{i + 1}]={t[i + 1]} s follows t[{i}]={t[i]} s"
+        )
 
 
 def _check_finite(result: TorqueResult) -> None:

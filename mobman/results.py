@@ -39,7 +39,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from mobman.errors import ResultFileError
+from mobman.errors import ResultFileError, shown
 
 FORMAT = "mobman-result"
 FORMAT_VERSION = 1
@@ -238,13 +238,24 @@ def result_files(
 def read_csv(path: Path, required: tuple[str, ...] = ("t",), max_bytes: int = MAX_CSV_BYTES) -> dict[str, NDArray]:
     """Read a CSV of numbers with a header row into named columns; errors name the file and the problem."""
     path = Path(path)
+    if "\0" in str(path):
+        raise ResultFileError(f"cannot read {shown(str(path))}: the path contains a NUL byte")
     try:
-        if not path.is_file():
-            what = "is a directory" if path.is_dir() else "does not exist" if not path.exists() else "is not a file"
-            raise ResultFileError(f"cannot read {path}: it {what}")
-        size = path.stat().st_size
-    except (OSError, ValueError) as exc:
-        raise ResultFileError(f"cannot read {path}: {getattr(exc, 'strerror', None) or exc}") from exc
+        regular = path.is_file()
+        what = (
+            ""
+            if regular
+            else "is a directory"
+            if path.is_dir()
+            else "does not exist"
+            if not path.exists()
+            else "is not a file"
+        )
+        size = path.stat().st_size if regular else 0
+    except OSError as exc:
+        raise ResultFileError(f"cannot read {path}: {exc.strerror or exc}") from exc
+    if not regular:
+        raise ResultFileError(f"cannot read {path}: it {what}")
     if size > max_bytes:
         raise ResultFileError(f"{path} has {size} bytes, more than the limit of {max_bytes} bytes")
     try:
