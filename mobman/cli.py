@@ -397,12 +397,12 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     before = len(output.written)
     handlers = {}
-    for signum in (signal.SIGTERM, signal.SIGHUP):
-        try:
-            handlers[signum] = signal.signal(signum, _raise_terminated)
-        except ValueError:  # not the main thread: leave signals alone
-            pass
-    try:
+    try:  # the handlers are installed inside: a signal that comes while they are is caught too
+        for signum in (signal.SIGTERM, signal.SIGHUP):
+            try:
+                handlers[signum] = signal.signal(signum, _raise_terminated)
+            except ValueError:  # not the main thread: leave signals alone
+                pass
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", RuntimeWarning)  # every result is checked for finiteness instead
             return int(args.func(args))

@@ -22,6 +22,7 @@ import os
 import shutil
 import signal
 import tempfile
+import threading
 from collections.abc import Iterator, Mapping
 from pathlib import Path
 
@@ -74,11 +75,30 @@ def _write_bytes(path: Path, content: str | bytes, mode: int) -> None:
 
 @contextlib.contextmanager
 def _signals_blocked() -> Iterator[None]:
+    """Hold SIGINT, SIGTERM and SIGHUP until the block ends, then deliver them.
+
+    The mask covers only this thread: a signal that the kernel hands to another
+    thread (numpy's BLAS threads keep them unblocked) would still run Python's
+    handler here at once. So, in the main thread, the handlers are replaced by
+    one that notes the signal for the duration, and the noted signals are raised
+    again afterwards, to their own handlers.
+    """
     old = signal.pthread_sigmask(signal.SIG_BLOCK, _BLOCKED)
+    noted: list[int] = []
+    saved = {}
+    if threading.current_thread() is threading.main_thread():
+        for signum in _BLOCKED:
+            handler = signal.getsignal(signum)
+            if handler is not None:  # None: a handler not set from Python, which could not be put back
+                saved[signum] = signal.signal(signum, lambda number, frame: noted.append(number))
     try:
         yield
     finally:
+        for signum, handler in saved.items():
+            signal.signal(signum, handler)
         signal.pthread_sigmask(signal.SIG_SETMASK, old)
+        for signum in dict.fromkeys(noted):
+            signal.raise_signal(signum)
 
 
 def _exchange(a: Path, b: Path) -> bool:
