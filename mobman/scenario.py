@@ -135,7 +135,7 @@ def _number(value: Any, where: str, positive: bool = False) -> float:
     if not math.isfinite(number):
         raise ScenarioError(f"{where} must be finite, got {shown(value)}")
     if abs(number) > MAX_MAGNITUDE:
-        raise ScenarioError(f"{where} is {number:g}: values beyond {MAX_MAGNITUDE:g} in magnitude are refused")
+        raise ScenarioError(f"{where} is {shown(value)}: values beyond {MAX_MAGNITUDE:g} in magnitude are refused")
     if positive and not number > 0:
         raise ScenarioError(f"{where} must be positive, got {shown(value)}")
     return number

@@ -154,6 +154,8 @@ CASES = [
     # 5. unbounded memory: refused before anything is allocated
     Case("duration_1e9", torques(BASE.replace("duration = 1.0", "duration = 1e9")),
          ("1e+10 time samples", "--max-samples"), previous=True),
+    Case("duration_just_beyond_1e9", torques(BASE.replace("duration = 1.0", "duration = 1000000001.0")),
+         ("time.duration is 1000000001.0", "beyond 1e+09")),
     Case("dt_1e-9", torques(BASE.replace("dt = 0.1", "dt = 1e-9")), ("1e+09 time samples", "--max-samples")),
     Case("duration_over_max_samples", lambda d: [*torques(BASE)(d), "--max-samples", "10"],
          ("11 time samples", "limit of 10")),
