@@ -22,6 +22,7 @@ import os
 import shutil
 import signal
 import tempfile
+import threading
 from collections.abc import Iterator, Mapping
 from pathlib import Path
 
@@ -48,6 +49,17 @@ def _check_target(path: Path, what: str) -> Path:
     return Path(os.path.abspath(path))
 
 
+def _make_parent(parent: Path) -> None:
+    """Create the folder an output goes into; a file standing where a folder must be is named."""
+    try:
+        parent.mkdir(parents=True, exist_ok=True)
+    except (FileExistsError, NotADirectoryError) as exc:
+        blocker = next((p for p in (parent, *parent.parents) if p.exists() and not p.is_dir()), parent)
+        raise OutputError(f"cannot write into {parent}: {blocker} is a file, not a directory") from exc
+    except OSError as exc:
+        raise _fail(parent, exc) from exc
+
+
 def _umask() -> int:
     mask = os.umask(0)
     os.umask(mask)
@@ -63,11 +75,30 @@ def _write_bytes(path: Path, content: str | bytes, mode: int) -> None:
 
 @contextlib.contextmanager
 def _signals_blocked() -> Iterator[None]:
+    """Hold SIGINT, SIGTERM and SIGHUP until the block ends, then deliver them.
+
+    The mask covers only this thread: a signal that the kernel hands to another
+    thread (numpy's BLAS threads keep them unblocked) would still run Python's
+    handler here at once. So, in the main thread, the handlers are replaced by
+    one that notes the signal for the duration, and the noted signals are raised
+    again afterwards, to their own handlers.
+    """
     old = signal.pthread_sigmask(signal.SIG_BLOCK, _BLOCKED)
+    noted: list[int] = []
+    saved = {}
+    if threading.current_thread() is threading.main_thread():
+        for signum in _BLOCKED:
+            handler = signal.getsignal(signum)
+            if handler is not None:  # None: a handler not set from Python, which could not be put back
+                saved[signum] = signal.signal(signum, lambda number, frame: noted.append(number))
     try:
         yield
     finally:
+        for signum, handler in saved.items():
+            signal.signal(signum, handler)
         signal.pthread_sigmask(signal.SIG_SETMASK, old)
+        for number in dict.fromkeys(noted):
+            signal.raise_signal(number)
 
 
 def _exchange(a: Path, b: Path) -> bool:
@@ -140,10 +171,7 @@ def write_directory(out: Path, files: Mapping[str, str | bytes]) -> None:
         if not name or "\0" in name or name.startswith("/") or any(p in ("", ".", "..") for p in parts):
             raise OutputError(f"output file name {name!r} is not a relative path inside the output directory")
     parent = out.parent
-    try:
-        parent.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise _fail(parent, exc) from exc
+    _make_parent(parent)
     _remove_stale(parent, out.name)
     _replaceable(out)
     mode = 0o666 & ~_umask()
@@ -184,8 +212,8 @@ def write_file(path: Path, content: str | bytes) -> None:
         raise OutputError(f"cannot write {path}: it is a directory; give a file name")
     mode = 0o666 & ~_umask()
     tmp: Path | None = None
+    _make_parent(path.parent)
     try:
-        path.parent.mkdir(parents=True, exist_ok=True)
         fd, name = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
         os.close(fd)
         tmp = Path(name)

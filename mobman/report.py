@@ -220,11 +220,16 @@ SCENARIO_FIGURES = (
 
 
 def scenario_files(
-    scenario, result: TorqueResult, summary: Summary, extra_figures: dict[str, Figure] | None = None
+    scenario,
+    result: TorqueResult,
+    summary: Summary,
+    extra_figures: dict[str, Figure] | None = None,
+    max_frames: int | None = None,
 ) -> dict[str, str | bytes]:  # type: ignore[no-untyped-def]
     """What ``mobman torques`` writes: result.csv + .json, summary.txt, figures, animation.html, index.html.
 
     ``extra_figures``: more figures by name (drawn and written like the others when figures are on).
+    ``max_frames``: the animation's frame budget (default :data:`MAX_FRAMES`; ``--max-samples``).
     """
     robot = scenario.robot
     columns, units = result_columns(result, layout(robot)), dict[str, str]()
@@ -265,10 +270,10 @@ def scenario_files(
         figs.update(extra_figures or {})
         with rendering(figs) as figure_bytes:  # drawn beside the animation
             if scenario.animation:
-                files["animation.html"] = result_animation(robot, result, contact=summary.contact)
+                files["animation.html"] = result_animation(robot, result, max_frames, contact=summary.contact)
             files.update(figure_bytes())
     elif scenario.animation:
-        files["animation.html"] = result_animation(robot, result, contact=summary.contact)
+        files["animation.html"] = result_animation(robot, result, max_frames, contact=summary.contact)
     files["index.html"] = scenario_index_html(scenario, summary, files)
     return files
 
