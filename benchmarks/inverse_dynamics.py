@@ -7,7 +7,7 @@ state and the ratio to the baseline, the bare Python loop
 ``pinocchio.rnea(model, data, q, v, a)`` over those states:
 
 - formulation (a): the paper robot's five coordinates, Eq. (14) solved with
-  A(q) of Eq. (11) and E(q) (:func:`constraints.inverse_dynamics`);
+  A(q) of Eq. (11) and E(q) (:func:`constraints.inverse`);
 - formulation (b): wheels as joints, on TIAGo (``tiago_no_hand``) and on the
   paper robot with 3 kg wheels: rolling rows from the wheel geometry
   (:class:`constraints.PlanarRollingConstraint`), and for reference from the

@@ -17,7 +17,7 @@ heading phi, and only by a rotation:
 Then everything Eq. (14) needs is a constant matrix times per-state
 rotations: the null space is S(q) = T(phi)^T S_h with S_h = null(A_h), the
 multipliers are lambda = W(phi) mu with A_h^T mu = T(phi) r, and
-|A^T lambda - r| = |A_h^T mu - T r|. :func:`constraints.inverse_dynamics`
+|A^T lambda - r| = |A_h^T mu - T r|. :func:`constraints.inverse`
 uses this to solve all states with a few matrix products
 (:func:`solve_in_heading_frame`).
 """

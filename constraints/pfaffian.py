@@ -10,7 +10,7 @@ Rows may be redundant. Subclasses implement :meth:`matrix` and
 and the batch methods (a vectorised version) when they have one. A
 constraint that is constant in a planar root's heading frame sets
 :attr:`PfaffianConstraint.heading_frame` (:mod:`constraints.heading`):
-:func:`constraints.inverse_dynamics` then solves all states at once.
+:func:`constraints.inverse` then solves all states at once.
 """
 
 from __future__ import annotations

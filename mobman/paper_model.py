@@ -44,7 +44,7 @@ class PaperConstraint(PfaffianConstraint):
 
     In heading-frame velocities (forward, leftward velocity of F, phi_dot) the
     row is the constant [0, -1, l_G, 0, ...] (:attr:`heading_frame`, used by
-    :func:`constraints.inverse_dynamics`). Everything is vectorised over
+    :func:`constraints.inverse`). Everything is vectorised over
     stacks of states.
     """
 

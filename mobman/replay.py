@@ -249,7 +249,10 @@ def replay(
     missing = [c for c in ("t", *lay.coordinates, *needed_columns(lay, track is not None)) if c not in columns]
     if missing:
         raise ResultFileError(f"{source} lacks the column(s) {', '.join(missing)}")
-    t = check_times(columns["t"])
+    try:
+        t = check_times(columns["t"])
+    except ValueError as exc:
+        raise ResultFileError(f"{source}: {exc}") from None
     for name in ("t", *lay.coordinates, *needed_columns(lay, track is not None)):
         bad = np.flatnonzero(~np.isfinite(columns[name]))
         if bad.size:

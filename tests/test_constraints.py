@@ -27,7 +27,7 @@ from constraints import (
     reduced_forward_dynamics,
     solve_constrained,
 )
-from constraints.inverse_dynamics import POOL_MIN_STATES
+from constraints.inverse import POOL_MIN_STATES
 
 TOL = 1e-12
 AGREE_RTOL = 1e-12  # geometric and Jacobian rows, relative to the largest magnitude compared

@@ -363,6 +363,10 @@ def _each_axis(p0, v0, a0, pf, vf, af, j, a, v) -> tuple[NDArray[np.float64], ..
     return seg, jerks, optimal
 
 
+FLOAT_RANGE = (1e-100, 1e100)
+"""Limits the float path plans; others (1e-300 rad/s^3, say) go to the array path, whose products do not underflow."""
+
+
 def _one_axis(start, goal, jmax, amax, vmax, v0, a0, vf, af, duration) -> SoftMotion | None:
     """One axis given as plain numbers, planned on floats; None hands the call to the array path.
 
@@ -379,8 +383,9 @@ def _one_axis(start, goal, jmax, amax, vmax, v0, a0, vf, af, duration) -> SoftMo
     s0, sa0, sf, saf = float(v0), float(a0), float(vf), float(af)
     if not math.isfinite(p0 + p1 + j + a + v + s0 + sa0 + sf + saf):  # NaN or inf anywhere (or overflow)
         return None
-    if not (j > 0 and a > 0 and v > 0):
-        return None
+    if not (FLOAT_RANGE[0] < j < FLOAT_RANGE[1] and FLOAT_RANGE[0] < a < FLOAT_RANGE[1]
+            and FLOAT_RANGE[0] < v < FLOAT_RANGE[1]):  # fmt: skip
+        return None  # non-positive limits are refused there; extreme ones would underflow j * j here
     vs, as_ = v * (1 + LIMIT_SLACK), a * (1 + LIMIT_SLACK)
     if abs(s0) > vs or abs(sf) > vs or abs(sa0) > as_ or abs(saf) > as_:
         return None
