@@ -230,7 +230,9 @@ def test_time_law_is_bang_bang(which, paper, tiago, paper_retimed, tiago_retimed
     t = np.concatenate([np.linspace(a, b, per) for a, b in zip(retimed.t[:-1], retimed.t[1:])])
     sdd = np.repeat(retimed.s_ddot, per)  # each interval's own s'' at both of its ends
     s, sd, _ = retimed.time_law(t)
-    res = torques(robot, retimed_motion(path, t, np.minimum(s, path.length), sd, sdd))
+    # Interval ends appear twice (each with its own interval's s''): times nudged by 1e-12 s to increase strictly.
+    t_increasing = t + 1e-12 * np.arange(len(t))
+    res = torques(robot, retimed_motion(path, t_increasing, np.minimum(s, path.length), sd, sdd))
     speeds = np.hstack([res.wheel_rate, res.motion.q_dot[:, 3:]])
     ratio = np.hstack([np.abs(res.tau) / limits.effort, np.abs(speeds) / limits.velocity])
     usage = np.max(ratio.reshape(len(retimed.s_ddot), per, -1), axis=(1, 2))
