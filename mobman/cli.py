@@ -223,7 +223,10 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     traj = soft_motion(args.start, args.goal, **limits, duration=args.duration, synchronize=not args.independent)
     if args.csv is not None:
         budget = args.max_samples or MAX_SAMPLES
-        t = time_grid(traj.duration, args.dt, budget) if traj.duration > 0 else np.zeros(1)
+        if traj.duration > args.dt:
+            t = time_grid(traj.duration, args.dt, budget)
+        else:  # a profile shorter than one step: its two ends
+            t = np.array([0.0, traj.duration]) if traj.duration > 0 else np.zeros(1)
         if t[-1] < traj.duration:
             t = np.append(t, traj.duration)
         pos, vel, acc, jerk = traj.at(t)

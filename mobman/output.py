@@ -148,7 +148,11 @@ def _replaceable(out: Path) -> None:
     """Refuse to replace a directory mobman did not write (one without :data:`MARKER` that is not empty)."""
     if not out.exists() and not out.is_symlink():
         return
-    if out.is_symlink() or not out.is_dir():
+    if out.is_symlink():
+        raise OutputError(
+            f"cannot write the output directory {out}: it is a symbolic link; give the directory it names"
+        )
+    if not out.is_dir():
         raise OutputError(f"cannot write the output directory {out}: a file of that name exists")
     entries = list(out.iterdir())
     if not entries:

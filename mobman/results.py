@@ -39,7 +39,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from mobman.errors import ResultFileError, shown
+from mobman.errors import ResultFileError, RobotError, shown
 
 FORMAT = "mobman-result"
 FORMAT_VERSION = 1
@@ -47,6 +47,8 @@ COORDINATES = ("x_F", "y_F", "phi")
 WHEEL_COLUMNS = ("theta_l", "theta_r")
 MAX_CSV_BYTES = 2 * 1024**3
 """Result files larger than this [bytes] are refused before they are read."""
+MAX_SIDECAR_BYTES = 16 * 1024**2
+"""Sidecars larger than this [bytes] are refused before they are read."""
 
 _PRISMATIC = ("PX", "PY", "PZ", "PrismaticUnaligned", "Prismatic")
 
@@ -308,9 +310,13 @@ def read_sidecar(csv_path: Path) -> dict[str, Any] | None:
     if not side.is_file():
         return None
     try:
+        if side.stat().st_size > MAX_SIDECAR_BYTES:
+            raise ResultFileError(f"the sidecar {side} has more than {MAX_SIDECAR_BYTES} bytes, the limit")
         doc = json.loads(side.read_text(encoding="utf-8"))
     except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
         raise ResultFileError(f"cannot read the sidecar {side}: {_first_line(exc)}") from exc
+    except RecursionError:
+        raise ResultFileError(f"cannot read the sidecar {side}: its arrays or objects are nested too deeply") from None
     if not isinstance(doc, dict) or doc.get("format") != FORMAT or not isinstance(doc.get("robot"), dict):
         raise ResultFileError(f'{side} is not a mobman result sidecar (no "format": "{FORMAT}")')
     return doc
@@ -342,6 +348,8 @@ def robot_from_record(record: dict[str, Any], where: str) -> Any:
             raise ResultFileError(f"{where}: unknown robot kind {kind!r}")
     except TypeError as exc:
         raise ResultFileError(f"{where}: the robot entry does not fit this mobman: {exc}") from None
+    except RobotError as exc:
+        raise RobotError(f"{where}: {exc}") from None
     expected, found = record.get("urdf_sha256"), urdf_sha256(robot.urdf)
     if expected != found:
         raise ResultFileError(

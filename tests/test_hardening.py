@@ -12,6 +12,7 @@ case runs under an alarm, so that a hang fails instead of blocking.
 from __future__ import annotations
 
 import errno
+import json
 import math
 import os
 import shutil
@@ -50,6 +51,7 @@ SIMULATE_HEADER = (
     "t,x_F,y_F,phi,theta_1,theta_2,theta_l_dot,theta_r_dot,theta_1_dot,theta_2_dot,tau_l,tau_r,tau_1,tau_2"
 )
 SIMULATE_BACKWARDS = f"{SIMULATE_HEADER}\n1{',0' * 13}\n0{',0' * 13}\n"
+SIDECAR_BAD_R = json.dumps({"format": "mobman-result", "robot": {"kind": "paper", "params": {"r": -1}}})
 PLAN = ["plan", "--start", "0", "--goal", "1", "--jmax", "1", "--amax", "1", "--vmax", "1"]
 TWO_PARENTS = """<robot name="r">
 <link name="base"/><link name="a"/><link name="c"/>
@@ -94,6 +96,11 @@ def result_csv(d: Path, text: str | bytes, name: str = "r.csv") -> str:
 
 def view(text: str | bytes, out: str = "out") -> Callable[[Path], list[str]]:
     return lambda d: ["view", result_csv(d, text), "--robot", "paper", "--out", str(d / out) if out else ""]
+
+
+def view_without_robot(d: Path) -> list[str]:
+    """view r.csv, whose robot comes from its sidecar r.json."""
+    return ["view", result_csv(d, f"{ROWS}1,0,0,0,0,0,0,0\n"), "--out", str(d / "out")]
 
 
 def fifo(d: Path, name: str) -> str:
@@ -197,6 +204,16 @@ CASES = [
     Case("view_out_empty", view(f"{ROWS}1,0,0,0,0,0,0,0\n", out=""), ("--out", "must be a path"), output=""),
     Case("simulate_out_blank", lambda d: ["simulate", result_csv(d, ROWS), "--out", " "], ("--out", "must be a path"),
          output=""),
+    Case("sidecar_nested_deep", then(file_at("r.json", "[" * 100_000 + "]" * 100_000),
+                                     view_without_robot),
+         ("r.json", "nested too deeply")),
+    Case("sidecar_bad_parameter", then(file_at("r.json", SIDECAR_BAD_R),
+                                       view_without_robot),
+         ("r.json", "PaperParameters.r must be finite and positive, got -1")),
+    Case("out_is_a_symlink", then(lambda d: (d / "elsewhere").mkdir() or (d / "out").symlink_to(d / "elsewhere"),
+                                  torques(BASE)), ("out", "symbolic link")),
+    Case("plan_profile_shorter_than_dt_csv", lambda d: [*PLAN[:4], "1e-8", *PLAN[5:], "--csv", str(d / "out")], (),
+         code=0),
     # 7. wrong acceptance
     Case("urdf_two_parents_info", lambda d: ["info", scenario(d, TWO_PARENTS, "two.urdf")],
          ("link 'c' has two parent joints", "'j1' and 'j2'"), output=""),
@@ -302,6 +319,15 @@ def test_plan_reads_minus_1e3_as_minus_1000(capsys) -> None:
     assert main([*PLAN[:4], "-1000", *PLAN[5:]]) == 0
     assert capsys.readouterr().out == exponent
     assert "duration 1002 s" in exponent  # 1000 rad at V_max = 1 rad/s, plus A/J + V/A = 2 s of ramps
+
+
+def test_a_profile_shorter_than_the_step_is_sampled_at_its_ends(tmp_path: Path) -> None:
+    """plan --csv of a 1e-8 rad move (6.84 ms, shorter than dt = 10 ms): its two ends, exactly."""
+    assert main([*PLAN[:4], "1e-8", *PLAN[5:], "--csv", str(tmp_path / "p.csv")]) == 0
+    cols = read_csv(tmp_path / "p.csv")
+    duration = 4 * (1e-8 / (2 * 1.0)) ** (1 / 3)  # below every limit: four jerk segments of T, d = 2 J T^3
+    np.testing.assert_allclose(cols["t"], [0.0, duration], rtol=1e-12)
+    np.testing.assert_allclose(cols["axis_1"], [0.0, 1e-8], rtol=1e-12, atol=1e-22)
 
 
 def test_bom_result_is_read_like_the_plain_one(tmp_path: Path) -> None:
