@@ -32,6 +32,10 @@ class Terminated(KeyboardInterrupt):
         self.signum = signum
 
 
+def _first_line(exc: BaseException) -> str:
+    return str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+
+
 def _raise_terminated(signum: int, frame: object) -> None:
     raise Terminated(signum)
 
@@ -394,7 +398,6 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Run one command; returns the exit status (0 ok, 2 error, 128 + signal when interrupted)."""
     parser = build_parser()
     args = parser.parse_args(argv)
-    from constraints.errors import ConstraintError
     from mobman import output
     from mobman.errors import MobmanError
 
@@ -409,8 +412,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", RuntimeWarning)  # every result is checked for finiteness instead
             return int(args.func(args))
-    except (MobmanError, ConstraintError) as exc:  # ConstraintError: one the library did not translate
-        print(f"mobman: error: {str(exc).splitlines()[0] if str(exc) else type(exc).__name__}", file=sys.stderr)
+    except MobmanError as exc:
+        print(f"mobman: error: {_first_line(exc)}", file=sys.stderr)
         return 2
     except KeyboardInterrupt as exc:
         signum = exc.signum if isinstance(exc, Terminated) else signal.SIGINT
@@ -418,6 +421,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         what = "nothing written" if not done else f"wrote only {', '.join(str(p) for p in done)}"
         print(f"mobman: interrupted ({signal.Signals(signum).name}); {what}", file=sys.stderr)
         return 128 + int(signum)
+    except Exception as exc:  # a ConstraintError that the library did not translate is one line too
+        constraint_errors = sys.modules.get("constraints.errors")  # never imported here: pinocchio is slow to load
+        if constraint_errors is None or not isinstance(exc, constraint_errors.ConstraintError):
+            raise
+        print(f"mobman: error: {_first_line(exc)}", file=sys.stderr)
+        return 2
     finally:
         for signum, handler in handlers.items():
             signal.signal(signum, handler)

@@ -222,7 +222,9 @@ def _argv(place: Path) -> list[str]:
 
 def _check_interrupted(code: int, err: str, signum: int, place: Path, earlier_files: dict[str, bytes]) -> None:
     name = signal.Signals(signum).name
-    assert code == 128 + signum, err
+    # SIGINT: after mobman's clean-up and its exit(130), CPython itself may end the process by SIGINT when the
+    # interrupt landed inside an import (a shell reports both as status 130); SIGTERM and SIGHUP always exit 128 + n.
+    assert code == 128 + signum or (signum == signal.SIGINT and code == -signum), err
     assert err.splitlines() == [f"mobman: interrupted ({name}); nothing written"], err
     assert _snapshot(place / "out") == earlier_files
     assert not _staging(place)
