@@ -17,6 +17,7 @@ wait is bounded.
 from __future__ import annotations
 
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -29,6 +30,7 @@ import pytest
 
 from mobman import output
 from mobman.cli import main
+from mobman.results import read_csv
 
 ROOT = Path(__file__).resolve().parents[1]
 WAIT = 30.0
@@ -71,6 +73,7 @@ if flag:
         return False if os.environ.get("SWAP_FALLBACK") else exchange(a, b)
     o._exchange = held
 from mobman.cli import main
+from mobman.results import read_csv
 sys.exit(main(sys.argv[1:]))
 """
 
@@ -293,3 +296,27 @@ def test_sigkill_leaves_the_old_set_and_its_staging_goes_with_the_next_run(place
     assert main(_argv(place)) == 0
     assert not _staging(place)
     assert sorted(_snapshot(place / "out")) == sorted(earlier[1])
+
+
+@pytest.mark.parametrize("existing", [True, False], ids=["over_a_set", "into_nothing"])
+def test_concurrent_runs_into_one_directory_leave_one_whole_set(place, existing) -> None:
+    """Five runs at once into the same --out: each ends with 0 (or one line and 2), and out/ is one run's set."""
+    if not existing:
+        shutil.rmtree(place / "out")
+    hold = (
+        '[time]\nduration = 1.0\ndt = 0.05\n[joints.joint_1]\ntype = "hold"\nvalue = {}\n[outputs]\nfigures = false\n'
+    )
+    runs = []
+    for k in range(5):
+        (place / f"s{k}.toml").write_text(hold.format(0.1 * (k + 1)))
+        runs.append(Run(["torques", str(place / f"s{k}.toml"), "--out", str(place / "out")]))
+    for run in runs:
+        code, err = run.finish()
+        assert code == 0 or (code == 2 and len(err.splitlines()) == 1), err
+    summary = (place / "out" / "summary.txt").read_text()
+    k = next(k for k in range(5) if f"s{k}.toml" in summary.splitlines()[0])
+    columns = read_csv(place / "out" / "result.csv")
+    assert set(columns["theta_1"]) == {0.1 * (k + 1)}  # the result of the run whose summary is there
+    assert sorted(os.listdir(place / "out")) == sorted([output.MARKER, "result.csv", "result.json", "summary.txt",
+                                                         "animation.html", "index.html"])  # fmt: skip
+    assert not _staging(place)
