@@ -404,9 +404,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     before = len(output.written)
     handlers = {}
     try:  # the handlers are installed inside: a signal that comes while they are is caught too
-        for signum in (signal.SIGTERM, signal.SIGHUP):
+        for caught in (signal.SIGTERM, signal.SIGHUP):
             try:
-                handlers[signum] = signal.signal(signum, _raise_terminated)
+                handlers[caught] = signal.signal(caught, _raise_terminated)
             except ValueError:  # not the main thread: leave signals alone
                 pass
         with warnings.catch_warnings():
@@ -416,7 +416,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"mobman: error: {_first_line(exc)}", file=sys.stderr)
         return 2
     except KeyboardInterrupt as exc:
-        signum = exc.signum if isinstance(exc, Terminated) else signal.SIGINT
+        signum: int = exc.signum if isinstance(exc, Terminated) else signal.SIGINT
         done = output.written[before:]
         what = "nothing written" if not done else f"wrote only {', '.join(str(p) for p in done)}"
         print(f"mobman: interrupted ({signal.Signals(signum).name}); {what}", file=sys.stderr)

@@ -97,8 +97,8 @@ def _signals_blocked() -> Iterator[None]:
         for signum, handler in saved.items():
             signal.signal(signum, handler)
         signal.pthread_sigmask(signal.SIG_SETMASK, old)
-        for signum in dict.fromkeys(noted):
-            signal.raise_signal(signum)
+        for number in dict.fromkeys(noted):
+            signal.raise_signal(number)
 
 
 def _exchange(a: Path, b: Path) -> bool:

@@ -124,7 +124,18 @@ def file_at(name: str, data: str | bytes) -> Callable[[Path], object]:
 
 def foreign_dir(name: str) -> Callable[[Path], object]:
     """A folder holding a file that mobman did not write."""
-    return lambda d: (d / name).mkdir() or (d / name / "thesis.tex").write_text("mine")
+
+    def make(d: Path) -> None:
+        (d / name).mkdir()
+        (d / name / "thesis.tex").write_text("mine")
+
+    return make
+
+
+def link_to_dir(d: Path) -> None:
+    """out -> elsewhere/, a symbolic link to a folder."""
+    (d / "elsewhere").mkdir()
+    (d / "out").symlink_to(d / "elsewhere")
 
 
 @dataclass(frozen=True)
@@ -210,8 +221,7 @@ CASES = [
     Case("sidecar_bad_parameter", then(file_at("r.json", SIDECAR_BAD_R),
                                        view_without_robot),
          ("r.json", "PaperParameters.r must be finite and positive, got -1")),
-    Case("out_is_a_symlink", then(lambda d: (d / "elsewhere").mkdir() or (d / "out").symlink_to(d / "elsewhere"),
-                                  torques(BASE)), ("out", "symbolic link")),
+    Case("out_is_a_symlink", then(link_to_dir, torques(BASE)), ("out", "symbolic link")),
     Case("plan_profile_shorter_than_dt_csv", lambda d: [*PLAN[:4], "1e-8", *PLAN[5:], "--csv", str(d / "out")], (),
          code=0),
     # 7. wrong acceptance
@@ -286,7 +296,7 @@ def test_cli_case(case: Case, tmp_path: Path, capfd, previous_set: Path) -> None
     before = _snapshot(target) if target is not None else {}
     capfd.readouterr()
     try:
-        code = main(argv)
+        code: object = main(argv)
     except SystemExit as exc:  # argparse's usage errors
         code = exc.code
     out, err = capfd.readouterr()

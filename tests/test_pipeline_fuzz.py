@@ -106,16 +106,19 @@ def scenario_text(draw: st.DrawFn) -> str:
     if not sane and draw(st.booleans()):
         lines.append(f"robot = {toml_value(draw(st.sampled_from(['paper', 'nobody', 'r.urdf', ''])))}")
     if sane or draw(st.integers(0, 9)):
-        duration = draw(st.floats(0.05, 3.0) if sane else st.one_of(st.floats(0.05, 3.0), numbers, values))
-        lines += ["[time]", f"duration = {toml_value(duration)}"]
         if sane:
+            duration = draw(st.floats(0.05, 3.0))
+            lines += ["[time]", f"duration = {toml_value(duration)}"]
             lines.append(f"dt = {toml_value(draw(st.floats(max(0.005, duration / 300), 0.2)))}")
-        elif draw(st.booleans()):
-            lines.append(f"dt = {toml_value(draw(st.one_of(st.floats(0.005, 0.2), numbers)))}")
+        else:
+            lines += ["[time]", f"duration = {toml_value(draw(st.one_of(st.floats(0.05, 3.0), numbers, values)))}"]
+            if draw(st.booleans()):
+                lines.append(f"dt = {toml_value(draw(st.one_of(st.floats(0.005, 0.2), numbers)))}")
     if draw(st.booleans()):
         kind = draw(st.sampled_from(sorted(set(PLATFORM_KEYS) - {"teleport", "waypoints"} if sane else PLATFORM_KEYS)))
         lines += ["[platform]", f'type = "{kind}"']
         for key in draw(st.lists(st.sampled_from(PLATFORM_KEYS[kind]), max_size=3, unique=True)):
+            value: object
             if key == "points":
                 value = draw(st.lists(st.lists(numbers, min_size=3, max_size=3), max_size=4))
             elif sane and key == "start":
