@@ -32,6 +32,10 @@ class Terminated(KeyboardInterrupt):
         self.signum = signum
 
 
+def _first_line(exc: BaseException) -> str:
+    return str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+
+
 def _raise_terminated(signum: int, frame: object) -> None:
     raise Terminated(signum)
 
@@ -244,7 +248,10 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     traj = soft_motion(args.start, args.goal, **limits, duration=args.duration, synchronize=not args.independent)
     if args.csv is not None:
         budget = args.max_samples or MAX_SAMPLES
-        t = time_grid(traj.duration, args.dt, budget) if traj.duration > 0 else np.zeros(1)
+        if traj.duration > args.dt:
+            t = time_grid(traj.duration, args.dt, budget)
+        else:  # a profile shorter than one step: its two ends
+            t = np.array([0.0, traj.duration]) if traj.duration > 0 else np.zeros(1)
         if t[-1] < traj.duration:
             t = np.append(t, traj.duration)
         pos, vel, acc, jerk = traj.at(t)
@@ -433,23 +440,22 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Run one command; returns the exit status (0 ok, 2 error, 128 + signal when interrupted)."""
     parser = build_parser()
     args = parser.parse_args(argv)
-    from constraints.errors import ConstraintError
     from mobman import output
     from mobman.errors import MobmanError
 
     before = len(output.written)
     handlers = {}
     try:  # the handlers are installed inside: a signal that comes while they are is caught too
-        for signum in (signal.SIGTERM, signal.SIGHUP):
+        for caught in (signal.SIGTERM, signal.SIGHUP):
             try:
-                handlers[signum] = signal.signal(signum, _raise_terminated)
+                handlers[caught] = signal.signal(caught, _raise_terminated)
             except ValueError:  # not the main thread: leave signals alone
                 pass
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", RuntimeWarning)  # every result is checked for finiteness instead
             return int(args.func(args))
-    except (MobmanError, ConstraintError) as exc:  # ConstraintError: one the library did not translate
-        print(f"mobman: error: {str(exc).splitlines()[0] if str(exc) else type(exc).__name__}", file=sys.stderr)
+    except MobmanError as exc:
+        print(f"mobman: error: {_first_line(exc)}", file=sys.stderr)
         return 2
     except KeyboardInterrupt as exc:
         number = exc.signum if isinstance(exc, Terminated) else int(signal.SIGINT)
@@ -457,6 +463,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         what = "nothing written" if not done else f"wrote only {', '.join(str(p) for p in done)}"
         print(f"mobman: interrupted ({signal.Signals(number).name}); {what}", file=sys.stderr)
         return 128 + number
+    except Exception as exc:  # a ConstraintError that the library did not translate is one line too
+        constraint_errors = sys.modules.get("constraints.errors")  # never imported here: pinocchio is slow to load
+        if constraint_errors is None or not isinstance(exc, constraint_errors.ConstraintError):
+            raise
+        print(f"mobman: error: {_first_line(exc)}", file=sys.stderr)
+        return 2
     finally:
         for signum, handler in handlers.items():
             signal.signal(signum, handler)
