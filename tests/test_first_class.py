@@ -194,3 +194,19 @@ def test_csv_samples_that_end_moving_continue_and_are_said(tmp_path):
     assert any("its samples cover [0, 1] s" in w for w in scenario.warnings)
     m = scenario.motion()  # consistent: no error
     np.testing.assert_allclose(m.q[-1, 3], 0.4, atol=1e-9)  # continued at 0.2 rad/s to t = 2 s
+
+
+def test_a_polynomial_span_too_short_is_refused_naming_tf():
+    from mobman import TrajectoryError, poly7
+
+    with pytest.raises(TrajectoryError, match=r"tf - t0 = 1e-300 s is shorter than 1e-09 s.*tf=1e-300 s"):
+        poly7(0.0, 1e-300, (0, 0, 0, 0), (1, 0, 0, 0))
+
+
+def test_the_heading_integration_is_bounded_in_time(monkeypatch):
+    import mobman.trajectories.platform as platform
+    from mobman import HeadingFromConstraint, TrajectoryError
+
+    monkeypatch.setattr(platform, "MAX_SECONDS", 0.0)  # the first check (after 1000 steps) gives up
+    with pytest.raises(TrajectoryError, match=r"heading integration gave up after 1000 steps .*limits: 500000 steps"):
+        HeadingFromConstraint([0.0, 1e4], [0.0, 0.0, 1e4], 0.5, (0.0, 1.0))

@@ -30,7 +30,9 @@ PlatformState = tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float
 INTEGRATION_TOLERANCE = 1e-12
 """Relative and absolute tolerance of the heading integration [rad]."""
 MAX_EVALUATIONS = 500_000
-"""The heading and unicycle integrations give up after this many right-hand-side evaluations."""
+"""The heading and unicycle integrations give up after this many right-hand-side evaluations..."""
+MAX_SECONDS = 20.0
+"""... or after this many seconds of wall-clock time."""
 
 
 class _TooLong(Exception):
@@ -59,12 +61,15 @@ def _integrate(rate, span: tuple[float, float], y0: list[float], what: str):  # 
     """
     from scipy.integrate import solve_ivp
 
+    import time
+
     calls = [0, span[0]]
+    deadline = time.monotonic() + MAX_SECONDS
 
     def counted(t, y):  # type: ignore[no-untyped-def]
         calls[0] += 1
         calls[1] = t
-        if calls[0] > MAX_EVALUATIONS:
+        if calls[0] > MAX_EVALUATIONS or (calls[0] % 1000 == 0 and time.monotonic() > deadline):
             raise _TooLong
         return rate(t, y)
 
@@ -73,8 +78,9 @@ def _integrate(rate, span: tuple[float, float], y0: list[float], what: str):  # 
                         rtol=INTEGRATION_TOLERANCE, atol=INTEGRATION_TOLERANCE)  # fmt: skip
     except _TooLong:
         raise TrajectoryError(
-            f"{what} integration gave up after {MAX_EVALUATIONS} steps at t={calls[1]:.6g} s of [{span[0]}, "
-            f"{span[1]}] s: the motion is too fast to integrate (check the path's speed and the heading it needs)"
+            f"{what} integration gave up after {calls[0]} steps at t={calls[1]:.6g} s of [{span[0]}, "
+            f"{span[1]}] s (limits: {MAX_EVALUATIONS} steps, {MAX_SECONDS:g} s): the motion is too fast to "
+            "integrate (check the path's speed and the heading it needs)"
         ) from None
     if not sol.success:
         raise TrajectoryError(f"{what} integration failed: {sol.message}")

@@ -114,6 +114,10 @@ def _boundary(values: object, m: int, name: str) -> NDArray[np.float64]:
     return out  # (m, n_axes)
 
 
+MIN_SPAN = 1e-9
+"""Shortest polynomial span tf - t0 [s]: below it the derivatives (1/T^k) overflow."""
+
+
 def polynomial(t0: float, tf: float, start: object, goal: object, m: int) -> PolynomialTrajectory:
     """Polynomial of order 2m - 1 meeting m boundary conditions at each end."""
     for name, value in (("t0", t0), ("tf", tf)):
@@ -121,6 +125,11 @@ def polynomial(t0: float, tf: float, start: object, goal: object, m: int) -> Pol
             raise TrajectoryError(f"{name} must be a finite number, got {value!r}")
     if not tf > t0:
         raise TrajectoryError(f"tf must be after t0, got t0={t0} s, tf={tf} s")
+    if tf - t0 < MIN_SPAN:
+        raise TrajectoryError(
+            f"tf - t0 = {tf - t0:.3g} s is shorter than {MIN_SPAN:g} s: derivatives of order {2 * m - 1} over such a "
+            f"span overflow (t0={t0} s, tf={tf} s)"
+        )
     b0, b1 = _boundary(start, m, "start"), _boundary(goal, m, "goal")
     try:
         b0, b1 = np.broadcast_arrays(b0, b1)
