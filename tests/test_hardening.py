@@ -162,7 +162,7 @@ CASES = [
     Case("goal_1e308", torques(BASE + SOFT.replace("goal = 0.5", "goal = 1e308")),
          ("joints.joint_1.goal is 1e+308",), previous=True),
     Case("poly7_span_1e-300", torques(POLY7 + "tf = 1e-300\n"),
-         ("joints.joint_1", "tf - t0 = 1e-300 s is shorter than 1e-09 s"),
+         ("joints.joint_1", "tf - t0 = 1e-300 s is shorter than 1e-09 s")),
     # 4. hangs
     Case("path_1e300", torques(BASE + '[platform]\ntype = "path"\nx = [0.0, 1e300]\n'), ("platform.x[1] is 1e+300",)),
     Case("scenario_fifo", lambda d: ["torques", fifo(d, "s.toml"), "--out", str(d / "out")], ("not a regular file",)),

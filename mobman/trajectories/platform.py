@@ -59,9 +59,9 @@ def _integrate(rate, span: tuple[float, float], y0: list[float], what: str):  # 
     Bounded: more than :data:`MAX_EVALUATIONS` evaluations (a path so fast that the heading turns
     millions of times) is a :class:`TrajectoryError` naming the time reached.
     """
-    from scipy.integrate import solve_ivp
-
     import time
+
+    from scipy.integrate import solve_ivp
 
     calls = [0, span[0]]
     deadline = time.monotonic() + MAX_SECONDS
