@@ -126,10 +126,10 @@ def residual_figure(results: Mapping[str, TorqueResult]) -> Figure:
     return fig
 
 
-FIGURE_WORKERS = 1
-"""Processes that draw a report's figures by default. Measured on the 2-core machine under load
-(benchmarks/end_to_end.py): two workers did not pay (3.2-5.4 s against 2.4-3.0 s for the paper's
-16 files), so figures are drawn in-process unless asked."""
+FIGURE_WORKERS = None
+"""Processes that draw a report's figures by default: None, one per core. Measured by
+benchmarks/end_to_end.py on the idle 2-core machine: the paper's 16 files take 1.18 s in two
+workers against 1.97 s in-process (under heavy load from other work, two workers did not pay)."""
 _PENDING: dict[str, Figure] = {}  # figures a forked renderer draws (inherited, never pickled)
 
 
@@ -144,6 +144,8 @@ def _die_with_parent() -> None:  # pragma: no cover - runs in the worker
     with contextlib.suppress(OSError, AttributeError):
         ctypes.CDLL(None, use_errno=True).prctl(1, int(sig.SIGKILL))  # PR_SET_PDEATHSIG
     sig.signal(sig.SIGINT, sig.SIG_IGN)  # the parent handles Ctrl-C and ends the workers
+    sig.signal(sig.SIGTERM, sig.SIG_DFL)  # ended by the pool: quietly, not through mobman's handler
+    sig.signal(sig.SIGHUP, sig.SIG_DFL)
 
 
 @contextlib.contextmanager
@@ -159,8 +161,10 @@ def rendering(figs: Mapping[str, Figure], workers: int | None = None) -> Iterato
     figures are drawn here when ``files()`` is called.
     """
     import multiprocessing
+    import os
 
-    n = min(len(figs), workers if workers is not None else FIGURE_WORKERS)
+    chosen = workers if workers is not None else FIGURE_WORKERS
+    n = min(len(figs), chosen if chosen is not None else (os.cpu_count() or 1))
     if n <= 1 or "fork" not in multiprocessing.get_all_start_methods() or threading.active_count() > 1:
         # forking a process that runs other threads (a Dask client, say) could copy a held lock
         yield lambda: _collect(_render_here(name, fig) for name, fig in figs.items())
