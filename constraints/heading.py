@@ -31,6 +31,7 @@ from numpy.typing import NDArray
 
 from constraints.errors import ConstraintError, ShapeError
 from constraints.nullspace import orthogonal_complement
+from constraints.projection import solve_projected
 
 Arr = NDArray[np.float64]
 
@@ -140,7 +141,6 @@ def solve_in_heading_frame(
     c, s = frame.cos_sin(qs)
     s_h = frame.null_space
     h_h = frame.to_heading(h, c, s)
-    d = s_h.shape[1]
     tau: NDArray[np.floating]
     if e_heading is not None:
         p = s_h.T @ e_heading  # (d, m), one for all states
@@ -159,15 +159,7 @@ def solve_in_heading_frame(
         p = np.swapaxes(e_h, 1, 2) @ s_h  # (N, m, d) = (S_h^T T E)^T
         p = np.swapaxes(p, 1, 2)
         b = h_h @ s_h  # S^T h = S_h^T T h, (N, d)
-        if d == p.shape[2]:
-            try:
-                tau = np.linalg.solve(p, b[..., None])[..., 0]
-            except np.linalg.LinAlgError as exc:
-                raise ConstraintError(
-                    "the actuators cannot move the robot along every free direction (S^T E is singular)"
-                ) from exc
-        else:
-            tau = (np.linalg.pinv(p) @ b[..., None])[..., 0]
+        tau = solve_projected(p, b)
         r = (e_h @ tau[..., None])[..., 0] - h_h
     mu = r @ frame.multiplier_map.T  # heading-frame multipliers, (N, k)
     fit = _norms(r - mu @ frame.matrix)

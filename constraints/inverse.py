@@ -39,9 +39,10 @@ import pinocchio as pin
 from numpy.typing import NDArray
 
 from constraints.actuation import Actuation
-from constraints.errors import ConstraintError, ShapeError
+from constraints.errors import ShapeError
 from constraints.heading import solve_in_heading_frame
 from constraints.pfaffian import PfaffianConstraint
+from constraints.projection import solve_projected
 
 
 @dataclass(frozen=True)
@@ -86,15 +87,7 @@ def solve_constrained(
     p = st @ e  # (N, d, m)
     b = (st @ h[..., None])[..., 0]  # (N, d)
     d, m = p.shape[1:]
-    if d == m:
-        try:
-            tau = np.linalg.solve(p, b[..., None])[..., 0]
-        except np.linalg.LinAlgError as exc:
-            raise ConstraintError(
-                "the actuators cannot move the robot along every free direction (S^T E is singular)"
-            ) from exc
-    else:
-        tau = (np.linalg.pinv(p) @ b[..., None])[..., 0]
+    tau = solve_projected(p, b)
     r = (e @ tau[..., None])[..., 0] - h  # = A^T lambda
     k = a.shape[1]
     if k == 0:
