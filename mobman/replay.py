@@ -38,11 +38,12 @@ SLIP_HINT_TOL = 1e-9
 
 
 def needed_columns(layout: Layout, tracked: bool) -> tuple[str, ...]:
-    """Columns a replay reads beyond t and the coordinates (tracking also needs the arm's derivatives)."""
-    names = [*layout.rates, *layout.efforts]
-    if tracked:
-        names += [f"{a}_ddot" for a in layout.arm]
-    return tuple(dict.fromkeys(names))
+    """Columns a replay reads beyond t and the coordinates: rates, efforts and the arm's accelerations.
+
+    (The plan the replay is compared with, :class:`mobman.tracking.Reference`, needs the accelerations
+    whether or not it is tracked; ``tracked`` is kept for callers that ask for tracking.)
+    """
+    return tuple(dict.fromkeys([*layout.rates, *layout.efforts, *(f"{a}_ddot" for a in layout.arm)]))
 
 
 @dataclass(frozen=True)

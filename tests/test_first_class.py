@@ -210,3 +210,12 @@ def test_the_heading_integration_is_bounded_in_time(monkeypatch):
     monkeypatch.setattr(platform, "MAX_SECONDS", 0.0)  # the first check (after 1000 steps) gives up
     with pytest.raises(TrajectoryError, match=r"heading integration gave up after 1000 steps .*limits: 500000 steps"):
         HeadingFromConstraint([0.0, 1e4], [0.0, 0.0, 1e4], 0.5, (0.0, 1.0))
+
+
+def test_simulate_of_a_file_without_accelerations_is_one_line(tmp_path, capsys):
+    cols = "t,x_F,y_F,phi,theta_1,theta_2,theta_l_dot,theta_r_dot,theta_1_dot,theta_2_dot,tau_l,tau_r,tau_1,tau_2"
+    (tmp_path / "r.csv").write_text(cols + "\n" + "0" + ",0" * 13 + "\n" + "1" + ",0" * 13 + "\n")
+    assert main(["simulate", str(tmp_path / "r.csv"), "--out", str(tmp_path / "o"), "--robot", "paper"]) == 2
+    err = capsys.readouterr().err
+    assert err == "mobman: error: " + str(tmp_path / "r.csv") + " lacks the column(s) theta_1_ddot, theta_2_ddot\n"
+    assert not (tmp_path / "o").exists()
