@@ -419,7 +419,10 @@ def robot_info(robot: Robot) -> str:
     lines.append(f"actuators ({len(robot.actuators)}): {', '.join(robot.actuators)}")
     lines.append("limits: lower and upper position [rad or m], velocity [rad/s or m/s], effort [N m or N]; '-': none")
     lines.append(
-        "the platform stays on flat ground: no tipping, no vertical wheel loads, no caster forces; gravity acts on"
+        "flat, rigid ground: the dynamics keep the platform on it (gravity acts on the arm); the ground contact"
     )
-    lines.append("the arm; locked joints move with the body they belong to (their mass counts)")
+    lines.append(
+        "(ZMP, tip-over margin, wheel and caster loads, friction usage) is analysed from the motion by"
+    )
+    lines.append("mobman.contact; locked joints move with the body they belong to (their mass counts)")
     return "\n".join(lines)
