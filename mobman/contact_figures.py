@@ -10,6 +10,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from mobman.contact.analysis import ContactResult
+from mobman.figures import legend_beside
 
 
 def contact_figure(res: ContactResult, title: str = "ground contact") -> Figure:
@@ -56,13 +57,13 @@ def contact_figure(res: ContactResult, title: str = "ground contact") -> Figure:
         usage_ax.plot(res.t, res.friction_usage[:, k], label=f"{side} wheel")
     usage_ax.axhline(1.0, color="r", linewidth=1)
     usage_ax.set_ylabel(f"friction usage [-] (mu={res.mu:g})")
-    usage_ax.legend(loc="best", fontsize="x-small")
+    legend_beside(usage_ax, 2)
     for k, name in enumerate(geom.names):
         load_ax.plot(res.t, res.normal[:, k], label=name)
     load_ax.axhline(0.0, color="k", linewidth=0.8)
     load_ax.set_ylabel("normal load [N]")
     load_ax.set_xlabel("time [s]")
-    load_ax.legend(loc="best", fontsize="xx-small", ncol=2)
+    legend_beside(load_ax, len(geom.names))
     for ax in (margin_ax, usage_ax, load_ax):
         ax.grid(True, alpha=0.3)
     fig.suptitle(title)

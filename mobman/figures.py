@@ -54,13 +54,13 @@ def joint_trajectory_figure(
             ax.set_ylabel(f"{name} [{_UNITS[kind][row]}]")
             ax.grid(True, alpha=0.3)
         axes[0, col].set_title(f"{kind} joints")
-        _legend_beside(axes[0, col], len(members))
+        legend_beside(axes[0, col], len(members))
         axes[-1, col].set_xlabel("time [s]")
     fig.suptitle(title)
     return fig
 
 
-def _legend_beside(ax, n: int) -> None:  # type: ignore[no-untyped-def]
+def legend_beside(ax, n: int) -> None:  # type: ignore[no-untyped-def]
     """A legend to the right of the axes, outside them, so that it covers no curve."""
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="small" if n < 8 else "x-small", borderaxespad=0)
 
@@ -74,7 +74,7 @@ def torque_comparison_figure(results: Mapping[str, TorqueResult], column: int, t
     ax.set_xlabel("time [s]")
     ax.set_ylabel("torque [N m]")
     ax.grid(True, alpha=0.3)
-    ax.legend(loc="best")
+    legend_beside(ax, len(results))
     ax.set_title(title)
     return fig
 
@@ -227,7 +227,7 @@ def actuator_torques_figure(result: TorqueResult, names: Sequence[str], kinds: S
             ax.plot(t, result.tau[:, k], label=names[k], linestyle=_STYLES[(i // 10) % len(_STYLES)])
         ax.set_ylabel(label)
         ax.grid(True, alpha=0.3)
-        _legend_beside(ax, len(members))
+        legend_beside(ax, len(members))
     axes[-1].set_xlabel("time [s]")
     fig.suptitle(title)
     return fig
@@ -262,7 +262,7 @@ def utilisation_figure(
         ax.axhline(100.0, color="red", linewidth=1.0, label="limit")
         ax.set_ylabel(f"{what} [% of URDF limit]")
         ax.grid(True, alpha=0.3)
-        _legend_beside(ax, len(names))
+        legend_beside(ax, len(names))
     axes[-1].set_xlabel("time [s]")
     fig.suptitle(title)
     return fig
