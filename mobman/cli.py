@@ -300,10 +300,13 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     )  # fmt: skip
     try:
         run = run_sweep(sweep, args.out, options)
-    except KeyboardInterrupt:
-        print(f"mobman sweep: interrupted; finished chunks are kept in {args.out}/: rerun with --resume",
-              file=sys.stderr)  # fmt: skip
-        return 130
+    except KeyboardInterrupt as exc:
+        from mobman.sweep import staging_dir
+
+        number = exc.signum if isinstance(exc, Terminated) else int(signal.SIGINT)
+        print(f"mobman sweep: interrupted ({signal.Signals(number).name}); finished chunks are kept in "
+              f"{staging_dir(Path(args.out))}/: rerun with --resume", file=sys.stderr)  # fmt: skip
+        return 128 + number
     paths = write_sweep(run, args.out, csv=args.csv, figures=not args.no_figures, keep=args.keep)
     ok = sum(run.table.column("ok").to_pylist())
     where = f"Dask scheduler {scheduler}" if scheduler else f"{run.workers} local worker(s)"

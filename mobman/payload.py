@@ -85,8 +85,10 @@ def attach_payload(robot: Robot, payload: Payload) -> Robot:
             close = difflib.get_close_matches(link, sorted({f.name for f in model.frames}), n=1)
             hint = f"; did you mean {close[0]!r}?" if close else ""
             raise RobotError(f"payload link {link!r}: {robot.name} has no such frame{hint}")
+    record = {"mass": payload.mass, "link": link, "com": list(payload.com), "inertia": list(payload.inertia)}
     return dataclasses.replace(
         robot,
         model=_attach(robot.model, link, payload, inertia),
         reduced_model=_attach(robot.reduced_model, link, payload, inertia),
+        payloads=(*robot.payloads, record),
     )

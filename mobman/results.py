@@ -39,7 +39,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from mobman.errors import ResultFileError, RobotError, shown
+from mobman.errors import MobmanError, ResultFileError, RobotError, shown
 
 FORMAT = "mobman-result"
 FORMAT_VERSION = 1
@@ -184,6 +184,7 @@ def robot_record(robot: Any) -> dict[str, Any]:
         record["kind"] = "urdf"
         record["path"] = str(Path(robot.source).resolve())
     record["options"] = {k: list(v) if isinstance(v, tuple) else v for k, v in robot.options}
+    record["payloads"] = [dict(p) for p in robot.payloads]
     record["urdf_sha256"] = urdf_sha256(robot.urdf)
     record["wheels"] = [w.joint for w in robot.wheels]
     record["wheel_radius"] = robot.wheels[0].radius
@@ -313,12 +314,17 @@ def read_sidecar(csv_path: Path) -> dict[str, Any] | None:
         if side.stat().st_size > MAX_SIDECAR_BYTES:
             raise ResultFileError(f"the sidecar {side} has more than {MAX_SIDECAR_BYTES} bytes, the limit")
         doc = json.loads(side.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+    except (OSError, ValueError) as exc:  # ValueError: bad JSON, not UTF-8, a number too long to convert
         raise ResultFileError(f"cannot read the sidecar {side}: {_first_line(exc)}") from exc
     except RecursionError:
         raise ResultFileError(f"cannot read the sidecar {side}: its arrays or objects are nested too deeply") from None
     if not isinstance(doc, dict) or doc.get("format") != FORMAT or not isinstance(doc.get("robot"), dict):
         raise ResultFileError(f'{side} is not a mobman result sidecar (no "format": "{FORMAT}")')
+    version = doc.get("format_version")
+    if type(version) is not int or version != FORMAT_VERSION:
+        raise ResultFileError(
+            f"{side} has format_version {shown(version)}; this mobman reads format_version {FORMAT_VERSION}"
+        )
     return doc
 
 
@@ -346,16 +352,30 @@ def robot_from_record(record: dict[str, Any], where: str) -> Any:
             robot = load_robot(path, **options)
         else:
             raise ResultFileError(f"{where}: unknown robot kind {kind!r}")
-    except TypeError as exc:
-        raise ResultFileError(f"{where}: the robot entry does not fit this mobman: {exc}") from None
+        robot = _with_payloads(robot, record.get("payloads", []), where)
     except RobotError as exc:
         raise RobotError(f"{where}: {exc}") from None
+    except (TypeError, ValueError, KeyError, ArithmeticError) as exc:  # bad options or parameters in the sidecar
+        if isinstance(exc, MobmanError):
+            raise
+        raise ResultFileError(f"{where}: the robot entry cannot be loaded: {_first_line(exc)}") from None
     expected, found = record.get("urdf_sha256"), urdf_sha256(robot.urdf)
     if expected != found:
         raise ResultFileError(
             f"the robot of {where} has changed: its URDF had SHA-256 {expected}, {robot.source} has {found}; "
             "give the robot with --robot to use it anyway"
         )
+    return robot
+
+
+def _with_payloads(robot: Any, payloads: Any, where: str) -> Any:
+    """``robot`` carrying the payloads a sidecar lists (mass, link, com, inertia)."""
+    from mobman.payload import Payload, attach_payload
+
+    if not isinstance(payloads, list) or not all(isinstance(p, dict) for p in payloads):
+        raise ResultFileError(f"{where}: payloads must be a list of tables, got {shown(payloads)}")
+    for p in payloads:
+        robot = attach_payload(robot, Payload(float(p["mass"]), p.get("link"), tuple(p["com"]), tuple(p["inertia"])))
     return robot
 
 

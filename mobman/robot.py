@@ -421,8 +421,6 @@ def robot_info(robot: Robot) -> str:
     lines.append(
         "flat, rigid ground: the dynamics keep the platform on it (gravity acts on the arm); the ground contact"
     )
-    lines.append(
-        "(ZMP, tip-over margin, wheel and caster loads, friction usage) is analysed from the motion by"
-    )
+    lines.append("(ZMP, tip-over margin, wheel and caster loads, friction usage) is analysed from the motion by")
     lines.append("mobman.contact; locked joints move with the body they belong to (their mass counts)")
     return "\n".join(lines)

@@ -83,6 +83,7 @@ class Robot:
         package_dirs: where ``package://`` mesh paths are looked up (for the viewer).
         loaded_as: what :func:`mobman.robot.load_robot` was given ("paper", an example name, a path).
         options: the keyword arguments it was given (a result file's sidecar keeps them to reload the robot).
+        payloads: the bodies :func:`mobman.payload.attach_payload` added (mass, link, com, inertia), in order.
         joint_kinds: (joint name, kind of :data:`JOINT_KINDS`) for every non-fixed URDF joint, in file order.
         passive: the joints named passive (locked, never actuators).
         end_effector_rule: how the end effector was chosen (for ``mobman info``).
@@ -109,6 +110,7 @@ class Robot:
     root_link: str = "base_link"
     loaded_as: str = "paper"
     options: tuple[tuple[str, object], ...] = ()
+    payloads: tuple[dict[str, object], ...] = ()
 
     @property
     def actuators(self) -> tuple[str, ...]:

@@ -121,6 +121,8 @@ def validate(sweep: Sweep) -> None:
 def _worker_init() -> None:
     """Local workers die with the sweep (even when it is killed) and leave Ctrl-C to it."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)  # ended by the pool: quietly, not through mobman's handler
+    signal.signal(signal.SIGHUP, signal.SIG_DFL)
     if sys.platform.startswith("linux"):
         libc = ctypes.CDLL(None, use_errno=True)
         libc.prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG

@@ -290,6 +290,9 @@ def animation_html(
     corners = _local_boxes(geom)
     swept = np.einsum("kgij,gcj->kgci", placements[..., :3, :3], corners) + placements[:, :, None, :3, 3]
     swept = np.concatenate([swept.reshape(-1, 3), *(o.points.reshape(-1, 3) for o in overlays)])
+    if not swept.size:  # a robot without visuals: frame the path of F (and its end effector)
+        path = np.vstack([np.array(traces["F"]), np.array(traces["E"])])
+        swept = np.column_stack([path, np.zeros(len(path))])
     travel = traces["F"][-1] - traces["F"][0]  # the camera looks across it, or across the start heading
     heading = travel if np.hypot(*travel) > 1e-3 else np.array([np.cos(q_full[0, 2]), np.sin(q_full[0, 2])])
     target, eye = _camera(swept.min(axis=0), swept.max(axis=0), heading)

@@ -219,3 +219,15 @@ def test_simulate_of_a_file_without_accelerations_is_one_line(tmp_path, capsys):
     err = capsys.readouterr().err
     assert err == "mobman: error: " + str(tmp_path / "r.csv") + " lacks the column(s) theta_1_ddot, theta_2_ddot\n"
     assert not (tmp_path / "o").exists()
+
+
+def test_a_payload_is_kept_in_the_sidecar_and_replayed(tmp_path):
+    path = _example(tmp_path, "tiago_arc.toml", QUIET + "[payload]\nmass = 2.0\n")
+    assert main(["torques", str(path), "--out", str(tmp_path / "o")]) == 0
+    doc = json.loads((tmp_path / "o" / "result.json").read_text())
+    assert doc["robot"]["payloads"][0]["mass"] == 2.0
+    assert main(["simulate", str(tmp_path / "o" / "result.csv"), "--out", str(tmp_path / "s"), "--track", "400",
+                 "40"]) == 0  # fmt: skip
+    sim = read_csv(tmp_path / "s" / "simulated.csv", ("dev_arm_4_joint",))
+    # 5.5e-3 rad with the payload replayed; 0.69 rad when the replay's robot lacked it
+    assert max(np.max(np.abs(v)) for k, v in sim.items() if k.startswith("dev_")) < 2e-2
