@@ -19,6 +19,7 @@ from mobman.limits import check_limits, limits_table
 from mobman.report import scenario_files
 from mobman.retime.optimal import Retiming, retime
 from mobman.retime.path import GeometricPath
+from mobman.retime.reachability import RetimeError
 from mobman.retime.scaling import UniformScaling, scale_uniformly, smoothness
 from mobman.scenario import Scenario
 
@@ -57,8 +58,22 @@ def run_retime(scenario: Scenario, *, grid: int = 1000, margin: float = 1.0, jer
     if not jerk_bounded:
         return RetimeRun(scenario, optimal, None, None, grid, margin)
     scaling = scale_uniformly(robot, path, grid=grid, margin=margin, dt=dt)
-    same = retime(robot, path, grid=grid, margin=margin, dt=dt, start_speed=scaling.k, end_speed=scaling.k)
+    # The scaled motion starts and ends at s' = k, which may put a limit at its bound there; the grid's
+    # checks between points can make that speed just infeasible for the time-optimal law. The comparison
+    # then starts the least below k that is feasible (at most 1 % below), or is left out.
+    same = None
+    for below in BOUNDARY_MARGINS:
+        ends = scaling.k * (1.0 - below)
+        try:
+            same = retime(robot, path, grid=grid, margin=margin, dt=dt, start_speed=ends, end_speed=ends)
+            break
+        except RetimeError:
+            continue
     return RetimeRun(scenario, optimal, scaling, same, grid, margin)
+
+
+BOUNDARY_MARGINS = (0.0, 1e-6, 1e-4, 1e-3, 1e-2)
+"""How far below k the jerk-bounded comparison's boundary speeds may be, tried in turn."""
 
 
 def summary_text(run: RetimeRun) -> str:
