@@ -97,12 +97,20 @@ def _warn(lines: Sequence[str]) -> None:
         print(f"warning: {line}", file=sys.stderr)
 
 
+def check_directory(out: Path, inputs: Sequence[str | Path] = ()) -> None:
+    """:func:`mobman.output.check_directory`, before a command computes anything."""
+    from mobman.output import check_directory as check
+
+    check(out, inputs)
+
+
 def _cmd_paper(args: argparse.Namespace) -> int:
     from mobman.output import write_directory
     from mobman.report import paper_files
     from mobman.robot import load_robot
     from mobman.study import PLATFORMS, TOTAL_TIME, run_paper_study, summary_table
 
+    check_directory(Path(args.out))
     robot = load_robot()
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
@@ -132,6 +140,7 @@ def _cmd_torques(args: argparse.Namespace) -> int:
     from mobman.scenario import load_scenario
     from mobman.summary import scenario_summary
 
+    check_directory(Path(args.out), [args.scenario])
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         scenario = load_scenario(args.scenario, max_samples=args.max_samples)
@@ -161,6 +170,7 @@ def _cmd_retime(args: argparse.Namespace) -> int:
     from mobman.retime.report import retime_files, run_retime, summary_text  # matplotlib only when retiming
     from mobman.scenario import load_scenario
 
+    check_directory(Path(args.out), [args.scenario])
     scenario = load_scenario(args.scenario, max_samples=args.max_samples)
     run = run_retime(scenario, grid=args.grid, margin=args.margin, jerk_bounded=args.jerk_bounded)
     out = Path(args.out)
@@ -187,10 +197,11 @@ def _cmd_view(args: argparse.Namespace) -> int:
 def _cmd_simulate(args: argparse.Namespace) -> int:
     from mobman.output import write_directory
     from mobman.replay import needed_columns, replay
-    from mobman.results import layout, read_result
+    from mobman.results import layout, read_result, sidecar_path
     from mobman.robot import load_robot
     from mobman.simulation import SimulationOptions
 
+    check_directory(Path(args.out), [args.result, sidecar_path(Path(args.result))])
     robot = None
     if args.robot is not None:
         robot = load_robot(args.robot)
@@ -290,6 +301,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
         raise DependencyError(f"mobman sweep needs pyarrow ({exc}): pip install 'mobman[sweep]'") from exc
 
     sweep = load_sweep(args.sweep)
+    check_directory(Path(args.out), [args.sweep])
     bad = [k for k in args.keep if not 0 <= k < len(sweep.cases)]
     if bad:
         raise SweepError(f"--keep {bad[0]}: the sweep has cases 0 to {len(sweep.cases) - 1}")

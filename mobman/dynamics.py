@@ -204,7 +204,7 @@ def _check_times(motion: Motion) -> None:
 
 def _check_finite(result: TorqueResult) -> None:
     t = result.motion.t
-    for name in ("tau", "lam", "residual", "wheel_rate", "wheel_acc", "wheel_angle", "end_effector"):
+    for name in ("tau", "lam", "residual", "wheel_rate", "wheel_acc", "wheel_angle", "end_effector", "fit_residual"):
         values = np.asarray(getattr(result, name))
         bad = ~np.isfinite(values.reshape(len(t), -1))
         if bad.any():

@@ -23,7 +23,7 @@ import shutil
 import signal
 import tempfile
 import threading
-from collections.abc import Iterator, Mapping
+from collections.abc import Iterator, Mapping, Sequence
 from pathlib import Path
 
 from mobman.errors import OutputError
@@ -161,6 +161,23 @@ def _replaceable(out: Path) -> None:
         raise OutputError(
             f"cannot write to {out}: it holds files that mobman did not write; choose a new or empty directory"
         )
+
+
+def check_directory(out: Path, inputs: Sequence[Path | str] = ()) -> None:
+    """Refuse, before any work, an output directory that cannot be replaced or that holds an input.
+
+    (A run whose output would replace its own input file, ``simulate r/result.csv --out r`` say,
+    would delete it; one whose output cannot be written should not compute first.)
+    """
+    out = _check_target(Path(out), "output directory")
+    _replaceable(out)
+    for given in inputs:
+        path = Path(os.path.abspath(given))
+        if path == out or out in path.parents:
+            raise OutputError(
+                f"the output directory {out} holds the input {path}: writing there would replace it; "
+                "choose another --out"
+            )
 
 
 def write_directory(out: Path, files: Mapping[str, str | bytes]) -> None:

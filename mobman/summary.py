@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from mobman.contact import ContactError, analyse_contact, contact_summary
+from mobman.contact import ContactError, analyse_contact, contact_columns, contact_summary
 from mobman.dynamics import TorqueResult
 from mobman.errors import MobmanError, ScenarioError, SlipError
 from mobman.limits import ActuatorCheck, check_limits, limits_table
@@ -80,6 +80,13 @@ def ground_contact(robot, result: TorqueResult, mu: float) -> tuple[Any, list[st
         at = float(contact.t[int(np.argmax(lifts))])
         return None, [f"!! LIFTS OFF: the ground would have to pull the robot down at t={at:.2f} s; "
                       "no zero-moment point or loads there (no contact columns written)"]  # fmt: skip
+    columns, _ = contact_columns(contact)
+    for name, values in columns.items():
+        bad = ~np.isfinite(values)
+        if bad.any():
+            at = float(contact.t[int(np.argmax(bad))])
+            return None, [f"!! {name} is not finite at t={at:.2f} s (a contact without load: the robot lifts off "
+                          "a wheel or the ground cannot carry it); no contact columns written"]  # fmt: skip
     return contact, []
 
 

@@ -43,6 +43,8 @@ from mobman.scenario import ScenarioError, _check_keys, _hint, read_toml
 SWEEP_KEYS = {"scenario", "mode", "samples", "seed", "vary"}
 MODES = ("grid", "zip", "random")
 RANGE_KEYS = {"start", "stop", "num"}
+MAX_CASES = 1_000_000
+"""The most cases one sweep may have (each is validated and kept as a table row before anything runs)."""
 UNIFORM_KEYS = {"low", "high"}
 
 
@@ -124,6 +126,8 @@ def _choices(key: str, spec: Any, mode: str) -> list[Any] | tuple[float, float]:
     num = spec["num"]
     if isinstance(num, bool) or not isinstance(num, int) or num < 1:
         raise SweepError(f"{where}.num must be a positive integer, got {num!r}")
+    if num > MAX_CASES:
+        raise SweepError(f"{where}.num is {num}, more than the {MAX_CASES} cases a sweep may have")
     start, stop = _finite(spec["start"], f"{where}.start"), _finite(spec["stop"], f"{where}.stop")
     return [float(v) for v in np.linspace(start, stop, num)]
 
@@ -180,6 +184,8 @@ def sweep_from_data(data: dict[str, Any], folder: Path, source: str) -> Sweep:
     if mode == "random":
         if isinstance(samples, bool) or not isinstance(samples, int) or samples < 1:
             raise SweepError(f'{source}: mode = "random" needs samples, a positive integer, got {samples!r}')
+        if samples > MAX_CASES:
+            raise SweepError(f"{source}: samples is {samples}, more than the {MAX_CASES} cases a sweep may have")
         if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
             raise SweepError(f"{source}: seed must be a non-negative integer, got {seed!r}")
     elif samples is not None:
@@ -191,6 +197,10 @@ def sweep_from_data(data: dict[str, Any], folder: Path, source: str) -> Sweep:
     base_data = read_toml(path)
     keys = list(vary)
     choices = [_choices(k, vary[k], mode) for k in keys]
+    if mode == "grid":
+        total = math.prod(len(c) for c in choices)
+        if total > MAX_CASES:
+            raise SweepError(f"{source}: the grid has {total} cases, more than the {MAX_CASES} a sweep may have")
     cases = []
     for index, values in enumerate(_combinations(keys, choices, mode, samples or 0, seed)):
         case_data = copy.deepcopy(base_data)

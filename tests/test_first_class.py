@@ -231,3 +231,57 @@ def test_a_payload_is_kept_in_the_sidecar_and_replayed(tmp_path):
     sim = read_csv(tmp_path / "s" / "simulated.csv", ("dev_arm_4_joint",))
     # 5.5e-3 rad with the payload replayed; 0.69 rad when the replay's robot lacked it
     assert max(np.max(np.abs(v)) for k, v in sim.items() if k.startswith("dev_")) < 2e-2
+
+
+def test_an_output_that_would_replace_its_input_is_refused_before_any_work(tmp_path, capsys):
+    scenario = _example(tmp_path, "paper.toml")
+    out = tmp_path / "o"
+    assert main(["torques", str(scenario), "--out", str(out)]) == 0
+    before = sorted(p.name for p in out.iterdir())
+    assert main(["simulate", str(out / "result.csv"), "--out", str(out)]) == 2
+    assert "holds the input" in capsys.readouterr().err
+    assert sorted(p.name for p in out.iterdir()) == before  # the input set is intact
+
+
+def test_a_tampered_sidecar_is_one_line(tmp_path, capsys):
+    scenario = _example(tmp_path, "paper.toml")
+    assert main(["torques", str(scenario), "--out", str(tmp_path / "o")]) == 0
+    side = tmp_path / "o" / "result.json"
+    good = side.read_text()
+    for bad, message in (
+        (good.replace('"format_version": 1', '"format_version": 2'), "this mobman reads format_version 1"),
+        (good.replace('"format_version": 1', '"format_version": 1' + "0" * 5000), "cannot read the sidecar"),
+        (good.replace('"l_G": 0.5', '"l_G": 1e300'), "the robot entry cannot be loaded"),
+    ):
+        side.write_text(bad)
+        assert main(["view", str(tmp_path / "o" / "result.csv"), "--out", str(tmp_path / "v.html")]) == 2
+        err = capsys.readouterr().err
+        assert message in err and err.count("\n") == 1, err
+
+
+def test_sweeps_and_retiming_refuse_unbounded_work(tmp_path, capsys):
+    from mobman.errors import MobmanError
+    from mobman.sweep_spec import load_sweep
+
+    (tmp_path / "base.toml").write_text((EXAMPLES / "paper.toml").read_text())
+    for vary, message in (
+        ('"payload.mass" = { start = 0.0, stop = 5.0, num = 1000000000000 }', "more than the 1000000 cases"),
+        (
+            '"payload.mass" = { start = 0.0, stop = 5.0, num = 100000 }\n"time.dt" = { start = 0.01, stop = 0.02, '
+            "num = 100000 }",
+            "the grid has 10000000000 cases",
+        ),
+    ):
+        (tmp_path / "s.toml").write_text(f'scenario = "base.toml"\nmode = "grid"\n[vary]\n{vary}\n')
+        with pytest.raises(MobmanError, match=message):
+            load_sweep(tmp_path / "s.toml")
+    assert main(["retime", str(EXAMPLES / "paper.toml"), "--out", str(tmp_path / "r"), "--grid", "100000000"]) == 2
+    assert "more than the 1000000 a retiming may use" in capsys.readouterr().err
+
+
+def test_contact_without_load_is_said_not_written_as_inf(tmp_path, capsys):
+    path = _example(tmp_path, "tiago_arc.toml", QUIET + "[payload]\nmass = 2000.0\n")
+    assert main(["torques", str(path), "--out", str(tmp_path / "o")]) == 0
+    assert "is not finite" in capsys.readouterr().err
+    cols = read_csv(tmp_path / "o" / "result.csv")
+    assert "friction_usage_l" not in cols and all(np.all(np.isfinite(v)) for v in cols.values())

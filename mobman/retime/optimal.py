@@ -157,9 +157,15 @@ def _segments(util: Arr, vutil: Arr, limits: RetimeLimits, s: Arr, t: Arr) -> tu
     return tuple(out)
 
 
+MAX_GRID = 1_000_000
+"""The most grid points a retiming may use (about 1 GB of path coefficients for TIAGo)."""
+
+
 def _check(grid: int, start_speed: float, end_speed: float, dt: float) -> None:
     if isinstance(grid, bool) or not isinstance(grid, (int, np.integer)) or grid < 3:
         raise RetimeError(f"the grid needs at least 3 points, got {grid!r}")
+    if grid > MAX_GRID:
+        raise RetimeError(f"the grid has {grid} points, more than the {MAX_GRID} a retiming may use (--grid)")
     for name, value in (("start speed", start_speed), ("end speed", end_speed)):
         if not (np.isfinite(value) and value >= 0):
             raise RetimeError(f"the {name} s' must be finite and not negative, got {value!r}")
