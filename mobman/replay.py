@@ -25,7 +25,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from mobman.errors import ResultFileError
-from mobman.results import Layout, ResultFile, result_files
+from mobman.results import Layout, ResultFile, names_list, result_files
 from mobman.robot import Robot
 from mobman.simulation import Simulation, SimulationOptions, effort_limits, simulate
 from mobman.tracking import Reference, Tracking, scaled_gains
@@ -249,7 +249,7 @@ def replay(
     robot, lay, columns, source = result.robot, result.layout, result.columns, str(result.path)
     missing = [c for c in ("t", *lay.coordinates, *needed_columns(lay, track is not None)) if c not in columns]
     if missing:
-        raise ResultFileError(f"{source} lacks the column(s) {', '.join(missing)}")
+        raise ResultFileError(f"{source} lacks the column(s) {names_list(missing)}")
     try:
         t = check_times(columns["t"])
     except ValueError as exc:
@@ -259,7 +259,10 @@ def replay(
         if bad.size:
             raise ResultFileError(f"{source}: {name} is not finite at t={t[bad[0]]} s")
     tau = np.column_stack([columns[c] for c in lay.efforts])
-    spline = CubicSpline(t, tau, axis=0) if len(t) >= 4 else None
+    try:
+        spline = CubicSpline(t, tau, axis=0) if len(t) >= 4 else None
+    except ValueError as exc:  # values so large that the spline's slopes overflow
+        raise ResultFileError(f"{source}: the efforts cannot be interpolated: {str(exc).splitlines()[0]}") from None
 
     def torque(time: float) -> Arr:
         if spline is None:

@@ -30,8 +30,9 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 import json
+import re
 import warnings
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -272,13 +273,18 @@ def read_csv(path: Path, required: tuple[str, ...] = ("t",), max_bytes: int = MA
                 raise ResultFileError(f"{path}: the header row has an empty column name")
             missing = [c for c in required if c not in header]
             if missing:
-                raise ResultFileError(f"{path} lacks the column(s) {', '.join(missing)}")
+                raise ResultFileError(f"{path} lacks the column(s) {names_list(missing)}")
             try:
                 with warnings.catch_warnings():
                     warnings.simplefilter("ignore")  # "input contained no data": the empty table is reported below
                     table = np.loadtxt(fh, delimiter=",", dtype=float, ndmin=2)
             except ValueError as exc:
-                raise ResultFileError(f"{path}: {_first_line(exc)}") from exc
+                text = _first_line(exc)
+                changed = re.search(r"number of columns changed from (\d+) to (\d+) at row (\d+)", text)
+                if changed:
+                    old, new, row = changed.groups()
+                    text = f"row {row} has {new} values where the rows before have {old}"
+                raise ResultFileError(f"{path}: {text}") from exc
     except UnicodeDecodeError as exc:
         raise ResultFileError(f"{path} is not a text CSV file (byte {exc.start} is not UTF-8)") from exc
     except OSError as exc:
@@ -288,6 +294,14 @@ def read_csv(path: Path, required: tuple[str, ...] = ("t",), max_bytes: int = MA
     if table.shape[1] != len(header):
         raise ResultFileError(f"{path}: rows have {table.shape[1]} values, the header names {len(header)} columns")
     return {name: table[:, i] for i, name in enumerate(header)}
+
+
+def names_list(names: Sequence[str], most: int = 8) -> str:
+    """``a, b, c`` for a few names; the first ``most`` and how many more for a long list."""
+    names = list(names)
+    if len(names) <= most:
+        return ", ".join(names)
+    return f"{', '.join(names[:most])} and {len(names) - most} more"
 
 
 def _first_line(exc: BaseException) -> str:
