@@ -48,10 +48,13 @@ LONG = BASE.replace("duration = 1.0", "duration = 1000.0").replace("dt = 0.1", "
 SOFT = '[joints.joint_1]\ntype = "soft_motion"\ngoal = 0.5\njmax = 1.0\namax = 1.0\nvmax = 1.0\n'
 RESULT_HEADER = "t,x_F,y_F,phi,theta_1,theta_2,theta_l,theta_r"
 SIMULATE_HEADER = (
-    "t,x_F,y_F,phi,theta_1,theta_2,theta_l_dot,theta_r_dot,theta_1_dot,theta_2_dot,tau_l,tau_r,tau_1,tau_2"
+    "t,x_F,y_F,phi,theta_1,theta_2,theta_l_dot,theta_r_dot,theta_1_dot,theta_2_dot,theta_1_ddot,theta_2_ddot,"
+    "tau_l,tau_r,tau_1,tau_2"
 )
-SIMULATE_BACKWARDS = f"{SIMULATE_HEADER}\n1{',0' * 13}\n0{',0' * 13}\n"
-SIDECAR_BAD_R = json.dumps({"format": "mobman-result", "robot": {"kind": "paper", "params": {"r": -1}}})
+SIMULATE_BACKWARDS = f"{SIMULATE_HEADER}\n1{',0' * 15}\n0{',0' * 15}\n"
+SIDECAR_BAD_R = json.dumps(
+    {"format": "mobman-result", "format_version": 1, "robot": {"kind": "paper", "params": {"r": -1}}}
+)
 PLAN = ["plan", "--start", "0", "--goal", "1", "--jmax", "1", "--amax", "1", "--vmax", "1"]
 TWO_PARENTS = """<robot name="r">
 <link name="base"/><link name="a"/><link name="c"/>
