@@ -252,8 +252,12 @@ def scenario_files(
         cols = layout(robot)
         kinds = ("wheel", "wheel", *cols.kinds)
         checks = summary.checks
-        figs = {
-            "joint_motion": joint_trajectory_figure(result, f"{robot.name}: joint motion", cols.joints, cols.kinds),
+        figs = {}
+        if cols.joints:  # a platform without an arm has no joint motion to draw
+            figs["joint_motion"] = joint_trajectory_figure(
+                result, f"{robot.name}: joint motion", cols.joints, cols.kinds
+            )
+        figs |= {
             "torques": actuator_torques_figure(result, robot.actuators, kinds, f"{robot.name}: actuator efforts"),
             "utilisation": utilisation_figure(
                 result,
