@@ -198,13 +198,10 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     from mobman.output import write_directory
     from mobman.replay import needed_columns, replay
     from mobman.results import layout, read_result, sidecar_path
-    from mobman.robot import load_robot
     from mobman.simulation import SimulationOptions
 
     check_directory(Path(args.out), [args.result, sidecar_path(Path(args.result))])
-    robot = None
-    if args.robot is not None:
-        robot = load_robot(args.robot)
+    robot = _robot_option(args.robot)
     track = None if args.track is None else (args.track[0], args.track[1])
     required = needed_columns(layout(robot), track is not None) if robot is not None else ()
     result = read_result(Path(args.result), robot, required)

@@ -168,6 +168,15 @@ Result files: <a href="soft_motion.csv">soft_motion.csv</a>, <a href="poly7.csv"
 """
 
 
+def _result_files(stem: str, robot: Robot, result: TorqueResult, contact=None) -> dict[str, str]:  # type: ignore[no-untyped-def]
+    """``{stem}.csv`` and its sidecar: the result's columns, then the contact analysis's when there is one."""
+    columns, units = result_columns(result, layout(robot)), dict[str, str]()
+    if contact is not None:
+        more, units = contact_columns(contact)
+        columns.update(more)
+    return result_files(stem, robot, columns, units)
+
+
 def paper_files(study: PaperStudy, by_platform: dict[str, PaperStudy], robot: Robot) -> dict[str, str | bytes]:
     """All output files of ``mobman paper``, by name.
 
@@ -190,15 +199,12 @@ def paper_files(study: PaperStudy, by_platform: dict[str, PaperStudy], robot: Ro
     ]
     contacts = {}
     for name, res in study.results.items():
-        columns, units = result_columns(res, layout(robot)), dict[str, str]()
         contact, notes = ground_contact(robot, res, DEFAULT_MU)
         if contact is not None:
-            more, units = contact_columns(contact)
-            columns.update(more)
             contacts[name] = contact
             lines += [f"  {name}: {line}" for line in contact_summary(contact)]
         lines += [f"  {name}: warning: {note}" for note in notes]
-        files.update(result_files(name, robot, columns, units))
+        files.update(_result_files(name, robot, res, contact))
     files["summary.txt"] = "\n".join(lines) + "\n"
     from mobman.figures import rendering
 
@@ -232,11 +238,7 @@ def scenario_files(
     ``max_frames``: the animation's frame budget (default :data:`MAX_FRAMES`; ``--max-samples``).
     """
     robot = scenario.robot
-    columns, units = result_columns(result, layout(robot)), dict[str, str]()
-    if summary.contact is not None:
-        more, units = contact_columns(summary.contact)
-        columns.update(more)
-    files: dict[str, str | bytes] = {**result_files("result", robot, columns, units)}
+    files: dict[str, str | bytes] = {**_result_files("result", robot, result, summary.contact)}
     files["summary.txt"] = summary.text
     if scenario.figures:
         from mobman.contact_figures import contact_figure

@@ -57,7 +57,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from mobman.contact.analysis import DEFAULT_MU, parse_ground
-from mobman.errors import MobmanError, ScenarioError, TrajectoryError, shown
+from mobman.errors import MobmanError, ScenarioError, SingularKinematicsError, TrajectoryError, shown
 from mobman.motion import MAX_SAMPLES, Hold, JointMotions, Motion, sample_motion, time_grid
 from mobman.payload import Payload, attach_payload
 from mobman.results import layout, read_csv
@@ -389,9 +389,7 @@ def scenario_from_data(
     t = time_grid(duration, dt, MAX_SAMPLES if max_samples is None else max_samples)
     try:
         platform = _platform(_table(data.get("platform", {"type": "polynomial"}), "platform"), robot, duration)
-    except ScenarioError:
-        raise
-    except MobmanError as exc:
+    except (TrajectoryError, SingularKinematicsError) as exc:  # the trajectory layer's: say where
         raise type(exc)(f"platform: {exc}") from None
     joint_specs = _table(data.get("joints", {}), "joints")
     for name in joint_specs:
@@ -406,8 +404,6 @@ def scenario_from_data(
             continue
         try:
             joint = _joint(name, _table(joint_specs[name], f"joints.{name}"), duration, base)
-        except ScenarioError:
-            raise
         except TrajectoryError as exc:
             raise TrajectoryError(f"joints.{name}: {exc}") from None
         joints.append(joint)

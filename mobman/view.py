@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from mobman.errors import ResultFileError
+from mobman.errors import ResultFileError, TrajectoryError
 from mobman.kinematics import wheel_angles
 from mobman.motion import check_times
 from mobman.report import check_frames
@@ -22,9 +22,7 @@ def view_result(result: ResultFile, max_frames: int | None = None) -> str:
     columns, source = result.columns, str(result.path)
     try:
         t = check_times(columns["t"])
-    except ResultFileError:
-        raise
-    except ValueError as exc:
+    except TrajectoryError as exc:
         raise ResultFileError(f"{source}: {exc}") from None
     coords = result.layout.coordinates
     for name in coords:
