@@ -137,17 +137,6 @@ def _render(name: str) -> tuple[str, dict[str, bytes]]:
     return name, figure_files(_PENDING[name])
 
 
-def _die_with_parent() -> None:  # pragma: no cover - runs in the worker
-    import ctypes
-    import signal as sig
-
-    with contextlib.suppress(OSError, AttributeError):
-        ctypes.CDLL(None, use_errno=True).prctl(1, int(sig.SIGKILL))  # PR_SET_PDEATHSIG
-    sig.signal(sig.SIGINT, sig.SIG_IGN)  # the parent handles Ctrl-C and ends the workers
-    sig.signal(sig.SIGTERM, sig.SIG_DFL)  # ended by the pool: quietly, not through mobman's handler
-    sig.signal(sig.SIGHUP, sig.SIG_DFL)
-
-
 @contextlib.contextmanager
 def rendering(figs: Mapping[str, Figure], workers: int | None = None) -> Iterator[Callable[[], dict[str, bytes]]]:
     """Draw ``{name}.png`` and ``{name}.svg`` of every figure in forked processes while the caller works on.
@@ -163,6 +152,8 @@ def rendering(figs: Mapping[str, Figure], workers: int | None = None) -> Iterato
     import multiprocessing
     import os
 
+    from mobman.workers import pool as workers_pool
+
     chosen = workers if workers is not None else FIGURE_WORKERS
     n = min(len(figs), chosen if chosen is not None else (os.cpu_count() or 1))
     if n <= 1 or "fork" not in multiprocessing.get_all_start_methods() or threading.active_count() > 1:
@@ -171,15 +162,13 @@ def rendering(figs: Mapping[str, Figure], workers: int | None = None) -> Iterato
         return
     _PENDING.clear()
     _PENDING.update(figs)
-    pool = multiprocessing.get_context("fork").Pool(n, initializer=_die_with_parent)
     try:
-        pending = pool.map_async(_render, list(figs), chunksize=1)
-        _PENDING.clear()  # the workers have their copies
-        yield lambda: _collect(pending.get())
-        pool.close()
+        with workers_pool(n) as pool:
+            pending = pool.map_async(_render, list(figs), chunksize=1)
+            _PENDING.clear()  # the workers have their copies
+            yield lambda: _collect(pending.get())
+            pool.close()
     finally:
-        pool.terminate()
-        pool.join()
         _PENDING.clear()
 
 

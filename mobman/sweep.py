@@ -14,14 +14,11 @@ is the same whatever the order, chunking or executor.
 from __future__ import annotations
 
 import contextlib
-import ctypes
 import hashlib
 import json
 import math
 import multiprocessing
-import os
 import shutil
-import signal
 import sys
 import time
 from collections.abc import Iterable, Iterator, Sequence
@@ -37,6 +34,7 @@ from mobman.output import write_file
 from mobman.scenario import ScenarioError
 from mobman.sweep_cases import CHECKS, METRICS, Check, Chunk, ChunkResult, Metric, Task, Value, build_case, run_chunk
 from mobman.sweep_spec import Sweep, SweepError
+from mobman.workers import pool as workers_pool
 
 STAGING = ".sweep-parts"
 """Finished chunks are kept beside the output directory, in ``.<out name>.sweep-parts``, so that the
@@ -118,31 +116,15 @@ def validate(sweep: Sweep) -> None:
             pass
 
 
-def _worker_init() -> None:
-    """Local workers die with the sweep (even when it is killed) and leave Ctrl-C to it."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    signal.signal(signal.SIGTERM, signal.SIG_DFL)  # ended by the pool: quietly, not through mobman's handler
-    signal.signal(signal.SIGHUP, signal.SIG_DFL)
-    if sys.platform.startswith("linux"):
-        libc = ctypes.CDLL(None, use_errno=True)
-        libc.prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
-        if os.getppid() == 1:  # the parent died before prctl
-            os._exit(1)
-
-
 @contextlib.contextmanager
 def _local(chunks: Sequence[Chunk], workers: int) -> Iterator[Iterable[ChunkResult]]:
     if workers <= 1 or len(chunks) <= 1:
         yield map(run_chunk, chunks)
         return
     method = "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn"
-    pool = multiprocessing.get_context(method).Pool(min(workers, len(chunks)), initializer=_worker_init)
-    try:
+    with workers_pool(min(workers, len(chunks)), method) as pool:
         yield pool.imap_unordered(run_chunk, chunks)
         pool.close()
-    finally:
-        pool.terminate()
-        pool.join()
 
 
 @contextlib.contextmanager
