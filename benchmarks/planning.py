@@ -15,18 +15,28 @@ and the goal (issue 11):
 - evaluation: samples per second of ``traj.at`` (exact piecewise cubics)
   against ruckig's ``at_time`` loop; goal: above 10 million samples/s.
 
+The single calls with boundary states and the batch with boundary states are
+timed twice: first on the Python (and NumPy) planner, then on the compiled
+planner (:mod:`mobman.trajectories.compiled`, which a process loads after
+half a second of Python planning); the time a fresh process takes to load it
+is printed between. The goals are for the compiled planner.
+
 Every time is the best of ``--repeat`` runs (the machine is shared).
 """
 
 from __future__ import annotations
 
 import argparse
+import math
+import subprocess
+import sys
 import time
 
 import numpy as np
 import ruckig
 
 from mobman import TrajectoryError, soft_motion
+from mobman.trajectories import compiled
 
 
 def best_of(repeat: int, fn, *args) -> float:
@@ -91,6 +101,15 @@ def batch(args):
     return soft_motion(p0, pf, jmax=j, amax=a, vmax=v, v0=v0, a0=a0, vf=vf, af=af, synchronize=False)
 
 
+def load_in_fresh_process() -> float:
+    """Seconds a new process takes to load the compiled planner (numba's import and its cache) [s]."""
+    code = (
+        "import time\nstart = time.perf_counter()\nfrom mobman.trajectories import compiled\n"
+        "assert compiled.load()\nprint(time.perf_counter() - start)"
+    )
+    return float(subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout)
+
+
 def problems(rng, n: int, boundary: bool) -> list[np.ndarray]:
     """Random limits (0.1 to 31.6), moves within +-5, boundary states inside the limits (or at rest)."""
     j, a, v = (10 ** rng.uniform(-1, 1.5, n) for _ in range(3))
@@ -129,6 +148,18 @@ def main() -> None:
 
     rest, general = problems(rng, args.problems, False), problems(rng, args.problems, True)
     s = args.single
+    compiled.BREAK_EVEN = math.inf  # first the Python planner, with no compiled planner loaded on the way
+    few = [x[:s].tolist() for x in general]
+    ours, theirs = best_of(r, single_calls, few), best_of(r, ruckig_loop, *few)
+    row(f"  in Python: single call, boundary states ({s})", s, ours, theirs, "(shown)", None)
+    n = len(general[0])
+    ours, theirs = best_of(r, batch, general), best_of(r, ruckig_loop, *general)
+    row(f"  in NumPy: batch mode, boundary states ({n})", n, ours, theirs, "(shown)", None)
+    loading = min(load_in_fresh_process() for _ in range(r))
+    print(f"loading the compiled planner in a fresh process (numba's import and cache): {loading:.2f} s", flush=True)
+    start = time.perf_counter()
+    assert compiled.load(), "numba did not compile the planner"
+    print(f"loading it here: {time.perf_counter() - start:.2f} s; the rows below use it", flush=True)
     for label, data, limit in (("rest to rest", rest, 3.0), ("boundary states", general, 10.0)):
         few = [x[:s].tolist() for x in data]  # Python floats, as a user's loop would pass them
         ours = best_of(r, single_calls, few)

@@ -47,10 +47,9 @@ def test_float_planner_equals_the_batch_planner_on_thousands_of_problems(rng):
     n = len(args[0])
     assert n > 3000
     seg, jerks, total = jerk_limited.time_optimal(*args)
-    found = [one_axis.time_optimal(*map(float, x)) for x in zip(*args)]
-    for i, got in enumerate(found):
-        assert got is not None, f"problem {i}: no profile, batch {total[i]} s"
-        durations, sign, duration = got
+    found = [one_axis.solve(*map(float, x)) for x in zip(*args)]  # in Python, whether or not one is compiled
+    for i, (ok, durations, sign, duration) in enumerate(found):
+        assert ok, f"problem {i}: no profile, batch {total[i]} s"
         assert duration == pytest.approx(total[i], rel=SAME_RTOL)
         np.testing.assert_allclose(durations, seg[i], rtol=0, atol=SAME_ATOL * (1 + duration))
         assert sign * args[6][i] == jerks[i, 0]

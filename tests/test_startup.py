@@ -14,7 +14,7 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
-HEAVY = ("pinocchio", "matplotlib", "meshcat", "trimesh", "yourdfpy", "pyarrow", "dask", "scipy")
+HEAVY = ("pinocchio", "matplotlib", "meshcat", "trimesh", "yourdfpy", "pyarrow", "dask", "scipy", "numba", "llvmlite")
 PLAN_ARGS = ["plan", "--start", "0", "--goal", "1", "--jmax", "1", "--amax", "1", "--vmax", "1"]
 
 

@@ -10,19 +10,19 @@ profile (tests compare both on thousands of random problems). Two rounds
 keep the work down: the closed-form families first, then the quartic
 families only where Budan-Fourier cannot rule out a shorter candidate.
 
-Pure Python rather than a JIT: numba is not a dependency, its import alone
-(about half a second) and the first-call compilation of these functions
-(seconds, or a cache to keep valid) would be paid by every ``mobman`` run
-that plans one motion, far more than the single calls of such a run cost
-(a rest-to-rest call takes about 2 us, one with boundary states about
-80 us). Reaching ruckig's 1-2 us with boundary states needs compiled code.
+The functions of :data:`KERNEL` are written in the subset of Python that
+numba compiles (floats, ints and tuples; no None, dicts or sorting with a
+key), and :mod:`mobman.trajectories.compiled` compiles this very source for
+a process that plans many single problems. Until then, and where numba is
+missing, they run as Python: a rest-to-rest call takes about 2 us, one with
+boundary states about 80 us; compiled, about 2 us.
 """
 
 from __future__ import annotations
 
 import math
+import time
 
-from mobman.trajectories import profile_polynomials as poly
 from mobman.trajectories.jerk_limited import (
     FAMILIES,
     IMAG_RTOL,
@@ -31,18 +31,31 @@ from mobman.trajectories.jerk_limited import (
     POLISH_STEPS,
     TARGET_RTOL,
     WINDOW_RTOL,
-    braking_position,
+)
+from mobman.trajectories.profile_polynomials import (
+    acc0_acc1_quadratic,
+    acc0_acc1_second_plateau,
+    acc0_plateau,
+    acc0_quartic,
+    acc1_plateau,
+    acc1_quartic,
+    none_first_segment,
+    none_quartic,
 )
 
 NAN = math.nan
+INF = math.inf
 PATTERN = (1.0, 0.0, -1.0, 0.0, -1.0, 0.0, 1.0)
+ZERO7 = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
 HALF = sum(count for _, count in FAMILIES)
 _FIRST = {}  # slot of each family's first candidate, direction +1
 _k = 0
 for _name, _count in FAMILIES:
     _FIRST[_name] = _k
     _k += _count
+VEL, ACC0_ACC1, NONE, ONE_SEGMENT, ACC0, ACC1 = (_FIRST[name] for name, _ in FAMILIES)
 Profile = tuple[tuple[float, ...], float, float]  # segment durations [s], jerk sign, duration [s]
+cbrt = math.cbrt  # numba has no math.cbrt: mobman.trajectories.compiled puts NumPy's in its place
 
 
 def rest_to_rest(d: float, j: float, a: float, v: float) -> tuple[float, ...]:
@@ -65,8 +78,11 @@ def rest_to_rest(d: float, j: float, a: float, v: float) -> tuple[float, ...]:
     return tj, ta, tj, tv, tj, ta, tj
 
 
-def quartic_roots(c0: float, c1: float, c2: float, c3: float, c4: float, lo: float, hi: float) -> list:
-    """:func:`mobman.trajectories.jerk_limited.real_quartic_roots` for one quartic: [(root number, root)]."""
+def quartic_roots(
+    c0: float, c1: float, c2: float, c3: float, c4: float, lo: float, hi: float
+) -> tuple[float, float, float, float]:
+    """:func:`mobman.trajectories.jerk_limited.real_quartic_roots` for one quartic: its four roots in the
+    order of Ferrari's formula, NaN for those that are complex or outside [lo, hi]."""
     b4 = c1 / c0 / 4
     c, d, e = c2 / c0, c3 / c0, c4 / c0
     bb = b4 * b4
@@ -77,7 +93,7 @@ def quartic_roots(c0: float, c1: float, c2: float, c3: float, c4: float, lo: flo
     Q = -p * p * p / 108 + p * r / 3 - q * q / 8
     disc = Q * Q / 4 + P * P * P / 27
     if disc > 0:
-        cb = math.cbrt(-Q / 2 - math.copysign(math.sqrt(disc), Q))
+        cb = cbrt(-Q / 2 - math.copysign(math.sqrt(disc), Q))
         u = cb - P / (3 * cb) if cb != 0 else 0.0
     elif P < 0:
         u = 2 * math.sqrt(-P / 3) * math.cos(math.acos(min(max(1.5 * Q / P * math.sqrt(-3 / P), -1.0), 1.0)) / 3)
@@ -93,38 +109,52 @@ def quartic_roots(c0: float, c1: float, c2: float, c3: float, c4: float, lo: flo
         step = g / dg
         if math.isfinite(step):
             m = m - step
-    found = []
     if m > 0:
         s = math.sqrt(2 * m)
         base, lin, half = 2 * p + 2 * m, 2 * q / s, s / 2
-        for dd, re in ((-(base + lin), half - b4), (-(base - lin), -half - b4)):
-            width = 1 + abs(re)
-            dd = max(dd, 0.0) + min(dd + PAIR_TOL * (width * width), 0.0)
-            h = math.sqrt(dd) / 2 if dd >= 0 else NAN
-            found += [re + h, re - h]
+        r0, r1 = _pair(-(base + lin), half - b4)
+        r2, r3 = _pair(-(base - lin), -half - b4)
     else:
         quad = p * p - 4 * r
         sq = math.sqrt(quad) if quad >= 0 else NAN
-        for s1 in (1.0, -1.0):
-            z = (-p + s1 * sq) / 2
-            z = max(z, 0.0) + min(z + IMAG_RTOL**2, 0.0)
-            y = math.sqrt(z) if z >= 0 else NAN
-            found += [y - b4, -y - b4]
+        r0, r1 = _biquadratic_pair((-p + sq) / 2, b4)
+        r2, r3 = _biquadratic_pair((-p - sq) / 2, b4)
     margin = WINDOW_RTOL * (1 + abs(lo) + abs(hi))
     low, high = lo - margin, hi + margin
-    out = []
-    for which, x in enumerate(found):
-        if not low <= x <= high:  # False for NaN
-            continue
-        for _ in range(POLISH_STEPS):
-            f = (((c0 * x + c1) * x + c2) * x + c3) * x + c4
-            df = ((4 * c0 * x + 3 * c1) * x + 2 * c2) * x + c3
-            if df != 0:
-                step = f / df
-                if math.isfinite(step):
-                    x = x - step
-        out.append((which, x))
-    return out
+    return (
+        _polish(r0, low, high, c0, c1, c2, c3, c4),
+        _polish(r1, low, high, c0, c1, c2, c3, c4),
+        _polish(r2, low, high, c0, c1, c2, c3, c4),
+        _polish(r3, low, high, c0, c1, c2, c3, c4),
+    )
+
+
+def _pair(dd: float, re: float) -> tuple[float, float]:
+    """The two roots re +- sqrt(dd) / 2 of one quadratic factor; a pair this close to real is a double root."""
+    width = 1 + abs(re)
+    dd = max(dd, 0.0) + min(dd + PAIR_TOL * (width * width), 0.0)
+    h = math.sqrt(dd) / 2 if dd >= 0 else NAN
+    return re + h, re - h
+
+
+def _biquadratic_pair(z: float, b4: float) -> tuple[float, float]:
+    z = max(z, 0.0) + min(z + IMAG_RTOL**2, 0.0)
+    y = math.sqrt(z) if z >= 0 else NAN
+    return y - b4, -y - b4
+
+
+def _polish(x: float, low: float, high: float, c0: float, c1: float, c2: float, c3: float, c4: float) -> float:
+    """x after Newton steps on the quartic, or NaN when x is outside [low, high] (or NaN)."""
+    if not low <= x <= high:  # False for NaN
+        return NAN
+    for _ in range(POLISH_STEPS):
+        f = (((c0 * x + c1) * x + c2) * x + c3) * x + c4
+        df = ((4 * c0 * x + 3 * c1) * x + 2 * c2) * x + c3
+        if df != 0:
+            step = f / df
+            if math.isfinite(step):
+                x = x - step
+    return x
 
 
 def _half_to_cruise(dv: float, a_start: float, j: float, amax: float) -> tuple[float, float, float]:
@@ -137,39 +167,68 @@ def _half_to_cruise(dv: float, a_start: float, j: float, amax: float) -> tuple[f
     return (peak - a_start) / j, plateau, peak / j
 
 
-def _screen(columns: tuple, a0: float, j: float, amax: float) -> tuple | None:
-    """:func:`mobman.trajectories.jerk_limited._screen` for one candidate: (total, durations) or None."""
+def _screen(t: tuple, a0: float, j: float, amax: float) -> float:
+    """:func:`mobman.trajectories.jerk_limited._screen` for one candidate (its seven segment durations,
+    0.0 for those its family leaves empty): its duration, or -1.0 when it is ruled out."""
     size = 0.0
-    for c in columns:
-        if c is not None:
-            size = size + abs(c)
+    for c in t:
+        size = size + abs(c)
     tol = 1e-12 * (1.0 + size)
     total = 0.0
     acc = a0
     limit = amax * (1 + LIMIT_RTOL)
-    out = [0.0] * 7
-    for k, c in enumerate(columns):
-        if c is None:
-            continue
+    for k in range(7):
+        c = t[k]
         if not c >= -tol:  # also NaN
-            return None
+            return -1.0
         c = max(c, 0.0)
-        out[k] = c
         total = total + c
         if PATTERN[k] != 0.0:
             acc = acc + (PATTERN[k] * j) * c
             if not abs(acc) <= limit:
-                return None
-    return total, out
+                return -1.0
+    return total
 
 
-def _cheap(pd: float, v0: float, a0: float, vf: float, af: float, j: float, amax: float, vmax: float) -> list:
-    """Closed-form candidates of direction s = +1 (VEL, ACC0_ACC1, ONE_SEGMENT): [(slot, segment durations)]."""
+def _clamped(t: tuple) -> tuple:
+    """The screened durations: slightly negative ones (rounding) set to zero."""
+    return (max(t[0], 0.0), max(t[1], 0.0), max(t[2], 0.0), max(t[3], 0.0), max(t[4], 0.0), max(t[5], 0.0),
+            max(t[6], 0.0))  # fmt: skip
+
+
+def _rank(ranked: list, slot: int, t: tuple, a0: float, j: float, amax: float) -> None:
+    """Screen one candidate and keep it as (duration, slot, durations) if it may be valid."""
+    total = _screen(t, a0, j, amax)
+    if total >= 0.0:
+        ranked.append((total, slot, _clamped(t)))
+
+
+def _coast(p: float, v: float, a: float, h: float) -> tuple[float, float, float]:
+    return p + v * h + a * h * h / 2, v + a * h, a
+
+
+def _jerk(p: float, v: float, a: float, h: float, jk: float) -> tuple[float, float, float]:
+    return p + v * h + a * h * h / 2 + jk * h * h * h / 6, v + a * h + jk * h * h / 2, a + jk * h
+
+
+def _braking(t1, t2, t3, t5, t6, t7, j, v0, a0) -> float:
+    """:func:`mobman.trajectories.jerk_limited.braking_position` on floats, the same steps in the same order."""
+    p, v, a = _jerk(0.0, v0, a0, t1, j)
+    p, v, a = _coast(p, v, a, t2)
+    p, v, a = _jerk(p, v, a, t3, -j)
+    p, v, a = _jerk(p, v, a, t5, -j)
+    p, v, a = _coast(p, v, a, t6)
+    p, v, a = _jerk(p, v, a, t7, j)
+    return p
+
+
+def _cheap(ranked, first, pd, v0, a0, vf, af, j, amax, vmax) -> None:
+    """Closed-form candidates of direction s = +1 (VEL, ACC0_ACC1, ONE_SEGMENT), ranked from slot ``first``."""
     t1, t2, t3 = _half_to_cruise(vmax - v0, a0, j, amax)
     t7, t6, t5 = _half_to_cruise(vmax - vf, -af, j, amax)
-    p_end = braking_position(t1, t2, t3, t5, t6, t7, j, v0, a0)
-    out: list[tuple[int, tuple]] = [(_FIRST["VEL"], (t1, t2, t3, (pd - p_end) / vmax, t5, t6, t7))]
-    qa, qb, qc = poly.acc0_acc1_quadratic(pd, v0, a0, vf, af, j, amax)
+    p_end = _braking(t1, t2, t3, t5, t6, t7, j, v0, a0)
+    _rank(ranked, first + VEL, (t1, t2, t3, (pd - p_end) / vmax, t5, t6, t7), a0, j, amax)
+    qa, qb, qc = acc0_acc1_quadratic(pd, v0, a0, vf, af, j, amax)
     disc = qb * qb - 4 * qa * qc
     if disc < 0 and disc > -1e-12 * (qb * qb + abs(4 * qa * qc)):
         disc = 0.0
@@ -177,17 +236,17 @@ def _cheap(pd: float, v0: float, a0: float, vf: float, af: float, j: float, amax
         sq = math.sqrt(disc)
         t1 = (amax - a0) / j
         v1 = v0 + a0 * t1 + j * t1 * t1 / 2
-        for n, w1 in enumerate(((-qb + sq) / (2 * qa), (-qb - sq) / (2 * qa))):
+        for n in range(2):
+            w1 = (-qb + sq) / (2 * qa) if n == 0 else (-qb - sq) / (2 * qa)
             if v1 + amax * w1 + amax * amax / (2 * j) > vmax * (1 + 2 * LIMIT_RTOL):
                 continue  # its peak speed clearly exceeds V (as in the batch planner)
-            w2 = poly.acc0_acc1_second_plateau(w1, v0, a0, vf, af, j, amax)
-            plateaus = ((amax - a0) / j, w1, 2 * amax / j, None, None, w2, (af + amax) / j)
-            out.append((_FIRST["ACC0_ACC1"] + n, plateaus))
-    single = ((af - a0) / j, None, None, None, None, None, None)
-    screened = _screen(single, a0, j, amax)  # the shortest candidate and rarely valid: checked in full here
-    if screened is not None and _passes(screened[1], j, pd, v0, a0, vf, af, vmax, screened[0]):
-        out.append((_FIRST["ONE_SEGMENT"], single))
-    return out
+            w2 = acc0_acc1_second_plateau(w1, v0, a0, vf, af, j, amax)
+            t = ((amax - a0) / j, w1, 2 * amax / j, 0.0, 0.0, w2, (af + amax) / j)
+            _rank(ranked, first + ACC0_ACC1 + n, t, a0, j, amax)
+    single = ((af - a0) / j, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    total = _screen(single, a0, j, amax)  # the shortest candidate and rarely valid: checked in full here
+    if total >= 0.0 and _passes(_clamped(single), j, pd, v0, a0, vf, af, vmax, total):
+        ranked.append((total, first + ONE_SEGMENT, _clamped(single)))
 
 
 def _sign_changes(c0: float, c1: float, c2: float, c3: float, c4: float, x: float) -> int:
@@ -208,48 +267,62 @@ def _sign_changes(c0: float, c1: float, c2: float, c3: float, c4: float, x: floa
     return count
 
 
-def _may_have_root(coeffs: tuple[float, float, float, float, float], lo: float, hi: float) -> bool:
+def _may_have_root(coeffs: tuple, lo: float, hi: float) -> bool:
     """False when Budan-Fourier rules out a root of the quartic in (lo, hi].
 
     A complex pair close to the real axis inside the interval counts as roots as well (the sign changes
     at the ends are continuous in the coefficients), so no near-double root that the batch planner
     takes as real is ruled out.
     """
-    return hi > lo and _sign_changes(*coeffs, lo) != _sign_changes(*coeffs, hi)
+    c0, c1, c2, c3, c4 = coeffs
+    return hi > lo and _sign_changes(c0, c1, c2, c3, c4, lo) != _sign_changes(c0, c1, c2, c3, c4, hi)
 
 
-def _quartic_families(pd, v0, a0, vf, af, j, amax, bound) -> list:
+def _roots(coeffs: tuple, window: float) -> tuple[float, float, float, float]:
+    c0, c1, c2, c3, c4 = coeffs
+    return quartic_roots(c0, c1, c2, c3, c4, 0.0, window)
+
+
+def _quartic_families(ranked, first, pd, v0, a0, vf, af, j, amax, bound) -> None:
     """Quartic candidates of direction s = +1 (NONE, ACC0, ACC1) that may be shorter than ``bound`` [s].
 
     A family is solved only where Budan-Fourier cannot rule out a root whose candidate would be shorter:
     NONE lasts 2 y + (af - a0)/J, ACC0 at least that (its plateau w >= 0), ACC1 at least
     2 x + (a0 + af + 2 A)/J.
     """
-    out = []
     window = 2 * amax / j
     margin = 2 * WINDOW_RTOL * (1 + window)
     slack = WINDOW_RTOL * (1 + abs(bound)) if math.isfinite(bound) else 0.0
     lo = -margin
     reach = min(window, (bound - (af - a0) / j) / 2 + slack) + margin  # NONE and ACC0
-    coeffs = poly.none_quartic(pd, v0, a0, vf, af, j)
+    coeffs = none_quartic(pd, v0, a0, vf, af, j)
     if _may_have_root(coeffs, lo, reach):
-        for n, y in quartic_roots(*coeffs, 0.0, window):
-            if y == 0:
-                continue  # the first segment divides by y: no candidate (NaN in the batch planner)
-            x = poly.none_first_segment(y, v0, a0, vf, af, j)
-            out.append((_FIRST["NONE"] + n, (x, None, y, None, None, None, (af - a0) / j - x + y)))
-    coeffs = poly.acc0_quartic(pd, v0, a0, vf, af, j, amax)
+        roots = _roots(coeffs, window)
+        for n in range(4):
+            y = roots[n]
+            if math.isnan(y) or y == 0:
+                continue  # (y == 0: the first segment divides by y, no candidate; NaN in the batch planner)
+            x = none_first_segment(y, v0, a0, vf, af, j)
+            _rank(ranked, first + NONE + n, (x, 0.0, y, 0.0, 0.0, 0.0, (af - a0) / j - x + y), a0, j, amax)
+    coeffs = acc0_quartic(pd, v0, a0, vf, af, j, amax)
     if _may_have_root(coeffs, lo, reach):
-        for n, y in quartic_roots(*coeffs, 0.0, window):
-            w = poly.acc0_plateau(y, v0, a0, vf, af, j, amax)
-            out.append((_FIRST["ACC0"] + n, ((amax - a0) / j, w, y, None, None, None, y + (af - amax) / j)))
-    coeffs = poly.acc1_quartic(pd, v0, a0, vf, af, j, amax)
+        roots = _roots(coeffs, window)
+        for n in range(4):
+            y = roots[n]
+            if not math.isnan(y):
+                w = acc0_plateau(y, v0, a0, vf, af, j, amax)
+                t = ((amax - a0) / j, w, y, 0.0, 0.0, 0.0, y + (af - amax) / j)
+                _rank(ranked, first + ACC0 + n, t, a0, j, amax)
+    coeffs = acc1_quartic(pd, v0, a0, vf, af, j, amax)
     reach = min(window, (bound - (a0 + af + 2 * amax) / j) / 2 + slack) + margin
     if _may_have_root(coeffs, lo, reach):
-        for n, x in quartic_roots(*coeffs, 0.0, window):
-            w = poly.acc1_plateau(x, v0, a0, vf, af, j, amax)
-            out.append((_FIRST["ACC1"] + n, (x, None, x + (a0 + amax) / j, None, None, w, (af + amax) / j)))
-    return out
+        roots = _roots(coeffs, window)
+        for n in range(4):
+            x = roots[n]
+            if not math.isnan(x):
+                w = acc1_plateau(x, v0, a0, vf, af, j, amax)
+                t = (x, 0.0, x + (a0 + amax) / j, 0.0, 0.0, w, (af + amax) / j)
+                _rank(ranked, first + ACC1 + n, t, a0, j, amax)
 
 
 def _passes(t, j, pd, v0, a0, vf, af, vmax, total) -> bool:
@@ -259,16 +332,13 @@ def _passes(t, j, pd, v0, a0, vf, af, vmax, total) -> bool:
     for k in range(7):
         h = t[k]
         if PATTERN[k] == 0.0:
-            p = p + v * h + a * h * h / 2
-            v = v + a * h
+            p, v, a = _coast(p, v, a, h)
         else:
             jk = PATTERN[k] * j
             hz = -a / jk
             if 0 < hz < h:
                 peak = max(peak, abs(v + a * hz + jk * hz * hz / 2))
-            p = p + v * h + a * h * h / 2 + jk * h * h * h / 6
-            v = v + a * h + jk * h * h / 2
-            a = a + jk * h
+            p, v, a = _jerk(p, v, a, h, jk)
         peak = max(peak, abs(v))
     v_scale = abs(v0) + abs(vf) + (abs(a0) + abs(af)) * total + j * total * total
     p_scale = abs(pd) + v_scale * total
@@ -281,36 +351,79 @@ def _passes(t, j, pd, v0, a0, vf, af, vmax, total) -> bool:
     )
 
 
+def solve(p0, v0, a0, pf, vf, af, j, amax, vmax) -> tuple[bool, tuple, float, float]:
+    """The time-optimal profile of one problem: (found, segment durations [s], jerk sign, duration [s]).
+
+    Same candidates, order and tie-break as :func:`mobman.trajectories.jerk_limited.time_optimal`, in
+    two rounds: the closed-form families first, whose shortest valid candidate bounds the duration, then
+    the quartic families, solved only where they may hold a shorter candidate. Candidates are tried
+    shortest first (ties: the lower slot, as a stable sort gives) until one reaches the target.
+    """
+    pd = pf - p0
+    best_total, best_slot, best_t = INF, -1, ZERO7
+    for stage in range(2):
+        ranked = [(0.0, 0, ZERO7) for _ in range(0)]
+        for first in (0, HALF):
+            s = 1.0 if first == 0 else -1.0
+            if stage == 0:
+                _cheap(ranked, first, s * pd, s * v0, s * a0, s * vf, s * af, j, amax, vmax)
+            else:
+                _quartic_families(ranked, first, s * pd, s * v0, s * a0, s * vf, s * af, j, amax, best_total)
+        tried = [False] * len(ranked)
+        while True:
+            k = -1
+            for i in range(len(ranked)):
+                if not tried[i] and (k < 0 or ranked[i][0] < ranked[k][0]
+                                     or (ranked[i][0] == ranked[k][0] and ranked[i][1] < ranked[k][1])):  # fmt: skip
+                    k = i
+            if k < 0:
+                break
+            total, slot, t = ranked[k]
+            if best_slot >= 0 and (total > best_total or (total == best_total and slot >= best_slot)):
+                break
+            tried[k] = True
+            s = 1.0 if slot < HALF else -1.0
+            if _passes(t, j, s * pd, s * v0, s * a0, s * vf, s * af, vmax, total):
+                best_total, best_slot, best_t = total, slot, t
+                break
+    return best_slot >= 0, best_t, (1.0 if 0 <= best_slot < HALF else -1.0), best_total
+
+
+def solve_many(p0, v0, a0, pf, vf, af, j, amax, vmax, seg, sign, total) -> None:
+    """:func:`solve` for N problems (1-D arrays), into ``seg`` (N, 7), ``sign`` (N,) and ``total`` (N,):
+    NaN segments, sign +1 and an infinite duration where no profile was found (as the batch planner)."""
+    for i in range(len(p0)):
+        found, t, s, d = solve(p0[i], v0[i], a0[i], pf[i], vf[i], af[i], j[i], amax[i], vmax[i])
+        for k in range(7):
+            seg[i, k] = t[k] if found else NAN
+        sign[i] = s if found else 1.0
+        total[i] = d if found else INF
+
+
 def time_optimal(
     p0: float, v0: float, a0: float, pf: float, vf: float, af: float, jmax: float, amax: float, vmax: float
 ) -> Profile | None:
     """The time-optimal profile of one problem: (segment durations [s], jerk sign, duration [s]), or None.
 
-    Same candidates, order and tie-break as :func:`mobman.trajectories.jerk_limited.time_optimal`, in
-    two rounds: the closed-form families first, whose shortest valid candidate bounds the duration, then
-    the quartic families, solved only where they may hold a shorter candidate.
+    Planned by the compiled :func:`solve` once the process has loaded it, else by :func:`solve` in Python,
+    whose time counts towards loading the compiled one (:func:`mobman.trajectories.compiled.spent`).
     """
-    pd = pf - p0
-    mirrored = ((0, (pd, v0, a0, vf, af)), (HALF, (-pd, -v0, -a0, -vf, -af)))
-    best = None  # (total, slot, durations)
-    for stage in (0, 1):
-        ranked = []
-        for first, args in mirrored:
-            if stage == 0:
-                found = _cheap(*args, jmax, amax, vmax)
-            else:
-                found = _quartic_families(*args, jmax, amax, best[0] if best else math.inf)
-            for slot, columns in found:
-                screened = _screen(columns, args[2], jmax, amax)
-                if screened is not None:
-                    ranked.append((screened[0], first + slot, screened[1], args))
-        ranked.sort(key=lambda c: (c[0], c[1]))
-        for total, slot, t, args in ranked:
-            if best is not None and (total, slot) >= best[:2]:
-                break
-            if _passes(t, jmax, *args, vmax, total):
-                best = (total, slot, t)
-                break
-    if best is None:
-        return None
-    return tuple(best[2]), (1.0 if best[1] < HALF else -1.0), best[0]
+    if _solve is not solve:
+        found, t, sign, total = _solve(p0, v0, a0, pf, vf, af, jmax, amax, vmax)
+    else:
+        start = time.perf_counter()
+        found, t, sign, total = solve(p0, v0, a0, pf, vf, af, jmax, amax, vmax)
+        from mobman.trajectories import compiled
+
+        compiled.spent(time.perf_counter() - start)
+    return (t, sign, total) if found else None
+
+
+KERNEL = (
+    quartic_roots, _pair, _biquadratic_pair, _polish, _half_to_cruise, _screen, _clamped, _rank, _coast, _jerk,
+    _braking, _cheap, _sign_changes, _may_have_root, _roots, _quartic_families, _passes, solve, solve_many,
+    none_quartic, none_first_segment, acc0_quartic, acc0_plateau, acc1_quartic, acc1_plateau,
+    acc0_acc1_quadratic, acc0_acc1_second_plateau,
+)  # fmt: skip
+"""The functions :mod:`mobman.trajectories.compiled` compiles, callees included."""
+_solve = solve  # the compiled solve once a process has loaded it (mobman.trajectories.compiled)

@@ -35,6 +35,7 @@ start state before 0. A profile that ends at rest therefore holds its goal.
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -42,7 +43,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from mobman.errors import TrajectoryError
-from mobman.trajectories import one_axis
+from mobman.trajectories import compiled, one_axis
 from mobman.trajectories.fixed_duration import fixed_duration
 from mobman.trajectories.jerk_limited import PATTERN, time_optimal
 
@@ -320,7 +321,7 @@ def soft_motion(
         if n <= FEW_AXES:  # one float solve per axis beats the batch planner's array overhead
             seg, jerks, optimal = _each_axis(p0, s0, sa0, p1, sf, saf, j, a, v)
         else:
-            seg, jerks, optimal = time_optimal(p0, s0, sa0, p1, sf, saf, j, a, v)
+            seg, jerks, optimal = _many_axes(p0, s0, sa0, p1, sf, saf, j, a, v)
         missing = np.flatnonzero(~np.isfinite(optimal))
         if missing.size:
             raise TrajectoryError(f"no jerk-limited profile found for axis {missing[0]}")
@@ -361,6 +362,23 @@ def _each_axis(p0, v0, a0, pf, vf, af, j, a, v) -> tuple[NDArray[np.float64], ..
             seg[i], sign, optimal[i] = found
         jerks[i] = (sign * problem[6]) * PATTERN
     return seg, jerks, optimal
+
+
+def _many_axes(p0, v0, a0, pf, vf, af, j, a, v) -> tuple[NDArray[np.float64], ...]:
+    """:func:`mobman.trajectories.jerk_limited.time_optimal`, or the compiled planner once it is loaded."""
+    many = compiled.many()
+    if many is None or not (
+        np.all((FLOAT_RANGE[0] < j) & (j < FLOAT_RANGE[1]) & (FLOAT_RANGE[0] < a) & (a < FLOAT_RANGE[1])
+               & (FLOAT_RANGE[0] < v) & (v < FLOAT_RANGE[1]))
+    ):  # fmt: skip
+        start = time.perf_counter()
+        found = time_optimal(p0, v0, a0, pf, vf, af, j, a, v)
+        compiled.spent(time.perf_counter() - start)
+        return found
+    n = len(p0)
+    seg, sign, optimal = np.empty((n, 7)), np.empty(n), np.empty(n)
+    many(*(np.ascontiguousarray(x, dtype=np.float64) for x in (p0, v0, a0, pf, vf, af, j, a, v)), seg, sign, optimal)
+    return seg, (sign * j)[:, None] * PATTERN, optimal
 
 
 FLOAT_RANGE = (1e-100, 1e100)

@@ -1,0 +1,110 @@
+"""The single-problem planner compiled by numba, for processes that plan many problems.
+
+:mod:`mobman.trajectories.one_axis` is written in the subset of Python that
+numba compiles; here the functions of its ``KERNEL`` are compiled from that
+very source (each one's code object, with globals that name the compiled
+callees), so that the compiled planner and the Python one cannot drift apart
+(tests compare them, and both with the batch planner, on thousands of
+problems). Compiled code is cached beside the source (numba's cache, keyed
+to the source file), so only the first process after an install or a change
+pays the compilation (about 10 s here); later ones load it in about 0.3 s
+(numba's import included).
+
+Loading pays only for a process that plans many problems, so it is done
+when the Python planner has spent :data:`BREAK_EVEN` seconds (the classic
+rent-or-buy rule: never more than twice the better choice made in
+hindsight), or on request with :func:`load`. Without numba the Python planner
+stays.
+"""
+
+from __future__ import annotations
+
+import types
+import warnings
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+from mobman.trajectories import one_axis
+
+BREAK_EVEN = 0.5
+"""Seconds the Python planner may spend in a process before the compiled one is loaded (about its loading time)."""
+
+_state: dict[str, Any] = {"spent": 0.0, "tried": False, "many": None}
+
+
+def load() -> bool:
+    """Compile (or load from numba's cache) the planner and use it from now on; False without numba.
+
+    Call it before a loop that plans many single problems, so that the loop does not pay the loading.
+    """
+    if _state["tried"]:
+        return _state["many"] is not None
+    _state["tried"] = True
+    try:
+        import numba
+    except ImportError:
+        return False
+    try:
+        solve, many = _compile(numba, cache=True)
+        if not _agrees(solve):  # a cache compiled from other constants (numba checks only the source's stamp)
+            solve, many = _compile(numba, cache=False)
+            if not _agrees(solve):
+                raise RuntimeError("the compiled planner disagrees with the Python one")
+        many(*(np.array([x]) for x in CHECKS[0]), np.empty((1, 7)), np.empty(1), np.empty(1))
+    except Exception as exc:  # noqa: BLE001 - any numba failure leaves the Python planner, which gives the same
+        warnings.warn(f"the planner was not compiled, it stays in Python: {exc}".splitlines()[0], stacklevel=2)
+        return False
+    _state["many"] = many
+    one_axis._solve = solve
+    return True
+
+
+CHECKS = (
+    (0.0, 0.1, 0.0, 1.0, 0.0, 0.0, 1.0, 1.0, 1.0),  # VEL
+    (0.0, 0.9, 0.5, 0.1, 0.0, 0.0, 2.0, 1.0, 1.0),  # overshoot and come back
+    (0.0, 0.8, 0.0, -0.5, -0.3, 0.2, 2.0, 1.0, 1.0),
+    (0.0, -0.5, -0.9, 3.0, 0.9, 0.0, 2.0, 1.0, 1.0),
+    (1.0, 0.5, 0.0, 1.0, -0.5, 0.0, 2.0, 1.0, 1.0),
+    (0.0, 0.0, 1.0, 0.0, 0.0, -1.0, 2.0, 1.0, 1.0),
+    (0.0, 0.2, 0.3, 0.05, 0.1, -0.2, 30.0, 5.0, 0.7),
+    (-2.0, 3.0, -4.0, 4.0, -2.5, 1.5, 3.0, 6.0, 20.0),
+)
+"""Problems on which a loaded planner must give exactly the Python planner's profile."""
+
+
+def _agrees(solve: Callable[..., Any]) -> bool:
+    return all(solve(*problem) == one_axis.solve(*problem) for problem in CHECKS)
+
+
+def _compile(numba: Any, cache: bool) -> tuple[Callable[..., Any], Callable[..., Any]]:
+    namespace = dict(vars(one_axis))
+    namespace["cbrt"] = numba.njit(cache=cache)(_cbrt)
+    for fn in one_axis.KERNEL:
+        clone = types.FunctionType(fn.__code__, namespace, fn.__name__, fn.__defaults__, fn.__closure__)
+        clone.__qualname__ = fn.__qualname__
+        clone.__module__ = fn.__module__
+        namespace[fn.__name__] = numba.njit(cache=cache)(clone)
+    return namespace["solve"], namespace["solve_many"]
+
+
+def _cbrt(x: float) -> float:
+    return np.cbrt(x)  # type: ignore[no-any-return]
+
+
+def loaded() -> bool:
+    """Is the compiled planner in use?"""
+    return _state["many"] is not None
+
+
+def spent(seconds: float) -> None:
+    """Count time the Python planner spent; load the compiled one once it has spent :data:`BREAK_EVEN`."""
+    _state["spent"] += seconds
+    if _state["spent"] >= BREAK_EVEN and not _state["tried"]:
+        load()
+
+
+def many() -> Callable[..., Any] | None:
+    """The compiled :func:`mobman.trajectories.one_axis.solve_many`, or None until it is loaded."""
+    return _state["many"]
