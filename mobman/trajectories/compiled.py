@@ -7,14 +7,14 @@ callees), so that the compiled planner and the Python one cannot drift apart
 (tests compare them, and both with the batch planner, on thousands of
 problems). Compiled code is cached beside the source (numba's cache, keyed
 to the source file), so only the first process after an install or a change
-pays the compilation (about 10 s here); later ones load it in about 0.3 s
-(numba's import included).
+pays the compilation (about 5 s on the 2-core machine); later ones load it
+in about 0.5 s (numba's import included; ``benchmarks/planning.py``).
 
 Loading pays only for a process that plans many problems, so it is done
 when the Python planner has spent :data:`BREAK_EVEN` seconds (the classic
-rent-or-buy rule: never more than twice the better choice made in
-hindsight), or on request with :func:`load`. Without numba the Python planner
-stays.
+rent-or-buy rule: never more than about twice the better choice made in
+hindsight), or on request with :func:`load`; ``BREAK_EVEN = math.inf``
+never loads it. Without numba the Python planner stays.
 """
 
 from __future__ import annotations
