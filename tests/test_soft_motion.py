@@ -317,3 +317,53 @@ def test_batch_evaluation_in_blocks_matches_each_axis_alone(rng):
         alone = soft_motion(0.0, goal[i], jmax=1.0, amax=1.0, vmax=1.0).at(t)
         for k in range(4):
             np.testing.assert_allclose(got[k][:, i], alone[k][:, 0], atol=1e-12)
+
+
+def _end_state(durations, jerks):
+    """Exact end (p, v, a) of constant-jerk segments from rest, each segment integrated in closed form."""
+    p = v = a = 0.0
+    for h, jk in zip(durations, jerks):
+        p, v, a = p + v * h + a * h**2 / 2 + jk * h**3 / 6, v + a * h + jk * h**2 / 2, a + jk * h
+    return p, v, a
+
+
+def test_rest_to_rest_in_a_prescribed_duration_closed_form(rng):
+    """The closed-form lowest-cruise profile reaches the goal at rest at exactly T within the limits, and is the
+    profile the cruise search finds wherever that search finds one."""
+    from mobman.trajectories.fixed_duration import _cruise_profile, rest_to_rest_in
+    from mobman.trajectories.one_axis import rest_to_rest
+
+    searched = 0
+    for _ in range(2000):
+        j, a, v = 10 ** rng.uniform(-1, 1.5, 3)
+        d = rng.uniform(-5, 5)
+        fastest = sum(rest_to_rest(abs(d), j, a, v))
+        duration = fastest * (1 + 10 ** rng.uniform(-7, 0.7))
+        found = rest_to_rest_in(d, j, a, v, duration)
+        assert found is not None, (d, j, a, v, duration)
+        t, jerks = (np.array(x) for x in found)
+        assert np.all(t >= 0) and t.sum() == pytest.approx(duration, rel=1e-14)
+        p, vel, acc = _end_state(t, jerks)
+        scale = 1 + abs(d)
+        assert (p, vel, acc) == pytest.approx((d, 0.0, 0.0), abs=TARGET_TOL * scale)
+        peak_v = abs(jerks[0]) * t[0] ** 2 + abs(jerks[0]) * t[0] * t[1]  # at the end of the first ramp-down
+        assert abs(jerks[0]) * t[0] <= a * (1 + BOUND_RTOL) and peak_v <= v * (1 + BOUND_RTOL)
+        ref = _cruise_profile(0.0, 0.0, 0.0, d, 0.0, 0.0, j, a, v, duration)
+        if ref is not None:
+            searched += 1
+            np.testing.assert_allclose(t, ref[0], rtol=0, atol=1e-12 * (1 + duration))
+            np.testing.assert_array_equal(jerks, ref[1])
+    assert searched > 1000
+
+
+def test_synchronised_rest_to_rest_axes_arrive_together(rng):
+    for _ in range(30):
+        n = 6
+        j, a, v = (10 ** rng.uniform(-0.5, 1, n) for _ in range(3))
+        start, goal = rng.uniform(-2, 2, (2, n))
+        goal[0] = start[0]  # one axis does not move
+        traj = soft_motion(start, goal, jmax=j, amax=a, vmax=v)
+        slowest = max(rk.duration(start[i], 0, 0, goal[i], 0, 0, j[i], a[i], v[i]) for i in range(n))
+        assert traj.duration == pytest.approx(slowest, rel=DURATION_RTOL)
+        np.testing.assert_allclose(traj.durations, traj.duration, rtol=1e-12)
+        check_profile(traj, goal, 0.0, 0.0, j, a, v)

@@ -62,6 +62,63 @@ def _grid_errors(vp: Arr, p0, v0, a0, pf, vf, af, j, amax, duration) -> Arr:
     return np.where(feasible, p - pf, np.nan)
 
 
+def rest_to_rest_in(d: float, j: float, a: float, v: float, duration: float) -> tuple[list, list] | None:
+    """Rest to rest over ``d`` [unit] taking exactly ``duration`` [s]: (segment durations, jerks), or None.
+
+    The profile the cruise search finds, in closed form: accelerate to the lowest cruise velocity vp that
+    arrives in time, cruise, brake. Its accelerating half lasts ta = vp/A + A/J with a plateau
+    (vp >= A^2/J), else ta = 2 s with s = sqrt(vp/J), and |d| = vp (duration - ta):
+
+    - with the plateau, vp^2/A - vp (duration - A/J) + |d| = 0, the smaller root;
+    - without, 2 J s^3 - J duration s^2 + |d| = 0, the root in [0, duration/4] (the distance
+      J s^2 (duration - 2 s) grows there, so there is one; Newton from the cusp-free side).
+
+    None when no such profile keeps within the limits (the caller then searches).
+    """
+    dist, sign = abs(d), (1.0 if d >= 0 else -1.0)
+    jerks = [sign * j, 0.0, -sign * j, 0.0, -sign * j, 0.0, sign * j]
+    if dist == 0.0:
+        return [0.0, 0.0, 0.0, duration, 0.0, 0.0, 0.0], jerks
+    knee = a * a / j  # the lowest cruise velocity with a plateau
+    b = duration - a / j
+    disc = b * b - 4.0 * dist / a
+    vp = 2.0 * dist / (b + math.sqrt(disc)) if b > 0 and disc >= 0 else math.nan
+    if vp >= knee:
+        ramp, plateau = a / j, vp / a - a / j
+    else:
+        s = _no_plateau_ramp(dist, j, duration)
+        vp = j * s * s
+        ramp, plateau = s, 0.0
+        if not (s <= a / j * (1 + LIMIT_RTOL) and math.isfinite(s)):
+            return None
+    cruise = duration - 2.0 * (2.0 * ramp + plateau)
+    if not (vp <= v * (1 + LIMIT_RTOL) and cruise >= -1e-12 * max(duration, 1.0)):
+        return None
+    return [ramp, plateau, ramp, max(cruise, 0.0), ramp, plateau, ramp], jerks
+
+
+def _no_plateau_ramp(dist: float, j: float, duration: float) -> float:
+    """The root s in [0, duration/4] of 2 J s^3 - J duration s^2 + dist (NaN if dist > J duration^3/32)."""
+    hi = duration / 4.0
+    if dist > j * hi * hi * (duration - 2.0 * hi) * (1 + 1e-12):
+        return math.nan
+    lo = 0.0
+    s = min(math.sqrt(dist / (j * duration)), hi)  # the root when s << duration
+    for _ in range(100):  # safeguarded Newton: g grows on [lo, hi]
+        g = j * s * s * (duration - 2.0 * s) - dist
+        if g > 0:
+            hi = s
+        else:
+            lo = s
+        dg = 2.0 * j * s * (duration - 3.0 * s)
+        step = s - g / dg if dg > 0 else math.nan
+        nxt = step if lo < step < hi else 0.5 * (lo + hi)
+        if abs(nxt - s) <= 1e-15 * s:
+            return nxt
+        s = nxt
+    return s
+
+
 def _cruise_profile(p0, v0, a0, pf, vf, af, j, amax, vmax, duration) -> tuple[Arr, Arr] | None:
     """Accelerate to vp, cruise, brake to (vf, af), taking exactly ``duration``; None if none is found."""
 
@@ -124,6 +181,10 @@ def fixed_duration(
     if duration - optimal <= 1e-12 * max(duration, 1.0):
         t, jk, _ = solve(jmax)
         return t, jk
+    if v0 == 0.0 and a0 == 0.0 and vf == 0.0 and af == 0.0:
+        rest = rest_to_rest_in(pf - p0, jmax, amax, vmax, duration)
+        if rest is not None:
+            return np.array(rest[0]), np.array(rest[1])
     found = _cruise_profile(p0, v0, a0, pf, vf, af, jmax, amax, vmax, duration)
     if found is not None:
         return found
