@@ -7,6 +7,7 @@ process loads them: after BREAK_EVEN seconds of Python planning, on request, nev
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 import warnings
@@ -82,8 +83,10 @@ def test_a_planner_compiled_from_other_constants_is_caught(monkeypatch, solvers)
     assert compiled._agrees(solvers[0])
 
 
-def _fresh(code: str) -> str:
-    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+def _fresh(code: str, **env: str) -> str:
+    run = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, timeout=300, env={**os.environ, **env}
+    )
     assert run.returncode == 0, run.stderr
     return run.stdout
 
@@ -128,6 +131,16 @@ def test_without_numba_the_python_planner_stays():
     )
     found, _, _, total = one_axis.solve(0.0, 0.3, 0.1, 1.0, -0.2, 0.0, 2.0, 1.0, 1.0)
     assert out.split() == ["False", "False", "True", "None", str(round(total, 9))]
+
+
+def test_with_numba_jit_disabled_the_python_planner_stays():
+    """NUMBA_DISABLE_JIT=1 makes njit return the Python functions: the batch would loop in Python."""
+    out = _fresh(
+        "from mobman.trajectories import compiled, one_axis\n"
+        "print(compiled.load(), one_axis._solve is one_axis.solve, compiled.many())\n",
+        NUMBA_DISABLE_JIT="1",
+    )
+    assert out.split() == ["False", "True", "None"]
 
 
 def test_a_failing_compilation_warns_once_and_keeps_the_python_planner(monkeypatch):

@@ -19,6 +19,7 @@ never loads it. Without numba the Python planner stays.
 
 from __future__ import annotations
 
+import threading
 import types
 import warnings
 from collections.abc import Callable
@@ -32,20 +33,29 @@ BREAK_EVEN = 0.5
 """Seconds the Python planner may spend in a process before the compiled one is loaded (about its loading time)."""
 
 _state: dict[str, Any] = {"spent": 0.0, "tried": False, "many": None}
+_LOCK = threading.Lock()
 
 
 def load() -> bool:
     """Compile (or load from numba's cache) the planner and use it from now on; False without numba.
 
     Call it before a loop that plans many single problems, so that the loop does not pay the loading.
+    Thread-safe: a second caller waits for the first one's loading.
     """
-    if _state["tried"]:
+    with _LOCK:
+        if not _state["tried"]:
+            _state["tried"] = True
+            _load()
         return _state["many"] is not None
-    _state["tried"] = True
+
+
+def _load() -> None:
     try:
         import numba
     except ImportError:
-        return False
+        return
+    if getattr(numba.config, "DISABLE_JIT", False):  # NUMBA_DISABLE_JIT=1: njit would hand back the Python functions
+        return
     try:
         solve, many = _compile(numba, cache=True)
         if not _agrees(solve):  # a cache compiled from other constants (numba checks only the source's stamp)
@@ -54,11 +64,10 @@ def load() -> bool:
                 raise RuntimeError("the compiled planner disagrees with the Python one")
         many(*(np.array([x]) for x in CHECKS[0]), np.empty((1, 7)), np.empty(1), np.empty(1))
     except Exception as exc:  # noqa: BLE001 - any numba failure leaves the Python planner, which gives the same
-        warnings.warn(f"the planner was not compiled, it stays in Python: {exc}".splitlines()[0], stacklevel=2)
-        return False
+        warnings.warn(f"the planner was not compiled, it stays in Python: {exc}".splitlines()[0], stacklevel=3)
+        return
     _state["many"] = many
     one_axis._solve = solve
-    return True
 
 
 CHECKS = (
