@@ -6,7 +6,9 @@ child, origin, axis and limits. The checks give one-line errors naming the
 file and the element (urdfdom would print C++ lines first): a document that
 is not XML or not a ``<robot>``, an element without its name, a joint whose
 parent or child link does not exist, a link with two parent joints, a joint
-loop, no or several root links.
+loop, no or several root links, and inertial values Pinocchio would take as
+given (a non-finite origin, mass or moment; a negative mass, ixx, iyy or
+izz).
 
 Reading with ``xml.etree`` costs about a millisecond for TIAGo, where
 yourdfpy would import trimesh (about 1 s).
@@ -109,7 +111,8 @@ def _floats(text: str | None, n: int, what: str, source: str, default: tuple[flo
     except ValueError:
         values = ()
     if len(values) != n or not all(math.isfinite(v) for v in values):
-        raise RobotError(f"{source}: {what} must be {n} finite numbers, got {text!r}")
+        expected = "a finite number" if n == 1 else f"{n} finite numbers"
+        raise RobotError(f"{source}: {what} must be {expected}, got {text!r}")
     return values
 
 
@@ -146,6 +149,29 @@ def _geometry(element: ET.Element, what: str, source: str) -> Geometry:
     return Geometry(first.tag if first.tag == "box" else "unknown", origin)
 
 
+def _check_inertial(element: ET.Element | None, link: str, source: str) -> None:
+    """A link's <inertial>: a finite origin, a finite mass >= 0, finite moments with ixx, iyy, izz >= 0.
+
+    Tensors that are not positive semi-definite are accepted: CAD exports have them (TIAGo's antenna
+    links, with eigenvalues of -3.5e-8 kg m^2), and Pinocchio takes them as given.
+    """
+    if element is None:
+        return
+    what = f"link {link!r} inertial"
+    _origin(element.find("origin"), what, source)
+    mass = element.find("mass")
+    value = None if mass is None else _number(mass, "value", f"{what} mass", source)
+    if value is not None and value < 0:
+        raise RobotError(f"{source}: {what} mass is negative: {value} kg")
+    inertia = element.find("inertia")
+    if inertia is None:
+        return
+    for key in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz"):
+        moment = _number(inertia, key, f"{what} inertia", source)
+        if key in ("ixx", "iyy", "izz") and moment is not None and moment < 0:
+            raise RobotError(f"{source}: {what} has a negative moment of inertia: {key}={moment} kg m^2")
+
+
 def _name(element: ET.Element, what: str, source: str) -> str:
     name = element.get("name")
     if not name:
@@ -169,6 +195,7 @@ def parse_tree(text: str, source: str) -> UrdfTree:
             raise RobotError(f"{source}: link {name!r} is defined twice")
         collisions = tuple(_geometry(g, f"link {name!r} collision", source) for g in element.findall("collision"))
         visuals = tuple(_geometry(g, f"link {name!r} visual", source) for g in element.findall("visual"))
+        _check_inertial(element.find("inertial"), name, source)
         links.append(Link(name, collisions, visuals))
     if not links:
         raise RobotError(f"{source} does not parse as URDF: it has no <link>")

@@ -41,6 +41,7 @@ CENTRE_TOL = 1e-6  # [m] the axle's midpoint must lie on the root frame's x axis
 COAXIAL_TOL = 1e-6  # [m] a cylinder's or sphere's centre must lie this close to the axle
 PARALLEL_TOL = 1e-2  # [rad] and a cylinder's axis this close to the joint axis (URDFs write rpy="1.57 0 0")
 RADIUS_TOL = 1e-6  # [m] the two wheels' radii must agree to this
+TRACK_MIN = 1e-3  # [m] the wheels must be at least this far apart sideways
 
 
 @dataclass(frozen=True)
@@ -211,6 +212,12 @@ def find_drive(
         if axis[1] < 0:
             raise RobotError(f"{source}: wheel {name!r} has its axis along -y: a positive rate would roll backwards")
     left, right = (0, 1) if centres[0][1] > centres[1][1] else (1, 0)
+    track = float(abs(centres[0][1] - centres[1][1]))
+    if track <= TRACK_MIN:
+        raise RobotError(
+            f"{source}: wheels {names[0]!r} and {names[1]!r} are {track:.3g} m apart sideways: a differential drive "
+            f"needs a track (more than {TRACK_MIN:g} m)"
+        )
     mid = (centres[0] + centres[1]) / 2
     if abs(mid[1]) > CENTRE_TOL:
         raise RobotError(
@@ -218,5 +225,4 @@ def find_drive(
         )
     value = (radii[0][0] + radii[1][0]) / 2
     how = radii[0][1] if radii[0][1] == radii[1][1] else f"{radii[0][1]}; {radii[1][1]}"
-    return DriveGeometry(names[left], names[right], value, how, float(abs(centres[0][1] - centres[1][1])),
-                         float(mid[0]))  # fmt: skip
+    return DriveGeometry(names[left], names[right], value, how, track, float(mid[0]))

@@ -167,6 +167,18 @@ WHEEL = '<link name="{0}"/><joint name="{0}_joint" type="continuous"><parent lin
         ("<robot name='r'><link name='a'/><link name='b'/></robot>", "2 links have no parent joint"),
         ("<robot name='r'><link name='a'><visual><origin xyz='0 0'/></visual></link></robot>",
          "link 'a' visual origin xyz must be 3 finite numbers, got '0 0'"),
+        ("<robot name='r'><link name='a'><inertial><origin xyz='nan 0 0'/><mass value='1'/></inertial></link></robot>",
+         "link 'a' inertial origin xyz must be 3 finite numbers, got 'nan 0 0'"),
+        ("<robot name='r'><link name='a'><inertial><mass value='-2'/></inertial></link></robot>",
+         "link 'a' inertial mass is negative: -2.0 kg"),
+        ("<robot name='r'><link name='a'><inertial><mass value='inf'/></inertial></link></robot>",
+         "link 'a' inertial mass value must be a finite number, got 'inf'"),
+        ("<robot name='r'><link name='a'><inertial><mass value='1'/>"
+         "<inertia ixx='1' ixy='0' ixz='0' iyy='1' iyz='0' izz='-0.5'/></inertial></link></robot>",
+         r"link 'a' inertial has a negative moment of inertia: izz=-0.5 kg m\^2"),
+        ("<robot name='r'><link name='a'><inertial><mass value='1'/>"
+         "<inertia ixx='1' ixy='nan' ixz='0' iyy='1' iyz='0' izz='1'/></inertial></link></robot>",
+         "link 'a' inertial inertia ixy must be a finite number, got 'nan'"),
     ],
 )  # fmt: skip
 def test_bad_urdfs_are_one_line_naming_the_file(tmp_path, capfd, content, message):
@@ -261,3 +273,11 @@ def test_continuous_joint_in_the_arm_is_not_taken_for_a_caster(tmp_path):
         load_robot(tmp_path / "robot.urdf", wheels=WHEELS)
     robot = load_robot(tmp_path / "robot.urdf", wheels=WHEELS, passive=("wrist_joint",))
     assert robot.joint_kind("wrist_joint") == "passive" and "wrist_joint" not in robot.actuators
+
+
+def test_wheels_at_one_point_are_refused(tmp_path):
+    """Both wheels at the same place: no track, so Eq. (1)-(2) cannot turn the platform."""
+    text = (DATA / "wheels_only.urdf").read_text().replace('xyz="0 -0.2 0"', 'xyz="0 0.2 0"')
+    (tmp_path / "same.urdf").write_text(text)
+    with pytest.raises(RobotError, match=r"wheels 'jl' and 'jr' are 0 m apart sideways: a differential drive needs"):
+        load_robot(tmp_path / "same.urdf")
