@@ -190,12 +190,18 @@ def _render_here(name: str, fig: Figure) -> tuple[str, dict[str, bytes]]:
     return name, figure_files(fig)
 
 
+_NO_DATE = {"png": None, "svg": {"Date": None}}  # a PNG from the Agg backend carries no date
+
+
 def figure_files(fig: Figure) -> dict[str, bytes]:
-    """{"png": ..., "svg": ...} of ``fig``."""
+    """{"png": ..., "svg": ...} of ``fig``, the same bytes for the same figure (no date, fixed SVG ids)."""
+    import matplotlib
+
     out = {}
     for fmt in ("png", "svg"):
         buf = io.BytesIO()
-        fig.savefig(buf, format=fmt, dpi=110)
+        with matplotlib.rc_context({"svg.hashsalt": "mobman"}):  # else the SVG's ids are salted at random
+            fig.savefig(buf, format=fmt, dpi=110, metadata=_NO_DATE[fmt])
         out[fmt] = buf.getvalue()
         fig.set_layout_engine("none")  # the layout found for PNG serves SVG too: it is not solved twice
     return out

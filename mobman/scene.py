@@ -17,6 +17,7 @@ from __future__ import annotations
 import base64
 import html
 import json
+import uuid
 from functools import cache
 from pathlib import Path as FilePath
 from typing import Any
@@ -92,10 +93,11 @@ class _Commands:
     def __init__(self) -> None:
         self.nodes: dict[str, _Node] = {}
         self.animation: bytes | None = None
+        self.uuids: dict[str, str] = {}
 
     def add(self, lowered: dict[str, Any]) -> None:
         kind = lowered["type"]
-        packed = pack(lowered)
+        packed = pack(self.numbered(lowered) if kind == "set_object" else lowered)  # only objects carry uuids
         if kind == "set_animation":
             self.animation = packed
             return
@@ -106,6 +108,30 @@ class _Commands:
             node.transform = packed
         else:
             node.properties.append(packed)
+
+    def numbered(self, lowered: dict[str, Any]) -> Any:
+        """``lowered`` with meshcat's random uuids (uuid1: time and host) replaced by numbered ones, in the
+        order they are first defined, so that the same scene gives the same page."""
+
+        def defined(value: Any) -> None:
+            if isinstance(value, dict):
+                for key, item in value.items():
+                    if key == "uuid" and isinstance(item, str) and item not in self.uuids:
+                        self.uuids[item] = str(uuid.UUID(int=len(self.uuids) + 1))
+                    defined(item)
+            elif isinstance(value, list):
+                for item in value:
+                    defined(item)
+
+        def renamed(value: Any) -> Any:
+            if isinstance(value, dict):
+                return {key: renamed(item) for key, item in value.items()}
+            if isinstance(value, list):
+                return [renamed(item) for item in value]
+            return self.uuids.get(value, value) if isinstance(value, str) else value
+
+        defined(lowered)
+        return renamed(lowered)
 
     def ordered(self) -> list[bytes]:
         out: list[bytes] = []

@@ -17,9 +17,8 @@ def test_forked_workers_draw_the_same_images(robot):
     here = render_files(_figures(by["feasible"], by, robot), workers=1)
     forked = render_files(_figures(by["feasible"], by, robot), workers=2)
     assert sorted(here) == sorted(forked) and len(here) == 16
-    for name in here:
-        if name.endswith(".png"):  # SVG carries its date
-            assert here[name] == forked[name], name
+    for name in here:  # the same bytes, SVG included (no date, fixed ids)
+        assert here[name] == forked[name], name
     assert multiprocessing.active_children() == []
 
 
