@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 from mobman import soft_motion
-from mobman.trajectories import compiled, jerk_limited, one_axis
+from mobman.trajectories import compiled, cruise, jerk_limited, one_axis
 from tests.test_one_axis import SAME_ATOL, SAME_RTOL, _edge_cases, _problems
 
 
@@ -72,15 +72,30 @@ def test_soft_motion_batch_uses_the_compiled_planner_and_agrees(rng, solvers):
     np.testing.assert_array_equal(ours.segment_jerks, jerks)
 
 
+def test_compiled_cruise_search_is_the_python_one_exactly(rng, solvers):
+    """Synchronisation's search for a cruise velocity, compiled and in Python, on random slower durations."""
+    assert cruise._cruise is not cruise.cruise_profile
+    args = _problems(rng, 3000)
+    found = 0
+    for problem in zip(*(x.tolist() for x in args)):
+        ok, _, _, duration = one_axis.solve(*problem)
+        slower = (*problem, duration * (1 + 10 ** rng.uniform(-7, 0.7)))
+        theirs = cruise.cruise_profile(*slower)
+        assert cruise._cruise(*slower) == theirs, slower
+        found += theirs[0]
+    assert found > 1000
+
+
 def test_a_planner_compiled_from_other_constants_is_caught(monkeypatch, solvers):
     """numba's cache checks only the source's stamp: a kernel compiled with other constants must not be used."""
     import numba
 
-    monkeypatch.setattr(one_axis, "TARGET_RTOL", 0.5)  # a shorter candidate that misses the target may pass
-    stale, _ = compiled._compile(numba, cache=False)
+    for module in (one_axis, cruise):  # (cruise imports it from one_axis)
+        monkeypatch.setattr(module, "TARGET_RTOL", 0.5)  # a shorter candidate that misses the target may pass
+    stale = compiled._compile(numba, cache=False)
     monkeypatch.undo()
     assert not compiled._agrees(stale)
-    assert compiled._agrees(solvers[0])
+    assert compiled._agrees(compiled._compile(numba, cache=True))
 
 
 def _fresh(code: str, **env: str) -> str:

@@ -330,7 +330,8 @@ def _end_state(durations, jerks):
 def test_rest_to_rest_in_a_prescribed_duration_closed_form(rng):
     """The closed-form lowest-cruise profile reaches the goal at rest at exactly T within the limits, and is the
     profile the cruise search finds wherever that search finds one."""
-    from mobman.trajectories.fixed_duration import _cruise_profile, rest_to_rest_in
+    from mobman.trajectories.cruise import cruise_profile
+    from mobman.trajectories.fixed_duration import rest_to_rest_in
     from mobman.trajectories.one_axis import rest_to_rest
 
     searched = 0
@@ -348,11 +349,11 @@ def test_rest_to_rest_in_a_prescribed_duration_closed_form(rng):
         assert (p, vel, acc) == pytest.approx((d, 0.0, 0.0), abs=TARGET_TOL * scale)
         peak_v = abs(jerks[0]) * t[0] ** 2 + abs(jerks[0]) * t[0] * t[1]  # at the end of the first ramp-down
         assert abs(jerks[0]) * t[0] <= a * (1 + BOUND_RTOL) and peak_v <= v * (1 + BOUND_RTOL)
-        ref = _cruise_profile(0.0, 0.0, 0.0, d, 0.0, 0.0, j, a, v, duration)
-        if ref is not None:
+        ref = cruise_profile(0.0, 0.0, 0.0, d, 0.0, 0.0, j, a, v, duration)  # in Python, compiled or not
+        if ref[0]:
             searched += 1
-            np.testing.assert_allclose(t, ref[0], rtol=0, atol=1e-12 * (1 + duration))
-            np.testing.assert_array_equal(jerks, ref[1])
+            np.testing.assert_allclose(t, ref[1], rtol=0, atol=1e-12 * (1 + duration))
+            np.testing.assert_array_equal(jerks, ref[2])
     assert searched > 1000
 
 

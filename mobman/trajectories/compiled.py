@@ -27,7 +27,7 @@ from typing import Any
 
 import numpy as np
 
-from mobman.trajectories import one_axis
+from mobman.trajectories import cruise, one_axis
 
 BREAK_EVEN = 0.5
 """Seconds the Python planner may spend in a process before the compiled one is loaded (about its loading time)."""
@@ -57,17 +57,19 @@ def _load() -> None:
     if getattr(numba.config, "DISABLE_JIT", False):  # NUMBA_DISABLE_JIT=1: njit would hand back the Python functions
         return
     try:
-        solve, many = _compile(numba, cache=True)
-        if not _agrees(solve):  # a cache compiled from other constants (numba checks only the source's stamp)
-            solve, many = _compile(numba, cache=False)
-            if not _agrees(solve):
+        kernel = _compile(numba, cache=True)
+        if not _agrees(kernel):  # a cache compiled from other constants (numba checks only the source's stamp)
+            kernel = _compile(numba, cache=False)
+            if not _agrees(kernel):
                 raise RuntimeError("the compiled planner disagrees with the Python one")
+        many = kernel["solve_many"]
         many(*(np.array([x]) for x in CHECKS[0]), np.empty((1, 7)), np.empty(1), np.empty(1))
     except Exception as exc:  # noqa: BLE001 - any numba failure leaves the Python planner, which gives the same
         warnings.warn(f"the planner was not compiled, it stays in Python: {exc}".splitlines()[0], stacklevel=3)
         return
     _state["many"] = many
-    one_axis._solve = solve
+    one_axis._solve = kernel["solve"]
+    cruise._cruise = kernel["cruise_profile"]
 
 
 CHECKS = (
@@ -80,22 +82,35 @@ CHECKS = (
     (0.0, 0.2, 0.3, 0.05, 0.1, -0.2, 30.0, 5.0, 0.7),
     (-2.0, 3.0, -4.0, 4.0, -2.5, 1.5, 3.0, 6.0, 20.0),
 )
-"""Problems on which a loaded planner must give exactly the Python planner's profile."""
+"""Problems on which a loaded planner must give exactly the Python planner's profiles (time-optimal, and
+synchronised to 1.5 times that duration)."""
 
 
-def _agrees(solve: Callable[..., Any]) -> bool:
-    return all(solve(*problem) == one_axis.solve(*problem) for problem in CHECKS)
+def _agrees(kernel: dict[str, Callable[..., Any]]) -> bool:
+    """Do the compiled functions give exactly the Python ones' results on :data:`CHECKS`?"""
+    for problem in CHECKS:
+        if kernel["solve"](*problem) != one_axis.solve(*problem):
+            return False
+        found, _, _, duration = one_axis.solve(*problem)
+        slower = (*problem, 1.5 * duration)  # synchronised to a longer duration: the cruise search
+        if found and kernel["cruise_profile"](*slower) != cruise.cruise_profile(*slower):
+            return False
+    return True
 
 
-def _compile(numba: Any, cache: bool) -> tuple[Callable[..., Any], Callable[..., Any]]:
-    namespace = dict(vars(one_axis))
+def _compile(numba: Any, cache: bool) -> dict[str, Callable[..., Any]]:
+    """The compiled functions of both kernels, by name (compiled when first called)."""
+    namespace = {**vars(one_axis), **vars(cruise)}  # cruise imports what it uses of one_axis: the same objects
     namespace["cbrt"] = numba.njit(cache=cache)(_cbrt)
-    for fn in one_axis.KERNEL:
+    kernel = {}
+    for fn in one_axis.KERNEL + cruise.KERNEL:
         clone = types.FunctionType(fn.__code__, namespace, fn.__name__, fn.__defaults__, fn.__closure__)
         clone.__qualname__ = fn.__qualname__
         clone.__module__ = fn.__module__
-        namespace[fn.__name__] = numba.njit(cache=cache)(clone)
-    return namespace["solve"], namespace["solve_many"]
+        kernel[fn.__name__] = namespace[fn.__name__] = numba.njit(cache=cache)(clone)
+    if len(kernel) != len(one_axis.KERNEL) + len(cruise.KERNEL):
+        raise RuntimeError("two kernel functions share a name")
+    return kernel
 
 
 def _cbrt(x: float) -> float:

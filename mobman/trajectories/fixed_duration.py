@@ -1,65 +1,26 @@
 """A jerk-limited profile of one axis taking a prescribed duration (time synchronisation).
 
-For a duration T longer than the time-optimal one, a profile that
-accelerates to a velocity vp, cruises at it and brakes is searched by
-bracketing vp on a grid over [-V, V]; failing that, the jerk bound is
-lowered by bisection until the time-optimal duration equals T. Everything
-runs on Python floats (:mod:`mobman.trajectories.one_axis` for the
-time-optimal solves), so that synchronising a few axes costs milliseconds.
+For a duration T longer than the time-optimal one: from rest to rest, the
+profile with the lowest cruise velocity in closed form; otherwise a profile
+that accelerates to a velocity vp, cruises at it and brakes, searched by
+bracketing vp (:mod:`mobman.trajectories.cruise`, compiled once the process
+has loaded the compiled planner); failing that, the jerk bound is lowered by
+bisection until the time-optimal duration equals T. Everything runs on
+floats (:mod:`mobman.trajectories.one_axis` for the time-optimal solves).
 """
 
 from __future__ import annotations
 
 import math
+import time
 
 import numpy as np
 from numpy.typing import NDArray
 
-from mobman.trajectories import one_axis
-from mobman.trajectories.jerk_limited import LIMIT_RTOL, PATTERN, _half_to_cruise, _peak_speed, _reaches, integrate
+from mobman.trajectories import compiled, cruise, one_axis
+from mobman.trajectories.jerk_limited import LIMIT_RTOL, PATTERN
 
 Arr = NDArray[np.float64]
-GRID = 257  # velocities vp tried over [-V, V] before bracketing
-
-
-def _velocity_half(v: float, a: float, target: float, j: float, amax: float) -> tuple[list[float], list[float]]:
-    """Shortest (jerk, 0, -jerk) segments from (v, a) to (target, 0): durations and jerks."""
-    v_stop = v + a * abs(a) / (2 * j)  # velocity if the acceleration is brought straight to zero
-    s = 1.0 if target >= v_stop else -1.0
-    t1, t2, t3 = one_axis._half_to_cruise(s * (target - v), s * a, j, amax)
-    return [t1, t2, t3], [s * j, 0.0, -s * j]
-
-
-def _valid(t: Arr, jk: Arr, p0, v0, a0, pf, vf, af, amax, vmax) -> bool:
-    """Does the profile reach (pf, vf, af) and keep within the acceleration and velocity bounds?"""
-    p, v, a = integrate(t, jk, 0.0, v0, a0)
-    total = float(t.sum())
-    acc = a0 + np.cumsum(jk * t)
-    reaches = _reaches(p, v, a, pf - p0, v0, a0, vf, af, float(np.max(np.abs(jk))), total)
-    return bool(
-        reaches
-        and np.all(np.abs(acc) <= amax * (1 + LIMIT_RTOL))
-        and _peak_speed(t, jk, np.asarray(v0), np.asarray(a0)) <= vmax * (1 + LIMIT_RTOL)
-    )
-
-
-def _grid_errors(vp: Arr, p0, v0, a0, pf, vf, af, j, amax, duration) -> Arr:
-    """Position error at the end of the cruise profile of each velocity in ``vp``; NaN where infeasible.
-
-    ``build`` and ``error`` of :func:`_cruise_profile`, vectorised over the grid (same operations).
-    """
-    halves = []
-    for v, a in ((v0, a0), (vf, -af)):
-        s = np.where(vp >= v + a * abs(a) / (2 * j), 1.0, -1.0)
-        with np.errstate(invalid="ignore"):
-            halves.append((s, _half_to_cruise(s * (vp - v), s * a, j, amax)))
-    (s_a, (t1, t2, t3)), (s_b, (u1, u2, u3)) = halves
-    cruise = duration - (t1 + t2 + t3) - (u3 + u2 + u1)
-    t = [t1, t2, t3, cruise, u3, u2, u1]
-    jk = [s_a * j, 0.0, -s_a * j, 0.0, -s_b * j, 0.0, s_b * j]
-    p, _, _ = integrate(t, jk, p0, v0, a0)
-    feasible = np.all(np.isfinite(np.stack(t)), axis=0) & (cruise >= 0)
-    return np.where(feasible, p - pf, np.nan)
 
 
 def rest_to_rest_in(d: float, j: float, a: float, v: float, duration: float) -> tuple[list, list] | None:
@@ -119,37 +80,6 @@ def _no_plateau_ramp(dist: float, j: float, duration: float) -> float:
     return s
 
 
-def _cruise_profile(p0, v0, a0, pf, vf, af, j, amax, vmax, duration) -> tuple[Arr, Arr] | None:
-    """Accelerate to vp, cruise, brake to (vf, af), taking exactly ``duration``; None if none is found."""
-
-    def build(vp: float) -> tuple[list[float], list[float]]:
-        t_a, j_a = _velocity_half(v0, a0, vp, j, amax)
-        # Second half, reversed in time: from (vf, -af) to (vp, 0) with the same construction.
-        t_b, j_b = _velocity_half(vf, -af, vp, j, amax)
-        t_b, j_b = t_b[::-1], j_b[::-1]  # time reversal keeps the jerk's sign
-        cruise = duration - sum(t_a) - sum(t_b)
-        return t_a + [cruise] + t_b, j_a + [0.0] + j_b
-
-    def error(vp: float) -> float:
-        t, jk = build(vp)
-        p, _, _ = integrate(t, jk, p0, v0, a0)
-        return p - pf
-
-    grid = np.linspace(-vmax, vmax, GRID)
-    values = _grid_errors(grid, p0, v0, a0, pf, vf, af, j, amax, duration).tolist()
-    grid = grid.tolist()
-    for k in range(len(grid) - 1):
-        fa, fb = values[k], values[k + 1]
-        if not (math.isfinite(fa) and math.isfinite(fb)):
-            continue
-        if fa == 0.0 or fa * fb < 0:
-            vp = grid[k] if fa == 0.0 else _brentq()(error, grid[k], grid[k + 1], xtol=1e-15, rtol=1e-15)
-            t, jk = (np.array(x) for x in build(vp))
-            if np.all(t >= -1e-12) and _valid(np.maximum(t, 0.0), jk, p0, v0, a0, pf, vf, af, amax, vmax):
-                return np.maximum(t, 0.0), jk
-    return None
-
-
 def fixed_duration(
     p0: float,
     v0: float,
@@ -185,9 +115,14 @@ def fixed_duration(
         rest = rest_to_rest_in(pf - p0, jmax, amax, vmax, duration)
         if rest is not None:
             return np.array(rest[0]), np.array(rest[1])
-    found = _cruise_profile(p0, v0, a0, pf, vf, af, jmax, amax, vmax, duration)
-    if found is not None:
-        return found
+    if cruise._cruise is cruise.cruise_profile:  # in Python: its time counts towards compiling the planner
+        start = time.perf_counter()
+        found = cruise.cruise_profile(p0, v0, a0, pf, vf, af, jmax, amax, vmax, duration)
+        compiled.spent(time.perf_counter() - start)
+    else:
+        found = cruise._cruise(p0, v0, a0, pf, vf, af, jmax, amax, vmax, duration)
+    if found[0]:
+        return np.array(found[1]), np.array(found[2])
 
     def excess(scale: float) -> float:
         return solve(jmax * scale)[2] - duration  # inf where no profile exists
