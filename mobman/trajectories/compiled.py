@@ -1,20 +1,25 @@
 """The single-problem planner compiled by numba, for processes that plan many problems.
 
-:mod:`mobman.trajectories.one_axis` is written in the subset of Python that
-numba compiles; here the functions of its ``KERNEL`` are compiled from that
-very source (each one's code object, with globals that name the compiled
-callees), so that the compiled planner and the Python one cannot drift apart
-(tests compare them, and both with the batch planner, on thousands of
-problems). Compiled code is cached beside the source (numba's cache, keyed
-to the source file), so only the first process after an install or a change
-pays the compilation (about 5 s on the 2-core machine); later ones load it
-in about 0.5 s (numba's import included; ``benchmarks/planning.py``).
+:mod:`mobman.trajectories.one_axis` (the time-optimal profile of one problem)
+and :mod:`mobman.trajectories.cruise` (synchronisation's search for a cruise
+velocity) are written in the subset of Python that numba compiles; here the
+functions of their ``KERNEL`` are compiled from that very source (each one's
+code object, with globals that name the compiled callees), so that the
+compiled planner and the Python one cannot drift apart (tests compare them
+exactly, and with the batch planner, on thousands of problems). Compiled
+code is cached beside the source (numba's cache, keyed to the source file),
+so only the first process after an install or a change pays the compilation
+(about 5 s on the 2-core machine); later ones load it in about 0.5 s (numba's
+import included; ``benchmarks/planning.py``). A loaded planner is checked
+against the Python one on :data:`CHECKS` (numba's cache does not see a
+changed constant of another module); a mismatch is compiled afresh.
 
 Loading pays only for a process that plans many problems, so it is done
 when the Python planner has spent :data:`BREAK_EVEN` seconds (the classic
 rent-or-buy rule: never more than about twice the better choice made in
 hindsight), or on request with :func:`load`; ``BREAK_EVEN = math.inf``
-never loads it. Without numba the Python planner stays.
+never loads it. Without numba, or with ``NUMBA_DISABLE_JIT=1``, the Python
+planner stays.
 """
 
 from __future__ import annotations
