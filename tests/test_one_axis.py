@@ -156,3 +156,41 @@ def test_samples_across_the_ends_are_consistent_by_finite_differences(synchroniz
             for k in range(2):
                 fd = (traj.at(t + STEP)[k][:, axis] - traj.at(t - STEP)[k][:, axis]) / (2 * STEP)
                 np.testing.assert_allclose(traj.at(t)[k + 1][:, axis], fd, atol=FD_TOL)
+
+
+def test_stops_from_a_moving_state_are_all_found_and_time_optimal(rng):
+    """Target at rest, moving start: the ACC0 quartic is then exactly biquadratic (q = 0) and rounding made
+    Cardano's resolvent root m noise, so 2 q / sqrt(2 m) was noise too; 0.5 % of these stops were not found."""
+    n = 4000
+    j, a = 10 ** rng.uniform(-1, 2, n), 10 ** rng.uniform(-1, 1, n)
+    v = 10 ** rng.uniform(-1, 1, n)
+    v0 = rng.uniform(-1, 1, n) * v
+    a0 = np.where(rng.random(n) < 0.5, 0.0, rng.uniform(-1, 1, n) * a)
+    zero = np.zeros(n)
+    keep = [rk.reachable(*x) for x in zip(v0, a0, zero, zero, j, v)]
+    args = [x[keep] for x in (zero, v0, a0, rng.uniform(-5, 5, n), zero, zero, j, a, v)]
+    _, _, batch = jerk_limited.time_optimal(*args)
+    for i, problem in enumerate(zip(*(x.tolist() for x in args))):
+        found, _, _, duration = one_axis.solve(*problem)
+        expected = rk.duration(*problem)
+        assert found and duration == pytest.approx(expected, rel=DURATION_RTOL), problem
+        assert batch[i] == pytest.approx(expected, rel=DURATION_RTOL), problem
+
+
+def test_quartic_roots_of_nearly_biquadratic_quartics(rng):
+    """(y^2 - z1)(y^2 - z2) with y = x + b, z1 > 0 > z2, expanded in x: rounding leaves a tiny odd depressed
+    term; the real roots are +-sqrt(z1) - b. (Before the resolvent's root near 0 was taken from q, about 30 %
+    of these lost a root or were off.)"""
+    n = 2000
+    z1, z2, b = rng.uniform(0.1, 30, n), -rng.uniform(0.1, 30, n), rng.uniform(-3, 3, n)
+    p, r = -(z1 + z2), z1 * z2
+    coeffs = (np.ones(n), 4 * b, 6 * b * b + p, 4 * b**3 + 2 * p * b, b**4 + p * b * b + r)
+    real = np.sort(np.stack([np.sqrt(z1) - b, -np.sqrt(z1) - b], axis=1), axis=1)
+    for i in range(n):
+        roots = sorted(x for x in one_axis.quartic_roots(*(float(c[i]) for c in coeffs), -100.0, 100.0)
+                       if not np.isnan(x))  # fmt: skip
+        np.testing.assert_allclose(roots, real[i], rtol=1e-12, atol=1e-12)
+    found, _, problem = jerk_limited.real_quartic_roots(*coeffs, -100.0, 100.0)
+    assert np.array_equal(np.bincount(problem, minlength=n), np.full(n, 2))
+    order = np.lexsort((found, problem))
+    np.testing.assert_allclose(found[order].reshape(n, 2), real, rtol=1e-12, atol=1e-12)

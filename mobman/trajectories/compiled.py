@@ -86,6 +86,7 @@ CHECKS = (
     (0.0, 0.0, 1.0, 0.0, 0.0, -1.0, 2.0, 1.0, 1.0),
     (0.0, 0.2, 0.3, 0.05, 0.1, -0.2, 30.0, 5.0, 0.7),
     (-2.0, 3.0, -4.0, 4.0, -2.5, 1.5, 3.0, 6.0, 20.0),
+    (0.0, 2.498828432802669, 0.0, -3.398247034771159, 0.0, 0.0, 0.3880129891322052, 1.1905552126828864, 7.22873563),
 )
 """Problems on which a loaded planner must give exactly the Python planner's profiles (time-optimal, and
 synchronised to 1.5 times that duration)."""

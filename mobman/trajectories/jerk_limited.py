@@ -44,6 +44,7 @@ FAMILIES = (("VEL", 1), ("ACC0_ACC1", 2), ("NONE", 4), ("ONE_SEGMENT", 1), ("ACC
 """Candidate families per direction and how many candidates each gives, in the order they are listed."""
 IMAG_RTOL = 1e-6  # a quartic root pair this close to the real axis (relative to 1 + |root|) is a real double root
 PAIR_TOL = 4 * IMAG_RTOL**2  # the same on the discriminant of the pair
+SMALL_RESOLVENT = 1e-6  # a resolvent root below this (relative to |p| + sqrt|p^2/4 - r|) is recomputed from q
 CHUNK = 4096  # problems planned at once by the batch planner
 POLISH_STEPS = 2  # Newton steps on each quartic root (Ferrari's error is squared by each)
 WINDOW_RTOL = 1e-6  # quartic roots this far (relative) outside their family's window [0, 2 A / J] are dropped
@@ -100,6 +101,19 @@ def _peak_speed(durations: Arr, jerks: Arr, v0: Arr, a0: Arr) -> Arr:
     return peak
 
 
+def _small_resolvent_root(p: Arr, c3r: Arr, d3r: Arr) -> Arr:
+    """:func:`mobman.trajectories.one_axis._small_resolvent_root` on arrays: -d3r / c3r and two Newton steps
+    on the resolvent, 0 where c3r <= 0."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        m = -d3r / c3r
+        for _ in range(2):
+            g = ((m + p) * m + c3r) * m + d3r
+            dg = (3 * m + 2 * p) * m + c3r
+            step = g / dg
+            m = m - np.where(np.isfinite(step) & (dg != 0), step, 0.0)
+    return np.where(c3r > 0, m, 0.0)
+
+
 def real_quartic_roots(
     c0: Any, c1: Any, c2: Any, c3: Any, c4: Any, lo: Any, hi: Any
 ) -> tuple[Arr, NDArray[np.intp], NDArray[np.intp]]:
@@ -138,6 +152,9 @@ def real_quartic_roots(
         dg = (3 * m + 2 * p) * m + c3r
         step = g / dg
         m = m - np.where(np.isfinite(step), step, 0.0)
+        small = np.flatnonzero(m <= SMALL_RESOLVENT * (np.abs(p) + np.sqrt(np.abs(c3r))))
+        if small.size:  # the root near 0 (a nearly biquadratic quartic): from q, see one_axis._small_resolvent_root
+            m[small] = _small_resolvent_root(p.take(small), c3r.take(small), d3r.take(small))
         s = np.sqrt(2 * m)  # NaN where m < 0 (rounding of m = 0)
         candidates = []
         base, lin, half = 2 * p + 2 * m, 2 * q / s, s / 2

@@ -29,6 +29,7 @@ from mobman.trajectories.jerk_limited import (
     LIMIT_RTOL,
     PAIR_TOL,
     POLISH_STEPS,
+    SMALL_RESOLVENT,
     TARGET_RTOL,
     WINDOW_RTOL,
 )
@@ -109,6 +110,8 @@ def quartic_roots(
         step = g / dg
         if math.isfinite(step):
             m = m - step
+    if m <= SMALL_RESOLVENT * (abs(p) + math.sqrt(abs(c3r))):  # the root near 0: from q (the biquadratic limit)
+        m = _small_resolvent_root(p, c3r, d3r)
     if m > 0:
         s = math.sqrt(2 * m)
         base, lin, half = 2 * p + 2 * m, 2 * q / s, s / 2
@@ -127,6 +130,27 @@ def quartic_roots(
         _polish(r2, low, high, c0, c1, c2, c3, c4),
         _polish(r3, low, high, c0, c1, c2, c3, c4),
     )
+
+
+def _small_resolvent_root(p: float, c3r: float, d3r: float) -> float:
+    """The resolvent's root near 0, m = q^2 / (8 (p^2/4 - r)) to first order, then two Newton steps.
+
+    Cardano's m has an absolute error of rounding on the resolvent's scale: where the root is near 0
+    (q near 0, a nearly biquadratic quartic) that error dwarfs m, and 2 q / sqrt(2 m) becomes noise
+    while its true value tends to +-4 sqrt(p^2/4 - r). From q, m carries q's own rounding and the
+    factorisation stays right. A root at or below 0 gives the biquadratic branch.
+    """
+    if not c3r > 0:
+        return 0.0
+    m = -d3r / c3r
+    for _ in range(2):
+        g = ((m + p) * m + c3r) * m + d3r
+        dg = (3 * m + 2 * p) * m + c3r
+        if dg != 0:
+            step = g / dg
+            if math.isfinite(step):
+                m = m - step
+    return m
 
 
 def _pair(dd: float, re: float) -> tuple[float, float]:
@@ -420,8 +444,9 @@ def time_optimal(
 
 
 KERNEL = (
-    quartic_roots, _pair, _biquadratic_pair, _polish, _half_to_cruise, _screen, _clamped, _rank, _coast, _jerk,
-    _braking, _cheap, _sign_changes, _may_have_root, _roots, _quartic_families, _passes, solve, solve_many,
+    quartic_roots, _small_resolvent_root, _pair, _biquadratic_pair, _polish, _half_to_cruise, _screen, _clamped,
+    _rank, _coast, _jerk, _braking, _cheap, _sign_changes, _may_have_root, _roots, _quartic_families, _passes,
+    solve, solve_many,
     none_quartic, none_first_segment, acc0_quartic, acc0_plateau, acc1_quartic, acc1_plateau,
     acc0_acc1_quadratic, acc0_acc1_second_plateau,
 )  # fmt: skip
