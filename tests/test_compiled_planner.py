@@ -11,6 +11,7 @@ import os
 import subprocess
 import sys
 import warnings
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -98,9 +99,9 @@ def test_a_planner_compiled_from_other_constants_is_caught(monkeypatch, solvers)
     assert compiled._agrees(compiled._compile(numba, cache=True))
 
 
-def _fresh(code: str, **env: str) -> str:
+def _fresh(code: str, cwd: Path | None = None, **env: str) -> str:
     run = subprocess.run(
-        [sys.executable, "-c", code], capture_output=True, text=True, timeout=300, env={**os.environ, **env}
+        [sys.executable, "-c", code], capture_output=True, text=True, timeout=300, env={**os.environ, **env}, cwd=cwd
     )
     assert run.returncode == 0, run.stderr
     return run.stdout
@@ -171,3 +172,25 @@ def test_a_failing_compilation_warns_once_and_keeps_the_python_planner(monkeypat
         warnings.simplefilter("error")
         assert compiled.load() is False  # tried once
     assert one_axis._solve is one_axis.solve and compiled.many() is None
+
+
+def test_the_cache_is_named_by_a_digest_of_every_source_it_is_made_of(tmp_path, solvers):
+    """numba checks only a function's own file; a changed constant elsewhere must change the cache's names."""
+    import shutil
+
+    import numba
+
+    stamp = compiled._fingerprint(numba)
+    cached = Path(one_axis.__file__).parent / "__pycache__"
+    assert list(cached.glob(f"one_axis.solve_{stamp}-*.nbi")), "the loaded planner is cached under its digest"
+    copy = tmp_path / "mobman"
+    shutil.copytree(Path(one_axis.__file__).parents[1], copy, ignore=shutil.ignore_patterns("__pycache__"))
+    code = (
+        "import numba\nfrom mobman.trajectories import compiled\n"
+        f"print(compiled.__file__.startswith({str(tmp_path)!r}), compiled._fingerprint(numba))"
+    )
+    assert _fresh(code, cwd=tmp_path).split() == ["True", stamp]  # the same sources elsewhere: the same digest
+    limited = copy / "trajectories" / "jerk_limited.py"
+    limited.write_text(limited.read_text().replace("LIMIT_RTOL = 1e-9", "LIMIT_RTOL = 1e-3"))
+    changed = _fresh(code, cwd=tmp_path).split()
+    assert changed[0] == "True" and changed[1] != stamp

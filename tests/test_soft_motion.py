@@ -368,3 +368,13 @@ def test_synchronised_rest_to_rest_axes_arrive_together(rng):
         assert traj.duration == pytest.approx(slowest, rel=DURATION_RTOL)
         np.testing.assert_allclose(traj.durations, traj.duration, rtol=1e-12)
         check_profile(traj, goal, 0.0, 0.0, j, a, v)
+
+
+@pytest.mark.parametrize("d", [1e-100, -1e-60, 1e-30, 1e-12])
+def test_a_tiny_move_in_a_prescribed_duration_reaches_its_goal(d):
+    """The ramp s solves J s^2 (T - 2 s) = d: for tiny d the first guess is the root, which must be kept."""
+    traj = soft_motion(0.0, d, jmax=1.0, amax=1.0, vmax=1.0, duration=2.0)
+    p, v, a, _ = (x[0] for x in traj.at(2.0))
+    assert traj.duration == pytest.approx(2.0, rel=1e-15)
+    assert p == pytest.approx(d, rel=1e-12) and v == pytest.approx(0.0, abs=1e-12 * abs(d))
+    assert a == pytest.approx(0.0, abs=1e-12 * abs(d) ** (1 / 3))

@@ -7,12 +7,13 @@ functions of their ``KERNEL`` are compiled from that very source (each one's
 code object, with globals that name the compiled callees), so that the
 compiled planner and the Python one cannot drift apart (tests compare them
 exactly, and with the batch planner, on thousands of problems). Compiled
-code is cached beside the source (numba's cache, keyed to the source file),
+code is cached beside the source (numba's cache, under names that carry a
+digest of every source the kernels are made of: see :func:`_fingerprint`),
 so only the first process after an install or a change pays the compilation
 (about 5 s on the 2-core machine); later ones load it in about 0.5 s (numba's
-import included; ``benchmarks/planning.py``). A loaded planner is checked
-against the Python one on :data:`CHECKS` (numba's cache does not see a
-changed constant of another module); a mismatch is compiled afresh.
+import included; ``benchmarks/planning.py``). A loaded planner is also
+checked against the Python one on :data:`CHECKS`; a mismatch is compiled
+afresh, and a second one keeps the Python planner.
 
 Loading pays only for a process that plans many problems, so it is done
 when the Python planner has spent :data:`BREAK_EVEN` seconds (the classic
@@ -24,10 +25,13 @@ planner stays.
 
 from __future__ import annotations
 
+import hashlib
+import sys
 import threading
 import types
 import warnings
 from collections.abc import Callable
+from pathlib import Path as FilePath
 from typing import Any
 
 import numpy as np
@@ -109,14 +113,31 @@ def _compile(numba: Any, cache: bool) -> dict[str, Callable[..., Any]]:
     namespace = {**vars(one_axis), **vars(cruise)}  # cruise imports what it uses of one_axis: the same objects
     namespace["cbrt"] = numba.njit(cache=cache)(_cbrt)
     kernel = {}
+    stamp = _fingerprint(numba)
     for fn in one_axis.KERNEL + cruise.KERNEL:
         clone = types.FunctionType(fn.__code__, namespace, fn.__name__, fn.__defaults__, fn.__closure__)
-        clone.__qualname__ = fn.__qualname__
+        clone.__qualname__ = f"{fn.__qualname__}_{stamp}"  # numba names its cache files by the qualified name
         clone.__module__ = fn.__module__
         kernel[fn.__name__] = namespace[fn.__name__] = numba.njit(cache=cache)(clone)
     if len(kernel) != len(one_axis.KERNEL) + len(cruise.KERNEL):
         raise RuntimeError("two kernel functions share a name")
     return kernel
+
+
+def _fingerprint(numba: Any) -> str:
+    """A digest of every source the kernels are compiled from, and numba's version.
+
+    numba checks a cached function against its own source file's stamp only; the kernels also freeze
+    constants and inline functions of other modules (``jerk_limited``, ``profile_polynomials``), so the
+    digest goes into the compiled functions' names, which name the cache files: a change anywhere
+    compiles afresh.
+    """
+    from mobman.trajectories import jerk_limited, profile_polynomials
+
+    digest = hashlib.sha256(str(numba.__version__).encode())
+    for module in (one_axis, cruise, jerk_limited, profile_polynomials, sys.modules[__name__]):
+        digest.update(FilePath(module.__file__ or "").read_bytes())
+    return digest.hexdigest()[:12]
 
 
 def _cbrt(x: float) -> float:

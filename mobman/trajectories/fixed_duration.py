@@ -65,16 +65,19 @@ def _no_plateau_ramp(dist: float, j: float, duration: float) -> float:
         return math.nan
     lo = 0.0
     s = min(math.sqrt(dist / (j * duration)), hi)  # the root when s << duration
-    for _ in range(100):  # safeguarded Newton: g grows on [lo, hi]
+    for _ in range(200):  # safeguarded Newton: g grows on [lo, hi]
         g = j * s * s * (duration - 2.0 * s) - dist
+        if g == 0:
+            return s
         if g > 0:
             hi = s
         else:
             lo = s
         dg = 2.0 * j * s * (duration - 3.0 * s)
-        step = s - g / dg if dg > 0 else math.nan
-        nxt = step if lo < step < hi else 0.5 * (lo + hi)
-        if abs(nxt - s) <= 1e-15 * s:
+        nxt = s - g / dg if dg > 0 else math.nan
+        if not lo <= nxt <= hi:  # (False for NaN)
+            nxt = 0.5 * (lo + hi)
+        if abs(nxt - s) <= 1e-15 * s:  # also a step that no longer moves s
             return nxt
         s = nxt
     return s
