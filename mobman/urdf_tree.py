@@ -103,14 +103,18 @@ def rpy_matrix(roll: float, pitch: float, yaw: float) -> NDArray[np.float64]:
     )
 
 
+NUMBER = re.compile(r"[+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?")
+"""A decimal number as urdfdom reads one (Python's float() also takes "4_0", "inf", "nan" and padding)."""
+
+
 def _floats(text: str | None, n: int, what: str, source: str, default: tuple[float, ...]) -> tuple[float, ...]:
+    """``n`` finite numbers separated by spaces; a single number may be indented but not followed by spaces
+    (urdfdom reads mass="4 " as no mass at all, silently)."""
     if text is None:
         return default
-    try:
-        values = tuple(float(v) for v in text.split())
-    except ValueError:
-        values = ()
-    if len(values) != n or not all(math.isfinite(v) for v in values):
+    tokens = text.split() if n > 1 else [text.lstrip()]
+    values = tuple(float(v) for v in tokens if NUMBER.fullmatch(v))
+    if len(values) != len(tokens) or len(values) != n or not all(math.isfinite(v) for v in values):
         expected = "a finite number" if n == 1 else f"{n} finite numbers"
         raise RobotError(f"{source}: {what} must be {expected}, got {text!r}")
     return values
@@ -149,6 +153,9 @@ def _geometry(element: ET.Element, what: str, source: str) -> Geometry:
     return Geometry(first.tag if first.tag == "box" else "unknown", origin)
 
 
+MOMENT_RTOL, MOMENT_ATOL = 1e-9, 1e-12  # [-, kg m^2] a diagonal moment may be this far below zero (rounding)
+
+
 def _check_inertial(element: ET.Element | None, link: str, source: str) -> None:
     """A link's <inertial>: a finite origin, a finite mass >= 0, finite moments with ixx, iyy, izz >= 0.
 
@@ -166,10 +173,14 @@ def _check_inertial(element: ET.Element | None, link: str, source: str) -> None:
     inertia = element.find("inertia")
     if inertia is None:
         return
-    for key in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz"):
-        moment = _number(inertia, key, f"{what} inertia", source)
-        if key in ("ixx", "iyy", "izz") and moment is not None and moment < 0:
-            raise RobotError(f"{source}: {what} has a negative moment of inertia: {key}={moment} kg m^2")
+    moments = {
+        key: _number(inertia, key, f"{what} inertia", source) for key in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
+    }
+    principal = [(key, moments[key] or 0.0) for key in ("ixx", "iyy", "izz")]
+    largest = max(abs(value) for _, value in principal)
+    for key, value in principal:
+        if value < -(MOMENT_RTOL * largest + MOMENT_ATOL):  # a CAD export's -1e-19 is rounding
+            raise RobotError(f"{source}: {what} has a negative moment of inertia: {key}={value} kg m^2")
 
 
 def _name(element: ET.Element, what: str, source: str) -> str:

@@ -213,10 +213,10 @@ def find_drive(
             raise RobotError(f"{source}: wheel {name!r} has its axis along -y: a positive rate would roll backwards")
     left, right = (0, 1) if centres[0][1] > centres[1][1] else (1, 0)
     track = float(abs(centres[0][1] - centres[1][1]))
-    if track <= TRACK_MIN:
+    if track < TRACK_MIN:
         raise RobotError(
             f"{source}: wheels {names[0]!r} and {names[1]!r} are {track:.3g} m apart sideways: a differential drive "
-            f"needs a track (more than {TRACK_MIN:g} m)"
+            f"needs a track (at least {TRACK_MIN:g} m)"
         )
     mid = (centres[0] + centres[1]) / 2
     if abs(mid[1]) > CENTRE_TOL:

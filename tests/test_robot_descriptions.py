@@ -179,6 +179,13 @@ WHEEL = '<link name="{0}"/><joint name="{0}_joint" type="continuous"><parent lin
         ("<robot name='r'><link name='a'><inertial><mass value='1'/>"
          "<inertia ixx='1' ixy='nan' ixz='0' iyy='1' iyz='0' izz='1'/></inertial></link></robot>",
          "link 'a' inertial inertia ixy must be a finite number, got 'nan'"),
+        # urdfdom reads these as no mass, silently; Python's float() would take them
+        ("<robot name='r'><link name='a'><inertial><mass value='4 '/></inertial></link></robot>",
+         "link 'a' inertial mass value must be a finite number, got '4 '"),
+        ("<robot name='r'><link name='a'><inertial><mass value='4_0'/></inertial></link></robot>",
+         "link 'a' inertial mass value must be a finite number, got '4_0'"),
+        ("<robot name='r'><link name='a'><visual><origin xyz='0 0x1 0'/></visual></link></robot>",
+         "link 'a' visual origin xyz must be 3 finite numbers, got '0 0x1 0'"),
     ],
 )  # fmt: skip
 def test_bad_urdfs_are_one_line_naming_the_file(tmp_path, capfd, content, message):
@@ -273,6 +280,18 @@ def test_continuous_joint_in_the_arm_is_not_taken_for_a_caster(tmp_path):
         load_robot(tmp_path / "robot.urdf", wheels=WHEELS)
     robot = load_robot(tmp_path / "robot.urdf", wheels=WHEELS, passive=("wrist_joint",))
     assert robot.joint_kind("wrist_joint") == "passive" and "wrist_joint" not in robot.actuators
+
+
+def test_odd_but_valid_inertials_load(tmp_path):
+    """Indented numbers, exponents, no <inertia>, and a CAD export's -1e-19 moment (rounding) are accepted."""
+    text = (DATA / "wheels_only.urdf").read_text()
+    text = text.replace('<mass value="10"/>', '<mass value=" 1.0e1"/>', 1)
+    text = text.replace('ixx="0.01"', 'ixx="-1e-19"', 1)
+    text = text.replace('<inertial><mass value="1"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/>',
+                        '<inertial><mass value="1"/>', 1)  # fmt: skip
+    (tmp_path / "odd.urdf").write_text(text)
+    robot = load_robot(tmp_path / "odd.urdf")
+    assert sum(inertia.mass for inertia in robot.model.inertias) == pytest.approx(12.0)
 
 
 def test_wheels_at_one_point_are_refused(tmp_path):
