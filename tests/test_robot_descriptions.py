@@ -287,8 +287,8 @@ def test_odd_but_valid_inertials_load(tmp_path):
     text = (DATA / "wheels_only.urdf").read_text()
     text = text.replace('<mass value="10"/>', '<mass value=" 1.0e1"/>', 1)
     text = text.replace('ixx="0.01"', 'ixx="-1e-19"', 1)
-    text = text.replace('<inertial><mass value="1"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/>',
-                        '<inertial><mass value="1"/>', 1)  # fmt: skip
+    tensor = '<inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/>'
+    text = text.replace(f'<inertial><mass value="1"/>{tensor}', '<inertial><mass value="1"/>', 1)  # no <inertia>
     (tmp_path / "odd.urdf").write_text(text)
     robot = load_robot(tmp_path / "odd.urdf")
     assert sum(inertia.mass for inertia in robot.model.inertias) == pytest.approx(12.0)
