@@ -305,7 +305,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     scheduler = args.scheduler or os.environ.get("DASK_SCHEDULER_ADDRESS") or None
     options = SweepOptions(
         workers=args.workers, scheduler=scheduler, chunk_size=args.chunk_size, resume=args.resume,
-        progress=True if args.progress else None,
+        progress=True if args.progress else None, max_samples=args.max_samples,
     )  # fmt: skip
     try:
         run = run_sweep(sweep, args.out, options)
@@ -444,6 +444,7 @@ def build_parser() -> argparse.ArgumentParser:
     sweep.add_argument("--chunk-size", type=_positive_int, help="cases per task (default: about 8 tasks per worker)")
     sweep.add_argument("--no-figures", action="store_true", help="skip the figures")
     sweep.add_argument("--progress", action="store_true", help="show the progress bar even when not on a terminal")
+    _max_samples(sweep)
     sweep.set_defaults(func=_cmd_sweep)
     return parser
 

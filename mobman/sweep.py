@@ -29,7 +29,7 @@ from typing import Any
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from mobman.errors import RobotError
+from mobman.errors import BudgetError, RobotError
 from mobman.output import write_file
 from mobman.scenario import ScenarioError
 from mobman.sweep_cases import CHECKS, METRICS, Check, Chunk, ChunkResult, Metric, Task, Value, build_case, run_chunk
@@ -51,6 +51,8 @@ TABLE = "sweep.parquet"
 ROW_COLUMNS_KEY = b"mobman.row_columns"
 FIXED_COLUMNS = ("ok", "status", "error", "duration")
 CHUNKS_PER_WORKER = 8  # enough chunks to balance the load, few enough to keep each task long
+BUDGET_ERROR = f"{BudgetError.__name__}:"
+"""How the error of a row refused by a budget begins (:func:`mobman.sweep_cases.run_case`)."""
 
 
 @dataclass(frozen=True)
@@ -65,6 +67,8 @@ class SweepOptions:
         progress: show a progress bar; None: only on a terminal.
         metrics, checks: the per-case functions (:mod:`mobman.sweep_cases`).
         connect_timeout: how long to try to reach the scheduler [s].
+        max_samples: the largest time grid of one case (default :data:`mobman.motion.MAX_SAMPLES`;
+            ``--max-samples``). With ``resume``, rows that failed on this budget are computed again.
     """
 
     workers: int = 1
@@ -75,6 +79,7 @@ class SweepOptions:
     metrics: tuple[Metric, ...] = field(default_factory=lambda: tuple(METRICS))
     checks: tuple[Check, ...] = field(default_factory=lambda: tuple(CHECKS))
     connect_timeout: float = 20.0
+    max_samples: int | None = None
 
 
 @dataclass(frozen=True)
@@ -88,6 +93,7 @@ class SweepRun:
         chunks: tasks submitted; workers: processes or Dask threads that ran them.
         wall: wall-clock time of the computation [s]; busy: time the workers spent in chunks [s];
         cpu: the CPU time they got in them [s] (below ``busy`` when other processes share the cores).
+        max_samples: the time-grid budget of each case (None: the default), for cases computed again.
     """
 
     sweep: Sweep
@@ -99,17 +105,18 @@ class SweepRun:
     wall: float
     busy: float
     cpu: float
+    max_samples: int | None = None
 
 
-def validate(sweep: Sweep) -> None:
+def validate(sweep: Sweep, max_samples: int | None = None) -> None:
     """Build every case's scenario; a bad one is a :class:`SweepError` naming the case and the key.
 
-    Errors of the dynamics itself (a limit that cannot be met, singular kinematics) are left to the
-    run: they become rows with their error.
+    Errors of the dynamics itself (a limit that cannot be met, singular kinematics) and a time grid
+    beyond ``max_samples`` are left to the run: they become rows with their error.
     """
     for case in sweep.cases:
         try:
-            build_case(case.data, sweep.base, f"{sweep.source} {case.label(sweep.keys)}")
+            build_case(case.data, sweep.base, f"{sweep.source} {case.label(sweep.keys)}", max_samples)
         except (ScenarioError, RobotError) as exc:
             raise SweepError(f"{sweep.source}: {case.label(sweep.keys)}: {exc}") from None
         except Exception:  # noqa: BLE001 - judged when the case runs, where it becomes an error row
@@ -127,6 +134,26 @@ def _local(chunks: Sequence[Chunk], workers: int) -> Iterator[Iterable[ChunkResu
         pool.close()
 
 
+def _scheduler_identity(address: str, timeout: float) -> dict[str, Any]:
+    """Ask ``address`` who it is, on an event loop of its own in a thread of its own (both gone on return).
+
+    Any failure (refused, timed out, not speaking Dask's protocol) is raised here, before a
+    :class:`distributed.Client` exists: a client that fails to start keeps its event-loop thread and
+    prints "Exception ignored in Client.__del__" when it is collected.
+    """
+    import asyncio
+    import concurrent.futures
+
+    from distributed.core import rpc
+
+    async def ask() -> dict[str, Any]:
+        async with rpc(address, timeout=timeout) as remote:
+            return dict(await asyncio.wait_for(remote.identity(), 2 * timeout))  # connecting takes up to timeout
+
+    with concurrent.futures.ThreadPoolExecutor(1, thread_name_prefix="mobman-dask-probe") as probe:
+        return probe.submit(asyncio.run, ask()).result()
+
+
 @contextlib.contextmanager
 def _dask_client(address: str, timeout: float) -> Iterator[Any]:
     try:
@@ -134,9 +161,23 @@ def _dask_client(address: str, timeout: float) -> Iterator[Any]:
     except ImportError as exc:
         raise SweepError(f"--scheduler needs dask.distributed ({exc}): pip install 'mobman[sweep]'") from exc
     try:
-        client = Client(address, timeout=f"{timeout}s", set_as_default=False)
-    except (OSError, TimeoutError, ValueError) as exc:
-        raise SweepError(f"cannot reach the Dask scheduler at {address!r}: {exc}") from exc
+        kind = _scheduler_identity(address, timeout).get("type")
+    except Exception as exc:  # noqa: BLE001 - whatever answers (or not) at the address, the user's error is one line
+        if not isinstance(exc, OSError):  # a server that is not Dask's: its bytes decoded as Dask frames
+            reason = "what answers there does not speak Dask's protocol"
+        else:
+            reason = str(exc).splitlines()[0] if str(exc) else f"no answer within {2 * timeout:g} s"
+        raise SweepError(f"cannot reach the Dask scheduler at {address!r}: {reason}") from None
+    if kind != "Scheduler":
+        raise SweepError(f"{address!r} is a Dask {kind}, not a scheduler: give the scheduler's address")
+    client = Client.__new__(Client)  # kept when __init__ fails, so that it is closed here, not in __del__
+    try:
+        client.__init__(address, timeout=f"{timeout}s", set_as_default=False)
+    except Exception as exc:  # noqa: BLE001 - the scheduler went away since it answered
+        with contextlib.suppress(Exception):
+            client.close(timeout=timeout)
+        reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise SweepError(f"cannot reach the Dask scheduler at {address!r}: {reason}") from None
     try:
         yield client
     finally:
@@ -195,9 +236,9 @@ def run_sweep(sweep: Sweep, out: str | Path, options: SweepOptions | None = None
     """
     options = options or SweepOptions()
     out = Path(out)
-    validate(sweep)
-    if options.resume:
-        done = _done_rows(out)
+    validate(sweep, options.max_samples)
+    if options.resume:  # a row refused by an earlier run's budget is computed with this run's
+        done = {k: row for k, row in _done_rows(out).items() if not str(row.get("error")).startswith(BUDGET_ERROR)}
     else:
         shutil.rmtree(staging_dir(out), ignore_errors=True)
         done = {}
@@ -207,7 +248,8 @@ def run_sweep(sweep: Sweep, out: str | Path, options: SweepOptions | None = None
     for case in sweep.cases:
         if case.key not in seen:
             seen.add(case.key)
-            tasks.append(Task(case.key, case.data, sweep.base, f"{sweep.source} {case.label(sweep.keys)}"))
+            source = f"{sweep.source} {case.label(sweep.keys)}"
+            tasks.append(Task(case.key, case.data, sweep.base, source, options.max_samples))
     start = time.perf_counter()
     busy, cpu, n_chunks, workers = 0.0, 0.0, 0, 0
     with contextlib.ExitStack() as stack:
@@ -231,7 +273,7 @@ def run_sweep(sweep: Sweep, out: str | Path, options: SweepOptions | None = None
             bar.update(len(result.rows))
     wall = time.perf_counter() - start
     table = sweep_table(sweep, done)
-    return SweepRun(sweep, table, len(tasks), reused, n_chunks, workers, wall, busy, cpu)
+    return SweepRun(sweep, table, len(tasks), reused, n_chunks, workers, wall, busy, cpu, options.max_samples)
 
 
 @contextlib.contextmanager

@@ -87,25 +87,29 @@ def cached_robot(source: str | Path | None, options: tuple[tuple[str, Any], ...]
     return load_robot(source, **dict(options))
 
 
-def build_case(data: dict[str, Any], base: Path, source: str) -> Scenario:
-    """The case's scenario (robots come from :func:`cached_robot`)."""
-    return scenario_from_data(data, base, source, cached_robot)
+def build_case(data: dict[str, Any], base: Path, source: str, max_samples: int | None = None) -> Scenario:
+    """The case's scenario (robots come from :func:`cached_robot`).
+
+    ``max_samples``: the largest time grid allowed (default :data:`mobman.motion.MAX_SAMPLES`; ``--max-samples``).
+    """
+    return scenario_from_data(data, base, source, cached_robot, max_samples)
 
 
 @dataclass(frozen=True)
 class Task:
-    """A case as a worker receives it."""
+    """A case as a worker receives it (``max_samples``: its time-grid budget, None for the default)."""
 
     key: str
     data: dict[str, Any]
     base: Path
     source: str
+    max_samples: int | None = None
 
 
 def run_case(task: Task, metrics: Sequence[Metric], checks: Sequence[Check]) -> dict[str, Value]:
     """The case's row; any error (bad combination, solver failure) becomes ``status = "error"``, never a raise."""
     try:
-        scenario = build_case(task.data, task.base, task.source)
+        scenario = build_case(task.data, task.base, task.source, task.max_samples)
         result = torques(scenario.robot, scenario.motion())
         ctx = CaseContext(scenario, result, tuple(check_limits(scenario.robot, result)))
         figures: dict[str, Value] = {}

@@ -154,15 +154,18 @@ def _file_name(key: str) -> str:
     return re.sub(r"[^A-Za-z0-9_.-]+", "_", key)
 
 
-def kept_case_files(sweep: Sweep, case_ids: list[int]) -> dict[str, str | bytes]:
-    """``cases/<id>/result.csv`` and ``summary.txt`` of the named cases, computed again in this process."""
+def kept_case_files(sweep: Sweep, case_ids: list[int], max_samples: int | None = None) -> dict[str, str | bytes]:
+    """``cases/<id>/result.csv`` and ``summary.txt`` of the named cases, computed again in this process.
+
+    ``max_samples``: the largest time grid of a case (default :data:`mobman.motion.MAX_SAMPLES`).
+    """
     by_id = {case.index: case for case in sweep.cases}
     files: dict[str, str | bytes] = {}
     for case_id in case_ids:
         if case_id not in by_id:
             raise SweepError(f"--keep {case_id}: the sweep has cases 0 to {len(sweep.cases) - 1}")
         case = by_id[case_id]
-        scenario = build_case(case.data, sweep.base, f"{sweep.source} {case.label(sweep.keys)}")
+        scenario = build_case(case.data, sweep.base, f"{sweep.source} {case.label(sweep.keys)}", max_samples)
         result = torques(scenario.robot, scenario.motion())
         folder = f"cases/{case_id}"
         robot = scenario.robot
@@ -183,7 +186,7 @@ def sweep_files(
         for key in run.sweep.keys:
             files[f"peak_effort_vs_{_file_name(key)}.png"] = _png(peak_figure(run.table, key))
         files["pass_fail.png"] = _png(pass_fail_figure(run.table, run.sweep.keys))
-    files.update(kept_case_files(run.sweep, keep or []))
+    files.update(kept_case_files(run.sweep, keep or [], run.max_samples))
     return files
 
 

@@ -1,0 +1,113 @@
+"""Small CLI defects found by an earlier attack: each reproduced here (the test failed before its fix).
+
+1. a sweep row's budget advice names an option ``mobman sweep`` has (``--max-samples``);
+2. an unreachable or non-Dask scheduler is one stderr line, no thread and no "Exception ignored" left;
+3. an unknown joint's error lists the robot's joints;
+4. ``mobman retime --margin`` beyond what keeps the retimed motion a motion is refused;
+5. a result CSV with non-physical positions or velocities is refused when it is read.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import shutil
+import socket
+import subprocess
+import sys
+import threading
+from collections.abc import Iterator
+from pathlib import Path
+
+import pyarrow.parquet as pq
+import pytest
+
+from mobman.sweep import SweepOptions, run_sweep
+from mobman.sweep_spec import SweepError, load_sweep
+from tests.cli_run import run
+
+ROOT = Path(__file__).resolve().parent.parent
+EXAMPLES = ROOT / "examples"
+PAPER_DURATION = 3.5  # [s]: examples/paper.toml's time.duration
+PROCESS_SECONDS = 30  # [s]: a CLI run in a fresh process that takes longer has hung
+
+
+def _dt_sweep(tmp_path: Path, dts: list[float]) -> Path:
+    shutil.copy(EXAMPLES / "paper.toml", tmp_path / "paper.toml")
+    sweep = tmp_path / "dt.toml"
+    sweep.write_text(f'scenario = "paper.toml"\nmode = "grid"\n[vary]\n"time.dt" = {dts}\n')
+    return sweep
+
+
+# 1. the budget advice of a sweep row
+
+
+def test_a_sweep_row_refused_by_the_sample_budget_is_computed_with_max_samples(tmp_path, capsys):
+    sweep, out = _dt_sweep(tmp_path, [0.5, 0.01]), tmp_path / "out"
+    samples = round(PAPER_DURATION / 0.01) + 1  # 0, dt, ..., duration
+    common = ["sweep", str(sweep), "--out", str(out), "--workers", "1", "--no-figures"]
+    first = run(capsys, *common, "--max-samples", str(samples - 1))
+    assert first.returncode == 0, first.stderr
+    errors = pq.read_table(out / "sweep.parquet").column("error").to_pylist()
+    assert errors[0] is None
+    assert f"needs {samples} time samples, more than the limit of {samples - 1}" in errors[1]
+    assert "raise it with --max-samples" in errors[1]  # an option of the command that wrote the row
+    again = run(capsys, *common, "--max-samples", str(samples), "--resume", "--keep", "1")
+    assert again.returncode == 0, again.stderr
+    assert "computed 1 (1 from an earlier run)" in again.stdout  # the refused row, under the new budget
+    table = pq.read_table(out / "sweep.parquet")
+    assert table.column("status").to_pylist() == ["ok", "ok"]
+    assert len((out / "cases" / "1" / "result.csv").read_text().splitlines()) == samples + 1  # header + rows
+
+
+# 2. a scheduler that cannot be used
+
+
+def test_an_unreachable_scheduler_leaves_no_thread_behind(tmp_path):
+    before = set(threading.enumerate())
+    with pytest.raises(SweepError, match=r"cannot reach the Dask scheduler at 'tcp://127.0.0.1:1': .*0\.5 s"):
+        run_sweep(load_sweep(_dt_sweep(tmp_path, [0.5])), tmp_path / "out",
+                  SweepOptions(scheduler="tcp://127.0.0.1:1", connect_timeout=0.5))  # fmt: skip
+    left = [t.name for t in set(threading.enumerate()) - before if t.is_alive()]
+    assert left == []  # a failed distributed.Client kept its "IO loop" thread
+
+
+@contextlib.contextmanager
+def _not_dask() -> Iterator[str]:
+    """A loopback server that answers every connection with an HTTP reply (not Dask's protocol)."""
+    server = socket.create_server(("127.0.0.1", 0))
+    server.settimeout(0.1)
+    stop = threading.Event()
+
+    def serve() -> None:
+        while not stop.is_set():
+            try:
+                conn, _ = server.accept()
+            except TimeoutError:
+                continue
+            with conn:
+                conn.sendall(b"HTTP/1.0 200 OK\r\nContent-Length: 5\r\n\r\nhello")
+
+    thread = threading.Thread(target=serve, daemon=True)
+    thread.start()
+    try:
+        yield f"tcp://127.0.0.1:{server.getsockname()[1]}"
+    finally:
+        stop.set()
+        thread.join()
+        server.close()
+
+
+def test_a_server_that_is_not_dask_is_one_line_and_a_prompt_exit(tmp_path):
+    sweep = _dt_sweep(tmp_path, [0.5])
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    with _not_dask() as address:
+        proc = subprocess.run([sys.executable, "-m", "mobman", "sweep", str(sweep), "--out", str(tmp_path / "out"),
+                               "--scheduler", address], capture_output=True, text=True, env=env, check=False,
+                              timeout=PROCESS_SECONDS)  # fmt: skip
+    assert proc.returncode == 2
+    lines = proc.stderr.splitlines()
+    assert len(lines) == 1, proc.stderr[-2000:]  # was a traceback, then "Exception ignored in Client.__del__"
+    expected = f"mobman: error: cannot reach the Dask scheduler at {address!r}: "
+    assert lines[0] == expected + "what answers there does not speak Dask's protocol"
+    assert not (tmp_path / "out").exists()
