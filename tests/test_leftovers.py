@@ -111,3 +111,14 @@ def test_a_server_that_is_not_dask_is_one_line_and_a_prompt_exit(tmp_path):
     expected = f"mobman: error: cannot reach the Dask scheduler at {address!r}: "
     assert lines[0] == expected + "what answers there does not speak Dask's protocol"
     assert not (tmp_path / "out").exists()
+
+
+def test_a_worker_address_is_named_as_not_a_scheduler(tmp_path):
+    from distributed import LocalCluster
+
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=False, protocol="tcp://", host="127.0.0.1",
+                      dashboard_address=None) as cluster:  # fmt: skip
+        worker = next(iter(cluster.scheduler.workers))
+        with pytest.raises(SweepError, match=rf"'{worker}' is a Dask Worker, not a scheduler"):
+            run_sweep(load_sweep(_dt_sweep(tmp_path, [0.5])), tmp_path / "out",
+                      SweepOptions(scheduler=worker, connect_timeout=2.0))  # fmt: skip
