@@ -394,8 +394,7 @@ def scenario_from_data(
     joint_specs = _table(data.get("joints", {}), "joints")
     for name in joint_specs:
         if name not in robot.arm_joints:
-            hint = _hint(name, robot.arm_joints)
-            raise ScenarioError(f"joints.{name}: {robot.name} has no actuated joint {name!r}{hint}")
+            raise ScenarioError(f"joints.{name}: {robot.name} has no actuated joint {name!r}{_joint_hint(name, robot)}")
     joints = []
     warnings = []
     for name in robot.arm_joints:
@@ -437,6 +436,30 @@ def scenario_from_data(
         robot, t, platform, tuple(joints), tolerance, source, flags["figures"], flags["animation"], payload,
         tuple(warnings), mu,
     )  # fmt: skip
+
+
+MAX_LISTED_JOINTS = 12
+"""An unknown joint's error lists at most this many of the robot's joints (``mobman info`` lists them all)."""
+
+
+def _joint_hint(name: str, robot: Robot) -> str:
+    """Why ``name`` is not one of ``robot``'s arm joints, and which names are: one clause for the error line."""
+    joints = tuple(robot.arm_joints)
+    columns = tuple(layout(robot).arm)
+    if name in columns and name not in joints:  # the paper's theta_i: the result file's column of joint_i
+        joint = joints[columns.index(name)]
+        return f"; {name} is the paper's symbol (and result-file column) of joint {joint!r}: write [joints.{joint}]"
+    if name in (w.joint for w in robot.wheels):
+        return "; it is a driven wheel: its motion follows from the platform's (Eq. (2))"
+    close = difflib.get_close_matches(name, joints, n=1)
+    if close:
+        return f"; did you mean {close[0]!r}?"
+    if not joints:
+        return "; it has no arm joints"
+    listed = ", ".join(joints[:MAX_LISTED_JOINTS])
+    if len(joints) > MAX_LISTED_JOINTS:
+        listed += f" and {len(joints) - MAX_LISTED_JOINTS} more (mobman info lists them)"
+    return f"; its arm joints are {listed}"
 
 
 def _end_time(joint: Any) -> float | None:
