@@ -172,7 +172,8 @@ def _cmd_retime(args: argparse.Namespace) -> int:
 
     check_directory(Path(args.out), [args.scenario])
     scenario = load_scenario(args.scenario, max_samples=args.max_samples)
-    run = run_retime(scenario, grid=args.grid, margin=args.margin, jerk_bounded=args.jerk_bounded)
+    run = run_retime(scenario, grid=args.grid, margin=args.margin, jerk_bounded=args.jerk_bounded,
+                     max_samples=args.max_samples)  # fmt: skip
     out = Path(args.out)
     files = retime_files(run)
     write_directory(out, files)
@@ -421,7 +422,8 @@ def build_parser() -> argparse.ArgumentParser:
         "--out", type=_path, required=True, help="output directory (result.csv, summary.txt, figures, animation)"
     )
     ret.add_argument("--jerk-bounded", action="store_true", help="scale the whole motion uniformly instead (q(k t))")
-    ret.add_argument("--margin", type=_positive_float, default=1.0, help="factor on every effort and velocity limit")
+    ret.add_argument("--margin", type=_positive_float, default=1.0,
+                     help="fraction of each URDF effort and velocity limit used, in (0, 1] (default 1)")  # fmt: skip
     ret.add_argument("--grid", type=_grid_points, default=1000, help="grid points along the path (default 1000)")
     _max_samples(ret)
     ret.set_defaults(func=_cmd_retime)

@@ -12,6 +12,10 @@ from mobman.retime.path import PathCoefficients
 from mobman.retime.reachability import RetimeError
 from mobman.robot import Robot
 
+MAX_MARGIN = 1.0
+"""The largest margin: the URDF's effort and velocity limits are the actuators' ratings, and a margin is the
+fraction of them a retiming may use (beyond 1 it plans a motion the motors cannot give; --margin 1e9 made a
+retimed motion of 0.1 ms, two samples)."""
 LATERAL = "lambda"
 """Name of the lateral constraint force of Eq. (14) among the constrained quantities."""
 
@@ -45,9 +49,16 @@ class RetimeLimits:
 
 
 def urdf_limits(robot: Robot, margin: float = 1.0, lateral_force: float | None = None) -> RetimeLimits:
-    """Effort and velocity limits of every actuator from the URDF (0 or less: none), times ``margin``."""
-    if not (isinstance(margin, (int, float)) and math.isfinite(margin) and margin > 0):
-        raise RetimeError(f"margin must be a positive number, got {margin!r}")
+    """Effort and velocity limits of every actuator from the URDF (0 or less: none), times ``margin``.
+
+    ``margin``: in (0, :data:`MAX_MARGIN`], the fraction of the URDF limits the retiming may use.
+    """
+    number = isinstance(margin, (int, float)) and not isinstance(margin, bool)
+    if not (number and math.isfinite(margin) and 0 < margin <= MAX_MARGIN):
+        raise RetimeError(
+            f"margin must be a positive number at most {MAX_MARGIN:g} (0 < margin <= {MAX_MARGIN:g}: the fraction of "
+            f"the URDF effort and velocity limits the retimed motion may use), got {margin!r}"
+        )
     if lateral_force is not None and not (math.isfinite(lateral_force) and lateral_force > 0):
         raise RetimeError(f"the lateral force bound must be positive and finite [N], got {lateral_force!r}")
     model = robot.model

@@ -23,7 +23,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from mobman.dynamics import TorqueResult, torques
-from mobman.motion import Motion
+from mobman.errors import BudgetError
+from mobman.motion import MAX_SAMPLES, Motion
 from mobman.retime.between import extremes_between
 from mobman.retime.limits import RetimeLimits, check_standstill, urdf_limits
 from mobman.retime.path import GeometricPath, PathCoefficients, path_coefficients
@@ -113,8 +114,16 @@ def retimed_motion(path: GeometricPath, t: Arr, s: Arr, sd: Arr, sdd: Arr) -> Mo
     return Motion(np.asarray(t, dtype=float), q, qs * sd_, qs * sdd_ + qss * sd_**2, jerk)
 
 
-def output_times(duration: float, dt: float) -> Arr:
-    """0, dt, 2 dt, ... and ``duration`` itself [s]."""
+def output_times(duration: float, dt: float, max_samples: int | None = None) -> Arr:
+    """0, dt, 2 dt, ... and ``duration`` itself [s].
+
+    More than ``max_samples`` samples (default :data:`mobman.motion.MAX_SAMPLES`) is a :class:`BudgetError`,
+    before anything is allocated (a small margin makes a long motion).
+    """
+    budget = MAX_SAMPLES if max_samples is None else max_samples
+    needed = np.floor(duration / dt) + 2  # the last step may be a partial one
+    if not needed <= budget:
+        raise BudgetError("retimed motion samples", float(needed), budget, "--max-samples")
     t = np.arange(0.0, duration, dt)
     return np.append(t[t < duration - 1e-9 * dt], duration)
 
@@ -184,6 +193,7 @@ def retime(
     end_speed: float = 0.0,
     dt: float = 0.01,
     check_between: bool = True,
+    max_samples: int | None = None,
 ) -> Retiming:
     """The fastest time law of ``path`` within the URDF limits (times ``margin``).
 
@@ -197,9 +207,11 @@ def retime(
         dt: sample step of the returned motion [s].
         check_between: keep the limits between the grid points too (False: at the grid points only,
             TOPP-RA's own problem).
+        max_samples: the most samples of the returned motion (default :data:`mobman.motion.MAX_SAMPLES`).
 
     Raises:
         RetimeError: bad arguments, or a limit the path breaks at every speed (named with its place).
+        BudgetError: the returned motion would have more than ``max_samples`` samples.
     """
     _check(grid, start_speed, end_speed, dt)
     limits = urdf_limits(robot, margin, lateral_force)
@@ -242,7 +254,7 @@ def retime(
         shrink = np.where(vratio > 1 + EXCESS_RTOL, (1 - EXCESS_RTOL) / vratio**2, 1.0)
         xmax[:-1] *= shrink
         xmax[1:] *= shrink
-    return _result(robot, path, co, sol, limits, top, bottom, speed, speed_limit, dt, rounds)
+    return _result(robot, path, co, sol, limits, top, bottom, speed, speed_limit, dt, rounds, max_samples)
 
 
 def _result(
@@ -257,6 +269,7 @@ def _result(
     speed_limit: Arr,
     dt: float,
     rounds: int,
+    max_samples: int | None,
 ) -> Retiming:
     s = co.s[::2]
     sd = np.sqrt(sol.x)
@@ -273,7 +286,7 @@ def _result(
         vutil = speed / limits.velocity
     util = np.nan_to_num(util, nan=0.0, posinf=0.0)
     vutil = np.nan_to_num(vutil, nan=0.0, posinf=0.0)
-    times = output_times(float(t[-1]), dt)
+    times = output_times(float(t[-1]), dt, max_samples)
     motion = retimed_motion(path, times, *time_law(s, t, sol.x, sol.u, times))
     return Retiming(
         s=s,

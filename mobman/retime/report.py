@@ -50,14 +50,24 @@ class RetimeRun:
         return self.optimal.result if self.scaling is None else self.scaling.result
 
 
-def run_retime(scenario: Scenario, *, grid: int = 1000, margin: float = 1.0, jerk_bounded: bool = False) -> RetimeRun:
-    """Retime a scenario's motion (and scale it uniformly with ``jerk_bounded``), sampled at its own step."""
+def run_retime(
+    scenario: Scenario,
+    *,
+    grid: int = 1000,
+    margin: float = 1.0,
+    jerk_bounded: bool = False,
+    max_samples: int | None = None,
+) -> RetimeRun:
+    """Retime a scenario's motion (and scale it uniformly with ``jerk_bounded``), sampled at its own step.
+
+    ``max_samples``: the most samples of a retimed motion (default :data:`mobman.motion.MAX_SAMPLES`).
+    """
     robot, path = scenario.robot, GeometricPath.of_scenario(scenario)
     dt = float(scenario.t[1] - scenario.t[0])
-    optimal = retime(robot, path, grid=grid, margin=margin, dt=dt)
+    optimal = retime(robot, path, grid=grid, margin=margin, dt=dt, max_samples=max_samples)
     if not jerk_bounded:
         return RetimeRun(scenario, optimal, None, None, grid, margin)
-    scaling = scale_uniformly(robot, path, grid=grid, margin=margin, dt=dt)
+    scaling = scale_uniformly(robot, path, grid=grid, margin=margin, dt=dt, max_samples=max_samples)
     # The scaled motion starts and ends at s' = k, which may put a limit at its bound there; the grid's
     # checks between points can make that speed just infeasible for the time-optimal law. The comparison
     # then starts the least below k that is feasible (at most 1 % below), or is left out.
@@ -65,7 +75,8 @@ def run_retime(scenario: Scenario, *, grid: int = 1000, margin: float = 1.0, jer
     for below in BOUNDARY_MARGINS:
         ends = scaling.k * (1.0 - below)
         try:
-            same = retime(robot, path, grid=grid, margin=margin, dt=dt, start_speed=ends, end_speed=ends)
+            same = retime(robot, path, grid=grid, margin=margin, dt=dt, start_speed=ends, end_speed=ends,
+                          max_samples=max_samples)  # fmt: skip
             break
         except RetimeError:
             continue

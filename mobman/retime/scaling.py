@@ -83,11 +83,15 @@ def scale_uniformly(
     margin: float = 1.0,
     lateral_force: float | None = None,
     dt: float = 0.01,
+    max_samples: int | None = None,
 ) -> UniformScaling:
     """The fastest uniform time scaling of ``path`` within the URDF limits (times ``margin``).
 
+    ``max_samples``: the most samples of the scaled motion (default :data:`mobman.motion.MAX_SAMPLES`).
+
     Raises:
         RetimeError: a limit broken at rest, or nothing bounds the speed.
+        BudgetError: the scaled motion would have more than ``max_samples`` samples.
     """
     if isinstance(grid, bool) or not isinstance(grid, (int, np.integer)) or grid < 3:
         raise RetimeError(f"the grid needs at least 3 points, got {grid!r}")
@@ -112,7 +116,7 @@ def scale_uniformly(
     name = limits.quantity_names[j] if j <= m else limits.names[j - m - 1]
     kind = "speed" if j > m else ("lateral force" if j == m else "effort")
     duration = path.length / k
-    motion = scaled_motion(path, k, output_times(duration, dt))
+    motion = scaled_motion(path, k, output_times(duration, dt, max_samples))
     at_s = float(co.s[i])
     return UniformScaling(k, duration, path.length, name, kind, at_s, at_s / k, limits, motion, torques(robot, motion))
 
