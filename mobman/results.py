@@ -50,6 +50,9 @@ MAX_CSV_BYTES = 2 * 1024**3
 """Result files larger than this [bytes] are refused before they are read."""
 MAX_SIDECAR_BYTES = 16 * 1024**2
 """Sidecars larger than this [bytes] are refused before they are read."""
+MAX_MAGNITUDE = 1e9
+"""Numbers beyond this magnitude (in SI units) cannot describe a robot's motion: refused in scenario files and,
+for times, coordinates and their rates, in result files (1e308 m of x_F, 1e200 rad of heading)."""
 
 _PRISMATIC = ("PX", "PY", "PZ", "PrismaticUnaligned", "Prismatic")
 
@@ -411,4 +414,38 @@ def read_result(path: Path, robot: Any = None, required: tuple[str, ...] = ()) -
     columns = layout(robot)
     needed = ("t", *columns.coordinates, *required)
     data = read_csv(path, tuple(dict.fromkeys(needed)))
+    check_motion_columns(path, columns, data)
     return ResultFile(path, robot, columns, data)
+
+
+def motion_columns(columns: Layout) -> tuple[tuple[str, ...], tuple[str, ...]]:
+    """The columns of a result file that describe its motion: (bounded by :data:`MAX_MAGNITUDE`, only finite).
+
+    Bounded: ``t``, the coordinates, their rates and the wheel angles and rates. Finite: the accelerations,
+    the arm's jerks and the efforts (a file's efforts may be scaled far beyond the URDF's to test a replay).
+    """
+    bounded = ("t", *columns.coordinates, *(f"{c}_dot" for c in columns.coordinates), *WHEEL_COLUMNS,
+               *(f"{w}_dot" for w in WHEEL_COLUMNS))  # fmt: skip
+    finite = (*(f"{c}_ddot" for c in columns.coordinates), *(f"{a}_dddot" for a in columns.arm),
+              *(f"{w}_ddot" for w in WHEEL_COLUMNS), *columns.efforts)  # fmt: skip
+    return bounded, finite
+
+
+def check_motion_columns(path: Path, columns: Layout, data: Mapping[str, NDArray[np.float64]]) -> None:
+    """A :class:`ResultFileError` naming the column, the row (from 1, after the header) and the value of the first
+    motion value (:func:`motion_columns`) that is not finite or is beyond :data:`MAX_MAGNITUDE`."""
+    bounded, finite = motion_columns(columns)
+    units = {"t": "s", **columns.units()}
+    for names, limit in ((bounded, MAX_MAGNITUDE), (finite, np.inf)):
+        for name in names:
+            values = data.get(name)
+            if values is None:
+                continue
+            bad = np.flatnonzero(~np.isfinite(values) | (np.abs(values) > limit))
+            if bad.size:
+                i = int(bad[0])
+                value, unit = float(values[i]), units.get(name, "")
+                t = float(data["t"][i])
+                when = f" (t={t:.6g} s)" if name != "t" and np.isfinite(t) else ""
+                what = "not finite" if not np.isfinite(value) else f"beyond {MAX_MAGNITUDE:g} {unit} in magnitude"
+                raise ResultFileError(f"{path}: {name} at row {i + 1}{when} is {value!r}, {what}: not a motion")

@@ -60,7 +60,7 @@ from mobman.contact.analysis import DEFAULT_MU, parse_ground
 from mobman.errors import MobmanError, ScenarioError, SingularKinematicsError, TrajectoryError, shown
 from mobman.motion import MAX_SAMPLES, Hold, JointMotions, Motion, sample_motion, time_grid
 from mobman.payload import Payload, attach_payload
-from mobman.results import layout, read_csv
+from mobman.results import MAX_MAGNITUDE, layout, read_csv
 from mobman.robot import Robot, load_robot
 from mobman.trajectories import (
     HeadingAlongPath,
@@ -103,9 +103,6 @@ JOINT_KEYS = {
 }
 CHECK_KEYS = {"slip_tolerance"}
 MAX_SCENARIO_BYTES = 16 * 1024**2
-MAX_MAGNITUDE = 1e9
-"""Numbers in a scenario beyond this magnitude (in SI units) are refused: they cannot describe a robot's motion
-and overflow the dynamics (1e200 rad of heading, 1e300 m of path)."""
 
 
 def _hint(value: object, choices: Iterable[str], otherwise: str = "") -> str:
