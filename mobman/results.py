@@ -448,4 +448,4 @@ def check_motion_columns(path: Path, columns: Layout, data: Mapping[str, NDArray
                 t = float(data["t"][i])
                 when = f" (t={t:.6g} s)" if name != "t" and np.isfinite(t) else ""
                 what = "not finite" if not np.isfinite(value) else f"beyond {MAX_MAGNITUDE:g} {unit} in magnitude"
-                raise ResultFileError(f"{path}: {name} at row {i + 1}{when} is {value!r}, {what}: not a motion")
+                raise ResultFileError(f"{path}: {name} is {what} at row {i + 1}{when}: {value!r}, not a motion")

@@ -222,13 +222,13 @@ def _edited(src: Path, dst: Path, column: str, row: int, value: str) -> Path:
 @pytest.mark.parametrize(
     ("column", "row", "value", "says"),
     [
-        ("x_F", 5, "1e308", "x_F at row 5 (t=0.4 s) is 1e+308, beyond 1e+09 m in magnitude: not a motion"),
-        ("phi", 3, "-2e9", "phi at row 3 (t=0.2 s) is -2000000000.0, beyond 1e+09 rad in magnitude: not a motion"),
-        ("theta_1", 11, "nan", "theta_1 at row 11 (t=1 s) is nan, not finite: not a motion"),
-        ("theta_1_dot", 2, "1e12", "theta_1_dot at row 2 (t=0.1 s) is 1000000000000.0, beyond 1e+09 rad/s"),
-        ("theta_l_dot", 4, "-inf", "theta_l_dot at row 4 (t=0.3 s) is -inf, not finite: not a motion"),
-        ("tau_1", 6, "inf", "tau_1 at row 6 (t=0.5 s) is inf, not finite: not a motion"),
-        ("t", 11, "1e300", "t at row 11 is 1e+300, beyond 1e+09 s in magnitude: not a motion"),
+        ("x_F", 5, "1e308", "x_F is beyond 1e+09 m in magnitude at row 5 (t=0.4 s): 1e+308, not a motion"),
+        ("phi", 3, "-2e9", "phi is beyond 1e+09 rad in magnitude at row 3 (t=0.2 s): -2000000000.0, not a motion"),
+        ("theta_1", 11, "nan", "theta_1 is not finite at row 11 (t=1 s): nan, not a motion"),
+        ("theta_1_dot", 2, "3e20", "theta_1_dot is beyond 1e+09 rad/s in magnitude at row 2 (t=0.1 s): 3e+20"),
+        ("theta_l_dot", 4, "-inf", "theta_l_dot is not finite at row 4 (t=0.3 s): -inf, not a motion"),
+        ("tau_1", 6, "inf", "tau_1 is not finite at row 6 (t=0.5 s): inf, not a motion"),
+        ("t", 11, "1e300", "t is beyond 1e+09 s in magnitude at row 11: 1e+300, not a motion"),
     ],
 )
 @pytest.mark.parametrize("command", ["view", "simulate"])
