@@ -172,7 +172,7 @@ def _dask_client(address: str, timeout: float) -> Iterator[Any]:
         raise SweepError(f"{address!r} is a Dask {kind}, not a scheduler: give the scheduler's address")
     client = Client.__new__(Client)  # kept when __init__ fails, so that it is closed here, not in __del__
     try:
-        client.__init__(address, timeout=f"{timeout}s", set_as_default=False)
+        Client.__init__(client, address, timeout=f"{timeout}s", set_as_default=False)
     except Exception as exc:  # noqa: BLE001 - the scheduler went away since it answered
         with contextlib.suppress(Exception):
             client.close(timeout=timeout)
