@@ -176,6 +176,8 @@ def _dask_client(address: str, timeout: float) -> Iterator[Any]:
     except Exception as exc:  # noqa: BLE001 - the scheduler went away since it answered
         with contextlib.suppress(Exception):
             client.close(timeout=timeout)
+        with contextlib.suppress(Exception):  # close() leaves the event-loop thread of a client that never started
+            client._loop_runner.stop()
         reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         raise SweepError(f"cannot reach the Dask scheduler at {address!r}: {reason}") from None
     try:
