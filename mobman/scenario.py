@@ -60,7 +60,7 @@ from mobman.contact.analysis import DEFAULT_MU, parse_ground
 from mobman.errors import MobmanError, ScenarioError, SingularKinematicsError, TrajectoryError, shown
 from mobman.motion import MAX_SAMPLES, Hold, JointMotions, Motion, sample_motion, time_grid
 from mobman.payload import Payload, attach_payload
-from mobman.results import layout, read_csv
+from mobman.results import MAX_MAGNITUDE, layout, read_csv
 from mobman.robot import Robot, load_robot
 from mobman.trajectories import (
     HeadingAlongPath,
@@ -103,9 +103,6 @@ JOINT_KEYS = {
 }
 CHECK_KEYS = {"slip_tolerance"}
 MAX_SCENARIO_BYTES = 16 * 1024**2
-MAX_MAGNITUDE = 1e9
-"""Numbers in a scenario beyond this magnitude (in SI units) are refused: they cannot describe a robot's motion
-and overflow the dynamics (1e200 rad of heading, 1e300 m of path)."""
 
 
 def _hint(value: object, choices: Iterable[str], otherwise: str = "") -> str:
@@ -394,8 +391,7 @@ def scenario_from_data(
     joint_specs = _table(data.get("joints", {}), "joints")
     for name in joint_specs:
         if name not in robot.arm_joints:
-            hint = _hint(name, robot.arm_joints)
-            raise ScenarioError(f"joints.{name}: {robot.name} has no actuated joint {name!r}{hint}")
+            raise ScenarioError(f"joints.{name}: {robot.name} has no actuated joint {name!r}{_joint_hint(name, robot)}")
     joints = []
     warnings = []
     for name in robot.arm_joints:
@@ -437,6 +433,30 @@ def scenario_from_data(
         robot, t, platform, tuple(joints), tolerance, source, flags["figures"], flags["animation"], payload,
         tuple(warnings), mu,
     )  # fmt: skip
+
+
+MAX_LISTED_JOINTS = 12
+"""An unknown joint's error lists at most this many of the robot's joints (``mobman info`` lists them all)."""
+
+
+def _joint_hint(name: str, robot: Robot) -> str:
+    """Why ``name`` is not one of ``robot``'s arm joints, and which names are: one clause for the error line."""
+    joints = tuple(robot.arm_joints)
+    columns = tuple(layout(robot).arm)
+    if name in columns and name not in joints:  # the paper's theta_i: the result file's column of joint_i
+        joint = joints[columns.index(name)]
+        return f"; {name} is the paper's symbol (and result-file column) of joint {joint!r}: write [joints.{joint}]"
+    if name in (w.joint for w in robot.wheels):
+        return "; it is a driven wheel: its motion follows from the platform's (Eq. (2))"
+    close = difflib.get_close_matches(name, joints, n=1)
+    if close:
+        return f"; did you mean {close[0]!r}?"
+    if not joints:
+        return "; it has no arm joints"
+    listed = ", ".join(joints[:MAX_LISTED_JOINTS])
+    if len(joints) > MAX_LISTED_JOINTS:
+        listed += f" and {len(joints) - MAX_LISTED_JOINTS} more (mobman info lists them)"
+    return f"; its arm joints are {listed}"
 
 
 def _end_time(joint: Any) -> float | None:
