@@ -11,6 +11,7 @@ previous output as it was (outputs are swapped into place whole).
 from __future__ import annotations
 
 import argparse
+import contextlib
 import math
 import os
 import re
@@ -451,6 +452,14 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _quiet_stdout() -> None:
+    """Point stdout at /dev/null, so that the interpreter's last flush does not fail on the closed pipe."""
+    with contextlib.suppress(OSError, ValueError, AttributeError):
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run one command; returns the exit status (0 ok, 2 error, 128 + signal when interrupted)."""
     parser = build_parser()
@@ -468,7 +477,12 @@ def main(argv: Sequence[str] | None = None) -> int:
                 pass
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", RuntimeWarning)  # every result is checked for finiteness instead
-            return int(args.func(args))
+            status = int(args.func(args))
+        sys.stdout.flush()  # here, where a closed pipe is caught, not at exit
+        return status
+    except BrokenPipeError:  # stdout's reader went away (mobman info ... | head): end quietly, as SIGPIPE would
+        _quiet_stdout()
+        return 128 + int(signal.SIGPIPE)
     except MobmanError as exc:
         print(f"mobman: error: {_first_line(exc)}", file=sys.stderr)
         return 2

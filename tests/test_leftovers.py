@@ -261,3 +261,14 @@ def test_a_scheduler_gone_after_it_answered_leaves_no_thread_behind(tmp_path, mo
         run_sweep(load_sweep(_dt_sweep(tmp_path, [0.5])), tmp_path / "out",
                   SweepOptions(scheduler="tcp://127.0.0.1:1", connect_timeout=0.5))  # fmt: skip
     assert [t.name for t in set(threading.enumerate()) - before if t.is_alive()] == []
+
+
+def test_a_reader_that_goes_away_ends_the_run_quietly():
+    """`mobman info paper | head -1`: stdout's pipe closed before mobman writes; no BrokenPipeError traceback."""
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "mobman", "info", "paper"], stdout=subprocess.PIPE, stderr=subprocess.PIPE
+    )
+    proc.stdout.close()  # the reader is gone before the first line
+    err = proc.stderr.read().decode()
+    proc.stderr.close()
+    assert (proc.wait(timeout=120), err) == (128 + 13, "")  # 128 + SIGPIPE, as a shell reports a killed writer
