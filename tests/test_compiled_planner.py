@@ -24,11 +24,13 @@ from tests.test_one_axis import SAME_ATOL, SAME_RTOL, _edge_cases, _problems
 @pytest.fixture(scope="module")
 def solvers():
     assert compiled.load(), "numba is a dependency: the planner must compile"
-    return one_axis._solve, compiled.many()
+    import numba
+
+    return one_axis._solve, compiled.many(), compiled._compile(numba, cache=True)
 
 
 def test_compiled_planner_is_the_python_planner_exactly(rng, solvers):
-    solve, _ = solvers
+    solve = solvers[0]
     assert solve is not one_axis.solve
     args = _problems(rng, 5000)
     cases = list(zip(*(x.tolist() for x in args))) + _edge_cases()
@@ -45,7 +47,7 @@ def test_compiled_planner_is_the_python_planner_exactly(rng, solvers):
 
 
 def test_compiled_batch_equals_the_numpy_batch_planner(rng, solvers):
-    solve, many = solvers
+    solve, many = solvers[:2]
     args = _problems(rng, 20000)
     args = [np.concatenate([x, [x[0] * 0 + (3.0 if k == 1 else 1.0)]]) for k, x in enumerate(args)]  # + one unreachable
     n = len(args[0])
@@ -96,7 +98,14 @@ def test_a_planner_compiled_from_other_constants_is_caught(monkeypatch, solvers)
     stale = compiled._compile(numba, cache=False)
     monkeypatch.undo()
     assert not compiled._agrees(stale)
-    assert compiled._agrees(compiled._compile(numba, cache=True))
+    assert compiled._agrees(solvers[2])
+    # load() keeps the Python planner, with a warning, when what it compiled (or found cached) disagrees
+    monkeypatch.setattr(compiled, "_compile", lambda numba, cache: stale)
+    monkeypatch.setattr(compiled, "_state", {"spent": 0.0, "tried": False, "many": None})
+    monkeypatch.setattr(one_axis, "_solve", one_axis.solve)
+    with pytest.warns(UserWarning, match="the compiled planner disagrees with the Python one"):
+        assert compiled.load() is False
+    assert one_axis._solve is one_axis.solve and compiled.many() is None
 
 
 def _fresh(code: str, cwd: Path | None = None, **env: str) -> str:

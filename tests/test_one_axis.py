@@ -194,3 +194,29 @@ def test_quartic_roots_of_nearly_biquadratic_quartics(rng):
     assert np.array_equal(np.bincount(problem, minlength=n), np.full(n, 2))
     order = np.lexsort((found, problem))
     np.testing.assert_allclose(found[order].reshape(n, 2), real, rtol=1e-12, atol=1e-12)
+
+
+@pytest.mark.parametrize("length, time", [(1e-90, 1.0), (1e60, 1.0), (1.0, 1e-30), (1e3, 1e40), (1e-40, 1e-25)])
+def test_planning_does_not_depend_on_the_units(rng, length, time):
+    """The same problem in other units (positions x L, times x T): the same profile, scaled. The quartics'
+    coefficients go as J^4, which under- or overflowed (1e-99 everywhere was a ZeroDivisionError)."""
+    args = [x[:200] for x in _problems(rng, 400)]
+    scaled = [x * length / time**k for x, k in zip(args, (0, 1, 2, 0, 1, 2, 3, 2, 1))]
+    seg, _, total = jerk_limited.time_optimal(*args)
+    seg_s, _, total_s = jerk_limited.time_optimal(*scaled)
+    np.testing.assert_allclose(total_s, total * time, rtol=SAME_RTOL)
+    assert np.max(np.abs(seg_s - seg * time) / (1 + total[:, None])) <= SAME_ATOL * time
+    for problem, other in zip(zip(*(x.tolist() for x in args)), zip(*(x.tolist() for x in scaled))):
+        ok, t, sign, duration = one_axis.solve(*problem)
+        ok_s, t_s, sign_s, duration_s = one_axis.solve(*other)
+        assert ok and ok_s and sign == sign_s
+        assert duration_s == pytest.approx(duration * time, rel=SAME_RTOL)
+        np.testing.assert_allclose(t_s, np.array(t) * time, rtol=0, atol=SAME_ATOL * (1 + duration) * time)
+    # three synchronised axes with boundary states: the cruise search
+    few = [x[:3] for x in scaled]
+    traj = soft_motion(few[0], few[3], jmax=few[6], amax=few[7], vmax=few[8], v0=few[1], a0=few[2], vf=few[4],
+                       af=few[5])  # fmt: skip
+    assert traj.duration == pytest.approx(max(total[:3]) * time, rel=SAME_RTOL)
+    p, v, a, _ = traj.at(traj.duration)
+    np.testing.assert_allclose(p, few[3], rtol=1e-9, atol=1e-9 * length)  # at(one time): one value per axis
+    np.testing.assert_allclose(v, few[4], rtol=0, atol=1e-9 * length / time * (1 + np.max(np.abs(args[1]))))

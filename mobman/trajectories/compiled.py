@@ -12,8 +12,8 @@ digest of every source the kernels are made of: see :func:`_fingerprint`),
 so only the first process after an install or a change pays the compilation
 (about 5 s on the 2-core machine); later ones load it in about 0.5 s (numba's
 import included; ``benchmarks/planning.py``). A loaded planner is also
-checked against the Python one on :data:`CHECKS`; a mismatch is compiled
-afresh, and a second one keeps the Python planner.
+checked against the Python one on :data:`CHECKS`; on a mismatch the Python
+planner stays, with a warning.
 
 Loading pays only for a process that plans many problems, so it is done
 when the Python planner has spent :data:`BREAK_EVEN` seconds (the classic
@@ -67,10 +67,8 @@ def _load() -> None:
         return
     try:
         kernel = _compile(numba, cache=True)
-        if not _agrees(kernel):  # a cache compiled from other constants (numba checks only the source's stamp)
-            kernel = _compile(numba, cache=False)
-            if not _agrees(kernel):
-                raise RuntimeError("the compiled planner disagrees with the Python one")
+        if not _agrees(kernel):  # (compiling again in this process could link the same stale code)
+            raise RuntimeError(f"the compiled planner disagrees with the Python one (numba's cache in {_cache_dir()}?)")
         many = kernel["solve_many"]
         many(*(np.array([x]) for x in CHECKS[0]), np.empty((1, 7)), np.empty(1), np.empty(1))
     except Exception as exc:  # noqa: BLE001 - any numba failure leaves the Python planner, which gives the same
@@ -138,6 +136,10 @@ def _fingerprint(numba: Any) -> str:
     for module in (one_axis, cruise, jerk_limited, profile_polynomials, sys.modules[__name__]):
         digest.update(FilePath(module.__file__ or "").read_bytes())
     return digest.hexdigest()[:12]
+
+
+def _cache_dir() -> str:
+    return str(FilePath(one_axis.__file__ or "").parent / "__pycache__")
 
 
 def _cbrt(x: float) -> float:

@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import math
 
-from mobman.trajectories.one_axis import LIMIT_RTOL, NAN, TARGET_RTOL, ZERO7, _half_to_cruise, _jerk
+from mobman.trajectories.one_axis import LIMIT_RTOL, NAN, TARGET_RTOL, ZERO7, _half_to_cruise, _jerk, units
 
 GRID = 257  # velocities vp tried over [-V, V] before bracketing
 ROOT_XTOL = 1e-15  # [unit/s] the bracket's width at which the root is taken, relative to 1 + |vp|
@@ -114,7 +114,23 @@ def _valid(t, jk, p0, v0, a0, pf, vf, af, j, amax, vmax) -> bool:
 
 def cruise_profile(p0, v0, a0, pf, vf, af, j, amax, vmax, duration) -> tuple[bool, tuple, tuple]:
     """Accelerate to vp, cruise, brake to (vf, af), taking exactly ``duration`` [s]:
-    (found, segment durations [s], segment jerks), the lowest such vp on the grid's brackets."""
+    (found, segment durations [s], segment jerks), the lowest such vp on the grid's brackets; searched in
+    the units of :func:`mobman.trajectories.one_axis.units` (powers of two, exact)."""
+    et, el = units(j, amax)
+    found, t, jk = _cruise_unit(
+        math.ldexp(p0, -el), math.ldexp(v0, et - el), math.ldexp(a0, 2 * et - el), math.ldexp(pf, -el),
+        math.ldexp(vf, et - el), math.ldexp(af, 2 * et - el), math.ldexp(j, 3 * et - el),
+        math.ldexp(amax, 2 * et - el), math.ldexp(vmax, et - el), math.ldexp(duration, -et),
+    )  # fmt: skip
+    k = el - 3 * et
+    return found, (math.ldexp(t[0], et), math.ldexp(t[1], et), math.ldexp(t[2], et), math.ldexp(t[3], et),
+                   math.ldexp(t[4], et), math.ldexp(t[5], et), math.ldexp(t[6], et)), (
+        math.ldexp(jk[0], k), jk[1], math.ldexp(jk[2], k), jk[3], math.ldexp(jk[4], k), jk[5], math.ldexp(jk[6], k)
+    )  # fmt: skip
+
+
+def _cruise_unit(p0, v0, a0, pf, vf, af, j, amax, vmax, duration) -> tuple[bool, tuple, tuple]:
+    """:func:`cruise_profile` in units where the bounds are near 1."""
     step = 2 * vmax / (GRID - 1)
     v_prev = -vmax
     e_prev = _error(v_prev, p0, v0, a0, pf, vf, af, j, amax, duration)
@@ -137,6 +153,6 @@ def cruise_profile(p0, v0, a0, pf, vf, af, j, amax, vmax, duration) -> tuple[boo
     return False, ZERO7, ZERO7
 
 
-KERNEL = (_half, _profile, _end, _error, _root, _valid, cruise_profile)
+KERNEL = (_half, _profile, _end, _error, _root, _valid, cruise_profile, _cruise_unit)
 """The functions :mod:`mobman.trajectories.compiled` compiles from this module."""
 _cruise = cruise_profile  # the compiled one once a process has loaded it (mobman.trajectories.compiled)

@@ -53,7 +53,7 @@ def rest_to_rest_in(d: float, j: float, a: float, v: float, duration: float) -> 
         if not (s <= a / j * (1 + LIMIT_RTOL) and math.isfinite(s)):
             return None
     cruise = duration - 2.0 * (2.0 * ramp + plateau)
-    if not (vp <= v * (1 + LIMIT_RTOL) and cruise >= -1e-12 * max(duration, 1.0)):
+    if not (vp <= v * (1 + LIMIT_RTOL) and cruise >= -1e-12 * duration):
         return None
     return [ramp, plateau, ramp, max(cruise, 0.0), ramp, plateau, ramp], jerks
 
@@ -111,7 +111,7 @@ def fixed_duration(
             return np.full(7, np.nan), jerk * PATTERN, math.inf
         return np.array(found[0]), (found[1] * jerk) * PATTERN, found[2]
 
-    if duration - optimal <= 1e-12 * max(duration, 1.0):
+    if duration - optimal <= 1e-12 * duration:
         t, jk, _ = solve(jmax)
         return t, jk
     if v0 == 0.0 and a0 == 0.0 and vf == 0.0 and af == 0.0:
@@ -140,7 +140,7 @@ def fixed_duration(
         return None
     scale = _brentq()(lambda s: min(excess(s), 1e300), lo, 1.0, xtol=1e-15, rtol=1e-15)
     t, jk, total = solve(jmax * scale)
-    if not abs(total - duration) <= 1e-9 * max(duration, 1.0):
+    if not abs(total - duration) <= 1e-9 * duration:
         return None
     return t, jk
 

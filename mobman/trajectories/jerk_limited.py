@@ -369,6 +369,23 @@ def time_optimal(
         parts = [time_optimal(*(x[k : k + CHUNK] for x in (p0, v0, a0, pf, vf, af, jmax, amax, vmax)))
                  for k in range(0, n, CHUNK)]  # fmt: skip
         return tuple(np.concatenate(x) for x in zip(*parts))  # type: ignore[return-value]
+    # In the units of mobman.trajectories.one_axis.units: bounds in [0.5, 1), scaled exactly (powers of two).
+    et = np.frexp(amax)[1] - np.frexp(jmax)[1]
+    el = np.frexp(amax)[1] + 2 * et
+    seg, upward, best = _time_optimal_unit(
+        np.ldexp(p0, -el), np.ldexp(v0, et - el), np.ldexp(a0, 2 * et - el), np.ldexp(pf, -el),
+        np.ldexp(vf, et - el), np.ldexp(af, 2 * et - el), np.ldexp(jmax, 3 * et - el),
+        np.ldexp(amax, 2 * et - el), np.ldexp(vmax, et - el),
+    )  # fmt: skip
+    jerks = (np.where(upward, jmax, -jmax))[:, None] * PATTERN
+    return np.ldexp(seg, et[:, None]), jerks, np.ldexp(best, et)
+
+
+def _time_optimal_unit(
+    p0: Arr, v0: Arr, a0: Arr, pf: Arr, vf: Arr, af: Arr, jmax: Arr, amax: Arr, vmax: Arr
+) -> tuple[Arr, NDArray[np.bool_], Arr]:
+    """:func:`time_optimal` of N <= CHUNK problems: segment durations (N, 7), direction +1 or not, durations."""
+    n = len(p0)
     half = sum(count for _, count in FAMILIES)
     # Both directions as one mirrored problem set of 2N: problem i + N is problem i mirrored (s = -1).
     mirrored = [np.concatenate([x, -x]) for x in (pf - p0, v0, a0, vf, af)]
@@ -421,5 +438,4 @@ def time_optimal(
         durations[:, done], best[done], upward[done] = t[:, valid], tot[valid], k[valid] < half
         rest[pending[~valid], k[~valid]] = np.inf
         pending = pending[~valid]
-    jerks = (np.where(upward, jmax, -jmax))[:, None] * PATTERN
-    return durations.T.copy(), jerks, best
+    return durations.T.copy(), upward, best

@@ -375,7 +375,33 @@ def _passes(t, j, pd, v0, a0, vf, af, vmax, total) -> bool:
     )
 
 
+def units(j: float, amax: float) -> tuple[int, int]:
+    """Exponents (et, el) of the time unit 2^et ~ A/J [s] and the length unit 2^el ~ A (A/J)^2 in which
+    the problem has jerk and acceleration bounds in [0.5, 1).
+
+    The solvers work in these units: their quartic coefficients go as J^4, which under- or overflows for
+    bounds far from 1 (1e-99 gave a division by zero), and powers of two scale exactly.
+    """
+    ea, ej = math.frexp(amax)[1], math.frexp(j)[1]
+    et = ea - ej
+    return et, ea + 2 * et
+
+
 def solve(p0, v0, a0, pf, vf, af, j, amax, vmax) -> tuple[bool, tuple, float, float]:
+    """The time-optimal profile of one problem: (found, segment durations [s], jerk sign, duration [s]),
+    solved in the units of :func:`units` by :func:`_solve_unit`."""
+    et, el = units(j, amax)
+    found, t, sign, total = _solve_unit(
+        math.ldexp(p0, -el), math.ldexp(v0, et - el), math.ldexp(a0, 2 * et - el), math.ldexp(pf, -el),
+        math.ldexp(vf, et - el), math.ldexp(af, 2 * et - el), math.ldexp(j, 3 * et - el),
+        math.ldexp(amax, 2 * et - el), math.ldexp(vmax, et - el),
+    )  # fmt: skip
+    back = (math.ldexp(t[0], et), math.ldexp(t[1], et), math.ldexp(t[2], et), math.ldexp(t[3], et),
+            math.ldexp(t[4], et), math.ldexp(t[5], et), math.ldexp(t[6], et))  # fmt: skip
+    return found, back, sign, math.ldexp(total, et)
+
+
+def _solve_unit(p0, v0, a0, pf, vf, af, j, amax, vmax) -> tuple[bool, tuple, float, float]:
     """The time-optimal profile of one problem: (found, segment durations [s], jerk sign, duration [s]).
 
     Same candidates, order and tie-break as :func:`mobman.trajectories.jerk_limited.time_optimal`, in
@@ -446,7 +472,7 @@ def time_optimal(
 KERNEL = (
     quartic_roots, _small_resolvent_root, _pair, _biquadratic_pair, _polish, _half_to_cruise, _screen, _clamped,
     _rank, _coast, _jerk, _braking, _cheap, _sign_changes, _may_have_root, _roots, _quartic_families, _passes,
-    solve, solve_many,
+    units, solve, _solve_unit, solve_many,
     none_quartic, none_first_segment, acc0_quartic, acc0_plateau, acc1_quartic, acc1_plateau,
     acc0_acc1_quadratic, acc0_acc1_second_plateau,
 )  # fmt: skip

@@ -328,10 +328,10 @@ def soft_motion(
     target = float(np.max(optimal)) if synchronize else None
     if duration is not None:
         shortest = float(np.max(optimal))
-        if duration < shortest * (1 - 1e-12) - 1e-15:
+        if duration < shortest * (1 - 1e-12):
             raise TrajectoryError(f"duration {duration:g} s is shorter than the minimum {shortest:.10g} s")
         target = max(float(duration), shortest)
-    if target is None or (n == 1 and target - optimal[0] <= 1e-12 * max(target, 1.0)):
+    if target is None or (n == 1 and target - optimal[0] <= 1e-12 * target):
         return SoftMotion(p0, seg, jerks, s0, sa0)  # independent axes, or one axis at its own pace
     if rest:
         line = _straight_line(delta, j, a, v, target)
@@ -339,7 +339,7 @@ def soft_motion(
             return SoftMotion(p0, line[0], line[1], s0, sa0)
     out_t, out_j = seg.copy(), jerks.copy()
     for i in range(n):
-        if target - optimal[i] <= 1e-12 * max(target, 1.0):
+        if target - optimal[i] <= 1e-12 * target:
             continue  # this axis sets the pace: its time-optimal profile stays
         found = fixed_duration(p0[i], s0[i], sa0[i], p1[i], sf[i], saf[i], j[i], a[i], v[i], target, optimal[i])
         if found is None:
@@ -367,10 +367,7 @@ def _each_axis(p0, v0, a0, pf, vf, af, j, a, v) -> tuple[NDArray[np.float64], ..
 def _many_axes(p0, v0, a0, pf, vf, af, j, a, v) -> tuple[NDArray[np.float64], ...]:
     """:func:`mobman.trajectories.jerk_limited.time_optimal`, or the compiled planner once it is loaded."""
     many = compiled.many()
-    if many is None or not (
-        np.all((FLOAT_RANGE[0] < j) & (j < FLOAT_RANGE[1]) & (FLOAT_RANGE[0] < a) & (a < FLOAT_RANGE[1])
-               & (FLOAT_RANGE[0] < v) & (v < FLOAT_RANGE[1]))
-    ):  # fmt: skip
+    if many is None:
         start = time.perf_counter()
         found = time_optimal(p0, v0, a0, pf, vf, af, j, a, v)
         compiled.spent(time.perf_counter() - start)
@@ -382,7 +379,9 @@ def _many_axes(p0, v0, a0, pf, vf, af, j, a, v) -> tuple[NDArray[np.float64], ..
 
 
 FLOAT_RANGE = (1e-100, 1e100)
-"""Limits the float path plans; others (1e-300 rad/s^3, say) go to the array path, whose products do not underflow."""
+"""Limits the float path plans. Its time-optimal solves work in units where the bounds are near 1 (as the
+array path's do), but its rest-to-rest closed form and boundary checks take the limits as they are: others
+(1e-300 rad/s^3, say) go to the array path."""
 
 
 def _one_axis(start, goal, jmax, amax, vmax, v0, a0, vf, af, duration) -> SoftMotion | None:
@@ -425,10 +424,10 @@ def _one_axis(start, goal, jmax, amax, vmax, v0, a0, vf, af, duration) -> SoftMo
         optimal = 0.0
         for x in seg:  # as NumPy sums a row of seven
             optimal += x
-        if not (math.isfinite(duration) and duration >= 0) or duration < optimal * (1 - 1e-12) - 1e-15:
+        if not (math.isfinite(duration) and duration >= 0) or duration < optimal * (1 - 1e-12):
             return None
         target = max(float(duration), optimal)
-        if target - optimal > 1e-12 * max(target, 1.0):
+        if target - optimal > 1e-12 * target:
             return None  # a longer duration: the array path's fixed-duration search
     return _OneAxis(p0, tuple(seg), jerks, s0, sa0)
 
@@ -445,7 +444,7 @@ def _straight_line(delta, j, a, v, target):
     fastest = float(seg.sum())
     if fastest > target * (1 + 1e-12):
         return None
-    if target - fastest > 1e-12 * max(target, 1.0):
+    if target - fastest > 1e-12 * target:
         found = fixed_duration(0.0, 0.0, 0.0, 1.0, 0.0, 0.0, js, as_, vs, target, fastest)
         if found is None:
             return None
