@@ -26,7 +26,9 @@ def solvers():
     assert compiled.load(), "numba is a dependency: the planner must compile"
     import numba
 
-    return one_axis._solve, compiled.many(), compiled._compile(numba, cache=True)
+    kernel = compiled._compile(numba, cache=True)
+    assert compiled._agrees(kernel)  # compiled (loaded from numba's cache) now, before any other compilation
+    return one_axis._solve, compiled.many(), kernel
 
 
 def test_compiled_planner_is_the_python_planner_exactly(rng, solvers):
@@ -93,8 +95,7 @@ def test_a_planner_compiled_from_other_constants_is_caught(monkeypatch, solvers)
     """numba's cache checks only the source's stamp: a kernel compiled with other constants must not be used."""
     import numba
 
-    for module in (one_axis, cruise):  # (cruise imports it from one_axis)
-        monkeypatch.setattr(module, "TARGET_RTOL", 0.5)  # a shorter candidate that misses the target may pass
+    monkeypatch.setattr(one_axis, "TARGET_RTOL", 0.5)  # a shorter candidate that misses the target may pass
     stale = compiled._compile(numba, cache=False)
     monkeypatch.undo()
     assert not compiled._agrees(stale)

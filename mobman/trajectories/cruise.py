@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import math
 
-from mobman.trajectories.one_axis import LIMIT_RTOL, NAN, TARGET_RTOL, ZERO7, _half_to_cruise, _jerk, units
+from mobman.trajectories.one_axis import LIMIT_RTOL, NAN, ZERO7, _half_to_cruise, _jerk, _reaches, units
 
 GRID = 257  # velocities vp tried over [-V, V] before bracketing
 ROOT_XTOL = 1e-15  # [unit/s] the bracket's width at which the root is taken, relative to 1 + |vp|
@@ -87,7 +87,7 @@ def _root(lo, hi, f_lo, f_hi, p0, v0, a0, pf, vf, af, j, amax, duration) -> floa
 
 def _valid(t, jk, p0, v0, a0, pf, vf, af, j, amax, vmax) -> bool:
     """Does the profile reach (pf, vf, af), with |acceleration| <= A at its knots and |velocity| <= V?"""
-    p, v, a = p0, v0, a0
+    p, v, a = 0.0, v0, a0  # from 0, to pf - p0
     peak = abs(v)
     total = 0.0
     for k in range(7):
@@ -101,15 +101,7 @@ def _valid(t, jk, p0, v0, a0, pf, vf, af, j, amax, vmax) -> bool:
         peak = max(peak, abs(v))
         if not abs(a) <= amax * (1 + LIMIT_RTOL):
             return False
-    v_scale = abs(v0) + abs(vf) + (abs(a0) + abs(af)) * total + j * total * total
-    p_scale = abs(pf - p0) + v_scale * total
-    a_scale = abs(a0) + abs(af) + j * total
-    return (
-        abs(p - pf) <= TARGET_RTOL * p_scale + 1e-300
-        and abs(v - vf) <= TARGET_RTOL * v_scale + 1e-300
-        and abs(a - af) <= TARGET_RTOL * a_scale + 1e-300
-        and peak <= vmax * (1 + LIMIT_RTOL)
-    )
+    return _reaches(p, v, a, pf - p0, v0, a0, vf, af, j, total) and peak <= vmax * (1 + LIMIT_RTOL)
 
 
 def cruise_profile(p0, v0, a0, pf, vf, af, j, amax, vmax, duration) -> tuple[bool, tuple, tuple]:

@@ -364,6 +364,12 @@ def _passes(t, j, pd, v0, a0, vf, af, vmax, total) -> bool:
                 peak = max(peak, abs(v + a * hz + jk * hz * hz / 2))
             p, v, a = _jerk(p, v, a, h, jk)
         peak = max(peak, abs(v))
+    return _reaches(p, v, a, pd, v0, a0, vf, af, j, total) and peak <= vmax * (1 + LIMIT_RTOL)
+
+
+def _reaches(p, v, a, pd, v0, a0, vf, af, j, total) -> bool:
+    """:func:`mobman.trajectories.jerk_limited._reaches` on floats: the end state (p, v, a), from position
+    0, is (pd, vf, af) up to rounding on each quantity's own scale over the profile."""
     v_scale = abs(v0) + abs(vf) + (abs(a0) + abs(af)) * total + j * total * total
     p_scale = abs(pd) + v_scale * total
     a_scale = abs(a0) + abs(af) + j * total
@@ -371,7 +377,6 @@ def _passes(t, j, pd, v0, a0, vf, af, vmax, total) -> bool:
         abs(p - pd) <= TARGET_RTOL * p_scale + 1e-300
         and abs(v - vf) <= TARGET_RTOL * v_scale + 1e-300
         and abs(a - af) <= TARGET_RTOL * a_scale + 1e-300
-        and peak <= vmax * (1 + LIMIT_RTOL)
     )
 
 
@@ -472,7 +477,7 @@ def time_optimal(
 KERNEL = (
     quartic_roots, _small_resolvent_root, _pair, _biquadratic_pair, _polish, _half_to_cruise, _screen, _clamped,
     _rank, _coast, _jerk, _braking, _cheap, _sign_changes, _may_have_root, _roots, _quartic_families, _passes,
-    units, solve, _solve_unit, solve_many,
+    _reaches, units, solve, _solve_unit, solve_many,
     none_quartic, none_first_segment, acc0_quartic, acc0_plateau, acc1_quartic, acc1_plateau,
     acc0_acc1_quadratic, acc0_acc1_second_plateau,
 )  # fmt: skip
