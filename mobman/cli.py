@@ -452,6 +452,15 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _written(done: Sequence[object], shown: int = 3) -> str:
+    """What an interrupted run wrote, in a line of bounded length (a sweep keeps a part file per chunk)."""
+    if not done:
+        return "nothing written"
+    if len(done) <= shown:
+        return f"wrote only {', '.join(str(p) for p in done)}"
+    return f"wrote only {len(done)} files: {', '.join(str(p) for p in done[: shown - 1])}, ..., {done[-1]}"
+
+
 def _quiet_stdout() -> None:
     """Point stdout at /dev/null, so that the interpreter's last flush does not fail on the closed pipe."""
     with contextlib.suppress(OSError, ValueError, AttributeError):
@@ -488,9 +497,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     except KeyboardInterrupt as exc:
         number = exc.signum if isinstance(exc, Terminated) else int(signal.SIGINT)
-        done = output.written[before:]
-        what = "nothing written" if not done else f"wrote only {', '.join(str(p) for p in done)}"
-        print(f"mobman: interrupted ({signal.Signals(number).name}); {what}", file=sys.stderr)
+        print(f"mobman: interrupted ({signal.Signals(number).name}); {_written(output.written[before:])}",
+              file=sys.stderr)  # fmt: skip
         return 128 + number
     except Exception as exc:  # a ConstraintError that the library did not translate is one line too
         constraint_errors = sys.modules.get("constraints.errors")  # never imported here: pinocchio is slow to load
