@@ -107,8 +107,7 @@ def _small_resolvent_root(p: Arr, c3r: Arr, d3r: Arr) -> Arr:
     with np.errstate(divide="ignore", invalid="ignore"):
         m = -d3r / c3r
         for _ in range(2):
-            g = ((m + p) * m + c3r) * m + d3r
-            dg = (3 * m + 2 * p) * m + c3r
+            g, dg = poly.resolvent_at(m, p, c3r, d3r)
             step = g / dg
             m = m - np.where(np.isfinite(step) & (dg != 0), step, 0.0)
     return np.where(c3r > 0, m, 0.0)
@@ -129,16 +128,9 @@ def real_quartic_roots(
     Newton steps polish the rest on the original polynomial. :mod:`mobman.trajectories.one_axis` runs the same
     steps on Python floats.
     """
-    b4 = c1 / c0 / 4
-    c, d, e = c2 / c0, c3 / c0, c4 / c0
-    bb = b4 * b4
-    p = c - 6 * bb
-    q = d - 2 * c * b4 + 8 * bb * b4
-    r = e - d * b4 + c * bb - 3 * bb * bb
+    b4, p, q, r = poly.depressed_quartic(c0, c1, c2, c3, c4)
     # Largest real root of the resolvent cubic, depressed: u^3 + P u + Q with m = u - p/3.
-    P = -p * p / 12 - r
-    Q = -p * p * p / 108 + p * r / 3 - q * q / 8
-    disc = Q * Q / 4 + P * P * P / 27
+    P, Q, disc, c3r, d3r = poly.resolvent(p, q, r)
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
         cb = np.cbrt(-Q / 2 - np.copysign(np.sqrt(np.maximum(disc, 0.0)), Q))
         u = cb - P / (3 * cb)  # one real root (Cardano)
@@ -147,9 +139,7 @@ def real_quartic_roots(
         u[i] = 2 * np.sqrt(-Pi / 3) * np.cos(np.arccos(np.clip(1.5 * Qi / Pi * np.sqrt(-3 / Pi), -1.0, 1.0)) / 3)
         u = np.where(np.isfinite(u), u, 0.0)  # P = Q = 0: a triple root at 0
         m = u - p / 3
-        c3r, d3r = p * p / 4 - r, -q * q / 8
-        g = ((m + p) * m + c3r) * m + d3r  # one Newton step on the resolvent
-        dg = (3 * m + 2 * p) * m + c3r
+        g, dg = poly.resolvent_at(m, p, c3r, d3r)  # one Newton step on the resolvent
         step = g / dg
         m = m - np.where(np.isfinite(step), step, 0.0)
         small = np.flatnonzero(m <= SMALL_RESOLVENT * (np.abs(p) + np.sqrt(np.abs(c3r))))

@@ -40,8 +40,11 @@ from mobman.trajectories.profile_polynomials import (
     acc0_quartic,
     acc1_plateau,
     acc1_quartic,
+    depressed_quartic,
     none_first_segment,
     none_quartic,
+    resolvent,
+    resolvent_at,
 )
 
 NAN = math.nan
@@ -84,15 +87,8 @@ def quartic_roots(
 ) -> tuple[float, float, float, float]:
     """:func:`mobman.trajectories.jerk_limited.real_quartic_roots` for one quartic: its four roots in the
     order of Ferrari's formula, NaN for those that are complex or outside [lo, hi]."""
-    b4 = c1 / c0 / 4
-    c, d, e = c2 / c0, c3 / c0, c4 / c0
-    bb = b4 * b4
-    p = c - 6 * bb
-    q = d - 2 * c * b4 + 8 * bb * b4
-    r = e - d * b4 + c * bb - 3 * bb * bb
-    P = -p * p / 12 - r
-    Q = -p * p * p / 108 + p * r / 3 - q * q / 8
-    disc = Q * Q / 4 + P * P * P / 27
+    b4, p, q, r = depressed_quartic(c0, c1, c2, c3, c4)
+    P, Q, disc, c3r, d3r = resolvent(p, q, r)
     if disc > 0:
         cb = cbrt(-Q / 2 - math.copysign(math.sqrt(disc), Q))
         u = cb - P / (3 * cb) if cb != 0 else 0.0
@@ -103,9 +99,7 @@ def quartic_roots(
     if not math.isfinite(u):
         u = 0.0
     m = u - p / 3
-    c3r, d3r = p * p / 4 - r, -q * q / 8
-    g = ((m + p) * m + c3r) * m + d3r  # one Newton step on the resolvent
-    dg = (3 * m + 2 * p) * m + c3r
+    g, dg = resolvent_at(m, p, c3r, d3r)  # one Newton step on the resolvent
     if dg != 0:
         step = g / dg
         if math.isfinite(step):
@@ -144,8 +138,7 @@ def _small_resolvent_root(p: float, c3r: float, d3r: float) -> float:
         return 0.0
     m = -d3r / c3r
     for _ in range(2):
-        g = ((m + p) * m + c3r) * m + d3r
-        dg = (3 * m + 2 * p) * m + c3r
+        g, dg = resolvent_at(m, p, c3r, d3r)
         if dg != 0:
             step = g / dg
             if math.isfinite(step):
@@ -479,7 +472,7 @@ KERNEL = (
     _rank, _coast, _jerk, _braking, _cheap, _sign_changes, _may_have_root, _roots, _quartic_families, _passes,
     _reaches, units, solve, _solve_unit, solve_many,
     none_quartic, none_first_segment, acc0_quartic, acc0_plateau, acc1_quartic, acc1_plateau,
-    acc0_acc1_quadratic, acc0_acc1_second_plateau,
+    acc0_acc1_quadratic, acc0_acc1_second_plateau, depressed_quartic, resolvent, resolvent_at,
 )  # fmt: skip
 """The functions :mod:`mobman.trajectories.compiled` compiles, callees included."""
 _solve = solve  # the compiled solve once a process has loaded it (mobman.trajectories.compiled)

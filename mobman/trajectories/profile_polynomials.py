@@ -10,6 +10,10 @@ the position equation as a polynomial in the other (derived with sympy;
 - ACC1, t = [x, 0, x + (a0 + A)/J, 0, 0, w, (af + A)/J]: a quartic in x;
 - ACC0_ACC1, t = [(A - a0)/J, w1, 2A/J, 0, 0, w2, (af + A)/J]: a quadratic in w1.
 
+Also here, for the quartics' roots: the steps of Ferrari's method that are
+plain arithmetic (:func:`depressed_quartic`, :func:`resolvent`,
+:func:`resolvent_at`).
+
 Each function returns its coefficients as a tuple, highest power first, and
 uses plain arithmetic only, so that the same formulas serve NumPy arrays (the
 batch planner) and Python floats (the one-problem planner); ``pd`` is
@@ -94,3 +98,25 @@ def acc0_acc1_quadratic(pd: Arr, v0: Arr, a0: Arr, vf: Arr, af: Arr, j: Arr, ama
 def acc0_acc1_second_plateau(w1: Arr, v0: Arr, a0: Arr, vf: Arr, af: Arr, j: Arr, amax: Arr) -> Arr:
     """w2 of the ACC0_ACC1 profile from w1."""
     return (2 * amax * j * w1 + 2 * j * (v0 - vf) - a0 * a0 + af * af) / (2 * amax * j)
+
+
+def depressed_quartic(c0: Arr, c1: Arr, c2: Arr, c3: Arr, c4: Arr) -> tuple[Arr, Arr, Arr, Arr]:
+    """c0 x^4 + c1 x^3 + c2 x^2 + c3 x + c4 divided by c0 and shifted, x = y - b4: (b4, p, q, r) of the
+    depressed quartic y^4 + p y^2 + q y + r (the first step of Ferrari's method)."""
+    b4 = c1 / c0 / 4
+    c, d, e = c2 / c0, c3 / c0, c4 / c0
+    bb = b4 * b4
+    return b4, c - 6 * bb, d - 2 * c * b4 + 8 * bb * b4, e - d * b4 + c * bb - 3 * bb * bb
+
+
+def resolvent(p: Arr, q: Arr, r: Arr) -> tuple[Arr, Arr, Arr, Arr, Arr]:
+    """Ferrari's resolvent cubic m^3 + p m^2 + c3r m + d3r of the depressed quartic, and its own depressed
+    form u^3 + P u + Q (m = u - p/3) with the discriminant Q^2/4 + P^3/27: (P, Q, disc, c3r, d3r)."""
+    P = -p * p / 12 - r
+    Q = -p * p * p / 108 + p * r / 3 - q * q / 8
+    return P, Q, Q * Q / 4 + P * P * P / 27, p * p / 4 - r, -q * q / 8
+
+
+def resolvent_at(m: Arr, p: Arr, c3r: Arr, d3r: Arr) -> tuple[Arr, Arr]:
+    """The resolvent cubic and its derivative at m (for a Newton step)."""
+    return ((m + p) * m + c3r) * m + d3r, (3 * m + 2 * p) * m + c3r
