@@ -192,10 +192,11 @@ def test_fixed_base_arm_matches_toppra_on_rnea(arm):
     fixed = pin.buildModelFromXML(ARM_URDF)
     fixed = pin.buildReducedModel(fixed, [fixed.getJointId(w.joint) for w in robot.wheels], pin.neutral(fixed))
     limits = urdf_limits(robot)
-    ours = retime(robot, path, grid=120)
+    ours = retime(robot, path, grid=120, allow_unlimited=True)  # the platform stands still: its wheels need none
     reference = toppra_fixed_base(fixed, path, limits.effort[2:], limits.velocity[2:], ours.s)
     assert ours.duration == pytest.approx(reference, rel=TOPPRA_RTOL)
-    assert retime(robot, path, grid=120, check_between=False).duration == pytest.approx(reference, rel=GRID_RTOL)
+    grid_only = retime(robot, path, grid=120, check_between=False, allow_unlimited=True)
+    assert grid_only.duration == pytest.approx(reference, rel=GRID_RTOL)
     assert {g.name for g in ours.segments} & {"joint_1", "joint_2", "joint_3"}
 
 

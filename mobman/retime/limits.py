@@ -49,7 +49,7 @@ class RetimeLimits:
 
 
 def urdf_limits(robot: Robot, margin: float = 1.0, lateral_force: float | None = None) -> RetimeLimits:
-    """Effort and velocity limits of every actuator from the URDF (0 or less: none), times ``margin``.
+    """Effort and velocity limits of every actuator (``robot.actuator_limits``: the URDF's, 0 or less: none), times ``margin``.
 
     ``margin``: in (0, :data:`MAX_MARGIN`], the fraction of the URDF limits the retiming may use.
     """
@@ -61,15 +61,30 @@ def urdf_limits(robot: Robot, margin: float = 1.0, lateral_force: float | None =
         )
     if lateral_force is not None and not (math.isfinite(lateral_force) and lateral_force > 0):
         raise RetimeError(f"the lateral force bound must be positive and finite [N], got {lateral_force!r}")
-    model = robot.model
     effort, velocity = [], []
     for name in robot.actuators:
-        idx = model.joints[model.getJointId(name)].idx_v
-        e, v = float(model.effortLimit[idx]), float(model.velocityLimit[idx])
-        effort.append(e * margin if e > 0 else np.inf)
-        velocity.append(v * margin if v > 0 else np.inf)
+        given = robot.actuator_limits(name)  # the URDF's, or the scenario's [limits] where it gives them (inf: none)
+        effort.append(given.effort * margin)
+        velocity.append(given.velocity * margin)
     lateral = np.inf if lateral_force is None else float(lateral_force)
     return RetimeLimits(robot.actuators, np.array(effort), np.array(velocity), lateral, float(margin))
+
+
+def unlimited_actuators(limits: RetimeLimits) -> tuple[str, ...]:
+    """The actuators with neither an effort nor a velocity limit: nothing but the others bounds their speed."""
+    free = ~np.isfinite(limits.effort) & ~np.isfinite(limits.velocity)
+    return tuple(name for name, f in zip(limits.names, free) if f)
+
+
+def check_limited(limits: RetimeLimits) -> None:
+    """A RetimeError naming the actuators without any limit (a retiming would run them as fast as the others allow)."""
+    free = unlimited_actuators(limits)
+    if free:
+        raise RetimeError(
+            f"{', '.join(free)} {'has' if len(free) == 1 else 'have'} no effort or velocity limit: the retiming would "
+            f"drive {'it' if len(free) == 1 else 'them'} as fast as the other limits allow; give limits (the URDF, a "
+            "scenario [limits] table) or pass --allow-unlimited"
+        )
 
 
 def _prismatic(robot: Robot, name: str) -> bool:

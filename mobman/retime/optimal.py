@@ -1,18 +1,21 @@
-"""Time-optimal retiming of a path under effort, speed and lateral-force limits (TOPP-RA).
+"""Time-optimal retiming of a path under effort, speed, lateral-force and ground limits (TOPP-RA).
 
 The path's grid (``grid`` points, uniform in s) carries the coefficients
-of :mod:`mobman.retime.path`; :mod:`mobman.retime.reachability` solves the
-grid problem. The time law is s'' = u_i constant on each interval, so
-s'^2 is linear in s there and the time of an interval is
-2 ds / (s'_i + s'_i+1).
+of :mod:`mobman.retime.path` (efforts) and :mod:`mobman.retime.ground`
+(tip-over, normal loads, friction: linear rows of the same stages);
+:mod:`mobman.retime.reachability` solves the grid problem. The time law is
+s'' = u_i constant on each interval, so s'^2 is linear in s there and the
+time of an interval is 2 ds / (s'_i + s'_i+1).
 
-A grid only enforces the limits at its points. Between them the efforts
-still vary with s, so after each solve the efforts and speeds are also
-evaluated at every interval's midpoint; a parabola through the two ends and
-the midpoint gives the interval's extreme, and where it exceeds a limit
-that interval's bounds are tightened by the excess and the grid problem is
-solved again (a few rounds, each excess second order in ds). The retimed
-motion then keeps its limits between the grid points too.
+A grid only enforces the limits at its points. Between them the quantities
+still vary with s, so after each solve every quantity (efforts, speeds and
+the ground rows with the exact lateral share) is evaluated on the grid ten
+times denser (:mod:`mobman.retime.between`); where one exceeds its bound on
+an interval, that interval's bound is tightened by the excess and the grid
+problem is solved again, until nothing exceeds (at most :data:`ROUNDS`
+solves). Whatever still exceeds then is listed in ``Retiming.violations``:
+the motion is returned, but it does not keep its limits, and
+``mobman retime`` refuses to write it.
 """
 
 from __future__ import annotations
@@ -22,29 +25,47 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from mobman.contact.geometry import ContactError
 from mobman.dynamics import TorqueResult, torques
 from mobman.errors import BudgetError
 from mobman.motion import MAX_SAMPLES, Motion
-from mobman.retime.between import extremes_between
-from mobman.retime.limits import RetimeLimits, check_standstill, urdf_limits
+from mobman.retime.between import DENSE, dense_law, dense_points, interval_extremes, interval_samples
+from mobman.retime.ground import GroundOptions, GroundPath, ground_path
+from mobman.retime.limits import RetimeLimits, check_limited, check_standstill, urdf_limits
 from mobman.retime.path import GeometricPath, PathCoefficients, path_coefficients
-from mobman.retime.reachability import Reachability, RetimeError, StageInfeasible, Unbounded, solve_reachability
+from mobman.retime.reachability import (
+    Reachability,
+    RetimeError,
+    StageInfeasible,
+    Unbounded,
+    solve_reachability,
+    static_upper,
+)
 from mobman.robot import Robot
 
 Arr = NDArray[np.float64]
-ROUNDS = 8
+ROUNDS = 16
 """Most solves of the grid problem while tightening between grid points."""
 EXCESS_RTOL = 1e-10
 """Relative excess over a limit between grid points that ends the tightening."""
+GROUND_TOL = 1e-10
+"""Excess of a ground row [m for tip-over, fraction of the weight otherwise] that ends the tightening."""
+VERDICT_RTOL = 1e-6
+"""Relative excess (ground rows: absolute, in their units) on the dense samples that counts as a violation."""
 SAFETY = 1e-10
 """Relative distance kept from every limit, so that rounding never reports one as exceeded."""
 AT_LIMIT = 1e-4
 """An actuator within this fraction of its limit counts as at its limit (bang-bang)."""
+RELINEARISE = 3
+"""Solves after which the friction rows' lateral share is taken again from the latest law (then it is kept)."""
 
 
 @dataclass(frozen=True)
 class LimitSegment:
-    """Where one limit governs the time law: ``kind`` is "effort", "speed", "lateral force" or "switch"."""
+    """Where one limit governs the time law.
+
+    ``kind``: "effort", "speed", "lateral force", "tip-over", "normal load", "friction" or "switch".
+    """
 
     name: str
     kind: str
@@ -64,9 +85,15 @@ class Retiming:
         duration: new duration [s]; path_duration: the original one, s_end [s].
         limits: the limits kept; utilisation: (N - 1, m + 1) largest |effort| / limit on each interval
             (actuators then lambda); speed_utilisation: (N - 1, m).
-        segments: which actuator limits where.
+        ground: the ground rows (None: not applied); ground_note: why not ("" when applied);
+            ground_utilisation: (N - 1, R) per ground row, 1 + its largest value / |its value at rest|
+            (0 at rest, 1 at the limit); ground_matrix: (N, R, 11) the rows G at the grid points as the
+            last solve linearised them (G y <= 0, :mod:`mobman.retime.ground`).
+        segments: which limit governs where.
         controllable: (N, 2) the controllable sets of s'^2; max_velocity: (N - 1,) the largest s'^2 each
-            stage allows alone (the limit curve); speed_limit: (N,) the largest s'^2 the speeds allow.
+            stage allows alone (the limit curve); speed_limit: (N,) the largest s'^2 the speeds allow;
+            curves: {kind: (N - 1,) the largest s'^2 each stage allows under that kind of limit alone}.
+        violations: what the law still breaks on the dense samples (empty: it keeps every limit).
         motion: the retimed motion sampled every ``dt`` from t = 0; result: its torques.
         rounds: solves of the grid problem.
     """
@@ -80,10 +107,16 @@ class Retiming:
     limits: RetimeLimits
     utilisation: Arr
     speed_utilisation: Arr
+    ground: GroundPath | None
+    ground_note: str
+    ground_utilisation: Arr
+    ground_matrix: Arr
     segments: tuple[LimitSegment, ...]
     controllable: Arr
     max_velocity: Arr
     speed_limit: Arr
+    curves: dict[str, Arr]
+    violations: tuple[str, ...]
     motion: Motion
     result: TorqueResult
     rounds: int
@@ -104,13 +137,19 @@ def time_law(s: Arr, t_grid: Arr, x: Arr, u: Arr, t: Arr) -> tuple[Arr, Arr, Arr
     return ss, sd, u[i]
 
 
-def retimed_motion(path: GeometricPath, t: Arr, s: Arr, sd: Arr, sdd: Arr) -> Motion:
-    """q(s(t)) with q_dot = q_s s', q_ddot = q_s s'' + q_ss s'^2 and the arm jerk (s''' = 0 between switches)."""
+def retimed_motion(path: GeometricPath, t: Arr, s: Arr, sd: Arr, sdd: Arr, sddd: Arr | None = None) -> Motion:
+    """q(s(t)) with q_dot = q_s s', q_ddot = q_s s'' + q_ss s'^2 and the arm jerk.
+
+    The jerk is q_sss s'^3 + 3 q_ss s' s'' + q_s s''', with ``sddd`` = s''' at ``t`` (None: 0, as between
+    the switches of a grid law).
+    """
     values, inverse = np.unique(s, return_inverse=True)
     p = path.sample(values)
     q, qs, qss, qsss = p.q[inverse], p.q_dot[inverse], p.q_ddot[inverse], p.joint_jerk[inverse]
     sd_, sdd_ = sd[:, None], sdd[:, None]
     jerk = qsss * sd_**3 + 3.0 * qss[:, 3:] * sd_ * sdd_
+    if sddd is not None:
+        jerk = jerk + qs[:, 3:] * np.asarray(sddd, dtype=float)[:, None]
     return Motion(np.asarray(t, dtype=float), q, qs * sd_, qs * sdd_ + qss * sd_**2, jerk)
 
 
@@ -128,33 +167,40 @@ def output_times(duration: float, dt: float, max_samples: int | None = None) -> 
     return np.append(t[t < duration - 1e-9 * dt], duration)
 
 
-def _unbounded(co: PathCoefficients, s: Arr, stage: int) -> str:
-    """Why nothing bounds the speed near grid point ``stage``: a path at rest there, or actuators without limits."""
-    speed = np.max(np.abs(co.path.q_dot), axis=1)  # at the grid points and midpoints
+def _at_rest(co: PathCoefficients) -> str:
+    """Why the path cannot be retimed where it does not move (every coordinate at rest over a whole grid interval),
+    or "" when it moves everywhere: nothing bounds the speed of a path at rest."""
+    speed = np.max(np.abs(co.path.q_dot), axis=1)  # at the dense points
     moving = speed > 1e-12 * max(float(np.max(speed)), 1e-300)  # rounding of a profile's final state is rest
-    i = min(2 * stage, len(moving) - 1)
-    if not moving[i : i + 3].any():
-        start, end = i, i
-        while start > 0 and not moving[start - 1]:
-            start -= 1
-        while end < len(moving) - 1 and not moving[end + 1]:
-            end += 1
-        return (
-            f"the path does not move between s={co.s[start]:.4g} s and s={co.s[end]:.4g} s (every coordinate at "
-            "rest): nothing bounds its speed there; trim the scenario's time span to the motion"
-        )
+    still = ~moving[interval_samples(len(co.s[::DENSE]))].any(axis=1)
+    if not still.any():
+        return ""
+    i = int(np.argmax(still)) * DENSE
+    start, end = i, i
+    while start > 0 and not moving[start - 1]:
+        start -= 1
+    while end < len(moving) - 1 and not moving[end + 1]:
+        end += 1
     return (
-        f"nothing bounds the speed at s={s[stage]:.4g} s of the path: the actuators that move there have no "
-        "effort or velocity limit in the URDF"
+        f"the path does not move between s={co.s[start]:.4g} s and s={co.s[end]:.4g} s (every coordinate at "
+        "rest): nothing bounds its speed there; trim the scenario's time span to the motion"
     )
 
 
-def _segments(util: Arr, vutil: Arr, limits: RetimeLimits, s: Arr, t: Arr) -> tuple[LimitSegment, ...]:
-    both = np.hstack([util, vutil])
-    kinds = ["effort"] * len(limits.names) + ["lateral force"] + ["speed"] * len(limits.names)
-    names = [*limits.quantity_names, *limits.names]
-    best = np.argmax(both, axis=1)
-    at_limit = both[np.arange(len(best)), best] >= 1.0 - AT_LIMIT
+def _unbounded(co: PathCoefficients, s: Arr, stage: int) -> str:
+    """Why nothing bounds the speed near grid point ``stage``: a path at rest there, or actuators without limits."""
+    return _at_rest(co) or (
+        f"nothing bounds the speed at s={s[stage]:.4g} s of the path: the actuators that move there have no "
+        "effort or velocity limit"
+    )
+
+
+def _segments(
+    util: Arr, names: list[str], kinds: list[str], s: Arr, t: Arr
+) -> tuple[LimitSegment, ...]:
+    """Stretches of the path governed by one limit: the most used one on each interval, when at its limit."""
+    best = np.argmax(util, axis=1)
+    at_limit = util[np.arange(len(best)), best] >= 1.0 - AT_LIMIT
     labels = [(names[k], kinds[k]) if ok else ("-", "switch") for k, ok in zip(best, at_limit)]
     out: list[LimitSegment] = []
     start = 0
@@ -166,8 +212,9 @@ def _segments(util: Arr, vutil: Arr, limits: RetimeLimits, s: Arr, t: Arr) -> tu
     return tuple(out)
 
 
-MAX_GRID = 1_000_000
-"""The most grid points a retiming may use (about 1 GB of path coefficients for TIAGo)."""
+MAX_GRID = 100_000
+"""The most grid points a retiming may use (the checks between them sample ten times as many points: about
+1 GB of coefficients for TIAGo)."""
 
 
 def _check(grid: int, start_speed: float, end_speed: float, dt: float) -> None:
@@ -182,6 +229,43 @@ def _check(grid: int, start_speed: float, end_speed: float, dt: float) -> None:
         raise RetimeError(f"the output time step must be positive, got dt={dt!r} s")
 
 
+@dataclass(frozen=True)
+class _Problem:
+    """The constrained quantities at the dense points: f = a s'' + b s'^2 + c within [lo, hi] (effort rows)."""
+
+    a: Arr
+    b: Arr
+    c: Arr
+    bound: Arr
+    names: list[str]
+    kinds: list[str]
+
+
+def ground_for(robot: Robot, co: PathCoefficients, options: GroundOptions | None) -> tuple[GroundPath | None, str]:
+    """The ground rows along ``co`` (None and the reason when the contact analysis does not apply or is off)."""
+    if options is None:
+        return None, "not applied (turned off)"
+    try:
+        return ground_path(robot, co.path, co.wheel_angle, (co.a, co.b, co.c), options), ""
+    except ContactError as exc:
+        return None, f"not applied: {exc}"
+
+
+def check_ground_at_rest(ground: GroundPath, co: PathCoefficients) -> None:
+    """A ground row broken at rest (the ZMP of the robot standing still within the tip margin) is a RetimeError."""
+    rows = ground.exact_rows(ground.yc)
+    bad = rows > GROUND_TOL
+    if bad.any():
+        i, k = (int(v) for v in np.argwhere(bad)[0])
+        what = {"tip-over": f"its ZMP is less than the tip margin {ground.options.tip_margin:g} m inside the "
+                            f"support polygon at its {ground.names[k]}",
+                "normal load": f"the contact {ground.names[k]} carries no load",
+                "friction": f"the wheel {ground.names[k]} needs more friction than mu allows"}[ground.kinds[k]]  # fmt: skip
+        raise RetimeError(
+            f"at rest at s={co.s[i]:.4g} s of the path {what}: no speed makes this path feasible on the ground"
+        )
+
+
 def retime(
     robot: Robot,
     path: GeometricPath,
@@ -194,8 +278,10 @@ def retime(
     dt: float = 0.01,
     check_between: bool = True,
     max_samples: int | None = None,
+    ground: GroundOptions | None = None,
+    allow_unlimited: bool = False,
 ) -> Retiming:
-    """The fastest time law of ``path`` within the URDF limits (times ``margin``).
+    """The fastest time law of ``path`` within the actuator limits (times ``margin``) and, if asked, on the ground.
 
     Args:
         robot: the robot.
@@ -206,31 +292,49 @@ def retime(
         start_speed, end_speed: s' at the ends (0: rest to rest; 1: the original motion's speed there).
         dt: sample step of the returned motion [s].
         check_between: keep the limits between the grid points too (False: at the grid points only,
-            TOPP-RA's own problem).
+            TOPP-RA's own problem; the dense samples are still checked and ``violations`` filled).
         max_samples: the most samples of the returned motion (default :data:`mobman.motion.MAX_SAMPLES`).
+        ground: tip-over, friction and normal-load conditions (None: none; they apply only to a robot with
+            a support polygon, ``ground_note`` says why not otherwise).
+        allow_unlimited: retime even when an actuator has neither an effort nor a velocity limit.
 
     Raises:
-        RetimeError: bad arguments, or a limit the path breaks at every speed (named with its place).
+        RetimeError: bad arguments, an actuator without limits, or a limit the path breaks at every speed.
         BudgetError: the returned motion would have more than ``max_samples`` samples.
     """
     _check(grid, start_speed, end_speed, dt)
     limits = urdf_limits(robot, margin, lateral_force)
+    if not allow_unlimited:
+        check_limited(limits)
     s = path.grid(grid)
-    fine = np.empty(2 * len(s) - 1)
-    fine[::2], fine[1::2] = s, 0.5 * (s[:-1] + s[1:])
-    co = path_coefficients(robot, path.sample(fine))
+    co = path_coefficients(robot, path.sample(dense_points(s)))
     check_standstill(robot, co, limits)
-    ds = np.diff(s)
+    rest = _at_rest(co)
+    if rest:
+        raise RetimeError(rest)
+    ground_rows, note = ground_for(robot, co, ground)
+    if ground_rows is not None:
+        check_ground_at_rest(ground_rows, co)
     keep = np.flatnonzero(np.isfinite(limits.bounds))
-    bound = limits.bounds[keep] * (1 - SAFETY)
-    a, b, c = co.a[::2][:, keep], co.b[::2][:, keep], co.c[::2][:, keep]
-    lo, hi = np.tile(-bound, (len(s) - 1, 1)), np.tile(bound, (len(s) - 1, 1))
+    kinds = ["effort"] * len(limits.names) + ["lateral force"]
+    problem = _Problem(co.a[:, keep], co.b[:, keep], co.c[:, keep], limits.bounds[keep] * (1 - SAFETY),
+                       [limits.quantity_names[k] for k in keep], [kinds[k] for k in keep])  # fmt: skip
+    ds = np.diff(s)
+    on_grid = np.arange(len(s)) * DENSE
+    n_e = len(keep)
+    n_g = 0 if ground_rows is None else len(ground_rows.names)
+    hi = np.tile(np.append(problem.bound, np.full(n_g, -GROUND_TOL)), (len(s) - 1, 1))
+    lo = np.tile(np.append(-problem.bound, np.full(n_g, -np.inf)), (len(s) - 1, 1))
+    tol = np.append(EXCESS_RTOL * problem.bound, np.full(n_g, GROUND_TOL))
     with np.errstate(divide="ignore"):
-        speed_limit = np.min((limits.velocity * (1 - SAFETY)) ** 2 / co.w[::2] ** 2, axis=1, initial=np.inf)
+        speed_limit = np.min((limits.velocity * (1 - SAFETY)) ** 2 / co.w[on_grid] ** 2, axis=1, initial=np.inf)
+    vmax = limits.velocity * (1 - SAFETY)
     xmax = speed_limit.copy()
+    share = None if ground_rows is None else ground_rows.share(ground_rows.yc[on_grid], on_grid)
     rounds = 0
     while True:
         rounds += 1
+        a, b, c, gmat = _grid_rows(problem, ground_rows, share, on_grid)
         try:
             sol = solve_reachability(ds, a, b, c, lo, hi, xmax, start_speed**2, end_speed**2)
         except Unbounded as exc:
@@ -238,14 +342,12 @@ def retime(
         except StageInfeasible as exc:
             where = s[min(exc.stage, len(s) - 1)]
             raise RetimeError(f"cannot retime the path: {exc} (s={where:.4g} s of the path)") from exc
-        top, bottom, vtop, vbottom = extremes_between(co, sol.x, sol.u, ds)
-        over_hi = top[:, keep] - bound  # excess over the true limit between the grid points
-        over_lo = -bound - bottom[:, keep]
-        speed = np.maximum(vtop, -vbottom)
+        top, bottom, speed = _between(problem, ground_rows, co, s, sol)
+        over_hi = top - np.append(problem.bound, np.zeros(n_g))  # excess over the true bound (ground rows: <= 0)
+        over_lo = np.full_like(over_hi, -np.inf)
+        over_lo[:, :n_e] = -problem.bound - bottom[:, :n_e]
         with np.errstate(invalid="ignore"):
-            vmax = limits.velocity * (1 - SAFETY)
             vratio = np.max(np.where(np.isfinite(vmax), speed / vmax, 0.0), axis=1)
-        tol = EXCESS_RTOL * bound
         exceeds = (over_hi > tol).any() or (over_lo > tol).any() or (vratio > 1 + EXCESS_RTOL).any()
         if not (check_between and exceeds) or rounds == ROUNDS:
             break
@@ -254,7 +356,94 @@ def retime(
         shrink = np.where(vratio > 1 + EXCESS_RTOL, (1 - EXCESS_RTOL) / vratio**2, 1.0)
         xmax[:-1] *= shrink
         xmax[1:] *= shrink
-    return _result(robot, path, co, sol, limits, top, bottom, speed, speed_limit, dt, rounds, max_samples)
+        if ground_rows is not None and rounds < RELINEARISE:
+            share = ground_rows.share(_quantities(ground_rows, sol, on_grid), on_grid)
+    violations = _violations(problem, ground_rows, top, bottom, speed, vmax, limits, s)
+    curves = _curves(problem, ground_rows, ds, a, b, c, lo, hi, speed_limit)
+    return _result(robot, path, co, sol, limits, problem, ground_rows, note, gmat, top, bottom, speed,
+                   speed_limit, curves, violations, dt, rounds, max_samples)  # fmt: skip
+
+
+def _grid_rows(
+    problem: _Problem, ground: GroundPath | None, share: Arr | None, on_grid: Arr
+) -> tuple[Arr, Arr, Arr, Arr]:
+    """a, b, c of every row at the grid points (efforts, then the ground rows with the linearised share) and G."""
+    a, b, c = problem.a[on_grid], problem.b[on_grid], problem.c[on_grid]
+    if ground is None or share is None:
+        return a, b, c, np.zeros((len(on_grid), 0, 11))
+    g = ground.matrix(share, on_grid)
+    rows = [np.einsum("nry,ny->nr", g, y[on_grid]) for y in (ground.ya, ground.yb, ground.yc)]
+    return np.hstack([a, rows[0]]), np.hstack([b, rows[1]]), np.hstack([c, rows[2]]), g
+
+
+def _quantities(ground: GroundPath, sol: Reachability, on_grid: Arr) -> Arr:
+    """y at the grid points under the grid law ``sol`` (each with the s'' of the interval that starts there)."""
+    u = np.append(sol.u, sol.u[-1])
+    return ground.ya[on_grid] * u[:, None] + ground.yb[on_grid] * sol.x[:, None] + ground.yc[on_grid]
+
+
+def _between(
+    problem: _Problem, ground: GroundPath | None, co: PathCoefficients, s: Arr, sol: Reachability
+) -> tuple[Arr, Arr, Arr]:
+    """Per interval: the largest and smallest value of every row (ground rows with the exact share) and |speed|."""
+    xd, ud = dense_law(sol.x, sol.u)
+    idx = interval_samples(len(s))
+    x3, u3 = xd[..., None], ud[..., None]
+    values = problem.a[idx] * u3 + problem.b[idx] * x3 + problem.c[idx]
+    if ground is not None:
+        y = ground.ya[idx] * u3 + ground.yb[idx] * x3 + ground.yc[idx]
+        flat = y.reshape(-1, y.shape[-1])
+        rows = ground.exact_rows(flat, idx.ravel()).reshape(idx.shape + (-1,))
+        values = np.concatenate([values, rows], axis=-1)
+    top, bottom = interval_extremes(values)
+    vtop, vbottom = interval_extremes(co.w[idx] * np.sqrt(x3))
+    return top, bottom, np.maximum(vtop, -vbottom)
+
+
+def _violations(
+    problem: _Problem, ground: GroundPath | None, top: Arr, bottom: Arr, speed: Arr, vmax: Arr,
+    limits: RetimeLimits, s: Arr,
+) -> tuple[str, ...]:
+    """One sentence per limit the law breaks on the dense samples (beyond :data:`VERDICT_RTOL`)."""
+    out = []
+    n_e = len(problem.names)
+    over = np.maximum(top[:, :n_e], -bottom[:, :n_e]) / problem.bound
+    for k, name in enumerate(problem.names):
+        i = int(np.argmax(over[:, k]))
+        if over[i, k] > 1 + VERDICT_RTOL:
+            out.append(f"{name} {problem.kinds[k]} reaches {100 * over[i, k]:.4g} % of its limit between "
+                       f"s={s[i]:.4g} s and s={s[i + 1]:.4g} s of the path")  # fmt: skip
+    with np.errstate(invalid="ignore", divide="ignore"):
+        ratio = np.where(np.isfinite(vmax), speed / vmax, 0.0)
+    for k, name in enumerate(limits.names):
+        i = int(np.argmax(ratio[:, k]))
+        if ratio[i, k] > 1 + VERDICT_RTOL:
+            out.append(f"{name} speed reaches {100 * ratio[i, k]:.4g} % of its limit between s={s[i]:.4g} s and "
+                       f"s={s[i + 1]:.4g} s of the path")  # fmt: skip
+    if ground is not None:
+        g = top[:, n_e:]
+        for kind, unit in (("tip-over", "m"), ("normal load", "of the weight"), ("friction", "of the weight")):
+            cols = [k for k, what in enumerate(ground.kinds) if what == kind]
+            worst = g[:, cols].max(axis=1)
+            i = int(np.argmax(worst))
+            if worst[i] > VERDICT_RTOL:
+                name = ground.names[cols[int(np.argmax(g[i, cols]))]]
+                out.append(f"{kind} ({name}) is broken by {worst[i]:.3g} {unit} between s={s[i]:.4g} s and "
+                           f"s={s[i + 1]:.4g} s of the path")  # fmt: skip
+    return tuple(out)
+
+
+def _curves(
+    problem: _Problem, ground: GroundPath | None, ds: Arr, a: Arr, b: Arr, c: Arr, lo: Arr, hi: Arr,
+    speed_limit: Arr,
+) -> dict[str, Arr]:
+    """The largest s'^2 each stage allows under each kind of limit alone (the phase plane's limit curves)."""
+    kinds = list(problem.kinds) + ([] if ground is None else list(ground.kinds))
+    out: dict[str, Arr] = {"speed": np.minimum(speed_limit[:-1], speed_limit[1:])}
+    for kind in dict.fromkeys(kinds):
+        cols = np.array([k for k, what in enumerate(kinds) if what == kind])
+        out[kind] = static_upper(ds, a[:, cols], b[:, cols], c[:, cols], lo[:, cols], hi[:, cols])
+    return out
 
 
 def _result(
@@ -263,15 +452,21 @@ def _result(
     co: PathCoefficients,
     sol: Reachability,
     limits: RetimeLimits,
+    problem: _Problem,
+    ground: GroundPath | None,
+    note: str,
+    gmat: Arr,
     top: Arr,
     bottom: Arr,
     speed: Arr,
     speed_limit: Arr,
+    curves: dict[str, Arr],
+    violations: tuple[str, ...],
     dt: float,
     rounds: int,
     max_samples: int | None,
 ) -> Retiming:
-    s = co.s[::2]
+    s = co.s[::DENSE]
     sd = np.sqrt(sol.x)
     with np.errstate(divide="ignore"):
         steps = 2.0 * np.diff(s) / (sd[:-1] + sd[1:])
@@ -281,11 +476,23 @@ def _result(
             f"the path cannot move between s={s[i]:.4g} s and s={s[i + 1]:.4g} s: a limit holds it at rest there"
         )
     t = np.concatenate([[0.0], np.cumsum(steps)])
+    n_e = len(problem.names)
+    keep = np.flatnonzero(np.isfinite(limits.bounds))
+    util = np.zeros((len(s) - 1, len(limits.bounds)))
+    util[:, keep] = np.maximum(top[:, :n_e], -bottom[:, :n_e]) / problem.bound
     with np.errstate(divide="ignore", invalid="ignore"):
-        util = np.maximum(top, -bottom) / limits.bounds
-        vutil = speed / limits.velocity
-    util = np.nan_to_num(util, nan=0.0, posinf=0.0)
-    vutil = np.nan_to_num(vutil, nan=0.0, posinf=0.0)
+        vutil = np.nan_to_num(speed / limits.velocity, nan=0.0, posinf=0.0)
+    names = [*problem.names, *limits.names]
+    kinds = [*problem.kinds, *["speed"] * len(limits.names)]
+    parts = [util[:, keep], vutil]
+    gutil = np.zeros((len(s) - 1, 0))
+    if ground is not None:
+        rest = np.abs(ground.exact_rows(ground.yc))
+        scale = np.maximum(np.maximum(rest[:-1:DENSE], rest[DENSE::DENSE]), 1e-12)
+        gutil = 1.0 + top[:, n_e:] / scale
+        parts.append(gutil)
+        names += list(ground.names)
+        kinds += list(ground.kinds)
     times = output_times(float(t[-1]), dt, max_samples)
     motion = retimed_motion(path, times, *time_law(s, t, sol.x, sol.u, times))
     return Retiming(
@@ -298,10 +505,16 @@ def _result(
         limits=limits,
         utilisation=util,
         speed_utilisation=vutil,
-        segments=_segments(util, vutil, limits, s, t),
+        ground=ground,
+        ground_note=note,
+        ground_utilisation=gutil,
+        ground_matrix=gmat,
+        segments=_segments(np.hstack(parts), names, kinds, s, t),
         controllable=sol.controllable,
         max_velocity=sol.static[:, 1],
         speed_limit=speed_limit,
+        curves=curves,
+        violations=violations,
         motion=motion,
         result=torques(robot, motion),
         rounds=rounds,

@@ -116,6 +116,17 @@ def _static(pu: Arr, pl: Arr, q: Arr) -> tuple[Arr, Arr]:
     return lo, hi
 
 
+def static_upper(ds: Arr, a: Arr, b: Arr, c: Arr, lo: Arr, hi: Arr) -> Arr:
+    """(N - 1,) the largest s'^2 each stage allows under these constraints alone (inf: none; as in
+    :func:`solve_reachability`, whose arguments these are)."""
+    ds2 = (2.0 * ds)[:, None]
+    g = np.hstack([a[:-1], a[1:] + ds2 * b[1:]])
+    pu, pl, q, _, x_hi = _lines(g, np.hstack([b[:-1], b[1:]]), np.hstack([c[:-1], c[1:]]), np.hstack([lo, lo]),
+                                np.hstack([hi, hi]))  # fmt: skip
+    _, s_hi = _static(pu, pl, q)
+    return np.minimum(s_hi, np.min(x_hi, axis=1))
+
+
 def solve_reachability(
     ds: Arr, a: Arr, b: Arr, c: Arr, lo: Arr, hi: Arr, xmax: Arr, x_start: float, x_end: float
 ) -> Reachability:
