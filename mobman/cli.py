@@ -57,6 +57,20 @@ def _positive_float(text: str) -> float:
     return _number(text, positive=True)
 
 
+def _non_negative_float(text: str) -> float:
+    value = _number(text)
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must not be negative, got {text[:40]}")
+    return value
+
+
+def _fraction(text: str) -> float:
+    value = _number(text)
+    if not 0 <= value < 1:
+        raise argparse.ArgumentTypeError(f"must be in [0, 1), got {text[:40]}")
+    return value
+
+
 def _finite_float(text: str) -> float:
     return _number(text)
 
@@ -168,17 +182,27 @@ def _robot_option(name: str | None) -> Any:
 
 def _cmd_retime(args: argparse.Namespace) -> int:
     from mobman.output import write_directory
-    from mobman.retime.report import retime_files, run_retime, summary_text  # matplotlib only when retiming
+    from mobman.retime.report import retime_outputs, run_retime, summary_text  # matplotlib only when retiming
     from mobman.scenario import load_scenario
 
     check_directory(Path(args.out), [args.scenario])
     scenario = load_scenario(args.scenario, max_samples=args.max_samples)
     run = run_retime(scenario, grid=args.grid, margin=args.margin, jerk_bounded=args.jerk_bounded,
-                     max_samples=args.max_samples)  # fmt: skip
+                     max_samples=args.max_samples, ground=not args.no_ground, tip_margin=args.tip_margin,
+                     friction_margin=args.friction_margin, allow_unlimited=args.allow_unlimited,
+                     jerk_scale=args.jerk_scale)  # fmt: skip
     out = Path(args.out)
-    files = retime_files(run)
+    files, broken = retime_outputs(run)
+    if broken and not args.keep_violating:
+        print(summary_text(run), end="")
+        more = f" (and {len(broken) - 1} more)" if len(broken) > 1 else ""
+        print(f"mobman: error: the retimed motion breaks a limit: {broken[0]}{more}; nothing written "
+              "(--keep-violating writes it anyway)", file=sys.stderr)  # fmt: skip
+        return 1
     write_directory(out, files)
     print(summary_text(run), end="")
+    for line in broken:
+        print(f"!! BREAKS: {line} (written: --keep-violating)")
     print(f"wrote {len(files)} files to {out}/: open {out / 'index.html'}" if "index.html" in files
           else f"wrote {len(files)} files to {out}/")  # fmt: skip
     return 0
@@ -422,10 +446,26 @@ def build_parser() -> argparse.ArgumentParser:
     ret.add_argument(
         "--out", type=_path, required=True, help="output directory (result.csv, summary.txt, figures, animation)"
     )
-    ret.add_argument("--jerk-bounded", action="store_true", help="scale the whole motion uniformly instead (q(k t))")
+    ret.add_argument("--jerk-bounded", action="store_true",
+                     help="a time law whose jerks stay within the scenario's (x --jerk-scale) instead, refined from "
+                          "the uniform scaling q(k t)")  # fmt: skip
+    ret.add_argument("--jerk-scale", type=_positive_float, default=1.0,
+                     help="jerk limits of --jerk-bounded: this times each actuator's peak jerk in the scenario's "
+                          "motion (default 1)")  # fmt: skip
     ret.add_argument("--margin", type=_positive_float, default=1.0,
                      help="fraction of each URDF effort and velocity limit used, in (0, 1] (default 1)")  # fmt: skip
     ret.add_argument("--grid", type=_grid_points, default=1000, help="grid points along the path (default 1000)")
+    ret.add_argument("--tip-margin", type=_non_negative_float, default=0.0,
+                     help="least distance of the ZMP inside the support polygon [m] (default 0)")  # fmt: skip
+    ret.add_argument("--friction-margin", type=_fraction, default=0.0,
+                     help="drive-wheel friction usage stays <= 1 - this, in [0, 1) (default 0)")  # fmt: skip
+    ret.add_argument("--no-ground", action="store_true",
+                     help="no tip-over, friction or wheel-load conditions (they apply by default when the robot "
+                          "has a support polygon)")  # fmt: skip
+    ret.add_argument("--allow-unlimited", action="store_true",
+                     help="retime even when an actuator has neither an effort nor a velocity limit")  # fmt: skip
+    ret.add_argument("--keep-violating", action="store_true",
+                     help="write a retimed motion that breaks a limit or a ground condition (default: exit 1)")  # fmt: skip
     _max_samples(ret)
     ret.set_defaults(func=_cmd_retime)
 

@@ -77,14 +77,16 @@ def jerk_terms(robot: Robot, path: GeometricPath, s: Arr) -> JerkTerms:
     """q_s, q_ss, q_sss of the wheels (rolling angles) and the arm joints at path points ``s`` [s]."""
     r, b = robot.wheels[0].radius, robot.track
 
-    def wheels(points: Arr) -> tuple[Arr, Arr, Arr]:
-        m = path.sample(np.clip(points, 0.0, path.length))
+    def wheels(points: Arr) -> tuple[Motion, Arr, Arr]:
+        values, inverse = np.unique(np.clip(points, 0.0, path.length), return_inverse=True)  # samples must increase
+        m = path.sample(values)
         phi = m.q[:, 2]
-        return m, wheel_rates(phi, m.q_dot[:, :3], r=r, b=b), wheel_accelerations(
-            phi, m.q_dot[:, :3], m.q_ddot[:, :3], r=r, b=b
-        )
+        rate = wheel_rates(phi, m.q_dot[:, :3], r=r, b=b)
+        acc = wheel_accelerations(phi, m.q_dot[:, :3], m.q_ddot[:, :3], r=r, b=b)
+        return m, rate[inverse], acc[inverse]
 
-    m, rate, acc = wheels(s)
+    m = path.sample(s)
+    _, rate, acc = wheels(s)
     h = FD_STEP * path.length
     lo, hi = np.maximum(s - h, 0.0), np.minimum(s + h, path.length)
     _, _, acc_lo = wheels(lo)

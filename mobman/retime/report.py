@@ -14,13 +14,17 @@ from dataclasses import dataclass
 import numpy as np
 from matplotlib.figure import Figure
 
-from mobman.dynamics import TorqueResult
+from mobman.dynamics import TorqueResult, torques
 from mobman.limits import check_limits, limits_table
 from mobman.report import scenario_files
+from mobman.retime.between import DENSE
+from mobman.retime.ground import FACETS, GroundOptions
+from mobman.retime.jerk import CHECK, PER_SPAN, SPANS, JerkBounded, jerk_terms, refine_jerk_bounded, scenario_jerk_limits
+from mobman.retime.limits import unlimited_actuators
 from mobman.retime.optimal import Retiming, retime
 from mobman.retime.path import GeometricPath
 from mobman.retime.reachability import RetimeError
-from mobman.retime.scaling import UniformScaling, scale_uniformly, smoothness
+from mobman.retime.scaling import UniformScaling, scale_uniformly
 from mobman.scenario import Scenario
 
 
@@ -31,10 +35,11 @@ class RetimeRun:
     Attributes:
         scenario: the scenario whose motion is the path.
         optimal: the time-optimal law, rest to rest.
-        scaling: the jerk-bounded uniform scaling (None unless asked for).
+        scaling: the uniform scaling within the same limits and the jerk limits (None unless jerk-bounded).
         optimal_same_ends: the time-optimal law with the scaled motion's boundary speeds (s' = k), None
             unless ``scaling`` is given: the fair comparison.
-        grid: grid points; margin: factor on the URDF limits.
+        jerk: the jerk-bounded law beyond uniform scaling (None unless jerk-bounded): the one written then.
+        grid: grid points; margin: factor on the actuator limits; ground: the ground conditions (None: off).
     """
 
     scenario: Scenario
@@ -43,11 +48,19 @@ class RetimeRun:
     optimal_same_ends: Retiming | None
     grid: int
     margin: float
+    ground: GroundOptions | None = None
+    jerk: JerkBounded | None = None
+    jerk_result: TorqueResult | None = None
+    jerk_scale: float = 1.0
 
     @property
     def written(self) -> TorqueResult:
-        """The motion written to result.csv: the scaled one with ``--jerk-bounded``, else the time-optimal one."""
-        return self.optimal.result if self.scaling is None else self.scaling.result
+        """The motion written to result.csv: the jerk-bounded law with ``--jerk-bounded``, else the time-optimal."""
+        return self.optimal.result if self.jerk_result is None else self.jerk_result
+
+    @property
+    def ground_applied(self) -> bool:
+        return self.optimal.ground is not None
 
 
 def run_retime(
@@ -57,17 +70,32 @@ def run_retime(
     margin: float = 1.0,
     jerk_bounded: bool = False,
     max_samples: int | None = None,
+    ground: bool = True,
+    tip_margin: float = 0.0,
+    friction_margin: float = 0.0,
+    allow_unlimited: bool = False,
+    jerk_scale: float = 1.0,
 ) -> RetimeRun:
-    """Retime a scenario's motion (and scale it uniformly with ``jerk_bounded``), sampled at its own step.
+    """Retime a scenario's motion (jerk-bounded with ``jerk_bounded``), sampled at its own step.
 
-    ``max_samples``: the most samples of a retimed motion (default :data:`mobman.motion.MAX_SAMPLES`).
+    ``ground``: keep the ZMP ``tip_margin`` [m] inside the support polygon, the drive wheels' friction usage
+    below 1 - ``friction_margin`` with the scenario's mu, and their loads >= 0 (when the robot has a support
+    polygon). ``jerk_scale``: the jerk-bounded law's jerk limits are this times each actuator's peak jerk in
+    the scenario's motion (1: the scenario's own). ``max_samples``: the most samples of a retimed motion (default :data:`mobman.motion.MAX_SAMPLES`).
     """
     robot, path = scenario.robot, GeometricPath.of_scenario(scenario)
     dt = float(scenario.t[1] - scenario.t[0])
-    optimal = retime(robot, path, grid=grid, margin=margin, dt=dt, max_samples=max_samples)
+    options = GroundOptions(scenario.mu, tip_margin, friction_margin) if ground else None
+    common = {"grid": grid, "margin": margin, "dt": dt, "max_samples": max_samples, "ground": options,
+              "allow_unlimited": allow_unlimited}  # fmt: skip
+    optimal = retime(robot, path, **common)  # type: ignore[arg-type]
     if not jerk_bounded:
-        return RetimeRun(scenario, optimal, None, None, grid, margin)
-    scaling = scale_uniformly(robot, path, grid=grid, margin=margin, dt=dt, max_samples=max_samples)
+        return RetimeRun(scenario, optimal, None, None, grid, margin, options)
+    s = np.linspace(0.0, path.length, SPANS * PER_SPAN * CHECK + 1)
+    if not (np.isfinite(jerk_scale) and jerk_scale > 0):
+        raise RetimeError(f"the jerk scale must be positive and finite (--jerk-scale), got {jerk_scale!r}")
+    limits = jerk_scale * scenario_jerk_limits(jerk_terms(robot, path, s))
+    scaling = scale_uniformly(robot, path, jerk_limits=limits, **common)  # type: ignore[arg-type]
     # The scaled motion starts and ends at s' = k, which may put a limit at its bound there; the grid's
     # checks between points can make that speed just infeasible for the time-optimal law. The comparison
     # then starts the least below k that is feasible (at most 1 % below), or is left out.
@@ -75,52 +103,116 @@ def run_retime(
     for below in BOUNDARY_MARGINS:
         ends = scaling.k * (1.0 - below)
         try:
-            same = retime(robot, path, grid=grid, margin=margin, dt=dt, start_speed=ends, end_speed=ends,
-                          max_samples=max_samples)  # fmt: skip
+            same = retime(robot, path, start_speed=ends, end_speed=ends, **common)  # type: ignore[arg-type]
             break
         except RetimeError:
             continue
-    return RetimeRun(scenario, optimal, scaling, same, grid, margin)
+    jerk = refine_jerk_bounded(robot, path, scaling.limits, scaling.k * (1 - JERK_START), ground=options,
+                               jerk_limits=limits, dt=dt, max_samples=max_samples)  # fmt: skip
+    return RetimeRun(scenario, optimal, scaling, same, grid, margin, options, jerk, torques(robot, jerk.motion),
+                     jerk_scale)  # fmt: skip
 
 
 BOUNDARY_MARGINS = (0.0, 1e-6, 1e-4, 1e-3, 1e-2)
 """How far below k the jerk-bounded comparison's boundary speeds may be, tried in turn."""
+JERK_START = 1e-6
+"""The jerk-bounded refinement starts this fraction below the uniform scaling's k (its limits are kept to
+rounding, not beyond)."""
+VERDICT_RTOL = 1e-6
+"""Relative excess over a limit in the written motion's samples that makes the run an error."""
+
+
+def _percent(a: float, b: float) -> str:
+    """Duration a against b in words: "12.34 % shorter than", "0.56 % longer than" or "as long (within 0.005 %) as"."""
+    change = 100.0 * (a / b - 1.0)
+    if abs(change) < 5e-3:
+        return "as long (within 0.005 %) as"
+    return f"{abs(change):.2f} % {'longer' if change > 0 else 'shorter'} than"
+
+
+def violations(run: RetimeRun, contact: object | None = None) -> list[str]:
+    """What the written motion breaks: its law's dense checks, its samples' efforts and speeds, and the ground.
+
+    ``contact``: the written motion's :class:`mobman.contact.ContactResult` (None: not analysed). The ground
+    conditions count only when they were applied (not with ``--no-ground``).
+    """
+    out = list(run.optimal.violations if run.jerk is None else run.jerk.violations)
+    res, limits = run.written, run.optimal.limits
+    speeds = np.hstack([res.wheel_rate, res.motion.q_dot[:, 3:]])
+    for k, name in enumerate(limits.names):
+        for what, values, bound in (("effort", res.tau[:, k], limits.effort[k]),
+                                    ("speed", speeds[:, k], limits.velocity[k])):  # fmt: skip
+            i = int(np.argmax(np.abs(values)))
+            if np.isfinite(bound) and abs(values[i]) > bound * (1 + VERDICT_RTOL):
+                out.append(f"{name} {what} {abs(values[i]):.4g} exceeds its limit {bound:.4g} (x margin "
+                           f"{run.margin:g}) at t={res.motion.t[i]:.3f} s")  # fmt: skip
+    if run.ground is not None and run.ground_applied:
+        if contact is None:
+            out.append("the ground contact of the written motion could not be analysed")
+        else:
+            margin, at = contact.min_tip_margin  # type: ignore[attr-defined]
+            if margin < run.ground.tip_margin - VERDICT_RTOL:
+                out.append(f"the tip-over margin falls to {margin:.4g} m at t={at:.3f} s, below "
+                           f"{run.ground.tip_margin:g} m")  # fmt: skip
+            usage, at, wheel = contact.max_friction_usage  # type: ignore[attr-defined]
+            if usage > 1 - run.ground.friction_margin + VERDICT_RTOL:
+                out.append(f"the {('left', 'right')[wheel]} drive wheel's friction usage reaches {usage:.4g} at "
+                           f"t={at:.3f} s, above 1 - {run.ground.friction_margin:g}")  # fmt: skip
+    return out
+
+
+def _ground_lines(run: RetimeRun) -> list[str]:
+    opt = run.optimal
+    if opt.ground is None:
+        return [f"ground conditions {opt.ground_note}"]
+    g = opt.ground.options
+    return [
+        f"ground conditions kept: ZMP at least {g.tip_margin:g} m inside the support polygon, drive-wheel friction "
+        f"usage <= {1 - g.friction_margin:g} (mu={g.mu:g}, a {FACETS}-facet pyramid inside the cone), drive-wheel "
+        "loads >= 0",
+        "  (linear rows of every stage; the lateral share of the friction rows linearised at each grid point,",
+        f"  the rows checked with the exact share on {DENSE} samples per interval and tightened until they hold)",
+    ]
 
 
 def summary_text(run: RetimeRun) -> str:
-    """Durations, which actuator limits where, the jerk-bounded comparison and the limit margins."""
+    """Durations, which limit governs where, the jerk-bounded comparison and the limit margins."""
     opt, robot = run.optimal, run.scenario.robot
     lines = [
         f"mobman retime: {run.scenario.source} (robot {robot.name}), grid {len(opt.s)} points, "
-        f"margin {run.margin:g} on every URDF effort and velocity limit",
+        f"margin {run.margin:g} on every effort and velocity limit",
         f"path: the scenario's motion, s = its time; original duration {opt.path_duration:.4f} s",
-        f"time-optimal, rest to rest: {opt.duration:.4f} s ({opt.duration / opt.path_duration:.3f} of the original)",
+        *_ground_lines(run),
+        f"time-optimal, rest to rest: {opt.duration:.4f} s ({opt.duration / opt.path_duration:.3f} of the original; "
+        f"{opt.rounds} solves)",
         "which limit governs the time law (switch: one interval between accelerating and braking):",
         f"  {'t [s]':>17}  {'s [s]':>17}  limit",
     ]
     for g in opt.segments:
-        what = "switch" if g.kind == "switch" else f"{g.name} {g.kind}"
+        what = "switch" if g.kind == "switch" else f"{g.kind}: {g.name}"
         lines.append(f"  {g.t_start:8.4f}-{g.t_end:<8.4f}  {g.s_start:8.4f}-{g.s_end:<8.4f}  {what}")
-    sc, same = run.scaling, run.optimal_same_ends
-    if sc is not None and same is not None:
-        dt = float(run.scenario.t[1] - run.scenario.t[0])
-        jerk_o, rate_o = smoothness(same.result)
-        jerk_s, rate_s = smoothness(sc.result)
+    free = unlimited_actuators(opt.limits)
+    if free:
+        lines.append(f"!! no effort or velocity limit (--allow-unlimited): {', '.join(free)}")
+    sc, same, jb = run.scaling, run.optimal_same_ends, run.jerk
+    if sc is not None and jb is not None:
+        finite = np.isfinite(jb.jerk_limits)
         lines += [
-            f"jerk-bounded (q(k t), the soft-motion shape kept): k = {sc.k:.9g}, {sc.duration:.4f} s; first at its "
-            f"limit: {sc.limiting} {sc.kind} at s={sc.at_s:.4f} s (t={sc.at_t:.4f} s)",
-            f"time-optimal with the same boundary speeds (s' = k): {same.duration:.4f} s; the jerk-bounded motion "
-            f"takes {100 * (sc.duration / same.duration - 1):.2f} % longer",
-            f"smoothness (finite differences at dt = {dt:g} s; the time-optimal law's accelerations jump, so its",
-            "values grow as 1/dt):",
-            f"  {'':<14} {'peak |jerk| [rad/s^3]':>22} {'peak |d tau/dt| [N m/s]':>24}",
-            f"  {'time-optimal':<14} {jerk_o:>22.4g} {rate_o:>24.4g}",
-            f"  {'jerk-bounded':<14} {jerk_s:>22.4g} {rate_s:>24.4g}",
-            f"  the jerk-bounded motion is {jerk_o / max(jerk_s, 1e-300):.3g} x smoother in jerk and "
-            f"{rate_o / max(rate_s, 1e-300):.3g} x in torque rate; exact peak arm jerk "
-            f"{np.max(np.abs(sc.motion.joint_jerk), initial=0.0):.4g}",
-            "written: the jerk-bounded motion",
+            f"jerk-bounded: every actuator's jerk within {run.jerk_scale:g} x its peak in the scenario's motion (a "
+            "soft-motion joint's jmax)",
+            f"  uniform scaling q(k t): k = {sc.k:.6g}, {sc.duration:.4f} s; first at its limit: {sc.kind} of "
+            f"{sc.limiting} at s={sc.at_s:.4f} s",
+            f"  refined law (sequential linear programming from the uniform scaling, {jb.iterations} programmes, "
+            f"{jb.accepted} steps taken): {jb.duration:.4f} s, {_percent(jb.duration, sc.duration)} the uniform "
+            "scaling",
         ]
+        if same is not None:
+            lines.append(f"  jerk-free optimum with the same boundary speeds (s' = k): {same.duration:.4f} s; the "
+                         f"refined law is {_percent(jb.duration, same.duration)} it")  # fmt: skip
+        ratio = jb.peak_jerk[finite] / jb.jerk_limits[finite]
+        lines.append(f"  peak jerk / limit of the refined law: largest {float(np.max(ratio, initial=0.0)):.4f} "
+                     f"({', '.join(f'{n} {r:.3f}' for n, r in zip(np.array(opt.limits.names)[finite], ratio))})")
+        lines.append("written: the jerk-bounded refined law")
     else:
         lines.append("written: the time-optimal motion")
     residual, at = run.written.max_residual
@@ -130,32 +222,40 @@ def summary_text(run: RetimeRun) -> str:
     return "\n".join(lines) + "\n"
 
 
+COLOURS = {"effort": "tab:red", "lateral force": "tab:pink", "speed": "tab:orange", "tip-over": "tab:brown",
+           "normal load": "tab:olive", "friction": "tab:purple", "switch": "tab:blue"}  # fmt: skip
+
+
 def phase_plane_figure(run: RetimeRun) -> Figure:
-    """s' against s: the limit curves, the controllable set's upper bound and the chosen law(s)."""
+    """s' against s: each kind of limit's curve, the controllable set and the law, coloured by what binds."""
     opt = run.optimal
-    fig = Figure(figsize=(8, 5), layout="constrained")
+    fig = Figure(figsize=(9, 5.5), layout="constrained")
     ax = fig.subplots()
     law = np.sqrt(opt.s_dot_squared)
     top = 1.6 * max(float(np.max(law)), run.scaling.k if run.scaling else 0.0)
     mid = 0.5 * (opt.s[:-1] + opt.s[1:])
-    ax.plot(
-        mid, np.sqrt(np.minimum(opt.max_velocity, top**2)), color="tab:red", label="limit curve (efforts and speeds)"
-    )
-    ax.plot(opt.s, np.sqrt(np.minimum(opt.speed_limit, top**2)), color="tab:orange", ls=":", label="speed limits alone")
+    for kind, curve in opt.curves.items():
+        if np.isfinite(curve).any():
+            ax.plot(mid, np.sqrt(np.clip(curve, 0.0, top**2)), color=COLOURS.get(kind, "black"), lw=1, ls=":",
+                    label=f"{kind} limits alone")  # fmt: skip
     ax.plot(opt.s, np.sqrt(np.minimum(opt.controllable[:, 1], top**2)), color="tab:gray", ls="--",
             label="controllable set (upper bound)")  # fmt: skip
-    ax.plot(opt.s, law, color="tab:blue", lw=2, label=f"time-optimal law ({opt.duration:.3f} s)")
-    if run.scaling is not None and run.optimal_same_ends is not None:
-        ax.axhline(run.scaling.k, color="tab:green", lw=2, label=f"jerk-bounded, s' = k ({run.scaling.duration:.3f} s)")
-        same = run.optimal_same_ends
-        ax.plot(same.s, np.sqrt(same.s_dot_squared), color="tab:purple", lw=1,
-                label=f"time-optimal, s' = k at the ends ({same.duration:.3f} s)")  # fmt: skip
+    shown: set[str] = set()
+    for g in opt.segments:  # the law, each stretch in the colour of the limit that binds there
+        part = (opt.s >= g.s_start) & (opt.s <= g.s_end)
+        label = None if g.kind in shown else f"law where {g.kind} binds" if g.kind != "switch" else "law: switch"
+        shown.add(g.kind)
+        ax.plot(opt.s[part], law[part], color=COLOURS.get(g.kind, "black"), lw=2.5, label=label)
+    if run.scaling is not None and run.jerk is not None:
+        ax.axhline(run.scaling.k, color="tab:green", lw=1.5, label=f"uniform scaling, s' = k ({run.scaling.duration:.3f} s)")
+        ax.plot(run.jerk.s, np.sqrt(run.jerk.x), color="tab:cyan", lw=2,
+                label=f"jerk-bounded law ({run.jerk.duration:.3f} s)")  # fmt: skip
     ax.set_ylim(0, top)
     ax.set_xlabel("s: time of the original motion [s]")
     ax.set_ylabel("s' = ds/dt")
     ax.grid(True, alpha=0.3)
-    ax.legend(loc="best", fontsize="small")
-    ax.set_title("Phase plane of the time law")
+    ax.legend(loc="best", fontsize="x-small")
+    ax.set_title(f"Phase plane: time-optimal law ({opt.duration:.3f} s) and what limits it")
     return fig
 
 
@@ -186,12 +286,19 @@ def torque_limits_figure(run: RetimeRun) -> Figure:
 
 def retime_files(run: RetimeRun) -> dict[str, str | bytes]:
     """result.csv, summary.txt, figures (PNG, SVG) and animation.html of a run."""
+    return retime_outputs(run)[0]
+
+
+def retime_outputs(run: RetimeRun) -> tuple[dict[str, str | bytes], list[str]]:
+    """The files of a run and what its written motion breaks (:func:`violations`; empty: nothing)."""
     import dataclasses
 
     from mobman.summary import motion_summary
 
     sc = run.scenario
     verdicts = motion_summary(sc.robot, run.written, sc.slip_tolerance, sc.warnings, "the retimed motion:", sc.mu)
-    summary = dataclasses.replace(verdicts, text=summary_text(run) + "\n" + verdicts.text)
+    broken = violations(run, verdicts.contact)
+    text = summary_text(run) + "".join(f"!! BREAKS: {v}\n" for v in broken) + "\n" + verdicts.text
+    summary = dataclasses.replace(verdicts, text=text)
     extra = {"phase_plane": phase_plane_figure(run), "torque_limits": torque_limits_figure(run)} if sc.figures else {}
-    return scenario_files(sc, run.written, summary, extra)
+    return scenario_files(sc, run.written, summary, extra), broken
