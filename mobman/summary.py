@@ -80,6 +80,9 @@ def ground_contact(robot, result: TorqueResult, mu: float) -> tuple[Any, list[st
         at = float(contact.t[int(np.argmax(lifts))])
         return None, [f"!! LIFTS OFF: the ground would have to pull the robot down at t={at:.2f} s; "
                       "no zero-moment point or loads there (no contact columns written)"]  # fmt: skip
+    lifted = _lifted_wheel(contact)
+    if lifted:
+        return None, [lifted]
     columns, _ = contact_columns(contact)
     for name, values in columns.items():
         bad = ~np.isfinite(values)
@@ -88,6 +91,20 @@ def ground_contact(robot, result: TorqueResult, mu: float) -> tuple[Any, list[st
             return None, [f"!! {name} is not finite at t={at:.2f} s (a contact without load: the robot lifts off "
                           "a wheel or the ground cannot carry it); no contact columns written"]  # fmt: skip
     return contact, []
+
+
+def _lifted_wheel(contact: Any) -> str:
+    """The line for a drive wheel without load that must transmit traction ("" when none): its friction usage
+    has no value there (traction over a zero or negative capacity)."""
+    wheels = contact.normal[:, list(contact.geometry.drive)]
+    bad = (wheels <= 0.0) & ~np.isfinite(contact.friction_usage)
+    if not bad.any():
+        return ""
+    i, k = (int(v) for v in np.argwhere(bad)[0])
+    side = ("left", "right")[k]
+    return (f"!! A DRIVE WHEEL LIFTS: the {side} drive wheel's normal load is {wheels[i, k]:.4g} N at "
+            f"t={contact.t[i]:.2f} s while it must transmit traction (the robot tips onto its casters); "
+            "no contact columns written")  # fmt: skip
 
 
 def motion_summary(

@@ -159,3 +159,66 @@ def toppra_fixed_base(
     if sd is None:
         raise RuntimeError("toppra found the path infeasible")
     return float(np.sum(2.0 * np.diff(s) / (sd[:-1] + sd[1:])))
+
+
+def _ground_quantities(robot: Robot, n: int):
+    """(q, q_dot, q_ddot) of the augmented path -> [tau, lambda, F_ground, N_ground, wheel spin torques].
+
+    The ground wrench is the rate of the centroidal momentum minus m g (Pinocchio on the full model, wheels
+    spinning); the spin torques are RNEA's at the wheel joints: written here, independently of mobman.retime.
+    """
+    efforts = inverse_dynamics_callable(robot, n)
+    model = robot.model
+    data = model.createData()
+    mass = float(pin.computeTotalMass(model))
+    gravity = np.asarray(model.gravity.linear)
+    idx = [model.joints[model.getJointId(w.joint)].idx_v for w in robot.wheels]
+
+    def one(q, v, a):
+        qf, vf, af = robot.full_state(q[None, :n], v[None, :n], a[None, :n], q[None, n:], v[None, n:], a[None, n:])
+        dh = pin.computeCentroidalMomentumTimeVariation(model, data, qf[0], vf[0], af[0]).vector
+        spin = pin.rnea(model, data, qf[0], vf[0], af[0])[idx] if wheels_have_inertia(robot) else np.zeros(2)
+        return np.concatenate([efforts(q, v, a), dh[:3] - mass * gravity, dh[3:], spin])
+
+    return one
+
+
+def toppra_retime_ground(
+    robot: Robot, path: GeometricPath, s: np.ndarray, ground_matrix: np.ndarray, margin: float = 1.0
+) -> float:
+    """toppra's duration [s] on the grid ``s`` with the effort and speed limits and the ground rows G y <= 0.
+
+    ``ground_matrix`` (N, R, 11): mobman's rows at the grid points, over y = [F (3), N (3), tau_l, tau_r,
+    spin_l, spin_r, lambda] (mobman.retime.ground); they are re-indexed onto the quantities toppra's callable
+    computes itself and handed over as the rows of a generic SecondOrderConstraint, picked by the grid point
+    whose configuration is nearest to toppra's q.
+    """
+    limits = urdf_limits(robot, margin)
+    geo = ScenarioPath(robot, path)
+    m = len(limits.names)
+    bounds = limits.bounds
+    rows = np.flatnonzero(np.isfinite(bounds))
+    select = np.eye(m + 1 + 8)[rows]
+    column = np.array([m + 1, m + 2, m + 3, m + 4, m + 5, m + 6, 0, 1, m + 7, m + 8, m])  # y -> toppra's order
+    grid_q = path.sample(s).q
+
+    def matrix(q):
+        i = int(np.argmin(np.sum((grid_q - q[: geo.n]) ** 2, axis=1)))
+        g = np.zeros((ground_matrix.shape[1], m + 1 + 8))
+        g[:, column] = ground_matrix[i]
+        return np.vstack([select, -select, g])
+
+    offsets = np.concatenate([bounds[rows], bounds[rows], np.zeros(ground_matrix.shape[1])])
+    dynamics = SecondOrderConstraint(
+        _ground_quantities(robot, geo.n), matrix, lambda q: offsets, geo.dof,
+        discretization_scheme=DiscretizationType.Interpolation,
+    )  # fmt: skip
+    vmax = np.full(geo.dof, UNBOUNDED)
+    vmax[3 : geo.n] = np.minimum(limits.velocity[2:], UNBOUNDED)
+    vmax[geo.n :] = np.minimum(limits.velocity[:2], UNBOUNDED)
+    speeds = JointVelocityConstraint(np.stack([-vmax, vmax], -1))
+    algo = toppra.algorithm.TOPPRA([speeds, dynamics], geo, gridpoints=s, solver_wrapper="seidel")
+    _, sd, _, _ = algo.compute_parameterization(0.0, 0.0, return_data=True)
+    if sd is None:
+        raise RuntimeError("toppra found the path infeasible")
+    return float(np.sum(2.0 * np.diff(s) / (sd[:-1] + sd[1:])))

@@ -101,6 +101,11 @@ class ContactResult:
             out.append(f"the robot tips: its ZMP leaves the support polygon by {-margin:.4g} m at t={at:.2f} s")
         if self.slides:
             usage, at, wheel = self.max_friction_usage
+            if not math.isfinite(usage):
+                load = float(self.normal[int(np.argmin(np.abs(self.t - at))), self.geometry.drive[wheel]])
+                out.append(f"the {('left', 'right')[wheel]} drive wheel lifts off: its normal load is {load:.4g} N "
+                           f"at t={at:.2f} s while it must transmit traction")  # fmt: skip
+                return out
             out.append(
                 f"the {('left', 'right')[wheel]} drive wheel slides: it needs {usage:.3g} times the friction "
                 f"mu N (mu={self.mu:g}) at t={at:.2f} s"

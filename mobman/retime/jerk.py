@@ -117,7 +117,8 @@ class JerkBounded:
         jerk_limits: (m,) [rad/s^3 or m/s^3] per actuator (inf: not bounded); peak_jerk: (m,) on the check samples.
         iterations: linear programmes solved; accepted: steps taken.
         violations: what the law breaks on the check samples (empty: nothing).
-        s, x: the law on the check samples (s'^2 at s); motion: sampled every dt from 0.
+        s, x: the law on the check samples (s'^2 at s); t_law: the times at s [s].
+        knots, coef: the cubic B-spline x(s); motion: sampled every dt from 0.
     """
 
     duration: float
@@ -130,7 +131,27 @@ class JerkBounded:
     violations: tuple[str, ...]
     s: Arr
     x: Arr
+    t_law: Arr
+    knots: Arr
+    coef: Arr
     motion: Motion
+
+    def motion_at(self, path: GeometricPath, t: Arr) -> Motion:
+        """The law's motion at times ``t`` [s] (:func:`law_motion`)."""
+        return law_motion(path, self.knots, self.coef, self.s, self.t_law, np.asarray(t, dtype=float))
+
+
+def law_motion(path: GeometricPath, knots: Arr, coef: Arr, s: Arr, t_law: Arr, t: Arr) -> Motion:
+    """The motion of the spline law x(s) (``coef`` on ``knots``) at times ``t``; ``t_law``: the times at ``s``.
+
+    s(t) is the cubic Hermite interpolation of (t_law, s) with the exact slopes s' = sqrt(x); then q(s) with
+    s' = sqrt(x(s)), s'' = x_s / 2 and the third derivative x_ss sqrt(x) / 2.
+    """
+    s_out = np.clip(CubicHermiteSpline(t_law, s, np.sqrt(_basis(knots, len(coef), s)[0] @ coef))(t), 0.0,
+                    path.length)  # fmt: skip
+    xo, xso, xsso = (np.nan_to_num(b) @ coef for b in _basis(knots, len(coef), s_out))
+    sd = np.sqrt(np.maximum(xo, 0.0))
+    return retimed_motion(path, t, s_out, sd, 0.5 * xso, 0.5 * xsso * sd)
 
 
 @dataclass(frozen=True)
@@ -335,17 +356,11 @@ def refine_jerk_bounded(
     xs, xss = b1 @ coef, b2 @ coef
     t_check = np.concatenate([[0.0], np.cumsum(np.diff(s_check) * 0.5 * (x[1:] ** -0.5 + x[:-1] ** -0.5))])
     root = np.sqrt(x)
-    law = CubicHermiteSpline(t_check, s_check, root)
-    times = output_times(float(t_check[-1]), dt, max_samples)
-    s_out = np.clip(law(times), 0.0, path.length)
-    out = _basis(knots, n_coef, s_out)
-    xo, xso, xsso = (np.nan_to_num(b) @ coef for b in out)
-    sd = np.sqrt(np.maximum(xo, 0.0))
-    motion = retimed_motion(path, times, s_out, sd, 0.5 * xso, 0.5 * xsso * sd)
+    motion = law_motion(path, knots, coef, s_check, t_check, output_times(float(t_check[-1]), dt, max_samples))
     t = check.terms
     j = root[:, None] * (t.qsss * x[:, None] + 1.5 * t.qss * xs[:, None] + 0.5 * t.qs * xss[:, None])
     return JerkBounded(
         duration=float(t_check[-1]), start_duration=path.length / k, k=k, jerk_limits=jerk,
         peak_jerk=np.max(np.abs(j), axis=0), iterations=iterations, accepted=accepted, violations=violations,
-        s=s_check, x=x, motion=motion,
+        s=s_check, x=x, t_law=t_check, knots=knots, coef=coef, motion=motion,
     )  # fmt: skip

@@ -160,8 +160,9 @@ def solve_reachability(
     # per stage, each constraint bounds x once from above and once from below (which, by the sign of e):
     # Ymax_k(x) >= lo' gives [-A/e, 1/e, 0] . [1, lo', hi'], Ymin_j(x) <= hi' gives [-B/e, 0, 1/e] . [1, lo', hi']
     inv, zero = 1.0 / e, np.zeros_like(e)
-    from_lo = np.stack([-big_a * inv, inv, zero], -1)
-    from_hi = np.stack([-big_b * inv, zero, inv], -1)
+    with np.errstate(over="ignore", invalid="ignore"):  # e near 0: the bound is +-inf, as nan_to_num below makes it
+        from_lo = np.stack([-big_a * inv, inv, zero], -1)
+        from_hi = np.stack([-big_b * inv, zero, inv], -1)
     neg = (e < 0)[..., None]
     coef = np.concatenate([np.where(neg, from_lo, from_hi), np.where(neg, from_hi, from_lo)], axis=1)
     coef = np.nan_to_num(coef, nan=0.0, posinf=np.inf, neginf=-np.inf)
