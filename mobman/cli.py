@@ -465,7 +465,8 @@ def build_parser() -> argparse.ArgumentParser:
     ret.add_argument("--allow-unlimited", action="store_true",
                      help="retime even when an actuator has neither an effort nor a velocity limit")  # fmt: skip
     ret.add_argument("--keep-violating", action="store_true",
-                     help="write a retimed motion that breaks a limit or a ground condition (default: exit 1)")  # fmt: skip
+                     help="write a retimed motion that breaks a limit or a ground condition (default: "
+                          "exit 1)")  # fmt: skip
     _max_samples(ret)
     ret.set_defaults(func=_cmd_retime)
 

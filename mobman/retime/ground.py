@@ -166,7 +166,11 @@ def _centroidal(model: pin.Model, q: Arr, v: Arr, a: Arr) -> tuple[Arr, Arr]:
 
 
 def ground_path(
-    robot: Robot, path: Motion, wheel_angle: Arr, efforts: tuple[Arr, Arr, Arr], options: GroundOptions,
+    robot: Robot,
+    path: Motion,
+    wheel_angle: Arr,
+    efforts: tuple[Arr, Arr, Arr],
+    options: GroundOptions,
     geometry: ContactGeometry | None = None,
 ) -> GroundPath:
     """The ground quantities along the path samples ``path`` (its t is s, derivatives q_s and q_ss).

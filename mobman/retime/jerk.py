@@ -209,9 +209,7 @@ def _duration(s: Arr, x: Arr) -> float:
     return float(np.sum(np.diff(s) * 0.5 * (1.0 / np.sqrt(x[1:]) + 1.0 / np.sqrt(x[:-1]))))
 
 
-def _programme(
-    sm: _Samples, coef: Arr, limits: RetimeLimits, jerk: Arr, radius: float, backoff: Arr
-) -> Arr | None:
+def _programme(sm: _Samples, coef: Arr, limits: RetimeLimits, jerk: Arr, radius: float, backoff: Arr) -> Arr | None:
     """The step d of the linear programme about ``coef`` (None: no solution).
 
     ``backoff`` (m,): the fraction of each actuator's jerk limit kept free, where an earlier step's true jerk

@@ -49,7 +49,7 @@ class RetimeLimits:
 
 
 def urdf_limits(robot: Robot, margin: float = 1.0, lateral_force: float | None = None) -> RetimeLimits:
-    """Effort and velocity limits of every actuator (``robot.actuator_limits``: the URDF's, 0 or less: none), times ``margin``.
+    """Effort and velocity limits of every actuator (``robot.actuator_limits``; inf: none), times ``margin``.
 
     ``margin``: in (0, :data:`MAX_MARGIN`], the fraction of the URDF limits the retiming may use.
     """

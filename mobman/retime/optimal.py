@@ -21,6 +21,7 @@ the motion is returned, but it does not keep its limits, and
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -195,9 +196,7 @@ def _unbounded(co: PathCoefficients, s: Arr, stage: int) -> str:
     )
 
 
-def _segments(
-    util: Arr, names: list[str], kinds: list[str], s: Arr, t: Arr
-) -> tuple[LimitSegment, ...]:
+def _segments(util: Arr, names: list[str], kinds: list[str], s: Arr, t: Arr) -> tuple[LimitSegment, ...]:
     """Stretches of the path governed by one limit: the most used one on each interval, when at its limit."""
     best = np.argmax(util, axis=1)
     at_limit = util[np.arange(len(best)), best] >= 1.0 - AT_LIMIT
@@ -257,10 +256,11 @@ def check_ground_at_rest(ground: GroundPath, co: PathCoefficients) -> None:
     bad = rows > GROUND_TOL
     if bad.any():
         i, k = (int(v) for v in np.argwhere(bad)[0])
-        what = {"tip-over": f"its ZMP is less than the tip margin {ground.options.tip_margin:g} m inside the "
+        what: Any = {"tip-over": f"its ZMP is less than the tip margin {ground.options.tip_margin:g} m inside the "
                             f"support polygon at its {ground.names[k]}",
                 "normal load": f"the contact {ground.names[k]} carries no load",
-                "friction": f"the wheel {ground.names[k]} needs more friction than mu allows"}[ground.kinds[k]]  # fmt: skip
+                "friction": f"the wheel {ground.names[k]} needs more friction than mu allows"}  # fmt: skip
+        what = what[ground.kinds[k]]
         raise RetimeError(
             f"at rest at s={co.s[i]:.4g} s of the path {what}: no speed makes this path feasible on the ground"
         )
@@ -320,7 +320,7 @@ def retime(
     problem = _Problem(co.a[:, keep], co.b[:, keep], co.c[:, keep], limits.bounds[keep] * (1 - SAFETY),
                        [limits.quantity_names[k] for k in keep], [kinds[k] for k in keep])  # fmt: skip
     ds = np.diff(s)
-    on_grid = np.arange(len(s)) * DENSE
+    on_grid = np.arange(len(s), dtype=np.int64) * DENSE
     n_e = len(keep)
     n_g = 0 if ground_rows is None else len(ground_rows.names)
     hi = np.tile(np.append(problem.bound, np.full(n_g, -GROUND_TOL)), (len(s) - 1, 1))
@@ -365,7 +365,7 @@ def retime(
 
 
 def _grid_rows(
-    problem: _Problem, ground: GroundPath | None, share: Arr | None, on_grid: Arr
+    problem: _Problem, ground: GroundPath | None, share: Arr | None, on_grid: NDArray[np.int64]
 ) -> tuple[Arr, Arr, Arr, Arr]:
     """a, b, c of every row at the grid points (efforts, then the ground rows with the linearised share) and G."""
     a, b, c = problem.a[on_grid], problem.b[on_grid], problem.c[on_grid]
@@ -376,7 +376,7 @@ def _grid_rows(
     return np.hstack([a, rows[0]]), np.hstack([b, rows[1]]), np.hstack([c, rows[2]]), g
 
 
-def _quantities(ground: GroundPath, sol: Reachability, on_grid: Arr) -> Arr:
+def _quantities(ground: GroundPath, sol: Reachability, on_grid: NDArray[np.int64]) -> Arr:
     """y at the grid points under the grid law ``sol`` (each with the s'' of the interval that starts there)."""
     u = np.append(sol.u, sol.u[-1])
     return ground.ya[on_grid] * u[:, None] + ground.yb[on_grid] * sol.x[:, None] + ground.yc[on_grid]
@@ -401,8 +401,14 @@ def _between(
 
 
 def _violations(
-    problem: _Problem, ground: GroundPath | None, top: Arr, bottom: Arr, speed: Arr, vmax: Arr,
-    limits: RetimeLimits, s: Arr,
+    problem: _Problem,
+    ground: GroundPath | None,
+    top: Arr,
+    bottom: Arr,
+    speed: Arr,
+    vmax: Arr,
+    limits: RetimeLimits,
+    s: Arr,
 ) -> tuple[str, ...]:
     """One sentence per limit the law breaks on the dense samples (beyond :data:`VERDICT_RTOL`)."""
     out = []
@@ -434,7 +440,14 @@ def _violations(
 
 
 def _curves(
-    problem: _Problem, ground: GroundPath | None, ds: Arr, a: Arr, b: Arr, c: Arr, lo: Arr, hi: Arr,
+    problem: _Problem,
+    ground: GroundPath | None,
+    ds: Arr,
+    a: Arr,
+    b: Arr,
+    c: Arr,
+    lo: Arr,
+    hi: Arr,
     speed_limit: Arr,
 ) -> dict[str, Arr]:
     """The largest s'^2 each stage allows under each kind of limit alone (the phase plane's limit curves)."""

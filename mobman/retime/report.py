@@ -19,7 +19,15 @@ from mobman.limits import check_limits, limits_table
 from mobman.report import scenario_files
 from mobman.retime.between import DENSE
 from mobman.retime.ground import FACETS, GroundOptions
-from mobman.retime.jerk import CHECK, PER_SPAN, SPANS, JerkBounded, jerk_terms, refine_jerk_bounded, scenario_jerk_limits
+from mobman.retime.jerk import (
+    CHECK,
+    PER_SPAN,
+    SPANS,
+    JerkBounded,
+    jerk_terms,
+    refine_jerk_bounded,
+    scenario_jerk_limits,
+)
 from mobman.retime.limits import unlimited_actuators
 from mobman.retime.optimal import Retiming, retime
 from mobman.retime.path import GeometricPath
@@ -81,7 +89,8 @@ def run_retime(
     ``ground``: keep the ZMP ``tip_margin`` [m] inside the support polygon, the drive wheels' friction usage
     below 1 - ``friction_margin`` with the scenario's mu, and their loads >= 0 (when the robot has a support
     polygon). ``jerk_scale``: the jerk-bounded law's jerk limits are this times each actuator's peak jerk in
-    the scenario's motion (1: the scenario's own). ``max_samples``: the most samples of a retimed motion (default :data:`mobman.motion.MAX_SAMPLES`).
+    the scenario's motion (1: the scenario's own). ``max_samples``: the most samples of a retimed motion
+    (default :data:`mobman.motion.MAX_SAMPLES`).
     """
     robot, path = scenario.robot, GeometricPath.of_scenario(scenario)
     dt = float(scenario.t[1] - scenario.t[0])
@@ -210,8 +219,10 @@ def summary_text(run: RetimeRun) -> str:
             lines.append(f"  jerk-free optimum with the same boundary speeds (s' = k): {same.duration:.4f} s; the "
                          f"refined law is {_percent(jb.duration, same.duration)} it")  # fmt: skip
         ratio = jb.peak_jerk[finite] / jb.jerk_limits[finite]
-        lines.append(f"  peak jerk / limit of the refined law: largest {float(np.max(ratio, initial=0.0)):.4f} "
-                     f"({', '.join(f'{n} {r:.3f}' for n, r in zip(np.array(opt.limits.names)[finite], ratio))})")
+        lines.append(
+            f"  peak jerk / limit of the refined law: largest {float(np.max(ratio, initial=0.0)):.4f} "
+            f"({', '.join(f'{n} {r:.3f}' for n, r in zip(np.array(opt.limits.names)[finite], ratio))})"
+        )
         lines.append("written: the jerk-bounded refined law")
     else:
         lines.append("written: the time-optimal motion")
@@ -247,7 +258,8 @@ def phase_plane_figure(run: RetimeRun) -> Figure:
         shown.add(g.kind)
         ax.plot(opt.s[part], law[part], color=COLOURS.get(g.kind, "black"), lw=2.5, label=label)
     if run.scaling is not None and run.jerk is not None:
-        ax.axhline(run.scaling.k, color="tab:green", lw=1.5, label=f"uniform scaling, s' = k ({run.scaling.duration:.3f} s)")
+        ax.axhline(run.scaling.k, color="tab:green", lw=1.5,
+                   label=f"uniform scaling, s' = k ({run.scaling.duration:.3f} s)")  # fmt: skip
         ax.plot(run.jerk.s, np.sqrt(run.jerk.x), color="tab:cyan", lw=2,
                 label=f"jerk-bounded law ({run.jerk.duration:.3f} s)")  # fmt: skip
     ax.set_ylim(0, top)

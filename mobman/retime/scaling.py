@@ -95,7 +95,11 @@ def _jerk_bounds(robot: Robot, path: GeometricPath, s: Arr, jerk: Arr | None) ->
 
 
 def _all_bounds(
-    robot: Robot, path: GeometricPath, co: PathCoefficients, limits: RetimeLimits, ground: GroundOptions | None,
+    robot: Robot,
+    path: GeometricPath,
+    co: PathCoefficients,
+    limits: RetimeLimits,
+    ground: GroundOptions | None,
     jerk: Arr | None,
 ) -> tuple[Arr, list[str], list[str]]:
     """(N, C) the largest k^2 every limit allows at each point of ``co``, with each column's name and kind."""
