@@ -17,6 +17,15 @@ the best of ``--repeat`` runs of
 
 and the ratio toppra / mobman per path (goal: at least 1). The durations
 found are printed beside it.
+
+A second table does the same on the ground (``--ground``, default on):
+mobman's ``retime(ground=...)`` (tip margin 0.02 m, friction margin 0.1)
+against toppra given mobman's ground rows as a generic second-order
+constraint (``toppra_retime_ground``: its callable computes the ground
+wrench itself), on examples/paper.toml and examples/tiago_dash.toml. A third
+times the jerk-bounded refinement (``run_retime(jerk_bounded=True)``) on the
+shipped examples and prints its duration beside the uniform scaling's and
+the jerk-free optimum's.
 """
 
 from __future__ import annotations
@@ -34,12 +43,16 @@ sys.path.insert(0, str(ROOT))
 
 from mobman import load_scenario  # noqa: E402
 from mobman.retime import GeometricPath, path_coefficients, retime, solve_reachability, urdf_limits  # noqa: E402
+from mobman.retime.between import DENSE, dense_points  # noqa: E402
+from mobman.retime.ground import GroundOptions  # noqa: E402
+from mobman.retime.report import run_retime  # noqa: E402
 from tests.toppra_reference import (  # noqa: E402
     DiscretizationType,
     JointVelocityConstraint,
     ScenarioPath,
     SecondOrderConstraint,
     inverse_dynamics_callable,
+    toppra_retime_ground,
 )
 
 
@@ -81,6 +94,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--grids", type=int, nargs="+", default=[100, 1000, 10000])
     parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--no-ground", dest="ground", action="store_false", help="skip the table on the ground")
     args = parser.parse_args()
     print(
         f"{'robot':<8} {'grid':>6} {'mobman [s]':>11} {'coeffs':>8} {'solve':>8} "
@@ -94,12 +108,10 @@ def main() -> None:
             reps = args.repeat if grid < 10000 else 1
             whole, res = best(reps, retime, robot, path, grid=grid)
             s = res.s
-            fine = np.empty(2 * len(s) - 1)
-            fine[::2], fine[1::2] = s, 0.5 * (s[:-1] + s[1:])
-            coeff_time, co = best(reps, path_coefficients, robot, path.sample(fine))
+            coeff_time, co = best(reps, path_coefficients, robot, path.sample(dense_points(s)))
             keep = np.flatnonzero(np.isfinite(limits.bounds))
             bound = limits.bounds[keep]
-            a, b, c = co.a[::2][:, keep], co.b[::2][:, keep], co.c[::2][:, keep]
+            a, b, c = (x[::DENSE][:, keep] for x in (co.a, co.b, co.c))
             lo, hi = np.tile(-bound, (len(s) - 1, 1)), np.tile(bound, (len(s) - 1, 1))
             xmax = res.speed_limit
             solve_time, _ = best(reps, solve_reachability, np.diff(s), a, b, c, lo, hi, xmax, 0.0, 0.0)
@@ -112,6 +124,40 @@ def main() -> None:
                 f"{res.duration:>9.5f} {runs[0][2]:>9.5f}",
                 flush=True,
             )
+    if args.ground:
+        ground_table(args)
+    jerk_table()
+
+
+def ground_table(args: argparse.Namespace) -> None:
+    print(f"\n{'on the ground':<14} {'grid':>6} {'mobman [s]':>11} {'toppra [s]':>11} {'toppra/mobman':>14} "
+          f"{'T mobman':>9} {'T toppra':>9} {'T no ground':>12}")  # fmt: skip
+    for name in ("paper", "tiago_dash"):
+        scenario = load_scenario(ROOT / "examples" / f"{name}.toml")
+        robot, path = scenario.robot, GeometricPath.of_scenario(scenario)
+        options = GroundOptions(scenario.mu, 0.02, 0.1)
+        for grid in args.grids:
+            if grid > 1000:
+                continue  # toppra's Python callbacks: minutes
+            reps = args.repeat
+            whole, res = best(reps, retime, robot, path, grid=grid, ground=options)
+            ref, duration = best(1, toppra_retime_ground, robot, path, res.s, res.ground_matrix)
+            free = retime(robot, path, grid=grid).duration
+            print(f"{name:<14} {len(res.s):>6} {whole:>11.4f} {ref:>11.4f} {ref / whole:>14.2f} "
+                  f"{res.duration:>9.5f} {duration:>9.5f} {free:>12.5f}", flush=True)  # fmt: skip
+
+
+def jerk_table() -> None:
+    print(f"\n{'jerk-bounded':<14} {'jerk x':>7} {'[s]':>8} {'refined T':>10} {'uniform T':>10} {'optimum T':>10} "
+          f"{'gain':>8}")  # fmt: skip
+    for name in ("paper", "tiago_retime", "tiago_dash"):
+        scenario = load_scenario(ROOT / "examples" / f"{name}.toml")
+        for scale in (1.0, 8.0, 27.0):
+            wall, run = best(1, run_retime, scenario, grid=300, jerk_bounded=True, jerk_scale=scale)
+            jb, sc, opt = run.jerk, run.scaling, run.optimal_same_ends
+            optimum = f"{opt.duration:>10.4f}" if opt is not None else f"{'-':>10}"
+            print(f"{name:<14} {scale:>7g} {wall:>8.2f} {jb.duration:>10.4f} {sc.duration:>10.4f} {optimum} "
+                  f"{100 * (1 - jb.duration / sc.duration) + 0.0:>7.2f}%", flush=True)  # fmt: skip
 
 
 if __name__ == "__main__":

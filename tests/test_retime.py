@@ -379,14 +379,14 @@ def test_cli_writes_the_torques_columns_and_figures(tmp_path, capsys):
     assert main(["retime", str(scenario), "--out", str(tmp_path / "fast"), "--grid", "80", "--margin", "0.9"]) == 0
     assert _header(tmp_path / "fast" / "result.csv") == _header(tmp_path / "torques" / "result.csv")
     summary = (tmp_path / "fast" / "summary.txt").read_text(encoding="utf-8")
-    assert "original duration 3.5000 s" in summary and "joint_1 effort" in summary
+    assert "original duration 3.5000 s" in summary and "effort: joint_1" in summary
     assert "!! EXCEEDS" not in summary
     out = tmp_path / "full"
     assert main(["retime", str(EXAMPLES / "paper.toml"), "--out", str(out), "--grid", "60", "--jerk-bounded"]) == 0
     for name in ("result.csv", "summary.txt", "phase_plane.png", "torque_limits.svg", "animation.html"):
         assert (out / name).stat().st_size > 1000, name
     text = (out / "summary.txt").read_text(encoding="utf-8")
-    assert "jerk-bounded (q(k t)" in text and "written: the jerk-bounded motion" in text
+    assert "jerk-bounded: every actuator's jerk within 1 x" in text and "written: the jerk-bounded refined law" in text
     capsys.readouterr()
 
 
@@ -394,7 +394,7 @@ def test_retiming_example_is_governed_by_the_wheels():
     run = run_retime(load_scenario(EXAMPLES / "tiago_retime.toml"), grid=80, margin=0.9, jerk_bounded=True)
     assert run.optimal.duration < run.scaling.duration and run.optimal_same_ends.duration < run.scaling.duration
     assert {g.name for g in run.optimal.segments} >= {"wheel_left_joint", "wheel_right_joint"}
-    assert "wheel_right_joint effort" in summary_text(run)
+    assert "effort: wheel_right_joint" in summary_text(run)
 
 
 def test_cli_infeasible_path_is_one_line(tiago, capsys):

@@ -29,7 +29,7 @@ F_z p_y] (p the ZMP in the root frame, x ahead; Z is exact: F_z p = F_z (c - o)
 - friction of each drive wheel k: the longitudinal force (tau_k - spin_k) / r
   and the lateral share lambda N_k / (N_l + N_r) inside the pyramid inscribed
   in the cone of radius mu (1 - friction margin) N_k (P facets, each
-  d_j . F_t <= mu (1 - margin) cos(pi / P) N_k). The lateral share is the one
+  d_j . F_t <= mu (1 - margin) cos(pi / P) N_k, its vertices on the wheel's axes). The lateral share is the one
   nonlinearity: it is **linearised once per grid point** by fixing N_k / (N_l + N_r)
   at its value in a reference time law (at rest before the first solve, then
   the previous solve's), which makes the row linear in y.
@@ -56,8 +56,10 @@ from mobman.retime.reachability import RetimeError
 from mobman.robot import Robot
 
 Arr = NDArray[np.float64]
-FACETS = 16
-"""Facets of the friction pyramid inscribed in each wheel's friction cone (it keeps cos(pi/16) = 98 % of it)."""
+FACETS = 8
+"""Facets of the friction pyramid inscribed in each wheel's friction cone. Its vertices lie on the wheel's
+axes, so a purely longitudinal or lateral force may use the whole cone; between them it keeps at least
+cos(pi/8) = 92 % of it (16 facets would keep 98 % at twice the rows; a stage's cost grows with their square)."""
 Y_SIZE = 11
 """Quantities in y: ground force (3), moment (3), drive torques (2), wheel spin torques (2), lambda."""
 FORCE, MOMENT, TAU, SPIN, LAMBDA = slice(0, 3), slice(3, 6), 6, 8, 10
@@ -118,9 +120,13 @@ class GroundPath:
         pts = self.geometry.points[:, :2]
         return np.linalg.pinv(np.vstack([np.ones(len(pts)), pts.T]))
 
+    def pressure(self, y: Arr, rows: slice | NDArray[np.int64] = slice(None)) -> Arr:
+        """(n, 3) Z y = [F_z, F_z p_x, F_z p_y] for quantities y (n, 11) at the points ``rows`` [N, N m]."""
+        return np.sum(self.z[rows] * y[:, None, :], axis=-1)
+
     def loads(self, y: Arr, rows: slice | NDArray[np.int64] = slice(None)) -> Arr:
         """(n, K) normal loads [N] for quantities y (n, 11) at the points ``rows``."""
-        return np.einsum("kj,njy,ny->nk", self.loads_matrix, self.z[rows], y)
+        return self.pressure(y, rows) @ self.loads_matrix.T
 
     def share(self, y: Arr, rows: slice | NDArray[np.int64] = slice(None)) -> Arr:
         """(n, 2) each drive wheel's share N_k / (N_l + N_r) of the lateral force (equal where both carry nothing)."""
@@ -128,32 +134,56 @@ class GroundPath:
         total = n.sum(axis=1, keepdims=True)
         return np.divide(n, total, out=np.full_like(n, 0.5), where=np.abs(total) > 0)
 
+    def _edges(self) -> tuple[Arr, Arr]:
+        """Inward unit normals (P, 2) of the support polygon's edges and their offsets n . v + M (P,) [m]."""
+        poly = self.geometry.polygon
+        edge = np.roll(poly, -1, axis=0) - poly
+        normal = np.stack([-edge[:, 1], edge[:, 0]], -1) / np.linalg.norm(edge, axis=1)[:, None]
+        return normal, np.sum(normal * poly, axis=1) + self.options.tip_margin
+
+    def _facets(self) -> tuple[Arr, float]:
+        """Unit normals (P, 2) of the friction pyramid's facets and their reach mu (1 - margin) cos(pi / P)."""
+        angles = 2.0 * np.pi * (np.arange(FACETS) + 0.5) / FACETS  # vertices at 0, 90, 180, 270 degrees
+        reach = self.options.mu * (1.0 - self.options.friction_margin) * np.cos(np.pi / FACETS)
+        return np.stack([np.cos(angles), np.sin(angles)], -1), float(reach)
+
     def matrix(self, share: Arr, rows: slice | NDArray[np.int64] = slice(None)) -> Arr:
         """(n, R, 11) G: the ground rows G y <= 0 at the points ``rows`` with the drive wheels' ``share`` (n, 2)."""
         z = self.z[rows]
         n = len(z)
-        poly = self.geometry.polygon
-        edge = np.roll(poly, -1, axis=0) - poly
-        normal = np.stack([-edge[:, 1], edge[:, 0]], -1) / np.linalg.norm(edge, axis=1)[:, None]  # inward
-        offset = np.sum(normal * poly, axis=1) + self.options.tip_margin
+        normal, offset = self._edges()
         tip = -(np.einsum("ej,njy->ney", normal, z[:, 1:]) - offset[None, :, None] * z[:, None, 0])
         loads = np.einsum("kj,njy->nky", self.loads_matrix, z)
-        angles = 2.0 * np.pi * np.arange(FACETS) / FACETS
-        reach = self.options.mu * (1.0 - self.options.friction_margin) * np.cos(np.pi / FACETS)
+        d, reach = self._facets()
         friction = []
         for k in range(2):
             traction = np.zeros((n, 2, Y_SIZE))
             traction[:, 0, TAU + k] = 1.0 / self.radius
             traction[:, 0, SPIN + k] = -1.0 / self.radius
             traction[:, 1, LAMBDA] = share[:, k]
-            d = np.stack([np.cos(angles), np.sin(angles)], -1)  # (P, 2)
             friction.append(np.einsum("pj,njy->npy", d, traction) - reach * loads[:, None, self.geometry.drive[k]])
         drive = list(self.geometry.drive)
         return np.concatenate([tip, -loads[:, drive], *friction], axis=1) / self.weight
 
     def exact_rows(self, y: Arr, rows: slice | NDArray[np.int64] = slice(None)) -> Arr:
-        """(n, R) the ground rows at quantities y (n, 11), the lateral share taken from y itself."""
-        return np.einsum("nry,ny->nr", self.matrix(self.share(y, rows), rows), y)
+        """(n, R) the ground rows at quantities y (n, 11), the lateral share taken from y itself.
+
+        The same rows as ``matrix(share(y)) @ y``, evaluated directly.
+        """
+        zy = self.pressure(y, rows)
+        normal, offset = self._edges()
+        tip = -(zy[:, 1:] @ normal.T - zy[:, :1] * offset[None, :])
+        loads = zy @ self.loads_matrix.T
+        drive = list(self.geometry.drive)
+        wheel = loads[:, drive]
+        total = wheel.sum(axis=1, keepdims=True)
+        share = np.divide(wheel, total, out=np.full_like(wheel, 0.5), where=np.abs(total) > 0)
+        d, reach = self._facets()
+        friction = []
+        for k in range(2):
+            traction = np.stack([(y[:, TAU + k] - y[:, SPIN + k]) / self.radius, y[:, LAMBDA] * share[:, k]], -1)
+            friction.append(traction @ d.T - reach * wheel[:, k : k + 1])
+        return np.hstack([tip, -wheel, *friction]) / self.weight
 
 
 def _centroidal(model: pin.Model, q: Arr, v: Arr, a: Arr) -> tuple[Arr, Arr]:
