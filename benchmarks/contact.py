@@ -5,9 +5,9 @@
 For the paper robot and TIAGo (without its hand) over the same motion, prints
 microseconds per sample for:
 - the bare loop ``pinocchio.computeCentroidalMomentumTimeVariation`` (baseline);
-- :func:`mobman.contact.analyse_contact` (the ground wrench, one RNEA per sample
+- :func:`mobman.analysis.contact.analyse_contact` (the ground wrench, one RNEA per sample
   for the wheels' spin, then NumPy over all samples);
-- :func:`mobman.dynamics.torques` of the same motion, for scale;
+- :func:`mobman.dynamics.inverse.torques` of the same motion, for scale;
 and the analysis's cost relative to the baseline and to the torques.
 """
 
@@ -20,8 +20,8 @@ import numpy as np
 import pinocchio as pin
 
 from mobman import load_robot, sample_motion, soft_motion
-from mobman.contact import analyse_contact, contact_geometry
-from mobman.dynamics import torques
+from mobman.analysis.contact import analyse_contact, contact_geometry
+from mobman.dynamics.inverse import torques
 from mobman.trajectories import Unicycle
 
 

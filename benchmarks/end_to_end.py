@@ -64,10 +64,10 @@ def main() -> None:
         print(f"{label:<44} {wall:7.2f} s  {wall / base:5.1f}x the baseline; goal < {goal:g} s: {verdict}")
 
     warnings.simplefilter("ignore")
-    from mobman.figures import render_files
-    from mobman.report import _figures, result_animation
-    from mobman.robot import load_robot
-    from mobman.study import PLATFORMS, run_paper_study
+    from mobman.paper_study import PLATFORMS, run_paper_study
+    from mobman.report.figures import render_files
+    from mobman.report.pages import _figures, result_animation
+    from mobman.robot.robot import load_robot
 
     robot = load_robot()
     by = {p: run_paper_study(platform=p, robot=robot) for p in PLATFORMS}

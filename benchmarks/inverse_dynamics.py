@@ -41,10 +41,10 @@ import pinocchio as pin
 
 from constraints import JointActuation, PlanarRollingConstraint, RollingWheelConstraint, inverse_dynamics
 from mobman import load_robot, sample_motion, soft_motion, torques
-from mobman.dynamics import paper_formulation
+from mobman.dynamics.inverse import paper_formulation
 from mobman.motion import Motion
-from mobman.parameters import PaperParameters
-from mobman.robot import ROOT_JOINT, Robot
+from mobman.robot.paper_parameters import PaperParameters
+from mobman.robot.robot import ROOT_JOINT, Robot
 from mobman.trajectories import Unicycle
 
 GOAL_A = 1.0

@@ -17,7 +17,7 @@ and the goal (issue 11):
 
 The single calls with boundary states and the batch with boundary states are
 timed twice: first on the Python (and NumPy) planner, then on the compiled
-planner (:mod:`mobman.trajectories.compiled`, which a process loads after
+planner (:mod:`mobman.trajectories.jerk.compiled`, which a process loads after
 half a second of Python planning); the time a fresh process takes to load it
 is printed between. The goals are for the compiled planner.
 
@@ -36,7 +36,7 @@ import numpy as np
 import ruckig
 
 from mobman import TrajectoryError, soft_motion
-from mobman.trajectories import compiled
+from mobman.trajectories.jerk import compiled
 
 
 def best_of(repeat: int, fn, *args) -> float:

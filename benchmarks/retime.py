@@ -34,7 +34,7 @@ sys.path.insert(0, str(ROOT))
 
 from mobman import load_scenario  # noqa: E402
 from mobman.retime import GeometricPath, path_coefficients, retime, solve_reachability, urdf_limits  # noqa: E402
-from tests.toppra_reference import (  # noqa: E402
+from tests.support.toppra_reference import (  # noqa: E402
     DiscretizationType,
     JointVelocityConstraint,
     ScenarioPath,

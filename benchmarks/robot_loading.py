@@ -16,10 +16,11 @@ from pathlib import Path
 REPEATS = 5
 ROOT = Path(__file__).resolve().parent.parent
 
-PRELUDE = "import time, io, pinocchio, numpy, scipy.integrate; import mobman.dynamics\n"  # shared imports, not timed
+# shared imports, not timed
+PRELUDE = "import time, io, pinocchio, numpy, scipy.integrate; import mobman.dynamics.inverse\n"
 MOBMAN = """
 t = time.perf_counter()
-from mobman.robot import load_robot
+from mobman.robot.robot import load_robot
 robot = load_robot("tiago_no_hand")
 print(time.perf_counter() - t)
 """

@@ -25,12 +25,12 @@ from pathlib import Path
 import numpy as np
 
 from mobman import load_robot, paper_torques, sample_motion, soft_motion, time_grid
-from mobman.dynamics import torques, wheel_solution
-from mobman.replay import replay
-from mobman.results import ResultFile, layout, result_columns
-from mobman.scenario import load_scenario
-from mobman.simulation import SimulationOptions, simulate
-from mobman.study import run_paper_study
+from mobman.dynamics.inverse import torques, wheel_solution
+from mobman.files.results import ResultFile, layout, result_columns
+from mobman.files.scenario import load_scenario
+from mobman.paper_study import run_paper_study
+from mobman.simulation.forward import SimulationOptions, simulate
+from mobman.simulation.replay import replay
 from mobman.trajectories import Unicycle
 
 

@@ -30,8 +30,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from mobman.sweep import SweepOptions, SweepRun, run_sweep, validate  # noqa: E402
-from mobman.sweep_spec import Sweep, load_sweep  # noqa: E402
+from mobman.sweep.run import SweepOptions, SweepRun, run_sweep, validate  # noqa: E402
+from mobman.sweep.spec import Sweep, load_sweep  # noqa: E402
 
 EXAMPLE = ROOT / "examples" / "tiago_payload_speed.toml"
 SUBPROCESS_CASES = 3

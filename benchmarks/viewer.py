@@ -21,11 +21,11 @@ import numpy as np
 import pinocchio as pin
 
 from mobman import load_robot
-from mobman.dynamics import torques
-from mobman.report import ANIMATED
-from mobman.scenario import load_scenario
-from mobman.study import run_paper_study
-from mobman.viewer import FRAME_RATE, animation_html
+from mobman.dynamics.inverse import torques
+from mobman.files.scenario import load_scenario
+from mobman.paper_study import run_paper_study
+from mobman.report.animation import FRAME_RATE, animation_html
+from mobman.report.pages import ANIMATED
 
 REPEATS = 5
 

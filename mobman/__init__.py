@@ -10,10 +10,14 @@ from __future__ import annotations
 import importlib
 from typing import TYPE_CHECKING, Any
 
+from mobman import _lazy
+
 __version__ = "0.1.0"
 
+_lazy.install()
+
 _EXPORTS = {
-    "PAPER": "mobman.parameters",
+    "PAPER": "mobman.robot.paper_parameters",
     "BudgetError": "mobman.errors",
     "DependencyError": "mobman.errors",
     "DynamicsError": "mobman.errors",
@@ -26,43 +30,43 @@ _EXPORTS = {
     "Motion": "mobman.motion",
     "NonFiniteError": "mobman.errors",
     "OutputError": "mobman.errors",
-    "PaperParameters": "mobman.parameters",
-    "PaperStudy": "mobman.study",
+    "PaperParameters": "mobman.robot.paper_parameters",
+    "PaperStudy": "mobman.paper_study",
     "PolynomialPlatform": "mobman.trajectories",
     "PolynomialTrajectory": "mobman.trajectories",
     "ResultFileError": "mobman.errors",
-    "Robot": "mobman.robot",
+    "Robot": "mobman.robot.robot",
     "RobotError": "mobman.errors",
-    "Scenario": "mobman.scenario",
+    "Scenario": "mobman.files.scenario",
     "ScenarioError": "mobman.errors",
-    "Simulation": "mobman.simulation",
+    "Simulation": "mobman.simulation.forward",
     "SimulationError": "mobman.errors",
-    "SimulationOptions": "mobman.simulation",
+    "SimulationOptions": "mobman.simulation.forward",
     "SingularKinematicsError": "mobman.errors",
     "SlipError": "mobman.errors",
     "SlipWarning": "mobman.errors",
     "SoftMotion": "mobman.trajectories",
-    "TorqueResult": "mobman.dynamics",
+    "TorqueResult": "mobman.dynamics.inverse",
     "TrajectoryError": "mobman.errors",
     "Unicycle": "mobman.trajectories",
     "ViewerError": "mobman.errors",
     "WaypointPath": "mobman.trajectories",
     "feasible_paper_platform": "mobman.trajectories",
-    "load_robot": "mobman.robot",
-    "load_scenario": "mobman.scenario",
+    "load_robot": "mobman.robot.robot",
+    "load_scenario": "mobman.files.scenario",
     "poly3": "mobman.trajectories",
     "poly5": "mobman.trajectories",
     "poly7": "mobman.trajectories",
-    "paper_torques": "mobman.dynamics",
+    "paper_torques": "mobman.dynamics.inverse",
     "published_platform": "mobman.trajectories",
-    "read_result": "mobman.results",
-    "run_paper_study": "mobman.study",
+    "read_result": "mobman.files.results",
+    "run_paper_study": "mobman.paper_study",
     "sample_motion": "mobman.motion",
-    "simulate": "mobman.simulation",
+    "simulate": "mobman.simulation.forward",
     "soft_motion": "mobman.trajectories",
     "time_grid": "mobman.motion",
-    "torques": "mobman.dynamics",
-    "wheel_torques": "mobman.dynamics",
+    "torques": "mobman.dynamics.inverse",
+    "wheel_torques": "mobman.dynamics.inverse",
 }
 
 __all__ = sorted(_EXPORTS)
@@ -82,7 +86,7 @@ def __dir__() -> list[str]:
 
 
 if TYPE_CHECKING:  # for type checkers and IDEs: the same names, imported eagerly
-    from mobman.dynamics import TorqueResult, paper_torques, torques, wheel_torques
+    from mobman.dynamics.inverse import TorqueResult, paper_torques, torques, wheel_torques
     from mobman.errors import (
         BudgetError,
         DependencyError,
@@ -102,13 +106,13 @@ if TYPE_CHECKING:  # for type checkers and IDEs: the same names, imported eagerl
         TrajectoryError,
         ViewerError,
     )
+    from mobman.files.results import read_result
+    from mobman.files.scenario import Scenario, load_scenario
     from mobman.motion import JointMotions, Motion, sample_motion, time_grid
-    from mobman.parameters import PAPER, PaperParameters
-    from mobman.results import read_result
-    from mobman.robot import Robot, load_robot
-    from mobman.scenario import Scenario, load_scenario
-    from mobman.simulation import Simulation, SimulationOptions, simulate
-    from mobman.study import PaperStudy, run_paper_study
+    from mobman.paper_study import PaperStudy, run_paper_study
+    from mobman.robot.paper_parameters import PAPER, PaperParameters
+    from mobman.robot.robot import Robot, load_robot
+    from mobman.simulation.forward import Simulation, SimulationOptions, simulate
     from mobman.trajectories import (
         HeadingAlongPath,
         HeadingFromConstraint,

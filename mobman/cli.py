@@ -99,17 +99,17 @@ def _warn(lines: Sequence[str]) -> None:
 
 
 def check_directory(out: Path, inputs: Sequence[str | Path] = ()) -> None:
-    """:func:`mobman.output.check_directory`, before a command computes anything."""
-    from mobman.output import check_directory as check
+    """:func:`mobman.files.output.check_directory`, before a command computes anything."""
+    from mobman.files.output import check_directory as check
 
     check(out, inputs)
 
 
 def _cmd_paper(args: argparse.Namespace) -> int:
-    from mobman.output import write_directory
-    from mobman.report import paper_files
-    from mobman.robot import load_robot
-    from mobman.study import PLATFORMS, TOTAL_TIME, run_paper_study, summary_table
+    from mobman.files.output import write_directory
+    from mobman.paper_study import PLATFORMS, TOTAL_TIME, run_paper_study, summary_table
+    from mobman.report.pages import paper_files
+    from mobman.robot.robot import load_robot
 
     check_directory(Path(args.out))
     robot = load_robot()
@@ -135,11 +135,11 @@ def _cmd_paper(args: argparse.Namespace) -> int:
 
 
 def _cmd_torques(args: argparse.Namespace) -> int:
-    from mobman.dynamics import torques
-    from mobman.output import write_directory
-    from mobman.report import scenario_files
-    from mobman.scenario import load_scenario
-    from mobman.summary import scenario_summary
+    from mobman.dynamics.inverse import torques
+    from mobman.files.output import write_directory
+    from mobman.files.scenario import load_scenario
+    from mobman.report.pages import scenario_files
+    from mobman.report.summary import scenario_summary
 
     check_directory(Path(args.out), [args.scenario])
     with warnings.catch_warnings(record=True) as caught:
@@ -161,15 +161,15 @@ def _cmd_torques(args: argparse.Namespace) -> int:
 def _robot_option(name: str | None) -> Any:
     if name is None:
         return None
-    from mobman.robot import load_robot
+    from mobman.robot.robot import load_robot
 
     return load_robot(name)
 
 
 def _cmd_retime(args: argparse.Namespace) -> int:
-    from mobman.output import write_directory
+    from mobman.files.output import write_directory
+    from mobman.files.scenario import load_scenario
     from mobman.retime.report import retime_files, run_retime, summary_text  # matplotlib only when retiming
-    from mobman.scenario import load_scenario
 
     check_directory(Path(args.out), [args.scenario])
     scenario = load_scenario(args.scenario, max_samples=args.max_samples)
@@ -185,9 +185,9 @@ def _cmd_retime(args: argparse.Namespace) -> int:
 
 
 def _cmd_view(args: argparse.Namespace) -> int:
-    from mobman.output import write_file
-    from mobman.results import read_result
-    from mobman.view import view_result
+    from mobman.files.output import write_file
+    from mobman.files.results import read_result
+    from mobman.report.view import view_result
 
     result = read_result(Path(args.result), _robot_option(args.robot))
     page = view_result(result, max_frames=args.max_samples)
@@ -197,10 +197,10 @@ def _cmd_view(args: argparse.Namespace) -> int:
 
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
-    from mobman.output import write_directory
-    from mobman.replay import needed_columns, replay
-    from mobman.results import layout, read_result, sidecar_path
-    from mobman.simulation import SimulationOptions
+    from mobman.files.output import write_directory
+    from mobman.files.results import layout, read_result, sidecar_path
+    from mobman.simulation.forward import SimulationOptions
+    from mobman.simulation.replay import needed_columns, replay
 
     check_directory(Path(args.out), [args.result, sidecar_path(Path(args.result))])
     robot = _robot_option(args.robot)
@@ -223,7 +223,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
 
 
 def _cmd_info(args: argparse.Namespace) -> int:
-    from mobman.robot import load_robot, robot_info
+    from mobman.robot.robot import load_robot, robot_info
 
     print(robot_info(load_robot(args.robot)))
     return 0
@@ -244,9 +244,9 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     import numpy as np
 
     from mobman.errors import TrajectoryError
+    from mobman.files.output import write_file
+    from mobman.files.results import csv_text
     from mobman.motion import MAX_SAMPLES, time_grid
-    from mobman.output import write_file
-    from mobman.results import csv_text
     from mobman.trajectories import soft_motion
 
     n = len(args.start)
@@ -289,13 +289,13 @@ def _cmd_plan(args: argparse.Namespace) -> int:
 
 
 def _cmd_sweep(args: argparse.Namespace) -> int:
-    """``mobman sweep``: a thin shell over mobman.sweep (imported here: pyarrow and dask only when sweeping)."""
+    """``mobman sweep``: a thin shell over mobman.sweep.run (imported here: pyarrow and dask only when sweeping)."""
     from mobman.errors import DependencyError
 
     try:
-        from mobman.sweep import SweepOptions, run_sweep
-        from mobman.sweep_report import write_sweep
-        from mobman.sweep_spec import SweepError, load_sweep
+        from mobman.sweep.report import write_sweep
+        from mobman.sweep.run import SweepOptions, run_sweep
+        from mobman.sweep.spec import SweepError, load_sweep
     except ImportError as exc:
         raise DependencyError(f"mobman sweep needs pyarrow ({exc}): pip install 'mobman[sweep]'") from exc
 
@@ -312,7 +312,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     try:
         run = run_sweep(sweep, args.out, options)
     except KeyboardInterrupt as exc:
-        from mobman.sweep import staging_dir
+        from mobman.sweep.run import staging_dir
 
         number = exc.signum if isinstance(exc, Terminated) else int(signal.SIGINT)
         print(f"mobman sweep: interrupted ({signal.Signals(number).name}); finished chunks are kept in "
@@ -473,8 +473,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Run one command; returns the exit status (0 ok, 2 error, 128 + signal when interrupted)."""
     parser = build_parser()
     args = parser.parse_args(argv)
-    from mobman import output
     from mobman.errors import MobmanError
+    from mobman.files import output
 
     before = len(output.written)
     handlers = {}

@@ -17,7 +17,7 @@ import pytest
 from hypothesis import settings
 
 if TYPE_CHECKING:
-    from mobman.robot import Robot
+    from mobman.robot.robot import Robot
 
 SEED = 20261213
 

@@ -10,7 +10,7 @@ from numpy.typing import NDArray
 
 from mobman.retime.path import PathCoefficients
 from mobman.retime.reachability import RetimeError
-from mobman.robot import Robot
+from mobman.robot.robot import Robot
 
 MAX_MARGIN = 1.0
 """The largest margin: the URDF's effort and velocity limits are the actuators' ratings, and a margin is the

@@ -22,14 +22,14 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from mobman.dynamics import TorqueResult, torques
+from mobman.dynamics.inverse import TorqueResult, torques
 from mobman.errors import BudgetError
 from mobman.motion import MAX_SAMPLES, Motion
 from mobman.retime.between import extremes_between
 from mobman.retime.limits import RetimeLimits, check_standstill, urdf_limits
 from mobman.retime.path import GeometricPath, PathCoefficients, path_coefficients
 from mobman.retime.reachability import Reachability, RetimeError, StageInfeasible, Unbounded, solve_reachability
-from mobman.robot import Robot
+from mobman.robot.robot import Robot
 
 Arr = NDArray[np.float64]
 ROUNDS = 8

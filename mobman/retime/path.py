@@ -29,11 +29,11 @@ import pinocchio as pin
 from numpy.typing import NDArray
 
 from constraints import Actuation, JointActuation, PfaffianConstraint, RollingWheelConstraint, solve_constrained
-from mobman.dynamics import paper_formulation, wheels_have_inertia
-from mobman.kinematics import wheel_accelerations, wheel_rates
+from mobman.dynamics.inverse import paper_formulation, wheels_have_inertia
+from mobman.files.scenario import Scenario
 from mobman.motion import Motion, check_times
-from mobman.robot import Robot
-from mobman.scenario import Scenario
+from mobman.robot.kinematics import wheel_accelerations, wheel_rates
+from mobman.robot.robot import Robot
 from mobman.trajectories import PolynomialTrajectory, SoftMotion, WaypointPath
 
 Arr = NDArray[np.float64]
@@ -122,7 +122,7 @@ def _rnea(model: pin.Model, q: Arr, v: Arr, a: Arr) -> Arr:
 
 
 def _sideways(robot: Robot, phi: Arr, lam: Arr) -> Arr:
-    """The sideways no-slip force of formulation (b), as in :func:`mobman.dynamics.torques`."""
+    """The sideways no-slip force of formulation (b), as in :func:`mobman.dynamics.inverse.torques`."""
     normal = np.stack([-np.sin(phi), np.cos(phi)], -1)
     return -sum(np.sum(lam[:, 2 * i : 2 * i + 2] * normal, axis=1) for i in range(len(robot.wheels)))
 
@@ -130,7 +130,7 @@ def _sideways(robot: Robot, phi: Arr, lam: Arr) -> Arr:
 def path_coefficients(robot: Robot, path: Motion, angle_start: Arr | None = None) -> PathCoefficients:
     """a, b, c and w at every sample of ``path`` (its t is s; its derivatives are q_s, q_ss).
 
-    Formulation (a) for massless wheels, (b) otherwise, as :func:`mobman.dynamics.torques`.
+    Formulation (a) for massless wheels, (b) otherwise, as :func:`mobman.dynamics.inverse.torques`.
     The wheel angles are ``angle_start`` [rad] (default 0) plus the trapezoidal integral of the rates over s.
     """
     q, qs, qss = path.q, path.q_dot, path.q_ddot

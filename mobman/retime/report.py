@@ -2,7 +2,7 @@
 
 :func:`retime_files` returns {file name: content}; the caller writes them
 all at once. ``result.csv``, the standard figures and ``animation.html`` are
-those of ``mobman torques`` (:func:`mobman.report.scenario_files`) for the
+those of ``mobman torques`` (:func:`mobman.report.pages.scenario_files`) for the
 retimed motion; ``phase_plane`` shows s' against s with the limit curves and
 the chosen law; ``torque_limits`` each actuator's effort against its limit.
 """
@@ -14,14 +14,14 @@ from dataclasses import dataclass
 import numpy as np
 from matplotlib.figure import Figure
 
-from mobman.dynamics import TorqueResult
-from mobman.limits import check_limits, limits_table
-from mobman.report import scenario_files
+from mobman.analysis.limits import check_limits, limits_table
+from mobman.dynamics.inverse import TorqueResult
+from mobman.files.scenario import Scenario
+from mobman.report.pages import scenario_files
 from mobman.retime.optimal import Retiming, retime
 from mobman.retime.path import GeometricPath
 from mobman.retime.reachability import RetimeError
 from mobman.retime.scaling import UniformScaling, scale_uniformly, smoothness
-from mobman.scenario import Scenario
 
 
 @dataclass(frozen=True)
@@ -188,7 +188,7 @@ def retime_files(run: RetimeRun) -> dict[str, str | bytes]:
     """result.csv, summary.txt, figures (PNG, SVG) and animation.html of a run."""
     import dataclasses
 
-    from mobman.summary import motion_summary
+    from mobman.report.summary import motion_summary
 
     sc = run.scenario
     verdicts = motion_summary(sc.robot, run.written, sc.slip_tolerance, sc.warnings, "the retimed motion:", sc.mu)

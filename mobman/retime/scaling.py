@@ -21,13 +21,13 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from mobman.dynamics import TorqueResult, torques
+from mobman.dynamics.inverse import TorqueResult, torques
 from mobman.motion import Motion
 from mobman.retime.limits import RetimeLimits, check_standstill, urdf_limits
 from mobman.retime.optimal import SAFETY, output_times
 from mobman.retime.path import GeometricPath, PathCoefficients, path_coefficients
 from mobman.retime.reachability import RetimeError
-from mobman.robot import Robot
+from mobman.robot.robot import Robot
 
 Arr = NDArray[np.float64]
 ZOOM = 33

@@ -24,7 +24,7 @@ from numpy.polynomial import Polynomial
 from numpy.typing import ArrayLike, NDArray
 
 from mobman.errors import SingularKinematicsError, TrajectoryError
-from mobman.kinematics import SINGULAR_L_G
+from mobman.robot.kinematics import SINGULAR_L_G
 
 PlatformState = tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]
 INTEGRATION_TOLERANCE = 1e-12

@@ -4,7 +4,7 @@ Each axis follows seven cubic segments whose jerk is +-J_max or 0
 (Broquere et al. 2009): segments 1, 3, 5 and 7 change the acceleration at
 +-J_max (Eq. (15)), segments 2 and 6 hold it at +-A_max (Eq. (16)) and
 segment 4 cruises at the peak velocity (Eq. (17)). Any segment may be
-empty. Profiles are time-optimal (:mod:`mobman.trajectories.jerk_limited`)
+empty. Profiles are time-optimal (:mod:`mobman.trajectories.jerk.jerk_limited`)
 for any boundary velocity and acceleration inside the limits.
 
 Several axes:
@@ -21,7 +21,7 @@ Several axes:
   duration (``traj.durations``), planned in one vectorised call (batch mode).
 
 One axis given as plain numbers is planned on Python floats
-(:mod:`mobman.trajectories.one_axis`), with the batch planner's candidates
+(:mod:`mobman.trajectories.jerk.one_axis`), with the batch planner's candidates
 and results, without its per-call array overhead.
 
 Evaluation is exact and vectorised over time and axes. Outside its span
@@ -43,14 +43,14 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from mobman.errors import TrajectoryError
-from mobman.trajectories import compiled, one_axis
-from mobman.trajectories.fixed_duration import fixed_duration
-from mobman.trajectories.jerk_limited import PATTERN, time_optimal
+from mobman.trajectories.jerk import compiled, one_axis
+from mobman.trajectories.jerk.fixed_duration import fixed_duration
+from mobman.trajectories.jerk.jerk_limited import PATTERN, time_optimal
 
 State = tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]
 LIMIT_SLACK = 1e-12  # boundary states may exceed a limit by this fraction (rounding)
 _REAL = frozenset((float, int, np.float64))  # argument types of the float planner
-FEW_AXES = 16  # up to this many axes, each is planned on floats (mobman.trajectories.one_axis)
+FEW_AXES = 16  # up to this many axes, each is planned on floats (mobman.trajectories.jerk.one_axis)
 EVAL_CHUNK = 1 << 14  # samples x axes evaluated at once (blocks that stay in cache)
 
 
@@ -352,7 +352,7 @@ def soft_motion(
 
 
 def _each_axis(p0, v0, a0, pf, vf, af, j, a, v) -> tuple[NDArray[np.float64], ...]:
-    """:func:`mobman.trajectories.jerk_limited.time_optimal` for a few axes, one float solve each."""
+    """:func:`mobman.trajectories.jerk.jerk_limited.time_optimal` for a few axes, one float solve each."""
     n = len(p0)
     seg, jerks, optimal = np.full((n, 7), np.nan), np.zeros((n, 7)), np.full(n, np.inf)
     for i, problem in enumerate(zip(*(x.tolist() for x in (p0, v0, a0, pf, vf, af, j, a, v)))):
@@ -365,7 +365,7 @@ def _each_axis(p0, v0, a0, pf, vf, af, j, a, v) -> tuple[NDArray[np.float64], ..
 
 
 def _many_axes(p0, v0, a0, pf, vf, af, j, a, v) -> tuple[NDArray[np.float64], ...]:
-    """:func:`mobman.trajectories.jerk_limited.time_optimal`, or the compiled planner once it is loaded."""
+    """:func:`mobman.trajectories.jerk.jerk_limited.time_optimal`, or the compiled planner once it is loaded."""
     many = compiled.many()
     if many is None:
         start = time.perf_counter()

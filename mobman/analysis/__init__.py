@@ -1,0 +1,1 @@
+"""What a result means: limits, ground contact (tip-over, friction) and verdicts."""

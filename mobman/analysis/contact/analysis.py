@@ -1,0 +1,210 @@
+"""Will it slip or tip? The contact analysis of a motion, its result columns and summary lines.
+
+:func:`analyse_contact` takes the torques of a motion (:func:`mobman.dynamics.inverse.torques`)
+and returns a :class:`ContactResult`: the ground reaction and its ZMP
+(:mod:`mobman.analysis.contact.wrench`), the tip-over margin against the support
+polygon (:mod:`mobman.analysis.contact.geometry`), the normal loads and the drive
+wheels' friction usage (:mod:`mobman.analysis.contact.loads`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from mobman.analysis.contact.geometry import ContactError, ContactGeometry, contact_geometry, signed_distance
+from mobman.analysis.contact.loads import LoadDistribution, minimum_norm_loads, wheel_traction
+from mobman.analysis.contact.wrench import GroundWrench, force_angle_measure, ground_wrench, zero_moment_point
+from mobman.dynamics.inverse import TorqueResult
+from mobman.robot.robot import Robot
+
+DEFAULT_MU = 0.8
+"""Friction coefficient between the drive wheels and the ground when a scenario gives none [-]."""
+GROUND_KEYS = ("mu",)
+
+
+@dataclass(frozen=True)
+class ContactResult:
+    """Ground contact along a motion (N samples, K contacts); world frame unless stated.
+
+    Attributes:
+        t: (N,) times [s].
+        pose: (N, 3) world (x, y, phi) of the root frame, in which the contacts are fixed [m, m, rad].
+        geometry: the contacts and the support polygon (root frame).
+        wrench: ground reaction force [N] and moment about the centre of mass [N m], the centre of mass [m].
+        zmp: (N, 2) zero-moment point on the ground [m]; NaN where the ground does not push (F_z <= 0).
+        zmp_root: (N, 2) the same in the root frame (x ahead, y left) [m].
+        tip_margin: (N,) signed distance of the ZMP to the support polygon's nearest edge [m];
+            negative: the robot tips (-inf where it lifts off).
+        force_angle: (N,) force-angle stability measure (Papadopoulos and Rey) [N rad]; negative: tips.
+        normal: (N, K) normal load at each contact [N]; negative: that contact lifts off.
+        longitudinal, lateral: (N, 2) ground force on the left, right drive wheel, ahead and to the left [N].
+        friction_usage: (N, 2) |F_t| / (mu N) of the left, right drive wheel [-]; above 1: it slides.
+        mu: the wheels' friction coefficient [-].
+    """
+
+    t: NDArray[np.float64]
+    pose: NDArray[np.float64]
+    geometry: ContactGeometry
+    wrench: GroundWrench
+    zmp: NDArray[np.float64]
+    zmp_root: NDArray[np.float64]
+    tip_margin: NDArray[np.float64]
+    force_angle: NDArray[np.float64]
+    normal: NDArray[np.float64]
+    longitudinal: NDArray[np.float64]
+    lateral: NDArray[np.float64]
+    friction_usage: NDArray[np.float64]
+    mu: float
+
+    def to_world(self, points: NDArray[np.float64]) -> NDArray[np.float64]:
+        """(N, P, 2) world (x, y) [m] of points (P, 2) fixed in the root frame, at every sample."""
+        c, s = np.cos(self.pose[:, 2])[:, None], np.sin(self.pose[:, 2])[:, None]
+        x, y = points[None, :, 0], points[None, :, 1]
+        return np.stack([self.pose[:, :1] + c * x - s * y, self.pose[:, 1:2] + s * x + c * y], -1)
+
+    def polygon_world(self) -> NDArray[np.float64]:
+        """(N, P, 2) the support polygon's vertices in the world at every sample [m] (for an animation overlay)."""
+        return self.to_world(self.geometry.polygon)
+
+    @property
+    def min_tip_margin(self) -> tuple[float, float]:
+        """Smallest tip-over margin [m] and its time [s]."""
+        i = int(np.argmin(self.tip_margin))
+        return float(self.tip_margin[i]), float(self.t[i])
+
+    @property
+    def max_friction_usage(self) -> tuple[float, float, int]:
+        """Largest friction usage [-], its time [s] and the wheel (0 left, 1 right)."""
+        i, k = np.unravel_index(int(np.argmax(self.friction_usage)), self.friction_usage.shape)
+        return float(self.friction_usage[i, k]), float(self.t[i]), int(k)
+
+    @property
+    def tips(self) -> bool:
+        """Does the ZMP leave the support polygon at some sample?"""
+        return self.min_tip_margin[0] < 0.0
+
+    @property
+    def slides(self) -> bool:
+        """Does a drive wheel need more than mu times its normal load at some sample?"""
+        return self.max_friction_usage[0] > 1.0
+
+    def violations(self) -> list[str]:
+        """One sentence per broken margin (tips, slides), for a strict check; empty when the robot is safe."""
+        out = []
+        if self.tips:
+            margin, at = self.min_tip_margin
+            out.append(f"the robot tips: its ZMP leaves the support polygon by {-margin:.4g} m at t={at:.2f} s")
+        if self.slides:
+            usage, at, wheel = self.max_friction_usage
+            out.append(
+                f"the {('left', 'right')[wheel]} drive wheel slides: it needs {usage:.3g} times the friction "
+                f"mu N (mu={self.mu:g}) at t={at:.2f} s"
+            )
+        return out
+
+
+def analyse_contact(
+    robot: Robot,
+    result: TorqueResult,
+    mu: float = DEFAULT_MU,
+    distribution: LoadDistribution = minimum_norm_loads,
+    geometry: ContactGeometry | None = None,
+) -> ContactResult:
+    """Ground reaction, ZMP, tip-over margin, normal loads and friction usage along ``result``'s motion.
+
+    Args:
+        robot: the robot the torques were computed for.
+        result: :func:`mobman.dynamics.inverse.torques` of a motion.
+        mu: friction coefficient of the drive wheels on the ground [-], positive.
+        distribution: the load distribution rule over more than three contacts.
+        geometry: the contacts (default: :func:`contact_geometry` of ``robot``).
+    """
+    mu = check_mu(mu, "mu")
+    geom = contact_geometry(robot) if geometry is None else geometry
+    wrench = ground_wrench(robot, result)
+    zmp = zero_moment_point(wrench, geom.ground_z)
+    pose = result.motion.q[:, :3].copy()
+    c, s = np.cos(pose[:, 2]), np.sin(pose[:, 2])
+    rot = np.stack([np.stack([c, -s], -1), np.stack([s, c], -1)], -2)  # (N, 2, 2) root -> world
+    origin = pose[:, :2]
+    zmp_root = np.einsum("nji,nj->ni", rot, zmp - origin)
+    lifted = ~np.isfinite(zmp_root[:, 0])
+    margin = signed_distance(np.where(lifted[:, None], 0.0, zmp_root), geom.polygon)
+    margin = np.where(lifted, -np.inf, margin)
+    polygon_world = origin[:, None, :] + np.einsum("nij,pj->npi", rot, geom.polygon)  # (N, P, 2)
+    beta = force_angle_measure(wrench, polygon_world, geom.ground_z)
+    vertical = np.maximum(wrench.force[:, 2], 0.0)
+    normal = distribution(geom.points[:, :2], vertical, np.where(lifted[:, None], 0.0, zmp_root))
+    wheel_normal = normal[:, list(geom.drive)]
+    longitudinal, lateral = wheel_traction(robot, result, wheel_normal)
+    demand = np.hypot(longitudinal, lateral)
+    capacity = mu * wheel_normal
+    usage = np.divide(demand, capacity, out=np.full_like(demand, np.inf), where=capacity > 0)
+    usage = np.where((capacity <= 0) & (demand == 0), 0.0, usage)
+    return ContactResult(
+        t=result.motion.t, pose=pose, geometry=geom, wrench=wrench, zmp=zmp, zmp_root=zmp_root,
+        tip_margin=margin, force_angle=beta, normal=normal, longitudinal=longitudinal, lateral=lateral,
+        friction_usage=usage, mu=mu,
+    )  # fmt: skip
+
+
+def check_mu(value: Any, where: str) -> float:
+    """A friction coefficient: a positive finite number, or a :class:`ContactError` naming ``where``."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
+        raise ContactError(f"{where} must be a positive friction coefficient, got {value!r}")
+    return float(value)
+
+
+def parse_ground(table: Any) -> float:
+    """The friction coefficient mu of a scenario's ``[ground]`` table (``None``: absent, :data:`DEFAULT_MU`)."""
+    if table is None:
+        return DEFAULT_MU
+    if not isinstance(table, dict):
+        raise ContactError(f"ground must be a table, got {type(table).__name__} {table!r}")
+    for key in table:
+        if key not in GROUND_KEYS:
+            raise ContactError(f"unknown key ground.{key!r}; expected {', '.join(GROUND_KEYS)}")
+    return check_mu(table.get("mu", DEFAULT_MU), "ground.mu")
+
+
+def contact_columns(res: ContactResult) -> tuple[dict[str, NDArray[np.float64]], dict[str, str]]:
+    """The result-file columns of a contact analysis, in file order, and their units."""
+    cols: dict[str, NDArray[np.float64]] = {
+        "zmp_x": res.zmp[:, 0],
+        "zmp_y": res.zmp[:, 1],
+        "tip_margin": res.tip_margin,
+        "force_angle": res.force_angle,
+    }
+    units = {"zmp_x": "m", "zmp_y": "m", "tip_margin": "m", "force_angle": "N rad"}
+    for k, name in enumerate(res.geometry.names):
+        cols[f"normal_{name}"] = res.normal[:, k]
+        units[f"normal_{name}"] = "N"
+    for k, side in enumerate("lr"):
+        cols[f"friction_usage_{side}"] = res.friction_usage[:, k]
+        units[f"friction_usage_{side}"] = "-"
+    return cols, units
+
+
+def contact_summary(res: ContactResult) -> list[str]:
+    """Summary lines: the smallest tip-over margin and friction reserve with their times, flagged when broken."""
+    margin, at = res.min_tip_margin
+    beta = float(np.min(res.force_angle))
+    tip = "  !! TIPS" if res.tips else ""
+    usage, when, wheel = res.max_friction_usage
+    slide = "  !! SLIDES" if res.slides else ""
+    side = ("left", "right")[wheel]
+    lowest = float(np.min(res.normal))
+    k = int(np.argmin(np.min(res.normal, axis=0)))
+    return [
+        f"tip-over margin (ZMP to support polygon edge): min {margin:.4f} m at t={at:.2f} s; "
+        f"force-angle measure min {beta:.4g} N rad{tip}",
+        f"friction (mu={res.mu:g}): peak usage {usage:.3f} ({side} wheel) at t={when:.2f} s, "
+        f"reserve {1.0 - usage:.3f}{slide}",
+        f"lowest normal load {lowest:.2f} N at {res.geometry.names[k]}"
+        + ("  (negative: that contact lifts off)" if lowest < 0 else ""),
+    ]

@@ -1,0 +1,160 @@
+"""Actuator limits: peak effort, speed and position range of each actuator against its URDF limits.
+
+Efforts and speeds are checked against the URDF's ``effort`` and
+``velocity`` limits (a limit of 0 or less, or none, means unlimited);
+positions of arm joints against ``lower``/``upper`` (wheels turn without
+limit). Units follow the joint's type: N m, rad/s, rad for revolute joints;
+N, m/s, m for prismatic ones.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from mobman.dynamics.inverse import TorqueResult
+from mobman.errors import LimitError
+from mobman.files.results import UNITS, layout
+from mobman.robot.robot import Robot
+
+INF = float("inf")
+
+
+@dataclass(frozen=True)
+class ActuatorCheck:
+    """One actuator's peaks, each at its time, and its URDF limits.
+
+    A margin is limit - peak (for positions: the smaller distance to the
+    lower or upper limit): negative when the limit is exceeded.
+
+    Attributes:
+        name: the joint's name. kind: "revolute", "prismatic" or "wheel".
+        peak_torque [N m or N], torque_time [s], effort_limit.
+        peak_speed [rad/s or m/s], speed_time [s], velocity_limit.
+        position_min, position_max [rad or m] over the motion, their times [s] and the limits
+        (-inf, inf for a wheel).
+    """
+
+    name: str
+    kind: str
+    peak_torque: float
+    torque_time: float
+    effort_limit: float
+    peak_speed: float
+    speed_time: float
+    velocity_limit: float
+    position_min: float = 0.0
+    position_min_time: float = 0.0
+    position_max: float = 0.0
+    position_max_time: float = 0.0
+    lower_limit: float = -INF
+    upper_limit: float = INF
+
+    @property
+    def units(self) -> tuple[str, str, str]:
+        """Units of (position, speed, effort)."""
+        pos, vel, _, _, effort = UNITS["prismatic" if self.kind == "prismatic" else "revolute"]
+        return pos, vel, effort
+
+    @property
+    def torque_margin(self) -> float:
+        return self.effort_limit - self.peak_torque
+
+    @property
+    def speed_margin(self) -> float:
+        return self.velocity_limit - self.peak_speed
+
+    @property
+    def position_margin(self) -> float:
+        return min(self.position_min - self.lower_limit, self.upper_limit - self.position_max)
+
+    @property
+    def exceeded(self) -> bool:
+        return self.torque_margin < 0 or self.speed_margin < 0 or self.position_margin < 0
+
+    def error(self) -> LimitError:
+        """The first exceeded limit as an error (effort, then speed, then position)."""
+        pos_u, vel_u, eff_u = self.units
+        if self.torque_margin < 0:
+            return LimitError(self.name, "effort", self.peak_torque, self.effort_limit, self.torque_time, eff_u)
+        if self.speed_margin < 0:
+            return LimitError(self.name, "speed", self.peak_speed, self.velocity_limit, self.speed_time, vel_u)
+        if self.position_max > self.upper_limit:
+            return LimitError(self.name, "position", self.position_max, self.upper_limit, self.position_max_time, pos_u)
+        return LimitError(self.name, "position", self.position_min, self.lower_limit, self.position_min_time, pos_u)
+
+
+def _limit(value: float) -> float:
+    return value if value > 0 and np.isfinite(value) else INF
+
+
+def check_limits(robot: Robot, result: TorqueResult) -> list[ActuatorCheck]:
+    """Every actuator's peaks against its URDF limits."""
+    model = robot.model
+    t = result.motion.t
+    speeds = np.hstack([result.wheel_rate, result.motion.q_dot[:, 3:]])
+    positions = np.hstack([result.wheel_angle, result.motion.q[:, 3:]])
+    kinds = ("wheel", "wheel", *layout(robot).kinds)
+    out = []
+    for k, name in enumerate(robot.actuators):
+        joint = model.joints[model.getJointId(name)]
+        idx = joint.idx_v
+        i = int(np.argmax(np.abs(result.tau[:, k])))
+        j = int(np.argmax(np.abs(speeds[:, k])))
+        lo, hi = int(np.argmin(positions[:, k])), int(np.argmax(positions[:, k]))
+        if kinds[k] == "wheel":
+            lower, upper = -INF, INF
+        else:
+            lower, upper = float(model.lowerPositionLimit[joint.idx_q]), float(model.upperPositionLimit[joint.idx_q])
+            if not lower < upper:  # URDF without position limits
+                lower, upper = -INF, INF
+        out.append(
+            ActuatorCheck(
+                name,
+                kinds[k],
+                float(abs(result.tau[i, k])),
+                float(t[i]),
+                _limit(float(model.effortLimit[idx])),
+                float(abs(speeds[j, k])),
+                float(t[j]),
+                _limit(float(model.velocityLimit[idx])),
+                float(positions[lo, k]),
+                float(t[lo]),
+                float(positions[hi, k]),
+                float(t[hi]),
+                lower,
+                upper,
+            )
+        )
+    return out
+
+
+def _num(value: float) -> str:
+    return "-" if not np.isfinite(value) else f"{value:.4g}"
+
+
+def limits_table(checks: list[ActuatorCheck]) -> str:
+    """The checks as text with units; every exceeded limit is marked with '!! EXCEEDS'."""
+    head = (
+        f"{'actuator':<24} {'type':<9} {'peak |effort|':>13} {'at t [s]':>8} {'limit':>9} {'margin':>9}  "
+        f"{'peak |speed|':>12} {'at t [s]':>8} {'limit':>9} {'margin':>9}  "
+        f"{'position range':>21} {'limits':>19} {'margin':>9}"
+    )
+    lines = [head]
+    for c in checks:
+        pos_u, vel_u, eff_u = c.units
+        flag = "  !! EXCEEDS" if c.exceeded else ""
+        if c.kind == "wheel":
+            pos_range, pos_limits, pos_margin = "(turns freely)", "-", "-"
+        else:
+            pos_range = f"{c.position_min:.4g}..{c.position_max:.4g} {pos_u}"
+            pos_limits = f"{_num(c.lower_limit)}..{_num(c.upper_limit)}" if np.isfinite(c.upper_limit) else "-"
+            pos_margin = _num(c.position_margin)
+        lines.append(
+            f"{c.name:<24} {c.kind:<9} {c.peak_torque:>8.4g} {eff_u:<4} {c.torque_time:>8.2f} "
+            f"{_num(c.effort_limit):>9} {_num(c.torque_margin):>9}  "
+            f"{c.peak_speed:>6.4g} {vel_u:<5} {c.speed_time:>8.2f} {_num(c.velocity_limit):>9} "
+            f"{_num(c.speed_margin):>9}  {pos_range:>21} {pos_limits:>19} {pos_margin:>9}{flag}"
+        )
+    return "\n".join(lines)

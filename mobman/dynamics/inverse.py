@@ -1,0 +1,251 @@
+"""Torques over a whole motion: the wheel and hub torques of Eq. (14).
+
+Two formulations, which agree for massless wheels:
+
+- (a) (``torques(..., "a")``, alias :func:`paper_torques`): the paper's five coordinates, A(q) of Eq. (11),
+  E(q) from virtual work (:mod:`mobman.dynamics.paper_model`), on the model with the
+  wheels locked.
+- (b) (``torques(..., "b")``, alias :func:`wheel_torques`; the constraint layer's raw
+  solution with each wheel's contact force: :func:`wheel_solution`): the wheel joints as coordinates, the no-slip
+  rows of each wheel derived from the URDF (:mod:`constraints.wheels`), and
+  each actuator acting on its own joint.
+
+Sign conventions (also in the README's "Conventions"): a positive wheel
+torque drives the platform forward and a positive wheel rate rolls it
+forward; a joint effort acts along the joint's positive axis (a torque about
+it for a revolute joint, a force along it for a prismatic one). ``lam`` [N]
+is the sideways force of the ground on the platform along its left normal
+n(phi) = (-sin phi, cos phi): in formulation (a) it is Eq. (14)'s lambda
+with A(q) = [sin phi, -cos phi, l_G, 0...] of Eq. (11), whose generalised
+force -A^T lambda is that push; in (b) the sum over the wheels of their
+contact forces along n(phi). The residual is A(q) q_dot [m/s]: the
+sideways velocity of the axle's midpoint, positive to the right.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from constraints import (
+    InverseDynamics,
+    JointActuation,
+    ModelError,
+    PlanarRollingConstraint,
+    RollingWheelConstraint,
+    inverse_dynamics,
+)
+from mobman.dynamics.paper_model import PaperActuation, PaperConstraint
+from mobman.errors import DynamicsError, NonFiniteError
+from mobman.motion import Motion
+from mobman.robot.frames import frame_positions
+from mobman.robot.kinematics import wheel_accelerations, wheel_angles, wheel_rates
+from mobman.robot.robot import ROOT_JOINT, Robot
+
+
+@dataclass(frozen=True)
+class TorqueResult:
+    """What the motors must deliver along a motion.
+
+    Attributes:
+        motion: the motion the torques produce.
+        actuators: names of the columns of ``tau``: left wheel, right wheel, arm joints.
+        tau: (N, 2 + n) [N m].
+        lam: (N,) sideways force of the ground on the platform along n(phi), its left [N]
+            (Eq. (14)'s lambda; see the module docstring).
+        residual: (N,) A(q) q_dot of Eq. (11) [m/s]; zero when the wheels do not slip.
+        wheel_rate: (N, 2) [rad/s]; wheel_acc: (N, 2) [rad/s^2]; wheel_angle: (N, 2) [rad].
+        end_effector: (N, 3) world position of the end-effector frame [m].
+        fit_residual: (N,) |E tau - A^T lambda - (M a + V)| [N or N m].
+    """
+
+    motion: Motion
+    actuators: tuple[str, ...]
+    tau: NDArray[np.float64]
+    lam: NDArray[np.float64]
+    residual: NDArray[np.float64]
+    wheel_rate: NDArray[np.float64]
+    wheel_acc: NDArray[np.float64]
+    wheel_angle: NDArray[np.float64]
+    end_effector: NDArray[np.float64]
+    fit_residual: NDArray[np.float64]
+
+    @property
+    def max_residual(self) -> tuple[float, float]:
+        """Largest |A(q) q_dot| [m/s] and the time it occurs [s]."""
+        i = int(np.argmax(np.abs(self.residual)))
+        return float(abs(self.residual[i])), float(self.motion.t[i])
+
+
+def paper_formulation(robot: Robot) -> tuple[PaperConstraint, PaperActuation]:
+    """Constraint and actuation of formulation (a) for ``robot``."""
+    n_arm = len(robot.arm_joints)
+    r, b = robot.wheels[0].radius, robot.track
+    return PaperConstraint(r, b, robot.reference_offset, n_arm), PaperActuation(r, b, robot.actuators)
+
+
+def _wheels(robot: Robot, motion: Motion) -> tuple[NDArray[np.float64], ...]:
+    r, b = robot.wheels[0].radius, robot.track
+    phi = motion.q[:, 2]
+    rate = wheel_rates(phi, motion.q_dot[:, :3], r=r, b=b)
+    acc = wheel_accelerations(phi, motion.q_dot[:, :3], motion.q_ddot[:, :3], r=r, b=b)
+    angle = wheel_angles(motion.t, rate)
+    return rate, acc, angle
+
+
+def end_effector_positions(robot: Robot, q: NDArray[np.float64]) -> NDArray[np.float64]:
+    """World (x, y, z) [m] of the end-effector frame for reduced configurations (N, nq), all at once."""
+    return frame_positions(robot.reduced_model, robot.end_effector, q)
+
+
+def _result(robot: Robot, motion: Motion, sol: InverseDynamics, lam: NDArray[np.float64], wheels) -> TorqueResult:
+    """A TorqueResult with the Eq. (11) residual and the end-effector positions of ``motion``."""
+    constraint, _ = paper_formulation(robot)
+    residual = (constraint.matrices(motion.q) @ motion.q_dot[..., None])[:, 0, 0]
+    rate, acc, angle = wheels
+    return TorqueResult(
+        motion=motion,
+        actuators=robot.actuators,
+        tau=sol.tau,
+        lam=lam,
+        residual=residual,
+        wheel_rate=rate,
+        wheel_acc=acc,
+        wheel_angle=angle,
+        end_effector=end_effector_positions(robot, motion.q),
+        fit_residual=sol.fit_residual,
+    )
+
+
+def paper_torques(robot: Robot, motion: Motion) -> TorqueResult:
+    """Formulation (a) by name: ``torques(robot, motion, "a")``."""
+    return torques(robot, motion, "a")
+
+
+def wheel_torques(robot: Robot, motion: Motion) -> TorqueResult:
+    """Formulation (b) by name: ``torques(robot, motion, "b")``."""
+    return torques(robot, motion, "b")
+
+
+def _formulation_a(robot: Robot, motion: Motion) -> TorqueResult:
+    """Formulation (a): Eq. (14) in the paper's coordinates."""
+    constraint, actuation = paper_formulation(robot)
+    sol = inverse_dynamics(robot.reduced_model, constraint, actuation, motion.q, motion.q_dot, motion.q_ddot)
+    return _result(robot, motion, sol, sol.lam[:, 0], _wheels(robot, motion))
+
+
+def wheels_have_inertia(robot: Robot) -> bool:
+    """Do the wheel bodies carry mass or inertia? (Then only formulation (b) is exact.)"""
+    model = robot.model
+    for wheel in robot.wheels:
+        inertia = model.inertias[model.getJointId(wheel.joint)]
+        if inertia.mass > 0 or np.any(inertia.inertia != 0):
+            return True
+    return False
+
+
+FORMULATIONS = ("auto", "a", "b")
+
+
+def torques(robot: Robot, motion: Motion, formulation: str = "auto") -> TorqueResult:
+    """Wheel and joint efforts of any loaded robot along ``motion``: the one entry point.
+
+    Args:
+        formulation: "a" (the paper's coordinates, Eq. (11) and (14), exact for massless
+            wheels), "b" (the wheel joints as coordinates, rows from the URDF's wheels: wheel
+            inertia included) or "auto": (a) when the wheels are massless, else (b).
+
+    Returns a :class:`TorqueResult` whose ``lam`` is, for both formulations, the
+    sideways no-slip force [N] that the ground exerts on the platform along
+    n(phi) = (-sin phi, cos phi), the platform's left: positive when the ground
+    pushes the robot to its left (towards the centre of a left turn:
+    lambda = m u omega for a rigid platform of mass m turning at forward speed u
+    and rate omega). Every effort and multiplier is checked for finiteness.
+    """
+    from constraints import ConstraintError
+
+    if formulation not in FORMULATIONS:
+        raise DynamicsError(f"formulation must be one of {', '.join(FORMULATIONS)}, got {formulation!r}")
+    _check_times(motion)
+    n = len(robot.arm_joints) + 3
+    if motion.q.shape[1] != n:
+        raise DynamicsError(
+            f"the motion has {motion.q.shape[1]} coordinates, the robot {n} (x_F, y_F, phi and "
+            f"{len(robot.arm_joints)} joints: {', '.join(robot.arm_joints)})"
+        )
+    if formulation == "auto":
+        formulation = "b" if wheels_have_inertia(robot) else "a"
+    try:
+        result = _formulation_a(robot, motion) if formulation == "a" else _formulation_b(robot, motion)
+    except ConstraintError as exc:
+        raise DynamicsError(f"the dynamics cannot be solved for this motion: {exc}") from exc
+    _check_finite(result)
+    return result
+
+
+def _check_times(motion: Motion) -> None:
+    """Times finite and strictly increasing, one per sample (a Motion built by hand need not be)."""
+    t = np.asarray(motion.t, dtype=float)
+    rows = {len(np.asarray(getattr(motion, k))) for k in ("q", "q_dot", "q_ddot", "joint_jerk")}
+    if t.ndim != 1 or rows != {len(t)}:
+        raise DynamicsError(f"the motion has {t.size} times for {sorted(rows)} samples: give one time per sample")
+    bad = np.flatnonzero(~np.isfinite(t))
+    if bad.size:
+        raise DynamicsError(f"the motion's time t[{bad[0]}]={t[bad[0]]} s is not finite")
+    back = np.flatnonzero(np.diff(t) <= 0)
+    if back.size:
+        i = back[0]
+        raise DynamicsError(
+            f"the motion's times must increase strictly: t[{i + 1}]={t[i + 1]} s follows t[{i}]={t[i]} s"
+        )
+
+
+def _check_finite(result: TorqueResult) -> None:
+    t = result.motion.t
+    for name in ("tau", "lam", "residual", "wheel_rate", "wheel_acc", "wheel_angle", "end_effector", "fit_residual"):
+        values = np.asarray(getattr(result, name))
+        bad = ~np.isfinite(values.reshape(len(t), -1))
+        if bad.any():
+            i = int(np.argmax(bad.any(axis=1)))
+            raise NonFiniteError(
+                name, float(t[i]), "the motion's values overflow the dynamics: check its magnitudes and units"
+            )
+
+
+def _formulation_b(robot: Robot, motion: Motion) -> TorqueResult:
+    """Formulation (b) as a TorqueResult; ``lam`` the sideways force (module docstring of :func:`torques`)."""
+    wheels = _wheels(robot, motion)
+    sol = wheel_solution(robot, motion, wheels)
+    phi = motion.q[:, 2]
+    normal = np.stack([-np.sin(phi), np.cos(phi)], -1)
+    sideways = -sum(np.sum(sol.lam[:, 2 * i : 2 * i + 2] * normal, axis=1) for i in range(len(robot.wheels)))
+    return _result(robot, motion, sol, np.asarray(sideways, dtype=float), wheels)
+
+
+def wheel_solution(
+    robot: Robot, motion: Motion, wheels: tuple[NDArray[np.float64], ...] | None = None
+) -> InverseDynamics:
+    """Formulation (b): wheel joints as coordinates, no-slip rows from the URDF's wheels.
+
+    The wheel states come from the rolling rates of the motion. Returns the
+    constraint layer's result; ``tau`` columns follow ``robot.actuators``,
+    ``lam`` has two columns per wheel, the rows world x and world y of the
+    wheel's contact velocity: -lam[:, 2i:2i + 2] is the world (x, y) force [N]
+    the ground exerts on wheel i (the sideways split between two wheels on one
+    axle is the minimum-norm one; their sum is determined).
+
+    The rows come from the wheel geometry for all states at once
+    (:class:`constraints.PlanarRollingConstraint`) when the wheels hang on the
+    root body, else from the wheel Jacobians state by state.
+    """
+    rate, acc, angle = _wheels(robot, motion) if wheels is None else wheels
+    q, v, a = robot.full_state(motion.q, motion.q_dot, motion.q_ddot, angle, rate, acc)
+    constraint: PlanarRollingConstraint | RollingWheelConstraint
+    try:
+        constraint = PlanarRollingConstraint.from_model(robot.model, ROOT_JOINT, robot.wheels)
+    except ModelError:  # e.g. a wheel behind a suspension joint: the general path
+        constraint = RollingWheelConstraint(robot.model, robot.wheels)
+    actuation = JointActuation(robot.model, robot.actuators)
+    return inverse_dynamics(robot.model, constraint, actuation, q, v, a)

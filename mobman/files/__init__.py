@@ -1,0 +1,1 @@
+"""Files mobman reads and writes: result CSVs and sidecars, scenarios, staged output sets."""

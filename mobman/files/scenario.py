@@ -1,0 +1,467 @@
+"""Scenario files (TOML): a robot, a time grid, a platform motion and each joint's motion.
+
+```toml
+robot = "tiago_no_hand"          # "paper", a name of example-robot-data, or a URDF path
+[time]
+duration = 4.0                   # [s]
+dt = 0.02                        # [s]
+[platform]
+type = "unicycle"                # "polynomial" | "unicycle" | "path" | "waypoints"
+speed = [0.0, 0.3]               # unicycle: forward speed coefficients in t [m/s, m/s^2, ...]
+turn_rate = [0.2]                # unicycle: turn-rate coefficients [rad/s, ...]
+[joints.arm_1_joint]
+type = "soft_motion"             # "soft_motion" | "poly7" | "poly5" | "poly3" | "hold" | "csv"
+start = 0.0
+goal = 0.5
+jmax = 2.0
+amax = 1.0
+vmax = 0.5
+[check]
+slip_tolerance = 1e-9            # [m/s]
+[outputs]
+figures = true                   # PNG and SVG figures
+animation = true                 # animation.html
+[payload]                        # optional: a rigid body carried by a link (mobman.robot.payload)
+mass = 2.0                       # [kg]
+link = "arm_tool_link"           # default: the robot's end-effector frame
+com = [0.0, 0.0, 0.05]           # centre of mass in that link's frame [m]
+inertia = [1e-3, 1e-3, 1e-3]     # about the com [kg m^2]: ixx, iyy, izz or ixx, ixy, ixz, iyy, iyz, izz
+```
+
+A unicycle may give ``heading`` coefficients instead of ``turn_rate``.
+
+Polynomial platforms give x, y, phi coefficients; "path" gives x, y and
+``phi0`` (heading integrated from Eq. (1)); "waypoints" gives ``points`` =
+[[t, x, y], ...] of F (a clamped cubic spline, at rest at both ends) and
+``phi0``. Polynomial joints give
+``start``/``goal`` lists of boundary values and optionally ``t0``/``tf``.
+"csv" joints read ``file`` (relative to the scenario), ``column`` (default: the joint's
+name), ``time_column`` (default ``t``) and ``smoothing`` (see
+:mod:`mobman.trajectories.sampled`). Joints not listed hold 0. Values are data: nothing is
+evaluated. Every error names the key and the value, and a misspelt key gets
+a suggestion.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+import stat
+import sys
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from mobman.analysis.contact.analysis import DEFAULT_MU, parse_ground
+from mobman.errors import MobmanError, ScenarioError, SingularKinematicsError, TrajectoryError, shown
+from mobman.files.results import MAX_MAGNITUDE, layout, read_csv
+from mobman.motion import MAX_SAMPLES, Hold, JointMotions, Motion, sample_motion, time_grid
+from mobman.robot.payload import Payload, attach_payload
+from mobman.robot.robot import Robot, load_robot
+from mobman.trajectories import (
+    HeadingAlongPath,
+    HeadingFromConstraint,
+    PlatformMotion,
+    PolynomialPlatform,
+    Unicycle,
+    WaypointPath,
+    poly3,
+    poly5,
+    poly7,
+    soft_motion,
+)
+from mobman.trajectories.sampled import SampledJoint
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover - Python 3.10
+    import tomli as tomllib
+
+
+TOP_KEYS = {"robot", "wheels", "reference_offset", "wheel_radius", "passive", "end_effector", "time", "platform",
+            "joints", "check", "outputs", "payload", "ground"}  # fmt: skip
+PAYLOAD_KEYS = {"mass", "link", "com", "inertia"}
+OUTPUT_KEYS = {"figures", "animation"}
+TIME_KEYS = {"duration", "dt"}
+PLATFORM_KEYS = {
+    "polynomial": {"type", "x", "y", "phi"},
+    "unicycle": {"type", "speed", "turn_rate", "heading", "start"},
+    "path": {"type", "x", "y", "phi0"},
+    "waypoints": {"type", "points", "phi0"},
+}
+JOINT_KEYS = {
+    "soft_motion": {"type", "start", "goal", "jmax", "amax", "vmax", "v0", "a0", "vf", "af"},
+    "poly7": {"type", "start", "goal", "t0", "tf"},
+    "poly5": {"type", "start", "goal", "t0", "tf"},
+    "poly3": {"type", "start", "goal", "t0", "tf"},
+    "hold": {"type", "value"},
+    "csv": {"type", "file", "column", "time_column", "smoothing"},
+}
+CHECK_KEYS = {"slip_tolerance"}
+MAX_SCENARIO_BYTES = 16 * 1024**2
+
+
+def _hint(value: object, choices: Iterable[str], otherwise: str = "") -> str:
+    """ "; did you mean 'x'?" for the closest of ``choices``, else ``otherwise``."""
+    close = difflib.get_close_matches(str(value), sorted(choices), n=1)
+    return f"; did you mean {close[0]!r}?" if close else otherwise
+
+
+def _check_keys(table: dict[str, Any], allowed: set[str], where: str) -> None:
+    for key in table:
+        if key not in allowed:
+            hint = _hint(key, allowed, f"; expected one of {', '.join(sorted(allowed))}")
+            raise ScenarioError(f"unknown key {where}{shown(key)}{hint}")
+
+
+def _table(value: Any, where: str) -> dict[str, Any]:
+    if not isinstance(value, dict):
+        raise ScenarioError(f"{where} must be a table, got {type(value).__name__} {shown(value)}")
+    return value
+
+
+def _number(value: Any, where: str, positive: bool = False) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ScenarioError(f"{where} must be a number, got {type(value).__name__} {shown(value)}")
+    try:
+        number = float(value)
+    except OverflowError:
+        raise ScenarioError(f"{where} must be finite, got an integer of {len(str(value))} digits") from None
+    if not math.isfinite(number):
+        raise ScenarioError(f"{where} must be finite, got {shown(value)}")
+    if abs(number) > MAX_MAGNITUDE:
+        raise ScenarioError(f"{where} is {shown(value)}: values beyond {MAX_MAGNITUDE:g} in magnitude are refused")
+    if positive and not number > 0:
+        raise ScenarioError(f"{where} must be positive, got {shown(value)}")
+    return number
+
+
+def _numbers(value: Any, where: str) -> list[float]:
+    if not isinstance(value, list) or not value:
+        raise ScenarioError(f"{where} must be a non-empty list of numbers, got {shown(value)}")
+    return [_number(v, f"{where}[{i}]") for i, v in enumerate(value)]
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A parsed scenario: the robot, the time grid, the platform and the joints' trajectories."""
+
+    robot: Robot
+    t: NDArray[np.float64]
+    platform: PlatformMotion
+    joints: tuple[Any, ...]
+    slip_tolerance: float
+    source: str
+    figures: bool = True
+    animation: bool = True
+    payload: Payload | None = None
+    warnings: tuple[str, ...] = ()
+    mu: float = DEFAULT_MU
+
+    @property
+    def joint_motions(self) -> JointMotions:
+        """The arm joints' trajectories, in the robot's joint order."""
+        return JointMotions(self.joints)
+
+    def motion(self, t: ArrayLike | None = None, *, check: bool = True) -> Motion:
+        """The motion sampled on the scenario's time grid (or at times ``t`` [s]).
+
+        ``check``: run :func:`mobman.motion.check_consistency` (meaningful on a grid fine enough
+        for the motion, such as the scenario's own).
+        """
+        names = layout(self.robot).coordinates
+        return sample_motion(self.platform, self.joint_motions, self.t if t is None else t, names, check=check)
+
+
+def _platform(spec: dict[str, Any], robot: Robot, duration: float) -> PlatformMotion:
+    kind = spec.get("type")
+    if kind not in PLATFORM_KEYS:
+        hint = _hint(kind, PLATFORM_KEYS)
+        raise ScenarioError(f"platform.type must be one of {', '.join(sorted(PLATFORM_KEYS))}, got {kind!r}{hint}")
+    _check_keys(spec, PLATFORM_KEYS[kind], "platform.")
+    span = (0.0, duration)
+    if kind == "polynomial":
+        return PolynomialPlatform(*(_numbers(spec.get(k, [0.0]), f"platform.{k}") for k in ("x", "y", "phi")))
+    if kind == "unicycle":
+        start = _numbers(spec.get("start", [0.0, 0.0, 0.0]), "platform.start")
+        if len(start) != 3:
+            raise ScenarioError(f"platform.start must be [x, y, phi], got {start}")
+        speed = _numbers(spec.get("speed", [0.0]), "platform.speed")
+        if "heading" in spec:
+            if "turn_rate" in spec:
+                raise ScenarioError("platform: give either heading or turn_rate, not both")
+            heading = np.polynomial.Polynomial(_numbers(spec["heading"], "platform.heading"))
+            turn = [float(c) for c in heading.deriv(1).coef] if len(heading.coef) > 1 else [0.0]
+            start[2] = float(heading(0.0))
+        else:
+            turn = _numbers(spec.get("turn_rate", [0.0]), "platform.turn_rate")
+        return Unicycle(speed, turn, robot.reference_offset, span, (start[0], start[1], start[2]))
+    phi0 = _number(spec.get("phi0", 0.0), "platform.phi0")
+    if kind == "waypoints":
+        points = spec.get("points")
+        if not isinstance(points, list) or len(points) < 2:
+            raise ScenarioError(f"platform.points must be a list of at least two [t, x, y], got {points!r}")
+        triples = [_numbers(p, f"platform.points[{i}]") for i, p in enumerate(points)]
+        if any(len(p) != 3 for p in triples):
+            raise ScenarioError("each of platform.points must be [t, x, y]")
+        path = WaypointPath(triples)
+        if path.t0 > 0.0 or path.tf < duration:
+            raise ScenarioError(f"platform.points span [{path.t0}, {path.tf}] s, not the scenario's [0, {duration}] s")
+        return HeadingAlongPath(path, robot.reference_offset, span, phi0)
+    x, y = _numbers(spec.get("x", [0.0]), "platform.x"), _numbers(spec.get("y", [0.0]), "platform.y")
+    return HeadingFromConstraint(x, y, robot.reference_offset, span, phi0)
+
+
+def _csv_joint(name: str, spec: dict[str, Any], base: Path) -> SampledJoint:
+    where = f"joints.{name}."
+    file = spec.get("file")
+    if not isinstance(file, str):
+        raise ScenarioError(f"{where}file must be the path of a CSV file, got {file!r}")
+    column = spec.get("column", name)
+    time_column = spec.get("time_column", "t")
+    if not isinstance(column, str) or not isinstance(time_column, str):
+        raise ScenarioError(f"{where}column and time_column must be column names")
+    columns = read_csv(base / file, (time_column, column))
+    smoothing = _number(spec.get("smoothing", 0.0), where + "smoothing")
+    return SampledJoint(columns[time_column], columns[column], smoothing, f"{file}, column {column!r}")
+
+
+def _joint(name: str, spec: dict[str, Any], duration: float, base: Path = Path(".")) -> Any:
+    where = f"joints.{name}."
+    kind = spec.get("type", "hold")
+    if kind not in JOINT_KEYS:
+        hint = _hint(kind, JOINT_KEYS)
+        raise ScenarioError(f"{where}type must be one of {', '.join(sorted(JOINT_KEYS))}, got {kind!r}{hint}")
+    _check_keys(spec, JOINT_KEYS[kind], where)
+    if kind == "hold":
+        return Hold(_number(spec.get("value", 0.0), where + "value"))
+    if kind == "csv":
+        return _csv_joint(name, spec, base)
+    if kind == "soft_motion":
+        for key in ("goal", "jmax", "amax", "vmax"):
+            if key not in spec:
+                raise ScenarioError(f"{where}{key} is missing")
+        args = {k: _number(spec[k], where + k, positive=k in ("jmax", "amax", "vmax")) for k in spec if k != "type"}
+        return soft_motion(
+            args.get("start", 0.0), args["goal"], jmax=args["jmax"], amax=args["amax"], vmax=args["vmax"],
+            v0=args.get("v0", 0.0), a0=args.get("a0", 0.0), vf=args.get("vf", 0.0), af=args.get("af", 0.0),
+        )  # fmt: skip
+    order = {"poly7": 4, "poly5": 3, "poly3": 2}[kind]
+    bounds = []
+    for key in ("start", "goal"):
+        values = _numbers(spec.get(key, [0.0]), where + key)
+        if len(values) > order:
+            raise ScenarioError(f"{where}{key} gives {len(values)} values; {kind} takes at most {order}")
+        bounds.append(tuple(values + [0.0] * (order - len(values))))
+    t0 = _number(spec.get("t0", 0.0), where + "t0")
+    tf = _number(spec.get("tf", duration), where + "tf")
+    return {"poly7": poly7, "poly5": poly5, "poly3": poly3}[kind](t0, tf, bounds[0], bounds[1])
+
+
+def _payload(spec: dict[str, Any]) -> Payload:
+    _check_keys(spec, PAYLOAD_KEYS, "payload.")
+    if "mass" not in spec:
+        raise ScenarioError("payload.mass is missing")
+    mass = _number(spec["mass"], "payload.mass")
+    if mass < 0:
+        raise ScenarioError(f"payload.mass must be zero or positive, got {mass!r}")
+    link = spec.get("link")
+    if link is not None and not isinstance(link, str):
+        raise ScenarioError(f"payload.link must be a frame name, got {link!r}")
+    com = _numbers(spec.get("com", [0.0, 0.0, 0.0]), "payload.com")
+    if len(com) != 3:
+        raise ScenarioError(f"payload.com must be [x, y, z] [m], got {com}")
+    inertia = _numbers(spec.get("inertia", [0.0, 0.0, 0.0]), "payload.inertia")
+    if len(inertia) not in (3, 6):
+        raise ScenarioError(f"payload.inertia must be [ixx, iyy, izz] or [ixx, ixy, ixz, iyy, iyz, izz], got {inertia}")
+    if len(inertia) == 3:
+        inertia = [inertia[0], 0.0, 0.0, inertia[1], 0.0, inertia[2]]
+    return Payload(mass, link, (com[0], com[1], com[2]), tuple(inertia))  # type: ignore[arg-type]
+
+
+def load_scenario(path: str | Path, *, max_samples: int | None = None) -> Scenario:
+    """Parse and check a scenario file; every problem is a :class:`ScenarioError` (or another MobmanError).
+
+    ``max_samples``: the largest time grid allowed (default :data:`mobman.motion.MAX_SAMPLES`).
+    """
+    path = Path(path)
+    return scenario_from_data(read_toml(path), path.parent, str(path), max_samples=max_samples)
+
+
+def read_toml(path: Path) -> dict[str, Any]:
+    """The tables of a TOML file, or a :class:`ScenarioError` naming the file."""
+    where = shown(str(path))
+    if "\0" in str(path):
+        raise ScenarioError(f"scenario path {where} contains a NUL byte")
+    try:
+        if not stat.S_ISREG(path.stat().st_mode):  # a FIFO or a device would block or never end
+            what = "a directory" if path.is_dir() else "not a regular file"
+            raise ScenarioError(f"cannot read scenario {where}: it is {what}")
+        with open(path, "rb") as fh:
+            raw = fh.read(MAX_SCENARIO_BYTES + 1)
+    except OSError as exc:
+        raise ScenarioError(f"cannot read scenario {where}: {exc.strerror or exc}") from exc
+    if len(raw) > MAX_SCENARIO_BYTES:
+        raise ScenarioError(f"scenario {where} has more than {MAX_SCENARIO_BYTES} bytes, the limit")
+    try:
+        return tomllib.loads(raw.decode("utf-8-sig"))
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        raise ScenarioError(f"{path} is not valid TOML: {str(exc).splitlines()[0][:200]}") from exc
+    except RecursionError:
+        raise ScenarioError(f"{path} is not a usable scenario: its arrays or tables are nested too deeply") from None
+
+
+RobotOptions = tuple[tuple[str, Any], ...]
+"""Keyword arguments of :func:`mobman.robot.robot.load_robot` as sorted (key, value) pairs (hashable, for caches)."""
+RobotLoader = Callable[[str | Path | None, RobotOptions], Robot]
+
+
+def _load_robot(source: str | Path | None, options: RobotOptions) -> Robot:
+    return load_robot(source, **dict(options))
+
+
+ROBOT_KEYS = {"wheels", "reference_offset", "wheel_radius", "passive", "end_effector"}
+"""Top-level scenario keys passed to :func:`mobman.robot.robot.load_robot`."""
+
+
+def _robot_options(data: dict[str, Any]) -> RobotOptions:
+    options: dict[str, Any] = {}
+    for key in ("wheels", "passive"):
+        if key in data:
+            value = data[key]
+            if not isinstance(value, list) or not all(isinstance(w, str) for w in value):
+                raise ScenarioError(f"{key} must be a list of joint names, got {shown(value)}")
+            options[key] = tuple(value)
+    for key in ("reference_offset", "wheel_radius"):
+        if key in data:
+            options[key] = _number(data[key], key, positive=key == "wheel_radius")
+    if "end_effector" in data:
+        if not isinstance(data["end_effector"], str):
+            raise ScenarioError(f"end_effector must be a frame name, got {shown(data['end_effector'])}")
+        options["end_effector"] = data["end_effector"]
+    return tuple(sorted(options.items()))
+
+
+def scenario_from_data(
+    data: dict[str, Any],
+    base: Path,
+    source: str,
+    robot_loader: RobotLoader = _load_robot,
+    max_samples: int | None = None,
+) -> Scenario:
+    """Check a scenario given as tables (as :func:`load_scenario` reads them) and build it.
+
+    Args:
+        data: the scenario's tables.
+        base: the folder that relative paths (URDF, CSV files) are taken from.
+        source: where the data came from (for messages).
+        robot_loader: ``(None for the paper's robot | name | URDF path, wheels) -> Robot``; a sweep
+            passes a cached one.
+        max_samples: the largest time grid allowed (default :data:`mobman.motion.MAX_SAMPLES`).
+    """
+    _check_keys(data, TOP_KEYS, "")
+    robot_name = data.get("robot", "paper")
+    if not isinstance(robot_name, str):
+        raise ScenarioError(f"robot must be a string (a name or a URDF path), got {robot_name!r}")
+    options = _robot_options(data)
+    if robot_name == "paper":
+        robot = robot_loader(None, options)
+    else:
+        candidate = (base / robot_name) if robot_name.endswith(".urdf") else robot_name
+        robot = robot_loader(candidate, options)
+    payload = None
+    if "payload" in data:
+        payload = _payload(_table(data["payload"], "payload"))
+        robot = attach_payload(robot, payload)
+    time_spec = _table(data.get("time", {}), "time")
+    _check_keys(time_spec, TIME_KEYS, "time.")
+    if "duration" not in time_spec:
+        raise ScenarioError("time.duration is missing")
+    duration = _number(time_spec["duration"], "time.duration", positive=True)
+    dt = _number(time_spec.get("dt", 0.01), "time.dt", positive=True)
+    t = time_grid(duration, dt, MAX_SAMPLES if max_samples is None else max_samples)
+    try:
+        platform = _platform(_table(data.get("platform", {"type": "polynomial"}), "platform"), robot, duration)
+    except (TrajectoryError, SingularKinematicsError) as exc:  # the trajectory layer's: say where
+        raise type(exc)(f"platform: {exc}") from None
+    joint_specs = _table(data.get("joints", {}), "joints")
+    for name in joint_specs:
+        if name not in robot.arm_joints:
+            raise ScenarioError(f"joints.{name}: {robot.name} has no actuated joint {name!r}{_joint_hint(name, robot)}")
+    joints = []
+    warnings = []
+    for name in robot.arm_joints:
+        if name not in joint_specs:
+            joints.append(Hold(0.0))
+            continue
+        try:
+            joint = _joint(name, _table(joint_specs[name], f"joints.{name}"), duration, base)
+        except TrajectoryError as exc:
+            raise TrajectoryError(f"joints.{name}: {exc}") from None
+        joints.append(joint)
+        end = _end_time(joint)
+        if isinstance(joint, SampledJoint) and (joint.t0 > 1e-9 or joint.tf < duration - 1e-9):
+            warnings.append(
+                f"joints.{name}: its samples cover [{joint.t0:g}, {joint.tf:g}] s, not the scenario's "
+                f"[0, {duration:g}] s: outside them it continues with its boundary acceleration"
+            )
+        if end is not None and end > duration + 1e-9:
+            warnings.append(
+                f"joints.{name}: its motion lasts until t={end:.4g} s, beyond the scenario's {duration:g} s: "
+                "it is cut off"
+            )
+    check = _table(data.get("check", {}), "check")
+    _check_keys(check, CHECK_KEYS, "check.")
+    tolerance = _number(check.get("slip_tolerance", 1e-9), "check.slip_tolerance", positive=True)
+    outputs = _table(data.get("outputs", {}), "outputs")
+    _check_keys(outputs, OUTPUT_KEYS, "outputs.")
+    flags = {}
+    for key in sorted(OUTPUT_KEYS):
+        value = outputs.get(key, True)
+        if not isinstance(value, bool):
+            raise ScenarioError(f"outputs.{key} must be true or false, got {value!r}")
+        flags[key] = value
+    try:
+        mu = parse_ground(data.get("ground"))
+    except MobmanError as exc:
+        raise ScenarioError(str(exc)) from None
+    return Scenario(
+        robot, t, platform, tuple(joints), tolerance, source, flags["figures"], flags["animation"], payload,
+        tuple(warnings), mu,
+    )  # fmt: skip
+
+
+MAX_LISTED_JOINTS = 12
+"""An unknown joint's error lists at most this many of the robot's joints (``mobman info`` lists them all)."""
+
+
+def _joint_hint(name: str, robot: Robot) -> str:
+    """Why ``name`` is not one of ``robot``'s arm joints, and which names are: one clause for the error line."""
+    joints = tuple(robot.arm_joints)
+    columns = tuple(layout(robot).arm)
+    if name in columns and name not in joints:  # the paper's theta_i: the result file's column of joint_i
+        joint = joints[columns.index(name)]
+        return f"; {name} is the paper's symbol (and result-file column) of joint {joint!r}: write [joints.{joint}]"
+    if name in (w.joint for w in robot.wheels):
+        return "; it is a driven wheel: its motion follows from the platform's (Eq. (2))"
+    close = difflib.get_close_matches(name, joints, n=1)
+    if close:
+        return f"; did you mean {close[0]!r}?"
+    if not joints:
+        return "; it has no arm joints"
+    listed = ", ".join(joints[:MAX_LISTED_JOINTS])
+    if len(joints) > MAX_LISTED_JOINTS:
+        listed += f" and {len(joints) - MAX_LISTED_JOINTS} more (mobman info lists them)"
+    return f"; its arm joints are {listed}"
+
+
+def _end_time(joint: Any) -> float | None:
+    """When a joint trajectory ends [s]: a profile's duration, a polynomial's or a sample set's tf."""
+    if hasattr(joint, "durations"):
+        return float(joint.duration)
+    end = getattr(joint, "tf", None)
+    return None if end is None else float(np.max(end))

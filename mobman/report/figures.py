@@ -1,0 +1,263 @@
+"""Figures of a study (matplotlib, Agg backend): the paper's Figures 2-7 and more.
+
+Each function returns a matplotlib Figure built without pyplot (no global
+state, any backend); :func:`figure_files` renders it to PNG and SVG bytes so
+that the caller writes every output whole or not at all. In a notebook,
+``display(fig)`` shows one.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import threading
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
+
+import numpy as np
+from matplotlib.figure import Figure
+
+from mobman.dynamics.inverse import TorqueResult
+
+LABELS = {"soft_motion": "soft motion", "poly7": "7th-order polynomial"}
+_DERIVATIVES = (("position", "q"), ("velocity", "q_dot"), ("acceleration", "q_ddot"), ("jerk", "joint_jerk"))
+_UNITS = {
+    "revolute": ("rad", "rad/s", "rad/s$^2$", "rad/s$^3$", "N m"),
+    "prismatic": ("m", "m/s", "m/s$^2$", "m/s$^3$", "N"),
+}
+_STYLES = ("-", "--", "-.", ":")
+
+
+def joint_trajectory_figure(
+    result: TorqueResult, title: str, names: Sequence[str] | None = None, kinds: Sequence[str] | None = None
+) -> Figure:
+    """Position, velocity, acceleration and jerk of every arm joint against time (Figures 2, 3).
+
+    ``names``: legend labels (default "joint 1", ...); ``kinds``: "revolute" or "prismatic" per
+    joint (default revolute). Revolute and prismatic joints get their own column of axes, each with
+    its units; legends sit beside the axes, never over the curves.
+    """
+    m = result.motion
+    n_arm = m.joint_jerk.shape[1]
+    names = list(names) if names is not None else [f"joint {j + 1}" for j in range(n_arm)]
+    kinds = list(kinds) if kinds is not None else ["revolute"] * n_arm
+    groups = [k for k in ("revolute", "prismatic") if k in kinds]
+    fig = Figure(figsize=(7 if len(groups) == 1 else 12, 8), layout="constrained")
+    axes = fig.subplots(4, len(groups), sharex=True, squeeze=False)
+    for col, kind in enumerate(groups):
+        members = [j for j in range(n_arm) if kinds[j] == kind]
+        for row, (name, attr) in enumerate(_DERIVATIVES):
+            ax = axes[row, col]
+            values = getattr(m, attr)
+            values = values if attr == "joint_jerk" else values[:, 3:]
+            for i, j in enumerate(members):
+                ax.plot(m.t, values[:, j], label=names[j], linestyle=_STYLES[i % len(_STYLES)])
+            ax.set_ylabel(f"{name} [{_UNITS[kind][row]}]")
+            ax.grid(True, alpha=0.3)
+        axes[0, col].set_title(f"{kind} joints")
+        legend_beside(axes[0, col], len(members))
+        axes[-1, col].set_xlabel("time [s]")
+    fig.suptitle(title)
+    return fig
+
+
+def legend_beside(ax, n: int) -> None:  # type: ignore[no-untyped-def]
+    """A legend to the right of the axes, outside them, so that it covers no curve."""
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="small" if n < 8 else "x-small", borderaxespad=0)
+
+
+def torque_comparison_figure(results: Mapping[str, TorqueResult], column: int, title: str) -> Figure:
+    """One actuator's torque for each trajectory against time (Figures 4-7)."""
+    fig = Figure(figsize=(7, 4), layout="constrained")
+    ax = fig.subplots()
+    for name, res in results.items():
+        ax.plot(res.motion.t, res.tau[:, column], label=LABELS.get(name, name))
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("torque [N m]")
+    ax.grid(True, alpha=0.3)
+    legend_beside(ax, len(results))
+    ax.set_title(title)
+    return fig
+
+
+def platform_path_figure(results: Mapping[str, TorqueResult], l_G: float) -> Figure:
+    """Paths of F, G and the end effector in the plane, with heading arrows, one panel per platform motion."""
+    fig = Figure(figsize=(6 * len(results), 5), layout="constrained")
+    axes = fig.subplots(1, len(results), squeeze=False)
+    for ax, (name, res) in zip(axes[0], results.items()):
+        q = res.motion.q
+        heading = np.stack([np.cos(q[:, 2]), np.sin(q[:, 2])], -1)
+        g = q[:, :2] - l_G * heading
+        ax.plot(q[:, 0], q[:, 1], label="F (arm mount)")
+        ax.plot(g[:, 0], g[:, 1], label="G (axle centre)")
+        ax.plot(res.end_effector[:, 0], res.end_effector[:, 1], label="end effector")
+        step = max(len(q) // 12, 1)
+        ax.quiver(
+            g[::step, 0],
+            g[::step, 1],
+            heading[::step, 0],
+            heading[::step, 1],
+            angles="xy",
+            scale_units="xy",
+            scale=8,
+            width=0.004,
+            color="k",
+            label="heading",
+        )
+        ax.set_aspect("equal", adjustable="datalim")
+        ax.set_xlabel("x [m]")
+        ax.set_ylabel("y [m]")
+        ax.grid(True, alpha=0.3)
+        ax.set_title(f"{name} platform motion")
+        ax.legend(loc="best", fontsize="small")
+    return fig
+
+
+def residual_figure(results: Mapping[str, TorqueResult]) -> Figure:
+    """The no-slip residual A(q) q_dot of Eq. (11) against time, one panel per platform motion."""
+    fig = Figure(figsize=(6 * len(results), 4), layout="constrained")
+    axes = fig.subplots(1, len(results), squeeze=False)
+    for ax, (name, res) in zip(axes[0], results.items()):
+        ax.plot(res.motion.t, res.residual)
+        peak, at = res.max_residual
+        ax.set_title(f"{name}: max |residual| {peak:.3g} m/s at t={at:.2f} s")
+        ax.set_xlabel("time [s]")
+        ax.set_ylabel("A(q) q_dot [m/s]")
+        ax.grid(True, alpha=0.3)
+    return fig
+
+
+FIGURE_WORKERS = None
+"""Processes that draw a report's figures by default: None, one per core. Measured by
+benchmarks/end_to_end.py on the idle 2-core machine: the paper's 16 files take 1.18 s in two
+workers against 1.97 s in-process (under heavy load from other work, two workers did not pay)."""
+_PENDING: dict[str, Figure] = {}  # figures a forked renderer draws (inherited, never pickled)
+
+
+def _render(name: str) -> tuple[str, dict[str, bytes]]:
+    return name, figure_files(_PENDING[name])
+
+
+@contextlib.contextmanager
+def rendering(figs: Mapping[str, Figure], workers: int | None = None) -> Iterator[Callable[[], dict[str, bytes]]]:
+    """Draw ``{name}.png`` and ``{name}.svg`` of every figure in forked processes while the caller works on.
+
+    ``with rendering(figs) as files: ...; out.update(files())``: drawing is most of the time a
+    report takes, so up to ``workers`` processes (default: the cores) draw the figures, each
+    once per format (its layout solved once), while this process goes on (recording the
+    animation, say); ``files()`` waits for them. The workers are forked (they inherit the
+    figures, nothing is pickled but the bytes back), ignore Ctrl-C, die with this process
+    and are ended when the block is left, whatever happens. With one core or no fork, the
+    figures are drawn here when ``files()`` is called.
+    """
+    import multiprocessing
+    import os
+
+    from mobman.workers import pool as workers_pool
+
+    chosen = workers if workers is not None else FIGURE_WORKERS
+    n = min(len(figs), chosen if chosen is not None else (os.cpu_count() or 1))
+    if n <= 1 or "fork" not in multiprocessing.get_all_start_methods() or threading.active_count() > 1:
+        # forking a process that runs other threads (a Dask client, say) could copy a held lock
+        yield lambda: _collect(_render_here(name, fig) for name, fig in figs.items())
+        return
+    _PENDING.clear()
+    _PENDING.update(figs)
+    try:
+        with workers_pool(n) as pool:
+            pending = pool.map_async(_render, list(figs), chunksize=1)
+            _PENDING.clear()  # the workers have their copies
+            yield lambda: _collect(pending.get())
+            pool.close()
+    finally:
+        _PENDING.clear()
+
+
+def render_files(figs: Mapping[str, Figure], workers: int | None = None) -> dict[str, bytes]:
+    """``{name}.png`` and ``{name}.svg`` of every figure (see :func:`rendering`)."""
+    with rendering(figs, workers) as files:
+        return files()
+
+
+def _collect(rendered: Iterable[tuple[str, dict[str, bytes]]]) -> dict[str, bytes]:
+    out: dict[str, bytes] = {}
+    for name, files in rendered:
+        for fmt, content in files.items():
+            out[f"{name}.{fmt}"] = content
+    return out
+
+
+def _render_here(name: str, fig: Figure) -> tuple[str, dict[str, bytes]]:
+    return name, figure_files(fig)
+
+
+_NO_DATE = {"png": None, "svg": {"Date": None}}  # a PNG from the Agg backend carries no date
+
+
+def figure_files(fig: Figure) -> dict[str, bytes]:
+    """{"png": ..., "svg": ...} of ``fig``, the same bytes for the same figure (no date, fixed SVG ids)."""
+    import matplotlib
+
+    out = {}
+    for fmt in ("png", "svg"):
+        buf = io.BytesIO()
+        with matplotlib.rc_context({"svg.hashsalt": "mobman"}):  # else the SVG's ids are salted at random
+            fig.savefig(buf, format=fmt, dpi=110, metadata=_NO_DATE[fmt])
+        out[fmt] = buf.getvalue()
+        fig.set_layout_engine("none")  # the layout found for PNG serves SVG too: it is not solved twice
+    return out
+
+
+def actuator_torques_figure(result: TorqueResult, names: Sequence[str], kinds: Sequence[str], title: str) -> Figure:
+    """Every actuator's effort against time: wheels, revolute joints [N m] and prismatic joints [N] apart.
+
+    ``kinds``: "wheel", "revolute" or "prismatic" per actuator.
+    """
+    groups = [(k, label) for k, label in _EFFORT_GROUPS if k in kinds]
+    fig = Figure(figsize=(9, 2.6 * len(groups) + 1), layout="constrained")
+    axes = fig.subplots(len(groups), 1, sharex=True, squeeze=False)[:, 0]
+    t = result.motion.t
+    for ax, (kind, label) in zip(axes, groups):
+        members = [k for k in range(len(names)) if kinds[k] == kind]
+        for i, k in enumerate(members):
+            ax.plot(t, result.tau[:, k], label=names[k], linestyle=_STYLES[(i // 10) % len(_STYLES)])
+        ax.set_ylabel(label)
+        ax.grid(True, alpha=0.3)
+        legend_beside(ax, len(members))
+    axes[-1].set_xlabel("time [s]")
+    fig.suptitle(title)
+    return fig
+
+
+_EFFORT_GROUPS = (
+    ("wheel", "wheel torque [N m]"),
+    ("revolute", "joint torque [N m]"),
+    ("prismatic", "joint force [N]"),
+)
+
+
+def utilisation_figure(
+    result: TorqueResult, names: Sequence[str], effort_limits: Sequence[float], speed_limits: Sequence[float],
+    title: str,
+) -> Figure:  # fmt: skip
+    """Each actuator's |effort| and |speed| as a percentage of its URDF limit over time.
+
+    Actuators of any size read on one page (a 180 N torso beside a 0.1 N m
+    wrist); the 100 % line is the limit. Actuators without a limit are left out.
+    """
+    t = result.motion.t
+    speeds = np.hstack([result.wheel_rate, result.motion.q_dot[:, 3:]])
+    fig = Figure(figsize=(9, 6.5), layout="constrained")
+    axes = fig.subplots(2, 1, sharex=True)
+    for ax, values, limits, what in ((axes[0], result.tau, effort_limits, "|effort|"), (axes[1], speeds,
+                                     speed_limits, "|speed|")):  # fmt: skip
+        for k, name in enumerate(names):
+            if np.isfinite(limits[k]) and limits[k] > 0:
+                ax.plot(t, 100.0 * np.abs(values[:, k]) / limits[k], label=name,
+                        linestyle=_STYLES[(k // 10) % len(_STYLES)])  # fmt: skip
+        ax.axhline(100.0, color="red", linewidth=1.0, label="limit")
+        ax.set_ylabel(f"{what} [% of URDF limit]")
+        ax.grid(True, alpha=0.3)
+        legend_beside(ax, len(names))
+    axes[-1].set_xlabel("time [s]")
+    fig.suptitle(title)
+    return fig

@@ -1,0 +1,370 @@
+"""Everything ``mobman paper`` leaves in its output directory, built in memory.
+
+:func:`paper_files` returns {file name: content}; the caller writes them
+all at once (whole or not at all). ``index.html`` gathers the summary
+table, the residuals, the figures and the animation; every name and value
+in it is HTML-escaped.
+"""
+
+from __future__ import annotations
+
+import html
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from mobman.analysis.contact import contact_columns, contact_summary
+from mobman.dynamics.inverse import TorqueResult
+from mobman.errors import BudgetError
+from mobman.files.results import layout, result_columns, result_files
+from mobman.paper_study import SLIP_TOLERANCE, PaperStudy, summary_rows, summary_table
+from mobman.report.summary import Summary, slip_verdict
+from mobman.robot.robot import Robot
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+    from mobman.report.animation import Overlay
+
+# mobman.report.figures (matplotlib) and mobman.report.animation (meshcat) are imported where a figure or an
+# animation is made, so that `mobman view` and a scenario without figures or animation do not load them.
+
+FIGURES = (
+    ("fig2_soft_motion", "Figure 2: soft-motion trajectory of both joints"),
+    ("fig3_poly7", "Figure 3: seventh-order polynomial trajectory of both joints"),
+    ("fig4_joint1_torque", "Figure 4: torque of joint 1"),
+    ("fig5_joint2_torque", "Figure 5: torque of joint 2"),
+    ("fig6_right_wheel_torque", "Figure 6: right wheel torque"),
+    ("fig7_left_wheel_torque", "Figure 7: left wheel torque"),
+    ("platform_path", "Paths of F, G and the end effector, published and feasible platform motion"),
+    ("constraint_residual", "No-slip residual A(q) q_dot of Eq. (11), published and feasible platform motion"),
+)
+ANIMATED = "soft_motion"  # the trajectory shown in animation.html
+PAGE_STYLE = """body { font-family: sans-serif; margin: 2em auto; max-width: 1200px; color: #222; }
+table { border-collapse: collapse; margin: 1em 0; font-size: 0.95em; }
+th, td { border: 1px solid #bbb; padding: 0.25em 0.5em; text-align: right; }
+th { background: #eee; }
+.warning { background: #fff3cd; border: 1px solid #e0b000; padding: 0.6em; }
+iframe { width: 100%; height: 560px; border: 1px solid #bbb; }
+figure { margin: 1.5em 0; } img { max-width: 100%; }"""
+"""The style both pages share (index.html of mobman paper and of mobman torques)."""
+
+
+MAX_FRAMES = 20_000
+"""An animation longer than this many frames (11 minutes at 30 frames/s) is refused before it is recorded."""
+
+
+def check_frames(span: float, max_frames: int | None = None) -> None:
+    """A :class:`BudgetError` when an animation of ``span`` seconds needs more than ``max_frames`` frames."""
+    from mobman.report.animation import FRAME_RATE
+
+    limit = MAX_FRAMES if max_frames is None else max_frames
+    if span * FRAME_RATE > limit:
+        raise BudgetError(f"animation frames ({FRAME_RATE} per second over {span:g} s)", span * FRAME_RATE, limit,
+                          "--max-samples, or [outputs] animation = false")  # fmt: skip
+
+
+def contact_overlays(contact) -> list[Overlay]:  # type: ignore[no-untyped-def]
+    """The zero-moment point (a moving red sphere) and the support polygon (a moving green outline)."""
+    from mobman.report.animation import Overlay
+
+    if contact is None:
+        return []
+    z = contact.geometry.ground_z + 0.005
+    zmp = np.concatenate([contact.zmp, np.full((len(contact.zmp), 1), z)], axis=1)[:, None, :]
+    poly = contact.polygon_world()
+    poly = np.concatenate([poly, np.full((*poly.shape[:2], 1), z)], axis=2)
+    return [Overlay("zmp", (0.85, 0.1, 0.1), zmp), Overlay("support_polygon", (0.1, 0.6, 0.2), poly)]
+
+
+def result_animation(robot: Robot, result: TorqueResult, max_frames: int | None = None, contact=None) -> str:  # type: ignore[no-untyped-def]
+    """animation.html of a torque result (with the ZMP and support polygon of ``contact`` when given)."""
+    from mobman.report.animation import animation_html
+
+    m = result.motion
+    check_frames(float(m.t[-1] - m.t[0]), max_frames)
+    q, _, _ = robot.full_state(m.q, m.q_dot, m.q_ddot, result.wheel_angle, result.wheel_rate, result.wheel_acc)
+    return animation_html(robot, m.t, q, overlays=contact_overlays(contact))
+
+
+def _figures(study: PaperStudy, by_platform: dict[str, PaperStudy], robot: Robot) -> dict[str, Figure]:
+    from mobman.report.figures import (
+        joint_trajectory_figure,
+        platform_path_figure,
+        residual_figure,
+        torque_comparison_figure,
+    )
+
+    res = study.results
+    figs = {
+        "fig2_soft_motion": joint_trajectory_figure(res["soft_motion"], "Soft motion trajectory for both joints"),
+        "fig3_poly7": joint_trajectory_figure(res["poly7"], "Seventh order polynomial trajectory for both joints"),
+        "fig4_joint1_torque": torque_comparison_figure(res, 2, "Torque for joint 1"),
+        "fig5_joint2_torque": torque_comparison_figure(res, 3, "Torque for joint 2"),
+        "fig6_right_wheel_torque": torque_comparison_figure(res, 1, "Right wheel torque"),
+        "fig7_left_wheel_torque": torque_comparison_figure(res, 0, "Left wheel torque"),
+        "platform_path": platform_path_figure(
+            {name: s.results[ANIMATED] for name, s in by_platform.items()}, robot.reference_offset
+        ),
+        "constraint_residual": residual_figure({name: s.results[ANIMATED] for name, s in by_platform.items()}),
+    }
+    return figs
+
+
+def index_html(study: PaperStudy, by_platform: dict[str, PaperStudy]) -> str:
+    """The one page: summary, residuals, animation and figures (all files relative to it)."""
+    e = html.escape
+    rows = []
+    for row in summary_rows(study):
+        rows.append(
+            f"<tr><td>{e(row.trajectory)}</td><td>{row.duration:.4f}</td><td>{e(row.actuator)}</td>"
+            f"<td>{row.peak:.4f}</td><td>{row.peak_time:.2f}</td><td>{row.rms:.4f}</td></tr>"
+        )
+    residuals = []
+    for name, s in by_platform.items():
+        peak, at = s.results[ANIMATED].max_residual
+        verdict = "the wheels would slip" if peak > SLIP_TOLERANCE else "no slip"
+        residuals.append(f"<tr><td>{e(name)}</td><td>{peak:.4g}</td><td>{at:.2f}</td><td>{e(verdict)}</td></tr>")
+    peak, at = study.results[ANIMATED].max_residual
+    warning = ""
+    if peak > SLIP_TOLERANCE:
+        warning = (
+            f'<p class="warning">Warning: the {e(study.platform)} platform motion violates the no-slip '
+            f"constraint (Eq. (1)): largest residual {peak:.4g} m/s at t={at:.2f} s.</p>"
+        )
+    figures = "\n".join(
+        f'<figure><img src="{e(name)}.png" alt="{e(caption)}"><figcaption>{e(caption)} '
+        f'(<a href="{e(name)}.svg">SVG</a>)</figcaption></figure>'
+        for name, caption in FIGURES
+    )
+    n = len(study.results[ANIMATED].motion.t)
+    return f"""<!DOCTYPE html>
+<html lang="en">
+<head>
+<meta charset="utf-8">
+<title>mobman: the paper's study ({e(study.platform)} platform motion)</title>
+<style>
+{PAGE_STYLE}
+td:first-child, td:nth-child(3) {{ text-align: left; }}
+</style>
+</head>
+<body>
+<h1>Jerk-bounded trajectories of a non-holonomic mobile manipulator</h1>
+<p>{e(study.platform)} platform motion, time step {study.dt:g} s, {n} samples over 3.5 s.
+Result files: <a href="soft_motion.csv">soft_motion.csv</a>, <a href="poly7.csv">poly7.csv</a>.</p>
+{warning}
+<h2>Torques</h2>
+<table>
+<tr><th>trajectory</th><th>duration [s]</th><th>actuator</th><th>peak |tau| [N m]</th><th>at t [s]</th>
+<th>RMS [N m]</th></tr>
+{chr(10).join(rows)}
+</table>
+<h2>No-slip constraint</h2>
+<table>
+<tr><th>platform motion</th><th>max |A(q) q_dot| [m/s]</th><th>at t [s]</th><th>verdict</th></tr>
+{chr(10).join(residuals)}
+</table>
+<h2>Animation ({e(ANIMATED)} trajectory)</h2>
+<iframe src="animation.html" title="animation of the robot"></iframe>
+<h2>Figures</h2>
+{figures}
+</body>
+</html>
+"""
+
+
+def _result_files(stem: str, robot: Robot, result: TorqueResult, contact=None) -> dict[str, str]:  # type: ignore[no-untyped-def]
+    """``{stem}.csv`` and its sidecar: the result's columns, then the contact analysis's when there is one."""
+    columns, units = result_columns(result, layout(robot)), dict[str, str]()
+    if contact is not None:
+        more, units = contact_columns(contact)
+        columns.update(more)
+    return result_files(stem, robot, columns, units)
+
+
+def paper_files(study: PaperStudy, by_platform: dict[str, PaperStudy], robot: Robot) -> dict[str, str | bytes]:
+    """All output files of ``mobman paper``, by name.
+
+    Args:
+        study: the study on the chosen platform motion.
+        by_platform: the study on each platform motion (for the side-by-side figures).
+        robot: the robot of the study.
+    """
+    from mobman.analysis.contact.analysis import DEFAULT_MU
+    from mobman.report.summary import ground_contact
+
+    files: dict[str, str | bytes] = {}
+    peak, at = study.results[ANIMATED].max_residual
+    lines = [
+        summary_table(study),
+        "",
+        f"{study.platform} platform motion: {slip_verdict(peak, at, SLIP_TOLERANCE)}",
+        "",
+        f"ground contact (mu={DEFAULT_MU:g}, the paper's robot on its ball casters):",
+    ]
+    contacts = {}
+    for name, res in study.results.items():
+        contact, notes = ground_contact(robot, res, DEFAULT_MU)
+        if contact is not None:
+            contacts[name] = contact
+            lines += [f"  {name}: {line}" for line in contact_summary(contact)]
+        lines += [f"  {name}: warning: {note}" for note in notes]
+        files.update(_result_files(name, robot, res, contact))
+    files["summary.txt"] = "\n".join(lines) + "\n"
+    from mobman.report.figures import rendering
+
+    with rendering(_figures(study, by_platform, robot)) as figure_bytes:  # drawn beside the animation
+        files["animation.html"] = result_animation(robot, study.results[ANIMATED], contact=contacts.get(ANIMATED))
+        files.update(figure_bytes())
+    files["index.html"] = index_html(study, by_platform)
+    return files
+
+
+SCENARIO_FIGURES = (
+    ("joint_motion", "Joint motion: position, velocity, acceleration and jerk of every arm joint"),
+    ("torques", "Actuator efforts: wheel torques, joint torques [N m] and forces [N]"),
+    ("utilisation", "Each actuator's |effort| and |speed| as a percentage of its URDF limit"),
+    ("platform_path", "Paths of F, G and the end effector"),
+    ("constraint_residual", "No-slip residual A(q) q_dot of Eq. (11)"),
+    ("ground_contact", "Ground contact: ZMP inside the support polygon, tip-over margin, friction usage, loads"),
+)
+
+
+def scenario_files(
+    scenario,
+    result: TorqueResult,
+    summary: Summary,
+    extra_figures: dict[str, Figure] | None = None,
+    max_frames: int | None = None,
+) -> dict[str, str | bytes]:  # type: ignore[no-untyped-def]
+    """What ``mobman torques`` writes: result.csv + .json, summary.txt, figures, animation.html, index.html.
+
+    ``extra_figures``: more figures by name (drawn and written like the others when figures are on).
+    ``max_frames``: the animation's frame budget (default :data:`MAX_FRAMES`; ``--max-samples``).
+    """
+    robot = scenario.robot
+    files: dict[str, str | bytes] = {**_result_files("result", robot, result, summary.contact)}
+    files["summary.txt"] = summary.text
+    if scenario.figures:
+        from mobman.report.contact_figures import contact_figure
+        from mobman.report.figures import (
+            actuator_torques_figure,
+            joint_trajectory_figure,
+            platform_path_figure,
+            rendering,
+            residual_figure,
+            utilisation_figure,
+        )
+
+        cols = layout(robot)
+        kinds = ("wheel", "wheel", *cols.kinds)
+        checks = summary.checks
+        figs = {}
+        if cols.joints:  # a platform without an arm has no joint motion to draw
+            figs["joint_motion"] = joint_trajectory_figure(
+                result, f"{robot.name}: joint motion", cols.joints, cols.kinds
+            )
+        figs |= {
+            "torques": actuator_torques_figure(result, robot.actuators, kinds, f"{robot.name}: actuator efforts"),
+            "utilisation": utilisation_figure(
+                result,
+                robot.actuators,
+                [c.effort_limit for c in checks],
+                [c.velocity_limit for c in checks],
+                f"{robot.name}: effort and speed against the URDF limits",
+            ),
+            "platform_path": platform_path_figure({"scenario": result}, robot.reference_offset),
+            "constraint_residual": residual_figure({"scenario": result}),
+        }
+        if summary.contact is not None:
+            figs["ground_contact"] = contact_figure(summary.contact, f"{robot.name}: ground contact")
+        figs.update(extra_figures or {})
+        with rendering(figs) as figure_bytes:  # drawn beside the animation
+            if scenario.animation:
+                files["animation.html"] = result_animation(robot, result, max_frames, contact=summary.contact)
+            files.update(figure_bytes())
+    elif scenario.animation:
+        files["animation.html"] = result_animation(robot, result, max_frames, contact=summary.contact)
+    files["index.html"] = scenario_index_html(scenario, summary, files)
+    return files
+
+
+def scenario_index_html(scenario, summary: Summary, files: dict[str, str | bytes]) -> str:  # type: ignore[no-untyped-def]
+    """The one page of ``mobman torques``: verdicts, warnings, limits, animation, figures (escaped)."""
+    e = html.escape
+    robot = scenario.robot
+    rows = []
+    for c in summary.checks:
+        pos_u, vel_u, eff_u = c.units
+        flag = ' class="exceeds"' if c.exceeded else ""
+        rows.append(
+            f"<tr{flag}><td>{e(c.name)}</td><td>{e(c.kind)}</td><td>{c.peak_torque:.4g} {e(eff_u)}</td>"
+            f"<td>{c.torque_time:.2f}</td><td>{c.effort_limit:.4g}</td><td>{c.torque_margin:.4g}</td>"
+            f"<td>{c.peak_speed:.4g} {e(vel_u)}</td><td>{c.speed_time:.2f}</td><td>{c.velocity_limit:.4g}</td>"
+            f"<td>{c.speed_margin:.4g}</td>"
+            + (
+                "<td>turns freely</td><td>-</td></tr>"
+                if c.kind == "wheel"
+                else f"<td>{c.position_min:.4g}..{c.position_max:.4g} {e(pos_u)}</td>"
+                f"<td>{c.position_margin:.4g}</td></tr>"
+            )
+        )
+    verdict = slip_verdict(summary.residual, summary.residual_time, summary.slip_tolerance)
+    warning_items = "".join(f"<li>{e(w)}</li>" for w in summary.warnings)
+    warnings = f'<div class="warning"><p>Warnings:</p><ul>{warning_items}</ul></div>' if summary.warnings else ""
+    exceeded = [c.name for c in summary.checks if c.exceeded]
+    limits_verdict = (
+        f'<p class="warning">!! EXCEEDS: {e(", ".join(exceeded))} beyond their URDF limits.</p>'
+        if exceeded
+        else "<p>Every actuator stays within its URDF effort, speed and position limits.</p>"
+    )
+    figures = "\n".join(
+        f'<figure><img src="{e(name)}.png" alt="{e(caption)}"><figcaption>{e(caption)} '
+        f'(<a href="{e(name)}.svg">SVG</a>)</figcaption></figure>'
+        for name, caption in SCENARIO_FIGURES
+        if f"{name}.png" in files
+    )
+    animation = (
+        '<h2>Animation</h2>\n<iframe src="animation.html" title="animation of the robot"></iframe>'
+        if "animation.html" in files
+        else ""
+    )
+    slip_class = ' class="warning"' if summary.slips else ""
+    contact = ""
+    if summary.contact is not None:
+        lines = contact_summary(summary.contact)
+        flagged = summary.contact.tips or summary.contact.slides
+        css = ' class="warning"' if flagged else ""
+        contact = f"<p{css}>" + "<br>".join(e(x) for x in lines) + "</p>"
+    return f"""<!DOCTYPE html>
+<html lang="en">
+<head>
+<meta charset="utf-8">
+<title>mobman torques: {e(robot.name)}, {e(scenario.source)}</title>
+<style>
+{PAGE_STYLE}
+td:first-child, td:nth-child(2) {{ text-align: left; }}
+tr.exceeds td {{ background: #fdd; }}
+</style>
+</head>
+<body>
+<h1>{e(robot.name)}: efforts along {e(scenario.source)}</h1>
+<p>Robot from {e(robot.source)}; {len(scenario.t)} samples over {scenario.t[-1]:g} s.
+Result: <a href="result.csv">result.csv</a> (units and joints in <a href="result.json">result.json</a>),
+<a href="summary.txt">summary.txt</a>.</p>
+<p{slip_class}>{e(verdict)}</p>
+{contact}
+{limits_verdict}
+{warnings}
+<h2>Actuators against their URDF limits</h2>
+<table>
+<tr><th>actuator</th><th>type</th><th>peak |effort|</th><th>at t [s]</th><th>limit</th><th>margin</th>
+<th>peak |speed|</th><th>at t [s]</th><th>limit</th><th>margin</th><th>position range</th><th>margin</th></tr>
+{chr(10).join(rows)}
+</table>
+{animation}
+<h2>Figures</h2>
+{figures}
+</body>
+</html>
+"""

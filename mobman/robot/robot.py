@@ -1,0 +1,428 @@
+"""Load a robot: a URDF into Pinocchio with a planar root joint.
+
+The root joint is a composite of a prismatic joint along world x, one along
+world y and a revolute joint about z, so that its three coordinates and
+velocities are the world-frame (x_F, y_F, phi) of the reference point F and
+their time derivatives (nq = nv = 3). F lies on the heading, l_G
+(``Robot.reference_offset``, Eq. (1)) ahead of the wheel axle's midpoint. By
+default F is the root link's origin (the paper's robot: the arm mount point,
+l_G = 0.5 m; TIAGo: on the axle, l_G = 0). With ``reference_offset=d`` the
+URDF gets a new root link ``mobman_reference_point`` at F, d ahead of the
+axle, from which the old root link hangs by a fixed joint: Pinocchio merges
+them into one body, so q[0:3] is exactly F's pose and every consumer of the
+URDF text (the viewer's geometry) sees the same frames.
+
+Two models are built:
+
+- ``model``: every joint of the URDF except the locked ones, the wheels
+  included (continuous joints: nq = 2 as (cos, sin), nv = 1). This is
+  formulation (b), whose no-slip constraints come from the wheel geometry.
+- ``reduced_model``: the wheels locked too, so that q = [x_F, y_F, phi,
+  theta_1, ..., theta_n] exactly, the paper's coordinates (formulation (a)).
+  With massless wheels the two models have the same dynamics.
+
+Locked in both: passive joints named by the user (at 0, or the nearest URDF
+position limit when 0 lies outside them) and the continuous joints that are
+not driven wheels (casters, at angle 0).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+import numbers
+import os
+import stat
+import sys
+from collections.abc import Iterator, Sequence
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from constraints import Wheel
+from mobman.errors import RobotError, shown
+from mobman.robot.paper_description import paper_urdf
+from mobman.robot.paper_parameters import PAPER, PaperParameters
+from mobman.robot.pinocchio_model import (
+    ANGULAR as ANGULAR,  # re-exported: the Robot API lives in mobman.robot.pinocchio_model
+)
+from mobman.robot.pinocchio_model import JOINT_KINDS as JOINT_KINDS
+from mobman.robot.pinocchio_model import LINEAR as LINEAR
+from mobman.robot.pinocchio_model import ROOT_JOINT, Robot, name_hint, planar_root_joint
+from mobman.robot.pinocchio_model import ROOT_UNITS as ROOT_UNITS
+from mobman.robot.pinocchio_model import ActuatorLimits as ActuatorLimits
+from mobman.robot.pinocchio_model import Units as Units
+from mobman.robot.urdf_tree import UrdfTree, parse_tree, with_reference_link
+from mobman.robot.wheels import find_drive, wheel_names
+
+PAPER_ARM_JOINTS = ("joint_1", "joint_2")
+PAPER_WHEEL_JOINTS = ("wheel_left_joint", "wheel_right_joint")
+END_EFFECTOR_FRAME = "end_effector"
+REFERENCE_LINK = "mobman_reference_point"
+REFERENCE_JOINT = "mobman_reference_joint"
+OFFSET_TOL = 1e-9  # [m] a reference offset this close to the root link's own needs no new link
+DISTANCE_TOL = 1e-9  # [m] end-effector candidates this close in distance are tied
+
+
+@contextlib.contextmanager
+def quiet_c_stderr() -> Iterator[None]:
+    """Send file descriptor 2 to /dev/null: urdfdom prints its C++ errors there before Pinocchio raises."""
+    sys.stderr.flush()
+    try:
+        saved = os.dup(2)
+    except OSError:  # no descriptor 2 (a daemon): nothing to silence
+        yield
+        return
+    sink = os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(sink, 2)
+        yield
+    finally:
+        os.dup2(saved, 2)
+        os.close(saved)
+        os.close(sink)
+
+
+def _build(urdf: str, source: str) -> pin.Model:
+    try:
+        with quiet_c_stderr():
+            return pin.buildModelFromXML(urdf, planar_root_joint(), ROOT_JOINT)
+    except (RuntimeError, ValueError) as exc:
+        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise RobotError(f"{source} does not load into Pinocchio: {first}") from exc
+
+
+EXAMPLE_ROBOTS = ("tiago", "tiago_no_hand")
+"""Robots of example-robot-data that :func:`load_robot` knows by name."""
+
+
+def _paper_robot(params: PaperParameters, end_effector: str | None) -> Robot:
+    robot = robot_from_urdf(
+        paper_urdf(params),
+        "the paper's tables",
+        wheels=PAPER_WHEEL_JOINTS,
+        end_effector=end_effector or END_EFFECTOR_FRAME,
+    )
+    if robot.reduced_model.nq != 3 + len(PAPER_ARM_JOINTS) or robot.arm_joints != PAPER_ARM_JOINTS:
+        raise RobotError(f"the paper robot's reduced model has nq={robot.reduced_model.nq}; expected 5")
+    wheels = (Wheel(PAPER_WHEEL_JOINTS[0], params.r), Wheel(PAPER_WHEEL_JOINTS[1], params.r))
+    rule = "given" if end_effector is not None else "the paper's arm tip, l_2 along link 2"
+    return replace(robot, wheels=wheels, track=params.b, reference_offset=params.l_G, params=params,
+                   wheel_radius_source="Table 1 (r)", end_effector_rule=rule)  # fmt: skip
+
+
+def _example_robot_urdf(name: str) -> tuple[str, str]:
+    """The URDF text and normalised path of an example-robot-data robot (meshes: package://example-robot-data/...).
+
+    The path comes from the loader's class attributes: instantiating a loader would build the robot, meshes included.
+    """
+    from example_robot_data import robots_loader
+
+    try:
+        loader = robots_loader.ROBOTS[name]
+        subpath = os.path.join(loader.path, loader.urdf_subpath, loader.urdf_filename)
+        path = Path(loader.model_path or robots_loader.getModelPath(subpath), subpath).resolve()
+        return path.read_text(encoding="utf-8"), str(path)
+    except Exception as exc:  # the loader raises its own error types
+        raise RobotError(f"example-robot-data cannot give the URDF of {name!r}: {exc}") from exc
+
+
+def _read_urdf(source: str | Path) -> tuple[str, str]:
+    """The text and normalised path of a URDF file; non-regular files (FIFOs, directories) are refused unopened."""
+    known = ", ".join(("paper", *EXAMPLE_ROBOTS))
+    raw = str(source)
+    if "\x00" in raw:
+        raise RobotError(f"robot path {shown(raw)} contains a NUL byte")
+    path = Path(source)
+    try:
+        info = path.stat()
+    except OSError as exc:
+        raise RobotError(f"cannot read robot {shown(raw)}: {exc.strerror or exc} (known names: {known})") from exc
+    if not stat.S_ISREG(info.st_mode):
+        raise RobotError(f"robot {shown(raw)} is not a regular file (a URDF file or one of: {known})")
+    where = str(path.resolve())
+    try:
+        return path.read_text(encoding="utf-8"), where
+    except OSError as exc:
+        raise RobotError(f"cannot read robot {where}: {exc.strerror or exc}") from exc
+    except UnicodeDecodeError as exc:
+        raise RobotError(f"robot {where} is not UTF-8 text (byte {exc.start})") from exc
+
+
+def load_robot(
+    source: str | Path | None = None,
+    *,
+    wheels: Sequence[str] | None = None,
+    params: PaperParameters | None = None,
+    reference_offset: float | None = None,
+    wheel_radius: float | None = None,
+    passive: Sequence[str] = (),
+    end_effector: str | None = None,
+) -> Robot:
+    """Load a differential-drive mobile manipulator with a planar root joint.
+
+    Args:
+        source: None or "paper" for the paper's robot (Tables 1 and 2, from
+            :func:`mobman.robot.paper_description.paper_urdf`, identical to the committed
+            ``urdf/paper_robot.urdf``); a name of :data:`EXAMPLE_ROBOTS`; or a URDF file path.
+        wheels: the driven wheels' joint names (left, right), to override the search.
+        params: the paper robot's parameters (only for the paper's robot).
+        reference_offset: l_G of Eq. (1): F lies this far ahead of the wheel
+            axle's midpoint along the heading [m] (negative: behind). Default:
+            F is the root link's origin. Not for the paper's robot, whose F
+            is its l_G (``params``).
+        wheel_radius: the driven wheels' radius [m], instead of reading it from their shapes.
+        passive: joints no motor drives (a suspension...): locked at 0 (or the
+            nearest position limit) and never actuators.
+        end_effector: the end-effector frame's name. Default (URDF robots):
+            the deepest actuated joint (most actuated joints between it and
+            the root; where the deepest chains branch, as into a hand's
+            fingers, the joint where they branch) carries it; of the links
+            fixed to that joint, the one farthest from the joint's origin.
+            The paper's robot: ``end_effector``.
+
+    Every other revolute or prismatic joint is an actuator; continuous joints
+    that are not wheels (casters) are locked. Errors are :class:`RobotError`
+    with one line naming the file and the problem.
+    """
+    if source is None or str(source) == "paper":
+        for key, value in (("wheels", wheels), ("reference_offset", reference_offset),
+                           ("wheel_radius", wheel_radius), ("passive", tuple(passive) or None)):  # fmt: skip
+            if value is not None:
+                hint = (
+                    " (its F is l_G ahead of the axle: set PaperParameters(l_G=...))"
+                    if key == "reference_offset"
+                    else ""
+                )
+                raise RobotError(f"{key} does not apply to the paper's robot{hint}")
+        if params is not None and not isinstance(params, PaperParameters):
+            raise RobotError(f"params must be PaperParameters, got {type(params).__name__}")
+        return _paper_robot(PAPER if params is None else params, end_effector)
+    if params is not None:
+        raise RobotError(f"params applies to the paper's robot only, not to {str(source)!r}")
+    if str(source) in EXAMPLE_ROBOTS:
+        text, where = _example_robot_urdf(str(source))
+    else:
+        text, where = _read_urdf(source)
+    # package://pkg/... resolves below one of these: the file's folder and its ancestors.
+    folders = tuple(str(p) for p in Path(where).parents[:5])
+    robot = robot_from_urdf(text, where, wheels, folders, reference_offset=reference_offset,
+                            wheel_radius=wheel_radius, passive=passive, end_effector=end_effector,
+                            base=Path(where).parent)  # fmt: skip
+    given = {"wheels": wheels, "reference_offset": reference_offset, "wheel_radius": wheel_radius,
+             "passive": passive, "end_effector": end_effector}  # fmt: skip
+    options = tuple((k, tuple(v) if isinstance(v, (list, tuple)) else v) for k, v in given.items() if v)
+    return replace(robot, loaded_as=str(source), options=options)
+
+
+def _lock(model: pin.Model, tree: UrdfTree, names: Sequence[str]) -> pin.Model:
+    """``model`` with ``names`` locked: revolute/prismatic at 0 clipped into the URDF limits, continuous at angle 0."""
+    if not names:
+        return model
+    q = pin.neutral(model)
+    for name in names:
+        joint = tree.joint(name)
+        jid = model.getJointId(name)
+        if joint is not None and joint.type in ("revolute", "prismatic"):
+            lower = -math.inf if joint.lower is None else joint.lower
+            upper = math.inf if joint.upper is None else joint.upper
+            q[model.joints[jid].idx_q] = min(max(0.0, lower), upper)
+    return pin.buildReducedModel(model, [model.getJointId(n) for n in names], q)
+
+
+def _end_effector(model: pin.Model, root_link: str) -> tuple[str, str]:
+    """The default end effector of a reduced model (see :func:`load_robot`) and the sentence saying why."""
+    depth = [0] * model.njoints
+    for jid in range(2, model.njoints):
+        depth[jid] = depth[model.parents[jid]] + 1
+    deepest = max(depth)
+    if deepest == 0:
+        return root_link, "the root link: the robot has no actuated joints besides its wheels"
+    tips = [jid for jid in range(model.njoints) if depth[jid] == deepest]
+
+    def chain(jid: int) -> list[int]:
+        out = [jid]
+        while jid > 0:
+            jid = model.parents[jid]
+            out.append(jid)
+        return out
+
+    common = set(chain(tips[0])).intersection(*(chain(t) for t in tips[1:]))
+    joint = max(common, key=lambda j: depth[j])
+    candidates = [f for f in model.frames if f.parentJoint == joint and f.type == pin.FrameType.BODY]
+    best = max(np.linalg.norm(f.placement.translation) for f in candidates)
+    name = [f.name for f in candidates if np.linalg.norm(f.placement.translation) >= best - DISTANCE_TOL][-1]
+    where = f"{model.names[joint]!r}"
+    if len(tips) > 1:
+        where += f", where the {len(tips)} deepest chains of actuated joints branch"
+    else:
+        where += f", the end of the longest chain of actuated joints ({deepest})"
+    return name, f"the link farthest ({best:.4f} m) from {where}; name another with end_effector="
+
+
+def _actuated_ancestor(tree: UrdfTree, name: str, passive: Sequence[str]) -> str | None:
+    """The nearest revolute or prismatic joint (not passive) between joint ``name`` and the root, or None."""
+    by_child = {j.child: j for j in tree.joints}
+    joint = tree.joint(name)
+    while joint is not None and joint.parent in by_child:
+        joint = by_child[joint.parent]
+        if joint.type in ("revolute", "prismatic") and joint.name not in passive:
+            return joint.name
+    return None
+
+
+def robot_from_urdf(
+    text: str,
+    source: str = "URDF",
+    wheels: Sequence[str] | None = None,
+    package_dirs: tuple[str, ...] = (),
+    *,
+    reference_offset: float | None = None,
+    wheel_radius: float | None = None,
+    passive: Sequence[str] = (),
+    end_effector: str | None = None,
+    base: Path | None = None,
+) -> Robot:
+    """A :class:`Robot` from URDF text (see :func:`load_robot`; ``base``: the folder relative mesh paths start from)."""
+    for key, value in (("wheels", wheels), ("passive", passive)):
+        if isinstance(value, str) or not (value is None or all(isinstance(v, str) for v in value)):
+            raise RobotError(f"{key} must be a sequence of joint names, got {value!r}")
+    tree = parse_tree(text, source)
+    names = wheel_names(tree, source, wheels)
+    passive = tuple(passive)
+    for name in passive:
+        joint = tree.joint(name)
+        if joint is None:
+            raise RobotError(
+                f"{source} has no joint {name!r} to make passive{name_hint(name, [j.name for j in tree.joints])}"
+            )
+        if joint.type == "fixed" or name in names:
+            raise RobotError(
+                f"{source}: joint {name!r} cannot be passive: it is {'a driven wheel' if name in names else 'fixed'}"
+            )
+    kinds = []
+    for joint in tree.joints:
+        if joint.type == "fixed":
+            continue
+        if joint.name in names:
+            kinds.append((joint.name, "continuous wheel"))
+        elif joint.name in passive:
+            kinds.append((joint.name, "passive"))
+        elif joint.type == "continuous":
+            driver = _actuated_ancestor(tree, joint.name, passive)
+            if driver is not None:
+                raise RobotError(
+                    f"{source}: continuous joint {joint.name!r} moves with actuated joint {driver!r}: only revolute or "
+                    "prismatic arm joints are supported (name it passive to lock it)"
+                )
+            kinds.append((joint.name, "locked caster"))
+        elif joint.type in ("revolute", "prismatic"):
+            kinds.append((joint.name, joint.type))
+        else:
+            raise RobotError(
+                f"{source}: joint {joint.name!r} is {joint.type}: only 1-DoF revolute or prismatic arm joints are "
+                "supported (name it passive to lock it)"
+            )
+    locked = [name for name, kind in kinds if kind in ("passive", "locked caster")]
+    if reference_offset is not None and not (
+        isinstance(reference_offset, numbers.Real)
+        and not isinstance(reference_offset, bool)
+        and math.isfinite(reference_offset)
+    ):
+        raise RobotError(f"reference_offset must be a finite number of metres, got {reference_offset!r}")
+    model = _lock(_build(text, source), tree, locked)
+    drive = find_drive(tree, model, pin.neutral(model), source, names, wheel_radius, package_dirs, base)
+    offset = 0.0 - drive.axle_x  # (not -axle_x: no negative zero)
+    if reference_offset is not None and abs(reference_offset - offset) > OFFSET_TOL:
+        if any(link.name == REFERENCE_LINK for link in tree.links):
+            raise RobotError(f"{source} already has a link named {REFERENCE_LINK!r}")
+        how = drive.radius_source
+        text = with_reference_link(text, tree.root, drive.axle_x + reference_offset, REFERENCE_LINK, REFERENCE_JOINT)
+        model = _lock(_build(text, source), tree, locked)
+        drive = find_drive(tree, model, pin.neutral(model), source, names, drive.radius, package_dirs, base)
+        drive = replace(drive, radius_source=how)
+        if abs(drive.axle_x + reference_offset) > OFFSET_TOL:
+            raise RobotError(
+                f"{source}: the new reference link is {-drive.axle_x} m ahead of the axle, not {reference_offset}"
+            )
+        offset = float(reference_offset)
+    reduced = pin.buildReducedModel(model, [model.getJointId(n) for n in (drive.left, drive.right)], pin.neutral(model))
+    arm = tuple(reduced.names[jid] for jid in range(2, reduced.njoints))
+    if end_effector is None:
+        end_effector, rule = _end_effector(reduced, tree.root)
+    else:
+        if not isinstance(end_effector, str) or not reduced.existFrame(end_effector):
+            frames = [f.name for f in reduced.frames]
+            raise RobotError(f"{source} has no frame named {end_effector!r}{name_hint(str(end_effector), frames)}")
+        rule = "given"
+    return Robot(
+        name=tree.name,
+        urdf=text,
+        model=model,
+        reduced_model=reduced,
+        wheels=(Wheel(drive.left, drive.radius), Wheel(drive.right, drive.radius)),
+        track=drive.track,
+        reference_offset=offset,
+        arm_joints=arm,
+        end_effector=end_effector,
+        params=None,
+        source=source,
+        package_dirs=package_dirs,
+        joint_kinds=tuple(kinds),
+        passive=passive,
+        end_effector_rule=rule,
+        wheel_radius_source=drive.radius_source,
+        root_link=tree.root,
+    )
+
+
+SINGULAR_NOTE = " (on the axle: Eq. (3) is singular, F cannot move sideways; set reference_offset)"
+
+
+def _limit(value: float) -> str:
+    return "-" if math.isinf(value) else f"{value:g}"
+
+
+def robot_info(robot: Robot) -> str:
+    """A plain-text report: reference point, wheels, end effector, masses, joints with their kinds, units and limits."""
+    model = robot.model
+    mass = sum(inertia.mass for inertia in model.inertias)
+    l_g = robot.reference_offset + 0.0
+    if robot.params is not None:
+        where = "the arm mount point (base_link's origin), l_G of Table 1"
+    elif robot.model.existFrame(REFERENCE_LINK):
+        where = f"the frame {REFERENCE_LINK!r} added by reference_offset; root link {robot.root_link!r} hangs from it"
+    else:
+        where = f"the root link {robot.root_link!r}'s origin"
+    passive = ", ".join(robot.passive) if robot.passive else "none"
+    casters = ", ".join(n for n, k in robot.joint_kinds if k == "locked caster") or "none"
+    lines = [
+        f"robot {robot.name} (from {robot.source})",
+        f"total mass {mass:.3f} kg; planar root joint {ROOT_JOINT!r}: q[0:3] = x_F [m], y_F [m], phi [rad] of F",
+        f"reference point F: {l_g:.4f} m ahead of the wheel axle's midpoint on the heading (l_G of Eq. (1)); "
+        f"{where}" + (SINGULAR_NOTE if abs(l_g) < OFFSET_TOL else ""),
+        f"driven wheels: left {robot.wheels[0].joint!r}, right {robot.wheels[1].joint!r}; "
+        f"radius {robot.wheels[0].radius:.4f} m ({robot.wheel_radius_source}), track {robot.track:.4f} m",
+        f"end effector: {robot.end_effector!r} ({robot.end_effector_rule})",
+        f"passive joints (locked, not actuators): {passive}; locked casters: {casters}",
+        f"{'joint':<28} {'kind':<17} {'mass [kg]':>9} {'lower':>9} {'upper':>9} {'velocity':>9} {'effort':>9}  units",
+    ]
+    for name, kind in robot.joint_kinds:
+        if name in robot.actuators:
+            jid = model.getJointId(name)
+            lim, units = robot.actuator_limits(name), robot.actuator_units(name)
+            values = " ".join(f"{_limit(v):>9}" for v in (lim.lower, lim.upper, lim.velocity, lim.effort))
+            lines.append(f"{name:<28} {kind:<17} {model.inertias[jid].mass:>9.3f} {values}  "
+                         f"[{units.position}, {units.velocity}, {units.effort}]")  # fmt: skip
+        else:
+            lines.append(f"{name:<28} {kind:<17} {'-':>9} {'-':>9} {'-':>9} {'-':>9} {'-':>9}  (locked)")
+    lines.append(f"actuators ({len(robot.actuators)}): {', '.join(robot.actuators)}")
+    lines.append("limits: lower and upper position [rad or m], velocity [rad/s or m/s], effort [N m or N]; '-': none")
+    lines.append(
+        "flat, rigid ground: the dynamics keep the platform on it (gravity acts on the arm); the ground contact"
+    )
+    lines.append("(ZMP, tip-over margin, wheel and caster loads, friction usage) is analysed from the motion by")
+    lines.append("mobman.analysis.contact; locked joints move with the body they belong to (their mass counts)")
+    return "\n".join(lines)

@@ -1,0 +1,220 @@
+"""Sweep files (TOML): a base scenario and the scenario keys to vary, resolved into cases.
+
+```toml
+scenario = "tiago_arc.toml"      # the base scenario, relative to this file
+mode = "grid"                    # "grid" (Cartesian product) | "zip" (side by side) | "random"
+samples = 100                    # random only: how many cases
+seed = 1                         # random only (default 0)
+[vary]
+"joints.arm_1_joint.vmax" = [0.2, 0.4, 0.6]                 # a list of values
+"payload.mass" = { start = 0.0, stop = 5.0, num = 11 }      # evenly spaced, both ends included
+"platform" = [{ type = "unicycle", speed = [0.2] }, { type = "unicycle", speed = [0.4] }]  # whole tables
+"time.dt" = { low = 0.01, high = 0.02 }                      # random only: uniform in [low, high)
+```
+
+A key path names a scenario key by its tables (``joints.arm_1_joint.vmax``);
+missing tables are created (``payload.mass`` adds a ``[payload]``). In
+``grid`` mode the last key varies fastest; in ``zip`` mode every list has
+the same length; in ``random`` mode each case draws every key independently
+(a list or a ``start/stop/num`` range: one of its values; ``low/high``:
+uniform), with ``np.random.default_rng(seed)``.
+
+Each case's key is a hash of its resolved scenario (the tables and the
+folder relative paths are taken from), so a resumed sweep recognises the
+cases it has already computed, whatever their order.
+"""
+
+from __future__ import annotations
+
+import copy
+import hashlib
+import itertools
+import json
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from mobman.errors import MobmanError
+from mobman.files.scenario import ScenarioError, _check_keys, _hint, read_toml
+
+SWEEP_KEYS = {"scenario", "mode", "samples", "seed", "vary"}
+MODES = ("grid", "zip", "random")
+RANGE_KEYS = {"start", "stop", "num"}
+MAX_CASES = 1_000_000
+"""The most cases one sweep may have (each is validated and kept as a table row before anything runs)."""
+UNIFORM_KEYS = {"low", "high"}
+
+
+class SweepError(MobmanError, ValueError):
+    """A sweep file or one of its cases cannot be used; the message names the case and the key."""
+
+
+@dataclass(frozen=True)
+class Case:
+    """One resolved case.
+
+    Attributes:
+        index: its position in the sweep (the case id), from 0.
+        key: hash of the resolved scenario (hex).
+        values: the varied values, in the order of :attr:`Sweep.keys`.
+        data: the resolved scenario tables.
+    """
+
+    index: int
+    key: str
+    values: tuple[Any, ...]
+    data: dict[str, Any]
+
+    def label(self, keys: tuple[str, ...]) -> str:
+        """``case 3 (payload.mass=2.5, joints.arm_1_joint.vmax=0.4)``."""
+        return f"case {self.index} (" + ", ".join(f"{k}={_text(v)}" for k, v in zip(keys, self.values)) + ")"
+
+
+@dataclass(frozen=True)
+class Sweep:
+    """A parsed sweep: where it came from, the base scenario's folder, the varied keys and the cases."""
+
+    source: str
+    base: Path
+    mode: str
+    keys: tuple[str, ...]
+    cases: tuple[Case, ...]
+
+
+def _text(value: Any) -> str:
+    return json.dumps(value, sort_keys=True) if isinstance(value, (dict, list)) else repr(value)
+
+
+def case_key(data: dict[str, Any], base: Path) -> str:
+    """SHA-256 of the canonical JSON of a resolved scenario and its folder (first 20 hex digits)."""
+    text = json.dumps({"base": str(base.resolve()), "scenario": data}, sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()[:20]
+
+
+def _finite(value: Any, where: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise SweepError(f"{where} must be a finite number, got {value!r}")
+    return float(value)
+
+
+def _choices(key: str, spec: Any, mode: str) -> list[Any] | tuple[float, float]:
+    """The values of one varied key: a list, or (low, high) for a uniform draw in random mode."""
+    where = f"vary.{key!r}"
+    if isinstance(spec, list):
+        if not spec:
+            raise SweepError(f"{where} is an empty list")
+        return spec
+    if not isinstance(spec, dict):
+        raise SweepError(f"{where} must be a list of values or a table {{ start, stop, num }}, got {spec!r}")
+    if set(spec) == UNIFORM_KEYS:
+        if mode != "random":
+            raise SweepError(f'{where}: low/high draws are for mode = "random"; use {{ start, stop, num }}')
+        low, high = _finite(spec["low"], f"{where}.low"), _finite(spec["high"], f"{where}.high")
+        if not high > low:
+            raise SweepError(f"{where}: high must exceed low, got low={low!r}, high={high!r}")
+        return (low, high)
+    try:
+        _check_keys(spec, RANGE_KEYS, f"{where}.")
+    except ScenarioError as exc:
+        raise SweepError(str(exc)) from None
+    missing = sorted(RANGE_KEYS - set(spec))
+    if missing:
+        raise SweepError(f"{where} lacks {', '.join(missing)} (a range is {{ start, stop, num }})")
+    num = spec["num"]
+    if isinstance(num, bool) or not isinstance(num, int) or num < 1:
+        raise SweepError(f"{where}.num must be a positive integer, got {num!r}")
+    if num > MAX_CASES:
+        raise SweepError(f"{where}.num is {num}, more than the {MAX_CASES} cases a sweep may have")
+    start, stop = _finite(spec["start"], f"{where}.start"), _finite(spec["stop"], f"{where}.stop")
+    return [float(v) for v in np.linspace(start, stop, num)]
+
+
+def _combinations(keys: list[str], choices: list[Any], mode: str, samples: int, seed: int) -> list[tuple[Any, ...]]:
+    if mode == "grid":
+        return list(itertools.product(*choices))
+    if mode == "zip":
+        lengths = {k: len(c) for k, c in zip(keys, choices)}
+        if len(set(lengths.values())) > 1:
+            listed = ", ".join(f"{k}: {n}" for k, n in lengths.items())
+            raise SweepError(f'mode = "zip" needs lists of one length, got {listed}')
+        return list(zip(*choices))
+    rng = np.random.default_rng(seed)
+    out = []
+    for _ in range(samples):
+        row = []
+        for c in choices:
+            if isinstance(c, tuple):
+                row.append(float(rng.uniform(c[0], c[1])))
+            else:
+                row.append(c[int(rng.integers(len(c)))])
+        out.append(tuple(row))
+    return out
+
+
+def set_key(data: dict[str, Any], path: str, value: Any) -> None:
+    """Set ``data[a][b][c] = value`` for the path ``a.b.c``, creating missing tables."""
+    parts = path.split(".")
+    if any(not p for p in parts):
+        raise SweepError(f"vary key {path!r} is not a key path (names joined by '.')")
+    table = data
+    for i, part in enumerate(parts[:-1]):
+        nxt = table.setdefault(part, {})
+        if not isinstance(nxt, dict):
+            raise SweepError(f"vary key {path!r}: {'.'.join(parts[: i + 1])} is {nxt!r}, not a table")
+        table = nxt
+    table[parts[-1]] = copy.deepcopy(value)
+
+
+def sweep_from_data(data: dict[str, Any], folder: Path, source: str) -> Sweep:
+    """Resolve a sweep given as tables; ``folder`` is the sweep file's folder (the base scenario is relative to it)."""
+    try:
+        _check_keys(data, SWEEP_KEYS, "")
+    except ScenarioError as exc:
+        raise SweepError(f"{source}: {exc}") from None
+    scenario = data.get("scenario")
+    if not isinstance(scenario, str):
+        raise SweepError(f"{source}: scenario must be the path of the base scenario, got {scenario!r}")
+    mode = data.get("mode", "grid")
+    if mode not in MODES:
+        raise SweepError(f"{source}: mode must be one of {', '.join(MODES)}, got {mode!r}{_hint(mode, MODES)}")
+    samples, seed = data.get("samples"), data.get("seed", 0)
+    if mode == "random":
+        if isinstance(samples, bool) or not isinstance(samples, int) or samples < 1:
+            raise SweepError(f'{source}: mode = "random" needs samples, a positive integer, got {samples!r}')
+        if samples > MAX_CASES:
+            raise SweepError(f"{source}: samples is {samples}, more than the {MAX_CASES} cases a sweep may have")
+        if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+            raise SweepError(f"{source}: seed must be a non-negative integer, got {seed!r}")
+    elif samples is not None:
+        raise SweepError(f'{source}: samples is for mode = "random" (mode is {mode!r})')
+    vary = data.get("vary")
+    if not isinstance(vary, dict) or not vary:
+        raise SweepError(f"{source}: [vary] must name at least one scenario key, got {vary!r}")
+    path = folder / scenario
+    base_data = read_toml(path)
+    keys = list(vary)
+    choices = [_choices(k, vary[k], mode) for k in keys]
+    if mode == "grid":
+        total = math.prod(len(c) for c in choices)
+        if total > MAX_CASES:
+            raise SweepError(f"{source}: the grid has {total} cases, more than the {MAX_CASES} a sweep may have")
+    cases = []
+    for index, values in enumerate(_combinations(keys, choices, mode, samples or 0, seed)):
+        case_data = copy.deepcopy(base_data)
+        for key, value in zip(keys, values):
+            set_key(case_data, key, value)
+        cases.append(Case(index, case_key(case_data, path.parent), tuple(values), case_data))
+    return Sweep(source, path.parent, mode, tuple(keys), tuple(cases))
+
+
+def load_sweep(path: str | Path) -> Sweep:
+    """Read and resolve a sweep file (see the module's docstring); errors are :class:`SweepError`."""
+    path = Path(path)
+    try:
+        data = read_toml(path)
+    except ScenarioError as exc:
+        raise SweepError(str(exc).replace("scenario", "sweep", 1)) from None
+    return sweep_from_data(data, path.parent, str(path))

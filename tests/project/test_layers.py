@@ -1,0 +1,93 @@
+"""The package's layers, bottom to top as the data flows: no module imports one above it.
+
+Every import of a mobman module counts, at the top of a file or inside a function (a lazy import is
+still a dependency), and so do imports made only for type checkers.
+"""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+
+LAYERS = (  # bottom to top; a module may import its own layer and those below
+    ("mobman._lazy", "mobman.errors", "mobman.version", "mobman.workers"),
+    ("mobman.robot",),
+    ("mobman.trajectories",),
+    ("mobman.motion",),
+    ("mobman.dynamics",),
+    ("mobman.analysis",),
+    ("mobman.files",),
+    ("mobman.report",),
+    ("mobman.simulation",),
+    ("mobman.retime",),
+    ("mobman.sweep",),
+    ("mobman.ros",),
+    ("mobman.paper",),
+    ("mobman.cli", "mobman.__main__", "mobman"),
+)
+
+
+def layer(module: str) -> int:
+    best, level = -1, None
+    for i, prefixes in enumerate(LAYERS):
+        for prefix in prefixes:
+            if (module == prefix or module.startswith(prefix + ".")) and len(prefix) > best:
+                best, level = len(prefix), i
+    assert level is not None, f"{module} belongs to no layer: add it to LAYERS"
+    return level
+
+
+def module_name(path: Path) -> str:
+    parts = list(path.relative_to(ROOT).with_suffix("").parts)
+    if parts[-1] == "__init__":
+        parts.pop()
+    return ".".join(parts)
+
+
+def imports(path: Path, package: str) -> list[tuple[int, str]]:
+    found = []
+    for node in ast.walk(ast.parse(path.read_text(), str(path))):
+        if isinstance(node, ast.Import):
+            found += [(node.lineno, alias.name) for alias in node.names]
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:  # relative: resolve against the importing package
+                base = package.split(".")[: len(package.split(".")) - node.level + 1]
+                name = ".".join([*base, node.module] if node.module else base)
+            else:
+                name = node.module or ""
+            found.append((node.lineno, name))
+            # "from mobman.x import y" may import the module mobman.x.y
+            found += [(node.lineno, f"{name}.{alias.name}") for alias in node.names
+                      if (ROOT / Path(*name.split("."), alias.name)).exists()
+                      or (ROOT / Path(*name.split("."), alias.name + ".py")).exists()]
+    return found
+
+
+def test_no_module_imports_a_layer_above_it():
+    wrong = []
+    for path in sorted((ROOT / "mobman").rglob("*.py")):
+        me = module_name(path)
+        package = me if path.name == "__init__.py" else me.rpartition(".")[0]
+        for line, name in imports(path, package):
+            if (name == "mobman" or name.startswith("mobman.")) and layer(name) > layer(me):
+                wrong.append(f"{path.relative_to(ROOT)}:{line} ({me}) imports {name}")
+    assert not wrong, "imports that climb a layer:\n" + "\n".join(wrong)
+
+
+def test_constraints_never_import_mobman():
+    wrong = [
+        f"{path.relative_to(ROOT)}:{line} imports {name}"
+        for path in sorted((ROOT / "constraints").rglob("*.py"))
+        for line, name in imports(path, "constraints")
+        if name == "mobman" or name.startswith("mobman.")
+    ]
+    assert not wrong, "\n".join(wrong)
+
+
+def test_the_layer_rule_sees_a_climbing_import(tmp_path):
+    """The checker itself: a robot module importing the report would be caught."""
+    assert layer("mobman.robot.robot") < layer("mobman.report.pages")
+    assert layer("mobman.trajectories.jerk.one_axis") < layer("mobman.motion")
+    assert layer("mobman.files.results") > layer("mobman.analysis.limits")

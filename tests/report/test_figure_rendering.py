@@ -1,0 +1,51 @@
+"""Figures drawn by forked workers are the figures drawn here, and no worker outlives the call."""
+
+from __future__ import annotations
+
+import multiprocessing
+
+import pytest
+
+from mobman.paper_study import PLATFORMS, run_paper_study
+from mobman.report.figures import render_files
+from mobman.report.pages import _figures
+
+
+@pytest.mark.filterwarnings("ignore::mobman.errors.SlipWarning")
+def test_forked_workers_draw_the_same_images(robot):
+    by = {p: run_paper_study(dt=0.05, platform=p, robot=robot) for p in PLATFORMS}
+    here = render_files(_figures(by["feasible"], by, robot), workers=1)
+    forked = render_files(_figures(by["feasible"], by, robot), workers=2)
+    assert sorted(here) == sorted(forked) and len(here) == 16
+    for name in here:  # the same bytes, SVG included (no date, fixed ids)
+        assert here[name] == forked[name], name
+    assert multiprocessing.active_children() == []
+
+
+RACE = """
+import os, signal, time
+from matplotlib.figure import Figure
+from mobman.report.pages import figures
+
+def handler(signum, frame):
+    raise KeyboardInterrupt(signum)  # as mobman's CLI handler: it raises where the program is
+
+signal.signal(signal.SIGTERM, handler)
+signal.signal(signal.SIGHUP, handler)
+os.register_at_fork(after_in_child=lambda: time.sleep(0.2))  # a slow worker start: the pool's SIGTERM comes first
+fig = Figure()
+fig.subplots().plot([0, 1])
+for _ in range(3):
+    with figures.rendering({"a": fig, "b": fig}, workers=2):
+        pass  # left at once: the pool is terminated while its workers still start
+print("done")
+"""
+
+
+def test_workers_ended_while_starting_end_quietly():
+    """The pool's SIGTERM reaching a worker before its set-up never runs the handler it inherited."""
+    import subprocess
+    import sys
+
+    run = subprocess.run([sys.executable, "-c", RACE], capture_output=True, text=True, timeout=60)
+    assert (run.returncode, run.stdout, run.stderr) == (0, "done\n", "")
