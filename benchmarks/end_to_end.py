@@ -64,9 +64,10 @@ def main() -> None:
         print(f"{label:<44} {wall:7.2f} s  {wall / base:5.1f}x the baseline; goal < {goal:g} s: {verdict}")
 
     warnings.simplefilter("ignore")
-    from mobman.paper_study import PLATFORMS, run_paper_study
+    from mobman.paper.pages import _figures
+    from mobman.paper.study import PLATFORMS, run_paper_study
     from mobman.report.figures import render_files
-    from mobman.report.pages import _figures, result_animation
+    from mobman.report.pages import result_animation
     from mobman.robot.robot import load_robot
 
     robot = load_robot()

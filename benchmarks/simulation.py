@@ -28,7 +28,7 @@ from mobman import load_robot, paper_torques, sample_motion, soft_motion, time_g
 from mobman.dynamics.inverse import torques, wheel_solution
 from mobman.files.results import ResultFile, layout, result_columns
 from mobman.files.scenario import load_scenario
-from mobman.paper_study import run_paper_study
+from mobman.paper.study import run_paper_study
 from mobman.simulation.forward import SimulationOptions, simulate
 from mobman.simulation.replay import replay
 from mobman.trajectories import Unicycle

@@ -23,9 +23,9 @@ import pinocchio as pin
 from mobman import load_robot
 from mobman.dynamics.inverse import torques
 from mobman.files.scenario import load_scenario
-from mobman.paper_study import run_paper_study
+from mobman.paper.pages import ANIMATED
+from mobman.paper.study import run_paper_study
 from mobman.report.animation import FRAME_RATE, animation_html
-from mobman.report.pages import ANIMATED
 
 REPEATS = 5
 

@@ -11,8 +11,7 @@ import importlib
 from typing import TYPE_CHECKING, Any
 
 from mobman import _lazy
-
-__version__ = "0.1.0"
+from mobman.version import __version__
 
 _lazy.install()
 
@@ -31,7 +30,7 @@ _EXPORTS = {
     "NonFiniteError": "mobman.errors",
     "OutputError": "mobman.errors",
     "PaperParameters": "mobman.robot.paper_parameters",
-    "PaperStudy": "mobman.paper_study",
+    "PaperStudy": "mobman.paper.study",
     "PolynomialPlatform": "mobman.trajectories",
     "PolynomialTrajectory": "mobman.trajectories",
     "ResultFileError": "mobman.errors",
@@ -60,7 +59,7 @@ _EXPORTS = {
     "paper_torques": "mobman.dynamics.inverse",
     "published_platform": "mobman.trajectories",
     "read_result": "mobman.files.results",
-    "run_paper_study": "mobman.paper_study",
+    "run_paper_study": "mobman.paper.study",
     "sample_motion": "mobman.motion",
     "simulate": "mobman.simulation.forward",
     "soft_motion": "mobman.trajectories",
@@ -109,7 +108,7 @@ if TYPE_CHECKING:  # for type checkers and IDEs: the same names, imported eagerl
     from mobman.files.results import read_result
     from mobman.files.scenario import Scenario, load_scenario
     from mobman.motion import JointMotions, Motion, sample_motion, time_grid
-    from mobman.paper_study import PaperStudy, run_paper_study
+    from mobman.paper.study import PaperStudy, run_paper_study
     from mobman.robot.paper_parameters import PAPER, PaperParameters
     from mobman.robot.robot import Robot, load_robot
     from mobman.simulation.forward import Simulation, SimulationOptions, simulate

@@ -51,7 +51,7 @@ MOVED = {
     "mobman.sweep_cases": "mobman.sweep.cases",
     "mobman.sweep_spec": "mobman.sweep.spec",
     "mobman.sweep_report": "mobman.sweep.report",
-    "mobman.study": "mobman.paper_study",
+    "mobman.study": "mobman.paper.study",
 }
 
 

@@ -107,8 +107,8 @@ def check_directory(out: Path, inputs: Sequence[str | Path] = ()) -> None:
 
 def _cmd_paper(args: argparse.Namespace) -> int:
     from mobman.files.output import write_directory
-    from mobman.paper_study import PLATFORMS, TOTAL_TIME, run_paper_study, summary_table
-    from mobman.report.pages import paper_files
+    from mobman.paper.pages import paper_files
+    from mobman.paper.study import PLATFORMS, TOTAL_TIME, run_paper_study, summary_table
     from mobman.robot.robot import load_robot
 
     check_directory(Path(args.out))

@@ -15,6 +15,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from mobman.errors import BudgetError, TrajectoryError
+from mobman.trajectories.times import check_times
 
 if TYPE_CHECKING:
     from mobman.trajectories.platform import PlatformMotion
@@ -47,22 +48,6 @@ class Motion:
     q_dot: NDArray[np.float64]
     q_ddot: NDArray[np.float64]
     joint_jerk: NDArray[np.float64]
-
-
-def check_times(t: ArrayLike) -> NDArray[np.float64]:
-    """``t`` as a float array, or a :class:`TrajectoryError` naming the bad value."""
-    tt = np.asarray(t, dtype=float)
-    if tt.ndim != 1 or tt.size < 2:
-        raise TrajectoryError(f"times must be a 1-D array of at least 2 samples, got shape {tt.shape}")
-    bad = np.flatnonzero(~np.isfinite(tt))
-    if bad.size:
-        raise TrajectoryError(f"time {tt[bad[0]]} at sample {bad[0]} is not finite")
-    step = np.diff(tt)
-    bad = np.flatnonzero(step <= 0)
-    if bad.size:
-        i = bad[0]
-        raise TrajectoryError(f"times must increase strictly: t[{i + 1}]={tt[i + 1]} s follows t[{i}]={tt[i]} s")
-    return tt
 
 
 def time_grid(duration: float, dt: float, max_samples: int = MAX_SAMPLES) -> NDArray[np.float64]:

@@ -15,7 +15,7 @@ import numpy as np
 
 from mobman.dynamics.inverse import TorqueResult
 from mobman.errors import LimitError
-from mobman.files.results import UNITS, layout
+from mobman.robot.pinocchio_model import ANGULAR, LINEAR
 from mobman.robot.robot import Robot
 
 INF = float("inf")
@@ -54,8 +54,8 @@ class ActuatorCheck:
     @property
     def units(self) -> tuple[str, str, str]:
         """Units of (position, speed, effort)."""
-        pos, vel, _, _, effort = UNITS["prismatic" if self.kind == "prismatic" else "revolute"]
-        return pos, vel, effort
+        units = LINEAR if self.kind == "prismatic" else ANGULAR
+        return units.position, units.velocity, units.effort
 
     @property
     def torque_margin(self) -> float:
@@ -95,7 +95,7 @@ def check_limits(robot: Robot, result: TorqueResult) -> list[ActuatorCheck]:
     t = result.motion.t
     speeds = np.hstack([result.wheel_rate, result.motion.q_dot[:, 3:]])
     positions = np.hstack([result.wheel_angle, result.motion.q[:, 3:]])
-    kinds = ("wheel", "wheel", *layout(robot).kinds)
+    kinds = ("wheel", "wheel", *(robot.joint_kind(j) for j in robot.arm_joints))
     out = []
     for k, name in enumerate(robot.actuators):
         joint = model.joints[model.getJointId(name)]

@@ -206,7 +206,7 @@ def _example_names() -> tuple[str, ...]:
 
 def sidecar(robot: Any, columns: Layout, names: list[str], extra_units: Mapping[str, str] | None = None) -> str:
     """The JSON sidecar of a result file with columns ``names`` (in file order)."""
-    from mobman import __version__
+    from mobman.version import __version__
 
     units = {**columns.units(), **(extra_units or {})}
     joints = columns.column_joints()

@@ -17,7 +17,6 @@ from mobman.analysis.contact import contact_columns, contact_summary
 from mobman.dynamics.inverse import TorqueResult
 from mobman.errors import BudgetError
 from mobman.files.results import layout, result_columns, result_files
-from mobman.paper_study import SLIP_TOLERANCE, PaperStudy, summary_rows, summary_table
 from mobman.report.summary import Summary, slip_verdict
 from mobman.robot.robot import Robot
 
@@ -29,17 +28,6 @@ if TYPE_CHECKING:
 # mobman.report.figures (matplotlib) and mobman.report.animation (meshcat) are imported where a figure or an
 # animation is made, so that `mobman view` and a scenario without figures or animation do not load them.
 
-FIGURES = (
-    ("fig2_soft_motion", "Figure 2: soft-motion trajectory of both joints"),
-    ("fig3_poly7", "Figure 3: seventh-order polynomial trajectory of both joints"),
-    ("fig4_joint1_torque", "Figure 4: torque of joint 1"),
-    ("fig5_joint2_torque", "Figure 5: torque of joint 2"),
-    ("fig6_right_wheel_torque", "Figure 6: right wheel torque"),
-    ("fig7_left_wheel_torque", "Figure 7: left wheel torque"),
-    ("platform_path", "Paths of F, G and the end effector, published and feasible platform motion"),
-    ("constraint_residual", "No-slip residual A(q) q_dot of Eq. (11), published and feasible platform motion"),
-)
-ANIMATED = "soft_motion"  # the trajectory shown in animation.html
 PAGE_STYLE = """body { font-family: sans-serif; margin: 2em auto; max-width: 1200px; color: #222; }
 table { border-collapse: collapse; margin: 1em 0; font-size: 0.95em; }
 th, td { border: 1px solid #bbb; padding: 0.25em 0.5em; text-align: right; }
@@ -87,137 +75,13 @@ def result_animation(robot: Robot, result: TorqueResult, max_frames: int | None 
     return animation_html(robot, m.t, q, overlays=contact_overlays(contact))
 
 
-def _figures(study: PaperStudy, by_platform: dict[str, PaperStudy], robot: Robot) -> dict[str, Figure]:
-    from mobman.report.figures import (
-        joint_trajectory_figure,
-        platform_path_figure,
-        residual_figure,
-        torque_comparison_figure,
-    )
-
-    res = study.results
-    figs = {
-        "fig2_soft_motion": joint_trajectory_figure(res["soft_motion"], "Soft motion trajectory for both joints"),
-        "fig3_poly7": joint_trajectory_figure(res["poly7"], "Seventh order polynomial trajectory for both joints"),
-        "fig4_joint1_torque": torque_comparison_figure(res, 2, "Torque for joint 1"),
-        "fig5_joint2_torque": torque_comparison_figure(res, 3, "Torque for joint 2"),
-        "fig6_right_wheel_torque": torque_comparison_figure(res, 1, "Right wheel torque"),
-        "fig7_left_wheel_torque": torque_comparison_figure(res, 0, "Left wheel torque"),
-        "platform_path": platform_path_figure(
-            {name: s.results[ANIMATED] for name, s in by_platform.items()}, robot.reference_offset
-        ),
-        "constraint_residual": residual_figure({name: s.results[ANIMATED] for name, s in by_platform.items()}),
-    }
-    return figs
-
-
-def index_html(study: PaperStudy, by_platform: dict[str, PaperStudy]) -> str:
-    """The one page: summary, residuals, animation and figures (all files relative to it)."""
-    e = html.escape
-    rows = []
-    for row in summary_rows(study):
-        rows.append(
-            f"<tr><td>{e(row.trajectory)}</td><td>{row.duration:.4f}</td><td>{e(row.actuator)}</td>"
-            f"<td>{row.peak:.4f}</td><td>{row.peak_time:.2f}</td><td>{row.rms:.4f}</td></tr>"
-        )
-    residuals = []
-    for name, s in by_platform.items():
-        peak, at = s.results[ANIMATED].max_residual
-        verdict = "the wheels would slip" if peak > SLIP_TOLERANCE else "no slip"
-        residuals.append(f"<tr><td>{e(name)}</td><td>{peak:.4g}</td><td>{at:.2f}</td><td>{e(verdict)}</td></tr>")
-    peak, at = study.results[ANIMATED].max_residual
-    warning = ""
-    if peak > SLIP_TOLERANCE:
-        warning = (
-            f'<p class="warning">Warning: the {e(study.platform)} platform motion violates the no-slip '
-            f"constraint (Eq. (1)): largest residual {peak:.4g} m/s at t={at:.2f} s.</p>"
-        )
-    figures = "\n".join(
-        f'<figure><img src="{e(name)}.png" alt="{e(caption)}"><figcaption>{e(caption)} '
-        f'(<a href="{e(name)}.svg">SVG</a>)</figcaption></figure>'
-        for name, caption in FIGURES
-    )
-    n = len(study.results[ANIMATED].motion.t)
-    return f"""<!DOCTYPE html>
-<html lang="en">
-<head>
-<meta charset="utf-8">
-<title>mobman: the paper's study ({e(study.platform)} platform motion)</title>
-<style>
-{PAGE_STYLE}
-td:first-child, td:nth-child(3) {{ text-align: left; }}
-</style>
-</head>
-<body>
-<h1>Jerk-bounded trajectories of a non-holonomic mobile manipulator</h1>
-<p>{e(study.platform)} platform motion, time step {study.dt:g} s, {n} samples over 3.5 s.
-Result files: <a href="soft_motion.csv">soft_motion.csv</a>, <a href="poly7.csv">poly7.csv</a>.</p>
-{warning}
-<h2>Torques</h2>
-<table>
-<tr><th>trajectory</th><th>duration [s]</th><th>actuator</th><th>peak |tau| [N m]</th><th>at t [s]</th>
-<th>RMS [N m]</th></tr>
-{chr(10).join(rows)}
-</table>
-<h2>No-slip constraint</h2>
-<table>
-<tr><th>platform motion</th><th>max |A(q) q_dot| [m/s]</th><th>at t [s]</th><th>verdict</th></tr>
-{chr(10).join(residuals)}
-</table>
-<h2>Animation ({e(ANIMATED)} trajectory)</h2>
-<iframe src="animation.html" title="animation of the robot"></iframe>
-<h2>Figures</h2>
-{figures}
-</body>
-</html>
-"""
-
-
-def _result_files(stem: str, robot: Robot, result: TorqueResult, contact=None) -> dict[str, str]:  # type: ignore[no-untyped-def]
+def result_file_set(stem: str, robot: Robot, result: TorqueResult, contact=None) -> dict[str, str]:  # type: ignore[no-untyped-def]
     """``{stem}.csv`` and its sidecar: the result's columns, then the contact analysis's when there is one."""
     columns, units = result_columns(result, layout(robot)), dict[str, str]()
     if contact is not None:
         more, units = contact_columns(contact)
         columns.update(more)
     return result_files(stem, robot, columns, units)
-
-
-def paper_files(study: PaperStudy, by_platform: dict[str, PaperStudy], robot: Robot) -> dict[str, str | bytes]:
-    """All output files of ``mobman paper``, by name.
-
-    Args:
-        study: the study on the chosen platform motion.
-        by_platform: the study on each platform motion (for the side-by-side figures).
-        robot: the robot of the study.
-    """
-    from mobman.analysis.contact.analysis import DEFAULT_MU
-    from mobman.report.summary import ground_contact
-
-    files: dict[str, str | bytes] = {}
-    peak, at = study.results[ANIMATED].max_residual
-    lines = [
-        summary_table(study),
-        "",
-        f"{study.platform} platform motion: {slip_verdict(peak, at, SLIP_TOLERANCE)}",
-        "",
-        f"ground contact (mu={DEFAULT_MU:g}, the paper's robot on its ball casters):",
-    ]
-    contacts = {}
-    for name, res in study.results.items():
-        contact, notes = ground_contact(robot, res, DEFAULT_MU)
-        if contact is not None:
-            contacts[name] = contact
-            lines += [f"  {name}: {line}" for line in contact_summary(contact)]
-        lines += [f"  {name}: warning: {note}" for note in notes]
-        files.update(_result_files(name, robot, res, contact))
-    files["summary.txt"] = "\n".join(lines) + "\n"
-    from mobman.report.figures import rendering
-
-    with rendering(_figures(study, by_platform, robot)) as figure_bytes:  # drawn beside the animation
-        files["animation.html"] = result_animation(robot, study.results[ANIMATED], contact=contacts.get(ANIMATED))
-        files.update(figure_bytes())
-    files["index.html"] = index_html(study, by_platform)
-    return files
 
 
 SCENARIO_FIGURES = (
@@ -243,7 +107,7 @@ def scenario_files(
     ``max_frames``: the animation's frame budget (default :data:`MAX_FRAMES`; ``--max-samples``).
     """
     robot = scenario.robot
-    files: dict[str, str | bytes] = {**_result_files("result", robot, result, summary.contact)}
+    files: dict[str, str | bytes] = {**result_file_set("result", robot, result, summary.contact)}
     files["summary.txt"] = summary.text
     if scenario.figures:
         from mobman.report.contact_figures import contact_figure

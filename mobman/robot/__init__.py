@@ -24,7 +24,6 @@ _EXPORTS = {
     "ROOT_JOINT": "mobman.robot.robot",
     "ROOT_UNITS": "mobman.robot.robot",
     "Robot": "mobman.robot.robot",
-    "RobotError": "mobman.robot.robot",
     "SINGULAR_NOTE": "mobman.robot.robot",
     "Units": "mobman.robot.robot",
     "UrdfTree": "mobman.robot.robot",
@@ -37,7 +36,6 @@ _EXPORTS = {
     "quiet_c_stderr": "mobman.robot.robot",
     "robot_from_urdf": "mobman.robot.robot",
     "robot_info": "mobman.robot.robot",
-    "shown": "mobman.robot.robot",
     "wheel_names": "mobman.robot.robot",
     "with_reference_link": "mobman.robot.robot",
 }

@@ -12,13 +12,10 @@ _EXPORTS = {
     "METHODS": "mobman.simulation.forward",
     "MIN_RTOL": "mobman.simulation.forward",
     "PROJECTION_FACTOR": "mobman.simulation.forward",
-    "Robot": "mobman.simulation.forward",
     "Simulation": "mobman.simulation.forward",
-    "SimulationError": "mobman.simulation.forward",
     "SimulationOptions": "mobman.simulation.forward",
     "TorqueInput": "mobman.simulation.forward",
     "check_commutative": "mobman.simulation.forward",
-    "check_times": "mobman.simulation.forward",
     "effort_limits": "mobman.simulation.forward",
     "simulate": "mobman.simulation.forward",
 }

@@ -20,7 +20,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.interpolate import make_interp_spline, make_smoothing_spline
 
 from mobman.errors import TrajectoryError
-from mobman.motion import check_times
+from mobman.trajectories.times import check_times
 
 
 class SampledJoint:

@@ -18,7 +18,7 @@ from mobman.dynamics.inverse import torques
 from mobman.errors import MobmanError
 from mobman.files.results import read_csv
 from mobman.files.scenario import ScenarioError, load_scenario
-from mobman.paper_study import run_paper_study
+from mobman.paper.study import run_paper_study
 from tests.support.cli_run import run, run_process
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"

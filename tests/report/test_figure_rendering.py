@@ -6,9 +6,9 @@ import multiprocessing
 
 import pytest
 
-from mobman.paper_study import PLATFORMS, run_paper_study
+from mobman.paper.pages import _figures
+from mobman.paper.study import PLATFORMS, run_paper_study
 from mobman.report.figures import render_files
-from mobman.report.pages import _figures
 
 
 @pytest.mark.filterwarnings("ignore::mobman.errors.SlipWarning")
@@ -25,7 +25,7 @@ def test_forked_workers_draw_the_same_images(robot):
 RACE = """
 import os, signal, time
 from matplotlib.figure import Figure
-from mobman.report.pages import figures
+from mobman.report import figures
 
 def handler(signum, frame):
     raise KeyboardInterrupt(signum)  # as mobman's CLI handler: it raises where the program is

@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 
 from mobman.cli import main
-from mobman.paper_study import run_paper_study
-from mobman.report.pages import FIGURES, index_html
+from mobman.paper.pages import FIGURES, index_html
+from mobman.paper.study import run_paper_study
 
 MIN_PNG_BYTES = 10_000
 MIN_INK_FRACTION = 0.01  # share of non-white pixels in a figure

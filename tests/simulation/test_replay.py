@@ -22,7 +22,7 @@ from mobman.cli import main
 from mobman.errors import SlipWarning
 from mobman.files.output import write_directory
 from mobman.files.results import csv_text, layout, read_csv, read_result, result_columns, result_files
-from mobman.paper_study import run_paper_study
+from mobman.paper.study import run_paper_study
 
 ROOT = Path(__file__).resolve().parents[2]
 FOLLOW_TOL = 1e-3  # [m or rad]: the tracked TIAGo replay stays this close to the plan (the figure)
