@@ -31,27 +31,17 @@ import pytest
 from mobman.cli import main
 from mobman.files import output
 from mobman.files.results import read_csv
+from tests.support.scenarios import UNICYCLE_ARC as SCENARIO
+
+pytestmark = pytest.mark.slow  # real processes signalled at chosen moments: minutes on a loaded machine
 
 ROOT = Path(__file__).resolve().parents[2]
-WAIT = 30.0
-"""Longest wait for any moment or for the run to end [s]; the test fails instead of hanging."""
+WAIT = 300.0
+"""A hang guard [s], not a speed check: the longest wait for any moment or for the run to end, about ten times
+the slowest run on a loaded 2-core machine; the test fails instead of hanging."""
 POLL = 0.005
 """Polling interval [s]."""
 
-SCENARIO = """[time]
-duration = 3.0
-dt = 0.03
-[platform]
-type = "unicycle"
-speed = [0.0, 0.2]
-turn_rate = [0.0, 0.1]
-[joints.joint_1]
-type = "soft_motion"
-goal = 0.5
-jmax = 1.0
-amax = 1.0
-vmax = 1.0
-"""
 CHANGED = SCENARIO.replace("goal = 0.5", "goal = 0.3")
 # The child: mobman's CLI, with each staged file's write (SLOW_WRITE seconds) or the swap (SWAP_FLAG) slowed.
 HARNESS = """

@@ -8,6 +8,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / ".ci"))
 from readme_command import command  # noqa: E402
@@ -45,6 +47,7 @@ def test_ci_runs_the_readme_test_command():
     assert out == command("test")
 
 
+@pytest.mark.slow
 def test_main_command_on_a_fresh_checkout(tmp_path):
     """Copy the sources, run the README's first command there in a new venv, check what it leaves.
 

@@ -182,7 +182,7 @@ def _overlay_pixels(page, name: str, shot: np.ndarray) -> np.ndarray:
 
 def test_mesh_file_colours_and_overlays_are_drawn(browser, tmp_path):
     from mobman.report.animation import Overlay, animation_html
-    from tests.report.test_viewer import cube_dae, robot_with_platform_mesh, straight_motion
+    from tests.support.viewer_robots import cube_dae, robot_with_platform_mesh, straight_motion
 
     (tmp_path / "cube.dae").write_text(cube_dae((0.1, 0.8, 0.2)))  # the platform, green by its DAE effect
     robot = robot_with_platform_mesh(tmp_path, "cube.dae")

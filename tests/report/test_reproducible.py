@@ -6,7 +6,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from mobman import cli
-from tests.cli.test_signals import SCENARIO
+from tests.support.scenarios import UNICYCLE_ARC as SCENARIO
 
 
 def _files(folder: Path) -> dict[str, bytes]:

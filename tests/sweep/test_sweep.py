@@ -16,6 +16,7 @@ import pytest
 import tomllib
 
 from mobman.cli import main
+from mobman.errors import ScenarioError
 from mobman.files.results import read_csv
 from mobman.files.scenario import load_scenario
 from mobman.sweep.report import write_sweep
@@ -90,9 +91,9 @@ def test_grid_zip_and_random_cases():
     ],
 )
 def test_bad_sweep_files_are_clear_errors(spec, message):
-    with pytest.raises(Exception, match=message) as info:
+    expected = ScenarioError if "cannot read" in message else SweepError  # the scenario file, or the sweep file
+    with pytest.raises(expected, match=message):
         sweep_from_data(spec, EXAMPLES, "bad.toml")
-    assert isinstance(info.value, SweepError) or "cannot read" in str(info.value)
 
 
 def test_a_bad_case_stops_the_sweep_before_anything_runs(tmp_path):

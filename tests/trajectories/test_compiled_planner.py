@@ -18,7 +18,7 @@ import pytest
 
 from mobman import soft_motion
 from mobman.trajectories.jerk import compiled, cruise, jerk_limited, one_axis
-from tests.trajectories.test_one_axis import SAME_ATOL, SAME_RTOL, _edge_cases, _problems
+from tests.support.planner_problems import SAME_ATOL, SAME_RTOL, edge_cases, problems
 
 
 @pytest.fixture(scope="module")
@@ -34,8 +34,8 @@ def solvers():
 def test_compiled_planner_is_the_python_planner_exactly(rng, solvers):
     solve = solvers[0]
     assert solve is not one_axis.solve
-    args = _problems(rng, 5000)
-    cases = list(zip(*(x.tolist() for x in args))) + _edge_cases()
+    args = problems(rng, 5000)
+    cases = list(zip(*(x.tolist() for x in args))) + edge_cases()
     # beyond the limits too: problems without a profile, or with inconsistent states, agree as well
     wild = rng.uniform(-3, 3, (300, 9))
     wild[:, 6:] = [1.0, 0.5, 0.4]  # jerk, acceleration and speed limits
@@ -50,7 +50,7 @@ def test_compiled_planner_is_the_python_planner_exactly(rng, solvers):
 
 def test_compiled_batch_equals_the_numpy_batch_planner(rng, solvers):
     solve, many = solvers[:2]
-    args = _problems(rng, 20000)
+    args = problems(rng, 20000)
     args = [np.concatenate([x, [x[0] * 0 + (3.0 if k == 1 else 1.0)]]) for k, x in enumerate(args)]  # + one unreachable
     n = len(args[0])
     seg, sign, total = np.empty((n, 7)), np.empty(n), np.empty(n)
@@ -69,7 +69,7 @@ def test_compiled_batch_equals_the_numpy_batch_planner(rng, solvers):
 
 
 def test_soft_motion_batch_uses_the_compiled_planner_and_agrees(rng, solvers):
-    p0, v0, a0, pf, vf, af, j, a, v = _problems(rng, 3000)
+    p0, v0, a0, pf, vf, af, j, a, v = problems(rng, 3000)
     ours = soft_motion(p0, pf, jmax=j, amax=a, vmax=v, v0=v0, a0=a0, vf=vf, af=af, synchronize=False)
     seg, jerks, total = jerk_limited.time_optimal(p0, v0, a0, pf, vf, af, j, a, v)
     np.testing.assert_allclose(ours.durations, total, rtol=SAME_RTOL, atol=0)
@@ -80,7 +80,7 @@ def test_soft_motion_batch_uses_the_compiled_planner_and_agrees(rng, solvers):
 def test_compiled_cruise_search_is_the_python_one_exactly(rng, solvers):
     """Synchronisation's search for a cruise velocity, compiled and in Python, on random slower durations."""
     assert cruise._cruise is not cruise.cruise_profile
-    args = _problems(rng, 3000)
+    args = problems(rng, 3000)
     found = 0
     for problem in zip(*(x.tolist() for x in args)):
         ok, _, _, duration = one_axis.solve(*problem)

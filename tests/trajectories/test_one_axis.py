@@ -9,41 +9,15 @@ from mobman import soft_motion
 from mobman.trajectories.jerk import jerk_limited, one_axis
 from mobman.trajectories.seven_segment import _OneAxis
 from tests.support import ruckig_reference as rk
+from tests.support.planner_problems import SAME_ATOL, SAME_RTOL, edge_cases, problems
 
-SAME_RTOL = 1e-12  # float planner vs batch planner: durations, relative
-SAME_ATOL = 1e-12  # segment durations [s] and sampled states, relative to 1 + the profile's scale
 DURATION_RTOL = 1e-8  # against ruckig, as in test_soft_motion
 FD_TOL = 1e-6  # central differences, h = 1e-5 s
 STEP = 1e-5
 
 
-def _problems(rng, n):
-    """Random limits and reachable boundary states, the benchmark's distribution."""
-    j, a, v = (10 ** rng.uniform(-1, 1.5, n) for _ in range(3))
-    v0, vf = rng.uniform(-1, 1, (2, n)) * v
-    a0, af = rng.uniform(-1, 1, (2, n)) * a
-    p0, pf = rng.uniform(-5, 5, (2, n))
-    ok = (np.abs(v0 + a0 * np.abs(a0) / (2 * j)) <= v) & (np.abs(vf - af * np.abs(af) / (2 * j)) <= v)
-    return [x[ok] for x in (p0, v0, a0, pf, vf, af, j, a, v)]
-
-
-def _edge_cases():
-    j, a, v = 2.0, 1.0, 1.0
-    cases = [
-        (0.0, 0, 0, 1e-9, 0, 0),  # tiny move
-        (0.0, 0.9, 0.5, 0.1, 0, 0),  # fast towards a near target: overshoot, come back
-        (0.0, 0.8, 0.0, -0.5, -0.3, 0.2),  # moving away from the target
-        (0.0, -0.5, -0.9, 3.0, 0.9, 0.0),  # asymmetric states, both limits
-        (1.0, 0.5, 0.0, 1.0, -0.5, 0.0),  # same place, reversed velocity
-        (0.0, 1.0, 0.0, 5.0, 1.0, 0.0),  # cruise at the limit
-        (0.0, 0.0, 1.0, 0.0, 0.0, -1.0),  # acceleration limits at both ends, no move
-        (0.0, 0.5, 0.0, 0.0, 0.5, 0.0),  # moving, no displacement, same velocity
-    ]
-    return [x + (j, a, v) for x in cases]
-
-
 def test_float_planner_equals_the_batch_planner_on_thousands_of_problems(rng):
-    args = _problems(rng, 6000)
+    args = problems(rng, 6000)
     n = len(args[0])
     assert n > 3000
     seg, jerks, total = jerk_limited.time_optimal(*args)
@@ -56,10 +30,10 @@ def test_float_planner_equals_the_batch_planner_on_thousands_of_problems(rng):
 
 
 def test_single_calls_equal_batch_mode_with_samples(rng):
-    args = _problems(rng, 800)
+    args = problems(rng, 800)
     p0, v0, a0, pf, vf, af, j, a, v = args
     batch = soft_motion(p0, pf, jmax=j, amax=a, vmax=v, v0=v0, a0=a0, vf=vf, af=af, synchronize=False)
-    cases = list(zip(*(x.tolist() for x in args))) + _edge_cases()
+    cases = list(zip(*(x.tolist() for x in args))) + edge_cases()
     for i, (s, sv, sa, g, gv, ga, jj, aa, vv) in enumerate(cases):
         single = soft_motion(s, g, jmax=jj, amax=aa, vmax=vv, v0=sv, a0=sa, vf=gv, af=ga)
         assert isinstance(single, _OneAxis)  # the float path, not the array path
@@ -99,7 +73,7 @@ def test_rest_to_rest_single_calls_equal_batch_mode_and_ruckig(rng):
 
 
 def test_float_planner_matches_ruckig(rng):
-    args = _problems(rng, 300)
+    args = problems(rng, 300)
     for x in zip(*args):
         traj = soft_motion(x[0], x[3], jmax=x[6], amax=x[7], vmax=x[8], v0=x[1], a0=x[2], vf=x[4], af=x[5])
         assert traj.duration == pytest.approx(rk.duration(*x), rel=DURATION_RTOL)
@@ -200,7 +174,7 @@ def test_quartic_roots_of_nearly_biquadratic_quartics(rng):
 def test_planning_does_not_depend_on_the_units(rng, length, time):
     """The same problem in other units (positions x L, times x T): the same profile, scaled. The quartics'
     coefficients go as J^4, which under- or overflowed (1e-99 everywhere was a ZeroDivisionError)."""
-    args = [x[:200] for x in _problems(rng, 400)]
+    args = [x[:200] for x in problems(rng, 400)]
     scaled = [x * length / time**k for x, k in zip(args, (0, 1, 2, 0, 1, 2, 3, 2, 1))]
     seg, _, total = jerk_limited.time_optimal(*args)
     seg_s, _, total_s = jerk_limited.time_optimal(*scaled)

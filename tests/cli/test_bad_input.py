@@ -1,4 +1,4 @@
-"""Issue 15, items 3-8: every bad input is one stderr line and exit 2, with nothing written.
+"""Every bad input is one stderr line and exit 2, with nothing written.
 
 One table of CLI cases, each run in-process through ``mobman.cli.main``.
 For every case: the exit status is the one expected (2, or 0 where the
@@ -29,8 +29,8 @@ from mobman.errors import DynamicsError, RobotError
 from mobman.files import output
 from mobman.files.results import read_csv
 
-CASE_SECONDS = 20
-"""Longest time one in-process case may take before it counts as a hang [s]."""
+CASE_SECONDS = 300
+"""A hang guard, not a speed check [s]: about ten times the slowest case on a loaded 2-core machine."""
 MAX_LINE = 400
 """Longest acceptable error line [characters] (a 1 MB value must not be echoed whole)."""
 

@@ -1,0 +1,19 @@
+"""A retimed motion is a motion: simulate replays it with tracking."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from mobman.cli import main
+from mobman.files.results import read_csv
+from tests.support.scenarios import example_scenario
+
+
+def test_a_retimed_motion_is_replayed_by_simulate_with_tracking(tmp_path):
+    scenario = example_scenario(tmp_path, "paper.toml")
+    assert main(["retime", str(scenario), "--out", str(tmp_path / "r"), "--grid", "200"]) == 0
+    assert (tmp_path / "r" / "result.json").exists()
+    assert main(["simulate", str(tmp_path / "r" / "result.csv"), "--out", str(tmp_path / "sim"), "--track",
+                 "400", "40"]) == 0  # fmt: skip
+    sim = read_csv(tmp_path / "sim" / "simulated.csv", ("dev_theta_1",))
+    assert max(np.max(np.abs(v)) for k, v in sim.items() if k.startswith("dev_")) < 1e-3
