@@ -1,7 +1,7 @@
 """Shared fixtures: each robot is loaded once per session, ``mobman paper`` runs once; randomness is seeded.
 
 mobman is imported only inside the fixtures, so that the tests of the
-generic constraints/ layer (tests/test_constraints.py) run without it.
+generic constraints/ layer (tests/constraints/test_constraints.py) run without it.
 """
 
 from __future__ import annotations

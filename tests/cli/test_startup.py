@@ -57,10 +57,10 @@ def test_plan_loads_neither_pinocchio_nor_plotting():
 
 
 def test_constraint_tests_run_without_mobman():
-    """tests/test_constraints.py and conftest.py import mobman only inside fixtures these tests do not use."""
+    """tests/constraints/test_constraints.py and conftest.py import mobman only inside fixtures these tests do not use."""
     code = (
         "import pytest\n"
-        "code = pytest.main(['-q', '-p', 'no:cacheprovider', 'tests/test_constraints.py'])\n"
+        "code = pytest.main(['-q', '-p', 'no:cacheprovider', 'tests/constraints/test_constraints.py'])\n"
         "assert code == 0, code"
     )
     loaded = _loaded_after(code)
