@@ -6,16 +6,12 @@ imported when first used (PEP 562).
 
 from mobman._lazy import exports
 
-_EXPORTS = {
-    "FORMULATIONS": "mobman.dynamics.inverse",
-    "TorqueResult": "mobman.dynamics.inverse",
-    "end_effector_positions": "mobman.dynamics.inverse",
-    "paper_formulation": "mobman.dynamics.inverse",
-    "paper_torques": "mobman.dynamics.inverse",
-    "torques": "mobman.dynamics.inverse",
-    "wheel_solution": "mobman.dynamics.inverse",
-    "wheel_torques": "mobman.dynamics.inverse",
-    "wheels_have_inertia": "mobman.dynamics.inverse",
-}
-
-__getattr__, __dir__, __all__ = exports(__name__, _EXPORTS)
+__getattr__, __dir__, __all__ = exports(
+    __name__,
+    {
+        "mobman.dynamics.inverse": (
+            "FORMULATIONS TorqueResult end_effector_positions paper_formulation paper_torques torques "
+            "wheel_solution wheel_torques wheels_have_inertia"
+        ),
+    },
+)

@@ -6,16 +6,12 @@ imported when first used (PEP 562).
 
 from mobman._lazy import exports
 
-_EXPORTS = {
-    "MAX_FRAMES": "mobman.report.pages",
-    "PAGE_STYLE": "mobman.report.pages",
-    "SCENARIO_FIGURES": "mobman.report.pages",
-    "check_frames": "mobman.report.pages",
-    "contact_overlays": "mobman.report.pages",
-    "result_animation": "mobman.report.pages",
-    "result_file_set": "mobman.report.pages",
-    "scenario_files": "mobman.report.pages",
-    "scenario_index_html": "mobman.report.pages",
-}
-
-__getattr__, __dir__, __all__ = exports(__name__, _EXPORTS)
+__getattr__, __dir__, __all__ = exports(
+    __name__,
+    {
+        "mobman.report.pages": (
+            "MAX_FRAMES PAGE_STYLE SCENARIO_FIGURES check_frames contact_overlays result_animation "
+            "result_file_set scenario_files scenario_index_html"
+        ),
+    },
+)

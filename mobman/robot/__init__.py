@@ -6,38 +6,14 @@ imported when first used (PEP 562).
 
 from mobman._lazy import exports
 
-_EXPORTS = {
-    "ANGULAR": "mobman.robot.robot",
-    "ActuatorLimits": "mobman.robot.robot",
-    "DISTANCE_TOL": "mobman.robot.robot",
-    "END_EFFECTOR_FRAME": "mobman.robot.robot",
-    "EXAMPLE_ROBOTS": "mobman.robot.robot",
-    "JOINT_KINDS": "mobman.robot.robot",
-    "LINEAR": "mobman.robot.robot",
-    "OFFSET_TOL": "mobman.robot.robot",
-    "PAPER": "mobman.robot.robot",
-    "PAPER_ARM_JOINTS": "mobman.robot.robot",
-    "PAPER_WHEEL_JOINTS": "mobman.robot.robot",
-    "PaperParameters": "mobman.robot.robot",
-    "REFERENCE_JOINT": "mobman.robot.robot",
-    "REFERENCE_LINK": "mobman.robot.robot",
-    "ROOT_JOINT": "mobman.robot.robot",
-    "ROOT_UNITS": "mobman.robot.robot",
-    "Robot": "mobman.robot.robot",
-    "SINGULAR_NOTE": "mobman.robot.robot",
-    "Units": "mobman.robot.robot",
-    "UrdfTree": "mobman.robot.robot",
-    "find_drive": "mobman.robot.robot",
-    "load_robot": "mobman.robot.robot",
-    "name_hint": "mobman.robot.robot",
-    "paper_urdf": "mobman.robot.robot",
-    "parse_tree": "mobman.robot.robot",
-    "planar_root_joint": "mobman.robot.robot",
-    "quiet_c_stderr": "mobman.robot.robot",
-    "robot_from_urdf": "mobman.robot.robot",
-    "robot_info": "mobman.robot.robot",
-    "wheel_names": "mobman.robot.robot",
-    "with_reference_link": "mobman.robot.robot",
-}
-
-__getattr__, __dir__, __all__ = exports(__name__, _EXPORTS)
+__getattr__, __dir__, __all__ = exports(
+    __name__,
+    {
+        "mobman.robot.robot": (
+            "ANGULAR ActuatorLimits DISTANCE_TOL END_EFFECTOR_FRAME EXAMPLE_ROBOTS JOINT_KINDS LINEAR OFFSET_TOL "
+            "PAPER PAPER_ARM_JOINTS PAPER_WHEEL_JOINTS PaperParameters REFERENCE_JOINT REFERENCE_LINK ROOT_JOINT "
+            "ROOT_UNITS Robot SINGULAR_NOTE Units UrdfTree find_drive load_robot name_hint paper_urdf parse_tree "
+            "planar_root_joint quiet_c_stderr robot_from_urdf robot_info wheel_names with_reference_link"
+        ),
+    },
+)

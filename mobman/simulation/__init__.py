@@ -6,18 +6,12 @@ imported when first used (PEP 562).
 
 from mobman._lazy import exports
 
-_EXPORTS = {
-    "Arr": "mobman.simulation.forward",
-    "Feedback": "mobman.simulation.forward",
-    "METHODS": "mobman.simulation.forward",
-    "MIN_RTOL": "mobman.simulation.forward",
-    "PROJECTION_FACTOR": "mobman.simulation.forward",
-    "Simulation": "mobman.simulation.forward",
-    "SimulationOptions": "mobman.simulation.forward",
-    "TorqueInput": "mobman.simulation.forward",
-    "check_commutative": "mobman.simulation.forward",
-    "effort_limits": "mobman.simulation.forward",
-    "simulate": "mobman.simulation.forward",
-}
-
-__getattr__, __dir__, __all__ = exports(__name__, _EXPORTS)
+__getattr__, __dir__, __all__ = exports(
+    __name__,
+    {
+        "mobman.simulation.forward": (
+            "Arr Feedback METHODS MIN_RTOL PROJECTION_FACTOR Simulation SimulationOptions TorqueInput "
+            "check_commutative effort_limits simulate"
+        ),
+    },
+)

@@ -6,20 +6,12 @@ imported when first used (PEP 562).
 
 from mobman._lazy import exports
 
-_EXPORTS = {
-    "BUDGET_ERROR": "mobman.sweep.run",
-    "CHUNKS_PER_WORKER": "mobman.sweep.run",
-    "FIXED_COLUMNS": "mobman.sweep.run",
-    "ROW_COLUMNS_KEY": "mobman.sweep.run",
-    "STAGING": "mobman.sweep.run",
-    "SweepOptions": "mobman.sweep.run",
-    "SweepRun": "mobman.sweep.run",
-    "TABLE": "mobman.sweep.run",
-    "clear_staging": "mobman.sweep.run",
-    "run_sweep": "mobman.sweep.run",
-    "staging_dir": "mobman.sweep.run",
-    "sweep_table": "mobman.sweep.run",
-    "validate": "mobman.sweep.run",
-}
-
-__getattr__, __dir__, __all__ = exports(__name__, _EXPORTS)
+__getattr__, __dir__, __all__ = exports(
+    __name__,
+    {
+        "mobman.sweep.run": (
+            "BUDGET_ERROR CHUNKS_PER_WORKER FIXED_COLUMNS ROW_COLUMNS_KEY STAGING SweepOptions SweepRun TABLE "
+            "clear_staging run_sweep staging_dir sweep_table validate"
+        ),
+    },
+)
