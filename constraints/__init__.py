@@ -23,6 +23,7 @@ _EXPORTS = {
     "InverseDynamics": "constraints.inverse",
     "JointActuation": "constraints.actuation",
     "ModelError": "constraints.errors",
+    "Mobility": "constraints.mobility",
     "PfaffianConstraint": "constraints.pfaffian",
     "PlanarRollingConstraint": "constraints.planar_wheels",
     "RANK_RTOL": "constraints.nullspace",
@@ -32,6 +33,7 @@ _EXPORTS = {
     "StackedConstraint": "constraints.pfaffian",
     "Wheel": "constraints.wheels",
     "WheelGeometry": "constraints.planar_wheels",
+    "base_mobility": "constraints.mobility",
     "batched_rnea": "constraints.inverse",
     "inverse_dynamics": "constraints.inverse",
     "kkt_forward_dynamics": "constraints.forward_dynamics",
@@ -41,6 +43,7 @@ _EXPORTS = {
     "partitioned_basis": "constraints.forward_dynamics",
     "rank_threshold": "constraints.nullspace",
     "reduced_forward_dynamics": "constraints.forward_dynamics",
+    "require_mobility": "constraints.mobility",
     "solve_constrained": "constraints.inverse",
     "solve_in_heading_frame": "constraints.heading",
 }
@@ -73,6 +76,7 @@ if TYPE_CHECKING:
     )
     from constraints.heading import HeadingFrame, solve_in_heading_frame
     from constraints.inverse import InverseDynamics, batched_rnea, inverse_dynamics, solve_constrained
+    from constraints.mobility import Mobility, base_mobility, require_mobility
     from constraints.nullspace import (
         RANK_RTOL,
         matrix_rank,
