@@ -57,7 +57,7 @@ def test_plan_loads_neither_pinocchio_nor_plotting():
 
 
 def test_constraint_tests_run_without_mobman():
-    """tests/constraints/test_constraints.py and conftest.py import mobman only inside fixtures these tests do not use."""
+    """The constraint tests and conftest.py import mobman only inside fixtures these tests do not use."""
     code = (
         "import pytest\n"
         "code = pytest.main(['-q', '-p', 'no:cacheprovider', 'tests/constraints/test_constraints.py'])\n"

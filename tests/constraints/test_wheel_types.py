@@ -46,9 +46,10 @@ def planar_base(mass: float = 30.0) -> tuple[pin.Model, int]:
     return model, jid
 
 
-def add_wheel(model: pin.Model, parent: int, name: str, xyz, axis_rotation=np.eye(3)) -> int:
+def add_wheel(model: pin.Model, parent: int, name: str, xyz, yaw: float = 0.0) -> int:
     """A wheel spinning about its local y axis at ``xyz`` [m] of ``parent`` (axisymmetric, centre of mass on axis)."""
-    jid = model.addJoint(parent, pin.JointModelRY(), pin.SE3(axis_rotation, np.asarray(xyz, dtype=float)), name)
+    placement = pin.SE3(pin.utils.rotate("z", yaw), np.asarray(xyz, dtype=float))
+    jid = model.addJoint(parent, pin.JointModelRY(), placement, name)
     model.appendBodyToJoint(jid, pin.Inertia(1.2, np.zeros(3), np.diag([0.004, 0.007, 0.004])), pin.SE3.Identity())
     return jid
 
@@ -157,7 +158,7 @@ def test_an_off_centred_caster_swivels_at_campions_rate(rng):
 def three_fixed_wheels():
     model, root = planar_base()
     for name, xyz, yaw in (("a", (0.3, 0.0, R), 0.0), ("b", (-0.2, 0.3, R), 2.0), ("c", (-0.2, -0.3, R), -2.0)):
-        add_wheel(model, root, name, xyz, pin.utils.rotate("z", yaw))
+        add_wheel(model, root, name, xyz, yaw)
     return model, RollingWheelConstraint(model, [Wheel(n, R) for n in "abc"])
 
 
