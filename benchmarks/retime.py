@@ -46,7 +46,7 @@ from mobman.retime import GeometricPath, path_coefficients, retime, solve_reacha
 from mobman.retime.between import DENSE, dense_points  # noqa: E402
 from mobman.retime.ground import GroundOptions  # noqa: E402
 from mobman.retime.report import run_retime  # noqa: E402
-from tests.toppra_reference import (  # noqa: E402
+from tests.support.toppra_reference import (  # noqa: E402
     DiscretizationType,
     JointVelocityConstraint,
     ScenarioPath,

@@ -48,12 +48,12 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
-from mobman.contact.geometry import ContactGeometry, contact_geometry
-from mobman.dynamics import wheels_have_inertia
-from mobman.kinematics import wheel_accelerations, wheel_rates
+from mobman.analysis.contact.geometry import ContactGeometry, contact_geometry
+from mobman.dynamics.inverse import wheels_have_inertia
+from mobman.robot.kinematics import wheel_accelerations, wheel_rates
 from mobman.motion import Motion
 from mobman.retime.reachability import RetimeError
-from mobman.robot import Robot
+from mobman.robot.robot import Robot
 
 Arr = NDArray[np.float64]
 FACETS = 8

@@ -26,8 +26,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from mobman.contact.geometry import ContactError
-from mobman.dynamics import TorqueResult, torques
+from mobman.analysis.contact.geometry import ContactError
+from mobman.dynamics.inverse import TorqueResult, torques
 from mobman.errors import BudgetError
 from mobman.motion import MAX_SAMPLES, Motion
 from mobman.retime.between import DENSE, dense_law, dense_points, interval_extremes, interval_samples
@@ -42,7 +42,7 @@ from mobman.retime.reachability import (
     solve_reachability,
     static_upper,
 )
-from mobman.robot import Robot
+from mobman.robot.robot import Robot
 
 Arr = NDArray[np.float64]
 ROUNDS = 16

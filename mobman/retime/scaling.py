@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from mobman.dynamics import TorqueResult, torques
+from mobman.dynamics.inverse import TorqueResult, torques
 from mobman.motion import Motion
 from mobman.retime.ground import GroundOptions, GroundPath
 from mobman.retime.jerk import jerk_terms
@@ -31,7 +31,7 @@ from mobman.retime.limits import RetimeLimits, check_limited, check_standstill, 
 from mobman.retime.optimal import SAFETY, ground_for, output_times
 from mobman.retime.path import GeometricPath, PathCoefficients, path_coefficients
 from mobman.retime.reachability import RetimeError
-from mobman.robot import Robot
+from mobman.robot.robot import Robot
 
 Arr = NDArray[np.float64]
 ZOOM = 33
