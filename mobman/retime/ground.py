@@ -50,9 +50,9 @@ from numpy.typing import NDArray
 
 from mobman.analysis.contact.geometry import ContactGeometry, contact_geometry
 from mobman.dynamics.inverse import wheels_have_inertia
-from mobman.robot.kinematics import wheel_accelerations, wheel_rates
 from mobman.motion import Motion
 from mobman.retime.reachability import RetimeError
+from mobman.robot.kinematics import wheel_accelerations, wheel_rates
 from mobman.robot.robot import Robot
 
 Arr = NDArray[np.float64]

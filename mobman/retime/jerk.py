@@ -36,13 +36,13 @@ from numpy.typing import NDArray
 from scipy.interpolate import BSpline, CubicHermiteSpline
 from scipy.optimize import linprog
 
-from mobman.robot.kinematics import wheel_accelerations, wheel_rates
 from mobman.motion import Motion
 from mobman.retime.ground import GroundOptions, GroundPath
 from mobman.retime.limits import RetimeLimits
 from mobman.retime.optimal import ground_for, output_times, retimed_motion
 from mobman.retime.path import GeometricPath, PathCoefficients, path_coefficients
 from mobman.retime.reachability import RetimeError
+from mobman.robot.kinematics import wheel_accelerations, wheel_rates
 from mobman.robot.robot import Robot
 
 Arr = NDArray[np.float64]

@@ -13,14 +13,14 @@ import pytest
 from matplotlib.figure import Figure
 
 from mobman import load_scenario
-from mobman.cli import main
 from mobman.analysis.contact import analyse_contact
+from mobman.cli import main
 from mobman.dynamics.inverse import torques
+from mobman.report.summary import motion_summary
 from mobman.retime import GeometricPath, RetimeError, path_coefficients, retime, urdf_limits
 from mobman.retime.ground import GroundOptions, ground_path
 from mobman.retime.optimal import retimed_motion
 from mobman.retime.report import phase_plane_figure, run_retime, summary_text
-from mobman.report.summary import motion_summary
 from tests.support.arm_on_cart import ARM_SCENARIO, ARM_URDF
 from tests.support.toppra_reference import toppra_retime_ground
 
