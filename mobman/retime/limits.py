@@ -82,8 +82,8 @@ def check_limited(limits: RetimeLimits) -> None:
     if free:
         raise RetimeError(
             f"{', '.join(free)} {'has' if len(free) == 1 else 'have'} no effort or velocity limit: the retiming would "
-            f"drive {'it' if len(free) == 1 else 'them'} as fast as the other limits allow; give limits (the URDF, a "
-            "scenario [limits] table) or pass --allow-unlimited"
+            f"drive {'it' if len(free) == 1 else 'them'} as fast as the other limits allow; give limits in the "
+            "URDF, or pass --allow-unlimited"
         )
 
 

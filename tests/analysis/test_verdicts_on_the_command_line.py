@@ -63,6 +63,8 @@ def test_braking_hard_tips_and_slowly_does_not(tmp_path, capsys):
 def test_contact_without_load_is_said_not_written_as_inf(tmp_path, capsys):
     path = example_scenario(tmp_path, "tiago_arc.toml", QUIET + "[payload]\nmass = 2000.0\n")
     assert main(["torques", str(path), "--out", str(tmp_path / "o")]) == 0
-    assert "is not finite" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "A DRIVE WHEEL LIFTS: the left drive wheel's normal load is" in err  # named, not "is not finite"
+    assert "is not finite" not in err
     cols = read_csv(tmp_path / "o" / "result.csv")
     assert "friction_usage_l" not in cols and all(np.all(np.isfinite(v)) for v in cols.values())

@@ -35,4 +35,4 @@ def test_sweeps_and_retiming_refuse_unbounded_work(tmp_path, capsys):
         with pytest.raises(MobmanError, match=message):
             load_sweep(tmp_path / "s.toml")
     assert main(["retime", str(EXAMPLES / "paper.toml"), "--out", str(tmp_path / "r"), "--grid", "100000000"]) == 2
-    assert "more than the 1000000 a retiming may use" in capsys.readouterr().err
+    assert "more than the 100000 a retiming may use" in capsys.readouterr().err  # its checks sample 10x as many

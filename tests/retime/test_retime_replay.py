@@ -11,6 +11,9 @@ from tests.support.scenarios import example_scenario
 
 def test_a_retimed_motion_is_replayed_by_simulate_with_tracking(tmp_path):
     scenario = example_scenario(tmp_path, "paper.toml")
+    # sampled every 2 ms: the retimed law on the ground brakes at its friction limit, and a replay interpolates
+    # the written samples, so at the example's 10 ms it deviates 6e-3 rad (9e-5 rad at 2 ms) from the plan
+    scenario.write_text(scenario.read_text().replace("dt = 0.01", "dt = 0.002"))
     assert main(["retime", str(scenario), "--out", str(tmp_path / "r"), "--grid", "200"]) == 0
     assert (tmp_path / "r" / "result.json").exists()
     assert main(["simulate", str(tmp_path / "r" / "result.csv"), "--out", str(tmp_path / "sim"), "--track",
