@@ -104,7 +104,7 @@ def batch(args):
 def load_in_fresh_process() -> float:
     """Seconds a new process takes to load the compiled planner (numba's import and its cache) [s]."""
     code = (
-        "import time\nstart = time.perf_counter()\nfrom mobman.trajectories import compiled\n"
+        "import time\nstart = time.perf_counter()\nfrom mobman.trajectories.jerk import compiled\n"
         "assert compiled.load()\nprint(time.perf_counter() - start)"
     )
     return float(subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout)

@@ -6,7 +6,11 @@ polynomial of Eq. (18), coefficients from Eq. (19)). Eq. (19) written in raw
 time is a Vandermonde system whose condition number grows like tf^14; here
 it is solved in normalised time s = (t - t0) / T, T = tf - t0, where the
 matrix is fixed and well conditioned, and the k-th derivative condition is
-scaled by T^k.
+scaled by T^k. That matrix has integer entries, so its inverse is computed
+once in exact rational arithmetic: the coefficients of a rest-to-rest motion
+are then exact (35, -84, 70, -20 for Eq. (18)), and so are its end states
+(no rounding left in the boundary acceleration that the out-of-span rule
+below would carry on).
 
 Outside [t0, tf] a trajectory continues with its boundary acceleration
 (zero jerk), the rule of every joint trajectory here: after tf,
@@ -17,6 +21,8 @@ at rest (vf = af = 0) therefore holds its goal.
 
 from __future__ import annotations
 
+from fractions import Fraction
+from functools import cache
 from math import factorial
 
 import numpy as np
@@ -27,15 +33,35 @@ from mobman.errors import TrajectoryError
 State = tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]
 
 
-def _boundary_matrix(m: int) -> NDArray[np.float64]:
-    """Rows: derivative d = 0..m-1 at s = 0, then at s = 1, of sum_k c_k s^k."""
+def _boundary_matrix(m: int) -> list[list[Fraction]]:
+    """Rows: derivative d = 0..m-1 at s = 0, then at s = 1, of sum_k c_k s^k (exact integers)."""
     n = 2 * m
-    out = np.zeros((n, n))
+    out = [[Fraction(0)] * n for _ in range(n)]
     for d in range(m):
-        out[d, d] = factorial(d)
+        out[d][d] = Fraction(factorial(d))
         for k in range(d, n):
-            out[m + d, k] = factorial(k) / factorial(k - d)
+            out[m + d][k] = Fraction(factorial(k) // factorial(k - d))
     return out
+
+
+@cache
+def _boundary_inverse(m: int) -> NDArray[np.float64]:
+    """The inverse of :func:`_boundary_matrix` by Gauss-Jordan elimination on fractions, rounded once to floats."""
+    a = _boundary_matrix(m)
+    n = len(a)
+    inv = [[Fraction(int(i == j)) for j in range(n)] for i in range(n)]
+    for col in range(n):
+        pivot = next(r for r in range(col, n) if a[r][col] != 0)
+        a[col], a[pivot], inv[col], inv[pivot] = a[pivot], a[col], inv[pivot], inv[col]
+        scale = a[col][col]
+        a[col] = [x / scale for x in a[col]]
+        inv[col] = [x / scale for x in inv[col]]
+        for r in range(n):
+            if r != col and a[r][col] != 0:
+                f = a[r][col]
+                a[r] = [x - f * y for x, y in zip(a[r], a[col])]
+                inv[r] = [x - f * y for x, y in zip(inv[r], inv[col])]
+    return np.array([[float(x) for x in row] for row in inv])
 
 
 class PolynomialTrajectory:
@@ -138,7 +164,7 @@ def polynomial(t0: float, tf: float, start: object, goal: object, m: int) -> Pol
     span = tf - t0
     scale = span ** np.arange(m)[:, None]
     rhs = np.vstack([b0 * scale, b1 * scale])  # (2m, n_axes)
-    coefficients = np.linalg.solve(_boundary_matrix(m), rhs).T
+    coefficients = (_boundary_inverse(m) @ rhs).T
     return PolynomialTrajectory(t0, tf, coefficients)
 
 

@@ -121,7 +121,7 @@ def test_a_process_loads_the_compiled_planner_after_break_even_seconds_of_python
     out = _fresh(
         "import sys\n"
         "from mobman import soft_motion\n"
-        "from mobman.trajectories import compiled, one_axis\n"
+        "from mobman.trajectories.jerk import compiled, one_axis\n"
         "compiled.BREAK_EVEN = 0.05\n"
         "calls = 0\n"
         "while not compiled.loaded() and calls < 100000:\n"
@@ -150,7 +150,7 @@ def test_without_numba_the_python_planner_stays():
         "import sys\n"
         "sys.modules['numba'] = None  # as if it were not installed\n"
         "from mobman import soft_motion\n"
-        "from mobman.trajectories import compiled, one_axis\n"
+        "from mobman.trajectories.jerk import compiled, one_axis\n"
         "print(compiled.load(), compiled.loaded(), one_axis._solve is one_axis.solve, compiled.many())\n"
         "t = soft_motion(0.0, 1.0, jmax=2.0, amax=1.0, vmax=1.0, v0=0.3, a0=0.1, vf=-0.2)\n"
         "print(round(t.duration, 9))\n"
@@ -162,7 +162,7 @@ def test_without_numba_the_python_planner_stays():
 def test_with_numba_jit_disabled_the_python_planner_stays():
     """NUMBA_DISABLE_JIT=1 makes njit return the Python functions: the batch would loop in Python."""
     out = _fresh(
-        "from mobman.trajectories import compiled, one_axis\n"
+        "from mobman.trajectories.jerk import compiled, one_axis\n"
         "print(compiled.load(), one_axis._solve is one_axis.solve, compiled.many())\n",
         NUMBA_DISABLE_JIT="1",
     )
@@ -194,13 +194,13 @@ def test_the_cache_is_named_by_a_digest_of_every_source_it_is_made_of(tmp_path, 
     cached = Path(one_axis.__file__).parent / "__pycache__"
     assert list(cached.glob(f"one_axis.solve_{stamp}-*.nbi")), "the loaded planner is cached under its digest"
     copy = tmp_path / "mobman"
-    shutil.copytree(Path(one_axis.__file__).parents[1], copy, ignore=shutil.ignore_patterns("__pycache__"))
+    shutil.copytree(Path(one_axis.__file__).parents[2], copy, ignore=shutil.ignore_patterns("__pycache__"))
     code = (
-        "import numba\nfrom mobman.trajectories import compiled\n"
+        "import numba\nfrom mobman.trajectories.jerk import compiled\n"
         f"print(compiled.__file__.startswith({str(tmp_path)!r}), compiled._fingerprint(numba))"
     )
     assert _fresh(code, cwd=tmp_path).split() == ["True", stamp]  # the same sources elsewhere: the same digest
-    limited = copy / "trajectories" / "jerk_limited.py"
+    limited = copy / "trajectories" / "jerk" / "jerk_limited.py"
     limited.write_text(limited.read_text().replace("LIMIT_RTOL = 1e-9", "LIMIT_RTOL = 1e-3"))
     changed = _fresh(code, cwd=tmp_path).split()
     assert changed[0] == "True" and changed[1] != stamp
