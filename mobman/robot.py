@@ -34,6 +34,7 @@ import numbers
 import os
 import stat
 import sys
+import warnings
 from collections.abc import Iterator, Sequence
 from dataclasses import replace
 from pathlib import Path
@@ -43,7 +44,7 @@ import pinocchio as pin
 
 from constraints import Wheel
 from mobman.description import paper_urdf
-from mobman.errors import RobotError, shown
+from mobman.errors import MobmanWarning, RobotError, shown
 from mobman.parameters import PAPER, PaperParameters
 from mobman.robot_model import ANGULAR as ANGULAR  # re-exported: the Robot API lives in mobman.robot_model
 from mobman.robot_model import JOINT_KINDS as JOINT_KINDS
@@ -52,8 +53,8 @@ from mobman.robot_model import ROOT_JOINT, Robot, name_hint, planar_root_joint
 from mobman.robot_model import ROOT_UNITS as ROOT_UNITS
 from mobman.robot_model import ActuatorLimits as ActuatorLimits
 from mobman.robot_model import Units as Units
-from mobman.urdf_tree import UrdfTree, parse_tree, with_reference_link
-from mobman.wheel_detection import find_drive, wheel_names
+from mobman.urdf_tree import UrdfTree, ancestors, parse_tree, with_reference_link
+from mobman.wheel_detection import DriveGeometry, find_drive, wheel_names
 
 PAPER_ARM_JOINTS = ("joint_1", "joint_2")
 PAPER_WHEEL_JOINTS = ("wheel_left_joint", "wheel_right_joint")
@@ -158,6 +159,8 @@ def load_robot(
     wheel_radius: float | None = None,
     passive: Sequence[str] = (),
     end_effector: str | None = None,
+    track: float | None = None,
+    contacts: Sequence[str | Sequence[float]] | None = None,
 ) -> Robot:
     """Load a differential-drive mobile manipulator with a planar root joint.
 
@@ -172,8 +175,14 @@ def load_robot(
             F is the root link's origin. Not for the paper's robot, whose F
             is its l_G (``params``).
         wheel_radius: the driven wheels' radius [m], instead of reading it from their shapes.
-        passive: joints no motor drives (a suspension...): locked at 0 (or the
-            nearest position limit) and never actuators.
+        passive: joints no motor drives: locked at 0 (or the nearest position
+            limit) and never actuators. The joints between the root link and a
+            driven wheel (a suspension) are passive without being named.
+        track: the distance between the wheels' contact points [m], instead of
+            measuring it between the treads' centres.
+        contacts: the ground contacts besides the driven wheels, instead of
+            those found (see :mod:`mobman.contact.geometry`): each a link name
+            or an [x, y] point in the root link's frame [m].
         end_effector: the end-effector frame's name. Default (URDF robots):
             the deepest actuated joint (most actuated joints between it and
             the root; where the deepest chains branch, as into a hand's
@@ -186,7 +195,7 @@ def load_robot(
     with one line naming the file and the problem.
     """
     if source is None or str(source) == "paper":
-        for key, value in (("wheels", wheels), ("reference_offset", reference_offset),
+        for key, value in (("wheels", wheels), ("reference_offset", reference_offset), ("track", track),
                            ("wheel_radius", wheel_radius), ("passive", tuple(passive) or None)):  # fmt: skip
             if value is not None:
                 hint = (
@@ -208,10 +217,12 @@ def load_robot(
     folders = tuple(str(p) for p in Path(where).parents[:5])
     robot = robot_from_urdf(text, where, wheels, folders, reference_offset=reference_offset,
                             wheel_radius=wheel_radius, passive=passive, end_effector=end_effector,
-                            base=Path(where).parent)  # fmt: skip
+                            base=Path(where).parent, track=track, contacts=contacts)  # fmt: skip
     given = {"wheels": wheels, "reference_offset": reference_offset, "wheel_radius": wheel_radius,
-             "passive": passive, "end_effector": end_effector}  # fmt: skip
-    options = tuple((k, tuple(v) if isinstance(v, (list, tuple)) else v) for k, v in given.items() if v)
+             "passive": passive, "end_effector": end_effector, "track": track,
+             "contacts": robot.contacts}  # fmt: skip
+    options = tuple((k, tuple(v) if isinstance(v, (list, tuple)) else v) for k, v in given.items()
+                    if v is not None and (not isinstance(v, (list, tuple)) or v or k == "contacts"))  # fmt: skip
     return replace(robot, loaded_as=str(source), options=options)
 
 
@@ -282,14 +293,23 @@ def robot_from_urdf(
     passive: Sequence[str] = (),
     end_effector: str | None = None,
     base: Path | None = None,
+    track: float | None = None,
+    contacts: Sequence[str | Sequence[float]] | None = None,
 ) -> Robot:
     """A :class:`Robot` from URDF text (see :func:`load_robot`; ``base``: the folder relative mesh paths start from)."""
     for key, value in (("wheels", wheels), ("passive", passive)):
         if isinstance(value, str) or not (value is None or all(isinstance(v, str) for v in value)):
             raise RobotError(f"{key} must be a sequence of joint names, got {value!r}")
+    declared = None if contacts is None else _declared_contacts(contacts)
     tree = parse_tree(text, source)
-    names = wheel_names(tree, source, wheels)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        names = wheel_names(tree, source, wheels, package_dirs, base)
+    notes = [str(w.message) for w in caught if issubclass(w.category, MobmanWarning)]
     passive = tuple(passive)
+    suspension = tuple(j.name for name in names for j in reversed(ancestors(tree, name))
+                       if j.type in ("prismatic", "revolute") and j.name not in passive)  # fmt: skip
+    passive += tuple(dict.fromkeys(suspension))
     for name in passive:
         joint = tree.joint(name)
         if joint is None:
@@ -331,16 +351,17 @@ def robot_from_urdf(
     ):
         raise RobotError(f"reference_offset must be a finite number of metres, got {reference_offset!r}")
     model = _lock(_build(text, source), tree, locked)
-    drive = find_drive(tree, model, pin.neutral(model), source, names, wheel_radius, package_dirs, base)
+    drive = find_drive(tree, model, pin.neutral(model), source, names, wheel_radius, package_dirs, base, track)
     offset = 0.0 - drive.axle_x  # (not -axle_x: no negative zero)
     if reference_offset is not None and abs(reference_offset - offset) > OFFSET_TOL:
         if any(link.name == REFERENCE_LINK for link in tree.links):
             raise RobotError(f"{source} already has a link named {REFERENCE_LINK!r}")
-        how = drive.radius_source
+        how, track_how = drive.radius_source, drive.track_source
         text = with_reference_link(text, tree.root, drive.axle_x + reference_offset, REFERENCE_LINK, REFERENCE_JOINT)
         model = _lock(_build(text, source), tree, locked)
-        drive = find_drive(tree, model, pin.neutral(model), source, names, drive.radius, package_dirs, base)
-        drive = replace(drive, radius_source=how)
+        drive = find_drive(tree, model, pin.neutral(model), source, names, drive.radius, package_dirs, base,
+                           drive.track)  # fmt: skip
+        drive = replace(drive, radius_source=how, track_source=track_how)
         if abs(drive.axle_x + reference_offset) > OFFSET_TOL:
             raise RobotError(
                 f"{source}: the new reference link is {-drive.axle_x} m ahead of the axle, not {reference_offset}"
@@ -355,7 +376,7 @@ def robot_from_urdf(
             frames = [f.name for f in reduced.frames]
             raise RobotError(f"{source} has no frame named {end_effector!r}{name_hint(str(end_effector), frames)}")
         rule = "given"
-    return Robot(
+    robot = Robot(
         name=tree.name,
         urdf=text,
         model=model,
@@ -373,7 +394,45 @@ def robot_from_urdf(
         end_effector_rule=rule,
         wheel_radius_source=drive.radius_source,
         root_link=tree.root,
+        track_source=drive.track_source,
+        suspension=tuple(dict.fromkeys(suspension)),
+        wheels_rule="given" if wheels is not None else "found by the wheel rule",
+        contacts=declared,
+        notes=tuple(notes) + _guess_notes(source, drive),
     )
+    for note in robot.notes:
+        warnings.warn(note, MobmanWarning, stacklevel=2)
+    return robot
+
+
+def _guess_notes(source: str, drive: DriveGeometry) -> tuple[str, ...]:
+    """A warning where the wheel radius is a guess (a shape that is not round, a visual shape)."""
+    if "guessed" in drive.radius_source or "not round" in drive.radius_source or "box" in drive.radius_source:
+        return (
+            f"{source}: the wheel radius {drive.radius:.4g} m is a guess ({drive.radius_source}); "
+            "give it with wheel_radius= (--wheel-radius) if it is wrong",
+        )
+    return ()
+
+
+def _declared_contacts(contacts: Sequence[str | Sequence[float]]) -> tuple[str | tuple[float, float], ...]:
+    """Declared ground contacts, checked: link names or [x, y] points [m]."""
+    if isinstance(contacts, str) or not isinstance(contacts, Sequence):
+        raise RobotError(f"contacts must be a list of link names or [x, y] points, got {shown(contacts)}")
+    out: list[str | tuple[float, float]] = []
+    for i, item in enumerate(contacts):
+        if isinstance(item, str):
+            out.append(item)
+            continue
+        if (
+            isinstance(item, Sequence)
+            and len(item) == 2
+            and all(isinstance(v, numbers.Real) and not isinstance(v, bool) and math.isfinite(v) for v in item)
+        ):
+            out.append((float(item[0]), float(item[1])))
+            continue
+        raise RobotError(f"contacts[{i}] must be a link name or an [x, y] point in metres, got {shown(item)}")
+    return tuple(out)
 
 
 SINGULAR_NOTE = " (on the axle: Eq. (3) is singular, F cannot move sideways; set reference_offset)"

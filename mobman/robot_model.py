@@ -89,6 +89,11 @@ class Robot:
         end_effector_rule: how the end effector was chosen (for ``mobman info``).
         wheel_radius_source: where the wheel radius came from.
         root_link: the URDF's root link.
+        track_source: where the track came from.
+        suspension: the joints found between the root link and a driven wheel (passive without being named).
+        wheels_rule: how the driven wheels were chosen ("given", "found by the wheel rule").
+        contacts: the ground contacts declared besides the wheels (link names or (x, y) [m]); None: find them.
+        notes: warnings about the description found while loading (a guessed radius...), one line each.
     """
 
     name: str
@@ -111,6 +116,11 @@ class Robot:
     loaded_as: str = "paper"
     options: tuple[tuple[str, object], ...] = ()
     payloads: tuple[dict[str, object], ...] = ()
+    track_source: str = ""
+    suspension: tuple[str, ...] = ()
+    wheels_rule: str = "given"
+    contacts: tuple[str | tuple[float, float], ...] | None = None
+    notes: tuple[str, ...] = ()
 
     @property
     def actuators(self) -> tuple[str, ...]:

@@ -41,6 +41,7 @@ class Geometry:
         length: cylinder length [m] (else None).
         filename: the mesh's file name as written (else None).
         scale: the mesh's scale factors (x, y, z).
+        size: a box's edge lengths along its x, y, z [m] (else None).
     """
 
     kind: str
@@ -49,6 +50,7 @@ class Geometry:
     length: float | None = None
     filename: str | None = None
     scale: tuple[float, float, float] = (1.0, 1.0, 1.0)
+    size: tuple[float, float, float] | None = None
 
 
 @dataclass(frozen=True)
@@ -77,12 +79,16 @@ class Joint:
 
 @dataclass(frozen=True)
 class UrdfTree:
-    """The links and joints of a URDF, in file order, with its root link."""
+    """The links and joints of a URDF, in file order, with its root link.
+
+    transmitted: the joints that a ``<transmission>`` names (actuated, as ROS control sees them).
+    """
 
     name: str
     links: tuple[Link, ...]
     joints: tuple[Joint, ...]
     root: str
+    transmitted: tuple[str, ...] = ()
 
     def link(self, name: str) -> Link:
         return next(link for link in self.links if link.name == name)
@@ -150,7 +156,10 @@ def _geometry(element: ET.Element, what: str, source: str) -> Geometry:
     if first.tag == "mesh":
         scale = _floats(first.get("scale"), 3, f"{what} mesh scale", source, (1.0, 1.0, 1.0))
         return Geometry("mesh", origin, filename=first.get("filename"), scale=(scale[0], scale[1], scale[2]))
-    return Geometry(first.tag if first.tag == "box" else "unknown", origin)
+    if first.tag == "box":
+        size = _floats(first.get("size"), 3, f"{what} box size", source, (0.0, 0.0, 0.0))
+        return Geometry("box", origin, size=(size[0], size[1], size[2]))
+    return Geometry("unknown", origin)
 
 
 MOMENT_RTOL, MOMENT_ATOL = 1e-9, 1e-12  # [-, kg m^2] a diagonal moment may be this far below zero (rounding)
@@ -261,7 +270,37 @@ def parse_tree(text: str, source: str) -> UrdfTree:
             seen.add(at)
     if len(roots) != 1:
         raise RobotError(f"{source}: {len(roots)} links have no parent joint ({', '.join(roots)}); a URDF has one root")
-    return UrdfTree(robot_name, tuple(links), tuple(joints), roots[0])
+    transmitted = tuple(
+        name for element in root.iter("transmission") for j in element.findall("joint") if (name := j.get("name"))
+    )
+    return UrdfTree(robot_name, tuple(links), tuple(joints), roots[0], transmitted)
+
+
+def link_placements(tree: UrdfTree) -> dict[str, NDArray[np.float64]]:
+    """Every link's (4, 4) placement in the root link's frame with all joints at 0 [m]."""
+    by_child = {j.child: j for j in tree.joints}
+    out: dict[str, NDArray[np.float64]] = {tree.root: np.eye(4)}
+
+    for link in tree.links:
+        chain = []
+        at = link.name
+        while at not in out:  # walk up to a placed link, then place the chain down from it
+            chain.append(by_child[at])
+            at = by_child[at].parent
+        for joint in reversed(chain):
+            out[joint.child] = out[joint.parent] @ joint.origin
+    return out
+
+
+def ancestors(tree: UrdfTree, name: str) -> list[Joint]:
+    """The joints between joint ``name`` and the root, nearest first (not ``name`` itself)."""
+    by_child = {j.child: j for j in tree.joints}
+    joint = tree.joint(name)
+    out = []
+    while joint is not None and joint.parent in by_child:
+        joint = by_child[joint.parent]
+        out.append(joint)
+    return out
 
 
 def with_reference_link(text: str, root: str, shift: float, link: str, joint: str) -> str:
