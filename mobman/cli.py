@@ -144,7 +144,7 @@ def _cmd_torques(args: argparse.Namespace) -> int:
     check_directory(Path(args.out), [args.scenario])
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        scenario = load_scenario(args.scenario, max_samples=args.max_samples)
+        scenario = load_scenario(args.scenario, max_samples=args.max_samples, robot_options=_load_options(args))
         result = torques(scenario.robot, scenario.motion())
     summary = scenario_summary(scenario, result, [*scenario.warnings, *_captured(caught)])
     if args.strict:
@@ -158,12 +158,24 @@ def _cmd_torques(args: argparse.Namespace) -> int:
     return 0
 
 
-def _robot_option(name: str | None) -> Any:
-    if name is None:
-        return None
-    from mobman.robot.robot import load_robot
+def _load_options(args: argparse.Namespace) -> dict[str, Any]:
+    """The robot load options given on the command line (``--wheels``...), as load_robot's keywords."""
+    options: dict[str, Any] = {}
+    if args.wheels is not None:
+        options["wheels"] = tuple(args.wheels)
+    if args.passive is not None:
+        options["passive"] = tuple(args.passive)
+    for key, name in (("wheel_radius", "wheel_radius"), ("track", "wheel_track"), ("reference_offset",) * 2):
+        if getattr(args, name) is not None:
+            options[key] = getattr(args, name)
+    return options
 
-    return load_robot(name)
+
+def _result_robot(args: argparse.Namespace) -> Any:
+    """The robot of ``args.result``: the sidecar's, with --robot replacing its path and load options replacing its."""
+    from mobman.files.results import sidecar_robot
+
+    return sidecar_robot(Path(args.result), args.robot, _load_options(args))
 
 
 def _cmd_retime(args: argparse.Namespace) -> int:
@@ -172,7 +184,7 @@ def _cmd_retime(args: argparse.Namespace) -> int:
     from mobman.retime.report import retime_files, run_retime, summary_text  # matplotlib only when retiming
 
     check_directory(Path(args.out), [args.scenario])
-    scenario = load_scenario(args.scenario, max_samples=args.max_samples)
+    scenario = load_scenario(args.scenario, max_samples=args.max_samples, robot_options=_load_options(args))
     run = run_retime(scenario, grid=args.grid, margin=args.margin, jerk_bounded=args.jerk_bounded,
                      max_samples=args.max_samples)  # fmt: skip
     out = Path(args.out)
@@ -189,7 +201,7 @@ def _cmd_view(args: argparse.Namespace) -> int:
     from mobman.files.results import read_result
     from mobman.report.view import view_result
 
-    result = read_result(Path(args.result), _robot_option(args.robot))
+    result = read_result(Path(args.result), _result_robot(args))
     page = view_result(result, max_frames=args.max_samples)
     write_file(Path(args.out), page)
     print(f"wrote {args.out}")
@@ -203,8 +215,8 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     from mobman.simulation.replay import needed_columns, replay
 
     check_directory(Path(args.out), [args.result, sidecar_path(Path(args.result))])
-    robot = _robot_option(args.robot)
-    track = None if args.track is None else (args.track[0], args.track[1])
+    robot = _result_robot(args)
+    track = None if args.pd is None else (args.pd[0], args.pd[1])
     required = needed_columns(layout(robot), track is not None) if robot is not None else ()
     result = read_result(Path(args.result), robot, required)
     options = SimulationOptions(rtol=args.rtol, atol=args.rtol * 1e-2, saturate=args.saturate,
@@ -223,9 +235,15 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
 
 
 def _cmd_info(args: argparse.Namespace) -> int:
+    from mobman.analysis.contact.geometry import contact_info
     from mobman.robot.robot import load_robot, robot_info
 
-    print(robot_info(load_robot(args.robot)))
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        robot = load_robot(args.robot, **_load_options(args))
+    print(robot_info(robot))
+    print("\n".join(contact_info(robot)))
+    _warn(_captured(caught))
     return 0
 
 
@@ -344,6 +362,23 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {line} (see {self.prog} --help)\n")
 
 
+def _robot_options(parser: argparse.ArgumentParser, what: str, track: bool = True) -> None:
+    """The load options every command that loads a robot takes; ``what``: what they replace.
+
+    ``track``: also as ``--track`` (simulate's ``--track KP KD`` is its tracking controller: there the wheel
+    track is ``--wheel-track`` only).
+    """
+    group = parser.add_argument_group("robot loading", f"replace {what}")
+    group.add_argument("--wheels", nargs=2, metavar=("LEFT", "RIGHT"), help="the driven wheels' joint names")
+    group.add_argument("--passive", nargs="+", metavar="JOINT", help="joints no motor drives (locked, not actuators)")
+    group.add_argument("--wheel-radius", type=_positive_float, metavar="M", help="the driven wheels' radius [m]")
+    group.add_argument(*(("--track", "--wheel-track") if track else ("--wheel-track",)), dest="wheel_track",
+                       type=_positive_float, metavar="M",
+                       help="the distance between the wheels' contact points [m]")  # fmt: skip
+    group.add_argument("--reference-offset", type=_finite_float, metavar="M",
+                       help="l_G: F this far ahead of the wheel axle's midpoint [m]")  # fmt: skip
+
+
 def _max_samples(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--max-samples", type=_positive_int, default=None, metavar="N", help=MAX_SAMPLES_HELP)
 
@@ -372,13 +407,16 @@ def build_parser() -> argparse.ArgumentParser:
     )
     torq.add_argument("--strict", action="store_true", help="exceeded limits, slip or a cut-off profile are errors")
     _max_samples(torq)
+    _robot_options(torq, "the scenario's keys")
     torq.set_defaults(func=_cmd_torques)
 
     view = sub.add_parser("view", help="write a self-contained HTML animation of a result file")
     view.add_argument("result", help="a result CSV written by mobman (its .json sidecar names the robot)")
     view.add_argument("--out", type=_path, required=True, help="the HTML file to write")
-    view.add_argument("--robot", help="the robot to use instead of the sidecar's ('paper', a name or a URDF path)")
+    view.add_argument("--robot", help="the robot to use instead of the sidecar's ('paper', a name or a URDF path); "
+                      "the sidecar's load options are kept")  # fmt: skip
     _max_samples(view)
+    _robot_options(view, "the sidecar's load options")
     view.set_defaults(func=_cmd_view)
 
     plan = sub.add_parser("plan", help="plan a jerk-bounded soft-motion profile; print its duration and segments")
@@ -404,8 +442,9 @@ def build_parser() -> argparse.ArgumentParser:
     simulate_p.add_argument(
         "--out", type=_path, required=True, help="output directory (simulated.csv, .json, summary.txt)"
     )
-    simulate_p.add_argument("--robot", help="'paper', an example-robot-data name or a URDF path (not the sidecar's)")
-    simulate_p.add_argument("--track", type=_finite_float, nargs=2, metavar=("KP", "KD"),
+    simulate_p.add_argument("--robot", help="'paper', an example-robot-data name or a URDF path instead of the "
+                            "sidecar's (its load options are kept)")  # fmt: skip
+    simulate_p.add_argument("--track", type=_finite_float, nargs=2, metavar=("KP", "KD"), dest="pd",
                             help="PD about the planned motion, gains scaled by each actuator's inertia "
                                  "[1/s^2, 1/s] (e.g. 400 40)")  # fmt: skip
     simulate_p.add_argument("--saturate", action="store_true", help="clip the efforts at the URDF effort limits")
@@ -416,6 +455,7 @@ def build_parser() -> argparse.ArgumentParser:
                             help="right-hand-side evaluations allowed (200000)")  # fmt: skip
     simulate_p.add_argument("--max-seconds", type=_positive_float, default=120.0,
                             help="wall-clock budget of the integration [s] (120)")  # fmt: skip
+    _robot_options(simulate_p, "the sidecar's load options", track=False)
     simulate_p.set_defaults(func=_cmd_simulate)
     ret = sub.add_parser("retime", help="the fastest time law of a scenario's motion under the URDF limits")
     ret.add_argument("scenario", help="the scenario file; its motion is the path (s = its time)")
@@ -427,10 +467,12 @@ def build_parser() -> argparse.ArgumentParser:
                      help="fraction of each URDF effort and velocity limit used, in (0, 1] (default 1)")  # fmt: skip
     ret.add_argument("--grid", type=_grid_points, default=1000, help="grid points along the path (default 1000)")
     _max_samples(ret)
+    _robot_options(ret, "the scenario's keys")
     ret.set_defaults(func=_cmd_retime)
 
     info = sub.add_parser("info", help="what mobman finds in a robot: joints, wheels, masses, limits")
     info.add_argument("robot", help="'paper', a name of example-robot-data (tiago, tiago_no_hand) or a URDF path")
+    _robot_options(info, "what mobman finds")
     info.set_defaults(func=_cmd_info)
     sweep = sub.add_parser("sweep", help="run many scenarios (a sweep file, TOML) into one table")
     sweep.add_argument("sweep", help="the sweep file: base scenario, mode, [vary] key paths")

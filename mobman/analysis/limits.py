@@ -141,6 +141,8 @@ def limits_table(checks: list[ActuatorCheck]) -> str:
         f"{'peak |speed|':>12} {'at t [s]':>8} {'limit':>9} {'margin':>9}  "
         f"{'position range':>21} {'limits':>19} {'margin':>9}"
     )
+    width = max([24, *(len(c.name) for c in checks)])  # wide joint names widen the column, not shift the rest
+    head = f"{'actuator':<{width}}" + head[24:]
     lines = [head]
     for c in checks:
         pos_u, vel_u, eff_u = c.units
@@ -152,7 +154,7 @@ def limits_table(checks: list[ActuatorCheck]) -> str:
             pos_limits = f"{_num(c.lower_limit)}..{_num(c.upper_limit)}" if np.isfinite(c.upper_limit) else "-"
             pos_margin = _num(c.position_margin)
         lines.append(
-            f"{c.name:<24} {c.kind:<9} {c.peak_torque:>8.4g} {eff_u:<4} {c.torque_time:>8.2f} "
+            f"{c.name:<{width}} {c.kind:<9} {c.peak_torque:>8.4g} {eff_u:<4} {c.torque_time:>8.2f} "
             f"{_num(c.effort_limit):>9} {_num(c.torque_margin):>9}  "
             f"{c.peak_speed:>6.4g} {vel_u:<5} {c.speed_time:>8.2f} {_num(c.velocity_limit):>9} "
             f"{_num(c.speed_margin):>9}  {pos_range:>21} {pos_limits:>19} {pos_margin:>9}{flag}"

@@ -345,8 +345,14 @@ def read_sidecar(csv_path: Path) -> dict[str, Any] | None:
     return doc
 
 
-def robot_from_record(record: dict[str, Any], where: str) -> Any:
-    """Load the robot a sidecar names; a moved or changed URDF is an error naming both hashes."""
+def robot_from_record(
+    record: dict[str, Any], where: str, source: str | None = None, overrides: dict[str, Any] | None = None
+) -> Any:
+    """Load the robot a sidecar names; a moved or changed URDF is an error naming both hashes.
+
+    ``source`` (a name or URDF path) replaces the sidecar's robot but keeps its load options and payloads;
+    ``overrides`` replace some of those options. Either one skips the hash check (the robot is asked for).
+    """
     from mobman.robot.paper_parameters import PaperParameters
     from mobman.robot.robot import load_robot
 
@@ -355,8 +361,11 @@ def robot_from_record(record: dict[str, Any], where: str) -> Any:
     if not isinstance(options, dict):
         raise ResultFileError(f"{where}: the robot's options must be a table, got {options!r}")
     options = {k: tuple(v) if isinstance(v, list) else v for k, v in options.items()}
+    options.update(overrides or {})
     try:
-        if kind == "paper":
+        if source is not None:
+            robot = load_robot(source, **options)
+        elif kind == "paper":
             robot = load_robot(params=PaperParameters(**record.get("params", {})), **options)
         elif kind == "example-robot-data":
             robot = load_robot(str(record.get("loaded_as")), **options)
@@ -377,7 +386,7 @@ def robot_from_record(record: dict[str, Any], where: str) -> Any:
             raise
         raise ResultFileError(f"{where}: the robot entry cannot be loaded: {_first_line(exc)}") from None
     expected, found = record.get("urdf_sha256"), urdf_sha256(robot.urdf)
-    if expected != found:
+    if expected != found and source is None and not overrides:
         raise ResultFileError(
             f"the robot of {where} has changed: its URDF had SHA-256 {expected}, {robot.source} has {found}; "
             "give the robot with --robot to use it anyway"
@@ -399,7 +408,8 @@ def _with_payloads(robot: Any, payloads: Any, where: str) -> Any:
 def read_result(path: Path, robot: Any = None, required: tuple[str, ...] = ()) -> ResultFile:
     """Read a result file and its robot (from the sidecar, or ``robot`` when given).
 
-    The time and coordinate columns must be there, plus ``required``.
+    The time and coordinate columns must be there, plus ``required``. :func:`sidecar_robot` loads a robot
+    from the sidecar with another path or other options.
     """
     path = Path(path)
     if not path.is_file():
@@ -416,6 +426,26 @@ def read_result(path: Path, robot: Any = None, required: tuple[str, ...] = ()) -
     data = read_csv(path, tuple(dict.fromkeys(needed)))
     check_motion_columns(path, columns, data)
     return ResultFile(path, robot, columns, data)
+
+
+def sidecar_robot(path: Path, source: str | None, overrides: dict[str, Any]) -> Any:
+    """The robot of result file ``path`` with its path replaced by ``source`` and its load options by
+    ``overrides``; None when neither is given (:func:`read_result` then loads the sidecar's own robot).
+
+    Without a sidecar, ``source`` is loaded with ``overrides`` alone.
+    """
+    if source is None and not overrides:
+        return None
+    doc = read_sidecar(Path(path))
+    if doc is None:
+        if source is None:
+            raise ResultFileError(
+                f"{path} has no sidecar {sidecar_path(Path(path)).name} naming its robot; give the robot with --robot"
+            )
+        from mobman.robot.robot import load_robot
+
+        return load_robot(source, **overrides)
+    return robot_from_record(doc["robot"], str(sidecar_path(Path(path))), source, overrides)
 
 
 def motion_columns(columns: Layout) -> tuple[tuple[str, ...], tuple[str, ...]]:

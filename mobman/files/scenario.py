@@ -82,8 +82,8 @@ else:  # pragma: no cover - Python 3.10
     import tomli as tomllib
 
 
-TOP_KEYS = {"robot", "wheels", "reference_offset", "wheel_radius", "passive", "end_effector", "time", "platform",
-            "joints", "check", "outputs", "payload", "ground"}  # fmt: skip
+TOP_KEYS = {"robot", "wheels", "reference_offset", "wheel_radius", "track", "passive", "end_effector", "time",
+            "platform", "joints", "check", "outputs", "payload", "ground"}  # fmt: skip
 PAYLOAD_KEYS = {"mass", "link", "com", "inertia"}
 OUTPUT_KEYS = {"figures", "animation"}
 TIME_KEYS = {"duration", "dt"}
@@ -283,13 +283,22 @@ def _payload(spec: dict[str, Any]) -> Payload:
     return Payload(mass, link, (com[0], com[1], com[2]), tuple(inertia))  # type: ignore[arg-type]
 
 
-def load_scenario(path: str | Path, *, max_samples: int | None = None) -> Scenario:
+def load_scenario(
+    path: str | Path, *, max_samples: int | None = None, robot_options: dict[str, Any] | None = None
+) -> Scenario:
     """Parse and check a scenario file; every problem is a :class:`ScenarioError` (or another MobmanError).
 
     ``max_samples``: the largest time grid allowed (default :data:`mobman.motion.MAX_SAMPLES`).
+    ``robot_options``: top-level robot keys (:data:`ROBOT_KEYS`: wheels, wheel_radius, track...) that replace
+    the file's (the command line's ``--wheels``...).
     """
     path = Path(path)
-    return scenario_from_data(read_toml(path), path.parent, str(path), max_samples=max_samples)
+    data = read_toml(path)
+    for key, value in (robot_options or {}).items():
+        if key not in ROBOT_KEYS:
+            raise ScenarioError(f"{key} is not a robot option; robot options are {', '.join(sorted(ROBOT_KEYS))}")
+        data[key] = list(value) if isinstance(value, tuple) else value
+    return scenario_from_data(data, path.parent, str(path), max_samples=max_samples)
 
 
 def read_toml(path: Path) -> dict[str, Any]:
@@ -324,7 +333,7 @@ def _load_robot(source: str | Path | None, options: RobotOptions) -> Robot:
     return load_robot(source, **dict(options))
 
 
-ROBOT_KEYS = {"wheels", "reference_offset", "wheel_radius", "passive", "end_effector"}
+ROBOT_KEYS = {"wheels", "reference_offset", "wheel_radius", "track", "passive", "end_effector"}
 """Top-level scenario keys passed to :func:`mobman.robot.robot.load_robot`."""
 
 
@@ -336,14 +345,33 @@ def _robot_options(data: dict[str, Any]) -> RobotOptions:
             if not isinstance(value, list) or not all(isinstance(w, str) for w in value):
                 raise ScenarioError(f"{key} must be a list of joint names, got {shown(value)}")
             options[key] = tuple(value)
-    for key in ("reference_offset", "wheel_radius"):
+    for key in ("reference_offset", "wheel_radius", "track"):
         if key in data:
-            options[key] = _number(data[key], key, positive=key == "wheel_radius")
+            options[key] = _number(data[key], key, positive=key != "reference_offset")
+    ground = data.get("ground")
+    if isinstance(ground, dict) and "contacts" in ground:
+        options["contacts"] = _contacts(ground["contacts"])
     if "end_effector" in data:
         if not isinstance(data["end_effector"], str):
             raise ScenarioError(f"end_effector must be a frame name, got {shown(data['end_effector'])}")
         options["end_effector"] = data["end_effector"]
     return tuple(sorted(options.items()))
+
+
+def _contacts(value: Any) -> tuple[str | tuple[float, float], ...]:
+    """``[ground] contacts``: link names or [x, y] points in the root link's frame [m]."""
+    if not isinstance(value, list):
+        raise ScenarioError(f"ground.contacts must be a list of link names or [x, y] points, got {shown(value)}")
+    out: list[str | tuple[float, float]] = []
+    for i, item in enumerate(value):
+        if isinstance(item, str):
+            out.append(item)
+        elif isinstance(item, list) and len(item) == 2:
+            x, y = (_number(v, f"ground.contacts[{i}][{k}]") for k, v in enumerate(item))
+            out.append((x, y))
+        else:
+            raise ScenarioError(f"ground.contacts[{i}] must be a link name or an [x, y] point [m], got {shown(item)}")
+    return tuple(out)
 
 
 def scenario_from_data(

@@ -46,7 +46,8 @@ ROOT_UNITS = {"x_F": LINEAR, "y_F": LINEAR, "phi": ANGULAR}
 class ActuatorLimits:
     """One actuator's URDF limits: position lower/upper [rad or m], velocity [rad/s or m/s], effort [N m or N].
 
-    A limit the URDF does not give (or gives as 0 for velocity or effort) is inf (-inf for lower).
+    A limit the URDF does not give (or gives as 0 for velocity or effort) is inf (-inf for lower); equal lower
+    and upper limits, which is how urdfdom reads a ``<limit>`` without them, are no position limit.
     """
 
     lower: float
@@ -159,6 +160,8 @@ class Robot:
         else:
             lower, upper = float(model.lowerPositionLimit[joint.idx_q]), float(model.upperPositionLimit[joint.idx_q])
             lower, upper = (-math.inf if lower <= -1e300 else lower), (math.inf if upper >= 1e300 else upper)
+            if not lower < upper:  # urdfdom reads a <limit> without lower and upper as 0 and 0: no position limit
+                lower, upper = -math.inf, math.inf
         return ActuatorLimits(lower, upper, velocity if velocity > 0 else math.inf, effort if effort > 0 else math.inf)
 
     def full_state(

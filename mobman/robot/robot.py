@@ -455,28 +455,34 @@ def robot_info(robot: Robot) -> str:
         where = f"the frame {REFERENCE_LINK!r} added by reference_offset; root link {robot.root_link!r} hangs from it"
     else:
         where = f"the root link {robot.root_link!r}'s origin"
-    passive = ", ".join(robot.passive) if robot.passive else "none"
+    named = [j for j in robot.passive if j not in robot.suspension]
+    passive = ", ".join(named) if named else "none named"
+    if robot.suspension:
+        passive += f"; found (between the root link and a driven wheel: a suspension): {', '.join(robot.suspension)}"
     casters = ", ".join(n for n, k in robot.joint_kinds if k == "locked caster") or "none"
+    width = max([28, *(len(name) + 1 for name, _ in robot.joint_kinds)])  # wide names widen the column
     lines = [
         f"robot {robot.name} (from {robot.source})",
         f"total mass {mass:.3f} kg; planar root joint {ROOT_JOINT!r}: q[0:3] = x_F [m], y_F [m], phi [rad] of F",
         f"reference point F: {l_g:.4f} m ahead of the wheel axle's midpoint on the heading (l_G of Eq. (1)); "
         f"{where}" + (SINGULAR_NOTE if abs(l_g) < OFFSET_TOL else ""),
-        f"driven wheels: left {robot.wheels[0].joint!r}, right {robot.wheels[1].joint!r}; "
-        f"radius {robot.wheels[0].radius:.4f} m ({robot.wheel_radius_source}), track {robot.track:.4f} m",
+        f"driven wheels ({robot.wheels_rule}): left {robot.wheels[0].joint!r}, right {robot.wheels[1].joint!r}; "
+        f"radius {robot.wheels[0].radius:.4f} m ({robot.wheel_radius_source}), track {robot.track:.4f} m"
+        + (f" ({robot.track_source})" if robot.track_source else ""),
         f"end effector: {robot.end_effector!r} ({robot.end_effector_rule})",
         f"passive joints (locked, not actuators): {passive}; locked casters: {casters}",
-        f"{'joint':<28} {'kind':<17} {'mass [kg]':>9} {'lower':>9} {'upper':>9} {'velocity':>9} {'effort':>9}  units",
+        f"{'joint':<{width}} {'kind':<17} {'mass [kg]':>9} {'lower':>9} {'upper':>9} {'velocity':>9} "
+        f"{'effort':>9}  units",
     ]
     for name, kind in robot.joint_kinds:
         if name in robot.actuators:
             jid = model.getJointId(name)
             lim, units = robot.actuator_limits(name), robot.actuator_units(name)
             values = " ".join(f"{_limit(v):>9}" for v in (lim.lower, lim.upper, lim.velocity, lim.effort))
-            lines.append(f"{name:<28} {kind:<17} {model.inertias[jid].mass:>9.3f} {values}  "
+            lines.append(f"{name:<{width}} {kind:<17} {model.inertias[jid].mass:>9.3f} {values}  "
                          f"[{units.position}, {units.velocity}, {units.effort}]")  # fmt: skip
         else:
-            lines.append(f"{name:<28} {kind:<17} {'-':>9} {'-':>9} {'-':>9} {'-':>9} {'-':>9}  (locked)")
+            lines.append(f"{name:<{width}} {kind:<17} {'-':>9} {'-':>9} {'-':>9} {'-':>9} {'-':>9}  (locked)")
     lines.append(f"actuators ({len(robot.actuators)}): {', '.join(robot.actuators)}")
     lines.append("limits: lower and upper position [rad or m], velocity [rad/s or m/s], effort [N m or N]; '-': none")
     lines.append(

@@ -398,9 +398,13 @@ def find_drive(
         value_track, track_source = _positive(track, "track"), "given (track)"
     else:
         value_track = float(abs(treads[0][1] - treads[1][1]))
-        offsets = [s.tread for s in shapes if s is not None]
-        track_source = "between the treads' centres" if any(abs(t) > 1e-9 for t in offsets) else "joint origins"
-        track_source += f" ({shapes[0].source.split(' (')[0].split(';')[0]})" if shapes[0] is not None else ""
+        offsets = [abs(s.tread) for s in shapes if s is not None]
+        if shapes[0] is None or shapes[1] is None:
+            track_source = "between the joint origins: the wheels have no shape"
+        else:
+            track_source = f"between the treads' centres, {shapes[0].source.split(' (')[0].split(';')[0]}"
+            if max(offsets) > 1e-9:
+                track_source += f", {max(offsets) * 1e3:.1f} mm from the joint origins along the axle"
     if value_track < TRACK_MIN:
         raise RobotError(
             f"{source}: wheels {names[0]!r} and {names[1]!r} are {value_track:.3g} m apart sideways: a differential "

@@ -24,7 +24,7 @@ from mobman.robot.robot import Robot
 
 DEFAULT_MU = 0.8
 """Friction coefficient between the drive wheels and the ground when a scenario gives none [-]."""
-GROUND_KEYS = ("mu",)
+GROUND_KEYS = ("mu", "contacts")  # contacts: the robot's, read by mobman.files.scenario as a load option
 
 
 @dataclass(frozen=True)

@@ -2,13 +2,19 @@
 
 Contacts are points on flat, rigid ground (world z up). The ground lies a
 wheel radius below the drive wheels' centres (at the neutral
-configuration). A drive wheel touches it straight below its centre. Every
-other collision sphere or cylinder carried by the platform (a link rigidly
-attached to the root link, or through a passive continuous joint such as a
-caster swivel, which the robot locks) whose lowest point lies within
-:data:`CONTACT_TOL` of the ground is a caster contact, at that lowest point.
-Casters are taken at their neutral configuration and as frictionless (a
-free swivel or a ball): they carry normal forces only.
+configuration). A drive wheel touches it straight below its centre, at its
+tread (half the track from the axle's midpoint). The other contacts, unless
+declared (``load_robot(contacts=...)``, a scenario's ``[ground] contacts``),
+are the collision shapes carried by the platform (a link rigidly attached to
+the root link, or through a locked joint such as a caster's swivel or wheel)
+whose lowest point lies within :data:`CONTACT_TOL` of the ground, above it or
+into it: spheres, cylinders, boxes and meshes (a mesh touches at each group
+of its vertices near the ground, groups :data:`CLUSTER_GAP` apart). Each
+contact is the centre of its shape's lowest points (those within
+:data:`FLAT_BAND` of the lowest: a sphere's or a lying cylinder's lowest
+point, a box's or an upright cylinder's bottom face centre), put on the
+ground. Casters are taken at their neutral configuration and as
+frictionless (a free swivel or a ball): they carry normal forces only.
 
 Points are expressed in the root link's frame (x ahead, y left), whose
 origin is F; the planar root joint keeps that frame's z axis vertical, so the
@@ -17,18 +23,28 @@ support polygon is fixed in it.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import warnings
+from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
-from mobman.errors import MobmanError
+from mobman.errors import MobmanError, MobmanWarning, RobotError
 from mobman.robot.robot import Robot
-from mobman.robot.urdf_tree import parse_tree
+from mobman.robot.urdf_tree import Geometry, parse_tree
+from mobman.robot.wheels import GROUND_TOL, mesh_vertices
 
-CONTACT_TOL = 1e-3
-"""[m] a collision shape whose lowest point is this close to the ground touches it."""
+CONTACT_TOL = GROUND_TOL
+"""[m] a collision shape whose lowest point is this close to the ground (above it or into it) touches it."""
+ROUNDING = 1e-5
+"""[m] slack on CONTACT_TOL: URDF lengths and mesh vertices are written to about 0.01 mm (Fetch's casters sit
+5.000003 mm above the plane its wheel mesh gives)."""
+FLAT_BAND = 1e-3
+"""[m] a shape's lowest points: those this close to its lowest one (a flat bottom's face, a ball's bottom)."""
+CLUSTER_GAP = 0.03
+"""[m] a mesh's vertices near the ground farther apart than this (across the ground) are separate contacts."""
 COLLINEAR_TOL = 1e-9
 """[m^2] twice the area below which three points count as collinear (hull construction)."""
 
@@ -47,6 +63,9 @@ class ContactGeometry:
         ground_z: height of the ground in the root link's frame [m] (world z of the ground too).
         drive: indices of the left and right drive wheels in ``names``.
         polygon: (P, 2) support polygon, the convex hull of the points' (x, y), counter-clockwise [m].
+        heights: (K,) each contact shape's lowest point above the ground [m] (negative: into it; 0 for wheels
+            and declared points).
+        sources: one per contact: how it was found ("drive wheel", "collision sphere", "declared point"...).
     """
 
     names: tuple[str, ...]
@@ -54,6 +73,8 @@ class ContactGeometry:
     ground_z: float
     drive: tuple[int, int]
     polygon: NDArray[np.float64]
+    heights: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
+    sources: tuple[str, ...] = ()
 
 
 def _lowest_point(kind: str, size: tuple[float, float], placement: pin.SE3) -> NDArray[np.float64]:
@@ -67,6 +88,77 @@ def _lowest_point(kind: str, size: tuple[float, float], placement: pin.SE3) -> N
     norm = float(np.linalg.norm(side))
     rim = radius * side / norm if norm > 1e-12 else np.zeros(3)  # an upright cylinder stands on its face centre
     return centre - half * np.sign(axis[2]) * axis + rim
+
+
+def _lowest_of(points: NDArray[np.float64]) -> NDArray[np.float64]:
+    """The centre (x, y) of the points within FLAT_BAND of the lowest, at the lowest z."""
+    z = float(np.min(points[:, 2]))
+    low = points[points[:, 2] <= z + FLAT_BAND]
+    return np.array([*np.mean(low[:, :2], axis=0), z])
+
+
+def _clusters(points: NDArray[np.float64]) -> list[NDArray[np.float64]]:
+    """``points`` in groups whose members are chained across the ground by steps under CLUSTER_GAP."""
+    label = np.full(len(points), -1)
+    groups = []
+    for i in range(len(points)):
+        if label[i] >= 0:
+            continue
+        label[i], stack = len(groups), [i]
+        while stack:
+            k = stack.pop()
+            near = np.flatnonzero((np.linalg.norm(points[:, :2] - points[k, :2], axis=1) < CLUSTER_GAP) & (label < 0))
+            label[near] = len(groups)
+            stack.extend(near.tolist())
+        groups.append(points[label == len(groups)])
+    return groups
+
+
+def _box_corners(size: tuple[float, float, float], placement: pin.SE3) -> NDArray[np.float64]:
+    signs = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], dtype=float)
+    local = signs * np.asarray(size) / 2.0
+    return local @ placement.rotation.T + placement.translation
+
+
+def _shape_contacts(
+    geom: Geometry, placement: pin.SE3, robot: Robot, ground: float, tol: float
+) -> list[tuple[NDArray[np.float64], str]]:
+    """The contacts (lowest-region centre in the root frame, kind) of one collision shape within ``tol`` of the
+    ground (``tol`` = inf: the shape's lowest region whatever its height)."""
+    if geom.kind in ("sphere", "cylinder") and geom.radius:
+        found = [(_lowest_point(geom.kind, (geom.radius, geom.length or 0.0), placement), geom.kind)]
+    elif geom.kind == "box" and geom.size is not None:
+        found = [(_lowest_of(_box_corners(geom.size, placement)), "box")]
+    elif geom.kind == "mesh" and geom.filename:
+        base = Path(robot.source).parent if Path(robot.source).is_file() else None
+        local = mesh_vertices(replace_origin(geom), robot.package_dirs, base, robot.source)
+        points = local @ placement.rotation.T + placement.translation
+        near = points[points[:, 2] <= ground + tol + ROUNDING] if np.isfinite(tol) else points
+        groups = _clusters(near) if np.isfinite(tol) else [near]
+        found = [(_lowest_of(g), "mesh") for g in groups if len(g)]
+    else:
+        return []
+    return [(p, kind) for p, kind in found if abs(p[2] - ground) <= tol + ROUNDING]
+
+
+def replace_origin(geom: Geometry) -> Geometry:
+    """``geom`` with an identity origin (its placement is applied by the caller)."""
+    return Geometry(geom.kind, np.eye(4), geom.radius, geom.length, geom.filename, geom.scale, geom.size)
+
+
+def _link_contacts(robot: Robot, model: pin.Model, data: pin.Data, tree, link, ground: float, tol: float):  # noqa: ANN001, ANN202
+    """A platform link's contacts as (name, point, height, source); a missing collision mesh is a warning."""
+    frame = data.oMf[model.getFrameId(link.name, pin.FrameType.BODY)]
+    found = []
+    for geom in link.collisions:
+        try:
+            found += _shape_contacts(geom, frame * pin.SE3(np.asarray(geom.origin, dtype=float)), robot, ground, tol)
+        except RobotError as exc:
+            warnings.warn(f"{exc}: link {link.name!r} is left out of the ground contacts", MobmanWarning, stacklevel=4)
+    if not np.isfinite(tol) and found:  # a declared link: its lowest shape only
+        found = [min(found, key=lambda f: f[0][2])]
+    return [(link.name if len(found) == 1 else f"{link.name}[{i + 1}]", p, float(p[2] - ground), f"collision {kind}")
+            for i, (p, kind) in enumerate(found)]  # fmt: skip
 
 
 def convex_hull(points: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -91,46 +183,81 @@ def convex_hull(points: NDArray[np.float64]) -> NDArray[np.float64]:
 
 
 def contact_geometry(robot: Robot) -> ContactGeometry:
-    """The drive wheels' and casters' ground contacts of ``robot`` and its support polygon.
+    """The drive wheels' and the other ground contacts of ``robot`` and its support polygon.
 
-    Raises :class:`ContactError` when the contacts do not span a polygon (a robot without casters).
+    Raises :class:`ContactError` when the contacts do not span a polygon (a robot without casters), or when a
+    declared contact names a link that is not on the platform or has no collision shape.
     """
     model = robot.model
     data = model.createData()
     pin.framesForwardKinematics(model, data, pin.neutral(model))
-    names, points = [], []
-    for wheel in robot.wheels:
-        centre = data.oMi[model.getJointId(wheel.joint)].translation
+    centres = [data.oMi[model.getJointId(w.joint)].translation for w in robot.wheels]
+    mid_y = (centres[0][1] + centres[1][1]) / 2.0
+    names, points, heights, sources = [], [], [], []
+    for side, (wheel, centre) in enumerate(zip(robot.wheels, centres)):
         names.append(wheel.joint)
-        points.append(centre - np.array([0.0, 0.0, wheel.radius]))
+        points.append(np.array([centre[0], mid_y + (0.5 - side) * robot.track, centre[2] - wheel.radius]))
+        heights.append(0.0)
+        sources.append("drive wheel")
     ground = float(np.mean([p[2] for p in points]))
     tree = parse_tree(robot.urdf, robot.source)
-    for link in tree.links:
-        if not model.existFrame(link.name, pin.FrameType.BODY):
-            continue
-        frame = model.frames[model.getFrameId(link.name, pin.FrameType.BODY)]
-        if frame.parentJoint != 1:  # not carried rigidly by the platform (arm links, the drive wheels)
-            continue
-        lowest = None
-        for geom in link.collisions:
-            if geom.kind not in ("sphere", "cylinder") or geom.radius is None:
-                continue
-            local = pin.SE3(np.asarray(geom.origin, dtype=float))
-            kind, size = geom.kind, (geom.radius, geom.length or 0.0)
-            point = _lowest_point(kind, (float(size[0]), float(size[1])), data.oMf[model.getFrameId(link.name)] * local)
-            if abs(point[2] - ground) <= CONTACT_TOL and (lowest is None or point[2] < lowest[2]):
-                lowest = point
-        if lowest is not None:
-            names.append(link.name)
-            points.append(np.array([lowest[0], lowest[1], ground]))
+    platform = {
+        link.name: link
+        for link in tree.links
+        if model.existFrame(link.name, pin.FrameType.BODY)
+        and model.frames[model.getFrameId(link.name, pin.FrameType.BODY)].parentJoint == 1
+    }  # links carried rigidly by the platform (not arm links, not the drive wheels)
+    if robot.contacts is None:
+        found = [c for link in platform.values() for c in _link_contacts(robot, model, data, tree, link, ground,
+                                                                         CONTACT_TOL)]  # fmt: skip
+    else:
+        found = []
+        for i, item in enumerate(robot.contacts):
+            if isinstance(item, str):
+                if item not in platform:
+                    where = "is not a link" if not any(lk.name == item for lk in tree.links) else "does not ride on "
+                    raise ContactError(f"declared contact {item!r} {where}{'the platform' if 'ride' in where else ''}")
+                listed = _link_contacts(robot, model, data, tree, platform[item], ground, np.inf)
+                if not listed:
+                    raise ContactError(f"declared contact {item!r} has no collision shape to touch the ground with")
+                name, point, height, how = listed[0]
+                found.append((item, point, height, f"declared link ({how})"))
+            else:
+                found.append((f"point[{i + 1}]", np.array([item[0], item[1], ground]), 0.0, "declared point"))
+    for name, point, height, how in found:
+        names.append(name)
+        points.append(np.array([point[0], point[1], ground]))
+        heights.append(height)
+        sources.append(how)
     pts = np.array(points)
     polygon = convex_hull(pts[:, :2])
     if len(polygon) < 3:
         raise ContactError(
             f"{robot.name} touches the ground at {len(names)} collinear points ({', '.join(names)}): no support "
-            "polygon; give its casters collision spheres or cylinders that reach the ground"
+            f"polygon; give its casters collision shapes within {CONTACT_TOL * 1e3:g} mm of the ground, or declare "
+            "them ([ground] contacts = [link names or [x, y] points])"
         )
-    return ContactGeometry(tuple(names), pts, ground, (0, 1), polygon)
+    return ContactGeometry(tuple(names), pts, ground, (0, 1), polygon, np.array(heights), tuple(sources))
+
+
+def contact_info(robot: Robot) -> list[str]:
+    """``mobman info``'s lines on the ground contacts: each with its point, height and source, or why none."""
+    try:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            geom = contact_geometry(robot)
+    except ContactError as exc:
+        return [f"ground contacts: none analysed: {exc}"]
+    rule = (
+        "declared" if robot.contacts is not None
+        else f"collision shapes within {CONTACT_TOL * 1e3:g} mm of the wheels' ground plane, above or into it"
+    )  # fmt: skip
+    lines = [f"ground contacts ({rule}); ground at z = {geom.ground_z:.4f} m in the root frame:"]
+    for name, point, height, how in zip(geom.names, geom.points, geom.heights, geom.sources):
+        lines.append(f"  {name}: x {point[0]:+.4f} m, y {point[1]:+.4f} m, {height * 1e3:+.1f} mm above the ground "
+                     f"({how})")  # fmt: skip
+    lines += [f"warning: {w.message}" for w in caught if issubclass(w.category, MobmanWarning)]
+    return lines
 
 
 def signed_distance(points: NDArray[np.float64], polygon: NDArray[np.float64]) -> NDArray[np.float64]:
