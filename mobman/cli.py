@@ -150,10 +150,13 @@ def _cmd_torques(args: argparse.Namespace) -> int:
     if args.strict:
         summary.raise_for_strict()
     out = Path(args.out)
-    files = scenario_files(scenario, result, summary, max_frames=args.max_samples)
+    with warnings.catch_warnings(record=True) as drawing:  # the animation's (a missing mesh drawn otherwise)
+        warnings.simplefilter("always")
+        files = scenario_files(scenario, result, summary, max_frames=args.max_samples)
     write_directory(out, files)
     print(summary.text, end="")
     _warn(summary.warnings)
+    _warn(_captured(drawing))
     print(f"wrote {len(files)} files to {out}/: open {out / 'index.html'}")
     return 0
 
@@ -184,15 +187,18 @@ def _cmd_retime(args: argparse.Namespace) -> int:
     from mobman.retime.report import retime_files, run_retime, summary_text  # matplotlib only when retiming
 
     check_directory(Path(args.out), [args.scenario])
-    scenario = load_scenario(args.scenario, max_samples=args.max_samples, robot_options=_load_options(args))
-    run = run_retime(scenario, grid=args.grid, margin=args.margin, jerk_bounded=args.jerk_bounded,
-                     max_samples=args.max_samples)  # fmt: skip
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        scenario = load_scenario(args.scenario, max_samples=args.max_samples, robot_options=_load_options(args))
+        run = run_retime(scenario, grid=args.grid, margin=args.margin, jerk_bounded=args.jerk_bounded,
+                         max_samples=args.max_samples)  # fmt: skip
+        files = retime_files(run)
     out = Path(args.out)
-    files = retime_files(run)
     write_directory(out, files)
     print(summary_text(run), end="")
     print(f"wrote {len(files)} files to {out}/: open {out / 'index.html'}" if "index.html" in files
           else f"wrote {len(files)} files to {out}/")  # fmt: skip
+    _warn(_captured(caught))
     return 0
 
 
@@ -201,10 +207,13 @@ def _cmd_view(args: argparse.Namespace) -> int:
     from mobman.files.results import read_result
     from mobman.report.view import view_result
 
-    result = read_result(Path(args.result), _result_robot(args))
-    page = view_result(result, max_frames=args.max_samples)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        result = read_result(Path(args.result), _result_robot(args))
+        page = view_result(result, max_frames=args.max_samples)
     write_file(Path(args.out), page)
     print(f"wrote {args.out}")
+    _warn(_captured(caught))
     return 0
 
 

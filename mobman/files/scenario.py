@@ -61,7 +61,7 @@ from mobman.errors import MobmanError, ScenarioError, SingularKinematicsError, T
 from mobman.files.results import MAX_MAGNITUDE, layout, read_csv
 from mobman.motion import MAX_SAMPLES, Hold, JointMotions, Motion, sample_motion, time_grid
 from mobman.robot.payload import Payload, attach_payload
-from mobman.robot.robot import Robot, load_robot
+from mobman.robot.robot import Robot, load_robot, near_axle_note
 from mobman.trajectories import (
     HeadingAlongPath,
     HeadingFromConstraint,
@@ -422,6 +422,9 @@ def scenario_from_data(
             raise ScenarioError(f"joints.{name}: {robot.name} has no actuated joint {name!r}{_joint_hint(name, robot)}")
     joints = []
     warnings = []
+    kind = _table(data.get("platform", {}), "platform").get("type")
+    if kind in ("path", "waypoints") and (note := near_axle_note(robot)) is not None:
+        warnings.append(f"platform: {note}")
     for name in robot.arm_joints:
         if name not in joint_specs:
             joints.append(Hold(0.0))

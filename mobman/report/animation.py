@@ -30,6 +30,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from mobman.errors import ViewerError
 from mobman.report.scene import MeshFile, Recorder
+from mobman.report.visuals import drawable_urdf
 from mobman.robot.robot import Robot
 
 FRAME_RATE = 30  # animation frames per second
@@ -252,10 +253,10 @@ def animation_html(
             raise ViewerError(f"overlay {o.name!r} has {len(o.points)} samples, the motion {len(t)}")
         if names.count(o.name) > 1:
             raise ViewerError(f"two overlays are named {o.name!r}")
+    source = Path(robot.source)
+    urdf = drawable_urdf(robot.urdf, tuple(robot.package_dirs), source.parent if source.is_file() else None)
     try:
-        geom = pin.buildGeomFromUrdfString(
-            model, robot.urdf, pin.GeometryType.VISUAL, package_dirs=list(robot.package_dirs)
-        )
+        geom = pin.buildGeomFromUrdfString(model, urdf, pin.GeometryType.VISUAL, package_dirs=list(robot.package_dirs))
     except ValueError as exc:
         raise ViewerError(f"cannot build the robot's visuals: {exc}") from exc
     data, gdata = model.createData(), geom.createData()

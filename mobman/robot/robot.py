@@ -438,6 +438,32 @@ def _declared_contacts(contacts: Sequence[str | Sequence[float]]) -> tuple[str |
 
 
 SINGULAR_NOTE = " (on the axle: Eq. (3) is singular, F cannot move sideways; set reference_offset)"
+NEAR_AXLE = 0.05
+"""[m] a reference point closer than this to the wheel axle makes a path or waypoint platform's heading rate,
+F's sideways speed over l_G (Eq. (3)), large: a warning suggests :func:`helpful_offset`."""
+
+
+def near_axle_note(robot: Robot) -> str | None:
+    """Why ``robot``'s reference point is too near its axle for a path or waypoint platform, or None."""
+    l_g = robot.reference_offset + 0.0
+    if abs(l_g) >= NEAR_AXLE or robot.params is not None:
+        return None
+    return (
+        f"the reference point F is {abs(l_g) * 1e3:.3g} mm {'ahead of' if l_g >= 0 else 'behind'} the wheel axle "
+        f"(l_G = {l_g:.4g} m): a path or waypoint platform turns F's sideways speed into a heading rate of that "
+        f"speed over l_G (Eq. (3)), so its wheel speeds and forces grow as 1/l_G; set reference_offset = "
+        f"{helpful_offset(robot):.4g} (m, half the track ahead: turning then costs the wheels no more than the "
+        "sideways speed itself)"
+    )
+
+
+def helpful_offset(robot: Robot) -> float:
+    """A reference offset [m] for path-following: half the track ahead of the axle.
+
+    The heading rate that moves F sideways at v is v / l_G (Eq. (3)); the wheels' speeds from turning are
+    (b / 2) v / l_G, no more than v when l_G >= b / 2.
+    """
+    return robot.track / 2.0
 
 
 def _limit(value: float) -> str:
@@ -465,7 +491,9 @@ def robot_info(robot: Robot) -> str:
         f"robot {robot.name} (from {robot.source})",
         f"total mass {mass:.3f} kg; planar root joint {ROOT_JOINT!r}: q[0:3] = x_F [m], y_F [m], phi [rad] of F",
         f"reference point F: {l_g:.4f} m ahead of the wheel axle's midpoint on the heading (l_G of Eq. (1)); "
-        f"{where}" + (SINGULAR_NOTE if abs(l_g) < OFFSET_TOL else ""),
+        f"{where}" + (SINGULAR_NOTE if abs(l_g) < OFFSET_TOL else (
+            f" (within {NEAR_AXLE * 100:g} cm of the axle: a path or waypoint platform needs large heading rates; "
+            f"set reference_offset, e.g. {helpful_offset(robot):.4g} m)" if near_axle_note(robot) else "")),
         f"driven wheels ({robot.wheels_rule}): left {robot.wheels[0].joint!r}, right {robot.wheels[1].joint!r}; "
         f"radius {robot.wheels[0].radius:.4f} m ({robot.wheel_radius_source}), track {robot.track:.4f} m"
         + (f" ({robot.track_source})" if robot.track_source else ""),
