@@ -8,7 +8,7 @@ import pytest
 
 from mobman import load_robot
 from mobman.analysis.contact import ContactError, contact_geometry
-from mobman.analysis.contact.geometry import CONTACT_TOL, contact_info
+from mobman.analysis.contact.geometry import CONTACT_TOL
 from tests.support.urdfs import joint, link, prism_stl, robot_text, wheel, write
 
 POINT_TOL = 1e-12  # [m] contact points against their closed form
@@ -45,7 +45,7 @@ def test_casters_a_few_mm_above_or_into_the_ground_are_contacts(tmp_path, height
 
 
 def test_a_caster_beyond_the_tolerance_is_not_a_contact(tmp_path):
-    robot = _robot(tmp_path, _ball("ball_left", 0.1, CONTACT_TOL + 1e-3), _ball("ball_right", -0.1, 0.0))
+    robot = _robot(tmp_path, _ball("ball_left", 0.1, CONTACT_TOL + 1e-3), _ball("ball_right", -0.1, -0.002))
     assert contact_geometry(robot).names[2:] == ("ball_right",)
 
 
@@ -91,6 +91,8 @@ def test_declared_contacts_replace_the_found_ones(tmp_path):
 
 
 def test_info_lists_the_contacts_with_their_heights(tmp_path):
+    from mobman.analysis.contact.geometry import contact_info
+
     lines = contact_info(_robot(tmp_path, _ball("ball_left", 0.1, 0.002), _ball("ball_right", -0.1, -0.002)))
     assert lines[0].startswith("ground contacts (collision shapes within 5 mm of the wheels' ground plane")
     assert "  ball_left: x -0.3000 m, y +0.1000 m, +2.0 mm above the ground (collision sphere)" in lines
