@@ -27,9 +27,8 @@ MESH_VERTEX_RADIUS, MESH_SCALE = 0.2, 0.5  # tests/data/wheel_prism.stl and its 
 SUSPENSION_LOWER = 0.002  # [m] lower limit of suspension.urdf's prismatic joints (0 lies outside their travel)
 
 
-def test_sphere_wheels_are_found_when_named():
-    with pytest.raises(RobotError, match="has 0 driven wheels.*name them with wheels="):
-        load_robot(DATA / "sphere_wheels.urdf")  # a sphere on a continuous joint may be a caster: not guessed
+def test_sphere_wheels_are_found_and_can_be_named():
+    assert load_robot(DATA / "sphere_wheels.urdf").actuators[:2] == WHEELS  # not below a swivel: driven wheels
     robot = load_robot(DATA / "sphere_wheels.urdf", wheels=WHEELS)
     assert robot.wheels[0].radius == pytest.approx(0.1, abs=RADIUS_TOL)
     assert robot.wheel_radius_source == "collision sphere"
@@ -40,7 +39,7 @@ def test_mesh_wheel_radius_is_its_extent_about_the_axle():
     """The prism's vertices lie at 0.2 m from its axis, scaled by 0.5: a radius of 0.1 m."""
     robot = load_robot(DATA / "mesh_wheels.urdf", wheels=WHEELS)
     assert robot.wheels[0].radius == pytest.approx(MESH_VERTEX_RADIUS * MESH_SCALE, abs=RADIUS_TOL)
-    assert robot.wheel_radius_source == "collision mesh extent about the axle"
+    assert robot.wheel_radius_source == "collision mesh (circumradius about the axle)"
 
 
 def test_missing_mesh_is_named(tmp_path):
