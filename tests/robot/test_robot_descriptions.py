@@ -78,7 +78,7 @@ def test_passive_suspension_is_locked_and_not_an_actuator(tmp_path):
     """Locked at its lower limit (0 is outside its travel): the same as the URDF with fixed joints there."""
     passive = ("suspension_left_joint", "suspension_right_joint")
     free = load_robot(DATA / "suspension.urdf")
-    assert set(passive) <= set(free.actuators)  # not named passive: prismatic actuators
+    assert free.suspension == passive and not set(passive) & set(free.actuators)  # found: they carry the wheels
     robot = load_robot(DATA / "suspension.urdf", passive=passive)
     assert not set(passive) & set(robot.actuators)
     assert robot.actuators == (*WHEELS, "lift_joint", "shoulder_joint", "elbow_joint")
@@ -297,5 +297,7 @@ def test_wheels_at_one_point_are_refused(tmp_path):
     """Both wheels at the same place: no track, so Eq. (1)-(2) cannot turn the platform."""
     text = (DATA / "wheels_only.urdf").read_text().replace('xyz="0 -0.2 0"', 'xyz="0 0.2 0"')
     (tmp_path / "same.urdf").write_text(text)
-    with pytest.raises(RobotError, match=r"wheels 'jl' and 'jr' are 0 m apart sideways: a differential drive needs"):
+    with pytest.raises(RobotError, match=r"no coaxial pair of wheels on either side of the base"):
         load_robot(tmp_path / "same.urdf")
+    with pytest.raises(RobotError, match=r"wheels 'jl' and 'jr' are 0 m apart sideways: a differential drive needs"):
+        load_robot(tmp_path / "same.urdf", wheels=("jl", "jr"))

@@ -99,7 +99,7 @@ WHEELLESS = '<robot name="box"><link name="base"><inertial><mass value="1"/><ine
     [
         ("<robot", None, "does not parse as URDF"),
         ("<robot><link/></robot>", None, "lacks its 'name' attribute"),
-        (WHEELLESS, None, "has 0 driven wheels"),
+        (WHEELLESS, None, "no coaxial pair of wheels"),
         (WHEELLESS, ("left", "right"), "has no joint named 'left'"),
         (WHEELLESS, ("only_one",), "name exactly two driven wheels"),
     ],
