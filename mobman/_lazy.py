@@ -51,12 +51,16 @@ MOVED = {
     "mobman.sweep_cases": "mobman.sweep.cases",
     "mobman.sweep_spec": "mobman.sweep.spec",
     "mobman.sweep_report": "mobman.sweep.report",
-    "mobman.study": "mobman.paper_study",
+    "mobman.study": "mobman.paper.study",
 }
 
 
-def exports(package: str, names: dict[str, str]) -> tuple[Callable[[str], Any], Callable[[], list[str]], list[str]]:
-    """``__getattr__``, ``__dir__`` and ``__all__`` for a package whose names are imported on first use."""
+def exports(package: str, modules: dict[str, str]) -> tuple[Callable[[str], Any], Callable[[], list[str]], list[str]]:
+    """``__getattr__``, ``__dir__`` and ``__all__`` for a package whose names are imported on first use.
+
+    ``modules`` maps a module to the names it exports, separated by spaces.
+    """
+    names = {name: module for module, listed in modules.items() for name in listed.split()}
 
     def __getattr__(name: str) -> Any:
         module = names.get(name)
