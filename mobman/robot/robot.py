@@ -494,9 +494,9 @@ def robot_info(robot: Robot) -> str:
         f"{where}" + (SINGULAR_NOTE if abs(l_g) < OFFSET_TOL else (
             f" (within {NEAR_AXLE * 100:g} cm of the axle: a path or waypoint platform needs large heading rates; "
             f"set reference_offset, e.g. {helpful_offset(robot):.4g} m)" if near_axle_note(robot) else "")),
-        f"driven wheels ({robot.wheels_rule}): left {robot.wheels[0].joint!r}, right {robot.wheels[1].joint!r}; "
+        f"driven wheels: left {robot.wheels[0].joint!r}, right {robot.wheels[1].joint!r}; "
         f"radius {robot.wheels[0].radius:.4f} m ({robot.wheel_radius_source}), track {robot.track:.4f} m"
-        + (f" ({robot.track_source})" if robot.track_source else ""),
+        + (f" ({robot.track_source})" if robot.track_source else "") + f"; wheels {robot.wheels_rule}",
         f"end effector: {robot.end_effector!r} ({robot.end_effector_rule})",
         f"passive joints (locked, not actuators): {passive}; locked casters: {casters}",
         f"{'joint':<{width}} {'kind':<17} {'mass [kg]':>9} {'lower':>9} {'upper':>9} {'velocity':>9} "

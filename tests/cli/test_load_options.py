@@ -32,8 +32,8 @@ def test_info_takes_the_load_options(tmp_path, capsys):
     done = run(capsys, "info", str(robot), "--wheel-radius", "0.1", "--track", "0.6", "--reference-offset", "0.2",
                "--passive", "lift_joint", "--wheels", "wheel_right_joint", "wheel_left_joint")  # fmt: skip
     assert done.returncode == 0, done.stderr
-    assert "driven wheels (given): left 'wheel_left_joint', right 'wheel_right_joint'" in done.stdout
-    assert "radius 0.1000 m (given (wheel_radius)), track 0.6000 m (given (track))" in done.stdout
+    assert ("driven wheels: left 'wheel_left_joint', right 'wheel_right_joint'; radius 0.1000 m "
+            "(given (wheel_radius)), track 0.6000 m (given (track)); wheels given") in done.stdout
     assert "reference point F: 0.2000 m ahead" in done.stdout
     assert "passive joints (locked, not actuators): lift_joint" in done.stdout
     caster = "  caster_link: x -0.5000 m, y +0.0000 m, +0.0 mm above the ground (collision sphere)"  # F: 0.2 m ahead
