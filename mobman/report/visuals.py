@@ -75,7 +75,9 @@ def _substitute(link: ET.Element, visual: ET.Element, package_dirs: tuple[str, .
     """Replace ``visual``'s geometry (and origin) with the link's first drawable collision shape, else a box."""
     for collision in link.findall("collision"):
         geometry = collision.find("geometry")
-        shape = None if geometry is None else next(iter(geometry), None)
+        if geometry is None:
+            continue
+        shape = next(iter(geometry), None)
         if shape is None or (shape.tag == "mesh" and _found(shape, package_dirs, base) is None):
             continue
         if shape.tag not in ("box", "cylinder", "sphere", "mesh"):

@@ -271,7 +271,8 @@ def parse_tree(text: str, source: str) -> UrdfTree:
     if len(roots) != 1:
         raise RobotError(f"{source}: {len(roots)} links have no parent joint ({', '.join(roots)}); a URDF has one root")
     transmitted = tuple(
-        name for element in root.iter("transmission") for j in element.findall("joint") if (name := j.get("name"))
+        actuated for element in root.iter("transmission") for j in element.findall("joint")
+        if (actuated := j.get("name"))
     )
     return UrdfTree(robot_name, tuple(links), tuple(joints), roots[0], transmitted)
 

@@ -338,7 +338,8 @@ def _joint(tree: UrdfTree, name: str, source: str) -> Joint:
 
 
 def _positive(value: Any, key: str) -> float:
-    if not (isinstance(value, numbers.Real) and not isinstance(value, bool) and math.isfinite(value) and value > 0):
+    number = isinstance(value, numbers.Real) and not isinstance(value, bool)
+    if not (number and math.isfinite(value) and float(value) > 0):
         raise RobotError(f"{key} must be a positive number of metres, got {value!r}")
     return float(value)
 

@@ -51,6 +51,7 @@ def test_a_caster_beyond_the_tolerance_is_not_a_contact(tmp_path):
 
 def test_box_casters_touch_at_their_bottom_face_centre(tmp_path):
     """A 3 x 2 x 2 cm box turned 90 deg about x (TurtleBot3's casters): its 2 cm edge is vertical, centre 1 cm up."""
+
     def box(name: str, y: float) -> str:
         geometry = '<origin xyz="0 0.001 0"/><geometry><box size="0.03 0.02 0.02"/></geometry>'
         return link(name, geometry) + joint(f"{name}_joint", "base_link", name, f"{CASTER_X} {y} 0.0115",

@@ -32,8 +32,10 @@ def test_info_takes_the_load_options(tmp_path, capsys):
     done = run(capsys, "info", str(robot), "--wheel-radius", "0.1", "--track", "0.6", "--reference-offset", "0.2",
                "--passive", "lift_joint", "--wheels", "wheel_right_joint", "wheel_left_joint")  # fmt: skip
     assert done.returncode == 0, done.stderr
-    assert ("driven wheels: left 'wheel_left_joint', right 'wheel_right_joint'; radius 0.1000 m "
-            "(given (wheel_radius)), track 0.6000 m (given (track)); wheels given") in done.stdout
+    assert (
+        "driven wheels: left 'wheel_left_joint', right 'wheel_right_joint'; radius 0.1000 m "
+        "(given (wheel_radius)), track 0.6000 m (given (track)); wheels given"
+    ) in done.stdout
     assert "reference point F: 0.2000 m ahead" in done.stdout
     assert "passive joints (locked, not actuators): lift_joint" in done.stdout
     caster = "  caster_link: x -0.5000 m, y +0.0000 m, +0.0 mm above the ground (collision sphere)"  # F: 0.2 m ahead
@@ -86,6 +88,11 @@ def test_a_reference_point_near_the_axle_is_a_warning_with_a_helpful_offset(tmp_
     assert done.returncode == 0, done.stderr
     assert "the reference point F is 1.3 mm behind the wheel axle (l_G = -0.0013 m)" in done.stderr
     assert f"set reference_offset = {B / 2:g} (m, half the track ahead" in done.stderr
-    unicycle = run(capsys, "torques", _scenario(tmp_path, robot, 'type = "unicycle"\nspeed = [0.1]',
-                                                "reference_offset = -0.0013\n"), "--out", str(tmp_path / "u"))
+    unicycle = run(
+        capsys,
+        "torques",
+        _scenario(tmp_path, robot, 'type = "unicycle"\nspeed = [0.1]', "reference_offset = -0.0013\n"),
+        "--out",
+        str(tmp_path / "u"),
+    )
     assert unicycle.returncode == 0 and "reference point F is" not in unicycle.stderr  # no sideways motion asked

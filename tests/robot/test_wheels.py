@@ -97,8 +97,10 @@ def test_track_and_radius_can_be_given(tmp_path):
 
 
 def test_caster_wheels_under_swivels_are_casters_not_driven_wheels(tmp_path):
-    casters = [caster(f"caster_{i}", x, y) for i, (x, y) in enumerate([(0.25, 0.15), (0.25, -0.15),
-                                                                          (-0.25, 0.15), (-0.25, -0.15)])]
+    casters = [
+        caster(f"caster_{i}", x, y)
+        for i, (x, y) in enumerate([(0.25, 0.15), (0.25, -0.15), (-0.25, 0.15), (-0.25, -0.15)])
+    ]
     robot = load_robot(write(tmp_path, robot_text(wheel("left"), wheel("right"), *casters)))
     assert robot.actuators[:2] == ("wheel_left_joint", "wheel_right_joint")
     assert sum(kind == "locked caster" for _, kind in robot.joint_kinds) == 8
@@ -131,6 +133,7 @@ def test_no_wheels_names_the_candidates_and_a_command_line_that_works(tmp_path):
 
 def test_joints_between_root_and_wheels_are_found_passive(tmp_path):
     """A suspension: prismatic joints carrying the wheels are locked without being named, and said so."""
+
     def suspended(side: str, sign: int) -> str:
         return (link(f"susp_{side}_link") + joint(f"susp_{side}_joint", "base_link", f"susp_{side}_link",
                                                   f"0 {sign * B / 2} {R}", kind="prismatic", axis="0 0 1",

@@ -31,7 +31,10 @@ def wheel(side: str, collision: str | None = CYLINDER, y: float = B / 2, z: floa
           visual: str | None = None) -> str:  # fmt: skip
     sign = 1 if side == "left" else -1
     return link(f"wheel_{side}_link", collision, visual) + joint(
-        f"wheel_{side}_joint", "base_link", f"wheel_{side}_link", f"{x} {sign * y} {z}",
+        f"wheel_{side}_joint",
+        "base_link",
+        f"wheel_{side}_link",
+        f"{x} {sign * y} {z}",
         extra='<limit effort="10" velocity="20"/>',
     )
 

@@ -100,7 +100,7 @@ def _lowest_of(points: NDArray[np.float64]) -> NDArray[np.float64]:
 def _clusters(points: NDArray[np.float64]) -> list[NDArray[np.float64]]:
     """``points`` in groups whose members are chained across the ground by steps under CLUSTER_GAP."""
     label = np.full(len(points), -1)
-    groups = []
+    groups: list[NDArray[np.float64]] = []
     for i in range(len(points)):
         if label[i] >= 0:
             continue
