@@ -291,8 +291,8 @@ def find_wheels(
         names = ", ".join(c.joint.name for c in touching)
         raise RobotError(
             f"{source}: {len(touching)} wheels touch the ground and none is a caster ({names}): a skid-steer or "
-            "mecanum base, which mobman does not support yet (it models a differential drive: two driven wheels "
-            "and casters or support points)"
+            "mecanum base, which mobman's robot loading does not support yet (it models a differential drive: "
+            "two driven wheels and casters or support points)"
         )
     a, b = min(pairs, key=lambda p: min(p[0].lowest, p[1].lowest))
     transmitted = [j.name for j in tree.joints if j.type == "continuous" and j.name in tree.transmitted]
