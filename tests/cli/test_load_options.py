@@ -96,3 +96,17 @@ def test_a_reference_point_near_the_axle_is_a_warning_with_a_helpful_offset(tmp_
         str(tmp_path / "u"),
     )
     assert unicycle.returncode == 0 and "reference point F is" not in unicycle.stderr  # no sideways motion asked
+
+
+def test_ground_contacts_in_a_scenario_are_the_robots(tmp_path):
+    from mobman.errors import ScenarioError
+    from mobman.files.scenario import load_scenario
+
+    robot = _robot(tmp_path)
+    ground = '[ground]\nmu = 0.7\ncontacts = ["caster_link", [0.3, 0.0]]\n'
+    scenario = load_scenario(_scenario(tmp_path, robot, 'type = "unicycle"\nspeed = [0.1]\n' + ground))
+    assert scenario.robot.contacts == ("caster_link", (0.3, 0.0)) and scenario.mu == 0.7
+    assert dict(scenario.robot.options)["contacts"] == ("caster_link", (0.3, 0.0))  # the sidecar keeps them
+    bad = '[ground]\ncontacts = ["caster_link", [0.3]]\n'
+    with pytest.raises(ScenarioError, match=r"ground.contacts\[1\] must be a link name or an \[x, y\] point"):
+        load_scenario(_scenario(tmp_path, robot, 'type = "unicycle"\nspeed = [0.1]\n' + bad))
