@@ -18,6 +18,7 @@ from typing import TYPE_CHECKING, Any
 _EXPORTS = {
     "Actuation": "constraints.actuation",
     "ConstraintError": "constraints.errors",
+    "CoupledActuation": "constraints.actuation",
     "ForwardDynamics": "constraints.forward_dynamics",
     "HeadingFrame": "constraints.heading",
     "InverseDynamics": "constraints.inverse",
@@ -33,6 +34,7 @@ _EXPORTS = {
     "Wheel": "constraints.wheels",
     "WheelGeometry": "constraints.planar_wheels",
     "batched_rnea": "constraints.inverse",
+    "coupled_basis": "constraints.actuation",
     "inverse_dynamics": "constraints.inverse",
     "kkt_forward_dynamics": "constraints.forward_dynamics",
     "matrix_rank": "constraints.nullspace",
@@ -62,7 +64,7 @@ def __dir__() -> list[str]:
 
 
 if TYPE_CHECKING:
-    from constraints.actuation import Actuation, JointActuation
+    from constraints.actuation import Actuation, CoupledActuation, JointActuation, coupled_basis
     from constraints.errors import ConstraintError, ModelError, ShapeError
     from constraints.forward_dynamics import (
         ForwardDynamics,

@@ -62,3 +62,58 @@ class JointActuation(Actuation):
     def heading_matrix(self, frame: HeadingFrame) -> NDArray[np.float64] | None:
         """E itself when no actuator acts on the root's x or y (T leaves E unchanged), else None."""
         return None if np.any(self._e[[frame.x, frame.y]]) else self._e.copy()
+
+
+class CoupledActuation(Actuation):
+    """Actuators that drive several 1-DoF joints through a constant linear transmission.
+
+    The joints' velocities follow the actuators': v_joints = C v_actuators, with C
+    (n_joints, m) constant (a ``<mimic>`` follower: its row is the multiplier in
+    its leader's column; an uncoupled joint: a row of the identity). By virtual
+    work (tau_act . v_act = tau_joints . v_joints for every v_act) the actuators'
+    efforts are
+
+        tau_act = C^T tau_joints,                                        (T1)
+
+    where tau_joints are the efforts each joint would need if it had its own
+    motor: a leader's effort is its own plus each follower's times its
+    multiplier. :meth:`efforts` applies (T1) to inverse-dynamics results solved
+    with one actuator per joint (:attr:`joint_actuation`).
+
+    ``matrix`` is the generalised force of unit actuator efforts, E = E_j P with
+    P = C (C^T C)^-1 (so that C^T P = I): it is valid on the coupled motion only,
+    where the transmission's internal forces are those of the constraint
+    v_joints = C v_act (use it with a null-space basis S C, S the basis over the
+    joints' velocities, as :func:`coupled_basis` gives).
+    """
+
+    def __init__(self, model: pin.Model, joints: Sequence[str], names: Sequence[str], coupling: NDArray[np.float64]):
+        self.joint_actuation = JointActuation(model, joints)
+        self.nv = model.nv
+        self.names = tuple(names)
+        self.coupling = np.array(coupling, dtype=float)
+        if self.coupling.shape != (len(joints), len(self.names)):
+            raise ModelError(f"coupling must be ({len(joints)}, {len(self.names)}), got {self.coupling.shape}")
+        if np.linalg.matrix_rank(self.coupling) < len(self.names):
+            raise ModelError("the coupling's columns are dependent: two actuators would drive the same motion")
+        split = self.coupling @ np.linalg.inv(self.coupling.T @ self.coupling)
+        self._e = self.joint_actuation.matrix(np.zeros(model.nq)) @ split
+
+    def matrix(self, q: NDArray[np.float64]) -> NDArray[np.float64]:
+        return self._e.copy()
+
+    def matrices(self, qs: NDArray[np.float64]) -> NDArray[np.float64]:
+        return np.broadcast_to(self._e, (len(qs), *self._e.shape))
+
+    def efforts(self, joint_efforts: NDArray[np.float64]) -> NDArray[np.float64]:
+        """(T1): actuator efforts (N, m) from per-joint efforts (N, n_joints)."""
+        return np.asarray(joint_efforts, dtype=float) @ self.coupling
+
+    def joint_velocities(self, velocities: NDArray[np.float64]) -> NDArray[np.float64]:
+        """v_joints = C v_act for rows of actuator velocities (N, m): shape (N, n_joints)."""
+        return np.asarray(velocities, dtype=float) @ self.coupling.T
+
+
+def coupled_basis(joint_basis: NDArray[np.float64], coupling: NDArray[np.float64]) -> NDArray[np.float64]:
+    """S C: a null-space basis whose columns move the actuators (``joint_basis``: (nv, n_joints) over the joints)."""
+    return np.asarray(joint_basis, dtype=float) @ np.asarray(coupling, dtype=float)

@@ -43,6 +43,7 @@ from mobman.kinematics import wheel_accelerations, wheel_angles, wheel_rates
 from mobman.motion import Motion
 from mobman.paper_model import PaperActuation, PaperConstraint
 from mobman.robot import ROOT_JOINT, Robot
+from mobman.robot_model import dissipative_efforts
 
 
 @dataclass(frozen=True)
@@ -80,10 +81,27 @@ class TorqueResult:
 
 
 def paper_formulation(robot: Robot) -> tuple[PaperConstraint, PaperActuation]:
-    """Constraint and actuation of formulation (a) for ``robot``."""
-    n_arm = len(robot.arm_joints)
+    """Constraint and actuation of formulation (a) for ``robot``'s reduced model (one actuator per driven joint)."""
+    model = robot.reduced_model
     r, b = robot.wheels[0].radius, robot.track
-    return PaperConstraint(r, b, robot.reference_offset, n_arm), PaperActuation(r, b, robot.actuators)
+    joints = (robot.wheels[0].joint, robot.wheels[1].joint, *robot.driven_joints)
+    return PaperConstraint(r, b, robot.reference_offset, model.nv - 3, model.nq), PaperActuation(r, b, joints)
+
+
+def transmission(robot: Robot, joint_efforts: NDArray[np.float64], rates: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Actuator efforts from per-joint efforts (N, 2 + len(driven_joints)) at the joints' ``rates``.
+
+    Each joint's URDF damping d and friction f add d v + f tanh(v / V_EPS)
+    (:func:`mobman.robot_model.dissipative_efforts`) to the effort its motor
+    spends (exact: the dissipative force acts along the joint, as the motor
+    does, so it adds to that joint's effort and leaves the constraint forces
+    unchanged). Then Eq. (T1) of :class:`constraints.CoupledActuation`:
+    tau = C^T tau_joints, a leader's effort is its own plus each follower's
+    times its multiplier.
+    """
+    damping, friction = robot.dissipation()
+    total = joint_efforts + dissipative_efforts(damping, friction, rates)
+    return total @ robot.coupling_matrix()
 
 
 def _wheels(robot: Robot, motion: Motion) -> tuple[NDArray[np.float64], ...]:
@@ -96,19 +114,22 @@ def _wheels(robot: Robot, motion: Motion) -> tuple[NDArray[np.float64], ...]:
 
 
 def end_effector_positions(robot: Robot, q: NDArray[np.float64]) -> NDArray[np.float64]:
-    """World (x, y, z) [m] of the end-effector frame for reduced configurations (N, nq), all at once."""
-    return frame_positions(robot.reduced_model, robot.end_effector, q)
+    """World (x, y, z) [m] of the end-effector frame for motion coordinates (N, 3 + n_arm), all at once."""
+    return frame_positions(robot.reduced_model, robot.end_effector, robot.reduced_configurations(q))
 
 
 def _result(robot: Robot, motion: Motion, sol: InverseDynamics, lam: NDArray[np.float64], wheels) -> TorqueResult:
     """A TorqueResult with the Eq. (11) residual and the end-effector positions of ``motion``."""
-    constraint, _ = paper_formulation(robot)
-    residual = (constraint.matrices(motion.q) @ motion.q_dot[..., None])[:, 0, 0]
+    phi = motion.q[:, 2]
+    qd = motion.q_dot
+    residual = qd[:, 0] * np.sin(phi) - qd[:, 1] * np.cos(phi) + robot.reference_offset * qd[:, 2]  # Eq. (11)
     rate, acc, angle = wheels
+    _, driven_rates, _ = robot.reduced_state(motion.q, motion.q_dot, motion.q_ddot)
+    rates = np.hstack([rate, driven_rates[:, 3:]])
     return TorqueResult(
         motion=motion,
         actuators=robot.actuators,
-        tau=sol.tau,
+        tau=transmission(robot, sol.tau, rates),
         lam=lam,
         residual=residual,
         wheel_rate=rate,
@@ -132,7 +153,8 @@ def wheel_torques(robot: Robot, motion: Motion) -> TorqueResult:
 def _formulation_a(robot: Robot, motion: Motion) -> TorqueResult:
     """Formulation (a): Eq. (14) in the paper's coordinates."""
     constraint, actuation = paper_formulation(robot)
-    sol = inverse_dynamics(robot.reduced_model, constraint, actuation, motion.q, motion.q_dot, motion.q_ddot)
+    q, v, a = robot.reduced_state(motion.q, motion.q_dot, motion.q_ddot)
+    sol = inverse_dynamics(robot.reduced_model, constraint, actuation, q, v, a)
     return _result(robot, motion, sol, sol.lam[:, 0], _wheels(robot, motion))
 
 
@@ -230,7 +252,8 @@ def wheel_solution(
     """Formulation (b): wheel joints as coordinates, no-slip rows from the URDF's wheels.
 
     The wheel states come from the rolling rates of the motion. Returns the
-    constraint layer's result; ``tau`` columns follow ``robot.actuators``,
+    constraint layer's result; ``tau`` columns are one effort per joint, the wheels then
+    ``robot.driven_joints`` (before joint friction and couplings: :func:`transmission`),
     ``lam`` has two columns per wheel, the rows world x and world y of the
     wheel's contact velocity: -lam[:, 2i:2i + 2] is the world (x, y) force [N]
     the ground exerts on wheel i (the sideways split between two wheels on one
@@ -247,5 +270,6 @@ def wheel_solution(
         constraint = PlanarRollingConstraint.from_model(robot.model, ROOT_JOINT, robot.wheels)
     except ModelError:  # e.g. a wheel behind a suspension joint: the general path
         constraint = RollingWheelConstraint(robot.model, robot.wheels)
-    actuation = JointActuation(robot.model, robot.actuators)
+    joints = (robot.wheels[0].joint, robot.wheels[1].joint, *robot.driven_joints)
+    actuation = JointActuation(robot.model, joints)
     return inverse_dynamics(robot.model, constraint, actuation, q, v, a)

@@ -91,34 +91,27 @@ def _limit(value: float) -> float:
 
 def check_limits(robot: Robot, result: TorqueResult) -> list[ActuatorCheck]:
     """Every actuator's peaks against its URDF limits."""
-    model = robot.model
     t = result.motion.t
     speeds = np.hstack([result.wheel_rate, result.motion.q_dot[:, 3:]])
     positions = np.hstack([result.wheel_angle, result.motion.q[:, 3:]])
     kinds = ("wheel", "wheel", *layout(robot).kinds)
     out = []
     for k, name in enumerate(robot.actuators):
-        joint = model.joints[model.getJointId(name)]
-        idx = joint.idx_v
+        lim = robot.actuator_limits(name)  # continuous joints: no position limit; a leader: its followers' too
         i = int(np.argmax(np.abs(result.tau[:, k])))
         j = int(np.argmax(np.abs(speeds[:, k])))
         lo, hi = int(np.argmin(positions[:, k])), int(np.argmax(positions[:, k]))
-        if kinds[k] == "wheel":
-            lower, upper = -INF, INF
-        else:
-            lower, upper = float(model.lowerPositionLimit[joint.idx_q]), float(model.upperPositionLimit[joint.idx_q])
-            if not lower < upper:  # URDF without position limits
-                lower, upper = -INF, INF
+        lower, upper = (-INF, INF) if kinds[k] == "wheel" or not lim.lower < lim.upper else (lim.lower, lim.upper)
         out.append(
             ActuatorCheck(
                 name,
                 kinds[k],
                 float(abs(result.tau[i, k])),
                 float(t[i]),
-                _limit(float(model.effortLimit[idx])),
+                _limit(lim.effort),
                 float(abs(speeds[j, k])),
                 float(t[j]),
-                _limit(float(model.velocityLimit[idx])),
+                _limit(lim.velocity),
                 float(positions[lo, k]),
                 float(t[lo]),
                 float(positions[hi, k]),

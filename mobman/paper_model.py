@@ -48,9 +48,12 @@ class PaperConstraint(PfaffianConstraint):
     stacks of states.
     """
 
-    def __init__(self, r: float, b: float, l_g: float, n_arm: int) -> None:
+    def __init__(self, r: float, b: float, l_g: float, n_arm: int, nq: int | None = None) -> None:
+        """``n_arm`` joint velocities; ``nq`` the model's configuration size (3 + n_arm unless continuous
+        joints store (cos, sin))."""
         self.r, self.b, self.l_g, self.n_arm = float(r), float(b), float(l_g), n_arm
-        self.nq = self.nv = 3 + n_arm
+        self.nv = 3 + n_arm
+        self.nq = self.nv if nq is None else int(nq)
         row = np.zeros((1, self.nv))
         row[0, 1], row[0, 2] = -1.0, self.l_g
         self.heading_frame = HeadingFrame(0, 1, 2, 2, row)

@@ -48,7 +48,7 @@ from mobman.parameters import PAPER, PaperParameters
 from mobman.robot_model import ANGULAR as ANGULAR  # re-exported: the Robot API lives in mobman.robot_model
 from mobman.robot_model import JOINT_KINDS as JOINT_KINDS
 from mobman.robot_model import LINEAR as LINEAR
-from mobman.robot_model import ROOT_JOINT, Robot, name_hint, planar_root_joint
+from mobman.robot_model import ROOT_JOINT, V_EPS, Coupling, Robot, name_hint, planar_root_joint
 from mobman.robot_model import ROOT_UNITS as ROOT_UNITS
 from mobman.robot_model import ActuatorLimits as ActuatorLimits
 from mobman.robot_model import Units as Units
@@ -158,6 +158,8 @@ def load_robot(
     wheel_radius: float | None = None,
     passive: Sequence[str] = (),
     end_effector: str | None = None,
+    couplings: Sequence[Sequence[object]] = (),
+    joint_friction: bool = True,
 ) -> Robot:
     """Load a differential-drive mobile manipulator with a planar root joint.
 
@@ -180,14 +182,22 @@ def load_robot(
             fingers, the joint where they branch) carries it; of the links
             fixed to that joint, the one farthest from the joint's origin.
             The paper's robot: ``end_effector``.
+        couplings: joints moved by another joint's actuator, which the URDF does not couple with
+            ``<mimic>``: (follower, leader, multiplier, offset) each, q_follower = multiplier * q_leader +
+            offset [rad or m] (a telescoping arm's stages driven by one motor). A follower has no actuator
+            of its own; its leader's effort includes its own (see :class:`mobman.robot_model.Coupling`).
+        joint_friction: the URDF's joint ``<dynamics damping friction>`` enter the efforts (default); False
+            leaves them out.
 
-    Every other revolute or prismatic joint is an actuator; continuous joints
-    that are not wheels (casters) are locked. Errors are :class:`RobotError`
+    Every other revolute, prismatic or continuous joint is an actuator, except
+    the followers of ``<mimic>`` elements and of ``couplings``; continuous
+    joints that no actuated joint carries (casters) are locked. Errors are :class:`RobotError`
     with one line naming the file and the problem.
     """
     if source is None or str(source) == "paper":
         for key, value in (("wheels", wheels), ("reference_offset", reference_offset),
-                           ("wheel_radius", wheel_radius), ("passive", tuple(passive) or None)):  # fmt: skip
+                           ("wheel_radius", wheel_radius), ("passive", tuple(passive) or None),
+                           ("couplings", tuple(couplings) or None)):  # fmt: skip
             if value is not None:
                 hint = (
                     " (its F is l_G ahead of the axle: set PaperParameters(l_G=...))"
@@ -208,11 +218,64 @@ def load_robot(
     folders = tuple(str(p) for p in Path(where).parents[:5])
     robot = robot_from_urdf(text, where, wheels, folders, reference_offset=reference_offset,
                             wheel_radius=wheel_radius, passive=passive, end_effector=end_effector,
-                            base=Path(where).parent)  # fmt: skip
+                            base=Path(where).parent, couplings=couplings,
+                            joint_friction=joint_friction)  # fmt: skip
     given = {"wheels": wheels, "reference_offset": reference_offset, "wheel_radius": wheel_radius,
-             "passive": passive, "end_effector": end_effector}  # fmt: skip
+             "passive": passive, "end_effector": end_effector,
+             "couplings": tuple(tuple(c) for c in couplings)}  # fmt: skip
     options = tuple((k, tuple(v) if isinstance(v, (list, tuple)) else v) for k, v in given.items() if v)
+    if not joint_friction:
+        options += (("joint_friction", False),)
     return replace(robot, loaded_as=str(source), options=options)
+
+
+def _couplings(
+    tree: UrdfTree, kinds: dict[str, str], source: str, given: Sequence[Sequence[object]]
+) -> tuple[Coupling, ...]:
+    """The couplings of the URDF's ``<mimic>`` elements and of ``given``, each resolved to an actuated leader.
+
+    A ``<mimic>`` on a locked joint (passive, caster) is left out: the joint holds still. ``given`` replaces a
+    ``<mimic>`` of the same follower.
+    """
+    raw: dict[str, tuple[str, float, float, str]] = {}
+    for joint in tree.joints:
+        if joint.mimic is not None and kinds.get(joint.name) in ("revolute", "prismatic", "continuous"):
+            raw[joint.name] = (*joint.mimic, "URDF <mimic>")
+    if isinstance(given, (str, bytes)):
+        raise RobotError(f"couplings must be (follower, leader, multiplier, offset) entries, got {given!r}")
+    for entry in given:
+        ok = not isinstance(entry, (str, bytes)) and len(entry) == 4
+        follower, leader, multiplier, offset = entry if ok else (None, None, None, None)
+        numbers_ok = all(isinstance(x, numbers.Real) and not isinstance(x, bool) and math.isfinite(x)
+                         for x in (multiplier, offset))  # fmt: skip
+        if not (ok and isinstance(follower, str) and isinstance(leader, str) and numbers_ok):
+            raise RobotError(f"a coupling must be (follower, leader, multiplier, offset), got {entry!r}")
+        for role, name in (("follower", follower), ("leader", leader)):
+            if name not in kinds:
+                raise RobotError(f"{source}: coupling {role} {name!r} is not a moving joint"
+                                 f"{name_hint(name, list(kinds))}")  # fmt: skip
+        if kinds[follower] not in ("revolute", "prismatic", "continuous"):
+            raise RobotError(f"{source}: joint {follower!r} cannot follow {leader!r}: it is a {kinds[follower]} joint")
+        raw[follower] = (leader, float(multiplier), float(offset), "couplings")  # type: ignore[arg-type]
+    out = []
+    for follower in raw:
+        leader, multiplier, offset, origin = raw[follower]
+        seen = [follower]
+        while leader in raw:  # a follower of a follower: compose the two maps
+            if leader in seen:
+                raise RobotError(f"{source}: the couplings of {', '.join(seen)} form a loop")
+            seen.append(leader)
+            up, m2, c2, _ = raw[leader]
+            leader, multiplier, offset = up, multiplier * m2, multiplier * c2 + offset
+        if leader not in kinds:
+            raise RobotError(f"{source}: joint {follower!r} mimics {leader!r}, which is not a moving joint")
+        if kinds[leader] not in ("revolute", "prismatic", "continuous"):
+            raise RobotError(
+                f"{source}: joint {follower!r} follows {leader!r}, a {kinds[leader]} joint: only an arm actuator can "
+                f"lead (name {follower!r} passive to lock it)"
+            )
+        out.append(Coupling(follower, leader, multiplier, offset, origin))
+    return tuple(out)
 
 
 def _lock(model: pin.Model, tree: UrdfTree, names: Sequence[str]) -> pin.Model:
@@ -282,8 +345,12 @@ def robot_from_urdf(
     passive: Sequence[str] = (),
     end_effector: str | None = None,
     base: Path | None = None,
+    couplings: Sequence[Sequence[object]] = (),
+    joint_friction: bool = True,
 ) -> Robot:
     """A :class:`Robot` from URDF text (see :func:`load_robot`; ``base``: the folder relative mesh paths start from)."""
+    if not isinstance(joint_friction, bool):
+        raise RobotError(f"joint_friction must be true or false, got {joint_friction!r}")
     for key, value in (("wheels", wheels), ("passive", passive)):
         if isinstance(value, str) or not (value is None or all(isinstance(v, str) for v in value)):
             raise RobotError(f"{key} must be a sequence of joint names, got {value!r}")
@@ -309,20 +376,18 @@ def robot_from_urdf(
         elif joint.name in passive:
             kinds.append((joint.name, "passive"))
         elif joint.type == "continuous":
-            driver = _actuated_ancestor(tree, joint.name, passive)
-            if driver is not None:
-                raise RobotError(
-                    f"{source}: continuous joint {joint.name!r} moves with actuated joint {driver!r}: only revolute or "
-                    "prismatic arm joints are supported (name it passive to lock it)"
-                )
-            kinds.append((joint.name, "locked caster"))
+            # a continuous joint carried by an actuated joint is an arm joint; one on the base, a caster
+            driven = _actuated_ancestor(tree, joint.name, passive) is not None
+            kinds.append((joint.name, "continuous" if driven else "locked caster"))
         elif joint.type in ("revolute", "prismatic"):
             kinds.append((joint.name, joint.type))
         else:
             raise RobotError(
-                f"{source}: joint {joint.name!r} is {joint.type}: only 1-DoF revolute or prismatic arm joints are "
-                "supported (name it passive to lock it)"
+                f"{source}: joint {joint.name!r} is {joint.type}: only 1-DoF revolute, continuous or prismatic arm "
+                "joints are supported (name it passive to lock it)"
             )
+    couplings = _couplings(tree, dict(kinds), source, couplings)
+    kinds = [(name, "follower" if any(c.follower == name for c in couplings) else kind) for name, kind in kinds]
     locked = [name for name, kind in kinds if kind in ("passive", "locked caster")]
     if reference_offset is not None and not (
         isinstance(reference_offset, numbers.Real)
@@ -347,7 +412,8 @@ def robot_from_urdf(
             )
         offset = float(reference_offset)
     reduced = pin.buildReducedModel(model, [model.getJointId(n) for n in (drive.left, drive.right)], pin.neutral(model))
-    arm = tuple(reduced.names[jid] for jid in range(2, reduced.njoints))
+    followers = {c.follower for c in couplings}
+    arm = tuple(reduced.names[jid] for jid in range(2, reduced.njoints) if reduced.names[jid] not in followers)
     if end_effector is None:
         end_effector, rule = _end_effector(reduced, tree.root)
     else:
@@ -373,6 +439,8 @@ def robot_from_urdf(
         end_effector_rule=rule,
         wheel_radius_source=drive.radius_source,
         root_link=tree.root,
+        couplings=couplings,
+        joint_friction=bool(joint_friction),
     )
 
 
@@ -414,9 +482,25 @@ def robot_info(robot: Robot) -> str:
             values = " ".join(f"{_limit(v):>9}" for v in (lim.lower, lim.upper, lim.velocity, lim.effort))
             lines.append(f"{name:<28} {kind:<17} {model.inertias[jid].mass:>9.3f} {values}  "
                          f"[{units.position}, {units.velocity}, {units.effort}]")  # fmt: skip
+        elif kind == "follower":
+            c = next(c for c in robot.couplings if c.follower == name)
+            lines.append(f"{name:<28} {kind:<17} {'-':>9} {'-':>9} {'-':>9} {'-':>9} {'-':>9}  "
+                         f"(q = {c.multiplier:g} q_{c.leader} + {c.offset:g}, {c.source})")  # fmt: skip
         else:
             lines.append(f"{name:<28} {kind:<17} {'-':>9} {'-':>9} {'-':>9} {'-':>9} {'-':>9}  (locked)")
     lines.append(f"actuators ({len(robot.actuators)}): {', '.join(robot.actuators)}")
+    no_effort, no_velocity = robot.unlimited_actuators()
+    if no_effort or no_velocity:
+        lines.append(f"warning: no URDF effort limit: {', '.join(no_effort) or 'none'}; no velocity limit: "
+                     f"{', '.join(no_velocity) or 'none'} (not checked)")  # fmt: skip
+    rows = (robot.wheels[0].joint, robot.wheels[1].joint, *robot.driven_joints)
+    damping, friction = robot.dissipation()
+    listed = [f"{n} (d {d:g}, f {f:g})" for n, d, f in zip(rows, damping, friction) if d or f]
+    if listed:
+        lines.append(f"joint damping d [N m s/rad or N s/m] and friction f [N m or N] from the URDF, in the efforts "
+                     f"as d v + f tanh(v / {V_EPS:g}): {', '.join(listed)}")  # fmt: skip
+    elif not robot.joint_friction:
+        lines.append("joint damping and friction: turned off (joint_friction=False)")
     lines.append("limits: lower and upper position [rad or m], velocity [rad/s or m/s], effort [N m or N]; '-': none")
     lines.append(
         "flat, rigid ground: the dynamics keep the platform on it (gravity acts on the arm); the ground contact"

@@ -21,7 +21,7 @@ from mobman.parameters import PaperParameters
 
 ROOT_JOINT = "root_joint"
 
-JOINT_KINDS = ("revolute", "prismatic", "continuous wheel", "passive", "locked caster")
+JOINT_KINDS = ("revolute", "prismatic", "continuous", "continuous wheel", "follower", "passive", "locked caster")
 """What :meth:`Robot.joint_kind` returns for a URDF joint (the root joint is "planar root")."""
 
 
@@ -53,6 +53,38 @@ class ActuatorLimits:
     upper: float
     velocity: float
     effort: float
+
+
+@dataclass(frozen=True)
+class Coupling:
+    """A joint moved by another's actuator: q_follower = multiplier * q_leader + offset [rad or m].
+
+    Its velocity and acceleration are the leader's times ``multiplier``; it has no actuator of its own, and
+    the leader's actuator carries its effort (Eq. (T1) of :class:`constraints.CoupledActuation`).
+    ``source``: "URDF <mimic>" or "couplings" (the load option / scenario key).
+    """
+
+    follower: str
+    leader: str
+    multiplier: float
+    offset: float
+    source: str
+
+
+V_EPS = 1e-2
+"""[rad/s or m/s] The Coulomb friction's smoothed sign is tanh(v / V_EPS): within 1 % of sign(v) above 2.65 V_EPS
+(0.0265 rad/s); a smaller V_EPS makes the forward simulation stiff (the friction's slope f / V_EPS acts as a
+damping)."""
+
+
+def dissipative_efforts(
+    damping: NDArray[np.float64], friction: NDArray[np.float64], v: NDArray[np.float64]
+) -> NDArray[np.float64]:
+    """Efforts [N m or N] a joint's motor spends against its URDF ``<dynamics>``: d v + f tanh(v / V_EPS).
+
+    ``damping`` d [N m s/rad or N s/m] and ``friction`` f [N m or N] per joint, ``v`` (N, n) the joints' rates.
+    """
+    return damping * v + friction * np.tanh(v / V_EPS)
 
 
 def planar_root_joint() -> pin.JointModelComposite:
@@ -89,6 +121,9 @@ class Robot:
         end_effector_rule: how the end effector was chosen (for ``mobman info``).
         wheel_radius_source: where the wheel radius came from.
         root_link: the URDF's root link.
+        couplings: the joints that follow an actuator (``<mimic>`` or the couplings option), each resolved
+            to an actuated leader.
+        joint_friction: whether the URDF's joint ``<dynamics damping friction>`` enter the efforts.
     """
 
     name: str
@@ -111,6 +146,8 @@ class Robot:
     loaded_as: str = "paper"
     options: tuple[tuple[str, object], ...] = ()
     payloads: tuple[dict[str, object], ...] = ()
+    couplings: tuple[Coupling, ...] = ()
+    joint_friction: bool = True
 
     @property
     def actuators(self) -> tuple[str, ...]:
@@ -122,8 +159,73 @@ class Robot:
         """Joints locked in both models: the passive ones and the casters."""
         return tuple(name for name, kind in self.joint_kinds if kind in ("passive", "locked caster"))
 
+    @property
+    def driven_joints(self) -> tuple[str, ...]:
+        """The moving joints besides the root and the wheels, in the reduced model's order: actuated and followers."""
+        return tuple(self.reduced_model.names[jid] for jid in range(2, self.reduced_model.njoints))
+
+    def coupling_matrix(self) -> NDArray[np.float64]:
+        """C of Eq. (T1): (wheels + driven joints) velocities from the actuators' (2 + len(driven), len(actuators))."""
+        rows = (self.wheels[0].joint, self.wheels[1].joint, *self.driven_joints)
+        out = np.zeros((len(rows), len(self.actuators)))
+        for i, name in enumerate(rows):
+            column, multiplier, _ = self._source(name)
+            out[i, column] = multiplier
+        return out
+
+    def _source(self, joint: str) -> tuple[int, float, float]:
+        """(actuator index, multiplier, offset) moving ``joint``."""
+        for c in self.couplings:
+            if c.follower == joint:
+                return self.actuators.index(c.leader), c.multiplier, c.offset
+        return self.actuators.index(joint), 1.0, 0.0
+
+    def _configurations(self, model: pin.Model, q, v, a):  # type: ignore[no-untyped-def]
+        """Fill ``model``'s root and driven joints from motion rows (N, 3 + n_arm): angles to (cos, sin)."""
+        n = q.shape[0]
+        qf, vf, af = np.zeros((n, model.nq)), np.zeros((n, model.nv)), np.zeros((n, model.nv))
+        qf[:, :3], vf[:, :3], af[:, :3] = q[:, :3], v[:, :3], a[:, :3]  # the root joint comes first in both
+        for name in self.driven_joints:
+            column, multiplier, offset = self._source(name)
+            k = 3 + column - 2  # the motion's arm columns follow x_F, y_F, phi; actuators start with 2 wheels
+            dst = model.joints[model.getJointId(name)]
+            angle = multiplier * q[:, k] + offset
+            if dst.nq == 2:  # unbounded revolute (a continuous joint): (cos, sin)
+                qf[:, dst.idx_q], qf[:, dst.idx_q + 1] = np.cos(angle), np.sin(angle)
+            else:
+                qf[:, dst.idx_q] = angle
+            vf[:, dst.idx_v], af[:, dst.idx_v] = multiplier * v[:, k], multiplier * a[:, k]
+        return qf, vf, af
+
+    def reduced_state(
+        self, q: NDArray[np.float64], v: NDArray[np.float64], a: NDArray[np.float64]
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+        """Motion rows (N, 3 + n_arm) as ``reduced_model``'s (q, v, a): followers filled, continuous as (cos, sin)."""
+        rows = (np.atleast_2d(np.asarray(x, dtype=float)) for x in (q, v, a))
+        return self._configurations(self.reduced_model, *rows)
+
+    def reduced_configurations(self, q: NDArray[np.float64]) -> NDArray[np.float64]:
+        """``reduced_model`` configurations (N, nq) of motion rows (N, 3 + n_arm)."""
+        q = np.atleast_2d(np.asarray(q, dtype=float))
+        return self._configurations(self.reduced_model, q, q, q)[0]
+
+    def dissipation(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """URDF damping [N m s/rad or N s/m] and friction [N m or N] of the wheels then the driven joints.
+
+        Zeros when ``joint_friction`` is off. Rows follow :meth:`coupling_matrix`.
+        """
+        rows = (self.wheels[0].joint, self.wheels[1].joint, *self.driven_joints)
+        idx = [self.model.joints[self.model.getJointId(n)].idx_v for n in rows]
+        scale = 1.0 if self.joint_friction else 0.0
+        return scale * np.asarray(self.model.damping)[idx], scale * np.asarray(self.model.friction)[idx]
+
+    def hold_value(self, name: str) -> float:
+        """Where an actuator holds when nothing moves it: 0 (its neutral value) clamped into its position limits."""
+        lim = self.actuator_limits(name)
+        return float(min(max(0.0, lim.lower), lim.upper))
+
     def joint_kind(self, name: str) -> str:
-        """ "revolute", "prismatic", "continuous wheel", "passive", "locked caster", or "planar root"."""
+        """One of :data:`JOINT_KINDS`, or "planar root"."""
         if name == ROOT_JOINT:
             return "planar root"
         for joint, kind in self.joint_kinds:
@@ -143,13 +245,33 @@ class Robot:
             raise RobotError(f"{self.name} has no actuator {name!r}{name_hint(name, self.actuators)}")
         model = self.model
         joint = model.joints[model.getJointId(name)]
-        velocity, effort = float(model.velocityLimit[joint.idx_v]), float(model.effortLimit[joint.idx_v])
-        if self.joint_kind(name) == "continuous wheel":
-            lower, upper = -math.inf, math.inf
-        else:
-            lower, upper = float(model.lowerPositionLimit[joint.idx_q]), float(model.upperPositionLimit[joint.idx_q])
-            lower, upper = (-math.inf if lower <= -1e300 else lower), (math.inf if upper >= 1e300 else upper)
-        return ActuatorLimits(lower, upper, velocity if velocity > 0 else math.inf, effort if effort > 0 else math.inf)
+        lower, upper, velocity = self._joint_limits(name)
+        effort = float(model.effortLimit[joint.idx_v])
+        for c in self.couplings:  # a follower's position and velocity limits bound its leader's too
+            if c.leader != name or c.multiplier == 0:
+                continue
+            f_lower, f_upper, f_velocity = self._joint_limits(c.follower)
+            ends = sorted(((f_lower - c.offset) / c.multiplier, (f_upper - c.offset) / c.multiplier))
+            lower, upper = max(lower, ends[0]), min(upper, ends[1])
+            velocity = min(velocity, f_velocity / abs(c.multiplier))
+        return ActuatorLimits(lower, upper, velocity, effort if effort > 0 else math.inf)
+
+    def _joint_limits(self, name: str) -> tuple[float, float, float]:
+        """A joint's own position and velocity limits (inf where none; a continuous joint has no position limit)."""
+        model = self.model
+        joint = model.joints[model.getJointId(name)]
+        velocity = float(model.velocityLimit[joint.idx_v])
+        velocity = velocity if velocity > 0 else math.inf
+        if self.joint_kind(name) in ("continuous wheel", "continuous") or joint.nq == 2:
+            return -math.inf, math.inf, velocity
+        lower, upper = float(model.lowerPositionLimit[joint.idx_q]), float(model.upperPositionLimit[joint.idx_q])
+        return (-math.inf if lower <= -1e300 else lower), (math.inf if upper >= 1e300 else upper), velocity
+
+    def unlimited_actuators(self) -> tuple[tuple[str, ...], tuple[str, ...]]:
+        """The actuators whose URDF gives no effort limit, and those with no velocity limit (missing or 0)."""
+        checks = [(name, self.actuator_limits(name)) for name in self.actuators]
+        return (tuple(n for n, lim in checks if math.isinf(lim.effort)),
+                tuple(n for n, lim in checks if math.isinf(lim.velocity)))  # fmt: skip
 
     def full_state(
         self,
@@ -160,16 +282,11 @@ class Robot:
         wheel_rate: NDArray[np.float64],
         wheel_acc: NDArray[np.float64],
     ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
-        """Map reduced states (N, 3 + n_arm) and wheel states (N, 2) to ``model``'s (q, v, a)."""
-        n = q.shape[0]
-        qf = np.empty((n, self.model.nq))
-        vf = np.empty((n, self.model.nv))
-        af = np.empty((n, self.model.nv))
-        qf[:, :3], vf[:, :3], af[:, :3] = q[:, :3], v[:, :3], a[:, :3]  # the root joint comes first in both
-        for name in self.arm_joints:
-            src = self.reduced_model.joints[self.reduced_model.getJointId(name)]
-            dst = self.model.joints[self.model.getJointId(name)]
-            qf[:, dst.idx_q], vf[:, dst.idx_v], af[:, dst.idx_v] = q[:, src.idx_q], v[:, src.idx_v], a[:, src.idx_v]
+        """Map motion rows (N, 3 + n_arm) and wheel states (N, 2) to ``model``'s (q, v, a).
+
+        Followers take their leader's motion through their coupling; continuous joints are stored as (cos, sin).
+        """
+        qf, vf, af = self._configurations(self.model, q, v, a)
         for side, wheel in enumerate(self.wheels):
             j = self.model.joints[self.model.getJointId(wheel.joint)]
             qf[:, j.idx_q] = np.cos(wheel_angle[:, side])

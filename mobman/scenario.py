@@ -83,7 +83,8 @@ else:  # pragma: no cover - Python 3.10
 
 
 TOP_KEYS = {"robot", "wheels", "reference_offset", "wheel_radius", "passive", "end_effector", "time", "platform",
-            "joints", "check", "outputs", "payload", "ground"}  # fmt: skip
+            "joints", "check", "outputs", "payload", "ground", "couplings", "joint_friction"}  # fmt: skip
+COUPLING_KEYS = {"leader", "multiplier", "offset"}
 PAYLOAD_KEYS = {"mass", "link", "com", "inertia"}
 OUTPUT_KEYS = {"figures", "animation"}
 TIME_KEYS = {"duration", "dt"}
@@ -161,6 +162,8 @@ class Scenario:
     payload: Payload | None = None
     warnings: tuple[str, ...] = ()
     mu: float = DEFAULT_MU
+    held: tuple[tuple[str, float], ...] = ()
+    """The actuators the scenario does not name, with the value each holds (0 clamped into its limits)."""
 
     @property
     def joint_motions(self) -> JointMotions:
@@ -324,7 +327,7 @@ def _load_robot(source: str | Path | None, options: RobotOptions) -> Robot:
     return load_robot(source, **dict(options))
 
 
-ROBOT_KEYS = {"wheels", "reference_offset", "wheel_radius", "passive", "end_effector"}
+ROBOT_KEYS = {"wheels", "reference_offset", "wheel_radius", "passive", "end_effector", "couplings", "joint_friction"}
 """Top-level scenario keys passed to :func:`mobman.robot.load_robot`."""
 
 
@@ -343,7 +346,30 @@ def _robot_options(data: dict[str, Any]) -> RobotOptions:
         if not isinstance(data["end_effector"], str):
             raise ScenarioError(f"end_effector must be a frame name, got {shown(data['end_effector'])}")
         options["end_effector"] = data["end_effector"]
+    if "couplings" in data:
+        options["couplings"] = _couplings(_table(data["couplings"], "couplings"))
+    if "joint_friction" in data:
+        if not isinstance(data["joint_friction"], bool):
+            raise ScenarioError(f"joint_friction must be true or false, got {shown(data['joint_friction'])}")
+        if not data["joint_friction"]:
+            options["joint_friction"] = False
     return tuple(sorted(options.items()))
+
+
+def _couplings(table: dict[str, Any]) -> tuple[tuple[str, str, float, float], ...]:
+    """``[couplings] follower = { leader = "...", multiplier = 1.0, offset = 0.0 }`` as load_robot's entries."""
+    out = []
+    for follower, spec in table.items():
+        where = f"couplings.{follower}"
+        spec = _table(spec, where)
+        _check_keys(spec, COUPLING_KEYS, f"{where}.")
+        leader = spec.get("leader")
+        if not isinstance(leader, str):
+            raise ScenarioError(f"{where}.leader must be a joint name, got {shown(leader)}")
+        multiplier = _number(spec.get("multiplier", 1.0), f"{where}.multiplier")
+        offset = _number(spec.get("offset", 0.0), f"{where}.offset")
+        out.append((follower, leader, multiplier, offset))
+    return tuple(out)
 
 
 def scenario_from_data(
@@ -394,9 +420,11 @@ def scenario_from_data(
             raise ScenarioError(f"joints.{name}: {robot.name} has no actuated joint {name!r}{_joint_hint(name, robot)}")
     joints = []
     warnings = []
+    held = []
     for name in robot.arm_joints:
         if name not in joint_specs:
-            joints.append(Hold(0.0))
+            held.append((name, robot.hold_value(name)))
+            joints.append(Hold(held[-1][1]))
             continue
         try:
             joint = _joint(name, _table(joint_specs[name], f"joints.{name}"), duration, base)
@@ -429,9 +457,14 @@ def scenario_from_data(
         mu = parse_ground(data.get("ground"))
     except MobmanError as exc:
         raise ScenarioError(str(exc)) from None
+    no_effort, no_velocity = robot.unlimited_actuators()
+    if no_effort or no_velocity:
+        gaps = [f"no effort limit: {', '.join(no_effort)}" if no_effort else "",
+                f"no velocity limit: {', '.join(no_velocity)}" if no_velocity else ""]  # fmt: skip
+        warnings.append(f"the URDF gives {'; '.join(g for g in gaps if g)}: these are not checked (unlimited)")
     return Scenario(
         robot, t, platform, tuple(joints), tolerance, source, flags["figures"], flags["animation"], payload,
-        tuple(warnings), mu,
+        tuple(warnings), mu, tuple(held),
     )  # fmt: skip
 
 
@@ -446,6 +479,9 @@ def _joint_hint(name: str, robot: Robot) -> str:
     if name in columns and name not in joints:  # the paper's theta_i: the result file's column of joint_i
         joint = joints[columns.index(name)]
         return f"; {name} is the paper's symbol (and result-file column) of joint {joint!r}: write [joints.{joint}]"
+    for c in robot.couplings:
+        if c.follower == name:
+            return f"; it follows {c.leader!r} ({c.source}, multiplier {c.multiplier:g}): move {c.leader!r}"
     if name in (w.joint for w in robot.wheels):
         return "; it is a driven wheel: its motion follows from the platform's (Eq. (2))"
     close = difflib.get_close_matches(name, joints, n=1)

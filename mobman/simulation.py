@@ -11,7 +11,12 @@ Positions: the state holds the accumulated tangent displacement
 delta = integral of v dt, and q = ``pin.integrate(model, q0, delta)``. That
 is exact only when every joint's configuration space is a commutative group,
 R^n or SO(2): true of every mobman robot (the planar root is PX + PY + RZ,
-arm joints are 1-DoF revolute or prismatic, wheels continuous joints). A
+arm joints are 1-DoF revolute, prismatic or continuous, wheels continuous joints),
+and every joint's angle is its start plus its accumulated displacement (no
+wrapping for continuous joints). Followers of couplings move with their
+leaders (v = S C nu, Eq. (T1)), and each joint's URDF damping and friction act
+against its rate (:func:`mobman.robot_model.dissipative_efforts`, unless the
+robot was loaded with ``joint_friction=False``), as in :func:`mobman.dynamics.torques`. A
 model with any other joint (planar SE(2), spherical, free-flyer) is refused
 with a :class:`SimulationError` rather than integrated wrongly.
 
@@ -35,14 +40,16 @@ from numpy.typing import NDArray
 
 from constraints import (
     ConstraintError,
-    JointActuation,
+    CoupledActuation,
     RollingWheelConstraint,
+    coupled_basis,
     partitioned_basis,
     reduced_forward_dynamics,
 )
 from mobman.errors import SimulationError
 from mobman.motion import check_times
 from mobman.robot import Robot
+from mobman.robot_model import dissipative_efforts
 
 Arr = NDArray[np.float64]
 TorqueInput = Callable[[float], Arr]
@@ -204,18 +211,21 @@ def check_commutative(model: pin.Model) -> None:
 class _Dynamics:
     """The right-hand side and the quantities derived from a state y = [delta (nv), nu (m)]."""
 
-    def __init__(self, robot: Robot, q_start: Arr, angles0: Arr, torque: TorqueInput, feedback: Feedback | None,
-                 options: SimulationOptions) -> None:  # fmt: skip
+    def __init__(self, robot: Robot, q_start: Arr, angles0: Arr, arm0: Arr, torque: TorqueInput,
+                 feedback: Feedback | None, options: SimulationOptions) -> None:  # fmt: skip
         model = robot.model
         self.robot, self.model, self.data = robot, model, model.createData()
         self.constraint = RollingWheelConstraint(model, robot.wheels)
-        self.e = JointActuation(model, robot.actuators).matrix(np.zeros(model.nq))
+        joints = (robot.wheels[0].joint, robot.wheels[1].joint, *robot.driven_joints)
+        self.coupling = robot.coupling_matrix()
+        self.e = CoupledActuation(model, joints, robot.actuators, self.coupling).matrix(np.zeros(model.nq))
+        self.joint_v = np.array([model.joints[model.getJointId(n)].idx_v for n in joints])
         self.independent = np.array([model.joints[model.getJointId(n)].idx_v for n in robot.actuators])
+        self.damping, self.friction = robot.dissipation()
         self.limits = effort_limits(robot)
-        self.arm_q = np.array([model.joints[model.getJointId(j)].idx_q for j in robot.arm_joints], dtype=int)
         self.arm_v = np.array([model.joints[model.getJointId(j)].idx_v for j in robot.arm_joints], dtype=int)
         self.wheel_v = np.array([model.joints[model.getJointId(w.joint)].idx_v for w in robot.wheels])
-        self.q_start, self.angles0 = q_start, angles0
+        self.q_start, self.angles0, self.arm0 = q_start, angles0, arm0
         self.torque, self.feedback, self.options = torque, feedback, options
         self.n = len(self.independent)
 
@@ -233,12 +243,16 @@ class _Dynamics:
         """q, v, a, actuator positions and the efforts at state y."""
         nv = self.model.nv
         q = pin.integrate(self.model, self.q_start, y[:nv])
-        s = partitioned_basis(self.constraint.matrix(q), self.independent)
+        # nu are the actuators' velocities: the joints' follow by the couplings (v_joints = C nu, Eq. (T1))
+        s = coupled_basis(partitioned_basis(self.constraint.matrix(q), self.joint_v), self.coupling)
         nu = y[nv:]
         v = s @ nu
-        positions = np.concatenate([self.angles0 + y[self.wheel_v], q[self.arm_q]])
+        # every joint is R or SO(2): its angle is its start plus the accumulated displacement
+        positions = np.concatenate([self.angles0 + y[self.wheel_v], self.arm0 + y[self.arm_v]])
         efforts = self.efforts(time, positions, nu)
-        _, a = reduced_forward_dynamics(self.model, self.data, self.constraint, s, q, v, self.e @ efforts[0])
+        force = self.e @ efforts[0]
+        force[self.joint_v] -= dissipative_efforts(self.damping, self.friction, v[self.joint_v])
+        _, a = reduced_forward_dynamics(self.model, self.data, self.constraint, s, q, v, force)
         return q, v, a, positions, efforts
 
 
@@ -280,7 +294,7 @@ def simulate(
         raise SimulationError("initial state holds NaN or infinite values")
     zeros = np.zeros((1, len(q0)))
     q_start = robot.full_state(q0[None], zeros, zeros, angles0[None], np.zeros((1, 2)), np.zeros((1, 2)))[0][0]
-    dyn = _Dynamics(robot, q_start, angles0, torque, feedback, options)
+    dyn = _Dynamics(robot, q_start, angles0, q0[3:], torque, feedback, options)
     model = robot.model
     progress = _Progress(float(t[-1] - t[0]), options.progress)
     budget = _Budget(options, float(t[0]), float(t[-1] - t[0]))
@@ -327,7 +341,7 @@ def _samples(dyn: _Dynamics, ys: Arr, t: Arr, evaluations: int) -> Simulation:
     residual, energy = np.empty(n), np.empty(n)
     for i, y in enumerate(ys):
         q, v, a, pos, (tau, cmd, fb) = dyn.evaluate(float(t[i]), y)
-        q_out[i] = np.concatenate([q[:3], q[dyn.arm_q]])
+        q_out[i] = np.concatenate([q[:3], pos[2:]])
         qd_out[i] = np.concatenate([v[:3], v[dyn.arm_v]])
         qdd_out[i] = np.concatenate([a[:3], a[dyn.arm_v]])
         angle[i] = pos[:2]
@@ -341,6 +355,4 @@ def _samples(dyn: _Dynamics, ys: Arr, t: Arr, evaluations: int) -> Simulation:
 
 def effort_limits(robot: Robot) -> Arr:
     """URDF effort limit of each actuator [N m or N]; inf where the URDF gives none."""
-    model = robot.model
-    limits = np.array([model.effortLimit[model.joints[model.getJointId(n)].idx_v] for n in robot.actuators])
-    return np.where(np.isfinite(limits) & (limits > 0), limits, np.inf)
+    return np.array([robot.actuator_limits(n).effort for n in robot.actuators])

@@ -90,10 +90,41 @@ def ground_contact(robot, result: TorqueResult, mu: float) -> tuple[Any, list[st
     return contact, []
 
 
+def _values(names: Sequence[str], values: Any, unit: str) -> str:
+    return ", ".join(f"{n} {v:g}" for n, v in zip(names, values) if v) or "none"
+
+
+def joint_notes(robot: Any, held: Sequence[tuple[str, float]] = ()) -> list[str]:
+    """What the efforts assume about the joints: couplings, URDF damping and friction, held joints."""
+    from mobman.robot_model import V_EPS
+
+    lines = []
+    for c in robot.couplings:
+        lines.append(f"{c.follower} follows {c.leader} ({c.source}): q = {c.multiplier:g} q_{c.leader} "
+                     f"{'+' if c.offset >= 0 else '-'} {abs(c.offset):g}; its effort is in tau_{c.leader}")  # fmt: skip
+    rows = (robot.wheels[0].joint, robot.wheels[1].joint, *robot.driven_joints)
+    damping, friction = robot.dissipation()
+    if robot.joint_friction and (np.any(damping) or np.any(friction)):
+        lines.append(f"joint friction from the URDF's <dynamics> is in the efforts: d v + f tanh(v / {V_EPS:g}); "
+                     f"damping d [N m s/rad or N s/m]: {_values(rows, damping, '')}; friction f [N m or N]: "
+                     f"{_values(rows, friction, '')}")  # fmt: skip
+    elif not robot.joint_friction:
+        lines.append("joint friction: turned off (joint_friction = false): the URDF's joint damping and friction "
+                     "are not in the efforts")  # fmt: skip
+    if held:
+        lines.append("joints the scenario does not move hold still at: "
+                     + ", ".join(f"{n} {v:g}" for n, v in held))  # fmt: skip
+    return lines
+
+
 def motion_summary(
-    robot, result: TorqueResult, slip_tolerance: float, warnings: Sequence[str], title: str, mu: float | None = None
+    robot, result: TorqueResult, slip_tolerance: float, warnings: Sequence[str], title: str, mu: float | None = None,
+    held: Sequence[tuple[str, float]] = (),
 ) -> Summary:  # type: ignore[no-untyped-def]
-    """The summary of ``result`` for ``robot``; ``title`` is its first line; ``mu``: analyse the ground contact."""
+    """The summary of ``result`` for ``robot``; ``title`` is its first line; ``mu``: analyse the ground contact.
+
+    ``held``: the joints the motion holds still, with their values (listed).
+    """
     t = result.motion.t
     warnings = list(warnings)
     contact = None
@@ -111,6 +142,7 @@ def motion_summary(
         slip_verdict(residual, at, slip_tolerance),
         f"sideways constraint force lambda: peak {abs(result.lam[k]):.4g} N at t={t[k]:.2f} s",
         *(contact_summary(contact) if contact is not None else []),
+        *joint_notes(robot, held),
         "",
         limits_table(list(checks)),
     ]
@@ -122,4 +154,5 @@ def motion_summary(
 def scenario_summary(scenario, result: TorqueResult, warnings: Sequence[str]) -> Summary:  # type: ignore[no-untyped-def]
     """The summary of a scenario's torques (``mobman torques``)."""
     title = f"mobman torques: scenario {scenario.source}"
-    return motion_summary(scenario.robot, result, scenario.slip_tolerance, warnings, title, scenario.mu)
+    return motion_summary(scenario.robot, result, scenario.slip_tolerance, warnings, title, scenario.mu,
+                          scenario.held)  # fmt: skip

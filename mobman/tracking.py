@@ -33,7 +33,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
-from constraints import RollingWheelConstraint, partitioned_basis
+from constraints import RollingWheelConstraint, coupled_basis, partitioned_basis
 from mobman.errors import SimulationError
 from mobman.results import Layout
 from mobman.robot import Robot
@@ -109,8 +109,10 @@ def actuator_inertias(robot: Robot, q: Arr) -> Arr:
     """Effective inertia 1 / [(S^T M S)^-1]_ii of each actuator at full configuration ``q`` [kg m^2 or kg]."""
     model = robot.model
     data = model.createData()
-    independent = np.array([model.joints[model.getJointId(n)].idx_v for n in robot.actuators])
+    joints = (robot.wheels[0].joint, robot.wheels[1].joint, *robot.driven_joints)
+    independent = np.array([model.joints[model.getJointId(n)].idx_v for n in joints])
     s = partitioned_basis(RollingWheelConstraint(model, robot.wheels).matrix(q), independent)
+    s = coupled_basis(s, robot.coupling_matrix())  # followers move with their leaders
     m = pin.crba(model, data, q)
     m = np.triu(m) + np.triu(m, 1).T
     return 1.0 / np.diag(np.linalg.inv(s.T @ m @ s))

@@ -63,6 +63,8 @@ class Joint:
     """A URDF joint: origin (4, 4) of the child link in the parent link [m]; axis (3,) in the child frame.
 
     lower, upper: position limits [rad or m] (None when the URDF gives none).
+    mimic: (leader joint, multiplier, offset) of a ``<mimic>`` element: this joint's position is
+        multiplier * leader + offset [rad or m]; None without one.
     """
 
     name: str
@@ -73,6 +75,7 @@ class Joint:
     axis: NDArray[np.float64]
     lower: float | None
     upper: float | None
+    mimic: tuple[str, float, float] | None = None
 
 
 @dataclass(frozen=True)
@@ -190,6 +193,20 @@ def _name(element: ET.Element, what: str, source: str) -> str:
     return name
 
 
+def _mimic(element: ET.Element, name: str, source: str) -> tuple[str, float, float] | None:
+    """(leader, multiplier, offset) of a joint's ``<mimic>`` (URDF defaults: multiplier 1, offset 0), or None."""
+    mimic = element.find("mimic")
+    if mimic is None:
+        return None
+    leader = mimic.get("joint")
+    if not leader:
+        raise RobotError(f"{source}: joint {name!r} has a <mimic> without its joint=...")
+    what = f"joint {name!r} mimic"
+    multiplier = _number(mimic, "multiplier", what, source)
+    offset = _number(mimic, "offset", what, source)
+    return leader, 1.0 if multiplier is None else multiplier, 0.0 if offset is None else offset
+
+
 def parse_tree(text: str, source: str) -> UrdfTree:
     """Parse and check the URDF ``text`` (``source`` names it in errors)."""
     try:
@@ -248,7 +265,7 @@ def parse_tree(text: str, source: str) -> UrdfTree:
         lower = None if limit is None else _number(limit, "lower", f"joint {name!r} limit", source)
         upper = None if limit is None else _number(limit, "upper", f"joint {name!r} limit", source)
         origin = _origin(element.find("origin"), f"joint {name!r}", source)
-        joints.append(Joint(name, kind, parent, child, origin, axis, lower, upper))
+        joints.append(Joint(name, kind, parent, child, origin, axis, lower, upper, _mimic(element, name, source)))
     roots = [link.name for link in links if link.name not in parent_of]
     by_child = {j.child: j for j in joints}
     for link in names:  # walking up from every link must end at a root, not in a loop

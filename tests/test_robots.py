@@ -14,6 +14,7 @@ from mobman.cli import main
 from mobman.dynamics import torques, wheels_have_inertia
 from mobman.robot import ANGULAR, LINEAR, Units
 from mobman.trajectories import Unicycle
+from tests.dissipation import dissipated_power
 
 POWER_RTOL = 1e-6
 LIMIT_TOL = 1e-12  # URDF limits read by two parsers
@@ -71,7 +72,9 @@ def test_tiago_power_balance_with_gravity(tiago):
     rates = np.hstack([res.wheel_rate, res.motion.q_dot[:, 3:]])
     power = np.sum(res.tau * rates, axis=1)
     d_energy = (energy(t + h) - energy(t - h)) / (2 * h)
-    np.testing.assert_allclose(power, d_energy, atol=POWER_RTOL * np.max(np.abs(power)))
+    lost = dissipated_power(tiago, tiago.actuators, rates)  # the URDF's joint damping and friction
+    assert np.max(lost) > 0.01 * np.max(np.abs(power))
+    np.testing.assert_allclose(power, d_energy + lost, atol=POWER_RTOL * np.max(np.abs(power)))
     # Gravity is in the hub torques: the torso lift holds up what it carries.
     torso = tiago.actuators.index("torso_lift_joint")
     assert np.min(res.tau[:, torso]) > 100.0

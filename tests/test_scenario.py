@@ -20,6 +20,7 @@ from mobman.results import read_csv
 from mobman.scenario import ScenarioError, load_scenario
 from mobman.study import run_paper_study
 from tests.cli_run import run, run_process
+from tests.dissipation import dissipated_power
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 POWER_RTOL = 1e-6
@@ -52,9 +53,11 @@ def test_examples_balance_power_and_do_not_slip(example):
                          data, a) for a, b in zip(q, v)])  # fmt: skip
 
     res = sample(t)
-    power = np.sum(res.tau * np.hstack([res.wheel_rate, res.motion.q_dot[:, 3:]]), axis=1)
+    rates = np.hstack([res.wheel_rate, res.motion.q_dot[:, 3:]])
+    power = np.sum(res.tau * rates, axis=1)
     d_energy = (energy(t + h) - energy(t - h)) / (2 * h)
-    np.testing.assert_allclose(power, d_energy, atol=POWER_RTOL * np.max(np.abs(power)))
+    lost = dissipated_power(robot, robot.actuators, rates)  # TIAGo's URDF damping and friction
+    np.testing.assert_allclose(power, d_energy + lost, atol=POWER_RTOL * np.max(np.abs(power)))
     assert np.max(np.abs(res.residual)) < 1e-12
     assert not any(c.exceeded for c in check_limits(robot, torques(robot, scenario.motion())))
 

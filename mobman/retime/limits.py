@@ -61,13 +61,11 @@ def urdf_limits(robot: Robot, margin: float = 1.0, lateral_force: float | None =
         )
     if lateral_force is not None and not (math.isfinite(lateral_force) and lateral_force > 0):
         raise RetimeError(f"the lateral force bound must be positive and finite [N], got {lateral_force!r}")
-    model = robot.model
     effort, velocity = [], []
     for name in robot.actuators:
-        idx = model.joints[model.getJointId(name)].idx_v
-        e, v = float(model.effortLimit[idx]), float(model.velocityLimit[idx])
-        effort.append(e * margin if e > 0 else np.inf)
-        velocity.append(v * margin if v > 0 else np.inf)
+        lim = robot.actuator_limits(name)  # a leader's velocity limit includes its followers'
+        effort.append(lim.effort * margin)
+        velocity.append(lim.velocity * margin)
     lateral = np.inf if lateral_force is None else float(lateral_force)
     return RetimeLimits(robot.actuators, np.array(effort), np.array(velocity), lateral, float(margin))
 

@@ -130,7 +130,8 @@ def _sideways(robot: Robot, phi: Arr, lam: Arr) -> Arr:
 def path_coefficients(robot: Robot, path: Motion, angle_start: Arr | None = None) -> PathCoefficients:
     """a, b, c and w at every sample of ``path`` (its t is s; its derivatives are q_s, q_ss).
 
-    Formulation (a) for massless wheels, (b) otherwise, as :func:`mobman.dynamics.torques`.
+    Formulation (a) for massless wheels, (b) otherwise, as :func:`mobman.dynamics.torques`, couplings
+    included; the joints' damping and friction are not (d v is linear in s', outside this form).
     The wheel angles are ``angle_start`` [rad] (default 0) plus the trapezoidal integral of the rates over s.
     """
     q, qs, qss = path.q, path.q_dot, path.q_ddot
@@ -148,11 +149,11 @@ def path_coefficients(robot: Robot, path: Motion, angle_start: Arr | None = None
     if not wheels_have_inertia(robot):
         constraint, actuation = paper_formulation(robot)
         model = robot.reduced_model
-        qq = q
-        h = np.vstack([_rnea(model, q, v, acc) for v, acc in states])
+        qq = robot.reduced_configurations(q)
+        h = np.vstack([_rnea(model, *robot.reduced_state(q, v, acc)) for v, acc in states])
     else:
         constraint = RollingWheelConstraint(robot.model, robot.wheels)
-        actuation = JointActuation(robot.model, robot.actuators)
+        actuation = JointActuation(robot.model, (robot.wheels[0].joint, robot.wheels[1].joint, *robot.driven_joints))
         model = robot.model
         h_parts = []
         for v, acc in states:
@@ -165,6 +166,7 @@ def path_coefficients(robot: Robot, path: Motion, angle_start: Arr | None = None
     spaces = constraint.null_spaces(qq, mats)
     e = actuation.matrices(qq)
     tau, lam, _ = solve_constrained(h, *(np.concatenate([x, x, x]) for x in (np.asarray(e), mats, spaces)))
+    tau = tau @ robot.coupling_matrix()  # Eq. (T1): a leader carries its followers' efforts
     lateral = lam[:, 0] if lam.shape[1] == 1 else _sideways(robot, np.concatenate([phi, phi, phi]), lam)
     eff = np.hstack([tau, lateral[:, None]])
     c, ac, bc = eff[:n], eff[n : 2 * n], eff[2 * n :]

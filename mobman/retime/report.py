@@ -123,6 +123,10 @@ def summary_text(run: RetimeRun) -> str:
         ]
     else:
         lines.append("written: the time-optimal motion")
+    damping, friction = robot.dissipation()
+    if np.any(damping) or np.any(friction):
+        lines.append("the time law leaves out the joints' URDF damping and friction (d v + f tanh(v / v_eps) is "
+                     "not of the form a s'' + b s'^2 + c); the written efforts and the table below include them")
     residual, at = run.written.max_residual
     lines.append(f"largest no-slip residual of the written motion: {residual:.3g} m/s at t={at:.4f} s")
     lines.append(f"peaks of the written motion against the URDF limits (the retiming kept {run.margin:g} x these):")
