@@ -5,7 +5,8 @@ integrated in reduced velocities: v = S(q) nu, where nu are the actuated
 joints' velocities (wheel rates, arm rates) and S(q) is the partitioned
 null-space basis of the rolling constraints (smooth in q). The no-slip
 constraint then holds by construction at every instant. scipy's
-``solve_ivp`` (DOP853 by default) integrates with the tolerances given.
+``solve_ivp`` (DOP853 by default, LSODA when joint friction acts: :func:`integrator`)
+integrates with the tolerances given.
 
 Positions: the state holds the accumulated tangent displacement
 delta = integral of v dt, and q = ``pin.integrate(model, q0, delta)``. That
@@ -57,7 +58,7 @@ TorqueInput = Callable[[float], Arr]
 Feedback = Callable[[float, Arr, Arr], Arr]
 """effort(t, positions, rates) [N m or N] per actuator; positions are the wheel angles then the arm joints."""
 
-METHODS = ("RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA")
+METHODS = ("auto", "RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA")
 MIN_RTOL = 100 * np.finfo(float).eps
 """The smallest relative tolerance solve_ivp honours (it silently raises smaller ones to this)."""
 
@@ -68,7 +69,9 @@ class SimulationOptions:
 
     Attributes:
         rtol, atol: solve_ivp tolerances (rtol >= :data:`MIN_RTOL`).
-        method: its integrator (one of :data:`METHODS`).
+        method: its integrator (one of :data:`METHODS`); "auto": DOP853, or LSODA (which switches to a stiff
+            method) when joint damping or friction acts: the friction's slope f / V_EPS on a light joint
+            (TIAGo's wrist) makes the dynamics too stiff for an explicit method.
         saturate: clip the applied efforts at the URDF effort limits.
         progress: a progress bar on stderr; None: only on a terminal.
         max_evaluations: right-hand-side evaluations allowed (CLI ``--max-evaluations``).
@@ -77,7 +80,7 @@ class SimulationOptions:
 
     rtol: float = 1e-10
     atol: float = 1e-12
-    method: str = "DOP853"
+    method: str = "auto"
     saturate: bool = False
     progress: bool | None = None
     max_evaluations: int = 200_000
@@ -314,7 +317,7 @@ def simulate(
     y0 = np.concatenate([np.zeros(model.nv), nu0])
     try:
         with np.errstate(all="ignore"):  # overflow shows as a non-finite state or a failed step, reported below
-            sol = solve_ivp(rhs, (t[0], t[-1]), y0, method=options.method, t_eval=t, rtol=options.rtol,
+            sol = solve_ivp(rhs, (t[0], t[-1]), y0, method=integrator(robot, options), t_eval=t, rtol=options.rtol,
                             atol=options.atol)  # fmt: skip
     except _Stop as stop:
         error = SimulationError(f"simulation {stop} at t={budget.reached:.6g} s of [{t[0]:g}, {t[-1]:g}] s: "
@@ -351,6 +354,14 @@ def _samples(dyn: _Dynamics, ys: Arr, t: Arr, evaluations: int) -> Simulation:
         energy[i] = pin.computeKineticEnergy(model, dyn.data, q, v)
     return Simulation(t, q_out, qd_out, qdd_out, angle, rate, applied, command, feedback, positions, residual,
                       energy, evaluations)  # fmt: skip
+
+
+def integrator(robot: Robot, options: SimulationOptions) -> str:
+    """The solve_ivp method: ``options.method``, or for "auto" LSODA when joint friction acts, else DOP853."""
+    if options.method != "auto":
+        return options.method
+    damping, friction = robot.dissipation()
+    return "LSODA" if np.any(damping) or np.any(friction) else "DOP853"
 
 
 def effort_limits(robot: Robot) -> Arr:

@@ -142,10 +142,12 @@ def motion_summary(
         slip_verdict(residual, at, slip_tolerance),
         f"sideways constraint force lambda: peak {abs(result.lam[k]):.4g} N at t={t[k]:.2f} s",
         *(contact_summary(contact) if contact is not None else []),
-        *joint_notes(robot, held),
         "",
         limits_table(list(checks)),
     ]
+    notes = joint_notes(robot, held)
+    if notes:
+        lines += ["", *notes]
     if warnings:
         lines += ["", "warnings:", *(f"  - {w}" for w in warnings)]
     return Summary("\n".join(lines) + "\n", checks, residual, at, slip_tolerance, tuple(warnings), contact)

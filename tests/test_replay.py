@@ -53,6 +53,9 @@ def files(tmp_path_factory) -> Path:
     for name in ("tiago_arc", "paper"):
         scenario = _scenario(base, name, (ROOT / "examples" / f"{name}.toml").read_text())
         assert main(["torques", str(scenario), "--out", str(base / name)]) == 0
+    # TIAGo without its URDF joint damping and friction, which steady an open-loop replay
+    text = "joint_friction = false\n" + (ROOT / "examples" / "tiago_arc.toml").read_text()
+    assert main(["torques", str(_scenario(base, "tiago_frictionless", text)), "--out", str(base / "frictionless")]) == 0
     text = (ROOT / "examples" / "paper.toml").read_text()
     text = text.replace('robot = "paper"', f'robot = "{ROOT / "urdf" / "paper_robot.urdf"}"')
     assert main(["torques", str(_scenario(base, "urdf", text.replace("duration = 3.5", "duration = 1.5"))),
@@ -104,7 +107,7 @@ def test_tiago_tracked_replay_stays_on_the_plan(files, tmp_path, capsys):
 
 
 def test_tiago_open_loop_replay_is_reported_as_diverging(files, tmp_path, capsys):
-    src = files / "tiago_arc" / "result.csv"
+    src = files / "frictionless" / "result.csv"
     assert main(["simulate", str(src), "--out", str(tmp_path / "sim"), "--rtol", "1e-6"]) == 0
     err = capsys.readouterr().err
     line = next(x for x in err.splitlines() if "diverges" in x)

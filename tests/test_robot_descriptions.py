@@ -276,8 +276,9 @@ def test_continuous_joint_in_the_arm_is_not_taken_for_a_caster(tmp_path):
     wrist = '<link name="wrist_link"/><joint name="wrist_joint" type="continuous"><parent link="forearm_link"/>'
     wrist += '<child link="wrist_link"/><axis xyz="1 0 0"/></joint></robot>'
     (tmp_path / "robot.urdf").write_text((DATA / "sphere_wheels.urdf").read_text().replace("</robot>", wrist))
-    with pytest.raises(RobotError, match="continuous joint 'wrist_joint' moves with actuated joint 'elbow_joint'"):
-        load_robot(tmp_path / "robot.urdf", wheels=WHEELS)
+    arm = load_robot(tmp_path / "robot.urdf", wheels=WHEELS)  # an arm joint: an actuator without position limits
+    assert arm.joint_kind("wrist_joint") == "continuous" and "wrist_joint" in arm.actuators
+    assert (arm.actuator_limits("wrist_joint").lower, arm.actuator_limits("wrist_joint").upper) == (-math.inf, math.inf)
     robot = load_robot(tmp_path / "robot.urdf", wheels=WHEELS, passive=("wrist_joint",))
     assert robot.joint_kind("wrist_joint") == "passive" and "wrist_joint" not in robot.actuators
 
