@@ -1,0 +1,315 @@
+"""The loaded robot: its two Pinocchio models, drive geometry, joint kinds, units and limits.
+
+:func:`mobman.robot.robot.load_robot` builds it; this module only holds the data and the small API the rest of
+mobman reads it through (``joint_kind``, ``actuator_units``, ``actuator_limits``, ``full_state``).
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import NDArray
+
+from constraints import Wheel
+from mobman.errors import RobotError
+from mobman.robot.paper_parameters import PaperParameters
+
+ROOT_JOINT = "root_joint"
+
+JOINT_KINDS = ("revolute", "prismatic", "continuous", "continuous wheel", "follower", "passive", "locked caster")
+"""What :meth:`Robot.joint_kind` returns for a URDF joint (the root joint is "planar root")."""
+
+
+@dataclass(frozen=True)
+class Units:
+    """SI units of a coordinate and of what acts along it, as text ("rad", "N m"...)."""
+
+    position: str
+    velocity: str
+    acceleration: str
+    jerk: str
+    effort: str
+
+
+ANGULAR = Units("rad", "rad/s", "rad/s^2", "rad/s^3", "N m")
+LINEAR = Units("m", "m/s", "m/s^2", "m/s^3", "N")
+ROOT_UNITS = {"x_F": LINEAR, "y_F": LINEAR, "phi": ANGULAR}
+"""Units of the root joint's three coordinates (x_F, y_F, phi); effort is the generalised force."""
+
+
+@dataclass(frozen=True)
+class ActuatorLimits:
+    """One actuator's URDF limits: position lower/upper [rad or m], velocity [rad/s or m/s], effort [N m or N].
+
+    A limit the URDF does not give (or gives as 0 for velocity or effort) is inf (-inf for lower); equal lower
+    and upper limits, which is how urdfdom reads a ``<limit>`` without them, are no position limit.
+    """
+
+    lower: float
+    upper: float
+    velocity: float
+    effort: float
+
+
+@dataclass(frozen=True)
+class Coupling:
+    """A joint moved by another's actuator: q_follower = multiplier * q_leader + offset [rad or m].
+
+    Its velocity and acceleration are the leader's times ``multiplier``; it has no actuator of its own, and
+    the leader's actuator carries its effort (Eq. (T1) of :class:`constraints.CoupledActuation`).
+    ``source``: "URDF <mimic>" or "couplings" (the load option / scenario key).
+    """
+
+    follower: str
+    leader: str
+    multiplier: float
+    offset: float
+    source: str
+
+
+V_EPS = 1e-2
+"""[rad/s or m/s] The Coulomb friction's smoothed sign is tanh(v / V_EPS): within 1 % of sign(v) above 2.65 V_EPS
+(0.0265 rad/s); a smaller V_EPS makes the forward simulation stiff (the friction's slope f / V_EPS acts as a
+damping)."""
+
+
+def dissipative_efforts(
+    damping: NDArray[np.float64], friction: NDArray[np.float64], v: NDArray[np.float64]
+) -> NDArray[np.float64]:
+    """Efforts [N m or N] a joint's motor spends against its URDF ``<dynamics>``: d v + f tanh(v / V_EPS).
+
+    ``damping`` d [N m s/rad or N s/m] and ``friction`` f [N m or N] per joint, ``v`` (N, n) the joints' rates.
+    """
+    return damping * v + friction * np.tanh(v / V_EPS)
+
+
+def planar_root_joint() -> pin.JointModelComposite:
+    """Root joint with world-frame coordinates (x, y, phi): PX + PY + RZ."""
+    root = pin.JointModelComposite(3)
+    root.addJoint(pin.JointModelPX())
+    root.addJoint(pin.JointModelPY())
+    root.addJoint(pin.JointModelRZ())
+    return root
+
+
+@dataclass(frozen=True)
+class Robot:
+    """A differential-drive mobile manipulator loaded into Pinocchio.
+
+    Attributes:
+        name: the URDF's robot name.
+        urdf: the URDF text the models are built from (with the reference link when one was added).
+        model: all joints but the locked ones, wheels included (formulation (b)).
+        reduced_model: wheels locked; q = [x_F, y_F, phi, arm joints...] (formulation (a)).
+        wheels: left then right driven wheel (joint name, radius [m]).
+        track: distance between the wheel contact points b [m].
+        reference_offset: l_G, how far F lies ahead of the wheel axle's midpoint [m].
+        arm_joints: the actuated joints other than the wheels, in model order.
+        end_effector: name of the end-effector frame.
+        params: the paper's parameters when this is the paper's robot.
+        source: where the URDF came from (a normalised path, or a description).
+        package_dirs: where ``package://`` mesh paths are looked up (for the viewer).
+        loaded_as: what :func:`mobman.robot.robot.load_robot` was given ("paper", an example name, a path).
+        options: the keyword arguments it was given (a result file's sidecar keeps them to reload the robot).
+        payloads: the bodies :func:`mobman.robot.payload.attach_payload` added (mass, link, com, inertia), in order.
+        joint_kinds: (joint name, kind of :data:`JOINT_KINDS`) for every non-fixed URDF joint, in file order.
+        passive: the joints named passive (locked, never actuators).
+        end_effector_rule: how the end effector was chosen (for ``mobman info``).
+        wheel_radius_source: where the wheel radius came from.
+        root_link: the URDF's root link.
+        couplings: the joints that follow an actuator (``<mimic>`` or the couplings option), each resolved
+            to an actuated leader.
+        joint_friction: whether the URDF's joint ``<dynamics damping friction>`` enter the efforts.
+        track_source: where the track came from.
+        suspension: the joints found between the root link and a driven wheel (passive without being named).
+        wheels_rule: how the driven wheels were chosen ("given", "found by the wheel rule").
+        contacts: the ground contacts declared besides the wheels (link names or (x, y) [m]); None: find them.
+        notes: warnings about the description found while loading (a guessed radius...), one line each.
+    """
+
+    name: str
+    urdf: str
+    model: pin.Model
+    reduced_model: pin.Model
+    wheels: tuple[Wheel, Wheel]
+    track: float
+    reference_offset: float
+    arm_joints: tuple[str, ...]
+    end_effector: str
+    params: PaperParameters | None = None
+    source: str = "the paper's tables"
+    package_dirs: tuple[str, ...] = ()
+    joint_kinds: tuple[tuple[str, str], ...] = ()
+    passive: tuple[str, ...] = ()
+    end_effector_rule: str = "given"
+    wheel_radius_source: str = ""
+    root_link: str = "base_link"
+    loaded_as: str = "paper"
+    options: tuple[tuple[str, object], ...] = ()
+    payloads: tuple[dict[str, object], ...] = ()
+    couplings: tuple[Coupling, ...] = ()
+    joint_friction: bool = True
+    track_source: str = ""
+    suspension: tuple[str, ...] = ()
+    wheels_rule: str = "given"
+    contacts: tuple[str | tuple[float, float], ...] | None = None
+    notes: tuple[str, ...] = ()
+
+    @property
+    def actuators(self) -> tuple[str, ...]:
+        """Actuator names: left wheel, right wheel, then the arm joints."""
+        return (self.wheels[0].joint, self.wheels[1].joint, *self.arm_joints)
+
+    @property
+    def locked(self) -> tuple[str, ...]:
+        """Joints locked in both models: the passive ones and the casters."""
+        return tuple(name for name, kind in self.joint_kinds if kind in ("passive", "locked caster"))
+
+    @property
+    def driven_joints(self) -> tuple[str, ...]:
+        """The moving joints besides the root and the wheels, in the reduced model's order: actuated and followers."""
+        return tuple(self.reduced_model.names[jid] for jid in range(2, self.reduced_model.njoints))
+
+    def coupling_matrix(self) -> NDArray[np.float64]:
+        """C of Eq. (T1): (wheels + driven joints) velocities from the actuators' (2 + len(driven), len(actuators))."""
+        rows = (self.wheels[0].joint, self.wheels[1].joint, *self.driven_joints)
+        out = np.zeros((len(rows), len(self.actuators)))
+        for i, name in enumerate(rows):
+            column, multiplier, _ = self._source(name)
+            out[i, column] = multiplier
+        return out
+
+    def _source(self, joint: str) -> tuple[int, float, float]:
+        """(actuator index, multiplier, offset) moving ``joint``."""
+        for c in self.couplings:
+            if c.follower == joint:
+                return self.actuators.index(c.leader), c.multiplier, c.offset
+        return self.actuators.index(joint), 1.0, 0.0
+
+    def _configurations(self, model: pin.Model, q, v, a):  # type: ignore[no-untyped-def]
+        """Fill ``model``'s root and driven joints from motion rows (N, 3 + n_arm): angles to (cos, sin)."""
+        n = q.shape[0]
+        qf, vf, af = np.zeros((n, model.nq)), np.zeros((n, model.nv)), np.zeros((n, model.nv))
+        qf[:, :3], vf[:, :3], af[:, :3] = q[:, :3], v[:, :3], a[:, :3]  # the root joint comes first in both
+        for name in self.driven_joints:
+            column, multiplier, offset = self._source(name)
+            k = 3 + column - 2  # the motion's arm columns follow x_F, y_F, phi; actuators start with 2 wheels
+            dst = model.joints[model.getJointId(name)]
+            angle = multiplier * q[:, k] + offset
+            if dst.nq == 2:  # unbounded revolute (a continuous joint): (cos, sin)
+                qf[:, dst.idx_q], qf[:, dst.idx_q + 1] = np.cos(angle), np.sin(angle)
+            else:
+                qf[:, dst.idx_q] = angle
+            vf[:, dst.idx_v], af[:, dst.idx_v] = multiplier * v[:, k], multiplier * a[:, k]
+        return qf, vf, af
+
+    def reduced_state(
+        self, q: NDArray[np.float64], v: NDArray[np.float64], a: NDArray[np.float64]
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+        """Motion rows (N, 3 + n_arm) as ``reduced_model``'s (q, v, a): followers filled, continuous as (cos, sin)."""
+        rows = (np.atleast_2d(np.asarray(x, dtype=float)) for x in (q, v, a))
+        return self._configurations(self.reduced_model, *rows)
+
+    def reduced_configurations(self, q: NDArray[np.float64]) -> NDArray[np.float64]:
+        """``reduced_model`` configurations (N, nq) of motion rows (N, 3 + n_arm)."""
+        q = np.atleast_2d(np.asarray(q, dtype=float))
+        return self._configurations(self.reduced_model, q, q, q)[0]
+
+    def dissipation(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """URDF damping [N m s/rad or N s/m] and friction [N m or N] of the wheels then the driven joints.
+
+        Zeros when ``joint_friction`` is off. Rows follow :meth:`coupling_matrix`.
+        """
+        rows = (self.wheels[0].joint, self.wheels[1].joint, *self.driven_joints)
+        idx = [self.model.joints[self.model.getJointId(n)].idx_v for n in rows]
+        scale = 1.0 if self.joint_friction else 0.0
+        return scale * np.asarray(self.model.damping)[idx], scale * np.asarray(self.model.friction)[idx]
+
+    def hold_value(self, name: str) -> float:
+        """Where an actuator holds when nothing moves it: 0 (its neutral value) clamped into its position limits."""
+        lim = self.actuator_limits(name)
+        return float(min(max(0.0, lim.lower), lim.upper))
+
+    def joint_kind(self, name: str) -> str:
+        """One of :data:`JOINT_KINDS`, or "planar root"."""
+        if name == ROOT_JOINT:
+            return "planar root"
+        for joint, kind in self.joint_kinds:
+            if joint == name:
+                return kind
+        raise RobotError(f"{self.name} has no joint {name!r}{name_hint(name, [j for j, _ in self.joint_kinds])}")
+
+    def actuator_units(self, name: str) -> Units:
+        """Units of an actuator's position, velocity, acceleration, jerk, effort: :data:`ANGULAR` or :data:`LINEAR`."""
+        if name not in self.actuators:
+            raise RobotError(f"{self.name} has no actuator {name!r}{name_hint(name, self.actuators)}")
+        return LINEAR if self.joint_kind(name) == "prismatic" else ANGULAR
+
+    def actuator_limits(self, name: str) -> ActuatorLimits:
+        """The URDF's position, velocity and effort limits of an actuator (inf where none)."""
+        if name not in self.actuators:
+            raise RobotError(f"{self.name} has no actuator {name!r}{name_hint(name, self.actuators)}")
+        model = self.model
+        joint = model.joints[model.getJointId(name)]
+        lower, upper, velocity = self._joint_limits(name)
+        effort = float(model.effortLimit[joint.idx_v])
+        for c in self.couplings:  # a follower's position and velocity limits bound its leader's too
+            if c.leader != name or c.multiplier == 0:
+                continue
+            f_lower, f_upper, f_velocity = self._joint_limits(c.follower)
+            ends = sorted(((f_lower - c.offset) / c.multiplier, (f_upper - c.offset) / c.multiplier))
+            lower, upper = max(lower, ends[0]), min(upper, ends[1])
+            velocity = min(velocity, f_velocity / abs(c.multiplier))
+        return ActuatorLimits(lower, upper, velocity, effort if effort > 0 else math.inf)
+
+    def _joint_limits(self, name: str) -> tuple[float, float, float]:
+        """A joint's own position and velocity limits (inf where none; a continuous joint has no position limit)."""
+        model = self.model
+        joint = model.joints[model.getJointId(name)]
+        velocity = float(model.velocityLimit[joint.idx_v])
+        velocity = velocity if velocity > 0 else math.inf
+        if self.joint_kind(name) in ("continuous wheel", "continuous") or joint.nq == 2:
+            return -math.inf, math.inf, velocity
+        lower, upper = float(model.lowerPositionLimit[joint.idx_q]), float(model.upperPositionLimit[joint.idx_q])
+        lower, upper = (-math.inf if lower <= -1e300 else lower), (math.inf if upper >= 1e300 else upper)
+        if not lower < upper:  # urdfdom reads a <limit> without lower and upper as 0 and 0: no position limit
+            lower, upper = -math.inf, math.inf
+        return lower, upper, velocity
+
+    def unlimited_actuators(self) -> tuple[tuple[str, ...], tuple[str, ...]]:
+        """The actuators whose URDF gives no effort limit, and those with no velocity limit (missing or 0)."""
+        checks = [(name, self.actuator_limits(name)) for name in self.actuators]
+        return (tuple(n for n, lim in checks if math.isinf(lim.effort)),
+                tuple(n for n, lim in checks if math.isinf(lim.velocity)))  # fmt: skip
+
+    def full_state(
+        self,
+        q: NDArray[np.float64],
+        v: NDArray[np.float64],
+        a: NDArray[np.float64],
+        wheel_angle: NDArray[np.float64],
+        wheel_rate: NDArray[np.float64],
+        wheel_acc: NDArray[np.float64],
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+        """Map motion rows (N, 3 + n_arm) and wheel states (N, 2) to ``model``'s (q, v, a).
+
+        Followers take their leader's motion through their coupling; continuous joints are stored as (cos, sin).
+        """
+        qf, vf, af = self._configurations(self.model, q, v, a)
+        for side, wheel in enumerate(self.wheels):
+            j = self.model.joints[self.model.getJointId(wheel.joint)]
+            qf[:, j.idx_q] = np.cos(wheel_angle[:, side])
+            qf[:, j.idx_q + 1] = np.sin(wheel_angle[:, side])
+            vf[:, j.idx_v] = wheel_rate[:, side]
+            af[:, j.idx_v] = wheel_acc[:, side]
+        return qf, vf, af
+
+
+def name_hint(name: str, choices: Sequence[str]) -> str:
+    close = difflib.get_close_matches(name, list(choices), n=1)
+    return f"; did you mean {close[0]!r}?" if close else ""
