@@ -321,3 +321,17 @@ def test_a_mimic_of_a_wheel_is_refused(tmp_path):
                                '<mimic joint="wheel_l_joint" multiplier="1"/>'))  # fmt: skip
     with pytest.raises(RobotError, match="only an arm actuator can lead"):
         load_robot(path, reference_offset=L_G)
+
+
+def test_retime_coefficients_carry_the_couplings_and_the_continuous_joint(arm_no_friction):
+    """tau = a s'' + b s'^2 + c of the path, at the time law s = k t, is torques() of the motion q(k t)."""
+    from mobman.motion import Motion
+    from mobman.retime.path import path_coefficients
+
+    robot, k = arm_no_friction, 1.7
+    path = _motion(robot, t=np.linspace(0.0, 2.0, 41))  # its time is s
+    co = path_coefficients(robot, path)
+    timed = Motion(path.t / k, path.q, k * path.q_dot, k * k * path.q_ddot, k**3 * path.joint_jerk)
+    res = torques(robot, timed)
+    np.testing.assert_allclose(co.b[:, :-1] * k * k + co.c[:, :-1], res.tau, atol=AGREE_TOL, rtol=0)
+    np.testing.assert_allclose(co.w * k, np.hstack([res.wheel_rate, timed.q_dot[:, 3:]]), atol=1e-12, rtol=0)
