@@ -5,13 +5,19 @@ integrated in reduced velocities: v = S(q) nu, where nu are the actuated
 joints' velocities (wheel rates, arm rates) and S(q) is the partitioned
 null-space basis of the rolling constraints (smooth in q). The no-slip
 constraint then holds by construction at every instant. scipy's
-``solve_ivp`` (DOP853 by default) integrates with the tolerances given.
+``solve_ivp`` (DOP853 by default, LSODA when joint friction acts: :func:`integrator`)
+integrates with the tolerances given.
 
 Positions: the state holds the accumulated tangent displacement
 delta = integral of v dt, and q = ``pin.integrate(model, q0, delta)``. That
 is exact only when every joint's configuration space is a commutative group,
 R^n or SO(2): true of every mobman robot (the planar root is PX + PY + RZ,
-arm joints are 1-DoF revolute or prismatic, wheels continuous joints). A
+arm joints are 1-DoF revolute, prismatic or continuous, wheels continuous joints),
+and every joint's angle is its start plus its accumulated displacement (no
+wrapping for continuous joints). Followers of couplings move with their
+leaders (v = S C nu, Eq. (T1)), and each joint's URDF damping and friction act
+against its rate (:func:`mobman.robot.pinocchio_model.dissipative_efforts`, unless the
+robot was loaded with ``joint_friction=False``), as in :func:`mobman.dynamics.torques`. A
 model with any other joint (planar SE(2), spherical, free-flyer) is refused
 with a :class:`SimulationError` rather than integrated wrongly.
 
@@ -35,13 +41,15 @@ from numpy.typing import NDArray
 
 from constraints import (
     ConstraintError,
-    JointActuation,
+    CoupledActuation,
     RollingWheelConstraint,
+    coupled_basis,
     partitioned_basis,
     reduced_forward_dynamics,
 )
 from mobman.errors import SimulationError
 from mobman.motion import check_times
+from mobman.robot.pinocchio_model import dissipative_efforts
 from mobman.robot.robot import Robot
 
 Arr = NDArray[np.float64]
@@ -50,7 +58,7 @@ TorqueInput = Callable[[float], Arr]
 Feedback = Callable[[float, Arr, Arr], Arr]
 """effort(t, positions, rates) [N m or N] per actuator; positions are the wheel angles then the arm joints."""
 
-METHODS = ("RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA")
+METHODS = ("auto", "RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA")
 MIN_RTOL = 100 * np.finfo(float).eps
 """The smallest relative tolerance solve_ivp honours (it silently raises smaller ones to this)."""
 
@@ -61,7 +69,9 @@ class SimulationOptions:
 
     Attributes:
         rtol, atol: solve_ivp tolerances (rtol >= :data:`MIN_RTOL`).
-        method: its integrator (one of :data:`METHODS`).
+        method: its integrator (one of :data:`METHODS`); "auto": DOP853, or LSODA (which switches to a stiff
+            method) when joint damping or friction acts: the friction's slope f / V_EPS on a light joint
+            (TIAGo's wrist) makes the dynamics too stiff for an explicit method.
         saturate: clip the applied efforts at the URDF effort limits.
         progress: a progress bar on stderr; None: only on a terminal.
         max_evaluations: right-hand-side evaluations allowed (CLI ``--max-evaluations``).
@@ -70,7 +80,7 @@ class SimulationOptions:
 
     rtol: float = 1e-10
     atol: float = 1e-12
-    method: str = "DOP853"
+    method: str = "auto"
     saturate: bool = False
     progress: bool | None = None
     max_evaluations: int = 200_000
@@ -204,18 +214,21 @@ def check_commutative(model: pin.Model) -> None:
 class _Dynamics:
     """The right-hand side and the quantities derived from a state y = [delta (nv), nu (m)]."""
 
-    def __init__(self, robot: Robot, q_start: Arr, angles0: Arr, torque: TorqueInput, feedback: Feedback | None,
-                 options: SimulationOptions) -> None:  # fmt: skip
+    def __init__(self, robot: Robot, q_start: Arr, angles0: Arr, arm0: Arr, torque: TorqueInput,
+                 feedback: Feedback | None, options: SimulationOptions) -> None:  # fmt: skip
         model = robot.model
         self.robot, self.model, self.data = robot, model, model.createData()
         self.constraint = RollingWheelConstraint(model, robot.wheels)
-        self.e = JointActuation(model, robot.actuators).matrix(np.zeros(model.nq))
+        joints = (robot.wheels[0].joint, robot.wheels[1].joint, *robot.driven_joints)
+        self.coupling = robot.coupling_matrix()
+        self.e = CoupledActuation(model, joints, robot.actuators, self.coupling).matrix(np.zeros(model.nq))
+        self.joint_v = np.array([model.joints[model.getJointId(n)].idx_v for n in joints])
         self.independent = np.array([model.joints[model.getJointId(n)].idx_v for n in robot.actuators])
+        self.damping, self.friction = robot.dissipation()
         self.limits = effort_limits(robot)
-        self.arm_q = np.array([model.joints[model.getJointId(j)].idx_q for j in robot.arm_joints], dtype=int)
         self.arm_v = np.array([model.joints[model.getJointId(j)].idx_v for j in robot.arm_joints], dtype=int)
         self.wheel_v = np.array([model.joints[model.getJointId(w.joint)].idx_v for w in robot.wheels])
-        self.q_start, self.angles0 = q_start, angles0
+        self.q_start, self.angles0, self.arm0 = q_start, angles0, arm0
         self.torque, self.feedback, self.options = torque, feedback, options
         self.n = len(self.independent)
 
@@ -233,12 +246,16 @@ class _Dynamics:
         """q, v, a, actuator positions and the efforts at state y."""
         nv = self.model.nv
         q = pin.integrate(self.model, self.q_start, y[:nv])
-        s = partitioned_basis(self.constraint.matrix(q), self.independent)
+        # nu are the actuators' velocities: the joints' follow by the couplings (v_joints = C nu, Eq. (T1))
+        s = coupled_basis(partitioned_basis(self.constraint.matrix(q), self.joint_v), self.coupling)
         nu = y[nv:]
         v = s @ nu
-        positions = np.concatenate([self.angles0 + y[self.wheel_v], q[self.arm_q]])
+        # every joint is R or SO(2): its angle is its start plus the accumulated displacement
+        positions = np.concatenate([self.angles0 + y[self.wheel_v], self.arm0 + y[self.arm_v]])
         efforts = self.efforts(time, positions, nu)
-        _, a = reduced_forward_dynamics(self.model, self.data, self.constraint, s, q, v, self.e @ efforts[0])
+        force = self.e @ efforts[0]
+        force[self.joint_v] -= dissipative_efforts(self.damping, self.friction, v[self.joint_v])
+        _, a = reduced_forward_dynamics(self.model, self.data, self.constraint, s, q, v, force)
         return q, v, a, positions, efforts
 
 
@@ -280,7 +297,7 @@ def simulate(
         raise SimulationError("initial state holds NaN or infinite values")
     zeros = np.zeros((1, len(q0)))
     q_start = robot.full_state(q0[None], zeros, zeros, angles0[None], np.zeros((1, 2)), np.zeros((1, 2)))[0][0]
-    dyn = _Dynamics(robot, q_start, angles0, torque, feedback, options)
+    dyn = _Dynamics(robot, q_start, angles0, q0[3:], torque, feedback, options)
     model = robot.model
     progress = _Progress(float(t[-1] - t[0]), options.progress)
     budget = _Budget(options, float(t[0]), float(t[-1] - t[0]))
@@ -300,7 +317,7 @@ def simulate(
     y0 = np.concatenate([np.zeros(model.nv), nu0])
     try:
         with np.errstate(all="ignore"):  # overflow shows as a non-finite state or a failed step, reported below
-            sol = solve_ivp(rhs, (t[0], t[-1]), y0, method=options.method, t_eval=t, rtol=options.rtol,
+            sol = solve_ivp(rhs, (t[0], t[-1]), y0, method=integrator(robot, options), t_eval=t, rtol=options.rtol,
                             atol=options.atol)  # fmt: skip
     except _Stop as stop:
         error = SimulationError(f"simulation {stop} at t={budget.reached:.6g} s of [{t[0]:g}, {t[-1]:g}] s: "
@@ -327,7 +344,7 @@ def _samples(dyn: _Dynamics, ys: Arr, t: Arr, evaluations: int) -> Simulation:
     residual, energy = np.empty(n), np.empty(n)
     for i, y in enumerate(ys):
         q, v, a, pos, (tau, cmd, fb) = dyn.evaluate(float(t[i]), y)
-        q_out[i] = np.concatenate([q[:3], q[dyn.arm_q]])
+        q_out[i] = np.concatenate([q[:3], pos[2:]])
         qd_out[i] = np.concatenate([v[:3], v[dyn.arm_v]])
         qdd_out[i] = np.concatenate([a[:3], a[dyn.arm_v]])
         angle[i] = pos[:2]
@@ -339,8 +356,14 @@ def _samples(dyn: _Dynamics, ys: Arr, t: Arr, evaluations: int) -> Simulation:
                       energy, evaluations)  # fmt: skip
 
 
+def integrator(robot: Robot, options: SimulationOptions) -> str:
+    """The solve_ivp method: ``options.method``, or for "auto" LSODA when joint friction acts, else DOP853."""
+    if options.method != "auto":
+        return options.method
+    damping, friction = robot.dissipation()
+    return "LSODA" if np.any(damping) or np.any(friction) else "DOP853"
+
+
 def effort_limits(robot: Robot) -> Arr:
     """URDF effort limit of each actuator [N m or N]; inf where the URDF gives none."""
-    model = robot.model
-    limits = np.array([model.effortLimit[model.joints[model.getJointId(n)].idx_v] for n in robot.actuators])
-    return np.where(np.isfinite(limits) & (limits > 0), limits, np.inf)
+    return np.array([robot.actuator_limits(n).effort for n in robot.actuators])
