@@ -1,84 +1,48 @@
-"""The single-problem planner compiled by numba, for processes that plan many problems.
+"""The planner compiled ahead of time into a library of its own, built in a subprocess.
 
-:mod:`mobman.trajectories.one_axis` (the time-optimal profile of one problem)
-and :mod:`mobman.trajectories.cruise` (synchronisation's search for a cruise
-velocity) are written in the subset of Python that numba compiles; here the
-functions of their ``KERNEL`` are compiled from that very source (each one's
-code object, with globals that name the compiled callees), so that the
-compiled planner and the Python one cannot drift apart (tests compare them
-exactly, and with the batch planner, on thousands of problems). Compiled
-code is cached beside the source (numba's cache, under names that carry a
-digest of every source the kernels are made of: see :func:`_fingerprint`),
-so only the first process after an install or a change pays the compilation
-(about 5 s on the 2-core machine); later ones load it in about 0.5 s (numba's
-import included; ``benchmarks/planning.py``). A loaded planner is also
-checked against the Python one on :data:`CHECKS`; on a mismatch the Python
-planner stays, with a warning.
+numba compiles every function registered with ``@kernel``
+(:mod:`mobman.trajectories.kernel`) from its own source, with the compiled
+callees in place of the Python ones, and ``numba.pycc`` writes the entry
+points (:data:`ENTRY_POINTS`) into an extension module,
+``mobman_planner_<digest>`` in :func:`cache_dir`. The digest covers every
+source the kernel is made of, this file and the Python version
+(:func:`fingerprint`), so a changed constant anywhere builds afresh.
 
-Loading pays only for a process that plans many problems, so it is done
-when the Python planner has spent :data:`BREAK_EVEN` seconds (the classic
-rent-or-buy rule: never more than about twice the better choice made in
-hindsight), or on request with :func:`load`; ``BREAK_EVEN = math.inf``
-never loads it. Without numba, or with ``NUMBA_DISABLE_JIT=1``, the Python
-planner stays.
+The library is built by :func:`start_build` in a subprocess at the lowest
+priority (``nice 19``), which checks it against the Python planner on
+thousands of problems before moving it into place; the planning process
+itself never imports numba. Importing the finished library takes about a
+millisecond and is checked again on :data:`CHECKS`. The subprocess ends when
+the process that started it ends (killed at exit, and it quits by itself
+when its parent is gone: its stdin closes), and one build runs at a time per
+cache directory (a lock file). :mod:`mobman.trajectories.planner` decides
+when to look for the library, when to build it and when to use it.
 """
 
 from __future__ import annotations
 
+import atexit
+import functools
 import hashlib
+import importlib.machinery
+import importlib.util
+import os
+import subprocess
 import sys
-import threading
-import types
-import warnings
-from collections.abc import Callable
+import sysconfig
+import tempfile
 from pathlib import Path as FilePath
+from types import ModuleType
 from typing import Any
 
 import numpy as np
 
 from mobman.trajectories import cruise, one_axis
+from mobman.trajectories.kernel import KERNELS, kernel
 
-BREAK_EVEN = 0.5
-"""Seconds the Python planner may spend in a process before the compiled one is loaded (about its loading time)."""
-
-_state: dict[str, Any] = {"spent": 0.0, "tried": False, "many": None}
-_LOCK = threading.Lock()
-
-
-def load() -> bool:
-    """Compile (or load from numba's cache) the planner and use it from now on; False without numba.
-
-    Call it before a loop that plans many single problems, so that the loop does not pay the loading.
-    Thread-safe: a second caller waits for the first one's loading.
-    """
-    with _LOCK:
-        if not _state["tried"]:
-            _state["tried"] = True
-            _load()
-        return _state["many"] is not None
-
-
-def _load() -> None:
-    try:
-        import numba
-    except ImportError:
-        return
-    if getattr(numba.config, "DISABLE_JIT", False):  # NUMBA_DISABLE_JIT=1: njit would hand back the Python functions
-        return
-    try:
-        kernel = _compile(numba, cache=True)
-        if not _agrees(kernel):  # (compiling again in this process could link the same stale code)
-            raise RuntimeError(f"the compiled planner disagrees with the Python one (numba's cache in {_cache_dir()}?)")
-        many = kernel["solve_many"]
-        many(*(np.array([x]) for x in CHECKS[0]), np.empty((1, 7)), np.empty(1), np.empty(1))
-    except Exception as exc:  # noqa: BLE001 - any numba failure leaves the Python planner, which gives the same
-        warnings.warn(f"the planner was not compiled, it stays in Python: {exc}".splitlines()[0], stacklevel=3)
-        return
-    _state["many"] = many
-    one_axis._solve = kernel["solve"]
-    cruise._cruise = kernel["cruise_profile"]
-
-
+ENTRY_POINTS = ("solve", "solve_many", "cruise_profile", "rest_to_rest_many")
+"""The library's functions: ``solve`` and ``cruise_profile`` return their results as flat float tuples
+(found as 1.0 or 0.0 first); the ``_many`` ones write into arrays."""
 CHECKS = (
     (0.0, 0.1, 0.0, 1.0, 0.0, 0.0, 1.0, 1.0, 1.0),  # VEL
     (0.0, 0.9, 0.5, 0.1, 0.0, 0.0, 2.0, 1.0, 1.0),  # overshoot and come back
@@ -90,74 +54,258 @@ CHECKS = (
     (-2.0, 3.0, -4.0, 4.0, -2.5, 1.5, 3.0, 6.0, 20.0),
     (0.0, 2.498828432802669, 0.0, -3.398247034771159, 0.0, 0.0, 0.3880129891322052, 1.1905552126828864, 7.22873563),
 )
-"""Problems on which a loaded planner must give exactly the Python planner's profiles (time-optimal, and
-synchronised to 1.5 times that duration)."""
+"""Problems on which a library must give exactly the Python planner's profiles when it is imported."""
+BUILD_CHECKS = 3000
+"""Random problems on which a new library must give exactly the Python planner's results before it is used."""
+BUSY = 4  # the build's exit status when another process is building the same library
+_builds: list[Any] = []  # builds this process started (killed at exit)
 
 
-def _agrees(kernel: dict[str, Callable[..., Any]]) -> bool:
-    """Do the compiled functions give exactly the Python ones' results on :data:`CHECKS`?"""
-    for problem in CHECKS:
-        if kernel["solve"](*problem) != one_axis.solve(*problem):
+@functools.cache
+def fingerprint() -> str:
+    """A digest of every source the kernel is made of, this file, the Python version and platform."""
+    modules = {sys.modules[fn.__module__] for fn in KERNELS.values()} | {sys.modules[kernel.__module__]}
+    modules.add(sys.modules[__name__])
+    digest = hashlib.sha256(f"{sys.version} {sysconfig.get_config_var('EXT_SUFFIX')}".encode())
+    for module in sorted(modules, key=lambda m: m.__name__):
+        digest.update(FilePath(module.__file__ or "").read_bytes())
+    return digest.hexdigest()[:16]
+
+
+def cache_dir() -> FilePath:
+    """Where the library is built: ``$MOBMAN_CACHE_DIR``, else ``$NUMBA_CACHE_DIR/mobman``, else
+    ``$XDG_CACHE_HOME/mobman`` (``~/.cache/mobman``)."""
+    if os.environ.get("MOBMAN_CACHE_DIR"):
+        return FilePath(os.environ["MOBMAN_CACHE_DIR"])
+    if os.environ.get("NUMBA_CACHE_DIR"):
+        return FilePath(os.environ["NUMBA_CACHE_DIR"]) / "mobman"
+    return FilePath(os.environ.get("XDG_CACHE_HOME") or FilePath.home() / ".cache") / "mobman"
+
+
+def library_name() -> str:
+    return f"mobman_planner_{fingerprint()}"
+
+
+def library_path() -> FilePath:
+    """The library's file for the present sources (it may not exist yet)."""
+    return cache_dir() / f"{library_name()}{sysconfig.get_config_var('EXT_SUFFIX')}"
+
+
+def import_library(path: FilePath | None = None) -> ModuleType | None:
+    """The built library if it exists, imports and gives the Python planner's results on :data:`CHECKS`,
+    else None (a library that imports but disagrees raises RuntimeError: it must not be used)."""
+    path = library_path() if path is None else path
+    if not path.is_file():
+        return None
+    name = path.name.split(".")[0]
+    loader = importlib.machinery.ExtensionFileLoader(name, str(path))
+    spec = importlib.util.spec_from_file_location(name, path, loader=loader)
+    if spec is None:
+        return None
+    try:
+        library = importlib.util.module_from_spec(spec)
+        loader.exec_module(library)
+    except ImportError:
+        return None
+    if not all(hasattr(library, name) for name in ENTRY_POINTS):
+        return None
+    if not agrees(library, CHECKS, cruise_checks=0):
+        raise RuntimeError(f"the compiled planner {path} disagrees with the Python one")
+    return library
+
+
+def agrees(library: Any, problems: Any, cruise_checks: int) -> bool:
+    """Does the library give exactly the Python planner's results on these problems (and its cruise search
+    on the first ``cruise_checks`` of them, synchronised to 1.5 times their durations)?"""
+    for k, problem in enumerate(problems):
+        found, t, sign, total = one_axis.solve(*problem)
+        if library.solve(*problem) != (1.0 if found else 0.0, *t, sign, total):
             return False
-        found, _, _, duration = one_axis.solve(*problem)
-        slower = (*problem, 1.5 * duration)  # synchronised to a longer duration: the cruise search
-        if found and kernel["cruise_profile"](*slower) != cruise.cruise_profile(*slower):
-            return False
+        if found and k < cruise_checks:
+            ok, tc, jc = cruise.cruise_profile(*problem, 1.5 * total)
+            if library.cruise_profile(*problem, 1.5 * total) != (1.0 if ok else 0.0, *tc, *jc):
+                return False
     return True
 
 
-def _compile(numba: Any, cache: bool) -> dict[str, Callable[..., Any]]:
-    """The compiled functions of both kernels, by name (compiled when first called)."""
-    namespace = {**vars(one_axis), **vars(cruise)}  # cruise imports what it uses of one_axis: the same objects
-    namespace["cbrt"] = numba.njit(cache=cache)(_cbrt)
-    kernel = {}
-    stamp = _fingerprint(numba)
-    for fn in one_axis.KERNEL + cruise.KERNEL:
-        clone = types.FunctionType(fn.__code__, namespace, fn.__name__, fn.__defaults__, fn.__closure__)
-        clone.__qualname__ = f"{fn.__qualname__}_{stamp}"  # numba names its cache files by the qualified name
-        clone.__module__ = fn.__module__
-        kernel[fn.__name__] = namespace[fn.__name__] = numba.njit(cache=cache)(clone)
-    if len(kernel) != len(one_axis.KERNEL) + len(cruise.KERNEL):
-        raise RuntimeError("two kernel functions share a name")
-    return kernel
+class Build:
+    """A build of the library running in a subprocess (:func:`start_build`)."""
+
+    def __init__(self, process: subprocess.Popen[bytes], log: FilePath) -> None:
+        self.process, self.log, self.owner = process, log, os.getpid()
+
+    def running(self) -> bool:
+        return self.process.poll() is None
+
+    def busy_elsewhere(self) -> bool:
+        """Did it find another process building the same library (which this one then waits for)?"""
+        return self.process.poll() == BUSY
+
+    def failure(self) -> str | None:
+        """Why the build failed (the last line of its log), or None while it runs or when it succeeded."""
+        code = self.process.poll()
+        if code in (None, 0, BUSY):
+            return None
+        try:
+            lines = self.log.read_text(errors="replace").strip().splitlines()
+        except OSError:
+            lines = []
+        return lines[-1] if lines else f"the build ended with status {code}"
+
+    def wait(self, timeout: float | None = None) -> int:
+        return self.process.wait(timeout)
+
+    def stop(self) -> None:
+        """Kill the build if it runs (only from the process that started it: a forked child must not)."""
+        if os.getpid() != self.owner or self.process.poll() is not None:
+            return
+        self.process.kill()
+        self.process.wait()
 
 
-def _fingerprint(numba: Any) -> str:
-    """A digest of every source the kernels are compiled from, and numba's version.
+def start_build() -> Build | None:
+    """Start building the library in a subprocess; None if the cache directory cannot be written."""
+    directory = cache_dir()
+    try:
+        directory.mkdir(parents=True, exist_ok=True)
+        log = directory / f"{library_name()}.log"
+        err = open(log, "wb")  # noqa: SIM115 - the subprocess writes it
+    except OSError:
+        return None
+    root = str(FilePath(__file__).resolve().parents[2])  # the folder mobman is imported from
+    code = f"import sys; sys.path.insert(0, {root!r}); from mobman.trajectories.compiled import _main; _main()"
+    with err:
+        process = subprocess.Popen(
+            [sys.executable, "-c", code], stdin=subprocess.PIPE, stdout=subprocess.DEVNULL, stderr=err,
+            start_new_session=True,  # a Ctrl-C at the terminal is the parent's to handle
+        )  # fmt: skip
+    build = Build(process, log)
+    if not _builds:
+        atexit.register(_stop_builds)
+    _builds.append(build)
+    return build
 
-    numba checks a cached function against its own source file's stamp only; the kernels also freeze
-    constants and inline functions of other modules (``jerk_limited``, ``profile_polynomials``), so the
-    digest goes into the compiled functions' names, which name the cache files: a change anywhere
-    compiles afresh.
+
+def wait_for_other_build() -> None:
+    """Wait until no process holds the build lock of the present library."""
+    import fcntl
+
+    with open(library_path().with_suffix(".lock"), "ab") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+
+
+def _stop_builds() -> None:
+    for build in _builds:
+        build.stop()
+
+
+def _main() -> None:
+    """The build subprocess: lowest priority, gone with its parent, one build per library at a time."""
+    import fcntl
+    import threading
+
+    def orphaned() -> None:
+        sys.stdin.buffer.read()  # returns when the parent closes the pipe or is gone
+        os._exit(3)
+
+    threading.Thread(target=orphaned, daemon=True).start()
+    os.nice(19)
+    path = library_path()
+    code = 0
+    try:
+        with open(path.with_suffix(".lock"), "wb") as lock:
+            try:
+                fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except BlockingIOError:
+                code = BUSY
+            else:
+                if import_library(path) is None:
+                    build(path)
+    except Exception as exc:  # noqa: BLE001 - the parent reads the reason from the log's last line
+        print(f"{type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''}", file=sys.stderr)
+        code = 1
+    sys.stderr.flush()
+    os._exit(code)  # (not sys.exit: the thread blocked on stdin would stall the interpreter's shutdown)
+
+
+def build(path: FilePath) -> None:
+    """Compile the kernel into the library ``path``, check it against the Python planner, move it into place.
+
+    Raises RuntimeError when the library gives other results than the Python planner on
+    :data:`BUILD_CHECKS` random problems (then nothing is written).
     """
-    from mobman.trajectories import jerk_limited, profile_polynomials
+    import numba
+    from numba.pycc import CC
 
-    digest = hashlib.sha256(str(numba.__version__).encode())
-    for module in (one_axis, cruise, jerk_limited, profile_polynomials, sys.modules[__name__]):
-        digest.update(FilePath(module.__file__ or "").read_bytes())
-    return digest.hexdigest()[:12]
+    compiled = _compile(numba)
+    solve, solve_many, cruise_profile, rest_many = (compiled[n] for n in ENTRY_POINTS)
+    name = path.name.split(".")[0]
+    with tempfile.TemporaryDirectory(dir=path.parent) as staging:
+        cc = CC(name)
+        cc.output_dir = staging
+        cc.verbose = False
+        f8, arr, mat = numba.float64, numba.float64[::1], numba.float64[:, ::1]
+
+        @cc.export("solve", numba.types.UniTuple(f8, 10)(f8, f8, f8, f8, f8, f8, f8, f8, f8))
+        def solve_flat(p0, v0, a0, pf, vf, af, j, amax, vmax):  # type: ignore[no-untyped-def]
+            found, t, s, d = solve(p0, v0, a0, pf, vf, af, j, amax, vmax)
+            return (1.0 if found else 0.0, t[0], t[1], t[2], t[3], t[4], t[5], t[6], s, d)
+
+        @cc.export("solve_many", numba.void(arr, arr, arr, arr, arr, arr, arr, arr, arr, mat, arr, arr))
+        def solve_many_flat(p0, v0, a0, pf, vf, af, j, amax, vmax, seg, sign, total):  # type: ignore[no-untyped-def]
+            solve_many(p0, v0, a0, pf, vf, af, j, amax, vmax, seg, sign, total)
+
+        @cc.export("cruise_profile", numba.types.UniTuple(f8, 15)(f8, f8, f8, f8, f8, f8, f8, f8, f8, f8))
+        def cruise_flat(p0, v0, a0, pf, vf, af, j, amax, vmax, duration):  # type: ignore[no-untyped-def]
+            ok, t, jk = cruise_profile(p0, v0, a0, pf, vf, af, j, amax, vmax, duration)
+            return (1.0 if ok else 0.0, t[0], t[1], t[2], t[3], t[4], t[5], t[6],
+                    jk[0], jk[1], jk[2], jk[3], jk[4], jk[5], jk[6])  # fmt: skip
+
+        @cc.export("rest_to_rest_many", numba.void(arr, arr, arr, arr, mat))
+        def rest_flat(d, j, a, v, seg):  # type: ignore[no-untyped-def]
+            rest_many(d, j, a, v, seg)
+
+        cc.compile()
+        built = next(FilePath(staging).glob(f"{name}*"))
+        library = import_library(built)
+        problems = _random_problems(np.random.default_rng(0), BUILD_CHECKS)
+        if library is None or not agrees(library, problems, cruise_checks=BUILD_CHECKS // 10):
+            raise RuntimeError("the compiled planner disagrees with the Python one: not used")
+        d, j, a, v = (np.ascontiguousarray(x) for x in np.abs(np.array(problems)[:, [3, 6, 7, 8]].T))
+        ours, theirs = np.empty((len(d), 7)), np.empty((len(d), 7))
+        library.rest_to_rest_many(d, j, a, v, ours)
+        one_axis.rest_to_rest_many(d, j, a, v, theirs)
+        if not np.array_equal(ours, theirs):
+            raise RuntimeError("the compiled rest-to-rest form disagrees with the Python one: not used")
+        os.replace(built, path)
 
 
-def _cache_dir() -> str:
-    return str(FilePath(one_axis.__file__ or "").parent / "__pycache__")
+def _random_problems(rng: Any, n: int) -> list[tuple[float, ...]]:
+    """Random limits (0.1 to 31.6) and boundary states inside them (from which the limits can be kept)."""
+    j, a, v = (10 ** rng.uniform(-1, 1.5, n) for _ in range(3))
+    v0, vf = rng.uniform(-1, 1, (2, n)) * v
+    a0, af = rng.uniform(-1, 1, (2, n)) * a
+    p0, pf = rng.uniform(-5, 5, (2, n))
+    ok = (abs(v0 + a0 * abs(a0) / (2 * j)) <= v) & (abs(vf - af * abs(af) / (2 * j)) <= v)
+    return list(CHECKS) + [tuple(x) for x in zip(*(y[ok].tolist() for y in (p0, v0, a0, pf, vf, af, j, a, v)))]
+
+
+def _compile(numba: Any) -> dict[str, Any]:
+    """Every kernel function compiled (when first called) from its own source, by name."""
+    import types
+
+    namespace: dict[str, Any] = {}
+    for module in sorted({sys.modules[fn.__module__] for fn in KERNELS.values()}, key=lambda m: m.__name__):
+        namespace.update(vars(module))
+    namespace["cbrt"] = numba.njit(_cbrt)
+    out = {}
+    for name, fn in KERNELS.items():
+        clone = types.FunctionType(fn.__code__, namespace, name, fn.__defaults__, fn.__closure__)  # type: ignore[attr-defined]
+        clone.__qualname__, clone.__module__ = fn.__qualname__, fn.__module__
+        out[name] = namespace[name] = numba.njit(clone)
+    return out
 
 
 def _cbrt(x: float) -> float:
     return np.cbrt(x)  # type: ignore[no-any-return]
 
-
-def loaded() -> bool:
-    """Is the compiled planner in use?"""
-    return _state["many"] is not None
-
-
-def spent(seconds: float) -> None:
-    """Count time the Python planner spent; load the compiled one once it has spent :data:`BREAK_EVEN`."""
-    _state["spent"] += seconds
-    if _state["spent"] >= BREAK_EVEN and not _state["tried"]:
-        load()
-
-
-def many() -> Callable[..., Any] | None:
-    """The compiled :func:`mobman.trajectories.one_axis.solve_many`, or None until it is loaded."""
-    return _state["many"]

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import math
 
+from mobman.trajectories.kernel import kernel
 from mobman.trajectories.one_axis import LIMIT_RTOL, NAN, ZERO7, _half_to_cruise, _jerk, _reaches, units
 
 GRID = 257  # velocities vp tried over [-V, V] before bracketing
@@ -26,6 +27,7 @@ ROOT_XTOL = 1e-15  # [unit/s] the bracket's width at which the root is taken, re
 ROOT_STEPS = 200  # Illinois steps at most (each at least halves the bracket's worse side)
 
 
+@kernel
 def _half(v: float, a: float, target: float, j: float, amax: float) -> tuple[float, float, float, float]:
     """Shortest (s J, 0, -s J) segments from (v, a) to (target, 0): s and the three durations [s]."""
     v_stop = v + a * abs(a) / (2 * j)  # velocity if the acceleration is brought straight to zero
@@ -34,6 +36,7 @@ def _half(v: float, a: float, target: float, j: float, amax: float) -> tuple[flo
     return s, t1, t2, t3
 
 
+@kernel
 def _profile(vp, v0, a0, vf, af, j, amax, duration) -> tuple[tuple, tuple]:
     """Segment durations and jerks of the profile cruising at ``vp`` (its cruise may be negative)."""
     sa, t1, t2, t3 = _half(v0, a0, vp, j, amax)
@@ -42,6 +45,7 @@ def _profile(vp, v0, a0, vf, af, j, amax, duration) -> tuple[tuple, tuple]:
     return (t1, t2, t3, cruise, u3, u2, u1), (sa * j, 0.0, -sa * j, 0.0, -sb * j, 0.0, sb * j)
 
 
+@kernel
 def _end(t: tuple, jk: tuple, p0: float, v0: float, a0: float) -> tuple[float, float, float]:
     p, v, a = p0, v0, a0
     for k in range(7):
@@ -49,6 +53,7 @@ def _end(t: tuple, jk: tuple, p0: float, v0: float, a0: float) -> tuple[float, f
     return p, v, a
 
 
+@kernel
 def _error(vp, p0, v0, a0, pf, vf, af, j, amax, duration) -> float:
     """Position error at the end of the profile cruising at ``vp`` [unit]; NaN where it has no cruise."""
     t, jk = _profile(vp, v0, a0, vf, af, j, amax, duration)
@@ -60,6 +65,7 @@ def _error(vp, p0, v0, a0, pf, vf, af, j, amax, duration) -> float:
     return _end(t, jk, p0, v0, a0)[0] - pf
 
 
+@kernel
 def _root(lo, hi, f_lo, f_hi, p0, v0, a0, pf, vf, af, j, amax, duration) -> float:
     """The root of :func:`_error` in [lo, hi] (f_lo f_hi < 0) by Illinois steps, bisecting where it is NaN."""
     a, b, fa, fb = lo, hi, f_lo, f_hi
@@ -85,6 +91,7 @@ def _root(lo, hi, f_lo, f_hi, p0, v0, a0, pf, vf, af, j, amax, duration) -> floa
     return b
 
 
+@kernel
 def _valid(t, jk, p0, v0, a0, pf, vf, af, j, amax, vmax) -> bool:
     """Does the profile reach (pf, vf, af), with |acceleration| <= A at its knots and |velocity| <= V?"""
     p, v, a = 0.0, v0, a0  # from 0, to pf - p0
@@ -104,6 +111,7 @@ def _valid(t, jk, p0, v0, a0, pf, vf, af, j, amax, vmax) -> bool:
     return _reaches(p, v, a, pf - p0, v0, a0, vf, af, j, total) and peak <= vmax * (1 + LIMIT_RTOL)
 
 
+@kernel
 def cruise_profile(p0, v0, a0, pf, vf, af, j, amax, vmax, duration) -> tuple[bool, tuple, tuple]:
     """Accelerate to vp, cruise, brake to (vf, af), taking exactly ``duration`` [s]:
     (found, segment durations [s], segment jerks), the lowest such vp on the grid's brackets; searched in
@@ -121,6 +129,7 @@ def cruise_profile(p0, v0, a0, pf, vf, af, j, amax, vmax, duration) -> tuple[boo
     )  # fmt: skip
 
 
+@kernel
 def _cruise_unit(p0, v0, a0, pf, vf, af, j, amax, vmax, duration) -> tuple[bool, tuple, tuple]:
     """:func:`cruise_profile` in units where the bounds are near 1."""
     step = 2 * vmax / (GRID - 1)
@@ -144,7 +153,3 @@ def _cruise_unit(p0, v0, a0, pf, vf, af, j, amax, vmax, duration) -> tuple[bool,
         v_prev, e_prev = vp, e
     return False, ZERO7, ZERO7
 
-
-KERNEL = (_half, _profile, _end, _error, _root, _valid, cruise_profile, _cruise_unit)
-"""The functions :mod:`mobman.trajectories.compiled` compiles from this module."""
-_cruise = cruise_profile  # the compiled one once a process has loaded it (mobman.trajectories.compiled)

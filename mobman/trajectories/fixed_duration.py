@@ -3,22 +3,22 @@
 For a duration T longer than the time-optimal one: from rest to rest, the
 profile with the lowest cruise velocity in closed form; otherwise a profile
 that accelerates to a velocity vp, cruises at it and brakes, searched by
-bracketing vp (:mod:`mobman.trajectories.cruise`, compiled once the process
-has loaded the compiled planner); failing that, the jerk bound is lowered by
-bisection until the time-optimal duration equals T. Everything runs on
-floats (:mod:`mobman.trajectories.one_axis` for the time-optimal solves).
+bracketing vp (:mod:`mobman.trajectories.cruise`, by the planner in use:
+:mod:`mobman.trajectories.planner`); failing that, the jerk bound is lowered
+by bisection until the time-optimal duration equals T. Everything runs on
+floats.
 """
 
 from __future__ import annotations
 
 import math
-import time
 
 import numpy as np
 from numpy.typing import NDArray
 
-from mobman.trajectories import compiled, cruise, one_axis
-from mobman.trajectories.jerk_limited import LIMIT_RTOL, PATTERN
+from mobman.trajectories import planner
+from mobman.trajectories.jerk_limited import PATTERN
+from mobman.trajectories.one_axis import LIMIT_RTOL
 
 Arr = NDArray[np.float64]
 
@@ -106,7 +106,7 @@ def fixed_duration(
     p0, v0, a0, pf, vf, af, jmax, amax, vmax = (float(x) for x in (p0, v0, a0, pf, vf, af, jmax, amax, vmax))
 
     def solve(jerk: float) -> tuple[Arr, Arr, float]:
-        found = one_axis.time_optimal(p0, v0, a0, pf, vf, af, jerk, amax, vmax)
+        found = planner.time_optimal(p0, v0, a0, pf, vf, af, jerk, amax, vmax)
         if found is None:
             return np.full(7, np.nan), jerk * PATTERN, math.inf
         return np.array(found[0]), (found[1] * jerk) * PATTERN, found[2]
@@ -118,12 +118,7 @@ def fixed_duration(
         rest = rest_to_rest_in(pf - p0, jmax, amax, vmax, duration)
         if rest is not None:
             return np.array(rest[0]), np.array(rest[1])
-    if cruise._cruise is cruise.cruise_profile:  # in Python: its time counts towards compiling the planner
-        start = time.perf_counter()
-        found = cruise.cruise_profile(p0, v0, a0, pf, vf, af, jmax, amax, vmax, duration)
-        compiled.spent(time.perf_counter() - start)
-    else:
-        found = cruise._cruise(p0, v0, a0, pf, vf, af, jmax, amax, vmax, duration)
+    found = planner.active().cruise_profile(p0, v0, a0, pf, vf, af, jmax, amax, vmax, duration)
     if found[0]:
         return np.array(found[1]), np.array(found[2])
 

@@ -1,38 +1,41 @@
-"""One jerk-limited problem on Python floats: the batch planner's steps without arrays.
+"""The time-optimal jerk-limited profile of one axis: the planner's one implementation.
 
-A single ``soft_motion`` call spent almost all of its time in NumPy's
-per-call overhead (hundreds of array operations on arrays of one element).
-Here the same candidates (:data:`mobman.trajectories.jerk_limited.FAMILIES`,
-both directions), the same closed forms, the same Ferrari roots and Newton
-steps, the same screening and the same shortest-first validation run on
-floats with :mod:`math`, so that one problem gives the batch planner's
-profile (tests compare both on thousands of random problems). Two rounds
-keep the work down: the closed-form families first, then the quartic
+The problem: from (p0, v0, a0) to (pf, vf, af) with |jerk| <= J,
+|acc| <= A, |vel| <= V, in minimum time. The time-optimal profile is a
+7-segment profile (Eq. (15)-(17) of the paper) with jerks
+
+    s J, 0, -s J, 0, -s J, 0, s J        (s = +1 or -1)
+
+whose zero-jerk segments are the acceleration plateaus at s A and -s A and
+the cruise at s V; any segment may be empty. For each direction s the
+problem is mirrored to s = +1 and every family of active limits is solved
+(:data:`FAMILIES`):
+
+- VEL: cruise at V, each half with or without its plateau (closed form);
+- ACC0_ACC1: both plateaus, no cruise (a quadratic);
+- ACC0, ACC1, NONE: one or no plateau, no cruise (quartics,
+  :mod:`mobman.trajectories.profile_polynomials`).
+
+Quartic roots come from Ferrari's closed form, polished by Newton steps.
+Every candidate is screened cheaply (finite, non-negative durations,
+acceleration within A at the knots); then, shortest first, candidates are
+integrated exactly until one reaches the target and keeps within V. Two
+rounds keep the work down: the closed-form families first, then the quartic
 families only where Budan-Fourier cannot rule out a shorter candidate.
 
-The functions of :data:`KERNEL` are written in the subset of Python that
-numba compiles (floats, ints and tuples; no None, dicts or sorting with a
-key), and :mod:`mobman.trajectories.compiled` compiles this very source for
-a process that plans many single problems. Until then, and where numba is
-missing, they run as Python: a rest-to-rest call takes about 2 us, one with
-boundary states about 80 us; compiled, about 2 us.
+Every function here is registered with ``@kernel`` and written in the subset
+of Python that numba compiles (floats, ints and tuples; no None, dicts or
+sorting with a key): :mod:`mobman.trajectories.compiled` compiles this very
+source, and :mod:`mobman.trajectories.planner` runs it as Python until the
+compiled library is there. In Python a rest-to-rest call takes about 2 us,
+one with boundary states about 100 us; compiled, about 2 us.
 """
 
 from __future__ import annotations
 
 import math
-import time
 
-from mobman.trajectories.jerk_limited import (
-    FAMILIES,
-    IMAG_RTOL,
-    LIMIT_RTOL,
-    PAIR_TOL,
-    POLISH_STEPS,
-    SMALL_RESOLVENT,
-    TARGET_RTOL,
-    WINDOW_RTOL,
-)
+from mobman.trajectories.kernel import kernel
 from mobman.trajectories.profile_polynomials import (
     acc0_acc1_quadratic,
     acc0_acc1_second_plateau,
@@ -47,9 +50,19 @@ from mobman.trajectories.profile_polynomials import (
     resolvent_at,
 )
 
+FAMILIES = (("VEL", 1), ("ACC0_ACC1", 2), ("NONE", 4), ("ONE_SEGMENT", 1), ("ACC0", 4), ("ACC1", 4))
+"""Candidate families per direction and how many candidates each gives, in the order they are listed."""
+IMAG_RTOL = 1e-6  # a quartic root pair this close to the real axis (relative to 1 + |root|) is a real double root
+PAIR_TOL = 4 * IMAG_RTOL**2  # the same on the discriminant of the pair
+SMALL_RESOLVENT = 1e-6  # a resolvent root below this (relative to |p| + sqrt|p^2/4 - r|) is recomputed from q
+POLISH_STEPS = 2  # Newton steps on each quartic root (Ferrari's error is squared by each)
+WINDOW_RTOL = 1e-6  # quartic roots this far (relative) outside their family's window [0, 2 A / J] are dropped
+LIMIT_RTOL = 1e-9  # a candidate may exceed a limit by this fraction (rounding)
+TARGET_RTOL = 1e-9  # a candidate must hit the target to this fraction of the natural scale
 NAN = math.nan
 INF = math.inf
 PATTERN = (1.0, 0.0, -1.0, 0.0, -1.0, 0.0, 1.0)
+"""Jerk signs of the seven segments for direction s = +1: s J, 0, -s J, 0, -s J, 0, s J."""
 ZERO7 = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
 HALF = sum(count for _, count in FAMILIES)
 _FIRST = {}  # slot of each family's first candidate, direction +1
@@ -59,11 +72,16 @@ for _name, _count in FAMILIES:
     _k += _count
 VEL, ACC0_ACC1, NONE, ONE_SEGMENT, ACC0, ACC1 = (_FIRST[name] for name, _ in FAMILIES)
 Profile = tuple[tuple[float, ...], float, float]  # segment durations [s], jerk sign, duration [s]
-cbrt = math.cbrt  # numba has no math.cbrt: mobman.trajectories.compiled puts NumPy's in its place
+cbrt = math.cbrt  # numba has no math.cbrt: mobman.trajectories.compiled puts NumPy's (libm's cbrt too) in its place
 
 
+@kernel
 def rest_to_rest(d: float, j: float, a: float, v: float) -> tuple[float, ...]:
-    """:func:`mobman.trajectories.seven_segment.rest_to_rest_segments` for one move d >= 0."""
+    """Time-optimal segment durations [s] of a rest-to-rest move of d >= 0 (closed form).
+
+    With peak velocity vp, the acceleration phase lasts t_j = A/J, t_a = vp/A - A/J when vp >= A^2/J
+    (A reached), else t_j = sqrt(vp/J), t_a = 0; accelerating and braking cover vp (2 t_j + t_a).
+    """
     knee = a * a / j
     full = v * (v / a + a / j) if v >= knee else 2.0 * v * math.sqrt(v / j)
     cruise = d >= full
@@ -72,8 +90,8 @@ def rest_to_rest(d: float, j: float, a: float, v: float) -> tuple[float, ...]:
     elif d >= 2.0 * a**3 / (j * j):
         vp = 0.5 * (-knee + math.sqrt(knee * knee + 4.0 * a * d))
     else:
-        c = math.cbrt(d / 2.0)
-        vp = math.cbrt(j) * (c * c)
+        c = cbrt(d / 2.0)
+        vp = cbrt(j) * (c * c)
     if vp >= knee:
         tj, ta = a / j, max(vp / a - a / j, 0.0)
     else:
@@ -82,6 +100,16 @@ def rest_to_rest(d: float, j: float, a: float, v: float) -> tuple[float, ...]:
     return tj, ta, tj, tv, tj, ta, tj
 
 
+@kernel
+def rest_to_rest_many(d, j, a, v, seg) -> None:
+    """:func:`rest_to_rest` for N moves (1-D arrays), into ``seg`` (N, 7)."""
+    for i in range(len(d)):
+        t = rest_to_rest(d[i], j[i], a[i], v[i])
+        for k in range(7):
+            seg[i, k] = t[k]
+
+
+@kernel
 def quartic_roots(
     c0: float, c1: float, c2: float, c3: float, c4: float, lo: float, hi: float
 ) -> tuple[float, float, float, float]:
@@ -126,6 +154,7 @@ def quartic_roots(
     )
 
 
+@kernel
 def _small_resolvent_root(p: float, c3r: float, d3r: float) -> float:
     """The resolvent's root near 0, m = q^2 / (8 (p^2/4 - r)) to first order, then two Newton steps.
 
@@ -146,6 +175,7 @@ def _small_resolvent_root(p: float, c3r: float, d3r: float) -> float:
     return m
 
 
+@kernel
 def _pair(dd: float, re: float) -> tuple[float, float]:
     """The two roots re +- sqrt(dd) / 2 of one quadratic factor; a pair this close to real is a double root."""
     width = 1 + abs(re)
@@ -154,12 +184,14 @@ def _pair(dd: float, re: float) -> tuple[float, float]:
     return re + h, re - h
 
 
+@kernel
 def _biquadratic_pair(z: float, b4: float) -> tuple[float, float]:
     z = max(z, 0.0) + min(z + IMAG_RTOL**2, 0.0)
     y = math.sqrt(z) if z >= 0 else NAN
     return y - b4, -y - b4
 
 
+@kernel
 def _polish(x: float, low: float, high: float, c0: float, c1: float, c2: float, c3: float, c4: float) -> float:
     """x after Newton steps on the quartic, or NaN when x is outside [low, high] (or NaN)."""
     if not low <= x <= high:  # False for NaN
@@ -174,6 +206,7 @@ def _polish(x: float, low: float, high: float, c0: float, c1: float, c2: float, 
     return x
 
 
+@kernel
 def _half_to_cruise(dv: float, a_start: float, j: float, amax: float) -> tuple[float, float, float]:
     square = j * dv + a_start * a_start / 2
     peak = math.sqrt(square) if square >= 0 else NAN
@@ -184,6 +217,7 @@ def _half_to_cruise(dv: float, a_start: float, j: float, amax: float) -> tuple[f
     return (peak - a_start) / j, plateau, peak / j
 
 
+@kernel
 def _screen(t: tuple, a0: float, j: float, amax: float) -> float:
     """:func:`mobman.trajectories.jerk_limited._screen` for one candidate (its seven segment durations,
     0.0 for those its family leaves empty): its duration, or -1.0 when it is ruled out."""
@@ -207,12 +241,14 @@ def _screen(t: tuple, a0: float, j: float, amax: float) -> float:
     return total
 
 
+@kernel
 def _clamped(t: tuple) -> tuple:
     """The screened durations: slightly negative ones (rounding) set to zero."""
     return (max(t[0], 0.0), max(t[1], 0.0), max(t[2], 0.0), max(t[3], 0.0), max(t[4], 0.0), max(t[5], 0.0),
             max(t[6], 0.0))  # fmt: skip
 
 
+@kernel
 def _rank(ranked: list, slot: int, t: tuple, a0: float, j: float, amax: float) -> None:
     """Screen one candidate and keep it as (duration, slot, durations) if it may be valid."""
     total = _screen(t, a0, j, amax)
@@ -220,14 +256,17 @@ def _rank(ranked: list, slot: int, t: tuple, a0: float, j: float, amax: float) -
         ranked.append((total, slot, _clamped(t)))
 
 
+@kernel
 def _coast(p: float, v: float, a: float, h: float) -> tuple[float, float, float]:
     return p + v * h + a * h * h / 2, v + a * h, a
 
 
+@kernel
 def _jerk(p: float, v: float, a: float, h: float, jk: float) -> tuple[float, float, float]:
     return p + v * h + a * h * h / 2 + jk * h * h * h / 6, v + a * h + jk * h * h / 2, a + jk * h
 
 
+@kernel
 def _braking(t1, t2, t3, t5, t6, t7, j, v0, a0) -> float:
     """:func:`mobman.trajectories.jerk_limited.braking_position` on floats, the same steps in the same order."""
     p, v, a = _jerk(0.0, v0, a0, t1, j)
@@ -239,6 +278,7 @@ def _braking(t1, t2, t3, t5, t6, t7, j, v0, a0) -> float:
     return p
 
 
+@kernel
 def _cheap(ranked, first, pd, v0, a0, vf, af, j, amax, vmax) -> None:
     """Closed-form candidates of direction s = +1 (VEL, ACC0_ACC1, ONE_SEGMENT), ranked from slot ``first``."""
     t1, t2, t3 = _half_to_cruise(vmax - v0, a0, j, amax)
@@ -266,6 +306,7 @@ def _cheap(ranked, first, pd, v0, a0, vf, af, j, amax, vmax) -> None:
         ranked.append((total, first + ONE_SEGMENT, _clamped(single)))
 
 
+@kernel
 def _sign_changes(c0: float, c1: float, c2: float, c3: float, c4: float, x: float) -> int:
     """Sign changes of the quartic's derivatives (f, f', f'', f''', f'''') at x, zeros skipped."""
     seq = (
@@ -284,6 +325,7 @@ def _sign_changes(c0: float, c1: float, c2: float, c3: float, c4: float, x: floa
     return count
 
 
+@kernel
 def _may_have_root(coeffs: tuple, lo: float, hi: float) -> bool:
     """False when Budan-Fourier rules out a root of the quartic in (lo, hi].
 
@@ -295,11 +337,13 @@ def _may_have_root(coeffs: tuple, lo: float, hi: float) -> bool:
     return hi > lo and _sign_changes(c0, c1, c2, c3, c4, lo) != _sign_changes(c0, c1, c2, c3, c4, hi)
 
 
+@kernel
 def _roots(coeffs: tuple, window: float) -> tuple[float, float, float, float]:
     c0, c1, c2, c3, c4 = coeffs
     return quartic_roots(c0, c1, c2, c3, c4, 0.0, window)
 
 
+@kernel
 def _quartic_families(ranked, first, pd, v0, a0, vf, af, j, amax, bound) -> None:
     """Quartic candidates of direction s = +1 (NONE, ACC0, ACC1) that may be shorter than ``bound`` [s].
 
@@ -342,6 +386,7 @@ def _quartic_families(ranked, first, pd, v0, a0, vf, af, j, amax, bound) -> None
                 _rank(ranked, first + ACC1 + n, t, a0, j, amax)
 
 
+@kernel
 def _passes(t, j, pd, v0, a0, vf, af, vmax, total) -> bool:
     """:func:`mobman.trajectories.jerk_limited._passes` for one candidate."""
     p, v, a = 0.0, v0, a0
@@ -360,6 +405,7 @@ def _passes(t, j, pd, v0, a0, vf, af, vmax, total) -> bool:
     return _reaches(p, v, a, pd, v0, a0, vf, af, j, total) and peak <= vmax * (1 + LIMIT_RTOL)
 
 
+@kernel
 def _reaches(p, v, a, pd, v0, a0, vf, af, j, total) -> bool:
     """:func:`mobman.trajectories.jerk_limited._reaches` on floats: the end state (p, v, a), from position
     0, is (pd, vf, af) up to rounding on each quantity's own scale over the profile."""
@@ -373,6 +419,7 @@ def _reaches(p, v, a, pd, v0, a0, vf, af, j, total) -> bool:
     )
 
 
+@kernel
 def units(j: float, amax: float) -> tuple[int, int]:
     """Exponents (et, el) of the time unit 2^et ~ A/J [s] and the length unit 2^el ~ A (A/J)^2 in which
     the problem has jerk and acceleration bounds in [0.5, 1).
@@ -385,6 +432,7 @@ def units(j: float, amax: float) -> tuple[int, int]:
     return et, ea + 2 * et
 
 
+@kernel
 def solve(p0, v0, a0, pf, vf, af, j, amax, vmax) -> tuple[bool, tuple, float, float]:
     """The time-optimal profile of one problem: (found, segment durations [s], jerk sign, duration [s]),
     solved in the units of :func:`units` by :func:`_solve_unit`."""
@@ -399,6 +447,7 @@ def solve(p0, v0, a0, pf, vf, af, j, amax, vmax) -> tuple[bool, tuple, float, fl
     return found, back, sign, math.ldexp(total, et)
 
 
+@kernel
 def _solve_unit(p0, v0, a0, pf, vf, af, j, amax, vmax) -> tuple[bool, tuple, float, float]:
     """The time-optimal profile of one problem: (found, segment durations [s], jerk sign, duration [s]).
 
@@ -437,6 +486,7 @@ def _solve_unit(p0, v0, a0, pf, vf, af, j, amax, vmax) -> tuple[bool, tuple, flo
     return best_slot >= 0, best_t, (1.0 if 0 <= best_slot < HALF else -1.0), best_total
 
 
+@kernel
 def solve_many(p0, v0, a0, pf, vf, af, j, amax, vmax, seg, sign, total) -> None:
     """:func:`solve` for N problems (1-D arrays), into ``seg`` (N, 7), ``sign`` (N,) and ``total`` (N,):
     NaN segments, sign +1 and an infinite duration where no profile was found (as the batch planner)."""
@@ -446,33 +496,3 @@ def solve_many(p0, v0, a0, pf, vf, af, j, amax, vmax, seg, sign, total) -> None:
             seg[i, k] = t[k] if found else NAN
         sign[i] = s if found else 1.0
         total[i] = d if found else INF
-
-
-def time_optimal(
-    p0: float, v0: float, a0: float, pf: float, vf: float, af: float, jmax: float, amax: float, vmax: float
-) -> Profile | None:
-    """The time-optimal profile of one problem: (segment durations [s], jerk sign, duration [s]), or None.
-
-    Planned by the compiled :func:`solve` once the process has loaded it, else by :func:`solve` in Python,
-    whose time counts towards loading the compiled one (:func:`mobman.trajectories.compiled.spent`).
-    """
-    if _solve is not solve:
-        found, t, sign, total = _solve(p0, v0, a0, pf, vf, af, jmax, amax, vmax)
-    else:
-        start = time.perf_counter()
-        found, t, sign, total = solve(p0, v0, a0, pf, vf, af, jmax, amax, vmax)
-        from mobman.trajectories import compiled
-
-        compiled.spent(time.perf_counter() - start)
-    return (t, sign, total) if found else None
-
-
-KERNEL = (
-    quartic_roots, _small_resolvent_root, _pair, _biquadratic_pair, _polish, _half_to_cruise, _screen, _clamped,
-    _rank, _coast, _jerk, _braking, _cheap, _sign_changes, _may_have_root, _roots, _quartic_families, _passes,
-    _reaches, units, solve, _solve_unit, solve_many,
-    none_quartic, none_first_segment, acc0_quartic, acc0_plateau, acc1_quartic, acc1_plateau,
-    acc0_acc1_quadratic, acc0_acc1_second_plateau, depressed_quartic, resolvent, resolvent_at,
-)  # fmt: skip
-"""The functions :mod:`mobman.trajectories.compiled` compiles, callees included."""
-_solve = solve  # the compiled solve once a process has loaded it (mobman.trajectories.compiled)

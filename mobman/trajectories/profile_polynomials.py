@@ -26,9 +26,12 @@ from typing import TypeVar
 
 import numpy as np
 
+from mobman.trajectories.kernel import kernel
+
 Arr = TypeVar("Arr", float, np.ndarray)
 
 
+@kernel
 def none_quartic(pd: Arr, v0: Arr, a0: Arr, vf: Arr, af: Arr, j: Arr) -> tuple[Arr, Arr, Arr, Arr, Arr]:
     a02, af2, j2 = a0 * a0, af * af, j * j
     k = 2 * j * (v0 - vf) - a02 + af2
@@ -41,12 +44,14 @@ def none_quartic(pd: Arr, v0: Arr, a0: Arr, vf: Arr, af: Arr, j: Arr) -> tuple[A
     )
 
 
+@kernel
 def none_first_segment(y: Arr, v0: Arr, a0: Arr, vf: Arr, af: Arr, j: Arr) -> Arr:
     """x of the NONE profile from y (the velocity equation); y must be non-zero."""
     peak = (2 * j * (vf - v0) + a0 * a0 - af * af + 2 * j * j * y * y) / (4 * j * y)
     return (peak - a0) / j
 
 
+@kernel
 def acc0_quartic(pd: Arr, v0: Arr, a0: Arr, vf: Arr, af: Arr, j: Arr, amax: Arr) -> tuple[Arr, Arr, Arr, Arr, Arr]:
     A, A2, a02, af2, j2 = amax, amax * amax, a0 * a0, af * af, j * j
     c0 = (
@@ -57,11 +62,13 @@ def acc0_quartic(pd: Arr, v0: Arr, a0: Arr, vf: Arr, af: Arr, j: Arr, amax: Arr)
     return 12 * j2 * j2, -24 * A * j2 * j, 12 * j2 * (A2 + 2 * j * vf - af2), 0.0 * pd, c0
 
 
+@kernel
 def acc0_plateau(y: Arr, v0: Arr, a0: Arr, vf: Arr, af: Arr, j: Arr, amax: Arr) -> Arr:
     """w of the ACC0 profile from y."""
     return (-4 * amax * j * y + 2 * j * j * y * y + 2 * j * (vf - v0) + a0 * a0 - af * af) / (2 * amax * j)
 
 
+@kernel
 def acc1_quartic(pd: Arr, v0: Arr, a0: Arr, vf: Arr, af: Arr, j: Arr, amax: Arr) -> tuple[Arr, Arr, Arr, Arr, Arr]:
     A, A2, a02, af2, j2 = amax, amax * amax, a0 * a0, af * af, j * j
     c0 = (
@@ -78,6 +85,7 @@ def acc1_quartic(pd: Arr, v0: Arr, a0: Arr, vf: Arr, af: Arr, j: Arr, amax: Arr)
     )
 
 
+@kernel
 def acc1_plateau(x: Arr, v0: Arr, a0: Arr, vf: Arr, af: Arr, j: Arr, amax: Arr) -> Arr:
     """w of the ACC1 profile from x."""
     return (-2 * amax * amax + 2 * j * j * x * x + 4 * j * a0 * x + 2 * j * (v0 - vf) + a0 * a0 + af * af) / (
@@ -85,6 +93,7 @@ def acc1_plateau(x: Arr, v0: Arr, a0: Arr, vf: Arr, af: Arr, j: Arr, amax: Arr) 
     )
 
 
+@kernel
 def acc0_acc1_quadratic(pd: Arr, v0: Arr, a0: Arr, vf: Arr, af: Arr, j: Arr, amax: Arr) -> tuple[Arr, Arr, Arr]:
     A, A2, a02, af2, j2 = amax, amax * amax, a0 * a0, af * af, j * j
     c0 = (
@@ -95,11 +104,13 @@ def acc0_acc1_quadratic(pd: Arr, v0: Arr, a0: Arr, vf: Arr, af: Arr, j: Arr, ama
     return 24 * A2 * j2, 24 * A * j * (3 * A2 + 2 * j * v0 - a02), c0
 
 
+@kernel
 def acc0_acc1_second_plateau(w1: Arr, v0: Arr, a0: Arr, vf: Arr, af: Arr, j: Arr, amax: Arr) -> Arr:
     """w2 of the ACC0_ACC1 profile from w1."""
     return (2 * amax * j * w1 + 2 * j * (v0 - vf) - a0 * a0 + af * af) / (2 * amax * j)
 
 
+@kernel
 def depressed_quartic(c0: Arr, c1: Arr, c2: Arr, c3: Arr, c4: Arr) -> tuple[Arr, Arr, Arr, Arr]:
     """c0 x^4 + c1 x^3 + c2 x^2 + c3 x + c4 divided by c0 and shifted, x = y - b4: (b4, p, q, r) of the
     depressed quartic y^4 + p y^2 + q y + r (the first step of Ferrari's method)."""
@@ -109,6 +120,7 @@ def depressed_quartic(c0: Arr, c1: Arr, c2: Arr, c3: Arr, c4: Arr) -> tuple[Arr,
     return b4, c - 6 * bb, d - 2 * c * b4 + 8 * bb * b4, e - d * b4 + c * bb - 3 * bb * bb
 
 
+@kernel
 def resolvent(p: Arr, q: Arr, r: Arr) -> tuple[Arr, Arr, Arr, Arr, Arr]:
     """Ferrari's resolvent cubic m^3 + p m^2 + c3r m + d3r of the depressed quartic, and its own depressed
     form u^3 + P u + Q (m = u - p/3) with the discriminant Q^2/4 + P^3/27: (P, Q, disc, c3r, d3r)."""
@@ -117,6 +129,7 @@ def resolvent(p: Arr, q: Arr, r: Arr) -> tuple[Arr, Arr, Arr, Arr, Arr]:
     return P, Q, Q * Q / 4 + P * P * P / 27, p * p / 4 - r, -q * q / 8
 
 
+@kernel
 def resolvent_at(m: Arr, p: Arr, c3r: Arr, d3r: Arr) -> tuple[Arr, Arr]:
     """The resolvent cubic and its derivative at m (for a Newton step)."""
     return ((m + p) * m + c3r) * m + d3r, (3 * m + 2 * p) * m + c3r

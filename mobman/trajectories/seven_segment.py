@@ -35,7 +35,6 @@ start state before 0. A profile that ends at rest therefore holds its goal.
 from __future__ import annotations
 
 import math
-import time
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -43,36 +42,22 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from mobman.errors import TrajectoryError
-from mobman.trajectories import compiled, one_axis
+from mobman.trajectories import jerk_limited, one_axis, planner
 from mobman.trajectories.fixed_duration import fixed_duration
-from mobman.trajectories.jerk_limited import PATTERN, time_optimal
+from mobman.trajectories.jerk_limited import PATTERN
 
 State = tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]
 LIMIT_SLACK = 1e-12  # boundary states may exceed a limit by this fraction (rounding)
 _REAL = frozenset((float, int, np.float64))  # argument types of the float planner
-FEW_AXES = 16  # up to this many axes, each is planned on floats (mobman.trajectories.one_axis)
 EVAL_CHUNK = 1 << 14  # samples x axes evaluated at once (blocks that stay in cache)
 
 
 def rest_to_rest_segments(d: ArrayLike, jmax: ArrayLike, amax: ArrayLike, vmax: ArrayLike) -> NDArray[np.float64]:
-    """Time-optimal segment durations (..., 7) [s] for a rest-to-rest move of d >= 0 (closed form).
-
-    With peak velocity vp, the acceleration phase lasts t_j = A/J,
-    t_a = vp/A - A/J when vp >= A^2/J (A reached), else t_j = sqrt(vp/J),
-    t_a = 0; accelerating and braking cover vp (2 t_j + t_a).
-    """
+    """Time-optimal segment durations (..., 7) [s] for rest-to-rest moves of d >= 0 (closed form,
+    :func:`mobman.trajectories.one_axis.rest_to_rest`; the arguments broadcast)."""
     d, j, a, v = np.broadcast_arrays(*(np.asarray(x, dtype=float) for x in (d, jmax, amax, vmax)))
-    knee = a * a / j  # peak velocity from which A is reached
-    full = np.where(v >= knee, v * (v / a + a / j), 2.0 * v * np.sqrt(v / j))
-    cruise = d >= full
-    vp_a = 0.5 * (-knee + np.sqrt(knee * knee + 4.0 * a * d))  # A reached, V not
-    vp_j = np.cbrt(j) * np.cbrt(d / 2.0) ** 2  # neither reached
-    reach_a = d >= 2.0 * a**3 / (j * j)
-    vp = np.where(cruise, v, np.where(reach_a, vp_a, vp_j))
-    tj = np.where(vp >= knee, a / j, np.sqrt(vp / j))
-    ta = np.maximum(np.where(vp >= knee, vp / a - a / j, 0.0), 0.0)
-    tv = np.maximum(np.where(cruise, (d - full) / v, 0.0), 0.0)
-    return np.stack([tj, ta, tj, tv, tj, ta, tj], axis=-1)
+    seg = jerk_limited.rest_to_rest(d.ravel(), j.ravel(), a.ravel(), v.ravel())
+    return seg.reshape(d.shape + (7,))
 
 
 @dataclass(frozen=True)
@@ -318,10 +303,7 @@ def soft_motion(
         jerks = np.sign(delta)[:, None] * j[:, None] * PATTERN
         optimal = seg.sum(axis=1)
     else:
-        if n <= FEW_AXES:  # one float solve per axis beats the batch planner's array overhead
-            seg, jerks, optimal = _each_axis(p0, s0, sa0, p1, sf, saf, j, a, v)
-        else:
-            seg, jerks, optimal = _many_axes(p0, s0, sa0, p1, sf, saf, j, a, v)
+        seg, jerks, optimal = jerk_limited.time_optimal(p0, s0, sa0, p1, sf, saf, j, a, v)
         missing = np.flatnonzero(~np.isfinite(optimal))
         if missing.size:
             raise TrajectoryError(f"no jerk-limited profile found for axis {missing[0]}")
@@ -349,33 +331,6 @@ def soft_motion(
             )
         out_t[i], out_j[i] = found
     return SoftMotion(p0, out_t, out_j, s0, sa0)
-
-
-def _each_axis(p0, v0, a0, pf, vf, af, j, a, v) -> tuple[NDArray[np.float64], ...]:
-    """:func:`mobman.trajectories.jerk_limited.time_optimal` for a few axes, one float solve each."""
-    n = len(p0)
-    seg, jerks, optimal = np.full((n, 7), np.nan), np.zeros((n, 7)), np.full(n, np.inf)
-    for i, problem in enumerate(zip(*(x.tolist() for x in (p0, v0, a0, pf, vf, af, j, a, v)))):
-        found = one_axis.time_optimal(*problem)
-        sign = 1.0
-        if found is not None:
-            seg[i], sign, optimal[i] = found
-        jerks[i] = (sign * problem[6]) * PATTERN
-    return seg, jerks, optimal
-
-
-def _many_axes(p0, v0, a0, pf, vf, af, j, a, v) -> tuple[NDArray[np.float64], ...]:
-    """:func:`mobman.trajectories.jerk_limited.time_optimal`, or the compiled planner once it is loaded."""
-    many = compiled.many()
-    if many is None:
-        start = time.perf_counter()
-        found = time_optimal(p0, v0, a0, pf, vf, af, j, a, v)
-        compiled.spent(time.perf_counter() - start)
-        return found
-    n = len(p0)
-    seg, sign, optimal = np.empty((n, 7)), np.empty(n), np.empty(n)
-    many(*(np.ascontiguousarray(x, dtype=np.float64) for x in (p0, v0, a0, pf, vf, af, j, a, v)), seg, sign, optimal)
-    return seg, (sign * j)[:, None] * PATTERN, optimal
 
 
 FLOAT_RANGE = (1e-100, 1e100)
@@ -413,7 +368,7 @@ def _one_axis(start, goal, jmax, amax, vmax, v0, a0, vf, af, duration) -> SoftMo
         seg = one_axis.rest_to_rest(abs(delta), j, a, v)
         sign = 1.0 if delta > 0 else (-1.0 if delta < 0 else 0.0)
     else:
-        found = one_axis.time_optimal(p0, s0, sa0, p1, sf, saf, j, a, v)
+        found = planner.time_optimal(p0, s0, sa0, p1, sf, saf, j, a, v)
         if found is None:
             return None
         seg, sign, _ = found
