@@ -1,4 +1,4 @@
-"""Command line: ``mobman paper | torques | view | simulate | plan | info``.
+"""Command line: ``mobman paper | torques | view | simulate | plan | compile | info``.
 
 The CLI is a thin shell over the library. Each command imports what it
 needs when it runs, so ``mobman --help`` and ``mobman plan`` start quickly.
@@ -288,6 +288,27 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_compile(args: argparse.Namespace) -> int:
+    """``mobman compile``: build (or find) the compiled planner's library and check it; waits for the build."""
+    import time
+
+    from mobman.errors import DependencyError
+    from mobman.trajectories import compiled, planner
+
+    path = compiled.library_path()
+    existed = path.is_file()
+    start = time.perf_counter()
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        ok = planner.load()
+    if not ok:
+        why = str(caught[-1].message) if caught else "MOBMAN_PLANNER=python keeps the Python planner"
+        raise DependencyError(f"the planner was not compiled: {why}")
+    how = "found" if existed else f"built in {time.perf_counter() - start:.1f} s"
+    print(f"compiled planner {how}: {path}")
+    return 0
+
+
 def _cmd_sweep(args: argparse.Namespace) -> int:
     """``mobman sweep``: a thin shell over mobman.sweep (imported here: pyarrow and dask only when sweeping)."""
     from mobman.errors import DependencyError
@@ -429,6 +450,10 @@ def build_parser() -> argparse.ArgumentParser:
     _max_samples(ret)
     ret.set_defaults(func=_cmd_retime)
 
+    comp = sub.add_parser(
+        "compile", help="build the compiled planner now (else a process builds it in the background while it plans)"
+    )
+    comp.set_defaults(func=_cmd_compile)
     info = sub.add_parser("info", help="what mobman finds in a robot: joints, wheels, masses, limits")
     info.add_argument("robot", help="'paper', a name of example-robot-data (tiago, tiago_no_hand) or a URDF path")
     info.set_defaults(func=_cmd_info)

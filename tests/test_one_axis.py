@@ -1,4 +1,5 @@
-"""The float planner of single calls against the batch planner, ruckig, and the out-of-span rule."""
+"""The planner (one implementation for single calls and batch mode) against ruckig, closed forms, and the
+out-of-span rule."""
 
 from __future__ import annotations
 
@@ -42,7 +43,8 @@ def _edge_cases():
     return [x + (j, a, v) for x in cases]
 
 
-def test_float_planner_equals_the_batch_planner_on_thousands_of_problems(rng):
+def test_batch_mode_is_the_single_problem_planner_bitwise_and_ruckig(rng):
+    """Batch mode hands the problems to the same kernel: the same numbers to the bit; and they are ruckig's."""
     args = _problems(rng, 6000)
     n = len(args[0])
     assert n > 3000
@@ -50,9 +52,9 @@ def test_float_planner_equals_the_batch_planner_on_thousands_of_problems(rng):
     found = [one_axis.solve(*map(float, x)) for x in zip(*args)]  # in Python, whether or not one is compiled
     for i, (ok, durations, sign, duration) in enumerate(found):
         assert ok, f"problem {i}: no profile, batch {total[i]} s"
-        assert duration == pytest.approx(total[i], rel=SAME_RTOL)
-        np.testing.assert_allclose(durations, seg[i], rtol=0, atol=SAME_ATOL * (1 + duration))
-        assert sign * args[6][i] == jerks[i, 0]
+        assert duration == total[i] and durations == tuple(seg[i]) and sign * args[6][i] == jerks[i, 0]
+        if i % 10 == 0:
+            assert duration == pytest.approx(rk.duration(*(float(x[i]) for x in args)), rel=DURATION_RTOL)
 
 
 def test_single_calls_equal_batch_mode_with_samples(rng):
@@ -190,10 +192,6 @@ def test_quartic_roots_of_nearly_biquadratic_quartics(rng):
         roots = sorted(x for x in one_axis.quartic_roots(*(float(c[i]) for c in coeffs), -100.0, 100.0)
                        if not np.isnan(x))  # fmt: skip
         np.testing.assert_allclose(roots, real[i], rtol=1e-12, atol=1e-12)
-    found, _, problem = jerk_limited.real_quartic_roots(*coeffs, -100.0, 100.0)
-    assert np.array_equal(np.bincount(problem, minlength=n), np.full(n, 2))
-    order = np.lexsort((found, problem))
-    np.testing.assert_allclose(found[order].reshape(n, 2), real, rtol=1e-12, atol=1e-12)
 
 
 @pytest.mark.parametrize("length, time", [(1e-90, 1.0), (1e60, 1.0), (1.0, 1e-30), (1e3, 1e40), (1e-40, 1e-25)])

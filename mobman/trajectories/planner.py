@@ -196,7 +196,7 @@ def _advance(state: dict[str, Any]) -> None:
     if _active[0] is not PYTHON or _disabled():
         state["next"] = float("inf")
         return
-    if _try_library():
+    if _try_library() or state["next"] == float("inf"):  # in use, or refused
         return
     build = state["build"]
     if build is None:

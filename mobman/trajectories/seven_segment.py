@@ -276,6 +276,25 @@ def soft_motion(
             bounds, a duration shorter than the minimum, or a synchronisation
             that no profile of this planner achieves.
     """
+    return _finite(_plan(start, goal, jmax, amax, vmax, v0, a0, vf, af, duration, synchronize))
+
+
+def _finite(motion: SoftMotion) -> SoftMotion:
+    """The motion, if its segment durations and jerks are finite numbers (else the inputs overflowed)."""
+    durations = motion._floats[1] if isinstance(motion, _OneAxis) else motion.segment_durations
+    if math.isfinite(sum(durations) if isinstance(motion, _OneAxis) else float(np.sum(durations))) and (
+        isinstance(motion, _OneAxis) or np.all(np.isfinite(motion.segment_jerks))
+    ):
+        return motion
+    bad = np.flatnonzero(~np.all(np.isfinite(np.atleast_2d(durations)), axis=1))
+    axis = int(bad[0]) if bad.size else 0
+    shown = np.atleast_2d(durations)[axis].tolist()
+    raise TrajectoryError(f"the profile of axis {axis} is not finite (segment durations {shown} s): the start, "
+                          "goal and limits are too far apart in magnitude for double precision")  # fmt: skip
+
+
+def _plan(start, goal, jmax, amax, vmax, v0, a0, vf, af, duration, synchronize) -> SoftMotion:  # type: ignore[no-untyped-def]
+    """:func:`soft_motion` before its result is checked."""
     if duration is None or type(duration) in (float, int):
         fast = _one_axis(start, goal, jmax, amax, vmax, v0, a0, vf, af, duration)
         if fast is not None:
@@ -297,7 +316,12 @@ def soft_motion(
     if duration is not None and not (np.isfinite(duration) and duration >= 0):
         raise TrajectoryError(f"duration must be a non-negative finite time, got {duration!r} s")
     rest = not (np.any(s0) or np.any(sa0) or np.any(sf) or np.any(saf))
-    delta = p1 - p0
+    with np.errstate(over="ignore"):
+        delta = p1 - p0
+    overflow = np.flatnonzero(~np.isfinite(delta))
+    if overflow.size:
+        i = overflow[0]
+        raise TrajectoryError(f"goal - start overflows for axis {i}: {p1[i]:g} - {p0[i]:g} is not a finite number")
     if rest:
         seg = rest_to_rest_segments(np.abs(delta), j, a, v)
         jerks = np.sign(delta)[:, None] * j[:, None] * PATTERN
@@ -364,6 +388,8 @@ def _one_axis(start, goal, jmax, amax, vmax, v0, a0, vf, af, duration) -> SoftMo
     if abs(s0 + sa0 * abs(sa0) / (2 * j)) > vs or abs(sf - saf * abs(saf) / (2 * j)) > vs:
         return None
     delta = p1 - p0
+    if not math.isfinite(delta):
+        return None
     if not (s0 or sa0 or sf or saf):
         seg = one_axis.rest_to_rest(abs(delta), j, a, v)
         sign = 1.0 if delta > 0 else (-1.0 if delta < 0 else 0.0)
