@@ -85,3 +85,29 @@ def test_bad_input_is_one_line_and_exit_2(plan, args, message, tmp_path):
     assert proc.returncode == 2
     assert message in proc.stderr and "Traceback" not in proc.stderr
     assert not csv.exists()
+
+
+
+LIMITS = ("--jmax", "1", "--amax", "1")
+
+
+@pytest.mark.parametrize(
+    "args, words",
+    [
+        (("--start", "1e308", "--goal", "-1e308", *LIMITS, "--vmax", "1"),
+         ("goal - start overflows for axis 0", "-1e+308 - 1e+308")),
+        (("--start", "0", "1e308", "--goal", "1", "-1e308", *LIMITS, "--vmax", "1"),
+         ("goal - start overflows for axis 1",)),
+        (("--start", "0", "--goal", "1e300", *LIMITS, "--vmax", "1e-300"), ("profile of axis 0 is not finite", "inf")),
+        (("--start", "0", "--goal", "1e308", "--jmax", "1e-300", "--amax", "1e-300", "--vmax", "1e-300", "--json"),
+         ("profile of axis 0 is not finite", "nan")),
+    ],
+)  # fmt: skip
+def test_plan_refuses_inputs_that_overflow_and_profiles_that_are_not_finite(plan, args, words):
+    """1e308 - (-1e308) is inf: the plan was 'duration nan s' (JSON NaN) with exit 0."""
+    proc = plan(*args)
+    assert proc.returncode == 2 and proc.stdout == ""
+    lines = proc.stderr.splitlines()
+    assert len(lines) == 1 and lines[0].startswith("mobman: error: "), proc.stderr
+    for word in words:
+        assert word in lines[0], lines[0]
