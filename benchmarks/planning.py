@@ -1,6 +1,7 @@
 """Planning and evaluation throughput of the soft-motion planner, against ruckig in the same run.
 
-    python benchmarks/planning.py [--problems 100000] [--single 500] [--repeat 3]
+    python benchmarks/planning.py [--problems 100000] [--single 500] [--repeat 3] [--counts 1,10,...]
+    python benchmarks/planning.py --cold-only    # only the empty-cache rows (issue 23)
 
 Each figure is printed beside ruckig's on the same problems, with the ratio
 and the goal (issue 11):
@@ -15,11 +16,18 @@ and the goal (issue 11):
 - evaluation: samples per second of ``traj.at`` (exact piecewise cubics)
   against ruckig's ``at_time`` loop; goal: above 10 million samples/s.
 
-The single calls with boundary states and the batch with boundary states are
-timed twice: first on the Python (and NumPy) planner, then on the compiled
-planner (:mod:`mobman.trajectories.compiled`, which a process loads after
-half a second of Python planning); the time a fresh process takes to load it
-is printed between. The goals are for the compiled planner.
+The single calls and the batch with boundary states are timed twice: first
+on the Python planner, then on the compiled one (the library of
+:mod:`mobman.trajectories.compiled`); the time a fresh process takes to
+import it is printed between. The goals are for the compiled planner.
+
+Empty cache (issue 23): fresh processes each plan N single problems with
+boundary states (``--counts``), three ways: the Python planner alone
+(``MOBMAN_PLANNER=python``), an empty cache (a new temporary
+``MOBMAN_CACHE_DIR``, so the library is built in the background while the
+Python planner answers), and the compiled planner loaded before the loop.
+Goals: the empty cache at most 1.1x the Python planner's loop for every N,
+and, once the library is in use, as fast per problem as the compiled one.
 
 Every time is the best of ``--repeat`` runs (the machine is shared).
 """
@@ -27,16 +35,19 @@ Every time is the best of ``--repeat`` runs (the machine is shared).
 from __future__ import annotations
 
 import argparse
-import math
+import json
+import os
 import subprocess
 import sys
+import tempfile
 import time
+from pathlib import Path
 
 import numpy as np
 import ruckig
 
 from mobman import TrajectoryError, soft_motion
-from mobman.trajectories import compiled
+from mobman.trajectories import compiled, planner
 
 
 def best_of(repeat: int, fn, *args) -> float:
@@ -102,12 +113,78 @@ def batch(args):
 
 
 def load_in_fresh_process() -> float:
-    """Seconds a new process takes to load the compiled planner (numba's import and its cache) [s]."""
+    """Seconds a new process takes to import and check the compiled planner's library [s]."""
     code = (
-        "import time\nstart = time.perf_counter()\nfrom mobman.trajectories import compiled\n"
-        "assert compiled.load()\nprint(time.perf_counter() - start)"
+        "from mobman.trajectories import compiled, planner\nimport time\nstart = time.perf_counter()\n"
+        "assert planner.load()\nprint(time.perf_counter() - start)"
     )
     return float(subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout)
+
+
+COLD = """
+import json, sys, time
+import numpy as np
+from mobman import soft_motion
+from mobman.trajectories import planner
+rows, n, mode = np.load(sys.argv[1]).tolist(), int(sys.argv[2]), sys.argv[3]
+if mode == "compiled":
+    assert planner.load()
+switch, start = None, time.perf_counter()
+for i in range(n):
+    p = rows[i % len(rows)]
+    soft_motion(p[0], p[3], jmax=p[6], amax=p[7], vmax=p[8], v0=p[1], a0=p[2], vf=p[4], af=p[5])
+    if switch is None and planner.active().name == "compiled":
+        switch = (i + 1, time.perf_counter())
+end = time.perf_counter()
+after = (end - switch[1]) / (n - switch[0]) if switch and switch[0] < n else None
+print(json.dumps({"loop": end - start, "switch": switch and switch[0], "after": after,
+                  "numba": "numba" in sys.modules}))
+"""
+
+
+def cold_process(rows: Path, n: int, mode: str) -> dict:
+    """One fresh process planning n single problems: its loop's time [s], its whole wall time [s], when the
+    compiled planner took over and its time per problem after that [s]."""
+    env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[1])}
+    with tempfile.TemporaryDirectory() as empty:
+        if mode == "python":
+            env["MOBMAN_PLANNER"] = "python"
+        elif mode == "empty":
+            env["MOBMAN_CACHE_DIR"] = env["NUMBA_CACHE_DIR"] = empty
+        start = time.perf_counter()
+        run = subprocess.run([sys.executable, "-c", COLD, str(rows), str(n), mode], env=env, capture_output=True,
+                             text=True, check=True)  # fmt: skip
+        out = json.loads(run.stdout)
+        out["wall"] = time.perf_counter() - start
+    return out
+
+
+def cold_rows(general: list, counts: list[int], repeat: int) -> None:
+    """The empty-cache rows: each N planned by the Python planner alone, with an empty cache, compiled."""
+    assert planner.load(), "numba did not compile the planner"  # the compiled rows find the library built
+    print("\nempty cache (issue 23): fresh processes planning N single calls with boundary states", flush=True)
+    print(f"{'N':>8} {'python [s]':>11} {'empty [s]':>11} {'ratio':>7} {'compiled [s]':>13} "
+          f"{'switched at':>12} {'us/call after':>14} {'compiled us/call':>17}  goal <= 1.1x")  # fmt: skip
+    with tempfile.TemporaryDirectory() as d:
+        rows = Path(d) / "problems.npy"
+        np.save(rows, np.array([x[:2000] for x in general]).T)
+        for n in counts:
+            runs: dict[str, list[dict]] = {"python": [], "empty": [], "compiled": []}
+            for _ in range(repeat if n <= 10_000 else 1):  # interleaved: the machine's load drifts
+                for mode, done in runs.items():
+                    done.append(cold_process(rows, n, mode))
+            python, empty, fast = (min(runs[m], key=lambda r: r["loop"]) for m in ("python", "empty", "compiled"))
+            assert not empty["numba"], "the planning process imported numba"
+            ratio = empty["loop"] / python["loop"]
+            after = f"{empty['after'] * 1e6:14.2f}" if empty["after"] else f"{'-':>14}"
+            switched = f"{empty['switch']:>12}" if empty["switch"] else f"{'-':>12}"
+            verdict = "met" if ratio <= 1.1 else "NOT met"
+            line = (f"{n:>8} {python['loop']:>11.4f} {empty['loop']:>11.4f} {ratio:>6.2f}x {fast['loop']:>13.4f} "
+                    f"{switched} {after} {fast['loop'] / n * 1e6:>17.2f}  {verdict}")  # fmt: skip
+            ROWS.append((line, ratio <= 1.1))
+            print(line, flush=True)
+            print(f"{'':8} whole processes: python {python['wall']:.3f} s, empty cache {empty['wall']:.3f} s "
+                  f"({empty['wall'] / python['wall']:.2f}x), compiled {fast['wall']:.3f} s", flush=True)
 
 
 def problems(rng, n: int, boundary: bool) -> list[np.ndarray]:
@@ -139,6 +216,9 @@ def main() -> None:
     parser.add_argument("--problems", type=int, default=100_000)
     parser.add_argument("--single", type=int, default=500, help="problems for the single-call loops")
     parser.add_argument("--repeat", type=int, default=3, help="runs per figure; the best is kept")
+    parser.add_argument("--counts", default="1,10,100,1000,10000,100000,400000",
+                        help="N of the empty-cache rows (comma-separated)")  # fmt: skip
+    parser.add_argument("--cold-only", action="store_true", help="only the empty-cache rows")
     args = parser.parse_args()
     rng = np.random.default_rng(0)
     r = args.repeat
@@ -147,19 +227,23 @@ def main() -> None:
     print(f"{'':44} {'us/item':>10} {'us/item':>10}")
 
     rest, general = problems(rng, args.problems, False), problems(rng, args.problems, True)
+    if args.cold_only:
+        cold_rows(general, [int(x) for x in args.counts.split(",")], r)
+        return
     s = args.single
-    compiled.BREAK_EVEN = math.inf  # first the Python planner, with no compiled planner loaded on the way
+    os.environ["MOBMAN_PLANNER"] = "python"  # first the Python planner, with no compiled planner loaded on the way
     few = [x[:s].tolist() for x in general]
     ours, theirs = best_of(r, single_calls, few), best_of(r, ruckig_loop, *few)
     row(f"  in Python: single call, boundary states ({s})", s, ours, theirs, "(shown)", None)
-    n = len(general[0])
-    ours, theirs = best_of(r, batch, general), best_of(r, ruckig_loop, *general)
-    row(f"  in NumPy: batch mode, boundary states ({n})", n, ours, theirs, "(shown)", None)
-    loading = min(load_in_fresh_process() for _ in range(r))
-    print(f"loading the compiled planner in a fresh process (numba's import and cache): {loading:.2f} s", flush=True)
+    some = [x[: 10 * s] for x in general]
+    ours, theirs = best_of(r, batch, some), best_of(r, ruckig_loop, *some)
+    row(f"  in Python: batch mode, boundary states ({10 * s})", 10 * s, ours, theirs, "(shown)", None)
+    del os.environ["MOBMAN_PLANNER"]
     start = time.perf_counter()
-    assert compiled.load(), "numba did not compile the planner"
-    print(f"loading it here: {time.perf_counter() - start:.2f} s; the rows below use it", flush=True)
+    assert planner.load(), "numba did not compile the planner"
+    print(f"compiled planner: {compiled.library_path()} (found or built here in {time.perf_counter() - start:.1f} s)")
+    loading = min(load_in_fresh_process() for _ in range(r))
+    print(f"importing and checking it in a fresh process: {loading * 1e3:.1f} ms; the rows below use it", flush=True)
     for label, data, limit in (("rest to rest", rest, 3.0), ("boundary states", general, 10.0)):
         few = [x[:s].tolist() for x in data]  # Python floats, as a user's loop would pass them
         ours = best_of(r, single_calls, few)
@@ -205,6 +289,7 @@ def main() -> None:
     row("evaluation, 6 synchronised axes x 1e6 times", 6 * len(dense), t_arm,
         t_rk_eval / len(dense_rk) * 6 * len(dense), "> 10 M samples/s", rate_arm > 1e7)  # fmt: skip
     print(f"{'':44} {rate_arm / 1e6:>10.1f} M samples/s", flush=True)
+    cold_rows(general, [int(x) for x in args.counts.split(",")], r)
     verdicts = [met for _, met in ROWS if met is not None]
     print(f"goals: {sum(verdicts)} met, {len(verdicts) - sum(verdicts)} not met")
 

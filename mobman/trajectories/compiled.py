@@ -9,7 +9,7 @@ source the kernel is made of, this file and the Python version
 (:func:`fingerprint`), so a changed constant anywhere builds afresh.
 
 The library is built by :func:`start_build` in a subprocess at the lowest
-priority (``nice 19``), which checks it against the Python planner on
+priority (Linux's ``SCHED_IDLE``: only on a core nothing else wants), which checks it against the Python planner on
 thousands of problems before moving it into place; the planning process
 itself never imports numba. Importing the finished library takes about a
 millisecond and is checked again on :data:`CHECKS`. The subprocess ends when
@@ -173,7 +173,11 @@ def start_build() -> Build | None:
     except OSError:
         return None
     root = str(FilePath(__file__).resolve().parents[2])  # the folder mobman is imported from
-    code = f"import sys; sys.path.insert(0, {root!r}); from mobman.trajectories.compiled import _main; _main()"
+    code = (  # the lowest priority first (Linux's SCHED_IDLE: only on a core nothing else wants; else nice 19)
+        "import os, sys\ntry:\n    os.sched_setscheduler(0, os.SCHED_IDLE, os.sched_param(0))\n"
+        "except (AttributeError, OSError):\n    os.nice(19)\n"
+        f"sys.path.insert(0, {root!r})\nfrom mobman.trajectories.compiled import _main\n_main()\n"
+    )
     with err:
         process = subprocess.Popen(
             [sys.executable, "-c", code], stdin=subprocess.PIPE, stdout=subprocess.DEVNULL, stderr=err,
@@ -200,7 +204,7 @@ def _stop_builds() -> None:
 
 
 def _main() -> None:
-    """The build subprocess: lowest priority, gone with its parent, one build per library at a time."""
+    """The build subprocess (at the lowest priority): gone with its parent, one build per library at a time."""
     import fcntl
     import threading
 
@@ -209,7 +213,6 @@ def _main() -> None:
         os._exit(3)
 
     threading.Thread(target=orphaned, daemon=True).start()
-    os.nice(19)
     path = library_path()
     code = 0
     try:
