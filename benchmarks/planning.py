@@ -18,7 +18,7 @@ and the goal (issue 11):
 
 The single calls and the batch with boundary states are timed twice: first
 on the Python planner, then on the compiled one (the library of
-:mod:`mobman.trajectories.compiled`); the time a fresh process takes to
+:mod:`mobman.trajectories.jerk.compiled`); the time a fresh process takes to
 import it is printed between. The goals are for the compiled planner.
 
 Empty cache (issue 23): fresh processes each plan N single problems with
@@ -47,7 +47,7 @@ import numpy as np
 import ruckig
 
 from mobman import TrajectoryError, soft_motion
-from mobman.trajectories import compiled, planner
+from mobman.trajectories.jerk import compiled, planner
 
 
 def best_of(repeat: int, fn, *args) -> float:
@@ -115,7 +115,7 @@ def batch(args):
 def load_in_fresh_process() -> float:
     """Seconds a new process takes to import and check the compiled planner's library [s]."""
     code = (
-        "from mobman.trajectories import compiled, planner\nimport time\nstart = time.perf_counter()\n"
+        "from mobman.trajectories.jerk import compiled, planner\nimport time\nstart = time.perf_counter()\n"
         "assert planner.load()\nprint(time.perf_counter() - start)"
     )
     return float(subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout)
@@ -125,7 +125,7 @@ COLD = """
 import json, sys, time
 import numpy as np
 from mobman import soft_motion
-from mobman.trajectories import planner
+from mobman.trajectories.jerk import planner
 rows, n, mode = np.load(sys.argv[1]).tolist(), int(sys.argv[2]), sys.argv[3]
 if mode == "compiled":
     assert planner.load()

@@ -4,7 +4,7 @@ Each axis follows seven cubic segments whose jerk is +-J_max or 0
 (Broquere et al. 2009): segments 1, 3, 5 and 7 change the acceleration at
 +-J_max (Eq. (15)), segments 2 and 6 hold it at +-A_max (Eq. (16)) and
 segment 4 cruises at the peak velocity (Eq. (17)). Any segment may be
-empty. Profiles are time-optimal (:mod:`mobman.trajectories.jerk_limited`)
+empty. Profiles are time-optimal (:mod:`mobman.trajectories.jerk.one_axis`)
 for any boundary velocity and acceleration inside the limits.
 
 Several axes:
@@ -18,11 +18,11 @@ Several axes:
   boundary states, each axis is time-synchronised on its own (like
   ruckig's phase synchronisation falling back to time synchronisation).
 - ``synchronize=False``: each axis is an independent problem with its own
-  duration (``traj.durations``), planned in one vectorised call (batch mode).
+  duration (``traj.durations``), planned in one call (batch mode).
 
-One axis given as plain numbers is planned on Python floats
-(:mod:`mobman.trajectories.one_axis`), with the batch planner's candidates
-and results, without its per-call array overhead.
+Every axis is planned by the same kernel (:mod:`mobman.trajectories.jerk.one_axis`,
+through :mod:`mobman.trajectories.jerk.planner`); one axis given as plain
+numbers goes without arrays (no per-call array overhead).
 
 Evaluation is exact and vectorised over time and axes. Outside its span
 [0, duration of the axis] an axis continues with its boundary acceleration
@@ -42,9 +42,9 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from mobman.errors import TrajectoryError
-from mobman.trajectories import jerk_limited, one_axis, planner
-from mobman.trajectories.fixed_duration import fixed_duration
-from mobman.trajectories.jerk_limited import PATTERN
+from mobman.trajectories.jerk import jerk_limited, one_axis, planner
+from mobman.trajectories.jerk.fixed_duration import fixed_duration
+from mobman.trajectories.jerk.jerk_limited import PATTERN
 
 State = tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]
 LIMIT_SLACK = 1e-12  # boundary states may exceed a limit by this fraction (rounding)
@@ -54,7 +54,7 @@ EVAL_CHUNK = 1 << 14  # samples x axes evaluated at once (blocks that stay in ca
 
 def rest_to_rest_segments(d: ArrayLike, jmax: ArrayLike, amax: ArrayLike, vmax: ArrayLike) -> NDArray[np.float64]:
     """Time-optimal segment durations (..., 7) [s] for rest-to-rest moves of d >= 0 (closed form,
-    :func:`mobman.trajectories.one_axis.rest_to_rest`; the arguments broadcast)."""
+    :func:`mobman.trajectories.jerk.one_axis.rest_to_rest`; the arguments broadcast)."""
     d, j, a, v = np.broadcast_arrays(*(np.asarray(x, dtype=float) for x in (d, jmax, amax, vmax)))
     seg = jerk_limited.rest_to_rest(d.ravel(), j.ravel(), a.ravel(), v.ravel())
     return seg.reshape(d.shape + (7,))
@@ -173,7 +173,7 @@ class _OneAxis(SoftMotion):
     """A one-axis :class:`SoftMotion` from the float planner, its arrays built when first read.
 
     A single planning call then costs no array construction at all; every attribute and method of
-    :class:`SoftMotion` works as for the batch planner's result.
+    :class:`SoftMotion` works as for the array path's result.
     """
 
     _floats: tuple[float, tuple, tuple, float, float]

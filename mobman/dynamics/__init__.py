@@ -1,0 +1,17 @@
+"""Dynamics over whole motions: torques(), the one door, and the paper's formulation (a).
+
+The names below keep ``from mobman.dynamics import ...`` of 0.1 working; they are
+imported when first used (PEP 562).
+"""
+
+from mobman._lazy import exports
+
+__getattr__, __dir__, __all__ = exports(
+    __name__,
+    {
+        "mobman.dynamics.inverse": (
+            "FORMULATIONS TorqueResult end_effector_positions paper_formulation paper_torques torques "
+            "wheel_solution wheel_torques wheels_have_inertia"
+        ),
+    },
+)

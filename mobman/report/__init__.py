@@ -1,0 +1,17 @@
+"""What a person reads: the text summary, figures, the animation and the pages.
+
+The names below keep ``from mobman.report import ...`` of 0.1 working; they are
+imported when first used (PEP 562).
+"""
+
+from mobman._lazy import exports
+
+__getattr__, __dir__, __all__ = exports(
+    __name__,
+    {
+        "mobman.report.pages": (
+            "MAX_FRAMES PAGE_STYLE SCENARIO_FIGURES check_frames contact_overlays result_animation "
+            "result_file_set scenario_files scenario_index_html"
+        ),
+    },
+)

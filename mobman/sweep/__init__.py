@@ -1,0 +1,17 @@
+"""Design sweeps: the spec, the cases, the run (local or Dask) and the table.
+
+The names below keep ``from mobman.sweep import ...`` of 0.1 working; they are
+imported when first used (PEP 562).
+"""
+
+from mobman._lazy import exports
+
+__getattr__, __dir__, __all__ = exports(
+    __name__,
+    {
+        "mobman.sweep.run": (
+            "BUDGET_ERROR CHUNKS_PER_WORKER FIXED_COLUMNS ROW_COLUMNS_KEY STAGING SweepOptions SweepRun TABLE "
+            "clear_staging run_sweep staging_dir sweep_table validate"
+        ),
+    },
+)
