@@ -2,6 +2,7 @@
 
     python benchmarks/planning.py [--problems 100000] [--single 500] [--repeat 3] [--counts 1,10,...]
     python benchmarks/planning.py --cold-only    # only the empty-cache rows (issue 23)
+    python benchmarks/planning.py --cold-only --counts 1 --thread-compile    # and numba in a thread
 
 Each figure is printed beside ruckig's on the same problems, with the ratio
 and the goal (issue 11):
@@ -159,6 +160,48 @@ def cold_process(rows: Path, n: int, mode: str) -> dict:
     return out
 
 
+def thread_compile(general: list) -> None:
+    """Why the library is built in a subprocess: numba compiling the kernel in a thread of the planning
+    process holds the GIL for long stretches. Prints the Python planner's rate alone and while a thread
+    compiles, and the longest pause between two of its calls."""
+    import threading
+
+    import numba
+
+    rows = [tuple(x) for x in np.array([x[:2000] for x in general]).T.tolist()]
+
+    def plan(seconds: float) -> tuple[int, float]:
+        count, longest, end = 0, 0.0, time.perf_counter() + seconds
+        last = time.perf_counter()
+        while last < end:
+            planner.PYTHON.solve(*rows[count % len(rows)])
+            count += 1
+            now = time.perf_counter()
+            longest, last = max(longest, now - last), now
+        return count, longest
+
+    alone, gap = plan(3.0)
+    print(f"\nPython planner alone: {alone / 3.0:.0f} calls/s, longest pause {gap * 1e3:.1f} ms", flush=True)
+    took: list[float] = []
+
+    def build() -> None:
+        start = time.perf_counter()
+        kernel = compiled._compile(numba)
+        kernel["solve_many"](*(np.array([x]) for x in compiled.CHECKS[0]), np.empty((1, 7)), np.empty(1), np.empty(1))
+        took.append(time.perf_counter() - start)
+
+    worker = threading.Thread(target=build)
+    start = time.perf_counter()
+    worker.start()
+    count, gap = 0, 0.0
+    while worker.is_alive():
+        c, g = plan(0.2)
+        count, gap = count + c, max(gap, g)
+    rate = count / (time.perf_counter() - start)
+    print(f"while numba compiles in a thread ({took[0]:.1f} s): {rate:.0f} calls/s ({rate / (alone / 3.0):.2f}x), "
+          f"longest pause {gap * 1e3:.0f} ms", flush=True)
+
+
 def cold_rows(general: list, counts: list[int], repeat: int) -> None:
     """The empty-cache rows: each N planned by the Python planner alone, with an empty cache, compiled."""
     assert planner.load(), "numba did not compile the planner"  # the compiled rows find the library built
@@ -219,6 +262,8 @@ def main() -> None:
     parser.add_argument("--counts", default="1,10,100,1000,10000,100000,400000",
                         help="N of the empty-cache rows (comma-separated)")  # fmt: skip
     parser.add_argument("--cold-only", action="store_true", help="only the empty-cache rows")
+    parser.add_argument("--thread-compile", action="store_true",
+                        help="also: the Python planner while numba compiles in a thread (not the design)")  # fmt: skip
     args = parser.parse_args()
     rng = np.random.default_rng(0)
     r = args.repeat
@@ -227,6 +272,8 @@ def main() -> None:
     print(f"{'':44} {'us/item':>10} {'us/item':>10}")
 
     rest, general = problems(rng, args.problems, False), problems(rng, args.problems, True)
+    if args.thread_compile:
+        thread_compile(general)
     if args.cold_only:
         cold_rows(general, [int(x) for x in args.counts.split(",")], r)
         return
