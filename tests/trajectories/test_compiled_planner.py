@@ -116,9 +116,9 @@ def _raw_library():
     return module
 
 
-def _fresh(code: str, cwd: Path | None = None, **env: str) -> str:
+def _fresh(code: str, cwd: Path | None = None, args: tuple[str, ...] | list[str] = (), **env: str) -> str:
     run = subprocess.run(
-        [sys.executable, "-c", code], capture_output=True, text=True, timeout=HANG_GUARD,
+        [sys.executable, "-c", code, *args], capture_output=True, text=True, timeout=HANG_GUARD,
         env={**os.environ, "PYTHONPATH": str(ROOT), **env}, cwd=cwd,
     )  # fmt: skip
     assert run.returncode == 0, run.stderr
@@ -316,3 +316,27 @@ def test_mobman_compile_finds_the_library(fast, capsys):
         warnings.simplefilter("error")
         assert main(["compile"]) == 0
     assert capsys.readouterr().out == f"compiled planner found: {compiled.library_path()}\n"
+
+
+def test_a_forked_child_waits_for_its_parents_build_and_uses_its_library(tmp_path, fast):
+    """multiprocessing's fork start: the child inherits the parent's build (not its own child): it must keep
+    looking for the library, not take the build for a failed one."""
+    out = _fresh(
+        "import os, shutil, sys, time\n"
+        "from mobman.trajectories.jerk import compiled, planner\n"
+        "planner._state['build'] = compiled.start_build()\n"
+        "planner._state['spent'] = planner._state['next'] = 1.0\n"
+        "pid = os.fork()\n"
+        "if pid == 0:\n"
+        "    planner._spent(0.0)\n"
+        "    ok = planner._state['next'] < float('inf') and planner.active().name == 'python'\n"
+        "    os.makedirs(compiled.cache_dir(), exist_ok=True)\n"
+        "    shutil.copy(sys.argv[1], compiled.library_path())  # as if the parent's build had finished\n"
+        "    planner._spent(1.0)\n"
+        "    os._exit(0 if ok and planner.active().name == 'compiled' else 1)\n"
+        "_, status = os.waitpid(pid, 0)\n"
+        "print(status)\n",
+        MOBMAN_CACHE_DIR=str(tmp_path),
+        args=[str(compiled.library_path())],
+    )
+    assert out.split() == ["0"]

@@ -135,11 +135,12 @@ class Build:
         self.process, self.log, self.owner = process, log, os.getpid()
 
     def running(self) -> bool:
-        return self.process.poll() is None
+        """Is this process's build running? (In a forked child the build is its parent's: not its own.)"""
+        return os.getpid() == self.owner and self.process.poll() is None
 
     def busy_elsewhere(self) -> bool:
-        """Did it find another process building the same library (which this one then waits for)?"""
-        return self.process.poll() == BUSY
+        """Is another process building the library (this one found it building, or is its forked child)?"""
+        return os.getpid() != self.owner or self.process.poll() == BUSY
 
     def failure(self) -> str | None:
         """Why the build failed (the last line of its log), or None while it runs or when it succeeded."""

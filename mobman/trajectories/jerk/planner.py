@@ -148,7 +148,7 @@ def load(wait: bool = True) -> bool:
         if not wait:
             return False
         build = _state["build"]
-        if build is None or not build.running():
+        if build is None or not build.running():  # (a forked child starts its own: it waits on the lock)
             build = _state["build"] = compiled.start_build()
         if build is None:
             warnings.warn(f"the planner was not compiled: cannot write {compiled.cache_dir()}", stacklevel=2)
