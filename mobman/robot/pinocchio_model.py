@@ -46,7 +46,8 @@ ROOT_UNITS = {"x_F": LINEAR, "y_F": LINEAR, "phi": ANGULAR}
 class ActuatorLimits:
     """One actuator's URDF limits: position lower/upper [rad or m], velocity [rad/s or m/s], effort [N m or N].
 
-    A limit the URDF does not give (or gives as 0 for velocity or effort) is inf (-inf for lower).
+    A limit the URDF does not give (or gives as 0 for velocity or effort) is inf (-inf for lower); equal lower
+    and upper limits, which is how urdfdom reads a ``<limit>`` without them, are no position limit.
     """
 
     lower: float
@@ -89,6 +90,11 @@ class Robot:
         end_effector_rule: how the end effector was chosen (for ``mobman info``).
         wheel_radius_source: where the wheel radius came from.
         root_link: the URDF's root link.
+        track_source: where the track came from.
+        suspension: the joints found between the root link and a driven wheel (passive without being named).
+        wheels_rule: how the driven wheels were chosen ("given", "found by the wheel rule").
+        contacts: the ground contacts declared besides the wheels (link names or (x, y) [m]); None: find them.
+        notes: warnings about the description found while loading (a guessed radius...), one line each.
     """
 
     name: str
@@ -111,6 +117,11 @@ class Robot:
     loaded_as: str = "paper"
     options: tuple[tuple[str, object], ...] = ()
     payloads: tuple[dict[str, object], ...] = ()
+    track_source: str = ""
+    suspension: tuple[str, ...] = ()
+    wheels_rule: str = "given"
+    contacts: tuple[str | tuple[float, float], ...] | None = None
+    notes: tuple[str, ...] = ()
 
     @property
     def actuators(self) -> tuple[str, ...]:
@@ -149,6 +160,8 @@ class Robot:
         else:
             lower, upper = float(model.lowerPositionLimit[joint.idx_q]), float(model.upperPositionLimit[joint.idx_q])
             lower, upper = (-math.inf if lower <= -1e300 else lower), (math.inf if upper >= 1e300 else upper)
+            if not lower < upper:  # urdfdom reads a <limit> without lower and upper as 0 and 0: no position limit
+                lower, upper = -math.inf, math.inf
         return ActuatorLimits(lower, upper, velocity if velocity > 0 else math.inf, effort if effort > 0 else math.inf)
 
     def full_state(
