@@ -63,9 +63,9 @@ def urdf_limits(robot: Robot, margin: float = 1.0, lateral_force: float | None =
         raise RetimeError(f"the lateral force bound must be positive and finite [N], got {lateral_force!r}")
     effort, velocity = [], []
     for name in robot.actuators:
-        given = robot.actuator_limits(name)  # the URDF's, or the scenario's [limits] where it gives them (inf: none)
-        effort.append(given.effort * margin)
-        velocity.append(given.velocity * margin)
+        lim = robot.actuator_limits(name)  # a leader's velocity limit includes its followers'
+        effort.append(lim.effort * margin)
+        velocity.append(lim.velocity * margin)
     lateral = np.inf if lateral_force is None else float(lateral_force)
     return RetimeLimits(robot.actuators, np.array(effort), np.array(velocity), lateral, float(margin))
 
