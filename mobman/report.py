@@ -222,6 +222,7 @@ SCENARIO_FIGURES = (
     ("platform_path", "Paths of F, G and the end effector"),
     ("constraint_residual", "No-slip residual A(q) q_dot of Eq. (11)"),
     ("ground_contact", "Ground contact: ZMP inside the support polygon, tip-over margin, friction usage, loads"),
+    ("measured_effort", "Recorded efforts (JointState.effort) against the model's (mobman torques --bag)"),
 )
 
 
