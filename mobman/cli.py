@@ -1,4 +1,4 @@
-"""Command line: ``mobman paper | torques | view | simulate | plan | info``.
+"""Command line: ``mobman paper | torques | view | simulate | plan | retime | export | info | sweep``.
 
 The CLI is a thin shell over the library. Each command imports what it
 needs when it runs, so ``mobman --help`` and ``mobman plan`` start quickly.
@@ -134,17 +134,71 @@ def _cmd_paper(args: argparse.Namespace) -> int:
     return 0
 
 
+def _bag_source(args: argparse.Namespace) -> Any:
+    from mobman.ros.recording import BagSource
+    from mobman.ros.resample import Smoothing
+
+    smoothing = Smoothing(args.smoothing, args.lam, args.window)
+    options = {k: getattr(args, k) for k in ("joint_topic", "odom_topic", "odom_frame", "base_frame", "start", "end",
+                                             "dt", "max_gap", "slip_tolerance")}  # fmt: skip
+    return BagSource(Path(args.bag), smoothing=smoothing, ignore=tuple(args.ignore_joint), **options)
+
+
+def _cmd_torques_bag(args: argparse.Namespace) -> int:
+    from mobman.errors import ScenarioError
+    from mobman.ros.recording import load_recording
+
+    if args.scenario is not None:
+        raise ScenarioError(f"give a scenario ({args.scenario}) or --bag, not both (a scenario's [source] names a bag)")
+    if args.robot is None:
+        raise ScenarioError("--bag needs --robot: 'paper', an example-robot-data name or a URDF path")
+    check_directory(Path(args.out), [args.bag])
+    robot = _robot_option(args.robot)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        recording = load_recording(_bag_source(args), robot, max_samples=args.max_samples)
+        return _write_bag_run(args, recording, None, caught)
+
+
+def _write_bag_run(args: argparse.Namespace, recording: Any, base: Any, caught: list[Any]) -> int:
+    """The torques, files and summary of a recorded run (``--bag``, or a scenario's ``[source]``)."""
+    import dataclasses
+
+    from mobman.output import write_directory
+    from mobman.ros.run import bag_files, run_bag
+
+    run = run_bag(recording, base)
+    summary = dataclasses.replace(run.summary, warnings=(*run.summary.warnings, *_captured(caught)))
+    if args.strict:
+        summary.raise_for_strict()
+    out = Path(args.out)
+    files = bag_files(dataclasses.replace(run, summary=summary), max_frames=args.max_samples)
+    write_directory(out, files)
+    print(summary.text, end="")
+    _warn(summary.warnings)
+    print(f"wrote {len(files)} files to {out}/: open {out / 'index.html'}")
+    return 0
+
+
 def _cmd_torques(args: argparse.Namespace) -> int:
+    if args.bag is not None:
+        return _cmd_torques_bag(args)
+    from mobman.errors import ScenarioError
+
+    if args.scenario is None:
+        raise ScenarioError("give a scenario file, or a recorded run with --bag BAG --robot ROBOT")
     from mobman.dynamics import torques
     from mobman.output import write_directory
     from mobman.report import scenario_files
-    from mobman.scenario import load_scenario
+    from mobman.ros.scenario import load_any_scenario
     from mobman.summary import scenario_summary
 
     check_directory(Path(args.out), [args.scenario])
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        scenario = load_scenario(args.scenario, max_samples=args.max_samples)
+        scenario, recording = load_any_scenario(args.scenario, max_samples=args.max_samples)
+        if recording is not None:
+            return _write_bag_run(args, recording, scenario, caught)
         result = torques(scenario.robot, scenario.motion())
     summary = scenario_summary(scenario, result, [*scenario.warnings, *_captured(caught)])
     if args.strict:
@@ -169,10 +223,10 @@ def _robot_option(name: str | None) -> Any:
 def _cmd_retime(args: argparse.Namespace) -> int:
     from mobman.output import write_directory
     from mobman.retime.report import retime_files, run_retime, summary_text  # matplotlib only when retiming
-    from mobman.scenario import load_scenario
+    from mobman.ros.scenario import load_any_scenario
 
     check_directory(Path(args.out), [args.scenario])
-    scenario = load_scenario(args.scenario, max_samples=args.max_samples)
+    scenario, _ = load_any_scenario(args.scenario, max_samples=args.max_samples)
     run = run_retime(scenario, grid=args.grid, margin=args.margin, jerk_bounded=args.jerk_bounded,
                      max_samples=args.max_samples)  # fmt: skip
     out = Path(args.out)
@@ -219,6 +273,19 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         else:
             print(line)
     print(f"wrote {out / 'simulated.csv'}, simulated.json and summary.txt")
+    return 0
+
+
+def _cmd_export(args: argparse.Namespace) -> int:
+    from mobman.results import read_result
+    from mobman.ros.trajectory import motion_of_result, write_export
+
+    result = read_result(Path(args.result), _robot_option(args.robot))
+    written = write_export(motion_of_result(result), result.robot, Path(args.out), args.format)
+    what = ("/joint_trajectory (trajectory_msgs/JointTrajectory), /cmd_vel (geometry_msgs/TwistStamped), "
+            "/plan (nav_msgs/Path)")
+    where = f"{args.out}/: {', '.join(written)}" if args.format == "yaml" else f"the {args.format} bag {args.out}"
+    print(f"wrote {what} to {where}")
     return 0
 
 
@@ -344,6 +411,32 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {line} (see {self.prog} --help)\n")
 
 
+def _bag_options(parser: argparse.ArgumentParser) -> None:
+    """``mobman torques --bag``: a recorded run (rosbag2) instead of a scenario (docs/ros2.md)."""
+    bag = parser.add_argument_group("a recorded run (ROS 2 bag, needs mobman[ros]; see docs/ros2.md)")
+    bag.add_argument("--bag", type=_path, help="a rosbag2 directory (SQLite or MCAP) to read instead of a scenario")
+    bag.add_argument("--robot", help="the robot of the bag: 'paper', an example-robot-data name or a URDF path")
+    bag.add_argument("--joint-topic", default="/joint_states", help="sensor_msgs/JointState topic (/joint_states)")
+    bag.add_argument("--odom-topic", default="/odom",
+                     help="nav_msgs/Odometry topic, or a tf2_msgs/TFMessage topic such as /tf (/odom)")  # fmt: skip
+    bag.add_argument("--odom-frame", default="odom", help="parent frame of the /tf transform read (odom)")
+    bag.add_argument("--base-frame", help="child frame of the /tf transform read (default: the URDF's root link)")
+    bag.add_argument("--start", type=_finite_float, help="window start [s after the first stamp]")
+    bag.add_argument("--end", type=_finite_float, help="window end [s after the first stamp]")
+    bag.add_argument("--dt", type=_positive_float, help="grid step [s] (default: the joint topic's median period)")
+    bag.add_argument("--smoothing", choices=("spline", "savgol"), default="spline",
+                     help="spline: cubic smoothing spline, lam by cross-validation (default); "
+                          "savgol: Savitzky-Golay")  # fmt: skip
+    bag.add_argument("--lam", type=_positive_float, help="the smoothing spline's penalty (default: cross-validation)")
+    bag.add_argument("--window", type=_positive_float, help="Savitzky-Golay window [s] (default 0.1, >= 7 samples)")
+    bag.add_argument("--max-gap", type=_positive_float, default=0.5,
+                     help="longest gap between messages that is bridged [s] (0.5); longer is refused")  # fmt: skip
+    bag.add_argument("--ignore-joint", action="append", default=[], metavar="NAME",
+                     help="a joint on the topic that the URDF does not have, to leave out (repeatable)")  # fmt: skip
+    bag.add_argument("--slip-tolerance", type=_positive_float, default=0.01,
+                     help="no-slip tolerance of a recorded run [m/s] (0.01)")  # fmt: skip
+
+
 def _max_samples(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--max-samples", type=_positive_int, default=None, metavar="N", help=MAX_SAMPLES_HELP)
 
@@ -366,11 +459,12 @@ def build_parser() -> argparse.ArgumentParser:
     paper.set_defaults(func=_cmd_paper)
 
     torq = sub.add_parser("torques", help="wheel and joint efforts of a scenario file (TOML)")
-    torq.add_argument("scenario", help="the scenario file")
+    torq.add_argument("scenario", nargs="?", help="the scenario file (or --bag)")
     torq.add_argument(
         "--out", type=_path, required=True, help="output directory (result.csv + .json, summary, figures, pages)"
     )
     torq.add_argument("--strict", action="store_true", help="exceeded limits, slip or a cut-off profile are errors")
+    _bag_options(torq)
     _max_samples(torq)
     torq.set_defaults(func=_cmd_torques)
 
@@ -428,6 +522,15 @@ def build_parser() -> argparse.ArgumentParser:
     ret.add_argument("--grid", type=_grid_points, default=1000, help="grid points along the path (default 1000)")
     _max_samples(ret)
     ret.set_defaults(func=_cmd_retime)
+
+    export = sub.add_parser("export", help="a result file's motion as ROS 2 messages: JointTrajectory, Twist, Path")
+    export.add_argument("result", help="a result CSV of mobman torques or retime (its sidecar names the robot)")
+    export.add_argument("--out", type=_path, required=True,
+                        help="the bag directory to create (sqlite3, mcap), or the YAML files' directory")  # fmt: skip
+    export.add_argument("--format", choices=("sqlite3", "mcap", "yaml"), default="sqlite3",
+                        help="rosbag2 storage, or YAML as ros2 topic echo prints (default sqlite3)")  # fmt: skip
+    export.add_argument("--robot", help="the robot to use instead of the sidecar's")
+    export.set_defaults(func=_cmd_export)
 
     info = sub.add_parser("info", help="what mobman finds in a robot: joints, wheels, masses, limits")
     info.add_argument("robot", help="'paper', a name of example-robot-data (tiago, tiago_no_hand) or a URDF path")

@@ -161,6 +161,10 @@ class Scenario:
     payload: Payload | None = None
     warnings: tuple[str, ...] = ()
     mu: float = DEFAULT_MU
+    sampled_check: bool = True
+    """Run :func:`mobman.motion.check_consistency` on the samples; False where every trajectory is a piecewise
+    polynomial differentiated exactly (a JointTrajectory's points, a recorded run's splines), whose jerk may
+    vary inside a segment more than the samples can resolve."""
 
     @property
     def joint_motions(self) -> JointMotions:
@@ -174,6 +178,7 @@ class Scenario:
         for the motion, such as the scenario's own).
         """
         names = layout(self.robot).coordinates
+        check = check and self.sampled_check
         return sample_motion(self.platform, self.joint_motions, self.t if t is None else t, names, check=check)
 
 

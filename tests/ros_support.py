@@ -70,7 +70,8 @@ def run_messages(robot, result, *, noise=0.0, effort_noise=0.0, gaps=(), rng=Non
                 header=Header(stamp=header.stamp, frame_id="odom"), child_frame_id=robot.root_link,
                 transform=T["geometry_msgs/msg/Transform"](
                     translation=T["geometry_msgs/msg/Vector3"](x=x, y=y, z=0.0), rotation=pose.orientation))
-            out.append(Outgoing("/tf", "tf2_msgs/msg/TFMessage", EPOCH + t, T["tf2_msgs/msg/TFMessage"](transforms=[tr])))
+            tfm = T["tf2_msgs/msg/TFMessage"](transforms=[tr])
+            out.append(Outgoing("/tf", "tf2_msgs/msg/TFMessage", EPOCH + t, tfm))
             continue
         cov = np.zeros(36)
         odom = T["nav_msgs/msg/Odometry"](

@@ -26,7 +26,7 @@ def _rosbags() -> Any:
     try:
         import rosbags  # noqa: F401
     except ImportError as exc:
-        raise DependencyError(f"reading and writing ROS 2 bags needs rosbags ({exc}): pip install 'mobman[ros]'") from exc
+        raise DependencyError(f"ROS 2 bags need the rosbags package ({exc}): pip install 'mobman[ros]'") from exc
     return rosbags
 
 

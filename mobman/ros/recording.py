@@ -187,7 +187,9 @@ def _pose_samples(source: BagSource, messages: list[Any], topic: str, kind: str,
     return tuple(np.array(c, dtype=float) for c in zip(*rows))
 
 
-def _joint_rows(robot: Robot, source: BagSource, messages: list[Any], origin: float) -> tuple[dict[str, list[tuple]], list[str]]:
+def _joint_rows(
+    robot: Robot, source: BagSource, messages: list[Any], origin: float
+) -> tuple[dict[str, list[tuple]], list[str]]:
     """{joint: [(stamp, received, position, effort)]} of the URDF's joints, and notes of the ones left out."""
     wheels = {w.joint for w in robot.wheels}
     known = set(robot.arm_joints) | wheels
@@ -295,7 +297,6 @@ def load_recording(source: BagSource, robot: Robot, max_samples: int | None = No
     signals["platform"] = pose
     rows, more = _joint_rows(robot, source, js, origin)
     notes += more
-    efforts: dict[str, Signal] = {}
     for name, samples in rows.items():
         arr = np.array(samples, dtype=float)
         where = f"{source.joint_topic} ({name})"

@@ -16,7 +16,8 @@ Two smoothers, both differentiated exactly (never by finite differences):
   the data itself: it follows the data's noise, not only its rate); a given
   ``lam`` has the cut-off frequency, where the spline passes half of a
   sine's amplitude, f_c = (lam h)^(-1/4) / (2 pi) for samples h apart. The
-  summary states the choice and the RMS it removed from each signal. Acceleration is continuous, jerk piecewise constant.
+  summary states the choice and the RMS it removed from each signal.
+  Acceleration is continuous, jerk piecewise constant.
 - ``savgol``: the samples resampled onto the uniform grid (a cubic
   interpolating spline), then scipy's Savitzky-Golay filter of order 3 over a
   window of ``window`` seconds (default: 0.1 s, at least 7 samples, from the

@@ -32,9 +32,10 @@ def recording_scenario(recording: Recording, base: Scenario | None = None) -> Sc
     """The recording as a scenario (``base``: a scenario file's robot options, outputs, ground and payload)."""
     if base is not None:
         return dataclasses.replace(base, t=recording.t, platform=recording.platform, joints=recording.joints,
-                                   warnings=(*base.warnings, *recording.warnings))  # fmt: skip
+                                   warnings=(*base.warnings, *recording.warnings), sampled_check=False)  # fmt: skip
     return Scenario(recording.robot, recording.t, recording.platform, recording.joints, recording.slip_tolerance,
-                    f"bag {recording.source}", warnings=recording.warnings, mu=DEFAULT_MU)  # fmt: skip
+                    f"bag {recording.source}", warnings=recording.warnings, mu=DEFAULT_MU,
+                    sampled_check=False)  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -52,8 +53,9 @@ class EncoderCheck:
 
     def line(self) -> str:
         if self.slips:
-            return (f"!! WHEELS SLIP: the {self.wheel} wheel's encoder and the odometry differ by {self.difference:.4g} m/s "
-                    f"at the rim at t={self.time:.2f} s (tolerance {self.tolerance:g} m/s)")  # fmt: skip
+            return (f"!! WHEELS SLIP: the {self.wheel} wheel's encoder and the odometry differ by "
+                    f"{self.difference:.4g} m/s at the rim at t={self.time:.2f} s "
+                    f"(tolerance {self.tolerance:g} m/s)")  # fmt: skip
         return (f"wheel encoders agree with the odometry: largest rim-speed difference {self.difference:.3g} m/s "
                 f"({self.wheel}, t={self.time:.2f} s; tolerance {self.tolerance:g} m/s)")  # fmt: skip
 

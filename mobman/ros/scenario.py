@@ -1,0 +1,190 @@
+"""Scenario files with ROS tables: ``[source]`` (a recorded run) and ``[trajectory]`` (a JointTrajectory).
+
+```toml
+robot = "tiago_no_hand"
+[source]                       # the motion is a recorded run (docs/ros2.md): no [time], [platform], [joints]
+bag = "run1"                   # rosbag2 directory, relative to the scenario
+joint_topic = "/joint_states"  # optional, as the options of mobman torques --bag
+odom_topic = "/odom"
+start = 2.0                    # window [s after the first stamp]
+end = 12.0
+smoothing = "spline"           # or "savgol", with window = 0.1 [s]; lam = ... for the spline
+```
+
+```toml
+robot = "tiago_no_hand"
+[trajectory]                   # the arm's motion: a JointTrajectory (docs/ros2.md)
+file = "arm.yaml"              # YAML as ros2 topic echo prints it, or a bag
+topic = "/arm_controller/joint_trajectory"   # in a bag (default: its only JointTrajectory topic)
+message = 0                    # which message (default the first)
+[time]                         # optional: default the points and steps of at most 0.01 s between them
+```
+
+The rest of the file is an ordinary scenario (:mod:`mobman.scenario`): the
+robot, payload, [check], [outputs], [ground]; with [trajectory] also
+[platform] and the [joints] the trajectory does not move.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from mobman.errors import BudgetError, ScenarioError, shown
+from mobman.motion import MAX_SAMPLES
+from mobman.scenario import Scenario, read_toml, scenario_from_data
+
+SOURCE_KEYS = {"bag", "joint_topic", "odom_topic", "odom_frame", "base_frame", "start", "end", "dt", "smoothing", "lam",
+               "window", "max_gap", "ignore", "slip_tolerance"}  # fmt: skip
+TRAJECTORY_KEYS = {"file", "topic", "message"}
+DEFAULT_DT = 0.01
+"""Largest grid step of a [trajectory] scenario without [time] [s] (:func:`point_grid`)."""
+
+
+def _strings(value: Any, where: str) -> tuple[str, ...]:
+    if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
+        raise ScenarioError(f"{where} must be a list of names, got {shown(value)}")
+    return tuple(value)
+
+
+def _number(value: Any, where: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not np.isfinite(value):
+        raise ScenarioError(f"{where} must be a finite number, got {shown(value)}")
+    return float(value)
+
+
+def bag_source(spec: dict[str, Any], base: Path) -> Any:
+    """A ``[source]`` table as a :class:`mobman.ros.recording.BagSource`."""
+    from mobman.ros.recording import BagSource
+    from mobman.ros.resample import Smoothing
+
+    for key in spec:
+        if key not in SOURCE_KEYS:
+            raise ScenarioError(f"unknown key source.{shown(key)}; expected one of {', '.join(sorted(SOURCE_KEYS))}")
+    if not isinstance(spec.get("bag"), str):
+        raise ScenarioError(f"source.bag must be the path of a rosbag2, got {shown(spec.get('bag'))}")
+    options: dict[str, Any] = {}
+    for key in ("joint_topic", "odom_topic", "odom_frame", "base_frame"):
+        if key in spec:
+            if not isinstance(spec[key], str):
+                raise ScenarioError(f"source.{key} must be a name, got {shown(spec[key])}")
+            options[key] = spec[key]
+    for key in ("start", "end", "dt", "max_gap", "slip_tolerance"):
+        if key in spec:
+            options[key] = _number(spec[key], f"source.{key}")
+    if "ignore" in spec:
+        options["ignore"] = _strings(spec["ignore"], "source.ignore")
+    method = spec.get("smoothing", "spline")
+    lam = _number(spec["lam"], "source.lam") if "lam" in spec else None
+    window = _number(spec["window"], "source.window") if "window" in spec else None
+    return BagSource(base / spec["bag"], smoothing=Smoothing(method, lam, window), **options)
+
+
+def _with_trajectory(scenario: Scenario, data: dict[str, Any], spec: dict[str, Any], base: Path) -> Scenario:
+    from mobman.ros.trajectory import read_joint_trajectory
+
+    where = "trajectory."
+    for key in spec:
+        if key not in TRAJECTORY_KEYS:
+            expected = ", ".join(sorted(TRAJECTORY_KEYS))
+            raise ScenarioError(f"unknown key {where}{shown(key)}; expected one of {expected}")
+    if not isinstance(spec.get("file"), str):
+        raise ScenarioError(f"trajectory.file must be a YAML file or a bag, got {shown(spec.get('file'))}")
+    message = spec.get("message", 0)
+    if isinstance(message, bool) or not isinstance(message, int):
+        raise ScenarioError(f"trajectory.message must be a whole number, got {shown(message)}")
+    topic = spec.get("topic")
+    points = read_joint_trajectory(base / spec["file"], topic, message)
+    robot = scenario.robot
+    listed = data.get("joints", {})
+    for name in points.joints:
+        if name not in robot.arm_joints:
+            wheel = " (a wheel: drive the platform with [platform])" if name in (w.joint for w in robot.wheels) else ""
+            raise ScenarioError(f"trajectory {spec['file']}: joint {name!r} is not an actuated arm joint of "
+                                f"{robot.name}'s URDF{wheel}")  # fmt: skip
+        if name in listed:
+            raise ScenarioError(f"joints.{name}: the trajectory moves {name} already")
+    warnings = list(scenario.warnings)
+    t, p, v, a = points.t, points.positions, points.velocities, points.accelerations
+    if t[0] > 0:  # ros2_control starts from the robot's state, which a file does not hold: at rest at the first point
+        t = np.concatenate([[0.0], t])
+        p = np.vstack([p[:1], p])
+        v = None if v is None else np.vstack([np.zeros_like(v[:1]), v])
+        a = None if a is None else np.vstack([np.zeros_like(a[:1]), a])
+        warnings.append(f"trajectory {spec['file']}: its first point is at t={points.t[0]:g} s; before it the arm "
+                        "starts at rest at the first point's positions (a guess: the controller starts from the "
+                        "robot's state)")  # fmt: skip
+    if v is None:
+        raise ScenarioError(
+            f"trajectory {spec['file']} gives positions only: the controller joins them by straight lines whose "
+            "velocity jumps at every point (infinite accelerations, unbounded efforts); give velocities too "
+            "(a time-parameterised trajectory)"
+        )
+    spline = dataclasses.replace(points, t=t, positions=p, velocities=v, accelerations=a).spline(
+        f"trajectory {spec['file']}"
+    )
+    joints = list(scenario.joints)
+    for k, name in enumerate(points.joints):
+        joints[robot.arm_joints.index(name)] = spline.axis(k)
+    if spline.tf > scenario.t[-1] + 1e-9:
+        warnings.append(f"trajectory {spec['file']} lasts until t={spline.tf:g} s, beyond the scenario's "
+                        f"{scenario.t[-1]:g} s: it is cut off")  # fmt: skip
+    return dataclasses.replace(scenario, joints=tuple(joints), warnings=tuple(warnings), sampled_check=False)
+
+
+def point_grid(t: np.ndarray, max_samples: int) -> np.ndarray:
+    """0 (when the points start later), the points' times, and each interval cut into equal steps of at most
+    :data:`DEFAULT_DT`: every step lies inside one segment, where the motion is one polynomial."""
+    knots = np.concatenate([[0.0], t]) if t[0] > 0 else np.asarray(t, dtype=float)
+    steps = np.maximum(1, np.ceil(np.diff(knots) / DEFAULT_DT - 1e-9)).astype(int)
+    if steps.sum() + 1 > max_samples:
+        raise BudgetError("time samples", float(steps.sum() + 1), max_samples, "--max-samples")
+    parts = [knots[i] + (knots[i + 1] - knots[i]) * np.arange(n) / n for i, n in enumerate(steps)]
+    return np.concatenate([*parts, knots[-1:]])
+
+
+def load_any_scenario(path: str | Path, *, max_samples: int | None = None) -> tuple[Scenario, Any]:
+    """A scenario file, with its ROS tables: (the scenario, the recording of its [source] or None)."""
+    path = Path(path)
+    data = read_toml(path)
+    base = path.parent
+    if "source" in data:
+        from mobman.ros.recording import load_recording
+        from mobman.ros.run import recording_scenario
+
+        for key in ("time", "platform", "joints", "trajectory"):
+            if key in data:
+                raise ScenarioError(f"[{key}] cannot go with [source]: the recorded run is the motion")
+        if not isinstance(data["source"], dict):
+            raise ScenarioError(f"source must be a table, got {shown(data['source'])}")
+        source = bag_source(data["source"], base)
+        rest = {k: v for k, v in data.items() if k != "source"}
+        rest["time"] = {"duration": 1.0, "dt": 0.5}  # parses the rest; the recording's own grid replaces it
+        rest.setdefault("check", {"slip_tolerance": source.slip_tolerance})
+        scenario = scenario_from_data(rest, base, str(path), max_samples=max_samples)
+        recording = load_recording(source, scenario.robot, max_samples=max_samples)
+        return recording_scenario(recording, scenario), recording
+    if "trajectory" in data:
+        spec = data["trajectory"]
+        if not isinstance(spec, dict):
+            raise ScenarioError(f"trajectory must be a table, got {shown(spec)}")
+        rest = {k: v for k, v in data.items() if k != "trajectory"}
+        grid = None
+        if "time" not in rest:
+            from mobman.ros.trajectory import read_joint_trajectory
+
+            file = spec.get("file")
+            if not isinstance(file, str):
+                raise ScenarioError(f"trajectory.file must be a YAML file or a bag, got {shown(file)}")
+            message = spec.get("message", 0)
+            points = read_joint_trajectory(base / file, spec.get("topic"), message if isinstance(message, int) else 0)
+            grid = point_grid(points.t, MAX_SAMPLES if max_samples is None else max_samples)
+            rest["time"] = {"duration": float(grid[-1]), "dt": float(grid[-1])}  # parses the rest; grid replaces it
+        scenario = scenario_from_data(rest, base, str(path), max_samples=max_samples)
+        if grid is not None:
+            scenario = dataclasses.replace(scenario, t=grid)
+        return _with_trajectory(scenario, data, spec, base), None
+    return scenario_from_data(data, base, str(path), max_samples=max_samples), None

@@ -1,0 +1,246 @@
+"""Trajectories in and out: trajectory_msgs/JointTrajectory, geometry_msgs/TwistStamped timelines, nav_msgs/Path.
+
+Out (:func:`export_messages`): a motion (a result file of ``mobman torques``
+or ``retime``) as
+
+- ``/joint_trajectory`` (trajectory_msgs/msg/JointTrajectory, one message):
+  the arm joints' positions, velocities and accelerations at every sample,
+  time_from_start = t - t_0 rounded to the nanosecond, header stamp 0 (a
+  joint_trajectory_controller starts it on receipt);
+- ``/cmd_vel`` (geometry_msgs/msg/TwistStamped, one per sample): linear.x
+  the axle midpoint's forward speed u = x_F_dot cos phi + y_F_dot sin phi
+  [m/s], angular.z = phi_dot [rad/s], what a diff_drive_controller takes;
+- ``/plan`` (nav_msgs/msg/Path, one message): the root link's pose in
+  ``odom`` at every sample, stamped with t.
+
+In (:func:`read_joint_trajectory`): a JointTrajectory from a bag topic or from
+YAML as ``ros2 topic echo`` prints it, as a
+:class:`mobman.ros.interpolation.PointTrajectory`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from mobman.errors import ScenarioError, shown
+from mobman.ros.interpolation import PointTrajectory
+
+Arr = NDArray[np.float64]
+JOINT_TRAJECTORY = "trajectory_msgs/msg/JointTrajectory"
+TWIST_STAMPED = "geometry_msgs/msg/TwistStamped"
+PATH = "nav_msgs/msg/Path"
+TOPICS = {"/joint_trajectory": JOINT_TRAJECTORY, "/cmd_vel": TWIST_STAMPED, "/plan": PATH}
+"""The topics :func:`export_messages` writes, and their types."""
+YAML_FILES = {"/joint_trajectory": "joint_trajectory.yaml", "/cmd_vel": "cmd_vel.yaml", "/plan": "plan.yaml"}
+
+
+@dataclass(frozen=True)
+class ExportedMotion:
+    """What is exported: times [s], the arm joints' names and (N, n) p, v, a, F's pose and rates (N, 3)."""
+
+    t: Arr
+    joints: tuple[str, ...]
+    positions: Arr
+    velocities: Arr
+    accelerations: Arr
+    pose: Arr
+    rates: Arr
+
+
+def motion_of_result(result: Any) -> ExportedMotion:
+    """A :class:`mobman.results.ResultFile`'s motion (its layout names the URDF joints)."""
+    cols, data = result.layout, result.columns
+    for name in (*cols.arm, "x_F", "y_F", "phi"):
+        for suffix in ("_dot", "_ddot"):
+            if f"{name}{suffix}" not in data:
+                raise ScenarioError(f"{result.path} has no column {name}{suffix}: it is not a mobman motion")
+    stack = lambda names, suffix: np.column_stack([data[f"{n}{suffix}"] for n in names]) if names else np.zeros(  # noqa: E731
+        (len(data["t"]), 0)
+    )
+    return ExportedMotion(
+        data["t"], cols.joints, stack(cols.arm, ""), stack(cols.arm, "_dot"), stack(cols.arm, "_ddot"),
+        stack(("x_F", "y_F", "phi"), ""), stack(("x_F", "y_F", "phi"), "_dot"),
+    )  # fmt: skip
+
+
+def _base_offset(robot: Any) -> tuple[float, float, float]:
+    """(dx, dy, dyaw) of the root link in F's frame."""
+    model = robot.reduced_model
+    frame = model.frames[model.getFrameId(robot.root_link)]
+    m = frame.placement
+    return float(m.translation[0]), float(m.translation[1]), math.atan2(m.rotation[1, 0], m.rotation[0, 0])
+
+
+def export_messages(motion: ExportedMotion, robot: Any, frame: str = "odom") -> list[Any]:
+    """The motion as :class:`mobman.ros.bag.Outgoing` messages on :data:`TOPICS`, bag times from 0 s."""
+    from mobman.ros.bag import Outgoing, split_seconds, typestore
+
+    T = typestore().types
+    Time, Duration = T["builtin_interfaces/msg/Time"], T["builtin_interfaces/msg/Duration"]
+    Header = T["std_msgs/msg/Header"]
+    Vector3 = T["geometry_msgs/msg/Vector3"]
+    t = motion.t - motion.t[0]
+    points = []
+    for i, ti in enumerate(t):
+        sec, nsec = split_seconds(float(ti))
+        points.append(T["trajectory_msgs/msg/JointTrajectoryPoint"](
+            positions=motion.positions[i].copy(), velocities=motion.velocities[i].copy(),
+            accelerations=motion.accelerations[i].copy(), effort=np.zeros(0),
+            time_from_start=Duration(sec=sec, nanosec=nsec)))  # fmt: skip
+    trajectory = T[JOINT_TRAJECTORY](header=Header(stamp=Time(sec=0, nanosec=0), frame_id=""),
+                                     joint_names=list(motion.joints), points=points)  # fmt: skip
+    out = [Outgoing("/joint_trajectory", JOINT_TRAJECTORY, 0.0, trajectory)]
+    phi = motion.pose[:, 2]
+    forward = motion.rates[:, 0] * np.cos(phi) + motion.rates[:, 1] * np.sin(phi)
+    dx, dy, dyaw = _base_offset(robot)
+    poses = []
+    for i, ti in enumerate(t):
+        sec, nsec = split_seconds(float(ti))
+        header = Header(stamp=Time(sec=sec, nanosec=nsec), frame_id="")
+        twist = T["geometry_msgs/msg/Twist"](linear=Vector3(x=float(forward[i]), y=0.0, z=0.0),
+                                             angular=Vector3(x=0.0, y=0.0, z=float(motion.rates[i, 2])))  # fmt: skip
+        out.append(Outgoing("/cmd_vel", TWIST_STAMPED, float(ti), T[TWIST_STAMPED](header=header, twist=twist)))
+        c, s = math.cos(phi[i]), math.sin(phi[i])
+        yaw = phi[i] + dyaw
+        pose = T["geometry_msgs/msg/Pose"](
+            position=T["geometry_msgs/msg/Point"](x=motion.pose[i, 0] + c * dx - s * dy,
+                                                  y=motion.pose[i, 1] + s * dx + c * dy, z=0.0),
+            orientation=T["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=math.sin(yaw / 2), w=math.cos(yaw / 2)))
+        poses.append(T["geometry_msgs/msg/PoseStamped"](header=Header(stamp=header.stamp, frame_id=frame), pose=pose))
+    out.append(Outgoing("/plan", PATH, 0.0, T[PATH](header=Header(stamp=Time(sec=0, nanosec=0), frame_id=frame),
+                                                    poses=poses)))  # fmt: skip
+    return out
+
+
+def to_plain(message: Any) -> Any:
+    """A message as YAML-ready dicts and lists, fields in definition order (as ``ros2 topic echo`` prints)."""
+    import dataclasses
+
+    if dataclasses.is_dataclass(message):
+        return {f.name: to_plain(getattr(message, f.name)) for f in dataclasses.fields(message)
+                if not f.name.startswith("__")}  # fmt: skip
+    if isinstance(message, np.ndarray):
+        return [to_plain(x) for x in message.tolist()]
+    if isinstance(message, (list, tuple)):
+        return [to_plain(x) for x in message]
+    if isinstance(message, float):
+        return float(message)
+    return message
+
+
+def yaml_text(messages: list[Any]) -> str:
+    """Messages as YAML documents separated by ``---`` (floats in their shortest exact form)."""
+    import yaml
+
+    return "".join(yaml.safe_dump(to_plain(m.message), sort_keys=False, default_flow_style=False) + "---\n"
+                   for m in messages)  # fmt: skip
+
+
+def write_export(motion: ExportedMotion, robot: Any, out: Path, storage: str) -> list[str]:
+    """Write the motion's messages: ``storage`` "yaml" (a directory of one file per topic), "sqlite3" or "mcap"."""
+    messages = export_messages(motion, robot)
+    if storage == "yaml":
+        from mobman.output import write_directory
+
+        files = {YAML_FILES[topic]: yaml_text([m for m in messages if m.topic == topic]) for topic in TOPICS}
+        write_directory(out, files)
+        return sorted(files)
+    from mobman.ros.bag import write_bag
+
+    write_bag(out, messages, storage)
+    return [str(out)]
+
+
+def _field(doc: Any, key: str, where: str) -> Any:
+    if not isinstance(doc, dict) or key not in doc:
+        raise ScenarioError(f"{where}: no field {key!r}: not a {JOINT_TRAJECTORY} as ros2 topic echo prints it")
+    return doc[key]
+
+
+def _duration(value: Any, where: str) -> float:
+    if isinstance(value, dict) and "sec" in value and "nanosec" in value:
+        return float(value["sec"]) + 1e-9 * float(value["nanosec"])
+    raise ScenarioError(f"{where}: time_from_start must have sec and nanosec, got {shown(value)}")
+
+
+@dataclass(frozen=True)
+class TrajectoryPoints:
+    """A JointTrajectory's joint names and its points' times [s] and p, v, a ((N, n), v and a None when absent)."""
+
+    joints: tuple[str, ...]
+    t: Arr
+    positions: Arr
+    velocities: Arr | None
+    accelerations: Arr | None
+
+    def spline(self, source: str) -> PointTrajectory:
+        return PointTrajectory(self.t, self.positions, self.velocities, self.accelerations, source)
+
+
+def _points(joints: list[str], points: list[dict[str, Any]], where: str) -> TrajectoryPoints:
+    n = len(joints)
+    if len(points) < 2:
+        raise ScenarioError(f"{where}: {len(points)} point(s); a trajectory needs at least 2")
+    times, columns = [], {"positions": [], "velocities": [], "accelerations": []}
+    for i, point in enumerate(points):
+        here = f"{where}, point {i}"
+        times.append(_duration(_field(point, "time_from_start", here), here))
+        for key, values in columns.items():
+            got = list(point.get(key) or [])
+            if got and len(got) != n:
+                raise ScenarioError(f"{here}: {len(got)} {key} for {n} joints")
+            values.append(got)
+    if not all(columns["positions"]):
+        raise ScenarioError(f"{where}: every point needs positions")
+    arrays: dict[str, Arr | None] = {}
+    for key, values in columns.items():
+        given = [bool(v) for v in values]
+        if all(given):
+            arrays[key] = np.array(values, dtype=float)
+        elif not any(given):
+            arrays[key] = None
+        else:
+            raise ScenarioError(f"{where}: {key} given at some points only (point {given.index(not given[0])})")
+    return TrajectoryPoints(tuple(joints), np.array(times), arrays["positions"], arrays["velocities"],  # type: ignore[arg-type]
+                            arrays["accelerations"])  # fmt: skip
+
+
+def read_joint_trajectory(path: Path, topic: str | None = None, index: int = 0) -> TrajectoryPoints:
+    """Message ``index`` of a JointTrajectory YAML file (documents separated by ---) or bag topic."""
+    path = Path(path)
+    where = shown(str(path))
+    if path.is_dir() or path.suffix in (".db3", ".mcap"):
+        from mobman.ros.bag import bag_topics, read_messages
+
+        if topic is None:
+            found = [t for t, kind in bag_topics(path).items() if kind == JOINT_TRAJECTORY]
+            if len(found) != 1:
+                raise ScenarioError(f"bag {where} has {len(found)} {JOINT_TRAJECTORY} topics ({', '.join(found)}): "
+                                    "name one with topic =")  # fmt: skip
+            topic = found[0]
+        items = read_messages(path, {topic: (JOINT_TRAJECTORY,)})[topic]
+        if not 0 <= index < len(items):
+            raise ScenarioError(f"bag {where}: {topic} has {len(items)} message(s), no message {index}")
+        msg = items[index].message
+        docs = [to_plain(msg)]
+        index = 0
+    else:
+        import yaml
+
+        try:
+            docs = [d for d in yaml.safe_load_all(path.read_text()) if d is not None]
+        except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
+            raise ScenarioError(f"cannot read {where}: {str(exc).splitlines()[0]}") from exc
+        if not 0 <= index < len(docs):
+            raise ScenarioError(f"{where} has {len(docs)} message(s), no message {index}")
+    doc = docs[index]
+    joints = _field(doc, "joint_names", where)
+    if not isinstance(joints, list) or not all(isinstance(j, str) for j in joints) or not joints:
+        raise ScenarioError(f"{where}: joint_names must be a non-empty list of names, got {shown(joints)}")
+    return _points(joints, list(_field(doc, "points", where)), where)
