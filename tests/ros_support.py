@@ -17,12 +17,13 @@ def _quaternion(yaw: float):  # type: ignore[no-untyped-def]
 
 def run_messages(robot, result, *, noise=0.0, effort_noise=0.0, gaps=(), rng=None, efforts=True,
                  wheel_scale=(1.0, 1.0), stamp_shift=None, drop_joints=(), extra_joints=(),
-                 odom_topic="/odom", tf=False, lateral=0.0):  # type: ignore[no-untyped-def]
+                 odom_topic="/odom", tf=False, lateral=0.0, time_shift=None):  # type: ignore[no-untyped-def]
     """JointState and Odometry messages of a torque result's motion, one of each per sample.
 
     noise: standard deviation added to positions [rad, m]; effort_noise: to efforts [N m]; gaps: (t0, t1)
     intervals [s] with no message; wheel_scale: factors on the encoder angles (a slipping wheel);
-    stamp_shift(t) -> the header stamp offset [s] (a clock jump); lateral: sideways drift speed of the
+    stamp_shift(t) -> the header stamp offset [s] (a clock jump); time_shift(t) -> an offset of header and bag
+    time alike [s] (a pause in the recording); lateral: sideways drift speed of the
     odometry [m/s] (a base that slides).
     """
     from mobman.ros.bag import Outgoing, split_seconds, typestore
@@ -39,6 +40,8 @@ def run_messages(robot, result, *, noise=0.0, effort_noise=0.0, gaps=(), rng=Non
         if any(a <= t < b for a, b in gaps):
             continue
         shift = stamp_shift(t) if stamp_shift is not None else 0.0
+        later = time_shift(t) if time_shift is not None else 0.0  # header and bag time alike: a pause
+        t = t + later
         sec, nsec = split_seconds(EPOCH + t + shift)
         header = Header(stamp=Time(sec=sec, nanosec=nsec), frame_id="")
         names = [*wheels, *[j for j in arm if j not in drop_joints], *extra_joints]

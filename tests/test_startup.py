@@ -14,7 +14,8 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
-HEAVY = ("pinocchio", "matplotlib", "meshcat", "trimesh", "yourdfpy", "pyarrow", "dask", "scipy", "numba", "llvmlite")
+HEAVY = ("pinocchio", "matplotlib", "meshcat", "trimesh", "yourdfpy", "pyarrow", "dask", "scipy", "numba", "llvmlite",
+         "rosbags", "yaml")
 PLAN_ARGS = ["plan", "--start", "0", "--goal", "1", "--jmax", "1", "--amax", "1", "--vmax", "1"]
 
 
