@@ -302,10 +302,68 @@ def test_trajectory_refusals(tmp_path):
 
 
 def test_help_does_not_import_rosbags():
-    code = "import sys; from mobman.cli import main\ntry:\n    main(['torques', '--help'])\nexcept SystemExit:\n    pass\n"
+    code = "import sys; from mobman.cli import main\n"
+    code += "try:\n    main(['torques', '--help'])\nexcept SystemExit:\n    pass\n"
     code += "assert not any(m.startswith('rosbags') or m == 'yaml' for m in sys.modules), 'imported'"
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, timeout=120)
     assert proc.returncode == 0, proc.stderr
 
 
 del dataclasses, math
+
+
+@pytest.fixture(scope="module")
+def arc_export(tmp_path_factory):
+    """mobman torques on TIAGo's arc, exported as YAML."""
+    root = tmp_path_factory.mktemp("arc")
+    assert _cli("torques", ARC, "--out", root / "arc").returncode == 0
+    assert _cli("export", root / "arc" / "result.csv", "--out", root / "yaml", "--format", "yaml").returncode == 0
+    return root
+
+
+@pytest.mark.parametrize("kind, file, pose_tol, rate_tol", [
+    ("twist", "cmd_vel.yaml", 1e-6, 1e-5),
+    ("ros_path", "plan.yaml", 1e-12, 1e-4),
+])  # fmt: skip
+def test_a_base_motion_exported_and_read_back(arc_export, kind, file, pose_tol, rate_tol):
+    """The arc's platform through /cmd_vel (a unicycle integrated from cubic u, w) or /plan (cubic poses):
+    the pose at the samples within pose_tol [m, rad], its rates within rate_tol; the twists keep it rolling."""
+    from mobman.results import read_csv
+    from mobman.ros.scenario import load_any_scenario
+
+    root = arc_export
+    (root / f"{kind}.toml").write_text(
+        f'robot = "tiago_no_hand"\n[trajectory]\nfile = "yaml/joint_trajectory.yaml"\n'
+        f'[platform]\ntype = "{kind}"\nfile = "yaml/{file}"\n'
+    )
+    scenario, _ = load_any_scenario(root / f"{kind}.toml")
+    names = ("x_F", "y_F", "phi")
+    columns = read_csv(root / "arc" / "result.csv", ("t", *names, *(f"{n}_dot" for n in names)))
+    motion = scenario.motion(columns["t"])
+    for k, name in enumerate(names):
+        assert np.max(np.abs(motion.q[:, k] - columns[name])) < pose_tol, name
+        assert np.max(np.abs(motion.q_dot[:, k] - columns[f"{name}_dot"])) < rate_tol, name
+    result = torques(scenario.robot, motion)
+    if kind == "twist":
+        assert result.max_residual[0] < 1e-12
+
+
+def test_a_path_without_times_and_a_sideways_twist_are_refused(tmp_path):
+    import yaml
+
+    from mobman.ros.scenario import load_any_scenario
+
+    pose = {"header": {"stamp": {"sec": 0, "nanosec": 0}, "frame_id": "odom"},
+            "pose": {"position": {"x": 0.0, "y": 0.0, "z": 0.0},
+                     "orientation": {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0}}}  # fmt: skip
+    (tmp_path / "plan.yaml").write_text(yaml.safe_dump({"header": pose["header"], "poses": [pose] * 5}))
+    (tmp_path / "s.toml").write_text('robot = "tiago_no_hand"\n[platform]\ntype = "ros_path"\nfile = "plan.yaml"\n')
+    with pytest.raises(ScenarioError, match="every pose has the stamp 0 s"):
+        load_any_scenario(tmp_path / "s.toml")
+    twists = [{"header": {"stamp": {"sec": i, "nanosec": 0}, "frame_id": ""},
+               "twist": {"linear": {"x": 0.1, "y": 0.2 * (i == 2), "z": 0.0},
+                         "angular": {"x": 0.0, "y": 0.0, "z": 0.0}}} for i in range(5)]  # fmt: skip
+    (tmp_path / "cmd.yaml").write_text(yaml.safe_dump_all(twists))
+    (tmp_path / "s.toml").write_text('robot = "tiago_no_hand"\n[platform]\ntype = "twist"\nfile = "cmd.yaml"\n')
+    with pytest.raises(ScenarioError, match="message 2: linear.y = 0.2 m/s"):
+        load_any_scenario(tmp_path / "s.toml")

@@ -20,6 +20,13 @@ message = 0                    # which message (default the first)
 [time]                         # optional: default the points and steps of at most 0.01 s between them
 ```
 
+```toml
+[platform]
+type = "twist"                 # a TwistStamped timeline (or "ros_path": a stamped nav_msgs/Path)
+file = "cmd_vel.yaml"          # YAML documents or a bag (topic = ... to choose)
+start = [0.0, 0.0, 0.0]        # twist: x_F, y_F, phi at the first stamp
+```
+
 The rest of the file is an ordinary scenario (:mod:`mobman.scenario`): the
 robot, payload, [check], [outputs], [ground]; with [trajectory] also
 [platform] and the [joints] the trajectory does not move.
@@ -135,6 +142,33 @@ def _with_trajectory(scenario: Scenario, data: dict[str, Any], spec: dict[str, A
     return dataclasses.replace(scenario, joints=tuple(joints), warnings=tuple(warnings), sampled_check=False)
 
 
+PLATFORM_KEYS = {"twist": {"type", "file", "topic", "start"}, "ros_path": {"type", "file", "topic"}}
+"""ROS platform types of a scenario's [platform]: a TwistStamped timeline, a stamped nav_msgs/Path."""
+
+
+def ros_platform_motion(spec: dict[str, Any], base: Path, robot: Any) -> Any:
+    """A [platform] table of type "twist" or "ros_path" as a platform motion (:mod:`mobman.ros.base_path`)."""
+    from mobman.ros.base_path import read_path, read_twists
+
+    kind = spec["type"]
+    for key in spec:
+        if key not in PLATFORM_KEYS[kind]:
+            expected = ", ".join(sorted(PLATFORM_KEYS[kind]))
+            raise ScenarioError(f"unknown key platform.{shown(key)} of a {kind} platform; expected one of {expected}")
+    if not isinstance(spec.get("file"), str):
+        raise ScenarioError(f"platform.file must be a YAML file or a bag, got {shown(spec.get('file'))}")
+    topic = spec.get("topic")
+    if topic is not None and not isinstance(topic, str):
+        raise ScenarioError(f"platform.topic must be a topic name, got {shown(topic)}")
+    if kind == "ros_path":
+        return read_path(base / spec["file"], topic, robot)
+    start = spec.get("start", [0.0, 0.0, 0.0])
+    if not isinstance(start, list) or len(start) != 3:
+        raise ScenarioError(f"platform.start must be [x_F, y_F, phi], got {shown(start)}")
+    pose0 = tuple(_number(v, f"platform.start[{i}]") for i, v in enumerate(start))
+    return read_twists(base / spec["file"], topic, robot, pose0)  # type: ignore[arg-type]
+
+
 def point_grid(t: np.ndarray, max_samples: int) -> np.ndarray:
     """0 (when the points start later), the points' times, and each interval cut into equal steps of at most
     :data:`DEFAULT_DT`: every step lies inside one segment, where the motion is one polynomial."""
@@ -167,13 +201,23 @@ def load_any_scenario(path: str | Path, *, max_samples: int | None = None) -> tu
         scenario = scenario_from_data(rest, base, str(path), max_samples=max_samples)
         recording = load_recording(source, scenario.robot, max_samples=max_samples)
         return recording_scenario(recording, scenario), recording
-    if "trajectory" in data:
-        spec = data["trajectory"]
-        if not isinstance(spec, dict):
+    platform_spec = data.get("platform")
+    ros_platform = isinstance(platform_spec, dict) and platform_spec.get("type") in PLATFORM_KEYS
+    if "trajectory" in data or ros_platform:
+        spec = data.get("trajectory")
+        if spec is not None and not isinstance(spec, dict):
             raise ScenarioError(f"trajectory must be a table, got {shown(spec)}")
-        rest = {k: v for k, v in data.items() if k != "trajectory"}
+        rest = {k: v for k, v in data.items() if k != "trajectory" and not (k == "platform" and ros_platform)}
         grid = None
-        if "time" not in rest:
+        platform = None
+        if ros_platform:
+            platform = ros_platform_motion(platform_spec, base, scenario_from_data(
+                {**rest, "time": {"duration": 1.0, "dt": 0.5}}, base, str(path)).robot)  # the robot, for l_G
+        if "time" not in rest and spec is None:
+            end = platform.span[1]  # type: ignore[union-attr]
+            steps = max(1, int(np.ceil(end / DEFAULT_DT - 1e-9)))  # a whole number of steps: the grid ends there
+            rest["time"] = {"duration": end, "dt": end / steps}
+        elif "time" not in rest:
             from mobman.ros.trajectory import read_joint_trajectory
 
             file = spec.get("file")
@@ -186,5 +230,13 @@ def load_any_scenario(path: str | Path, *, max_samples: int | None = None) -> tu
         scenario = scenario_from_data(rest, base, str(path), max_samples=max_samples)
         if grid is not None:
             scenario = dataclasses.replace(scenario, t=grid)
-        return _with_trajectory(scenario, data, spec, base), None
+        if platform is not None:
+            lo, hi = platform.span
+            if scenario.t[0] < lo - 1e-9 or scenario.t[-1] > hi + 1e-9:
+                raise ScenarioError(f"platform {platform_spec.get('file')}: it covers [{lo:g}, {hi:g}] s, the "
+                                    f"scenario [{scenario.t[0]:g}, {scenario.t[-1]:g}] s")  # fmt: skip
+            scenario = dataclasses.replace(scenario, platform=platform, sampled_check=False)
+        if spec is not None:
+            scenario = _with_trajectory(scenario, data, spec, base)
+        return scenario, None
     return scenario_from_data(data, base, str(path), max_samples=max_samples), None

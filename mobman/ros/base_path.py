@@ -1,0 +1,185 @@
+"""A platform motion from ROS: a geometry_msgs/TwistStamped timeline or a nav_msgs/Path with stamps.
+
+- Twist timeline (:class:`TwistPlatform`): the axle midpoint's forward speed
+  u = linear.x [m/s] and the turn rate w = angular.z [rad/s] at each stamp,
+  each joined by a not-a-knot cubic spline (C^2: accelerations continuous;
+  a diff_drive_controller holds each command until the next, whose steps
+  would make the accelerations infinite), then integrated as a unicycle:
+  phi = phi_0 + integral of w (the spline's exact antiderivative), x and y
+  of the axle midpoint by DOP853 quadrature; F lies l_G ahead,
+  v_F = u e(phi) + l_G w n(phi) (Eq. (1)). Feasible by construction.
+- Path (:class:`PosePath`): the poses of the root link at their stamps; F's
+  pose from each, and x_F, y_F and the unwrapped heading each joined by a
+  not-a-knot cubic spline. Nothing makes a path respect the no-slip
+  constraint; the summary reports its residual.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from mobman.errors import ScenarioError, TrajectoryError, shown
+from mobman.motion import check_times
+from mobman.trajectories import PlatformMotion
+
+Arr = NDArray[np.float64]
+TWIST_STAMPED = "geometry_msgs/msg/TwistStamped"
+PATH = "nav_msgs/msg/Path"
+
+
+def _yaw(q: dict[str, Any]) -> float:
+    return math.atan2(2.0 * (q["w"] * q["z"] + q["x"] * q["y"]), 1.0 - 2.0 * (q["y"] ** 2 + q["z"] ** 2))
+
+
+def _stamp(header: Any, where: str) -> float:
+    try:
+        return float(header["stamp"]["sec"]) + 1e-9 * float(header["stamp"]["nanosec"])
+    except (KeyError, TypeError, ValueError):
+        raise ScenarioError(f"{where}: no header.stamp with sec and nanosec") from None
+
+
+def _documents(path: Path, msgtype: str, topic: str | None) -> list[dict[str, Any]]:
+    """The messages of a YAML file (documents separated by ---) or of a bag topic, as plain dicts."""
+    from mobman.ros.trajectory import to_plain
+
+    where = shown(str(path))
+    if path.is_dir() or path.suffix in (".db3", ".mcap"):
+        from mobman.ros.bag import bag_topics, read_messages
+
+        if topic is None:
+            found = [t for t, kind in bag_topics(path).items() if kind == msgtype]
+            if len(found) != 1:
+                raise ScenarioError(f"bag {where} has {len(found)} {msgtype} topics ({', '.join(found)}): "
+                                    "name one with topic =")  # fmt: skip
+            topic = found[0]
+        return [to_plain(m.message) for m in read_messages(path, {topic: (msgtype,)})[topic]]
+    import yaml
+
+    try:
+        return [d for d in yaml.safe_load_all(path.read_text()) if d is not None]
+    except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
+        raise ScenarioError(f"cannot read {where}: {str(exc).splitlines()[0]}") from exc
+
+
+class TwistPlatform(PlatformMotion):
+    """u(t), w(t) through samples, integrated from ``pose0`` = (x_F, y_F, phi) at the first time (module docstring)."""
+
+    def __init__(self, t: ArrayLike, u: ArrayLike, w: ArrayLike, l_G: float,
+                 pose0: tuple[float, float, float] = (0.0, 0.0, 0.0), source: str = "twist") -> None:  # fmt: skip
+        from scipy.interpolate import CubicSpline
+
+        from mobman.trajectories.platform import _integrate
+
+        try:
+            tt = check_times(t)
+        except TrajectoryError as exc:
+            raise TrajectoryError(f"{source}: {exc}") from None
+        if len(tt) < 4:
+            raise TrajectoryError(f"{source}: {len(tt)} twists; a timeline needs at least 4")
+        self.span = (float(tt[0]), float(tt[-1]))
+        self.u, self.w = CubicSpline(tt, np.asarray(u, dtype=float)), CubicSpline(tt, np.asarray(w, dtype=float))
+        x0, y0, phi0 = (float(v) for v in pose0)
+        self.heading = self.w.antiderivative()
+        self.phi0 = phi0 - float(self.heading(tt[0]))
+        self.l_G = float(l_G)
+        # the axle midpoint G starts l_G behind F
+        gx0, gy0 = x0 - self.l_G * math.cos(phi0), y0 - self.l_G * math.sin(phi0)
+
+        def rate(time: float, xy: Arr) -> Arr:
+            phi = self.phi0 + float(self.heading(time))
+            speed = float(self.u(time))
+            return np.array([speed * math.cos(phi), speed * math.sin(phi)])
+
+        self._g = _integrate(rate, self.span, [gx0, gy0], f"{source}: the unicycle")
+
+    def at(self, t: ArrayLike) -> tuple[Arr, Arr, Arr]:
+        tt = np.clip(np.atleast_1d(np.asarray(t, dtype=float)), *self.span)
+        phi = self.phi0 + self.heading(tt)
+        u, w, ud, wd = self.u(tt), self.w(tt), self.u(tt, 1), self.w(tt, 1)
+        c, s, lg = np.cos(phi), np.sin(phi), self.l_G
+        gx, gy = self._g(tt)
+        x, y = gx + lg * c, gy + lg * s
+        xd, yd = u * c - lg * w * s, u * s + lg * w * c
+        xdd = ud * c - u * w * s - lg * (wd * s + w * w * c)
+        ydd = ud * s + u * w * c + lg * (wd * c - w * w * s)
+        return np.stack([x, y, phi], -1), np.stack([xd, yd, w], -1), np.stack([xdd, ydd, wd], -1)
+
+
+class PosePath(PlatformMotion):
+    """F's pose through stamped poses: x_F, y_F and the unwrapped phi, each a not-a-knot cubic spline."""
+
+    def __init__(self, t: ArrayLike, pose: ArrayLike, source: str = "path") -> None:
+        from scipy.interpolate import CubicSpline
+
+        try:
+            tt = check_times(t)
+        except TrajectoryError as exc:
+            raise TrajectoryError(f"{source}: {exc}") from None
+        if len(tt) < 4:
+            raise TrajectoryError(f"{source}: {len(tt)} poses; a path needs at least 4")
+        p = np.asarray(pose, dtype=float).copy()
+        p[:, 2] = np.unwrap(p[:, 2])
+        self.span = (float(tt[0]), float(tt[-1]))
+        self.spline = CubicSpline(tt, p, axis=0)
+
+    def at(self, t: ArrayLike) -> tuple[Arr, Arr, Arr]:
+        tt = np.clip(np.atleast_1d(np.asarray(t, dtype=float)), *self.span)
+        return self.spline(tt), self.spline(tt, 1), self.spline(tt, 2)
+
+
+def read_twists(path: Path, topic: str | None, robot: Any, pose0: tuple[float, float, float]) -> TwistPlatform:
+    """A TwistStamped timeline (YAML or bag) as :class:`TwistPlatform`, times from the first stamp."""
+    where = shown(str(path))
+    docs = _documents(path, TWIST_STAMPED, topic)
+    rows = []
+    for i, doc in enumerate(docs):
+        here = f"{where}, message {i}"
+        if not isinstance(doc, dict) or "twist" not in doc or "header" not in doc:
+            raise ScenarioError(f"{here}: not a {TWIST_STAMPED} (header and twist)")
+        tw = doc["twist"]
+        try:
+            rows.append((_stamp(doc["header"], here), float(tw["linear"]["x"]), float(tw["angular"]["z"]),
+                         float(tw["linear"]["y"])))  # fmt: skip
+        except (KeyError, TypeError, ValueError):
+            raise ScenarioError(f"{here}: twist needs linear.x, linear.y and angular.z") from None
+    arr = np.array(rows, dtype=float).reshape(-1, 4)
+    sideways = np.flatnonzero(np.abs(arr[:, 3]) > 0)
+    if sideways.size:
+        i = int(sideways[0])
+        raise ScenarioError(f"{where}, message {i}: linear.y = {arr[i, 3]:g} m/s: a differential drive cannot move "
+                            "sideways")  # fmt: skip
+    t = arr[:, 0] - (arr[0, 0] if len(arr) else 0.0)
+    return TwistPlatform(t, arr[:, 1], arr[:, 2], robot.reference_offset, pose0, f"twists {path}")
+
+
+def read_path(path: Path, topic: str | None, robot: Any) -> PosePath:
+    """A nav_msgs/Path (YAML or bag; its first message) of the root link as :class:`PosePath`, times from the first
+    pose's stamp. Poses without distinct stamps (a planner's geometric path) are refused: they have no timing."""
+    from mobman.ros.trajectory import _base_offset
+
+    where = shown(str(path))
+    docs = _documents(path, PATH, topic)
+    if not docs or not isinstance(docs[0], dict) or "poses" not in docs[0]:
+        raise ScenarioError(f"{where}: not a {PATH} (no poses)")
+    rows = []
+    for i, item in enumerate(docs[0]["poses"]):
+        here = f"{where}, pose {i}"
+        try:
+            p, o = item["pose"]["position"], item["pose"]["orientation"]
+            rows.append((_stamp(item["header"], here), float(p["x"]), float(p["y"]), _yaw(o)))
+        except (KeyError, TypeError, ValueError):
+            raise ScenarioError(f"{here}: needs header.stamp, pose.position and pose.orientation") from None
+    arr = np.array(rows, dtype=float).reshape(-1, 4)
+    if len(arr) >= 2 and np.all(arr[:, 0] == arr[0, 0]):
+        raise ScenarioError(f"{where}: every pose has the stamp {arr[0, 0]:g} s: a path without times cannot be a "
+                            "motion (give a TwistStamped timeline, or stamp the poses)")  # fmt: skip
+    dx, dy, dyaw = _base_offset(robot)
+    phi = np.unwrap(arr[:, 3]) - dyaw
+    xf = arr[:, 1] - np.cos(phi) * dx + np.sin(phi) * dy
+    yf = arr[:, 2] - np.sin(phi) * dx - np.cos(phi) * dy
+    return PosePath(arr[:, 0] - arr[0, 0], np.stack([xf, yf, phi], -1), f"path {path}")
