@@ -1,10 +1,10 @@
 """``mobman torques --bag``: a recorded run's verdicts, the same files as a scenario's, and the measured efforts.
 
-The recording becomes a :class:`mobman.scenario.Scenario` (its platform and
+The recording becomes a :class:`mobman.files.scenario.Scenario` (its platform and
 joints the smoothed signals, its grid the recording's), so the efforts,
 limits, slip, tip-over and friction are those of ``mobman torques SCENARIO``
-(:func:`mobman.dynamics.torques`, :func:`mobman.summary.scenario_summary`,
-:func:`mobman.report.scenario_files`). Added: the recording's notes, the wheel
+(:func:`mobman.dynamics.inverse.torques`, :func:`mobman.report.summary.scenario_summary`,
+:func:`mobman.report.pages.scenario_files`). Added: the recording's notes, the wheel
 encoders against the odometry (the rim speed r (theta_dot_encoder -
 theta_dot_odometry) of each wheel, with theta_dot_odometry from Eq. (2)), and
 where efforts were recorded, each actuator's measured effort against the
@@ -19,13 +19,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from mobman.contact.analysis import DEFAULT_MU
-from mobman.dynamics import TorqueResult, torques
-from mobman.results import csv_text, layout
+from mobman.analysis.contact.analysis import DEFAULT_MU
+from mobman.dynamics.inverse import TorqueResult, torques
+from mobman.files.results import csv_text, layout
+from mobman.files.scenario import Scenario
+from mobman.report.summary import Summary, scenario_summary
 from mobman.ros.compare import EffortComparison, compare_efforts, comparison_figure, comparison_table
 from mobman.ros.recording import Recording
-from mobman.scenario import Scenario
-from mobman.summary import Summary, scenario_summary
 
 
 def recording_scenario(recording: Recording, base: Scenario | None = None) -> Scenario:
@@ -103,7 +103,7 @@ def run_bag(recording: Recording, base: Scenario | None = None, warnings: Sequen
 
 def bag_files(run: BagRun, max_frames: int | None = None) -> dict[str, str | bytes]:
     """``mobman torques``'s files for the run, plus effort_comparison.csv and the measured_effort figure."""
-    from mobman.report import scenario_files
+    from mobman.report.pages import scenario_files
 
     rec, sc, result = run.recording, run.scenario, run.result
     units = effort_units(sc.robot)

@@ -27,7 +27,7 @@ file = "cmd_vel.yaml"          # YAML documents or a bag (topic = ... to choose)
 start = [0.0, 0.0, 0.0]        # twist: x_F, y_F, phi at the first stamp
 ```
 
-The rest of the file is an ordinary scenario (:mod:`mobman.scenario`): the
+The rest of the file is an ordinary scenario (:mod:`mobman.files.scenario`): the
 robot, payload, [check], [outputs], [ground]; with [trajectory] also
 [platform] and the [joints] the trajectory does not move.
 """
@@ -41,8 +41,8 @@ from typing import Any
 import numpy as np
 
 from mobman.errors import BudgetError, ScenarioError, shown
+from mobman.files.scenario import Scenario, read_toml, scenario_from_data
 from mobman.motion import MAX_SAMPLES
-from mobman.scenario import Scenario, read_toml, scenario_from_data
 
 SOURCE_KEYS = {"bag", "joint_topic", "odom_topic", "odom_frame", "base_frame", "start", "end", "dt", "smoothing", "lam",
                "window", "max_gap", "ignore", "slip_tolerance"}  # fmt: skip

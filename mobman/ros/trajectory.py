@@ -54,7 +54,7 @@ class ExportedMotion:
 
 
 def motion_of_result(result: Any) -> ExportedMotion:
-    """A :class:`mobman.results.ResultFile`'s motion (its layout names the URDF joints)."""
+    """A :class:`mobman.files.results.ResultFile`'s motion (its layout names the URDF joints)."""
     cols, data = result.layout, result.columns
     for name in (*cols.arm, "x_F", "y_F", "phi"):
         for suffix in ("_dot", "_ddot"):
@@ -146,7 +146,7 @@ def write_export(motion: ExportedMotion, robot: Any, out: Path, storage: str) ->
     """Write the motion's messages: ``storage`` "yaml" (a directory of one file per topic), "sqlite3" or "mcap"."""
     messages = export_messages(motion, robot)
     if storage == "yaml":
-        from mobman.output import write_directory
+        from mobman.files.output import write_directory
 
         files = {YAML_FILES[topic]: yaml_text([m for m in messages if m.topic == topic]) for topic in TOPICS}
         write_directory(out, files)
