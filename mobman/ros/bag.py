@@ -9,16 +9,16 @@ is a :class:`mobman.errors.DependencyError` saying how to install it.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 from mobman.errors import DependencyError, ScenarioError, shown
 
 STORAGES = ("sqlite3", "mcap")
 """rosbag2 storage plugins mobman writes: SQLite (the ROS 2 Humble default) and MCAP (Iron and later)."""
-BAG_VERSION = 8
+BAG_VERSION: Literal[8, 9] = 8
 """rosbag2 metadata version written (read by Humble and later)."""
 
 
@@ -87,7 +87,7 @@ class _opened:
         self.reader.close()
 
 
-def read_messages(path: str | Path, wanted: dict[str, Sequence[str]]) -> dict[str, list[BagMessage]]:
+def read_messages(path: str | Path, wanted: Mapping[str, Sequence[str]]) -> dict[str, list[BagMessage]]:
     """The messages of each wanted topic, in the bag's order.
 
     ``wanted``: {topic: accepted message types, e.g. ("sensor_msgs/msg/JointState",)}. A topic the bag does

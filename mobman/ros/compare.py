@@ -50,7 +50,7 @@ def best_offset(t: Arr, measured: Arr, model: Arr, max_offset: float = MAX_OFFSE
     lags = np.arange(-most, most + 1)
     cost = np.empty(lags.size)
     n = len(t)
-    for k, lag in enumerate(lags):
+    for k, lag in enumerate(int(x) for x in lags):
         a = measured[max(lag, 0) : n + min(lag, 0)]
         b = model[max(-lag, 0) : n - max(lag, 0)]
         ok = np.isfinite(a) & np.isfinite(b)

@@ -72,7 +72,7 @@ class PointTrajectory:
             tt = check_times(t)
         except TrajectoryError as exc:
             raise TrajectoryError(f"{source}: {exc}") from None
-        arrays = []
+        arrays: list[Arr | None] = []
         for what, values in (("positions", positions), ("velocities", velocities), ("accelerations", accelerations)):
             if values is None:
                 arrays.append(None)

@@ -311,7 +311,7 @@ def load_recording(source: BagSource, robot: Robot, max_samples: int | None = No
         keep = (sig.t >= start - EDGE) & (sig.t <= end + EDGE)
         return SmoothSignal(sig.t[keep] - start, sign * sig.y[keep, column], grid, smoothing, sig.topic)
 
-    parts = tuple(smooth(pose, k) for k in range(3))
+    parts = (smooth(pose, 0), smooth(pose, 1), smooth(pose, 2))
     described = [f"x_F {parts[0].description}", f"y_F {parts[1].description}", f"phi {parts[2].description}"]
     joints: list[Any] = []
     for name in robot.arm_joints:

@@ -201,23 +201,25 @@ def load_any_scenario(path: str | Path, *, max_samples: int | None = None) -> tu
         scenario = scenario_from_data(rest, base, str(path), max_samples=max_samples)
         recording = load_recording(source, scenario.robot, max_samples=max_samples)
         return recording_scenario(recording, scenario), recording
-    platform_spec = data.get("platform")
-    ros_platform = isinstance(platform_spec, dict) and platform_spec.get("type") in PLATFORM_KEYS
-    if "trajectory" in data or ros_platform:
-        spec = data.get("trajectory")
+    table = data.get("platform")
+    ros_type = isinstance(table, dict) and table.get("type") in PLATFORM_KEYS
+    platform_spec: dict[str, Any] | None = table if ros_type else None
+    ros_platform = platform_spec is not None
+    if "trajectory" in data or platform_spec is not None:
+        spec: dict[str, Any] | None = data.get("trajectory")
         if spec is not None and not isinstance(spec, dict):
             raise ScenarioError(f"trajectory must be a table, got {shown(spec)}")
         rest = {k: v for k, v in data.items() if k != "trajectory" and not (k == "platform" and ros_platform)}
         grid = None
         platform = None
-        if ros_platform:
+        if platform_spec is not None:
             platform = ros_platform_motion(platform_spec, base, scenario_from_data(
                 {**rest, "time": {"duration": 1.0, "dt": 0.5}}, base, str(path)).robot)  # the robot, for l_G
         if "time" not in rest and spec is None:
             end = platform.span[1]  # type: ignore[union-attr]
             steps = max(1, int(np.ceil(end / DEFAULT_DT - 1e-9)))  # a whole number of steps: the grid ends there
             rest["time"] = {"duration": end, "dt": end / steps}
-        elif "time" not in rest:
+        elif "time" not in rest and spec is not None:
             from mobman.ros.trajectory import read_joint_trajectory
 
             file = spec.get("file")
@@ -230,7 +232,7 @@ def load_any_scenario(path: str | Path, *, max_samples: int | None = None) -> tu
         scenario = scenario_from_data(rest, base, str(path), max_samples=max_samples)
         if grid is not None:
             scenario = dataclasses.replace(scenario, t=grid)
-        if platform is not None:
+        if platform is not None and platform_spec is not None:
             lo, hi = platform.span
             if scenario.t[0] < lo - 1e-9 or scenario.t[-1] > hi + 1e-9:
                 raise ScenarioError(f"platform {platform_spec.get('file')}: it covers [{lo:g}, {hi:g}] s, the "

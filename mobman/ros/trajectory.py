@@ -187,7 +187,8 @@ def _points(joints: list[str], points: list[dict[str, Any]], where: str) -> Traj
     n = len(joints)
     if len(points) < 2:
         raise ScenarioError(f"{where}: {len(points)} point(s); a trajectory needs at least 2")
-    times, columns = [], {"positions": [], "velocities": [], "accelerations": []}
+    times: list[float] = []
+    columns: dict[str, list[list[Any]]] = {"positions": [], "velocities": [], "accelerations": []}
     for i, point in enumerate(points):
         here = f"{where}, point {i}"
         times.append(_duration(_field(point, "time_from_start", here), here))

@@ -11,17 +11,15 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-pytest.importorskip("rosbags")
-
-from mobman.dynamics.inverse import torques  # noqa: E402
-from mobman.errors import ScenarioError, TrajectoryError  # noqa: E402
-from mobman.files.scenario import load_scenario  # noqa: E402
-from mobman.ros.compare import best_offset, compare_efforts  # noqa: E402
-from mobman.ros.interpolation import PointTrajectory  # noqa: E402
-from mobman.ros.recording import BagSource, load_recording  # noqa: E402
-from mobman.ros.resample import Smoothing, clean_stamps  # noqa: E402
-from mobman.ros.run import run_bag  # noqa: E402
-from tests.support.ros_bags import run_messages, write_run_bag  # noqa: E402
+from mobman.dynamics.inverse import torques
+from mobman.errors import ScenarioError, TrajectoryError
+from mobman.files.scenario import load_scenario
+from mobman.ros.compare import best_offset, compare_efforts
+from mobman.ros.interpolation import PointTrajectory
+from mobman.ros.recording import BagSource, load_recording
+from mobman.ros.resample import Smoothing, clean_stamps
+from mobman.ros.run import run_bag
+from tests.support.ros_bags import run_messages, write_run_bag
 
 ROOT = Path(__file__).resolve().parents[2]
 ARC = ROOT / "examples" / "tiago_arc.toml"
@@ -295,6 +293,15 @@ def test_trajectory_refusals(tmp_path):
     (tmp_path / "p.yaml").write_text(yaml.safe_dump(doc))
     with pytest.raises(ScenarioError, match="'gripper_joint' is not an actuated arm joint"):
         load_any_scenario(tmp_path / "s.toml")
+
+
+def test_without_rosbags_a_bag_is_a_dependency_error(tmp_path, monkeypatch):
+    from mobman.errors import DependencyError
+    from mobman.ros.bag import bag_topics
+
+    monkeypatch.setitem(sys.modules, "rosbags", None)
+    with pytest.raises(DependencyError, match=r"pip install 'mobman\[ros\]'"):
+        bag_topics(tmp_path)
 
 
 def test_help_does_not_import_rosbags():
