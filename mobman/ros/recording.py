@@ -37,7 +37,7 @@ from mobman.errors import ScenarioError, TrajectoryError, shown
 from mobman.motion import MAX_SAMPLES, Hold, time_grid
 from mobman.robot import Robot
 from mobman.ros.bag import read_messages, stamp_seconds
-from mobman.ros.resample import DEFAULT_MAX_GAP, Smoothing, SmoothSignal, clean_stamps
+from mobman.ros.resample import DEFAULT_MAX_GAP, Smoothing, SmoothSignal, check_gaps, clean_stamps
 from mobman.trajectories import PlatformMotion
 
 Arr = NDArray[np.float64]
@@ -302,6 +302,8 @@ def load_recording(source: BagSource, robot: Robot, max_samples: int | None = No
         where = f"{source.joint_topic} ({name})"
         signals[name] = _signal(where, arr[:, 0], arr[:, 1], arr[:, 2:], origin, source.max_gap, notes)
     start, end = _window(signals, source)
+    for sig in signals.values():
+        notes.extend(check_gaps(sig.topic, sig.t, start - EDGE, end + EDGE, source.max_gap))
     periods = np.diff(signals[next(iter(rows))].t) if rows else np.diff(pose.t)
     dt = source.dt if source.dt is not None else round(float(np.median(periods)), 6)
     grid = time_grid(end - start, dt, MAX_SAMPLES if max_samples is None else max_samples)

@@ -113,7 +113,7 @@ def clean_stamps(topic: str, stamps: ArrayLike, received: ArrayLike, max_gap: fl
 
     Refused (:class:`TrajectoryError` naming the topic and the time): a non-finite stamp; a clock jump,
     where stamp - receive time changes by more than ``max_gap`` from one message to the next (a simulation
-    clock reset, a machine whose clock was set); a gap longer than ``max_gap`` between two stamps in order.
+    clock reset, a machine whose clock was set). Gaps are checked in the window (:func:`check_gaps`).
     """
     s = np.asarray(stamps, dtype=float)
     r = np.asarray(received, dtype=float)
@@ -129,7 +129,8 @@ def clean_stamps(topic: str, stamps: ArrayLike, received: ArrayLike, max_gap: fl
         size = lag[i] - lag[i - 1]
         raise TrajectoryError(
             f"{topic}: the clock jumps {'forward' if size > 0 else 'back'} {abs(size):.6g} s at stamp t={s[i]:.9g} s "
-            f"(bag time {r[i]:.9g} s): the stamps and the recording's clock disagree; cut the bag before or after it"
+            f"(bag time {r[i]:.9g} s): the stamps and the recording's clock disagree; cut the bag before or after it "
+            "(ros2 bag convert)"
         )
     notes = []
     order = np.argsort(s, kind="stable")
@@ -144,22 +145,29 @@ def clean_stamps(topic: str, stamps: ArrayLike, received: ArrayLike, max_gap: fl
             f"{topic}: {int(repeat.sum())} repeated stamp(s) (first t={st[repeat][0]:.6g} s): the first message kept"
         )
     order, st = order[~repeat], st[~repeat]
-    if st.size >= 2:
-        steps = np.diff(st)
-        i = int(np.argmax(steps))
-        period = float(np.median(steps))
-        if steps[i] > max_gap:
-            raise TrajectoryError(
-                f"{topic}: no message for {steps[i]:.6g} s after t={st[i]:.9g} s (longest gap allowed {max_gap:g} s, "
-                "--max-gap): cut the bag before or after it"
-            )
-        long = steps > 3 * period
-        if long.any():
-            notes.append(
-                f"{topic}: {int(long.sum())} gap(s) of more than 3 periods bridged by the smoothing "
-                f"(longest {steps[i]:.4g} s after t={st[i]:.6g} s)"
-            )
     return Stamps(st, order.astype(np.int64), tuple(notes))
+
+
+def check_gaps(topic: str, t: Arr, start: float, end: float, max_gap: float = DEFAULT_MAX_GAP) -> list[str]:
+    """Notes of the gaps between stamps ``t`` [s] that meet the window [start, end] [s] (more than 3 periods:
+    bridged by the smoothing); a gap longer than ``max_gap`` there is a :class:`TrajectoryError`."""
+    if t.size < 2:
+        return []
+    steps = np.diff(t)
+    period = float(np.median(steps))
+    inside = (t[1:] > start) & (t[:-1] < end)
+    steps = np.where(inside, steps, 0.0)
+    i = int(np.argmax(steps))
+    if steps[i] > max_gap:
+        raise TrajectoryError(
+            f"{topic}: no message for {steps[i]:.6g} s after t={t[i]:.9g} s (longest gap allowed {max_gap:g} s, "
+            "--max-gap): choose a window before or after it (--start, --end)"
+        )
+    long = steps > 3 * period
+    if not long.any():
+        return []
+    return [f"{topic}: {int(long.sum())} gap(s) of more than 3 periods bridged by the smoothing "
+            f"(longest {steps[i]:.4g} s after t={t[i]:.6g} s)"]  # fmt: skip
 
 
 def cutoff_frequency(lam: float, h: float) -> float:

@@ -174,6 +174,18 @@ def test_bad_bags_are_refused_in_one_line(tmp_path, arc, options, words):
     assert not (tmp_path / "out").exists()
 
 
+def test_a_window_after_a_long_gap_is_read(tmp_path, arc):
+    """The 10-second pause after t = 2 s is refused in the whole run, not in a window after it."""
+    scenario, result = arc
+    bag = write_run_bag(tmp_path / "pause", scenario.robot, result, time_shift=lambda t: 10.0 if t >= 2.0 else 0.0)
+    with pytest.raises(TrajectoryError, match="no message for 10.0"):
+        _read(bag, scenario.robot)
+    recording = _read(bag, scenario.robot, start=12.5)
+    assert recording.window == (12.5, pytest.approx(14.0))
+    truth = scenario.motion(recording.t + 2.5, check=False)
+    assert np.max(np.abs(recording.platform.at(recording.t)[0] - truth.q[:, :3])) < 1e-4
+
+
 def test_a_joint_that_appears_late_is_refused(tmp_path, arc):
     scenario, result = arc
     first = write_run_bag(tmp_path / "late", scenario.robot, result)
