@@ -186,7 +186,7 @@ def _cmd_torques(args: argparse.Namespace) -> int:
     from mobman.errors import ScenarioError
 
     if args.scenario is None:
-        raise ScenarioError("give a scenario file, or a recorded run with --bag BAG --robot ROBOT")
+        raise ScenarioError("the scenario file is required (or a recorded run: --bag BAG --robot ROBOT)")
     from mobman.dynamics.inverse import torques
     from mobman.files.output import write_directory
     from mobman.report.pages import scenario_files
