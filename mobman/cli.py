@@ -277,13 +277,19 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
 
 
 def _cmd_export(args: argparse.Namespace) -> int:
-    from mobman.files.results import read_result
-    from mobman.ros.trajectory import motion_of_result, write_export
+    from mobman.files.results import read_csv, read_result
+    from mobman.ros.trajectory import motion_of_plan, motion_of_result, write_export
 
-    result = read_result(Path(args.result), _robot_option(args.robot))
-    written = write_export(motion_of_result(result), result.robot, Path(args.out), args.format)
-    what = ("/joint_trajectory (trajectory_msgs/JointTrajectory), /cmd_vel (geometry_msgs/TwistStamped), "
-            "/plan (nav_msgs/Path)")
+    if args.joints:  # a mobman plan --csv profile: its axes are these joints; no robot, no platform
+        columns = read_csv(Path(args.result), ("t", "axis_1", "axis_1_dot", "axis_1_ddot"))
+        motion, robot = motion_of_plan(columns, tuple(args.joints), args.result), None
+    else:
+        result = read_result(Path(args.result), _robot_option(args.robot))
+        motion, robot = motion_of_result(result), result.robot
+    written = write_export(motion, robot, Path(args.out), args.format)
+    what = "/joint_trajectory (trajectory_msgs/JointTrajectory)"
+    if robot is not None:
+        what += ", /cmd_vel (geometry_msgs/TwistStamped), /plan (nav_msgs/Path)"
     where = f"{args.out}/: {', '.join(written)}" if args.format == "yaml" else f"the {args.format} bag {args.out}"
     print(f"wrote {what} to {where}")
     return 0
@@ -530,6 +536,8 @@ def build_parser() -> argparse.ArgumentParser:
     export.add_argument("--format", choices=("sqlite3", "mcap", "yaml"), default="sqlite3",
                         help="rosbag2 storage, or YAML as ros2 topic echo prints (default sqlite3)")  # fmt: skip
     export.add_argument("--robot", help="the robot to use instead of the sidecar's")
+    export.add_argument("--joints", nargs="+", metavar="NAME",
+                        help="the result is a mobman plan --csv profile: the joint of each axis, in order")  # fmt: skip
     export.set_defaults(func=_cmd_export)
 
     info = sub.add_parser("info", help="what mobman finds in a robot: joints, wheels, masses, limits")

@@ -331,12 +331,12 @@ def load_recording(source: BagSource, robot: Robot, max_samples: int | None = No
         notes.append(f"{source.joint_topic} has no wheel joints: the wheel encoders are not compared")
     measured: dict[str, Arr] = {}
     for k, name in enumerate(robot.actuators):
-        sig = signals.get(name)
-        if sig is None or not np.isfinite(sig.y[:, 1]).any():
+        got = signals.get(name)
+        if got is None or not np.isfinite(got.y[:, 1]).any():
             continue
-        ok = np.isfinite(sig.y[:, 1])
+        ok = np.isfinite(got.y[:, 1])
         sign = signs[k] if k < 2 else 1.0
-        measured[name] = sign * np.interp(grid + start, sig.t[ok], sig.y[ok, 1], left=np.nan, right=np.nan)
+        measured[name] = sign * np.interp(grid + start, got.t[ok], got.y[ok, 1], left=np.nan, right=np.nan)
     method = (
         "cubic smoothing spline (scipy make_smoothing_spline)" if smoothing.method == "spline"
         else "Savitzky-Golay (scipy savgol_filter) on a cubic resampling"

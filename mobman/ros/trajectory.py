@@ -42,15 +42,28 @@ YAML_FILES = {"/joint_trajectory": "joint_trajectory.yaml", "/cmd_vel": "cmd_vel
 
 @dataclass(frozen=True)
 class ExportedMotion:
-    """What is exported: times [s], the arm joints' names and (N, n) p, v, a, F's pose and rates (N, 3)."""
+    """What is exported: times [s], the arm joints' names and (N, n) p, v, a, F's pose and rates (N, 3) or None
+    (a ``mobman plan`` profile: joints only)."""
 
     t: Arr
     joints: tuple[str, ...]
     positions: Arr
     velocities: Arr
     accelerations: Arr
-    pose: Arr
-    rates: Arr
+    pose: Arr | None = None
+    rates: Arr | None = None
+
+
+def motion_of_plan(columns: dict[str, Arr], joints: tuple[str, ...], where: str) -> ExportedMotion:
+    """A ``mobman plan --csv`` profile (columns axis_i, axis_i_dot, axis_i_ddot) with axis i named ``joints[i]``."""
+    n = len(joints)
+    if len(set(joints)) != n:
+        raise ScenarioError(f"--joints names a joint twice: {' '.join(joints)}")
+    axes = sorted({int(k.split("_")[1]) for k in columns if k.startswith("axis_") and k.split("_")[1].isdigit()})
+    if axes != list(range(1, n + 1)):
+        raise ScenarioError(f"{where} has {len(axes)} axes (axis_1 ...), --joints names {n}")
+    stack = [np.column_stack([columns[f"axis_{i + 1}{s}"] for i in range(n)]) for s in ("", "_dot", "_ddot")]
+    return ExportedMotion(columns["t"], tuple(joints), *stack)
 
 
 def motion_of_result(result: Any) -> ExportedMotion:
@@ -96,6 +109,8 @@ def export_messages(motion: ExportedMotion, robot: Any, frame: str = "odom") -> 
     trajectory = T[JOINT_TRAJECTORY](header=Header(stamp=Time(sec=0, nanosec=0), frame_id=""),
                                      joint_names=list(motion.joints), points=points)  # fmt: skip
     out = [Outgoing("/joint_trajectory", JOINT_TRAJECTORY, 0.0, trajectory)]
+    if motion.pose is None or motion.rates is None:
+        return out
     phi = motion.pose[:, 2]
     forward = motion.rates[:, 0] * np.cos(phi) + motion.rates[:, 1] * np.sin(phi)
     dx, dy, dyaw = _base_offset(robot)
@@ -148,7 +163,8 @@ def write_export(motion: ExportedMotion, robot: Any, out: Path, storage: str) ->
     if storage == "yaml":
         from mobman.files.output import write_directory
 
-        files = {YAML_FILES[topic]: yaml_text([m for m in messages if m.topic == topic]) for topic in TOPICS}
+        written = [topic for topic in TOPICS if any(m.topic == topic for m in messages)]
+        files = {YAML_FILES[topic]: yaml_text([m for m in messages if m.topic == topic]) for topic in written}
         write_directory(out, files)
         return sorted(files)
     from mobman.ros.bag import write_bag

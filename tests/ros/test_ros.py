@@ -382,3 +382,24 @@ def test_a_path_without_times_and_a_sideways_twist_are_refused(tmp_path):
     (tmp_path / "s.toml").write_text('robot = "tiago_no_hand"\n[platform]\ntype = "twist"\nfile = "cmd.yaml"\n')
     with pytest.raises(ScenarioError, match="message 2: linear.y = 0.2 m/s"):
         load_any_scenario(tmp_path / "s.toml")
+
+
+def test_a_plan_profile_exported_as_a_joint_trajectory(tmp_path):
+    """mobman plan --csv -> mobman export --joints: the profile's samples at its points to 1e-9."""
+    from mobman.files.results import read_csv
+    from mobman.ros.trajectory import read_joint_trajectory
+
+    plan = ["plan", "--start", "0", "0.2", "--goal", "0.8", "1.2", "--jmax", "2", "--amax", "1", "--vmax", "0.6"]
+    assert _cli(*plan, "--csv", tmp_path / "plan.csv").returncode == 0
+    proc = _cli("export", tmp_path / "plan.csv", "--joints", "arm_1_joint", "arm_4_joint", "--out", tmp_path / "y",
+                "--format", "yaml")  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    assert sorted(p.name for p in (tmp_path / "y").iterdir() if not p.name.startswith(".")) == ["joint_trajectory.yaml"]
+    points = read_joint_trajectory(tmp_path / "y" / "joint_trajectory.yaml")
+    columns = read_csv(tmp_path / "plan.csv", ("t", "axis_1", "axis_2_ddot"))
+    assert points.joints == ("arm_1_joint", "arm_4_joint")
+    assert np.max(np.abs(points.t - columns["t"])) <= 1e-9
+    assert np.array_equal(points.positions[:, 0], columns["axis_1"])
+    assert np.array_equal(points.accelerations[:, 1], columns["axis_2_ddot"])
+    bad = _cli("export", tmp_path / "plan.csv", "--joints", "arm_1_joint", "--out", tmp_path / "z")
+    _refused(bad, "2 axes", "--joints names 1")
