@@ -101,6 +101,29 @@ def run_bag(recording: Recording, base: Scenario | None = None, warnings: Sequen
     return BagRun(recording, scenario, result, summary, encoders, rows)
 
 
+LIMITS_HEADING = "<h2>Actuators against their URDF limits</h2>"
+
+
+def _with_recording(page: str, run: BagRun) -> str:
+    """The scenario page with the recording's notes, the encoder check and the effort table before the limits."""
+    import html
+
+    e = html.escape
+    lines = [*run.recording.notes, *([run.encoders.line()] if run.encoders is not None else [])]
+    rows = "".join(
+        f"<tr><td>{e(c.name)}</td><td>{c.rms:.4g}</td><td>{c.peak:.4g}</td><td>{c.peak_time:.2f}</td>"
+        f"<td>{c.correlation:.4f}</td><td>{c.offset:.4g}</td><td>{e(c.unit)}</td></tr>"
+        for c in run.comparison
+    )
+    table = (
+        "<h2>Measured effort against the model's (measured - model)</h2>\n<table><tr><th>actuator</th><th>RMS</th>"
+        "<th>peak</th><th>at t [s]</th><th>correlation</th><th>best offset [s]</th><th>unit</th></tr>"
+        f"{rows}</table>\n" if run.comparison else "<p>No efforts recorded (JointState.effort is empty).</p>\n"
+    )
+    block = "<h2>Recorded run</h2>\n<p>" + "<br>".join(e(x) for x in lines) + "</p>\n" + table
+    return page.replace(LIMITS_HEADING, block + LIMITS_HEADING, 1)
+
+
 def bag_files(run: BagRun, max_frames: int | None = None) -> dict[str, str | bytes]:
     """``mobman torques``'s files for the run, plus effort_comparison.csv and the measured_effort figure."""
     from mobman.report.pages import scenario_files
@@ -111,6 +134,7 @@ def bag_files(run: BagRun, max_frames: int | None = None) -> dict[str, str | byt
     if sc.figures and rec.measured_effort:
         extra["measured_effort"] = comparison_figure(rec.t, rec.measured_effort, result.tau, sc.robot.actuators, units)
     files = scenario_files(sc, result, run.summary, extra, max_frames=max_frames)
+    files["index.html"] = _with_recording(str(files["index.html"]), run)
     if rec.measured_effort:
         columns = {"t": rec.t}
         for k, name in enumerate(sc.robot.actuators):

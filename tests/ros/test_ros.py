@@ -211,7 +211,8 @@ def test_torques_bag_writes_the_scenario_files_and_the_comparison(tmp_path, arc)
     for name in ("result.csv", "result.json", "summary.txt", "index.html", "effort_comparison.csv",
                  "measured_effort.png", "ground_contact.png"):  # fmt: skip
         assert (out / name).is_file(), name
-    assert "measured_effort.png" in (out / "index.html").read_text()
+    page = (out / "index.html").read_text()
+    assert "measured_effort.png" in page and "Measured effort against the model" in page and "wheel_left_joint" in page
     assert "measured effort against the model's" in (out / "summary.txt").read_text()
     # the same through a scenario's [source] table
     (tmp_path / "run.toml").write_text('robot = "tiago_no_hand"\n[source]\nbag = "run"\nsmoothing = "spline"\n')
