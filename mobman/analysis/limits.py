@@ -91,34 +91,27 @@ def _limit(value: float) -> float:
 
 def check_limits(robot: Robot, result: TorqueResult) -> list[ActuatorCheck]:
     """Every actuator's peaks against its URDF limits."""
-    model = robot.model
     t = result.motion.t
     speeds = np.hstack([result.wheel_rate, result.motion.q_dot[:, 3:]])
     positions = np.hstack([result.wheel_angle, result.motion.q[:, 3:]])
     kinds = ("wheel", "wheel", *(robot.joint_kind(j) for j in robot.arm_joints))
     out = []
     for k, name in enumerate(robot.actuators):
-        joint = model.joints[model.getJointId(name)]
-        idx = joint.idx_v
+        lim = robot.actuator_limits(name)  # continuous joints: no position limit; a leader: its followers' too
         i = int(np.argmax(np.abs(result.tau[:, k])))
         j = int(np.argmax(np.abs(speeds[:, k])))
         lo, hi = int(np.argmin(positions[:, k])), int(np.argmax(positions[:, k]))
-        if kinds[k] == "wheel":
-            lower, upper = -INF, INF
-        else:
-            lower, upper = float(model.lowerPositionLimit[joint.idx_q]), float(model.upperPositionLimit[joint.idx_q])
-            if not lower < upper:  # URDF without position limits
-                lower, upper = -INF, INF
+        lower, upper = (-INF, INF) if kinds[k] == "wheel" or not lim.lower < lim.upper else (lim.lower, lim.upper)
         out.append(
             ActuatorCheck(
                 name,
                 kinds[k],
                 float(abs(result.tau[i, k])),
                 float(t[i]),
-                _limit(float(model.effortLimit[idx])),
+                _limit(lim.effort),
                 float(abs(speeds[j, k])),
                 float(t[j]),
-                _limit(float(model.velocityLimit[idx])),
+                _limit(lim.velocity),
                 float(positions[lo, k]),
                 float(t[lo]),
                 float(positions[hi, k]),
@@ -141,6 +134,8 @@ def limits_table(checks: list[ActuatorCheck]) -> str:
         f"{'peak |speed|':>12} {'at t [s]':>8} {'limit':>9} {'margin':>9}  "
         f"{'position range':>21} {'limits':>19} {'margin':>9}"
     )
+    width = max([24, *(len(c.name) for c in checks)])  # wide joint names widen the column, not shift the rest
+    head = f"{'actuator':<{width}}" + head[24:]
     lines = [head]
     for c in checks:
         pos_u, vel_u, eff_u = c.units
@@ -152,7 +147,7 @@ def limits_table(checks: list[ActuatorCheck]) -> str:
             pos_limits = f"{_num(c.lower_limit)}..{_num(c.upper_limit)}" if np.isfinite(c.upper_limit) else "-"
             pos_margin = _num(c.position_margin)
         lines.append(
-            f"{c.name:<24} {c.kind:<9} {c.peak_torque:>8.4g} {eff_u:<4} {c.torque_time:>8.2f} "
+            f"{c.name:<{width}} {c.kind:<9} {c.peak_torque:>8.4g} {eff_u:<4} {c.torque_time:>8.2f} "
             f"{_num(c.effort_limit):>9} {_num(c.torque_margin):>9}  "
             f"{c.peak_speed:>6.4g} {vel_u:<5} {c.speed_time:>8.2f} {_num(c.velocity_limit):>9} "
             f"{_num(c.speed_margin):>9}  {pos_range:>21} {pos_limits:>19} {pos_margin:>9}{flag}"

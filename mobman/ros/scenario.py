@@ -41,7 +41,7 @@ from typing import Any
 import numpy as np
 
 from mobman.errors import BudgetError, ScenarioError, shown
-from mobman.files.scenario import Scenario, read_toml, scenario_from_data
+from mobman.files.scenario import ROBOT_KEYS, Scenario, read_toml, scenario_from_data
 from mobman.motion import MAX_SAMPLES
 
 SOURCE_KEYS = {"bag", "joint_topic", "odom_topic", "odom_frame", "base_frame", "start", "end", "dt", "smoothing", "lam",
@@ -180,10 +180,19 @@ def point_grid(t: np.ndarray, max_samples: int) -> np.ndarray:
     return np.concatenate([*parts, knots[-1:]])
 
 
-def load_any_scenario(path: str | Path, *, max_samples: int | None = None) -> tuple[Scenario, Any]:
-    """A scenario file, with its ROS tables: (the scenario, the recording of its [source] or None)."""
+def load_any_scenario(
+    path: str | Path, *, max_samples: int | None = None, robot_options: dict[str, Any] | None = None
+) -> tuple[Scenario, Any]:
+    """A scenario file, with its ROS tables: (the scenario, the recording of its [source] or None).
+
+    ``robot_options``: robot keys that replace the file's, as :func:`mobman.files.scenario.load_scenario` takes.
+    """
     path = Path(path)
     data = read_toml(path)
+    for key, value in (robot_options or {}).items():
+        if key not in ROBOT_KEYS:
+            raise ScenarioError(f"{key} is not a robot option; robot options are {', '.join(sorted(ROBOT_KEYS))}")
+        data[key] = list(value) if isinstance(value, tuple) else value
     base = path.parent
     if "source" in data:
         from mobman.ros.recording import load_recording
