@@ -18,6 +18,7 @@ from mobman.retime.optimal import AT_LIMIT, retimed_motion
 from mobman.retime.report import run_retime, summary_text
 from mobman.retime.scaling import scale_uniformly, scaled_motion
 from mobman.robot.kinematics import wheel_accelerations, wheel_rates
+from mobman.robot.pinocchio_model import V_EPS
 from tests.support.arm_on_cart import ARM_SCENARIO, ARM_URDF
 from tests.support.toppra_reference import toppra_fixed_base, toppra_retime
 
@@ -230,9 +231,15 @@ def test_power_of_the_retimed_efforts_is_the_rate_of_energy(tiago, tiago_retimed
         )  # fmt: skip
 
     res = at(mids)
-    power = np.sum(res.tau * np.hstack([res.wheel_rate, res.motion.q_dot[:, 3:]]), axis=1)
+    speeds = np.hstack([res.wheel_rate, res.motion.q_dot[:, 3:]])
+    power = np.sum(res.tau * speeds, axis=1)
     rate = (energy(at(mids + h)) - energy(at(mids - h))) / (2 * h)
-    np.testing.assert_allclose(power, rate, atol=POWER_RTOL * np.max(np.abs(power)))
+    # the URDF's joint <dynamics> take d v^2 + f v tanh(v / V_EPS) (docs/joints.md), read here from the model itself
+    idx = [robot.model.joints[robot.model.getJointId(n)].idx_v for n in robot.actuators]
+    damping, friction = np.asarray(robot.model.damping)[idx], np.asarray(robot.model.friction)[idx]
+    dissipated = np.sum(damping * speeds**2 + friction * speeds * np.tanh(speeds / V_EPS), axis=1)
+    assert np.max(dissipated) > 0  # TIAGo's URDF has joint damping: the check covers it
+    np.testing.assert_allclose(power, rate + dissipated, atol=POWER_RTOL * np.max(np.abs(power)))
 
 
 def test_tiago_segments_name_the_limiting_actuators(tiago_retimed):
