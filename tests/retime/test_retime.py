@@ -18,6 +18,7 @@ from mobman.retime.optimal import AT_LIMIT, retimed_motion
 from mobman.retime.report import run_retime, summary_text
 from mobman.retime.scaling import scale_uniformly, scaled_motion
 from mobman.robot.kinematics import wheel_accelerations, wheel_rates
+from tests.support.dissipation import dissipated_power
 from tests.support.toppra_reference import toppra_fixed_base, toppra_retime
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
@@ -274,7 +275,8 @@ def test_forward_simulation_of_the_torques_replays_the_retimed_motion(paper):
 
 
 def test_power_of_the_retimed_efforts_is_the_rate_of_energy(tiago, tiago_retimed):
-    """TIAGo (wheel inertia, gravity on the arm): sum tau * speed = d/dt (kinetic + potential energy)."""
+    """TIAGo (wheel inertia, gravity on the arm): sum tau * speed = d/dt (kinetic + potential energy) + the power its
+    URDF joint damping and friction take."""
     robot, path, r = tiago.robot, GeometricPath.of_scenario(tiago), tiago_retimed
     mids = 0.5 * (r.t[:-1] + r.t[1:])[::7]
     h = 1e-5 * np.min(np.diff(r.t))  # inside each interval: one s'' on both sides
@@ -292,9 +294,11 @@ def test_power_of_the_retimed_efforts_is_the_rate_of_energy(tiago, tiago_retimed
         )  # fmt: skip
 
     res = at(mids)
-    power = np.sum(res.tau * np.hstack([res.wheel_rate, res.motion.q_dot[:, 3:]]), axis=1)
+    speeds = np.hstack([res.wheel_rate, res.motion.q_dot[:, 3:]])
+    power = np.sum(res.tau * speeds, axis=1)
     rate = (energy(at(mids + h)) - energy(at(mids - h))) / (2 * h)
-    np.testing.assert_allclose(power, rate, atol=POWER_RTOL * np.max(np.abs(power)))
+    lost = dissipated_power(robot, robot.actuators, speeds)
+    np.testing.assert_allclose(power, rate + lost, atol=POWER_RTOL * np.max(np.abs(power)))
 
 
 def test_tiago_segments_name_the_limiting_actuators(tiago_retimed):
