@@ -18,8 +18,8 @@ from mobman.retime.optimal import AT_LIMIT, retimed_motion
 from mobman.retime.report import run_retime, summary_text
 from mobman.retime.scaling import scale_uniformly, scaled_motion
 from mobman.robot.kinematics import wheel_accelerations, wheel_rates
-from mobman.robot.pinocchio_model import V_EPS
 from tests.support.arm_on_cart import ARM_SCENARIO, ARM_URDF
+from tests.support.dissipation import dissipated_power
 from tests.support.toppra_reference import toppra_fixed_base, toppra_retime
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
@@ -213,7 +213,8 @@ def test_forward_simulation_of_the_torques_replays_the_retimed_motion(paper):
 
 
 def test_power_of_the_retimed_efforts_is_the_rate_of_energy(tiago, tiago_retimed):
-    """TIAGo (wheel inertia, gravity on the arm): sum tau * speed = d/dt (kinetic + potential energy)."""
+    """TIAGo (wheel inertia, gravity on the arm): sum tau * speed = d/dt (kinetic + potential energy) + the power its
+    URDF joint damping and friction take."""
     robot, path, r = tiago.robot, GeometricPath.of_scenario(tiago), tiago_retimed
     mids = 0.5 * (r.t[:-1] + r.t[1:])[::7]
     h = 1e-5 * np.min(np.diff(r.t))  # inside each interval: one s'' on both sides
@@ -234,12 +235,8 @@ def test_power_of_the_retimed_efforts_is_the_rate_of_energy(tiago, tiago_retimed
     speeds = np.hstack([res.wheel_rate, res.motion.q_dot[:, 3:]])
     power = np.sum(res.tau * speeds, axis=1)
     rate = (energy(at(mids + h)) - energy(at(mids - h))) / (2 * h)
-    # the URDF's joint <dynamics> take d v^2 + f v tanh(v / V_EPS) (docs/joints.md), read here from the model itself
-    idx = [robot.model.joints[robot.model.getJointId(n)].idx_v for n in robot.actuators]
-    damping, friction = np.asarray(robot.model.damping)[idx], np.asarray(robot.model.friction)[idx]
-    dissipated = np.sum(damping * speeds**2 + friction * speeds * np.tanh(speeds / V_EPS), axis=1)
-    assert np.max(dissipated) > 0  # TIAGo's URDF has joint damping: the check covers it
-    np.testing.assert_allclose(power, rate + dissipated, atol=POWER_RTOL * np.max(np.abs(power)))
+    lost = dissipated_power(robot, robot.actuators, speeds)
+    np.testing.assert_allclose(power, rate + lost, atol=POWER_RTOL * np.max(np.abs(power)))
 
 
 def test_tiago_segments_name_the_limiting_actuators(tiago_retimed):
