@@ -124,7 +124,7 @@ def _cmd_paper(args: argparse.Namespace) -> int:
                 by_platform[other] = run_paper_study(dt=args.dt, platform=other, robot=robot)
     by_platform = {name: by_platform[name] for name in PLATFORMS}
     out = Path(args.out)
-    files = paper_files(study, by_platform, robot)
+    files = paper_files(study, by_platform)
     write_directory(out, files)
     n = len(next(iter(study.results.values())).motion.t)
     print(f"mobman paper: {args.platform} platform motion, dt={args.dt} s, {n} samples over {TOTAL_TIME} s")
@@ -139,18 +139,19 @@ def _cmd_torques(args: argparse.Namespace) -> int:
     from mobman.output import write_directory
     from mobman.report import scenario_files
     from mobman.scenario import load_scenario
-    from mobman.summary import scenario_summary
+    from mobman.summary import motion_summary
 
     check_directory(Path(args.out), [args.scenario])
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         scenario = load_scenario(args.scenario, max_samples=args.max_samples)
         result = torques(scenario.robot, scenario.motion())
-    summary = scenario_summary(scenario, result, [*scenario.warnings, *_captured(caught)])
+    verdict = scenario.verdict(result, _captured(caught))
     if args.strict:
-        summary.raise_for_strict()
+        verdict.raise_for_strict()
+    summary = motion_summary(verdict, f"mobman torques: scenario {scenario.source}")
     out = Path(args.out)
-    files = scenario_files(scenario, result, summary, max_frames=args.max_samples)
+    files = scenario_files(summary, scenario.source, scenario.outputs, max_frames=args.max_samples)
     write_directory(out, files)
     print(summary.text, end="")
     _warn(summary.warnings)

@@ -47,7 +47,7 @@ from mobman.robot import ROOT_JOINT, Robot
 
 @dataclass(frozen=True)
 class TorqueResult:
-    """What the motors must deliver along a motion.
+    """What the motors must deliver along a motion, and for which robot.
 
     Attributes:
         motion: the motion the torques produce.
@@ -59,6 +59,7 @@ class TorqueResult:
         wheel_rate: (N, 2) [rad/s]; wheel_acc: (N, 2) [rad/s^2]; wheel_angle: (N, 2) [rad].
         end_effector: (N, 3) world position of the end-effector frame [m].
         fit_residual: (N,) |E tau - A^T lambda - (M a + V)| [N or N m].
+        robot: the robot the efforts are computed for (its limits, units and layout go with them).
     """
 
     motion: Motion
@@ -71,6 +72,7 @@ class TorqueResult:
     wheel_angle: NDArray[np.float64]
     end_effector: NDArray[np.float64]
     fit_residual: NDArray[np.float64]
+    robot: Robot
 
     @property
     def max_residual(self) -> tuple[float, float]:
@@ -116,6 +118,7 @@ def _result(robot: Robot, motion: Motion, sol: InverseDynamics, lam: NDArray[np.
         wheel_angle=angle,
         end_effector=end_effector_positions(robot, motion.q),
         fit_residual=sol.fit_residual,
+        robot=robot,
     )
 
 

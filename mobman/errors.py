@@ -87,13 +87,22 @@ class SlipError(MobmanError):
 
 
 class LimitError(MobmanError):
-    """An actuator exceeds a URDF limit. Attributes: actuator, quantity, value, limit, time [s]."""
+    """An actuator exceeds a limit. Attributes: actuator, quantity, value, limit, time [s], source.
 
-    def __init__(self, actuator: str, quantity: str, value: float, limit: float, time: float, unit: str = "") -> None:
+    ``source``: "URDF", or "[limits]" for a limit a scenario's ``[limits]`` table gives.
+    """
+
+    def __init__(
+        self, actuator: str, quantity: str, value: float, limit: float, time: float, unit: str = "",
+        source: str = "URDF",
+    ) -> None:  # fmt: skip
         self.actuator, self.quantity, self.value, self.limit, self.time = actuator, quantity, value, limit, time
+        self.source = source
         u = f" {unit}" if unit else ""
+        which = "its URDF limit" if source == "URDF" else f"its limit from {source}"
+        relation = "<" if quantity == "position" and value < limit else ">"
         super().__init__(
-            f"{actuator} exceeds its URDF limit: {quantity} {value:.4g} > {limit:.4g}{u} at t={time:.2f} s (--strict)"
+            f"{actuator} exceeds {which}: {quantity} {value:.4g} {relation} {limit:.4g}{u} at t={time:.2f} s (--strict)"
         )
 
 

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import contextlib
 import io
+import re
 import threading
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 
@@ -17,13 +18,10 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from mobman.dynamics import TorqueResult
+from mobman.units import units_of
 
 LABELS = {"soft_motion": "soft motion", "poly7": "7th-order polynomial"}
 _DERIVATIVES = (("position", "q"), ("velocity", "q_dot"), ("acceleration", "q_ddot"), ("jerk", "joint_jerk"))
-_UNITS = {
-    "revolute": ("rad", "rad/s", "rad/s$^2$", "rad/s$^3$", "N m"),
-    "prismatic": ("m", "m/s", "m/s$^2$", "m/s$^3$", "N"),
-}
 _STYLES = ("-", "--", "-.", ":")
 
 
@@ -40,7 +38,7 @@ def joint_trajectory_figure(
     n_arm = m.joint_jerk.shape[1]
     names = list(names) if names is not None else [f"joint {j + 1}" for j in range(n_arm)]
     kinds = list(kinds) if kinds is not None else ["revolute"] * n_arm
-    groups = [k for k in ("revolute", "prismatic") if k in kinds]
+    groups = [k for k in ("revolute", "continuous", "prismatic") if k in kinds]
     fig = Figure(figsize=(7 if len(groups) == 1 else 12, 8), layout="constrained")
     axes = fig.subplots(4, len(groups), sharex=True, squeeze=False)
     for col, kind in enumerate(groups):
@@ -51,13 +49,18 @@ def joint_trajectory_figure(
             values = values if attr == "joint_jerk" else values[:, 3:]
             for i, j in enumerate(members):
                 ax.plot(m.t, values[:, j], label=names[j], linestyle=_STYLES[i % len(_STYLES)])
-            ax.set_ylabel(f"{name} [{_UNITS[kind][row]}]")
+            ax.set_ylabel(f"{name} [{_tex(getattr(units_of(kind), name))}]")
             ax.grid(True, alpha=0.3)
         axes[0, col].set_title(f"{kind} joints")
         legend_beside(axes[0, col], len(members))
         axes[-1, col].set_xlabel("time [s]")
     fig.suptitle(title)
     return fig
+
+
+def _tex(unit: str) -> str:
+    """A unit as matplotlib's mathtext writes its powers: "rad/s^2" -> "rad/s$^2$"."""
+    return re.sub(r"\^(\d+)", r"$^\1$", unit)
 
 
 def legend_beside(ax, n: int) -> None:  # type: ignore[no-untyped-def]

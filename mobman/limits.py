@@ -1,10 +1,9 @@
-"""Actuator limits: peak effort, speed and position range of each actuator against its URDF limits.
+"""Actuator limits: peak effort, speed and position range of each actuator against its limits.
 
-Efforts and speeds are checked against the URDF's ``effort`` and
-``velocity`` limits (a limit of 0 or less, or none, means unlimited);
-positions of arm joints against ``lower``/``upper`` (wheels turn without
-limit). Units follow the joint's type: N m, rad/s, rad for revolute joints;
-N, m/s, m for prismatic ones.
+The limits are the robot's (:meth:`mobman.robot.Robot.actuator_limits`: the URDF's by one "no limit" rule,
+or a scenario's ``[limits]``); wheels turn without position limit. Units follow the joint's kind
+(:meth:`mobman.robot.Robot.actuator_units`): N m, rad/s, rad for revolute joints and wheels; N, m/s, m for
+prismatic ones.
 """
 
 from __future__ import annotations
@@ -15,15 +14,14 @@ import numpy as np
 
 from mobman.dynamics import TorqueResult
 from mobman.errors import LimitError
-from mobman.results import UNITS, layout
-from mobman.robot import Robot
+from mobman.units import ANGULAR, Units
 
 INF = float("inf")
 
 
 @dataclass(frozen=True)
 class ActuatorCheck:
-    """One actuator's peaks, each at its time, and its URDF limits.
+    """One actuator's peaks, each at its time, and its limits.
 
     A margin is limit - peak (for positions: the smaller distance to the
     lower or upper limit): negative when the limit is exceeded.
@@ -34,6 +32,8 @@ class ActuatorCheck:
         peak_speed [rad/s or m/s], speed_time [s], velocity_limit.
         position_min, position_max [rad or m] over the motion, their times [s] and the limits
         (-inf, inf for a wheel).
+        unit: the actuator's units. given: which limits ("lower", "upper", "velocity", "effort") a
+        scenario's ``[limits]`` gave (the others are the URDF's).
     """
 
     name: str
@@ -50,12 +50,13 @@ class ActuatorCheck:
     position_max_time: float = 0.0
     lower_limit: float = -INF
     upper_limit: float = INF
+    unit: Units = ANGULAR
+    given: tuple[str, ...] = ()
 
     @property
     def units(self) -> tuple[str, str, str]:
         """Units of (position, speed, effort)."""
-        pos, vel, _, _, effort = UNITS["prismatic" if self.kind == "prismatic" else "revolute"]
-        return pos, vel, effort
+        return self.unit.position, self.unit.velocity, self.unit.effort
 
     @property
     def torque_margin(self) -> float:
@@ -73,58 +74,71 @@ class ActuatorCheck:
     def exceeded(self) -> bool:
         return self.torque_margin < 0 or self.speed_margin < 0 or self.position_margin < 0
 
+    def source(self, limit: str) -> str:
+        """Where ``limit`` ("lower", "upper", "velocity", "effort") comes from: "URDF" or "[limits]"."""
+        return "[limits]" if limit in self.given else "URDF"
+
     def error(self) -> LimitError:
         """The first exceeded limit as an error (effort, then speed, then position)."""
         pos_u, vel_u, eff_u = self.units
         if self.torque_margin < 0:
-            return LimitError(self.name, "effort", self.peak_torque, self.effort_limit, self.torque_time, eff_u)
+            return LimitError(self.name, "effort", self.peak_torque, self.effort_limit, self.torque_time, eff_u,
+                              self.source("effort"))  # fmt: skip
         if self.speed_margin < 0:
-            return LimitError(self.name, "speed", self.peak_speed, self.velocity_limit, self.speed_time, vel_u)
+            return LimitError(self.name, "speed", self.peak_speed, self.velocity_limit, self.speed_time, vel_u,
+                              self.source("velocity"))  # fmt: skip
         if self.position_max > self.upper_limit:
-            return LimitError(self.name, "position", self.position_max, self.upper_limit, self.position_max_time, pos_u)
-        return LimitError(self.name, "position", self.position_min, self.lower_limit, self.position_min_time, pos_u)
+            return LimitError(self.name, "position", self.position_max, self.upper_limit, self.position_max_time,
+                              pos_u, self.source("upper"))  # fmt: skip
+        return LimitError(self.name, "position", self.position_min, self.lower_limit, self.position_min_time, pos_u,
+                          self.source("lower"))  # fmt: skip
+
+    def reason(self) -> str:
+        """The first exceeded limit in a few words (a sweep row's ``error``): effort, then speed, then position."""
+        if self.torque_margin < 0:
+            peak, limit, at = self.peak_torque, self.effort_limit, self.torque_time
+            return f"{self.name} effort {peak:.4g} > limit {limit:.4g} at t={at:.2f} s"
+        if self.speed_margin < 0:
+            peak, limit, at = self.peak_speed, self.velocity_limit, self.speed_time
+            return f"{self.name} speed {peak:.4g} > limit {limit:.4g} at t={at:.2f} s"
+        if self.position_max > self.upper_limit:
+            return (f"{self.name} position {self.position_max:.4g} > upper limit {self.upper_limit:.4g} at "
+                    f"t={self.position_max_time:.2f} s")  # fmt: skip
+        return (f"{self.name} position {self.position_min:.4g} < lower limit {self.lower_limit:.4g} at "
+                f"t={self.position_min_time:.2f} s")  # fmt: skip
 
 
-def _limit(value: float) -> float:
-    return value if value > 0 and np.isfinite(value) else INF
-
-
-def check_limits(robot: Robot, result: TorqueResult) -> list[ActuatorCheck]:
-    """Every actuator's peaks against its URDF limits."""
-    model = robot.model
+def check_limits(result: TorqueResult) -> list[ActuatorCheck]:
+    """Every actuator's peaks along ``result`` against its robot's limits."""
+    robot = result.robot
     t = result.motion.t
     speeds = np.hstack([result.wheel_rate, result.motion.q_dot[:, 3:]])
     positions = np.hstack([result.wheel_angle, result.motion.q[:, 3:]])
-    kinds = ("wheel", "wheel", *layout(robot).kinds)
+    wheels = {w.joint for w in robot.wheels}
     out = []
     for k, name in enumerate(robot.actuators):
-        joint = model.joints[model.getJointId(name)]
-        idx = joint.idx_v
+        limits = robot.actuator_limits(name)
         i = int(np.argmax(np.abs(result.tau[:, k])))
         j = int(np.argmax(np.abs(speeds[:, k])))
         lo, hi = int(np.argmin(positions[:, k])), int(np.argmax(positions[:, k]))
-        if kinds[k] == "wheel":
-            lower, upper = -INF, INF
-        else:
-            lower, upper = float(model.lowerPositionLimit[joint.idx_q]), float(model.upperPositionLimit[joint.idx_q])
-            if not lower < upper:  # URDF without position limits
-                lower, upper = -INF, INF
         out.append(
             ActuatorCheck(
                 name,
-                kinds[k],
+                "wheel" if name in wheels else robot.axis_kind(name),
                 float(abs(result.tau[i, k])),
                 float(t[i]),
-                _limit(float(model.effortLimit[idx])),
+                limits.effort,
                 float(abs(speeds[j, k])),
                 float(t[j]),
-                _limit(float(model.velocityLimit[idx])),
+                limits.velocity,
                 float(positions[lo, k]),
                 float(t[lo]),
                 float(positions[hi, k]),
                 float(t[hi]),
-                lower,
-                upper,
+                limits.lower,
+                limits.upper,
+                robot.actuator_units(name),
+                limits.given,
             )
         )
     return out
@@ -149,7 +163,8 @@ def limits_table(checks: list[ActuatorCheck]) -> str:
             pos_range, pos_limits, pos_margin = "(turns freely)", "-", "-"
         else:
             pos_range = f"{c.position_min:.4g}..{c.position_max:.4g} {pos_u}"
-            pos_limits = f"{_num(c.lower_limit)}..{_num(c.upper_limit)}" if np.isfinite(c.upper_limit) else "-"
+            bounded = np.isfinite(c.lower_limit) or np.isfinite(c.upper_limit)
+            pos_limits = f"{_num(c.lower_limit)}..{_num(c.upper_limit)}" if bounded else "-"
             pos_margin = _num(c.position_margin)
         lines.append(
             f"{c.name:<24} {c.kind:<9} {c.peak_torque:>8.4g} {eff_u:<4} {c.torque_time:>8.2f} "

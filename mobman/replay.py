@@ -28,13 +28,15 @@ from mobman.errors import ResultFileError
 from mobman.results import Layout, ResultFile, names_list, result_files
 from mobman.robot import Robot
 from mobman.simulation import Simulation, SimulationOptions, effort_limits, simulate
+from mobman.tolerances import SLIP_TOLERANCE
 from mobman.tracking import Reference, Tracking, scaled_gains
 
 Arr = NDArray[np.float64]
 DIVERGENCE_TOL = 1e-3
 """Largest deviation from the plan [m or rad, per coordinate] a replay may show and still follow it."""
-SLIP_HINT_TOL = 1e-9
-"""A file's no-slip residual above this [m/s] (as ``mobman torques`` warns) gets the drift hint."""
+SLIP_HINT_TOL = SLIP_TOLERANCE
+"""A file's no-slip residual above this [m/s] (as ``mobman torques`` warns) gets the drift hint, unless its
+sidecar records the tolerance its motion was judged by (:attr:`mobman.results.ResultFile.slip_tolerance`)."""
 
 
 def needed_columns(layout: Layout, tracked: bool) -> tuple[str, ...]:
@@ -59,6 +61,7 @@ class Replay:
         tolerance: the divergence tolerance [m or rad].
         saturate: whether efforts were clipped at the URDF limits.
         source: the file's name for messages.
+        slip_tolerance: the no-slip residual [m/s] beyond which the file's motion slips (its sidecar's).
     """
 
     robot: Robot
@@ -70,6 +73,7 @@ class Replay:
     tolerance: float
     saturate: bool
     source: str
+    slip_tolerance: float = SLIP_HINT_TOL
 
     def deviations(self) -> dict[str, Arr]:
         """dev_<coordinate> (simulated minus planned, on the file's samples) and dev_theta_l, dev_theta_r."""
@@ -134,7 +138,7 @@ class Replay:
         if residual is None or not np.all(np.isfinite(residual)):
             return None
         k = int(np.argmax(np.abs(residual)))
-        if abs(residual[k]) <= SLIP_HINT_TOL:
+        if abs(residual[k]) <= self.slip_tolerance:
             return None
         return (f"hint: the planned motion makes the wheels slip (no-slip residual {abs(residual[k]):.3g} m/s at "
                 f"t={self.simulation.t[k]:.3g} s); the replay rolls without slipping, so it cannot follow that "
@@ -280,4 +284,5 @@ def replay(
         gains = scaled_gains(robot, q_full, *track)
         feedback = Tracking(gains[0], gains[1], reference)
     sim = simulate(robot, torque, t, q0, nu0, angles0, options, feedback)
-    return Replay(robot, lay, dict(columns), sim, reference, gains, tolerance, options.saturate, source)
+    return Replay(robot, lay, dict(columns), sim, reference, gains, tolerance, options.saturate, source,
+                  result.slip_tolerance)  # fmt: skip

@@ -13,13 +13,14 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from mobman.contact import contact_columns, contact_summary
+from mobman.contact import ContactResult, contact_columns, contact_summary
 from mobman.dynamics import TorqueResult
 from mobman.errors import BudgetError
-from mobman.results import layout, result_columns, result_files
-from mobman.robot import Robot
-from mobman.study import SLIP_TOLERANCE, PaperStudy, summary_rows, summary_table
+from mobman.results import file_checks, layout, result_columns, result_files
+from mobman.scenario import Outputs
+from mobman.study import PaperStudy, summary_rows, summary_table
 from mobman.summary import Summary, slip_verdict
+from mobman.verdicts import SLIP_TOLERANCE, Verdict, analyse
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -50,6 +51,8 @@ figure { margin: 1.5em 0; } img { max-width: 100%; }"""
 """The style both pages share (index.html of mobman paper and of mobman torques)."""
 
 
+ALL_OUTPUTS = Outputs()
+"""Figures and animation, as a scenario has them unless its ``[outputs]`` says otherwise."""
 MAX_FRAMES = 20_000
 """An animation longer than this many frames (11 minutes at 30 frames/s) is refused before it is recorded."""
 
@@ -64,7 +67,7 @@ def check_frames(span: float, max_frames: int | None = None) -> None:
                           "--max-samples, or [outputs] animation = false")  # fmt: skip
 
 
-def contact_overlays(contact) -> list[Overlay]:  # type: ignore[no-untyped-def]
+def contact_overlays(contact: ContactResult | None) -> list[Overlay]:
     """The zero-moment point (a moving red sphere) and the support polygon (a moving green outline)."""
     from mobman.viewer import Overlay
 
@@ -77,20 +80,21 @@ def contact_overlays(contact) -> list[Overlay]:  # type: ignore[no-untyped-def]
     return [Overlay("zmp", (0.85, 0.1, 0.1), zmp), Overlay("support_polygon", (0.1, 0.6, 0.2), poly)]
 
 
-def result_animation(robot: Robot, result: TorqueResult, max_frames: int | None = None, contact=None) -> str:  # type: ignore[no-untyped-def]
+def result_animation(result: TorqueResult, max_frames: int | None = None, contact: ContactResult | None = None) -> str:
     """animation.html of a torque result (with the ZMP and support polygon of ``contact`` when given)."""
     from mobman.viewer import animation_html
 
-    m = result.motion
+    robot, m = result.robot, result.motion
     check_frames(float(m.t[-1] - m.t[0]), max_frames)
     q, _, _ = robot.full_state(m.q, m.q_dot, m.q_ddot, result.wheel_angle, result.wheel_rate, result.wheel_acc)
     return animation_html(robot, m.t, q, overlays=contact_overlays(contact))
 
 
-def _figures(study: PaperStudy, by_platform: dict[str, PaperStudy], robot: Robot) -> dict[str, Figure]:
+def _figures(study: PaperStudy, by_platform: dict[str, PaperStudy]) -> dict[str, Figure]:
     from mobman.figures import joint_trajectory_figure, platform_path_figure, residual_figure, torque_comparison_figure
 
     res = study.results
+    robot = res[ANIMATED].robot
     figs = {
         "fig2_soft_motion": joint_trajectory_figure(res["soft_motion"], "Soft motion trajectory for both joints"),
         "fig3_poly7": joint_trajectory_figure(res["poly7"], "Seventh order polynomial trajectory for both joints"),
@@ -168,25 +172,25 @@ Result files: <a href="soft_motion.csv">soft_motion.csv</a>, <a href="poly7.csv"
 """
 
 
-def _result_files(stem: str, robot: Robot, result: TorqueResult, contact=None) -> dict[str, str]:  # type: ignore[no-untyped-def]
+def _result_files(stem: str, verdict: Verdict) -> dict[str, str]:
     """``{stem}.csv`` and its sidecar: the result's columns, then the contact analysis's when there is one."""
+    result, contact = verdict.result, verdict.contact
+    robot = result.robot
     columns, units = result_columns(result, layout(robot)), dict[str, str]()
     if contact is not None:
         more, units = contact_columns(contact)
         columns.update(more)
-    return result_files(stem, robot, columns, units)
+    return result_files(stem, robot, columns, units, file_checks(verdict.slip_tolerance))
 
 
-def paper_files(study: PaperStudy, by_platform: dict[str, PaperStudy], robot: Robot) -> dict[str, str | bytes]:
+def paper_files(study: PaperStudy, by_platform: dict[str, PaperStudy]) -> dict[str, str | bytes]:
     """All output files of ``mobman paper``, by name.
 
     Args:
         study: the study on the chosen platform motion.
         by_platform: the study on each platform motion (for the side-by-side figures).
-        robot: the robot of the study.
     """
     from mobman.contact.analysis import DEFAULT_MU
-    from mobman.summary import ground_contact
 
     files: dict[str, str | bytes] = {}
     peak, at = study.results[ANIMATED].max_residual
@@ -199,17 +203,18 @@ def paper_files(study: PaperStudy, by_platform: dict[str, PaperStudy], robot: Ro
     ]
     contacts = {}
     for name, res in study.results.items():
-        contact, notes = ground_contact(robot, res, DEFAULT_MU)
+        verdict = analyse(res, slip_tolerance=SLIP_TOLERANCE, mu=DEFAULT_MU)
+        contact = verdict.contact
         if contact is not None:
             contacts[name] = contact
             lines += [f"  {name}: {line}" for line in contact_summary(contact)]
-        lines += [f"  {name}: warning: {note}" for note in notes]
-        files.update(_result_files(name, robot, res, contact))
+        lines += [f"  {name}: warning: {note}" for note in verdict.warnings]
+        files.update(_result_files(name, verdict))
     files["summary.txt"] = "\n".join(lines) + "\n"
     from mobman.figures import rendering
 
-    with rendering(_figures(study, by_platform, robot)) as figure_bytes:  # drawn beside the animation
-        files["animation.html"] = result_animation(robot, study.results[ANIMATED], contact=contacts.get(ANIMATED))
+    with rendering(_figures(study, by_platform)) as figure_bytes:  # drawn beside the animation
+        files["animation.html"] = result_animation(study.results[ANIMATED], contact=contacts.get(ANIMATED))
         files.update(figure_bytes())
     files["index.html"] = index_html(study, by_platform)
     return files
@@ -226,21 +231,24 @@ SCENARIO_FIGURES = (
 
 
 def scenario_files(
-    scenario,
-    result: TorqueResult,
     summary: Summary,
+    source: str,
+    outputs: Outputs = ALL_OUTPUTS,
     extra_figures: dict[str, Figure] | None = None,
     max_frames: int | None = None,
-) -> dict[str, str | bytes]:  # type: ignore[no-untyped-def]
+) -> dict[str, str | bytes]:
     """What ``mobman torques`` writes: result.csv + .json, summary.txt, figures, animation.html, index.html.
 
-    ``extra_figures``: more figures by name (drawn and written like the others when figures are on).
-    ``max_frames``: the animation's frame budget (default :data:`MAX_FRAMES`; ``--max-samples``).
+    ``summary``: the verdict on the motion (whose result carries the robot) and its text; ``source``: the
+    scenario it came from (for the page); ``outputs``: what to draw beside the files. ``extra_figures``:
+    more figures by name (drawn and written like the others when figures are on). ``max_frames``: the
+    animation's frame budget (default :data:`MAX_FRAMES`; ``--max-samples``).
     """
-    robot = scenario.robot
-    files: dict[str, str | bytes] = {**_result_files("result", robot, result, summary.contact)}
+    result = summary.verdict.result
+    robot = result.robot
+    files: dict[str, str | bytes] = {**_result_files("result", summary.verdict)}
     files["summary.txt"] = summary.text
-    if scenario.figures:
+    if outputs.figures:
         from mobman.contact_figures import contact_figure
         from mobman.figures import (
             actuator_torques_figure,
@@ -266,7 +274,7 @@ def scenario_files(
                 robot.actuators,
                 [c.effort_limit for c in checks],
                 [c.velocity_limit for c in checks],
-                f"{robot.name}: effort and speed against the URDF limits",
+                f"{robot.name}: effort and speed against the {limits_phrase(summary)}",
             ),
             "platform_path": platform_path_figure({"scenario": result}, robot.reference_offset),
             "constraint_residual": residual_figure({"scenario": result}),
@@ -275,19 +283,25 @@ def scenario_files(
             figs["ground_contact"] = contact_figure(summary.contact, f"{robot.name}: ground contact")
         figs.update(extra_figures or {})
         with rendering(figs) as figure_bytes:  # drawn beside the animation
-            if scenario.animation:
-                files["animation.html"] = result_animation(robot, result, max_frames, contact=summary.contact)
+            if outputs.animation:
+                files["animation.html"] = result_animation(result, max_frames, contact=summary.contact)
             files.update(figure_bytes())
-    elif scenario.animation:
-        files["animation.html"] = result_animation(robot, result, max_frames, contact=summary.contact)
-    files["index.html"] = scenario_index_html(scenario, summary, files)
+    elif outputs.animation:
+        files["animation.html"] = result_animation(result, max_frames, contact=summary.contact)
+    files["index.html"] = scenario_index_html(summary, source, files)
     return files
 
 
-def scenario_index_html(scenario, summary: Summary, files: dict[str, str | bytes]) -> str:  # type: ignore[no-untyped-def]
+def limits_phrase(summary: Summary) -> str:
+    """ "URDF limits", or "limits (URDF and [limits])" where a scenario's ``[limits]`` gave some."""
+    return "limits (URDF and [limits])" if any(c.given for c in summary.checks) else "URDF limits"
+
+
+def scenario_index_html(summary: Summary, source: str, files: dict[str, str | bytes]) -> str:
     """The one page of ``mobman torques``: verdicts, warnings, limits, animation, figures (escaped)."""
     e = html.escape
-    robot = scenario.robot
+    robot, t = summary.verdict.result.robot, summary.verdict.result.motion.t
+    which = limits_phrase(summary)
     rows = []
     for c in summary.checks:
         pos_u, vel_u, eff_u = c.units
@@ -309,9 +323,11 @@ def scenario_index_html(scenario, summary: Summary, files: dict[str, str | bytes
     warnings = f'<div class="warning"><p>Warnings:</p><ul>{warning_items}</ul></div>' if summary.warnings else ""
     exceeded = [c.name for c in summary.checks if c.exceeded]
     limits_verdict = (
-        f'<p class="warning">!! EXCEEDS: {e(", ".join(exceeded))} beyond their URDF limits.</p>'
+        f'<p class="warning">!! EXCEEDS: {e(", ".join(exceeded))} beyond their {e(which)}.</p>'
         if exceeded
         else "<p>Every actuator stays within its URDF effort, speed and position limits.</p>"
+        if which == "URDF limits"
+        else f"<p>Every actuator stays within its effort, speed and position {e(which)}.</p>"
     )
     figures = "\n".join(
         f'<figure><img src="{e(name)}.png" alt="{e(caption)}"><figcaption>{e(caption)} '
@@ -335,7 +351,7 @@ def scenario_index_html(scenario, summary: Summary, files: dict[str, str | bytes
 <html lang="en">
 <head>
 <meta charset="utf-8">
-<title>mobman torques: {e(robot.name)}, {e(scenario.source)}</title>
+<title>mobman torques: {e(robot.name)}, {e(source)}</title>
 <style>
 {PAGE_STYLE}
 td:first-child, td:nth-child(2) {{ text-align: left; }}
@@ -343,15 +359,15 @@ tr.exceeds td {{ background: #fdd; }}
 </style>
 </head>
 <body>
-<h1>{e(robot.name)}: efforts along {e(scenario.source)}</h1>
-<p>Robot from {e(robot.source)}; {len(scenario.t)} samples over {scenario.t[-1]:g} s.
+<h1>{e(robot.name)}: efforts along {e(source)}</h1>
+<p>Robot from {e(robot.source)}; {len(t)} samples over {t[-1]:g} s.
 Result: <a href="result.csv">result.csv</a> (units and joints in <a href="result.json">result.json</a>),
 <a href="summary.txt">summary.txt</a>.</p>
 <p{slip_class}>{e(verdict)}</p>
 {contact}
 {limits_verdict}
 {warnings}
-<h2>Actuators against their URDF limits</h2>
+<h2>Actuators against their {e(which)}</h2>
 <table>
 <tr><th>actuator</th><th>type</th><th>peak |effort|</th><th>at t [s]</th><th>limit</th><th>margin</th>
 <th>peak |speed|</th><th>at t [s]</th><th>limit</th><th>margin</th><th>position range</th><th>margin</th></tr>

@@ -35,12 +35,18 @@ import warnings
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from mobman.errors import MobmanError, ResultFileError, RobotError, shown
+from mobman.tolerances import SLIP_TOLERANCE
+from mobman.units import ROOT_UNITS, units_of
+
+if TYPE_CHECKING:
+    from mobman.dynamics import TorqueResult
+    from mobman.robot_model import Robot
 
 FORMAT = "mobman-result"
 FORMAT_VERSION = 1
@@ -54,22 +60,6 @@ MAX_MAGNITUDE = 1e9
 """Numbers beyond this magnitude (in SI units) cannot describe a robot's motion: refused in scenario files and,
 for times, coordinates and their rates, in result files (1e308 m of x_F, 1e200 rad of heading)."""
 
-_PRISMATIC = ("PX", "PY", "PZ", "PrismaticUnaligned", "Prismatic")
-
-
-def joint_kind(model: Any, name: str) -> str:
-    """'prismatic' or 'revolute' for a 1-DoF joint of a Pinocchio model."""
-    label = model.joints[model.getJointId(name)].shortname().replace("JointModel", "")
-    return "prismatic" if label.startswith(_PRISMATIC) else "revolute"
-
-
-UNITS = {
-    "revolute": ("rad", "rad/s", "rad/s^2", "rad/s^3", "N m"),
-    "prismatic": ("m", "m/s", "m/s^2", "m/s^3", "N"),
-}
-"""Units by joint type: position, velocity, acceleration, jerk, effort."""
-
-
 @dataclass(frozen=True)
 class Layout:
     """The columns of a robot's result file, with their units and joints.
@@ -77,7 +67,7 @@ class Layout:
     Attributes:
         arm: column stem of each arm coordinate (``theta_1``... or URDF joint names).
         joints: the URDF joint of each arm coordinate.
-        kinds: "revolute" or "prismatic" per arm joint.
+        kinds: each arm joint's :meth:`mobman.robot.Robot.axis_kind` ("revolute", "prismatic"...).
         efforts: effort column of each actuator: ``tau_l``, ``tau_r``, then one per arm joint.
         wheels: the URDF joints of the left and right wheel.
     """
@@ -101,17 +91,18 @@ class Layout:
     def units(self) -> dict[str, str]:
         """Unit of every column this layout defines."""
         out = {"t": "s"}
-        kinds = ("prismatic", "prismatic", "revolute", *self.kinds)
-        for name, kind in zip(self.coordinates, kinds):
-            pos, vel, acc, jerk, _ = UNITS[kind]
-            out.update({name: pos, f"{name}_dot": vel, f"{name}_ddot": acc})
+        units = (*(ROOT_UNITS[c] for c in COORDINATES), *(units_of(kind) for kind in self.kinds))
+        for name, unit in zip(self.coordinates, units):
+            out.update({name: unit.position, f"{name}_dot": unit.velocity, f"{name}_ddot": unit.acceleration})
             if name in self.arm:
-                out[f"{name}_dddot"] = jerk
-        out.update({"theta_l_dot": "rad/s", "theta_r_dot": "rad/s"})
-        for name, kind in zip(self.efforts, ("revolute", "revolute", *self.kinds)):
-            out[name] = UNITS[kind][4]
+                out[f"{name}_dddot"] = unit.jerk
+        wheel = units_of("continuous")
+        out.update({"theta_l_dot": wheel.velocity, "theta_r_dot": wheel.velocity})
+        for name, unit in zip(self.efforts, (wheel, wheel, *units[3:])):
+            out[name] = unit.effort
         out.update({"lambda": "N", "residual": "m/s", "x_E": "m", "y_E": "m", "z_E": "m"})
-        out.update({"theta_l": "rad", "theta_r": "rad", "theta_l_ddot": "rad/s^2", "theta_r_ddot": "rad/s^2"})
+        out.update({"theta_l": wheel.position, "theta_r": wheel.position, "theta_l_ddot": wheel.acceleration,
+                    "theta_r_ddot": wheel.acceleration})  # fmt: skip
         out["fit_residual"] = "N, N m"
         return out
 
@@ -127,10 +118,10 @@ class Layout:
         return out
 
 
-def layout(robot: Any) -> Layout:
+def layout(robot: Robot) -> Layout:
     """The result-file layout of ``robot``: the paper's names for the paper's robot, URDF names otherwise."""
     joints = tuple(robot.arm_joints)
-    kinds = tuple(joint_kind(robot.model, j) for j in joints)
+    kinds = tuple(robot.axis_kind(j) for j in joints)
     wheels = (robot.wheels[0].joint, robot.wheels[1].joint)
     if robot.params is not None:
         arm = tuple(f"theta_{i + 1}" for i in range(len(joints)))
@@ -141,7 +132,7 @@ def layout(robot: Any) -> Layout:
     return Layout(arm, joints, kinds, efforts, wheels)
 
 
-def result_columns(result: Any, columns: Layout) -> dict[str, NDArray[np.float64]]:
+def result_columns(result: TorqueResult, columns: Layout) -> dict[str, NDArray[np.float64]]:
     """A :class:`mobman.dynamics.TorqueResult` as named columns, in file order."""
     m = result.motion
     cols: dict[str, NDArray[np.float64]] = {"t": m.t}
@@ -176,7 +167,7 @@ def urdf_sha256(text: str) -> str:
     return hashlib.sha256(text.encode("utf-8")).hexdigest()
 
 
-def robot_record(robot: Any) -> dict[str, Any]:
+def robot_record(robot: Robot) -> dict[str, Any]:
     """How to load ``robot`` again: what the sidecar's "robot" entry holds."""
     record: dict[str, Any] = {"name": robot.name, "loaded_as": robot.loaded_as}
     if robot.params is not None:
@@ -189,6 +180,8 @@ def robot_record(robot: Any) -> dict[str, Any]:
         record["path"] = str(Path(robot.source).resolve())
     record["options"] = {k: list(v) if isinstance(v, tuple) else v for k, v in robot.options}
     record["payloads"] = [dict(p) for p in robot.payloads]
+    if robot.given_limits:  # a scenario's [limits]: the file's limits are these (absent: the URDF's)
+        record["limits"] = {name: dict(given.items()) for name, given in robot.given_limits}
     record["urdf_sha256"] = urdf_sha256(robot.urdf)
     record["wheels"] = [w.joint for w in robot.wheels]
     record["wheel_radius"] = robot.wheels[0].radius
@@ -204,8 +197,18 @@ def _example_names() -> tuple[str, ...]:
     return EXAMPLE_ROBOTS
 
 
-def sidecar(robot: Any, columns: Layout, names: list[str], extra_units: Mapping[str, str] | None = None) -> str:
-    """The JSON sidecar of a result file with columns ``names`` (in file order)."""
+def sidecar(
+    robot: Robot,
+    columns: Layout,
+    names: list[str],
+    extra_units: Mapping[str, str] | None = None,
+    checks: Mapping[str, float] | None = None,
+) -> str:
+    """The JSON sidecar of a result file with columns ``names`` (in file order).
+
+    ``checks``: the tolerances the file's motion was judged by where they are not mobman's defaults
+    (``slip_tolerance`` [m/s], from a scenario's ``[check]``), so that a replay judges it alike.
+    """
     from mobman import __version__
 
     units = {**columns.units(), **(extra_units or {})}
@@ -225,6 +228,8 @@ def sidecar(robot: Any, columns: Layout, names: list[str], extra_units: Mapping[
         "efforts": list(columns.efforts),
         "columns": described,
     }
+    if checks:
+        doc["checks"] = dict(checks)
     return json.dumps(doc, indent=1) + "\n"
 
 
@@ -233,13 +238,22 @@ def sidecar_path(csv_path: Path) -> Path:
 
 
 def result_files(
-    stem: str, robot: Any, columns: Mapping[str, NDArray[np.float64]], extra_units: Mapping[str, str] | None = None
+    stem: str,
+    robot: Robot,
+    columns: Mapping[str, NDArray[np.float64]],
+    extra_units: Mapping[str, str] | None = None,
+    checks: Mapping[str, float] | None = None,
 ) -> dict[str, str]:
-    """``{stem}.csv`` and its sidecar ``{stem}.json``."""
+    """``{stem}.csv`` and its sidecar ``{stem}.json`` (``checks``: see :func:`sidecar`)."""
     return {
         f"{stem}.csv": csv_text(columns),
-        f"{stem}.json": sidecar(robot, layout(robot), list(columns), extra_units),
+        f"{stem}.json": sidecar(robot, layout(robot), list(columns), extra_units, checks),
     }
+
+
+def file_checks(slip_tolerance: float) -> dict[str, float]:
+    """The ``checks`` a sidecar records for a motion judged with ``slip_tolerance`` [m/s] (none at the default)."""
+    return {} if slip_tolerance == SLIP_TOLERANCE else {"slip_tolerance": float(slip_tolerance)}
 
 
 def read_csv(path: Path, required: tuple[str, ...] = ("t",), max_bytes: int = MAX_CSV_BYTES) -> dict[str, NDArray]:
@@ -314,12 +328,13 @@ def _first_line(exc: BaseException) -> str:
 
 @dataclass(frozen=True)
 class ResultFile:
-    """A result file read back: its robot, its layout and its columns."""
+    """A result file read back: its robot, its layout, its columns and the slip tolerance it was judged by [m/s]."""
 
     path: Path
-    robot: Any
+    robot: Robot
     layout: Layout
     columns: dict[str, NDArray[np.float64]]
+    slip_tolerance: float = SLIP_TOLERANCE
 
 
 def read_sidecar(csv_path: Path) -> dict[str, Any] | None:
@@ -345,7 +360,7 @@ def read_sidecar(csv_path: Path) -> dict[str, Any] | None:
     return doc
 
 
-def robot_from_record(record: dict[str, Any], where: str) -> Any:
+def robot_from_record(record: dict[str, Any], where: str) -> Robot:
     """Load the robot a sidecar names; a moved or changed URDF is an error naming both hashes."""
     from mobman.parameters import PaperParameters
     from mobman.robot import load_robot
@@ -370,6 +385,7 @@ def robot_from_record(record: dict[str, Any], where: str) -> Any:
         else:
             raise ResultFileError(f"{where}: unknown robot kind {kind!r}")
         robot = _with_payloads(robot, record.get("payloads", []), where)
+        robot = _with_limits(robot, record.get("limits", {}), where)
     except RobotError as exc:
         raise RobotError(f"{where}: {exc}") from None
     except (TypeError, ValueError, KeyError, ArithmeticError) as exc:  # bad options or parameters in the sidecar
@@ -385,7 +401,7 @@ def robot_from_record(record: dict[str, Any], where: str) -> Any:
     return robot
 
 
-def _with_payloads(robot: Any, payloads: Any, where: str) -> Any:
+def _with_payloads(robot: Robot, payloads: Any, where: str) -> Robot:
     """``robot`` carrying the payloads a sidecar lists (mass, link, com, inertia)."""
     from mobman.payload import Payload, attach_payload
 
@@ -396,7 +412,20 @@ def _with_payloads(robot: Any, payloads: Any, where: str) -> Any:
     return robot
 
 
-def read_result(path: Path, robot: Any = None, required: tuple[str, ...] = ()) -> ResultFile:
+def _with_limits(robot: Robot, limits: Any, where: str) -> Robot:
+    """``robot`` with the limits a sidecar lists ({actuator: {limit: value}}, from a scenario's ``[limits]``)."""
+    from mobman.robot_model import LIMIT_NAMES, GivenLimits
+
+    tables = limits.values() if isinstance(limits, dict) else ()
+    if not isinstance(limits, dict) or not all(isinstance(t, dict) and set(t) <= set(LIMIT_NAMES) for t in tables):
+        raise ResultFileError(f"{where}: limits must be a table of {{actuator: {{limit: value}}}}, got {shown(limits)}")
+    bad = [v for t in tables for v in t.values() if isinstance(v, bool) or not isinstance(v, (int, float))]
+    if bad:
+        raise ResultFileError(f"{where}: a limit must be a number, got {shown(bad[0])}")
+    return robot.with_limits({name: GivenLimits(**table) for name, table in limits.items()}) if limits else robot
+
+
+def read_result(path: Path, robot: Robot | None = None, required: tuple[str, ...] = ()) -> ResultFile:
     """Read a result file and its robot (from the sidecar, or ``robot`` when given).
 
     The time and coordinate columns must be there, plus ``required``.
@@ -415,7 +444,16 @@ def read_result(path: Path, robot: Any = None, required: tuple[str, ...] = ()) -
     needed = ("t", *columns.coordinates, *required)
     data = read_csv(path, tuple(dict.fromkeys(needed)))
     check_motion_columns(path, columns, data)
-    return ResultFile(path, robot, columns, data)
+    return ResultFile(path, robot, columns, data, _slip_tolerance(doc, str(sidecar_path(path))))
+
+
+def _slip_tolerance(doc: dict[str, Any] | None, where: str) -> float:
+    """The slip tolerance a sidecar records (``checks``), else :data:`mobman.tolerances.SLIP_TOLERANCE`."""
+    checks = {} if doc is None else doc.get("checks", {})
+    value = checks.get("slip_tolerance", SLIP_TOLERANCE) if isinstance(checks, dict) else None
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 < value < float("inf"):
+        raise ResultFileError(f"{where}: checks.slip_tolerance must be a positive number [m/s], got {shown(value)}")
+    return float(value)
 
 
 def motion_columns(columns: Layout) -> tuple[tuple[str, ...], tuple[str, ...]]:

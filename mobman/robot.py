@@ -51,6 +51,7 @@ from mobman.robot_model import LINEAR as LINEAR
 from mobman.robot_model import ROOT_JOINT, Robot, name_hint, planar_root_joint
 from mobman.robot_model import ROOT_UNITS as ROOT_UNITS
 from mobman.robot_model import ActuatorLimits as ActuatorLimits
+from mobman.robot_model import GivenLimits as GivenLimits
 from mobman.robot_model import Units as Units
 from mobman.urdf_tree import UrdfTree, parse_tree, with_reference_link
 from mobman.wheel_detection import find_drive, wheel_names

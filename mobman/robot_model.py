@@ -1,15 +1,22 @@
 """The loaded robot: its two Pinocchio models, drive geometry, joint kinds, units and limits.
 
 :func:`mobman.robot.load_robot` builds it; this module only holds the data and the small API the rest of
-mobman reads it through (``joint_kind``, ``actuator_units``, ``actuator_limits``, ``full_state``).
+mobman reads it through (``joint_kind``, ``axis_kind``, ``actuator_units``, ``actuator_limits``,
+``with_limits``, ``full_state``). Every other module asks these for a joint's kind, units and limits.
+
+Limits: one rule for "no limit". A velocity or effort limit that the URDF does not give, or gives as zero,
+negative or not finite, is none (inf). A position limit is none where Pinocchio has no bound (its
++-1.79e308) and for the whole range where lower >= upper (urdfdom reads an absent lower or upper as 0, so
+a joint that gives neither has lower = upper = 0: no range); a driven wheel turns freely. A scenario's
+``[limits]`` table gives or overrides any of them per actuator (:meth:`Robot.with_limits`).
 """
 
 from __future__ import annotations
 
 import difflib
 import math
-from collections.abc import Sequence
-from dataclasses import dataclass
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, replace
 
 import numpy as np
 import pinocchio as pin
@@ -18,6 +25,11 @@ from numpy.typing import NDArray
 from constraints import Wheel
 from mobman.errors import RobotError
 from mobman.parameters import PaperParameters
+from mobman.units import ANGULAR as ANGULAR  # re-exported: a Robot's units are asked of it
+from mobman.units import AXIS_KINDS as AXIS_KINDS
+from mobman.units import LINEAR as LINEAR
+from mobman.units import ROOT_UNITS as ROOT_UNITS
+from mobman.units import Units, units_of
 
 ROOT_JOINT = "root_joint"
 
@@ -25,34 +37,59 @@ JOINT_KINDS = ("revolute", "prismatic", "continuous wheel", "passive", "locked c
 """What :meth:`Robot.joint_kind` returns for a URDF joint (the root joint is "planar root")."""
 
 
-@dataclass(frozen=True)
-class Units:
-    """SI units of a coordinate and of what acts along it, as text ("rad", "N m"...)."""
-
-    position: str
-    velocity: str
-    acceleration: str
-    jerk: str
-    effort: str
+NO_BOUND = 1e300
+"""Pinocchio's "no position limit" is +-1.79e308 (the largest double); a bound beyond this magnitude is none."""
+LIMIT_NAMES = ("lower", "upper", "velocity", "effort")
+"""The limits of one actuator, as :class:`ActuatorLimits` and a scenario's ``[limits]`` table name them."""
 
 
-ANGULAR = Units("rad", "rad/s", "rad/s^2", "rad/s^3", "N m")
-LINEAR = Units("m", "m/s", "m/s^2", "m/s^3", "N")
-ROOT_UNITS = {"x_F": LINEAR, "y_F": LINEAR, "phi": ANGULAR}
-"""Units of the root joint's three coordinates (x_F, y_F, phi); effort is the generalised force."""
+def rating(value: float) -> float:
+    """A velocity or effort limit by the one rule: a positive finite value, else none (inf)."""
+    value = float(value)
+    return value if math.isfinite(value) and value > 0 else math.inf
+
+
+def position_range(lower: float, upper: float) -> tuple[float, float]:
+    """Position bounds by the one rule: (-inf, inf) for a bound Pinocchio does not have, and for lower >= upper."""
+    lower = -math.inf if not lower > -NO_BOUND else float(lower)
+    upper = math.inf if not upper < NO_BOUND else float(upper)
+    return (lower, upper) if lower < upper else (-math.inf, math.inf)
 
 
 @dataclass(frozen=True)
 class ActuatorLimits:
-    """One actuator's URDF limits: position lower/upper [rad or m], velocity [rad/s or m/s], effort [N m or N].
+    """One actuator's limits: position lower/upper [rad or m], velocity [rad/s or m/s], effort [N m or N].
 
-    A limit the URDF does not give (or gives as 0 for velocity or effort) is inf (-inf for lower).
+    A limit nobody gives is inf (-inf for lower), by the rule of the module docstring. ``given``: which of
+    :data:`LIMIT_NAMES` a scenario's ``[limits]`` table gave (the others are the URDF's).
     """
 
     lower: float
     upper: float
     velocity: float
     effort: float
+    given: tuple[str, ...] = ()
+
+    def source(self, name: str) -> str:
+        """Where limit ``name`` comes from: "URDF" or "[limits]" (a scenario's table)."""
+        return "[limits]" if name in self.given else "URDF"
+
+
+@dataclass(frozen=True)
+class GivenLimits:
+    """Limits given beside the URDF's for one actuator (a scenario's ``[limits]`` table); None: the URDF's.
+
+    Units are the actuator's: lower, upper [rad or m], velocity [rad/s or m/s], effort [N m or N].
+    """
+
+    lower: float | None = None
+    upper: float | None = None
+    velocity: float | None = None
+    effort: float | None = None
+
+    def items(self) -> tuple[tuple[str, float], ...]:
+        """The limits given, as (name, value) in :data:`LIMIT_NAMES` order."""
+        return tuple((k, float(v)) for k in LIMIT_NAMES if (v := getattr(self, k)) is not None)
 
 
 def planar_root_joint() -> pin.JointModelComposite:
@@ -89,6 +126,7 @@ class Robot:
         end_effector_rule: how the end effector was chosen (for ``mobman info``).
         wheel_radius_source: where the wheel radius came from.
         root_link: the URDF's root link.
+        given_limits: (actuator, :class:`GivenLimits`) beside the URDF's (:meth:`with_limits`), in actuator order.
     """
 
     name: str
@@ -111,6 +149,7 @@ class Robot:
     loaded_as: str = "paper"
     options: tuple[tuple[str, object], ...] = ()
     payloads: tuple[dict[str, object], ...] = ()
+    given_limits: tuple[tuple[str, GivenLimits], ...] = ()
 
     @property
     def actuators(self) -> tuple[str, ...]:
@@ -131,25 +170,73 @@ class Robot:
                 return kind
         raise RobotError(f"{self.name} has no joint {name!r}{name_hint(name, [j for j, _ in self.joint_kinds])}")
 
+    def axis_kind(self, name: str) -> str:
+        """How actuator ``name`` moves: "revolute", "prismatic" or "continuous" (a driven wheel)."""
+        if name not in self.actuators:
+            raise RobotError(f"{self.name} has no actuator {name!r}{name_hint(name, self.actuators)}")
+        kind = self.joint_kind(name)
+        return "continuous" if kind.startswith("continuous") else kind
+
     def actuator_units(self, name: str) -> Units:
         """Units of an actuator's position, velocity, acceleration, jerk, effort: :data:`ANGULAR` or :data:`LINEAR`."""
-        if name not in self.actuators:
-            raise RobotError(f"{self.name} has no actuator {name!r}{name_hint(name, self.actuators)}")
-        return LINEAR if self.joint_kind(name) == "prismatic" else ANGULAR
+        return units_of(self.axis_kind(name))
 
     def actuator_limits(self, name: str) -> ActuatorLimits:
-        """The URDF's position, velocity and effort limits of an actuator (inf where none)."""
-        if name not in self.actuators:
-            raise RobotError(f"{self.name} has no actuator {name!r}{name_hint(name, self.actuators)}")
+        """An actuator's position, velocity and effort limits: the URDF's by the one rule, then the given ones."""
+        kind = self.axis_kind(name)
         model = self.model
         joint = model.joints[model.getJointId(name)]
-        velocity, effort = float(model.velocityLimit[joint.idx_v]), float(model.effortLimit[joint.idx_v])
-        if self.joint_kind(name) == "continuous wheel":
+        if kind == "continuous":
             lower, upper = -math.inf, math.inf
         else:
-            lower, upper = float(model.lowerPositionLimit[joint.idx_q]), float(model.upperPositionLimit[joint.idx_q])
-            lower, upper = (-math.inf if lower <= -1e300 else lower), (math.inf if upper >= 1e300 else upper)
-        return ActuatorLimits(lower, upper, velocity if velocity > 0 else math.inf, effort if effort > 0 else math.inf)
+            lower, upper = position_range(model.lowerPositionLimit[joint.idx_q], model.upperPositionLimit[joint.idx_q])
+        values = {"lower": lower, "upper": upper, "velocity": rating(model.velocityLimit[joint.idx_v]),
+                  "effort": rating(model.effortLimit[joint.idx_v])}  # fmt: skip
+        given = dict(self.given_limits).get(name)
+        items = given.items() if given is not None else ()
+        values.update(items)
+        return ActuatorLimits(**values, given=tuple(k for k, _ in items))
+
+    def with_limits(self, limits: Mapping[str, GivenLimits]) -> Robot:
+        """This robot with ``limits`` given per actuator beside (over) the URDF's, after any given before.
+
+        Every value is checked: velocity and effort positive and finite, lower and upper finite with
+        lower < upper (the other bound from the URDF when only one is given), none for a driven wheel. Errors
+        are :class:`RobotError` naming the robot and the actuator (for an unknown one) or starting with the
+        actuator's name, then the limit and the value.
+        """
+        merged = dict(self.given_limits)
+        for name, given in limits.items():
+            if name not in self.actuators:
+                kind = dict(self.joint_kinds).get(name)
+                why = f": it is {'a ' if kind == 'locked caster' else ''}{kind}, not an actuator" if kind else ""
+                raise RobotError(f"{self.name} has no actuator {name!r}{why or name_hint(name, self.actuators)}")
+            if not isinstance(given, GivenLimits):
+                raise RobotError(f"the limits of {name!r} must be GivenLimits, got {type(given).__name__}")
+            before = merged.get(name, GivenLimits())
+            merged[name] = GivenLimits(**{k: v for k, v in (*before.items(), *given.items())})
+            self._check_given(name, given)
+        order = {name: k for k, name in enumerate(self.actuators)}
+        robot = replace(self, given_limits=tuple(sorted(merged.items(), key=lambda item: order[item[0]])))
+        for name in limits:
+            lim = robot.actuator_limits(name)
+            if not lim.lower < lim.upper:
+                unit = self.actuator_units(name).position
+                raise RobotError(
+                    f"{name}: its lower limit {lim.lower:g} {unit} ({lim.source('lower')}) is not below its upper "
+                    f"limit {lim.upper:g} {unit} ({lim.source('upper')})"
+                )
+        return robot
+
+    def _check_given(self, name: str, given: GivenLimits) -> None:
+        units = self.actuator_units(name)
+        unit = {"lower": units.position, "upper": units.position, "velocity": units.velocity, "effort": units.effort}
+        for key, value in given.items():
+            if key in ("lower", "upper") and self.axis_kind(name) == "continuous":
+                raise RobotError(f"{name} is a driven wheel: it turns freely, it has no {key} position limit")
+            if not math.isfinite(value) or (key in ("velocity", "effort") and not value > 0):
+                what = "a positive finite" if key in ("velocity", "effort") else "a finite"
+                raise RobotError(f"{name}: the {key} limit must be {what} number [{unit[key]}], got {value!r}")
 
     def full_state(
         self,

@@ -18,6 +18,11 @@ amax = 1.0
 vmax = 0.5
 [check]
 slip_tolerance = 1e-9            # [m/s]
+[limits.arm_1_joint]             # optional: give or override an actuator's limits (wheels too), SI units
+effort = 40.0                    # [N m, or N for a prismatic joint]
+velocity = 1.5                   # [rad/s or m/s]
+lower = -1.0                     # [rad or m]
+upper = 2.5                      # [rad or m]
 [outputs]
 figures = true                   # PNG and SVG figures
 animation = true                 # animation.html
@@ -37,7 +42,9 @@ Polynomial platforms give x, y, phi coefficients; "path" gives x, y and
 ``start``/``goal`` lists of boundary values and optionally ``t0``/``tf``.
 "csv" joints read ``file`` (relative to the scenario), ``column`` (default: the joint's
 name), ``time_column`` (default ``t``) and ``smoothing`` (see
-:mod:`mobman.trajectories.sampled`). Joints not listed hold 0. Values are data: nothing is
+:mod:`mobman.trajectories.sampled`). Joints not listed hold 0. ``[limits]`` gives any of
+``effort``, ``velocity``, ``lower``, ``upper`` per actuator (:meth:`mobman.robot.Robot.with_limits`);
+the scenario's robot carries them, so every check of its motion uses them. Values are data: nothing is
 evaluated. Every error names the key and the value, and a misspelt key gets
 a suggestion.
 """
@@ -48,7 +55,7 @@ import difflib
 import math
 import stat
 import sys
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -56,12 +63,16 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from mobman.contact import ContactGeometry
 from mobman.contact.analysis import DEFAULT_MU, parse_ground
+from mobman.dynamics import TorqueResult
 from mobman.errors import MobmanError, ScenarioError, SingularKinematicsError, TrajectoryError, shown
 from mobman.motion import MAX_SAMPLES, Hold, JointMotions, Motion, sample_motion, time_grid
 from mobman.payload import Payload, attach_payload
 from mobman.results import MAX_MAGNITUDE, layout, read_csv
-from mobman.robot import Robot, load_robot
+from mobman.robot import GivenLimits, Robot, load_robot
+from mobman.robot_model import LIMIT_NAMES
+from mobman.tolerances import CUT_OFF_TOL, SLIP_TOLERANCE
 from mobman.trajectories import (
     HeadingAlongPath,
     HeadingFromConstraint,
@@ -75,6 +86,7 @@ from mobman.trajectories import (
     soft_motion,
 )
 from mobman.trajectories.sampled import SampledJoint
+from mobman.verdicts import CutOff, Verdict, analyse
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -83,7 +95,7 @@ else:  # pragma: no cover - Python 3.10
 
 
 TOP_KEYS = {"robot", "wheels", "reference_offset", "wheel_radius", "passive", "end_effector", "time", "platform",
-            "joints", "check", "outputs", "payload", "ground"}  # fmt: skip
+            "joints", "check", "outputs", "payload", "ground", "limits"}  # fmt: skip
 PAYLOAD_KEYS = {"mass", "link", "com", "inertia"}
 OUTPUT_KEYS = {"figures", "animation"}
 TIME_KEYS = {"duration", "dt"}
@@ -102,6 +114,7 @@ JOINT_KEYS = {
     "csv": {"type", "file", "column", "time_column", "smoothing"},
 }
 CHECK_KEYS = {"slip_tolerance"}
+LIMIT_KEYS = set(LIMIT_NAMES)
 MAX_SCENARIO_BYTES = 16 * 1024**2
 
 
@@ -147,8 +160,19 @@ def _numbers(value: Any, where: str) -> list[float]:
 
 
 @dataclass(frozen=True)
+class Outputs:
+    """What a scenario asks to be drawn beside its result files: figures (PNG, SVG), the animation."""
+
+    figures: bool = True
+    animation: bool = True
+
+
+@dataclass(frozen=True)
 class Scenario:
-    """A parsed scenario: the robot, the time grid, the platform and the joints' trajectories."""
+    """A parsed scenario: the robot (with its ``[limits]``), the time grid, the platform and the joints' trajectories.
+
+    ``warnings``: what the scenario's motion does not do as written (the ``cut_off`` profiles among them).
+    """
 
     robot: Robot
     t: NDArray[np.float64]
@@ -161,6 +185,19 @@ class Scenario:
     payload: Payload | None = None
     warnings: tuple[str, ...] = ()
     mu: float = DEFAULT_MU
+    cut_off: tuple[CutOff, ...] = ()
+
+    @property
+    def outputs(self) -> Outputs:
+        return Outputs(self.figures, self.animation)
+
+    def verdict(
+        self, result: TorqueResult, warnings: Sequence[str] = (), geometry: ContactGeometry | None = None
+    ) -> Verdict:
+        """:func:`mobman.verdicts.analyse` of ``result`` (a motion of this scenario) with the scenario's slip
+        tolerance, ground friction, cut-off profiles and warnings, then ``warnings`` (the library's)."""
+        return analyse(result, slip_tolerance=self.slip_tolerance, mu=self.mu, cut_off=self.cut_off,
+                       warnings=(*self.warnings, *warnings), geometry=geometry)  # fmt: skip
 
     @property
     def joint_motions(self) -> JointMotions:
@@ -377,6 +414,8 @@ def scenario_from_data(
     if "payload" in data:
         payload = _payload(_table(data["payload"], "payload"))
         robot = attach_payload(robot, payload)
+    if "limits" in data:
+        robot = _with_limits(robot, _table(data["limits"], "limits"))
     time_spec = _table(data.get("time", {}), "time")
     _check_keys(time_spec, TIME_KEYS, "time.")
     if "duration" not in time_spec:
@@ -394,6 +433,7 @@ def scenario_from_data(
             raise ScenarioError(f"joints.{name}: {robot.name} has no actuated joint {name!r}{_joint_hint(name, robot)}")
     joints = []
     warnings = []
+    cut_off = []
     for name in robot.arm_joints:
         if name not in joint_specs:
             joints.append(Hold(0.0))
@@ -404,19 +444,17 @@ def scenario_from_data(
             raise TrajectoryError(f"joints.{name}: {exc}") from None
         joints.append(joint)
         end = _end_time(joint)
-        if isinstance(joint, SampledJoint) and (joint.t0 > 1e-9 or joint.tf < duration - 1e-9):
+        if isinstance(joint, SampledJoint) and (joint.t0 > CUT_OFF_TOL or joint.tf < duration - CUT_OFF_TOL):
             warnings.append(
                 f"joints.{name}: its samples cover [{joint.t0:g}, {joint.tf:g}] s, not the scenario's "
                 f"[0, {duration:g}] s: outside them it continues with its boundary acceleration"
             )
-        if end is not None and end > duration + 1e-9:
-            warnings.append(
-                f"joints.{name}: its motion lasts until t={end:.4g} s, beyond the scenario's {duration:g} s: "
-                "it is cut off"
-            )
+        if end is not None and end > duration + CUT_OFF_TOL:
+            cut_off.append(CutOff(name, end, duration))
+            warnings.append(cut_off[-1].text)
     check = _table(data.get("check", {}), "check")
     _check_keys(check, CHECK_KEYS, "check.")
-    tolerance = _number(check.get("slip_tolerance", 1e-9), "check.slip_tolerance", positive=True)
+    tolerance = _number(check.get("slip_tolerance", SLIP_TOLERANCE), "check.slip_tolerance", positive=True)
     outputs = _table(data.get("outputs", {}), "outputs")
     _check_keys(outputs, OUTPUT_KEYS, "outputs.")
     flags = {}
@@ -431,8 +469,44 @@ def scenario_from_data(
         raise ScenarioError(str(exc)) from None
     return Scenario(
         robot, t, platform, tuple(joints), tolerance, source, flags["figures"], flags["animation"], payload,
-        tuple(warnings), mu,
+        tuple(warnings), mu, tuple(cut_off),
     )  # fmt: skip
+
+
+def _with_limits(robot: Robot, table: dict[str, Any]) -> Robot:
+    """``robot`` with the limits of a scenario's ``[limits]`` table (one sub-table per actuator)."""
+    for name, spec in table.items():
+        where = f"limits.{name}"
+        if name not in robot.actuators:
+            raise ScenarioError(f"{where}: {robot.name} has no actuator {name!r}{_actuator_hint(name, robot)}")
+        spec = _table(spec, where)
+        _check_keys(spec, LIMIT_KEYS, where + ".")
+        if not spec:
+            raise ScenarioError(f"{where} gives no limit; give any of {', '.join(LIMIT_NAMES)}")
+        values = {k: _number(spec[k], f"{where}.{k}", positive=k in ("velocity", "effort")) for k in spec}
+        try:
+            robot = robot.with_limits({name: GivenLimits(**values)})
+        except MobmanError as exc:  # its messages start with the actuator's name
+            raise ScenarioError(f"limits.{exc}") from None
+    return robot
+
+
+def _actuator_hint(name: str, robot: Robot) -> str:
+    """Why ``name`` is not one of ``robot``'s actuators, and which names are: one clause for the error line."""
+    kind = dict(robot.joint_kinds).get(name)
+    if kind is not None:
+        return f": it is {'a ' if kind == 'locked caster' else ''}{kind} (locked), not an actuator"
+    columns = tuple(layout(robot).arm)
+    if name in columns and name not in robot.arm_joints:
+        joint = robot.arm_joints[columns.index(name)]
+        return f"; {name} is the paper's symbol (and result-file column) of joint {joint!r}: write [limits.{joint}]"
+    close = difflib.get_close_matches(name, robot.actuators, n=1)
+    if close:
+        return f"; did you mean {close[0]!r}?"
+    listed = ", ".join(robot.actuators[:MAX_LISTED_JOINTS])
+    if len(robot.actuators) > MAX_LISTED_JOINTS:
+        listed += f" and {len(robot.actuators) - MAX_LISTED_JOINTS} more (mobman info lists them)"
+    return f"; its actuators are {listed}"
 
 
 MAX_LISTED_JOINTS = 12

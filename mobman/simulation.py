@@ -340,7 +340,5 @@ def _samples(dyn: _Dynamics, ys: Arr, t: Arr, evaluations: int) -> Simulation:
 
 
 def effort_limits(robot: Robot) -> Arr:
-    """URDF effort limit of each actuator [N m or N]; inf where the URDF gives none."""
-    model = robot.model
-    limits = np.array([model.effortLimit[model.joints[model.getJointId(n)].idx_v] for n in robot.actuators])
-    return np.where(np.isfinite(limits) & (limits > 0), limits, np.inf)
+    """The effort limit of each actuator [N m or N] (:meth:`mobman.robot.Robot.actuator_limits`); inf where none."""
+    return np.array([robot.actuator_limits(name).effort for name in robot.actuators])

@@ -28,13 +28,13 @@ from mobman.trajectories import (
     published_platform,
     soft_motion,
 )
+from mobman.verdicts import SLIP_TOLERANCE as SLIP_TOLERANCE  # [m/s] the study's slip verdict is mobman's
 
 TOTAL_TIME = 3.5  # [s]
 JOINT_GOAL = 0.5  # [rad], both joints from 0
 JMAX, AMAX, VMAX = 0.5, 0.75, 1.0  # soft-motion limits [rad/s^3, rad/s^2, rad/s]
 POLY7_BOUNDARY_JERK = 0.5  # [rad/s^3] at both ends
 PLATFORMS = ("published", "feasible")
-SLIP_TOLERANCE = 1e-9  # [m/s]
 
 
 @dataclass(frozen=True)

@@ -1,63 +1,70 @@
-"""What ``mobman torques`` tells: verdicts, warnings and the limits table, as text and as data.
+"""What ``mobman torques`` tells: a :class:`mobman.verdicts.Verdict` as text.
 
 The same :class:`Summary` feeds stdout, ``summary.txt``, ``index.html`` and
-``--strict`` (which turns every exceeded limit, a slip beyond the tolerance
-and every warning into an error), so that what the user sees is kept.
+``--strict`` (which turns every exceeded limit, a slip beyond the tolerance,
+a tip-over, a sliding wheel and every warning into an error), so that what
+the user sees is kept. The checks run before (:func:`mobman.verdicts.analyse`);
+this module only words them.
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 
-from mobman.contact import ContactError, analyse_contact, contact_columns, contact_summary
-from mobman.dynamics import TorqueResult
-from mobman.errors import MobmanError, ScenarioError, SlipError
-from mobman.limits import ActuatorCheck, check_limits, limits_table
+from mobman.contact import ContactResult, contact_summary
+from mobman.errors import MobmanError
+from mobman.limits import ActuatorCheck, limits_table
+from mobman.verdicts import Verdict
 
 
 @dataclass(frozen=True)
 class Summary:
-    """Verdicts of one motion.
+    """The verdict on one motion and its text.
 
     Attributes:
         text: the whole summary as printed and written to summary.txt.
-        checks: each actuator against its limits.
-        residual, residual_time: the largest no-slip residual [m/s] and its time [s].
-        slip_tolerance: [m/s]; slips: residual > slip_tolerance.
-        warnings: one line each (also in ``text``).
+        verdict: what the text says (checks, slip, contact, warnings).
     """
 
     text: str
-    checks: tuple[ActuatorCheck, ...]
-    residual: float
-    residual_time: float
-    slip_tolerance: float
-    warnings: tuple[str, ...]
-    contact: Any = None
-    """The :class:`mobman.contact.ContactResult` of the motion, None when it could not be analysed."""
+    verdict: Verdict
+
+    @property
+    def checks(self) -> tuple[ActuatorCheck, ...]:
+        return self.verdict.checks
+
+    @property
+    def residual(self) -> float:
+        return self.verdict.residual
+
+    @property
+    def residual_time(self) -> float:
+        return self.verdict.residual_time
+
+    @property
+    def slip_tolerance(self) -> float:
+        return self.verdict.slip_tolerance
+
+    @property
+    def warnings(self) -> tuple[str, ...]:
+        return self.verdict.warnings
+
+    @property
+    def contact(self) -> ContactResult | None:
+        return self.verdict.contact
 
     @property
     def slips(self) -> bool:
-        return self.residual > self.slip_tolerance
+        return self.verdict.slips
 
     def strict_errors(self) -> list[MobmanError]:
-        """What ``--strict`` refuses: exceeded limits, slip, warnings."""
-        errors: list[MobmanError] = [c.error() for c in self.checks if c.exceeded]
-        if self.slips:
-            errors.append(SlipError(self.residual, self.residual_time, self.slip_tolerance, ", --strict"))
-        if self.contact is not None:
-            errors.extend(ContactError(f"{v} (--strict)") for v in self.contact.violations())
-        errors.extend(ScenarioError(f"{w} (--strict)") for w in self.warnings)
-        return errors
+        """What ``--strict`` refuses: :meth:`mobman.verdicts.Verdict.problems`."""
+        return self.verdict.problems()
 
     def raise_for_strict(self) -> None:
-        errors = self.strict_errors()
-        if errors:
-            raise errors[0]
+        self.verdict.raise_for_strict()
 
 
 def slip_verdict(residual: float, at: float, tolerance: float) -> str:
@@ -69,57 +76,34 @@ def slip_verdict(residual: float, at: float, tolerance: float) -> str:
     return f"no slip: largest residual {residual:.3g} m/s at t={at:.2f} s (tolerance {tolerance:g} m/s)"
 
 
-def ground_contact(robot, result: TorqueResult, mu: float) -> tuple[Any, list[str]]:  # type: ignore[no-untyped-def]
-    """The contact analysis of ``result`` (or None) and the warnings of why it is missing or incomplete."""
-    try:
-        contact = analyse_contact(robot, result, mu)
-    except ContactError as exc:
-        return None, [f"no ground-contact analysis: {exc}"]
-    lifts = ~np.isfinite(contact.zmp).all(axis=1)
-    if lifts.any():
-        at = float(contact.t[int(np.argmax(lifts))])
-        return None, [f"!! LIFTS OFF: the ground would have to pull the robot down at t={at:.2f} s; "
-                      "no zero-moment point or loads there (no contact columns written)"]  # fmt: skip
-    columns, _ = contact_columns(contact)
-    for name, values in columns.items():
-        bad = ~np.isfinite(values)
-        if bad.any():
-            at = float(contact.t[int(np.argmax(bad))])
-            return None, [f"!! {name} is not finite at t={at:.2f} s (a contact without load: the robot lifts off "
-                          "a wheel or the ground cannot carry it); no contact columns written"]  # fmt: skip
-    return contact, []
+def given_limits_line(verdict: Verdict) -> list[str]:
+    """The limits a scenario's ``[limits]`` gave, one line (none when every limit is the URDF's)."""
+    robot = verdict.result.robot
+    parts = []
+    for name, given in robot.given_limits:
+        units = robot.actuator_units(name)
+        unit = {"lower": units.position, "upper": units.position, "velocity": units.velocity, "effort": units.effort}
+        parts.append(f"{name} " + ", ".join(f"{k} {v:g} {unit[k]}" for k, v in given.items()))
+    return [f"limits from the scenario's [limits] (the others are the URDF's): {'; '.join(parts)}"] if parts else []
 
 
-def motion_summary(
-    robot, result: TorqueResult, slip_tolerance: float, warnings: Sequence[str], title: str, mu: float | None = None
-) -> Summary:  # type: ignore[no-untyped-def]
-    """The summary of ``result`` for ``robot``; ``title`` is its first line; ``mu``: analyse the ground contact."""
-    t = result.motion.t
-    warnings = list(warnings)
-    contact = None
-    if mu is not None:
-        contact, more = ground_contact(robot, result, mu)
-        warnings = [*more, *warnings]
-    residual, at = result.max_residual
-    checks = tuple(check_limits(robot, result))
+def motion_summary(verdict: Verdict, title: str) -> Summary:
+    """The summary of a verdict; ``title`` is its first line."""
+    result = verdict.result
+    robot, t = result.robot, result.motion.t
     k = int(np.argmax(np.abs(result.lam)))
     lines = [
         title,
         f"robot {robot.name} from {robot.source}; {len(t)} samples over {t[-1] - t[0]:g} s",
         f"reference point F: {robot.reference_offset + 0.0:.4f} m ahead of the wheel axle; "
         f"end effector: frame {robot.end_effector!r}",
-        slip_verdict(residual, at, slip_tolerance),
+        slip_verdict(verdict.residual, verdict.residual_time, verdict.slip_tolerance),
         f"sideways constraint force lambda: peak {abs(result.lam[k]):.4g} N at t={t[k]:.2f} s",
-        *(contact_summary(contact) if contact is not None else []),
+        *(contact_summary(verdict.contact) if verdict.contact is not None else []),
         "",
-        limits_table(list(checks)),
+        *given_limits_line(verdict),
+        limits_table(list(verdict.checks)),
     ]
-    if warnings:
-        lines += ["", "warnings:", *(f"  - {w}" for w in warnings)]
-    return Summary("\n".join(lines) + "\n", checks, residual, at, slip_tolerance, tuple(warnings), contact)
-
-
-def scenario_summary(scenario, result: TorqueResult, warnings: Sequence[str]) -> Summary:  # type: ignore[no-untyped-def]
-    """The summary of a scenario's torques (``mobman torques``)."""
-    title = f"mobman torques: scenario {scenario.source}"
-    return motion_summary(scenario.robot, result, scenario.slip_tolerance, warnings, title, scenario.mu)
+    if verdict.warnings:
+        lines += ["", "warnings:", *(f"  - {w}" for w in verdict.warnings)]
+    return Summary("\n".join(lines) + "\n", verdict)

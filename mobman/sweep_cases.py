@@ -1,40 +1,54 @@
-"""One sweep case: build its scenario, run the dynamics, keep one row of figures.
+"""One sweep case: build its scenario, run the dynamics and the verdict, keep one row of figures.
 
 A row holds ``key``, ``ok``, ``status`` ("ok" | "infeasible" | "error"),
 ``error`` (why not ok, None when ok), ``duration`` [s] and what the metric
 functions return. The metric functions are the extension point: each takes
 a :class:`CaseContext` and returns named figures (columns); each check
-function returns why the case fails, or None. Other analyses (contact: tip
-margin, friction) add theirs to :data:`METRICS` and :data:`CHECKS`, or a
-sweep passes its own lists. They must be module-level functions (worker
-processes and Dask workers import them by name).
+function returns why the case fails, or None. The default checks read the
+case's :class:`mobman.verdicts.Verdict` (limits, slip, ground contact, the
+scenario's and the robot's warnings, cut-off profiles among them), so that a
+row is ok exactly when ``mobman torques --strict`` accepts the case. Other
+analyses add theirs to :data:`METRICS` and :data:`CHECKS`, or a sweep passes
+its own lists. They must be module-level functions (worker processes and
+Dask workers import them by name). Warnings the library raises after the
+robot is loaded are not caught in a sweep (several cases may run at once in
+one process); the scenario's and the robot's are.
 """
 
 from __future__ import annotations
 
 import functools
+import threading
 import time
+import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from mobman.contact import ContactError, ContactGeometry, contact_geometry
 from mobman.dynamics import TorqueResult, torques
-from mobman.errors import MobmanError
-from mobman.limits import ActuatorCheck, check_limits
+from mobman.errors import MobmanError, MobmanWarning
+from mobman.limits import ActuatorCheck
 from mobman.robot import Robot, load_robot
-from mobman.scenario import Scenario, scenario_from_data
+from mobman.scenario import RobotOptions, Scenario, scenario_from_data
+from mobman.verdicts import Verdict
 
 Value = float | int | bool | str | None
 
 
 @dataclass(frozen=True)
 class CaseContext:
-    """What a metric sees: the case's scenario, its torque result and the actuator checks."""
+    """What a metric sees: the case's scenario, its torque result and the verdict on it."""
 
     scenario: Scenario
     result: TorqueResult
-    checks: tuple[ActuatorCheck, ...]
+    verdict: Verdict
+
+    @property
+    def checks(self) -> tuple[ActuatorCheck, ...]:
+        """Each actuator against its limits (the verdict's)."""
+        return self.verdict.checks
 
 
 Metric = Callable[[CaseContext], dict[str, Value]]
@@ -58,33 +72,74 @@ def slip_metrics(ctx: CaseContext) -> dict[str, Value]:
 
 
 def limits_check(ctx: CaseContext) -> str | None:
-    """The first actuator beyond its URDF effort or velocity limit."""
-    for c in ctx.checks:
-        if c.torque_margin < 0:
-            return f"{c.name} effort {c.peak_torque:.4g} > limit {c.effort_limit:.4g} at t={c.torque_time:.2f} s"
-        if c.speed_margin < 0:
-            return f"{c.name} speed {c.peak_speed:.4g} > limit {c.velocity_limit:.4g} at t={c.speed_time:.2f} s"
-    return None
+    """The first actuator beyond its effort, velocity or position limit (the URDF's or the scenario's [limits])."""
+    exceeded = ctx.verdict.exceeded
+    return exceeded[0].reason() if exceeded else None
 
 
 def slip_check(ctx: CaseContext) -> str | None:
     """A slip residual above the scenario's ``check.slip_tolerance``."""
-    residual, at = ctx.result.max_residual
-    if residual > ctx.scenario.slip_tolerance:
-        return f"slip {residual:.4g} m/s at t={at:.2f} s > tolerance {ctx.scenario.slip_tolerance:g} m/s"
+    v = ctx.verdict
+    if v.slips:
+        return f"slip {v.residual:.4g} m/s at t={v.residual_time:.2f} s > tolerance {v.slip_tolerance:g} m/s"
     return None
+
+
+def ground_check(ctx: CaseContext) -> str | None:
+    """The robot tips over or a drive wheel slides (the contact analysis with the scenario's ``ground.mu``)."""
+    contact = ctx.verdict.contact
+    violations = contact.violations() if contact is not None else []
+    return "; ".join(violations) if violations else None
+
+
+def warnings_check(ctx: CaseContext) -> str | None:
+    """What ``mobman torques`` warns of: a cut-off profile, a lift-off, a missing contact analysis..."""
+    return "; ".join(ctx.verdict.warnings) if ctx.verdict.warnings else None
 
 
 METRICS: list[Metric] = [actuator_metrics, slip_metrics]
 """Per-case metric functions, in column order (append to extend every sweep)."""
-CHECKS: list[Check] = [limits_check, slip_check]
-"""Per-case pass/fail checks; a case is ok when none returns a reason."""
+CHECKS: list[Check] = [limits_check, slip_check, ground_check, warnings_check]
+"""Per-case pass/fail checks; a case is ok when none returns a reason (with these: when the verdict is ok)."""
+
+
+_LOADING = threading.RLock()  # re-entered: the geometry loads its robot
 
 
 @functools.lru_cache(maxsize=8)
-def cached_robot(source: str | Path | None, options: tuple[tuple[str, Any], ...]) -> Robot:
+def _loaded(source: str | Path | None, options: RobotOptions) -> tuple[Robot, tuple[str, ...]]:
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        robot = load_robot(source, **dict(options))
+    for other in caught:  # mobman's are the verdict's; any other goes on as it came
+        if not issubclass(other.category, MobmanWarning):
+            warnings.warn_explicit(other.message, other.category, other.filename, other.lineno)
+    return robot, tuple(str(w.message) for w in caught if issubclass(w.category, MobmanWarning))
+
+
+def loaded_robot(source: str | Path | None, options: RobotOptions) -> tuple[Robot, tuple[str, ...]]:
+    """:func:`load_robot`, once per process and robot, and the warnings its loading gave (every case gets them)."""
+    with _LOADING:
+        return _loaded(source, options)
+
+
+def cached_robot(source: str | Path | None, options: RobotOptions) -> Robot:
     """:func:`load_robot`, once per process and robot (a payload copies the models, never changes these)."""
-    return load_robot(source, **dict(options))
+    return loaded_robot(source, options)[0]
+
+
+@functools.lru_cache(maxsize=8)
+def _geometry(source: str | Path | None, options: RobotOptions) -> ContactGeometry | None:
+    try:
+        return contact_geometry(cached_robot(source, options))
+    except ContactError:  # the verdict finds it again and says why
+        return None
+
+
+def cached_geometry(source: str | Path | None, options: RobotOptions) -> ContactGeometry | None:
+    """The robot's ground contacts, once per process and robot (a payload or [limits] does not move them)."""
+    with _LOADING:
+        return _geometry(source, options)
 
 
 def build_case(data: dict[str, Any], base: Path, source: str, max_samples: int | None = None) -> Scenario:
@@ -109,9 +164,16 @@ class Task:
 def run_case(task: Task, metrics: Sequence[Metric], checks: Sequence[Check]) -> dict[str, Value]:
     """The case's row; any error (bad combination, solver failure) becomes ``status = "error"``, never a raise."""
     try:
-        scenario = build_case(task.data, task.base, task.source, task.max_samples)
+        loaded: list[tuple[str | Path | None, RobotOptions]] = []
+
+        def loader(source: str | Path | None, options: RobotOptions) -> Robot:
+            loaded.append((source, options))
+            return cached_robot(source, options)
+
+        scenario = scenario_from_data(task.data, task.base, task.source, loader, task.max_samples)
         result = torques(scenario.robot, scenario.motion())
-        ctx = CaseContext(scenario, result, tuple(check_limits(scenario.robot, result)))
+        said = loaded_robot(*loaded[0])[1]
+        ctx = CaseContext(scenario, result, scenario.verdict(result, said, cached_geometry(*loaded[0])))
         figures: dict[str, Value] = {}
         for metric in metrics:
             figures.update(metric(ctx))

@@ -22,7 +22,7 @@ from matplotlib.figure import Figure
 
 from mobman.dynamics import torques
 from mobman.limits import check_limits, limits_table
-from mobman.results import layout, result_columns, result_files
+from mobman.results import file_checks, layout, result_columns, result_files
 from mobman.sweep import SweepRun
 from mobman.sweep_cases import build_case
 from mobman.sweep_spec import Sweep, SweepError
@@ -169,9 +169,10 @@ def kept_case_files(sweep: Sweep, case_ids: list[int], max_samples: int | None =
         result = torques(scenario.robot, scenario.motion())
         folder = f"cases/{case_id}"
         robot = scenario.robot
-        files.update(result_files(f"{folder}/result", robot, result_columns(result, layout(robot))))
+        columns = result_columns(result, layout(robot))
+        files.update(result_files(f"{folder}/result", robot, columns, checks=file_checks(scenario.slip_tolerance)))
         header = case.label(sweep.keys) + "\n" + json.dumps(case.data, sort_keys=True) + "\n\n"
-        files[f"{folder}/summary.txt"] = header + limits_table(check_limits(scenario.robot, result)) + "\n"
+        files[f"{folder}/summary.txt"] = header + limits_table(check_limits(result)) + "\n"
     return files
 
 

@@ -56,7 +56,7 @@ def test_examples_balance_power_and_do_not_slip(example):
     d_energy = (energy(t + h) - energy(t - h)) / (2 * h)
     np.testing.assert_allclose(power, d_energy, atol=POWER_RTOL * np.max(np.abs(power)))
     assert np.max(np.abs(res.residual)) < 1e-12
-    assert not any(c.exceeded for c in check_limits(robot, torques(robot, scenario.motion())))
+    assert not any(c.exceeded for c in check_limits(torques(robot, scenario.motion())))
 
 
 def test_torques_command_writes_the_result_with_urdf_joint_names(tmp_path, capsys):

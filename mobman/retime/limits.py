@@ -1,4 +1,7 @@
-"""The limits a retiming keeps: URDF effort and velocity limits (times a margin) and a lateral-force bound."""
+"""The limits a retiming keeps: the robot's effort and velocity limits (times a margin) and a lateral-force bound.
+
+The robot's limits are :meth:`mobman.robot.Robot.actuator_limits`: the URDF's, or a scenario's ``[limits]``.
+"""
 
 from __future__ import annotations
 
@@ -26,8 +29,8 @@ class RetimeLimits:
 
     Attributes:
         names: the actuators.
-        effort: (m,) |tau| bound [N m or N] (URDF effortLimit x margin).
-        velocity: (m,) |speed| bound [rad/s or m/s] (URDF velocityLimit x margin; wheel rates for the wheels).
+        effort: (m,) |tau| bound [N m or N] (the actuator's effort limit x margin).
+        velocity: (m,) |speed| bound [rad/s or m/s] (velocity limit x margin; wheel rates for the wheels).
         lateral_force: |lambda| bound [N] (inf: none).
         margin: the factor applied to the URDF limits.
     """
@@ -49,9 +52,9 @@ class RetimeLimits:
 
 
 def urdf_limits(robot: Robot, margin: float = 1.0, lateral_force: float | None = None) -> RetimeLimits:
-    """Effort and velocity limits of every actuator from the URDF (0 or less: none), times ``margin``.
+    """Effort and velocity limits of every actuator (the robot's: the URDF's or ``[limits]``), times ``margin``.
 
-    ``margin``: in (0, :data:`MAX_MARGIN`], the fraction of the URDF limits the retiming may use.
+    ``margin``: in (0, :data:`MAX_MARGIN`], the fraction of the limits the retiming may use.
     """
     number = isinstance(margin, (int, float)) and not isinstance(margin, bool)
     if not (number and math.isfinite(margin) and 0 < margin <= MAX_MARGIN):
@@ -61,20 +64,13 @@ def urdf_limits(robot: Robot, margin: float = 1.0, lateral_force: float | None =
         )
     if lateral_force is not None and not (math.isfinite(lateral_force) and lateral_force > 0):
         raise RetimeError(f"the lateral force bound must be positive and finite [N], got {lateral_force!r}")
-    model = robot.model
     effort, velocity = [], []
     for name in robot.actuators:
-        idx = model.joints[model.getJointId(name)].idx_v
-        e, v = float(model.effortLimit[idx]), float(model.velocityLimit[idx])
-        effort.append(e * margin if e > 0 else np.inf)
-        velocity.append(v * margin if v > 0 else np.inf)
+        limits = robot.actuator_limits(name)
+        effort.append(limits.effort * margin)  # inf (no limit) stays inf
+        velocity.append(limits.velocity * margin)
     lateral = np.inf if lateral_force is None else float(lateral_force)
     return RetimeLimits(robot.actuators, np.array(effort), np.array(velocity), lateral, float(margin))
-
-
-def _prismatic(robot: Robot, name: str) -> bool:
-    model = robot.model
-    return "P" in model.joints[model.getJointId(name)].shortname().replace("JointModel", "")
 
 
 def check_standstill(robot: Robot, co: PathCoefficients, limits: RetimeLimits) -> None:
@@ -84,7 +80,7 @@ def check_standstill(robot: Robot, co: PathCoefficients, limits: RetimeLimits) -
     if over.any():
         i, k = np.argwhere(over)[0]
         name = limits.quantity_names[k]
-        unit = "N" if name == LATERAL or _prismatic(robot, name) else "N m"
+        unit = "N" if name == LATERAL else robot.actuator_units(name).effort
         raise RetimeError(
             f"{name} needs {abs(co.c[i, k]):.4g} {unit} at rest at s={co.s[i]:.4g} s of the path "
             f"(q={np.round(co.path.q[i], 4).tolist()}), beyond its limit {bounds[k]:.4g} "

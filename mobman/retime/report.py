@@ -15,13 +15,15 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from mobman.dynamics import TorqueResult
-from mobman.limits import check_limits, limits_table
+from mobman.limits import limits_table
 from mobman.report import scenario_files
 from mobman.retime.optimal import Retiming, retime
 from mobman.retime.path import GeometricPath
 from mobman.retime.reachability import RetimeError
 from mobman.retime.scaling import UniformScaling, scale_uniformly, smoothness
 from mobman.scenario import Scenario
+from mobman.summary import motion_summary
+from mobman.verdicts import Verdict
 
 
 @dataclass(frozen=True)
@@ -34,7 +36,8 @@ class RetimeRun:
         scaling: the jerk-bounded uniform scaling (None unless asked for).
         optimal_same_ends: the time-optimal law with the scaled motion's boundary speeds (s' = k), None
             unless ``scaling`` is given: the fair comparison.
-        grid: grid points; margin: factor on the URDF limits.
+        grid: grid points; margin: factor on the actuators' limits.
+        verdict: the verdict on the written motion (limits, slip, ground contact, the scenario's warnings).
     """
 
     scenario: Scenario
@@ -43,6 +46,7 @@ class RetimeRun:
     optimal_same_ends: Retiming | None
     grid: int
     margin: float
+    verdict: Verdict
 
     @property
     def written(self) -> TorqueResult:
@@ -66,7 +70,7 @@ def run_retime(
     dt = float(scenario.t[1] - scenario.t[0])
     optimal = retime(robot, path, grid=grid, margin=margin, dt=dt, max_samples=max_samples)
     if not jerk_bounded:
-        return RetimeRun(scenario, optimal, None, None, grid, margin)
+        return RetimeRun(scenario, optimal, None, None, grid, margin, scenario.verdict(optimal.result))
     scaling = scale_uniformly(robot, path, grid=grid, margin=margin, dt=dt, max_samples=max_samples)
     # The scaled motion starts and ends at s' = k, which may put a limit at its bound there; the grid's
     # checks between points can make that speed just infeasible for the time-optimal law. The comparison
@@ -80,7 +84,7 @@ def run_retime(
             break
         except RetimeError:
             continue
-    return RetimeRun(scenario, optimal, scaling, same, grid, margin)
+    return RetimeRun(scenario, optimal, scaling, same, grid, margin, scenario.verdict(scaling.result))
 
 
 BOUNDARY_MARGINS = (0.0, 1e-6, 1e-4, 1e-3, 1e-2)
@@ -90,9 +94,10 @@ BOUNDARY_MARGINS = (0.0, 1e-6, 1e-4, 1e-3, 1e-2)
 def summary_text(run: RetimeRun) -> str:
     """Durations, which actuator limits where, the jerk-bounded comparison and the limit margins."""
     opt, robot = run.optimal, run.scenario.robot
+    source = "URDF" if not robot.given_limits else "actuator (URDF or [limits])"
     lines = [
         f"mobman retime: {run.scenario.source} (robot {robot.name}), grid {len(opt.s)} points, "
-        f"margin {run.margin:g} on every URDF effort and velocity limit",
+        f"margin {run.margin:g} on every {source} effort and velocity limit",
         f"path: the scenario's motion, s = its time; original duration {opt.path_duration:.4f} s",
         f"time-optimal, rest to rest: {opt.duration:.4f} s ({opt.duration / opt.path_duration:.3f} of the original)",
         "which limit governs the time law (switch: one interval between accelerating and braking):",
@@ -125,8 +130,9 @@ def summary_text(run: RetimeRun) -> str:
         lines.append("written: the time-optimal motion")
     residual, at = run.written.max_residual
     lines.append(f"largest no-slip residual of the written motion: {residual:.3g} m/s at t={at:.4f} s")
-    lines.append(f"peaks of the written motion against the URDF limits (the retiming kept {run.margin:g} x these):")
-    lines.append(limits_table(check_limits(robot, run.written)))
+    which = "URDF limits" if not robot.given_limits else "limits (URDF and [limits])"
+    lines.append(f"peaks of the written motion against the {which} (the retiming kept {run.margin:g} x these):")
+    lines.append(limits_table(list(run.verdict.checks)))
     return "\n".join(lines) + "\n"
 
 
@@ -188,10 +194,11 @@ def retime_files(run: RetimeRun) -> dict[str, str | bytes]:
     """result.csv, summary.txt, figures (PNG, SVG) and animation.html of a run."""
     import dataclasses
 
-    from mobman.summary import motion_summary
-
     sc = run.scenario
-    verdicts = motion_summary(sc.robot, run.written, sc.slip_tolerance, sc.warnings, "the retimed motion:", sc.mu)
+    verdicts = motion_summary(run.verdict, "the retimed motion:")
     summary = dataclasses.replace(verdicts, text=summary_text(run) + "\n" + verdicts.text)
-    extra = {"phase_plane": phase_plane_figure(run), "torque_limits": torque_limits_figure(run)} if sc.figures else {}
-    return scenario_files(sc, run.written, summary, extra)
+    outputs = sc.outputs
+    extra = {}
+    if outputs.figures:
+        extra = {"phase_plane": phase_plane_figure(run), "torque_limits": torque_limits_figure(run)}
+    return scenario_files(summary, sc.source, outputs, extra)
