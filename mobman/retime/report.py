@@ -2,7 +2,7 @@
 
 :func:`retime_files` returns {file name: content}; the caller writes them
 all at once. ``result.csv``, the standard figures and ``animation.html`` are
-those of ``mobman torques`` (:func:`mobman.report.scenario_files`) for the
+those of ``mobman torques`` (:func:`mobman.report.pages.scenario_files`) for the
 retimed motion; ``phase_plane`` shows s' against s with the limit curves and
 the chosen law; ``torque_limits`` each actuator's effort against its limit.
 """
@@ -14,16 +14,16 @@ from dataclasses import dataclass
 import numpy as np
 from matplotlib.figure import Figure
 
-from mobman.dynamics import TorqueResult
-from mobman.limits import limits_table
-from mobman.report import scenario_files
+from mobman.analysis.limits import limits_table
+from mobman.analysis.verdicts import Verdict
+from mobman.dynamics.inverse import TorqueResult
+from mobman.files.scenario import Scenario
+from mobman.report.pages import scenario_files
+from mobman.report.summary import motion_summary
 from mobman.retime.optimal import Retiming, retime
 from mobman.retime.path import GeometricPath
 from mobman.retime.reachability import RetimeError
 from mobman.retime.scaling import UniformScaling, scale_uniformly, smoothness
-from mobman.scenario import Scenario
-from mobman.summary import motion_summary
-from mobman.verdicts import Verdict
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,17 @@
+"""Forward simulation of efforts, PD tracking, and the replay of result files.
+
+The names below keep ``from mobman.simulation import ...`` of 0.1 working; they are
+imported when first used (PEP 562).
+"""
+
+from mobman._lazy import exports
+
+__getattr__, __dir__, __all__ = exports(
+    __name__,
+    {
+        "mobman.simulation.forward": (
+            "Arr Feedback METHODS MIN_RTOL PROJECTION_FACTOR Simulation SimulationOptions TorqueInput "
+            "check_commutative effort_limits simulate"
+        ),
+    },
+)
