@@ -20,7 +20,10 @@ import sys
 import warnings
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from mobman.robot.robot import Robot
 
 MAX_SAMPLES_HELP = "largest number of time samples (or animation frames) a run may compute (default 10^7)"
 
@@ -159,7 +162,7 @@ def _cmd_torques(args: argparse.Namespace) -> int:
     return 0
 
 
-def _robot_option(name: str | None) -> Any:
+def _robot_option(name: str | None) -> Robot | None:
     if name is None:
         return None
     from mobman.robot.robot import load_robot

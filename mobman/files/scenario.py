@@ -69,7 +69,7 @@ from mobman.analysis.verdicts import CutOff, Verdict, analyse
 from mobman.dynamics.inverse import TorqueResult
 from mobman.errors import MobmanError, ScenarioError, SingularKinematicsError, TrajectoryError, shown
 from mobman.files.results import MAX_MAGNITUDE, layout, read_csv
-from mobman.motion import MAX_SAMPLES, Hold, JointMotions, Motion, sample_motion, time_grid
+from mobman.motion import MAX_SAMPLES, Hold, JointMotions, JointTrajectory, Motion, sample_motion, time_grid
 from mobman.robot.payload import Payload, attach_payload
 from mobman.robot.pinocchio_model import LIMIT_NAMES, GivenLimits
 from mobman.robot.robot import Robot, load_robot
@@ -177,7 +177,7 @@ class Scenario:
     robot: Robot
     t: NDArray[np.float64]
     platform: PlatformMotion
-    joints: tuple[Any, ...]
+    joints: tuple[JointTrajectory, ...]
     slip_tolerance: float
     source: str
     figures: bool = True
@@ -267,7 +267,7 @@ def _csv_joint(name: str, spec: dict[str, Any], base: Path) -> SampledJoint:
     return SampledJoint(columns[time_column], columns[column], smoothing, f"{file}, column {column!r}")
 
 
-def _joint(name: str, spec: dict[str, Any], duration: float, base: Path = Path(".")) -> Any:
+def _joint(name: str, spec: dict[str, Any], duration: float, base: Path = Path(".")) -> JointTrajectory:
     where = f"joints.{name}."
     kind = spec.get("type", "hold")
     if kind not in JOINT_KEYS:
@@ -431,7 +431,7 @@ def scenario_from_data(
     for name in joint_specs:
         if name not in robot.arm_joints:
             raise ScenarioError(f"joints.{name}: {robot.name} has no actuated joint {name!r}{_joint_hint(name, robot)}")
-    joints = []
+    joints: list[JointTrajectory] = []
     warnings = []
     cut_off = []
     for name in robot.arm_joints:
@@ -533,9 +533,9 @@ def _joint_hint(name: str, robot: Robot) -> str:
     return f"; its arm joints are {listed}"
 
 
-def _end_time(joint: Any) -> float | None:
+def _end_time(joint: JointTrajectory) -> float | None:
     """When a joint trajectory ends [s]: a profile's duration, a polynomial's or a sample set's tf."""
     if hasattr(joint, "durations"):
-        return float(joint.duration)
+        return float(getattr(joint, "duration"))  # noqa: B009 (a SoftMotion; the protocol has no duration)
     end = getattr(joint, "tf", None)
     return None if end is None else float(np.max(end))
