@@ -34,6 +34,7 @@ import numbers
 import os
 import stat
 import sys
+import warnings
 from collections.abc import Iterator, Sequence
 from dataclasses import replace
 from pathlib import Path
@@ -42,7 +43,7 @@ import numpy as np
 import pinocchio as pin
 
 from constraints import Wheel
-from mobman.errors import RobotError, shown
+from mobman.errors import MobmanWarning, RobotError, shown
 from mobman.robot.paper_description import paper_urdf
 from mobman.robot.paper_parameters import PAPER, PaperParameters
 from mobman.robot.pinocchio_model import (
@@ -55,8 +56,8 @@ from mobman.robot.pinocchio_model import ROOT_UNITS as ROOT_UNITS
 from mobman.robot.pinocchio_model import ActuatorLimits as ActuatorLimits
 from mobman.robot.pinocchio_model import GivenLimits as GivenLimits
 from mobman.robot.pinocchio_model import Units as Units
-from mobman.robot.urdf_tree import UrdfTree, parse_tree, with_reference_link
-from mobman.robot.wheels import find_drive, wheel_names
+from mobman.robot.urdf_tree import UrdfTree, ancestors, parse_tree, with_reference_link
+from mobman.robot.wheels import DriveGeometry, find_drive, wheel_names
 
 PAPER_ARM_JOINTS = ("joint_1", "joint_2")
 PAPER_WHEEL_JOINTS = ("wheel_left_joint", "wheel_right_joint")
@@ -161,6 +162,8 @@ def load_robot(
     wheel_radius: float | None = None,
     passive: Sequence[str] = (),
     end_effector: str | None = None,
+    track: float | None = None,
+    contacts: Sequence[str | Sequence[float]] | None = None,
 ) -> Robot:
     """Load a differential-drive mobile manipulator with a planar root joint.
 
@@ -175,8 +178,14 @@ def load_robot(
             F is the root link's origin. Not for the paper's robot, whose F
             is its l_G (``params``).
         wheel_radius: the driven wheels' radius [m], instead of reading it from their shapes.
-        passive: joints no motor drives (a suspension...): locked at 0 (or the
-            nearest position limit) and never actuators.
+        passive: joints no motor drives: locked at 0 (or the nearest position
+            limit) and never actuators. The joints between the root link and a
+            driven wheel (a suspension) are passive without being named.
+        track: the distance between the wheels' contact points [m], instead of
+            measuring it between the treads' centres.
+        contacts: the ground contacts besides the driven wheels, instead of
+            those found (see :mod:`mobman.contact.geometry`): each a link name
+            or an [x, y] point in the root link's frame [m].
         end_effector: the end-effector frame's name. Default (URDF robots):
             the deepest actuated joint (most actuated joints between it and
             the root; where the deepest chains branch, as into a hand's
@@ -189,7 +198,7 @@ def load_robot(
     with one line naming the file and the problem.
     """
     if source is None or str(source) == "paper":
-        for key, value in (("wheels", wheels), ("reference_offset", reference_offset),
+        for key, value in (("wheels", wheels), ("reference_offset", reference_offset), ("track", track),
                            ("wheel_radius", wheel_radius), ("passive", tuple(passive) or None)):  # fmt: skip
             if value is not None:
                 hint = (
@@ -211,10 +220,12 @@ def load_robot(
     folders = tuple(str(p) for p in Path(where).parents[:5])
     robot = robot_from_urdf(text, where, wheels, folders, reference_offset=reference_offset,
                             wheel_radius=wheel_radius, passive=passive, end_effector=end_effector,
-                            base=Path(where).parent)  # fmt: skip
+                            base=Path(where).parent, track=track, contacts=contacts)  # fmt: skip
     given = {"wheels": wheels, "reference_offset": reference_offset, "wheel_radius": wheel_radius,
-             "passive": passive, "end_effector": end_effector}  # fmt: skip
-    options = tuple((k, tuple(v) if isinstance(v, (list, tuple)) else v) for k, v in given.items() if v)
+             "passive": passive, "end_effector": end_effector, "track": track,
+             "contacts": robot.contacts}  # fmt: skip
+    options = tuple((k, tuple(v) if isinstance(v, (list, tuple)) else v) for k, v in given.items()
+                    if v is not None and (not isinstance(v, (list, tuple)) or v or k == "contacts"))  # fmt: skip
     return replace(robot, loaded_as=str(source), options=options)
 
 
@@ -285,14 +296,23 @@ def robot_from_urdf(
     passive: Sequence[str] = (),
     end_effector: str | None = None,
     base: Path | None = None,
+    track: float | None = None,
+    contacts: Sequence[str | Sequence[float]] | None = None,
 ) -> Robot:
     """A :class:`Robot` from URDF text (see :func:`load_robot`; ``base``: the folder relative mesh paths start from)."""
     for key, value in (("wheels", wheels), ("passive", passive)):
         if isinstance(value, str) or not (value is None or all(isinstance(v, str) for v in value)):
             raise RobotError(f"{key} must be a sequence of joint names, got {value!r}")
+    declared = None if contacts is None else _declared_contacts(contacts)
     tree = parse_tree(text, source)
-    names = wheel_names(tree, source, wheels)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        names = wheel_names(tree, source, wheels, package_dirs, base)
+    notes = [str(w.message) for w in caught if issubclass(w.category, MobmanWarning)]
     passive = tuple(passive)
+    suspension = tuple(j.name for name in names for j in reversed(ancestors(tree, name))
+                       if j.type in ("prismatic", "revolute") and j.name not in passive)  # fmt: skip
+    passive += tuple(dict.fromkeys(suspension))
     for name in passive:
         joint = tree.joint(name)
         if joint is None:
@@ -334,16 +354,17 @@ def robot_from_urdf(
     ):
         raise RobotError(f"reference_offset must be a finite number of metres, got {reference_offset!r}")
     model = _lock(_build(text, source), tree, locked)
-    drive = find_drive(tree, model, pin.neutral(model), source, names, wheel_radius, package_dirs, base)
+    drive = find_drive(tree, model, pin.neutral(model), source, names, wheel_radius, package_dirs, base, track)
     offset = 0.0 - drive.axle_x  # (not -axle_x: no negative zero)
     if reference_offset is not None and abs(reference_offset - offset) > OFFSET_TOL:
         if any(link.name == REFERENCE_LINK for link in tree.links):
             raise RobotError(f"{source} already has a link named {REFERENCE_LINK!r}")
-        how = drive.radius_source
+        how, track_how = drive.radius_source, drive.track_source
         text = with_reference_link(text, tree.root, drive.axle_x + reference_offset, REFERENCE_LINK, REFERENCE_JOINT)
         model = _lock(_build(text, source), tree, locked)
-        drive = find_drive(tree, model, pin.neutral(model), source, names, drive.radius, package_dirs, base)
-        drive = replace(drive, radius_source=how)
+        drive = find_drive(tree, model, pin.neutral(model), source, names, drive.radius, package_dirs, base,
+                           drive.track)  # fmt: skip
+        drive = replace(drive, radius_source=how, track_source=track_how)
         if abs(drive.axle_x + reference_offset) > OFFSET_TOL:
             raise RobotError(
                 f"{source}: the new reference link is {-drive.axle_x} m ahead of the axle, not {reference_offset}"
@@ -358,7 +379,7 @@ def robot_from_urdf(
             frames = [f.name for f in reduced.frames]
             raise RobotError(f"{source} has no frame named {end_effector!r}{name_hint(str(end_effector), frames)}")
         rule = "given"
-    return Robot(
+    robot = Robot(
         name=tree.name,
         urdf=text,
         model=model,
@@ -376,10 +397,74 @@ def robot_from_urdf(
         end_effector_rule=rule,
         wheel_radius_source=drive.radius_source,
         root_link=tree.root,
+        track_source=drive.track_source,
+        suspension=tuple(dict.fromkeys(suspension)),
+        wheels_rule="given" if wheels is not None else "found by the wheel rule",
+        contacts=declared,
+        notes=tuple(notes) + _guess_notes(source, drive),
     )
+    for note in robot.notes:
+        warnings.warn(note, MobmanWarning, stacklevel=2)
+    return robot
+
+
+def _guess_notes(source: str, drive: DriveGeometry) -> tuple[str, ...]:
+    """A warning where the wheel radius is a guess (a shape that is not round, a visual shape)."""
+    if "guessed" in drive.radius_source or "not round" in drive.radius_source or "box" in drive.radius_source:
+        return (
+            f"{source}: the wheel radius {drive.radius:.4g} m is a guess ({drive.radius_source}); "
+            "give it with wheel_radius= (--wheel-radius) if it is wrong",
+        )
+    return ()
+
+
+def _declared_contacts(contacts: Sequence[str | Sequence[float]]) -> tuple[str | tuple[float, float], ...]:
+    """Declared ground contacts, checked: link names or [x, y] points [m]."""
+    if isinstance(contacts, str) or not isinstance(contacts, Sequence):
+        raise RobotError(f"contacts must be a list of link names or [x, y] points, got {shown(contacts)}")
+    out: list[str | tuple[float, float]] = []
+    for i, item in enumerate(contacts):
+        if isinstance(item, str):
+            out.append(item)
+            continue
+        if (
+            isinstance(item, Sequence)
+            and len(item) == 2
+            and all(isinstance(v, numbers.Real) and not isinstance(v, bool) and math.isfinite(v) for v in item)
+        ):
+            out.append((float(item[0]), float(item[1])))
+            continue
+        raise RobotError(f"contacts[{i}] must be a link name or an [x, y] point in metres, got {shown(item)}")
+    return tuple(out)
 
 
 SINGULAR_NOTE = " (on the axle: Eq. (3) is singular, F cannot move sideways; set reference_offset)"
+NEAR_AXLE = 0.05
+"""[m] a reference point closer than this to the wheel axle makes a path or waypoint platform's heading rate,
+F's sideways speed over l_G (Eq. (3)), large: a warning suggests :func:`helpful_offset`."""
+
+
+def near_axle_note(robot: Robot) -> str | None:
+    """Why ``robot``'s reference point is too near its axle for a path or waypoint platform, or None."""
+    l_g = robot.reference_offset + 0.0
+    if abs(l_g) >= NEAR_AXLE or robot.params is not None:
+        return None
+    return (
+        f"the reference point F is {abs(l_g) * 1e3:.3g} mm {'ahead of' if l_g >= 0 else 'behind'} the wheel axle "
+        f"(l_G = {l_g:.4g} m): a path or waypoint platform turns F's sideways speed into a heading rate of that "
+        f"speed over l_G (Eq. (3)), so its wheel speeds and forces grow as 1/l_G; set reference_offset = "
+        f"{helpful_offset(robot):.4g} (m, half the track ahead: turning then costs the wheels no more than the "
+        "sideways speed itself)"
+    )
+
+
+def helpful_offset(robot: Robot) -> float:
+    """A reference offset [m] for path-following: half the track ahead of the axle.
+
+    The heading rate that moves F sideways at v is v / l_G (Eq. (3)); the wheels' speeds from turning are
+    (b / 2) v / l_G, no more than v when l_G >= b / 2.
+    """
+    return robot.track / 2.0
 
 
 def _limit(value: float) -> str:
@@ -397,28 +482,36 @@ def robot_info(robot: Robot) -> str:
         where = f"the frame {REFERENCE_LINK!r} added by reference_offset; root link {robot.root_link!r} hangs from it"
     else:
         where = f"the root link {robot.root_link!r}'s origin"
-    passive = ", ".join(robot.passive) if robot.passive else "none"
+    named = [j for j in robot.passive if j not in robot.suspension]
+    passive = ", ".join(named) if named else "none named"
+    if robot.suspension:
+        passive += f"; found (between the root link and a driven wheel: a suspension): {', '.join(robot.suspension)}"
     casters = ", ".join(n for n, k in robot.joint_kinds if k == "locked caster") or "none"
+    width = max([28, *(len(name) + 1 for name, _ in robot.joint_kinds)])  # wide names widen the column
     lines = [
         f"robot {robot.name} (from {robot.source})",
         f"total mass {mass:.3f} kg; planar root joint {ROOT_JOINT!r}: q[0:3] = x_F [m], y_F [m], phi [rad] of F",
         f"reference point F: {l_g:.4f} m ahead of the wheel axle's midpoint on the heading (l_G of Eq. (1)); "
-        f"{where}" + (SINGULAR_NOTE if abs(l_g) < OFFSET_TOL else ""),
+        f"{where}" + (SINGULAR_NOTE if abs(l_g) < OFFSET_TOL else (
+            f" (within {NEAR_AXLE * 100:g} cm of the axle: a path or waypoint platform needs large heading rates; "
+            f"set reference_offset, e.g. {helpful_offset(robot):.4g} m)" if near_axle_note(robot) else "")),
         f"driven wheels: left {robot.wheels[0].joint!r}, right {robot.wheels[1].joint!r}; "
-        f"radius {robot.wheels[0].radius:.4f} m ({robot.wheel_radius_source}), track {robot.track:.4f} m",
+        f"radius {robot.wheels[0].radius:.4f} m ({robot.wheel_radius_source}), track {robot.track:.4f} m"
+        + (f" ({robot.track_source})" if robot.track_source else "") + f"; wheels {robot.wheels_rule}",
         f"end effector: {robot.end_effector!r} ({robot.end_effector_rule})",
         f"passive joints (locked, not actuators): {passive}; locked casters: {casters}",
-        f"{'joint':<28} {'kind':<17} {'mass [kg]':>9} {'lower':>9} {'upper':>9} {'velocity':>9} {'effort':>9}  units",
+        f"{'joint':<{width}} {'kind':<17} {'mass [kg]':>9} {'lower':>9} {'upper':>9} {'velocity':>9} "
+        f"{'effort':>9}  units",
     ]
     for name, kind in robot.joint_kinds:
         if name in robot.actuators:
             jid = model.getJointId(name)
             lim, units = robot.actuator_limits(name), robot.actuator_units(name)
             values = " ".join(f"{_limit(v):>9}" for v in (lim.lower, lim.upper, lim.velocity, lim.effort))
-            lines.append(f"{name:<28} {kind:<17} {model.inertias[jid].mass:>9.3f} {values}  "
+            lines.append(f"{name:<{width}} {kind:<17} {model.inertias[jid].mass:>9.3f} {values}  "
                          f"[{units.position}, {units.velocity}, {units.effort}]")  # fmt: skip
         else:
-            lines.append(f"{name:<28} {kind:<17} {'-':>9} {'-':>9} {'-':>9} {'-':>9} {'-':>9}  (locked)")
+            lines.append(f"{name:<{width}} {kind:<17} {'-':>9} {'-':>9} {'-':>9} {'-':>9} {'-':>9}  (locked)")
     lines.append(f"actuators ({len(robot.actuators)}): {', '.join(robot.actuators)}")
     lines.append("limits: lower and upper position [rad or m], velocity [rad/s or m/s], effort [N m or N]; '-': none")
     lines.append(
