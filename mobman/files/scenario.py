@@ -95,7 +95,9 @@ else:  # pragma: no cover - Python 3.10
 
 
 TOP_KEYS = {"robot", "wheels", "reference_offset", "wheel_radius", "track", "passive", "end_effector", "time",
-            "platform", "joints", "check", "outputs", "payload", "ground", "limits"}  # fmt: skip
+            "platform", "joints", "check", "outputs", "payload", "ground", "limits",
+            "couplings", "joint_friction"}  # fmt: skip
+COUPLING_KEYS = {"leader", "multiplier", "offset"}
 PAYLOAD_KEYS = {"mass", "link", "com", "inertia"}
 OUTPUT_KEYS = {"figures", "animation"}
 TIME_KEYS = {"duration", "dt"}
@@ -185,6 +187,12 @@ class Scenario:
     payload: Payload | None = None
     warnings: tuple[str, ...] = ()
     mu: float = DEFAULT_MU
+    held: tuple[tuple[str, float], ...] = ()
+    """The actuators the scenario does not name, with the value each holds (0 clamped into its limits)."""
+    sampled_check: bool = True
+    """Run :func:`mobman.motion.check_consistency` on the samples; False where every trajectory is a piecewise
+    polynomial differentiated exactly (a JointTrajectory's points, a recorded run's splines), whose jerk may
+    vary inside a segment more than the samples can resolve."""
     cut_off: tuple[CutOff, ...] = ()
 
     @property
@@ -211,6 +219,7 @@ class Scenario:
         for the motion, such as the scenario's own).
         """
         names = layout(self.robot).coordinates
+        check = check and self.sampled_check
         return sample_motion(self.platform, self.joint_motions, self.t if t is None else t, names, check=check)
 
 
@@ -370,7 +379,8 @@ def _load_robot(source: str | Path | None, options: RobotOptions) -> Robot:
     return load_robot(source, **dict(options))
 
 
-ROBOT_KEYS = {"wheels", "reference_offset", "wheel_radius", "track", "passive", "end_effector"}
+ROBOT_KEYS = {"wheels", "reference_offset", "wheel_radius", "track", "passive", "end_effector", "couplings",
+              "joint_friction"}
 """Top-level scenario keys passed to :func:`mobman.robot.robot.load_robot`."""
 
 
@@ -392,7 +402,30 @@ def _robot_options(data: dict[str, Any]) -> RobotOptions:
         if not isinstance(data["end_effector"], str):
             raise ScenarioError(f"end_effector must be a frame name, got {shown(data['end_effector'])}")
         options["end_effector"] = data["end_effector"]
+    if "couplings" in data:
+        options["couplings"] = _couplings(_table(data["couplings"], "couplings"))
+    if "joint_friction" in data:
+        if not isinstance(data["joint_friction"], bool):
+            raise ScenarioError(f"joint_friction must be true or false, got {shown(data['joint_friction'])}")
+        if not data["joint_friction"]:
+            options["joint_friction"] = False
     return tuple(sorted(options.items()))
+
+
+def _couplings(table: dict[str, Any]) -> tuple[tuple[str, str, float, float], ...]:
+    """``[couplings] follower = { leader = "...", multiplier = 1.0, offset = 0.0 }`` as load_robot's entries."""
+    out = []
+    for follower, spec in table.items():
+        where = f"couplings.{follower}"
+        spec = _table(spec, where)
+        _check_keys(spec, COUPLING_KEYS, f"{where}.")
+        leader = spec.get("leader")
+        if not isinstance(leader, str):
+            raise ScenarioError(f"{where}.leader must be a joint name, got {shown(leader)}")
+        multiplier = _number(spec.get("multiplier", 1.0), f"{where}.multiplier")
+        offset = _number(spec.get("offset", 0.0), f"{where}.offset")
+        out.append((follower, leader, multiplier, offset))
+    return tuple(out)
 
 
 def _contacts(value: Any) -> tuple[str | tuple[float, float], ...]:
@@ -461,13 +494,15 @@ def scenario_from_data(
             raise ScenarioError(f"joints.{name}: {robot.name} has no actuated joint {name!r}{_joint_hint(name, robot)}")
     joints: list[JointTrajectory] = []
     warnings = []
+    held = []
     cut_off = []
     kind = _table(data.get("platform", {}), "platform").get("type")
     if kind in ("path", "waypoints") and (note := near_axle_note(robot)) is not None:
         warnings.append(f"platform: {note}")
     for name in robot.arm_joints:
         if name not in joint_specs:
-            joints.append(Hold(0.0))
+            held.append((name, robot.hold_value(name)))
+            joints.append(Hold(held[-1][1]))
             continue
         try:
             joint = _joint(name, _table(joint_specs[name], f"joints.{name}"), duration, base)
@@ -498,9 +533,14 @@ def scenario_from_data(
         mu = parse_ground(data.get("ground"))
     except MobmanError as exc:
         raise ScenarioError(str(exc)) from None
+    no_effort, no_velocity = robot.unlimited_actuators()
+    if no_effort or no_velocity:
+        gaps = [f"no effort limit: {', '.join(no_effort)}" if no_effort else "",
+                f"no velocity limit: {', '.join(no_velocity)}" if no_velocity else ""]  # fmt: skip
+        warnings.append(f"the URDF gives {'; '.join(g for g in gaps if g)}: these are not checked (unlimited)")
     return Scenario(
         robot, t, platform, tuple(joints), tolerance, source, flags["figures"], flags["animation"], payload,
-        tuple(warnings), mu, tuple(cut_off),
+        tuple(warnings), mu, tuple(held), cut_off=tuple(cut_off),
     )  # fmt: skip
 
 
@@ -551,6 +591,9 @@ def _joint_hint(name: str, robot: Robot) -> str:
     if name in columns and name not in joints:  # the paper's theta_i: the result file's column of joint_i
         joint = joints[columns.index(name)]
         return f"; {name} is the paper's symbol (and result-file column) of joint {joint!r}: write [joints.{joint}]"
+    for c in robot.couplings:
+        if c.follower == name:
+            return f"; it follows {c.leader!r} ({c.source}, multiplier {c.multiplier:g}): move {c.leader!r}"
     if name in (w.joint for w in robot.wheels):
         return "; it is a driven wheel: its motion follows from the platform's (Eq. (2))"
     close = difflib.get_close_matches(name, joints, n=1)

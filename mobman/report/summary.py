@@ -9,14 +9,19 @@ this module only words them.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from mobman.analysis.contact import ContactResult, contact_summary
 from mobman.analysis.limits import ActuatorCheck, limits_table
 from mobman.analysis.verdicts import Verdict
+from mobman.dynamics.inverse import TorqueResult
 from mobman.errors import MobmanError
+from mobman.files.scenario import Scenario
+from mobman.robot.robot import Robot
 
 
 @dataclass(frozen=True)
@@ -76,6 +81,33 @@ def slip_verdict(residual: float, at: float, tolerance: float) -> str:
     return f"no slip: largest residual {residual:.3g} m/s at t={at:.2f} s (tolerance {tolerance:g} m/s)"
 
 
+def _values(names: Sequence[str], values: Any, unit: str) -> str:
+    return ", ".join(f"{n} {v:g}" for n, v in zip(names, values) if v) or "none"
+
+
+def joint_notes(robot: Robot, held: Sequence[tuple[str, float]] = ()) -> list[str]:
+    """What the efforts assume about the joints: couplings, URDF damping and friction, held joints."""
+    from mobman.robot.pinocchio_model import V_EPS
+
+    lines = []
+    for c in robot.couplings:
+        lines.append(f"{c.follower} follows {c.leader} ({c.source}): q = {c.multiplier:g} q_{c.leader} "
+                     f"{'+' if c.offset >= 0 else '-'} {abs(c.offset):g}; its effort is in tau_{c.leader}")  # fmt: skip
+    rows = (robot.wheels[0].joint, robot.wheels[1].joint, *robot.driven_joints)
+    damping, friction = robot.dissipation()
+    if robot.joint_friction and (np.any(damping) or np.any(friction)):
+        lines.append(f"joint friction from the URDF's <dynamics> is in the efforts: d v + f tanh(v / {V_EPS:g}); "
+                     f"damping d [N m s/rad or N s/m]: {_values(rows, damping, '')}; friction f [N m or N]: "
+                     f"{_values(rows, friction, '')}")  # fmt: skip
+    elif not robot.joint_friction:
+        lines.append("joint friction: turned off (joint_friction = false): the URDF's joint damping and friction "
+                     "are not in the efforts")  # fmt: skip
+    if held:
+        lines.append("joints the scenario does not move hold still at: "
+                     + ", ".join(f"{n} {v:g}" for n, v in held))  # fmt: skip
+    return lines
+
+
 def given_limits_line(verdict: Verdict) -> list[str]:
     """The limits a scenario's ``[limits]`` gave, one line (none when every limit is the URDF's)."""
     robot = verdict.result.robot
@@ -87,8 +119,8 @@ def given_limits_line(verdict: Verdict) -> list[str]:
     return [f"limits from the scenario's [limits] (the others are the URDF's): {'; '.join(parts)}"] if parts else []
 
 
-def motion_summary(verdict: Verdict, title: str) -> Summary:
-    """The summary of a verdict; ``title`` is its first line."""
+def motion_summary(verdict: Verdict, title: str, held: Sequence[tuple[str, float]] = ()) -> Summary:
+    """The summary of a verdict; ``title`` is its first line; ``held``: the joints the motion holds still."""
     result = verdict.result
     robot, t = result.robot, result.motion.t
     k = int(np.argmax(np.abs(result.lam)))
@@ -104,6 +136,18 @@ def motion_summary(verdict: Verdict, title: str) -> Summary:
         *given_limits_line(verdict),
         limits_table(list(verdict.checks)),
     ]
+    notes = joint_notes(robot, held)
+    if notes:
+        lines += ["", *notes]
     if verdict.warnings:
         lines += ["", "warnings:", *(f"  - {w}" for w in verdict.warnings)]
     return Summary("\n".join(lines) + "\n", verdict)
+
+
+def scenario_summary(scenario: Scenario, result: TorqueResult, warnings: Sequence[str]) -> Summary:
+    """The summary of a scenario's torques (``mobman torques``): its verdict, ``warnings`` after the scenario's."""
+    extra = list(warnings)
+    for w in scenario.warnings:  # callers of 0.1 passed the scenario's warnings too
+        if w in extra:
+            extra.remove(w)
+    return motion_summary(scenario.verdict(result, extra), f"mobman torques: scenario {scenario.source}", scenario.held)

@@ -73,6 +73,23 @@ def urdf_limits(robot: Robot, margin: float = 1.0, lateral_force: float | None =
     return RetimeLimits(robot.actuators, np.array(effort), np.array(velocity), lateral, float(margin))
 
 
+def unlimited_actuators(limits: RetimeLimits) -> tuple[str, ...]:
+    """The actuators with neither an effort nor a velocity limit: nothing but the others bounds their speed."""
+    free = ~np.isfinite(limits.effort) & ~np.isfinite(limits.velocity)
+    return tuple(name for name, f in zip(limits.names, free) if f)
+
+
+def check_limited(limits: RetimeLimits) -> None:
+    """A RetimeError naming the actuators without any limit (a retiming would run them as fast as the others allow)."""
+    free = unlimited_actuators(limits)
+    if free:
+        raise RetimeError(
+            f"{', '.join(free)} {'has' if len(free) == 1 else 'have'} no effort or velocity limit: the retiming would "
+            f"drive {'it' if len(free) == 1 else 'them'} as fast as the other limits allow; give limits in the "
+            "URDF or the scenario's [limits], or pass --allow-unlimited"
+        )
+
+
 def check_standstill(robot: Robot, co: PathCoefficients, limits: RetimeLimits) -> None:
     """A limit broken at rest (gravity beyond an effort limit) makes the path infeasible: a RetimeError naming it."""
     bounds = limits.bounds

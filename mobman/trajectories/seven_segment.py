@@ -4,7 +4,7 @@ Each axis follows seven cubic segments whose jerk is +-J_max or 0
 (Broquere et al. 2009): segments 1, 3, 5 and 7 change the acceleration at
 +-J_max (Eq. (15)), segments 2 and 6 hold it at +-A_max (Eq. (16)) and
 segment 4 cruises at the peak velocity (Eq. (17)). Any segment may be
-empty. Profiles are time-optimal (:mod:`mobman.trajectories.jerk.jerk_limited`)
+empty. Profiles are time-optimal (:mod:`mobman.trajectories.jerk.one_axis`)
 for any boundary velocity and acceleration inside the limits.
 
 Several axes:
@@ -18,11 +18,11 @@ Several axes:
   boundary states, each axis is time-synchronised on its own (like
   ruckig's phase synchronisation falling back to time synchronisation).
 - ``synchronize=False``: each axis is an independent problem with its own
-  duration (``traj.durations``), planned in one vectorised call (batch mode).
+  duration (``traj.durations``), planned in one call (batch mode).
 
-One axis given as plain numbers is planned on Python floats
-(:mod:`mobman.trajectories.jerk.one_axis`), with the batch planner's candidates
-and results, without its per-call array overhead.
+Every axis is planned by the same kernel (:mod:`mobman.trajectories.jerk.one_axis`,
+through :mod:`mobman.trajectories.jerk.planner`); one axis given as plain
+numbers goes without arrays (no per-call array overhead).
 
 Evaluation is exact and vectorised over time and axes. Outside its span
 [0, duration of the axis] an axis continues with its boundary acceleration
@@ -35,7 +35,6 @@ start state before 0. A profile that ends at rest therefore holds its goal.
 from __future__ import annotations
 
 import math
-import time
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -43,36 +42,22 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from mobman.errors import TrajectoryError
-from mobman.trajectories.jerk import compiled, one_axis
+from mobman.trajectories.jerk import jerk_limited, one_axis, planner
 from mobman.trajectories.jerk.fixed_duration import fixed_duration
-from mobman.trajectories.jerk.jerk_limited import PATTERN, time_optimal
+from mobman.trajectories.jerk.jerk_limited import PATTERN
 
 State = tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]
 LIMIT_SLACK = 1e-12  # boundary states may exceed a limit by this fraction (rounding)
 _REAL = frozenset((float, int, np.float64))  # argument types of the float planner
-FEW_AXES = 16  # up to this many axes, each is planned on floats (mobman.trajectories.jerk.one_axis)
 EVAL_CHUNK = 1 << 14  # samples x axes evaluated at once (blocks that stay in cache)
 
 
 def rest_to_rest_segments(d: ArrayLike, jmax: ArrayLike, amax: ArrayLike, vmax: ArrayLike) -> NDArray[np.float64]:
-    """Time-optimal segment durations (..., 7) [s] for a rest-to-rest move of d >= 0 (closed form).
-
-    With peak velocity vp, the acceleration phase lasts t_j = A/J,
-    t_a = vp/A - A/J when vp >= A^2/J (A reached), else t_j = sqrt(vp/J),
-    t_a = 0; accelerating and braking cover vp (2 t_j + t_a).
-    """
+    """Time-optimal segment durations (..., 7) [s] for rest-to-rest moves of d >= 0 (closed form,
+    :func:`mobman.trajectories.jerk.one_axis.rest_to_rest`; the arguments broadcast)."""
     d, j, a, v = np.broadcast_arrays(*(np.asarray(x, dtype=float) for x in (d, jmax, amax, vmax)))
-    knee = a * a / j  # peak velocity from which A is reached
-    full = np.where(v >= knee, v * (v / a + a / j), 2.0 * v * np.sqrt(v / j))
-    cruise = d >= full
-    vp_a = 0.5 * (-knee + np.sqrt(knee * knee + 4.0 * a * d))  # A reached, V not
-    vp_j = np.cbrt(j) * np.cbrt(d / 2.0) ** 2  # neither reached
-    reach_a = d >= 2.0 * a**3 / (j * j)
-    vp = np.where(cruise, v, np.where(reach_a, vp_a, vp_j))
-    tj = np.where(vp >= knee, a / j, np.sqrt(vp / j))
-    ta = np.maximum(np.where(vp >= knee, vp / a - a / j, 0.0), 0.0)
-    tv = np.maximum(np.where(cruise, (d - full) / v, 0.0), 0.0)
-    return np.stack([tj, ta, tj, tv, tj, ta, tj], axis=-1)
+    seg = jerk_limited.rest_to_rest(d.ravel(), j.ravel(), a.ravel(), v.ravel())
+    return seg.reshape(d.shape + (7,))
 
 
 @dataclass(frozen=True)
@@ -188,7 +173,7 @@ class _OneAxis(SoftMotion):
     """A one-axis :class:`SoftMotion` from the float planner, its arrays built when first read.
 
     A single planning call then costs no array construction at all; every attribute and method of
-    :class:`SoftMotion` works as for the batch planner's result.
+    :class:`SoftMotion` works as for the array path's result.
     """
 
     _floats: tuple[float, tuple, tuple, float, float]
@@ -291,6 +276,25 @@ def soft_motion(
             bounds, a duration shorter than the minimum, or a synchronisation
             that no profile of this planner achieves.
     """
+    return _finite(_plan(start, goal, jmax, amax, vmax, v0, a0, vf, af, duration, synchronize))
+
+
+def _finite(motion: SoftMotion) -> SoftMotion:
+    """The motion, if its segment durations and jerks are finite numbers (else the inputs overflowed)."""
+    durations = motion._floats[1] if isinstance(motion, _OneAxis) else motion.segment_durations
+    if math.isfinite(sum(durations) if isinstance(motion, _OneAxis) else float(np.sum(durations))) and (
+        isinstance(motion, _OneAxis) or np.all(np.isfinite(motion.segment_jerks))
+    ):
+        return motion
+    bad = np.flatnonzero(~np.all(np.isfinite(np.atleast_2d(durations)), axis=1))
+    axis = int(bad[0]) if bad.size else 0
+    shown = np.atleast_2d(durations)[axis].tolist()
+    raise TrajectoryError(f"the profile of axis {axis} is not finite (segment durations {shown} s): the start, "
+                          "goal and limits are too far apart in magnitude for double precision")  # fmt: skip
+
+
+def _plan(start, goal, jmax, amax, vmax, v0, a0, vf, af, duration, synchronize) -> SoftMotion:  # type: ignore[no-untyped-def]
+    """:func:`soft_motion` before its result is checked."""
     if duration is None or type(duration) in (float, int):
         fast = _one_axis(start, goal, jmax, amax, vmax, v0, a0, vf, af, duration)
         if fast is not None:
@@ -312,16 +316,18 @@ def soft_motion(
     if duration is not None and not (np.isfinite(duration) and duration >= 0):
         raise TrajectoryError(f"duration must be a non-negative finite time, got {duration!r} s")
     rest = not (np.any(s0) or np.any(sa0) or np.any(sf) or np.any(saf))
-    delta = p1 - p0
+    with np.errstate(over="ignore"):
+        delta = p1 - p0
+    overflow = np.flatnonzero(~np.isfinite(delta))
+    if overflow.size:
+        i = overflow[0]
+        raise TrajectoryError(f"goal - start overflows for axis {i}: {p1[i]:g} - {p0[i]:g} is not a finite number")
     if rest:
         seg = rest_to_rest_segments(np.abs(delta), j, a, v)
         jerks = np.sign(delta)[:, None] * j[:, None] * PATTERN
         optimal = seg.sum(axis=1)
     else:
-        if n <= FEW_AXES:  # one float solve per axis beats the batch planner's array overhead
-            seg, jerks, optimal = _each_axis(p0, s0, sa0, p1, sf, saf, j, a, v)
-        else:
-            seg, jerks, optimal = _many_axes(p0, s0, sa0, p1, sf, saf, j, a, v)
+        seg, jerks, optimal = jerk_limited.time_optimal(p0, s0, sa0, p1, sf, saf, j, a, v)
         missing = np.flatnonzero(~np.isfinite(optimal))
         if missing.size:
             raise TrajectoryError(f"no jerk-limited profile found for axis {missing[0]}")
@@ -349,33 +355,6 @@ def soft_motion(
             )
         out_t[i], out_j[i] = found
     return SoftMotion(p0, out_t, out_j, s0, sa0)
-
-
-def _each_axis(p0, v0, a0, pf, vf, af, j, a, v) -> tuple[NDArray[np.float64], ...]:
-    """:func:`mobman.trajectories.jerk.jerk_limited.time_optimal` for a few axes, one float solve each."""
-    n = len(p0)
-    seg, jerks, optimal = np.full((n, 7), np.nan), np.zeros((n, 7)), np.full(n, np.inf)
-    for i, problem in enumerate(zip(*(x.tolist() for x in (p0, v0, a0, pf, vf, af, j, a, v)))):
-        found = one_axis.time_optimal(*problem)
-        sign = 1.0
-        if found is not None:
-            seg[i], sign, optimal[i] = found
-        jerks[i] = (sign * problem[6]) * PATTERN
-    return seg, jerks, optimal
-
-
-def _many_axes(p0, v0, a0, pf, vf, af, j, a, v) -> tuple[NDArray[np.float64], ...]:
-    """:func:`mobman.trajectories.jerk.jerk_limited.time_optimal`, or the compiled planner once it is loaded."""
-    many = compiled.many()
-    if many is None:
-        start = time.perf_counter()
-        found = time_optimal(p0, v0, a0, pf, vf, af, j, a, v)
-        compiled.spent(time.perf_counter() - start)
-        return found
-    n = len(p0)
-    seg, sign, optimal = np.empty((n, 7)), np.empty(n), np.empty(n)
-    many(*(np.ascontiguousarray(x, dtype=np.float64) for x in (p0, v0, a0, pf, vf, af, j, a, v)), seg, sign, optimal)
-    return seg, (sign * j)[:, None] * PATTERN, optimal
 
 
 FLOAT_RANGE = (1e-100, 1e100)
@@ -409,11 +388,13 @@ def _one_axis(start, goal, jmax, amax, vmax, v0, a0, vf, af, duration) -> SoftMo
     if abs(s0 + sa0 * abs(sa0) / (2 * j)) > vs or abs(sf - saf * abs(saf) / (2 * j)) > vs:
         return None
     delta = p1 - p0
+    if not math.isfinite(delta):
+        return None
     if not (s0 or sa0 or sf or saf):
         seg = one_axis.rest_to_rest(abs(delta), j, a, v)
         sign = 1.0 if delta > 0 else (-1.0 if delta < 0 else 0.0)
     else:
-        found = one_axis.time_optimal(p0, s0, sa0, p1, sf, saf, j, a, v)
+        found = planner.time_optimal(p0, s0, sa0, p1, sf, saf, j, a, v)
         if found is None:
             return None
         seg, sign, _ = found
