@@ -79,9 +79,9 @@ def main() -> None:
         f"{_timed(lambda: [run_paper_study(platform=p, robot=robot) for p in PLATFORMS], args.repeat):7.3f} s"
     )
     for workers in (1, 2):
-        t = _timed(lambda w=workers: render_files(_figures(study, by, robot), w), args.repeat)
+        t = _timed(lambda w=workers: render_files(_figures(study, by), w), args.repeat)
         print(f"  {f'8 figures, PNG + SVG, {workers} worker(s)':<44} {t:7.3f} s")
-    anim = _timed(lambda: result_animation(robot, study.results["soft_motion"]), args.repeat)
+    anim = _timed(lambda: result_animation(study.results["soft_motion"]), args.repeat)
     print(f"  {'animation.html':<44} {anim:7.3f} s")
 
 

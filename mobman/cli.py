@@ -138,7 +138,7 @@ def _cmd_paper(args: argparse.Namespace) -> int:
                 by_platform[other] = run_paper_study(dt=args.dt, platform=other, robot=robot)
     by_platform = {name: by_platform[name] for name in PLATFORMS}
     out = Path(args.out)
-    files = paper_files(study, by_platform, robot)
+    files = paper_files(study, by_platform)
     write_directory(out, files)
     n = len(next(iter(study.results.values())).motion.t)
     print(f"mobman paper: {args.platform} platform motion, dt={args.dt} s, {n} samples over {TOTAL_TIME} s")
@@ -183,8 +183,8 @@ def _write_bag_run(args: argparse.Namespace, recording: Any, base: Any, caught: 
     from mobman.files.output import write_directory
     from mobman.ros.run import bag_files, run_bag
 
-    run = run_bag(recording, base)
-    summary = dataclasses.replace(run.summary, warnings=(*run.summary.warnings, *_captured(caught)))
+    run = run_bag(recording, base, _captured(caught))  # the library's warnings join the verdict
+    summary = run.summary
     if args.strict:
         summary.raise_for_strict()
     out = Path(args.out)
@@ -206,7 +206,7 @@ def _cmd_torques(args: argparse.Namespace) -> int:
     from mobman.dynamics.inverse import torques
     from mobman.files.output import write_directory
     from mobman.report.pages import scenario_files
-    from mobman.report.summary import scenario_summary
+    from mobman.report.summary import motion_summary
     from mobman.ros.scenario import load_any_scenario
 
     check_directory(Path(args.out), [args.scenario])
@@ -217,13 +217,14 @@ def _cmd_torques(args: argparse.Namespace) -> int:
         if recording is not None:
             return _write_bag_run(args, recording, scenario, caught)
         result = torques(scenario.robot, scenario.motion())
-    summary = scenario_summary(scenario, result, [*scenario.warnings, *_captured(caught)])
+    verdict = scenario.verdict(result, _captured(caught))
     if args.strict:
-        summary.raise_for_strict()
+        verdict.raise_for_strict()
+    summary = motion_summary(verdict, f"mobman torques: scenario {scenario.source}", scenario.held)
     out = Path(args.out)
     with warnings.catch_warnings(record=True) as drawing:  # the animation's (a missing mesh drawn otherwise)
         warnings.simplefilter("always")
-        files = scenario_files(scenario, result, summary, max_frames=args.max_samples)
+        files = scenario_files(summary, scenario.source, scenario.outputs, max_frames=args.max_samples)
     write_directory(out, files)
     print(summary.text, end="")
     _warn(summary.warnings)

@@ -18,6 +18,11 @@ amax = 1.0
 vmax = 0.5
 [check]
 slip_tolerance = 1e-9            # [m/s]
+[limits.arm_1_joint]             # optional: give or override an actuator's limits (wheels too), SI units
+effort = 40.0                    # [N m, or N for a prismatic joint]
+velocity = 1.5                   # [rad/s or m/s]
+lower = -1.0                     # [rad or m]
+upper = 2.5                      # [rad or m]
 [outputs]
 figures = true                   # PNG and SVG figures
 animation = true                 # animation.html
@@ -37,7 +42,9 @@ Polynomial platforms give x, y, phi coefficients; "path" gives x, y and
 ``start``/``goal`` lists of boundary values and optionally ``t0``/``tf``.
 "csv" joints read ``file`` (relative to the scenario), ``column`` (default: the joint's
 name), ``time_column`` (default ``t``) and ``smoothing`` (see
-:mod:`mobman.trajectories.sampled`). Joints not listed hold 0. Values are data: nothing is
+:mod:`mobman.trajectories.sampled`). Joints not listed hold 0. ``[limits]`` gives any of
+``effort``, ``velocity``, ``lower``, ``upper`` per actuator (:meth:`mobman.robot.Robot.with_limits`);
+the scenario's robot carries them, so every check of its motion uses them. Values are data: nothing is
 evaluated. Every error names the key and the value, and a misspelt key gets
 a suggestion.
 """
@@ -48,7 +55,7 @@ import difflib
 import math
 import stat
 import sys
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -56,12 +63,17 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from mobman.analysis.contact import ContactGeometry
 from mobman.analysis.contact.analysis import DEFAULT_MU, parse_ground
+from mobman.analysis.verdicts import CutOff, Verdict, analyse
+from mobman.dynamics.inverse import TorqueResult
 from mobman.errors import MobmanError, ScenarioError, SingularKinematicsError, TrajectoryError, shown
 from mobman.files.results import MAX_MAGNITUDE, layout, read_csv
-from mobman.motion import MAX_SAMPLES, Hold, JointMotions, Motion, sample_motion, time_grid
+from mobman.motion import MAX_SAMPLES, Hold, JointMotions, JointTrajectory, Motion, sample_motion, time_grid
 from mobman.robot.payload import Payload, attach_payload
+from mobman.robot.pinocchio_model import LIMIT_NAMES, GivenLimits
 from mobman.robot.robot import Robot, load_robot, near_axle_note
+from mobman.tolerances import CUT_OFF_TOL, SLIP_TOLERANCE
 from mobman.trajectories import (
     HeadingAlongPath,
     HeadingFromConstraint,
@@ -83,7 +95,7 @@ else:  # pragma: no cover - Python 3.10
 
 
 TOP_KEYS = {"robot", "wheels", "reference_offset", "wheel_radius", "track", "passive", "end_effector", "time",
-            "platform", "joints", "check", "outputs", "payload", "ground",
+            "platform", "joints", "check", "outputs", "payload", "ground", "limits",
             "couplings", "joint_friction"}  # fmt: skip
 COUPLING_KEYS = {"leader", "multiplier", "offset"}
 PAYLOAD_KEYS = {"mass", "link", "com", "inertia"}
@@ -104,6 +116,7 @@ JOINT_KEYS = {
     "csv": {"type", "file", "column", "time_column", "smoothing"},
 }
 CHECK_KEYS = {"slip_tolerance"}
+LIMIT_KEYS = set(LIMIT_NAMES)
 MAX_SCENARIO_BYTES = 16 * 1024**2
 
 
@@ -149,13 +162,24 @@ def _numbers(value: Any, where: str) -> list[float]:
 
 
 @dataclass(frozen=True)
+class Outputs:
+    """What a scenario asks to be drawn beside its result files: figures (PNG, SVG), the animation."""
+
+    figures: bool = True
+    animation: bool = True
+
+
+@dataclass(frozen=True)
 class Scenario:
-    """A parsed scenario: the robot, the time grid, the platform and the joints' trajectories."""
+    """A parsed scenario: the robot (with its ``[limits]``), the time grid, the platform and the joints' trajectories.
+
+    ``warnings``: what the scenario's motion does not do as written (the ``cut_off`` profiles among them).
+    """
 
     robot: Robot
     t: NDArray[np.float64]
     platform: PlatformMotion
-    joints: tuple[Any, ...]
+    joints: tuple[JointTrajectory, ...]
     slip_tolerance: float
     source: str
     figures: bool = True
@@ -169,6 +193,19 @@ class Scenario:
     """Run :func:`mobman.motion.check_consistency` on the samples; False where every trajectory is a piecewise
     polynomial differentiated exactly (a JointTrajectory's points, a recorded run's splines), whose jerk may
     vary inside a segment more than the samples can resolve."""
+    cut_off: tuple[CutOff, ...] = ()
+
+    @property
+    def outputs(self) -> Outputs:
+        return Outputs(self.figures, self.animation)
+
+    def verdict(
+        self, result: TorqueResult, warnings: Sequence[str] = (), geometry: ContactGeometry | None = None
+    ) -> Verdict:
+        """:func:`mobman.analysis.verdicts.analyse` of ``result`` (a motion of this scenario) with the scenario's slip
+        tolerance, ground friction, cut-off profiles and warnings, then ``warnings`` (the library's)."""
+        return analyse(result, slip_tolerance=self.slip_tolerance, mu=self.mu, cut_off=self.cut_off,
+                       warnings=(*self.warnings, *warnings), geometry=geometry)  # fmt: skip
 
     @property
     def joint_motions(self) -> JointMotions:
@@ -239,7 +276,7 @@ def _csv_joint(name: str, spec: dict[str, Any], base: Path) -> SampledJoint:
     return SampledJoint(columns[time_column], columns[column], smoothing, f"{file}, column {column!r}")
 
 
-def _joint(name: str, spec: dict[str, Any], duration: float, base: Path = Path(".")) -> Any:
+def _joint(name: str, spec: dict[str, Any], duration: float, base: Path = Path(".")) -> JointTrajectory:
     where = f"joints.{name}."
     kind = spec.get("type", "hold")
     if kind not in JOINT_KEYS:
@@ -438,6 +475,8 @@ def scenario_from_data(
     if "payload" in data:
         payload = _payload(_table(data["payload"], "payload"))
         robot = attach_payload(robot, payload)
+    if "limits" in data:
+        robot = _with_limits(robot, _table(data["limits"], "limits"))
     time_spec = _table(data.get("time", {}), "time")
     _check_keys(time_spec, TIME_KEYS, "time.")
     if "duration" not in time_spec:
@@ -453,9 +492,10 @@ def scenario_from_data(
     for name in joint_specs:
         if name not in robot.arm_joints:
             raise ScenarioError(f"joints.{name}: {robot.name} has no actuated joint {name!r}{_joint_hint(name, robot)}")
-    joints = []
+    joints: list[JointTrajectory] = []
     warnings = []
     held = []
+    cut_off = []
     kind = _table(data.get("platform", {}), "platform").get("type")
     if kind in ("path", "waypoints") and (note := near_axle_note(robot)) is not None:
         warnings.append(f"platform: {note}")
@@ -470,19 +510,17 @@ def scenario_from_data(
             raise TrajectoryError(f"joints.{name}: {exc}") from None
         joints.append(joint)
         end = _end_time(joint)
-        if isinstance(joint, SampledJoint) and (joint.t0 > 1e-9 or joint.tf < duration - 1e-9):
+        if isinstance(joint, SampledJoint) and (joint.t0 > CUT_OFF_TOL or joint.tf < duration - CUT_OFF_TOL):
             warnings.append(
                 f"joints.{name}: its samples cover [{joint.t0:g}, {joint.tf:g}] s, not the scenario's "
                 f"[0, {duration:g}] s: outside them it continues with its boundary acceleration"
             )
-        if end is not None and end > duration + 1e-9:
-            warnings.append(
-                f"joints.{name}: its motion lasts until t={end:.4g} s, beyond the scenario's {duration:g} s: "
-                "it is cut off"
-            )
+        if end is not None and end > duration + CUT_OFF_TOL:
+            cut_off.append(CutOff(name, end, duration))
+            warnings.append(cut_off[-1].text)
     check = _table(data.get("check", {}), "check")
     _check_keys(check, CHECK_KEYS, "check.")
-    tolerance = _number(check.get("slip_tolerance", 1e-9), "check.slip_tolerance", positive=True)
+    tolerance = _number(check.get("slip_tolerance", SLIP_TOLERANCE), "check.slip_tolerance", positive=True)
     outputs = _table(data.get("outputs", {}), "outputs")
     _check_keys(outputs, OUTPUT_KEYS, "outputs.")
     flags = {}
@@ -502,8 +540,44 @@ def scenario_from_data(
         warnings.append(f"the URDF gives {'; '.join(g for g in gaps if g)}: these are not checked (unlimited)")
     return Scenario(
         robot, t, platform, tuple(joints), tolerance, source, flags["figures"], flags["animation"], payload,
-        tuple(warnings), mu, tuple(held),
+        tuple(warnings), mu, tuple(held), cut_off=tuple(cut_off),
     )  # fmt: skip
+
+
+def _with_limits(robot: Robot, table: dict[str, Any]) -> Robot:
+    """``robot`` with the limits of a scenario's ``[limits]`` table (one sub-table per actuator)."""
+    for name, spec in table.items():
+        where = f"limits.{name}"
+        if name not in robot.actuators:
+            raise ScenarioError(f"{where}: {robot.name} has no actuator {name!r}{_actuator_hint(name, robot)}")
+        spec = _table(spec, where)
+        _check_keys(spec, LIMIT_KEYS, where + ".")
+        if not spec:
+            raise ScenarioError(f"{where} gives no limit; give any of {', '.join(LIMIT_NAMES)}")
+        values = {k: _number(spec[k], f"{where}.{k}", positive=k in ("velocity", "effort")) for k in spec}
+        try:
+            robot = robot.with_limits({name: GivenLimits(**values)})
+        except MobmanError as exc:  # its messages start with the actuator's name
+            raise ScenarioError(f"limits.{exc}") from None
+    return robot
+
+
+def _actuator_hint(name: str, robot: Robot) -> str:
+    """Why ``name`` is not one of ``robot``'s actuators, and which names are: one clause for the error line."""
+    kind = dict(robot.joint_kinds).get(name)
+    if kind is not None:
+        return f": it is {'a ' if kind == 'locked caster' else ''}{kind} (locked), not an actuator"
+    columns = tuple(layout(robot).arm)
+    if name in columns and name not in robot.arm_joints:
+        joint = robot.arm_joints[columns.index(name)]
+        return f"; {name} is the paper's symbol (and result-file column) of joint {joint!r}: write [limits.{joint}]"
+    close = difflib.get_close_matches(name, robot.actuators, n=1)
+    if close:
+        return f"; did you mean {close[0]!r}?"
+    listed = ", ".join(robot.actuators[:MAX_LISTED_JOINTS])
+    if len(robot.actuators) > MAX_LISTED_JOINTS:
+        listed += f" and {len(robot.actuators) - MAX_LISTED_JOINTS} more (mobman info lists them)"
+    return f"; its actuators are {listed}"
 
 
 MAX_LISTED_JOINTS = 12
@@ -533,9 +607,9 @@ def _joint_hint(name: str, robot: Robot) -> str:
     return f"; its arm joints are {listed}"
 
 
-def _end_time(joint: Any) -> float | None:
+def _end_time(joint: JointTrajectory) -> float | None:
     """When a joint trajectory ends [s]: a profile's duration, a polynomial's or a sample set's tf."""
     if hasattr(joint, "durations"):
-        return float(joint.duration)
+        return float(getattr(joint, "duration"))  # noqa: B009 (a SoftMotion; the protocol has no duration)
     end = getattr(joint, "tf", None)
     return None if end is None else float(np.max(end))

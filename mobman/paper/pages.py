@@ -12,10 +12,10 @@ import html
 from typing import TYPE_CHECKING
 
 from mobman.analysis.contact import contact_summary
+from mobman.analysis.verdicts import analyse
 from mobman.paper.study import SLIP_TOLERANCE, PaperStudy, summary_rows, summary_table
 from mobman.report.pages import PAGE_STYLE, result_animation, result_file_set
 from mobman.report.summary import slip_verdict
-from mobman.robot.robot import Robot
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -32,7 +32,7 @@ FIGURES = (
 )
 ANIMATED = "soft_motion"  # the trajectory shown in animation.html
 
-def _figures(study: PaperStudy, by_platform: dict[str, PaperStudy], robot: Robot) -> dict[str, Figure]:
+def _figures(study: PaperStudy, by_platform: dict[str, PaperStudy]) -> dict[str, Figure]:
     from mobman.report.figures import (
         joint_trajectory_figure,
         platform_path_figure,
@@ -41,6 +41,7 @@ def _figures(study: PaperStudy, by_platform: dict[str, PaperStudy], robot: Robot
     )
 
     res = study.results
+    robot = res[ANIMATED].robot
     figs = {
         "fig2_soft_motion": joint_trajectory_figure(res["soft_motion"], "Soft motion trajectory for both joints"),
         "fig3_poly7": joint_trajectory_figure(res["poly7"], "Seventh order polynomial trajectory for both joints"),
@@ -118,16 +119,14 @@ Result files: <a href="soft_motion.csv">soft_motion.csv</a>, <a href="poly7.csv"
 """
 
 
-def paper_files(study: PaperStudy, by_platform: dict[str, PaperStudy], robot: Robot) -> dict[str, str | bytes]:
-    """All output files of ``mobman paper``, by name.
+def paper_files(study: PaperStudy, by_platform: dict[str, PaperStudy]) -> dict[str, str | bytes]:
+    """All output files of ``mobman paper``, by name (the robot is the one its results carry).
 
     Args:
         study: the study on the chosen platform motion.
         by_platform: the study on each platform motion (for the side-by-side figures).
-        robot: the robot of the study.
     """
     from mobman.analysis.contact.analysis import DEFAULT_MU
-    from mobman.report.summary import ground_contact
 
     files: dict[str, str | bytes] = {}
     peak, at = study.results[ANIMATED].max_residual
@@ -140,17 +139,18 @@ def paper_files(study: PaperStudy, by_platform: dict[str, PaperStudy], robot: Ro
     ]
     contacts = {}
     for name, res in study.results.items():
-        contact, notes = ground_contact(robot, res, DEFAULT_MU)
+        verdict = analyse(res, slip_tolerance=SLIP_TOLERANCE, mu=DEFAULT_MU)
+        contact = verdict.contact
         if contact is not None:
             contacts[name] = contact
             lines += [f"  {name}: {line}" for line in contact_summary(contact)]
-        lines += [f"  {name}: warning: {note}" for note in notes]
-        files.update(result_file_set(name, robot, res, contact))
+        lines += [f"  {name}: warning: {note}" for note in verdict.warnings]
+        files.update(result_file_set(name, verdict))
     files["summary.txt"] = "\n".join(lines) + "\n"
     from mobman.report.figures import rendering
 
-    with rendering(_figures(study, by_platform, robot)) as figure_bytes:  # drawn beside the animation
-        files["animation.html"] = result_animation(robot, study.results[ANIMATED], contact=contacts.get(ANIMATED))
+    with rendering(_figures(study, by_platform)) as figure_bytes:  # drawn beside the animation
+        files["animation.html"] = result_animation(study.results[ANIMATED], contact=contacts.get(ANIMATED))
         files.update(figure_bytes())
     files["index.html"] = index_html(study, by_platform)
     return files

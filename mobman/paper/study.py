@@ -15,6 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from mobman.analysis.verdicts import SLIP_TOLERANCE as SLIP_TOLERANCE  # [m/s] the study's slip verdict is mobman's
 from mobman.dynamics.inverse import TorqueResult, paper_torques
 from mobman.errors import SlipWarning, TrajectoryError
 from mobman.motion import MAX_SAMPLES, sample_motion, time_grid
@@ -34,7 +35,6 @@ JOINT_GOAL = 0.5  # [rad], both joints from 0
 JMAX, AMAX, VMAX = 0.5, 0.75, 1.0  # soft-motion limits [rad/s^3, rad/s^2, rad/s]
 POLY7_BOUNDARY_JERK = 0.5  # [rad/s^3] at both ends
 PLATFORMS = ("published", "feasible")
-SLIP_TOLERANCE = 1e-9  # [m/s]
 
 
 @dataclass(frozen=True)

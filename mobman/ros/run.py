@@ -21,7 +21,7 @@ import numpy as np
 
 from mobman.analysis.contact.analysis import DEFAULT_MU
 from mobman.dynamics.inverse import TorqueResult, torques
-from mobman.files.results import csv_text, layout
+from mobman.files.results import csv_text
 from mobman.files.scenario import Scenario
 from mobman.report.summary import Summary, scenario_summary
 from mobman.ros.compare import EffortComparison, compare_efforts, comparison_figure, comparison_table
@@ -83,8 +83,7 @@ class BagRun:
 
 
 def effort_units(result_robot) -> list[str]:  # type: ignore[no-untyped-def]
-    cols = layout(result_robot)
-    return ["N m", "N m", *("N" if k == "prismatic" else "N m" for k in cols.kinds)]
+    return [result_robot.actuator_units(name).effort for name in result_robot.actuators]
 
 
 def run_bag(recording: Recording, base: Scenario | None = None, warnings: Sequence[str] = ()) -> BagRun:
@@ -133,7 +132,7 @@ def bag_files(run: BagRun, max_frames: int | None = None) -> dict[str, str | byt
     extra = {}
     if sc.figures and rec.measured_effort:
         extra["measured_effort"] = comparison_figure(rec.t, rec.measured_effort, result.tau, sc.robot.actuators, units)
-    files = scenario_files(sc, result, run.summary, extra, max_frames=max_frames)
+    files = scenario_files(run.summary, sc.source, sc.outputs, extra, max_frames=max_frames)
     files["index.html"] = _with_recording(str(files["index.html"]), run)
     if rec.measured_effort:
         columns = {"t": rec.t}

@@ -59,7 +59,7 @@ def test_examples_balance_power_and_do_not_slip(example):
     lost = dissipated_power(robot, robot.actuators, rates)  # TIAGo's URDF damping and friction
     np.testing.assert_allclose(power, d_energy + lost, atol=POWER_RTOL * np.max(np.abs(power)))
     assert np.max(np.abs(res.residual)) < 1e-12
-    assert not any(c.exceeded for c in check_limits(robot, torques(robot, scenario.motion())))
+    assert not any(c.exceeded for c in check_limits(torques(robot, scenario.motion())))
 
 
 def test_torques_command_writes_the_result_with_urdf_joint_names(tmp_path, capsys):

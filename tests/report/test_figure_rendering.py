@@ -14,8 +14,8 @@ from mobman.report.figures import render_files
 @pytest.mark.filterwarnings("ignore::mobman.errors.SlipWarning")
 def test_forked_workers_draw_the_same_images(robot):
     by = {p: run_paper_study(dt=0.05, platform=p, robot=robot) for p in PLATFORMS}
-    here = render_files(_figures(by["feasible"], by, robot), workers=1)
-    forked = render_files(_figures(by["feasible"], by, robot), workers=2)
+    here = render_files(_figures(by["feasible"], by), workers=1)
+    forked = render_files(_figures(by["feasible"], by), workers=2)
     assert sorted(here) == sorted(forked) and len(here) == 16
     for name in here:  # the same bytes, SVG included (no date, fixed ids)
         assert here[name] == forked[name], name

@@ -14,6 +14,7 @@ from matplotlib.figure import Figure
 
 from mobman import load_scenario
 from mobman.analysis.contact import analyse_contact
+from mobman.analysis.verdicts import analyse
 from mobman.cli import main
 from mobman.dynamics.inverse import torques
 from mobman.report.summary import motion_summary
@@ -161,7 +162,7 @@ def test_a_violating_motion_is_an_error_unless_kept(tmp_path, capsys, monkeypatc
 
 def test_a_lifted_wheel_is_named_not_a_non_finite_usage(cases):
     sc, robot, _, _, free = cases["tiago_retime"]
-    summary = motion_summary(robot, free.result, sc.slip_tolerance, (), "retimed", sc.mu)
+    summary = motion_summary(analyse(free.result, slip_tolerance=sc.slip_tolerance, mu=sc.mu), "retimed")
     text = summary.text
     assert "not finite" not in text
     assert "LIFTS" in text

@@ -112,7 +112,7 @@ def test_continuous_joint_is_a_revolute_joint_without_limits(arm, tmp_path, form
     np.testing.assert_allclose(a.tau, b.tau, atol=AGREE_TOL, rtol=0)
     np.testing.assert_allclose(a.end_effector, b.end_effector, atol=1e-12, rtol=0)
     assert np.max(m.q[:, 3 + arm.arm_joints.index("roll_joint")]) == pytest.approx(8.0)
-    check = check_limits(arm, a)[arm.actuators.index("roll_joint")]
+    check = check_limits(a)[arm.actuators.index("roll_joint")]
     assert (check.lower_limit, check.upper_limit) == (-np.inf, np.inf)  # no position limit, whatever the angle
 
 
@@ -292,7 +292,7 @@ def test_unnamed_joints_hold_inside_their_limits_and_are_listed(tmp_path):
     held = dict(scenario.held)
     assert held["finger_l_joint"] == 0.01 and held["roll_joint"] == 0.0 and "mast_1_joint" not in held
     result = torques(scenario.robot, scenario.motion())
-    assert not any(c.exceeded for c in check_limits(scenario.robot, result))
+    assert not any(c.exceeded for c in check_limits(result))
     text = scenario_summary(scenario, result, scenario.warnings).text
     assert re.search(r"hold still at: .*finger_l_joint 0\.01", text)
 
