@@ -122,8 +122,9 @@ def agrees(library: Any, problems: Any, cruise_checks: int) -> bool:
         if library.solve(*problem) != (1.0 if found else 0.0, *t, sign, total):
             return False
         if found and k < cruise_checks:
-            ok, tc, jc = cruise.cruise_profile(*problem, 1.5 * total)
-            if library.cruise_profile(*problem, 1.5 * total) != (1.0 if ok else 0.0, *tc, *jc):
+            slower = (*problem, 1.5 * total)  # synchronised to a longer duration: the cruise search
+            ok, tc, jc = cruise.cruise_profile(*slower)
+            if library.cruise_profile(*slower) != (1.0 if ok else 0.0, *tc, *jc):
                 return False
     return True
 
@@ -154,14 +155,23 @@ class Build:
         return lines[-1] if lines else f"the build ended with status {code}"
 
     def wait(self, timeout: float | None = None) -> int:
-        return self.process.wait(timeout)
+        code = self.process.wait(timeout)
+        self._close()
+        return code
 
     def stop(self) -> None:
         """Kill the build if it runs (only from the process that started it: a forked child must not)."""
-        if os.getpid() != self.owner or self.process.poll() is not None:
+        if os.getpid() != self.owner:
             return
-        self.process.kill()
-        self.process.wait()
+        if self.process.poll() is None:
+            self.process.kill()
+            self.process.wait()
+        self._close()
+
+    def _close(self) -> None:
+        """Close the pipe to an ended build (closing it earlier would end the build: it watches its stdin)."""
+        if self.process.stdin is not None and self.process.poll() is not None:
+            self.process.stdin.close()
 
 
 def start_build() -> Build | None:
