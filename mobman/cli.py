@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
-import math
+import errno
 import os
 import re
 import signal
@@ -42,15 +42,9 @@ def _raise_terminated(signum: int, frame: object) -> None:
 
 
 def _number(text: str, *, positive: bool = False) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not a number: {text[:40]!r}") from None
-    if not math.isfinite(value):
-        raise argparse.ArgumentTypeError(f"must be finite, got {text[:40]}")
-    if positive and not value > 0:
-        raise argparse.ArgumentTypeError(f"must be positive, got {text[:40]}")
-    return value
+    from mobman.numbers import number_text  # the one conversion of numbers from files and options
+
+    return number_text(text, positive=positive, error=argparse.ArgumentTypeError)
 
 
 def _positive_float(text: str) -> float:
@@ -61,12 +55,32 @@ def _finite_float(text: str) -> float:
     return _number(text)
 
 
-def _path(text: str) -> str:
+def _path(text: str, suffix: int = 0) -> str:
+    """A path: not blank, no NUL byte, no name longer than the file system allows (``suffix``: bytes mobman adds)."""
     if not text.strip():
         raise argparse.ArgumentTypeError(f"must be a path, got {text!r}")
     if "\0" in text:
         raise argparse.ArgumentTypeError("the path contains a NUL byte")
+    from mobman.errors import OutputError
+    from mobman.output import check_length
+
+    try:
+        check_length(Path(text), "the path", suffix)
+    except OutputError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
     return text
+
+
+def _out_directory(text: str) -> str:
+    from mobman.output import DIRECTORY_SUFFIX
+
+    return _path(text, DIRECTORY_SUFFIX)
+
+
+def _out_file(text: str) -> str:
+    from mobman.output import FILE_SUFFIX
+
+    return _path(text, FILE_SUFFIX)
 
 
 def _whole(text: str, minimum: int, what: str) -> int:
@@ -354,7 +368,9 @@ def build_parser() -> argparse.ArgumentParser:
     )
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     paper = sub.add_parser("paper", help="reproduce the paper's study: wheel and hub torques of both trajectories")
-    paper.add_argument("--out", type=_path, default="paper-results", help="output directory (default: paper-results)")
+    paper.add_argument(
+        "--out", type=_out_directory, default="paper-results", help="output directory (default: paper-results)"
+    )
     paper.add_argument("--dt", type=_positive_float, default=0.01, help="time step [s] (default: 0.01)")
     paper.add_argument(
         "--platform",
@@ -366,17 +382,20 @@ def build_parser() -> argparse.ArgumentParser:
     paper.set_defaults(func=_cmd_paper)
 
     torq = sub.add_parser("torques", help="wheel and joint efforts of a scenario file (TOML)")
-    torq.add_argument("scenario", help="the scenario file")
+    torq.add_argument("scenario", type=_path, help="the scenario file")
     torq.add_argument(
-        "--out", type=_path, required=True, help="output directory (result.csv + .json, summary, figures, pages)"
+        "--out",
+        type=_out_directory,
+        required=True,
+        help="output directory (result.csv + .json, summary, figures, pages)",
     )
     torq.add_argument("--strict", action="store_true", help="exceeded limits, slip or a cut-off profile are errors")
     _max_samples(torq)
     torq.set_defaults(func=_cmd_torques)
 
     view = sub.add_parser("view", help="write a self-contained HTML animation of a result file")
-    view.add_argument("result", help="a result CSV written by mobman (its .json sidecar names the robot)")
-    view.add_argument("--out", type=_path, required=True, help="the HTML file to write")
+    view.add_argument("result", type=_path, help="a result CSV written by mobman (its .json sidecar names the robot)")
+    view.add_argument("--out", type=_out_file, required=True, help="the HTML file to write")
     view.add_argument("--robot", help="the robot to use instead of the sidecar's ('paper', a name or a URDF path)")
     _max_samples(view)
     view.set_defaults(func=_cmd_view)
@@ -395,14 +414,16 @@ def build_parser() -> argparse.ArgumentParser:
     plan.add_argument("--duration", type=_positive_float, help="arrive at this time [s] (not before the minimum)")
     plan.add_argument("--independent", action="store_true", help="each axis as fast as it can (no synchronisation)")
     plan.add_argument("--json", action="store_true", help="print JSON for machines")
-    plan.add_argument("--csv", type=_path, help="write samples (t, axis_i, axis_i_dot, _ddot, _dddot) to this file")
+    plan.add_argument("--csv", type=_out_file, help="write samples (t, axis_i, axis_i_dot, _ddot, _dddot) to this file")
     plan.add_argument("--dt", type=_positive_float, default=0.01, help="sample step for --csv [s] (default 0.01)")
     _max_samples(plan)
     plan.set_defaults(func=_cmd_plan)
     simulate_p = sub.add_parser("simulate", help="replay a result file's efforts through the constrained dynamics")
-    simulate_p.add_argument("result", help="a result CSV written by mobman (its sidecar .json names the robot)")
     simulate_p.add_argument(
-        "--out", type=_path, required=True, help="output directory (simulated.csv, .json, summary.txt)"
+        "result", type=_path, help="a result CSV written by mobman (its sidecar .json names the robot)"
+    )
+    simulate_p.add_argument(
+        "--out", type=_out_directory, required=True, help="output directory (simulated.csv, .json, summary.txt)"
     )
     simulate_p.add_argument("--robot", help="'paper', an example-robot-data name or a URDF path (not the sidecar's)")
     simulate_p.add_argument("--track", type=_finite_float, nargs=2, metavar=("KP", "KD"),
@@ -418,9 +439,12 @@ def build_parser() -> argparse.ArgumentParser:
                             help="wall-clock budget of the integration [s] (120)")  # fmt: skip
     simulate_p.set_defaults(func=_cmd_simulate)
     ret = sub.add_parser("retime", help="the fastest time law of a scenario's motion under the URDF limits")
-    ret.add_argument("scenario", help="the scenario file; its motion is the path (s = its time)")
+    ret.add_argument("scenario", type=_path, help="the scenario file; its motion is the path (s = its time)")
     ret.add_argument(
-        "--out", type=_path, required=True, help="output directory (result.csv, summary.txt, figures, animation)"
+        "--out",
+        type=_out_directory,
+        required=True,
+        help="output directory (result.csv, summary.txt, figures, animation)",
     )
     ret.add_argument("--jerk-bounded", action="store_true", help="scale the whole motion uniformly instead (q(k t))")
     ret.add_argument("--margin", type=_positive_float, default=1.0,
@@ -433,9 +457,9 @@ def build_parser() -> argparse.ArgumentParser:
     info.add_argument("robot", help="'paper', a name of example-robot-data (tiago, tiago_no_hand) or a URDF path")
     info.set_defaults(func=_cmd_info)
     sweep = sub.add_parser("sweep", help="run many scenarios (a sweep file, TOML) into one table")
-    sweep.add_argument("sweep", help="the sweep file: base scenario, mode, [vary] key paths")
+    sweep.add_argument("sweep", type=_path, help="the sweep file: base scenario, mode, [vary] key paths")
     sweep.add_argument(
-        "--out", type=_path, required=True, help="output directory (sweep.parquet, summary.txt, figures)"
+        "--out", type=_out_directory, required=True, help="output directory (sweep.parquet, summary.txt, figures)"
     )
     sweep.add_argument("--workers", type=_positive_int, default=os.cpu_count() or 1,
                        help="local worker processes (default: one per CPU)")  # fmt: skip
@@ -474,7 +498,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     from mobman import output
-    from mobman.errors import MobmanError
+    from mobman.errors import MobmanError, shown
 
     before = len(output.written)
     handlers = {}
@@ -494,6 +518,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 128 + int(signal.SIGPIPE)
     except MobmanError as exc:
         print(f"mobman: error: {_first_line(exc)}", file=sys.stderr)
+        return 2
+    except OSError as exc:
+        if exc.errno != errno.ENAMETOOLONG:
+            raise
+        where = shown(exc.filename) if exc.filename else "a path"
+        print(f"mobman: error: cannot use {where}: the name is longer than the file system allows", file=sys.stderr)
         return 2
     except KeyboardInterrupt as exc:
         number = exc.signum if isinstance(exc, Terminated) else int(signal.SIGINT)

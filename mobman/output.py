@@ -26,7 +26,7 @@ import threading
 from collections.abc import Iterator, Mapping, Sequence
 from pathlib import Path
 
-from mobman.errors import OutputError
+from mobman.errors import OutputError, shown
 
 MARKER = ".mobman-output"
 """A file in every output directory mobman writes: only such directories are replaced."""
@@ -42,10 +42,48 @@ def _fail(path: Path, exc: BaseException) -> OutputError:
     return OutputError(f"cannot write {path}: {reason}")
 
 
-def _check_target(path: Path, what: str) -> Path:
+PATH_MAX = 4096
+"""The longest path Linux accepts [bytes, with its terminating NUL]."""
+DIRECTORY_SUFFIX = 1 + len(_STAGING) + 10 + len("-old-") + 8
+"""Bytes the staging directory's name adds to an output directory's name ('.', the marker, pid, '-old-', 8 random)."""
+FILE_SUFFIX = 2 + 8
+"""Bytes the temporary file's name adds to an output file's name ('.', '.', 8 random characters)."""
+
+
+def _name_max(folder: Path) -> int:
+    """The longest file name [bytes] the file system holding ``folder`` (or its nearest existing parent) allows."""
+    for candidate in (folder, *folder.parents):
+        try:
+            return int(os.pathconf(candidate, "PC_NAME_MAX"))
+        except (OSError, ValueError):
+            continue
+    return 255
+
+
+def check_length(path: Path, what: str, suffix: int = 0) -> None:
+    """Refuse a path longer than the file system allows, naming it (cut) and the limit.
+
+    ``suffix``: bytes that mobman adds to the last name for its temporary file or directory beside it.
+    """
+    whole = len(os.fsencode(str(path)))
+    if whole + suffix >= PATH_MAX:
+        raise OutputError(f"{what} {shown(str(path))} has {whole} bytes; the system allows {PATH_MAX - 1 - suffix}")
+    limit = _name_max(Path(os.path.abspath(path)).parent)
+    parts = Path(path).parts
+    for i, part in enumerate(parts):
+        allowed = limit - (suffix if i == len(parts) - 1 else 0)
+        size = len(os.fsencode(part))
+        if size > allowed:
+            room = f" ({limit} less {suffix} for mobman's temporary name)" if suffix else ""
+            raise OutputError(f"{what} {shown(str(path))} has a name of {size} bytes; the file system allows "
+                              f"{allowed}{room}")  # fmt: skip
+
+
+def _check_target(path: Path, what: str, suffix: int = 0) -> Path:
     text = str(path)
     if not text or text.strip() != text or "\0" in text:
         raise OutputError(f"{what} {text!r} is not a usable path")
+    check_length(Path(path), what, suffix)
     return Path(os.path.abspath(path))
 
 
@@ -169,7 +207,7 @@ def check_directory(out: Path, inputs: Sequence[Path | str] = ()) -> None:
     (A run whose output would replace its own input file, ``simulate r/result.csv --out r`` say,
     would delete it; one whose output cannot be written should not compute first.)
     """
-    out = _check_target(Path(out), "output directory")
+    out = _check_target(Path(out), "output directory", DIRECTORY_SUFFIX)
     _replaceable(out)
     for given in inputs:
         path = Path(os.path.abspath(given))
@@ -186,7 +224,7 @@ def write_directory(out: Path, files: Mapping[str, str | bytes]) -> None:
     Raises :class:`OutputError` naming the path and the reason; the old
     content of ``out`` is then intact.
     """
-    out = _check_target(Path(out), "output directory")
+    out = _check_target(Path(out), "output directory", DIRECTORY_SUFFIX)
     for name in files:
         parts = name.split("/")
         if not name or "\0" in name or name.startswith("/") or any(p in ("", ".", "..") for p in parts):
@@ -228,7 +266,7 @@ def write_directory(out: Path, files: Mapping[str, str | bytes]) -> None:
 
 def write_file(path: Path, content: str | bytes) -> None:
     """Write one file whole or not at all (a temporary file beside it, then a rename)."""
-    path = _check_target(Path(path), "output file")
+    path = _check_target(Path(path), "output file", FILE_SUFFIX)
     if path.is_dir():
         raise OutputError(f"cannot write {path}: it is a directory; give a file name")
     mode = 0o666 & ~_umask()

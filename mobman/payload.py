@@ -20,6 +20,7 @@ import pinocchio as pin
 
 from mobman.errors import RobotError
 from mobman.robot import Robot
+from mobman.urdf_tree import MOMENT_ATOL, MOMENT_RTOL
 
 
 @dataclass(frozen=True)
@@ -57,17 +58,33 @@ def _check(payload: Payload) -> np.ndarray:
     if len(payload.com) != 3 or not np.all(np.isfinite(payload.com)):
         raise RobotError(f"payload com must be three finite numbers [m], got {list(payload.com)}")
     inertia = inertia_matrix(payload.inertia)
+    if not np.all(np.isfinite(inertia)):
+        raise RobotError(f"payload inertia must be finite, got {list(payload.inertia)} kg m^2")
+    rounding = MOMENT_RTOL * float(np.max(np.abs(np.diag(inertia)))) + MOMENT_ATOL  # the URDF reader's rule
     eig = np.linalg.eigvalsh(inertia)
-    if not np.all(np.isfinite(inertia)) or eig[0] < -1e-12 * max(1.0, abs(eig[-1])):
+    if eig[0] < -max(rounding, 1e-12 * abs(eig[-1])):
         raise RobotError(f"payload inertia must be positive semi-definite, got {list(payload.inertia)} kg m^2")
     return inertia
+
+
+def _body(mass: float, inertia: np.ndarray) -> pin.Inertia:
+    """The payload's spatial inertia about its centre of mass, its moments taken as given.
+
+    Built from the dynamic parameters (m, m c, I_xx, I_xy, I_yy, I_xz, I_yz, I_zz) with c = 0, as Pinocchio
+    reads a URDF inertial: a moment of -1e-13 kg m^2 (rounding, accepted by :func:`_check`) is not refused
+    as ``pin.Inertia(m, c, I)`` would refuse it.
+    """
+    i = inertia
+    return pin.Inertia.FromDynamicParameters(
+        np.array([mass, 0.0, 0.0, 0.0, i[0, 0], i[0, 1], i[1, 1], i[0, 2], i[1, 2], i[2, 2]])
+    )
 
 
 def _attach(model: pin.Model, link: str, payload: Payload, inertia: np.ndarray) -> pin.Model:
     """A copy of ``model`` with the payload added to the parent joint of frame ``link``."""
     out = pin.Model(model)
     frame = out.frames[out.getFrameId(link)]
-    body = pin.Inertia(payload.mass, np.zeros(3), inertia)
+    body = _body(payload.mass, inertia)
     com_in_frame = pin.SE3(np.eye(3), np.asarray(payload.com, dtype=float))
     out.appendBodyToJoint(frame.parentJoint, body, frame.placement * com_in_frame)
     return out

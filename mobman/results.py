@@ -41,6 +41,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from mobman.errors import MobmanError, ResultFileError, RobotError, shown
+from mobman.numbers import finite_number
 
 FORMAT = "mobman-result"
 FORMAT_VERSION = 1
@@ -391,8 +392,17 @@ def _with_payloads(robot: Any, payloads: Any, where: str) -> Any:
 
     if not isinstance(payloads, list) or not all(isinstance(p, dict) for p in payloads):
         raise ResultFileError(f"{where}: payloads must be a list of tables, got {shown(payloads)}")
-    for p in payloads:
-        robot = attach_payload(robot, Payload(float(p["mass"]), p.get("link"), tuple(p["com"]), tuple(p["inertia"])))
+    for i, p in enumerate(payloads):
+        key = f"{where}: payloads[{i}]"
+        mass = finite_number(p.get("mass"), f"{key}.mass", error=ResultFileError)
+        vectors = {name: p.get(name, [0.0] * size) for name, size in (("com", 3), ("inertia", 6))}
+        for name, values in vectors.items():
+            if not isinstance(values, list):
+                raise ResultFileError(f"{key}.{name} must be a list of numbers, got {shown(values)}")
+            vectors[name] = [
+                finite_number(v, f"{key}.{name}[{j}]", error=ResultFileError) for j, v in enumerate(values)
+            ]
+        robot = attach_payload(robot, Payload(mass, p.get("link"), tuple(vectors["com"]), tuple(vectors["inertia"])))
     return robot
 
 

@@ -45,7 +45,6 @@ a suggestion.
 from __future__ import annotations
 
 import difflib
-import math
 import stat
 import sys
 from collections.abc import Callable, Iterable
@@ -59,6 +58,7 @@ from numpy.typing import ArrayLike, NDArray
 from mobman.contact.analysis import DEFAULT_MU, parse_ground
 from mobman.errors import MobmanError, ScenarioError, SingularKinematicsError, TrajectoryError, shown
 from mobman.motion import MAX_SAMPLES, Hold, JointMotions, Motion, sample_motion, time_grid
+from mobman.numbers import finite_number
 from mobman.payload import Payload, attach_payload
 from mobman.results import MAX_MAGNITUDE, layout, read_csv
 from mobman.robot import Robot, load_robot
@@ -125,19 +125,7 @@ def _table(value: Any, where: str) -> dict[str, Any]:
 
 
 def _number(value: Any, where: str, positive: bool = False) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise ScenarioError(f"{where} must be a number, got {type(value).__name__} {shown(value)}")
-    try:
-        number = float(value)
-    except OverflowError:
-        raise ScenarioError(f"{where} must be finite, got an integer of {len(str(value))} digits") from None
-    if not math.isfinite(number):
-        raise ScenarioError(f"{where} must be finite, got {shown(value)}")
-    if abs(number) > MAX_MAGNITUDE:
-        raise ScenarioError(f"{where} is {shown(value)}: values beyond {MAX_MAGNITUDE:g} in magnitude are refused")
-    if positive and not number > 0:
-        raise ScenarioError(f"{where} must be positive, got {shown(value)}")
-    return number
+    return finite_number(value, where, positive=positive, magnitude=MAX_MAGNITUDE, error=ScenarioError)
 
 
 def _numbers(value: Any, where: str) -> list[float]:

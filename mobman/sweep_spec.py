@@ -38,6 +38,7 @@ from typing import Any
 import numpy as np
 
 from mobman.errors import MobmanError
+from mobman.numbers import finite_number
 from mobman.scenario import ScenarioError, _check_keys, _hint, read_toml
 
 SWEEP_KEYS = {"scenario", "mode", "samples", "seed", "vary"}
@@ -95,9 +96,7 @@ def case_key(data: dict[str, Any], base: Path) -> str:
 
 
 def _finite(value: Any, where: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise SweepError(f"{where} must be a finite number, got {value!r}")
-    return float(value)
+    return finite_number(value, where, error=SweepError)
 
 
 def _choices(key: str, spec: Any, mode: str) -> list[Any] | tuple[float, float]:

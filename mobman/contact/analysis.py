@@ -9,7 +9,6 @@ wheels' friction usage (:mod:`mobman.contact.loads`).
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -20,10 +19,14 @@ from mobman.contact.geometry import ContactError, ContactGeometry, contact_geome
 from mobman.contact.loads import LoadDistribution, minimum_norm_loads, wheel_traction
 from mobman.contact.wrench import GroundWrench, force_angle_measure, ground_wrench, zero_moment_point
 from mobman.dynamics import TorqueResult
+from mobman.numbers import finite_number
 from mobman.robot import Robot
 
 DEFAULT_MU = 0.8
 """Friction coefficient between the drive wheels and the ground when a scenario gives none [-]."""
+MIN_MU = 1e-6
+"""The smallest friction coefficient accepted [-]: real grounds are above 0.01, and the friction usage
+demand / (mu N) overflows for a mu near the smallest floats (it would read as a wheel without load)."""
 GROUND_KEYS = ("mu",)
 
 
@@ -154,10 +157,11 @@ def analyse_contact(
 
 
 def check_mu(value: Any, where: str) -> float:
-    """A friction coefficient: a positive finite number, or a :class:`ContactError` naming ``where``."""
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
-        raise ContactError(f"{where} must be a positive friction coefficient, got {value!r}")
-    return float(value)
+    """A friction coefficient of at least :data:`MIN_MU`, or a :class:`ContactError` naming ``where``."""
+    mu = finite_number(value, where, positive=True, error=ContactError)
+    if mu < MIN_MU:
+        raise ContactError(f"{where} is {mu:g}, below {MIN_MU:g}: no ground is that slippery (give mu >= {MIN_MU:g})")
+    return mu
 
 
 def parse_ground(table: Any) -> float:
