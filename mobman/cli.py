@@ -203,7 +203,7 @@ def _cmd_view(args: argparse.Namespace) -> int:
     from mobman.results import read_result
     from mobman.view import view_result
 
-    result = read_result(Path(args.result), _robot_option(args.robot))
+    result = read_result(Path(args.result), _robot_option(args.robot), allow_inconsistent=args.allow_inconsistent)
     page = view_result(result, max_frames=args.max_samples)
     write_file(Path(args.out), page)
     print(f"wrote {args.out}")
@@ -220,7 +220,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     robot = _robot_option(args.robot)
     track = None if args.track is None else (args.track[0], args.track[1])
     required = needed_columns(layout(robot), track is not None) if robot is not None else ()
-    result = read_result(Path(args.result), robot, required)
+    result = read_result(Path(args.result), robot, required, allow_inconsistent=args.allow_inconsistent)
     options = SimulationOptions(rtol=args.rtol, atol=args.rtol * 1e-2, saturate=args.saturate,
                                 max_evaluations=args.max_evaluations, max_seconds=args.max_seconds)  # fmt: skip
     done = replay(result, options, track, args.tolerance)
@@ -308,7 +308,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 
     try:
         from mobman.sweep import SweepOptions, run_sweep
-        from mobman.sweep_report import write_sweep
+        from mobman.sweep_report import kept_case_files, write_sweep
         from mobman.sweep_spec import SweepError, load_sweep
     except ImportError as exc:
         raise DependencyError(f"mobman sweep needs pyarrow ({exc}): pip install 'mobman[sweep]'") from exc
@@ -318,10 +318,17 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     bad = [k for k in args.keep if not 0 <= k < len(sweep.cases)]
     if bad:
         raise SweepError(f"--keep {bad[0]}: the sweep has cases 0 to {len(sweep.cases) - 1}")
+    kept = kept_case_files(sweep, args.keep, args.max_samples)  # a case that cannot be kept: known now
     scheduler = args.scheduler or os.environ.get("DASK_SCHEDULER_ADDRESS") or None
+    workers = args.workers
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+    if not scheduler and workers > cores:
+        print(f"mobman sweep: note: --workers {workers} capped at the {cores} CPU(s) of this machine", file=sys.stderr)
+        workers = cores
     options = SweepOptions(
-        workers=args.workers, scheduler=scheduler, chunk_size=args.chunk_size, resume=args.resume,
+        workers=workers, scheduler=scheduler, chunk_size=args.chunk_size, resume=args.resume,
         progress=True if args.progress else None, max_samples=args.max_samples,
+        notify=lambda line: print(f"mobman sweep: {line}", file=sys.stderr),
     )  # fmt: skip
     try:
         run = run_sweep(sweep, args.out, options)
@@ -332,13 +339,18 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
         print(f"mobman sweep: interrupted ({signal.Signals(number).name}); finished chunks are kept in "
               f"{staging_dir(Path(args.out))}/: rerun with --resume", file=sys.stderr)  # fmt: skip
         return 128 + number
-    paths = write_sweep(run, args.out, csv=args.csv, figures=not args.no_figures, keep=args.keep)
+    paths = write_sweep(run, args.out, csv=args.csv, figures=not args.no_figures, kept=kept)
     ok = sum(run.table.column("ok").to_pylist())
     where = f"Dask scheduler {scheduler}" if scheduler else f"{run.workers} local worker(s)"
     rate = run.computed / run.wall if run.wall > 0 else float("inf")
+    busy = f", workers busy {100 * run.busy / (run.workers * run.wall):.0f} %" if run.wall > 0 and run.computed else ""
     print(f"mobman sweep: {len(sweep.cases)} cases, computed {run.computed} ({run.reused} from an earlier run) "
-          f"in {run.chunks} chunks on {where}, {run.wall:.1f} s ({rate:.1f} cases/s)")  # fmt: skip
+          f"in {run.chunks} chunks on {where}, {run.wall:.1f} s ({rate:.1f} cases/s, "
+          f"{rate / run.workers:.1f} per worker{busy})")  # fmt: skip
     print(f"feasible {ok} of {len(sweep.cases)}; wrote {len(paths)} files to {args.out}/ (summary.txt, sweep.parquet)")
+    if run.failed_chunks:
+        print(f"warning: {run.failed_chunks} chunk(s) could not be computed (their worker died twice): their rows "
+              "are errors; rerun with --resume to compute them again", file=sys.stderr)  # fmt: skip
     return 0
 
 
@@ -397,6 +409,8 @@ def build_parser() -> argparse.ArgumentParser:
     view.add_argument("result", type=_path, help="a result CSV written by mobman (its .json sidecar names the robot)")
     view.add_argument("--out", type=_out_file, required=True, help="the HTML file to write")
     view.add_argument("--robot", help="the robot to use instead of the sidecar's ('paper', a name or a URDF path)")
+    view.add_argument("--allow-inconsistent", action="store_true",
+                     help="use a file whose positions are not the integrals of their rates")  # fmt: skip
     _max_samples(view)
     view.set_defaults(func=_cmd_view)
 
@@ -437,6 +451,8 @@ def build_parser() -> argparse.ArgumentParser:
                             help="right-hand-side evaluations allowed (200000)")  # fmt: skip
     simulate_p.add_argument("--max-seconds", type=_positive_float, default=120.0,
                             help="wall-clock budget of the integration [s] (120)")  # fmt: skip
+    simulate_p.add_argument("--allow-inconsistent", action="store_true",
+                            help="use a file whose positions are not the integrals of their rates")  # fmt: skip
     simulate_p.set_defaults(func=_cmd_simulate)
     ret = sub.add_parser("retime", help="the fastest time law of a scenario's motion under the URDF limits")
     ret.add_argument("scenario", type=_path, help="the scenario file; its motion is the path (s = its time)")

@@ -68,16 +68,14 @@ def _check(payload: Payload) -> np.ndarray:
 
 
 def _body(mass: float, inertia: np.ndarray) -> pin.Inertia:
-    """The payload's spatial inertia about its centre of mass, its moments taken as given.
+    """The payload's spatial inertia about its centre of mass.
 
-    Built from the dynamic parameters (m, m c, I_xx, I_xy, I_yy, I_xz, I_yz, I_zz) with c = 0, as Pinocchio
-    reads a URDF inertial: a moment of -1e-13 kg m^2 (rounding, accepted by :func:`_check`) is not refused
-    as ``pin.Inertia(m, c, I)`` would refuse it.
+    Diagonal moments below zero by rounding (accepted by :func:`_check`, as the URDF reader accepts them) are
+    taken as zero: ``pin.Inertia`` refuses any negative diagonal moment, and the change is within that rounding.
     """
-    i = inertia
-    return pin.Inertia.FromDynamicParameters(
-        np.array([mass, 0.0, 0.0, 0.0, i[0, 0], i[0, 1], i[1, 1], i[0, 2], i[1, 2], i[2, 2]])
-    )
+    moments = inertia.copy()
+    np.fill_diagonal(moments, np.maximum(np.diag(moments), 0.0))
+    return pin.Inertia(mass, np.zeros(3), moments)
 
 
 def _attach(model: pin.Model, link: str, payload: Payload, inertia: np.ndarray) -> pin.Model:

@@ -261,8 +261,13 @@ def replay(
     tau = np.column_stack([columns[c] for c in lay.efforts])
     try:
         spline = CubicSpline(t, tau, axis=0) if len(t) >= 4 else None
-    except ValueError as exc:  # values so large that the spline's slopes overflow
-        raise ResultFileError(f"{source}: the efforts cannot be interpolated: {str(exc).splitlines()[0]}") from None
+    except ValueError:  # values so large that the spline's slopes overflow
+        k = int(np.argmax(np.max(np.abs(tau), axis=0)))
+        i = int(np.argmax(np.abs(tau[:, k])))
+        raise ResultFileError(
+            f"{source}: {lay.efforts[k]} is {tau[i, k]:.4g} at t={t[i]:.6g} s, too large to interpolate between "
+            "samples (its slopes overflow)"
+        ) from None
 
     def torque(time: float) -> Arr:
         if spline is None:

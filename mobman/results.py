@@ -275,6 +275,9 @@ def read_csv(path: Path, required: tuple[str, ...] = ("t",), max_bytes: int = MA
             bad = [h for h in header if not h]
             if bad:
                 raise ResultFileError(f"{path}: the header row has an empty column name")
+            twice = sorted({h for h in header if header.count(h) > 1})
+            if twice:
+                raise ResultFileError(f"{path}: the header names the column(s) {names_list(twice)} more than once")
             missing = [c for c in required if c not in header]
             if missing:
                 raise ResultFileError(f"{path} lacks the column(s) {names_list(missing)}")
@@ -406,10 +409,13 @@ def _with_payloads(robot: Any, payloads: Any, where: str) -> Any:
     return robot
 
 
-def read_result(path: Path, robot: Any = None, required: tuple[str, ...] = ()) -> ResultFile:
+def read_result(
+    path: Path, robot: Any = None, required: tuple[str, ...] = (), allow_inconsistent: bool = False
+) -> ResultFile:
     """Read a result file and its robot (from the sidecar, or ``robot`` when given).
 
-    The time and coordinate columns must be there, plus ``required``.
+    The time and coordinate columns must be there, plus ``required``; positions and rates must agree
+    (:func:`check_rates`) unless ``allow_inconsistent``.
     """
     path = Path(path)
     if not path.is_file():
@@ -425,7 +431,68 @@ def read_result(path: Path, robot: Any = None, required: tuple[str, ...] = ()) -
     needed = ("t", *columns.coordinates, *required)
     data = read_csv(path, tuple(dict.fromkeys(needed)))
     check_motion_columns(path, columns, data)
+    if not allow_inconsistent:
+        check_rates(path, columns, data)
     return ResultFile(path, robot, columns, data)
+
+
+RATE_RTOL = 1e-3
+"""How far a position may drift from the integral of its rate, relative to the largest change of that
+position or of the integral over the file [-]. The integral is the corrected trapezoid rule (the trapezoid
+plus the first Euler-Maclaurin term), exact for cubic motions between samples; mobman's own files agree
+with it to 1e-5 of their range or better (the wheel angles, which it integrates by the plain trapezoid)."""
+RATE_ATOL = 1e-6
+"""The same, absolute [m or rad]: positions near rest."""
+
+
+def _integral(t: NDArray[np.float64], v: NDArray[np.float64], a: NDArray[np.float64]) -> NDArray[np.float64]:
+    """int_t0^t v dt at every sample by the corrected trapezoid rule: h (v0 + v1) / 2 + h^2 (a0 - a1) / 12."""
+    h = np.diff(t)
+    steps = h * (v[:-1] + v[1:]) / 2 + h**2 * (a[:-1] - a[1:]) / 12
+    return np.concatenate([[0.0], np.cumsum(steps)])
+
+
+def rate_drift(data: Mapping[str, NDArray[np.float64]], name: str) -> tuple[float, float, int] | None:
+    """(largest |x - x0 - int x_dot dt|, the allowed drift, its row) of a column and its ``_dot``; None without one.
+
+    Accelerations come from ``name_ddot`` when the file has it, else from finite differences of the rate.
+    """
+    rate = data.get(f"{name}_dot")
+    if rate is None or name not in data or len(data["t"]) < 2:
+        return None
+    t, x = data["t"], data[name]
+    acc = data.get(f"{name}_ddot")
+    if acc is None:
+        acc = np.gradient(rate, t) if len(t) > 2 else np.zeros_like(rate)
+    with np.errstate(all="ignore"):
+        integral = _integral(t, rate, acc)
+        drift = np.abs(x - x[0] - integral)
+        drift = np.where(np.isfinite(drift), drift, np.inf)
+    scale = max(float(np.ptp(x)), float(np.ptp(_integral(t, rate, np.zeros_like(rate)))))
+    row = int(np.argmax(drift))
+    return float(drift[row]), RATE_RTOL * scale + RATE_ATOL, row
+
+
+def check_rates(path: Path, columns: Layout, data: Mapping[str, NDArray[np.float64]]) -> None:
+    """Refuse a file whose positions are not the integrals of their rates (headers swapped, a column edited).
+
+    Checked for the coordinates and the wheel angles that have a ``_dot`` column, within :data:`RATE_RTOL` and
+    :data:`RATE_ATOL`; the message names the column, the drift, the row and how to replay it anyway.
+    """
+    for name in (*columns.coordinates, *WHEEL_COLUMNS):
+        found = rate_drift(data, name)
+        if found is not None and found[0] > found[1]:
+            drift, allowed, row = found
+            which = (
+                f"{name}, {name}_dot and {name}_ddot do not agree"
+                if f"{name}_ddot" in data
+                else (f"{name} is not the integral of {name}_dot")
+            )
+            raise ResultFileError(
+                f"{path}: {which}: they differ by {drift:.4g} at row {row + 1} "
+                f"(t={data['t'][row]:.6g} s), more than the {allowed:.3g} allowed; give --allow-inconsistent to use "
+                "the file anyway"
+            )
 
 
 def motion_columns(columns: Layout) -> tuple[tuple[str, ...], tuple[str, ...]]:

@@ -21,6 +21,7 @@ import pyarrow.parquet as pq
 from matplotlib.figure import Figure
 
 from mobman.dynamics import torques
+from mobman.errors import MobmanError
 from mobman.limits import check_limits, limits_table
 from mobman.results import layout, result_columns, result_files
 from mobman.sweep import SweepRun
@@ -154,10 +155,15 @@ def _file_name(key: str) -> str:
     return re.sub(r"[^A-Za-z0-9_.-]+", "_", key)
 
 
-def kept_case_files(sweep: Sweep, case_ids: list[int], max_samples: int | None = None) -> dict[str, str | bytes]:
-    """``cases/<id>/result.csv`` and ``summary.txt`` of the named cases, computed again in this process.
+KEPT_ERRORS = (MobmanError, ArithmeticError, ValueError, RuntimeError, IndexError, KeyError, TypeError)
+"""What computing a kept case may raise (as :func:`mobman.sweep_cases.run_case` catches)."""
 
-    ``max_samples``: the largest time grid of a case (default :data:`mobman.motion.MAX_SAMPLES`).
+
+def kept_case_files(sweep: Sweep, case_ids: list[int], max_samples: int | None = None) -> dict[str, str | bytes]:
+    """``cases/<id>/result.csv`` and ``summary.txt`` of the named cases, computed in this process.
+
+    Computed before the sweep runs (``mobman sweep --keep``), so that a case that cannot be kept is a
+    :class:`SweepError` naming it before any work. ``max_samples``: the largest time grid of a case.
     """
     by_id = {case.index: case for case in sweep.cases}
     files: dict[str, str | bytes] = {}
@@ -165,8 +171,12 @@ def kept_case_files(sweep: Sweep, case_ids: list[int], max_samples: int | None =
         if case_id not in by_id:
             raise SweepError(f"--keep {case_id}: the sweep has cases 0 to {len(sweep.cases) - 1}")
         case = by_id[case_id]
-        scenario = build_case(case.data, sweep.base, f"{sweep.source} {case.label(sweep.keys)}", max_samples)
-        result = torques(scenario.robot, scenario.motion())
+        try:
+            scenario = build_case(case.data, sweep.base, f"{sweep.source} {case.label(sweep.keys)}", max_samples)
+            result = torques(scenario.robot, scenario.motion())
+        except KEPT_ERRORS as exc:
+            reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+            raise SweepError(f"--keep {case_id}: {case.label(sweep.keys)} cannot be computed: {reason}") from None
         folder = f"cases/{case_id}"
         robot = scenario.robot
         files.update(result_files(f"{folder}/result", robot, result_columns(result, layout(robot))))
@@ -176,9 +186,16 @@ def kept_case_files(sweep: Sweep, case_ids: list[int], max_samples: int | None =
 
 
 def sweep_files(
-    run: SweepRun, csv: bool = False, figures: bool = True, keep: list[int] | None = None
+    run: SweepRun,
+    csv: bool = False,
+    figures: bool = True,
+    keep: list[int] | None = None,
+    kept: dict[str, str | bytes] | None = None,
 ) -> dict[str, str | bytes]:
-    """Every output file of a finished sweep, by name relative to the output directory."""
+    """Every output file of a finished sweep, by name relative to the output directory.
+
+    ``kept``: the files of :func:`kept_case_files` computed before the run (else the cases ``keep`` now).
+    """
     files: dict[str, str | bytes] = {"sweep.parquet": parquet_bytes(run.table), "summary.txt": summary_text(run)}
     if csv:
         files["sweep.csv"] = csv_bytes(run.table)
@@ -186,7 +203,7 @@ def sweep_files(
         for key in run.sweep.keys:
             files[f"peak_effort_vs_{_file_name(key)}.png"] = _png(peak_figure(run.table, key))
         files["pass_fail.png"] = _png(pass_fail_figure(run.table, run.sweep.keys))
-    files.update(kept_case_files(run.sweep, keep or [], run.max_samples))
+    files.update(kept if kept is not None else kept_case_files(run.sweep, keep or [], run.max_samples))
     return files
 
 
@@ -198,5 +215,5 @@ def write_sweep(run: SweepRun, out: str | Path, **kwargs: Any) -> list[Path]:
     out = Path(out)
     files = sweep_files(run, **kwargs)
     write_directory(out, files)
-    clear_staging(out)
+    clear_staging(out, run.staging)
     return sorted(out / name for name in files)

@@ -68,7 +68,8 @@ def test_a_sweep_row_refused_by_the_sample_budget_is_computed_with_max_samples(t
 
 def test_an_unreachable_scheduler_leaves_no_thread_behind(tmp_path):
     before = set(threading.enumerate())
-    with pytest.raises(SweepError, match=r"cannot reach the Dask scheduler at 'tcp://127.0.0.1:1': .*0\.5 s"):
+    refused = r"cannot reach the Dask scheduler at 'tcp://127.0.0.1:1': nothing listens there \(connection refused\)"
+    with pytest.raises(SweepError, match=refused):
         run_sweep(load_sweep(_dt_sweep(tmp_path, [0.5])), tmp_path / "out",
                   SweepOptions(scheduler="tcp://127.0.0.1:1", connect_timeout=0.5))  # fmt: skip
     left = [t.name for t in set(threading.enumerate()) - before if t.is_alive()]
@@ -247,7 +248,7 @@ def test_a_result_at_the_magnitude_bound_is_read(paper_result, tmp_path):
     from mobman.results import MAX_MAGNITUDE, read_result
 
     edge = _edited(paper_result, tmp_path / "edge.csv", "x_F", 5, repr(-MAX_MAGNITUDE))
-    assert read_result(edge).columns["x_F"][4] == -MAX_MAGNITUDE  # the bound itself is a number a file may hold
+    assert read_result(edge, allow_inconsistent=True).columns["x_F"][4] == -MAX_MAGNITUDE  # a number a file may hold
     zmp = _edited(paper_result, tmp_path / "zmp.csv", "zmp_x", 5, "nan")
     assert np.isnan(read_result(zmp).columns["zmp_x"][4])  # NaN is the ZMP's value at lift-off: not checked
 
@@ -257,7 +258,8 @@ def test_a_scheduler_gone_after_it_answered_leaves_no_thread_behind(tmp_path, mo
 
     monkeypatch.setattr(mobman.sweep, "_scheduler_identity", lambda address, timeout: {"type": "Scheduler"})
     before = set(threading.enumerate())
-    with pytest.raises(SweepError, match=r"cannot reach the Dask scheduler at 'tcp://127.0.0.1:1': .*0\.5 s"):
+    refused = r"cannot reach the Dask scheduler at 'tcp://127.0.0.1:1': nothing listens there \(connection refused\)"
+    with pytest.raises(SweepError, match=refused):
         run_sweep(load_sweep(_dt_sweep(tmp_path, [0.5])), tmp_path / "out",
                   SweepOptions(scheduler="tcp://127.0.0.1:1", connect_timeout=0.5))  # fmt: skip
     assert [t.name for t in set(threading.enumerate()) - before if t.is_alive()] == []

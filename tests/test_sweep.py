@@ -188,7 +188,7 @@ def test_sweep_killed_midway_resumes_to_the_identical_table(tmp_path):
             [*command, "--chunk-size", "1", "--no-figures", *extra], env=env, stderr=subprocess.PIPE
         )
         try:
-            while len(list(staging_dir(out).glob("part-*.json"))) < parts and proc.poll() is None:
+            while len(list(staging_dir(out).rglob("part-*.json"))) < parts and proc.poll() is None:
                 time.sleep(0.01)
             os.kill(proc.pid, how)
             _, err = proc.communicate(timeout=30)
@@ -201,7 +201,7 @@ def test_sweep_killed_midway_resumes_to_the_identical_table(tmp_path):
             assert proc.returncode == -signal.SIGKILL
         assert _wait_gone(str(out)) == []  # no worker process outlives the sweep, even a killed one
         assert not (out / "sweep.parquet").exists()
-        return sum(len(json.loads(p.read_text())) for p in staging_dir(out).glob("part-*.json"))
+        return sum(len(json.loads(p.read_text())["rows"]) for p in staging_dir(out).rglob("part-*.json"))
 
     first = stop(signal.SIGINT, 2)  # Ctrl-C
     done = stop(signal.SIGKILL, first + 2, "--resume")
