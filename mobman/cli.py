@@ -22,6 +22,8 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+CSV_COPIES = 3
+"""Arrays of each --csv column held at once: the profile's samples, the column and the block being formatted."""
 MAX_SAMPLES_HELP = "largest number of time samples (or animation frames) a run may compute (default 10^7)"
 
 
@@ -37,7 +39,14 @@ def _first_line(exc: BaseException) -> str:
     return str(exc).splitlines()[0] if str(exc) else type(exc).__name__
 
 
+_late: list[int] | None = None
+"""Signals that came once the command's work was done (None while it works): reported by :func:`main`."""
+
+
 def _raise_terminated(signum: int, frame: object) -> None:
+    if _late is not None:  # the run is complete: say so and end with 128 + signal, outputs whole
+        _late.append(signum)
+        return
     raise Terminated(signum)
 
 
@@ -257,10 +266,11 @@ def _cmd_plan(args: argparse.Namespace) -> int:
 
     import numpy as np
 
+    from mobman import memory
     from mobman.errors import TrajectoryError
     from mobman.motion import MAX_SAMPLES, time_grid
     from mobman.output import write_file
-    from mobman.results import csv_text
+    from mobman.results import csv_chunks
     from mobman.trajectories import soft_motion
 
     n = len(args.start)
@@ -278,12 +288,13 @@ def _cmd_plan(args: argparse.Namespace) -> int:
             t = np.array([0.0, traj.duration]) if traj.duration > 0 else np.zeros(1)
         if t[-1] < traj.duration:
             t = np.append(t, traj.duration)
+        memory.check(len(t) * (1 + 4 * n) * 8 * CSV_COPIES, f"{len(t)} samples of {n} axes for --csv")
         pos, vel, acc, jerk = traj.at(t)
         columns = {"t": t}
         for i in range(traj.n_axes):
             for suffix, values in (("", pos), ("_dot", vel), ("_ddot", acc), ("_dddot", jerk)):
                 columns[f"axis_{i + 1}{suffix}"] = values[:, i]
-        write_file(Path(args.csv), csv_text(columns))
+        write_file(Path(args.csv), csv_chunks(columns))
     if args.json:
         print(json.dumps({
             "duration": traj.duration,
@@ -372,6 +383,20 @@ class _Parser(argparse.ArgumentParser):
 
 def _max_samples(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--max-samples", type=_positive_int, default=None, metavar="N", help=MAX_SAMPLES_HELP)
+
+
+def _size(text: str) -> int:
+    from mobman.memory import parse_size
+
+    try:
+        return parse_size(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+
+
+def _max_memory(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--max-memory", type=_size, default=None, metavar="BYTES",
+                        help="largest memory a run may estimate it needs, e.g. 4G (default 2G)")  # fmt: skip
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -489,6 +514,8 @@ def build_parser() -> argparse.ArgumentParser:
     sweep.add_argument("--progress", action="store_true", help="show the progress bar even when not on a terminal")
     _max_samples(sweep)
     sweep.set_defaults(func=_cmd_sweep)
+    for command in sub.choices.values():
+        _max_memory(command)
     return parser
 
 
@@ -510,14 +537,76 @@ def _quiet_stdout() -> None:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run one command; returns the exit status (0 ok, 2 error, 128 + signal when interrupted)."""
+    """Run one command; returns the exit status (0 ok, 2 error, 128 + signal when interrupted).
+
+    A signal that lands once the work is done (outputs written) still ends the run with its one line and
+    128 + signal. Run as a program (``argv`` None), the signals are ignored once the status is known: the
+    process is ending, and dying by the signal itself would leave no line.
+    """
+    global _late
+    _late = None
+    handlers: dict[int, Any] = {}
+    try:
+        status = _main(argv, handlers)
+    finally:
+        late, _late = _late, None
+        for signum, handler in handlers.items():
+            signal.signal(signum, signal.SIG_IGN if argv is None else handler)
+    if late:
+        number = late[0]
+        print(f"mobman: interrupted ({signal.Signals(number).name}) as the run ended; its outputs are complete",
+              file=sys.stderr)  # fmt: skip
+        return 128 + number
+    return status
+
+
+def _writable(folder: Path) -> bool:
+    """Whether ``folder`` can be created or written (its nearest existing parent is writable)."""
+    for candidate in (folder, *folder.parents):
+        if candidate.exists():
+            return candidate.is_dir() and os.access(candidate, os.W_OK | os.X_OK)
+    return False
+
+
+def _matplotlib_folder() -> None:
+    """Point matplotlib at a private temporary folder when its own (under HOME) cannot be written.
+
+    Otherwise matplotlib prints its own lines about the folder it makes before mobman's; the folder goes at exit.
+    """
+    if "MPLCONFIGDIR" in os.environ:
+        return
+    home = Path(os.path.expanduser("~"))
+    config = Path(os.environ.get("XDG_CONFIG_HOME") or home / ".config") / "matplotlib"
+    cache = Path(os.environ.get("XDG_CACHE_HOME") or home / ".cache") / "matplotlib"
+    if _writable(config) and _writable(cache):
+        return
+    import atexit
+    import shutil
+    import tempfile
+
+    folder = tempfile.mkdtemp(prefix="mobman-matplotlib-")
+    os.environ["MPLCONFIGDIR"] = folder
+    pid = os.getpid()
+    atexit.register(lambda: os.getpid() == pid and shutil.rmtree(folder, ignore_errors=True))
+
+
+def _finishing(handlers: dict[int, Any]) -> None:
+    """From here on, SIGTERM, SIGHUP and SIGINT are noted, not raised (:func:`_raise_terminated`)."""
+    global _late
+    _late = []
+    with contextlib.suppress(ValueError):  # not the main thread
+        handlers.setdefault(signal.SIGINT, signal.signal(signal.SIGINT, _raise_terminated))
+
+
+def _main(argv: Sequence[str] | None, handlers: dict[int, Any]) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
-    from mobman import output
+    from mobman import memory, output
     from mobman.errors import MobmanError, shown
 
+    memory.set_limit(getattr(args, "max_memory", None))
+    _matplotlib_folder()
     before = len(output.written)
-    handlers = {}
     try:  # the handlers are installed inside: a signal that comes while they are is caught too
         for caught in (signal.SIGTERM, signal.SIGHUP):
             try:
@@ -528,6 +617,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             warnings.simplefilter("ignore", RuntimeWarning)  # every result is checked for finiteness instead
             status = int(args.func(args))
         sys.stdout.flush()  # here, where a closed pipe is caught, not at exit
+        _finishing(handlers)
         return status
     except BrokenPipeError:  # stdout's reader went away (mobman info ... | head): end quietly, as SIGPIPE would
         _quiet_stdout()
@@ -552,9 +642,6 @@ def main(argv: Sequence[str] | None = None) -> int:
             raise
         print(f"mobman: error: {_first_line(exc)}", file=sys.stderr)
         return 2
-    finally:
-        for signum, handler in handlers.items():
-            signal.signal(signum, handler)
 
 
 if __name__ == "__main__":

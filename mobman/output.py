@@ -23,7 +23,7 @@ import shutil
 import signal
 import tempfile
 import threading
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Iterable, Iterator, Mapping, Sequence
 from pathlib import Path
 
 from mobman.errors import OutputError, shown
@@ -264,8 +264,11 @@ def write_directory(out: Path, files: Mapping[str, str | bytes]) -> None:
             shutil.rmtree(staging, ignore_errors=True)
 
 
-def write_file(path: Path, content: str | bytes) -> None:
-    """Write one file whole or not at all (a temporary file beside it, then a rename)."""
+def write_file(path: Path, content: str | bytes | Iterable[str]) -> None:
+    """Write one file whole or not at all (a temporary file beside it, then a rename).
+
+    ``content``: text, bytes, or pieces of text written one after the other (a long CSV is never held whole).
+    """
     path = _check_target(Path(path), "output file", FILE_SUFFIX)
     if path.is_dir():
         raise OutputError(f"cannot write {path}: it is a directory; give a file name")
@@ -277,7 +280,12 @@ def write_file(path: Path, content: str | bytes) -> None:
         os.close(fd)
         tmp = Path(name)
         os.chmod(tmp, mode)  # as open() would create it, not mkstemp's 0600
-        tmp.write_bytes(content.encode("utf-8") if isinstance(content, str) else content)
+        if isinstance(content, (str, bytes)):
+            tmp.write_bytes(content.encode("utf-8") if isinstance(content, str) else content)
+        else:
+            with open(tmp, "w", encoding="utf-8", newline="") as fh:
+                for piece in content:
+                    fh.write(piece)
         with _signals_blocked():
             os.replace(tmp, path)
             tmp = None

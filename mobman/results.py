@@ -32,7 +32,7 @@ import hashlib
 import json
 import re
 import warnings
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -171,6 +171,21 @@ def csv_text(columns: Mapping[str, NDArray[np.float64]]) -> str:
     lines = [",".join(names)]
     lines.extend(",".join(map(repr, row)) for row in table.tolist())
     return "\n".join(lines) + "\n"
+
+
+CSV_ROWS_PER_CHUNK = 65536
+"""Rows formatted at a time by :func:`csv_chunks` (a few MB of text)."""
+
+
+def csv_chunks(columns: Mapping[str, NDArray[np.float64]]) -> Iterator[str]:
+    """The text of :func:`csv_text`, a block of rows at a time (a long file is never held whole as text)."""
+    names = list(columns)
+    yield ",".join(names) + "\n"
+    arrays = [np.asarray(columns[n], dtype=float) for n in names]
+    rows = len(arrays[0]) if arrays else 0
+    for start in range(0, rows, CSV_ROWS_PER_CHUNK):
+        table = np.column_stack([a[start : start + CSV_ROWS_PER_CHUNK] for a in arrays])
+        yield "".join(",".join(map(repr, row)) + "\n" for row in table.tolist())
 
 
 def urdf_sha256(text: str) -> str:

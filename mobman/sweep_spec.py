@@ -31,13 +31,14 @@ import hashlib
 import itertools
 import json
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from mobman.errors import MobmanError
+from mobman.errors import MobmanError, shown
 from mobman.numbers import finite_number
 from mobman.scenario import ScenarioError, _check_keys, _hint, read_toml
 
@@ -128,7 +129,57 @@ def _choices(key: str, spec: Any, mode: str) -> list[Any] | tuple[float, float]:
     if num > MAX_CASES:
         raise SweepError(f"{where}.num is {num}, more than the {MAX_CASES} cases a sweep may have")
     start, stop = _finite(spec["start"], f"{where}.start"), _finite(spec["stop"], f"{where}.stop")
-    return [float(v) for v in np.linspace(start, stop, num)]
+    return _Range(start, stop, num)  # type: ignore[return-value]
+
+
+class _Range(Sequence[float]):
+    """``np.linspace(start, stop, num)`` value by value, never built whole (a range of 10^6 values costs nothing
+    until a case asks for one): ``start + i * step``, the last one ``stop``, as numpy computes them."""
+
+    def __init__(self, start: float, stop: float, num: int) -> None:
+        self.start, self.stop, self.num = start, stop, num
+        self.step = (stop - start) / (num - 1) if num > 1 else 0.0
+
+    def __len__(self) -> int:
+        return self.num
+
+    def __getitem__(self, i: Any) -> Any:
+        if isinstance(i, slice):
+            return [self[k] for k in range(*i.indices(self.num))]
+        if not -self.num <= i < self.num:
+            raise IndexError(i)
+        i %= self.num
+        return self.stop if i == self.num - 1 and self.num > 1 else float(i * self.step + self.start)
+
+
+def _size(key: str, spec: Any) -> int | None:
+    """How many values a varied key gives, read from the spec before any value is built (None: a low/high draw)."""
+    if isinstance(spec, list):
+        return len(spec)
+    if isinstance(spec, dict) and set(spec) == RANGE_KEYS:
+        num = spec["num"]
+        if isinstance(num, bool) or not isinstance(num, int) or num < 1:
+            raise SweepError(f"vary.{key!r}.num must be a positive integer, got {shown(num)}")
+        return num
+    return None
+
+
+def _check_count(source: str, keys: list[str], vary: dict[str, Any], mode: str, samples: int) -> int:
+    """The number of cases, from the sizes the spec states, refused beyond :data:`MAX_CASES` before values are built."""
+    sizes = [_size(k, vary[k]) for k in keys]
+    for key, size in zip(keys, sizes):
+        if size is not None and size > MAX_CASES:
+            raise SweepError(f"{source}: vary.{key!r} has {size} values, more than the {MAX_CASES} cases allowed")
+    if mode == "random":
+        return samples
+    known = [n for n in sizes if n is not None]
+    if mode == "zip":
+        return max(known, default=0)
+    total = math.prod(known)  # exact: Python integers do not overflow
+    if total > MAX_CASES:
+        count = str(total) if total < 10**18 else f"about 10^{len(str(total)) - 1}"
+        raise SweepError(f"{source}: the grid has {count} cases, more than the {MAX_CASES} a sweep may have")
+    return total
 
 
 def _combinations(keys: list[str], choices: list[Any], mode: str, samples: int, seed: int) -> list[tuple[Any, ...]]:
@@ -195,11 +246,8 @@ def sweep_from_data(data: dict[str, Any], folder: Path, source: str) -> Sweep:
     path = folder / scenario
     base_data = read_toml(path)
     keys = list(vary)
+    _check_count(source, keys, vary, mode, samples or 0)
     choices = [_choices(k, vary[k], mode) for k in keys]
-    if mode == "grid":
-        total = math.prod(len(c) for c in choices)
-        if total > MAX_CASES:
-            raise SweepError(f"{source}: the grid has {total} cases, more than the {MAX_CASES} a sweep may have")
     cases = []
     for index, values in enumerate(_combinations(keys, choices, mode, samples or 0, seed)):
         case_data = copy.deepcopy(base_data)

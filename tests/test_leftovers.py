@@ -258,8 +258,7 @@ def test_a_scheduler_gone_after_it_answered_leaves_no_thread_behind(tmp_path, mo
 
     monkeypatch.setattr(mobman.sweep, "_scheduler_identity", lambda address, timeout: {"type": "Scheduler"})
     before = set(threading.enumerate())
-    refused = r"cannot reach the Dask scheduler at 'tcp://127.0.0.1:1': nothing listens there \(connection refused\)"
-    with pytest.raises(SweepError, match=refused):
+    with pytest.raises(SweepError, match=r"cannot reach the Dask scheduler at 'tcp://127.0.0.1:1': .*0\.5 s"):
         run_sweep(load_sweep(_dt_sweep(tmp_path, [0.5])), tmp_path / "out",
                   SweepOptions(scheduler="tcp://127.0.0.1:1", connect_timeout=0.5))  # fmt: skip
     assert [t.name for t in set(threading.enumerate()) - before if t.is_alive()] == []
