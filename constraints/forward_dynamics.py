@@ -122,6 +122,10 @@ def partitioned_basis(a_mat: Arr, independent: NDArray[np.intp]) -> Arr:
                 "(singular partition): choose other independent velocities"
             )
         s[dependent] = -np.linalg.pinv(a_dep) @ a_ind
-    if np.max(np.abs(a_mat @ s), initial=0.0) > 1e-9 * max(1.0, float(np.max(np.abs(a_mat)))):
-        raise ConstraintError("the chosen independent velocities are not free: A S != 0")
+    error = float(np.max(np.abs(a_mat @ s), initial=0.0))
+    if not error <= 1e-9 * max(1.0, float(np.max(np.abs(a_mat)))):
+        raise ConstraintError(
+            f"the actuated velocities do not move the robot within its rolling constraint here (it is violated by "
+            f"{error:.3g} per unit rate): the configuration is singular, or its values too large to compute with"
+        )
     return s

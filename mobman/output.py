@@ -264,6 +264,12 @@ def write_directory(out: Path, files: Mapping[str, str | bytes]) -> None:
             shutil.rmtree(staging, ignore_errors=True)
 
 
+def _write_pieces(path: Path, pieces: Iterable[str]) -> None:
+    with open(path, "w", encoding="utf-8", newline="") as fh:
+        for piece in pieces:
+            fh.write(piece)
+
+
 def write_file(path: Path, content: str | bytes | Iterable[str]) -> None:
     """Write one file whole or not at all (a temporary file beside it, then a rename).
 
@@ -283,9 +289,7 @@ def write_file(path: Path, content: str | bytes | Iterable[str]) -> None:
         if isinstance(content, (str, bytes)):
             tmp.write_bytes(content.encode("utf-8") if isinstance(content, str) else content)
         else:
-            with open(tmp, "w", encoding="utf-8", newline="") as fh:
-                for piece in content:
-                    fh.write(piece)
+            _write_pieces(tmp, content)
         with _signals_blocked():
             os.replace(tmp, path)
             tmp = None

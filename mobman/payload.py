@@ -61,7 +61,10 @@ def _check(payload: Payload) -> np.ndarray:
     if not np.all(np.isfinite(inertia)):
         raise RobotError(f"payload inertia must be finite, got {list(payload.inertia)} kg m^2")
     rounding = MOMENT_RTOL * float(np.max(np.abs(np.diag(inertia)))) + MOMENT_ATOL  # the URDF reader's rule
-    eig = np.linalg.eigvalsh(inertia)
+    try:
+        eig = np.linalg.eigvalsh(inertia)
+    except np.linalg.LinAlgError:  # values so large that the decomposition overflows
+        raise RobotError(f"payload inertia {list(payload.inertia)} kg m^2 is too large to use") from None
     if eig[0] < -max(rounding, 1e-12 * abs(eig[-1])):
         raise RobotError(f"payload inertia must be positive semi-definite, got {list(payload.inertia)} kg m^2")
     return inertia

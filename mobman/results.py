@@ -412,13 +412,14 @@ def _with_payloads(robot: Any, payloads: Any, where: str) -> Any:
         raise ResultFileError(f"{where}: payloads must be a list of tables, got {shown(payloads)}")
     for i, p in enumerate(payloads):
         key = f"{where}: payloads[{i}]"
-        mass = finite_number(p.get("mass"), f"{key}.mass", error=ResultFileError)
+        mass = finite_number(p.get("mass"), f"{key}.mass", magnitude=MAX_MAGNITUDE, error=ResultFileError)
         vectors = {name: p.get(name, [0.0] * size) for name, size in (("com", 3), ("inertia", 6))}
         for name, values in vectors.items():
             if not isinstance(values, list):
                 raise ResultFileError(f"{key}.{name} must be a list of numbers, got {shown(values)}")
             vectors[name] = [
-                finite_number(v, f"{key}.{name}[{j}]", error=ResultFileError) for j, v in enumerate(values)
+                finite_number(v, f"{key}.{name}[{j}]", magnitude=MAX_MAGNITUDE, error=ResultFileError)
+                for j, v in enumerate(values)
             ]
         robot = attach_payload(robot, Payload(mass, p.get("link"), tuple(vectors["com"]), tuple(vectors["inertia"])))
     return robot

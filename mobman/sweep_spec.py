@@ -38,7 +38,7 @@ from typing import Any
 
 import numpy as np
 
-from mobman.errors import MobmanError, shown
+from mobman.errors import MAX_SHOWN, MobmanError, shown
 from mobman.numbers import finite_number
 from mobman.scenario import ScenarioError, _check_keys, _hint, read_toml
 
@@ -87,7 +87,9 @@ class Sweep:
 
 
 def _text(value: Any) -> str:
-    return json.dumps(value, sort_keys=True) if isinstance(value, (dict, list)) else repr(value)
+    """A varied value as a case label shows it, cut to a bounded length (a value may be 1 MB or 400 digits)."""
+    text = json.dumps(value, sort_keys=True) if isinstance(value, (dict, list)) else repr(value)
+    return text if len(text) <= MAX_SHOWN else f"{text[: MAX_SHOWN - 20]}... ({len(text)} characters)"
 
 
 def case_key(data: dict[str, Any], base: Path) -> str:

@@ -66,6 +66,31 @@ TWO_PARENTS = """<robot name="r">
 """
 
 
+LONG_NAME = "a" * 300
+SWEEP_TEXT = (
+    'scenario = "s.toml"\n[vary]\n"payload.mass" = [0.0, 1.0]\n'
+)
+PAYLOAD = BASE + "[payload]\nmass = 1.0\n"
+
+
+def sweep_file(text: str = SWEEP_TEXT) -> Callable[[Path], str]:
+    """A sweep file over BASE (written as s.toml beside it)."""
+
+    def write(d: Path) -> str:
+        scenario(d, BASE)
+        return scenario(d, text, "w.toml")
+
+    return write
+
+
+SWAPPED = "t,x_F,x_F_dot,y_F,phi,theta_1,theta_2,theta_l,theta_r\n" + "".join(
+    f"{t / 10},0.1,{t / 100},0,0,0,0,0,0\n" for t in range(11)
+)
+"""x_F and x_F_dot swapped: x_F = 0.1 t would have x_F_dot = 0.1."""
+SECOND_TAU_L = SIMULATE_HEADER + ",tau_l\n" + "".join(f"{i / 10}{',0' * 15},5\n" for i in range(6))
+BIG_EFFORT = SIMULATE_HEADER + "\n" + "".join(f"{i / 10}{',0' * 11},{1e308 if i == 2 else 0},0,0,0\n" for i in range(6))
+
+
 class Hung(Exception):
     """A case ran longer than CASE_SECONDS."""
 
@@ -269,6 +294,56 @@ CASES = [
     Case("plan_negative_jmax", lambda d: [*PLAN[:6], "-1", *PLAN[7:]], ("jmax must be positive", "-1"), output=""),
     Case("paper_dt_nan", lambda d: ["paper", "--dt", "nan", "--out", str(d / "out")], ("--dt", "nan")),
     Case("torques_missing_argument", lambda d: ["torques", "--out", str(d / "out")], ("required", "scenario")),
+    # Issue 24 (the attack on the new surface). 7. names longer than the file system allows
+    Case("out_name_300_bytes", lambda d: [*torques(BASE)(d)[:-1], str(d / LONG_NAME)],
+         ("--out", "has a name of 300 bytes", "allows 215"), output=""),
+    Case("sweep_out_name_240_bytes", lambda d: ["sweep", sweep_file()(d), "--out",
+                                                str(d / LONG_NAME[:240])], ("--out", "240 bytes"), output=""),
+    Case("view_input_name_300_bytes", lambda d: ["view", str(d / f"{LONG_NAME}.csv"), "--out", str(d / "out")],
+         ("argument result", "304 bytes"), output="out"),
+    Case("plan_csv_name_300_bytes", lambda d: [*PLAN, "--csv", str(d / LONG_NAME)], ("--csv", "300 bytes"),
+         output=""),
+    Case("path_of_5000_bytes", lambda d: [*torques(BASE)(d)[:-1], str(d / "/".join(["abc"] * 1300))],
+         ("--out", "the system allows"), output=""),
+    # 8. numbers: one conversion, naming the key
+    Case("ground_mu_1_and_400_zeros", torques(BASE + "[ground]\nmu = 1" + "0" * 400 + "\n"),
+         ("ground.mu", "401 digits")),
+    Case("ground_mu_inf", torques(BASE + "[ground]\nmu = inf\n"), ("ground.mu must be finite", "inf")),
+    Case("ground_mu_5e-324_is_not_a_lift_off", torques(BASE + "[ground]\nmu = 5e-324\n"),
+         ("ground.mu is 4.94066e-324, below 1e-06",)),
+    Case("payload_mass_of_400_digits", torques(BASE + "[payload]\nmass = 1" + "0" * 400 + "\n"),
+         ("payload.mass", "401 digits")),
+    Case("payload_inertia_rounding_is_accepted", torques(PAYLOAD + "inertia = [-1e-13, 1e-3, 1e-3]\n"),
+         (), code=0),
+    Case("payload_inertia_negative_is_refused", torques(PAYLOAD + "inertia = [-1e-3, 1e-3, 1e-3]\n"),
+         ("payload inertia must be positive semi-definite",)),
+    Case("sweep_value_of_400_digits", lambda d: ["sweep", sweep_file(SWEEP_TEXT.replace("[0.0, 1.0]", "[1" + "0" * 400
+                                                 + "]"))(d), "--out", str(d / "out")],
+         ("payload.mass", "401 digits")),
+    Case("sweep_range_stop_inf", lambda d: ["sweep", sweep_file(SWEEP_TEXT.replace(
+        "[0.0, 1.0]", "{ start = 0.0, stop = inf, num = 3 }"))(d), "--out", str(d / "out")],
+         ("stop must be finite", "inf")),
+    # 5. result files checked for what they claim
+    Case("view_duplicate_column", view(f"{RESULT_HEADER},tau_l,tau_l\n0{',0' * 9}\n"),
+         ("r.csv", "names the column(s) tau_l more than once")),
+    Case("view_positions_and_rates_swapped", view(SWAPPED), ("r.csv", "x_F is not the integral of x_F_dot")),
+    Case("simulate_second_tau_l_column", lambda d: ["simulate", result_csv(d, SECOND_TAU_L), "--robot", "paper",
+                                                    "--out", str(d / "out")],
+         ("r.csv", "names the column(s) tau_l more than once")),
+    Case("view_inconsistent_file_when_asked", lambda d: [*view(SWAPPED)(d), "--allow-inconsistent"], (), code=0),
+    Case("simulate_effort_of_1e308", lambda d: ["simulate", result_csv(d, BIG_EFFORT), "--robot", "paper",
+                                                "--out", str(d / "out")],
+         ("tau_l is 1e+308", "too large to interpolate")),
+    # 11. budgets in bytes
+    Case("torques_past_the_memory_budget", torques(BASE.replace("dt = 0.1", "dt = 1e-6")),
+         ("bytes of memory", "1000001 samples", "--max-memory"), previous=True),
+    Case("torques_max_memory_1k", lambda d: [*torques(BASE)(d), "--max-memory", "1K"],
+         ("bytes of memory", "limit of 1024")),
+    Case("max_memory_not_a_size", lambda d: [*torques(BASE)(d), "--max-memory", "2X"], ("--max-memory", "not a size")),
+    Case("plan_csv_past_the_memory_budget", lambda d: [*PLAN, "--csv", str(d / "out"), "--max-memory", "10K"],
+         ("bytes of memory", "for --csv", "--max-memory")),
+    Case("paper_past_the_memory_budget", lambda d: ["paper", "--dt", "1e-6", "--out", str(d / "out")],
+         ("bytes of memory", "--max-memory")),
 ]  # fmt: skip
 
 
@@ -406,6 +481,7 @@ def test_full_disk_for_one_file_keeps_the_old_one(tmp_path, monkeypatch, capfd) 
         raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
 
     monkeypatch.setattr(Path, "write_bytes", full)
+    monkeypatch.setattr(output, "_write_pieces", lambda path, pieces: full(path, "".join(pieces).encode()))
     assert main([*PLAN, "--csv", str(csv)]) == 2
     monkeypatch.undo()
     err = capfd.readouterr().err
