@@ -2,6 +2,7 @@
 beside a loop of ``mobman torques`` subprocess calls on the same cases (figures and animation off).
 
     python benchmarks/sweep.py [--cases N]
+    python benchmarks/sweep.py --scaling      # issue 23: 40 and 10 000 cases, total time against compute time
 
 Runs the example sweep (TIAGo without its hand, payload x arm speed, 231
 cases; ``--cases`` keeps the first N) and prints, per executor, the cases per
@@ -132,5 +133,52 @@ def main() -> None:
               "(what free cores would give)")  # fmt: skip
 
 
+def _scaled(cases: int) -> Sweep:
+    """``cases`` cases of the paper's robot (a 3.5 s motion at dt = 0.05 s: 71 samples), payload x joint speed."""
+    side = max(1, round(cases**0.5))
+    data = {
+        "scenario": str(ROOT / "examples" / "paper.toml"),
+        "vary": {
+            "time.dt": [0.05],
+            "payload.mass": {"start": 0.0, "stop": 2.0, "num": side},
+            "joints.joint_1.vmax": {"start": 0.5, "stop": 1.5, "num": max(1, cases // side)},
+        },
+    }
+    from mobman.sweep_spec import sweep_from_data
+
+    return sweep_from_data(data, ROOT / "examples", f"paper x {cases}")
+
+
+def scaling() -> None:
+    """Issue 23's goal: the whole ``run_sweep`` (validation, workers, parts, table) within 1.5x the compute time the
+    sweep reports (the workers' busy time over their number), for 40 and 10 000 cases, locally and on Dask."""
+    from distributed import LocalCluster
+
+    print(f"{'sweep':<18} {'executor':<26} {'cases':>6} {'total [s]':>10} {'compute [s]':>12} {'ratio':>6} "
+          f"{'cases/s/worker':>15}  (goal: ratio <= 1.5)")  # fmt: skip
+    with (
+        tempfile.TemporaryDirectory() as tmp,
+        LocalCluster(
+            n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1", dashboard_address=None
+        ) as cluster,
+    ):
+        out = Path(tmp)
+        warm = _scaled(4)
+        run_sweep(warm, out / "warm", SweepOptions(scheduler=cluster.scheduler_address, chunk_size=1))
+        for n in (40, 10_000):
+            sweep = _scaled(n)
+            dask = SweepOptions(scheduler=cluster.scheduler_address)
+            for label, options in (("2 local workers", SweepOptions(workers=2)), ("Dask LocalCluster, 2", dask)):
+                start = time.perf_counter()
+                run = run_sweep(sweep, out / f"{n}-{label[:4]}", options)
+                total = time.perf_counter() - start
+                compute = run.busy / run.workers
+                print(f"{sweep.source:<18} {label:<26} {run.computed:>6} {total:>10.2f} {compute:>12.2f} "
+                      f"{total / compute:>6.2f} {run.computed / run.busy:>15.1f}", flush=True)  # fmt: skip
+
+
 if __name__ == "__main__":
-    main()
+    if "--scaling" in sys.argv:
+        scaling()
+    else:
+        main()

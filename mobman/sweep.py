@@ -24,7 +24,7 @@ import shutil
 import sys
 import time
 from collections.abc import Callable, Iterable, Iterator, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -35,7 +35,7 @@ from mobman.errors import BudgetError, RobotError
 from mobman.output import write_file
 from mobman.scenario import ScenarioError
 from mobman.sweep_cases import CHECKS, METRICS, Check, Chunk, ChunkResult, Metric, Task, Value, build_case, run_chunk
-from mobman.sweep_spec import Sweep, SweepError
+from mobman.sweep_spec import Case, Sweep, SweepError
 from mobman.workers import TaskFailed, WorkerDied
 from mobman.workers import workers as worker_processes
 
@@ -150,13 +150,44 @@ class SweepRun:
     failed_chunks: int = 0
 
 
+EVERY_CASE = 1000
+"""Sweeps of up to this many cases have every case built before anything runs; larger ones, each value."""
+MOST_VALUES = 20
+"""A varied key with more distinct numbers than this (a long range, uniform draws) has its smallest and largest
+built: a scenario's checks are bounds (positive, finite, below a magnitude), which the extremes meet if any do."""
+
+
+def _probes(sweep: Sweep) -> list[Case]:
+    """The cases :func:`validate` builds: every case of a small sweep; of a large one, the first case, and the
+    first case with each distinct value of each key put in (its extremes, for a key of many numbers)."""
+    if len(sweep.cases) <= EVERY_CASE:
+        return list(sweep.cases)
+    first = sweep.cases[0]
+    probes = [first]
+    for k in range(len(sweep.keys)):
+        column = [case.values[k] for case in sweep.cases]
+        try:
+            values = list(dict.fromkeys(column))
+        except TypeError:  # tables and lists as values: told apart by their JSON
+            values = list({json.dumps(v, sort_keys=True): v for v in column}.values())
+        if len(values) > MOST_VALUES and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in values):
+            values = [min(values), max(values)]
+        for value in values:
+            if value is not first.values[k]:
+                probe = (*first.values[:k], value, *first.values[k + 1 :])
+                probes.append(replace(first, values=probe))
+    return probes
+
+
 def validate(sweep: Sweep, max_samples: int | None = None) -> None:
-    """Build every case's scenario; a bad one is a :class:`SweepError` naming the case and the key.
+    """Build the scenario of the cases of :func:`_probes`; a bad one is a :class:`SweepError` naming the case and
+    the key.
 
     Errors of the dynamics itself (a limit that cannot be met, singular kinematics) and a time grid
-    beyond ``max_samples`` are left to the run: they become rows with their error.
+    beyond ``max_samples`` are left to the run: they become rows with their error, as do the cases of a large
+    sweep that only their combination of values makes bad.
     """
-    for case in sweep.cases:
+    for case in _probes(sweep):
         try:
             build_case(case.data, sweep.base, f"{sweep.source} {case.label(sweep.keys)}", max_samples)
         except (ScenarioError, RobotError) as exc:

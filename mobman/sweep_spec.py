@@ -19,9 +19,12 @@ the same length; in ``random`` mode each case draws every key independently
 (a list or a ``start/stop/num`` range: one of its values; ``low/high``:
 uniform), with ``np.random.default_rng(seed)``.
 
-Each case's key is a hash of its resolved scenario (the tables and the
-folder relative paths are taken from), so a resumed sweep recognises the
-cases it has already computed, whatever their order.
+Each case's key is a hash of the base scenario (its tables and the folder
+relative paths are taken from), the varied key paths and the case's values,
+so a resumed sweep recognises the cases it has already computed, whatever
+their order. Cases are resolved when asked (:attr:`Case.data`), sharing the
+base scenario's tables: a sweep of 10^6 cases holds their values, not 10^6
+scenarios.
 """
 
 from __future__ import annotations
@@ -31,8 +34,8 @@ import hashlib
 import itertools
 import json
 import math
-from collections.abc import Sequence
-from dataclasses import dataclass
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -60,15 +63,22 @@ class Case:
 
     Attributes:
         index: its position in the sweep (the case id), from 0.
-        key: hash of the resolved scenario (hex).
+        key: hash of the base scenario, its folder, the varied key paths and this case's values (hex).
         values: the varied values, in the order of :attr:`Sweep.keys`.
-        data: the resolved scenario tables.
+        base: the base scenario's tables (shared by every case: never changed).
+        paths: the varied key paths (shared by every case).
     """
 
     index: int
     key: str
     values: tuple[Any, ...]
-    data: dict[str, Any]
+    base: dict[str, Any] = field(repr=False, compare=False)
+    paths: tuple[str, ...] = field(repr=False, compare=False)
+
+    @property
+    def data(self) -> dict[str, Any]:
+        """The resolved scenario tables, built when asked (a sweep of 10^6 cases never holds 10^6 of them)."""
+        return resolved(self.base, self.paths, self.values)
 
     def label(self, keys: tuple[str, ...]) -> str:
         """``case 3 (payload.mass=2.5, joints.arm_1_joint.vmax=0.4)``."""
@@ -92,10 +102,22 @@ def _text(value: Any) -> str:
     return text if len(text) <= MAX_SHOWN else f"{text[: MAX_SHOWN - 20]}... ({len(text)} characters)"
 
 
-def case_key(data: dict[str, Any], base: Path) -> str:
-    """SHA-256 of the canonical JSON of a resolved scenario and its folder (first 20 hex digits)."""
-    text = json.dumps({"base": str(base.resolve()), "scenario": data}, sort_keys=True, separators=(",", ":"))
-    return hashlib.sha256(text.encode("utf-8")).hexdigest()[:20]
+def _canonical(value: Any) -> bytes:
+    return json.dumps(value, sort_keys=True, separators=(",", ":")).encode("utf-8")
+
+
+def case_keys(data: dict[str, Any], base: Path, paths: tuple[str, ...]) -> Callable[[tuple[Any, ...]], str]:
+    """The key of a case from its values: SHA-256 (first 20 hex digits) of the canonical JSON of the base
+    scenario, its folder and the varied key paths, then of the values; the common part is hashed once."""
+    common = hashlib.sha256(_canonical({"base": str(base.resolve()), "scenario": data, "paths": list(paths)}))
+
+    def key(values: tuple[Any, ...]) -> str:
+        digest = common.copy()
+        digest.update(_canonical(list(values)))
+        return digest.hexdigest()[:20]
+
+    return key
+
 
 
 def _finite(value: Any, where: str) -> float:
@@ -207,17 +229,30 @@ def _combinations(keys: list[str], choices: list[Any], mode: str, samples: int, 
 
 
 def set_key(data: dict[str, Any], path: str, value: Any) -> None:
-    """Set ``data[a][b][c] = value`` for the path ``a.b.c``, creating missing tables."""
+    """Set ``data[a][b][c] = value`` for the path ``a.b.c``, creating missing tables.
+
+    The tables along the path are copied first, so that tables ``data`` shares with another (the base scenario
+    of every case) are never changed; the others stay shared.
+    """
     parts = path.split(".")
     if any(not p for p in parts):
         raise SweepError(f"vary key {path!r} is not a key path (names joined by '.')")
     table = data
     for i, part in enumerate(parts[:-1]):
-        nxt = table.setdefault(part, {})
+        nxt = table.get(part, {})
         if not isinstance(nxt, dict):
             raise SweepError(f"vary key {path!r}: {'.'.join(parts[: i + 1])} is {nxt!r}, not a table")
-        table = nxt
+        table[part] = dict(nxt)
+        table = table[part]
     table[parts[-1]] = copy.deepcopy(value)
+
+
+def resolved(base: dict[str, Any], paths: tuple[str, ...], values: tuple[Any, ...]) -> dict[str, Any]:
+    """The scenario tables of a case: ``base`` with each path set to its value (``base`` itself unchanged)."""
+    data = dict(base)
+    for path, value in zip(paths, values):
+        set_key(data, path, value)
+    return data
 
 
 def sweep_from_data(data: dict[str, Any], folder: Path, source: str) -> Sweep:
@@ -250,13 +285,14 @@ def sweep_from_data(data: dict[str, Any], folder: Path, source: str) -> Sweep:
     keys = list(vary)
     _check_count(source, keys, vary, mode, samples or 0)
     choices = [_choices(k, vary[k], mode) for k in keys]
+    paths = tuple(keys)
+    key_of = case_keys(base_data, path.parent, paths)
     cases = []
     for index, values in enumerate(_combinations(keys, choices, mode, samples or 0, seed)):
-        case_data = copy.deepcopy(base_data)
-        for key, value in zip(keys, values):
-            set_key(case_data, key, value)
-        cases.append(Case(index, case_key(case_data, path.parent), tuple(values), case_data))
-    return Sweep(source, path.parent, mode, tuple(keys), tuple(cases))
+        if index == 0:
+            resolved(base_data, paths, values)  # a key path through a value that is not a table: said now
+        cases.append(Case(index, key_of(values), tuple(values), base_data, paths))
+    return Sweep(source, path.parent, mode, paths, tuple(cases))
 
 
 def load_sweep(path: str | Path) -> Sweep:

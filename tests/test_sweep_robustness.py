@@ -437,3 +437,25 @@ def test_a_dask_server_that_does_not_say_what_it_is(reference, tmp_path, monkeyp
 
 def test_staging_names_follow_the_output_directory(tmp_path):
     assert staging_dir(tmp_path / "out") == tmp_path / f".out{STAGING}"
+
+
+def test_a_dask_worker_killed_by_its_chunk_is_error_rows_and_the_sweep_goes_on(reference, tmp_path):
+    """On Dask too: a chunk that kills its worker (the nanny starts a fresh one) is retried once, then error rows."""
+    import dask
+    from distributed import LocalCluster
+
+    d, whole = reference
+    with (
+        dask.config.set({"distributed.scheduler.allowed-failures": 0}),
+        LocalCluster(
+            n_workers=1, threads_per_worker=1, processes=True, host="127.0.0.1", dashboard_address=None
+        ) as cluster,
+    ):
+        options = SweepOptions(scheduler=cluster.scheduler_address, chunk_size=1,
+                               metrics=(*METRICS, _kill_always), checks=tuple(CHECKS))  # fmt: skip
+        run = run_sweep(load_sweep(d / "sweep.toml"), tmp_path / "out", options)
+    rows = run.table.to_pylist()
+    assert run.failed_chunks == 1
+    assert rows[2]["status"] == "error" and "the Dask task failed twice" in rows[2]["error"], rows[2]
+    assert "KilledWorker" in rows[2]["error"]
+    assert [r["status"] for r in rows if r["case"] != 2] == [r["status"] for r in whole.to_pylist() if r["case"] != 2]

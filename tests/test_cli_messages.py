@@ -1,0 +1,80 @@
+"""The command line's last words: nobody else's lines before mobman's, and a signal landing as a run completes
+still ends it with its one line and 128 + signal (issue 24, messages)."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+
+import mobman.cli
+from mobman.cli import main
+from tests.cli_run import run
+
+ROOT = Path(__file__).resolve().parent.parent
+SCENARIO = """[time]
+duration = 1.0
+dt = 0.1
+[outputs]
+figures = true
+animation = false
+[joints.joint_1]
+type = "soft_motion"
+goal = 0.5
+jmax = 1.0
+amax = 1.0
+vmax = 1.0
+"""
+
+
+def test_matplotlib_says_nothing_when_home_cannot_be_written(tmp_path):
+    """HOME a file: matplotlib cannot make its folders and would print two lines of its own before mobman's."""
+    (tmp_path / "home").write_text("not a folder")
+    (tmp_path / "s.toml").write_text(SCENARIO)
+    env = {k: v for k, v in os.environ.items() if k not in ("MPLCONFIGDIR", "XDG_CONFIG_HOME", "XDG_CACHE_HOME")}
+    env.update(HOME=str(tmp_path / "home"), PYTHONPATH=str(ROOT))
+    proc = subprocess.run([sys.executable, "-m", "mobman", "torques", str(tmp_path / "s.toml"), "--out",
+                           str(tmp_path / "out")], capture_output=True, text=True, env=env, timeout=300)  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stderr == "", proc.stderr  # was "mkdir -p failed ..." and "Matplotlib created a temporary ..."
+    assert (tmp_path / "out" / "torques.png").stat().st_size > 1000
+    assert not [p for p in Path("/tmp").glob("mobman-matplotlib-*") if str(proc.pid) in p.name]
+
+
+def test_a_signal_as_the_run_completes_is_one_line_and_128_plus_signal(tmp_path, capsys, monkeypatch):
+    """SIGTERM once the outputs are written, before the process ends: one line, 143, the outputs whole."""
+    finishing = mobman.cli._finishing
+
+    def then_a_signal(handlers):
+        finishing(handlers)
+        os.kill(os.getpid(), signal.SIGTERM)
+
+    monkeypatch.setattr(mobman.cli, "_finishing", then_a_signal)
+    (tmp_path / "s.toml").write_text(SCENARIO.replace("figures = true", "figures = false"))
+    done = run(capsys, "torques", str(tmp_path / "s.toml"), "--out", str(tmp_path / "out"))
+    assert done.returncode == 128 + signal.SIGTERM
+    lines = done.stderr.splitlines()
+    assert lines == ["mobman: interrupted (SIGTERM) as the run ended; its outputs are complete"], done.stderr
+    t = np.loadtxt(tmp_path / "out" / "result.csv", delimiter=",", skiprows=1)[:, 0]
+    assert len(t) == 11 and t[-1] == 1.0
+    assert signal.getsignal(signal.SIGTERM) is not mobman.cli._raise_terminated  # put back after the run
+
+
+def test_a_signal_while_working_still_interrupts(tmp_path, capsys, monkeypatch):
+    import mobman.scenario
+
+    load = mobman.scenario.load_scenario
+
+    def interrupted(*args, **kwargs):
+        os.kill(os.getpid(), signal.SIGHUP)
+        return load(*args, **kwargs)
+
+    monkeypatch.setattr(mobman.scenario, "load_scenario", interrupted)
+    (tmp_path / "s.toml").write_text(SCENARIO)
+    assert main(["torques", str(tmp_path / "s.toml"), "--out", str(tmp_path / "out")]) == 128 + signal.SIGHUP
+    assert "interrupted (SIGHUP); nothing written" in capsys.readouterr().err
+    assert not (tmp_path / "out").exists()
