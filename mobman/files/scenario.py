@@ -55,10 +55,10 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from mobman import memory
 from mobman.analysis.contact.analysis import DEFAULT_MU, parse_ground
 from mobman.errors import MobmanError, ScenarioError, SingularKinematicsError, TrajectoryError, shown
 from mobman.files.results import MAX_MAGNITUDE, layout, read_csv
+from mobman.memory import check_motion
 from mobman.motion import MAX_SAMPLES, Hold, JointMotions, Motion, sample_motion, time_grid
 from mobman.numbers import finite_number
 from mobman.robot.payload import Payload, attach_payload
@@ -373,7 +373,7 @@ def scenario_from_data(
     duration = _number(time_spec["duration"], "time.duration", positive=True)
     dt = _number(time_spec.get("dt", 0.01), "time.dt", positive=True)
     t = time_grid(duration, dt, MAX_SAMPLES if max_samples is None else max_samples)
-    memory.check_motion(len(t), robot.model.nv, robot.name)
+    check_motion(len(t), robot.model.nv, robot.name)
     try:
         platform = _platform(_table(data.get("platform", {"type": "polynomial"}), "platform"), robot, duration)
     except (TrajectoryError, SingularKinematicsError) as exc:  # the trajectory layer's: say where

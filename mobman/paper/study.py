@@ -15,9 +15,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from mobman import memory
 from mobman.dynamics.inverse import TorqueResult, paper_torques
 from mobman.errors import SlipWarning, TrajectoryError
+from mobman.memory import check_motion
 from mobman.motion import MAX_SAMPLES, sample_motion, time_grid
 from mobman.robot.robot import Robot, load_robot
 from mobman.trajectories import (
@@ -63,7 +63,7 @@ def run_paper_study(
         raise TrajectoryError(f"unknown platform motion {platform!r}; choose one of {', '.join(PLATFORMS)}")
     robot = load_robot() if robot is None else robot
     t = time_grid(TOTAL_TIME, dt, MAX_SAMPLES if max_samples is None else max_samples)
-    memory.check_motion(len(t), robot.model.nv, robot.name)
+    check_motion(len(t), robot.model.nv, robot.name)
     n = len(robot.arm_joints)
     base: PlatformMotion
     if platform == "published":

@@ -12,7 +12,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[2]
 
 LAYERS = (  # bottom to top; a module may import its own layer and those below
-    ("mobman._lazy", "mobman.errors", "mobman.version", "mobman.workers"),
+    ("mobman._lazy", "mobman.errors", "mobman.memory", "mobman.numbers", "mobman.version", "mobman.workers"),
     ("mobman.robot",),
     ("mobman.trajectories",),
     ("mobman.motion",),
