@@ -308,7 +308,7 @@ CASES = [
     # 8. numbers: one conversion, naming the key
     Case("ground_mu_1_and_400_zeros", torques(BASE + "[ground]\nmu = 1" + "0" * 400 + "\n"),
          ("ground.mu", "401 digits")),
-    Case("ground_mu_inf", torques(BASE + "[ground]\nmu = inf\n"), ("ground.mu must be finite", "inf")),
+    Case("ground_mu_inf", torques(BASE + "[ground]\nmu = inf\n"), ("ground.mu must be a positive friction", "inf")),
     Case("ground_mu_5e-324_is_not_a_lift_off", torques(BASE + "[ground]\nmu = 5e-324\n"),
          ("ground.mu is 4.94066e-324, below 1e-06",)),
     Case("payload_mass_of_400_digits", torques(BASE + "[payload]\nmass = 1" + "0" * 400 + "\n"),

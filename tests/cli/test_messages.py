@@ -17,7 +17,7 @@ from tests.support.cli_run import run
 
 ROOT = Path(__file__).resolve().parents[2]
 SCENARIO = """[time]
-duration = 1.0
+duration = 3.0
 dt = 0.1
 [outputs]
 figures = true
@@ -60,7 +60,7 @@ def test_a_signal_as_the_run_completes_is_one_line_and_128_plus_signal(tmp_path,
     lines = done.stderr.splitlines()
     assert lines == ["mobman: interrupted (SIGTERM) as the run ended; its outputs are complete"], done.stderr
     t = np.loadtxt(tmp_path / "out" / "result.csv", delimiter=",", skiprows=1)[:, 0]
-    assert len(t) == 11 and t[-1] == 1.0
+    assert len(t) == 31 and t[-1] == 3.0
     assert signal.getsignal(signal.SIGTERM) is not mobman.cli._raise_terminated  # put back after the run
 
 

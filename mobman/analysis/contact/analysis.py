@@ -158,7 +158,11 @@ def analyse_contact(
 
 def check_mu(value: Any, where: str) -> float:
     """A friction coefficient of at least :data:`MIN_MU`, or a :class:`ContactError` naming ``where``."""
-    mu = finite_number(value, where, positive=True, error=ContactError)
+    try:
+        mu = finite_number(value, where, positive=True, error=ContactError)
+    except ContactError as exc:  # the same words for every bad value, with what was given
+        got = str(exc).split(", got ", 1)[1] if ", got " in str(exc) else repr(value)
+        raise ContactError(f"{where} must be a positive friction coefficient, got {got}") from None
     if mu < MIN_MU:
         raise ContactError(f"{where} is {mu:g}, below {MIN_MU:g}: no ground is that slippery (give mu >= {MIN_MU:g})")
     return mu
