@@ -62,7 +62,7 @@ from mobman.memory import check_motion
 from mobman.motion import MAX_SAMPLES, Hold, JointMotions, Motion, sample_motion, time_grid
 from mobman.numbers import finite_number
 from mobman.robot.payload import Payload, attach_payload
-from mobman.robot.robot import Robot, load_robot
+from mobman.robot.robot import Robot, load_robot, near_axle_note
 from mobman.trajectories import (
     HeadingAlongPath,
     HeadingFromConstraint,
@@ -83,8 +83,10 @@ else:  # pragma: no cover - Python 3.10
     import tomli as tomllib
 
 
-TOP_KEYS = {"robot", "wheels", "reference_offset", "wheel_radius", "passive", "end_effector", "time", "platform",
-            "joints", "check", "outputs", "payload", "ground"}  # fmt: skip
+TOP_KEYS = {"robot", "wheels", "reference_offset", "wheel_radius", "track", "passive", "end_effector", "time",
+            "platform", "joints", "check", "outputs", "payload", "ground",
+            "couplings", "joint_friction"}  # fmt: skip
+COUPLING_KEYS = {"leader", "multiplier", "offset"}
 PAYLOAD_KEYS = {"mass", "link", "com", "inertia"}
 OUTPUT_KEYS = {"figures", "animation"}
 TIME_KEYS = {"duration", "dt"}
@@ -150,6 +152,12 @@ class Scenario:
     payload: Payload | None = None
     warnings: tuple[str, ...] = ()
     mu: float = DEFAULT_MU
+    held: tuple[tuple[str, float], ...] = ()
+    """The actuators the scenario does not name, with the value each holds (0 clamped into its limits)."""
+    sampled_check: bool = True
+    """Run :func:`mobman.motion.check_consistency` on the samples; False where every trajectory is a piecewise
+    polynomial differentiated exactly (a JointTrajectory's points, a recorded run's splines), whose jerk may
+    vary inside a segment more than the samples can resolve."""
 
     @property
     def joint_motions(self) -> JointMotions:
@@ -163,6 +171,7 @@ class Scenario:
         for the motion, such as the scenario's own).
         """
         names = layout(self.robot).coordinates
+        check = check and self.sampled_check
         return sample_motion(self.platform, self.joint_motions, self.t if t is None else t, names, check=check)
 
 
@@ -272,13 +281,22 @@ def _payload(spec: dict[str, Any]) -> Payload:
     return Payload(mass, link, (com[0], com[1], com[2]), tuple(inertia))  # type: ignore[arg-type]
 
 
-def load_scenario(path: str | Path, *, max_samples: int | None = None) -> Scenario:
+def load_scenario(
+    path: str | Path, *, max_samples: int | None = None, robot_options: dict[str, Any] | None = None
+) -> Scenario:
     """Parse and check a scenario file; every problem is a :class:`ScenarioError` (or another MobmanError).
 
     ``max_samples``: the largest time grid allowed (default :data:`mobman.motion.MAX_SAMPLES`).
+    ``robot_options``: top-level robot keys (:data:`ROBOT_KEYS`: wheels, wheel_radius, track...) that replace
+    the file's (the command line's ``--wheels``...).
     """
     path = Path(path)
-    return scenario_from_data(read_toml(path), path.parent, str(path), max_samples=max_samples)
+    data = read_toml(path)
+    for key, value in (robot_options or {}).items():
+        if key not in ROBOT_KEYS:
+            raise ScenarioError(f"{key} is not a robot option; robot options are {', '.join(sorted(ROBOT_KEYS))}")
+        data[key] = list(value) if isinstance(value, tuple) else value
+    return scenario_from_data(data, path.parent, str(path), max_samples=max_samples)
 
 
 def read_toml(path: Path) -> dict[str, Any]:
@@ -313,7 +331,8 @@ def _load_robot(source: str | Path | None, options: RobotOptions) -> Robot:
     return load_robot(source, **dict(options))
 
 
-ROBOT_KEYS = {"wheels", "reference_offset", "wheel_radius", "passive", "end_effector"}
+ROBOT_KEYS = {"wheels", "reference_offset", "wheel_radius", "track", "passive", "end_effector", "couplings",
+              "joint_friction"}
 """Top-level scenario keys passed to :func:`mobman.robot.robot.load_robot`."""
 
 
@@ -325,14 +344,56 @@ def _robot_options(data: dict[str, Any]) -> RobotOptions:
             if not isinstance(value, list) or not all(isinstance(w, str) for w in value):
                 raise ScenarioError(f"{key} must be a list of joint names, got {shown(value)}")
             options[key] = tuple(value)
-    for key in ("reference_offset", "wheel_radius"):
+    for key in ("reference_offset", "wheel_radius", "track"):
         if key in data:
-            options[key] = _number(data[key], key, positive=key == "wheel_radius")
+            options[key] = _number(data[key], key, positive=key != "reference_offset")
+    ground = data.get("ground")
+    if isinstance(ground, dict) and "contacts" in ground:
+        options["contacts"] = _contacts(ground["contacts"])
     if "end_effector" in data:
         if not isinstance(data["end_effector"], str):
             raise ScenarioError(f"end_effector must be a frame name, got {shown(data['end_effector'])}")
         options["end_effector"] = data["end_effector"]
+    if "couplings" in data:
+        options["couplings"] = _couplings(_table(data["couplings"], "couplings"))
+    if "joint_friction" in data:
+        if not isinstance(data["joint_friction"], bool):
+            raise ScenarioError(f"joint_friction must be true or false, got {shown(data['joint_friction'])}")
+        if not data["joint_friction"]:
+            options["joint_friction"] = False
     return tuple(sorted(options.items()))
+
+
+def _couplings(table: dict[str, Any]) -> tuple[tuple[str, str, float, float], ...]:
+    """``[couplings] follower = { leader = "...", multiplier = 1.0, offset = 0.0 }`` as load_robot's entries."""
+    out = []
+    for follower, spec in table.items():
+        where = f"couplings.{follower}"
+        spec = _table(spec, where)
+        _check_keys(spec, COUPLING_KEYS, f"{where}.")
+        leader = spec.get("leader")
+        if not isinstance(leader, str):
+            raise ScenarioError(f"{where}.leader must be a joint name, got {shown(leader)}")
+        multiplier = _number(spec.get("multiplier", 1.0), f"{where}.multiplier")
+        offset = _number(spec.get("offset", 0.0), f"{where}.offset")
+        out.append((follower, leader, multiplier, offset))
+    return tuple(out)
+
+
+def _contacts(value: Any) -> tuple[str | tuple[float, float], ...]:
+    """``[ground] contacts``: link names or [x, y] points in the root link's frame [m]."""
+    if not isinstance(value, list):
+        raise ScenarioError(f"ground.contacts must be a list of link names or [x, y] points, got {shown(value)}")
+    out: list[str | tuple[float, float]] = []
+    for i, item in enumerate(value):
+        if isinstance(item, str):
+            out.append(item)
+        elif isinstance(item, list) and len(item) == 2:
+            x, y = (_number(v, f"ground.contacts[{i}][{k}]") for k, v in enumerate(item))
+            out.append((x, y))
+        else:
+            raise ScenarioError(f"ground.contacts[{i}] must be a link name or an [x, y] point [m], got {shown(item)}")
+    return tuple(out)
 
 
 def scenario_from_data(
@@ -384,9 +445,14 @@ def scenario_from_data(
             raise ScenarioError(f"joints.{name}: {robot.name} has no actuated joint {name!r}{_joint_hint(name, robot)}")
     joints = []
     warnings = []
+    held = []
+    kind = _table(data.get("platform", {}), "platform").get("type")
+    if kind in ("path", "waypoints") and (note := near_axle_note(robot)) is not None:
+        warnings.append(f"platform: {note}")
     for name in robot.arm_joints:
         if name not in joint_specs:
-            joints.append(Hold(0.0))
+            held.append((name, robot.hold_value(name)))
+            joints.append(Hold(held[-1][1]))
             continue
         try:
             joint = _joint(name, _table(joint_specs[name], f"joints.{name}"), duration, base)
@@ -419,9 +485,14 @@ def scenario_from_data(
         mu = parse_ground(data.get("ground"))
     except MobmanError as exc:
         raise ScenarioError(str(exc)) from None
+    no_effort, no_velocity = robot.unlimited_actuators()
+    if no_effort or no_velocity:
+        gaps = [f"no effort limit: {', '.join(no_effort)}" if no_effort else "",
+                f"no velocity limit: {', '.join(no_velocity)}" if no_velocity else ""]  # fmt: skip
+        warnings.append(f"the URDF gives {'; '.join(g for g in gaps if g)}: these are not checked (unlimited)")
     return Scenario(
         robot, t, platform, tuple(joints), tolerance, source, flags["figures"], flags["animation"], payload,
-        tuple(warnings), mu,
+        tuple(warnings), mu, tuple(held),
     )  # fmt: skip
 
 
@@ -436,6 +507,9 @@ def _joint_hint(name: str, robot: Robot) -> str:
     if name in columns and name not in joints:  # the paper's theta_i: the result file's column of joint_i
         joint = joints[columns.index(name)]
         return f"; {name} is the paper's symbol (and result-file column) of joint {joint!r}: write [joints.{joint}]"
+    for c in robot.couplings:
+        if c.follower == name:
+            return f"; it follows {c.leader!r} ({c.source}, multiplier {c.multiplier:g}): move {c.leader!r}"
     if name in (w.joint for w in robot.wheels):
         return "; it is a driven wheel: its motion follows from the platform's (Eq. (2))"
     close = difflib.get_close_matches(name, joints, n=1)

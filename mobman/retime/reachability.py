@@ -116,6 +116,17 @@ def _static(pu: Arr, pl: Arr, q: Arr) -> tuple[Arr, Arr]:
     return lo, hi
 
 
+def static_upper(ds: Arr, a: Arr, b: Arr, c: Arr, lo: Arr, hi: Arr) -> Arr:
+    """(N - 1,) the largest s'^2 each stage allows under these constraints alone (inf: none; as in
+    :func:`solve_reachability`, whose arguments these are)."""
+    ds2 = (2.0 * ds)[:, None]
+    g = np.hstack([a[:-1], a[1:] + ds2 * b[1:]])
+    pu, pl, q, _, x_hi = _lines(g, np.hstack([b[:-1], b[1:]]), np.hstack([c[:-1], c[1:]]), np.hstack([lo, lo]),
+                                np.hstack([hi, hi]))  # fmt: skip
+    _, s_hi = _static(pu, pl, q)
+    return np.minimum(s_hi, np.min(x_hi, axis=1))
+
+
 def solve_reachability(
     ds: Arr, a: Arr, b: Arr, c: Arr, lo: Arr, hi: Arr, xmax: Arr, x_start: float, x_end: float
 ) -> Reachability:
@@ -149,8 +160,9 @@ def solve_reachability(
     # per stage, each constraint bounds x once from above and once from below (which, by the sign of e):
     # Ymax_k(x) >= lo' gives [-A/e, 1/e, 0] . [1, lo', hi'], Ymin_j(x) <= hi' gives [-B/e, 0, 1/e] . [1, lo', hi']
     inv, zero = 1.0 / e, np.zeros_like(e)
-    from_lo = np.stack([-big_a * inv, inv, zero], -1)
-    from_hi = np.stack([-big_b * inv, zero, inv], -1)
+    with np.errstate(over="ignore", invalid="ignore"):  # e near 0: the bound is +-inf, as nan_to_num below makes it
+        from_lo = np.stack([-big_a * inv, inv, zero], -1)
+        from_hi = np.stack([-big_b * inv, zero, inv], -1)
     neg = (e < 0)[..., None]
     coef = np.concatenate([np.where(neg, from_lo, from_hi), np.where(neg, from_hi, from_lo)], axis=1)
     coef = np.nan_to_num(coef, nan=0.0, posinf=np.inf, neginf=-np.inf)

@@ -34,6 +34,7 @@ import numbers
 import os
 import stat
 import sys
+import warnings
 from collections.abc import Iterator, Sequence
 from dataclasses import replace
 from pathlib import Path
@@ -42,7 +43,7 @@ import numpy as np
 import pinocchio as pin
 
 from constraints import Wheel
-from mobman.errors import RobotError, shown
+from mobman.errors import MobmanWarning, RobotError, shown
 from mobman.robot.paper_description import paper_urdf
 from mobman.robot.paper_parameters import PAPER, PaperParameters
 from mobman.robot.pinocchio_model import (
@@ -50,12 +51,12 @@ from mobman.robot.pinocchio_model import (
 )
 from mobman.robot.pinocchio_model import JOINT_KINDS as JOINT_KINDS
 from mobman.robot.pinocchio_model import LINEAR as LINEAR
-from mobman.robot.pinocchio_model import ROOT_JOINT, Robot, name_hint, planar_root_joint
+from mobman.robot.pinocchio_model import ROOT_JOINT, V_EPS, Coupling, Robot, name_hint, planar_root_joint
 from mobman.robot.pinocchio_model import ROOT_UNITS as ROOT_UNITS
 from mobman.robot.pinocchio_model import ActuatorLimits as ActuatorLimits
 from mobman.robot.pinocchio_model import Units as Units
-from mobman.robot.urdf_tree import UrdfTree, parse_tree, with_reference_link
-from mobman.robot.wheels import find_drive, wheel_names
+from mobman.robot.urdf_tree import UrdfTree, ancestors, parse_tree, with_reference_link
+from mobman.robot.wheels import DriveGeometry, find_drive, wheel_names
 
 PAPER_ARM_JOINTS = ("joint_1", "joint_2")
 PAPER_WHEEL_JOINTS = ("wheel_left_joint", "wheel_right_joint")
@@ -160,6 +161,10 @@ def load_robot(
     wheel_radius: float | None = None,
     passive: Sequence[str] = (),
     end_effector: str | None = None,
+    couplings: Sequence[Sequence[object]] = (),
+    joint_friction: bool = True,
+    track: float | None = None,
+    contacts: Sequence[str | Sequence[float]] | None = None,
 ) -> Robot:
     """Load a differential-drive mobile manipulator with a planar root joint.
 
@@ -174,22 +179,36 @@ def load_robot(
             F is the root link's origin. Not for the paper's robot, whose F
             is its l_G (``params``).
         wheel_radius: the driven wheels' radius [m], instead of reading it from their shapes.
-        passive: joints no motor drives (a suspension...): locked at 0 (or the
-            nearest position limit) and never actuators.
+        passive: joints no motor drives: locked at 0 (or the nearest position
+            limit) and never actuators. The joints between the root link and a
+            driven wheel (a suspension) are passive without being named.
+        track: the distance between the wheels' contact points [m], instead of
+            measuring it between the treads' centres.
+        contacts: the ground contacts besides the driven wheels, instead of
+            those found (see :mod:`mobman.contact.geometry`): each a link name
+            or an [x, y] point in the root link's frame [m].
         end_effector: the end-effector frame's name. Default (URDF robots):
             the deepest actuated joint (most actuated joints between it and
             the root; where the deepest chains branch, as into a hand's
             fingers, the joint where they branch) carries it; of the links
             fixed to that joint, the one farthest from the joint's origin.
             The paper's robot: ``end_effector``.
+        couplings: joints moved by another joint's actuator, which the URDF does not couple with
+            ``<mimic>``: (follower, leader, multiplier, offset) each, q_follower = multiplier * q_leader +
+            offset [rad or m] (a telescoping arm's stages driven by one motor). A follower has no actuator
+            of its own; its leader's effort includes its own (see :class:`mobman.robot.pinocchio_model.Coupling`).
+        joint_friction: the URDF's joint ``<dynamics damping friction>`` enter the efforts (default); False
+            leaves them out.
 
-    Every other revolute or prismatic joint is an actuator; continuous joints
-    that are not wheels (casters) are locked. Errors are :class:`RobotError`
+    Every other revolute, prismatic or continuous joint is an actuator, except
+    the followers of ``<mimic>`` elements and of ``couplings``; continuous
+    joints that no actuated joint carries (casters) are locked. Errors are :class:`RobotError`
     with one line naming the file and the problem.
     """
     if source is None or str(source) == "paper":
-        for key, value in (("wheels", wheels), ("reference_offset", reference_offset),
-                           ("wheel_radius", wheel_radius), ("passive", tuple(passive) or None)):  # fmt: skip
+        for key, value in (("wheels", wheels), ("reference_offset", reference_offset), ("track", track),
+                           ("wheel_radius", wheel_radius), ("passive", tuple(passive) or None),
+                           ("couplings", tuple(couplings) or None)):  # fmt: skip
             if value is not None:
                 hint = (
                     " (its F is l_G ahead of the axle: set PaperParameters(l_G=...))"
@@ -210,11 +229,64 @@ def load_robot(
     folders = tuple(str(p) for p in Path(where).parents[:5])
     robot = robot_from_urdf(text, where, wheels, folders, reference_offset=reference_offset,
                             wheel_radius=wheel_radius, passive=passive, end_effector=end_effector,
-                            base=Path(where).parent)  # fmt: skip
+                            base=Path(where).parent, track=track, contacts=contacts, couplings=couplings,
+                            joint_friction=joint_friction)  # fmt: skip
     given = {"wheels": wheels, "reference_offset": reference_offset, "wheel_radius": wheel_radius,
-             "passive": passive, "end_effector": end_effector}  # fmt: skip
-    options = tuple((k, tuple(v) if isinstance(v, (list, tuple)) else v) for k, v in given.items() if v)
+             "passive": passive, "end_effector": end_effector, "track": track,
+             "contacts": robot.contacts, "couplings": tuple(tuple(c) for c in couplings),
+             "joint_friction": None if joint_friction else False}  # fmt: skip
+    options = tuple((k, tuple(v) if isinstance(v, (list, tuple)) else v) for k, v in given.items()
+                    if v is not None and (not isinstance(v, (list, tuple)) or v or k == "contacts"))  # fmt: skip
     return replace(robot, loaded_as=str(source), options=options)
+
+
+def _couplings(
+    tree: UrdfTree, kinds: dict[str, str], source: str, given: Sequence[Sequence[object]]
+) -> tuple[Coupling, ...]:
+    """The couplings of the URDF's ``<mimic>`` elements and of ``given``, each resolved to an actuated leader.
+
+    A ``<mimic>`` on a locked joint (passive, caster) is left out: the joint holds still. ``given`` replaces a
+    ``<mimic>`` of the same follower.
+    """
+    raw: dict[str, tuple[str, float, float, str]] = {}
+    for joint in tree.joints:
+        if joint.mimic is not None and kinds.get(joint.name) in ("revolute", "prismatic", "continuous"):
+            raw[joint.name] = (*joint.mimic, "URDF <mimic>")
+    if isinstance(given, (str, bytes)):
+        raise RobotError(f"couplings must be (follower, leader, multiplier, offset) entries, got {given!r}")
+    for entry in given:
+        ok = not isinstance(entry, (str, bytes)) and len(entry) == 4
+        follower, leader, multiplier, offset = entry if ok else (None, None, None, None)
+        numbers_ok = all(isinstance(x, numbers.Real) and not isinstance(x, bool) and math.isfinite(x)
+                         for x in (multiplier, offset))  # fmt: skip
+        if not (ok and isinstance(follower, str) and isinstance(leader, str) and numbers_ok):
+            raise RobotError(f"a coupling must be (follower, leader, multiplier, offset), got {entry!r}")
+        for role, name in (("follower", follower), ("leader", leader)):
+            if name not in kinds:
+                raise RobotError(f"{source}: coupling {role} {name!r} is not a moving joint"
+                                 f"{name_hint(name, list(kinds))}")  # fmt: skip
+        if kinds[follower] not in ("revolute", "prismatic", "continuous"):
+            raise RobotError(f"{source}: joint {follower!r} cannot follow {leader!r}: it is a {kinds[follower]} joint")
+        raw[follower] = (leader, float(multiplier), float(offset), "couplings")  # type: ignore[arg-type]
+    out = []
+    for follower in raw:
+        leader, multiplier, offset, origin = raw[follower]
+        seen = [follower]
+        while leader in raw:  # a follower of a follower: compose the two maps
+            if leader in seen:
+                raise RobotError(f"{source}: the couplings of {', '.join(seen)} form a loop")
+            seen.append(leader)
+            up, m2, c2, _ = raw[leader]
+            leader, multiplier, offset = up, multiplier * m2, multiplier * c2 + offset
+        if leader not in kinds:
+            raise RobotError(f"{source}: joint {follower!r} mimics {leader!r}, which is not a moving joint")
+        if kinds[leader] not in ("revolute", "prismatic", "continuous"):
+            raise RobotError(
+                f"{source}: joint {follower!r} follows {leader!r}, a {kinds[leader]} joint: only an arm actuator can "
+                f"lead (name {follower!r} passive to lock it)"
+            )
+        out.append(Coupling(follower, leader, multiplier, offset, origin))
+    return tuple(out)
 
 
 def _lock(model: pin.Model, tree: UrdfTree, names: Sequence[str]) -> pin.Model:
@@ -284,14 +356,27 @@ def robot_from_urdf(
     passive: Sequence[str] = (),
     end_effector: str | None = None,
     base: Path | None = None,
+    couplings: Sequence[Sequence[object]] = (),
+    joint_friction: bool = True,
+    track: float | None = None,
+    contacts: Sequence[str | Sequence[float]] | None = None,
 ) -> Robot:
     """A :class:`Robot` from URDF text (see :func:`load_robot`; ``base``: the folder relative mesh paths start from)."""
+    if not isinstance(joint_friction, bool):
+        raise RobotError(f"joint_friction must be true or false, got {joint_friction!r}")
     for key, value in (("wheels", wheels), ("passive", passive)):
         if isinstance(value, str) or not (value is None or all(isinstance(v, str) for v in value)):
             raise RobotError(f"{key} must be a sequence of joint names, got {value!r}")
+    declared = None if contacts is None else _declared_contacts(contacts)
     tree = parse_tree(text, source)
-    names = wheel_names(tree, source, wheels)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        names = wheel_names(tree, source, wheels, package_dirs, base)
+    notes = [str(w.message) for w in caught if issubclass(w.category, MobmanWarning)]
     passive = tuple(passive)
+    suspension = tuple(j.name for name in names for j in reversed(ancestors(tree, name))
+                       if j.type in ("prismatic", "revolute") and j.name not in passive)  # fmt: skip
+    passive += tuple(dict.fromkeys(suspension))
     for name in passive:
         joint = tree.joint(name)
         if joint is None:
@@ -311,20 +396,18 @@ def robot_from_urdf(
         elif joint.name in passive:
             kinds.append((joint.name, "passive"))
         elif joint.type == "continuous":
-            driver = _actuated_ancestor(tree, joint.name, passive)
-            if driver is not None:
-                raise RobotError(
-                    f"{source}: continuous joint {joint.name!r} moves with actuated joint {driver!r}: only revolute or "
-                    "prismatic arm joints are supported (name it passive to lock it)"
-                )
-            kinds.append((joint.name, "locked caster"))
+            # a continuous joint carried by an actuated joint is an arm joint; one on the base, a caster
+            driven = _actuated_ancestor(tree, joint.name, passive) is not None
+            kinds.append((joint.name, "continuous" if driven else "locked caster"))
         elif joint.type in ("revolute", "prismatic"):
             kinds.append((joint.name, joint.type))
         else:
             raise RobotError(
-                f"{source}: joint {joint.name!r} is {joint.type}: only 1-DoF revolute or prismatic arm joints are "
-                "supported (name it passive to lock it)"
+                f"{source}: joint {joint.name!r} is {joint.type}: only 1-DoF revolute, continuous or prismatic arm "
+                "joints are supported (name it passive to lock it)"
             )
+    couplings = _couplings(tree, dict(kinds), source, couplings)
+    kinds = [(name, "follower" if any(c.follower == name for c in couplings) else kind) for name, kind in kinds]
     locked = [name for name, kind in kinds if kind in ("passive", "locked caster")]
     if reference_offset is not None and not (
         isinstance(reference_offset, numbers.Real)
@@ -333,23 +416,25 @@ def robot_from_urdf(
     ):
         raise RobotError(f"reference_offset must be a finite number of metres, got {reference_offset!r}")
     model = _lock(_build(text, source), tree, locked)
-    drive = find_drive(tree, model, pin.neutral(model), source, names, wheel_radius, package_dirs, base)
+    drive = find_drive(tree, model, pin.neutral(model), source, names, wheel_radius, package_dirs, base, track)
     offset = 0.0 - drive.axle_x  # (not -axle_x: no negative zero)
     if reference_offset is not None and abs(reference_offset - offset) > OFFSET_TOL:
         if any(link.name == REFERENCE_LINK for link in tree.links):
             raise RobotError(f"{source} already has a link named {REFERENCE_LINK!r}")
-        how = drive.radius_source
+        how, track_how = drive.radius_source, drive.track_source
         text = with_reference_link(text, tree.root, drive.axle_x + reference_offset, REFERENCE_LINK, REFERENCE_JOINT)
         model = _lock(_build(text, source), tree, locked)
-        drive = find_drive(tree, model, pin.neutral(model), source, names, drive.radius, package_dirs, base)
-        drive = replace(drive, radius_source=how)
+        drive = find_drive(tree, model, pin.neutral(model), source, names, drive.radius, package_dirs, base,
+                           drive.track)  # fmt: skip
+        drive = replace(drive, radius_source=how, track_source=track_how)
         if abs(drive.axle_x + reference_offset) > OFFSET_TOL:
             raise RobotError(
                 f"{source}: the new reference link is {-drive.axle_x} m ahead of the axle, not {reference_offset}"
             )
         offset = float(reference_offset)
     reduced = pin.buildReducedModel(model, [model.getJointId(n) for n in (drive.left, drive.right)], pin.neutral(model))
-    arm = tuple(reduced.names[jid] for jid in range(2, reduced.njoints))
+    followers = {c.follower for c in couplings}
+    arm = tuple(reduced.names[jid] for jid in range(2, reduced.njoints) if reduced.names[jid] not in followers)
     if end_effector is None:
         end_effector, rule = _end_effector(reduced, tree.root)
     else:
@@ -357,7 +442,7 @@ def robot_from_urdf(
             frames = [f.name for f in reduced.frames]
             raise RobotError(f"{source} has no frame named {end_effector!r}{name_hint(str(end_effector), frames)}")
         rule = "given"
-    return Robot(
+    robot = Robot(
         name=tree.name,
         urdf=text,
         model=model,
@@ -375,10 +460,76 @@ def robot_from_urdf(
         end_effector_rule=rule,
         wheel_radius_source=drive.radius_source,
         root_link=tree.root,
+        couplings=couplings,
+        joint_friction=bool(joint_friction),
+        track_source=drive.track_source,
+        suspension=tuple(dict.fromkeys(suspension)),
+        wheels_rule="given" if wheels is not None else "found by the wheel rule",
+        contacts=declared,
+        notes=tuple(notes) + _guess_notes(source, drive),
     )
+    for note in robot.notes:
+        warnings.warn(note, MobmanWarning, stacklevel=2)
+    return robot
+
+
+def _guess_notes(source: str, drive: DriveGeometry) -> tuple[str, ...]:
+    """A warning where the wheel radius is a guess (a shape that is not round, a visual shape)."""
+    if "guessed" in drive.radius_source or "not round" in drive.radius_source or "box" in drive.radius_source:
+        return (
+            f"{source}: the wheel radius {drive.radius:.4g} m is a guess ({drive.radius_source}); "
+            "give it with wheel_radius= (--wheel-radius) if it is wrong",
+        )
+    return ()
+
+
+def _declared_contacts(contacts: Sequence[str | Sequence[float]]) -> tuple[str | tuple[float, float], ...]:
+    """Declared ground contacts, checked: link names or [x, y] points [m]."""
+    if isinstance(contacts, str) or not isinstance(contacts, Sequence):
+        raise RobotError(f"contacts must be a list of link names or [x, y] points, got {shown(contacts)}")
+    out: list[str | tuple[float, float]] = []
+    for i, item in enumerate(contacts):
+        if isinstance(item, str):
+            out.append(item)
+            continue
+        if (
+            isinstance(item, Sequence)
+            and len(item) == 2
+            and all(isinstance(v, numbers.Real) and not isinstance(v, bool) and math.isfinite(v) for v in item)
+        ):
+            out.append((float(item[0]), float(item[1])))
+            continue
+        raise RobotError(f"contacts[{i}] must be a link name or an [x, y] point in metres, got {shown(item)}")
+    return tuple(out)
 
 
 SINGULAR_NOTE = " (on the axle: Eq. (3) is singular, F cannot move sideways; set reference_offset)"
+NEAR_AXLE = 0.05
+"""[m] a reference point closer than this to the wheel axle makes a path or waypoint platform's heading rate,
+F's sideways speed over l_G (Eq. (3)), large: a warning suggests :func:`helpful_offset`."""
+
+
+def near_axle_note(robot: Robot) -> str | None:
+    """Why ``robot``'s reference point is too near its axle for a path or waypoint platform, or None."""
+    l_g = robot.reference_offset + 0.0
+    if abs(l_g) >= NEAR_AXLE or robot.params is not None:
+        return None
+    return (
+        f"the reference point F is {abs(l_g) * 1e3:.3g} mm {'ahead of' if l_g >= 0 else 'behind'} the wheel axle "
+        f"(l_G = {l_g:.4g} m): a path or waypoint platform turns F's sideways speed into a heading rate of that "
+        f"speed over l_G (Eq. (3)), so its wheel speeds and forces grow as 1/l_G; set reference_offset = "
+        f"{helpful_offset(robot):.4g} (m, half the track ahead: turning then costs the wheels no more than the "
+        "sideways speed itself)"
+    )
+
+
+def helpful_offset(robot: Robot) -> float:
+    """A reference offset [m] for path-following: half the track ahead of the axle.
+
+    The heading rate that moves F sideways at v is v / l_G (Eq. (3)); the wheels' speeds from turning are
+    (b / 2) v / l_G, no more than v when l_G >= b / 2.
+    """
+    return robot.track / 2.0
 
 
 def _limit(value: float) -> str:
@@ -396,29 +547,53 @@ def robot_info(robot: Robot) -> str:
         where = f"the frame {REFERENCE_LINK!r} added by reference_offset; root link {robot.root_link!r} hangs from it"
     else:
         where = f"the root link {robot.root_link!r}'s origin"
-    passive = ", ".join(robot.passive) if robot.passive else "none"
+    named = [j for j in robot.passive if j not in robot.suspension]
+    passive = ", ".join(named) if named else "none named"
+    if robot.suspension:
+        passive += f"; found (between the root link and a driven wheel: a suspension): {', '.join(robot.suspension)}"
     casters = ", ".join(n for n, k in robot.joint_kinds if k == "locked caster") or "none"
+    width = max([28, *(len(name) + 1 for name, _ in robot.joint_kinds)])  # wide names widen the column
     lines = [
         f"robot {robot.name} (from {robot.source})",
         f"total mass {mass:.3f} kg; planar root joint {ROOT_JOINT!r}: q[0:3] = x_F [m], y_F [m], phi [rad] of F",
         f"reference point F: {l_g:.4f} m ahead of the wheel axle's midpoint on the heading (l_G of Eq. (1)); "
-        f"{where}" + (SINGULAR_NOTE if abs(l_g) < OFFSET_TOL else ""),
+        f"{where}" + (SINGULAR_NOTE if abs(l_g) < OFFSET_TOL else (
+            f" (within {NEAR_AXLE * 100:g} cm of the axle: a path or waypoint platform needs large heading rates; "
+            f"set reference_offset, e.g. {helpful_offset(robot):.4g} m)" if near_axle_note(robot) else "")),
         f"driven wheels: left {robot.wheels[0].joint!r}, right {robot.wheels[1].joint!r}; "
-        f"radius {robot.wheels[0].radius:.4f} m ({robot.wheel_radius_source}), track {robot.track:.4f} m",
+        f"radius {robot.wheels[0].radius:.4f} m ({robot.wheel_radius_source}), track {robot.track:.4f} m"
+        + (f" ({robot.track_source})" if robot.track_source else "") + f"; wheels {robot.wheels_rule}",
         f"end effector: {robot.end_effector!r} ({robot.end_effector_rule})",
         f"passive joints (locked, not actuators): {passive}; locked casters: {casters}",
-        f"{'joint':<28} {'kind':<17} {'mass [kg]':>9} {'lower':>9} {'upper':>9} {'velocity':>9} {'effort':>9}  units",
+        f"{'joint':<{width}} {'kind':<17} {'mass [kg]':>9} {'lower':>9} {'upper':>9} {'velocity':>9} "
+        f"{'effort':>9}  units",
     ]
     for name, kind in robot.joint_kinds:
         if name in robot.actuators:
             jid = model.getJointId(name)
             lim, units = robot.actuator_limits(name), robot.actuator_units(name)
             values = " ".join(f"{_limit(v):>9}" for v in (lim.lower, lim.upper, lim.velocity, lim.effort))
-            lines.append(f"{name:<28} {kind:<17} {model.inertias[jid].mass:>9.3f} {values}  "
+            lines.append(f"{name:<{width}} {kind:<17} {model.inertias[jid].mass:>9.3f} {values}  "
                          f"[{units.position}, {units.velocity}, {units.effort}]")  # fmt: skip
+        elif kind == "follower":
+            c = next(c for c in robot.couplings if c.follower == name)
+            lines.append(f"{name:<28} {kind:<17} {'-':>9} {'-':>9} {'-':>9} {'-':>9} {'-':>9}  "
+                         f"(q = {c.multiplier:g} q_{c.leader} + {c.offset:g}, {c.source})")  # fmt: skip
         else:
-            lines.append(f"{name:<28} {kind:<17} {'-':>9} {'-':>9} {'-':>9} {'-':>9} {'-':>9}  (locked)")
+            lines.append(f"{name:<{width}} {kind:<17} {'-':>9} {'-':>9} {'-':>9} {'-':>9} {'-':>9}  (locked)")
     lines.append(f"actuators ({len(robot.actuators)}): {', '.join(robot.actuators)}")
+    no_effort, no_velocity = robot.unlimited_actuators()
+    if no_effort or no_velocity:
+        lines.append(f"warning: no URDF effort limit: {', '.join(no_effort) or 'none'}; no velocity limit: "
+                     f"{', '.join(no_velocity) or 'none'} (not checked)")  # fmt: skip
+    rows = (robot.wheels[0].joint, robot.wheels[1].joint, *robot.driven_joints)
+    damping, friction = robot.dissipation()
+    listed = [f"{n} (d {d:g}, f {f:g})" for n, d, f in zip(rows, damping, friction) if d or f]
+    if listed:
+        lines.append(f"joint damping d [N m s/rad or N s/m] and friction f [N m or N] from the URDF, in the efforts "
+                     f"as d v + f tanh(v / {V_EPS:g}): {', '.join(listed)}")  # fmt: skip
+    elif not robot.joint_friction:
+        lines.append("joint damping and friction: turned off (joint_friction=False)")
     lines.append("limits: lower and upper position [rad or m], velocity [rad/s or m/s], effort [N m or N]; '-': none")
     lines.append(
         "flat, rigid ground: the dynamics keep the platform on it (gravity acts on the arm); the ground contact"

@@ -18,6 +18,8 @@ from mobman.retime.optimal import AT_LIMIT, retimed_motion
 from mobman.retime.report import run_retime, summary_text
 from mobman.retime.scaling import scale_uniformly, scaled_motion
 from mobman.robot.kinematics import wheel_accelerations, wheel_rates
+from mobman.robot.pinocchio_model import V_EPS
+from tests.support.arm_on_cart import ARM_SCENARIO, ARM_URDF
 from tests.support.toppra_reference import toppra_fixed_base, toppra_retime
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
@@ -39,70 +41,6 @@ REPLAY_TOL = 1e-9
 """Forward simulation of the retimed torques against the retimed motion at every grid time [m, rad, /s]."""
 CLOSED_FORM_RTOL = 1e-12
 """Grid time law of a double integrator against its closed form."""
-
-ARM_URDF = """<?xml version="1.0"?>
-<robot name="arm_on_cart">
-  <link name="base_link">
-    <inertial><origin xyz="-0.3 0 0.2"/><mass value="30"/>
-      <inertia ixx="1" iyy="1" izz="1" ixy="0" ixz="0" iyz="0"/></inertial>
-  </link>
-  <link name="wheel_left_link">
-    <collision><origin rpy="1.5708 0 0"/><geometry><cylinder radius="0.15" length="0.05"/></geometry></collision>
-  </link>
-  <joint name="wheel_left_joint" type="continuous">
-    <parent link="base_link"/><child link="wheel_left_link"/><origin xyz="-0.3 0.25 0.15"/><axis xyz="0 1 0"/>
-    <limit effort="0" velocity="0"/>
-  </joint>
-  <link name="wheel_right_link">
-    <collision><origin rpy="1.5708 0 0"/><geometry><cylinder radius="0.15" length="0.05"/></geometry></collision>
-  </link>
-  <joint name="wheel_right_joint" type="continuous">
-    <parent link="base_link"/><child link="wheel_right_link"/><origin xyz="-0.3 -0.25 0.15"/><axis xyz="0 1 0"/>
-    <limit effort="0" velocity="0"/>
-  </joint>
-  <link name="link_1">
-    <inertial><origin xyz="0 0 0.1"/><mass value="2"/>
-      <inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial>
-  </link>
-  <joint name="joint_1" type="revolute">
-    <parent link="base_link"/><child link="link_1"/><origin xyz="0 0 0.3"/><axis xyz="0 0 1"/>
-    <limit lower="-3" upper="3" effort="4" velocity="1.5"/>
-  </joint>
-  <link name="link_2">
-    <inertial><origin xyz="0.2 0 0"/><mass value="2"/>
-      <inertia ixx="0.005" iyy="0.03" izz="0.03" ixy="0" ixz="0" iyz="0"/></inertial>
-  </link>
-  <joint name="joint_2" type="revolute">
-    <parent link="link_1"/><child link="link_2"/><origin xyz="0 0 0.2"/><axis xyz="0 1 0"/>
-    <limit lower="-3" upper="3" effort="25" velocity="1.5"/>
-  </joint>
-  <link name="link_3">
-    <inertial><origin xyz="0.15 0 0"/><mass value="1"/>
-      <inertia ixx="0.002" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial>
-  </link>
-  <joint name="joint_3" type="revolute">
-    <parent link="link_2"/><child link="link_3"/><origin xyz="0.4 0 0"/><axis xyz="0 1 0"/>
-    <limit lower="-3" upper="3" effort="6" velocity="2"/>
-  </joint>
-</robot>
-"""
-
-ARM_SCENARIO = """robot = "arm.urdf"
-[time]
-duration = 2.0
-dt = 0.01
-[joints.joint_1]
-type = "poly5"
-goal = [1.0]
-[joints.joint_2]
-type = "poly5"
-start = [0.3]
-goal = [-0.8]
-[joints.joint_3]
-type = "poly5"
-start = [-0.5]
-goal = [1.0]
-"""
 
 
 @pytest.fixture(scope="module")
@@ -192,10 +130,11 @@ def test_fixed_base_arm_matches_toppra_on_rnea(arm):
     fixed = pin.buildModelFromXML(ARM_URDF)
     fixed = pin.buildReducedModel(fixed, [fixed.getJointId(w.joint) for w in robot.wheels], pin.neutral(fixed))
     limits = urdf_limits(robot)
-    ours = retime(robot, path, grid=120)
+    ours = retime(robot, path, grid=120, allow_unlimited=True)  # the platform stands still: its wheels need none
     reference = toppra_fixed_base(fixed, path, limits.effort[2:], limits.velocity[2:], ours.s)
     assert ours.duration == pytest.approx(reference, rel=TOPPRA_RTOL)
-    assert retime(robot, path, grid=120, check_between=False).duration == pytest.approx(reference, rel=GRID_RTOL)
+    grid_only = retime(robot, path, grid=120, check_between=False, allow_unlimited=True)
+    assert grid_only.duration == pytest.approx(reference, rel=GRID_RTOL)
     assert {g.name for g in ours.segments} & {"joint_1", "joint_2", "joint_3"}
 
 
@@ -292,9 +231,15 @@ def test_power_of_the_retimed_efforts_is_the_rate_of_energy(tiago, tiago_retimed
         )  # fmt: skip
 
     res = at(mids)
-    power = np.sum(res.tau * np.hstack([res.wheel_rate, res.motion.q_dot[:, 3:]]), axis=1)
+    speeds = np.hstack([res.wheel_rate, res.motion.q_dot[:, 3:]])
+    power = np.sum(res.tau * speeds, axis=1)
     rate = (energy(at(mids + h)) - energy(at(mids - h))) / (2 * h)
-    np.testing.assert_allclose(power, rate, atol=POWER_RTOL * np.max(np.abs(power)))
+    # the URDF's joint <dynamics> take d v^2 + f v tanh(v / V_EPS) (docs/joints.md), read here from the model itself
+    idx = [robot.model.joints[robot.model.getJointId(n)].idx_v for n in robot.actuators]
+    damping, friction = np.asarray(robot.model.damping)[idx], np.asarray(robot.model.friction)[idx]
+    dissipated = np.sum(damping * speeds**2 + friction * speeds * np.tanh(speeds / V_EPS), axis=1)
+    assert np.max(dissipated) > 0  # TIAGo's URDF has joint damping: the check covers it
+    np.testing.assert_allclose(power, rate + dissipated, atol=POWER_RTOL * np.max(np.abs(power)))
 
 
 def test_tiago_segments_name_the_limiting_actuators(tiago_retimed):
@@ -378,14 +323,14 @@ def test_cli_writes_the_torques_columns_and_figures(tmp_path, capsys):
     assert main(["retime", str(scenario), "--out", str(tmp_path / "fast"), "--grid", "80", "--margin", "0.9"]) == 0
     assert _header(tmp_path / "fast" / "result.csv") == _header(tmp_path / "torques" / "result.csv")
     summary = (tmp_path / "fast" / "summary.txt").read_text(encoding="utf-8")
-    assert "original duration 3.5000 s" in summary and "joint_1 effort" in summary
+    assert "original duration 3.5000 s" in summary and "effort: joint_1" in summary
     assert "!! EXCEEDS" not in summary
     out = tmp_path / "full"
     assert main(["retime", str(EXAMPLES / "paper.toml"), "--out", str(out), "--grid", "60", "--jerk-bounded"]) == 0
     for name in ("result.csv", "summary.txt", "phase_plane.png", "torque_limits.svg", "animation.html"):
         assert (out / name).stat().st_size > 1000, name
     text = (out / "summary.txt").read_text(encoding="utf-8")
-    assert "jerk-bounded (q(k t)" in text and "written: the jerk-bounded motion" in text
+    assert "jerk-bounded: every actuator's jerk within 1 x" in text and "written: the jerk-bounded refined law" in text
     capsys.readouterr()
 
 
@@ -393,7 +338,7 @@ def test_retiming_example_is_governed_by_the_wheels():
     run = run_retime(load_scenario(EXAMPLES / "tiago_retime.toml"), grid=80, margin=0.9, jerk_bounded=True)
     assert run.optimal.duration < run.scaling.duration and run.optimal_same_ends.duration < run.scaling.duration
     assert {g.name for g in run.optimal.segments} >= {"wheel_left_joint", "wheel_right_joint"}
-    assert "wheel_right_joint effort" in summary_text(run)
+    assert "effort: wheel_right_joint" in summary_text(run)
 
 
 def test_cli_infeasible_path_is_one_line(tiago, capsys):
