@@ -65,15 +65,15 @@ def test_a_signal_as_the_run_completes_is_one_line_and_128_plus_signal(tmp_path,
 
 
 def test_a_signal_while_working_still_interrupts(tmp_path, capsys, monkeypatch):
-    import mobman.files.scenario
+    import mobman.dynamics.inverse
 
-    load = mobman.files.scenario.load_scenario
+    solve = mobman.dynamics.inverse.torques
 
     def interrupted(*args, **kwargs):
         os.kill(os.getpid(), signal.SIGHUP)
-        return load(*args, **kwargs)
+        return solve(*args, **kwargs)
 
-    monkeypatch.setattr(mobman.files.scenario, "load_scenario", interrupted)
+    monkeypatch.setattr(mobman.dynamics.inverse, "torques", interrupted)
     (tmp_path / "s.toml").write_text(SCENARIO)
     assert main(["torques", str(tmp_path / "s.toml"), "--out", str(tmp_path / "out")]) == 128 + signal.SIGHUP
     assert "interrupted (SIGHUP); nothing written" in capsys.readouterr().err
