@@ -67,6 +67,6 @@ def test_a_result_at_the_magnitude_bound_is_read(paper_result, tmp_path):
     from mobman.files.results import MAX_MAGNITUDE, read_result
 
     edge = _edited(paper_result, tmp_path / "edge.csv", "x_F", 5, repr(-MAX_MAGNITUDE))
-    assert read_result(edge).columns["x_F"][4] == -MAX_MAGNITUDE  # the bound itself is a number a file may hold
+    assert read_result(edge, allow_inconsistent=True).columns["x_F"][4] == -MAX_MAGNITUDE  # a number a file may hold
     zmp = _edited(paper_result, tmp_path / "zmp.csv", "zmp_x", 5, "nan")
     assert np.isnan(read_result(zmp).columns["zmp_x"][4])  # NaN is the ZMP's value at lift-off: not checked
