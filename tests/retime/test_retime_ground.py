@@ -201,3 +201,19 @@ def test_jerk_bounded_law_keeps_its_jerk_and_lies_between_the_optimum_and_the_un
     assert np.all(jerks[finite] <= jb.jerk_limits[finite] * (1 + JERK_RTOL))
     if scale > 1:
         assert jb.duration < 0.97 * uniform.duration  # a measured gain where the efforts, not the jerks, bind
+
+
+def test_a_robot_with_unlimited_wheels_is_refused_without_limits_and_accepted_with_them(tmp_path):
+    (tmp_path / "arm.urdf").write_text(ARM_URDF)  # its wheels give effort="0" velocity="0": no limits
+    moving = ARM_SCENARIO + '[platform]\ntype = "unicycle"\nspeed = [0.0, 0.3, -0.15]\nturn_rate = [0.0]\n'
+    (tmp_path / "bare.toml").write_text(moving)
+    given = "".join(f"[limits.{w}]\neffort = 20.0\nvelocity = 8.0\n" for w in ("wheel_left_joint", "wheel_right_joint"))
+    (tmp_path / "given.toml").write_text(moving + given)
+    with pytest.raises(RetimeError, match=r"wheel_left_joint, wheel_right_joint have no effort or velocity limit"):
+        run_retime(load_scenario(tmp_path / "bare.toml"), grid=40)
+    run = run_retime(load_scenario(tmp_path / "given.toml"), grid=40)
+    t = np.linspace(0.0, run.optimal.duration, 801)
+    res = torques(run.scenario.robot, retimed_motion(GeometricPath.of_scenario(run.scenario), t,
+                                                     *run.optimal.time_law(t)))  # fmt: skip
+    assert np.max(np.abs(res.wheel_rate)) <= 8.0 * (1 + 1e-6) and np.max(np.abs(res.tau[:, :2])) <= 20.0 * (1 + 1e-6)
+    assert run.optimal.violations == ()
