@@ -217,3 +217,14 @@ def test_a_robot_with_unlimited_wheels_is_refused_without_limits_and_accepted_wi
                                                      *run.optimal.time_law(t)))  # fmt: skip
     assert np.max(np.abs(res.wheel_rate)) <= 8.0 * (1 + 1e-6) and np.max(np.abs(res.tau[:, :2])) <= 20.0 * (1 + 1e-6)
     assert run.optimal.violations == ()
+
+
+def test_the_strong_dash_example_stays_on_its_wheels_only_with_the_ground_rows():
+    sc = load_scenario(EXAMPLES / "tiago_dash_strong.toml")  # [limits]: 100 N m wheel motors
+    assert sc.robot.actuator_limits("wheel_left_joint").effort == GENEROUS
+    grounded = run_retime(sc, grid=60, tip_margin=TIP_MARGIN, friction_margin=FRICTION_MARGIN).optimal
+    free = run_retime(sc, grid=60, ground=False).optimal
+    path = GeometricPath.of_scenario(sc)
+    assert dense_contact(sc.robot, path, grounded, sc.mu)[0].min_tip_margin[0] >= TIP_MARGIN - KEPT_TOL
+    assert dense_contact(sc.robot, path, free, sc.mu)[0].min_tip_margin[0] < 0.0
+    assert free.duration < grounded.duration < grounded.path_duration
