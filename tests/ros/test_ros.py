@@ -74,7 +74,8 @@ def test_a_clean_bag_gives_back_the_motion_and_its_efforts(tmp_path, arc, storag
 
 def test_noise_and_a_short_gap_keep_the_efforts_in_band(tmp_path, arc):
     """Position noise 1e-4 (rad, m), effort noise 0.05 N m, 0.1 s without messages: efforts within 3 % of each
-    peak plus 0.3 N m; the effort table's RMS is the effort noise's (0.05) within 50 %."""
+    peak plus 0.3 N m; the effort table's RMS is at least half the effort noise (0.05) and at most 1.5 times the
+    quadrature sum of that noise and the model's own RMS error under the position noise (independent errors)."""
     scenario, result = arc
     bag = write_run_bag(tmp_path / "noisy", scenario.robot, result, "mcap", noise=1e-4, effort_noise=0.05,
                         gaps=[(1.5, 1.6)], rng=np.random.default_rng(7))  # fmt: skip
@@ -87,9 +88,9 @@ def test_noise_and_a_short_gap_keep_the_efforts_in_band(tmp_path, arc):
     error = np.max(np.abs(run.result.tau - model)[inside], axis=0)
     assert np.all(error <= 0.03 * peaks + 0.3), error
     for row in run.comparison:
-        if peaks[scenario.robot.actuators.index(row.name)] < 0.05:
-            continue
-        assert row.rms == pytest.approx(0.05, rel=0.5) or row.rms < 0.3, row
+        k = scenario.robot.actuators.index(row.name)
+        smoothing = np.sqrt(np.mean((run.result.tau[:, k] - model[:, k]) ** 2))  # the model's own error
+        assert 0.5 * 0.05 <= row.rms <= 1.5 * np.hypot(0.05, smoothing), row
 
 
 def test_savitzky_golay_gives_back_the_motion(tmp_path, arc):
