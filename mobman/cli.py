@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
-import math
+import errno
 import os
 import re
 import signal
@@ -22,6 +22,8 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+CSV_COPIES = 3
+"""Arrays of each --csv column held at once: the profile's samples, the column and the block being formatted."""
 MAX_SAMPLES_HELP = "largest number of time samples (or animation frames) a run may compute (default 10^7)"
 
 
@@ -37,20 +39,21 @@ def _first_line(exc: BaseException) -> str:
     return str(exc).splitlines()[0] if str(exc) else type(exc).__name__
 
 
+_late: list[int] | None = None
+"""Signals that came once the command's work was done (None while it works): reported by :func:`main`."""
+
+
 def _raise_terminated(signum: int, frame: object) -> None:
+    if _late is not None:  # the run is complete: say so and end with 128 + signal, outputs whole
+        _late.append(signum)
+        return
     raise Terminated(signum)
 
 
 def _number(text: str, *, positive: bool = False) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not a number: {text[:40]!r}") from None
-    if not math.isfinite(value):
-        raise argparse.ArgumentTypeError(f"must be finite, got {text[:40]}")
-    if positive and not value > 0:
-        raise argparse.ArgumentTypeError(f"must be positive, got {text[:40]}")
-    return value
+    from mobman.numbers import number_text  # the one conversion of numbers from files and options
+
+    return number_text(text, positive=positive, error=argparse.ArgumentTypeError)
 
 
 def _positive_float(text: str) -> float:
@@ -75,12 +78,32 @@ def _finite_float(text: str) -> float:
     return _number(text)
 
 
-def _path(text: str) -> str:
+def _path(text: str, suffix: int = 0) -> str:
+    """A path: not blank, no NUL byte, no name longer than the file system allows (``suffix``: bytes mobman adds)."""
     if not text.strip():
         raise argparse.ArgumentTypeError(f"must be a path, got {text!r}")
     if "\0" in text:
         raise argparse.ArgumentTypeError("the path contains a NUL byte")
+    from mobman.errors import OutputError
+    from mobman.files.output import check_length
+
+    try:
+        check_length(Path(text), "the path", suffix)
+    except OutputError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
     return text
+
+
+def _out_directory(text: str) -> str:
+    from mobman.files.output import DIRECTORY_SUFFIX
+
+    return _path(text, DIRECTORY_SUFFIX)
+
+
+def _out_file(text: str) -> str:
+    from mobman.files.output import FILE_SUFFIX
+
+    return _path(text, FILE_SUFFIX)
 
 
 def _whole(text: str, minimum: int, what: str) -> int:
@@ -293,7 +316,7 @@ def _cmd_view(args: argparse.Namespace) -> int:
 
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        result = read_result(Path(args.result), _result_robot(args))
+        result = read_result(Path(args.result), _result_robot(args), allow_inconsistent=args.allow_inconsistent)
         page = view_result(result, max_frames=args.max_samples)
     write_file(Path(args.out), page)
     print(f"wrote {args.out}")
@@ -311,7 +334,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     robot = _result_robot(args)
     track = None if args.pd is None else (args.pd[0], args.pd[1])
     required = needed_columns(layout(robot), track is not None) if robot is not None else ()
-    result = read_result(Path(args.result), robot, required)
+    result = read_result(Path(args.result), robot, required, allow_inconsistent=args.allow_inconsistent)
     options = SimulationOptions(rtol=args.rtol, atol=args.rtol * 1e-2, saturate=args.saturate,
                                 max_evaluations=args.max_evaluations, max_seconds=args.max_seconds)  # fmt: skip
     done = replay(result, options, track, args.tolerance)
@@ -375,9 +398,10 @@ def _cmd_plan(args: argparse.Namespace) -> int:
 
     import numpy as np
 
+    from mobman import memory
     from mobman.errors import TrajectoryError
     from mobman.files.output import write_file
-    from mobman.files.results import csv_text
+    from mobman.files.results import csv_chunks
     from mobman.motion import MAX_SAMPLES, time_grid
     from mobman.trajectories import soft_motion
 
@@ -396,12 +420,13 @@ def _cmd_plan(args: argparse.Namespace) -> int:
             t = np.array([0.0, traj.duration]) if traj.duration > 0 else np.zeros(1)
         if t[-1] < traj.duration:
             t = np.append(t, traj.duration)
+        memory.check(len(t) * (1 + 4 * n) * 8 * CSV_COPIES, f"{len(t)} samples of {n} axes for --csv")
         pos, vel, acc, jerk = traj.at(t)
         columns = {"t": t}
         for i in range(traj.n_axes):
             for suffix, values in (("", pos), ("_dot", vel), ("_ddot", acc), ("_dddot", jerk)):
                 columns[f"axis_{i + 1}{suffix}"] = values[:, i]
-        write_file(Path(args.csv), csv_text(columns))
+        write_file(Path(args.csv), csv_chunks(columns))
     if args.json:
         print(json.dumps({
             "duration": traj.duration,
@@ -446,7 +471,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     from mobman.errors import DependencyError
 
     try:
-        from mobman.sweep.report import write_sweep
+        from mobman.sweep.report import kept_case_files, write_sweep
         from mobman.sweep.run import SweepOptions, run_sweep
         from mobman.sweep.spec import SweepError, load_sweep
     except ImportError as exc:
@@ -457,10 +482,17 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     bad = [k for k in args.keep if not 0 <= k < len(sweep.cases)]
     if bad:
         raise SweepError(f"--keep {bad[0]}: the sweep has cases 0 to {len(sweep.cases) - 1}")
+    kept = kept_case_files(sweep, args.keep, args.max_samples)  # a case that cannot be kept: known now
     scheduler = args.scheduler or os.environ.get("DASK_SCHEDULER_ADDRESS") or None
+    workers = args.workers
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+    if not scheduler and workers > cores:
+        print(f"mobman sweep: note: --workers {workers} capped at the {cores} CPU(s) of this machine", file=sys.stderr)
+        workers = cores
     options = SweepOptions(
-        workers=args.workers, scheduler=scheduler, chunk_size=args.chunk_size, resume=args.resume,
+        workers=workers, scheduler=scheduler, chunk_size=args.chunk_size, resume=args.resume,
         progress=True if args.progress else None, max_samples=args.max_samples,
+        notify=lambda line: print(f"mobman sweep: {line}", file=sys.stderr),
     )  # fmt: skip
     try:
         run = run_sweep(sweep, args.out, options)
@@ -471,13 +503,18 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
         print(f"mobman sweep: interrupted ({signal.Signals(number).name}); finished chunks are kept in "
               f"{staging_dir(Path(args.out))}/: rerun with --resume", file=sys.stderr)  # fmt: skip
         return 128 + number
-    paths = write_sweep(run, args.out, csv=args.csv, figures=not args.no_figures, keep=args.keep)
+    paths = write_sweep(run, args.out, csv=args.csv, figures=not args.no_figures, kept=kept)
     ok = sum(run.table.column("ok").to_pylist())
     where = f"Dask scheduler {scheduler}" if scheduler else f"{run.workers} local worker(s)"
     rate = run.computed / run.wall if run.wall > 0 else float("inf")
+    busy = f", workers busy {100 * run.busy / (run.workers * run.wall):.0f} %" if run.wall > 0 and run.computed else ""
     print(f"mobman sweep: {len(sweep.cases)} cases, computed {run.computed} ({run.reused} from an earlier run) "
-          f"in {run.chunks} chunks on {where}, {run.wall:.1f} s ({rate:.1f} cases/s)")  # fmt: skip
+          f"in {run.chunks} chunks on {where}, {run.wall:.1f} s ({rate:.1f} cases/s, "
+          f"{rate / run.workers:.1f} per worker{busy})")  # fmt: skip
     print(f"feasible {ok} of {len(sweep.cases)}; wrote {len(paths)} files to {args.out}/ (summary.txt, sweep.parquet)")
+    if run.failed_chunks:
+        print(f"warning: {run.failed_chunks} chunk(s) could not be computed (their worker died twice): their rows "
+              "are errors; rerun with --resume to compute them again", file=sys.stderr)  # fmt: skip
     return 0
 
 
@@ -544,13 +581,29 @@ def _max_samples(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--max-samples", type=_positive_int, default=None, metavar="N", help=MAX_SAMPLES_HELP)
 
 
+def _size(text: str) -> int:
+    from mobman.memory import parse_size
+
+    try:
+        return parse_size(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+
+
+def _max_memory(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--max-memory", type=_size, default=None, metavar="BYTES",
+                        help="largest memory a run may estimate it needs, e.g. 4G (default 2G)")  # fmt: skip
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(
         prog="mobman", description="Dynamics and jerk-bounded planning of non-holonomic mobile manipulators."
     )
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     paper = sub.add_parser("paper", help="reproduce the paper's study: wheel and hub torques of both trajectories")
-    paper.add_argument("--out", type=_path, default="paper-results", help="output directory (default: paper-results)")
+    paper.add_argument(
+        "--out", type=_out_directory, default="paper-results", help="output directory (default: paper-results)"
+    )
     paper.add_argument("--dt", type=_positive_float, default=0.01, help="time step [s] (default: 0.01)")
     paper.add_argument(
         "--platform",
@@ -562,9 +615,12 @@ def build_parser() -> argparse.ArgumentParser:
     paper.set_defaults(func=_cmd_paper)
 
     torq = sub.add_parser("torques", help="wheel and joint efforts of a scenario file (TOML)")
-    torq.add_argument("scenario", nargs="?", help="the scenario file (or --bag)")
+    torq.add_argument("scenario", nargs="?", type=_path, help="the scenario file (or --bag)")
     torq.add_argument(
-        "--out", type=_path, required=True, help="output directory (result.csv + .json, summary, figures, pages)"
+        "--out",
+        type=_out_directory,
+        required=True,
+        help="output directory (result.csv + .json, summary, figures, pages)",
     )
     torq.add_argument("--strict", action="store_true", help="exceeded limits, slip or a cut-off profile are errors")
     _bag_options(torq)
@@ -573,10 +629,12 @@ def build_parser() -> argparse.ArgumentParser:
     torq.set_defaults(func=_cmd_torques)
 
     view = sub.add_parser("view", help="write a self-contained HTML animation of a result file")
-    view.add_argument("result", help="a result CSV written by mobman (its .json sidecar names the robot)")
-    view.add_argument("--out", type=_path, required=True, help="the HTML file to write")
+    view.add_argument("result", type=_path, help="a result CSV written by mobman (its .json sidecar names the robot)")
+    view.add_argument("--out", type=_out_file, required=True, help="the HTML file to write")
     view.add_argument("--robot", help="the robot to use instead of the sidecar's ('paper', a name or a URDF path); "
                       "the sidecar's load options are kept")  # fmt: skip
+    view.add_argument("--allow-inconsistent", action="store_true",
+                      help="use a file whose positions are not the integrals of their rates")  # fmt: skip
     _max_samples(view)
     _robot_options(view, "the sidecar's load options")
     view.set_defaults(func=_cmd_view)
@@ -595,14 +653,16 @@ def build_parser() -> argparse.ArgumentParser:
     plan.add_argument("--duration", type=_positive_float, help="arrive at this time [s] (not before the minimum)")
     plan.add_argument("--independent", action="store_true", help="each axis as fast as it can (no synchronisation)")
     plan.add_argument("--json", action="store_true", help="print JSON for machines")
-    plan.add_argument("--csv", type=_path, help="write samples (t, axis_i, axis_i_dot, _ddot, _dddot) to this file")
+    plan.add_argument("--csv", type=_out_file, help="write samples (t, axis_i, axis_i_dot, _ddot, _dddot) to this file")
     plan.add_argument("--dt", type=_positive_float, default=0.01, help="sample step for --csv [s] (default 0.01)")
     _max_samples(plan)
     plan.set_defaults(func=_cmd_plan)
     simulate_p = sub.add_parser("simulate", help="replay a result file's efforts through the constrained dynamics")
-    simulate_p.add_argument("result", help="a result CSV written by mobman (its sidecar .json names the robot)")
     simulate_p.add_argument(
-        "--out", type=_path, required=True, help="output directory (simulated.csv, .json, summary.txt)"
+        "result", type=_path, help="a result CSV written by mobman (its sidecar .json names the robot)"
+    )
+    simulate_p.add_argument(
+        "--out", type=_out_directory, required=True, help="output directory (simulated.csv, .json, summary.txt)"
     )
     simulate_p.add_argument("--robot", help="'paper', an example-robot-data name or a URDF path instead of the "
                             "sidecar's (its load options are kept)")  # fmt: skip
@@ -617,12 +677,17 @@ def build_parser() -> argparse.ArgumentParser:
                             help="right-hand-side evaluations allowed (200000)")  # fmt: skip
     simulate_p.add_argument("--max-seconds", type=_positive_float, default=120.0,
                             help="wall-clock budget of the integration [s] (120)")  # fmt: skip
+    simulate_p.add_argument("--allow-inconsistent", action="store_true",
+                            help="use a file whose positions are not the integrals of their rates")  # fmt: skip
     _robot_options(simulate_p, "the sidecar's load options", track=False)
     simulate_p.set_defaults(func=_cmd_simulate)
     ret = sub.add_parser("retime", help="the fastest time law of a scenario's motion under the URDF limits")
-    ret.add_argument("scenario", help="the scenario file; its motion is the path (s = its time)")
+    ret.add_argument("scenario", type=_path, help="the scenario file; its motion is the path (s = its time)")
     ret.add_argument(
-        "--out", type=_path, required=True, help="output directory (result.csv, summary.txt, figures, animation)"
+        "--out",
+        type=_out_directory,
+        required=True,
+        help="output directory (result.csv, summary.txt, figures, animation)",
     )
     ret.add_argument("--jerk-bounded", action="store_true",
                      help="a time law whose jerks stay within the scenario's (x --jerk-scale) instead, refined from "
@@ -669,9 +734,9 @@ def build_parser() -> argparse.ArgumentParser:
     _robot_options(info, "what mobman finds")
     info.set_defaults(func=_cmd_info)
     sweep = sub.add_parser("sweep", help="run many scenarios (a sweep file, TOML) into one table")
-    sweep.add_argument("sweep", help="the sweep file: base scenario, mode, [vary] key paths")
+    sweep.add_argument("sweep", type=_path, help="the sweep file: base scenario, mode, [vary] key paths")
     sweep.add_argument(
-        "--out", type=_path, required=True, help="output directory (sweep.parquet, summary.txt, figures)"
+        "--out", type=_out_directory, required=True, help="output directory (sweep.parquet, summary.txt, figures)"
     )
     sweep.add_argument("--workers", type=_positive_int, default=os.cpu_count() or 1,
                        help="local worker processes (default: one per CPU)")  # fmt: skip
@@ -685,6 +750,8 @@ def build_parser() -> argparse.ArgumentParser:
     sweep.add_argument("--progress", action="store_true", help="show the progress bar even when not on a terminal")
     _max_samples(sweep)
     sweep.set_defaults(func=_cmd_sweep)
+    for command in sub.choices.values():
+        _max_memory(command)
     return parser
 
 
@@ -706,14 +773,77 @@ def _quiet_stdout() -> None:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run one command; returns the exit status (0 ok, 2 error, 128 + signal when interrupted)."""
+    """Run one command; returns the exit status (0 ok, 2 error, 128 + signal when interrupted).
+
+    A signal that lands once the work is done (outputs written) still ends the run with its one line and
+    128 + signal. Run as a program (``argv`` None), the signals are ignored once the status is known: the
+    process is ending, and dying by the signal itself would leave no line.
+    """
+    global _late
+    _late = None
+    handlers: dict[int, Any] = {}
+    try:
+        status = _main(argv, handlers)
+    finally:
+        late, _late = _late, None
+        for signum, handler in handlers.items():
+            signal.signal(signum, signal.SIG_IGN if argv is None else handler)
+    if late:
+        number = late[0]
+        print(f"mobman: interrupted ({signal.Signals(number).name}) as the run ended; its outputs are complete",
+              file=sys.stderr)  # fmt: skip
+        return 128 + number
+    return status
+
+
+def _writable(folder: Path) -> bool:
+    """Whether ``folder`` can be created or written (its nearest existing parent is writable)."""
+    for candidate in (folder, *folder.parents):
+        if candidate.exists():
+            return candidate.is_dir() and os.access(candidate, os.W_OK | os.X_OK)
+    return False
+
+
+def _matplotlib_folder() -> None:
+    """Point matplotlib at a private temporary folder when its own (under HOME) cannot be written.
+
+    Otherwise matplotlib prints its own lines about the folder it makes before mobman's; the folder goes at exit.
+    """
+    if "MPLCONFIGDIR" in os.environ:
+        return
+    home = Path(os.path.expanduser("~"))
+    config = Path(os.environ.get("XDG_CONFIG_HOME") or home / ".config") / "matplotlib"
+    cache = Path(os.environ.get("XDG_CACHE_HOME") or home / ".cache") / "matplotlib"
+    if _writable(config) and _writable(cache):
+        return
+    import atexit
+    import shutil
+    import tempfile
+
+    folder = tempfile.mkdtemp(prefix="mobman-matplotlib-")
+    os.environ["MPLCONFIGDIR"] = folder
+    pid = os.getpid()
+    atexit.register(lambda: os.getpid() == pid and shutil.rmtree(folder, ignore_errors=True))
+
+
+def _finishing(handlers: dict[int, Any]) -> None:
+    """From here on, SIGTERM, SIGHUP and SIGINT are noted, not raised (:func:`_raise_terminated`)."""
+    global _late
+    _late = []
+    with contextlib.suppress(ValueError):  # not the main thread
+        handlers.setdefault(signal.SIGINT, signal.signal(signal.SIGINT, _raise_terminated))
+
+
+def _main(argv: Sequence[str] | None, handlers: dict[int, Any]) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
-    from mobman.errors import MobmanError
+    from mobman import memory
+    from mobman.errors import MobmanError, shown
     from mobman.files import output
 
+    memory.set_limit(getattr(args, "max_memory", None))
+    _matplotlib_folder()
     before = len(output.written)
-    handlers = {}
     try:  # the handlers are installed inside: a signal that comes while they are is caught too
         for caught in (signal.SIGTERM, signal.SIGHUP):
             try:
@@ -724,12 +854,19 @@ def main(argv: Sequence[str] | None = None) -> int:
             warnings.simplefilter("ignore", RuntimeWarning)  # every result is checked for finiteness instead
             status = int(args.func(args))
         sys.stdout.flush()  # here, where a closed pipe is caught, not at exit
+        _finishing(handlers)
         return status
     except BrokenPipeError:  # stdout's reader went away (mobman info ... | head): end quietly, as SIGPIPE would
         _quiet_stdout()
         return 128 + int(signal.SIGPIPE)
     except MobmanError as exc:
         print(f"mobman: error: {_first_line(exc)}", file=sys.stderr)
+        return 2
+    except OSError as exc:
+        if exc.errno != errno.ENAMETOOLONG:
+            raise
+        where = shown(exc.filename) if exc.filename else "a path"
+        print(f"mobman: error: cannot use {where}: the name is longer than the file system allows", file=sys.stderr)
         return 2
     except KeyboardInterrupt as exc:
         number = exc.signum if isinstance(exc, Terminated) else int(signal.SIGINT)
@@ -742,9 +879,6 @@ def main(argv: Sequence[str] | None = None) -> int:
             raise
         print(f"mobman: error: {_first_line(exc)}", file=sys.stderr)
         return 2
-    finally:
-        for signum, handler in handlers.items():
-            signal.signal(signum, handler)
 
 
 if __name__ == "__main__":

@@ -52,7 +52,6 @@ a suggestion.
 from __future__ import annotations
 
 import difflib
-import math
 import stat
 import sys
 from collections.abc import Callable, Iterable, Sequence
@@ -69,7 +68,9 @@ from mobman.analysis.verdicts import CutOff, Verdict, analyse
 from mobman.dynamics.inverse import TorqueResult
 from mobman.errors import MobmanError, ScenarioError, SingularKinematicsError, TrajectoryError, shown
 from mobman.files.results import MAX_MAGNITUDE, layout, read_csv
+from mobman.memory import check_motion
 from mobman.motion import MAX_SAMPLES, Hold, JointMotions, JointTrajectory, Motion, sample_motion, time_grid
+from mobman.numbers import finite_number
 from mobman.robot.payload import Payload, attach_payload
 from mobman.robot.pinocchio_model import LIMIT_NAMES, GivenLimits
 from mobman.robot.robot import Robot, load_robot, near_axle_note
@@ -140,19 +141,7 @@ def _table(value: Any, where: str) -> dict[str, Any]:
 
 
 def _number(value: Any, where: str, positive: bool = False) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise ScenarioError(f"{where} must be a number, got {type(value).__name__} {shown(value)}")
-    try:
-        number = float(value)
-    except OverflowError:
-        raise ScenarioError(f"{where} must be finite, got an integer of {len(str(value))} digits") from None
-    if not math.isfinite(number):
-        raise ScenarioError(f"{where} must be finite, got {shown(value)}")
-    if abs(number) > MAX_MAGNITUDE:
-        raise ScenarioError(f"{where} is {shown(value)}: values beyond {MAX_MAGNITUDE:g} in magnitude are refused")
-    if positive and not number > 0:
-        raise ScenarioError(f"{where} must be positive, got {shown(value)}")
-    return number
+    return finite_number(value, where, positive=positive, magnitude=MAX_MAGNITUDE, error=ScenarioError)
 
 
 def _numbers(value: Any, where: str) -> list[float]:
@@ -484,6 +473,7 @@ def scenario_from_data(
     duration = _number(time_spec["duration"], "time.duration", positive=True)
     dt = _number(time_spec.get("dt", 0.01), "time.dt", positive=True)
     t = time_grid(duration, dt, MAX_SAMPLES if max_samples is None else max_samples)
+    check_motion(len(t), robot.model.nv, robot.name)
     try:
         platform = _platform(_table(data.get("platform", {"type": "polynomial"}), "platform"), robot, duration)
     except (TrajectoryError, SingularKinematicsError) as exc:  # the trajectory layer's: say where

@@ -19,9 +19,12 @@ the same length; in ``random`` mode each case draws every key independently
 (a list or a ``start/stop/num`` range: one of its values; ``low/high``:
 uniform), with ``np.random.default_rng(seed)``.
 
-Each case's key is a hash of its resolved scenario (the tables and the
-folder relative paths are taken from), so a resumed sweep recognises the
-cases it has already computed, whatever their order.
+Each case's key is a hash of the base scenario (its tables and the folder
+relative paths are taken from), the varied key paths and the case's values,
+so a resumed sweep recognises the cases it has already computed, whatever
+their order. Cases are resolved when asked (:attr:`Case.data`), sharing the
+base scenario's tables: a sweep of 10^6 cases holds their values, not 10^6
+scenarios.
 """
 
 from __future__ import annotations
@@ -31,14 +34,16 @@ import hashlib
 import itertools
 import json
 import math
-from dataclasses import dataclass
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from mobman.errors import MobmanError
+from mobman.errors import MAX_SHOWN, MobmanError, shown
 from mobman.files.scenario import ScenarioError, _check_keys, _hint, read_toml
+from mobman.numbers import finite_number
 
 SWEEP_KEYS = {"scenario", "mode", "samples", "seed", "vary"}
 MODES = ("grid", "zip", "random")
@@ -58,15 +63,22 @@ class Case:
 
     Attributes:
         index: its position in the sweep (the case id), from 0.
-        key: hash of the resolved scenario (hex).
+        key: hash of the base scenario, its folder, the varied key paths and this case's values (hex).
         values: the varied values, in the order of :attr:`Sweep.keys`.
-        data: the resolved scenario tables.
+        base: the base scenario's tables (shared by every case: never changed).
+        paths: the varied key paths (shared by every case).
     """
 
     index: int
     key: str
     values: tuple[Any, ...]
-    data: dict[str, Any]
+    base: dict[str, Any] = field(repr=False, compare=False)
+    paths: tuple[str, ...] = field(repr=False, compare=False)
+
+    @property
+    def data(self) -> dict[str, Any]:
+        """The resolved scenario tables, built when asked (a sweep of 10^6 cases never holds 10^6 of them)."""
+        return resolved(self.base, self.paths, self.values)
 
     def label(self, keys: tuple[str, ...]) -> str:
         """``case 3 (payload.mass=2.5, joints.arm_1_joint.vmax=0.4)``."""
@@ -85,19 +97,31 @@ class Sweep:
 
 
 def _text(value: Any) -> str:
-    return json.dumps(value, sort_keys=True) if isinstance(value, (dict, list)) else repr(value)
+    """A varied value as a case label shows it, cut to a bounded length (a value may be 1 MB or 400 digits)."""
+    text = json.dumps(value, sort_keys=True) if isinstance(value, (dict, list)) else repr(value)
+    return text if len(text) <= MAX_SHOWN else f"{text[: MAX_SHOWN - 20]}... ({len(text)} characters)"
 
 
-def case_key(data: dict[str, Any], base: Path) -> str:
-    """SHA-256 of the canonical JSON of a resolved scenario and its folder (first 20 hex digits)."""
-    text = json.dumps({"base": str(base.resolve()), "scenario": data}, sort_keys=True, separators=(",", ":"))
-    return hashlib.sha256(text.encode("utf-8")).hexdigest()[:20]
+def _canonical(value: Any) -> bytes:
+    return json.dumps(value, sort_keys=True, separators=(",", ":")).encode("utf-8")
+
+
+def case_keys(data: dict[str, Any], base: Path, paths: tuple[str, ...]) -> Callable[[tuple[Any, ...]], str]:
+    """The key of a case from its values: SHA-256 (first 20 hex digits) of the canonical JSON of the base
+    scenario, its folder and the varied key paths, then of the values; the common part is hashed once."""
+    common = hashlib.sha256(_canonical({"base": str(base.resolve()), "scenario": data, "paths": list(paths)}))
+
+    def key(values: tuple[Any, ...]) -> str:
+        digest = common.copy()
+        digest.update(_canonical(list(values)))
+        return digest.hexdigest()[:20]
+
+    return key
+
 
 
 def _finite(value: Any, where: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise SweepError(f"{where} must be a finite number, got {value!r}")
-    return float(value)
+    return finite_number(value, where, error=SweepError)
 
 
 def _choices(key: str, spec: Any, mode: str) -> list[Any] | tuple[float, float]:
@@ -129,7 +153,57 @@ def _choices(key: str, spec: Any, mode: str) -> list[Any] | tuple[float, float]:
     if num > MAX_CASES:
         raise SweepError(f"{where}.num is {num}, more than the {MAX_CASES} cases a sweep may have")
     start, stop = _finite(spec["start"], f"{where}.start"), _finite(spec["stop"], f"{where}.stop")
-    return [float(v) for v in np.linspace(start, stop, num)]
+    return _Range(start, stop, num)  # type: ignore[return-value]
+
+
+class _Range(Sequence[float]):
+    """``np.linspace(start, stop, num)`` value by value, never built whole (a range of 10^6 values costs nothing
+    until a case asks for one): ``start + i * step``, the last one ``stop``, as numpy computes them."""
+
+    def __init__(self, start: float, stop: float, num: int) -> None:
+        self.start, self.stop, self.num = start, stop, num
+        self.step = (stop - start) / (num - 1) if num > 1 else 0.0
+
+    def __len__(self) -> int:
+        return self.num
+
+    def __getitem__(self, i: Any) -> Any:
+        if isinstance(i, slice):
+            return [self[k] for k in range(*i.indices(self.num))]
+        if not -self.num <= i < self.num:
+            raise IndexError(i)
+        i %= self.num
+        return self.stop if i == self.num - 1 and self.num > 1 else float(i * self.step + self.start)
+
+
+def _size(key: str, spec: Any) -> int | None:
+    """How many values a varied key gives, read from the spec before any value is built (None: a low/high draw)."""
+    if isinstance(spec, list):
+        return len(spec)
+    if isinstance(spec, dict) and set(spec) == RANGE_KEYS:
+        num = spec["num"]
+        if isinstance(num, bool) or not isinstance(num, int) or num < 1:
+            raise SweepError(f"vary.{key!r}.num must be a positive integer, got {shown(num)}")
+        return num
+    return None
+
+
+def _check_count(source: str, keys: list[str], vary: dict[str, Any], mode: str, samples: int) -> int:
+    """The number of cases, from the sizes the spec states, refused beyond :data:`MAX_CASES` before values are built."""
+    sizes = [_size(k, vary[k]) for k in keys]
+    for key, size in zip(keys, sizes):
+        if size is not None and size > MAX_CASES:
+            raise SweepError(f"{source}: vary.{key!r} has {size} values, more than the {MAX_CASES} cases allowed")
+    if mode == "random":
+        return samples
+    known = [n for n in sizes if n is not None]
+    if mode == "zip":
+        return max(known, default=0)
+    total = math.prod(known)  # exact: Python integers do not overflow
+    if total > MAX_CASES:
+        count = str(total) if total < 10**18 else f"about 10^{len(str(total)) - 1}"
+        raise SweepError(f"{source}: the grid has {count} cases, more than the {MAX_CASES} a sweep may have")
+    return total
 
 
 def _combinations(keys: list[str], choices: list[Any], mode: str, samples: int, seed: int) -> list[tuple[Any, ...]]:
@@ -155,17 +229,30 @@ def _combinations(keys: list[str], choices: list[Any], mode: str, samples: int, 
 
 
 def set_key(data: dict[str, Any], path: str, value: Any) -> None:
-    """Set ``data[a][b][c] = value`` for the path ``a.b.c``, creating missing tables."""
+    """Set ``data[a][b][c] = value`` for the path ``a.b.c``, creating missing tables.
+
+    The tables along the path are copied first, so that tables ``data`` shares with another (the base scenario
+    of every case) are never changed; the others stay shared.
+    """
     parts = path.split(".")
     if any(not p for p in parts):
         raise SweepError(f"vary key {path!r} is not a key path (names joined by '.')")
     table = data
     for i, part in enumerate(parts[:-1]):
-        nxt = table.setdefault(part, {})
+        nxt = table.get(part, {})
         if not isinstance(nxt, dict):
             raise SweepError(f"vary key {path!r}: {'.'.join(parts[: i + 1])} is {nxt!r}, not a table")
-        table = nxt
+        table[part] = dict(nxt)
+        table = table[part]
     table[parts[-1]] = copy.deepcopy(value)
+
+
+def resolved(base: dict[str, Any], paths: tuple[str, ...], values: tuple[Any, ...]) -> dict[str, Any]:
+    """The scenario tables of a case: ``base`` with each path set to its value (``base`` itself unchanged)."""
+    data = dict(base)
+    for path, value in zip(paths, values):
+        set_key(data, path, value)
+    return data
 
 
 def sweep_from_data(data: dict[str, Any], folder: Path, source: str) -> Sweep:
@@ -196,18 +283,16 @@ def sweep_from_data(data: dict[str, Any], folder: Path, source: str) -> Sweep:
     path = folder / scenario
     base_data = read_toml(path)
     keys = list(vary)
+    _check_count(source, keys, vary, mode, samples or 0)
     choices = [_choices(k, vary[k], mode) for k in keys]
-    if mode == "grid":
-        total = math.prod(len(c) for c in choices)
-        if total > MAX_CASES:
-            raise SweepError(f"{source}: the grid has {total} cases, more than the {MAX_CASES} a sweep may have")
+    paths = tuple(keys)
+    key_of = case_keys(base_data, path.parent, paths)
     cases = []
     for index, values in enumerate(_combinations(keys, choices, mode, samples or 0, seed)):
-        case_data = copy.deepcopy(base_data)
-        for key, value in zip(keys, values):
-            set_key(case_data, key, value)
-        cases.append(Case(index, case_key(case_data, path.parent), tuple(values), case_data))
-    return Sweep(source, path.parent, mode, tuple(keys), tuple(cases))
+        if index == 0:
+            resolved(base_data, paths, values)  # a key path through a value that is not a table: said now
+        cases.append(Case(index, key_of(values), tuple(values), base_data, paths))
+    return Sweep(source, path.parent, mode, paths, tuple(cases))
 
 
 def load_sweep(path: str | Path) -> Sweep:

@@ -35,7 +35,8 @@ def _dt_sweep(tmp_path: Path, dts: list[float]) -> Path:
 
 def test_an_unreachable_scheduler_leaves_no_thread_behind(tmp_path):
     before = set(threading.enumerate())
-    with pytest.raises(SweepError, match=r"cannot reach the Dask scheduler at 'tcp://127.0.0.1:1': .*0\.5 s"):
+    refused = r"cannot reach the Dask scheduler at 'tcp://127.0.0.1:1': nothing listens there \(connection refused\)"
+    with pytest.raises(SweepError, match=refused):
         run_sweep(load_sweep(_dt_sweep(tmp_path, [0.5])), tmp_path / "out",
                   SweepOptions(scheduler="tcp://127.0.0.1:1", connect_timeout=0.5))  # fmt: skip
     left = [t.name for t in set(threading.enumerate()) - before if t.is_alive()]
