@@ -1,8 +1,6 @@
 """Dynamics over whole motions: torques(), the one door, and the paper's formulation (a).
 
-The names below keep ``from mobman.dynamics import ...`` of 0.1 working; they are
-imported when first used (PEP 562).
-"""
+Its public names are imported when first used (:mod:`mobman._lazy`)."""
 
 from mobman._lazy import exports
 

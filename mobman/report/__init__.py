@@ -1,8 +1,6 @@
 """What a person reads: the text summary, figures, the animation and the pages.
 
-The names below keep ``from mobman.report import ...`` of 0.1 working; they are
-imported when first used (PEP 562).
-"""
+Its public names are imported when first used (:mod:`mobman._lazy`)."""
 
 from mobman._lazy import exports
 

@@ -1,8 +1,6 @@
 """The robot: its URDF, the Pinocchio model, wheels, kinematics, payloads and the paper's robot.
 
-The names below keep ``from mobman.robot import ...`` of 0.1 working; they are
-imported when first used (PEP 562).
-"""
+Its public names are imported when first used (:mod:`mobman._lazy`)."""
 
 from mobman._lazy import exports
 

@@ -1,8 +1,6 @@
 """Forward simulation of efforts, PD tracking, and the replay of result files.
 
-The names below keep ``from mobman.simulation import ...`` of 0.1 working; they are
-imported when first used (PEP 562).
-"""
+Its public names are imported when first used (:mod:`mobman._lazy`)."""
 
 from mobman._lazy import exports
 

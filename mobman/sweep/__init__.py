@@ -1,8 +1,6 @@
 """Design sweeps: the spec, the cases, the run (local or Dask) and the table.
 
-The names below keep ``from mobman.sweep import ...`` of 0.1 working; they are
-imported when first used (PEP 562).
-"""
+Its public names are imported when first used (:mod:`mobman._lazy`)."""
 
 from mobman._lazy import exports
 

@@ -32,7 +32,7 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from mobman.errors import BudgetError, RobotError
-from mobman.files.output import write_file
+from mobman.files.output import pid_alive, write_file
 from mobman.files.scenario import ScenarioError
 from mobman.sweep.cases import CHECKS, METRICS, Check, Chunk, ChunkResult, Metric, Task, Value, build_case, run_chunk
 from mobman.sweep.spec import Case, Sweep, SweepError
@@ -62,16 +62,6 @@ def _run_pid(folder: Path) -> int | None:
     return int(parts[1]) if len(parts) == 3 and parts[0] == "run" and parts[1].isdigit() else None
 
 
-def _alive(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True
-    return True
-
-
 def _ended_runs(out: Path) -> list[Path]:
     """Run folders of sweeps into ``out`` whose process is gone (interrupted or killed)."""
     root = staging_dir(out)
@@ -80,7 +70,7 @@ def _ended_runs(out: Path) -> list[Path]:
     folders = []
     for folder in sorted(root.iterdir()):
         pid = _run_pid(folder)
-        if folder.is_dir() and pid is not None and pid != os.getpid() and not _alive(pid):
+        if folder.is_dir() and pid is not None and pid != os.getpid() and not pid_alive(pid):
             folders.append(folder)
     return folders
 
