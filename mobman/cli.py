@@ -823,7 +823,12 @@ def _matplotlib_folder() -> None:
     folder = tempfile.mkdtemp(prefix="mobman-matplotlib-")
     os.environ["MPLCONFIGDIR"] = folder
     pid = os.getpid()
-    atexit.register(lambda: os.getpid() == pid and shutil.rmtree(folder, ignore_errors=True))
+
+    def remove() -> None:
+        if os.getpid() == pid:  # a forked child leaves its parent's folder alone
+            shutil.rmtree(folder, ignore_errors=True)
+
+    atexit.register(remove)
 
 
 def _finishing(handlers: dict[int, Any]) -> None:

@@ -124,7 +124,7 @@ class Workers:
 
     def _start(self) -> tuple[BaseProcess, Connection]:
         ours, theirs = self._context.Pipe(duplex=True)
-        process = self._context.Process(target=_serve, args=(theirs, self._function), daemon=True)
+        process = self._context.Process(target=_serve, args=(theirs, self._function), daemon=True)  # type: ignore[attr-defined]
         mask = signal.pthread_sigmask(signal.SIG_BLOCK, SIGNALS)  # see the module's docstring
         try:
             process.start()

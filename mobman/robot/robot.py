@@ -407,8 +407,8 @@ def robot_from_urdf(
                 f"{source}: joint {joint.name!r} is {joint.type}: only 1-DoF revolute, continuous or prismatic arm "
                 "joints are supported (name it passive to lock it)"
             )
-    couplings = _couplings(tree, dict(kinds), source, couplings)
-    kinds = [(name, "follower" if any(c.follower == name for c in couplings) else kind) for name, kind in kinds]
+    found = _couplings(tree, dict(kinds), source, couplings)
+    kinds = [(name, "follower" if any(c.follower == name for c in found) else kind) for name, kind in kinds]
     locked = [name for name, kind in kinds if kind in ("passive", "locked caster")]
     if reference_offset is not None and not (
         isinstance(reference_offset, numbers.Real)
@@ -434,7 +434,7 @@ def robot_from_urdf(
             )
         offset = float(reference_offset)
     reduced = pin.buildReducedModel(model, [model.getJointId(n) for n in (drive.left, drive.right)], pin.neutral(model))
-    followers = {c.follower for c in couplings}
+    followers = {c.follower for c in found}
     arm = tuple(reduced.names[jid] for jid in range(2, reduced.njoints) if reduced.names[jid] not in followers)
     if end_effector is None:
         end_effector, rule = _end_effector(reduced, tree.root)
@@ -461,7 +461,7 @@ def robot_from_urdf(
         end_effector_rule=rule,
         wheel_radius_source=drive.radius_source,
         root_link=tree.root,
-        couplings=couplings,
+        couplings=found,
         joint_friction=bool(joint_friction),
         track_source=drive.track_source,
         suspension=tuple(dict.fromkeys(suspension)),

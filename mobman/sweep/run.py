@@ -188,7 +188,9 @@ def validate(sweep: Sweep, max_samples: int | None = None) -> None:
 
 def _failed_rows(chunk: Chunk, reason: str) -> ChunkResult:
     """Rows of a chunk that could not be computed: one error row per case, naming the cause."""
-    rows = tuple({"key": t.key, "ok": False, "status": "error", "error": reason} for t in chunk.tasks)
+    rows: tuple[dict[str, float | int | bool | str | None], ...] = tuple(
+        {"key": t.key, "ok": False, "status": "error", "error": reason} for t in chunk.tasks
+    )
     return ChunkResult(rows, 0.0, 0.0)
 
 
