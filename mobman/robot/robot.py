@@ -209,7 +209,7 @@ def load_robot(
     if source is None or str(source) == "paper":
         for key, value in (("wheels", wheels), ("reference_offset", reference_offset), ("track", track),
                            ("wheel_radius", wheel_radius), ("passive", tuple(passive) or None),
-                           ("couplings", tuple(couplings) or None)):  # fmt: skip
+                           ("couplings", tuple(couplings) or None), ("contacts", contacts)):  # fmt: skip
             if value is not None:
                 hint = (
                     " (its F is l_G ahead of the axle: set PaperParameters(l_G=...))"

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
 
-from mobman.errors import DependencyError, ScenarioError, shown
+from mobman.errors import DependencyError, OutputError, ScenarioError, shown
 
 STORAGES = ("sqlite3", "mcap")
 """rosbag2 storage plugins mobman writes: SQLite (the ROS 2 Humble default) and MCAP (Iron and later)."""
@@ -143,10 +143,13 @@ def write_bag(path: str | Path, messages: Iterable[Outgoing], storage: str = "sq
     target = Path(path)
     if target.exists():
         raise ScenarioError(f"{shown(str(target))} exists already: a bag is written only where nothing is")
-    target.parent.mkdir(parents=True, exist_ok=True)
     store = typestore()
     plugin = StoragePlugin.SQLITE3 if storage == "sqlite3" else StoragePlugin.MCAP
-    staging = Path(tempfile.mkdtemp(prefix=f".{target.name}.", dir=target.parent))
+    try:
+        target.parent.mkdir(parents=True, exist_ok=True)
+        staging = Path(tempfile.mkdtemp(prefix=f".{target.name}.", dir=target.parent))
+    except OSError as exc:
+        raise OutputError(f"cannot write the bag {shown(str(target))}: {exc.strerror or exc}") from None
     inner = staging / target.name
     try:
         with Writer(inner, version=BAG_VERSION, storage_plugin=plugin) as writer:

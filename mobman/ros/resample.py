@@ -196,6 +196,12 @@ class SmoothSignal:
 
         if len(t) < 8:
             raise TrajectoryError(f"{source}: {len(t)} samples in the time window; smoothing needs at least 8")
+        bad = np.flatnonzero(~np.isfinite(y))
+        if bad.size:
+            i = int(bad[0])
+            raise TrajectoryError(
+                f"{source}: the sample at t={t[i]:.6g} s is {y[i]} ({bad.size} of {len(y)} samples are not finite)"
+            )
         t, y = padded(t, y, float(grid[0]), float(grid[-1]))
         self.t0, self.tf = float(t[0]), float(t[-1])
         h = float(np.median(np.diff(t)))

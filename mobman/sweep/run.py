@@ -367,29 +367,28 @@ def _dask_client(address: str, timeout: float) -> Iterator[Any]:
 
 
 def _dask(client: Any, chunks: Sequence[Chunk]) -> Iterator[ChunkResult]:
-    """Every chunk's result; a chunk whose task fails (its worker died: KilledWorker) is submitted once more,
-    then recorded as error rows naming the cause."""
+    """Every chunk's result. A chunk whose task fails (its worker died: KilledWorker) is submitted once more,
+    alone, after the others: a worker that dies takes the tasks queued beside it down too, so only a chunk that
+    fails again on its own is recorded as error rows naming the cause."""
     from distributed import as_completed
 
     futures = client.map(run_chunk, chunks, pure=False)
     index = {future.key: i for i, future in enumerate(futures)}
-    attempts = dict.fromkeys(index, 1)
     live = list(futures)
+    failed: list[int] = []
     try:
-        queue = as_completed(futures, loop=client.loop)
-        for future in queue:
-            i = index[future.key]
+        for future in as_completed(futures, loop=client.loop):
             try:
                 yield future.result()
-                continue
+            except Exception:  # noqa: BLE001 - retried alone below
+                failed.append(index[future.key])
+        for i in failed:
+            again = client.submit(run_chunk, chunks[i], pure=False)
+            live.append(again)
+            try:
+                yield again.result()
             except Exception as exc:  # noqa: BLE001 - a failed task is a chunk's error rows, the sweep goes on
                 cause = f"{type(exc).__name__}: " + (str(exc).splitlines()[0] if str(exc) else "")
-            if attempts[future.key] < 2:
-                again = client.submit(run_chunk, chunks[i], pure=False)
-                index[again.key], attempts[again.key] = i, attempts[future.key] + 1
-                live.append(again)
-                queue.add(again)
-            else:
                 yield _failed_rows(chunks[i], f"{WORKER_DIED} the Dask task failed twice (retried once): {cause}")
     finally:
         client.cancel(live)

@@ -8,6 +8,7 @@ import pytest
 
 from mobman import load_robot
 from mobman.analysis.contact import ContactError, contact_geometry
+from mobman.analysis.contact.geometry import DeclaredContactError
 from mobman.analysis.contact.geometry import CONTACT_TOL
 from tests.support.urdfs import joint, link, prism_stl, robot_text, wheel, write
 
@@ -87,8 +88,9 @@ def test_declared_contacts_replace_the_found_ones(tmp_path):
     assert geom.names == ("wheel_left_joint", "wheel_right_joint", "ball", "point[2]")
     np.testing.assert_allclose(geom.points[2:], [[CASTER_X, 0.0, 0.0], [0.3, 0.0, 0.0]], atol=POINT_TOL)
     assert geom.heights[2] == pytest.approx(0.02, abs=POINT_TOL) and geom.sources[3] == "declared point"
-    with pytest.raises(ContactError, match="declared contact 'nowhere' is not a link"):
+    with pytest.raises(DeclaredContactError, match=r"\[ground\] contacts: 'nowhere' is not a link"):
         contact_geometry(load_robot(path, contacts=["nowhere"]))
+    assert not issubclass(DeclaredContactError, ContactError)  # a user's typo is refused, not a skipped analysis
 
 
 def test_info_lists_the_contacts_with_their_heights(tmp_path):

@@ -183,6 +183,8 @@ CASES = [
     # 3. never NaN with exit 0
     Case("phi_1e200", torques(BASE + '[platform]\ntype = "polynomial"\nphi = [0.0, 1e200]\n'),
          ("platform.phi[1] is 1e+200", "1e+09"), previous=True),
+    Case("ground_contacts_on_the_paper_robot", torques(BASE + '[ground]\ncontacts = ["caster_front"]\n'),
+         ("contacts does not apply to the paper's robot",)),
     Case("phi_nan", torques(BASE + '[platform]\ntype = "polynomial"\nphi = [0.0, nan]\n'),
          ("platform.phi[1] must be finite", "nan")),
     Case("jmax_1e-300_is_slow_not_broken", torques(BASE + SOFT.replace("jmax = 1.0", "jmax = 1e-300")),

@@ -31,7 +31,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
-from mobman.errors import MobmanError, MobmanWarning, RobotError
+from mobman.errors import MobmanError, MobmanWarning, RobotError, ScenarioError
 from mobman.robot.robot import Robot
 from mobman.robot.urdf_tree import Geometry, parse_tree
 from mobman.robot.wheels import GROUND_TOL, mesh_vertices
@@ -51,6 +51,10 @@ COLLINEAR_TOL = 1e-9
 
 class ContactError(MobmanError, ValueError):
     """Contact analysis cannot be done as asked (no support polygon, bad friction coefficient...)."""
+
+
+class DeclaredContactError(ScenarioError):
+    """A ``[ground] contacts`` entry that cannot be a contact: a user's error, refused (never a skipped analysis)."""
 
 
 @dataclass(frozen=True)
@@ -216,10 +220,14 @@ def contact_geometry(robot: Robot) -> ContactGeometry:
             if isinstance(item, str):
                 if item not in platform:
                     where = "is not a link" if not any(lk.name == item for lk in tree.links) else "does not ride on "
-                    raise ContactError(f"declared contact {item!r} {where}{'the platform' if 'ride' in where else ''}")
+                    raise DeclaredContactError(
+                        f"[ground] contacts: {item!r} {where}{'the platform' if 'ride' in where else ''}"
+                    )
                 listed = _link_contacts(robot, model, data, tree, platform[item], ground, np.inf)
                 if not listed:
-                    raise ContactError(f"declared contact {item!r} has no collision shape to touch the ground with")
+                    raise DeclaredContactError(
+                        f"[ground] contacts: {item!r} has no collision shape to touch the ground with"
+                    )
                 name, point, height, how = listed[0]
                 found.append((item, point, height, f"declared link ({how})"))
             else:
