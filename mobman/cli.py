@@ -278,9 +278,16 @@ def _result_robot(args: argparse.Namespace) -> Any:
 
 def _cmd_retime(args: argparse.Namespace) -> int:
     from mobman.files.output import write_directory
+    from mobman.retime.reachability import RetimeError
     from mobman.retime.report import retime_outputs, run_retime, summary_text  # matplotlib only when retiming
     from mobman.ros.scenario import load_any_scenario
 
+    if args.jerk_scale != 1.0 and not args.jerk_bounded:
+        raise RetimeError(f"--jerk-scale {args.jerk_scale:g} sets the jerk limits of --jerk-bounded: add "
+                          "--jerk-bounded")
+    if args.no_ground and (args.tip_margin or args.friction_margin):
+        given = "--tip-margin" if args.tip_margin else "--friction-margin"
+        raise RetimeError(f"{given} is a ground condition and --no-ground turns them off: give one or the other")
     check_directory(Path(args.out), [args.scenario])
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")

@@ -286,6 +286,11 @@ def _couplings(
                 f"{source}: joint {follower!r} follows {leader!r}, a {kinds[leader]} joint: only an arm actuator can "
                 f"lead (name {follower!r} passive to lock it)"
             )
+        if multiplier == 0:
+            raise RobotError(
+                f"{source}: joint {follower!r} follows {leader!r} with multiplier 0, so it would never move "
+                f"(name {follower!r} passive to lock it)"
+            )
         out.append(Coupling(follower, leader, multiplier, offset, origin))
     return tuple(out)
 

@@ -201,6 +201,11 @@ def _joint_rows(
         stamp = stamp_seconds(msg.header.stamp)
         names = list(msg.name)
         pos, eff = np.asarray(msg.position, dtype=float), np.asarray(msg.effort, dtype=float)
+        if len(pos) != len(names):
+            raise ScenarioError(
+                f"{source.joint_topic}: the message at t={stamp - origin:.6g} s names {len(names)} joints but gives "
+                f"{len(pos)} positions (sensor_msgs/JointState needs one position per name)"
+            )
         for k, name in enumerate(names):
             if name not in known:
                 if name in left_out:

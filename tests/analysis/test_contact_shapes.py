@@ -8,8 +8,7 @@ import pytest
 
 from mobman import load_robot
 from mobman.analysis.contact import ContactError, contact_geometry
-from mobman.analysis.contact.geometry import DeclaredContactError
-from mobman.analysis.contact.geometry import CONTACT_TOL
+from mobman.analysis.contact.geometry import CONTACT_TOL, DeclaredContactError
 from tests.support.urdfs import joint, link, prism_stl, robot_text, wheel, write
 
 POINT_TOL = 1e-12  # [m] contact points against their closed form

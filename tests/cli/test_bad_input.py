@@ -183,6 +183,12 @@ CASES = [
     # 3. never NaN with exit 0
     Case("phi_1e200", torques(BASE + '[platform]\ntype = "polynomial"\nphi = [0.0, 1e200]\n'),
          ("platform.phi[1] is 1e+200", "1e+09"), previous=True),
+    Case("retime_jerk_scale_without_jerk_bounded",
+         lambda d: ["retime", scenario(d, BASE + SOFT), "--out", str(d / "out"), "--jerk-scale", "2"],
+         ("--jerk-scale 2 sets the jerk limits of --jerk-bounded",)),
+    Case("retime_no_ground_with_a_tip_margin",
+         lambda d: ["retime", scenario(d, BASE + SOFT), "--out", str(d / "out"), "--no-ground", "--tip-margin", "0.1"],
+         ("--tip-margin is a ground condition",)),
     Case("ground_contacts_on_the_paper_robot", torques(BASE + '[ground]\ncontacts = ["caster_front"]\n'),
          ("contacts does not apply to the paper's robot",)),
     Case("phi_nan", torques(BASE + '[platform]\ntype = "polynomial"\nphi = [0.0, nan]\n'),

@@ -189,6 +189,15 @@ def test_scenario_couples_a_telescoping_mast(tmp_path):
     np.testing.assert_allclose(q[:, jm.idx_q], m.q[:, 3 + robot.arm_joints.index("mast_1_joint")] + 0.05, atol=0)
 
 
+def test_a_coupling_with_multiplier_zero_is_refused(tmp_path):
+    """q_f = 0 q_l + c would lock the joint while calling it coupled (and the limit law divides by the multiplier)."""
+    from mobman.errors import MobmanError
+
+    zero = COUPLED.replace("multiplier = 1.0", "multiplier = 0.0")
+    with pytest.raises(MobmanError, match="multiplier 0, so it would never move"):
+        load_scenario(_scenario(tmp_path, zero, MAST))
+
+
 def test_scenario_coupling_through_the_command_line(capsys, tmp_path):
     """torques writes no column for the follower; the sidecar reloads the coupling; view and simulate run."""
     out = tmp_path / "out"

@@ -175,6 +175,33 @@ def test_bad_bags_are_refused_in_one_line(tmp_path, arc, options, words):
     assert not (tmp_path / "out").exists()
 
 
+@pytest.mark.parametrize("damage", ["nan position", "one position fewer"])
+def test_a_broken_joint_state_is_refused_naming_its_time(tmp_path, arc, damage):
+    from mobman.ros.bag import write_bag
+
+    scenario, result = arc
+    messages = run_messages(scenario.robot, result)
+    joint_states = [m for m in messages if m.msgtype == "sensor_msgs/msg/JointState"]
+    broken = joint_states[len(joint_states) // 2].message
+    if damage == "nan position":
+        broken.position[0] = np.nan
+        words = ("is nan", "not finite")
+    else:
+        broken.position = broken.position[:-1]
+        words = ("names", "positions", "one position per name")
+    write_bag(tmp_path / "broken", messages)
+    proc = _cli("torques", "--bag", tmp_path / "broken", "--robot", "tiago_no_hand", "--out", tmp_path / "out")
+    _refused(proc, *words)
+    assert not (tmp_path / "out").exists()
+
+
+def test_a_bag_that_cannot_be_written_is_one_line(tmp_path, arc_export):
+    (tmp_path / "a_file").write_text("x")
+    result = arc_export / "arc" / "result.csv"
+    proc = _cli("export", result, "--out", tmp_path / "a_file" / "bag", "--format", "sqlite3")
+    _refused(proc, "cannot write the bag")
+
+
 def test_a_window_after_a_long_gap_is_read(tmp_path, arc):
     """The 10-second pause after t = 2 s is refused in the whole run, not in a window after it."""
     scenario, result = arc
