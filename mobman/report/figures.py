@@ -191,19 +191,35 @@ def _render_here(name: str, fig: Figure) -> tuple[str, dict[str, bytes]]:
 
 
 _NO_DATE = {"png": None, "svg": {"Date": None}}  # a PNG from the Agg backend carries no date
+DPI = 110  # the PNG's resolution [dots per inch]; the SVG is laid out at the same one
 
 
 def figure_files(fig: Figure) -> dict[str, bytes]:
-    """{"png": ..., "svg": ...} of ``fig``, the same bytes for the same figure (no date, fixed SVG ids)."""
+    """{"png": ..., "svg": ...} of ``fig``, the same bytes for the same figure (no date, fixed SVG ids).
+
+    The figure's layout is solved once, at the PNG's resolution, and each format is then drawn once.
+    (``savefig`` on a figure with a layout engine draws it twice per format, once with drawing
+    disabled to run the layout: a third of the time, for the same bytes.)
+    """
     import matplotlib
 
     out = {}
-    for fmt in ("png", "svg"):
-        buf = io.BytesIO()
-        with matplotlib.rc_context({"svg.hashsalt": "mobman"}):  # else the SVG's ids are salted at random
-            fig.savefig(buf, format=fmt, dpi=110, metadata=_NO_DATE[fmt])
-        out[fmt] = buf.getvalue()
-        fig.set_layout_engine("none")  # the layout found for PNG serves SVG too: it is not solved twice
+    # No random salt in the SVG's ids; no layout engine from the user's rc when the figure's is removed.
+    with matplotlib.rc_context({"svg.hashsalt": "mobman", "figure.autolayout": False,
+                                "figure.constrained_layout.use": False}):  # fmt: skip
+        engine = fig.get_layout_engine()
+        if engine is not None:
+            dpi = fig.dpi
+            fig.dpi = DPI  # as savefig sets it before its layout pass
+            try:
+                engine.execute(fig)
+            finally:
+                fig.dpi = dpi
+            fig.set_layout_engine(None)  # the positions stay; savefig now draws each format once
+        for fmt in ("png", "svg"):
+            buf = io.BytesIO()
+            fig.savefig(buf, format=fmt, dpi=DPI, metadata=_NO_DATE[fmt])
+            out[fmt] = buf.getvalue()
     return out
 
 
