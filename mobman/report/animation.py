@@ -25,11 +25,10 @@ import meshcat.geometry as mg
 import meshcat.transformations as mt
 import numpy as np
 import pinocchio as pin
-from meshcat.animation import Animation
 from numpy.typing import ArrayLike, NDArray
 
 from mobman.errors import ViewerError
-from mobman.report.scene import MeshFile, Recorder
+from mobman.report.scene import Keyframes, MeshFile, Recorder
 from mobman.robot.robot import Robot
 
 FRAME_RATE = 30  # animation frames per second
@@ -220,15 +219,21 @@ def _segments(o: Overlay) -> int:
     return 0 if k == 1 else 1 if k == 2 else k
 
 
-def _overlay_frame(frame: Any, o: Overlay, points: NDArray[np.float64]) -> None:
-    """One animation frame of an overlay at its interpolated points (k, 3) [m]."""
-    if points.shape[0] == 1:
-        frame.set_transform(mt.translation_matrix(points[0]))
-    k = points.shape[0]
+def _overlay_tracks(anim: Keyframes, node: Recorder, o: Overlay, lower: NDArray[np.intp],
+                   alphas: NDArray[np.float64]) -> None:  # fmt: skip
+    """An overlay's keyframes at its points interpolated on the animation frames: a marker's placement, or
+    each segment's placement and length (a unit cylinder along y, scaled)."""
+    a = alphas[:, None, None]
+    points = (1.0 - a) * o.points[lower] + a * o.points[lower + 1]  # (frames, k, 3) [m]
+    if points.shape[1] == 1:
+        placement = np.broadcast_to(np.eye(4), (len(points), 4, 4)).copy()
+        placement[:, :3, 3] = points[:, 0]
+        anim.transforms(node, placement)
+    k = points.shape[1]
     for j in range(_segments(o)):
-        pose, length = _segment(points[j], points[(j + 1) % k])
-        frame[str(j)].set_transform(pose)
-        frame[str(j)].set_property("scale", "vector3", [1.0, length, 1.0])
+        poses, lengths = zip(*(_segment(p[j], p[(j + 1) % k]) for p in points))
+        anim.transforms(node[str(j)], np.array(poses))
+        anim.track(node[str(j)], "scale", "vector3", [[1.0, length, 1.0] for length in lengths])
 
 
 def animation_html(
@@ -271,20 +276,18 @@ def animation_html(
     ee = model.getFrameId(robot.end_effector)
     traces: dict[str, list[NDArray[np.float64]]] = {"F": [], "E": []}
     placements = np.empty((len(frame_times), len(visuals), 4, 4))
-    anim = Animation(default_framerate=FRAME_RATE)
     for k, (i, alpha) in enumerate(zip(lower, alphas)):
         q = pin.interpolate(model, q_full[i], q_full[i + 1], float(alpha))
         pin.framesForwardKinematics(model, data, q)
         pin.updateGeometryPlacements(model, data, geom, gdata, q)
         traces["F"].append(q[:2].copy())
         traces["E"].append(data.oMf[ee].translation[:2].copy())
-        with anim.at_frame(rec, k) as frame:
-            for j, (g, (name, *_)) in enumerate(zip(gdata.oMg, visuals)):
-                placements[k, j] = g.homogeneous
-                frame["robot"][name].set_transform(placements[k, j])
-            for o in overlays:
-                points = (1.0 - alpha) * o.points[i] + alpha * o.points[i + 1]
-                _overlay_frame(frame["overlays"][o.name], o, points)
+        placements[k] = [g.homogeneous for g in gdata.oMg]
+    anim = Keyframes(FRAME_RATE)  # every path keyed at every frame, in the order meshcat's Animation keeps
+    for j, (name, *_) in enumerate(visuals):
+        anim.transforms(rec["robot"][name], placements[:, j])
+    for o in overlays:
+        _overlay_tracks(anim, rec["overlays"][o.name], o, lower, alphas)
     rec["paths"]["F"].set_object(_path_line(np.array(traces["F"]), 0xE0A000))
     rec["paths"]["end_effector"].set_object(_path_line(np.array(traces["E"]), 0xD01010))
     corners = _local_boxes(geom)

@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import base64
 import html
-import json
 import uuid
 from functools import cache
 from pathlib import Path as FilePath
@@ -24,12 +23,12 @@ from typing import Any
 
 import meshcat
 import meshcat.geometry as mg
+import msgpack
 import numpy as np
 import umsgpack
-from meshcat.animation import Animation
 from meshcat.commands import SetAnimation, SetObject, SetProperty, SetTransform
 from meshcat.path import Path
-from numpy.typing import ArrayLike
+from numpy.typing import ArrayLike, NDArray
 
 from mobman.errors import ViewerError
 
@@ -73,9 +72,19 @@ def _bundle() -> str:
     return text
 
 
+def _extension(value: Any) -> msgpack.ExtType:
+    if isinstance(value, umsgpack.Ext):  # meshcat's numpy arrays (vertices, faces)
+        return msgpack.ExtType(value.type, value.data)
+    raise TypeError(f"cannot pack {type(value).__name__} into a meshcat command")
+
+
 def pack(command: dict[str, Any]) -> bytes:
-    """The msgpack bytes of a lowered meshcat command, packed as meshcat-python packs what it sends."""
-    return umsgpack.packb(command)
+    """The msgpack bytes of a lowered meshcat command, as meshcat-python packs what it sends (umsgpack).
+
+    Packed by msgpack's C extension: the same bytes (floats as doubles, the shortest integer and string
+    forms, meshcat's arrays as extension types), at the speed an animation of thousands of keyframes needs.
+    """
+    return msgpack.packb(command, default=_extension)
 
 
 class _Node:
@@ -173,14 +182,15 @@ class Recorder:
         """A three.js property of the object at this path (``"position"``, ``"visible"``, ...)."""
         self._commands.add(SetProperty(key, value, self.path).lower())
 
-    def set_animation(self, animation: Animation, play: bool = True, repetitions: int = 1) -> None:
+    def set_animation(self, animation: Keyframes, play: bool = True, repetitions: int = 1) -> None:
         """The scene's animation (one per scene: a new one replaces it)."""
         self._commands.add(SetAnimation(animation, play=play, repetitions=repetitions).lower())
 
     def static_html(self, title: str = "mobman", script: str = "") -> str:
         """The self-contained page replaying the recorded commands; ``script`` is JavaScript run after them."""
-        commands = [base64.b64encode(c).decode("ascii") for c in self._commands.ordered()]
-        return _PAGE.format(title=html.escape(title), bundle=_bundle(), commands=json.dumps(commands), script=script)
+        # base64 needs no escaping in a JSON string: the list written as json.dumps writes it, without its scan
+        commands = "[" + ", ".join(f'"{base64.b64encode(c).decode("ascii")}"' for c in self._commands.ordered()) + "]"
+        return _PAGE.format(title=html.escape(title), bundle=_bundle(), commands=commands, script=script)
 
 
 class MeshFile(mg.Object):
@@ -208,3 +218,58 @@ class MeshFile(mg.Object):
         if self.mtl is not None:
             obj["mtl_library"] = self.mtl
         return {"metadata": {"version": 4.5, "type": "Object"}, "geometries": [], "materials": [], "object": obj}
+
+
+class Keyframes:
+    """A meshcat animation built from arrays: per scene path, tracks keyed at every frame 0, 1, ...
+
+    ``set_animation`` lowers it to the command meshcat's ``Animation`` lowers to after
+    ``at_frame(rec, k).set_transform(...)`` at every frame: for each path in the order first
+    keyed, its tracks in the order first set, a transform giving a position and a quaternion
+    track. The quaternions are meshcat's (``transformations.quaternion_from_matrix``: the
+    eigenvector of the largest eigenvalue of its symmetric matrix K), computed for all frames at once.
+    """
+
+    def __init__(self, fps: int) -> None:
+        self.fps = fps
+        self.clips: dict[str, list[tuple[str, str, list[Any]]]] = {}
+
+    def track(self, node: Recorder, prop: str, jstype: str, values: Any) -> None:
+        """``values[k]``: the three.js property ``prop`` (of type ``jstype``) of ``node`` at frame k."""
+        rows = values.tolist() if isinstance(values, np.ndarray) else [list(v) for v in values]
+        self.clips.setdefault(node.path.lower(), []).append((prop, jstype, rows))
+
+    def transforms(self, node: Recorder, matrices: NDArray[np.float64]) -> None:
+        """``matrices[k]``: the 4x4 placement of ``node`` in its parent's frame at frame k [m]."""
+        matrices = np.asarray(matrices, dtype=float)
+        self.track(node, "position", "vector3", matrices[:, :3, 3])
+        self.track(node, "quaternion", "quaternion", quaternions(matrices))
+
+    def lower(self) -> list[dict[str, Any]]:
+        return [
+            {"path": path, "clip": {"fps": self.fps, "name": "default", "tracks": [
+                {"name": "." + prop, "type": jstype, "keys": [{"time": k, "value": v} for k, v in enumerate(values)]}
+                for prop, jstype, values in tracks
+            ]}}
+            for path, tracks in self.clips.items()
+        ]  # fmt: skip
+
+
+def quaternions(matrices: NDArray[np.float64]) -> NDArray[np.float64]:
+    """three.js quaternions (x, y, z, w), w >= 0, of the rotations of ``matrices`` (n, 4, 4), as meshcat's.
+
+    meshcat's ``quaternion_from_matrix`` (not ``isprecise``) element for element: the symmetric
+    matrix K of the rotation (lower triangle), its eigenvector of the largest eigenvalue, w made
+    non-negative; the stacked ``eigh`` solves each matrix as a single call does, bit for bit.
+    """
+    m = matrices[:, :3, :3]
+    m00, m01, m02, m10, m11, m12, m20, m21, m22 = (m[:, i, j] for i in range(3) for j in range(3))
+    k = np.zeros((len(m), 4, 4))
+    k[:, 0, 0] = m00 - m11 - m22
+    k[:, 1, 0], k[:, 1, 1] = m01 + m10, m11 - m00 - m22
+    k[:, 2, 0], k[:, 2, 1], k[:, 2, 2] = m02 + m20, m12 + m21, m22 - m00 - m11
+    k[:, 3, 0], k[:, 3, 1], k[:, 3, 2], k[:, 3, 3] = m21 - m12, m02 - m20, m10 - m01, m00 + m11 + m22
+    k /= 3.0
+    w, v = np.linalg.eigh(k)
+    q = v[np.arange(len(m)), :, np.argmax(w, axis=1)]  # (x, y, z, w) by K's row order
+    return np.where(q[:, 3:] < 0.0, -q, q)

@@ -25,7 +25,7 @@ def test_forked_workers_draw_the_same_images(robot):
 RACE = """
 import os, signal, time
 from matplotlib.figure import Figure
-from mobman.report.pages import figures
+from mobman.report import figures
 
 def handler(signum, frame):
     raise KeyboardInterrupt(signum)  # as mobman's CLI handler: it raises where the program is
