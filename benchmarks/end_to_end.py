@@ -1,42 +1,61 @@
-"""End to end: wall time of `mobman paper` and `mobman torques examples/tiago_arc.toml`, beside their parts.
+"""End to end: `mobman torques examples/tiago_arc.toml` and `mobman paper` against importing their dependencies.
 
-Each command runs in a fresh subprocess (start-up included), as a user runs it, several times (the
-median is printed). Beside it, in the same run: a bare `python -c "import numpy"` start, and the
-in-process time of the report's parts (dynamics, figures drawn by 1 and 2 worker processes, the
-animation) so that a reader sees where the time goes. Goals (issue 11): `mobman paper` under 3 s,
-`mobman torques examples/tiago_arc.toml` under 5 s.
+Each command runs in a fresh process (start-up included), as a user runs it, and so does the baseline: a
+bare ``python -c "import pinocchio, scipy..., matplotlib..., meshcat..."`` of the modules the commands
+load. The three take turns, ``--repeat`` rounds (load from other processes falls on all alike); each
+figure is the median of its rounds, wall-clock and CPU (user + system, the command's worker processes
+included). Goal (issue 23): each command within GOAL times the baseline's wall-clock time. With
+``--before DIR`` (another checkout, say ``git archive`` of the commit before a change), its two commands
+run in the same rounds too.
 
-    .venv/bin/python benchmarks/end_to_end.py [--repeat 3]
+Then, in this process, where the time of a report goes: the dynamics, the figures drawn here one after
+the other (their build, layout and each format), and the animation (building the visuals, the rest).
+
+    python benchmarks/end_to_end.py [--repeat 5] [--before DIR]
 """
 
 from __future__ import annotations
 
 import argparse
+import io
 import os
+import resource
 import statistics
 import subprocess
 import sys
 import tempfile
 import time
 import warnings
+from collections.abc import Callable
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
-GOALS = {"mobman paper": 3.0, "mobman torques examples/tiago_arc.toml": 5.0}
+GOAL = 2.0
+IMPORTS = (
+    "import pinocchio, scipy.interpolate, scipy.integrate, scipy.optimize, matplotlib.figure, "
+    "matplotlib.backends.backend_agg, matplotlib.backends.backend_svg, meshcat.geometry, meshcat.animation"
+)
 
 
-def _wall(cmd: list[str], repeat: int) -> float:
-    times = []
-    for _ in range(repeat):
-        with tempfile.TemporaryDirectory() as tmp:
-            start = time.perf_counter()
-            subprocess.run([*cmd, "--out", str(Path(tmp) / "out")] if "mobman" in cmd else cmd, cwd=ROOT,
-                           check=True, capture_output=True)  # fmt: skip
-            times.append(time.perf_counter() - start)
-    return statistics.median(times)
+def _env(tree: Path) -> dict[str, str]:
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    env["PYTHONPATH"] = str(tree)  # that checkout's mobman, whatever is installed
+    return env
 
 
-def _timed(fn, repeat: int) -> float:  # type: ignore[no-untyped-def]
+def _run(cmd: list[str], out: bool, tree: Path = ROOT) -> tuple[float, float]:
+    """Wall-clock and CPU seconds [s] of one fresh process (its children included)."""
+    with tempfile.TemporaryDirectory() as tmp:
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
+        start = time.perf_counter()
+        subprocess.run([*cmd, "--out", str(Path(tmp) / "out")] if out else cmd, cwd=tree, env=_env(tree),
+                       check=True, capture_output=True)  # fmt: skip
+        wall = time.perf_counter() - start
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+
+
+def _timed(fn: Callable[[], object], repeat: int) -> float:
     times = []
     for _ in range(repeat):
         start = time.perf_counter()
@@ -45,43 +64,104 @@ def _timed(fn, repeat: int) -> float:  # type: ignore[no-untyped-def]
     return statistics.median(times)
 
 
+def commands(repeat: int, before: Path | None) -> None:
+    py = sys.executable
+    torques_cmd = [py, "-m", "mobman", "torques", "examples/tiago_arc.toml"]
+    runs = {
+        "imports (baseline)": ([py, "-c", IMPORTS], False, ROOT),
+        "mobman torques examples/tiago_arc.toml": (torques_cmd, True, ROOT),
+        "mobman paper": ([py, "-m", "mobman", "paper"], True, ROOT),
+    }
+    if before is not None:  # another checkout (the code before a change), in the same rounds
+        runs["before: mobman torques examples/tiago_arc.toml"] = (torques_cmd, True, before)
+        runs["before: mobman paper"] = ([py, "-m", "mobman", "paper"], True, before)
+    walls: dict[str, list[float]] = {k: [] for k in runs}
+    cpus: dict[str, list[float]] = {k: [] for k in runs}
+    for _ in range(repeat):
+        for label, (cmd, out, tree) in runs.items():
+            wall, cpu = _run(cmd, out, tree)
+            walls[label].append(wall)
+            cpus[label].append(cpu)
+    base = statistics.median(walls["imports (baseline)"])
+    base_cpu = statistics.median(cpus["imports (baseline)"])
+    print(f"fresh processes, median of {repeat} rounds taken in turns:")
+    print(f"  {'':40} {'wall [s]':>9} {'x base':>7} {'CPU [s]':>8} {'x base':>7}")
+    for label in runs:
+        wall, cpu = statistics.median(walls[label]), statistics.median(cpus[label])
+        print(f"  {label:40} {wall:9.2f} {wall / base:7.2f} {cpu:8.2f} {cpu / base_cpu:7.2f}")
+    for label in list(runs)[1:3]:
+        ratio = statistics.median(walls[label]) / base
+        print(f"goal: {label}: within {GOAL:g}x the imports' wall time -> {ratio:.2f}x, "
+              f"{'met' if ratio <= GOAL else 'NOT met'}")  # fmt: skip
+
+
+def parts(repeat: int) -> None:
+    warnings.simplefilter("ignore")
+    sys.path.insert(0, str(ROOT))
+    import pinocchio as pin
+
+    VISUAL = pin.GeometryType.VISUAL  # noqa: N806
+
+    from mobman.dynamics import torques
+    from mobman.files.scenario import load_scenario
+    from mobman.paper_study import PLATFORMS, run_paper_study
+    from mobman.report.drawing import _figure
+    from mobman.report.figures import DPI
+    from mobman.report.pages import platform_recipes, result_animation, scenario_recipes, study_recipes
+    from mobman.report.summary import scenario_summary
+    from mobman.robot import load_robot
+
+    scenario = load_scenario(ROOT / "examples/tiago_arc.toml")
+    result = torques(scenario.robot, scenario.motion())
+    summary = scenario_summary(scenario, result, [])
+    paper = load_robot()
+    by = {p: run_paper_study(platform=p, robot=paper) for p in PLATFORMS}
+    cases = {
+        "mobman torques": (lambda: torques(scenario.robot, scenario.motion()),
+                           scenario_recipes(scenario, result, summary), scenario.robot, result, summary.contact),
+        "mobman paper": (lambda: [run_paper_study(platform=p, robot=paper) for p in PLATFORMS],
+                         study_recipes(by["published"]) + platform_recipes(by, paper), paper,
+                         by["published"].results["soft_motion"], None),
+    }  # fmt: skip
+    _figure(*scenario_recipes(scenario, result, summary)[0][1:])  # fonts loaded, as the workers do first
+    print(f"in this process, median of {repeat} (one core; the commands draw figures in workers beside the rest):")
+    for label, (dynamics, recipes, robot, animated, contact) in cases.items():
+        print(f"  {label}")
+        print(f"    {'dynamics':<36} {_timed(dynamics, repeat):7.3f} s")
+        build = layout = png = svg = 0.0
+        for _, builder, args in recipes:
+            t0 = time.perf_counter()
+            fig = _figure(builder, args)
+            t1 = time.perf_counter()
+            fig.dpi = DPI
+            fig.get_layout_engine().execute(fig)
+            fig.set_layout_engine(None)
+            t2 = time.perf_counter()
+            fig.savefig(io.BytesIO(), format="png", dpi=DPI)
+            t3 = time.perf_counter()
+            fig.savefig(io.BytesIO(), format="svg", dpi=DPI)
+            t4 = time.perf_counter()
+            build, layout, png, svg = build + t1 - t0, layout + t2 - t1, png + t3 - t2, svg + t4 - t3
+        print(f"    {f'{len(recipes)} figures: build':<36} {build:7.3f} s")
+        print(f"    {'  layout (once each)':<36} {layout:7.3f} s")
+        print(f"    {'  PNG':<36} {png:7.3f} s")
+        print(f"    {'  SVG':<36} {svg:7.3f} s")
+        anim = _timed(lambda: result_animation(robot, animated, contact=contact), repeat)  # noqa: B023
+        dirs = list(robot.package_dirs)
+        visuals = _timed(lambda: pin.buildGeomFromUrdfString(robot.model, robot.urdf, VISUAL, package_dirs=dirs),  # noqa: B023
+                         repeat)  # fmt: skip
+        print(f"    {'animation.html':<36} {anim:7.3f} s  (of which building the visuals {visuals:.3f} s)")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--repeat", type=int, default=5)
+    parser.add_argument("--before", type=Path, help="another checkout, run in the same rounds (before a change)")
     args = parser.parse_args()
-    py = sys.executable
-    print(f"machine: {os.cpu_count()} cores, load average {os.getloadavg()[0]:.1f} (1 min)")
-    base = _wall([py, "-c", "import numpy"], args.repeat)
-    label = 'python -c "import numpy"'
-    print(f"{label:<44} {base:7.2f} s  (baseline)")
-    for label, cmd in (
-        ("mobman paper", [py, "-m", "mobman", "paper"]),
-        ("mobman torques examples/tiago_arc.toml", [py, "-m", "mobman", "torques", "examples/tiago_arc.toml"]),
-    ):
-        wall = _wall(cmd, args.repeat)
-        goal = GOALS[label]
-        verdict = "met" if wall <= goal else "not met"
-        print(f"{label:<44} {wall:7.2f} s  {wall / base:5.1f}x the baseline; goal < {goal:g} s: {verdict}")
-
-    warnings.simplefilter("ignore")
-    from mobman.paper_study import PLATFORMS, run_paper_study
-    from mobman.report.figures import render_files
-    from mobman.report.pages import _figures, result_animation
-    from mobman.robot.robot import load_robot
-
-    robot = load_robot()
-    by = {p: run_paper_study(platform=p, robot=robot) for p in PLATFORMS}
-    study = by["published"]
-    print("parts of `mobman paper`, in process:")
-    print(
-        f"  {'both studies (dynamics, 2 x 2 trajectories)':<44} "
-        f"{_timed(lambda: [run_paper_study(platform=p, robot=robot) for p in PLATFORMS], args.repeat):7.3f} s"
-    )
-    for workers in (1, 2):
-        t = _timed(lambda w=workers: render_files(_figures(study, by, robot), w), args.repeat)
-        print(f"  {f'8 figures, PNG + SVG, {workers} worker(s)':<44} {t:7.3f} s")
-    anim = _timed(lambda: result_animation(robot, study.results["soft_motion"]), args.repeat)
-    print(f"  {'animation.html':<44} {anim:7.3f} s")
+    print(f"machine: {os.cpu_count()} cores, load average {os.getloadavg()[0]:.1f} (1 min) at the start")
+    commands(args.repeat, args.before)
+    parts(max(args.repeat // 2, 1))
+    print(f"load average {os.getloadavg()[0]:.1f} (1 min) at the end")
 
 
 if __name__ == "__main__":

@@ -19,6 +19,12 @@ state and the ratio to the baseline, the bare Python loop
 
 Goals (issue 11): (a) at most 1.0x the bare loop, (b) at most 1.5x.
 
+Then the whole ``torques()`` call on TIAGo over a sampled motion of ``--motion-states`` states
+(4,001 by default), against the bare loop over the same full states, broken down into its parts:
+the input checks, the wheel states (rates, accelerations, angles and the full-model state), the
+constraint and actuation set-up, the solve, the sideways force, the Eq. (11) residual, the
+end-effector positions and the finiteness check. Goal (issue 23): at most 1.5x the bare loop.
+
 Everything runs on one thread, like the bare loop: OpenBLAS is limited to one
 thread (``OPENBLAS_NUM_THREADS=1`` unless set otherwise), and each candidate is
 timed alternately with its baseline (best of the repeats), so that load from
@@ -49,6 +55,7 @@ from mobman.trajectories import Unicycle
 
 GOAL_A = 1.0
 GOAL_B = 1.5
+GOAL_TORQUES = 1.5
 WHEEL_MASS = 3.0  # [kg]
 Row = tuple[str, int, float, float]  # label, states, seconds, the baseline's seconds
 
@@ -137,11 +144,55 @@ def formulation_b(label: str, robot: Robot, n: int, rep: int, rng: np.random.Gen
     return rows, t_b / base
 
 
+def torques_breakdown(n: int, rep: int) -> tuple[list[tuple[str, float]], float]:
+    """(part, seconds) of one ``torques()`` call on TIAGo over n states, and the bare loop's seconds."""
+    from mobman.dynamics import inverse as dyn
+
+    robot = load_robot("tiago_no_hand")
+    motion = arc_motion(robot, n)
+    rate, acc, angle = wheels = dyn._wheels(robot, motion)
+    q, v, a = robot.full_state(motion.q, motion.q_dot, motion.q_ddot, angle, rate, acc)
+    constraint = PlanarRollingConstraint.from_model(robot.model, ROOT_JOINT, robot.wheels)
+    actuation = JointActuation(robot.model, robot.actuators)
+    sol = inverse_dynamics(robot.model, constraint, actuation, q, v, a)
+    result = torques(robot, motion)
+    paper_constraint, _ = paper_formulation(robot)
+    phi = motion.q[:, 2]
+
+    def sideways() -> object:
+        normal = np.stack([-np.sin(phi), np.cos(phi)], -1)
+        return -sum(np.sum(sol.lam[:, 2 * i : 2 * i + 2] * normal, axis=1) for i in range(len(robot.wheels)))
+
+    parts: list[tuple[str, Callable[[], object]]] = [
+        ("input checks (times, wheel inertia)", lambda: (dyn._check_times(motion), dyn.wheels_have_inertia(robot))),
+        ("wheel states (rates, accelerations, angles)", lambda: dyn._wheels(robot, motion)),
+        ("full-model states", lambda: robot.full_state(motion.q, motion.q_dot, motion.q_ddot, angle, rate, acc)),
+        ("constraint and actuation set-up", lambda: (
+            PlanarRollingConstraint.from_model(robot.model, ROOT_JOINT, robot.wheels),
+            JointActuation(robot.model, robot.actuators))),
+        ("the solve (constraints.inverse_dynamics)",
+         lambda: inverse_dynamics(robot.model, constraint, actuation, q, v, a)),
+        ("sideways force", sideways),
+        ("Eq. (11) residual", lambda: (paper_constraint.matrices(motion.q) @ motion.q_dot[..., None])[:, 0, 0]),
+        ("end-effector positions", lambda: dyn.end_effector_positions(robot, motion.q)),
+        ("finiteness check", lambda: dyn._check_finite(result)),
+    ]  # fmt: skip
+    loop = bare_loop(robot.model, q, v, a)
+    whole, base = timed(rep, lambda: torques(robot, motion), loop)
+    assert wheels is not None
+    rows = [("torques() (TIAGo, formulation (b))", whole)]
+    for label, part in parts:
+        rows.append((f"  {label}", timed(rep, part, lambda: None)[0]))
+    return rows, base
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--states", type=int, default=100_000)
     parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--motion-states", type=int, default=4001)
     args = parser.parse_args()
+    print(f"load average {os.getloadavg()[0]:.1f} (1 min) on {os.cpu_count()} cores")
     n, rep = args.states, args.repeats
     rng = np.random.default_rng(0)
     rows, ratio_a = formulation_a(n, rep, rng)
@@ -158,6 +209,17 @@ def main() -> None:
     print(f"{'':52} {'states':>7} {'us/state':>9} {'x loop':>7}")
     for label, count, t, baseline in rows:
         print(f"{label:52} {count:>7} {t / count * 1e6:>9.2f} {t / baseline:>7.2f}")
+    m = args.motion_states
+    parts, base = torques_breakdown(m, max(rep, 5))
+    print(f"torques() over a sampled motion of {m} states, best of {max(rep, 5)}; "
+          f"bare loop {base / m * 1e6:.2f} us/state")  # fmt: skip
+    for label, t in parts:
+        print(f"{label:52} {m:>7} {t / m * 1e6:>9.2f} {t / base:>7.2f}")
+    beyond = parts[0][1] - parts[5][1]
+    label = "  beyond the solve (the whole call less the solve)"
+    print(f"{label:52} {m:>7} {beyond / m * 1e6:>9.2f} {beyond / base:>7.2f}")
+    goals.append(("torques() on TIAGo, 4,001 states" if m == 4001 else f"torques() on TIAGo, {m} states",
+                  parts[0][1] / base, GOAL_TORQUES))  # fmt: skip
     for label, ratio, goal in goals:
         verdict = "met" if ratio <= goal else "NOT met"
         print(f"goal: {label}: at most {goal:.1f}x the bare loop -> {ratio:.2f}x, {verdict}")

@@ -106,25 +106,33 @@ def check_directory(out: Path, inputs: Sequence[str | Path] = ()) -> None:
 
 
 def _cmd_paper(args: argparse.Namespace) -> int:
-    from mobman.files.output import write_directory
-    from mobman.paper_study import PLATFORMS, TOTAL_TIME, run_paper_study, summary_table
-    from mobman.report.pages import paper_files
-    from mobman.robot.robot import load_robot
+    from mobman.robot.robot import load_robot  # Pinocchio: loaded before the figure workers fork, which share it
 
     check_directory(Path(args.out))
     robot = load_robot()
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        study = run_paper_study(dt=args.dt, platform=args.platform, robot=robot, max_samples=args.max_samples)
-    by_platform = {args.platform: study}
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # the comparison study's own slip is shown in its figure
-        for other in PLATFORMS:
-            if other != args.platform:
-                by_platform[other] = run_paper_study(dt=args.dt, platform=other, robot=robot)
-    by_platform = {name: by_platform[name] for name in PLATFORMS}
+    from mobman.report.drawing import drawing
+
+    with drawing() as figures:  # the workers load matplotlib while the studies run; each study's figures start
+        from mobman.files.output import write_directory  # when it is done
+        from mobman.paper_study import PLATFORMS, TOTAL_TIME, run_paper_study, summary_table
+        from mobman.report.pages import paper_files, platform_recipes, study_recipes
+
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            study = run_paper_study(dt=args.dt, platform=args.platform, robot=robot, max_samples=args.max_samples)
+        for recipe in study_recipes(study):
+            figures.draw(*recipe)
+        by_platform = {args.platform: study}
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # the comparison study's own slip is shown in its figure
+            for other in PLATFORMS:
+                if other != args.platform:
+                    by_platform[other] = run_paper_study(dt=args.dt, platform=other, robot=robot)
+        by_platform = {name: by_platform[name] for name in PLATFORMS}
+        for recipe in platform_recipes(by_platform, robot):
+            figures.draw(*recipe)
+        files = paper_files(study, by_platform, robot, figures)
     out = Path(args.out)
-    files = paper_files(study, by_platform, robot)
     write_directory(out, files)
     n = len(next(iter(study.results.values())).motion.t)
     print(f"mobman paper: {args.platform} platform motion, dt={args.dt} s, {n} samples over {TOTAL_TIME} s")
@@ -135,22 +143,26 @@ def _cmd_paper(args: argparse.Namespace) -> int:
 
 
 def _cmd_torques(args: argparse.Namespace) -> int:
-    from mobman.dynamics.inverse import torques
-    from mobman.files.output import write_directory
-    from mobman.files.scenario import load_scenario
-    from mobman.report.pages import scenario_files
-    from mobman.report.summary import scenario_summary
+    from mobman.dynamics.inverse import torques  # Pinocchio: loaded before the figure workers fork, which share it
 
     check_directory(Path(args.out), [args.scenario])
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        scenario = load_scenario(args.scenario, max_samples=args.max_samples)
-        result = torques(scenario.robot, scenario.motion())
-    summary = scenario_summary(scenario, result, [*scenario.warnings, *_captured(caught)])
-    if args.strict:
-        summary.raise_for_strict()
+    from mobman.report.drawing import drawing
+
+    with drawing() as figures:  # the workers load matplotlib while the scenario loads and the dynamics run
+        from mobman.files.output import write_directory
+        from mobman.files.scenario import load_scenario
+        from mobman.report.pages import scenario_files
+        from mobman.report.summary import scenario_summary
+
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            scenario = load_scenario(args.scenario, max_samples=args.max_samples)
+            result = torques(scenario.robot, scenario.motion())
+        summary = scenario_summary(scenario, result, [*scenario.warnings, *_captured(caught)])
+        if args.strict:
+            summary.raise_for_strict()
+        files = scenario_files(scenario, result, summary, max_frames=args.max_samples, figures=figures)
     out = Path(args.out)
-    files = scenario_files(scenario, result, summary, max_frames=args.max_samples)
     write_directory(out, files)
     print(summary.text, end="")
     _warn(summary.warnings)

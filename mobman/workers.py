@@ -17,13 +17,13 @@ import multiprocessing
 import os
 import signal
 import sys
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from multiprocessing.pool import Pool
 
 SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
 
 
-def _start_worker() -> None:  # pragma: no cover - runs in the worker
+def _start_worker(then: Callable[[], None] | None = None) -> None:  # pragma: no cover - runs in the worker
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent handles Ctrl-C and ends the workers
     signal.signal(signal.SIGTERM, signal.SIG_DFL)  # ended by the pool: quietly
     signal.signal(signal.SIGHUP, signal.SIG_DFL)
@@ -33,17 +33,21 @@ def _start_worker() -> None:  # pragma: no cover - runs in the worker
             ctypes.CDLL(None, use_errno=True).prctl(1, int(signal.SIGKILL))  # PR_SET_PDEATHSIG
         if os.getppid() == 1:  # the parent died before prctl
             os._exit(1)
+    if then is not None:
+        then()
 
 
 @contextlib.contextmanager
-def pool(processes: int, method: str = "fork") -> Iterator[Pool]:
+def pool(processes: int, method: str = "fork", initializer: Callable[[], None] | None = None) -> Iterator[Pool]:
     """A ``multiprocessing`` pool of ``processes`` workers that ignore Ctrl-C, die with this process and are
-    terminated and joined when the block is left, whatever happens (leave it after ``close()`` to wait)."""
+    terminated and joined when the block is left, whatever happens (leave it after ``close()`` to wait).
+    ``initializer``: run by each worker once its signals are set (a module-level function)."""
     created = None
     mask = signal.pthread_sigmask(signal.SIG_BLOCK, SIGNALS)
     try:
         try:
-            created = multiprocessing.get_context(method).Pool(processes, initializer=_start_worker)
+            context = multiprocessing.get_context(method)
+            created = context.Pool(processes, initializer=_start_worker, initargs=(initializer,))
         finally:
             signal.pthread_sigmask(signal.SIG_SETMASK, mask)  # a signal held meanwhile lands here
         yield created

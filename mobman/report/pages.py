@@ -8,8 +8,9 @@ in it is HTML-escaped.
 
 from __future__ import annotations
 
+import contextlib
 import html
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -18,6 +19,7 @@ from mobman.dynamics.inverse import TorqueResult
 from mobman.errors import BudgetError
 from mobman.files.results import layout, result_columns, result_files
 from mobman.paper_study import SLIP_TOLERANCE, PaperStudy, summary_rows, summary_table
+from mobman.report.drawing import Drawing, drawing
 from mobman.report.summary import Summary, slip_verdict
 from mobman.robot.robot import Robot
 
@@ -87,28 +89,38 @@ def result_animation(robot: Robot, result: TorqueResult, max_frames: int | None 
     return animation_html(robot, m.t, q, overlays=contact_overlays(contact))
 
 
-def _figures(study: PaperStudy, by_platform: dict[str, PaperStudy], robot: Robot) -> dict[str, Figure]:
-    from mobman.report.figures import (
-        joint_trajectory_figure,
-        platform_path_figure,
-        residual_figure,
-        torque_comparison_figure,
-    )
+FIGURES_MODULE = "mobman.report.figures"
 
-    res = study.results
-    figs = {
-        "fig2_soft_motion": joint_trajectory_figure(res["soft_motion"], "Soft motion trajectory for both joints"),
-        "fig3_poly7": joint_trajectory_figure(res["poly7"], "Seventh order polynomial trajectory for both joints"),
-        "fig4_joint1_torque": torque_comparison_figure(res, 2, "Torque for joint 1"),
-        "fig5_joint2_torque": torque_comparison_figure(res, 3, "Torque for joint 2"),
-        "fig6_right_wheel_torque": torque_comparison_figure(res, 1, "Right wheel torque"),
-        "fig7_left_wheel_torque": torque_comparison_figure(res, 0, "Left wheel torque"),
-        "platform_path": platform_path_figure(
-            {name: s.results[ANIMATED] for name, s in by_platform.items()}, robot.reference_offset
-        ),
-        "constraint_residual": residual_figure({name: s.results[ANIMATED] for name, s in by_platform.items()}),
-    }
-    return figs
+
+def study_recipes(study: PaperStudy) -> list[tuple[str, str, tuple[Any, ...]]]:
+    """The paper's Figures 2-7 of one study as recipes (name, ``"module:function"``, arguments)."""
+    res, f = study.results, FIGURES_MODULE
+    return [
+        ("fig2_soft_motion", f"{f}:joint_trajectory_figure",
+         (res["soft_motion"], "Soft motion trajectory for both joints")),
+        ("fig3_poly7", f"{f}:joint_trajectory_figure",
+         (res["poly7"], "Seventh order polynomial trajectory for both joints")),
+        ("fig4_joint1_torque", f"{f}:torque_comparison_figure", (res, 2, "Torque for joint 1")),
+        ("fig5_joint2_torque", f"{f}:torque_comparison_figure", (res, 3, "Torque for joint 2")),
+        ("fig6_right_wheel_torque", f"{f}:torque_comparison_figure", (res, 1, "Right wheel torque")),
+        ("fig7_left_wheel_torque", f"{f}:torque_comparison_figure", (res, 0, "Left wheel torque")),
+    ]  # fmt: skip
+
+
+def platform_recipes(by_platform: dict[str, PaperStudy], robot: Robot) -> list[tuple[str, str, tuple[Any, ...]]]:
+    """The figures setting the platform motions side by side, as recipes."""
+    animated = {name: s.results[ANIMATED] for name, s in by_platform.items()}
+    return [
+        ("platform_path", f"{FIGURES_MODULE}:platform_path_figure", (animated, robot.reference_offset)),
+        ("constraint_residual", f"{FIGURES_MODULE}:residual_figure", (animated,)),
+    ]
+
+
+def _figures(study: PaperStudy, by_platform: dict[str, PaperStudy], robot: Robot) -> dict[str, Figure]:
+    from mobman.report.drawing import _figure
+
+    recipes = study_recipes(study) + platform_recipes(by_platform, robot)
+    return {name: _figure(builder, args) for name, builder, args in recipes}
 
 
 def index_html(study: PaperStudy, by_platform: dict[str, PaperStudy]) -> str:
@@ -182,13 +194,17 @@ def _result_files(stem: str, robot: Robot, result: TorqueResult, contact=None) -
     return result_files(stem, robot, columns, units)
 
 
-def paper_files(study: PaperStudy, by_platform: dict[str, PaperStudy], robot: Robot) -> dict[str, str | bytes]:
+def paper_files(
+    study: PaperStudy, by_platform: dict[str, PaperStudy], robot: Robot, figures: Drawing | None = None
+) -> dict[str, str | bytes]:
     """All output files of ``mobman paper``, by name.
 
     Args:
         study: the study on the chosen platform motion.
         by_platform: the study on each platform motion (for the side-by-side figures).
         robot: the robot of the study.
+        figures: workers already drawing :func:`study_recipes` and :func:`platform_recipes` (the CLI
+            hands them over as each study is done); by default they are drawn from here.
     """
     from mobman.analysis.contact.analysis import DEFAULT_MU
     from mobman.report.summary import ground_contact
@@ -211,13 +227,39 @@ def paper_files(study: PaperStudy, by_platform: dict[str, PaperStudy], robot: Ro
         lines += [f"  {name}: warning: {note}" for note in notes]
         files.update(_result_files(name, robot, res, contact))
     files["summary.txt"] = "\n".join(lines) + "\n"
-    from mobman.report.figures import rendering
-
-    with rendering(_figures(study, by_platform, robot)) as figure_bytes:  # drawn beside the animation
+    with contextlib.ExitStack() as stack:
+        if figures is None:  # none handed over yet: all drawn now, beside the animation
+            figures = stack.enter_context(drawing())
+            for recipe in study_recipes(study) + platform_recipes(by_platform, robot):
+                figures.draw(*recipe)
         files["animation.html"] = result_animation(robot, study.results[ANIMATED], contact=contacts.get(ANIMATED))
-        files.update(figure_bytes())
+        files.update(figures.files())
     files["index.html"] = index_html(study, by_platform)
     return files
+
+
+def scenario_recipes(scenario, result: TorqueResult, summary: Summary) -> list[tuple[str, str, tuple[Any, ...]]]:  # type: ignore[no-untyped-def]
+    """The figures of ``mobman torques`` as recipes (name, ``"module:function"``, arguments)."""
+    robot, f = scenario.robot, FIGURES_MODULE
+    cols = layout(robot)
+    kinds = ("wheel", "wheel", *cols.kinds)
+    checks = summary.checks
+    recipes = []
+    if cols.joints:  # a platform without an arm has no joint motion to draw
+        recipes.append(("joint_motion", f"{f}:joint_trajectory_figure",
+                        (result, f"{robot.name}: joint motion", cols.joints, cols.kinds)))  # fmt: skip
+    recipes += [
+        ("torques", f"{f}:actuator_torques_figure",
+         (result, robot.actuators, kinds, f"{robot.name}: actuator efforts")),
+        ("utilisation", f"{f}:utilisation_figure", (result, robot.actuators, [c.effort_limit for c in checks],
+         [c.velocity_limit for c in checks], f"{robot.name}: effort and speed against the URDF limits")),
+        ("platform_path", f"{f}:platform_path_figure", ({"scenario": result}, robot.reference_offset)),
+        ("constraint_residual", f"{f}:residual_figure", ({"scenario": result},)),
+    ]  # fmt: skip
+    if summary.contact is not None:
+        recipes.append(("ground_contact", "mobman.report.contact_figures:contact_figure",
+                        (summary.contact, f"{robot.name}: ground contact")))  # fmt: skip
+    return recipes
 
 
 SCENARIO_FIGURES = (
@@ -236,55 +278,34 @@ def scenario_files(
     summary: Summary,
     extra_figures: dict[str, Figure] | None = None,
     max_frames: int | None = None,
+    figures: Drawing | None = None,
 ) -> dict[str, str | bytes]:  # type: ignore[no-untyped-def]
     """What ``mobman torques`` writes: result.csv + .json, summary.txt, figures, animation.html, index.html.
 
     ``extra_figures``: more figures by name (drawn and written like the others when figures are on).
     ``max_frames``: the animation's frame budget (default :data:`MAX_FRAMES`; ``--max-samples``).
+    ``figures``: workers started earlier (:func:`mobman.report.drawing.drawing`) to draw the figures;
+    by default they are started here.
     """
     robot = scenario.robot
     files: dict[str, str | bytes] = {**_result_files("result", robot, result, summary.contact)}
     files["summary.txt"] = summary.text
-    if scenario.figures:
-        from mobman.report.contact_figures import contact_figure
-        from mobman.report.figures import (
-            actuator_torques_figure,
-            joint_trajectory_figure,
-            platform_path_figure,
-            rendering,
-            residual_figure,
-            utilisation_figure,
-        )
+    with contextlib.ExitStack() as stack:
+        if scenario.figures:
+            if figures is None:
+                figures = stack.enter_context(drawing())
+            for recipe in scenario_recipes(scenario, result, summary):
+                figures.draw(*recipe)
+        if scenario.animation:  # recorded while the figures are drawn
+            files["animation.html"] = result_animation(robot, result, max_frames, contact=summary.contact)
+        if scenario.figures:
+            extra = {}
+            if extra_figures:  # already built here: drawn here while the workers draw the others
+                from mobman.report.figures import render_files
 
-        cols = layout(robot)
-        kinds = ("wheel", "wheel", *cols.kinds)
-        checks = summary.checks
-        figs = {}
-        if cols.joints:  # a platform without an arm has no joint motion to draw
-            figs["joint_motion"] = joint_trajectory_figure(
-                result, f"{robot.name}: joint motion", cols.joints, cols.kinds
-            )
-        figs |= {
-            "torques": actuator_torques_figure(result, robot.actuators, kinds, f"{robot.name}: actuator efforts"),
-            "utilisation": utilisation_figure(
-                result,
-                robot.actuators,
-                [c.effort_limit for c in checks],
-                [c.velocity_limit for c in checks],
-                f"{robot.name}: effort and speed against the URDF limits",
-            ),
-            "platform_path": platform_path_figure({"scenario": result}, robot.reference_offset),
-            "constraint_residual": residual_figure({"scenario": result}),
-        }
-        if summary.contact is not None:
-            figs["ground_contact"] = contact_figure(summary.contact, f"{robot.name}: ground contact")
-        figs.update(extra_figures or {})
-        with rendering(figs) as figure_bytes:  # drawn beside the animation
-            if scenario.animation:
-                files["animation.html"] = result_animation(robot, result, max_frames, contact=summary.contact)
-            files.update(figure_bytes())
-    elif scenario.animation:
-        files["animation.html"] = result_animation(robot, result, max_frames, contact=summary.contact)
+                extra = render_files(extra_figures, workers=1)
+            files.update(figures.files())
+            files.update(extra)
     files["index.html"] = scenario_index_html(scenario, summary, files)
     return files
 

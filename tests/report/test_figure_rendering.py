@@ -49,3 +49,39 @@ def test_workers_ended_while_starting_end_quietly():
 
     run = subprocess.run([sys.executable, "-c", RACE], capture_output=True, text=True, timeout=60)
     assert (run.returncode, run.stdout, run.stderr) == (0, "done\n", "")
+
+
+@pytest.mark.filterwarnings("ignore::mobman.errors.SlipWarning")
+def test_workers_started_first_draw_the_recipes_as_drawn_here(robot):
+    """Recipes handed to workers forked before the studies ran give the bytes of the figures drawn here."""
+    from mobman.report.drawing import drawing
+    from mobman.report.pages import platform_recipes, study_recipes
+
+    with drawing(workers=2) as early:
+        by = {p: run_paper_study(dt=0.05, platform=p, robot=robot) for p in PLATFORMS}
+        for recipe in study_recipes(by["feasible"]) + platform_recipes(by, robot):
+            early.draw(*recipe)
+        forked = early.files()
+    here = render_files(_figures(by["feasible"], by, robot), workers=1)
+    assert list(forked) == list(here) and len(here) == 16
+    assert [name for name in here if here[name] != forked[name]] == []
+    assert multiprocessing.active_children() == []
+
+
+def test_torques_command_leaves_matplotlib_to_the_workers(tmp_path):
+    """`mobman torques` draws its figures in workers that load matplotlib: the command's process never does."""
+    import subprocess
+    import sys
+
+    from tests.cli.test_signals import SCENARIO
+
+    (tmp_path / "s.toml").write_text(SCENARIO)
+    script = (
+        "import sys\nfrom mobman import cli\n"
+        f"assert cli.main(['torques', {str(tmp_path / 's.toml')!r}, '--out', {str(tmp_path / 'out')!r}]) == 0\n"
+        "print('matplotlib' in sys.modules, file=sys.stderr)\n"
+    )
+    run = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, run.stderr
+    assert run.stderr.strip().splitlines()[-1] == "False"
+    assert (tmp_path / "out" / "torques.png").stat().st_size > 0 and (tmp_path / "out" / "torques.svg").exists()
