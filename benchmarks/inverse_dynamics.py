@@ -27,8 +27,8 @@ end-effector positions and the finiteness check. Goal (issue 23): at most 1.5x t
 
 Everything runs on one thread, like the bare loop: OpenBLAS is limited to one
 thread (``OPENBLAS_NUM_THREADS=1`` unless set otherwise), and each candidate is
-timed alternately with its baseline (best of the repeats), so that load from
-other processes hits both alike.
+timed alternately with its baseline (best of the repeats, in CPU time of this
+process), so that load from other processes hits both alike.
 """
 
 # ruff: noqa: E402  (the thread limit must be set before NumPy loads)
@@ -61,14 +61,19 @@ Row = tuple[str, int, float, float]  # label, states, seconds, the baseline's se
 
 
 def timed(repeats: int, candidate: Callable[[], object], baseline: Callable[[], object]) -> tuple[float, float]:
-    """Best-of-repeats times of ``candidate`` and ``baseline``, run alternately."""
+    """Best-of-repeats CPU times of ``candidate`` and ``baseline`` [s], run alternately.
+
+    CPU time of this process (``time.process_time``), not wall-clock time: everything runs on one
+    thread, so the two agree on an idle machine, and on a loaded one (other processes taking the
+    cores) the wall-clock time of a call counts the time it waited for a core, by chance.
+    """
     best_c = best_b = float("inf")
     for _ in range(repeats):
-        start = time.perf_counter()
+        start = time.process_time()
         candidate()
-        mid = time.perf_counter()
+        mid = time.process_time()
         baseline()
-        best_c, best_b = min(best_c, mid - start), min(best_b, time.perf_counter() - mid)
+        best_c, best_b = min(best_c, mid - start), min(best_b, time.process_time() - mid)
     return best_c, best_b
 
 
