@@ -197,12 +197,19 @@ DPI = 110  # the PNG's resolution [dots per inch]; the SVG is laid out at the sa
 def figure_files(fig: Figure) -> dict[str, bytes]:
     """{"png": ..., "svg": ...} of ``fig``, the same bytes for the same figure (no date, fixed SVG ids).
 
-    The figure's layout is solved once, at the PNG's resolution, and each format is then drawn once.
+    The figure's layout is solved once, at the PNG's resolution, by the PNG's renderer, and each format
+    is then drawn once.
     (``savefig`` on a figure with a layout engine draws it twice per format, once with drawing
     disabled to run the layout: a third of the time, for the same bytes.)
     """
     import matplotlib
+    from matplotlib.backend_bases import FigureCanvasBase
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
 
+    # The PNG's canvas from the start: the layout then measures the texts with the renderer that draws the PNG,
+    # which keeps their sizes (matplotlib caches text metrics per renderer), so the PNG does not measure them again.
+    if type(fig.canvas) is FigureCanvasBase:  # a figure built without pyplot (a GUI's canvas is left alone)
+        FigureCanvasAgg(fig)
     out = {}
     # No random salt in the SVG's ids; no layout engine from the user's rc when the figure's is removed.
     with matplotlib.rc_context({"svg.hashsalt": "mobman", "figure.autolayout": False,
