@@ -104,10 +104,11 @@ def parts(repeat: int) -> None:
 
     from mobman.dynamics import torques
     from mobman.files.scenario import load_scenario
-    from mobman.paper_study import PLATFORMS, run_paper_study
+    from mobman.paper.pages import platform_recipes, study_recipes
+    from mobman.paper.study import PLATFORMS, run_paper_study
     from mobman.report.drawing import _figure
     from mobman.report.figures import DPI
-    from mobman.report.pages import platform_recipes, result_animation, scenario_recipes, study_recipes
+    from mobman.report.pages import result_animation, scenario_recipes
     from mobman.report.summary import scenario_summary
     from mobman.robot import load_robot
 

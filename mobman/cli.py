@@ -114,8 +114,8 @@ def _cmd_paper(args: argparse.Namespace) -> int:
 
     with drawing() as figures:  # the workers load matplotlib while the studies run; each study's figures start
         from mobman.files.output import write_directory  # when it is done
-        from mobman.paper_study import PLATFORMS, TOTAL_TIME, run_paper_study, summary_table
-        from mobman.report.pages import paper_files, platform_recipes, study_recipes
+        from mobman.paper.pages import paper_files, platform_recipes, study_recipes
+        from mobman.paper.study import PLATFORMS, TOTAL_TIME, run_paper_study, summary_table
 
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")

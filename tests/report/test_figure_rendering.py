@@ -6,9 +6,9 @@ import multiprocessing
 
 import pytest
 
-from mobman.paper_study import PLATFORMS, run_paper_study
+from mobman.paper.pages import _figures
+from mobman.paper.study import PLATFORMS, run_paper_study
 from mobman.report.figures import render_files
-from mobman.report.pages import _figures
 
 
 @pytest.mark.filterwarnings("ignore::mobman.errors.SlipWarning")
@@ -55,7 +55,7 @@ def test_workers_ended_while_starting_end_quietly():
 def test_workers_started_first_draw_the_recipes_as_drawn_here(robot):
     """Recipes handed to workers forked before the studies ran give the bytes of the figures drawn here."""
     from mobman.report.drawing import drawing
-    from mobman.report.pages import platform_recipes, study_recipes
+    from mobman.paper.pages import platform_recipes, study_recipes
 
     with drawing(workers=2) as early:
         by = {p: run_paper_study(dt=0.05, platform=p, robot=robot) for p in PLATFORMS}
