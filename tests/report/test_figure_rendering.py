@@ -54,8 +54,8 @@ def test_workers_ended_while_starting_end_quietly():
 @pytest.mark.filterwarnings("ignore::mobman.errors.SlipWarning")
 def test_workers_started_first_draw_the_recipes_as_drawn_here(robot):
     """Recipes handed to workers forked before the studies ran give the bytes of the figures drawn here."""
-    from mobman.report.drawing import drawing
     from mobman.paper.pages import platform_recipes, study_recipes
+    from mobman.report.drawing import drawing
 
     with drawing(workers=2) as early:
         by = {p: run_paper_study(dt=0.05, platform=p, robot=robot) for p in PLATFORMS}
