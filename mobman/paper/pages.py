@@ -34,6 +34,7 @@ FIGURES = (
 )
 ANIMATED = "soft_motion"  # the trajectory shown in animation.html
 
+
 def study_recipes(study: PaperStudy) -> list[tuple[str, str, tuple[Any, ...]]]:
     """The paper's Figures 2-7 of one study as recipes (name, ``"module:function"``, arguments)."""
     res, f = study.results, FIGURES_MODULE
