@@ -282,7 +282,7 @@ def animation_html(
         pin.updateGeometryPlacements(model, data, geom, gdata, q)
         traces["F"].append(q[:2].copy())
         traces["E"].append(data.oMf[ee].translation[:2].copy())
-        placements[k] = [g.homogeneous for g in gdata.oMg]
+        placements[k] = np.reshape([g.homogeneous for g in gdata.oMg], (-1, 4, 4))  # (0, 4, 4) without visuals
     anim = Keyframes(FRAME_RATE)  # every path keyed at every frame, in the order meshcat's Animation keeps
     for j, (name, *_) in enumerate(visuals):
         anim.transforms(rec["robot"][name], placements[:, j])
