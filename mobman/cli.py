@@ -1,4 +1,4 @@
-"""Command line: ``mobman paper | torques | view | simulate | plan | info``.
+"""Command line: ``mobman paper | torques | view | simulate | plan | retime | export | compile | info | sweep``.
 
 The CLI is a thin shell over the library. Each command imports what it
 needs when it runs, so ``mobman --help`` and ``mobman plan`` start quickly.
@@ -55,6 +55,20 @@ def _number(text: str, *, positive: bool = False) -> float:
 
 def _positive_float(text: str) -> float:
     return _number(text, positive=True)
+
+
+def _non_negative_float(text: str) -> float:
+    value = _number(text)
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must not be negative, got {text[:40]}")
+    return value
+
+
+def _fraction(text: str) -> float:
+    value = _number(text)
+    if not 0 <= value < 1:
+        raise argparse.ArgumentTypeError(f"must be in [0, 1), got {text[:40]}")
+    return value
 
 
 def _finite_float(text: str) -> float:
@@ -142,27 +156,47 @@ def _cmd_paper(args: argparse.Namespace) -> int:
     return 0
 
 
-def _cmd_torques(args: argparse.Namespace) -> int:
-    from mobman.dynamics.inverse import torques  # Pinocchio: loaded before the figure workers fork, which share it
+def _bag_source(args: argparse.Namespace) -> Any:
+    from mobman.ros.recording import BagSource
+    from mobman.ros.resample import Smoothing
 
-    check_directory(Path(args.out), [args.scenario])
-    from mobman.report.drawing import drawing
+    smoothing = Smoothing(args.smoothing, args.lam, args.window)
+    options = {k: getattr(args, k) for k in ("joint_topic", "odom_topic", "odom_frame", "base_frame", "start", "end",
+                                             "dt", "max_gap", "slip_tolerance")}  # fmt: skip
+    return BagSource(Path(args.bag), smoothing=smoothing, ignore=tuple(args.ignore_joint), **options)
 
-    with drawing() as figures:  # the workers load matplotlib while the scenario loads and the dynamics run
-        from mobman.files.output import write_directory
-        from mobman.files.scenario import load_scenario
-        from mobman.report.pages import scenario_files
-        from mobman.report.summary import scenario_summary
 
-        with warnings.catch_warnings(record=True) as caught:
-            warnings.simplefilter("always")
-            scenario = load_scenario(args.scenario, max_samples=args.max_samples)
-            result = torques(scenario.robot, scenario.motion())
-        summary = scenario_summary(scenario, result, [*scenario.warnings, *_captured(caught)])
-        if args.strict:
-            summary.raise_for_strict()
-        files = scenario_files(scenario, result, summary, max_frames=args.max_samples, figures=figures)
+def _cmd_torques_bag(args: argparse.Namespace) -> int:
+    from mobman.errors import ScenarioError
+    from mobman.ros.recording import load_recording
+
+    if args.scenario is not None:
+        raise ScenarioError(f"give a scenario ({args.scenario}) or --bag, not both (a scenario's [source] names a bag)")
+    if args.robot is None:
+        raise ScenarioError("--bag needs --robot: 'paper', an example-robot-data name or a URDF path")
+    check_directory(Path(args.out), [args.bag])
+    from mobman.robot.robot import load_robot
+
+    robot = load_robot(args.robot, **_load_options(args))
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        recording = load_recording(_bag_source(args), robot, max_samples=args.max_samples)
+        return _write_bag_run(args, recording, None, caught)
+
+
+def _write_bag_run(args: argparse.Namespace, recording: Any, base: Any, caught: list[Any]) -> int:
+    """The torques, files and summary of a recorded run (``--bag``, or a scenario's ``[source]``)."""
+    import dataclasses
+
+    from mobman.files.output import write_directory
+    from mobman.ros.run import bag_files, run_bag
+
+    run = run_bag(recording, base)
+    summary = dataclasses.replace(run.summary, warnings=(*run.summary.warnings, *_captured(caught)))
+    if args.strict:
+        summary.raise_for_strict()
     out = Path(args.out)
+    files = bag_files(dataclasses.replace(run, summary=summary), max_frames=args.max_samples)
     write_directory(out, files)
     print(summary.text, end="")
     _warn(summary.warnings)
@@ -170,29 +204,100 @@ def _cmd_torques(args: argparse.Namespace) -> int:
     return 0
 
 
-def _robot_option(name: str | None) -> Any:
-    if name is None:
-        return None
-    from mobman.robot.robot import load_robot
+def _cmd_torques(args: argparse.Namespace) -> int:
+    if args.bag is not None:
+        return _cmd_torques_bag(args)
+    from mobman.errors import ScenarioError
 
-    return load_robot(name)
+    if args.scenario is None:
+        raise ScenarioError("the scenario file is required (or a recorded run: --bag BAG --robot ROBOT)")
+    from mobman.dynamics.inverse import torques  # Pinocchio: loaded before the figure workers fork, which share it
+
+    check_directory(Path(args.out), [args.scenario])
+    from mobman.report.drawing import drawing as figure_workers
+
+    with figure_workers() as figures:  # the workers load matplotlib while the scenario loads and the dynamics run
+        from mobman.files.output import write_directory
+        from mobman.report.pages import scenario_files
+        from mobman.report.summary import scenario_summary
+        from mobman.ros.scenario import load_any_scenario
+
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            scenario, recording = load_any_scenario(args.scenario, max_samples=args.max_samples,
+                                                    robot_options=_load_options(args))  # fmt: skip
+            result = None if recording is not None else torques(scenario.robot, scenario.motion())
+        if result is not None:
+            summary = scenario_summary(scenario, result, [*scenario.warnings, *_captured(caught)])
+            if args.strict:
+                summary.raise_for_strict()
+            with warnings.catch_warnings(record=True) as drawing:  # the animation's (a missing mesh drawn otherwise)
+                warnings.simplefilter("always")
+                files = scenario_files(scenario, result, summary, max_frames=args.max_samples, figures=figures)
+    if result is None:  # a recorded run, written once the workers above are gone (its own draw its figures)
+        with warnings.catch_warnings(record=True) as later:
+            warnings.simplefilter("always")
+            later[:0] = caught
+            return _write_bag_run(args, recording, scenario, later)
+    out = Path(args.out)
+    write_directory(out, files)
+    print(summary.text, end="")
+    _warn(summary.warnings)
+    _warn(_captured(drawing))
+    print(f"wrote {len(files)} files to {out}/: open {out / 'index.html'}")
+    return 0
+
+
+def _load_options(args: argparse.Namespace) -> dict[str, Any]:
+    """The robot load options given on the command line (``--wheels``...), as load_robot's keywords."""
+    options: dict[str, Any] = {}
+    if args.wheels is not None:
+        options["wheels"] = tuple(args.wheels)
+    if args.passive is not None:
+        options["passive"] = tuple(args.passive)
+    for key, name in (("wheel_radius", "wheel_radius"), ("track", "wheel_track"), ("reference_offset",) * 2):
+        if getattr(args, name) is not None:
+            options[key] = getattr(args, name)
+    return options
+
+
+def _result_robot(args: argparse.Namespace) -> Any:
+    """The robot of ``args.result``: the sidecar's, with --robot replacing its path and load options replacing its."""
+    from mobman.files.results import sidecar_robot
+
+    return sidecar_robot(Path(args.result), args.robot, _load_options(args))
 
 
 def _cmd_retime(args: argparse.Namespace) -> int:
     from mobman.files.output import write_directory
-    from mobman.files.scenario import load_scenario
-    from mobman.retime.report import retime_files, run_retime, summary_text  # matplotlib only when retiming
+    from mobman.retime.report import retime_outputs, run_retime, summary_text  # matplotlib only when retiming
+    from mobman.ros.scenario import load_any_scenario
 
     check_directory(Path(args.out), [args.scenario])
-    scenario = load_scenario(args.scenario, max_samples=args.max_samples)
-    run = run_retime(scenario, grid=args.grid, margin=args.margin, jerk_bounded=args.jerk_bounded,
-                     max_samples=args.max_samples)  # fmt: skip
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        scenario, _ = load_any_scenario(args.scenario, max_samples=args.max_samples,
+                                        robot_options=_load_options(args))  # fmt: skip
+        run = run_retime(scenario, grid=args.grid, margin=args.margin, jerk_bounded=args.jerk_bounded,
+                         max_samples=args.max_samples, ground=not args.no_ground, tip_margin=args.tip_margin,
+                         friction_margin=args.friction_margin, allow_unlimited=args.allow_unlimited,
+                         jerk_scale=args.jerk_scale)  # fmt: skip
+        files, broken = retime_outputs(run)
     out = Path(args.out)
-    files = retime_files(run)
+    if broken and not args.keep_violating:
+        print(summary_text(run), end="")
+        _warn(_captured(caught))
+        more = f" (and {len(broken) - 1} more)" if len(broken) > 1 else ""
+        print(f"mobman: error: the retimed motion breaks a limit: {broken[0]}{more}; nothing written "
+              "(--keep-violating writes it anyway)", file=sys.stderr)  # fmt: skip
+        return 1
     write_directory(out, files)
     print(summary_text(run), end="")
+    for line in broken:
+        print(f"!! BREAKS: {line} (written: --keep-violating)")
     print(f"wrote {len(files)} files to {out}/: open {out / 'index.html'}" if "index.html" in files
           else f"wrote {len(files)} files to {out}/")  # fmt: skip
+    _warn(_captured(caught))
     return 0
 
 
@@ -201,10 +306,13 @@ def _cmd_view(args: argparse.Namespace) -> int:
     from mobman.files.results import read_result
     from mobman.report.view import view_result
 
-    result = read_result(Path(args.result), _robot_option(args.robot))
-    page = view_result(result, max_frames=args.max_samples)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        result = read_result(Path(args.result), _result_robot(args))
+        page = view_result(result, max_frames=args.max_samples)
     write_file(Path(args.out), page)
     print(f"wrote {args.out}")
+    _warn(_captured(caught))
     return 0
 
 
@@ -215,8 +323,8 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     from mobman.simulation.replay import needed_columns, replay
 
     check_directory(Path(args.out), [args.result, sidecar_path(Path(args.result))])
-    robot = _robot_option(args.robot)
-    track = None if args.track is None else (args.track[0], args.track[1])
+    robot = _result_robot(args)
+    track = None if args.pd is None else (args.pd[0], args.pd[1])
     required = needed_columns(layout(robot), track is not None) if robot is not None else ()
     result = read_result(Path(args.result), robot, required)
     options = SimulationOptions(rtol=args.rtol, atol=args.rtol * 1e-2, saturate=args.saturate,
@@ -234,10 +342,37 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_export(args: argparse.Namespace) -> int:
+    from mobman.files.results import read_csv, read_result
+    from mobman.ros.trajectory import motion_of_plan, motion_of_result, write_export
+
+    if args.joints:  # a mobman plan --csv profile: its axes are these joints; no robot, no platform
+        columns = read_csv(Path(args.result), ("t", "axis_1", "axis_1_dot", "axis_1_ddot"))
+        motion, robot = motion_of_plan(columns, tuple(args.joints), args.result), None
+    else:
+        from mobman.robot.robot import load_robot
+
+        result = read_result(Path(args.result), None if args.robot is None else load_robot(args.robot))
+        motion, robot = motion_of_result(result), result.robot
+    written = write_export(motion, robot, Path(args.out), args.format)
+    what = "/joint_trajectory (trajectory_msgs/JointTrajectory)"
+    if robot is not None:
+        what += ", /cmd_vel (geometry_msgs/TwistStamped), /plan (nav_msgs/Path)"
+    where = f"{args.out}/: {', '.join(written)}" if args.format == "yaml" else f"the {args.format} bag {args.out}"
+    print(f"wrote {what} to {where}")
+    return 0
+
+
 def _cmd_info(args: argparse.Namespace) -> int:
+    from mobman.analysis.contact.geometry import contact_info
     from mobman.robot.robot import load_robot, robot_info
 
-    print(robot_info(load_robot(args.robot)))
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        robot = load_robot(args.robot, **_load_options(args))
+    print(robot_info(robot))
+    print("\n".join(contact_info(robot)))
+    _warn(_captured(caught))
     return 0
 
 
@@ -300,6 +435,27 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_compile(args: argparse.Namespace) -> int:
+    """``mobman compile``: build (or find) the compiled planner's library and check it; waits for the build."""
+    import time
+
+    from mobman.errors import DependencyError
+    from mobman.trajectories.jerk import compiled, planner
+
+    path = compiled.library_path()
+    existed = path.is_file()
+    start = time.perf_counter()
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        ok = planner.load()
+    if not ok:
+        why = str(caught[-1].message) if caught else "MOBMAN_PLANNER=python keeps the Python planner"
+        raise DependencyError(f"the planner was not compiled: {why}")
+    how = "found" if existed else f"built in {time.perf_counter() - start:.1f} s"
+    print(f"compiled planner {how}: {path}")
+    return 0
+
+
 def _cmd_sweep(args: argparse.Namespace) -> int:
     """``mobman sweep``: a thin shell over mobman.sweep.run (imported here: pyarrow and dask only when sweeping)."""
     from mobman.errors import DependencyError
@@ -356,6 +512,49 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {line} (see {self.prog} --help)\n")
 
 
+def _bag_options(parser: argparse.ArgumentParser) -> None:
+    """``mobman torques --bag``: a recorded run (rosbag2) instead of a scenario (docs/ros2.md)."""
+    bag = parser.add_argument_group("a recorded run (ROS 2 bag, needs mobman[ros]; see docs/ros2.md)")
+    bag.add_argument("--bag", type=_path, help="a rosbag2 directory (SQLite or MCAP) to read instead of a scenario")
+    bag.add_argument("--robot", help="the robot of the bag: 'paper', an example-robot-data name or a URDF path")
+    bag.add_argument("--joint-topic", default="/joint_states", help="sensor_msgs/JointState topic (/joint_states)")
+    bag.add_argument("--odom-topic", default="/odom",
+                     help="nav_msgs/Odometry topic, or a tf2_msgs/TFMessage topic such as /tf (/odom)")  # fmt: skip
+    bag.add_argument("--odom-frame", default="odom", help="parent frame of the /tf transform read (odom)")
+    bag.add_argument("--base-frame", help="child frame of the /tf transform read (default: the URDF's root link)")
+    bag.add_argument("--start", type=_finite_float, help="window start [s after the first stamp]")
+    bag.add_argument("--end", type=_finite_float, help="window end [s after the first stamp]")
+    bag.add_argument("--dt", type=_positive_float, help="grid step [s] (default: the joint topic's median period)")
+    bag.add_argument("--smoothing", choices=("spline", "savgol"), default="spline",
+                     help="spline: cubic smoothing spline, lam by cross-validation (default); "
+                          "savgol: Savitzky-Golay")  # fmt: skip
+    bag.add_argument("--lam", type=_positive_float, help="the smoothing spline's penalty (default: cross-validation)")
+    bag.add_argument("--window", type=_positive_float, help="Savitzky-Golay window [s] (default 0.1, >= 7 samples)")
+    bag.add_argument("--max-gap", type=_positive_float, default=0.5,
+                     help="longest gap between messages that is bridged [s] (0.5); longer is refused")  # fmt: skip
+    bag.add_argument("--ignore-joint", action="append", default=[], metavar="NAME",
+                     help="a joint on the topic that the URDF does not have, to leave out (repeatable)")  # fmt: skip
+    bag.add_argument("--slip-tolerance", type=_positive_float, default=0.01,
+                     help="no-slip tolerance of a recorded run [m/s] (0.01)")  # fmt: skip
+
+
+def _robot_options(parser: argparse.ArgumentParser, what: str, track: bool = True) -> None:
+    """The load options every command that loads a robot takes; ``what``: what they replace.
+
+    ``track``: also as ``--track`` (simulate's ``--track KP KD`` is its tracking controller: there the wheel
+    track is ``--wheel-track`` only).
+    """
+    group = parser.add_argument_group("robot loading", f"replace {what}")
+    group.add_argument("--wheels", nargs=2, metavar=("LEFT", "RIGHT"), help="the driven wheels' joint names")
+    group.add_argument("--passive", nargs="+", metavar="JOINT", help="joints no motor drives (locked, not actuators)")
+    group.add_argument("--wheel-radius", type=_positive_float, metavar="M", help="the driven wheels' radius [m]")
+    group.add_argument(*(("--track", "--wheel-track") if track else ("--wheel-track",)), dest="wheel_track",
+                       type=_positive_float, metavar="M",
+                       help="the distance between the wheels' contact points [m]")  # fmt: skip
+    group.add_argument("--reference-offset", type=_finite_float, metavar="M",
+                       help="l_G: F this far ahead of the wheel axle's midpoint [m]")  # fmt: skip
+
+
 def _max_samples(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--max-samples", type=_positive_int, default=None, metavar="N", help=MAX_SAMPLES_HELP)
 
@@ -378,19 +577,23 @@ def build_parser() -> argparse.ArgumentParser:
     paper.set_defaults(func=_cmd_paper)
 
     torq = sub.add_parser("torques", help="wheel and joint efforts of a scenario file (TOML)")
-    torq.add_argument("scenario", help="the scenario file")
+    torq.add_argument("scenario", nargs="?", help="the scenario file (or --bag)")
     torq.add_argument(
         "--out", type=_path, required=True, help="output directory (result.csv + .json, summary, figures, pages)"
     )
     torq.add_argument("--strict", action="store_true", help="exceeded limits, slip or a cut-off profile are errors")
+    _bag_options(torq)
     _max_samples(torq)
+    _robot_options(torq, "the scenario's keys")
     torq.set_defaults(func=_cmd_torques)
 
     view = sub.add_parser("view", help="write a self-contained HTML animation of a result file")
     view.add_argument("result", help="a result CSV written by mobman (its .json sidecar names the robot)")
     view.add_argument("--out", type=_path, required=True, help="the HTML file to write")
-    view.add_argument("--robot", help="the robot to use instead of the sidecar's ('paper', a name or a URDF path)")
+    view.add_argument("--robot", help="the robot to use instead of the sidecar's ('paper', a name or a URDF path); "
+                      "the sidecar's load options are kept")  # fmt: skip
     _max_samples(view)
+    _robot_options(view, "the sidecar's load options")
     view.set_defaults(func=_cmd_view)
 
     plan = sub.add_parser("plan", help="plan a jerk-bounded soft-motion profile; print its duration and segments")
@@ -416,8 +619,9 @@ def build_parser() -> argparse.ArgumentParser:
     simulate_p.add_argument(
         "--out", type=_path, required=True, help="output directory (simulated.csv, .json, summary.txt)"
     )
-    simulate_p.add_argument("--robot", help="'paper', an example-robot-data name or a URDF path (not the sidecar's)")
-    simulate_p.add_argument("--track", type=_finite_float, nargs=2, metavar=("KP", "KD"),
+    simulate_p.add_argument("--robot", help="'paper', an example-robot-data name or a URDF path instead of the "
+                            "sidecar's (its load options are kept)")  # fmt: skip
+    simulate_p.add_argument("--track", type=_finite_float, nargs=2, metavar=("KP", "KD"), dest="pd",
                             help="PD about the planned motion, gains scaled by each actuator's inertia "
                                  "[1/s^2, 1/s] (e.g. 400 40)")  # fmt: skip
     simulate_p.add_argument("--saturate", action="store_true", help="clip the efforts at the URDF effort limits")
@@ -428,21 +632,56 @@ def build_parser() -> argparse.ArgumentParser:
                             help="right-hand-side evaluations allowed (200000)")  # fmt: skip
     simulate_p.add_argument("--max-seconds", type=_positive_float, default=120.0,
                             help="wall-clock budget of the integration [s] (120)")  # fmt: skip
+    _robot_options(simulate_p, "the sidecar's load options", track=False)
     simulate_p.set_defaults(func=_cmd_simulate)
     ret = sub.add_parser("retime", help="the fastest time law of a scenario's motion under the URDF limits")
     ret.add_argument("scenario", help="the scenario file; its motion is the path (s = its time)")
     ret.add_argument(
         "--out", type=_path, required=True, help="output directory (result.csv, summary.txt, figures, animation)"
     )
-    ret.add_argument("--jerk-bounded", action="store_true", help="scale the whole motion uniformly instead (q(k t))")
+    ret.add_argument("--jerk-bounded", action="store_true",
+                     help="a time law whose jerks stay within the scenario's (x --jerk-scale) instead, refined from "
+                          "the uniform scaling q(k t)")  # fmt: skip
+    ret.add_argument("--jerk-scale", type=_positive_float, default=1.0,
+                     help="jerk limits of --jerk-bounded: this times each actuator's peak jerk in the scenario's "
+                          "motion (default 1)")  # fmt: skip
     ret.add_argument("--margin", type=_positive_float, default=1.0,
                      help="fraction of each URDF effort and velocity limit used, in (0, 1] (default 1)")  # fmt: skip
     ret.add_argument("--grid", type=_grid_points, default=1000, help="grid points along the path (default 1000)")
+    ret.add_argument("--tip-margin", type=_non_negative_float, default=0.0,
+                     help="least distance of the ZMP inside the support polygon [m] (default 0)")  # fmt: skip
+    ret.add_argument("--friction-margin", type=_fraction, default=0.0,
+                     help="drive-wheel friction usage stays <= 1 - this, in [0, 1) (default 0)")  # fmt: skip
+    ret.add_argument("--no-ground", action="store_true",
+                     help="no tip-over, friction or wheel-load conditions (they apply by default when the robot "
+                          "has a support polygon)")  # fmt: skip
+    ret.add_argument("--allow-unlimited", action="store_true",
+                     help="retime even when an actuator has neither an effort nor a velocity limit")  # fmt: skip
+    ret.add_argument("--keep-violating", action="store_true",
+                     help="write a retimed motion that breaks a limit or a ground condition (default: "
+                          "exit 1)")  # fmt: skip
     _max_samples(ret)
+    _robot_options(ret, "the scenario's keys")
     ret.set_defaults(func=_cmd_retime)
 
+    export = sub.add_parser("export", help="a result file's motion as ROS 2 messages: JointTrajectory, Twist, Path")
+    export.add_argument("result", help="a result CSV of mobman torques or retime (its sidecar names the robot)")
+    export.add_argument("--out", type=_path, required=True,
+                        help="the bag directory to create (sqlite3, mcap), or the YAML files' directory")  # fmt: skip
+    export.add_argument("--format", choices=("sqlite3", "mcap", "yaml"), default="sqlite3",
+                        help="rosbag2 storage, or YAML as ros2 topic echo prints (default sqlite3)")  # fmt: skip
+    export.add_argument("--robot", help="the robot to use instead of the sidecar's")
+    export.add_argument("--joints", nargs="+", metavar="NAME",
+                        help="the result is a mobman plan --csv profile: the joint of each axis, in order")  # fmt: skip
+    export.set_defaults(func=_cmd_export)
+
+    comp = sub.add_parser(
+        "compile", help="build the compiled planner now (else a process builds it in the background while it plans)"
+    )
+    comp.set_defaults(func=_cmd_compile)
     info = sub.add_parser("info", help="what mobman finds in a robot: joints, wheels, masses, limits")
     info.add_argument("robot", help="'paper', a name of example-robot-data (tiago, tiago_no_hand) or a URDF path")
+    _robot_options(info, "what mobman finds")
     info.set_defaults(func=_cmd_info)
     sweep = sub.add_parser("sweep", help="run many scenarios (a sweep file, TOML) into one table")
     sweep.add_argument("sweep", help="the sweep file: base scenario, mode, [vary] key paths")

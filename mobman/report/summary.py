@@ -80,6 +80,9 @@ def ground_contact(robot, result: TorqueResult, mu: float) -> tuple[Any, list[st
         at = float(contact.t[int(np.argmax(lifts))])
         return None, [f"!! LIFTS OFF: the ground would have to pull the robot down at t={at:.2f} s; "
                       "no zero-moment point or loads there (no contact columns written)"]  # fmt: skip
+    lifted = _lifted_wheel(contact)
+    if lifted:
+        return None, [lifted]
     columns, _ = contact_columns(contact)
     for name, values in columns.items():
         bad = ~np.isfinite(values)
@@ -90,10 +93,55 @@ def ground_contact(robot, result: TorqueResult, mu: float) -> tuple[Any, list[st
     return contact, []
 
 
+def _lifted_wheel(contact: Any) -> str:
+    """The line for a drive wheel without load that must transmit traction ("" when none): its friction usage
+    has no value there (traction over a zero or negative capacity)."""
+    wheels = contact.normal[:, list(contact.geometry.drive)]
+    bad = (wheels <= 0.0) & ~np.isfinite(contact.friction_usage)
+    if not bad.any():
+        return ""
+    i, k = (int(v) for v in np.argwhere(bad)[0])
+    side = ("left", "right")[k]
+    return (f"!! A DRIVE WHEEL LIFTS: the {side} drive wheel's normal load is {wheels[i, k]:.4g} N at "
+            f"t={contact.t[i]:.2f} s while it must transmit traction (the robot tips onto its casters); "
+            "no contact columns written")  # fmt: skip
+
+
+def _values(names: Sequence[str], values: Any, unit: str) -> str:
+    return ", ".join(f"{n} {v:g}" for n, v in zip(names, values) if v) or "none"
+
+
+def joint_notes(robot: Any, held: Sequence[tuple[str, float]] = ()) -> list[str]:
+    """What the efforts assume about the joints: couplings, URDF damping and friction, held joints."""
+    from mobman.robot.pinocchio_model import V_EPS
+
+    lines = []
+    for c in robot.couplings:
+        lines.append(f"{c.follower} follows {c.leader} ({c.source}): q = {c.multiplier:g} q_{c.leader} "
+                     f"{'+' if c.offset >= 0 else '-'} {abs(c.offset):g}; its effort is in tau_{c.leader}")  # fmt: skip
+    rows = (robot.wheels[0].joint, robot.wheels[1].joint, *robot.driven_joints)
+    damping, friction = robot.dissipation()
+    if robot.joint_friction and (np.any(damping) or np.any(friction)):
+        lines.append(f"joint friction from the URDF's <dynamics> is in the efforts: d v + f tanh(v / {V_EPS:g}); "
+                     f"damping d [N m s/rad or N s/m]: {_values(rows, damping, '')}; friction f [N m or N]: "
+                     f"{_values(rows, friction, '')}")  # fmt: skip
+    elif not robot.joint_friction:
+        lines.append("joint friction: turned off (joint_friction = false): the URDF's joint damping and friction "
+                     "are not in the efforts")  # fmt: skip
+    if held:
+        lines.append("joints the scenario does not move hold still at: "
+                     + ", ".join(f"{n} {v:g}" for n, v in held))  # fmt: skip
+    return lines
+
+
 def motion_summary(
-    robot, result: TorqueResult, slip_tolerance: float, warnings: Sequence[str], title: str, mu: float | None = None
+    robot, result: TorqueResult, slip_tolerance: float, warnings: Sequence[str], title: str, mu: float | None = None,
+    held: Sequence[tuple[str, float]] = (),
 ) -> Summary:  # type: ignore[no-untyped-def]
-    """The summary of ``result`` for ``robot``; ``title`` is its first line; ``mu``: analyse the ground contact."""
+    """The summary of ``result`` for ``robot``; ``title`` is its first line; ``mu``: analyse the ground contact.
+
+    ``held``: the joints the motion holds still, with their values (listed).
+    """
     t = result.motion.t
     warnings = list(warnings)
     contact = None
@@ -114,6 +162,9 @@ def motion_summary(
         "",
         limits_table(list(checks)),
     ]
+    notes = joint_notes(robot, held)
+    if notes:
+        lines += ["", *notes]
     if warnings:
         lines += ["", "warnings:", *(f"  - {w}" for w in warnings)]
     return Summary("\n".join(lines) + "\n", checks, residual, at, slip_tolerance, tuple(warnings), contact)
@@ -122,4 +173,5 @@ def motion_summary(
 def scenario_summary(scenario, result: TorqueResult, warnings: Sequence[str]) -> Summary:  # type: ignore[no-untyped-def]
     """The summary of a scenario's torques (``mobman torques``)."""
     title = f"mobman torques: scenario {scenario.source}"
-    return motion_summary(scenario.robot, result, scenario.slip_tolerance, warnings, title, scenario.mu)
+    return motion_summary(scenario.robot, result, scenario.slip_tolerance, warnings, title, scenario.mu,
+                          scenario.held)  # fmt: skip
