@@ -119,14 +119,15 @@ def parts(repeat: int) -> None:
     by = {p: run_paper_study(platform=p, robot=paper) for p in PLATFORMS}
     cases = {
         "mobman torques": (lambda: torques(scenario.robot, scenario.motion()),
-                           scenario_recipes(scenario, result, summary), scenario.robot, result, summary.contact),
+                           scenario_recipes(summary), result, summary.contact),
         "mobman paper": (lambda: [run_paper_study(platform=p, robot=paper) for p in PLATFORMS],
-                         study_recipes(by["published"]) + platform_recipes(by, paper), paper,
+                         study_recipes(by["published"]) + platform_recipes(by),
                          by["published"].results["soft_motion"], None),
     }  # fmt: skip
-    _figure(*scenario_recipes(scenario, result, summary)[0][1:])  # fonts loaded, as the workers do first
+    _figure(*scenario_recipes(summary)[0][1:])  # fonts loaded, as the workers do first
     print(f"in this process, median of {repeat} (one core; the commands draw figures in workers beside the rest):")
-    for label, (dynamics, recipes, robot, animated, contact) in cases.items():
+    for label, (dynamics, recipes, animated, contact) in cases.items():
+        robot = animated.robot
         print(f"  {label}")
         print(f"    {'dynamics':<36} {_timed(dynamics, repeat):7.3f} s")
         build = layout = png = svg = 0.0
@@ -147,7 +148,7 @@ def parts(repeat: int) -> None:
         print(f"    {'  layout (once each)':<36} {layout:7.3f} s")
         print(f"    {'  PNG':<36} {png:7.3f} s")
         print(f"    {'  SVG':<36} {svg:7.3f} s")
-        anim = _timed(lambda: result_animation(robot, animated, contact=contact), repeat)  # noqa: B023
+        anim = _timed(lambda: result_animation(animated, contact=contact), repeat)  # noqa: B023
         dirs = list(robot.package_dirs)
         visuals = _timed(lambda: pin.buildGeomFromUrdfString(robot.model, robot.urdf, VISUAL, package_dirs=dirs),  # noqa: B023
                          repeat)  # fmt: skip

@@ -32,15 +32,22 @@ import hashlib
 import json
 import re
 import warnings
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from mobman.errors import MobmanError, ResultFileError, RobotError, shown
+from mobman.numbers import finite_number
+from mobman.robot.units import ROOT_UNITS, units_of
+from mobman.tolerances import SLIP_TOLERANCE
+
+if TYPE_CHECKING:
+    from mobman.dynamics.inverse import TorqueResult
+    from mobman.robot.pinocchio_model import Robot
 
 FORMAT = "mobman-result"
 FORMAT_VERSION = 1
@@ -54,22 +61,6 @@ MAX_MAGNITUDE = 1e9
 """Numbers beyond this magnitude (in SI units) cannot describe a robot's motion: refused in scenario files and,
 for times, coordinates and their rates, in result files (1e308 m of x_F, 1e200 rad of heading)."""
 
-_PRISMATIC = ("PX", "PY", "PZ", "PrismaticUnaligned", "Prismatic")
-
-
-def joint_kind(model: Any, name: str) -> str:
-    """'prismatic' or 'revolute' for a 1-DoF joint of a Pinocchio model."""
-    label = model.joints[model.getJointId(name)].shortname().replace("JointModel", "")
-    return "prismatic" if label.startswith(_PRISMATIC) else "revolute"
-
-
-UNITS = {
-    "revolute": ("rad", "rad/s", "rad/s^2", "rad/s^3", "N m"),
-    "prismatic": ("m", "m/s", "m/s^2", "m/s^3", "N"),
-}
-"""Units by joint type: position, velocity, acceleration, jerk, effort."""
-
-
 @dataclass(frozen=True)
 class Layout:
     """The columns of a robot's result file, with their units and joints.
@@ -77,7 +68,7 @@ class Layout:
     Attributes:
         arm: column stem of each arm coordinate (``theta_1``... or URDF joint names).
         joints: the URDF joint of each arm coordinate.
-        kinds: "revolute" or "prismatic" per arm joint.
+        kinds: each arm joint's :meth:`mobman.robot.Robot.axis_kind` ("revolute", "prismatic"...).
         efforts: effort column of each actuator: ``tau_l``, ``tau_r``, then one per arm joint.
         wheels: the URDF joints of the left and right wheel.
     """
@@ -101,17 +92,18 @@ class Layout:
     def units(self) -> dict[str, str]:
         """Unit of every column this layout defines."""
         out = {"t": "s"}
-        kinds = ("prismatic", "prismatic", "revolute", *self.kinds)
-        for name, kind in zip(self.coordinates, kinds):
-            pos, vel, acc, jerk, _ = UNITS[kind]
-            out.update({name: pos, f"{name}_dot": vel, f"{name}_ddot": acc})
+        units = (*(ROOT_UNITS[c] for c in COORDINATES), *(units_of(kind) for kind in self.kinds))
+        for name, unit in zip(self.coordinates, units):
+            out.update({name: unit.position, f"{name}_dot": unit.velocity, f"{name}_ddot": unit.acceleration})
             if name in self.arm:
-                out[f"{name}_dddot"] = jerk
-        out.update({"theta_l_dot": "rad/s", "theta_r_dot": "rad/s"})
-        for name, kind in zip(self.efforts, ("revolute", "revolute", *self.kinds)):
-            out[name] = UNITS[kind][4]
+                out[f"{name}_dddot"] = unit.jerk
+        wheel = units_of("continuous")
+        out.update({"theta_l_dot": wheel.velocity, "theta_r_dot": wheel.velocity})
+        for name, unit in zip(self.efforts, (wheel, wheel, *units[3:])):
+            out[name] = unit.effort
         out.update({"lambda": "N", "residual": "m/s", "x_E": "m", "y_E": "m", "z_E": "m"})
-        out.update({"theta_l": "rad", "theta_r": "rad", "theta_l_ddot": "rad/s^2", "theta_r_ddot": "rad/s^2"})
+        out.update({"theta_l": wheel.position, "theta_r": wheel.position, "theta_l_ddot": wheel.acceleration,
+                    "theta_r_ddot": wheel.acceleration})  # fmt: skip
         out["fit_residual"] = "N, N m"
         return out
 
@@ -127,10 +119,10 @@ class Layout:
         return out
 
 
-def layout(robot: Any) -> Layout:
+def layout(robot: Robot) -> Layout:
     """The result-file layout of ``robot``: the paper's names for the paper's robot, URDF names otherwise."""
     joints = tuple(robot.arm_joints)
-    kinds = tuple(joint_kind(robot.model, j) for j in joints)
+    kinds = tuple(robot.axis_kind(j) for j in joints)
     wheels = (robot.wheels[0].joint, robot.wheels[1].joint)
     if robot.params is not None:
         arm = tuple(f"theta_{i + 1}" for i in range(len(joints)))
@@ -141,7 +133,7 @@ def layout(robot: Any) -> Layout:
     return Layout(arm, joints, kinds, efforts, wheels)
 
 
-def result_columns(result: Any, columns: Layout) -> dict[str, NDArray[np.float64]]:
+def result_columns(result: TorqueResult, columns: Layout) -> dict[str, NDArray[np.float64]]:
     """A :class:`mobman.dynamics.inverse.TorqueResult` as named columns, in file order."""
     m = result.motion
     cols: dict[str, NDArray[np.float64]] = {"t": m.t}
@@ -172,11 +164,26 @@ def csv_text(columns: Mapping[str, NDArray[np.float64]]) -> str:
     return "\n".join(lines) + "\n"
 
 
+CSV_ROWS_PER_CHUNK = 65536
+"""Rows formatted at a time by :func:`csv_chunks` (a few MB of text)."""
+
+
+def csv_chunks(columns: Mapping[str, NDArray[np.float64]]) -> Iterator[str]:
+    """The text of :func:`csv_text`, a block of rows at a time (a long file is never held whole as text)."""
+    names = list(columns)
+    yield ",".join(names) + "\n"
+    arrays = [np.asarray(columns[n], dtype=float) for n in names]
+    rows = len(arrays[0]) if arrays else 0
+    for start in range(0, rows, CSV_ROWS_PER_CHUNK):
+        table = np.column_stack([a[start : start + CSV_ROWS_PER_CHUNK] for a in arrays])
+        yield "".join(",".join(map(repr, row)) + "\n" for row in table.tolist())
+
+
 def urdf_sha256(text: str) -> str:
     return hashlib.sha256(text.encode("utf-8")).hexdigest()
 
 
-def robot_record(robot: Any) -> dict[str, Any]:
+def robot_record(robot: Robot) -> dict[str, Any]:
     """How to load ``robot`` again: what the sidecar's "robot" entry holds."""
     record: dict[str, Any] = {"name": robot.name, "loaded_as": robot.loaded_as}
     if robot.params is not None:
@@ -189,6 +196,8 @@ def robot_record(robot: Any) -> dict[str, Any]:
         record["path"] = str(Path(robot.source).resolve())
     record["options"] = {k: list(v) if isinstance(v, tuple) else v for k, v in robot.options}
     record["payloads"] = [dict(p) for p in robot.payloads]
+    if robot.given_limits:  # a scenario's [limits]: the file's limits are these (absent: the URDF's)
+        record["limits"] = {name: dict(given.items()) for name, given in robot.given_limits}
     record["urdf_sha256"] = urdf_sha256(robot.urdf)
     record["wheels"] = [w.joint for w in robot.wheels]
     record["wheel_radius"] = robot.wheels[0].radius
@@ -204,8 +213,18 @@ def _example_names() -> tuple[str, ...]:
     return EXAMPLE_ROBOTS
 
 
-def sidecar(robot: Any, columns: Layout, names: list[str], extra_units: Mapping[str, str] | None = None) -> str:
-    """The JSON sidecar of a result file with columns ``names`` (in file order)."""
+def sidecar(
+    robot: Robot,
+    columns: Layout,
+    names: list[str],
+    extra_units: Mapping[str, str] | None = None,
+    checks: Mapping[str, float] | None = None,
+) -> str:
+    """The JSON sidecar of a result file with columns ``names`` (in file order).
+
+    ``checks``: the tolerances the file's motion was judged by where they are not mobman's defaults
+    (``slip_tolerance`` [m/s], from a scenario's ``[check]``), so that a replay judges it alike.
+    """
     from mobman.version import __version__
 
     units = {**columns.units(), **(extra_units or {})}
@@ -225,6 +244,8 @@ def sidecar(robot: Any, columns: Layout, names: list[str], extra_units: Mapping[
         "efforts": list(columns.efforts),
         "columns": described,
     }
+    if checks:
+        doc["checks"] = dict(checks)
     return json.dumps(doc, indent=1) + "\n"
 
 
@@ -233,13 +254,22 @@ def sidecar_path(csv_path: Path) -> Path:
 
 
 def result_files(
-    stem: str, robot: Any, columns: Mapping[str, NDArray[np.float64]], extra_units: Mapping[str, str] | None = None
+    stem: str,
+    robot: Robot,
+    columns: Mapping[str, NDArray[np.float64]],
+    extra_units: Mapping[str, str] | None = None,
+    checks: Mapping[str, float] | None = None,
 ) -> dict[str, str]:
-    """``{stem}.csv`` and its sidecar ``{stem}.json``."""
+    """``{stem}.csv`` and its sidecar ``{stem}.json`` (``checks``: see :func:`sidecar`)."""
     return {
         f"{stem}.csv": csv_text(columns),
-        f"{stem}.json": sidecar(robot, layout(robot), list(columns), extra_units),
+        f"{stem}.json": sidecar(robot, layout(robot), list(columns), extra_units, checks),
     }
+
+
+def file_checks(slip_tolerance: float) -> dict[str, float]:
+    """The ``checks`` a sidecar records for a motion judged with ``slip_tolerance`` [m/s] (none at the default)."""
+    return {} if slip_tolerance == SLIP_TOLERANCE else {"slip_tolerance": float(slip_tolerance)}
 
 
 def read_csv(path: Path, required: tuple[str, ...] = ("t",), max_bytes: int = MAX_CSV_BYTES) -> dict[str, NDArray]:
@@ -274,6 +304,9 @@ def read_csv(path: Path, required: tuple[str, ...] = ("t",), max_bytes: int = MA
             bad = [h for h in header if not h]
             if bad:
                 raise ResultFileError(f"{path}: the header row has an empty column name")
+            twice = sorted({h for h in header if header.count(h) > 1})
+            if twice:
+                raise ResultFileError(f"{path}: the header names the column(s) {names_list(twice)} more than once")
             missing = [c for c in required if c not in header]
             if missing:
                 raise ResultFileError(f"{path} lacks the column(s) {names_list(missing)}")
@@ -314,12 +347,13 @@ def _first_line(exc: BaseException) -> str:
 
 @dataclass(frozen=True)
 class ResultFile:
-    """A result file read back: its robot, its layout and its columns."""
+    """A result file read back: its robot, its layout, its columns and the slip tolerance it was judged by [m/s]."""
 
     path: Path
-    robot: Any
+    robot: Robot
     layout: Layout
     columns: dict[str, NDArray[np.float64]]
+    slip_tolerance: float = SLIP_TOLERANCE
 
 
 def read_sidecar(csv_path: Path) -> dict[str, Any] | None:
@@ -347,7 +381,7 @@ def read_sidecar(csv_path: Path) -> dict[str, Any] | None:
 
 def robot_from_record(
     record: dict[str, Any], where: str, source: str | None = None, overrides: dict[str, Any] | None = None
-) -> Any:
+) -> Robot:
     """Load the robot a sidecar names; a moved or changed URDF is an error naming both hashes.
 
     ``source`` (a name or URDF path) replaces the sidecar's robot but keeps its load options and payloads;
@@ -379,6 +413,7 @@ def robot_from_record(
         else:
             raise ResultFileError(f"{where}: unknown robot kind {kind!r}")
         robot = _with_payloads(robot, record.get("payloads", []), where)
+        robot = _with_limits(robot, record.get("limits", {}), where)
     except RobotError as exc:
         raise RobotError(f"{where}: {exc}") from None
     except (TypeError, ValueError, KeyError, ArithmeticError) as exc:  # bad options or parameters in the sidecar
@@ -394,21 +429,47 @@ def robot_from_record(
     return robot
 
 
-def _with_payloads(robot: Any, payloads: Any, where: str) -> Any:
+def _with_payloads(robot: Robot, payloads: Any, where: str) -> Robot:
     """``robot`` carrying the payloads a sidecar lists (mass, link, com, inertia)."""
     from mobman.robot.payload import Payload, attach_payload
 
     if not isinstance(payloads, list) or not all(isinstance(p, dict) for p in payloads):
         raise ResultFileError(f"{where}: payloads must be a list of tables, got {shown(payloads)}")
-    for p in payloads:
-        robot = attach_payload(robot, Payload(float(p["mass"]), p.get("link"), tuple(p["com"]), tuple(p["inertia"])))
+    for i, p in enumerate(payloads):
+        key = f"{where}: payloads[{i}]"
+        mass = finite_number(p.get("mass"), f"{key}.mass", magnitude=MAX_MAGNITUDE, error=ResultFileError)
+        vectors = {name: p.get(name, [0.0] * size) for name, size in (("com", 3), ("inertia", 6))}
+        for name, values in vectors.items():
+            if not isinstance(values, list):
+                raise ResultFileError(f"{key}.{name} must be a list of numbers, got {shown(values)}")
+            vectors[name] = [
+                finite_number(v, f"{key}.{name}[{j}]", magnitude=MAX_MAGNITUDE, error=ResultFileError)
+                for j, v in enumerate(values)
+            ]
+        robot = attach_payload(robot, Payload(mass, p.get("link"), tuple(vectors["com"]), tuple(vectors["inertia"])))
     return robot
 
 
-def read_result(path: Path, robot: Any = None, required: tuple[str, ...] = ()) -> ResultFile:
+def _with_limits(robot: Robot, limits: Any, where: str) -> Robot:
+    """``robot`` with the limits a sidecar lists ({actuator: {limit: value}}, from a scenario's ``[limits]``)."""
+    from mobman.robot.pinocchio_model import LIMIT_NAMES, GivenLimits
+
+    tables = limits.values() if isinstance(limits, dict) else ()
+    if not isinstance(limits, dict) or not all(isinstance(t, dict) and set(t) <= set(LIMIT_NAMES) for t in tables):
+        raise ResultFileError(f"{where}: limits must be a table of {{actuator: {{limit: value}}}}, got {shown(limits)}")
+    bad = [v for t in tables for v in t.values() if isinstance(v, bool) or not isinstance(v, (int, float))]
+    if bad:
+        raise ResultFileError(f"{where}: a limit must be a number, got {shown(bad[0])}")
+    return robot.with_limits({name: GivenLimits(**table) for name, table in limits.items()}) if limits else robot
+
+
+def read_result(
+    path: Path, robot: Robot | None = None, required: tuple[str, ...] = (), allow_inconsistent: bool = False
+) -> ResultFile:
     """Read a result file and its robot (from the sidecar, or ``robot`` when given).
 
-    The time and coordinate columns must be there, plus ``required``. :func:`sidecar_robot` loads a robot
+    The time and coordinate columns must be there, plus ``required``; positions and rates must agree
+    (:func:`check_rates`) unless ``allow_inconsistent``. :func:`sidecar_robot` loads a robot
     from the sidecar with another path or other options.
     """
     path = Path(path)
@@ -425,7 +486,77 @@ def read_result(path: Path, robot: Any = None, required: tuple[str, ...] = ()) -
     needed = ("t", *columns.coordinates, *required)
     data = read_csv(path, tuple(dict.fromkeys(needed)))
     check_motion_columns(path, columns, data)
-    return ResultFile(path, robot, columns, data)
+    if not allow_inconsistent:
+        check_rates(path, columns, data)
+    return ResultFile(path, robot, columns, data, _slip_tolerance(doc, str(sidecar_path(path))))
+
+
+def _slip_tolerance(doc: dict[str, Any] | None, where: str) -> float:
+    """The slip tolerance a sidecar records (``checks``), else :data:`mobman.tolerances.SLIP_TOLERANCE`."""
+    checks = {} if doc is None else doc.get("checks", {})
+    value = checks.get("slip_tolerance", SLIP_TOLERANCE) if isinstance(checks, dict) else None
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 < value < float("inf"):
+        raise ResultFileError(f"{where}: checks.slip_tolerance must be a positive number [m/s], got {shown(value)}")
+    return float(value)
+
+
+RATE_RTOL = 1e-3
+"""How far a position may drift from the integral of its rate, relative to the largest change of that
+position or of the integral over the file [-]. The integral is the corrected trapezoid rule (the trapezoid
+plus the first Euler-Maclaurin term), exact for cubic motions between samples; mobman's own files agree
+with it to 1e-5 of their range or better (the wheel angles, which it integrates by the plain trapezoid)."""
+RATE_ATOL = 1e-6
+"""The same, absolute [m or rad]: positions near rest."""
+
+
+def _integral(t: NDArray[np.float64], v: NDArray[np.float64], a: NDArray[np.float64]) -> NDArray[np.float64]:
+    """int_t0^t v dt at every sample by the corrected trapezoid rule: h (v0 + v1) / 2 + h^2 (a0 - a1) / 12."""
+    h = np.diff(t)
+    steps = h * (v[:-1] + v[1:]) / 2 + h**2 * (a[:-1] - a[1:]) / 12
+    return np.concatenate([[0.0], np.cumsum(steps)])
+
+
+def rate_drift(data: Mapping[str, NDArray[np.float64]], name: str) -> tuple[float, float, int] | None:
+    """(largest |x - x0 - int x_dot dt|, the allowed drift, its row) of a column and its ``_dot``; None without one.
+
+    Accelerations come from ``name_ddot`` when the file has it, else from finite differences of the rate.
+    """
+    rate = data.get(f"{name}_dot")
+    if rate is None or name not in data or len(data["t"]) < 2:
+        return None
+    t, x = data["t"], data[name]
+    acc = data.get(f"{name}_ddot")
+    if acc is None:
+        acc = np.gradient(rate, t) if len(t) > 2 else np.zeros_like(rate)
+    with np.errstate(all="ignore"):
+        integral = _integral(t, rate, acc)
+        drift = np.abs(x - x[0] - integral)
+        drift = np.where(np.isfinite(drift), drift, np.inf)
+    scale = max(float(np.ptp(x)), float(np.ptp(_integral(t, rate, np.zeros_like(rate)))))
+    row = int(np.argmax(drift))
+    return float(drift[row]), RATE_RTOL * scale + RATE_ATOL, row
+
+
+def check_rates(path: Path, columns: Layout, data: Mapping[str, NDArray[np.float64]]) -> None:
+    """Refuse a file whose positions are not the integrals of their rates (headers swapped, a column edited).
+
+    Checked for the coordinates and the wheel angles that have a ``_dot`` column, within :data:`RATE_RTOL` and
+    :data:`RATE_ATOL`; the message names the column, the drift, the row and how to replay it anyway.
+    """
+    for name in (*columns.coordinates, *WHEEL_COLUMNS):
+        found = rate_drift(data, name)
+        if found is not None and found[0] > found[1]:
+            drift, allowed, row = found
+            which = (
+                f"{name}, {name}_dot and {name}_ddot do not agree"
+                if f"{name}_ddot" in data
+                else (f"{name} is not the integral of {name}_dot")
+            )
+            raise ResultFileError(
+                f"{path}: {which}: they differ by {drift:.4g} at row {row + 1} "
+                f"(t={data['t'][row]:.6g} s), more than the {allowed:.3g} allowed; give --allow-inconsistent to use "
+                "the file anyway"
+            )
 
 
 def sidecar_robot(path: Path, source: str | None, overrides: dict[str, Any]) -> Any:

@@ -13,11 +13,11 @@ import html
 from typing import TYPE_CHECKING, Any
 
 from mobman.analysis.contact import contact_summary
+from mobman.analysis.verdicts import analyse
 from mobman.paper.study import SLIP_TOLERANCE, PaperStudy, summary_rows, summary_table
 from mobman.report.drawing import Drawing, drawing
 from mobman.report.pages import FIGURES_MODULE, PAGE_STYLE, result_animation, result_file_set
 from mobman.report.summary import slip_verdict
-from mobman.robot.robot import Robot
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -50,19 +50,20 @@ def study_recipes(study: PaperStudy) -> list[tuple[str, str, tuple[Any, ...]]]:
     ]  # fmt: skip
 
 
-def platform_recipes(by_platform: dict[str, PaperStudy], robot: Robot) -> list[tuple[str, str, tuple[Any, ...]]]:
-    """The figures setting the platform motions side by side, as recipes."""
+def platform_recipes(by_platform: dict[str, PaperStudy]) -> list[tuple[str, str, tuple[Any, ...]]]:
+    """The figures setting the platform motions side by side, as recipes (the robot is the results')."""
     animated = {name: s.results[ANIMATED] for name, s in by_platform.items()}
+    robot = next(iter(animated.values())).robot
     return [
         ("platform_path", f"{FIGURES_MODULE}:platform_path_figure", (animated, robot.reference_offset)),
         ("constraint_residual", f"{FIGURES_MODULE}:residual_figure", (animated,)),
     ]
 
 
-def _figures(study: PaperStudy, by_platform: dict[str, PaperStudy], robot: Robot) -> dict[str, Figure]:
+def _figures(study: PaperStudy, by_platform: dict[str, PaperStudy]) -> dict[str, Figure]:
     from mobman.report.drawing import _figure
 
-    recipes = study_recipes(study) + platform_recipes(by_platform, robot)
+    recipes = study_recipes(study) + platform_recipes(by_platform)
     return {name: _figure(builder, args) for name, builder, args in recipes}
 
 
@@ -129,19 +130,17 @@ Result files: <a href="soft_motion.csv">soft_motion.csv</a>, <a href="poly7.csv"
 
 
 def paper_files(
-    study: PaperStudy, by_platform: dict[str, PaperStudy], robot: Robot, figures: Drawing | None = None
+    study: PaperStudy, by_platform: dict[str, PaperStudy], figures: Drawing | None = None
 ) -> dict[str, str | bytes]:
-    """All output files of ``mobman paper``, by name.
+    """All output files of ``mobman paper``, by name (the robot is the one its results carry).
 
     Args:
         study: the study on the chosen platform motion.
         by_platform: the study on each platform motion (for the side-by-side figures).
-        robot: the robot of the study.
         figures: workers already drawing :func:`study_recipes` and :func:`platform_recipes` (the CLI
             hands them over as each study is done); by default they are drawn from here.
     """
     from mobman.analysis.contact.analysis import DEFAULT_MU
-    from mobman.report.summary import ground_contact
 
     files: dict[str, str | bytes] = {}
     peak, at = study.results[ANIMATED].max_residual
@@ -154,19 +153,20 @@ def paper_files(
     ]
     contacts = {}
     for name, res in study.results.items():
-        contact, notes = ground_contact(robot, res, DEFAULT_MU)
+        verdict = analyse(res, slip_tolerance=SLIP_TOLERANCE, mu=DEFAULT_MU)
+        contact = verdict.contact
         if contact is not None:
             contacts[name] = contact
             lines += [f"  {name}: {line}" for line in contact_summary(contact)]
-        lines += [f"  {name}: warning: {note}" for note in notes]
-        files.update(result_file_set(name, robot, res, contact))
+        lines += [f"  {name}: warning: {note}" for note in verdict.warnings]
+        files.update(result_file_set(name, verdict))
     files["summary.txt"] = "\n".join(lines) + "\n"
     with contextlib.ExitStack() as stack:
         if figures is None:  # none handed over yet: all drawn now, beside the animation
             figures = stack.enter_context(drawing())
-            for recipe in study_recipes(study) + platform_recipes(by_platform, robot):
+            for recipe in study_recipes(study) + platform_recipes(by_platform):
                 figures.draw(*recipe)
-        files["animation.html"] = result_animation(robot, study.results[ANIMATED], contact=contacts.get(ANIMATED))
+        files["animation.html"] = result_animation(study.results[ANIMATED], contact=contacts.get(ANIMATED))
         files.update(figures.files())
     files["index.html"] = index_html(study, by_platform)
     return files

@@ -15,8 +15,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from mobman.analysis.verdicts import SLIP_TOLERANCE as SLIP_TOLERANCE  # [m/s] the study's slip verdict is mobman's
 from mobman.dynamics.inverse import TorqueResult, paper_torques
 from mobman.errors import SlipWarning, TrajectoryError
+from mobman.memory import check_motion
 from mobman.motion import MAX_SAMPLES, sample_motion, time_grid
 from mobman.robot.robot import Robot, load_robot
 from mobman.trajectories import (
@@ -34,7 +36,6 @@ JOINT_GOAL = 0.5  # [rad], both joints from 0
 JMAX, AMAX, VMAX = 0.5, 0.75, 1.0  # soft-motion limits [rad/s^3, rad/s^2, rad/s]
 POLY7_BOUNDARY_JERK = 0.5  # [rad/s^3] at both ends
 PLATFORMS = ("published", "feasible")
-SLIP_TOLERANCE = 1e-9  # [m/s]
 
 
 @dataclass(frozen=True)
@@ -62,6 +63,7 @@ def run_paper_study(
         raise TrajectoryError(f"unknown platform motion {platform!r}; choose one of {', '.join(PLATFORMS)}")
     robot = load_robot() if robot is None else robot
     t = time_grid(TOTAL_TIME, dt, MAX_SAMPLES if max_samples is None else max_samples)
+    check_motion(len(t), robot.model.nv, robot.name)
     n = len(robot.arm_joints)
     base: PlatformMotion
     if platform == "published":

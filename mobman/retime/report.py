@@ -18,6 +18,7 @@ from mobman.analysis.limits import check_limits, limits_table
 from mobman.dynamics.inverse import TorqueResult, torques
 from mobman.files.scenario import Scenario
 from mobman.report.pages import scenario_files
+from mobman.report.summary import motion_summary
 from mobman.retime.between import DENSE
 from mobman.retime.ground import FACETS, GroundOptions
 from mobman.retime.jerk import (
@@ -232,8 +233,9 @@ def summary_text(run: RetimeRun) -> str:
                      "not of the form a s'' + b s'^2 + c); the written efforts and the table below include them")
     residual, at = run.written.max_residual
     lines.append(f"largest no-slip residual of the written motion: {residual:.3g} m/s at t={at:.4f} s")
-    lines.append(f"peaks of the written motion against the URDF limits (the retiming kept {run.margin:g} x these):")
-    lines.append(limits_table(check_limits(robot, run.written)))
+    which = "URDF limits" if not robot.given_limits else "limits (URDF and [limits])"
+    lines.append(f"peaks of the written motion against the {which} (the retiming kept {run.margin:g} x these):")
+    lines.append(limits_table(check_limits(run.written)))
     return "\n".join(lines) + "\n"
 
 
@@ -309,12 +311,13 @@ def retime_outputs(run: RetimeRun) -> tuple[dict[str, str | bytes], list[str]]:
     """The files of a run and what its written motion breaks (:func:`violations`; empty: nothing)."""
     import dataclasses
 
-    from mobman.report.summary import motion_summary
-
     sc = run.scenario
-    verdicts = motion_summary(sc.robot, run.written, sc.slip_tolerance, sc.warnings, "the retimed motion:", sc.mu)
+    verdicts = motion_summary(sc.verdict(run.written), "the retimed motion:")
     broken = violations(run, verdicts.contact)
     text = summary_text(run) + "".join(f"!! BREAKS: {v}\n" for v in broken) + "\n" + verdicts.text
     summary = dataclasses.replace(verdicts, text=text)
-    extra = {"phase_plane": phase_plane_figure(run), "torque_limits": torque_limits_figure(run)} if sc.figures else {}
-    return scenario_files(sc, run.written, summary, extra), broken
+    outputs = sc.outputs
+    extra = {}
+    if outputs.figures:
+        extra = {"phase_plane": phase_plane_figure(run), "torque_limits": torque_limits_figure(run)}
+    return scenario_files(summary, sc.source, outputs, extra), broken

@@ -20,6 +20,7 @@ import pinocchio as pin
 
 from mobman.errors import RobotError
 from mobman.robot.robot import Robot
+from mobman.robot.urdf_tree import MOMENT_ATOL, MOMENT_RTOL
 
 
 @dataclass(frozen=True)
@@ -57,17 +58,34 @@ def _check(payload: Payload) -> np.ndarray:
     if len(payload.com) != 3 or not np.all(np.isfinite(payload.com)):
         raise RobotError(f"payload com must be three finite numbers [m], got {list(payload.com)}")
     inertia = inertia_matrix(payload.inertia)
-    eig = np.linalg.eigvalsh(inertia)
-    if not np.all(np.isfinite(inertia)) or eig[0] < -1e-12 * max(1.0, abs(eig[-1])):
+    if not np.all(np.isfinite(inertia)):
+        raise RobotError(f"payload inertia must be finite, got {list(payload.inertia)} kg m^2")
+    rounding = MOMENT_RTOL * float(np.max(np.abs(np.diag(inertia)))) + MOMENT_ATOL  # the URDF reader's rule
+    try:
+        eig = np.linalg.eigvalsh(inertia)
+    except np.linalg.LinAlgError:  # values so large that the decomposition overflows
+        raise RobotError(f"payload inertia {list(payload.inertia)} kg m^2 is too large to use") from None
+    if eig[0] < -max(rounding, 1e-12 * abs(eig[-1])):
         raise RobotError(f"payload inertia must be positive semi-definite, got {list(payload.inertia)} kg m^2")
     return inertia
+
+
+def _body(mass: float, inertia: np.ndarray) -> pin.Inertia:
+    """The payload's spatial inertia about its centre of mass.
+
+    Diagonal moments below zero by rounding (accepted by :func:`_check`, as the URDF reader accepts them) are
+    taken as zero: ``pin.Inertia`` refuses any negative diagonal moment, and the change is within that rounding.
+    """
+    moments = inertia.copy()
+    np.fill_diagonal(moments, np.maximum(np.diag(moments), 0.0))
+    return pin.Inertia(mass, np.zeros(3), moments)
 
 
 def _attach(model: pin.Model, link: str, payload: Payload, inertia: np.ndarray) -> pin.Model:
     """A copy of ``model`` with the payload added to the parent joint of frame ``link``."""
     out = pin.Model(model)
     frame = out.frames[out.getFrameId(link)]
-    body = pin.Inertia(payload.mass, np.zeros(3), inertia)
+    body = _body(payload.mass, inertia)
     com_in_frame = pin.SE3(np.eye(3), np.asarray(payload.com, dtype=float))
     out.appendBodyToJoint(frame.parentJoint, body, frame.placement * com_in_frame)
     return out

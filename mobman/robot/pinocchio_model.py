@@ -1,15 +1,22 @@
 """The loaded robot: its two Pinocchio models, drive geometry, joint kinds, units and limits.
 
 :func:`mobman.robot.robot.load_robot` builds it; this module only holds the data and the small API the rest of
-mobman reads it through (``joint_kind``, ``actuator_units``, ``actuator_limits``, ``full_state``).
+mobman reads it through (``joint_kind``, ``axis_kind``, ``actuator_units``, ``actuator_limits``,
+``with_limits``, ``full_state``). Every other module asks these for a joint's kind, units and limits.
+
+Limits: one rule for "no limit". A velocity or effort limit that the URDF does not give, or gives as zero,
+negative or not finite, is none (inf). A position limit is none where Pinocchio has no bound (its
++-1.79e308) and for the whole range where lower >= upper (urdfdom reads an absent lower or upper as 0, so
+a joint that gives neither has lower = upper = 0: no range); a driven wheel turns freely. A scenario's
+``[limits]`` table gives or overrides any of them per actuator (:meth:`Robot.with_limits`).
 """
 
 from __future__ import annotations
 
 import difflib
 import math
-from collections.abc import Sequence
-from dataclasses import dataclass
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, replace
 
 import numpy as np
 import pinocchio as pin
@@ -18,6 +25,11 @@ from numpy.typing import NDArray
 from constraints import Wheel
 from mobman.errors import RobotError
 from mobman.robot.paper_parameters import PaperParameters
+from mobman.robot.units import ANGULAR as ANGULAR  # re-exported: a Robot's units are asked of it
+from mobman.robot.units import AXIS_KINDS as AXIS_KINDS
+from mobman.robot.units import LINEAR as LINEAR
+from mobman.robot.units import ROOT_UNITS as ROOT_UNITS
+from mobman.robot.units import Units, units_of
 
 ROOT_JOINT = "root_joint"
 
@@ -25,35 +37,59 @@ JOINT_KINDS = ("revolute", "prismatic", "continuous", "continuous wheel", "follo
 """What :meth:`Robot.joint_kind` returns for a URDF joint (the root joint is "planar root")."""
 
 
-@dataclass(frozen=True)
-class Units:
-    """SI units of a coordinate and of what acts along it, as text ("rad", "N m"...)."""
-
-    position: str
-    velocity: str
-    acceleration: str
-    jerk: str
-    effort: str
+NO_BOUND = 1e300
+"""Pinocchio's "no position limit" is +-1.79e308 (the largest double); a bound beyond this magnitude is none."""
+LIMIT_NAMES = ("lower", "upper", "velocity", "effort")
+"""The limits of one actuator, as :class:`ActuatorLimits` and a scenario's ``[limits]`` table name them."""
 
 
-ANGULAR = Units("rad", "rad/s", "rad/s^2", "rad/s^3", "N m")
-LINEAR = Units("m", "m/s", "m/s^2", "m/s^3", "N")
-ROOT_UNITS = {"x_F": LINEAR, "y_F": LINEAR, "phi": ANGULAR}
-"""Units of the root joint's three coordinates (x_F, y_F, phi); effort is the generalised force."""
+def rating(value: float) -> float:
+    """A velocity or effort limit by the one rule: a positive finite value, else none (inf)."""
+    value = float(value)
+    return value if math.isfinite(value) and value > 0 else math.inf
+
+
+def position_range(lower: float, upper: float) -> tuple[float, float]:
+    """Position bounds by the one rule: (-inf, inf) for a bound Pinocchio does not have, and for lower >= upper."""
+    lower = -math.inf if not lower > -NO_BOUND else float(lower)
+    upper = math.inf if not upper < NO_BOUND else float(upper)
+    return (lower, upper) if lower < upper else (-math.inf, math.inf)
 
 
 @dataclass(frozen=True)
 class ActuatorLimits:
-    """One actuator's URDF limits: position lower/upper [rad or m], velocity [rad/s or m/s], effort [N m or N].
+    """One actuator's limits: position lower/upper [rad or m], velocity [rad/s or m/s], effort [N m or N].
 
-    A limit the URDF does not give (or gives as 0 for velocity or effort) is inf (-inf for lower); equal lower
-    and upper limits, which is how urdfdom reads a ``<limit>`` without them, are no position limit.
+    A limit nobody gives is inf (-inf for lower), by the rule of the module docstring. ``given``: which of
+    :data:`LIMIT_NAMES` a scenario's ``[limits]`` table gave (the others are the URDF's).
     """
 
     lower: float
     upper: float
     velocity: float
     effort: float
+    given: tuple[str, ...] = ()
+
+    def source(self, name: str) -> str:
+        """Where limit ``name`` comes from: "URDF" or "[limits]" (a scenario's table)."""
+        return "[limits]" if name in self.given else "URDF"
+
+
+@dataclass(frozen=True)
+class GivenLimits:
+    """Limits given beside the URDF's for one actuator (a scenario's ``[limits]`` table); None: the URDF's.
+
+    Units are the actuator's: lower, upper [rad or m], velocity [rad/s or m/s], effort [N m or N].
+    """
+
+    lower: float | None = None
+    upper: float | None = None
+    velocity: float | None = None
+    effort: float | None = None
+
+    def items(self) -> tuple[tuple[str, float], ...]:
+        """The limits given, as (name, value) in :data:`LIMIT_NAMES` order."""
+        return tuple((k, float(v)) for k in LIMIT_NAMES if (v := getattr(self, k)) is not None)
 
 
 @dataclass(frozen=True)
@@ -130,6 +166,7 @@ class Robot:
         wheels_rule: how the driven wheels were chosen ("given", "found by the wheel rule").
         contacts: the ground contacts declared besides the wheels (link names or (x, y) [m]); None: find them.
         notes: warnings about the description found while loading (a guessed radius...), one line each.
+        given_limits: (actuator, :class:`GivenLimits`) beside the URDF's (:meth:`with_limits`), in actuator order.
     """
 
     name: str
@@ -159,6 +196,7 @@ class Robot:
     wheels_rule: str = "given"
     contacts: tuple[str | tuple[float, float], ...] | None = None
     notes: tuple[str, ...] = ()
+    given_limits: tuple[tuple[str, GivenLimits], ...] = ()
 
     @property
     def actuators(self) -> tuple[str, ...]:
@@ -244,20 +282,24 @@ class Robot:
                 return kind
         raise RobotError(f"{self.name} has no joint {name!r}{name_hint(name, [j for j, _ in self.joint_kinds])}")
 
+    def axis_kind(self, name: str) -> str:
+        """How actuator ``name`` moves: "revolute", "prismatic" or "continuous" (a driven wheel)."""
+        if name not in self.actuators:
+            raise RobotError(f"{self.name} has no actuator {name!r}{name_hint(name, self.actuators)}")
+        kind = self.joint_kind(name)
+        return "continuous" if kind.startswith("continuous") else kind
+
     def actuator_units(self, name: str) -> Units:
         """Units of an actuator's position, velocity, acceleration, jerk, effort: :data:`ANGULAR` or :data:`LINEAR`."""
-        if name not in self.actuators:
-            raise RobotError(f"{self.name} has no actuator {name!r}{name_hint(name, self.actuators)}")
-        return LINEAR if self.joint_kind(name) == "prismatic" else ANGULAR
+        return units_of(self.axis_kind(name))
 
     def actuator_limits(self, name: str) -> ActuatorLimits:
-        """The URDF's position, velocity and effort limits of an actuator (inf where none)."""
-        if name not in self.actuators:
-            raise RobotError(f"{self.name} has no actuator {name!r}{name_hint(name, self.actuators)}")
+        """An actuator's position, velocity and effort limits: the URDF's by the one rule, then the given ones."""
+        kind = self.axis_kind(name)
         model = self.model
         joint = model.joints[model.getJointId(name)]
         lower, upper, velocity = self._joint_limits(name)
-        effort = float(model.effortLimit[joint.idx_v])
+        effort = rating(model.effortLimit[joint.idx_v])
         for c in self.couplings:  # a follower's position and velocity limits bound its leader's too
             if c.leader != name or c.multiplier == 0:
                 continue
@@ -265,20 +307,22 @@ class Robot:
             ends = sorted(((f_lower - c.offset) / c.multiplier, (f_upper - c.offset) / c.multiplier))
             lower, upper = max(lower, ends[0]), min(upper, ends[1])
             velocity = min(velocity, f_velocity / abs(c.multiplier))
-        return ActuatorLimits(lower, upper, velocity, effort if effort > 0 else math.inf)
+        if kind == "continuous":
+            lower, upper = -math.inf, math.inf
+        values = {"lower": lower, "upper": upper, "velocity": velocity, "effort": effort}
+        given = dict(self.given_limits).get(name)
+        items = given.items() if given is not None else ()
+        values.update(items)
+        return ActuatorLimits(**values, given=tuple(k for k, _ in items))
 
     def _joint_limits(self, name: str) -> tuple[float, float, float]:
-        """A joint's own position and velocity limits (inf where none; a continuous joint has no position limit)."""
+        """A joint's own position and velocity limits by the one rule (a continuous joint has no position limit)."""
         model = self.model
         joint = model.joints[model.getJointId(name)]
-        velocity = float(model.velocityLimit[joint.idx_v])
-        velocity = velocity if velocity > 0 else math.inf
+        velocity = rating(model.velocityLimit[joint.idx_v])
         if self.joint_kind(name) in ("continuous wheel", "continuous") or joint.nq == 2:
             return -math.inf, math.inf, velocity
-        lower, upper = float(model.lowerPositionLimit[joint.idx_q]), float(model.upperPositionLimit[joint.idx_q])
-        lower, upper = (-math.inf if lower <= -1e300 else lower), (math.inf if upper >= 1e300 else upper)
-        if not lower < upper:  # urdfdom reads a <limit> without lower and upper as 0 and 0: no position limit
-            lower, upper = -math.inf, math.inf
+        lower, upper = position_range(model.lowerPositionLimit[joint.idx_q], model.upperPositionLimit[joint.idx_q])
         return lower, upper, velocity
 
     def unlimited_actuators(self) -> tuple[tuple[str, ...], tuple[str, ...]]:
@@ -286,6 +330,47 @@ class Robot:
         checks = [(name, self.actuator_limits(name)) for name in self.actuators]
         return (tuple(n for n, lim in checks if math.isinf(lim.effort)),
                 tuple(n for n, lim in checks if math.isinf(lim.velocity)))  # fmt: skip
+
+    def with_limits(self, limits: Mapping[str, GivenLimits]) -> Robot:
+        """This robot with ``limits`` given per actuator beside (over) the URDF's, after any given before.
+
+        Every value is checked: velocity and effort positive and finite, lower and upper finite with
+        lower < upper (the other bound from the URDF when only one is given), none for a driven wheel. Errors
+        are :class:`RobotError` naming the robot and the actuator (for an unknown one) or starting with the
+        actuator's name, then the limit and the value.
+        """
+        merged = dict(self.given_limits)
+        for name, given in limits.items():
+            if name not in self.actuators:
+                kind = dict(self.joint_kinds).get(name)
+                why = f": it is {'a ' if kind == 'locked caster' else ''}{kind}, not an actuator" if kind else ""
+                raise RobotError(f"{self.name} has no actuator {name!r}{why or name_hint(name, self.actuators)}")
+            if not isinstance(given, GivenLimits):
+                raise RobotError(f"the limits of {name!r} must be GivenLimits, got {type(given).__name__}")
+            before = merged.get(name, GivenLimits())
+            merged[name] = GivenLimits(**{k: v for k, v in (*before.items(), *given.items())})
+            self._check_given(name, given)
+        order = {name: k for k, name in enumerate(self.actuators)}
+        robot = replace(self, given_limits=tuple(sorted(merged.items(), key=lambda item: order[item[0]])))
+        for name in limits:
+            lim = robot.actuator_limits(name)
+            if not lim.lower < lim.upper:
+                unit = self.actuator_units(name).position
+                raise RobotError(
+                    f"{name}: its lower limit {lim.lower:g} {unit} ({lim.source('lower')}) is not below its upper "
+                    f"limit {lim.upper:g} {unit} ({lim.source('upper')})"
+                )
+        return robot
+
+    def _check_given(self, name: str, given: GivenLimits) -> None:
+        units = self.actuator_units(name)
+        unit = {"lower": units.position, "upper": units.position, "velocity": units.velocity, "effort": units.effort}
+        for key, value in given.items():
+            if key in ("lower", "upper") and self.axis_kind(name) == "continuous":
+                raise RobotError(f"{name} is a driven wheel: it turns freely, it has no {key} position limit")
+            if not math.isfinite(value) or (key in ("velocity", "effort") and not value > 0):
+                what = "a positive finite" if key in ("velocity", "effort") else "a finite"
+                raise RobotError(f"{name}: the {key} limit must be {what} number [{unit[key]}], got {value!r}")
 
     def full_state(
         self,

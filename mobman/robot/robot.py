@@ -54,6 +54,7 @@ from mobman.robot.pinocchio_model import LINEAR as LINEAR
 from mobman.robot.pinocchio_model import ROOT_JOINT, V_EPS, Coupling, Robot, name_hint, planar_root_joint
 from mobman.robot.pinocchio_model import ROOT_UNITS as ROOT_UNITS
 from mobman.robot.pinocchio_model import ActuatorLimits as ActuatorLimits
+from mobman.robot.pinocchio_model import GivenLimits as GivenLimits
 from mobman.robot.pinocchio_model import Units as Units
 from mobman.robot.urdf_tree import UrdfTree, ancestors, parse_tree, with_reference_link
 from mobman.robot.wheels import DriveGeometry, find_drive, wheel_names

@@ -365,5 +365,5 @@ def integrator(robot: Robot, options: SimulationOptions) -> str:
 
 
 def effort_limits(robot: Robot) -> Arr:
-    """URDF effort limit of each actuator [N m or N]; inf where the URDF gives none."""
-    return np.array([robot.actuator_limits(n).effort for n in robot.actuators])
+    """The effort limit of each actuator [N m or N] (:meth:`mobman.robot.Robot.actuator_limits`); inf where none."""
+    return np.array([robot.actuator_limits(name).effort for name in robot.actuators])

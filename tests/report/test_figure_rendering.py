@@ -14,8 +14,8 @@ from mobman.report.figures import render_files
 @pytest.mark.filterwarnings("ignore::mobman.errors.SlipWarning")
 def test_forked_workers_draw_the_same_images(robot):
     by = {p: run_paper_study(dt=0.05, platform=p, robot=robot) for p in PLATFORMS}
-    here = render_files(_figures(by["feasible"], by, robot), workers=1)
-    forked = render_files(_figures(by["feasible"], by, robot), workers=2)
+    here = render_files(_figures(by["feasible"], by), workers=1)
+    forked = render_files(_figures(by["feasible"], by), workers=2)
     assert sorted(here) == sorted(forked) and len(here) == 16
     for name in here:  # the same bytes, SVG included (no date, fixed ids)
         assert here[name] == forked[name], name
@@ -59,10 +59,10 @@ def test_workers_started_first_draw_the_recipes_as_drawn_here(robot):
 
     with drawing(workers=2) as early:
         by = {p: run_paper_study(dt=0.05, platform=p, robot=robot) for p in PLATFORMS}
-        for recipe in study_recipes(by["feasible"]) + platform_recipes(by, robot):
+        for recipe in study_recipes(by["feasible"]) + platform_recipes(by):
             early.draw(*recipe)
         forked = early.files()
-    here = render_files(_figures(by["feasible"], by, robot), workers=1)
+    here = render_files(_figures(by["feasible"], by), workers=1)
     assert list(forked) == list(here) and len(here) == 16
     assert [name for name in here if here[name] != forked[name]] == []
     assert multiprocessing.active_children() == []

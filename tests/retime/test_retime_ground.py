@@ -14,6 +14,7 @@ from matplotlib.figure import Figure
 
 from mobman import load_scenario
 from mobman.analysis.contact import analyse_contact
+from mobman.analysis.verdicts import analyse
 from mobman.cli import main
 from mobman.dynamics.inverse import torques
 from mobman.report.summary import motion_summary
@@ -161,7 +162,7 @@ def test_a_violating_motion_is_an_error_unless_kept(tmp_path, capsys, monkeypatc
 
 def test_a_lifted_wheel_is_named_not_a_non_finite_usage(cases):
     sc, robot, _, _, free = cases["tiago_retime"]
-    summary = motion_summary(robot, free.result, sc.slip_tolerance, (), "retimed", sc.mu)
+    summary = motion_summary(analyse(free.result, slip_tolerance=sc.slip_tolerance, mu=sc.mu), "retimed")
     text = summary.text
     assert "not finite" not in text
     assert "LIFTS" in text
@@ -200,3 +201,30 @@ def test_jerk_bounded_law_keeps_its_jerk_and_lies_between_the_optimum_and_the_un
     assert np.all(jerks[finite] <= jb.jerk_limits[finite] * (1 + JERK_RTOL))
     if scale > 1:
         assert jb.duration < 0.97 * uniform.duration  # a measured gain where the efforts, not the jerks, bind
+
+
+def test_a_robot_with_unlimited_wheels_is_refused_without_limits_and_accepted_with_them(tmp_path):
+    (tmp_path / "arm.urdf").write_text(ARM_URDF)  # its wheels give effort="0" velocity="0": no limits
+    moving = ARM_SCENARIO + '[platform]\ntype = "unicycle"\nspeed = [0.0, 0.3, -0.15]\nturn_rate = [0.0]\n'
+    (tmp_path / "bare.toml").write_text(moving)
+    given = "".join(f"[limits.{w}]\neffort = 20.0\nvelocity = 8.0\n" for w in ("wheel_left_joint", "wheel_right_joint"))
+    (tmp_path / "given.toml").write_text(moving + given)
+    with pytest.raises(RetimeError, match=r"wheel_left_joint, wheel_right_joint have no effort or velocity limit"):
+        run_retime(load_scenario(tmp_path / "bare.toml"), grid=40)
+    run = run_retime(load_scenario(tmp_path / "given.toml"), grid=40)
+    t = np.linspace(0.0, run.optimal.duration, 801)
+    res = torques(run.scenario.robot, retimed_motion(GeometricPath.of_scenario(run.scenario), t,
+                                                     *run.optimal.time_law(t)))  # fmt: skip
+    assert np.max(np.abs(res.wheel_rate)) <= 8.0 * (1 + 1e-6) and np.max(np.abs(res.tau[:, :2])) <= 20.0 * (1 + 1e-6)
+    assert run.optimal.violations == ()
+
+
+def test_the_strong_dash_example_stays_on_its_wheels_only_with_the_ground_rows():
+    sc = load_scenario(EXAMPLES / "tiago_dash_strong.toml")  # [limits]: 100 N m wheel motors
+    assert sc.robot.actuator_limits("wheel_left_joint").effort == GENEROUS
+    grounded = run_retime(sc, grid=60, tip_margin=TIP_MARGIN, friction_margin=FRICTION_MARGIN).optimal
+    free = run_retime(sc, grid=60, ground=False).optimal
+    path = GeometricPath.of_scenario(sc)
+    assert dense_contact(sc.robot, path, grounded, sc.mu)[0].min_tip_margin[0] >= TIP_MARGIN - KEPT_TOL
+    assert dense_contact(sc.robot, path, free, sc.mu)[0].min_tip_margin[0] < 0.0
+    assert free.duration < grounded.duration < grounded.path_duration
