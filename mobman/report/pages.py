@@ -103,7 +103,7 @@ def scenario_recipes(summary: Summary) -> list[tuple[str, str, tuple[Any, ...]]]
     cols = layout(robot)
     kinds = ("wheel", "wheel", *cols.kinds)
     checks = summary.checks
-    recipes = []
+    recipes: list[tuple[str, str, tuple[Any, ...]]] = []
     if cols.joints:  # a platform without an arm has no joint motion to draw
         recipes.append(("joint_motion", f"{f}:joint_trajectory_figure",
                         (result, f"{robot.name}: joint motion", cols.joints, cols.kinds)))  # fmt: skip
@@ -159,7 +159,7 @@ def scenario_files(
                 figures.draw(*recipe)
         if outputs.animation:  # recorded while the figures are drawn
             files["animation.html"] = result_animation(result, max_frames, contact=summary.contact)
-        if outputs.figures:
+        if outputs.figures and figures is not None:  # figures is set above whenever they are on
             extra = {}
             if extra_figures:  # already built here: drawn here while the workers draw the others
                 from mobman.report.figures import render_files
