@@ -143,25 +143,33 @@ def check_directory(out: Path, inputs: Sequence[str | Path] = ()) -> None:
 
 
 def _cmd_paper(args: argparse.Namespace) -> int:
-    from mobman.files.output import write_directory
-    from mobman.paper.pages import paper_files
-    from mobman.paper.study import PLATFORMS, TOTAL_TIME, run_paper_study, summary_table
-    from mobman.robot.robot import load_robot
+    from mobman.robot.robot import load_robot  # Pinocchio: loaded before the figure workers fork, which share it
 
     check_directory(Path(args.out))
     robot = load_robot()
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        study = run_paper_study(dt=args.dt, platform=args.platform, robot=robot, max_samples=args.max_samples)
-    by_platform = {args.platform: study}
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # the comparison study's own slip is shown in its figure
-        for other in PLATFORMS:
-            if other != args.platform:
-                by_platform[other] = run_paper_study(dt=args.dt, platform=other, robot=robot)
-    by_platform = {name: by_platform[name] for name in PLATFORMS}
+    from mobman.report.drawing import drawing
+
+    with drawing() as figures:  # the workers load matplotlib while the studies run; each study's figures start
+        from mobman.files.output import write_directory  # when it is done
+        from mobman.paper.pages import paper_files, platform_recipes, study_recipes
+        from mobman.paper.study import PLATFORMS, TOTAL_TIME, run_paper_study, summary_table
+
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            study = run_paper_study(dt=args.dt, platform=args.platform, robot=robot, max_samples=args.max_samples)
+        for recipe in study_recipes(study):
+            figures.draw(*recipe)
+        by_platform = {args.platform: study}
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # the comparison study's own slip is shown in its figure
+            for other in PLATFORMS:
+                if other != args.platform:
+                    by_platform[other] = run_paper_study(dt=args.dt, platform=other, robot=robot)
+        by_platform = {name: by_platform[name] for name in PLATFORMS}
+        for recipe in platform_recipes(by_platform):
+            figures.draw(*recipe)
+        files = paper_files(study, by_platform, figures)
     out = Path(args.out)
-    files = paper_files(study, by_platform)
     write_directory(out, files)
     n = len(next(iter(study.results.values())).motion.t)
     print(f"mobman paper: {args.platform} platform motion, dt={args.dt} s, {n} samples over {TOTAL_TIME} s")
@@ -226,28 +234,37 @@ def _cmd_torques(args: argparse.Namespace) -> int:
 
     if args.scenario is None:
         raise ScenarioError("the scenario file is required (or a recorded run: --bag BAG --robot ROBOT)")
-    from mobman.dynamics.inverse import torques
-    from mobman.files.output import write_directory
-    from mobman.report.pages import scenario_files
-    from mobman.report.summary import motion_summary
-    from mobman.ros.scenario import load_any_scenario
+    from mobman.dynamics.inverse import torques  # Pinocchio: loaded before the figure workers fork, which share it
 
     check_directory(Path(args.out), [args.scenario])
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        scenario, recording = load_any_scenario(args.scenario, max_samples=args.max_samples,
-                                                robot_options=_load_options(args))  # fmt: skip
-        if recording is not None:
-            return _write_bag_run(args, recording, scenario, caught)
-        result = torques(scenario.robot, scenario.motion())
-    verdict = scenario.verdict(result, _captured(caught))
-    if args.strict:
-        verdict.raise_for_strict()
-    summary = motion_summary(verdict, f"mobman torques: scenario {scenario.source}", scenario.held)
+    from mobman.report.drawing import drawing as figure_workers
+
+    with figure_workers() as figures:  # the workers load matplotlib while the scenario loads and the dynamics run
+        from mobman.files.output import write_directory
+        from mobman.report.pages import scenario_files
+        from mobman.report.summary import motion_summary
+        from mobman.ros.scenario import load_any_scenario
+
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            scenario, recording = load_any_scenario(args.scenario, max_samples=args.max_samples,
+                                                    robot_options=_load_options(args))  # fmt: skip
+            result = None if recording is not None else torques(scenario.robot, scenario.motion())
+        if result is not None:
+            verdict = scenario.verdict(result, _captured(caught))
+            if args.strict:
+                verdict.raise_for_strict()
+            summary = motion_summary(verdict, f"mobman torques: scenario {scenario.source}", scenario.held)
+            with warnings.catch_warnings(record=True) as drawing:  # the animation's (a missing mesh drawn otherwise)
+                warnings.simplefilter("always")
+                files = scenario_files(summary, scenario.source, scenario.outputs, max_frames=args.max_samples,
+                                       figures=figures)  # fmt: skip
+    if result is None:  # a recorded run, written once the workers above are gone (its own draw its figures)
+        with warnings.catch_warnings(record=True) as later:
+            warnings.simplefilter("always")
+            later[:0] = caught
+            return _write_bag_run(args, recording, scenario, later)
     out = Path(args.out)
-    with warnings.catch_warnings(record=True) as drawing:  # the animation's (a missing mesh drawn otherwise)
-        warnings.simplefilter("always")
-        files = scenario_files(summary, scenario.source, scenario.outputs, max_frames=args.max_samples)
     write_directory(out, files)
     print(summary.text, end="")
     _warn(summary.warnings)

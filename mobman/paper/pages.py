@@ -8,13 +8,15 @@ in it is HTML-escaped.
 
 from __future__ import annotations
 
+import contextlib
 import html
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from mobman.analysis.contact import contact_summary
 from mobman.analysis.verdicts import analyse
 from mobman.paper.study import SLIP_TOLERANCE, PaperStudy, summary_rows, summary_table
-from mobman.report.pages import PAGE_STYLE, result_animation, result_file_set
+from mobman.report.drawing import Drawing, drawing
+from mobman.report.pages import FIGURES_MODULE, PAGE_STYLE, result_animation, result_file_set
 from mobman.report.summary import slip_verdict
 
 if TYPE_CHECKING:
@@ -32,29 +34,37 @@ FIGURES = (
 )
 ANIMATED = "soft_motion"  # the trajectory shown in animation.html
 
-def _figures(study: PaperStudy, by_platform: dict[str, PaperStudy]) -> dict[str, Figure]:
-    from mobman.report.figures import (
-        joint_trajectory_figure,
-        platform_path_figure,
-        residual_figure,
-        torque_comparison_figure,
-    )
 
-    res = study.results
-    robot = res[ANIMATED].robot
-    figs = {
-        "fig2_soft_motion": joint_trajectory_figure(res["soft_motion"], "Soft motion trajectory for both joints"),
-        "fig3_poly7": joint_trajectory_figure(res["poly7"], "Seventh order polynomial trajectory for both joints"),
-        "fig4_joint1_torque": torque_comparison_figure(res, 2, "Torque for joint 1"),
-        "fig5_joint2_torque": torque_comparison_figure(res, 3, "Torque for joint 2"),
-        "fig6_right_wheel_torque": torque_comparison_figure(res, 1, "Right wheel torque"),
-        "fig7_left_wheel_torque": torque_comparison_figure(res, 0, "Left wheel torque"),
-        "platform_path": platform_path_figure(
-            {name: s.results[ANIMATED] for name, s in by_platform.items()}, robot.reference_offset
-        ),
-        "constraint_residual": residual_figure({name: s.results[ANIMATED] for name, s in by_platform.items()}),
-    }
-    return figs
+def study_recipes(study: PaperStudy) -> list[tuple[str, str, tuple[Any, ...]]]:
+    """The paper's Figures 2-7 of one study as recipes (name, ``"module:function"``, arguments)."""
+    res, f = study.results, FIGURES_MODULE
+    return [
+        ("fig2_soft_motion", f"{f}:joint_trajectory_figure",
+         (res["soft_motion"], "Soft motion trajectory for both joints")),
+        ("fig3_poly7", f"{f}:joint_trajectory_figure",
+         (res["poly7"], "Seventh order polynomial trajectory for both joints")),
+        ("fig4_joint1_torque", f"{f}:torque_comparison_figure", (res, 2, "Torque for joint 1")),
+        ("fig5_joint2_torque", f"{f}:torque_comparison_figure", (res, 3, "Torque for joint 2")),
+        ("fig6_right_wheel_torque", f"{f}:torque_comparison_figure", (res, 1, "Right wheel torque")),
+        ("fig7_left_wheel_torque", f"{f}:torque_comparison_figure", (res, 0, "Left wheel torque")),
+    ]  # fmt: skip
+
+
+def platform_recipes(by_platform: dict[str, PaperStudy]) -> list[tuple[str, str, tuple[Any, ...]]]:
+    """The figures setting the platform motions side by side, as recipes (the robot is the results')."""
+    animated = {name: s.results[ANIMATED] for name, s in by_platform.items()}
+    robot = next(iter(animated.values())).robot
+    return [
+        ("platform_path", f"{FIGURES_MODULE}:platform_path_figure", (animated, robot.reference_offset)),
+        ("constraint_residual", f"{FIGURES_MODULE}:residual_figure", (animated,)),
+    ]
+
+
+def _figures(study: PaperStudy, by_platform: dict[str, PaperStudy]) -> dict[str, Figure]:
+    from mobman.report.drawing import _figure
+
+    recipes = study_recipes(study) + platform_recipes(by_platform)
+    return {name: _figure(builder, args) for name, builder, args in recipes}
 
 
 def index_html(study: PaperStudy, by_platform: dict[str, PaperStudy]) -> str:
@@ -119,12 +129,16 @@ Result files: <a href="soft_motion.csv">soft_motion.csv</a>, <a href="poly7.csv"
 """
 
 
-def paper_files(study: PaperStudy, by_platform: dict[str, PaperStudy]) -> dict[str, str | bytes]:
+def paper_files(
+    study: PaperStudy, by_platform: dict[str, PaperStudy], figures: Drawing | None = None
+) -> dict[str, str | bytes]:
     """All output files of ``mobman paper``, by name (the robot is the one its results carry).
 
     Args:
         study: the study on the chosen platform motion.
         by_platform: the study on each platform motion (for the side-by-side figures).
+        figures: workers already drawing :func:`study_recipes` and :func:`platform_recipes` (the CLI
+            hands them over as each study is done); by default they are drawn from here.
     """
     from mobman.analysis.contact.analysis import DEFAULT_MU
 
@@ -147,10 +161,12 @@ def paper_files(study: PaperStudy, by_platform: dict[str, PaperStudy]) -> dict[s
         lines += [f"  {name}: warning: {note}" for note in verdict.warnings]
         files.update(result_file_set(name, verdict))
     files["summary.txt"] = "\n".join(lines) + "\n"
-    from mobman.report.figures import rendering
-
-    with rendering(_figures(study, by_platform)) as figure_bytes:  # drawn beside the animation
+    with contextlib.ExitStack() as stack:
+        if figures is None:  # none handed over yet: all drawn now, beside the animation
+            figures = stack.enter_context(drawing())
+            for recipe in study_recipes(study) + platform_recipes(by_platform):
+                figures.draw(*recipe)
         files["animation.html"] = result_animation(study.results[ANIMATED], contact=contacts.get(ANIMATED))
-        files.update(figure_bytes())
+        files.update(figures.files())
     files["index.html"] = index_html(study, by_platform)
     return files

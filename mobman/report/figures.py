@@ -194,19 +194,42 @@ def _render_here(name: str, fig: Figure) -> tuple[str, dict[str, bytes]]:
 
 
 _NO_DATE = {"png": None, "svg": {"Date": None}}  # a PNG from the Agg backend carries no date
+DPI = 110  # the PNG's resolution [dots per inch]; the SVG is laid out at the same one
 
 
 def figure_files(fig: Figure) -> dict[str, bytes]:
-    """{"png": ..., "svg": ...} of ``fig``, the same bytes for the same figure (no date, fixed SVG ids)."""
-    import matplotlib
+    """{"png": ..., "svg": ...} of ``fig``, the same bytes for the same figure (no date, fixed SVG ids).
 
+    The figure's layout is solved once, at the PNG's resolution, by the PNG's renderer, and each format
+    is then drawn once.
+    (``savefig`` on a figure with a layout engine draws it twice per format, once with drawing
+    disabled to run the layout: a third of the time, for the same bytes.)
+    """
+    import matplotlib
+    from matplotlib.backend_bases import FigureCanvasBase
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    # The PNG's canvas from the start: the layout then measures the texts with the renderer that draws the PNG,
+    # which keeps their sizes (matplotlib caches text metrics per renderer), so the PNG does not measure them again.
+    if type(fig.canvas) is FigureCanvasBase:  # a figure built without pyplot (a GUI's canvas is left alone)
+        FigureCanvasAgg(fig)
     out = {}
-    for fmt in ("png", "svg"):
-        buf = io.BytesIO()
-        with matplotlib.rc_context({"svg.hashsalt": "mobman"}):  # else the SVG's ids are salted at random
-            fig.savefig(buf, format=fmt, dpi=110, metadata=_NO_DATE[fmt])
-        out[fmt] = buf.getvalue()
-        fig.set_layout_engine("none")  # the layout found for PNG serves SVG too: it is not solved twice
+    # No random salt in the SVG's ids; no layout engine from the user's rc when the figure's is removed.
+    with matplotlib.rc_context({"svg.hashsalt": "mobman", "figure.autolayout": False,
+                                "figure.constrained_layout.use": False}):  # fmt: skip
+        engine = fig.get_layout_engine()
+        if engine is not None:
+            dpi = fig.dpi
+            fig.dpi = DPI  # as savefig sets it before its layout pass
+            try:
+                engine.execute(fig)
+            finally:
+                fig.dpi = dpi
+            fig.set_layout_engine(None)  # the positions stay; savefig now draws each format once
+        for fmt in ("png", "svg"):
+            buf = io.BytesIO()
+            fig.savefig(buf, format=fmt, dpi=DPI, metadata=_NO_DATE[fmt])
+            out[fmt] = buf.getvalue()
     return out
 
 

@@ -9,8 +9,9 @@ use the result files and the animation of this module.
 
 from __future__ import annotations
 
+import contextlib
 import html
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -20,6 +21,7 @@ from mobman.dynamics.inverse import TorqueResult
 from mobman.errors import BudgetError
 from mobman.files.results import file_checks, layout, result_columns, result_files
 from mobman.files.scenario import Outputs
+from mobman.report.drawing import Drawing, drawing
 from mobman.report.summary import Summary, slip_verdict
 
 if TYPE_CHECKING:
@@ -90,6 +92,35 @@ def result_file_set(stem: str, verdict: Verdict) -> dict[str, str]:
     return result_files(stem, robot, columns, units, file_checks(verdict.slip_tolerance))
 
 
+FIGURES_MODULE = "mobman.report.figures"
+
+
+def scenario_recipes(summary: Summary) -> list[tuple[str, str, tuple[Any, ...]]]:
+    """The figures of ``mobman torques`` as recipes (name, ``"module:function"``, arguments), from the verdict
+    on the motion (whose result carries the robot)."""
+    result = summary.verdict.result
+    robot, f = result.robot, FIGURES_MODULE
+    cols = layout(robot)
+    kinds = ("wheel", "wheel", *cols.kinds)
+    checks = summary.checks
+    recipes: list[tuple[str, str, tuple[Any, ...]]] = []
+    if cols.joints:  # a platform without an arm has no joint motion to draw
+        recipes.append(("joint_motion", f"{f}:joint_trajectory_figure",
+                        (result, f"{robot.name}: joint motion", cols.joints, cols.kinds)))  # fmt: skip
+    recipes += [
+        ("torques", f"{f}:actuator_torques_figure",
+         (result, robot.actuators, kinds, f"{robot.name}: actuator efforts")),
+        ("utilisation", f"{f}:utilisation_figure", (result, robot.actuators, [c.effort_limit for c in checks],
+         [c.velocity_limit for c in checks], f"{robot.name}: effort and speed against the {limits_phrase(summary)}")),
+        ("platform_path", f"{f}:platform_path_figure", ({"scenario": result}, robot.reference_offset)),
+        ("constraint_residual", f"{f}:residual_figure", ({"scenario": result},)),
+    ]  # fmt: skip
+    if summary.contact is not None:
+        recipes.append(("ground_contact", "mobman.report.contact_figures:contact_figure",
+                        (summary.contact, f"{robot.name}: ground contact")))  # fmt: skip
+    return recipes
+
+
 SCENARIO_FIGURES = (
     ("joint_motion", "Joint motion: position, velocity, acceleration and jerk of every arm joint"),
     ("torques", "Actuator efforts: wheel torques, joint torques [N m] and forces [N]"),
@@ -107,58 +138,35 @@ def scenario_files(
     outputs: Outputs = ALL_OUTPUTS,
     extra_figures: dict[str, Figure] | None = None,
     max_frames: int | None = None,
+    figures: Drawing | None = None,
 ) -> dict[str, str | bytes]:
     """What ``mobman torques`` writes: result.csv + .json, summary.txt, figures, animation.html, index.html.
 
     ``summary``: the verdict on the motion (whose result carries the robot) and its text; ``source``: the
     scenario it came from (for the page); ``outputs``: what to draw beside the files. ``extra_figures``:
     more figures by name (drawn and written like the others when figures are on). ``max_frames``: the
-    animation's frame budget (default :data:`MAX_FRAMES`; ``--max-samples``).
+    animation's frame budget (default :data:`MAX_FRAMES`; ``--max-samples``). ``figures``: workers started
+    earlier (:func:`mobman.report.drawing.drawing`) to draw the figures; by default they are started here.
     """
     result = summary.verdict.result
-    robot = result.robot
     files: dict[str, str | bytes] = {**result_file_set("result", summary.verdict)}
     files["summary.txt"] = summary.text
-    if outputs.figures:
-        from mobman.report.contact_figures import contact_figure
-        from mobman.report.figures import (
-            actuator_torques_figure,
-            joint_trajectory_figure,
-            platform_path_figure,
-            rendering,
-            residual_figure,
-            utilisation_figure,
-        )
+    with contextlib.ExitStack() as stack:
+        if outputs.figures:
+            if figures is None:
+                figures = stack.enter_context(drawing())
+            for recipe in scenario_recipes(summary):
+                figures.draw(*recipe)
+        if outputs.animation:  # recorded while the figures are drawn
+            files["animation.html"] = result_animation(result, max_frames, contact=summary.contact)
+        if outputs.figures and figures is not None:  # figures is set above whenever they are on
+            extra = {}
+            if extra_figures:  # already built here: drawn here while the workers draw the others
+                from mobman.report.figures import render_files
 
-        cols = layout(robot)
-        kinds = ("wheel", "wheel", *cols.kinds)
-        checks = summary.checks
-        figs = {}
-        if cols.joints:  # a platform without an arm has no joint motion to draw
-            figs["joint_motion"] = joint_trajectory_figure(
-                result, f"{robot.name}: joint motion", cols.joints, cols.kinds
-            )
-        figs |= {
-            "torques": actuator_torques_figure(result, robot.actuators, kinds, f"{robot.name}: actuator efforts"),
-            "utilisation": utilisation_figure(
-                result,
-                robot.actuators,
-                [c.effort_limit for c in checks],
-                [c.velocity_limit for c in checks],
-                f"{robot.name}: effort and speed against the {limits_phrase(summary)}",
-            ),
-            "platform_path": platform_path_figure({"scenario": result}, robot.reference_offset),
-            "constraint_residual": residual_figure({"scenario": result}),
-        }
-        if summary.contact is not None:
-            figs["ground_contact"] = contact_figure(summary.contact, f"{robot.name}: ground contact")
-        figs.update(extra_figures or {})
-        with rendering(figs) as figure_bytes:  # drawn beside the animation
-            if outputs.animation:
-                files["animation.html"] = result_animation(result, max_frames, contact=summary.contact)
-            files.update(figure_bytes())
-    elif outputs.animation:
-        files["animation.html"] = result_animation(result, max_frames, contact=summary.contact)
+                extra = render_files(extra_figures, workers=1)
+            files.update(figures.files())
+            files.update(extra)
     files["index.html"] = scenario_index_html(summary, source, files)
     return files
 
