@@ -16,10 +16,9 @@ import socket
 import struct
 import subprocess
 import sys
-import threading
 import time
 import tracemalloc
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from pathlib import Path
 
 import pyarrow as pa
@@ -33,6 +32,7 @@ from mobman.sweep.cases import CHECKS, METRICS, CaseContext
 from mobman.sweep.report import write_sweep
 from mobman.sweep.run import STAGING, SweepOptions, _part_text, run_sweep, staging_dir
 from mobman.sweep.spec import MAX_CASES, SweepError, load_sweep, sweep_from_data
+from tests.support.servers import loopback_server
 
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLES = ROOT / "examples"
@@ -362,34 +362,6 @@ def test_a_random_sweep_draws_from_large_ranges_without_building_them():
 # Dask addresses that are not a scheduler (finding 9)
 
 
-@contextlib.contextmanager
-def _server(reply: bytes) -> Iterator[str]:
-    """A loopback server that sends ``reply`` to every connection, then holds it open briefly."""
-    server = socket.create_server(("127.0.0.1", 0))
-    server.settimeout(0.1)
-    stop = threading.Event()
-
-    def serve() -> None:
-        while not stop.is_set():
-            try:
-                conn, _ = server.accept()
-            except TimeoutError:
-                continue
-            with conn:
-                with contextlib.suppress(OSError):
-                    conn.sendall(reply)
-                    time.sleep(0.5)
-
-    thread = threading.Thread(target=serve, daemon=True)
-    thread.start()
-    try:
-        yield f"tcp://127.0.0.1:{server.getsockname()[1]}"
-    finally:
-        stop.set()
-        thread.join()
-        server.close()
-
-
 def _free_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
@@ -405,7 +377,7 @@ def _cli_sweep(d: Path, address: str) -> subprocess.CompletedProcess:
 
 def test_a_scheduler_announcing_a_huge_frame_is_refused_without_reading_it(reference):
     d, _ = reference
-    with _server(struct.pack("Q", 2_500_000_000)) as address:
+    with loopback_server(struct.pack("Q", 2_500_000_000), hold=0.5) as address:
         proc = _cli_sweep(d, address)
     assert proc.returncode == 2 and len(proc.stderr.splitlines()) == 1, proc.stderr[-2000:]
     assert "announces a first message of 2.5 GB (refused, not read)" in proc.stderr

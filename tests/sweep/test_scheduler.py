@@ -2,20 +2,18 @@
 
 from __future__ import annotations
 
-import contextlib
 import os
 import shutil
-import socket
 import subprocess
 import sys
 import threading
-from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
 
 from mobman.sweep.run import SweepOptions, run_sweep
 from mobman.sweep.spec import SweepError, load_sweep
+from tests.support.servers import loopback_server
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -43,36 +41,10 @@ def test_an_unreachable_scheduler_leaves_no_thread_behind(tmp_path):
     assert left == []  # a failed distributed.Client kept its "IO loop" thread
 
 
-@contextlib.contextmanager
-def _not_dask() -> Iterator[str]:
-    """A loopback server that answers every connection with an HTTP reply (not Dask's protocol)."""
-    server = socket.create_server(("127.0.0.1", 0))
-    server.settimeout(0.1)
-    stop = threading.Event()
-
-    def serve() -> None:
-        while not stop.is_set():
-            try:
-                conn, _ = server.accept()
-            except TimeoutError:
-                continue
-            with conn:
-                conn.sendall(b"HTTP/1.0 200 OK\r\nContent-Length: 5\r\n\r\nhello")
-
-    thread = threading.Thread(target=serve, daemon=True)
-    thread.start()
-    try:
-        yield f"tcp://127.0.0.1:{server.getsockname()[1]}"
-    finally:
-        stop.set()
-        thread.join()
-        server.close()
-
-
 def test_a_server_that_is_not_dask_is_one_line_and_a_prompt_exit(tmp_path):
     sweep = _dt_sweep(tmp_path, [0.5])
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
-    with _not_dask() as address:
+    with loopback_server(b"HTTP/1.0 200 OK\r\nContent-Length: 5\r\n\r\nhello") as address:  # not Dask
         proc = subprocess.run([sys.executable, "-m", "mobman", "sweep", str(sweep), "--out", str(tmp_path / "out"),
                                "--scheduler", address], capture_output=True, text=True, env=env, check=False,
                               timeout=PROCESS_SECONDS)  # fmt: skip
