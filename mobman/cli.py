@@ -24,6 +24,8 @@ from typing import Any
 
 CSV_COPIES = 3
 """Arrays of each --csv column held at once: the profile's samples, the column and the block being formatted."""
+MAX_PLAN_DURATION = 1e9
+"""Longest profile ``mobman plan`` gives [s] (32 years): beyond it a limit is in the wrong unit, not a motion."""
 MAX_SAMPLES_HELP = "largest number of time samples (or animation frames) a run may compute (default 10^7)"
 
 
@@ -181,9 +183,9 @@ def _cmd_paper(args: argparse.Namespace) -> int:
 
 def _bag_source(args: argparse.Namespace) -> Any:
     from mobman.ros.recording import BagSource
-    from mobman.ros.resample import Smoothing
+    from mobman.ros.resample import paired_smoothing
 
-    smoothing = Smoothing(args.smoothing, args.lam, args.window)
+    smoothing = paired_smoothing(args.smoothing, args.lam, args.window)
     options = {k: getattr(args, k) for k in ("joint_topic", "odom_topic", "odom_frame", "base_frame", "start", "end",
                                              "dt", "max_gap", "slip_tolerance")}  # fmt: skip
     return BagSource(Path(args.bag), smoothing=smoothing, ignore=tuple(args.ignore_joint), **options)
@@ -376,14 +378,14 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
 
 def _cmd_export(args: argparse.Namespace) -> int:
     from mobman.files.results import read_csv, read_result
+    from mobman.robot.robot import load_robot
     from mobman.ros.trajectory import motion_of_plan, motion_of_result, write_export
 
-    if args.joints:  # a mobman plan --csv profile: its axes are these joints; no robot, no platform
+    if args.joints:  # a mobman plan --csv profile: its axes are these joints (--robot's, checked); no platform
         columns = read_csv(Path(args.result), ("t", "axis_1", "axis_1_dot", "axis_1_ddot"))
-        motion, robot = motion_of_plan(columns, tuple(args.joints), args.result), None
+        named = None if args.robot is None else load_robot(args.robot)
+        motion, robot = motion_of_plan(columns, tuple(args.joints), args.result, named), None
     else:
-        from mobman.robot.robot import load_robot
-
         result = read_result(Path(args.result), None if args.robot is None else load_robot(args.robot))
         motion, robot = motion_of_result(result), result.robot
     written = write_export(motion, robot, Path(args.out), args.format)
@@ -435,7 +437,13 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     if args.independent and args.duration is not None:
         raise TrajectoryError("--independent plans each axis as fast as it can; it cannot go with --duration")
     limits = {k: _axes_option(k, getattr(args, k), n) for k in ("jmax", "amax", "vmax", "v0", "a0", "vf", "af")}
+    if args.duration is not None and args.duration > MAX_PLAN_DURATION:
+        raise TrajectoryError(f"--duration {args.duration:g} s is more than {MAX_PLAN_DURATION:g} s (32 years): "
+                              "give it in seconds")  # fmt: skip
     traj = soft_motion(args.start, args.goal, **limits, duration=args.duration, synchronize=not args.independent)
+    if traj.duration > MAX_PLAN_DURATION:  # consistent, but no machine moves that long: units, most likely
+        raise TrajectoryError(f"the profile lasts {traj.duration:.3g} s, more than {MAX_PLAN_DURATION:g} s (32 years): "
+                              "check the units of --jmax, --amax, --vmax and of the distance")  # fmt: skip
     if args.csv is not None:
         budget = args.max_samples or MAX_SAMPLES
         if traj.duration > args.dt:
@@ -484,7 +492,12 @@ def _cmd_compile(args: argparse.Namespace) -> int:
         ok = planner.load()
     if not ok:
         why = str(caught[-1].message) if caught else "MOBMAN_PLANNER=python keeps the Python planner"
-        raise DependencyError(f"the planner was not compiled: {why}")
+        prefix = "the planner was not compiled"
+        line = why if why.startswith(prefix) else f"{prefix}: {why}"  # the planner's warning says it already
+        if "cannot write" in why:
+            line += (" (the cache folder: $MOBMAN_CACHE_DIR, else $NUMBA_CACHE_DIR/mobman, $XDG_CACHE_HOME/mobman "
+                     "or ~/.cache/mobman)")  # fmt: skip
+        raise DependencyError(line)
     how = "found" if existed else f"built in {time.perf_counter() - start:.1f} s"
     print(f"compiled planner {how}: {path}")
     return 0
@@ -555,7 +568,7 @@ class _Parser(argparse.ArgumentParser):
         line = " ".join(message.split())
         if len(line) > 200:
             line = shown(line)
-        self.exit(2, f"{self.prog}: error: {line} (see {self.prog} --help)\n")
+        self.exit(2, f"mobman: error: {line} (see {self.prog} --help)\n")  # one form for every error
 
 
 def _bag_options(parser: argparse.ArgumentParser) -> None:

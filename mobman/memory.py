@@ -53,6 +53,44 @@ def check_motion(samples: int, nv: int, what: str) -> None:
     check(motion_bytes(samples, nv), f"{samples} samples of {what}")
 
 
+RETIME_DENSE_POINTS = 10
+"""Dense points per grid point of a retiming (:data:`mobman.retime.between.DENSE`), where its rows are held."""
+RETIME_PER_NV2 = 13
+"""Doubles per dense point and per nv^2 held by a retiming (path coefficients, rows, ground matrices). Measured
+peaks (max RSS, grids of 2000 and 8000 points): 22.7 kB per dense point for TIAGo without its hand (nv = 15),
+3.3 kB for the paper's robot (nv = 7); the estimate gives 23.4 and 5.1 kB before the margin."""
+SPLINE_DOUBLES = 40
+"""Doubles per sample of a spline through a CSV joint's samples (the factored system, its knots and
+coefficients, its three derivatives): measured 160 B per sample interpolating, 310 B smoothing."""
+CSV_COPIES = 2
+"""Copies of a CSV's table held while it is read (the parser's growing buffer and the table)."""
+
+
+def retime_grid_bytes(grid: int, nv: int) -> float:
+    """Estimated peak [bytes] of a retiming on ``grid`` points of a model of ``nv`` velocities."""
+    return MARGIN * 8.0 * RETIME_DENSE_POINTS * grid * RETIME_PER_NV2 * nv * nv
+
+
+def spline_bytes(samples: int) -> float:
+    """Estimated peak [bytes] of a spline through ``samples`` samples."""
+    return MARGIN * 8.0 * SPLINE_DOUBLES * samples
+
+
+def table_bytes(rows: int, columns: int) -> float:
+    """Estimated peak [bytes] of reading a CSV table of ``rows`` rows and ``columns`` columns."""
+    return MARGIN * 8.0 * CSV_COPIES * rows * columns
+
+
+TABLE_CELL_BYTES = 140
+"""Bytes per cell of a sweep's table at its peak (the rows as dicts of Python objects, the columns, the Arrow
+table): measured 133 to 141 B for 10^5 to 2 x 10^5 cases of 27 to 67 columns."""
+
+
+def table_cell_bytes(rows: int, columns: int) -> float:
+    """Estimated peak [bytes] of a sweep's table of ``rows`` cases and ``columns`` columns."""
+    return MARGIN * TABLE_CELL_BYTES * rows * columns
+
+
 _SIZE = re.compile(r"^\s*([0-9]*\.?[0-9]+(?:[eE][-+]?[0-9]+)?)\s*([kKMGT]?)i?[bB]?\s*$")
 _UNITS = {"": 1, "k": 1024, "K": 1024, "M": 1024**2, "G": 1024**3, "T": 1024**4}
 

@@ -40,6 +40,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
+from mobman import memory
 from mobman.errors import MobmanError, ResultFileError, RobotError, shown
 from mobman.numbers import finite_number
 from mobman.robot.units import ROOT_UNITS, units_of
@@ -310,6 +311,7 @@ def read_csv(path: Path, required: tuple[str, ...] = ("t",), max_bytes: int = MA
             missing = [c for c in required if c not in header]
             if missing:
                 raise ResultFileError(f"{path} lacks the column(s) {names_list(missing)}")
+            _check_table_memory(path, size, len(header))
             try:
                 with warnings.catch_warnings():
                     warnings.simplefilter("ignore")  # "input contained no data": the empty table is reported below
@@ -330,6 +332,21 @@ def read_csv(path: Path, required: tuple[str, ...] = ("t",), max_bytes: int = MA
     if table.shape[1] != len(header):
         raise ResultFileError(f"{path}: rows have {table.shape[1]} values, the header names {len(header)} columns")
     return {name: table[:, i] for i, name in enumerate(header)}
+
+
+def _check_table_memory(path: Path, size: int, columns: int) -> None:
+    """Refuse a CSV whose table would need more memory than ``--max-memory``, before it is parsed.
+
+    A value takes at least two bytes (a digit and a separator), so a file of ``size`` bytes holds at most
+    size / 2 values; only a file that could pass the budget has its rows counted (its newlines, read in blocks).
+    """
+    if memory.table_bytes(size // 2, 1) <= memory.limit():
+        return
+    rows = 0
+    with open(path, "rb") as fh:
+        while block := fh.read(1 << 24):
+            rows += block.count(b"\n")
+    memory.check(memory.table_bytes(rows, columns), f"{rows} rows of {columns} columns of {shown(str(path))}")
 
 
 def names_list(names: Sequence[str], most: int = 8) -> str:

@@ -354,7 +354,8 @@ def refine_jerk_bounded(
     xs, xss = b1 @ coef, b2 @ coef
     t_check = np.concatenate([[0.0], np.cumsum(np.diff(s_check) * 0.5 * (x[1:] ** -0.5 + x[:-1] ** -0.5))])
     root = np.sqrt(x)
-    motion = law_motion(path, knots, coef, s_check, t_check, output_times(float(t_check[-1]), dt, max_samples))
+    times = output_times(float(t_check[-1]), dt, max_samples, robot.model.nv)
+    motion = law_motion(path, knots, coef, s_check, t_check, times)
     t = check.terms
     j = root[:, None] * (t.qsss * x[:, None] + 1.5 * t.qss * xs[:, None] + 0.5 * t.qs * xss[:, None])
     return JerkBounded(

@@ -26,6 +26,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from mobman import memory
 from mobman.analysis.contact.geometry import ContactError
 from mobman.dynamics.inverse import TorqueResult, torques
 from mobman.errors import BudgetError
@@ -154,16 +155,19 @@ def retimed_motion(path: GeometricPath, t: Arr, s: Arr, sd: Arr, sdd: Arr, sddd:
     return Motion(np.asarray(t, dtype=float), q, qs * sd_, qs * sdd_ + qss * sd_**2, jerk)
 
 
-def output_times(duration: float, dt: float, max_samples: int | None = None) -> Arr:
+def output_times(duration: float, dt: float, max_samples: int | None = None, nv: int = 0) -> Arr:
     """0, dt, 2 dt, ... and ``duration`` itself [s].
 
     More than ``max_samples`` samples (default :data:`mobman.motion.MAX_SAMPLES`) is a :class:`BudgetError`,
-    before anything is allocated (a small margin makes a long motion).
+    before anything is allocated (a small margin makes a long motion), as is a motion whose dynamics for a
+    model of ``nv`` velocities (0: not checked) would need more memory than ``--max-memory``.
     """
     budget = MAX_SAMPLES if max_samples is None else max_samples
     needed = np.floor(duration / dt) + 2  # the last step may be a partial one
     if not needed <= budget:
         raise BudgetError("retimed motion samples", float(needed), budget, "--max-samples")
+    if nv:
+        memory.check_motion(int(needed), nv, "the retimed motion")
     t = np.arange(0.0, duration, dt)
     return np.append(t[t < duration - 1e-9 * dt], duration)
 
@@ -303,6 +307,7 @@ def retime(
         BudgetError: the returned motion would have more than ``max_samples`` samples.
     """
     _check(grid, start_speed, end_speed, dt)
+    memory.check(memory.retime_grid_bytes(grid, robot.model.nv), f"a retiming grid of {grid} points (--grid)")
     limits = urdf_limits(robot, margin, lateral_force)
     if not allow_unlimited:
         check_limited(limits)
@@ -506,7 +511,7 @@ def _result(
         parts.append(gutil)
         names += list(ground.names)
         kinds += list(ground.kinds)
-    times = output_times(float(t[-1]), dt, max_samples)
+    times = output_times(float(t[-1]), dt, max_samples, robot.model.nv)
     motion = retimed_motion(path, times, *time_law(s, t, sol.x, sol.u, times))
     return Retiming(
         s=s,

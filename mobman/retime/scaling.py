@@ -175,7 +175,7 @@ def scale_uniformly(
         raise RetimeError("no limit bounds the speed of this path: give its actuators effort or velocity limits")
     k = float(np.sqrt(k2 * (1 - SAFETY)))
     duration = path.length / k
-    motion = scaled_motion(path, k, output_times(duration, dt, max_samples))
+    motion = scaled_motion(path, k, output_times(duration, dt, max_samples, robot.model.nv))
     at_s = float(co.s[i])
     return UniformScaling(k, duration, path.length, names[j], kinds[j], at_s, at_s / k, limits, motion,
                           torques(robot, motion))  # fmt: skip

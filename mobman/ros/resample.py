@@ -96,6 +96,26 @@ class Smoothing:
                 raise TrajectoryError(f"smoothing {name} must be positive, got {value}")
 
 
+def paired_smoothing(
+    method: str,
+    lam: float | None,
+    window: float | None,
+    names: tuple[str, str, str] = ("--smoothing", "--lam", "--window"),
+) -> Smoothing:
+    """A :class:`Smoothing` whose options belong to its method: a window with the spline, or a penalty with
+    Savitzky-Golay, would be ignored, so each is refused naming the option (``names``: method, lam, window;
+    options as ``--smoothing``, scenario keys as ``source.smoothing``)."""
+    smoothing = Smoothing(method, lam, window)
+    savgol = f"{names[0]} savgol" if names[0].startswith("--") else f'{names[0]} = "savgol"'
+    if window is not None and method != "savgol":
+        raise TrajectoryError(f"{names[2]} {window:g} is the Savitzky-Golay window, which {method!r} smoothing does "
+                              f"not use: add {savgol} (the spline's smoothing is {names[1]})")  # fmt: skip
+    if lam is not None and method == "savgol":
+        raise TrajectoryError(f"{names[1]} {lam:g} is the smoothing spline's penalty, which 'savgol' smoothing does "
+                              f"not use: give {names[2]} for its window, or drop {savgol}")  # fmt: skip
+    return smoothing
+
+
 @dataclass(frozen=True)
 class Stamps:
     """A topic's checked stamps: ``order`` indexes its messages in time order, repeats dropped.

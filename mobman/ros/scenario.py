@@ -66,7 +66,7 @@ def _number(value: Any, where: str) -> float:
 def bag_source(spec: dict[str, Any], base: Path) -> Any:
     """A ``[source]`` table as a :class:`mobman.ros.recording.BagSource`."""
     from mobman.ros.recording import BagSource
-    from mobman.ros.resample import Smoothing
+    from mobman.ros.resample import paired_smoothing
 
     for key in spec:
         if key not in SOURCE_KEYS:
@@ -87,7 +87,8 @@ def bag_source(spec: dict[str, Any], base: Path) -> Any:
     method = spec.get("smoothing", "spline")
     lam = _number(spec["lam"], "source.lam") if "lam" in spec else None
     window = _number(spec["window"], "source.window") if "window" in spec else None
-    return BagSource(base / spec["bag"], smoothing=Smoothing(method, lam, window), **options)
+    names = ("source.smoothing", "source.lam", "source.window")
+    return BagSource(base / spec["bag"], smoothing=paired_smoothing(method, lam, window, names), **options)
 
 
 def _with_trajectory(scenario: Scenario, data: dict[str, Any], spec: dict[str, Any], base: Path) -> Scenario:

@@ -54,11 +54,20 @@ class ExportedMotion:
     rates: Arr | None = None
 
 
-def motion_of_plan(columns: dict[str, Arr], joints: tuple[str, ...], where: str) -> ExportedMotion:
-    """A ``mobman plan --csv`` profile (columns axis_i, axis_i_dot, axis_i_ddot) with axis i named ``joints[i]``."""
+def motion_of_plan(columns: dict[str, Arr], joints: tuple[str, ...], where: str, robot: Any = None) -> ExportedMotion:
+    """A ``mobman plan --csv`` profile (columns axis_i, axis_i_dot, axis_i_ddot) with axis i named ``joints[i]``.
+
+    ``robot`` (``--robot``): each name must be one of its arm joints (a misspelt one is refused with a hint).
+    """
     n = len(joints)
     if len(set(joints)) != n:
         raise ScenarioError(f"--joints names a joint twice: {' '.join(joints)}")
+    if robot is not None:
+        from mobman.files.scenario import _joint_hint
+
+        for name in joints:
+            if name not in robot.arm_joints:
+                raise ScenarioError(f"--joints: {robot.name} has no arm joint {shown(name)}{_joint_hint(name, robot)}")
     axes = sorted({int(k.split("_")[1]) for k in columns if k.startswith("axis_") and k.split("_")[1].isdigit()})
     if axes != list(range(1, n + 1)):
         raise ScenarioError(f"{where} has {len(axes)} axes (axis_1 ...), --joints names {n}")

@@ -165,12 +165,11 @@ def kept_case_files(sweep: Sweep, case_ids: list[int], max_samples: int | None =
     Computed before the sweep runs (``mobman sweep --keep``), so that a case that cannot be kept is a
     :class:`SweepError` naming it before any work. ``max_samples``: the largest time grid of a case.
     """
-    by_id = {case.index: case for case in sweep.cases}
     files: dict[str, str | bytes] = {}
     for case_id in case_ids:
-        if case_id not in by_id:
+        if not 0 <= case_id < len(sweep.cases):
             raise SweepError(f"--keep {case_id}: the sweep has cases 0 to {len(sweep.cases) - 1}")
-        case = by_id[case_id]
+        case = sweep.cases[case_id]  # built alone: a sweep of 10^6 cases is not walked for one
         try:
             scenario = build_case(case.data, sweep.base, f"{sweep.source} {case.label(sweep.keys)}", max_samples)
             result = torques(scenario.robot, scenario.motion())

@@ -31,11 +31,12 @@ from typing import Any
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from mobman import memory
 from mobman.errors import BudgetError, RobotError
 from mobman.files.output import pid_alive, write_file
 from mobman.files.scenario import ScenarioError
 from mobman.sweep.cases import CHECKS, METRICS, Check, Chunk, ChunkResult, Metric, Task, Value, build_case, run_chunk
-from mobman.sweep.spec import Case, Sweep, SweepError
+from mobman.sweep.spec import Case, Cases, Range, Sweep, SweepError
 from mobman.workers import TaskFailed, WorkerDied
 from mobman.workers import workers as worker_processes
 
@@ -78,6 +79,8 @@ def _ended_runs(out: Path) -> list[Path]:
 TABLE = "sweep.parquet"
 ROW_COLUMNS_KEY = b"mobman.row_columns"
 FIXED_COLUMNS = ("ok", "status", "error", "duration")
+METRICS_PER_ACTUATOR = 4
+"""Columns of :func:`mobman.sweep.cases.actuator_metrics` per actuator (peaks and margins of effort and speed)."""
 CHUNKS_PER_WORKER = 8  # enough chunks to balance the load, few enough to keep each task long
 BUDGET_ERROR = f"{BudgetError.__name__}:"
 """How the error of a row refused by a budget begins (:func:`mobman.sweep.cases.run_case`)."""
@@ -147,6 +150,20 @@ MOST_VALUES = 20
 built: a scenario's checks are bounds (positive, finite, below a magnitude), which the extremes meet if any do."""
 
 
+def _distinct(column: Sequence[Any]) -> list[Any]:
+    """The values of a key's column, each once (in order); of a long range or a column of many numbers, its
+    extremes (a range of 10^6 values is not built)."""
+    if isinstance(column, Range):
+        return [column[0]] if len(column) == 1 else sorted([column[0], column[-1]])
+    try:
+        values = list(dict.fromkeys(column))
+    except TypeError:  # tables and lists as values: told apart by their JSON
+        values = list({json.dumps(v, sort_keys=True): v for v in column}.values())
+    if len(values) > MOST_VALUES and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in values):
+        values = [min(values), max(values)]
+    return values
+
+
 def _probes(sweep: Sweep) -> list[Case]:
     """The cases :func:`validate` builds: every case of a small sweep; of a large one, the first case, and the
     first case with each distinct value of each key put in (its extremes, for a key of many numbers)."""
@@ -154,36 +171,42 @@ def _probes(sweep: Sweep) -> list[Case]:
         return list(sweep.cases)
     first = sweep.cases[0]
     probes = [first]
+    cases = sweep.cases
     for k in range(len(sweep.keys)):
-        column = [case.values[k] for case in sweep.cases]
-        try:
-            values = list(dict.fromkeys(column))
-        except TypeError:  # tables and lists as values: told apart by their JSON
-            values = list({json.dumps(v, sort_keys=True): v for v in column}.values())
-        if len(values) > MOST_VALUES and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in values):
-            values = [min(values), max(values)]
-        for value in values:
-            if value is not first.values[k]:
+        column = cases.column(k) if isinstance(cases, Cases) else [case.values[k] for case in cases]
+        for value in _distinct(column):
+            if json.dumps(value, sort_keys=True) != json.dumps(first.values[k], sort_keys=True):
                 probe = (*first.values[:k], value, *first.values[k + 1 :])
                 probes.append(replace(first, values=probe))
     return probes
 
 
-def validate(sweep: Sweep, max_samples: int | None = None) -> None:
+def validate(sweep: Sweep, max_samples: int | None = None) -> int:
     """Build the scenario of the cases of :func:`_probes`; a bad one is a :class:`SweepError` naming the case and
-    the key.
+    the key. Returns the most actuators a built case's robot has (their metrics are the table's columns).
 
     Errors of the dynamics itself (a limit that cannot be met, singular kinematics) and a time grid
     beyond ``max_samples`` are left to the run: they become rows with their error, as do the cases of a large
     sweep that only their combination of values makes bad.
     """
+    actuators = 0
     for case in _probes(sweep):
         try:
-            build_case(case.data, sweep.base, f"{sweep.source} {case.label(sweep.keys)}", max_samples)
+            scenario = build_case(case.data, sweep.base, f"{sweep.source} {case.label(sweep.keys)}", max_samples)
         except (ScenarioError, RobotError) as exc:
             raise SweepError(f"{sweep.source}: {case.label(sweep.keys)}: {exc}") from None
         except Exception:  # noqa: BLE001 - judged when the case runs, where it becomes an error row
-            pass
+            continue
+        actuators = max(actuators, len(scenario.robot.actuators))
+    return actuators
+
+
+def check_table_memory(sweep: Sweep, actuators: int) -> None:
+    """Refuse a sweep whose table (its rows held as they come, then the table) passes ``--max-memory``, before
+    anything runs: its columns are the case's, the varied keys, the fixed ones and each actuator's metrics."""
+    columns = 3 + len(sweep.keys) + len(FIXED_COLUMNS) + METRICS_PER_ACTUATOR * actuators
+    needed = memory.table_cell_bytes(len(sweep.cases), columns)
+    memory.check(needed, f"a table of {len(sweep.cases)} cases of {columns} columns")
 
 
 def _failed_rows(chunk: Chunk, reason: str) -> ChunkResult:
@@ -528,7 +551,7 @@ def run_sweep(sweep: Sweep, out: str | Path, options: SweepOptions | None = None
     options = options or SweepOptions()
     note = options.notify or (lambda line: None)
     out = Path(out)
-    validate(sweep, options.max_samples)
+    check_table_memory(sweep, validate(sweep, options.max_samples))
     if options.resume:
         done = {k: row for k, row in _done_rows(out, note).items() if not _recompute(row)}
     else:

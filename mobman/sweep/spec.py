@@ -31,10 +31,9 @@ from __future__ import annotations
 
 import copy
 import hashlib
-import itertools
 import json
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -85,6 +84,63 @@ class Case:
         return f"case {self.index} (" + ", ".join(f"{k}={_text(v)}" for k, v in zip(keys, self.values)) + ")"
 
 
+class Cases(Sequence[Case]):
+    """A sweep's cases, each built when asked (its values from its index, its key hashed then): a grid of 10^6
+    cases costs its keys' values, not 10^6 cases, until it runs.
+
+    ``choices``: each key's values (a list or a range); ``rows``: the drawn values of a random sweep (None for
+    a grid or zip, whose values follow from the index: the last key fastest in a grid, as itertools.product).
+    """
+
+    def __init__(
+        self,
+        count: int,
+        choices: list[Sequence[Any]],
+        rows: list[tuple[Any, ...]] | None,
+        mode: str,
+        base: dict[str, Any],
+        paths: tuple[str, ...],
+        key: Callable[[tuple[Any, ...]], str],
+    ) -> None:
+        self.size, self.choices, self.rows, self.mode = count, choices, rows, mode
+        self.base, self.paths, self.key = base, paths, key
+
+    def __len__(self) -> int:
+        return self.size
+
+    def values(self, index: int) -> tuple[Any, ...]:
+        """The varied values of case ``index``."""
+        if self.rows is not None:
+            return self.rows[index]
+        if self.mode == "zip":
+            return tuple(c[index] for c in self.choices)
+        out = []
+        for c in reversed(self.choices):  # mixed radix: the last key varies fastest
+            index, digit = divmod(index, len(c))
+            out.append(c[digit])
+        return tuple(reversed(out))
+
+    def column(self, k: int) -> Sequence[Any]:
+        """The values key ``k`` takes over the cases, repeats possible (a grid's or zip's: its own list or range)."""
+        if self.rows is None:
+            return self.choices[k]
+        return [row[k] for row in self.rows]
+
+    def __getitem__(self, i: Any) -> Any:
+        if isinstance(i, slice):
+            return [self[k] for k in range(*i.indices(self.size))]
+        if isinstance(i, bool) or not isinstance(i, (int, np.integer)):
+            raise TypeError(f"case indices are integers, got {i!r}")
+        if not -self.size <= i < self.size:
+            raise IndexError(i)
+        index = int(i) % self.size
+        values = self.values(index)
+        return Case(index, self.key(values), tuple(values), self.base, self.paths)
+
+    def __iter__(self) -> Iterator[Case]:
+        return (self[i] for i in range(self.size))
+
+
 @dataclass(frozen=True)
 class Sweep:
     """A parsed sweep: where it came from, the base scenario's folder, the varied keys and the cases."""
@@ -93,7 +149,7 @@ class Sweep:
     base: Path
     mode: str
     keys: tuple[str, ...]
-    cases: tuple[Case, ...]
+    cases: Sequence[Case]
 
 
 def _text(value: Any) -> str:
@@ -153,10 +209,10 @@ def _choices(key: str, spec: Any, mode: str) -> list[Any] | tuple[float, float]:
     if num > MAX_CASES:
         raise SweepError(f"{where}.num is {num}, more than the {MAX_CASES} cases a sweep may have")
     start, stop = _finite(spec["start"], f"{where}.start"), _finite(spec["stop"], f"{where}.stop")
-    return _Range(start, stop, num)  # type: ignore[return-value]
+    return Range(start, stop, num)  # type: ignore[return-value]
 
 
-class _Range(Sequence[float]):
+class Range(Sequence[float]):
     """``np.linspace(start, stop, num)`` value by value, never built whole (a range of 10^6 values costs nothing
     until a case asks for one): ``start + i * step``, the last one ``stop``, as numpy computes them."""
 
@@ -206,15 +262,8 @@ def _check_count(source: str, keys: list[str], vary: dict[str, Any], mode: str, 
     return total
 
 
-def _combinations(keys: list[str], choices: list[Any], mode: str, samples: int, seed: int) -> list[tuple[Any, ...]]:
-    if mode == "grid":
-        return list(itertools.product(*choices))
-    if mode == "zip":
-        lengths = {k: len(c) for k, c in zip(keys, choices)}
-        if len(set(lengths.values())) > 1:
-            listed = ", ".join(f"{k}: {n}" for k, n in lengths.items())
-            raise SweepError(f'mode = "zip" needs lists of one length, got {listed}')
-        return list(zip(*choices))
+def _draws(choices: list[Any], samples: int, seed: int) -> list[tuple[Any, ...]]:
+    """The values of a random sweep's cases: each key drawn in turn, case after case, with ``default_rng(seed)``."""
     rng = np.random.default_rng(seed)
     out = []
     for _ in range(samples):
@@ -283,16 +332,19 @@ def sweep_from_data(data: dict[str, Any], folder: Path, source: str) -> Sweep:
     path = folder / scenario
     base_data = read_toml(path)
     keys = list(vary)
-    _check_count(source, keys, vary, mode, samples or 0)
+    count = _check_count(source, keys, vary, mode, samples or 0)
     choices = [_choices(k, vary[k], mode) for k in keys]
+    if mode == "zip":
+        lengths = {k: len(c) for k, c in zip(keys, choices)}
+        if len(set(lengths.values())) > 1:
+            listed = ", ".join(f"{k}: {n}" for k, n in lengths.items())
+            raise SweepError(f'mode = "zip" needs lists of one length, got {listed}')
     paths = tuple(keys)
-    key_of = case_keys(base_data, path.parent, paths)
-    cases = []
-    for index, values in enumerate(_combinations(keys, choices, mode, samples or 0, seed)):
-        if index == 0:
-            resolved(base_data, paths, values)  # a key path through a value that is not a table: said now
-        cases.append(Case(index, key_of(values), tuple(values), base_data, paths))
-    return Sweep(source, path.parent, mode, paths, tuple(cases))
+    rows = _draws(choices, samples or 0, seed) if mode == "random" else None
+    cases = Cases(count, choices, rows, mode, base_data, paths, case_keys(base_data, path.parent, paths))  # type: ignore[arg-type]
+    if count:
+        resolved(base_data, paths, cases.values(0))  # a key path through a value that is not a table: said now
+    return Sweep(source, path.parent, mode, paths, cases)
 
 
 def load_sweep(path: str | Path) -> Sweep:

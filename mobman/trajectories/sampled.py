@@ -19,6 +19,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.interpolate import make_interp_spline, make_smoothing_spline
 
+from mobman import memory
 from mobman.errors import TrajectoryError
 from mobman.trajectories.times import check_times
 
@@ -43,6 +44,7 @@ class SampledJoint:
             raise TrajectoryError(f"{source}: an interpolating quintic spline needs at least 6 samples, got {len(tt)}")
         if smoothing > 0 and len(tt) < 5:
             raise TrajectoryError(f"{source}: a smoothing spline needs at least 5 samples, got {len(tt)}")
+        memory.check(memory.spline_bytes(len(tt)), f"a spline through {len(tt)} samples of {source}")
         self.t0, self.tf = float(tt[0]), float(tt[-1])
         self.spline = make_interp_spline(tt, p, k=5) if smoothing == 0 else make_smoothing_spline(tt, p, lam=smoothing)
         self.derivatives = [self.spline.derivative(k) for k in (1, 2, 3)]

@@ -71,6 +71,10 @@ SWEEP_TEXT = (
     'scenario = "s.toml"\n[vary]\n"payload.mass" = [0.0, 1.0]\n'
 )
 PAYLOAD = BASE + "[payload]\nmass = 1.0\n"
+PLAN_CSV = "t,axis_1,axis_1_dot,axis_1_ddot\n0,0,0,0\n0.1,0.005,0.1,1\n0.2,0.015,0.1,0\n"
+"""A one-axis mobman plan --csv profile (its jerk column is not read)."""
+MILLION = SWEEP_TEXT.replace('"payload.mass" = [0.0, 1.0]', '"payload.mass" = { start = 0.0, stop = 1.0, num = 1000 }\n'
+                             '"time.dt" = { start = 0.05, stop = 0.1, num = 1000 }')  # fmt: skip
 
 
 def sweep_file(text: str = SWEEP_TEXT) -> Callable[[Path], str]:
@@ -219,8 +223,10 @@ CASES = [
          ("30 animation frames", "limit of 20")),
     Case("animation_frames_raised_by_max_samples", lambda d: [*torques(ANIMATED)(d), "--max-samples", "40"], (),
          code=0),
+    Case("plan_goal_1e8_csv", lambda d: [*PLAN[:4], "1e8", *PLAN[5:], "--csv", str(d / "out")],
+         ("1e+10 time samples", "--max-samples")),
     Case("plan_goal_1e12_csv", lambda d: [*PLAN[:4], "1e12", *PLAN[5:], "--csv", str(d / "out")],
-         ("1e+14 time samples", "--max-samples")),
+         ("the profile lasts 1e+12 s",)),
     Case("view_span_1e9", view(f"{ROWS}1e9,0,0,0,0,0,0,0\n"), ("3e+10 animation frames", "--max-samples")),
     # 6. tracebacks instead of one line
     Case("view_binary_csv", view(b"t,x_F\n\xff\xfe\x00\x01\n"), ("r.csv is not a text CSV file",)),
@@ -352,6 +358,49 @@ CASES = [
          ("bytes of memory", "for --csv", "--max-memory")),
     Case("paper_past_the_memory_budget", lambda d: ["paper", "--dt", "1e-6", "--out", str(d / "out")],
          ("bytes of memory", "--max-memory")),
+    # Issue 24, the leftovers. 1. export --joints names checked against --robot
+    Case("export_joints_misspelt", lambda d: ["export", result_csv(d, PLAN_CSV), "--joints", "joint_l", "--robot",
+                                              "paper", "--out", str(d / "out"), "--format", "yaml"],
+         ("--joints", "no arm joint 'joint_l'", "did you mean")),
+    Case("export_joints_a_wheel", lambda d: ["export", result_csv(d, PLAN_CSV), "--joints", "wheel_left_joint",
+                                             "--robot", "paper", "--out", str(d / "out")],
+         ("--joints", "'wheel_left_joint'", "driven wheel")),
+    Case("export_joints_of_the_robot", lambda d: ["export", result_csv(d, PLAN_CSV), "--joints", "joint_1", "--robot",
+                                                  "paper", "--out", str(d / "out"), "--format", "yaml"], (), code=0),
+    # 2. a smoothing option of the other method
+    Case("bag_window_with_the_spline", lambda d: ["torques", "--bag", str(d / "bag"), "--robot", "paper", "--window",
+                                                  "0.2", "--out", str(d / "out")],
+         ("--window 0.2 is the Savitzky-Golay window", "--smoothing savgol")),
+    Case("bag_lam_with_savgol", lambda d: ["torques", "--bag", str(d / "bag"), "--robot", "paper", "--smoothing",
+                                           "savgol", "--lam", "3", "--out", str(d / "out")],
+         ("--lam 3 is the smoothing spline's penalty", "--window")),
+    Case("source_window_with_the_spline", torques('robot = "paper"\n[source]\nbag = "bag"\nwindow = 0.2\n'),
+         ("source.window 0.2", 'source.smoothing = "savgol"')),
+    # 5. plan: no profile beyond sense
+    Case("plan_jmax_1e-300", lambda d: [*PLAN[:6], "1e-300", *PLAN[7:]],
+         ("the profile lasts 3.17e+100 s", "more than 1e+09 s", "--jmax"), output=""),
+    Case("plan_duration_1e300", lambda d: [*PLAN, "--duration", "1e300"], ("--duration 1e+300 s", "1e+09"),
+         output=""),
+    Case("plan_a_year_is_planned", lambda d: [*PLAN[:6], "1e-20", *PLAN[7:]], (), code=0, output=""),
+    # 6. memory estimates: retime's grid, a CSV joint's spline and table, a sweep's table
+    Case("retime_grid_past_the_memory_budget",
+         lambda d: ["retime", scenario(d, BASE + SOFT), "--out", str(d / "out"), "--grid", "100000"],
+         ("a retiming grid of 100000 points (--grid)", "--max-memory")),
+    Case("csv_joint_spline_past_the_memory_budget",
+         then(file_at("r.csv", "t,x\n" + "".join(f"{i / 1000},{i / 1e4}\n" for i in range(1001))),
+              lambda d: [*torques(CSV_JOINT)(d), "--max-memory", "60K"]),
+         ("a spline through 1001 samples of r.csv", "--max-memory")),
+    Case("csv_joint_table_past_the_memory_budget",
+         then(file_at("r.csv", "t,x\n" + "".join(f"{i / 20000},{i / 2e5}\n" for i in range(20001))),
+              lambda d: [*torques(CSV_JOINT)(d), "--max-memory", "300K"]),
+         ("20002 rows of 2 columns", "r.csv", "--max-memory")),
+    # 7. a sweep of 10^6 cases: counted and refused without building them
+    Case("sweep_of_a_million_cases_past_the_memory_budget", lambda d: ["sweep", sweep_file(MILLION)(d), "--out",
+                                                                       str(d / "out"), "--workers", "1"],
+         ("a table of 1000000 cases", "--max-memory")),
+    Case("sweep_of_a_million_cases_keep_beyond", lambda d: ["sweep", sweep_file(MILLION)(d), "--out", str(d / "out"),
+                                                            "--keep", "1000000"],
+         ("--keep 1000000", "cases 0 to 999999")),
 ]  # fmt: skip
 
 

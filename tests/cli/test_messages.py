@@ -78,3 +78,39 @@ def test_a_signal_while_working_still_interrupts(tmp_path, capsys, monkeypatch):
     assert main(["torques", str(tmp_path / "s.toml"), "--out", str(tmp_path / "out")]) == 128 + signal.SIGHUP
     assert "interrupted (SIGHUP); nothing written" in capsys.readouterr().err
     assert not (tmp_path / "out").exists()
+
+
+PLAN = ["plan", "--start", "0", "--goal", "1", "--jmax", "1", "--amax", "1", "--vmax", "1"]
+
+
+def test_argparse_and_mobman_errors_read_alike(capsys):
+    """One form for every error (issue 24, leftover 3): argparse's own said "mobman plan: error: argument ..."
+    where mobman's say "mobman: error: ...". Both are one line, status 2, "mobman: error: " first."""
+    refusals = {
+        "argparse, a bad number": [*PLAN[:4], "x", *PLAN[5:]],
+        "argparse, an unknown command": ["plann"],
+        "argparse, a missing option": ["plan", "--start", "0"],
+        "argparse, a bad choice": ["torques", "s.toml", "--out", "o", "--smoothing", "lowess"],
+        "mobman, after parsing": ["plan", "--start", "0", "0", *PLAN[3:]],
+    }
+    for what, argv in refusals.items():
+        done = run(capsys, *argv)
+        lines = done.stderr.splitlines()
+        assert done.returncode == 2 and len(lines) == 1, (what, done.stderr)
+        assert lines[0].startswith("mobman: error: "), (what, lines[0])
+    assert "(see mobman plan --help)" in run(capsys, *PLAN[:4], "x", *PLAN[5:]).stderr  # the command still named
+
+
+def test_an_unwritable_planner_cache_is_one_line_naming_the_folder_once(tmp_path):
+    """`mobman compile` where the cache folder cannot be made (its parent is a file): the line said "the planner
+    was not compiled: the planner was not compiled: cannot write ..." (leftover 4); now once, naming the folder
+    and the variables that choose it."""
+    (tmp_path / "file").write_text("not a folder")
+    env = {k: v for k, v in os.environ.items() if k not in ("NUMBA_CACHE_DIR", "MOBMAN_PLANNER")}
+    env.update(MOBMAN_CACHE_DIR=str(tmp_path / "file" / "cache"), PYTHONPATH=str(ROOT))
+    proc = subprocess.run([sys.executable, "-m", "mobman", "compile"], capture_output=True, text=True, env=env,
+                          timeout=300)  # fmt: skip (a hang guard)
+    lines = proc.stderr.splitlines()
+    assert proc.returncode == 2 and len(lines) == 1, proc.stderr
+    assert lines[0].count("the planner was not compiled") == 1, lines[0]
+    assert f"cannot write {tmp_path / 'file' / 'cache'}" in lines[0] and "$MOBMAN_CACHE_DIR" in lines[0], lines[0]

@@ -21,6 +21,7 @@ import tracemalloc
 from collections.abc import Callable
 from pathlib import Path
 
+import numpy as np
 import pyarrow as pa
 import pyarrow.compute as pc
 import pyarrow.parquet as pq
@@ -431,3 +432,36 @@ def test_a_dask_worker_killed_by_its_chunk_is_error_rows_and_the_sweep_goes_on(r
     assert rows[2]["status"] == "error" and "the Dask task failed twice" in rows[2]["error"], rows[2]
     assert "KilledWorker" in rows[2]["error"]
     assert [r["status"] for r in rows if r["case"] != 2] == [r["status"] for r in whole.to_pylist() if r["case"] != 2]
+
+
+def test_a_million_cases_are_counted_and_addressed_without_being_built():
+    """A 1000 x 1000 grid (issue 24, leftover 7: building its 10^6 cases took 96 s and every key's hash): the
+    count, any case by its index and the probes of the validation, without walking the cases."""
+    vary = {"payload.mass": {"start": 0.0, "stop": 1.0, "num": 1000}, "time.dt": [0.01 + i * 1e-5 for i in range(1000)]}
+    tracemalloc.start()
+    try:
+        sweep = sweep_from_data({"scenario": "paper.toml", "vary": vary}, EXAMPLES, "big.toml")
+        last, middle = sweep.cases[-1], sweep.cases[123_456]
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    assert len(sweep.cases) == MAX_CASES and peak < 50 * 1024**2, f"{peak / 1e6:.0f} MB for a count"
+    assert last.index == MAX_CASES - 1 and last.values == (1.0, vary["time.dt"][-1])
+    assert middle.values == (float(np.linspace(0.0, 1.0, 1000)[123]), vary["time.dt"][456])  # the last key fastest
+    assert middle.key == sweep_from_data({"scenario": "paper.toml", "vary": vary}, EXAMPLES, "b").cases[123_456].key
+    from mobman.sweep.run import _probes
+
+    assert [p.values for p in _probes(sweep)] == [(0.0, 0.01), (1.0, 0.01), (0.0, vary["time.dt"][-1])]  # extremes
+
+
+def test_a_lazy_grid_gives_the_cases_of_itertools_product():
+    """The index arithmetic against itertools.product (the order the cases had when they were built at once)."""
+    import itertools
+
+    vary = {"payload.mass": [0.0, 1.0, 2.0], "time.dt": {"start": 0.01, "stop": 0.03, "num": 3}, "x.y": ["a", "b"]}
+    sweep = sweep_from_data({"scenario": "paper.toml", "vary": vary}, EXAMPLES, "g")
+    expected = list(itertools.product([0.0, 1.0, 2.0], list(np.linspace(0.01, 0.03, 3)), ["a", "b"]))
+    assert [c.values for c in sweep.cases] == expected and [c.index for c in sweep.cases] == list(range(18))
+    assert [c.values for c in sweep.cases[2:5]] == expected[2:5] and sweep.cases[-18].values == expected[0]
+    with pytest.raises(IndexError):
+        sweep.cases[18]
