@@ -388,7 +388,7 @@ def _cmd_export(args: argparse.Namespace) -> int:
     else:
         result = read_result(Path(args.result), None if args.robot is None else load_robot(args.robot))
         motion, robot = motion_of_result(result), result.robot
-    written = write_export(motion, robot, Path(args.out), args.format)
+    written = write_export(motion, robot, Path(args.out), args.format, args.result)
     what = "/joint_trajectory (trajectory_msgs/JointTrajectory)"
     if robot is not None:
         what += ", /cmd_vel (geometry_msgs/TwistStamped), /plan (nav_msgs/Path)"

@@ -25,6 +25,7 @@ ends before the others by more than ``max_gap`` (choose the window with
 
 from __future__ import annotations
 
+import difflib
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -33,6 +34,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from mobman import memory
 from mobman.errors import ScenarioError, TrajectoryError, shown
 from mobman.motion import MAX_SAMPLES, Hold, time_grid
 from mobman.robot import Robot
@@ -224,6 +226,17 @@ def _joint_rows(
     return rows, notes
 
 
+def _check_ignored(source: BagSource, messages: list[Any]) -> None:
+    """A joint to leave out that the topic never names is a misspelling (it would leave nothing out): refused."""
+    named = {name for item in messages for name in item.message.name}
+    for name in source.ignore:
+        if name not in named:
+            close = difflib.get_close_matches(name, sorted(named), n=1)
+            hint = f"; did you mean {close[0]!r}?" if close else ""
+            raise ScenarioError(f"joint {shown(name)} is to be left out (--ignore-joint), but {source.joint_topic} "
+                                f"never names it{hint}")  # fmt: skip
+
+
 def _window(signals: dict[str, Signal], source: BagSource) -> tuple[float, float]:
     starts = {k: float(s.t[0]) for k, s in signals.items()}
     ends = {k: float(s.t[-1]) for k, s in signals.items()}
@@ -285,6 +298,10 @@ def load_recording(source: BagSource, robot: Robot, max_samples: int | None = No
     frame, dx, dy, dyaw, note = _frame_offset(robot, source.base_frame if pose_type == TF else None)
     if pose_type == ODOMETRY and messages[pose_topic]:
         child = messages[pose_topic][0].message.child_frame_id.lstrip("/")
+        if source.base_frame is not None and source.base_frame.lstrip("/") != child:
+            raise ScenarioError(f"base frame {shown(source.base_frame)} (--base-frame) names the /tf transform to "
+                                f"read, but {pose_topic} is nav_msgs/Odometry, whose child frame is {child!r}: "
+                                "drop it, or read a /tf topic (--odom-topic /tf)")  # fmt: skip
         frame, dx, dy, dyaw, note = _frame_offset(robot, child or None)
     if note:
         warnings.append(note)
@@ -302,6 +319,7 @@ def load_recording(source: BagSource, robot: Robot, max_samples: int | None = No
     signals["platform"] = pose
     rows, more = _joint_rows(robot, source, js, origin)
     notes += more
+    _check_ignored(source, js)
     for name, samples in rows.items():
         arr = np.array(samples, dtype=float)
         where = f"{source.joint_topic} ({name})"
@@ -312,6 +330,7 @@ def load_recording(source: BagSource, robot: Robot, max_samples: int | None = No
     periods = np.diff(signals[next(iter(rows))].t) if rows else np.diff(pose.t)
     dt = source.dt if source.dt is not None else round(float(np.median(periods)), 6)
     grid = time_grid(end - start, dt, MAX_SAMPLES if max_samples is None else max_samples)
+    memory.check_motion(len(grid), robot.model.nv, f"the recorded run of {robot.name}")
     smoothing = source.smoothing
 
     def smooth(sig: Signal, column: int, sign: float = 1.0) -> SmoothSignal:

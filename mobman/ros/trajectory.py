@@ -72,7 +72,37 @@ def motion_of_plan(columns: dict[str, Arr], joints: tuple[str, ...], where: str,
     if axes != list(range(1, n + 1)):
         raise ScenarioError(f"{where} has {len(axes)} axes (axis_1 ...), --joints names {n}")
     stack = [np.column_stack([columns[f"axis_{i + 1}{s}"] for i in range(n)]) for s in ("", "_dot", "_ddot")]
+    for suffix, values in zip(("", "_dot", "_ddot"), stack):
+        bad = np.argwhere(~np.isfinite(values))
+        if bad.size:
+            row, axis = (int(k) for k in bad[0])
+            raise ScenarioError(f"{where}: axis_{axis + 1}{suffix} is {values[row, axis]} at row {row + 1}: "
+                                "not a profile to export")  # fmt: skip
     return ExportedMotion(columns["t"], tuple(joints), *stack)
+
+
+MAX_EXPORT_SECONDS = 2**31 - 1
+"""The longest motion a message can time [s]: builtin_interfaces' Duration and Time count seconds in an int32."""
+
+
+def check_export_times(t: Arr, where: str) -> None:
+    """Times a trajectory can carry: finite, increasing by at least a nanosecond (the messages' resolution), and
+    within :data:`MAX_EXPORT_SECONDS` of the first; a :class:`ScenarioError` naming the row otherwise."""
+    t = np.asarray(t, dtype=float)
+    bad = np.flatnonzero(~np.isfinite(t))
+    if bad.size:
+        raise ScenarioError(f"{where}: t is {t[bad[0]]} at row {bad[0] + 1}: times must be finite")
+    span = t - t[0]
+    far = np.flatnonzero(np.abs(span) > MAX_EXPORT_SECONDS)
+    if far.size:
+        raise ScenarioError(f"{where}: t = {t[far[0]]:.6g} s at row {far[0] + 1} is more than {MAX_EXPORT_SECONDS} s "
+                            "after the first (the messages' int32 seconds)")  # fmt: skip
+    ns = np.round(span * 1e9)
+    back = np.flatnonzero(np.diff(ns) <= 0)
+    if back.size:
+        i = int(back[0])
+        raise ScenarioError(f"{where}: t = {t[i + 1]:.12g} s at row {i + 2} does not follow t = {t[i]:.12g} s by a "
+                            "nanosecond or more: times must increase")  # fmt: skip
 
 
 def motion_of_result(result: Any) -> ExportedMotion:
@@ -99,10 +129,12 @@ def _base_offset(robot: Any) -> tuple[float, float, float]:
     return float(m.translation[0]), float(m.translation[1]), math.atan2(m.rotation[1, 0], m.rotation[0, 0])
 
 
-def export_messages(motion: ExportedMotion, robot: Any, frame: str = "odom") -> list[Any]:
-    """The motion as :class:`mobman.ros.bag.Outgoing` messages on :data:`TOPICS`, bag times from 0 s."""
+def export_messages(motion: ExportedMotion, robot: Any, frame: str = "odom", where: str = "the motion") -> list[Any]:
+    """The motion as :class:`mobman.ros.bag.Outgoing` messages on :data:`TOPICS`, bag times from 0 s (``where``:
+    the file, for the error of times the messages cannot carry)."""
     from mobman.ros.bag import Outgoing, split_seconds, typestore
 
+    check_export_times(motion.t, where)
     T = typestore().types
     Time, Duration = T["builtin_interfaces/msg/Time"], T["builtin_interfaces/msg/Duration"]
     Header = T["std_msgs/msg/Header"]
@@ -166,9 +198,9 @@ def yaml_text(messages: list[Any]) -> str:
                    for m in messages)  # fmt: skip
 
 
-def write_export(motion: ExportedMotion, robot: Any, out: Path, storage: str) -> list[str]:
+def write_export(motion: ExportedMotion, robot: Any, out: Path, storage: str, where: str = "the motion") -> list[str]:
     """Write the motion's messages: ``storage`` "yaml" (a directory of one file per topic), "sqlite3" or "mcap"."""
-    messages = export_messages(motion, robot)
+    messages = export_messages(motion, robot, where=where)
     if storage == "yaml":
         from mobman.files.output import write_directory
 

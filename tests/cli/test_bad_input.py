@@ -367,6 +367,18 @@ CASES = [
          ("--joints", "'wheel_left_joint'", "driven wheel")),
     Case("export_joints_of_the_robot", lambda d: ["export", result_csv(d, PLAN_CSV), "--joints", "joint_1", "--robot",
                                                   "paper", "--out", str(d / "out"), "--format", "yaml"], (), code=0),
+    # 8. the attack's rerun: a plan profile exported as it could not be played
+    Case("export_plan_nan", lambda d: ["export", result_csv(d, PLAN_CSV.replace("0.1,0.005", "0.1,nan")), "--joints",
+                                       "joint_1", "--out", str(d / "out")], ("axis_1 is nan at row 2",)),
+    Case("export_plan_time_backwards", lambda d: ["export", result_csv(d, PLAN_CSV.replace("0.2,", "0.05,")),
+                                                  "--joints", "joint_1", "--out", str(d / "out")],
+         ("t = 0.05 s at row 3 does not follow t = 0.1 s", "times must increase")),
+    Case("export_plan_time_1e300", lambda d: ["export", result_csv(d, PLAN_CSV.replace("0.2,", "1e300,")),
+                                              "--joints", "joint_1", "--out", str(d / "out")],
+         ("t = 1e+300 s at row 3", "int32 seconds")),
+    Case("export_result_time_3e9", lambda d: ["export", result_csv(d, PLAN_CSV.replace("0.2,", "3e9,")),
+                                              "--joints", "joint_1", "--out", str(d / "out"), "--format", "yaml"],
+         ("t = 3e+09 s at row 3",)),
     # 2. a smoothing option of the other method
     Case("bag_window_with_the_spline", lambda d: ["torques", "--bag", str(d / "bag"), "--robot", "paper", "--window",
                                                   "0.2", "--out", str(d / "out")],

@@ -432,3 +432,26 @@ def test_a_plan_profile_exported_as_a_joint_trajectory(tmp_path):
     assert np.array_equal(points.accelerations[:, 1], columns["axis_2_ddot"])
     bad = _cli("export", tmp_path / "plan.csv", "--joints", "arm_1_joint", "--out", tmp_path / "z")
     _refused(bad, "2 axes", "--joints names 1")
+
+
+def test_options_a_bag_would_not_use_are_refused(tmp_path, arc):
+    """The attack's rerun (issue 24): options that changed nothing were taken with exit 0. A joint to leave out
+    that the topic never names (a misspelling: the joint meant stays and is refused, or nothing was to be left
+    out); a --base-frame where the platform topic is Odometry (its own child frame is used); a recorded run past
+    --max-memory (it had no estimate)."""
+    from mobman import memory
+    from mobman.errors import BudgetError
+
+    scenario, result = arc
+    bag = write_run_bag(tmp_path / "run", scenario.robot, result)
+    with pytest.raises(ScenarioError, match="joint 'arm_1_jiont' is to be left out .* never names it; did you mean"):
+        _read(bag, scenario.robot, ignore=("arm_1_jiont",))
+    with pytest.raises(ScenarioError, match="--base-frame.* is nav_msgs/Odometry, whose child frame is 'base_footp"):
+        _read(bag, scenario.robot, base_frame="base_link")
+    assert _read(bag, scenario.robot, base_frame="base_footprint").window[0] == 0.0  # its own frame: taken
+    memory.set_limit(1024**2)
+    try:
+        with pytest.raises(BudgetError, match="the recorded run of tiago.*--max-memory"):
+            _read(bag, scenario.robot)
+    finally:
+        memory.set_limit(None)
