@@ -825,12 +825,25 @@ def main(argv: Sequence[str] | None = None) -> int:
         late, _late = _late, None
         for signum, handler in handlers.items():
             signal.signal(signum, signal.SIG_IGN if argv is None else handler)
+    if status == 128 + signal.SIGINT or late:
+        _forget_escaped_interrupt()
     if late:
         number = late[0]
         print(f"mobman: interrupted ({signal.Signals(number).name}) as the run ended; its outputs are complete",
               file=sys.stderr)  # fmt: skip
         return 128 + number
     return status
+
+
+def _forget_escaped_interrupt() -> None:
+    """Clear CPython's note that a KeyboardInterrupt escaped code run through ``PyRun_String`` (as extension modules
+    run Python while they import): with it set, the interpreter ends by SIGINT itself at exit, even though mobman
+    caught the interrupt and said its line (the status was -2, not 130, in a quarter of interrupted runs). Running
+    an empty string the same way clears it."""
+    with contextlib.suppress(Exception):
+        import ctypes
+
+        ctypes.pythonapi.PyRun_SimpleString(b"")
 
 
 def _writable(folder: Path) -> bool:

@@ -40,7 +40,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from mobman import memory
+import mobman.memory as memory
 from mobman.errors import MobmanError, ResultFileError, RobotError, shown
 from mobman.numbers import finite_number
 from mobman.robot.units import ROOT_UNITS, units_of

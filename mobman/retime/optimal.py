@@ -26,7 +26,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from mobman import memory
+import mobman.memory as memory
 from mobman.analysis.contact.geometry import ContactError
 from mobman.dynamics.inverse import TorqueResult, torques
 from mobman.errors import BudgetError

@@ -60,6 +60,9 @@ def _documents(path: Path, msgtype: str, topic: str | None) -> list[dict[str, An
         return [to_plain(m.message) for m in read_messages(path, {topic: (msgtype,)})[topic]]
     import yaml
 
+    if topic is not None:
+        raise ScenarioError(f"platform.topic = {shown(topic)} chooses a topic of a bag, but {where} is a YAML file "
+                            "(its messages have no topic): drop it")  # fmt: skip
     try:
         return [d for d in yaml.safe_load_all(path.read_text()) if d is not None]
     except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:

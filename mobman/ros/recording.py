@@ -34,7 +34,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from mobman import memory
+import mobman.memory as memory
 from mobman.errors import ScenarioError, TrajectoryError, shown
 from mobman.motion import MAX_SAMPLES, Hold, time_grid
 from mobman.robot import Robot

@@ -291,6 +291,9 @@ def read_joint_trajectory(path: Path, topic: str | None = None, index: int = 0) 
     else:
         import yaml
 
+        if topic is not None:
+            raise ScenarioError(f"trajectory.topic = {shown(topic)} chooses a topic of a bag, but {where} is a "
+                                "YAML file (its messages have no topic): drop it")  # fmt: skip
         try:
             docs = [d for d in yaml.safe_load_all(path.read_text()) if d is not None]
         except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:

@@ -31,7 +31,7 @@ from typing import Any
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from mobman import memory
+import mobman.memory as memory
 from mobman.errors import BudgetError, RobotError
 from mobman.files.output import pid_alive, write_file
 from mobman.files.scenario import ScenarioError

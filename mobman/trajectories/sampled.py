@@ -19,7 +19,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.interpolate import make_interp_spline, make_smoothing_spline
 
-from mobman import memory
+import mobman.memory as memory
 from mobman.errors import TrajectoryError
 from mobman.trajectories.times import check_times
 

@@ -379,6 +379,10 @@ CASES = [
     Case("export_result_time_3e9", lambda d: ["export", result_csv(d, PLAN_CSV.replace("0.2,", "3e9,")),
                                               "--joints", "joint_1", "--out", str(d / "out"), "--format", "yaml"],
          ("t = 3e+09 s at row 3",)),
+    Case("trajectory_topic_of_a_yaml_file", then(file_at("t.yaml", "joint_names: [joint_1]\npoints: []\n"), torques(
+        'robot = "paper"\n[trajectory]\nfile = "t.yaml"\ntopic = "/x"\n')), ("trajectory.topic = '/x'", "YAML file")),
+    Case("twist_topic_of_a_yaml_file", then(file_at("v.yaml", "header: {}\n"), torques(
+        BASE + '[platform]\ntype = "twist"\nfile = "v.yaml"\ntopic = "/x"\n')), ("platform.topic = '/x'", "YAML")),
     # 2. a smoothing option of the other method
     Case("bag_window_with_the_spline", lambda d: ["torques", "--bag", str(d / "bag"), "--robot", "paper", "--window",
                                                   "0.2", "--out", str(d / "out")],

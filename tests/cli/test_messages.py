@@ -114,3 +114,25 @@ def test_an_unwritable_planner_cache_is_one_line_naming_the_folder_once(tmp_path
     assert proc.returncode == 2 and len(lines) == 1, proc.stderr
     assert lines[0].count("the planner was not compiled") == 1, lines[0]
     assert f"cannot write {tmp_path / 'file' / 'cache'}" in lines[0] and "$MOBMAN_CACHE_DIR" in lines[0], lines[0]
+
+
+def test_an_interrupt_that_escaped_an_extensions_python_still_ends_with_130(tmp_path):
+    """SIGINT landing while an extension module runs Python through PyRun_String (as while pinocchio imports) left
+    CPython's "unhandled KeyboardInterrupt" note set: mobman caught the interrupt, said its line and chose 130, and
+    the interpreter then killed itself by SIGINT at exit (status -2, no line of its own; the attack's rerun, 7 of 24
+    interrupted runs of export). Here the note is set the way the extension set it."""
+    code = (
+        "import ctypes, sys\n"
+        "import mobman.cli as cli\n"
+        "def interrupted(args):\n"
+        "    ctypes.pythonapi.PyRun_SimpleString(b'raise KeyboardInterrupt')\n"
+        "    raise KeyboardInterrupt\n"
+        "cli._cmd_info = interrupted\n"
+        "sys.exit(cli.main(['info', 'paper']))\n"
+    )
+    (tmp_path / "interrupted_info.py").write_text(code)  # run with -m, as the console script runs: python -c exits
+    env = {**os.environ, "PYTHONPATH": f"{ROOT}{os.pathsep}{tmp_path}"}  # another way, past the note
+    proc = subprocess.run([sys.executable, "-m", "interrupted_info"], capture_output=True, text=True, env=env,
+                          timeout=300)  # fmt: skip (a hang guard)
+    assert proc.returncode == 130, (proc.returncode, proc.stderr[-500:])
+    assert proc.stderr.splitlines()[-1] == "mobman: interrupted (SIGINT); nothing written", proc.stderr[-500:]
