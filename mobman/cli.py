@@ -147,10 +147,11 @@ def _cmd_paper(args: argparse.Namespace) -> int:
 
     check_directory(Path(args.out))
     robot = load_robot()
-    from mobman.report.drawing import drawing
+    from mobman.report.drawing import drawing, formats
 
-    with drawing() as figures:  # the workers load matplotlib while the studies run; each study's figures start
-        from mobman.files.output import write_directory  # when it is done
+    kinds = formats(args.svg)
+    with drawing(kinds=kinds) as figures:  # the workers load matplotlib while the studies run; each study's figures
+        from mobman.files.output import write_directory  # start when it is done
         from mobman.paper.pages import paper_files, platform_recipes, study_recipes
         from mobman.paper.study import PLATFORMS, TOTAL_TIME, run_paper_study, summary_table
 
@@ -215,6 +216,7 @@ def _write_bag_run(args: argparse.Namespace, recording: Any, base: Any, caught: 
     from mobman.ros.run import bag_files, run_bag
 
     run = run_bag(recording, base, _captured(caught))  # the library's warnings join the verdict
+    run = dataclasses.replace(run, scenario=_with_svg(run.scenario, args))
     summary = run.summary
     if args.strict:
         summary.raise_for_strict()
@@ -238,8 +240,10 @@ def _cmd_torques(args: argparse.Namespace) -> int:
 
     check_directory(Path(args.out), [args.scenario])
     from mobman.report.drawing import drawing as figure_workers
+    from mobman.report.drawing import formats
 
-    with figure_workers() as figures:  # the workers load matplotlib while the scenario loads and the dynamics run
+    kinds = formats(args.svg)  # the workers load matplotlib while the scenario loads and the dynamics run
+    with figure_workers(kinds=kinds) as figures:
         from mobman.files.output import write_directory
         from mobman.report.pages import scenario_files
         from mobman.report.summary import motion_summary
@@ -249,6 +253,7 @@ def _cmd_torques(args: argparse.Namespace) -> int:
             warnings.simplefilter("always")
             scenario, recording = load_any_scenario(args.scenario, max_samples=args.max_samples,
                                                     robot_options=_load_options(args))  # fmt: skip
+            scenario = _with_svg(scenario, args)
             result = None if recording is not None else torques(scenario.robot, scenario.motion())
         if result is not None:
             verdict = scenario.verdict(result, _captured(caught))
@@ -271,6 +276,17 @@ def _cmd_torques(args: argparse.Namespace) -> int:
     _warn(_captured(drawing))
     print(f"wrote {len(files)} files to {out}/: open {out / 'index.html'}")
     return 0
+
+
+def _with_svg(scenario: Any, args: argparse.Namespace) -> Any:
+    """The scenario, writing its figures as SVG too when ``--svg`` is given (or its ``[outputs] svg`` is true)."""
+    import dataclasses
+
+    return dataclasses.replace(scenario, svg=True) if args.svg and not scenario.svg else scenario
+
+
+def _svg_option(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--svg", action="store_true", help="write the figures as SVG too (default: PNG only)")
 
 
 def _load_options(args: argparse.Namespace) -> dict[str, Any]:
@@ -310,6 +326,7 @@ def _cmd_retime(args: argparse.Namespace) -> int:
         warnings.simplefilter("always")
         scenario, _ = load_any_scenario(args.scenario, max_samples=args.max_samples,
                                         robot_options=_load_options(args))  # fmt: skip
+        scenario = _with_svg(scenario, args)
         run = run_retime(scenario, grid=args.grid, margin=args.margin, jerk_bounded=args.jerk_bounded,
                          max_samples=args.max_samples, ground=not args.no_ground, tip_margin=args.tip_margin,
                          friction_margin=args.friction_margin, allow_unlimited=args.allow_unlimited,
@@ -636,6 +653,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="published: the paper's x=y=0.1t, phi=0.15t^2 (slips); feasible: heading from Eq. (1)",
     )
     _max_samples(paper)
+    _svg_option(paper)
     paper.set_defaults(func=_cmd_paper)
 
     torq = sub.add_parser("torques", help="wheel and joint efforts of a scenario file (TOML)")
@@ -649,6 +667,7 @@ def build_parser() -> argparse.ArgumentParser:
     torq.add_argument("--strict", action="store_true", help="exceeded limits, slip or a cut-off profile are errors")
     _bag_options(torq)
     _max_samples(torq)
+    _svg_option(torq)
     _robot_options(torq, "the scenario's keys")
     torq.set_defaults(func=_cmd_torques)
 
@@ -735,6 +754,7 @@ def build_parser() -> argparse.ArgumentParser:
                      help="write a retimed motion that breaks a limit or a ground condition (default: "
                           "exit 1)")  # fmt: skip
     _max_samples(ret)
+    _svg_option(ret)
     _robot_options(ret, "the scenario's keys")
     ret.set_defaults(func=_cmd_retime)
 

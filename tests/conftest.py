@@ -31,7 +31,8 @@ def robot() -> Robot:
 
 @pytest.fixture(scope="session")
 def paper_run(tmp_path_factory) -> tuple[Path, str, str]:
-    """One ``mobman paper --out DIR`` (the defaults) for the whole session, in-process: (DIR, stdout, stderr).
+    """One ``mobman paper --svg --out DIR`` (the defaults, with the SVGs) for the whole session, in-process:
+    (DIR, stdout, stderr).
 
     Tests read DIR and never write into it.
     """
@@ -40,7 +41,7 @@ def paper_run(tmp_path_factory) -> tuple[Path, str, str]:
     out = tmp_path_factory.mktemp("paper")
     stdout, stderr = io.StringIO(), io.StringIO()
     with contextlib.redirect_stdout(stdout), contextlib.redirect_stderr(stderr):
-        code = main(["paper", "--out", str(out)])
+        code = main(["paper", "--svg", "--out", str(out)])
     assert code == 0, stderr.getvalue()
     return out, stdout.getvalue(), stderr.getvalue()
 

@@ -24,7 +24,8 @@ velocity = 1.5                   # [rad/s or m/s]
 lower = -1.0                     # [rad or m]
 upper = 2.5                      # [rad or m]
 [outputs]
-figures = true                   # PNG and SVG figures
+figures = true                   # PNG figures
+svg = false                      # the figures as SVG too (as --svg; drawing them costs as much again)
 animation = true                 # animation.html
 [payload]                        # optional: a rigid body carried by a link (mobman.robot.payload)
 mass = 2.0                       # [kg]
@@ -100,7 +101,8 @@ TOP_KEYS = {"robot", "wheels", "reference_offset", "wheel_radius", "track", "pas
             "couplings", "joint_friction"}  # fmt: skip
 COUPLING_KEYS = {"leader", "multiplier", "offset"}
 PAYLOAD_KEYS = {"mass", "link", "com", "inertia"}
-OUTPUT_KEYS = {"figures", "animation"}
+OUTPUT_KEYS = {"figures", "animation", "svg"}
+_OUTPUT_DEFAULTS = {"figures": True, "animation": True, "svg": False}
 TIME_KEYS = {"duration", "dt"}
 PLATFORM_KEYS = {
     "polynomial": {"type", "x", "y", "phi"},
@@ -152,10 +154,12 @@ def _numbers(value: Any, where: str) -> list[float]:
 
 @dataclass(frozen=True)
 class Outputs:
-    """What a scenario asks to be drawn beside its result files: figures (PNG, SVG), the animation."""
+    """What a scenario asks to be drawn beside its result files: figures (PNG; SVG too with ``svg``), the
+    animation."""
 
     figures: bool = True
     animation: bool = True
+    svg: bool = False
 
 
 @dataclass(frozen=True)
@@ -183,10 +187,12 @@ class Scenario:
     polynomial differentiated exactly (a JointTrajectory's points, a recorded run's splines), whose jerk may
     vary inside a segment more than the samples can resolve."""
     cut_off: tuple[CutOff, ...] = ()
+    svg: bool = False
+    """Write the figures as SVG too (``[outputs] svg``, or ``--svg``)."""
 
     @property
     def outputs(self) -> Outputs:
-        return Outputs(self.figures, self.animation)
+        return Outputs(self.figures, self.animation, self.svg)
 
     def verdict(
         self, result: TorqueResult, warnings: Sequence[str] = (), geometry: ContactGeometry | None = None
@@ -515,7 +521,7 @@ def scenario_from_data(
     _check_keys(outputs, OUTPUT_KEYS, "outputs.")
     flags = {}
     for key in sorted(OUTPUT_KEYS):
-        value = outputs.get(key, True)
+        value = outputs.get(key, _OUTPUT_DEFAULTS[key])
         if not isinstance(value, bool):
             raise ScenarioError(f"outputs.{key} must be true or false, got {value!r}")
         flags[key] = value
@@ -530,7 +536,7 @@ def scenario_from_data(
         warnings.append(f"the URDF gives {'; '.join(g for g in gaps if g)}: these are not checked (unlimited)")
     return Scenario(
         robot, t, platform, tuple(joints), tolerance, source, flags["figures"], flags["animation"], payload,
-        tuple(warnings), mu, tuple(held), cut_off=tuple(cut_off),
+        tuple(warnings), mu, tuple(held), cut_off=tuple(cut_off), svg=flags["svg"],
     )  # fmt: skip
 
 

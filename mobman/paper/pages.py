@@ -15,8 +15,8 @@ from typing import TYPE_CHECKING, Any
 from mobman.analysis.contact import contact_summary
 from mobman.analysis.verdicts import analyse
 from mobman.paper.study import SLIP_TOLERANCE, PaperStudy, summary_rows, summary_table
-from mobman.report.drawing import Drawing, drawing
-from mobman.report.pages import FIGURES_MODULE, PAGE_STYLE, result_animation, result_file_set
+from mobman.report.drawing import Drawing, drawing, formats
+from mobman.report.pages import FIGURES_MODULE, PAGE_STYLE, figure_html, result_animation, result_file_set
 from mobman.report.summary import slip_verdict
 
 if TYPE_CHECKING:
@@ -67,8 +67,9 @@ def _figures(study: PaperStudy, by_platform: dict[str, PaperStudy]) -> dict[str,
     return {name: _figure(builder, args) for name, builder, args in recipes}
 
 
-def index_html(study: PaperStudy, by_platform: dict[str, PaperStudy]) -> str:
-    """The one page: summary, residuals, animation and figures (all files relative to it)."""
+def index_html(study: PaperStudy, by_platform: dict[str, PaperStudy], svg: bool = False) -> str:
+    """The one page: summary, residuals, animation and figures (all files relative to it; ``svg``: each figure
+    links its SVG)."""
     e = html.escape
     rows = []
     for row in summary_rows(study):
@@ -88,11 +89,7 @@ def index_html(study: PaperStudy, by_platform: dict[str, PaperStudy]) -> str:
             f'<p class="warning">Warning: the {e(study.platform)} platform motion violates the no-slip '
             f"constraint (Eq. (1)): largest residual {peak:.4g} m/s at t={at:.2f} s.</p>"
         )
-    figures = "\n".join(
-        f'<figure><img src="{e(name)}.png" alt="{e(caption)}"><figcaption>{e(caption)} '
-        f'(<a href="{e(name)}.svg">SVG</a>)</figcaption></figure>'
-        for name, caption in FIGURES
-    )
+    figures = "\n".join(figure_html(name, caption, svg) for name, caption in FIGURES)
     n = len(study.results[ANIMATED].motion.t)
     return f"""<!DOCTYPE html>
 <html lang="en">
@@ -130,7 +127,7 @@ Result files: <a href="soft_motion.csv">soft_motion.csv</a>, <a href="poly7.csv"
 
 
 def paper_files(
-    study: PaperStudy, by_platform: dict[str, PaperStudy], figures: Drawing | None = None
+    study: PaperStudy, by_platform: dict[str, PaperStudy], figures: Drawing | None = None, svg: bool = False
 ) -> dict[str, str | bytes]:
     """All output files of ``mobman paper``, by name (the robot is the one its results carry).
 
@@ -138,7 +135,8 @@ def paper_files(
         study: the study on the chosen platform motion.
         by_platform: the study on each platform motion (for the side-by-side figures).
         figures: workers already drawing :func:`study_recipes` and :func:`platform_recipes` (the CLI
-            hands them over as each study is done); by default they are drawn from here.
+            hands them over as each study is done, in its formats); by default they are drawn from here.
+        svg: the figures drawn from here are written as SVG too.
     """
     from mobman.analysis.contact.analysis import DEFAULT_MU
 
@@ -163,10 +161,10 @@ def paper_files(
     files["summary.txt"] = "\n".join(lines) + "\n"
     with contextlib.ExitStack() as stack:
         if figures is None:  # none handed over yet: all drawn now, beside the animation
-            figures = stack.enter_context(drawing())
+            figures = stack.enter_context(drawing(kinds=formats(svg)))
             for recipe in study_recipes(study) + platform_recipes(by_platform):
                 figures.draw(*recipe)
         files["animation.html"] = result_animation(study.results[ANIMATED], contact=contacts.get(ANIMATED))
         files.update(figures.files())
-    files["index.html"] = index_html(study, by_platform)
+    files["index.html"] = index_html(study, by_platform, svg=f"{FIGURES[0][0]}.svg" in files)
     return files

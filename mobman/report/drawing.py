@@ -1,7 +1,7 @@
 """A report's figures drawn by worker processes started before the figures' data exist.
 
-A report's figures (PNG and SVG, through matplotlib) cost more than the dynamics they
-show, and importing matplotlib and loading its fonts costs a good part of a figure. So a
+A report's figures (PNG, and SVG on request: :data:`WITH_SVG`; through matplotlib) cost more than the
+dynamics they show, and importing matplotlib and loading its fonts costs a good part of a figure. So a
 command starts its workers first (:func:`drawing`): forked at once, each imports
 matplotlib and draws a small figure to load its fonts while this process goes on
 (importing the rest, loading the robot, solving the dynamics); the command then hands
@@ -15,6 +15,7 @@ Recipes are named ``"module:function"`` so that handing one over does not import
 from __future__ import annotations
 
 import contextlib
+import functools
 import importlib
 import multiprocessing
 import os
@@ -25,6 +26,16 @@ from typing import Any
 
 FIGURE_WORKERS = None
 """Processes that draw a report's figures by default: None, one per core."""
+FORMATS = ("png",)
+"""The formats a figure is written in by default."""
+WITH_SVG = ("png", "svg")
+"""The formats a figure is written in with ``--svg`` (drawing the SVG costs about as much again as the PNG:
+benchmarks/end_to_end.py)."""
+
+
+def formats(svg: bool) -> tuple[str, ...]:
+    """:data:`WITH_SVG` when the SVG is asked for, else :data:`FORMATS`."""
+    return WITH_SVG if svg else FORMATS
 
 
 def _figure(builder: str, args: tuple[Any, ...]) -> Any:
@@ -32,41 +43,50 @@ def _figure(builder: str, args: tuple[Any, ...]) -> Any:
     return getattr(importlib.import_module(module), function)(*args)
 
 
-def _draw(name: str, builder: str, args: tuple[Any, ...]) -> tuple[str, dict[str, bytes]]:
+def _draw(name: str, builder: str, args: tuple[Any, ...], kinds: tuple[str, ...]) -> tuple[str, dict[str, bytes]]:
     from mobman.report.figures import figure_files
 
-    return name, figure_files(_figure(builder, args))
+    return name, figure_files(_figure(builder, args), kinds)
 
 
-def _warm_up() -> None:  # pragma: no cover - runs in the worker
-    """Import matplotlib and the figure modules, load the default font and build the mathtext parser (what a
+def _warm_up(kinds: tuple[str, ...]) -> None:  # pragma: no cover - runs in the worker
+    """Import matplotlib (its SVG backend when SVGs are drawn) and the figure modules, load the default font
+    and build the mathtext parser (what a
     first figure pays beyond drawing), while the command's process is still busy."""
     from matplotlib import mathtext
-    from matplotlib.backends import backend_agg, backend_svg  # noqa: F401
+    from matplotlib.backends import backend_agg  # noqa: F401
     from matplotlib.font_manager import FontProperties, findfont, get_font
 
     from mobman.report import contact_figures, figures  # noqa: F401
+
+    if "svg" in kinds:
+        from matplotlib.backends import backend_svg  # noqa: F401
 
     get_font(findfont(FontProperties()))
     mathtext.MathTextParser("path").parse("$^2$", 72, FontProperties())
 
 
 class Drawing:
-    """Figures being drawn: :meth:`draw` hands one over, :meth:`files` waits for all of them."""
+    """Figures being drawn: :meth:`draw` hands one over, :meth:`files` waits for all of them.
 
-    def __init__(self, pool: Pool | None) -> None:
-        self._pool = pool
-        self._jobs: list[tuple[str, AsyncResult[tuple[str, dict[str, bytes]]] | tuple[str, tuple[Any, ...]]]] = []
+    ``kinds``: the formats each figure is written in (:data:`FORMATS`, or :data:`WITH_SVG`).
+    """
 
-    def draw(self, name: str, builder: str, args: tuple[Any, ...] = ()) -> None:
-        """Draw ``{name}.png`` and ``{name}.svg`` of the figure ``builder(*args)`` (``"module:function"``)."""
+    def __init__(self, pool: Pool | None, kinds: tuple[str, ...] = FORMATS) -> None:
+        self._pool, self.kinds = pool, kinds
+        self._jobs: list[tuple[str, AsyncResult[tuple[str, dict[str, bytes]]] | tuple[Any, ...]]] = []
+
+    def draw(self, name: str, builder: str, args: tuple[Any, ...] = (), kinds: tuple[str, ...] | None = None) -> None:
+        """Draw ``{name}.png`` (and ``{name}.svg``) of the figure ``builder(*args)`` (``"module:function"``) in the
+        formats ``kinds`` (default: :attr:`kinds`)."""
+        job = (builder, args, self.kinds if kinds is None else kinds)
         if self._pool is None:
-            self._jobs.append((name, (builder, args)))  # drawn here, when the files are asked for
+            self._jobs.append((name, job))  # drawn here, when the files are asked for
         else:
-            self._jobs.append((name, self._pool.apply_async(_draw, (name, builder, args))))
+            self._jobs.append((name, self._pool.apply_async(_draw, (name, *job))))
 
     def files(self) -> dict[str, bytes]:
-        """Every figure's files by name (``{name}.png``, ``{name}.svg``), in the order they were handed over."""
+        """Every figure's files by name (``{name}.png``...), in the order they were handed over."""
         out: dict[str, bytes] = {}
         for name, job in self._jobs:
             _, files = _draw(name, *job) if isinstance(job, tuple) else job.get()
@@ -77,8 +97,9 @@ class Drawing:
 
 
 @contextlib.contextmanager
-def drawing(workers: int | None = None) -> Iterator[Drawing]:
-    """Up to ``workers`` forked processes (default :data:`FIGURE_WORKERS`: the cores) ready to draw figures.
+def drawing(workers: int | None = None, kinds: tuple[str, ...] = FORMATS) -> Iterator[Drawing]:
+    """Up to ``workers`` forked processes (default :data:`FIGURE_WORKERS`: the cores) ready to draw figures,
+    each in the formats ``kinds``.
 
     The workers ignore Ctrl-C, die with this process and are ended when the block is left,
     whatever happens. With one core, without fork, or in a process running other threads
@@ -90,8 +111,8 @@ def drawing(workers: int | None = None) -> Iterator[Drawing]:
     chosen = workers if workers is not None else FIGURE_WORKERS
     n = chosen if chosen is not None else (os.cpu_count() or 1)
     if n <= 1 or "fork" not in multiprocessing.get_all_start_methods() or threading.active_count() > 1:
-        yield Drawing(None)
+        yield Drawing(None, kinds)
         return
-    with workers_pool(n, initializer=_warm_up) as pool:
-        yield Drawing(pool)
+    with workers_pool(n, initializer=functools.partial(_warm_up, kinds)) as pool:
+        yield Drawing(pool, kinds)
         pool.close()

@@ -4,6 +4,9 @@ Each function returns a matplotlib Figure built without pyplot (no global
 state, any backend); :func:`figure_files` renders it to PNG and SVG bytes so
 that the caller writes every output whole or not at all. In a notebook,
 ``display(fig)`` shows one.
+
+A figure is written as PNG; SVG too on request (``--svg``: :data:`mobman.report.drawing.WITH_SVG`), since drawing
+the SVG costs about as much again as the PNG.
 """
 
 from __future__ import annotations
@@ -18,6 +21,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from mobman.dynamics.inverse import TorqueResult
+from mobman.report.drawing import FORMATS
 from mobman.robot.units import units_of
 
 LABELS = {"soft_motion": "soft motion", "poly7": "7th-order polynomial"}
@@ -136,13 +140,16 @@ workers against 1.97 s in-process (under heavy load from other work, two workers
 _PENDING: dict[str, Figure] = {}  # figures a forked renderer draws (inherited, never pickled)
 
 
-def _render(name: str) -> tuple[str, dict[str, bytes]]:
-    return name, figure_files(_PENDING[name])
+def _render(name: str, kinds: tuple[str, ...]) -> tuple[str, dict[str, bytes]]:
+    return name, figure_files(_PENDING[name], kinds)
 
 
 @contextlib.contextmanager
-def rendering(figs: Mapping[str, Figure], workers: int | None = None) -> Iterator[Callable[[], dict[str, bytes]]]:
-    """Draw ``{name}.png`` and ``{name}.svg`` of every figure in forked processes while the caller works on.
+def rendering(
+    figs: Mapping[str, Figure], workers: int | None = None, kinds: tuple[str, ...] = FORMATS
+) -> Iterator[Callable[[], dict[str, bytes]]]:
+    """Draw ``{name}.{kind}`` of every figure, for each format of ``kinds``, in forked processes while the caller
+    works on.
 
     ``with rendering(figs) as files: ...; out.update(files())``: drawing is most of the time a
     report takes, so up to ``workers`` processes (default: the cores) draw the figures, each
@@ -161,13 +168,13 @@ def rendering(figs: Mapping[str, Figure], workers: int | None = None) -> Iterato
     n = min(len(figs), chosen if chosen is not None else (os.cpu_count() or 1))
     if n <= 1 or "fork" not in multiprocessing.get_all_start_methods() or threading.active_count() > 1:
         # forking a process that runs other threads (a Dask client, say) could copy a held lock
-        yield lambda: _collect(_render_here(name, fig) for name, fig in figs.items())
+        yield lambda: _collect((name, figure_files(fig, kinds)) for name, fig in figs.items())
         return
     _PENDING.clear()
     _PENDING.update(figs)
     try:
         with workers_pool(n) as pool:
-            pending = pool.map_async(_render, list(figs), chunksize=1)
+            pending = pool.starmap_async(_render, [(name, kinds) for name in figs], chunksize=1)
             _PENDING.clear()  # the workers have their copies
             yield lambda: _collect(pending.get())
             pool.close()
@@ -175,9 +182,11 @@ def rendering(figs: Mapping[str, Figure], workers: int | None = None) -> Iterato
         _PENDING.clear()
 
 
-def render_files(figs: Mapping[str, Figure], workers: int | None = None) -> dict[str, bytes]:
-    """``{name}.png`` and ``{name}.svg`` of every figure (see :func:`rendering`)."""
-    with rendering(figs, workers) as files:
+def render_files(
+    figs: Mapping[str, Figure], workers: int | None = None, kinds: tuple[str, ...] = FORMATS
+) -> dict[str, bytes]:
+    """``{name}.{kind}`` of every figure, for each format of ``kinds`` (see :func:`rendering`)."""
+    with rendering(figs, workers, kinds) as files:
         return files()
 
 
@@ -189,16 +198,13 @@ def _collect(rendered: Iterable[tuple[str, dict[str, bytes]]]) -> dict[str, byte
     return out
 
 
-def _render_here(name: str, fig: Figure) -> tuple[str, dict[str, bytes]]:
-    return name, figure_files(fig)
-
-
 _NO_DATE = {"png": None, "svg": {"Date": None}}  # a PNG from the Agg backend carries no date
 DPI = 110  # the PNG's resolution [dots per inch]; the SVG is laid out at the same one
 
 
-def figure_files(fig: Figure) -> dict[str, bytes]:
-    """{"png": ..., "svg": ...} of ``fig``, the same bytes for the same figure (no date, fixed SVG ids).
+def figure_files(fig: Figure, kinds: tuple[str, ...] = FORMATS) -> dict[str, bytes]:
+    """{"png": ...} of ``fig`` (and "svg" when ``kinds`` has it), the same bytes for the same figure (no date,
+    fixed SVG ids).
 
     The figure's layout is solved once, at the PNG's resolution, by the PNG's renderer, and each format
     is then drawn once.
@@ -226,7 +232,7 @@ def figure_files(fig: Figure) -> dict[str, bytes]:
             finally:
                 fig.dpi = dpi
             fig.set_layout_engine(None)  # the positions stay; savefig now draws each format once
-        for fmt in ("png", "svg"):
+        for fmt in kinds:
             buf = io.BytesIO()
             fig.savefig(buf, format=fmt, dpi=DPI, metadata=_NO_DATE[fmt])
             out[fmt] = buf.getvalue()

@@ -21,7 +21,7 @@ from mobman.dynamics.inverse import TorqueResult
 from mobman.errors import BudgetError
 from mobman.files.results import file_checks, layout, result_columns, result_files
 from mobman.files.scenario import Outputs
-from mobman.report.drawing import Drawing, drawing
+from mobman.report.drawing import Drawing, drawing, formats
 from mobman.report.summary import Summary, slip_verdict
 
 if TYPE_CHECKING:
@@ -143,7 +143,8 @@ def scenario_files(
     """What ``mobman torques`` writes: result.csv + .json, summary.txt, figures, animation.html, index.html.
 
     ``summary``: the verdict on the motion (whose result carries the robot) and its text; ``source``: the
-    scenario it came from (for the page); ``outputs``: what to draw beside the files. ``extra_figures``:
+    scenario it came from (for the page); ``outputs``: what to draw beside the files (the figures as SVG too
+    with ``outputs.svg``). ``extra_figures``:
     more figures by name (drawn and written like the others when figures are on). ``max_frames``: the
     animation's frame budget (default :data:`MAX_FRAMES`; ``--max-samples``). ``figures``: workers started
     earlier (:func:`mobman.report.drawing.drawing`) to draw the figures; by default they are started here.
@@ -151,12 +152,13 @@ def scenario_files(
     result = summary.verdict.result
     files: dict[str, str | bytes] = {**result_file_set("result", summary.verdict)}
     files["summary.txt"] = summary.text
+    kinds = formats(outputs.svg)
     with contextlib.ExitStack() as stack:
         if outputs.figures:
             if figures is None:
-                figures = stack.enter_context(drawing())
+                figures = stack.enter_context(drawing(kinds=kinds))
             for recipe in scenario_recipes(summary):
-                figures.draw(*recipe)
+                figures.draw(*recipe, kinds=kinds)
         if outputs.animation:  # recorded while the figures are drawn
             files["animation.html"] = result_animation(result, max_frames, contact=summary.contact)
         if outputs.figures and figures is not None:  # figures is set above whenever they are on
@@ -164,11 +166,18 @@ def scenario_files(
             if extra_figures:  # already built here: drawn here while the workers draw the others
                 from mobman.report.figures import render_files
 
-                extra = render_files(extra_figures, workers=1)
+                extra = render_files(extra_figures, workers=1, kinds=kinds)
             files.update(figures.files())
             files.update(extra)
     files["index.html"] = scenario_index_html(summary, source, files)
     return files
+
+
+def figure_html(name: str, caption: str, svg: bool) -> str:
+    """A figure of a page: its PNG, its caption and a link to its SVG where one is written (escaped)."""
+    e = html.escape
+    link = f' (<a href="{e(name)}.svg">SVG</a>)' if svg else ""
+    return f'<figure><img src="{e(name)}.png" alt="{e(caption)}"><figcaption>{e(caption)}{link}</figcaption></figure>'
 
 
 def limits_phrase(summary: Summary) -> str:
@@ -209,8 +218,7 @@ def scenario_index_html(summary: Summary, source: str, files: dict[str, str | by
         else f"<p>Every actuator stays within its effort, speed and position {e(which)}.</p>"
     )
     figures = "\n".join(
-        f'<figure><img src="{e(name)}.png" alt="{e(caption)}"><figcaption>{e(caption)} '
-        f'(<a href="{e(name)}.svg">SVG</a>)</figcaption></figure>'
+        figure_html(name, caption, f"{name}.svg" in files)
         for name, caption in SCENARIO_FIGURES
         if f"{name}.png" in files
     )

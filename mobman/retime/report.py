@@ -303,7 +303,7 @@ def torque_limits_figure(run: RetimeRun) -> Figure:
 
 
 def retime_files(run: RetimeRun) -> dict[str, str | bytes]:
-    """result.csv, summary.txt, figures (PNG, SVG) and animation.html of a run."""
+    """result.csv, summary.txt, figures (PNG; SVG too with the scenario's ``svg``) and animation.html of a run."""
     return retime_outputs(run)[0]
 
 

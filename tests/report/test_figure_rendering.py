@@ -8,14 +8,15 @@ import pytest
 
 from mobman.paper.pages import _figures
 from mobman.paper.study import PLATFORMS, run_paper_study
+from mobman.report.drawing import WITH_SVG
 from mobman.report.figures import render_files
 
 
 @pytest.mark.filterwarnings("ignore::mobman.errors.SlipWarning")
 def test_forked_workers_draw_the_same_images(robot):
     by = {p: run_paper_study(dt=0.05, platform=p, robot=robot) for p in PLATFORMS}
-    here = render_files(_figures(by["feasible"], by), workers=1)
-    forked = render_files(_figures(by["feasible"], by), workers=2)
+    here = render_files(_figures(by["feasible"], by), workers=1, kinds=WITH_SVG)
+    forked = render_files(_figures(by["feasible"], by), workers=2, kinds=WITH_SVG)
     assert sorted(here) == sorted(forked) and len(here) == 16
     for name in here:  # the same bytes, SVG included (no date, fixed ids)
         assert here[name] == forked[name], name
@@ -57,12 +58,12 @@ def test_workers_started_first_draw_the_recipes_as_drawn_here(robot):
     from mobman.paper.pages import platform_recipes, study_recipes
     from mobman.report.drawing import drawing
 
-    with drawing(workers=2) as early:
+    with drawing(workers=2, kinds=WITH_SVG) as early:
         by = {p: run_paper_study(dt=0.05, platform=p, robot=robot) for p in PLATFORMS}
         for recipe in study_recipes(by["feasible"]) + platform_recipes(by):
             early.draw(*recipe)
         forked = early.files()
-    here = render_files(_figures(by["feasible"], by), workers=1)
+    here = render_files(_figures(by["feasible"], by), workers=1, kinds=WITH_SVG)
     assert list(forked) == list(here) and len(here) == 16
     assert [name for name in here if here[name] != forked[name]] == []
     assert multiprocessing.active_children() == []
@@ -84,4 +85,6 @@ def test_torques_command_leaves_matplotlib_to_the_workers(tmp_path):
     run = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=300)
     assert run.returncode == 0, run.stderr
     assert run.stderr.strip().splitlines()[-1] == "False"
-    assert (tmp_path / "out" / "torques.png").stat().st_size > 0 and (tmp_path / "out" / "torques.svg").exists()
+    assert (tmp_path / "out" / "torques.png").stat().st_size > 0
+    assert not (tmp_path / "out" / "torques.svg").exists()  # SVG on request only (--svg)
+    assert 'href="torques.svg"' not in (tmp_path / "out" / "index.html").read_text(encoding="utf-8")

@@ -45,7 +45,7 @@ def test_figures_have_labelled_axes_with_units(paper_dir):
 def test_index_links_everything_and_needs_no_network(paper_dir):
     page = (paper_dir / "index.html").read_text(encoding="utf-8")
     for name, _ in FIGURES:
-        assert f'src="{name}.png"' in page
+        assert f'src="{name}.png"' in page and f'href="{name}.svg"' in page  # the session's run has --svg
     assert 'src="animation.html"' in page
     assert "violates the no-slip" in page and "0.6478" in page
     assert "http://" not in page and "https://" not in page

@@ -324,7 +324,7 @@ def test_cli_writes_the_torques_columns_and_figures(tmp_path, capsys):
     assert "!! EXCEEDS" not in summary
     out = tmp_path / "full"
     assert main(["retime", str(EXAMPLES / "paper.toml"), "--out", str(out), "--grid", "60", "--jerk-bounded"]) == 0
-    for name in ("result.csv", "summary.txt", "phase_plane.png", "torque_limits.svg", "animation.html"):
+    for name in ("result.csv", "summary.txt", "phase_plane.png", "torque_limits.png", "animation.html"):
         assert (out / name).stat().st_size > 1000, name
     text = (out / "summary.txt").read_text(encoding="utf-8")
     assert "jerk-bounded: every actuator's jerk within 1 x" in text and "written: the jerk-bounded refined law" in text
