@@ -29,6 +29,8 @@ boundary states (``--counts``), three ways: the Python planner alone
 Python planner answers), and the compiled planner loaded before the loop.
 Goals: the empty cache at most 1.1x the Python planner's loop for every N,
 and, once the library is in use, as fast per problem as the compiled one.
+The same for N problems planned in batches of ``--batch-size`` (``--batch-counts``):
+a batch begun in Python is finished by the compiled planner once it is in use.
 
 Every time is the best of ``--repeat`` runs (the machine is shared).
 """
@@ -127,11 +129,19 @@ import json, sys, time
 import numpy as np
 from mobman import soft_motion
 from mobman.trajectories.jerk import planner
-rows, n, mode = np.load(sys.argv[1]).tolist(), int(sys.argv[2]), sys.argv[3]
+rows, n, mode, size = np.load(sys.argv[1]).tolist(), int(sys.argv[2]), sys.argv[3], int(sys.argv[4])
 if mode == "compiled":
     assert planner.load()
 switch, start = None, time.perf_counter()
-for i in range(n):
+if size:  # batches of `size` problems (synchronize=False)
+    table = np.array(rows).T
+    for first in range(0, n, size):
+        p = table[:, [k % len(rows) for k in range(first, min(first + size, n))]]
+        soft_motion(p[0], p[3], jmax=p[6], amax=p[7], vmax=p[8], v0=p[1], a0=p[2], vf=p[4], af=p[5],
+                    synchronize=False)
+        if switch is None and planner.active().name == "compiled":
+            switch = (min(first + size, n), time.perf_counter())
+for i in range(0 if size else n):
     p = rows[i % len(rows)]
     soft_motion(p[0], p[3], jmax=p[6], amax=p[7], vmax=p[8], v0=p[1], a0=p[2], vf=p[4], af=p[5])
     if switch is None and planner.active().name == "compiled":
@@ -143,9 +153,9 @@ print(json.dumps({"loop": end - start, "switch": switch and switch[0], "after": 
 """
 
 
-def cold_process(rows: Path, n: int, mode: str) -> dict:
-    """One fresh process planning n single problems: its loop's time [s], its whole wall time [s], when the
-    compiled planner took over and its time per problem after that [s]."""
+def cold_process(rows: Path, n: int, mode: str, size: int = 0) -> dict:
+    """One fresh process planning n single problems (or n in batches of ``size``): its loop's time [s], its
+    whole wall time [s], when the compiled planner took over and its time per problem after that [s]."""
     env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[1])}
     with tempfile.TemporaryDirectory() as empty:
         if mode == "python":
@@ -153,8 +163,8 @@ def cold_process(rows: Path, n: int, mode: str) -> dict:
         elif mode == "empty":
             env["MOBMAN_CACHE_DIR"] = env["NUMBA_CACHE_DIR"] = empty
         start = time.perf_counter()
-        run = subprocess.run([sys.executable, "-c", COLD, str(rows), str(n), mode], env=env, capture_output=True,
-                             text=True, check=True)  # fmt: skip
+        run = subprocess.run([sys.executable, "-c", COLD, str(rows), str(n), mode, str(size)], env=env,
+                             capture_output=True, text=True, check=True)  # fmt: skip
         out = json.loads(run.stdout)
         out["wall"] = time.perf_counter() - start
     return out
@@ -202,10 +212,12 @@ def thread_compile(general: list) -> None:
           f"longest pause {gap * 1e3:.0f} ms", flush=True)
 
 
-def cold_rows(general: list, counts: list[int], repeat: int) -> None:
-    """The empty-cache rows: each N planned by the Python planner alone, with an empty cache, compiled."""
+def cold_rows(general: list, counts: list[int], repeat: int, size: int = 0) -> None:
+    """The empty-cache rows: each N planned by the Python planner alone, with an empty cache, compiled (single
+    calls, or batches of ``size`` problems)."""
     assert planner.load(), "numba did not compile the planner"  # the compiled rows find the library built
-    print("\nempty cache (issue 23): fresh processes planning N single calls with boundary states", flush=True)
+    what = f"in batches of {size} (synchronize=False)" if size else "single calls"
+    print(f"\nempty cache (issue 23): fresh processes planning N problems with boundary states, {what}", flush=True)
     print(f"{'N':>8} {'python [s]':>11} {'empty [s]':>11} {'ratio':>7} {'compiled [s]':>13} "
           f"{'switched at':>12} {'us/call after':>14} {'compiled us/call':>17}  goal <= 1.1x")  # fmt: skip
     with tempfile.TemporaryDirectory() as d:
@@ -215,7 +227,7 @@ def cold_rows(general: list, counts: list[int], repeat: int) -> None:
             runs: dict[str, list[dict]] = {"python": [], "empty": [], "compiled": []}
             for _ in range(repeat if n <= 10_000 else 1):  # interleaved: the machine's load drifts
                 for mode, done in runs.items():
-                    done.append(cold_process(rows, n, mode))
+                    done.append(cold_process(rows, n, mode, size))
             python, empty, fast = (min(runs[m], key=lambda r: r["loop"]) for m in ("python", "empty", "compiled"))
             assert not empty["numba"], "the planning process imported numba"
             ratio = empty["loop"] / python["loop"]
@@ -227,7 +239,8 @@ def cold_rows(general: list, counts: list[int], repeat: int) -> None:
             ROWS.append((line, ratio <= 1.1))
             print(line, flush=True)
             print(f"{'':8} whole processes: python {python['wall']:.3f} s, empty cache {empty['wall']:.3f} s "
-                  f"({empty['wall'] / python['wall']:.2f}x), compiled {fast['wall']:.3f} s", flush=True)
+                  f"({empty['wall'] / python['wall']:.2f}x), compiled {fast['wall']:.3f} s; empty cache / compiled "
+                  f"loop {empty['loop'] / fast['loop']:.1f}x", flush=True)  # fmt: skip
 
 
 def problems(rng, n: int, boundary: bool) -> list[np.ndarray]:
@@ -262,6 +275,9 @@ def main() -> None:
     parser.add_argument("--counts", default="1,10,100,1000,10000,100000,400000",
                         help="N of the empty-cache rows (comma-separated)")  # fmt: skip
     parser.add_argument("--cold-only", action="store_true", help="only the empty-cache rows")
+    parser.add_argument("--batch-counts", default="1000,10000,100000",
+                        help="N of the empty-cache rows planned in batches (comma-separated; empty: none)")  # fmt: skip
+    parser.add_argument("--batch-size", type=int, default=1000, help="problems per batch of those rows")
     parser.add_argument("--thread-compile", action="store_true",
                         help="also: the Python planner while numba compiles in a thread (not the design)")  # fmt: skip
     args = parser.parse_args()
@@ -275,7 +291,8 @@ def main() -> None:
     if args.thread_compile:
         thread_compile(general)
     if args.cold_only:
-        cold_rows(general, [int(x) for x in args.counts.split(",")], r)
+        cold_rows(general, [int(x) for x in args.counts.split(",") if x], r)
+        cold_rows(general, [int(x) for x in args.batch_counts.split(",") if x], r, args.batch_size)
         return
     s = args.single
     os.environ["MOBMAN_PLANNER"] = "python"  # first the Python planner, with no compiled planner loaded on the way
@@ -336,7 +353,8 @@ def main() -> None:
     row("evaluation, 6 synchronised axes x 1e6 times", 6 * len(dense), t_arm,
         t_rk_eval / len(dense_rk) * 6 * len(dense), "> 10 M samples/s", rate_arm > 1e7)  # fmt: skip
     print(f"{'':44} {rate_arm / 1e6:>10.1f} M samples/s", flush=True)
-    cold_rows(general, [int(x) for x in args.counts.split(",")], r)
+    cold_rows(general, [int(x) for x in args.counts.split(",") if x], r)
+    cold_rows(general, [int(x) for x in args.batch_counts.split(",") if x], r, args.batch_size)
     verdicts = [met for _, met in ROWS if met is not None]
     print(f"goals: {sum(verdicts)} met, {len(verdicts) - sum(verdicts)} not met")
 

@@ -79,6 +79,32 @@ def test_batch_mode_gives_the_same_profiles_bitwise_on_either_planner(rng, fast,
         )
 
 
+def test_a_batch_begun_in_python_is_finished_by_the_compiled_planner_when_it_comes_in(rng, fast, python_planner,
+                                                                                     monkeypatch):  # fmt: skip
+    """The compiled planner coming in during a Python batch (here: after its second chunk) plans the rest of
+    that batch, with the profiles of the Python planner alone, to the bit; nothing waits."""
+    p0, v0, a0, pf, vf, af, j, a, v = problems(rng, 6 * planner.BATCH_CHUNK)
+    assert len(p0) > 2 * planner.BATCH_CHUNK + 1
+    alone = soft_motion(p0, pf, jmax=j, amax=a, vmax=v, v0=v0, a0=a0, vf=vf, af=af, synchronize=False)
+    chunks, given = [], []
+
+    def spent(seconds: float) -> None:
+        chunks.append(seconds)
+        if len(chunks) == 2:
+            planner.use(planner.Planner("compiled", fast.solve, counted, fast.cruise_profile, fast.rest_to_rest_many))
+
+    def counted(*arrays) -> None:
+        given.append(len(arrays[0]))
+        fast.solve_many(*arrays)
+
+    monkeypatch.setattr(planner, "_spent", spent)
+    mixed = soft_motion(p0, pf, jmax=j, amax=a, vmax=v, v0=v0, a0=a0, vf=vf, af=af, synchronize=False)
+    assert len(chunks) == 2 and given == [len(p0) - 2 * planner.BATCH_CHUNK]
+    np.testing.assert_array_equal(mixed.segment_durations, alone.segment_durations)
+    np.testing.assert_array_equal(mixed.segment_jerks, alone.segment_jerks)
+    assert np.all(np.isfinite(mixed.durations))
+
+
 def test_compiled_cruise_search_is_the_python_one_exactly(rng, fast):
     """Synchronisation's search for a cruise velocity, compiled and in Python, on random slower durations."""
     args = problems(rng, 3000)

@@ -15,7 +15,10 @@ without one it starts building it in a subprocess at the lowest priority,
 and every :data:`POLL_EVERY` seconds of planning it looks again; meanwhile
 the Python planner keeps answering. The thresholds keep each step below a
 tenth of the planning time already spent, so a process is never more than
-about 10 % slower than with the Python planner alone. :func:`load` (and
+about 10 % slower than with the Python planner alone. A batch
+(``solve_many``) planned in Python counts its time every :data:`BATCH_CHUNK`
+problems, so a long first batch starts the build midway, and the compiled
+planner, once it is in use, plans the rest of that batch. :func:`load` (and
 ``mobman compile``) builds and loads it at once, waiting for the build. Set
 ``MOBMAN_PLANNER=python`` to keep the Python planner; without numba the build
 fails and the Python planner stays.
@@ -80,17 +83,33 @@ def _timed(fn: Callable[..., Any]) -> Callable[..., Any]:
     return timed
 
 
-def _python_many(p0: Any, v0: Any, a0: Any, pf: Any, vf: Any, af: Any, j: Any, amax: Any, vmax: Any, seg: Any,
-                 sign: Any, total: Any) -> None:  # fmt: skip
-    """:func:`mobman.trajectories.jerk.one_axis.solve_many` on Python floats (NumPy's scalars are slower)."""
-    for i, problem in enumerate(zip(*(x.tolist() for x in (p0, v0, a0, pf, vf, af, j, amax, vmax)))):
-        found, t, s, d = one_axis.solve(*problem)
-        seg[i] = t if found else NAN7
-        sign[i], total[i] = (s, d) if found else (1.0, math.inf)
+def _python_many(*arrays: Any) -> None:
+    """:func:`mobman.trajectories.jerk.one_axis.solve_many` on Python floats (NumPy's scalars are slower), in
+    chunks of :data:`BATCH_CHUNK` problems, each counted towards loading the compiled planner (:func:`_spent`):
+    a batch that takes long starts the build midway, and the compiled planner, once it is in use, plans the
+    rest of the batch (the same profiles to the bit). Nothing waits for the build.
+
+    ``arrays``: p0, v0, a0, pf, vf, af, j, amax, vmax (N,), then the outputs seg (N, 7), sign (N,), total (N,).
+    """
+    seg, sign, total = arrays[9:]
+    n = len(total)
+    for first in range(0, n, BATCH_CHUNK):
+        if _active[0] is not PYTHON:  # the compiled planner came in mid-batch: it plans the rest (views, in place)
+            _active[0].solve_many(*(x[first:] for x in arrays))
+            return
+        start = time.perf_counter()
+        rows = (x[first : first + BATCH_CHUNK].tolist() for x in arrays[:9])
+        for i, problem in enumerate(zip(*rows), first):
+            found, t, s, d = one_axis.solve(*problem)
+            seg[i] = t if found else NAN7
+            sign[i], total[i] = (s, d) if found else (1.0, math.inf)
+        _spent(time.perf_counter() - start)
 
 
 NAN7 = (math.nan,) * 7
-PYTHON = Planner("python", _timed(one_axis.solve), _timed(_python_many), _timed(cruise.cruise_profile),
+BATCH_CHUNK = 256
+"""Problems of a batch planned in Python between two looks at the compiled planner (about 25 ms)."""
+PYTHON = Planner("python", _timed(one_axis.solve), _python_many, _timed(cruise.cruise_profile),
                  _timed(one_axis.rest_to_rest_many))  # fmt: skip
 """The planner's functions run as Python."""
 
