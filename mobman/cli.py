@@ -504,6 +504,10 @@ def _cmd_compile(args: argparse.Namespace) -> int:
         raise DependencyError(f"the planner was not compiled: {why}")
     how = "found" if existed else f"built in {time.perf_counter() - start:.1f} s"
     print(f"compiled planner {how}: {path}")
+    _warn([] if existed else [f"the build: {line}" for line in compiled.build_warnings()])
+    removed = compiled.clean_cache()
+    if removed:
+        print(f"removed {len(removed)} files of old builds from {compiled.cache_dir()}")
     return 0
 
 

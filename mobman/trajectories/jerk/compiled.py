@@ -17,20 +17,40 @@ the process that started it ends (killed at exit, and it quits by itself
 when its parent is gone: its stdin closes), and one build runs at a time per
 cache directory (a lock file). :mod:`mobman.trajectories.jerk.planner` decides
 when to look for the library, when to build it and when to use it.
+
+Old builds (of other sources, another Python) are removed by :func:`clean_cache`
+after each build and by ``mobman compile``: only files named like ours, only
+those unused for :data:`KEEP_UNUSED`, and never one a process holds: each
+process that imports a library keeps a shared lock on its file, and a build
+an exclusive lock on its lock file, for as long as it runs.
+
+``numba.pycc`` is pending deprecation (numba 0.57 on; still in 0.68, with no
+replacement named yet). Its warning is written to the build's log and shown
+by ``mobman compile``, not silenced. Should pycc go, the build fails with its
+reason in the log and the Python planner stays (the same results, slower);
+numba's supported path, ``@njit(cache=True)``, would need numba imported in
+the planning process (about 0.5 s, against 16 ms for this library), so it
+would be loaded under the same rent-or-buy rule, its cache filled by the
+same background subprocess.
 """
 
 from __future__ import annotations
 
 import atexit
+import contextlib
 import functools
 import hashlib
 import importlib.machinery
 import importlib.util
 import os
+import re
+import shutil
 import subprocess
 import sys
 import sysconfig
 import tempfile
+import time
+import warnings
 from pathlib import Path as FilePath
 from types import ModuleType
 from typing import Any
@@ -58,7 +78,14 @@ CHECKS = (
 BUILD_CHECKS = 3000
 """Random problems on which a new library must give exactly the Python planner's results before it is used."""
 BUSY = 4  # the build's exit status when another process is building the same library
+KEEP_UNUSED = 7 * 86400.0
+"""Seconds an old build (other sources, another Python) is kept after it was last used [s]."""
+MARK_EVERY = 3600.0
+"""A library's modification time is set to now when it is imported and older than this [s] (its last use)."""
+_OURS = re.compile(r"(mobman_planner_[0-9a-f]{16})[.]")
+_LEGACY_STAGING = re.compile(r"tmp[a-z0-9_]{8}")  # tempfile's folders of the builds before staging was named
 _builds: list[Any] = []  # builds this process started (killed at exit)
+_held: list[int] = []  # the libraries this process imported, each with a shared lock (in use: not cleaned)
 
 
 @functools.cache
@@ -95,8 +122,22 @@ def import_library(path: FilePath | None = None) -> ModuleType | None:
     """The built library if it exists, imports and gives the Python planner's results on :data:`CHECKS`,
     else None (a library that imports but disagrees raises RuntimeError: it must not be used)."""
     path = library_path() if path is None else path
-    if not path.is_file():
+    fd = _hold(path) if path.is_file() else None
+    if fd is None:
         return None
+    try:
+        library = _load(path)
+    except BaseException:
+        os.close(fd)
+        raise
+    if library is None:
+        os.close(fd)
+        return None
+    _held.append(fd)  # kept open (and locked) for this process's life: the library is in use
+    return library
+
+
+def _load(path: FilePath) -> ModuleType | None:
     name = path.name.split(".")[0]
     loader = importlib.machinery.ExtensionFileLoader(name, str(path))
     spec = importlib.util.spec_from_file_location(name, path, loader=loader)
@@ -112,6 +153,138 @@ def import_library(path: FilePath | None = None) -> ModuleType | None:
     if not agrees(library, CHECKS, cruise_checks=0):
         raise RuntimeError(f"the compiled planner {path} disagrees with the Python one")
     return library
+
+
+def _hold(path: FilePath) -> int | None:
+    """A descriptor of the library holding a shared lock (:func:`clean_cache` leaves it alone), the library
+    marked used; None when it was removed meanwhile."""
+    import fcntl
+
+    try:
+        fd = os.open(path, os.O_RDONLY | os.O_CLOEXEC)
+    except OSError:
+        return None
+    fcntl.flock(fd, fcntl.LOCK_SH)  # (a cleaner holds its exclusive lock only while it removes the file)
+    try:
+        held = os.fstat(fd)
+        same = os.stat(path).st_ino == held.st_ino
+    except OSError:
+        same = False
+    if not same:  # removed or replaced while we waited: look again later
+        os.close(fd)
+        return None
+    if time.time() - held.st_mtime > MARK_EVERY:
+        with contextlib.suppress(OSError):  # a read-only cache: the age is then the build's
+            os.utime(fd)
+    return fd
+
+
+def clean_cache(directory: FilePath | None = None, now: float | None = None) -> list[FilePath]:
+    """Remove old builds from the cache directory; the paths removed.
+
+    Only files named ``mobman_planner_<digest>...`` of another digest than the present sources' (their
+    libraries, logs, lock files and staging folders), and only when none of them was modified for
+    :data:`KEEP_UNUSED` seconds (an import marks its library), no process holds the library (a shared lock,
+    :func:`_hold`) and no build holds its lock file. Staging folders of killed builds of the present
+    sources go when no build of them runs. Concurrent cleaners and builders are safe: each removal is made
+    while holding the exclusive locks, and a process that finds its library gone builds it again.
+    """
+    directory = cache_dir() if directory is None else directory
+    now = time.time() if now is None else now
+    try:
+        entries = list(directory.iterdir())
+    except OSError:
+        return []
+    groups: dict[str, list[FilePath]] = {}
+    for entry in entries:
+        match = _OURS.match(entry.name)
+        if match:
+            groups.setdefault(match.group(1), []).append(entry)
+    removed: list[FilePath] = []
+    current = library_name()
+    for name, members in groups.items():
+        if name == current:
+            removed += _remove_stale_staging(library_path(), members)
+        else:
+            removed += _remove_build(members, now)
+    return removed + _remove_legacy_staging(entries, now)
+
+
+def _remove_build(members: list[FilePath], now: float) -> list[FilePath]:
+    """Remove one old build's files (see :func:`clean_cache`), or nothing when it may be in use."""
+    import fcntl
+
+    try:
+        if max(m.lstat().st_mtime for m in members) > now - KEEP_UNUSED:
+            return []
+    except OSError:
+        return []
+    locks = [m for m in members if m.is_file() and m.suffix != ".log"]  # its libraries and lock files
+    held = []
+    try:
+        for path in locks:  # the build's lock file (no build runs) and the library (no process uses it)
+            try:
+                fd = os.open(path, os.O_RDONLY | os.O_CLOEXEC)
+            except OSError:
+                return []
+            held.append(fd)
+            try:
+                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except BlockingIOError:
+                return []
+        removed = []
+        for path in sorted(members, key=lambda m: m in locks):  # the lock files last, while still held
+            try:
+                if path.is_dir() and not path.is_symlink():
+                    shutil.rmtree(path)
+                else:
+                    path.unlink()
+            except OSError:
+                continue
+            removed.append(path)
+        return removed
+    finally:
+        for fd in held:
+            os.close(fd)
+
+
+def _remove_stale_staging(library: FilePath, members: list[FilePath]) -> list[FilePath]:
+    """The present build's staging folders left by killed builds, removed when no build of it runs."""
+    import fcntl
+
+    staging = [m for m in members if ".staging-" in m.name and m.is_dir()]
+    if not staging:
+        return []
+    try:
+        lock = open(library.with_suffix(".lock"), "ab")  # noqa: SIM115 - closed below
+    except OSError:
+        return []
+    with lock:
+        try:
+            fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            return []
+        for folder in staging:
+            shutil.rmtree(folder, ignore_errors=True)
+    return staging
+
+
+def _remove_legacy_staging(entries: list[FilePath], now: float) -> list[FilePath]:
+    """Staging folders of earlier mobman builds (``tmpXXXXXXXX``): removed when unmodified for
+    :data:`KEEP_UNUSED` and holding nothing but files named like ours."""
+    removed = []
+    for entry in entries:
+        if not _LEGACY_STAGING.fullmatch(entry.name) or not entry.is_dir() or entry.is_symlink():
+            continue
+        try:
+            inside = list(entry.iterdir())
+            if entry.stat().st_mtime > now - KEEP_UNUSED or not all(_OURS.match(f.name) for f in inside):
+                continue
+            shutil.rmtree(entry)
+        except OSError:
+            continue
+        removed.append(entry)
+    return removed
 
 
 def agrees(library: Any, problems: Any, cruise_checks: int) -> bool:
@@ -201,6 +374,15 @@ def start_build() -> Build | None:
     return build
 
 
+def build_warnings() -> list[str]:
+    """The warnings the last build of the present library wrote to its log (numba's pycc deprecation, say)."""
+    try:
+        lines = (cache_dir() / f"{library_name()}.log").read_text(errors="replace").splitlines()
+    except OSError:
+        return []
+    return [line.removeprefix("warning: ") for line in lines if line.startswith("warning: ")]
+
+
 def wait_for_other_build() -> None:
     """Wait until no process holds the build lock of the present library."""
     import fcntl
@@ -234,7 +416,16 @@ def _main() -> None:
                 code = BUSY
             else:
                 if import_library(path) is None:
-                    build(path)
+                    with warnings.catch_warnings(record=True) as caught:
+                        warnings.simplefilter("always")  # numba's (pycc's deprecation among them): to the log
+                        try:
+                            build(path)
+                        finally:
+                            for line in sorted({f"warning: {w.category.__name__}: {w.message}" for w in caught}):
+                                print(" ".join(line.split()), file=sys.stderr)
+        if code == 0:  # (the lock released: a stale staging folder of this build is removed only if none runs)
+            for old in clean_cache():
+                print(f"removed {old}", file=sys.stderr)
     except Exception as exc:  # noqa: BLE001 - the parent reads the reason from the log's last line
         print(f"{type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''}", file=sys.stderr)
         code = 1
@@ -254,7 +445,7 @@ def build(path: FilePath) -> None:
     compiled = _compile(numba)
     solve, solve_many, cruise_profile, rest_many = (compiled[n] for n in ENTRY_POINTS)
     name = path.name.split(".")[0]
-    with tempfile.TemporaryDirectory(dir=path.parent) as staging:
+    with tempfile.TemporaryDirectory(prefix=f"{name}.staging-", dir=path.parent) as staging:
         cc = CC(name)
         cc.output_dir = staging
         cc.verbose = False
@@ -322,4 +513,3 @@ def _compile(numba: Any) -> dict[str, Any]:
 
 def _cbrt(x: float) -> float:
     return np.cbrt(x)  # type: ignore[no-any-return]
-
