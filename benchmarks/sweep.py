@@ -144,7 +144,7 @@ def _scaled(cases: int) -> Sweep:
             "joints.joint_1.vmax": {"start": 0.5, "stop": 1.5, "num": max(1, cases // side)},
         },
     }
-    from mobman.sweep_spec import sweep_from_data
+    from mobman.sweep.spec import sweep_from_data
 
     return sweep_from_data(data, ROOT / "examples", f"paper x {cases}")
 
@@ -154,8 +154,13 @@ def scaling() -> None:
     sweep reports (the workers' busy time over their number), for 40 and 10 000 cases, locally and on Dask."""
     from distributed import LocalCluster
 
+    import resource
+
+    print(f"load average {os.getloadavg()[0]:.1f} (1 min) on {os.cpu_count()} CPUs at the start; the parent's CPU "
+          "[s] (this process: validation, chunks, scheduling, parts, table) and its time per case beside the workers'")
     print(f"{'sweep':<18} {'executor':<26} {'cases':>6} {'total [s]':>10} {'compute [s]':>12} {'ratio':>6} "
-          f"{'cases/s/worker':>15}  (goal: ratio <= 1.5)")  # fmt: skip
+          f"{'cases/s/worker':>15} {'worker CPU':>11} {'parent CPU':>11} {'parent ms/case':>15}  "
+          "(goal: ratio <= 1.5)")  # fmt: skip
     with (
         tempfile.TemporaryDirectory() as tmp,
         LocalCluster(
@@ -169,12 +174,15 @@ def scaling() -> None:
             sweep = _scaled(n)
             dask = SweepOptions(scheduler=cluster.scheduler_address)
             for label, options in (("2 local workers", SweepOptions(workers=2)), ("Dask LocalCluster, 2", dask)):
-                start = time.perf_counter()
+                start, before = time.perf_counter(), resource.getrusage(resource.RUSAGE_SELF)
                 run = run_sweep(sweep, out / f"{n}-{label[:4]}", options)
-                total = time.perf_counter() - start
+                total, after = time.perf_counter() - start, resource.getrusage(resource.RUSAGE_SELF)
+                parent = after.ru_utime - before.ru_utime + after.ru_stime - before.ru_stime
                 compute = run.busy / run.workers
                 print(f"{sweep.source:<18} {label:<26} {run.computed:>6} {total:>10.2f} {compute:>12.2f} "
-                      f"{total / compute:>6.2f} {run.computed / run.busy:>15.1f}", flush=True)  # fmt: skip
+                      f"{total / compute:>6.2f} {run.computed / run.busy:>15.1f} {run.cpu:>11.2f} {parent:>11.2f} "
+                      f"{1e3 * parent / run.computed:>15.2f}", flush=True)  # fmt: skip
+    print(f"load average {os.getloadavg()[0]:.1f} (1 min) at the end")
 
 
 if __name__ == "__main__":

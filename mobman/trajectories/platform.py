@@ -35,8 +35,19 @@ MAX_SECONDS = 20.0
 """... or after this many seconds of wall-clock time."""
 
 
+SOLUTIONS_KEPT = 64
+"""Integrations kept per process by their inputs (a sweep's cases share their platform motion)."""
+_SOLUTIONS: dict[str, object] = {}
+
+
 class _TooLong(Exception):
     pass
+
+
+def _key(*parts: object) -> str:
+    """The exact inputs of an integration: names, and numbers by their bits (float.hex: 0.0 and -0.0 apart)."""
+    return "|".join(p if isinstance(p, str) else ",".join(float(v).hex() for v in np.ravel(np.asarray(p, dtype=float)))
+                    for p in parts)  # fmt: skip
 
 
 def _times(t: ArrayLike) -> NDArray[np.float64]:
@@ -53,12 +64,27 @@ def _span(t_span: tuple[float, float]) -> tuple[float, float]:
     return t0, tf
 
 
-def _integrate(rate, span: tuple[float, float], y0: list[float], what: str):  # type: ignore[no-untyped-def]
+def _integrate(rate, span: tuple[float, float], y0: list[float], what: str, key: str | None = None):  # type: ignore[no-untyped-def]
     """Dense DOP853 solution of y' = rate(t, y) over ``span`` at :data:`INTEGRATION_TOLERANCE`.
 
     Bounded: more than :data:`MAX_EVALUATIONS` evaluations (a path so fast that the heading turns
-    millions of times) is a :class:`TrajectoryError` naming the time reached.
+    millions of times) is a :class:`TrajectoryError` naming the time reached. ``key``: the exact inputs
+    the rate is made of (:func:`_key`); the solution of the same key is computed once per process (the
+    last :data:`SOLUTIONS_KEPT` are kept; the same object, so the same samples to the bit).
     """
+    if key is not None:  # (the tolerance and the limits too: a test may change them)
+        key = _key(key, INTEGRATION_TOLERANCE, MAX_EVALUATIONS, MAX_SECONDS)
+        if key in _SOLUTIONS:
+            return _SOLUTIONS[key]
+    solution = _solve(rate, span, y0, what)
+    if key is not None:
+        if len(_SOLUTIONS) >= SOLUTIONS_KEPT:
+            _SOLUTIONS.pop(next(iter(_SOLUTIONS)))
+        _SOLUTIONS[key] = solution
+    return solution
+
+
+def _solve(rate, span: tuple[float, float], y0: list[float], what: str):  # type: ignore[no-untyped-def]
     import time
 
     from scipy.integrate import solve_ivp
@@ -114,12 +140,13 @@ class PolynomialPlatform(PlatformMotion):
             if arr.ndim != 1 or arr.size == 0 or not np.all(np.isfinite(arr)):
                 raise TrajectoryError(f"platform {name} coefficients must be a non-empty list of finite numbers")
             self.polys.append(Polynomial(arr))
+        self._rates = [p.deriv(1) for p in self.polys], [p.deriv(2) for p in self.polys]  # (once, not per call)
 
     def at(self, t: ArrayLike) -> PlatformState:
         tt = _times(t)
         pose = np.stack([p(tt) for p in self.polys], -1)
-        vel = np.stack([p.deriv(1)(tt) for p in self.polys], -1)
-        acc = np.stack([p.deriv(2)(tt) for p in self.polys], -1)
+        vel = np.stack([p(tt) for p in self._rates[0]], -1)
+        acc = np.stack([p(tt) for p in self._rates[1]], -1)
         return pose, vel, acc
 
 
@@ -138,7 +165,9 @@ class HeadingAlongPath(PlatformMotion):
         phi0: heading at t0 [rad].
     """
 
-    def __init__(self, path: PlatformMotion, l_G: float, t_span: tuple[float, float], phi0: float = 0.0) -> None:
+    def __init__(
+        self, path: PlatformMotion, l_G: float, t_span: tuple[float, float], phi0: float = 0.0, key: str | None = None
+    ) -> None:
         if abs(l_G) < SINGULAR_L_G:
             raise SingularKinematicsError(
                 f"cannot integrate the heading: l_G={l_G} m puts F on the wheel axle, "
@@ -151,7 +180,8 @@ class HeadingAlongPath(PlatformMotion):
             vel = path.at([t])[1][0]
             return (vel[1] * np.cos(phi) - vel[0] * np.sin(phi)) / self.l_G
 
-        self._phi = _integrate(rate, self.span, [float(phi0)], "heading")
+        self._phi = _integrate(rate, self.span, [float(phi0)], "heading",
+                               None if key is None else _key(key, self.l_G, self.span, phi0))  # fmt: skip
 
     def at(self, t: ArrayLike) -> PlatformState:
         tt = _inside(t, self.span, "heading")
@@ -173,7 +203,8 @@ class HeadingFromConstraint(HeadingAlongPath):
     def __init__(
         self, x: Sequence[float], y: Sequence[float], l_G: float, t_span: tuple[float, float], phi0: float = 0.0
     ) -> None:
-        super().__init__(PolynomialPlatform(x, y, [0.0]), l_G, t_span, phi0)
+        path = PolynomialPlatform(x, y, [0.0])
+        super().__init__(path, l_G, t_span, phi0, _key("polynomial", path.polys[0].coef, "y", path.polys[1].coef))
 
 
 class WaypointPath(PlatformMotion):
@@ -245,12 +276,14 @@ class Unicycle(PlatformMotion):
                 [u * np.cos(phi) - self.l_G * w * np.sin(phi), u * np.sin(phi) + self.l_G * w * np.cos(phi)]
             )
 
-        self._xy = _integrate(rate, self.span, [x0, y0], "unicycle")
+        self._xy = _integrate(rate, self.span, [x0, y0], "unicycle",
+                              _key("unicycle", self.u.coef, "w", self.w.coef, self.l_G, self.span, pose0))  # fmt: skip
+        self._rates = self.u.deriv(1), self.w.deriv(1)
 
     def at(self, t: ArrayLike) -> PlatformState:
         tt = _inside(t, self.span, "the unicycle")
         phi, u, w = self.heading(tt), self.u(tt), self.w(tt)
-        ud, wd = self.u.deriv(1)(tt), self.w.deriv(1)(tt)
+        ud, wd = self._rates[0](tt), self._rates[1](tt)
         c, s, lg = np.cos(phi), np.sin(phi), self.l_G
         x, y = self._xy(np.clip(tt, *self.span))
         xd, yd = u * c - lg * w * s, u * s + lg * w * c
