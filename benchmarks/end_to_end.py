@@ -9,7 +9,9 @@ included). Goal (issue 23): each command within GOAL times the baseline's wall-c
 run in the same rounds too.
 
 Then, in this process, where the time of a report goes: the dynamics, the figures drawn here one after
-the other (their build, layout and each format), and the animation (building the visuals, the rest).
+the other (their build, layout and each format: the SVG is drawn only with ``--svg``), and the animation
+(building the visuals, the rest). Read the CPU columns on a shared machine: wall-clock ratios there are
+mostly time spent waiting for a core.
 
     python benchmarks/end_to_end.py [--repeat 5] [--before DIR]
 """
@@ -147,7 +149,7 @@ def parts(repeat: int) -> None:
         print(f"    {f'{len(recipes)} figures: build':<36} {build:7.3f} s")
         print(f"    {'  layout (once each)':<36} {layout:7.3f} s")
         print(f"    {'  PNG':<36} {png:7.3f} s")
-        print(f"    {'  SVG':<36} {svg:7.3f} s")
+        print(f"    {'  SVG (only with --svg)':<36} {svg:7.3f} s")
         anim = _timed(lambda: result_animation(animated, contact=contact), repeat)  # noqa: B023
         dirs = list(robot.package_dirs)
         visuals = _timed(lambda: pin.buildGeomFromUrdfString(robot.model, robot.urdf, VISUAL, package_dirs=dirs),  # noqa: B023
