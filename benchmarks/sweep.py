@@ -152,9 +152,9 @@ def _scaled(cases: int) -> Sweep:
 def scaling() -> None:
     """Issue 23's goal: the whole ``run_sweep`` (validation, workers, parts, table) within 1.5x the compute time the
     sweep reports (the workers' busy time over their number), for 40 and 10 000 cases, locally and on Dask."""
-    from distributed import LocalCluster
-
     import resource
+
+    from distributed import LocalCluster
 
     print(f"load average {os.getloadavg()[0]:.1f} (1 min) on {os.cpu_count()} CPUs at the start; the parent's CPU "
           "[s] (this process: validation, chunks, scheduling, parts, table) and its time per case beside the workers'")

@@ -143,7 +143,8 @@ def test_smoke_paper_in_a_fresh_process_feasible_platform_has_no_slip(smoke_pape
     out, stdout, stderr = smoke_paper
     assert stderr == ""  # the feasible platform motion does not slip: no warning
     assert "feasible platform motion, dt=0.05 s, 71 samples" in stdout and "3.1748" in stdout
-    assert f"wrote 23 files to {out}/" in stdout and len(list(out.iterdir())) == 24  # and the .mobman-output mark
+    assert f"wrote 15 files to {out}/" in stdout and len(list(out.iterdir())) == 16  # and the .mobman-output mark
+    assert not list(out.glob("*.svg"))  # PNG only unless --svg
     for name in ("soft_motion", "poly7"):
         cols = read_csv(out / f"{name}.csv", tuple(CONTRACT))
         assert len(cols["t"]) == 71
