@@ -17,6 +17,6 @@ def test_a_retimed_motion_is_replayed_by_simulate_with_tracking(tmp_path):
     assert main(["retime", str(scenario), "--out", str(tmp_path / "r"), "--grid", "200"]) == 0
     assert (tmp_path / "r" / "result.json").exists()
     assert main(["simulate", str(tmp_path / "r" / "result.csv"), "--out", str(tmp_path / "sim"), "--track",
-                 "400", "40"]) == 0  # fmt: skip
+                 "400", "40", "--max-seconds", "1200"]) == 0  # fmt: skip (a hang guard: 130 s wall at load 15 here)
     sim = read_csv(tmp_path / "sim" / "simulated.csv", ("dev_theta_1",))
     assert max(np.max(np.abs(v)) for k, v in sim.items() if k.startswith("dev_")) < 1e-3

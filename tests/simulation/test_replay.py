@@ -28,7 +28,7 @@ ROOT = Path(__file__).resolve().parents[2]
 FOLLOW_TOL = 1e-3  # [m or rad]: the tracked TIAGo replay stays this close to the plan (the figure)
 PAPER_TOL = 1e-6  # [m or rad]: the paper's poly7 file replayed open loop
 RESIDUAL_TOL = 1e-9  # [m/s]
-TRACK = ["--track", "400", "40", "--rtol", "1e-6"]
+TRACK = ["--track", "400", "40", "--rtol", "1e-6", "--max-seconds", "1200"]  # a hang guard, not the default 120 s
 
 
 def _scenario(base: Path, name: str, text: str) -> Path:
