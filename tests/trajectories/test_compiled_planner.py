@@ -366,3 +366,22 @@ def test_a_forked_child_waits_for_its_parents_build_and_uses_its_library(tmp_pat
         args=[str(compiled.library_path())],
     )
     assert out.split() == ["0"]
+
+
+def test_the_compiled_planner_answers_a_division_by_zero_as_the_python_planner(fast, capsys):
+    """Limits of 1e-300 divide by zero inside the compiled kernel (Python's error model: ZeroDivisionError, a
+    traceback of ``mobman plan`` once the library was loaded); the Python planner's non-finite profile is
+    refused in one line instead."""
+    from mobman.cli import main
+
+    d, tiny = np.array([1e308]), np.array([1e-300])
+    python_seg = np.empty((1, 7))
+    planner.PYTHON.rest_to_rest_many(d, tiny, tiny, tiny, python_seg)
+    compiled_seg = np.empty((1, 7))
+    fast.rest_to_rest_many(d, tiny, tiny, tiny, compiled_seg)
+    np.testing.assert_array_equal(compiled_seg, python_seg)
+    planner.use(fast)
+    args = ["--start", "0", "--goal", "1e308", "--jmax", "1e-300", "--amax", "1e-300", "--vmax", "1e-300"]
+    assert main(["plan", *args]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "profile of axis 0 is not finite" in err, err

@@ -91,19 +91,23 @@ def _python_many(*arrays: Any) -> None:
 
     ``arrays``: p0, v0, a0, pf, vf, af, j, amax, vmax (N,), then the outputs seg (N, 7), sign (N,), total (N,).
     """
-    seg, sign, total = arrays[9:]
-    n = len(total)
+    n = len(arrays[11])
     for first in range(0, n, BATCH_CHUNK):
         if _active[0] is not PYTHON:  # the compiled planner came in mid-batch: it plans the rest (views, in place)
             _active[0].solve_many(*(x[first:] for x in arrays))
             return
         start = time.perf_counter()
-        rows = (x[first : first + BATCH_CHUNK].tolist() for x in arrays[:9])
-        for i, problem in enumerate(zip(*rows), first):
-            found, t, s, d = one_axis.solve(*problem)
-            seg[i] = t if found else NAN7
-            sign[i], total[i] = (s, d) if found else (1.0, math.inf)
+        _python_rows(*(x[first : first + BATCH_CHUNK] for x in arrays))
         _spent(time.perf_counter() - start)
+
+
+def _python_rows(*arrays: Any) -> None:
+    """:func:`_python_many`'s problems, all in Python (no switch to the compiled planner)."""
+    seg, sign, total = arrays[9:]
+    for i, problem in enumerate(zip(*(x.tolist() for x in arrays[:9]))):
+        found, t, s, d = one_axis.solve(*problem)
+        seg[i] = t if found else NAN7
+        sign[i], total[i] = (s, d) if found else (1.0, math.inf)
 
 
 NAN7 = (math.nan,) * 7
@@ -112,6 +116,24 @@ BATCH_CHUNK = 256
 PYTHON = Planner("python", _timed(one_axis.solve), _python_many, _timed(cruise.cruise_profile),
                  _timed(one_axis.rest_to_rest_many))  # fmt: skip
 """The planner's functions run as Python."""
+
+
+def _or_python(compiled: Callable[..., Any], python: Callable[..., Any]) -> Callable[..., Any]:
+    """``compiled``, answered by ``python`` where it divides by zero.
+
+    Compiled code follows Python's error model and raises ZeroDivisionError where NumPy's floats give an
+    infinity (limits such as 1e-300 underflow to 0 in the kernel); the Python planner then gives the same
+    non-finite profile the callers refuse in one line.
+    """
+
+    def guarded(*args: Any) -> Any:
+        try:
+            return compiled(*args)
+        except ZeroDivisionError:
+            return python(*args)
+
+    guarded.__doc__, guarded.__name__ = compiled.__doc__, getattr(compiled, "__name__", "compiled")
+    return guarded
 
 
 def from_library(library: Any) -> Planner:
@@ -126,7 +148,13 @@ def from_library(library: Any) -> Planner:
         r = flat_cruise(*problem)
         return r[0] != 0.0, r[1:8], r[8:15]
 
-    return Planner("compiled", solve, library.solve_many, cruise_profile, library.rest_to_rest_many)
+    return Planner(
+        "compiled",
+        _or_python(solve, one_axis.solve),
+        _or_python(library.solve_many, _python_rows),
+        _or_python(cruise_profile, cruise.cruise_profile),
+        _or_python(library.rest_to_rest_many, one_axis.rest_to_rest_many),
+    )
 
 
 _active = [PYTHON]
