@@ -863,7 +863,7 @@ def _forget_escaped_interrupt() -> None:
     """Clear CPython's note that a KeyboardInterrupt escaped code run through ``PyRun_String`` (as extension modules
     run Python while they import): with it set, the interpreter ends by SIGINT itself at exit, even though mobman
     caught the interrupt and said its line (the status was -2, not 130, in 12 of 32 runs of export interrupted at
-    1-2 s, while pinocchio imports). Running
+    1-2 s, while its libraries import). Running
     an empty string the same way clears it."""
     with contextlib.suppress(Exception):
         import ctypes

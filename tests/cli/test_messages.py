@@ -117,7 +117,7 @@ def test_an_unwritable_planner_cache_is_one_line_naming_the_folder_once(tmp_path
 
 
 def test_an_interrupt_that_escaped_an_extensions_python_still_ends_with_130(tmp_path):
-    """SIGINT landing while an extension module runs Python through PyRun_String (as while pinocchio imports) left
+    """SIGINT landing while an extension module runs Python through PyRun_String (some do while they import) left
     CPython's "unhandled KeyboardInterrupt" note set: mobman caught the interrupt, said its line and chose 130, and
     the interpreter then killed itself by SIGINT at exit (status -2, no line of its own: 2 of the attack's 24
     interrupted runs, 12 of 32 runs of export interrupted at 1-2 s). Here the note is set the way the extension
