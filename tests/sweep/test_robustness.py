@@ -385,16 +385,27 @@ def test_a_scheduler_announcing_a_huge_frame_is_refused_without_reading_it(refer
     assert "CRITICAL" not in proc.stderr and "Traceback" not in proc.stderr
 
 
-def test_a_refused_port_is_said_at_once(reference):
+def test_a_refused_port_is_said_at_once(reference, monkeypatch):
+    """A refused port is said from the probe's one connection, before Dask's connect retries (23 s) begin:
+    Dask's rpc is never reached (checked in this process, not by a wall-clock limit that a loaded machine
+    trips), and the command line says it in one line."""
+    import distributed.core
+
+    import mobman.sweep.run
+
     d, _ = reference
     address = f"tcp://127.0.0.1:{_free_port()}"
-    start = time.monotonic()
+
+    def no_dask(*args, **kwargs):
+        raise AssertionError("Dask's rpc was asked to connect to a refused port")
+
+    monkeypatch.setattr(distributed.core, "rpc", no_dask)
+    with pytest.raises(SweepError, match=r"nothing listens there \(connection refused\)"):
+        mobman.sweep.run._scheduler_identity(address, timeout=5.0)
     proc = _cli_sweep(d, address)
-    took = time.monotonic() - start
     assert proc.returncode == 2 and len(proc.stderr.splitlines()) == 1, proc.stderr[-2000:]
     assert "nothing listens there (connection refused)" in proc.stderr
     assert "does not speak Dask's protocol" not in proc.stderr
-    assert took < 15, f"{took:.1f} s for a refused port (Dask's connect retries took 23 s)"
 
 
 def test_a_dask_server_that_does_not_say_what_it_is(reference, tmp_path, monkeypatch):
