@@ -24,6 +24,7 @@ from numpy.typing import NDArray
 
 from constraints import Wheel
 from mobman.errors import RobotError
+from mobman.robot.bases import Base
 from mobman.robot.paper_parameters import PaperParameters
 from mobman.robot.units import ANGULAR as ANGULAR  # re-exported: a Robot's units are asked of it
 from mobman.robot.units import AXIS_KINDS as AXIS_KINDS
@@ -33,7 +34,8 @@ from mobman.robot.units import Units, units_of
 
 ROOT_JOINT = "root_joint"
 
-JOINT_KINDS = ("revolute", "prismatic", "continuous", "continuous wheel", "follower", "passive", "locked caster")
+JOINT_KINDS = ("revolute", "prismatic", "continuous", "continuous wheel", "follower", "passive", "locked caster",
+               "steering")
 """What :meth:`Robot.joint_kind` returns for a URDF joint (the root joint is "planar root")."""
 
 
@@ -135,15 +137,16 @@ def planar_root_joint() -> pin.JointModelComposite:
 
 @dataclass(frozen=True)
 class Robot:
-    """A differential-drive mobile manipulator loaded into Pinocchio.
+    """A wheeled mobile manipulator loaded into Pinocchio: a differential drive or another base (``base``).
 
     Attributes:
         name: the URDF's robot name.
         urdf: the URDF text the models are built from (with the reference link when one was added).
         model: all joints but the locked ones, wheels included (formulation (b)).
         reduced_model: wheels locked; q = [x_F, y_F, phi, arm joints...] (formulation (a)).
-        wheels: left then right driven wheel (joint name, radius [m]).
-        track: distance between the wheel contact points b [m].
+        wheels: left then right driven wheel (joint name, radius [m]); on another base every ground wheel of
+            ``base`` (Swedish ones with their roller angle).
+        track: distance between the wheel contact points b [m] (0 on a base that is not a differential drive).
         reference_offset: l_G, how far F lies ahead of the wheel axle's midpoint [m].
         arm_joints: the actuated joints other than the wheels, in model order.
         end_effector: name of the end-effector frame.
@@ -167,13 +170,15 @@ class Robot:
         contacts: the ground contacts declared besides the wheels (link names or (x, y) [m]); None: find them.
         notes: warnings about the description found while loading (a guessed radius...), one line each.
         given_limits: (actuator, :class:`GivenLimits`) beside the URDF's (:meth:`with_limits`), in actuator order.
+        base: the base's kind, wheels and roles (:class:`mobman.robot.bases.Base`); None: a differential drive
+            (robots built by hand).
     """
 
     name: str
     urdf: str
     model: pin.Model
     reduced_model: pin.Model
-    wheels: tuple[Wheel, Wheel]
+    wheels: tuple[Wheel, ...]
     track: float
     reference_offset: float
     arm_joints: tuple[str, ...]
@@ -197,11 +202,28 @@ class Robot:
     contacts: tuple[str | tuple[float, float], ...] | None = None
     notes: tuple[str, ...] = ()
     given_limits: tuple[tuple[str, GivenLimits], ...] = ()
+    base: Base | None = None
+
+    @property
+    def base_kind(self) -> str:
+        """One of :data:`mobman.robot.bases.BASE_KINDS`."""
+        return "differential" if self.base is None else self.base.kind
+
+    @property
+    def is_differential(self) -> bool:
+        return self.base_kind == "differential"
+
+    @property
+    def base_actuators(self) -> tuple[str, ...]:
+        """The base's motors: left and right wheel on a differential drive, else :attr:`Base.actuated`."""
+        if self.is_differential or self.base is None:
+            return (self.wheels[0].joint, self.wheels[1].joint)
+        return self.base.actuated
 
     @property
     def actuators(self) -> tuple[str, ...]:
-        """Actuator names: left wheel, right wheel, then the arm joints."""
-        return (self.wheels[0].joint, self.wheels[1].joint, *self.arm_joints)
+        """Actuator names: left wheel, right wheel (or the base's motors), then the arm joints."""
+        return (*self.base_actuators, *self.arm_joints)
 
     @property
     def locked(self) -> tuple[str, ...]:
@@ -214,8 +236,8 @@ class Robot:
         return tuple(self.reduced_model.names[jid] for jid in range(2, self.reduced_model.njoints))
 
     def coupling_matrix(self) -> NDArray[np.float64]:
-        """C of Eq. (T1): (wheels + driven joints) velocities from the actuators' (2 + len(driven), len(actuators))."""
-        rows = (self.wheels[0].joint, self.wheels[1].joint, *self.driven_joints)
+        """C of Eq. (T1): (base motors + driven joints) velocities from the actuators' (len(rows), len(actuators))."""
+        rows = (*self.base_actuators, *self.driven_joints)
         out = np.zeros((len(rows), len(self.actuators)))
         for i, name in enumerate(rows):
             column, multiplier, _ = self._source(name)
@@ -236,7 +258,7 @@ class Robot:
         qf[:, :3], vf[:, :3], af[:, :3] = q[:, :3], v[:, :3], a[:, :3]  # the root joint comes first in both
         for name in self.driven_joints:
             column, multiplier, offset = self._source(name)
-            k = 3 + column - 2  # the motion's arm columns follow x_F, y_F, phi; actuators start with 2 wheels
+            k = 3 + column - len(self.base_actuators)  # the motion's arm columns follow x_F, y_F, phi
             dst = model.joints[model.getJointId(name)]
             angle = multiplier * q[:, k] + offset
             if dst.nq == 2:  # unbounded revolute (a continuous joint): (cos, sin)
@@ -263,7 +285,7 @@ class Robot:
 
         Zeros when ``joint_friction`` is off. Rows follow :meth:`coupling_matrix`.
         """
-        rows = (self.wheels[0].joint, self.wheels[1].joint, *self.driven_joints)
+        rows = (*self.base_actuators, *self.driven_joints)
         idx = [self.model.joints[self.model.getJointId(n)].idx_v for n in rows]
         scale = 1.0 if self.joint_friction else 0.0
         return scale * np.asarray(self.model.damping)[idx], scale * np.asarray(self.model.friction)[idx]
@@ -287,6 +309,8 @@ class Robot:
         if name not in self.actuators:
             raise RobotError(f"{self.name} has no actuator {name!r}{name_hint(name, self.actuators)}")
         kind = self.joint_kind(name)
+        if kind == "steering":
+            return "continuous" if self.model.joints[self.model.getJointId(name)].nq == 2 else "revolute"
         return "continuous" if kind.startswith("continuous") else kind
 
     def actuator_units(self, name: str) -> Units:

@@ -35,7 +35,7 @@ import os
 import stat
 import sys
 import warnings
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import replace
 from pathlib import Path
 
@@ -44,6 +44,7 @@ import pinocchio as pin
 
 from constraints import Wheel
 from mobman.errors import MobmanWarning, RobotError, shown
+from mobman.robot.bases import Base, differential_base, efforts, find_base, with_mobility
 from mobman.robot.paper_description import paper_urdf
 from mobman.robot.paper_parameters import PAPER, PaperParameters
 from mobman.robot.pinocchio_model import (
@@ -96,7 +97,7 @@ def _build(urdf: str, source: str) -> pin.Model:
         raise RobotError(f"{source} does not load into Pinocchio: {first}") from exc
 
 
-EXAMPLE_ROBOTS = ("tiago", "tiago_no_hand")
+EXAMPLE_ROBOTS = ("tiago", "tiago_no_hand", "tiago_pro")
 """Robots of example-robot-data that :func:`load_robot` knows by name."""
 
 
@@ -166,8 +167,10 @@ def load_robot(
     joint_friction: bool = True,
     track: float | None = None,
     contacts: Sequence[str | Sequence[float]] | None = None,
+    base: str | None = None,
+    roller_angles: Mapping[str, float] | None = None,
 ) -> Robot:
-    """Load a differential-drive mobile manipulator with a planar root joint.
+    """Load a wheeled mobile manipulator (a differential drive or another base) with a planar root joint.
 
     Args:
         source: None or "paper" for the paper's robot (Tables 1 and 2, from
@@ -200,6 +203,9 @@ def load_robot(
             of its own; its leader's effort includes its own (see :class:`mobman.robot.pinocchio_model.Coupling`).
         joint_friction: the URDF's joint ``<dynamics damping friction>`` enter the efforts (default); False
             leaves them out.
+        base: the base's kind (:data:`mobman.robot.bases.BASE_KINDS`) where the URDF cannot say it (four fixed
+            wheels: "mecanum" or "skid_steer"); default: found (:mod:`mobman.robot.bases`).
+        roller_angles: a mecanum wheel's roller angle gamma [deg] per wheel joint (default +-45, the X arrangement).
 
     Every other revolute, prismatic or continuous joint is an actuator, except
     the followers of ``<mimic>`` elements and of ``couplings``; continuous
@@ -209,7 +215,8 @@ def load_robot(
     if source is None or str(source) == "paper":
         for key, value in (("wheels", wheels), ("reference_offset", reference_offset), ("track", track),
                            ("wheel_radius", wheel_radius), ("passive", tuple(passive) or None),
-                           ("couplings", tuple(couplings) or None), ("contacts", contacts)):  # fmt: skip
+                           ("couplings", tuple(couplings) or None), ("contacts", contacts),
+                           ("base", None if base == "differential" else base), ("roller_angles", roller_angles)):  # fmt: skip
             if value is not None:
                 hint = (
                     " (its F is l_G ahead of the axle: set PaperParameters(l_G=...))"
@@ -231,11 +238,12 @@ def load_robot(
     robot = robot_from_urdf(text, where, wheels, folders, reference_offset=reference_offset,
                             wheel_radius=wheel_radius, passive=passive, end_effector=end_effector,
                             base=Path(where).parent, track=track, contacts=contacts, couplings=couplings,
-                            joint_friction=joint_friction)  # fmt: skip
+                            joint_friction=joint_friction, base_kind=base, roller_angles=roller_angles)  # fmt: skip
     given = {"wheels": wheels, "reference_offset": reference_offset, "wheel_radius": wheel_radius,
              "passive": passive, "end_effector": end_effector, "track": track,
              "contacts": robot.contacts, "couplings": tuple(tuple(c) for c in couplings),
-             "joint_friction": None if joint_friction else False}  # fmt: skip
+             "joint_friction": None if joint_friction else False, "base": base,
+             "roller_angles": None if roller_angles is None else tuple(sorted(dict(roller_angles).items()))}  # fmt: skip
     options = tuple((k, tuple(v) if isinstance(v, (list, tuple)) else v) for k, v in given.items()
                     if v is not None and (not isinstance(v, (list, tuple)) or v or k == "contacts"))  # fmt: skip
     return replace(robot, loaded_as=str(source), options=options)
@@ -366,6 +374,8 @@ def robot_from_urdf(
     joint_friction: bool = True,
     track: float | None = None,
     contacts: Sequence[str | Sequence[float]] | None = None,
+    base_kind: str | None = None,
+    roller_angles: Mapping[str, float] | None = None,
 ) -> Robot:
     """A :class:`Robot` from URDF text (see :func:`load_robot`; ``base``: the folder relative mesh paths start from)."""
     if not isinstance(joint_friction, bool):
@@ -375,13 +385,23 @@ def robot_from_urdf(
             raise RobotError(f"{key} must be a sequence of joint names, got {value!r}")
     declared = None if contacts is None else _declared_contacts(contacts)
     tree = parse_tree(text, source)
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        names = wheel_names(tree, source, wheels, package_dirs, base)
-    notes = [str(w.message) for w in caught if issubclass(w.category, MobmanWarning)]
+    general = find_base(tree, efforts(text), source, base_kind, package_dirs, base, roller_angles, wheels)
+    if general is not None:
+        for key, value in (("wheels", wheels), ("track", track), ("reference_offset", reference_offset)):
+            if value is not None:
+                raise RobotError(f"{key} applies to a differential drive, not to this {general.kind} base "
+                                 f"({', '.join(general.wheel_joints)}); its F is the root link's origin")  # fmt: skip
+        names: tuple[str, ...] = general.joints
+        notes: list[str] = []
+    else:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            names = wheel_names(tree, source, wheels, package_dirs, base)
+        notes = [str(w.message) for w in caught if issubclass(w.category, MobmanWarning)]
     passive = tuple(passive)
     suspension = tuple(j.name for name in names for j in reversed(ancestors(tree, name))
-                       if j.type in ("prismatic", "revolute") and j.name not in passive)  # fmt: skip
+                       if j.type in ("prismatic", "revolute") and j.name not in passive
+                       and j.name not in names)  # fmt: skip
     passive += tuple(dict.fromkeys(suspension))
     for name in passive:
         joint = tree.joint(name)
@@ -397,7 +417,9 @@ def robot_from_urdf(
     for joint in tree.joints:
         if joint.type == "fixed":
             continue
-        if joint.name in names:
+        if general is not None and joint.name in general.steering_joints:
+            kinds.append((joint.name, "steering"))
+        elif joint.name in names:
             kinds.append((joint.name, "continuous wheel"))
         elif joint.name in passive:
             kinds.append((joint.name, "passive"))
@@ -422,6 +444,9 @@ def robot_from_urdf(
     ):
         raise RobotError(f"reference_offset must be a finite number of metres, got {reference_offset!r}")
     model = _lock(_build(text, source), tree, locked)
+    if general is not None:
+        return _general_robot(tree, text, source, model, general, found, tuple(kinds), passive, suspension,
+                              end_effector, package_dirs, wheel_radius, joint_friction, wheels, declared)  # fmt: skip
     drive = find_drive(tree, model, pin.neutral(model), source, names, wheel_radius, package_dirs, base, track)
     offset = 0.0 - drive.axle_x  # (not -axle_x: no negative zero)
     if reference_offset is not None and abs(reference_offset - offset) > OFFSET_TOL:
@@ -473,10 +498,44 @@ def robot_from_urdf(
         wheels_rule="given" if wheels is not None else "found by the wheel rule",
         contacts=declared,
         notes=tuple(notes) + _guess_notes(source, drive),
+        base=differential_base(drive.left, drive.right, drive.radius, drive.track, drive.axle_x),
     )
     for note in robot.notes:
         warnings.warn(note, MobmanWarning, stacklevel=2)
     return robot
+
+
+def _general_robot(  # type: ignore[no-untyped-def]
+    tree: UrdfTree, text, source, model, general: Base, found, kinds, passive, suspension, end_effector,
+    package_dirs, wheel_radius, joint_friction, wheels, declared,
+) -> Robot:
+    """A :class:`Robot` on a base that is not a differential drive: every wheel and steering joint in ``model``."""
+    if wheel_radius is not None:
+        if not (isinstance(wheel_radius, numbers.Real) and math.isfinite(wheel_radius) and wheel_radius > 0):
+            raise RobotError(f"wheel_radius must be a positive number of metres, got {wheel_radius!r}")
+        general = replace(general, wheels=tuple(replace(w, radius=float(wheel_radius)) for w in general.wheels))
+    joint = model.joints[model.getJointId(ROOT_JOINT)]
+    general = with_mobility(general, model, range(joint.idx_v, joint.idx_v + 3), source)
+    reduced = pin.buildReducedModel(model, [model.getJointId(n) for n in general.joints], pin.neutral(model))
+    followers = {c.follower for c in found}
+    arm = tuple(reduced.names[jid] for jid in range(2, reduced.njoints) if reduced.names[jid] not in followers)
+    if end_effector is None:
+        end_effector, rule = _end_effector(reduced, tree.root)
+    else:
+        if not isinstance(end_effector, str) or not reduced.existFrame(end_effector):
+            frames = [f.name for f in reduced.frames]
+            raise RobotError(f"{source} has no frame named {end_effector!r}{name_hint(str(end_effector), frames)}")
+        rule = "given"
+    radius_source = "given (wheel_radius)" if wheel_radius is not None else "the wheels' shapes"
+    return Robot(
+        name=tree.name, urdf=text, model=model, reduced_model=reduced,
+        wheels=tuple(Wheel(w.joint, w.radius, w.roller_angle) for w in general.wheels),  # type: ignore[arg-type]
+        track=0.0, reference_offset=0.0, arm_joints=arm, end_effector=end_effector, params=None, source=source,
+        package_dirs=package_dirs, joint_kinds=kinds, passive=passive, end_effector_rule=rule,
+        wheel_radius_source=radius_source, root_link=tree.root, couplings=found, joint_friction=bool(joint_friction),
+        track_source="", suspension=tuple(dict.fromkeys(suspension)), wheels_rule=general.rule, contacts=declared,
+        notes=(), base=general,
+    )  # fmt: skip
 
 
 def _guess_notes(source: str, drive: DriveGeometry) -> tuple[str, ...]:
@@ -559,6 +618,8 @@ def robot_info(robot: Robot) -> str:
         passive += f"; found (between the root link and a driven wheel: a suspension): {', '.join(robot.suspension)}"
     casters = ", ".join(n for n, k in robot.joint_kinds if k == "locked caster") or "none"
     width = max([28, *(len(name) + 1 for name, _ in robot.joint_kinds)])  # wide names widen the column
+    if not robot.is_differential:
+        return _general_info(robot)
     lines = [
         f"robot {robot.name} (from {robot.source})",
         f"total mass {mass:.3f} kg; planar root joint {ROOT_JOINT!r}: q[0:3] = x_F [m], y_F [m], phi [rad] of F",
@@ -600,10 +661,33 @@ def robot_info(robot: Robot) -> str:
                      f"as d v + f tanh(v / {V_EPS:g}): {', '.join(listed)}")  # fmt: skip
     elif not robot.joint_friction:
         lines.append("joint damping and friction: turned off (joint_friction=False)")
-    lines.append("limits: lower and upper position [rad or m], velocity [rad/s or m/s], effort [N m or N]; '-': none")
+    lines += _joint_lines(robot)
+    return "\n".join(lines)
+
+
+def _general_info(robot: Robot) -> str:
+    """:func:`robot_info` for a base that is not a differential drive: the base, its wheels' roles, the joints."""
+    assert robot.base is not None
+    mass = sum(inertia.mass for inertia in robot.model.inertias)
+    lines = [
+        f"robot {robot.name} (from {robot.source})",
+        f"total mass {mass:.3f} kg; planar root joint {ROOT_JOINT!r}: q[0:3] = x_F [m], y_F [m], phi [rad] of F, "
+        f"the root link {robot.root_link!r}'s origin",
+        *robot.base.describe(),
+        f"end effector: {robot.end_effector!r} ({robot.end_effector_rule})",
+        f"{'joint':<28} kind",
+        *(f"{name:<28} {kind}" for name, kind in robot.joint_kinds),
+        f"actuators ({len(robot.actuators)}): {', '.join(robot.actuators)}",
+    ]
+    lines += _joint_lines(robot)
+    return "\n".join(lines)
+
+
+def _joint_lines(robot: Robot) -> list[str]:
+    lines = ["limits: lower and upper position [rad or m], velocity [rad/s or m/s], effort [N m or N]; '-': none"]
     lines.append(
         "flat, rigid ground: the dynamics keep the platform on it (gravity acts on the arm); the ground contact"
     )
     lines.append("(ZMP, tip-over margin, wheel and caster loads, friction usage) is analysed from the motion by")
     lines.append("mobman.analysis.contact; locked joints move with the body they belong to (their mass counts)")
-    return "\n".join(lines)
+    return lines

@@ -111,14 +111,19 @@ def test_caster_wheels_under_swivels_are_casters_not_driven_wheels(tmp_path):
     np.testing.assert_allclose(geom.points[2:, 0], [0.23, 0.23, -0.27, -0.27], atol=1e-12)  # below each axle
 
 
-def test_four_ground_wheels_are_refused_as_a_base_not_supported_yet(tmp_path):
+def test_four_ground_wheels_are_refused_until_the_base_is_named_and_never_pointed_to_a_wheel_pair(tmp_path):
     front = [wheel(s).replace("wheel_", "front_") for s in ("left", "right")]
     text = robot_text(*(w.replace('xyz="0.0 ', 'xyz="0.3 ') for w in front), wheel("left"), wheel("right"))
+    path = write(tmp_path, text)
     with pytest.raises(RobotError) as info:
-        load_robot(write(tmp_path, text))
+        load_robot(path)
     message = str(info.value)
-    assert "4 wheels touch the ground" in message and "skid-steer or mecanum base" in message
-    assert "not support yet" in message and "--wheels" not in message and "wheels=(" not in message
+    assert "4 fixed wheels touch the ground" in message and "mecanum or a skid-steer base" in message
+    assert 'base = "mecanum"' in message and "--wheels" not in message and "wheels=(" not in message
+    # naming two of them as a differential drive (the old hint) would make the others frictionless casters
+    with pytest.raises(RobotError, match="frictionless support points, a wrong model"):
+        load_robot(path, wheels=("front_left_joint", "front_right_joint"))
+    assert load_robot(path, base="skid_steer").base_kind == "skid_steer"
 
 
 def test_no_wheels_names_the_candidates_and_a_command_line_that_works(tmp_path):

@@ -1,0 +1,410 @@
+"""What a robot stands on: its wheels, their roles, and the base they make (Campion, Bastin and d'Andrea-Novel, 1996).
+
+A ground wheel is a continuous joint with a horizontal axis and a round shape whose lowest point lies on the
+ground plane (the lowest of the wheels, :data:`mobman.robot.wheels.GROUND_TOL`). Its role:
+
+- ``fixed``: no rotating joint between it and the root link (its axle is fixed on the platform);
+- ``steered``: a vertical revolute or continuous steering joint above it (the nearest rotating joint, with no
+  rotating joint above that one) whose axis passes through the wheel's contact point, or beside it only along the
+  wheel's axle (PR2's two wheels either side of one rotation joint): the steering angle follows from the motion
+  (the axle points at the instantaneous centre of rotation);
+- ``caster``: the contact point trails behind the steering axis (an off-centred caster): its swivel angle follows
+  an ODE from its initial angle;
+- ``swedish``: a fixed wheel of a mecanum base, with the angle gamma between its rollers' axis and its spin axis
+  (:class:`constraints.Wheel`).
+
+A steering joint is powered when the URDF gives it a ``<transmission>`` or an effort limit, else passive; a
+wheel's spin likewise. A steered wheel or caster whose steering joint is passive is a support point (locked, as
+on a differential drive), and the base is made of the others.
+
+The base kinds: ``differential`` (two coaxial fixed wheels and support points, :mod:`mobman.robot.wheels`),
+``mecanum`` (three or more Swedish wheels), ``skid_steer`` (four or more fixed wheels on two axles or more, turning
+by sliding: not an ideal rolling model), ``steered`` (steered wheels, fixed ones beside them allowed), ``caster``
+(powered off-centred casters). Four fixed wheels are a mecanum or a skid-steer base: a URDF cannot say which
+(the rollers are rarely modelled), so the kind must be named (``base=``) unless a wheel's joint or link name says
+it ("mecanum", "omni", "swedish"; "skid").
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import NDArray
+
+from mobman.errors import RobotError
+from mobman.robot.urdf_tree import Joint, UrdfTree, ancestors, link_placements
+
+BASE_KINDS = ("differential", "mecanum", "skid_steer", "steered", "caster")
+ROLES = ("fixed", "steered", "caster", "swedish")
+VERTICAL_TOL = 1e-2  # [-] a steering axis has |z| above 1 - this in the root frame
+ON_AXIS_TOL = 1e-3  # [m] a contact this close to the steering axis (along the rolling direction) is on it
+DEFAULT_ROLLER_DEG = 45.0
+"""|gamma| [deg] of a mecanum wheel's rollers unless given: the usual X arrangement (module docstring of
+:func:`default_roller_angle` for the sign)."""
+MECANUM_WORDS = ("mecanum", "omni", "swedish")
+SKID_WORDS = ("skid",)
+
+
+@dataclass(frozen=True)
+class BaseWheel:
+    """One ground wheel of a base.
+
+    Attributes:
+        joint: the wheel's spin joint.
+        role: one of :data:`ROLES`.
+        radius: r [m].
+        centre: the wheel centre in the root link's frame with every joint at 0 [m].
+        axis: its unit spin axis there (horizontal).
+        roller_angle: gamma [rad] of a Swedish wheel, else None.
+        steering: the steering joint (steered wheels and casters), else None.
+        steering_powered: the steering joint has a motor.
+        powered: the spin has a motor.
+        trail: how far the contact point trails behind the steering axis, along the rolling direction [m].
+        beside: how far it lies beside the steering axis, along the axle [m].
+    """
+
+    joint: str
+    role: str
+    radius: float
+    centre: tuple[float, float, float]
+    axis: tuple[float, float, float]
+    roller_angle: float | None = None
+    steering: str | None = None
+    steering_powered: bool = False
+    powered: bool = True
+
+    trail: float = 0.0
+    beside: float = 0.0
+
+    def describe(self) -> str:
+        """One line for ``mobman info``: the wheel, its role, its steering joint, powered or passive."""
+        spin = "powered" if self.powered else "passive"
+        if self.role == "swedish":
+            what = f"Swedish (mecanum), rollers at {math.degrees(self.roller_angle or 0.0):+.1f} deg to the axle"
+        elif self.role == "fixed":
+            what = "fixed standard wheel"
+        elif self.role == "steered":
+            where = f", {self.beside:+.4f} m beside its axis along the axle" if abs(self.beside) > ON_AXIS_TOL else ""
+            what = (f"steered standard wheel, steering joint {self.steering!r} "
+                    f"({'powered' if self.steering_powered else 'passive'}){where}")  # fmt: skip
+        else:
+            what = (f"off-centred caster, swivel {self.steering!r} ({'powered' if self.steering_powered else 'passive'}"
+                    f"), trail {self.trail:.4f} m")  # fmt: skip
+        c = self.centre
+        return f"{self.joint!r}: {what}; spin {spin}; radius {self.radius:.4f} m; at ({c[0]:.4f}, {c[1]:.4f}) m"
+
+
+@dataclass(frozen=True)
+class Base:
+    """A robot's base: its kind, its wheels (with their roles) and Campion's degrees at q = 0.
+
+    Attributes:
+        kind: one of :data:`BASE_KINDS`.
+        wheels: the ground wheels taking part (support points excluded), in URDF order.
+        mobility: delta_m, the platform freedoms the wheels allow (:mod:`constraints.mobility`).
+        steerability: delta_s, the steering directions of the steered wheels.
+        rule: how the kind was chosen ("given (base=...)", "from the wheel names", "from the geometry").
+        supports: passive steered wheels and casters left as support points (locked).
+    """
+
+    kind: str
+    wheels: tuple[BaseWheel, ...]
+    mobility: int = 2
+    steerability: int = 0
+    rule: str = "from the geometry"
+    supports: tuple[str, ...] = ()
+
+    @property
+    def wheel_joints(self) -> tuple[str, ...]:
+        return tuple(w.joint for w in self.wheels)
+
+    @property
+    def steering_joints(self) -> tuple[str, ...]:
+        """Every steering joint of the base's wheels, once each (PR2's carries two wheels), in wheel order."""
+        return tuple(dict.fromkeys(w.steering for w in self.wheels if w.steering is not None))
+
+    @property
+    def joints(self) -> tuple[str, ...]:
+        """The base's moving joints in the full model: wheel spins, then steering joints."""
+        return (*self.wheel_joints, *self.steering_joints)
+
+    @property
+    def actuated(self) -> tuple[str, ...]:
+        """The base's motors: powered wheel spins, then powered steering joints (the actuators' first columns)."""
+        steer = dict.fromkeys(w.steering for w in self.wheels if w.steering is not None and w.steering_powered)
+        return (*(w.joint for w in self.wheels if w.powered), *steer)
+
+    @property
+    def differential(self) -> bool:
+        return self.kind == "differential"
+
+    @property
+    def holonomic(self) -> bool:
+        """Can the platform move sideways as well as turn (delta_m + delta_s = 3)?"""
+        return self.mobility + self.steerability == 3
+
+    def describe(self) -> list[str]:
+        """Lines for ``mobman info``: the kind, Campion's degrees, each wheel and its role."""
+        redundancy = len(self.actuated) - (self.mobility + self.steerability)
+        lines = [
+            f"base: {self.kind} ({self.rule}); Campion's (delta_m, delta_s) = ({self.mobility}, {self.steerability}); "
+            f"{len(self.actuated)} base motors" + (f", {redundancy} more than the platform's freedoms (redundant: "
+                                                   "minimum-norm torques)" if redundancy > 0 else "")  # fmt: skip
+        ]
+        lines += [f"  wheel {w.describe()}" for w in self.wheels]
+        if self.supports:
+            lines.append(f"  support points (passive steering: locked): {', '.join(self.supports)}")
+        if self.kind == "skid_steer":
+            lines.append("  skid-steer: the wheels slide sideways to turn; no ideal rolling model holds for it")
+        return lines
+
+
+def differential_base(left: str, right: str, radius: float, track: float, axle_x: float) -> Base:
+    """A differential drive's base description: two fixed wheels at (axle_x, +-track / 2) [m]."""
+    wheels = tuple(
+        BaseWheel(name, "fixed", radius, (axle_x, side * track / 2, radius), (0.0, 1.0, 0.0))
+        for name, side in ((left, 1.0), (right, -1.0))
+    )
+    return Base("differential", wheels, 2, 0, "two coaxial driven wheels")
+
+
+def default_roller_angle(x: float, y: float) -> float:
+    """gamma [rad] of a mecanum wheel at (x, y) from the wheels' centre [m]: +45 deg where x y > 0, else -45 deg.
+
+    The usual X arrangement (Lynch and Park, Modern Robotics, Sec. 13.2): with the wheel rate positive
+    rolling forward, the rates are r w = v_x -+ v_y -+ (l + w) omega, front-left v_x - v_y - (l + w) omega,
+    front-right v_x + v_y + (l + w) omega, rear-right v_x - v_y + (l + w) omega, rear-left v_x + v_y - (l + w) omega.
+    """
+    return math.radians(DEFAULT_ROLLER_DEG if x * y > 0 else -DEFAULT_ROLLER_DEG)
+
+
+@dataclass(frozen=True)
+class _Found:
+    joint: Joint
+    centre: NDArray[np.float64]
+    axis: NDArray[np.float64]
+    radius: float
+    tread: float
+    steering: Joint | None
+    steering_axis_point: NDArray[np.float64] | None
+
+    @property
+    def lowest(self) -> float:
+        return float(self.centre[2] - self.radius)
+
+    @property
+    def contact(self) -> NDArray[np.float64]:
+        return self.centre + self.axis * self.tread - np.array([0.0, 0.0, self.radius])
+
+
+def efforts(text: str) -> dict[str, float]:
+    """Each joint's URDF ``<limit effort>`` [N m or N] (0 where it gives none)."""
+    import xml.etree.ElementTree as ET
+
+    out = {}
+    for element in ET.fromstring(text).iter("joint"):
+        limit = element.find("limit")
+        try:
+            value = float(limit.get("effort", "0")) if limit is not None else 0.0
+        except ValueError:
+            value = 0.0
+        if element.get("name") is not None:
+            out[str(element.get("name"))] = value
+    return out
+
+
+def _powered(tree: UrdfTree, model: Mapping[str, float], name: str) -> bool:
+    """A motor drives joint ``name``: a ``<transmission>`` names it, or the URDF gives it an effort limit."""
+    effort = model.get(name, 0.0)
+    return name in tree.transmitted or (math.isfinite(effort) and effort > 0)
+
+
+def _found_wheels(tree: UrdfTree, source: str, package_dirs: Sequence[str], base: Path | None) -> list[_Found]:
+    """Every continuous joint with a round shape and a horizontal axis, fixed or below one vertical steering joint."""
+    from mobman.robot.wheels import HORIZONTAL_TOL, wheel_shape
+
+    placements = link_placements(tree)
+    out = []
+    for joint in tree.joints:
+        if joint.type != "continuous":
+            continue
+        placement = placements[joint.child]
+        axis = placement[:3, :3] @ joint.axis
+        if abs(axis[2]) > HORIZONTAL_TOL:
+            continue
+        above = [j for j in ancestors(tree, joint.name) if j.type in ("revolute", "continuous", "prismatic")]
+        steering = None
+        if above:
+            first = above[0]
+            up = placements[first.child][:3, :3] @ first.axis
+            if first.type == "prismatic" or abs(abs(up[2]) - 1.0) > VERTICAL_TOL or len(above) > 1:
+                continue  # on an arm, a suspension or a tilted joint: not a ground wheel found here
+            steering = first
+        try:
+            shape = wheel_shape(tree, joint, placement[:3, :3], package_dirs, base, source)
+        except RobotError:
+            continue
+        if shape is None:
+            continue
+        point = placements[steering.child][:3, 3] if steering is not None else None
+        out.append(_Found(joint, placement[:3, 3], axis / np.linalg.norm(axis), shape.radius, shape.tread, steering,
+                          point))  # fmt: skip
+    return out
+
+
+def _named(found: Sequence[_Found], words: Sequence[str]) -> bool:
+    pattern = re.compile("|".join(words), re.IGNORECASE)
+    return any(pattern.search(f.joint.name) or pattern.search(f.joint.child) for f in found)
+
+
+def find_base(
+    tree: UrdfTree,
+    model: Mapping[str, float],
+    source: str,
+    kind: str | None,
+    package_dirs: Sequence[str] = (),
+    folder: Path | None = None,
+    roller_angles: Mapping[str, float] | None = None,
+    named: Sequence[str] | None = None,
+) -> Base | None:
+    """The base of a URDF that is not a differential drive, or None when it is one (then :mod:`mobman.robot.wheels`).
+
+    ``model``: the URDF's effort limits per joint (:func:`efforts`). ``kind``: the base named by the user (one of :data:`BASE_KINDS`) or None; ``roller_angles``: gamma per
+    mecanum wheel joint [deg]; ``named``: the differential drive's wheels when the user named them. A base that cannot be told apart, or that the kind given does not fit, is a one-line
+    :class:`RobotError`; none suggests a model that would be wrong.
+    """
+    from mobman.robot.wheels import GROUND_TOL
+
+    if kind is not None and kind not in BASE_KINDS:
+        raise RobotError(f"base must be one of {', '.join(BASE_KINDS)}, got {kind!r}")
+    found = _found_wheels(tree, source, package_dirs, folder)
+    if not found:
+        return None  # the differential wheel rule says what is missing
+    low = min(f.lowest for f in found)
+    ground = [f for f in found if f.lowest <= low + GROUND_TOL]
+    fixed = [f for f in ground if f.steering is None]
+    steered = [f for f in ground if f.steering is not None and _powered(tree, model, f.steering.name)]
+    supports = tuple(f.joint.name for f in ground if f.steering is not None and f not in steered)
+    if roller_angles and kind not in (None, "mecanum"):
+        raise RobotError(f"{source}: roller_angles apply to a mecanum base, not to a {kind} one")
+    if kind in (None, "differential") and named is not None and not steered:
+        others = [f.joint.name for f in fixed if f.joint.name not in named]
+        if others:
+            raise RobotError(
+                f"{source}: {len(fixed)} fixed wheels touch the ground ({', '.join(f.joint.name for f in fixed)}): "
+                f"naming two of them as a differential drive would leave {', '.join(others)} as frictionless support "
+                "points, a wrong model; name the base with base = \"mecanum\" or base = \"skid_steer\" "
+                "(--base mecanum | skid_steer)"
+            )
+    if kind == "differential" or (kind is None and not steered and len(fixed) <= 2):
+        return None
+    if kind in ("steered", "caster") and not steered:
+        raise RobotError(
+            f"{source}: base = {kind!r} needs a wheel below a powered vertical steering joint, and there is none "
+            f"(wheels on the ground: {', '.join(f.joint.name for f in ground)})"
+        )
+    if kind in ("mecanum", "skid_steer") and (steered or len(fixed) < 3):
+        raise RobotError(
+            f"{source}: base = {kind!r} needs three or more fixed wheels on the ground and no steered ones; found "
+            f"{len(fixed)} fixed ({', '.join(f.joint.name for f in fixed) or 'none'}) and {len(steered)} steered"
+        )
+    if steered:
+        wheels = [_steered_wheel(f, tree, model) for f in ground if f.steering is None or f in steered]
+        wheels = [_fixed_wheel(w, tree, model) if isinstance(w, _Found) else w for w in wheels]
+        auto = "caster" if any(w.role == "caster" or abs(w.beside) > ON_AXIS_TOL for w in wheels) else "steered"
+        return Base(kind or auto, tuple(wheels), rule=_rule(kind, "from the geometry"), supports=supports)
+    names = ", ".join(f.joint.name for f in fixed)
+    if kind is None:
+        if _named(fixed, MECANUM_WORDS):
+            kind, rule = "mecanum", "from the wheel names"
+        elif _named(fixed, SKID_WORDS):
+            kind, rule = "skid_steer", "from the wheel names"
+        else:
+            raise RobotError(
+                f"{source}: {len(fixed)} fixed wheels touch the ground ({names}): a mecanum or a skid-steer base, "
+                "which a URDF cannot tell apart; name it with base = \"mecanum\" or base = \"skid_steer\" "
+                "(--base mecanum | skid_steer)"
+            )
+    else:
+        rule = _rule(kind, "")
+    base_wheels = [_fixed_wheel(f, tree, model) for f in fixed]
+    if kind == "mecanum":
+        base_wheels = _rollers(base_wheels, roller_angles or {}, source)
+    return Base(kind, tuple(base_wheels), rule=rule, supports=supports)
+
+
+def _rule(kind: str | None, otherwise: str) -> str:
+    return f"given (base = {kind!r})" if kind is not None else otherwise
+
+
+def _fixed_wheel(f: _Found, tree: UrdfTree, model: Mapping[str, float]) -> BaseWheel:
+    return BaseWheel(f.joint.name, "fixed", f.radius, tuple(f.centre), tuple(f.axis),  # type: ignore[arg-type]
+                     powered=_powered(tree, model, f.joint.name))  # fmt: skip
+
+
+def _steered_wheel(f: _Found, tree: UrdfTree, model: Mapping[str, float]) -> BaseWheel | _Found:
+    if f.steering is None or f.steering_axis_point is None:
+        return f
+    offset = (f.contact - f.steering_axis_point)[:2]
+    rolling = np.array([-f.axis[1], f.axis[0]])  # z x axis, horizontal
+    trail = float(offset @ rolling)
+    beside = float(offset @ f.axis[:2])
+    role = "caster" if abs(trail) > ON_AXIS_TOL else "steered"
+    return BaseWheel(f.joint.name, role, f.radius, tuple(f.centre), tuple(f.axis),  # type: ignore[arg-type]
+                     steering=f.steering.name, steering_powered=True, powered=_powered(tree, model, f.joint.name),
+                     trail=trail, beside=beside)  # fmt: skip
+
+
+def _rollers(wheels: list[BaseWheel], given: Mapping[str, float], source: str) -> list[BaseWheel]:
+    """Mecanum wheels with their roller angles: ``given`` [deg] per joint, else :func:`default_roller_angle`."""
+    unknown = [name for name in given if name not in {w.joint for w in wheels}]
+    if unknown:
+        raise RobotError(f"{source}: roller_angles names {unknown[0]!r}, which is not one of the base's wheels "
+                         f"({', '.join(w.joint for w in wheels)})")  # fmt: skip
+    cx = float(np.mean([w.centre[0] for w in wheels]))
+    cy = float(np.mean([w.centre[1] for w in wheels]))
+    out = []
+    for w in wheels:
+        if w.joint in given:
+            value = given[w.joint]
+            if not (isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+                    and abs(math.sin(math.radians(value))) > 1e-6):  # fmt: skip
+                raise RobotError(f"{source}: roller angle of {w.joint!r} must be a number of degrees not a multiple "
+                                 f"of 180, got {value!r}")  # fmt: skip
+            gamma = math.radians(float(value))
+        else:
+            x, y = w.centre[0] - cx, w.centre[1] - cy
+            if abs(x) < 1e-9 or abs(y) < 1e-9:
+                raise RobotError(f"{source}: wheel {w.joint!r} lies on the base's centre line: its roller angle has no "
+                                 f"default; give it with roller_angles")  # fmt: skip
+            gamma = default_roller_angle(x, y)
+        out.append(BaseWheel(w.joint, "swedish", w.radius, w.centre, w.axis, gamma, powered=w.powered))
+    return out
+
+
+def with_mobility(base: Base, model: pin.Model, root_v: Sequence[int], source: str) -> Base:
+    """``base`` with Campion's (delta_m, delta_s) at the neutral configuration; an over-constrained one refused."""
+    from dataclasses import replace
+
+    from constraints import ModelError, RollingWheelConstraint, Wheel, base_mobility, require_mobility
+
+    if base.kind == "skid_steer":  # turning by sliding: the ideal rows leave it delta_m = 1 (straight only)
+        wheels = [Wheel(w.joint, w.radius) for w in base.wheels]
+    else:
+        wheels = [Wheel(w.joint, w.radius, w.roller_angle) for w in base.wheels]
+    constraint = RollingWheelConstraint(model, wheels)
+    q = pin.neutral(model)
+    steered = [i for i, w in enumerate(base.wheels) if w.role == "steered"]
+    mob = base_mobility(constraint, q, root_v, steered)
+    if base.kind != "skid_steer":
+        try:
+            require_mobility(mob, base.wheel_joints)
+        except ModelError as exc:
+            raise RobotError(f"{source}: {exc}") from exc
+    return replace(base, mobility=mob.mobility, steerability=mob.steerability)
