@@ -280,6 +280,8 @@ def _load_options(args: argparse.Namespace) -> dict[str, Any]:
         options["wheels"] = tuple(args.wheels)
     if args.passive is not None:
         options["passive"] = tuple(args.passive)
+    if getattr(args, "base", None) is not None:
+        options["base"] = args.base
     for key, name in (("wheel_radius", "wheel_radius"), ("track", "wheel_track"), ("reference_offset",) * 2):
         if getattr(args, name) is not None:
             options[key] = getattr(args, name)
@@ -300,8 +302,9 @@ def _cmd_retime(args: argparse.Namespace) -> int:
     from mobman.ros.scenario import load_any_scenario
 
     if args.jerk_scale != 1.0 and not args.jerk_bounded:
-        raise RetimeError(f"--jerk-scale {args.jerk_scale:g} sets the jerk limits of --jerk-bounded: add "
-                          "--jerk-bounded")
+        raise RetimeError(
+            f"--jerk-scale {args.jerk_scale:g} sets the jerk limits of --jerk-bounded: add --jerk-bounded"
+        )
     if args.no_ground and (args.tip_margin or args.friction_margin):
         given = "--tip-margin" if args.tip_margin else "--friction-margin"
         raise RetimeError(f"{given} is a ground condition and --no-ground turns them off: give one or the other")
@@ -593,6 +596,8 @@ def _robot_options(parser: argparse.ArgumentParser, what: str, track: bool = Tru
     group = parser.add_argument_group("robot loading", f"replace {what}")
     group.add_argument("--wheels", nargs=2, metavar=("LEFT", "RIGHT"), help="the driven wheels' joint names")
     group.add_argument("--passive", nargs="+", metavar="JOINT", help="joints no motor drives (locked, not actuators)")
+    group.add_argument("--base", metavar="KIND", help="the base's kind where the URDF cannot say it: differential, "
+                       "mecanum, skid_steer, steered or caster")  # fmt: skip
     group.add_argument("--wheel-radius", type=_positive_float, metavar="M", help="the driven wheels' radius [m]")
     group.add_argument(*(("--track", "--wheel-track") if track else ("--wheel-track",)), dest="wheel_track",
                        type=_positive_float, metavar="M",

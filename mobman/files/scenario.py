@@ -97,7 +97,7 @@ else:  # pragma: no cover - Python 3.10
 
 TOP_KEYS = {"robot", "wheels", "reference_offset", "wheel_radius", "track", "passive", "end_effector", "time",
             "platform", "joints", "check", "outputs", "payload", "ground", "limits",
-            "couplings", "joint_friction"}  # fmt: skip
+            "couplings", "joint_friction", "base", "roller_angles"}  # fmt: skip
 COUPLING_KEYS = {"leader", "multiplier", "offset"}
 PAYLOAD_KEYS = {"mass", "link", "com", "inertia"}
 OUTPUT_KEYS = {"figures", "animation"}
@@ -368,8 +368,18 @@ def _load_robot(source: str | Path | None, options: RobotOptions) -> Robot:
     return load_robot(source, **dict(options))
 
 
-ROBOT_KEYS = {"wheels", "reference_offset", "wheel_radius", "track", "passive", "end_effector", "couplings",
-              "joint_friction"}
+ROBOT_KEYS = {
+    "wheels",
+    "reference_offset",
+    "wheel_radius",
+    "track",
+    "passive",
+    "end_effector",
+    "couplings",
+    "joint_friction",
+    "base",
+    "roller_angles",
+}
 """Top-level scenario keys passed to :func:`mobman.robot.robot.load_robot`."""
 
 
@@ -393,12 +403,28 @@ def _robot_options(data: dict[str, Any]) -> RobotOptions:
         options["end_effector"] = data["end_effector"]
     if "couplings" in data:
         options["couplings"] = _couplings(_table(data["couplings"], "couplings"))
+    options.update(base_options(data))
     if "joint_friction" in data:
         if not isinstance(data["joint_friction"], bool):
             raise ScenarioError(f"joint_friction must be true or false, got {shown(data['joint_friction'])}")
         if not data["joint_friction"]:
             options["joint_friction"] = False
     return tuple(sorted(options.items()))
+
+
+def base_options(data: dict[str, Any]) -> dict[str, Any]:
+    """``base = "mecanum"`` and ``roller_angles = { wheel_joint = 45.0, ... }`` [deg] as load_robot's keywords."""
+    from mobman.robot.bases import BASE_KINDS
+
+    options: dict[str, Any] = {}
+    if "base" in data:
+        if data["base"] not in BASE_KINDS:
+            raise ScenarioError(f"base must be one of {', '.join(BASE_KINDS)}, got {shown(data['base'])}")
+        options["base"] = data["base"]
+    if "roller_angles" in data:
+        table = _table(data["roller_angles"], "roller_angles")
+        options["roller_angles"] = tuple(sorted((str(k), _number(v, f"roller_angles.{k}")) for k, v in table.items()))
+    return options
 
 
 def _couplings(table: dict[str, Any]) -> tuple[tuple[str, str, float, float], ...]:

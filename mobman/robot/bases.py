@@ -13,9 +13,9 @@ ground plane (the lowest of the wheels, :data:`mobman.robot.wheels.GROUND_TOL`).
 - ``swedish``: a fixed wheel of a mecanum base, with the angle gamma between its rollers' axis and its spin axis
   (:class:`constraints.Wheel`).
 
-A steering joint is powered when the URDF gives it a ``<transmission>`` or an effort limit, else passive; a
-wheel's spin likewise. A steered wheel or caster whose steering joint is passive is a support point (locked, as
-on a differential drive), and the base is made of the others.
+A steering joint is powered when a ``<transmission>`` names it (in a URDF with no transmissions at all: when it
+has an effort limit), else passive; a wheel's spin likewise. A steered wheel or caster whose steering joint is
+passive is a support point (locked, as on a differential drive), and the base is made of the others.
 
 The base kinds: ``differential`` (two coaxial fixed wheels and support points, :mod:`mobman.robot.wheels`),
 ``mecanum`` (three or more Swedish wheels), ``skid_steer`` (four or more fixed wheels on two axles or more, turning
@@ -111,6 +111,9 @@ class Base:
         steerability: delta_s, the steering directions of the steered wheels.
         rule: how the kind was chosen ("given (base=...)", "from the wheel names", "from the geometry").
         supports: passive steered wheels and casters left as support points (locked).
+        freedoms: the base's free motions (platform, wheel spins and steering, every rate free): the velocities
+            of the root and the base's joints less the rank of the wheels' rows; motors beyond them are
+            redundant (:attr:`redundancy`).
     """
 
     kind: str
@@ -119,6 +122,7 @@ class Base:
     steerability: int = 0
     rule: str = "from the geometry"
     supports: tuple[str, ...] = ()
+    freedoms: int = 2
 
     @property
     def wheel_joints(self) -> tuple[str, ...]:
@@ -141,6 +145,11 @@ class Base:
         return (*(w.joint for w in self.wheels if w.powered), *steer)
 
     @property
+    def redundancy(self) -> int:
+        """How many base motors more than the base's free motions: the dimension of the internal torques."""
+        return max(len(self.actuated) - self.freedoms, 0)
+
+    @property
     def differential(self) -> bool:
         return self.kind == "differential"
 
@@ -151,11 +160,15 @@ class Base:
 
     def describe(self) -> list[str]:
         """Lines for ``mobman info``: the kind, Campion's degrees, each wheel and its role."""
-        redundancy = len(self.actuated) - (self.mobility + self.steerability)
+        redundancy = self.redundancy if self.kind != "skid_steer" else 0
         lines = [
             f"base: {self.kind} ({self.rule}); Campion's (delta_m, delta_s) = ({self.mobility}, {self.steerability}); "
-            f"{len(self.actuated)} base motors" + (f", {redundancy} more than the platform's freedoms (redundant: "
-                                                   "minimum-norm torques)" if redundancy > 0 else "")  # fmt: skip
+            f"{len(self.actuated)} base motors for {self.freedoms} free motions"
+            + (
+                f" ({redundancy} redundant: minimum-norm torques, {redundancy}-dimensional internal torques free)"
+                if redundancy > 0
+                else ""
+            )
         ]
         lines += [f"  wheel {w.describe()}" for w in self.wheels]
         if self.supports:
@@ -171,7 +184,7 @@ def differential_base(left: str, right: str, radius: float, track: float, axle_x
         BaseWheel(name, "fixed", radius, (axle_x, side * track / 2, radius), (0.0, 1.0, 0.0))
         for name, side in ((left, 1.0), (right, -1.0))
     )
-    return Base("differential", wheels, 2, 0, "two coaxial driven wheels")
+    return Base("differential", wheels, 2, 0, "two coaxial driven wheels", freedoms=2)
 
 
 def default_roller_angle(x: float, y: float) -> float:
@@ -220,9 +233,11 @@ def efforts(text: str) -> dict[str, float]:
 
 
 def _powered(tree: UrdfTree, model: Mapping[str, float], name: str) -> bool:
-    """A motor drives joint ``name``: a ``<transmission>`` names it, or the URDF gives it an effort limit."""
+    """A motor drives joint ``name``: a ``<transmission>`` names it (in a URDF with none: an effort limit)."""
+    if tree.transmitted:
+        return name in tree.transmitted
     effort = model.get(name, 0.0)
-    return name in tree.transmitted or (math.isfinite(effort) and effort > 0)
+    return math.isfinite(effort) and effort > 0
 
 
 def _found_wheels(tree: UrdfTree, source: str, package_dirs: Sequence[str], base: Path | None) -> list[_Found]:
@@ -275,8 +290,10 @@ def find_base(
 ) -> Base | None:
     """The base of a URDF that is not a differential drive, or None when it is one (then :mod:`mobman.robot.wheels`).
 
-    ``model``: the URDF's effort limits per joint (:func:`efforts`). ``kind``: the base named by the user (one of :data:`BASE_KINDS`) or None; ``roller_angles``: gamma per
-    mecanum wheel joint [deg]; ``named``: the differential drive's wheels when the user named them. A base that cannot be told apart, or that the kind given does not fit, is a one-line
+    ``model``: the URDF's effort limits per joint (:func:`efforts`). ``kind``: the base named by the user (one of
+    :data:`BASE_KINDS`) or None; ``roller_angles``: gamma per mecanum wheel joint [deg]; ``named``: the
+    differential drive's wheels when the user named them. A base that cannot be told apart, or that the kind
+    given does not fit, is a one-line
     :class:`RobotError`; none suggests a model that would be wrong.
     """
     from mobman.robot.wheels import GROUND_TOL
@@ -299,7 +316,7 @@ def find_base(
             raise RobotError(
                 f"{source}: {len(fixed)} fixed wheels touch the ground ({', '.join(f.joint.name for f in fixed)}): "
                 f"naming two of them as a differential drive would leave {', '.join(others)} as frictionless support "
-                "points, a wrong model; name the base with base = \"mecanum\" or base = \"skid_steer\" "
+                'points, a wrong model; name the base with base = "mecanum" or base = "skid_steer" '
                 "(--base mecanum | skid_steer)"
             )
     if kind == "differential" or (kind is None and not steered and len(fixed) <= 2):
@@ -315,8 +332,8 @@ def find_base(
             f"{len(fixed)} fixed ({', '.join(f.joint.name for f in fixed) or 'none'}) and {len(steered)} steered"
         )
     if steered:
-        wheels = [_steered_wheel(f, tree, model) for f in ground if f.steering is None or f in steered]
-        wheels = [_fixed_wheel(w, tree, model) if isinstance(w, _Found) else w for w in wheels]
+        wheels = [_steered_wheel(f, tree, model) if f.steering is not None else _fixed_wheel(f, tree, model)
+                  for f in ground if f.steering is None or f in steered]  # fmt: skip
         auto = "caster" if any(w.role == "caster" or abs(w.beside) > ON_AXIS_TOL for w in wheels) else "steered"
         return Base(kind or auto, tuple(wheels), rule=_rule(kind, "from the geometry"), supports=supports)
     names = ", ".join(f.joint.name for f in fixed)
@@ -328,8 +345,8 @@ def find_base(
         else:
             raise RobotError(
                 f"{source}: {len(fixed)} fixed wheels touch the ground ({names}): a mecanum or a skid-steer base, "
-                "which a URDF cannot tell apart; name it with base = \"mecanum\" or base = \"skid_steer\" "
-                "(--base mecanum | skid_steer)"
+                f'which a URDF cannot tell apart{_mesh_hint(tree, fixed)}; name it with base = "mecanum" or '
+                'base = "skid_steer" (--base mecanum | skid_steer)'
             )
     else:
         rule = _rule(kind, "")
@@ -337,6 +354,18 @@ def find_base(
     if kind == "mecanum":
         base_wheels = _rollers(base_wheels, roller_angles or {}, source)
     return Base(kind, tuple(base_wheels), rule=rule, supports=supports)
+
+
+def _mesh_hint(tree: UrdfTree, found: Sequence[_Found]) -> str:
+    """A clue the wheels' mesh file names give (TIAGo Pro's lie under omni_base/), said as a clue only."""
+    pattern = re.compile("|".join(MECANUM_WORDS), re.IGNORECASE)
+    for f in found:
+        link = tree.link(f.joint.child)
+        for g in (*link.visuals, *link.collisions):
+            if g.filename and pattern.search(g.filename):
+                tail = "/".join(g.filename.rsplit("/", 3)[-3:])
+                return f" (the mesh of {link.name!r}, .../{tail}, suggests omni wheels; no roller is modelled)"
+    return ""
 
 
 def _rule(kind: str | None, otherwise: str) -> str:
@@ -348,9 +377,8 @@ def _fixed_wheel(f: _Found, tree: UrdfTree, model: Mapping[str, float]) -> BaseW
                      powered=_powered(tree, model, f.joint.name))  # fmt: skip
 
 
-def _steered_wheel(f: _Found, tree: UrdfTree, model: Mapping[str, float]) -> BaseWheel | _Found:
-    if f.steering is None or f.steering_axis_point is None:
-        return f
+def _steered_wheel(f: _Found, tree: UrdfTree, model: Mapping[str, float]) -> BaseWheel:
+    assert f.steering is not None and f.steering_axis_point is not None
     offset = (f.contact - f.steering_axis_point)[:2]
     rolling = np.array([-f.axis[1], f.axis[0]])  # z x axis, horizontal
     trail = float(offset @ rolling)
@@ -402,9 +430,13 @@ def with_mobility(base: Base, model: pin.Model, root_v: Sequence[int], source: s
     q = pin.neutral(model)
     steered = [i for i, w in enumerate(base.wheels) if w.role == "steered"]
     mob = base_mobility(constraint, q, root_v, steered)
+    from constraints import matrix_rank
+
+    columns = [*root_v, *(model.joints[model.getJointId(n)].idx_v for n in base.joints)]
+    freedoms = len(columns) - matrix_rank(constraint.matrix(q)[:, columns])
     if base.kind != "skid_steer":
         try:
             require_mobility(mob, base.wheel_joints)
         except ModelError as exc:
             raise RobotError(f"{source}: {exc}") from exc
-    return replace(base, mobility=mob.mobility, steerability=mob.steerability)
+    return replace(base, mobility=mob.mobility, steerability=mob.steerability, freedoms=freedoms)

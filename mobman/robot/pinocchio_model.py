@@ -34,8 +34,16 @@ from mobman.robot.units import Units, units_of
 
 ROOT_JOINT = "root_joint"
 
-JOINT_KINDS = ("revolute", "prismatic", "continuous", "continuous wheel", "follower", "passive", "locked caster",
-               "steering")
+JOINT_KINDS = (
+    "revolute",
+    "prismatic",
+    "continuous",
+    "continuous wheel",
+    "follower",
+    "passive",
+    "locked caster",
+    "steering",
+)
 """What :meth:`Robot.joint_kind` returns for a URDF joint (the root joint is "planar root")."""
 
 

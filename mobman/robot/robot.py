@@ -216,7 +216,8 @@ def load_robot(
         for key, value in (("wheels", wheels), ("reference_offset", reference_offset), ("track", track),
                            ("wheel_radius", wheel_radius), ("passive", tuple(passive) or None),
                            ("couplings", tuple(couplings) or None), ("contacts", contacts),
-                           ("base", None if base == "differential" else base), ("roller_angles", roller_angles)):  # fmt: skip
+                           ("base", None if base == "differential" else base),
+                           ("roller_angles", roller_angles)):  # fmt: skip
             if value is not None:
                 hint = (
                     " (its F is l_G ahead of the axle: set PaperParameters(l_G=...))"
@@ -243,7 +244,8 @@ def load_robot(
              "passive": passive, "end_effector": end_effector, "track": track,
              "contacts": robot.contacts, "couplings": tuple(tuple(c) for c in couplings),
              "joint_friction": None if joint_friction else False, "base": base,
-             "roller_angles": None if roller_angles is None else tuple(sorted(dict(roller_angles).items()))}  # fmt: skip
+             "roller_angles": None if roller_angles is None else tuple(sorted(dict(roller_angles).items()))
+             }  # fmt: skip
     options = tuple((k, tuple(v) if isinstance(v, (list, tuple)) else v) for k, v in given.items()
                     if v is not None and (not isinstance(v, (list, tuple)) or v or k == "contacts"))  # fmt: skip
     return replace(robot, loaded_as=str(source), options=options)
@@ -387,8 +389,8 @@ def robot_from_urdf(
     tree = parse_tree(text, source)
     general = find_base(tree, efforts(text), source, base_kind, package_dirs, base, roller_angles, wheels)
     if general is not None:
-        for key, value in (("wheels", wheels), ("track", track), ("reference_offset", reference_offset)):
-            if value is not None:
+        for key, given in (("wheels", wheels), ("track", track), ("reference_offset", reference_offset)):
+            if given is not None:
                 raise RobotError(f"{key} applies to a differential drive, not to this {general.kind} base "
                                  f"({', '.join(general.wheel_joints)}); its F is the root link's origin")  # fmt: skip
         names: tuple[str, ...] = general.joints
@@ -447,7 +449,8 @@ def robot_from_urdf(
     if general is not None:
         return _general_robot(tree, text, source, model, general, found, tuple(kinds), passive, suspension,
                               end_effector, package_dirs, wheel_radius, joint_friction, wheels, declared)  # fmt: skip
-    drive = find_drive(tree, model, pin.neutral(model), source, names, wheel_radius, package_dirs, base, track)
+    pair = (names[0], names[1])
+    drive = find_drive(tree, model, pin.neutral(model), source, pair, wheel_radius, package_dirs, base, track)
     offset = 0.0 - drive.axle_x  # (not -axle_x: no negative zero)
     if reference_offset is not None and abs(reference_offset - offset) > OFFSET_TOL:
         if any(link.name == REFERENCE_LINK for link in tree.links):
@@ -455,7 +458,7 @@ def robot_from_urdf(
         how, track_how = drive.radius_source, drive.track_source
         text = with_reference_link(text, tree.root, drive.axle_x + reference_offset, REFERENCE_LINK, REFERENCE_JOINT)
         model = _lock(_build(text, source), tree, locked)
-        drive = find_drive(tree, model, pin.neutral(model), source, names, drive.radius, package_dirs, base,
+        drive = find_drive(tree, model, pin.neutral(model), source, pair, drive.radius, package_dirs, base,
                            drive.track)  # fmt: skip
         drive = replace(drive, radius_source=how, track_source=track_how)
         if abs(drive.axle_x + reference_offset) > OFFSET_TOL:
@@ -506,12 +509,25 @@ def robot_from_urdf(
 
 
 def _general_robot(  # type: ignore[no-untyped-def]
-    tree: UrdfTree, text, source, model, general: Base, found, kinds, passive, suspension, end_effector,
-    package_dirs, wheel_radius, joint_friction, wheels, declared,
+    tree: UrdfTree,
+    text,
+    source,
+    model,
+    general: Base,
+    found,
+    kinds,
+    passive,
+    suspension,
+    end_effector,
+    package_dirs,
+    wheel_radius,
+    joint_friction,
+    wheels,
+    declared,
 ) -> Robot:
     """A :class:`Robot` on a base that is not a differential drive: every wheel and steering joint in ``model``."""
     if wheel_radius is not None:
-        if not (isinstance(wheel_radius, numbers.Real) and math.isfinite(wheel_radius) and wheel_radius > 0):
+        if not (isinstance(wheel_radius, (int, float)) and math.isfinite(wheel_radius) and wheel_radius > 0):
             raise RobotError(f"wheel_radius must be a positive number of metres, got {wheel_radius!r}")
         general = replace(general, wheels=tuple(replace(w, radius=float(wheel_radius)) for w in general.wheels))
     joint = model.joints[model.getJointId(ROOT_JOINT)]
@@ -624,12 +640,22 @@ def robot_info(robot: Robot) -> str:
         f"robot {robot.name} (from {robot.source})",
         f"total mass {mass:.3f} kg; planar root joint {ROOT_JOINT!r}: q[0:3] = x_F [m], y_F [m], phi [rad] of F",
         f"reference point F: {l_g:.4f} m ahead of the wheel axle's midpoint on the heading (l_G of Eq. (1)); "
-        f"{where}" + (SINGULAR_NOTE if abs(l_g) < OFFSET_TOL else (
-            f" (within {NEAR_AXLE * 100:g} cm of the axle: a path or waypoint platform needs large heading rates; "
-            f"set reference_offset, e.g. {helpful_offset(robot):.4g} m)" if near_axle_note(robot) else "")),
+        f"{where}"
+        + (
+            SINGULAR_NOTE
+            if abs(l_g) < OFFSET_TOL
+            else (
+                f" (within {NEAR_AXLE * 100:g} cm of the axle: a path or waypoint platform needs large heading rates; "
+                f"set reference_offset, e.g. {helpful_offset(robot):.4g} m)"
+                if near_axle_note(robot)
+                else ""
+            )
+        ),
         f"driven wheels: left {robot.wheels[0].joint!r}, right {robot.wheels[1].joint!r}; "
         f"radius {robot.wheels[0].radius:.4f} m ({robot.wheel_radius_source}), track {robot.track:.4f} m"
-        + (f" ({robot.track_source})" if robot.track_source else "") + f"; wheels {robot.wheels_rule}",
+        + (f" ({robot.track_source})" if robot.track_source else "")
+        + f"; wheels {robot.wheels_rule}",
+        "base: differential drive; Campion's (delta_m, delta_s) = (2, 0); its wheels fixed standard wheels, powered",
         f"end effector: {robot.end_effector!r} ({robot.end_effector_rule})",
         f"passive joints (locked, not actuators): {passive}; locked casters: {casters}",
         f"{'joint':<{width}} {'kind':<17} {'mass [kg]':>9} {'lower':>9} {'upper':>9} {'velocity':>9} "
