@@ -61,6 +61,14 @@ class TorqueResult:
         end_effector: (N, 3) world position of the end-effector frame [m].
         fit_residual: (N,) |E tau - A^T lambda - (M a + V)| [N or N m].
         robot: the robot the efforts are computed for (its limits, units and layout go with them).
+        internal: on a base with redundant motors, (N, len(actuators), r) an orthonormal basis of the internal
+            torques per state (efforts that move nothing: ``tau`` plus any combination of them gives the same
+            motion); ``tau`` is the minimum-norm solution, orthogonal to them. None on a differential drive.
+        notes: how the base's joints were found (steering accelerations...), one line each, for the summary.
+
+    On a base that is not a differential drive (:mod:`mobman.dynamics.bases`) the wheel columns are
+    ``robot.base_joints`` (every wheel, then every steering joint), ``lam`` is the ground's total force across
+    the platform along n(phi) [N] and ``residual`` the norm |A(q) q_dot| of every wheel's no-slip rows [m/s].
     """
 
     motion: Motion
@@ -74,6 +82,8 @@ class TorqueResult:
     end_effector: NDArray[np.float64]
     fit_residual: NDArray[np.float64]
     robot: Robot
+    internal: NDArray[np.float64] | None = None
+    notes: tuple[str, ...] = ()
 
     @property
     def max_residual(self) -> tuple[float, float]:
@@ -171,7 +181,7 @@ def wheels_have_inertia(robot: Robot) -> bool:
     return False
 
 
-FORMULATIONS = ("auto", "a", "b")
+FORMULATIONS = ("auto", "a", "b", "general")
 
 
 def torques(robot: Robot, motion: Motion, formulation: str = "auto") -> TorqueResult:
@@ -180,7 +190,10 @@ def torques(robot: Robot, motion: Motion, formulation: str = "auto") -> TorqueRe
     Args:
         formulation: "a" (the paper's coordinates, Eq. (11) and (14), exact for massless
             wheels), "b" (the wheel joints as coordinates, rows from the URDF's wheels: wheel
-            inertia included) or "auto": (a) when the wheels are massless, else (b).
+            inertia included), "general" (the assembly of every base, :mod:`mobman.dynamics.bases`: the
+            wheel rates from A(q) v = 0, the rows from the wheel Jacobians) or "auto": (a) when the wheels
+            are massless, else (b); on a base that is not a differential drive always "general" (a
+            skid-steer base: :mod:`mobman.dynamics.skid_base`).
 
     Returns a :class:`TorqueResult` whose ``lam`` is, for both formulations, the
     sideways no-slip force [N] that the ground exerts on the platform along
@@ -200,10 +213,16 @@ def torques(robot: Robot, motion: Motion, formulation: str = "auto") -> TorqueRe
             f"the motion has {motion.q.shape[1]} coordinates, the robot {n} (x_F, y_F, phi and "
             f"{len(robot.arm_joints)} joints: {', '.join(robot.arm_joints)})"
         )
-    if formulation == "auto":
+    if not robot.is_differential:
+        if formulation in ("a", "b"):
+            raise DynamicsError(f"formulation {formulation!r} is the differential drive's; this is a "
+                                f"{robot.base_kind} base (use auto or general)")  # fmt: skip
+        formulation = "skid" if robot.base_kind == "skid_steer" else "general"
+    elif formulation == "auto":
         formulation = "b" if wheels_have_inertia(robot) else "a"
+    solvers = {"a": _formulation_a, "b": _formulation_b, "general": _general, "skid": _skid}
     try:
-        result = _formulation_a(robot, motion) if formulation == "a" else _formulation_b(robot, motion)
+        result = solvers[formulation](robot, motion)
     except ConstraintError as exc:
         raise DynamicsError(f"the dynamics cannot be solved for this motion: {exc}") from exc
     _check_finite(result)
@@ -237,6 +256,61 @@ def _check_finite(result: TorqueResult) -> None:
             raise NonFiniteError(
                 name, float(t[i]), "the motion's values overflow the dynamics: check its magnitudes and units"
             )
+
+
+def _general(robot: Robot, motion: Motion) -> TorqueResult:
+    """Every ideal base through one assembly (:func:`mobman.dynamics.bases.base_solution`)."""
+    from mobman.dynamics.bases import base_solution
+
+    sol = base_solution(robot, motion)
+    kin = sol.kinematics
+    phi = motion.q[:, 2]
+    sideways = -np.sin(phi) * sol.ground_force[:, 0] + np.cos(phi) * sol.ground_force[:, 1]
+    if robot.is_differential:
+        qd = motion.q_dot
+        residual = qd[:, 0] * np.sin(phi) - qd[:, 1] * np.cos(phi) + robot.reference_offset * qd[:, 2]  # Eq. (11)
+    else:
+        residual = kin.residual
+    _, driven_rates, _ = robot.reduced_state(motion.q, motion.q_dot, motion.q_ddot)
+    motor_rates = kin.rate[:, [kin.joints.index(m) for m in robot.base_actuators]]
+    rates = np.hstack([motor_rates, driven_rates[:, 3:]])
+    redundant = sol.internal.shape[2] if sol.internal.ndim == 3 else 0
+    notes = []
+    if redundant:
+        notes.append(f"redundant motors: {redundant} internal torque direction(s) move nothing; the torques are the "
+                     "minimum-norm solution (orthogonal to them)")  # fmt: skip
+    if kin.steering_acc_rule:
+        notes.append(f"steered wheels: angles and rates exact from the platform motion; accelerations by "
+                     f"{kin.steering_acc_rule}")  # fmt: skip
+    if any(w.role == "caster" for w in robot.base.wheels) if robot.base is not None else False:
+        notes.append("casters: swivel angles integrated from 0 (their ODE), rates and accelerations exact")
+    return TorqueResult(
+        motion=motion,
+        actuators=robot.actuators,
+        tau=transmission(robot, sol.tau, rates),
+        lam=np.asarray(sideways, dtype=float),
+        residual=np.asarray(residual, dtype=float),
+        wheel_rate=kin.rate,
+        wheel_acc=kin.acc,
+        wheel_angle=kin.angle,
+        end_effector=end_effector_positions(robot, motion.q),
+        fit_residual=sol.fit_residual,
+        robot=robot,
+        internal=sol.internal if redundant else None,
+        notes=tuple(notes),
+    )
+
+
+def _skid(robot: Robot, motion: Motion) -> TorqueResult:
+    """A skid-steer base: the published sliding model (:mod:`mobman.dynamics.skid_base`), never ideal rolling."""
+    try:
+        from mobman.dynamics.skid_base import skid_torques  # type: ignore[attr-defined]
+    except ImportError as exc:
+        raise DynamicsError(
+            "torques of a skid_steer base need its sliding-friction model (an ideal rolling model would be wrong), "
+            "which this mobman does not have yet"
+        ) from exc
+    return skid_torques(robot, motion)  # type: ignore[no-any-return]
 
 
 def _formulation_b(robot: Robot, motion: Motion) -> TorqueResult:

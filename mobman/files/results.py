@@ -16,6 +16,12 @@ whose arm coordinates are named c_1, ..., c_n (the paper's robot:
   integral of the rates) [rad], ``theta_l_ddot``, ``theta_r_ddot``
   [rad/s^2], ``fit_residual``.
 
+On a base that is not a differential drive (:mod:`mobman.robot.bases`) the wheel columns are one per base
+joint, named by the joint: ``<joint>_dot`` for every wheel and steering joint after the arm's jerks,
+``tau_<joint>`` for each base motor before the arm's efforts, ``<joint>`` and ``<joint>_ddot`` in the extra
+columns; ``lambda`` is the ground's total force across the platform along n(phi) [N] and ``residual`` the norm
+|A(q) q_dot| of every wheel's no-slip rows [m/s]. The sidecar adds ``base`` (kind and joints).
+
 Units follow each joint's type: revolute rad, rad/s, N m; prismatic m, m/s,
 N. Beside every ``NAME.csv`` mobman writes ``NAME.json`` (the sidecar): the
 robot's source (the paper's tables with their parameters, an
@@ -70,14 +76,24 @@ class Layout:
         joints: the URDF joint of each arm coordinate.
         kinds: each arm joint's :meth:`mobman.robot.Robot.axis_kind` ("revolute", "prismatic"...).
         efforts: effort column of each actuator: ``tau_l``, ``tau_r``, then one per arm joint.
-        wheels: the URDF joints of the left and right wheel.
+        wheels: the URDF joints of the left and right wheel (another base: its wheel joints).
+        base: another base's joints (wheels, then steering joints): their columns are named by them; () on a
+            differential drive (``theta_l``, ``theta_r``).
+        motors: the base's motors (the first efforts) on another base.
     """
 
     arm: tuple[str, ...]
     joints: tuple[str, ...]
     kinds: tuple[str, ...]
     efforts: tuple[str, ...]
-    wheels: tuple[str, str]
+    wheels: tuple[str, ...]
+    base: tuple[str, ...] = ()
+    motors: tuple[str, ...] = ()
+
+    @property
+    def base_stems(self) -> tuple[str, ...]:
+        """The base joints' column stems: ``theta_l``, ``theta_r`` on a differential drive, else the joint names."""
+        return self.base if self.base else WHEEL_COLUMNS
 
     @property
     def coordinates(self) -> tuple[str, ...]:
@@ -87,6 +103,8 @@ class Layout:
     @property
     def rates(self) -> tuple[str, ...]:
         """The actuated rates in actuator order: wheel rates, then arm joint rates."""
+        if self.base:
+            return (*(f"{m}_dot" for m in self.motors), *(f"{a}_dot" for a in self.arm))
         return ("theta_l_dot", "theta_r_dot", *(f"{a}_dot" for a in self.arm))
 
     def units(self) -> dict[str, str]:
@@ -98,6 +116,13 @@ class Layout:
             if name in self.arm:
                 out[f"{name}_dddot"] = unit.jerk
         wheel = units_of("continuous")
+        if self.base:
+            for name in self.base:
+                out.update({name: wheel.position, f"{name}_dot": wheel.velocity, f"{name}_ddot": wheel.acceleration})
+            for name, unit in zip(self.efforts, (*(wheel for _ in self.motors), *units[3:])):
+                out[name] = unit.effort
+            out.update({"lambda": "N", "residual": "m/s", "x_E": "m", "y_E": "m", "z_E": "m", "fit_residual": "N, N m"})
+            return out
         out.update({"theta_l_dot": wheel.velocity, "theta_r_dot": wheel.velocity})
         for name, unit in zip(self.efforts, (wheel, wheel, *units[3:])):
             out[name] = unit.effort
@@ -110,6 +135,14 @@ class Layout:
     def column_joints(self) -> dict[str, str]:
         """The URDF joint behind each joint-specific column."""
         out = {}
+        if self.base:
+            for stem, joint, effort in zip(self.arm, self.joints, self.efforts[len(self.motors) :]):
+                out.update({stem: joint, f"{stem}_dot": joint, f"{stem}_ddot": joint, f"{stem}_dddot": joint})
+                out[effort] = joint
+            for joint in self.base:
+                out.update({joint: joint, f"{joint}_dot": joint, f"{joint}_ddot": joint})
+            out.update({f"tau_{m}": m for m in self.motors})
+            return out
         for stem, joint, effort in zip(self.arm, self.joints, self.efforts[2:]):
             out.update({stem: joint, f"{stem}_dot": joint, f"{stem}_ddot": joint, f"{stem}_dddot": joint})
             out[effort] = joint
@@ -123,6 +156,10 @@ def layout(robot: Robot) -> Layout:
     """The result-file layout of ``robot``: the paper's names for the paper's robot, URDF names otherwise."""
     joints = tuple(robot.arm_joints)
     kinds = tuple(robot.axis_kind(j) for j in joints)
+    if not robot.is_differential:
+        motors = robot.base_actuators
+        efforts = (*(f"tau_{m}" for m in motors), *(f"tau_{j}" for j in joints))
+        return Layout(joints, joints, kinds, efforts, tuple(w.joint for w in robot.wheels), robot.base_joints, motors)
     wheels = (robot.wheels[0].joint, robot.wheels[1].joint)
     if robot.params is not None:
         arm = tuple(f"theta_{i + 1}" for i in range(len(joints)))
@@ -143,6 +180,8 @@ def result_columns(result: TorqueResult, columns: Layout) -> dict[str, NDArray[n
         cols[f"{name}_ddot"] = m.q_ddot[:, i]
     for i, name in enumerate(columns.arm):
         cols[f"{name}_dddot"] = m.joint_jerk[:, i]
+    if columns.base:
+        return _base_columns(result, columns, cols)
     cols["theta_l_dot"], cols["theta_r_dot"] = result.wheel_rate.T
     for i, name in enumerate(columns.efforts):
         cols[name] = result.tau[:, i]
@@ -151,6 +190,25 @@ def result_columns(result: TorqueResult, columns: Layout) -> dict[str, NDArray[n
     cols["x_E"], cols["y_E"], cols["z_E"] = result.end_effector.T
     cols["theta_l"], cols["theta_r"] = result.wheel_angle.T
     cols["theta_l_ddot"], cols["theta_r_ddot"] = result.wheel_acc.T
+    cols["fit_residual"] = result.fit_residual
+    return cols
+
+
+def _base_columns(
+    result: TorqueResult, columns: Layout, cols: dict[str, NDArray[np.float64]]
+) -> dict[str, NDArray[np.float64]]:
+    """The columns after the motion's on a base that is not a differential drive (module docstring)."""
+    for k, name in enumerate(columns.base):
+        cols[f"{name}_dot"] = result.wheel_rate[:, k]
+    for i, name in enumerate(columns.efforts):
+        cols[name] = result.tau[:, i]
+    cols["lambda"] = result.lam
+    cols["residual"] = result.residual
+    cols["x_E"], cols["y_E"], cols["z_E"] = result.end_effector.T
+    for k, name in enumerate(columns.base):
+        cols[name] = result.wheel_angle[:, k]
+    for k, name in enumerate(columns.base):
+        cols[f"{name}_ddot"] = result.wheel_acc[:, k]
     cols["fit_residual"] = result.fit_residual
     return cols
 
@@ -244,6 +302,8 @@ def sidecar(
         "efforts": list(columns.efforts),
         "columns": described,
     }
+    if columns.base:
+        doc["base"] = {"kind": robot.base_kind, "joints": list(columns.base), "motors": list(columns.motors)}
     if checks:
         doc["checks"] = dict(checks)
     return json.dumps(doc, indent=1) + "\n"
@@ -543,7 +603,7 @@ def check_rates(path: Path, columns: Layout, data: Mapping[str, NDArray[np.float
     Checked for the coordinates and the wheel angles that have a ``_dot`` column, within :data:`RATE_RTOL` and
     :data:`RATE_ATOL`; the message names the column, the drift, the row and how to replay it anyway.
     """
-    for name in (*columns.coordinates, *WHEEL_COLUMNS):
+    for name in (*columns.coordinates, *columns.base_stems):
         found = rate_drift(data, name)
         if found is not None and found[0] > found[1]:
             drift, allowed, row = found
@@ -585,10 +645,11 @@ def motion_columns(columns: Layout) -> tuple[tuple[str, ...], tuple[str, ...]]:
     Bounded: ``t``, the coordinates, their rates and the wheel angles and rates. Finite: the accelerations,
     the arm's jerks and the efforts (a file's efforts may be scaled far beyond the URDF's to test a replay).
     """
-    bounded = ("t", *columns.coordinates, *(f"{c}_dot" for c in columns.coordinates), *WHEEL_COLUMNS,
-               *(f"{w}_dot" for w in WHEEL_COLUMNS))  # fmt: skip
+    stems = columns.base_stems
+    bounded = ("t", *columns.coordinates, *(f"{c}_dot" for c in columns.coordinates), *stems,
+               *(f"{w}_dot" for w in stems))  # fmt: skip
     finite = (*(f"{c}_ddot" for c in columns.coordinates), *(f"{a}_dddot" for a in columns.arm),
-              *(f"{w}_ddot" for w in WHEEL_COLUMNS), *columns.efforts)  # fmt: skip
+              *(f"{w}_ddot" for w in stems), *columns.efforts)  # fmt: skip
     return bounded, finite
 
 

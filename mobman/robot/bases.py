@@ -67,6 +67,9 @@ class BaseWheel:
         powered: the spin has a motor.
         trail: how far the contact point trails behind the steering axis, along the rolling direction [m].
         beside: how far it lies beside the steering axis, along the axle [m].
+        pivot: where the steering axis meets the ground plane, (x, y) in the root link's frame [m].
+        steering_sign: +1 when the steering axis points up, -1 down (a positive angle turns the wheel by
+            steering_sign times it about +z).
     """
 
     joint: str
@@ -81,6 +84,8 @@ class BaseWheel:
 
     trail: float = 0.0
     beside: float = 0.0
+    pivot: tuple[float, float] = (0.0, 0.0)
+    steering_sign: float = 1.0
 
     def describe(self) -> str:
         """One line for ``mobman info``: the wheel, its role, its steering joint, powered or passive."""
@@ -206,6 +211,7 @@ class _Found:
     tread: float
     steering: Joint | None
     steering_axis_point: NDArray[np.float64] | None
+    steering_up: float = 1.0
 
     @property
     def lowest(self) -> float:
@@ -268,8 +274,9 @@ def _found_wheels(tree: UrdfTree, source: str, package_dirs: Sequence[str], base
         if shape is None:
             continue
         point = placements[steering.child][:3, 3] if steering is not None else None
+        sign = 1.0 if steering is None else float(np.sign((placements[steering.child][:3, :3] @ steering.axis)[2]))
         out.append(_Found(joint, placement[:3, 3], axis / np.linalg.norm(axis), shape.radius, shape.tread, steering,
-                          point))  # fmt: skip
+                          point, sign))  # fmt: skip
     return out
 
 
@@ -386,7 +393,8 @@ def _steered_wheel(f: _Found, tree: UrdfTree, model: Mapping[str, float]) -> Bas
     role = "caster" if abs(trail) > ON_AXIS_TOL else "steered"
     return BaseWheel(f.joint.name, role, f.radius, tuple(f.centre), tuple(f.axis),  # type: ignore[arg-type]
                      steering=f.steering.name, steering_powered=True, powered=_powered(tree, model, f.joint.name),
-                     trail=trail, beside=beside)  # fmt: skip
+                     trail=trail, beside=beside, pivot=(float(f.steering_axis_point[0]),
+                     float(f.steering_axis_point[1])), steering_sign=f.steering_up)  # fmt: skip
 
 
 def _rollers(wheels: list[BaseWheel], given: Mapping[str, float], source: str) -> list[BaseWheel]:

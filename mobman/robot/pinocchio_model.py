@@ -413,18 +413,30 @@ class Robot:
         wheel_rate: NDArray[np.float64],
         wheel_acc: NDArray[np.float64],
     ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
-        """Map motion rows (N, 3 + n_arm) and wheel states (N, 2) to ``model``'s (q, v, a).
+        """Map motion rows (N, 3 + n_arm) and wheel states (N, k) to ``model``'s (q, v, a).
 
-        Followers take their leader's motion through their coupling; continuous joints are stored as (cos, sin).
+        k columns: left and right wheel on a differential drive, else :attr:`base_joints` (every wheel, then every
+        steering joint) [rad, rad/s, rad/s^2]. Followers take their leader's motion through their coupling;
+        continuous joints are stored as (cos, sin).
         """
         qf, vf, af = self._configurations(self.model, q, v, a)
-        for side, wheel in enumerate(self.wheels):
-            j = self.model.joints[self.model.getJointId(wheel.joint)]
-            qf[:, j.idx_q] = np.cos(wheel_angle[:, side])
-            qf[:, j.idx_q + 1] = np.sin(wheel_angle[:, side])
-            vf[:, j.idx_v] = wheel_rate[:, side]
-            af[:, j.idx_v] = wheel_acc[:, side]
+        for k, name in enumerate(self.base_joints):
+            j = self.model.joints[self.model.getJointId(name)]
+            if j.nq == 2:
+                qf[:, j.idx_q] = np.cos(wheel_angle[:, k])
+                qf[:, j.idx_q + 1] = np.sin(wheel_angle[:, k])
+            else:
+                qf[:, j.idx_q] = wheel_angle[:, k]
+            vf[:, j.idx_v] = wheel_rate[:, k]
+            af[:, j.idx_v] = wheel_acc[:, k]
         return qf, vf, af
+
+    @property
+    def base_joints(self) -> tuple[str, ...]:
+        """The base's joints in ``model`` (the columns of :meth:`full_state`'s wheel states): wheels, then steering."""
+        if self.is_differential or self.base is None:
+            return (self.wheels[0].joint, self.wheels[1].joint)
+        return self.base.joints
 
 
 def name_hint(name: str, choices: Sequence[str]) -> str:
