@@ -17,7 +17,8 @@ the wheels' no-slip rows A(q) v = 0 (:class:`constraints.RollingWheelConstraint`
   casters' swivels, k: platform, arm and steered joints), then the accelerations as its exact time derivative,
   v_u' = A_u^+ (-(A_k a_k + A_dot v)) + (A_u^T A_u)^-1 A_u_dot^T r (r = -A v, the residual: the second term
   vanishes on a motion the base can make), the casters' swivel accelerations included; A_dot v is the rows'
-  drift, A_u_dot turns with each wheel's yaw (:func:`_unknown_rate`). The residual |A v| after the solve is the constraint residual.
+  drift, A_u_dot turns with each wheel's yaw (:func:`_unknown_rate`). The residual |A v| after the solve is
+  the constraint residual.
 
 The efforts solve Eq. (14) on the full model (wheels and steering joints free, each motor on its own joint:
 :class:`constraints.JointActuation`); with more motors than free motions (four mecanum wheels, eight caster
@@ -125,8 +126,8 @@ def steering_angles(wheel: BaseWheel, t: Arr, pose: Arr, vel: Arr, acc: Arr) -> 
 
 def swivel_angles(wheel: BaseWheel, motion: Motion, initial: float = 0.0) -> Arr:
     """A caster's swivel angle along the motion [rad]: the ODE of the module docstring from ``initial``."""
-    from scipy.interpolate import CubicHermiteSpline
     from scipy.integrate import solve_ivp
+    from scipy.interpolate import CubicHermiteSpline
 
     t = motion.t
     if len(t) < 2:

@@ -276,9 +276,6 @@ def _general(robot: Robot, motion: Motion) -> TorqueResult:
     rates = np.hstack([motor_rates, driven_rates[:, 3:]])
     redundant = sol.internal.shape[2] if sol.internal.ndim == 3 else 0
     notes = []
-    if redundant:
-        notes.append(f"redundant motors: {redundant} internal torque direction(s) move nothing; the torques are the "
-                     "minimum-norm solution (orthogonal to them)")  # fmt: skip
     if kin.steering_acc_rule:
         notes.append(f"steered wheels: angles and rates exact from the platform motion; accelerations by "
                      f"{kin.steering_acc_rule}")  # fmt: skip

@@ -76,10 +76,13 @@ from mobman.robot.pinocchio_model import LIMIT_NAMES, GivenLimits
 from mobman.robot.robot import Robot, load_robot, near_axle_note
 from mobman.tolerances import CUT_OFF_TOL, SLIP_TOLERANCE
 from mobman.trajectories import (
+    AxisPlatform,
+    AxisPolynomial,
     HeadingAlongPath,
     HeadingFromConstraint,
     PlatformMotion,
     PolynomialPlatform,
+    PoseWaypoints,
     Unicycle,
     WaypointPath,
     poly3,
@@ -107,7 +110,10 @@ PLATFORM_KEYS = {
     "unicycle": {"type", "speed", "turn_rate", "heading", "start"},
     "path": {"type", "x", "y", "phi0"},
     "waypoints": {"type", "points", "phi0"},
+    "holonomic": {"type", "x", "y", "phi", "points"},
 }
+DIFFERENTIAL_PLATFORMS = ("unicycle", "path", "waypoints")
+"""Platform types whose heading follows a differential drive's Eq. (1) (they need its l_G)."""
 JOINT_KEYS = {
     "soft_motion": {"type", "start", "goal", "jmax", "amax", "vmax", "v0", "a0", "vf", "af"},
     "poly7": {"type", "start", "goal", "t0", "tf"},
@@ -218,6 +224,13 @@ def _platform(spec: dict[str, Any], robot: Robot, duration: float) -> PlatformMo
         hint = _hint(kind, PLATFORM_KEYS)
         raise ScenarioError(f"platform.type must be one of {', '.join(sorted(PLATFORM_KEYS))}, got {kind!r}{hint}")
     _check_keys(spec, PLATFORM_KEYS[kind], "platform.")
+    if kind in DIFFERENTIAL_PLATFORMS and not robot.is_differential:
+        raise ScenarioError(
+            f"platform.type {kind!r} integrates a differential drive's heading (Eq. (1)); {robot.name} stands on a "
+            f'{robot.base_kind} base: use "holonomic" (x, y, phi each its own motion) or "polynomial"'
+        )
+    if kind == "holonomic":
+        return _holonomic(spec, duration)
     span = (0.0, duration)
     if kind == "polynomial":
         return PolynomialPlatform(*(_numbers(spec.get(k, [0.0]), f"platform.{k}") for k in ("x", "y", "phi")))
@@ -251,6 +264,34 @@ def _platform(spec: dict[str, Any], robot: Robot, duration: float) -> PlatformMo
     return HeadingFromConstraint(x, y, robot.reference_offset, span, phi0)
 
 
+def _holonomic(spec: dict[str, Any], duration: float) -> PlatformMotion:
+    """``type = "holonomic"``: x, y, phi each polynomial coefficients or a table like a joint's (soft_motion,
+    poly7/5/3, hold), or ``points = [[t, x, y, phi], ...]`` (a clamped cubic spline per axis)."""
+    if "points" in spec:
+        if any(k in spec for k in ("x", "y", "phi")):
+            raise ScenarioError("platform: a holonomic platform gives either points or x, y, phi, not both")
+        points = spec["points"]
+        if not isinstance(points, list) or len(points) < 2:
+            raise ScenarioError(f"platform.points must be a list of at least two [t, x, y, phi], got {shown(points)}")
+        rows = [_numbers(p, f"platform.points[{i}]") for i, p in enumerate(points)]
+        if any(len(p) != 4 for p in rows):
+            raise ScenarioError("each of platform.points must be [t, x, y, phi] on a holonomic platform")
+        motion = PoseWaypoints(rows)
+        if motion.t0 > 0.0 or motion.tf < duration:
+            raise ScenarioError(
+                f"platform.points span [{motion.t0}, {motion.tf}] s, not the scenario's [0, {duration}] s"
+            )
+        return motion
+    parts = []
+    for axis in ("x", "y", "phi"):
+        value = spec.get(axis, [0.0])
+        if isinstance(value, dict):
+            parts.append(_joint(axis, value, duration, where=f"platform.{axis}."))
+        else:
+            parts.append(AxisPolynomial(_numbers(value, f"platform.{axis}"), axis))
+    return AxisPlatform(*parts)
+
+
 def _csv_joint(name: str, spec: dict[str, Any], base: Path) -> SampledJoint:
     where = f"joints.{name}."
     file = spec.get("file")
@@ -265,8 +306,10 @@ def _csv_joint(name: str, spec: dict[str, Any], base: Path) -> SampledJoint:
     return SampledJoint(columns[time_column], columns[column], smoothing, f"{file}, column {column!r}")
 
 
-def _joint(name: str, spec: dict[str, Any], duration: float, base: Path = Path(".")) -> JointTrajectory:
-    where = f"joints.{name}."
+def _joint(
+    name: str, spec: dict[str, Any], duration: float, base: Path = Path("."), where: str | None = None
+) -> JointTrajectory:
+    where = f"joints.{name}." if where is None else where
     kind = spec.get("type", "hold")
     if kind not in JOINT_KEYS:
         hint = _hint(kind, JOINT_KEYS)

@@ -101,7 +101,8 @@ def scenario_recipes(summary: Summary) -> list[tuple[str, str, tuple[Any, ...]]]
     result = summary.verdict.result
     robot, f = result.robot, FIGURES_MODULE
     cols = layout(robot)
-    kinds = ("wheel", "wheel", *cols.kinds)
+    steering = robot.base.steering_joints if robot.base is not None else ()
+    kinds = (*("revolute" if m in steering else "wheel" for m in robot.base_actuators), *cols.kinds)
     checks = summary.checks
     recipes: list[tuple[str, str, tuple[Any, ...]]] = []
     if cols.joints:  # a platform without an arm has no joint motion to draw

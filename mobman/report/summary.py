@@ -119,6 +119,24 @@ def given_limits_line(verdict: Verdict) -> list[str]:
     return [f"limits from the scenario's [limits] (the others are the URDF's): {'; '.join(parts)}"] if parts else []
 
 
+def _base_lines(result: TorqueResult) -> list[str]:
+    """Where F is and, on a base that is not a differential drive, the base and how its torques were chosen."""
+    robot = result.robot
+    if robot.is_differential or robot.base is None:
+        return [f"reference point F: {robot.reference_offset + 0.0:.4f} m ahead of the wheel axle; "
+                f"end effector: frame {robot.end_effector!r}"]  # fmt: skip
+    base = robot.base
+    redundant = "" if result.internal is None else (
+        f"; {len(base.actuated)} base motors, redundant: the minimum-norm torques (orthogonal to the "
+        f"{result.internal.shape[2]} internal torque direction(s), which move nothing)")  # fmt: skip
+    return [
+        f"base: {base.kind} ({base.rule}), {len(base.wheels)} wheels, Campion's (delta_m, delta_s) = "
+        f"({base.mobility}, {base.steerability}){redundant}",
+        f"reference point F: the root link's origin; end effector: frame {robot.end_effector!r}",
+        *(f"  {note}" for note in result.notes),
+    ]
+
+
 def motion_summary(verdict: Verdict, title: str, held: Sequence[tuple[str, float]] = ()) -> Summary:
     """The summary of a verdict; ``title`` is its first line; ``held``: the joints the motion holds still."""
     result = verdict.result
@@ -127,10 +145,10 @@ def motion_summary(verdict: Verdict, title: str, held: Sequence[tuple[str, float
     lines = [
         title,
         f"robot {robot.name} from {robot.source}; {len(t)} samples over {t[-1] - t[0]:g} s",
-        f"reference point F: {robot.reference_offset + 0.0:.4f} m ahead of the wheel axle; "
-        f"end effector: frame {robot.end_effector!r}",
+        *_base_lines(result),
         slip_verdict(verdict.residual, verdict.residual_time, verdict.slip_tolerance),
-        f"sideways constraint force lambda: peak {abs(result.lam[k]):.4g} N at t={t[k]:.2f} s",
+        f"{'sideways constraint force' if robot.is_differential else 'ground force across the platform'} lambda: "
+        f"peak {abs(result.lam[k]):.4g} N at t={t[k]:.2f} s",
         *(contact_summary(verdict.contact) if verdict.contact is not None else []),
         "",
         *given_limits_line(verdict),

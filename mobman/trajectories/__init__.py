@@ -1,10 +1,13 @@
 """Trajectory planners: soft motion, polynomials, platform motions."""
 
 from mobman.trajectories.platform import (
+    AxisPlatform,
+    AxisPolynomial,
     HeadingAlongPath,
     HeadingFromConstraint,
     PlatformMotion,
     PolynomialPlatform,
+    PoseWaypoints,
     Unicycle,
     WaypointPath,
     feasible_paper_platform,
@@ -14,6 +17,9 @@ from mobman.trajectories.polynomial import PolynomialTrajectory, poly3, poly5, p
 from mobman.trajectories.seven_segment import SoftMotion, soft_motion
 
 __all__ = [
+    "AxisPlatform",
+    "AxisPolynomial",
+    "PoseWaypoints",
     "HeadingAlongPath",
     "WaypointPath",
     "HeadingFromConstraint",

@@ -257,3 +257,70 @@ class Unicycle(PlatformMotion):
         xdd = ud * c - u * w * s - lg * (wd * s + w * w * c)
         ydd = ud * s + u * w * c + lg * (wd * c - w * w * s)
         return np.stack([x, y, phi], -1), np.stack([xd, yd, w], -1), np.stack([xdd, ydd, wd], -1)
+
+
+class AxisPlatform(PlatformMotion):
+    """x(t), y(t) and phi(t) each its own single-axis trajectory: a holonomic base's motion (mecanum, casters).
+
+    Each part has ``at(t) -> (pos, vel, acc, jerk)`` with one column (a ``soft_motion`` or ``poly7`` of one axis,
+    :class:`mobman.motion.Hold`, :class:`AxisPolynomial`...): the platform moves sideways, ahead and turns
+    independently. A differential drive cannot follow such a motion unless it satisfies Eq. (1); its
+    residual says how far it is from it.
+    """
+
+    def __init__(self, x: object, y: object, phi: object) -> None:
+        self.parts = (x, y, phi)
+        for name, part in zip(("x", "y", "phi"), self.parts):
+            if not callable(getattr(part, "at", None)):
+                raise TrajectoryError(f"platform {name} must be a trajectory with at(t), got {type(part).__name__}")
+
+    def at(self, t: ArrayLike) -> PlatformState:
+        tt = _times(t)
+        samples = [part.at(tt) for part in self.parts]  # type: ignore[attr-defined]
+        out = [np.hstack([np.asarray(s[k], dtype=float).reshape(len(tt), -1)[:, :1] for s in samples])
+               for k in range(3)]  # fmt: skip
+        return out[0], out[1], out[2]
+
+
+class AxisPolynomial:
+    """One axis as polynomial coefficients in t (lowest order first): ``at(t) -> (pos, vel, acc, jerk)``."""
+
+    def __init__(self, coef: Sequence[float], name: str = "axis") -> None:
+        arr = np.asarray(coef, dtype=float)
+        if arr.ndim != 1 or arr.size == 0 or not np.all(np.isfinite(arr)):
+            raise TrajectoryError(f"platform {name} coefficients must be a non-empty list of finite numbers")
+        self.poly = Polynomial(arr)
+
+    def at(self, t: ArrayLike) -> tuple[NDArray[np.float64], ...]:
+        tt = _times(t)
+        return tuple(self.poly.deriv(k)(tt)[:, None] if k else self.poly(tt)[:, None] for k in range(4))
+
+
+class PoseWaypoints(PlatformMotion):
+    """The pose through waypoints (t_i, x_i, y_i, phi_i): a clamped cubic spline per axis, at rest at both ends."""
+
+    def __init__(self, points: Sequence[Sequence[float]]) -> None:
+        from scipy.interpolate import CubicSpline
+
+        arr = np.asarray(points, dtype=float)
+        if arr.ndim != 2 or arr.shape[1] != 4 or len(arr) < 2:
+            raise TrajectoryError(f"pose waypoints must be at least two [t, x, y, phi], got shape {arr.shape}")
+        if not np.all(np.isfinite(arr)):
+            raise TrajectoryError("pose waypoints hold NaN or infinite values")
+        step = np.diff(arr[:, 0])
+        if np.any(step <= 0):
+            i = int(np.flatnonzero(step <= 0)[0])
+            raise TrajectoryError(f"waypoint times must increase strictly: {arr[i + 1, 0]} s follows {arr[i, 0]} s")
+        self.t0, self.tf = float(arr[0, 0]), float(arr[-1, 0])
+        self.splines = [CubicSpline(arr[:, 0], arr[:, k], bc_type="clamped") for k in (1, 2, 3)]
+
+    def at(self, t: ArrayLike) -> PlatformState:
+        tt = _times(t)
+        inside = np.clip(tt, self.t0, self.tf)
+        out = []
+        for order in range(3):
+            values = np.stack([s(inside, order) for s in self.splines], -1)
+            if order:  # at rest outside the span
+                values[(tt < self.t0) | (tt > self.tf)] = 0.0
+            out.append(values)
+        return out[0], out[1], out[2]

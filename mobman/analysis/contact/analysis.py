@@ -134,6 +134,8 @@ def analyse_contact(
         geometry: the contacts (default: :func:`contact_geometry` of ``robot``).
     """
     mu = check_mu(mu, "mu")
+    if not robot.is_differential:  # its wheel traction splits two drive wheels' torques
+        raise ContactError(f"the ground-contact analysis does not support {robot.base_kind} bases yet")
     geom = contact_geometry(robot) if geometry is None else geometry
     wrench = ground_wrench(robot, result)
     zmp = zero_moment_point(wrench, geom.ground_z)

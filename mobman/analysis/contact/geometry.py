@@ -200,7 +200,10 @@ def contact_geometry(robot: Robot) -> ContactGeometry:
     names, points, heights, sources = [], [], [], []
     for side, (wheel, centre) in enumerate(zip(robot.wheels, centres)):
         names.append(wheel.joint)
-        points.append(np.array([centre[0], mid_y + (0.5 - side) * robot.track, centre[2] - wheel.radius]))
+        if robot.is_differential:
+            points.append(np.array([centre[0], mid_y + (0.5 - side) * robot.track, centre[2] - wheel.radius]))
+        else:  # every wheel of another base below its centre, steering and swivels at 0
+            points.append(np.array([centre[0], centre[1], centre[2] - wheel.radius]))
         heights.append(0.0)
         sources.append("drive wheel")
     ground = float(np.mean([p[2] for p in points]))
