@@ -213,8 +213,9 @@ def _unknown_rate(constraint: RollingWheelConstraint, v: Arr, a_u: Arr) -> Arr:
 
     Such a column of a standard wheel's (world x, y) rows is a horizontal vector fixed in the wheel's yawing
     frame (r z x a for its spin, s z x o for the swivel carrying it, o the contact's offset from the axis), so
-    it turns at the wheel's yaw rate omega_z: d/dt col = omega_z z x col. A Swedish wheel's row turns with it
-    (u^T col is constant): 0.
+    it turns at the yaw rate omega_z of the body carrying the wheel (the platform or the swivel: the spin does
+    not turn its own axis): d/dt col = omega_z z x col. A Swedish wheel's row turns with it (u^T col is
+    constant): 0.
     """
     model, data = constraint.model, constraint.data
     out = np.zeros_like(a_u)
@@ -223,8 +224,8 @@ def _unknown_rate(constraint: RollingWheelConstraint, v: Arr, a_u: Arr) -> Arr:
         if wheel.roller_angle is not None:
             row += 1
             continue
-        jac = pin.getJointJacobian(model, data, model.getJointId(wheel.joint), pin.LOCAL_WORLD_ALIGNED)
-        yaw = float(jac[5] @ v)
+        parent = model.parents[model.getJointId(wheel.joint)]  # the spin turns its own axis nowhere
+        yaw = float(pin.getJointJacobian(model, data, parent, pin.LOCAL_WORLD_ALIGNED)[5] @ v)
         col = a_u[row : row + 2]
         out[row], out[row + 1] = -yaw * col[1], yaw * col[0]
         row += 2

@@ -1,0 +1,114 @@
+"""Finding every wheeled base in a URDF (mobman.robot.bases): kinds, roles, Campion's degrees, refusals.
+
+URDFs of our own (tests/support/base_urdfs.py, tests/support/urdfs.py). Each test fails on the code before
+issue 19, which refused all of these robots ("name them with wheels=(left, right)").
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+
+import numpy as np
+import pytest
+
+from mobman.errors import RobotError
+from mobman.robot.robot import load_robot, robot_info
+from tests.support import base_urdfs as bu
+from tests.support.urdfs import joint, link, robot_text, wheel, write
+
+
+def _load(tmp_path, text: str, **options):  # type: ignore[no-untyped-def]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return load_robot(write(tmp_path, text), **options)
+
+
+def test_four_fixed_wheels_are_a_mecanum_base_only_when_named(tmp_path):
+    text = bu.mecanum_urdf(bu.Base())
+    with pytest.raises(RobotError) as info:
+        _load(tmp_path, text)
+    message = str(info.value)
+    assert 'base = "mecanum" or base = "skid_steer"' in message and "wheels=" not in message and "\n" not in message
+    robot = _load(tmp_path, text, base="mecanum")
+    assert robot.base_kind == "mecanum" and (robot.base.mobility, robot.base.steerability) == (3, 0)
+    assert robot.base.redundancy == 1 and robot.actuators[:4] == robot.base.wheel_joints
+    gammas = {w.joint: math.degrees(w.roller_angle) for w in robot.base.wheels}
+    assert gammas == pytest.approx({"wheel_front_left_joint": 45.0, "wheel_front_right_joint": -45.0,
+                                    "wheel_rear_left_joint": -45.0, "wheel_rear_right_joint": 45.0})  # fmt: skip
+    assert robot.reduced_model.nq == 3 + len(bu.ARM_JOINTS)  # wheels locked: q = [x_F, y_F, phi, arm...]
+    info_text = robot_info(robot)
+    assert "base: mecanum" in info_text and "(delta_m, delta_s) = (3, 0)" in info_text
+    assert "Swedish (mecanum), rollers at +45.0 deg" in info_text
+
+
+def test_a_wheel_name_saying_mecanum_or_skid_decides(tmp_path):
+    text = bu.mecanum_urdf(bu.Base()).replace("wheel_front_left_link", "mecanum_front_left_link")
+    assert _load(tmp_path, text).base_kind == "mecanum"
+    skid = bu.skid_steer_urdf(bu.Base()).replace("wheel_rear_right_joint", "skid_rear_right_joint")
+    robot = _load(tmp_path, skid)
+    assert robot.base_kind == "skid_steer" and robot.base.rule == "from the wheel names"
+    assert all(w.role == "fixed" for w in robot.base.wheels) and robot.base.mobility == 1
+
+
+def test_tiago_pro_is_refused_with_its_omni_base_clue_and_loads_as_mecanum():
+    with pytest.raises(RobotError) as info:
+        load_robot("tiago_pro")
+    message = str(info.value)
+    assert "omni_base" in message and "no roller is modelled" in message and "wheels=" not in message
+    robot = load_robot("tiago_pro", base="mecanum")
+    assert robot.base_kind == "mecanum" and len(robot.base.wheels) == 4
+    assert {round(math.degrees(w.roller_angle)) for w in robot.base.wheels} == {45, -45}
+
+
+def test_pr2_like_casters_are_steered_wheel_pairs_and_every_motor_is_an_actuator(tmp_path):
+    robot = _load(tmp_path, bu.caster_pr2_urdf())
+    base = robot.base
+    assert base.kind == "caster" and len(base.wheels) == 8 and len(base.steering_joints) == 4
+    assert all(w.role == "steered" and abs(abs(w.beside) - 0.049) < 1e-9 for w in base.wheels)
+    assert len(base.actuated) == 12 and robot.actuators[:12] == base.actuated
+    assert (base.mobility, base.steerability) == (1, 2) and base.mobility + base.steerability == 3
+    assert all(robot.joint_kind(s) == "steering" for s in base.steering_joints)
+
+
+def test_off_centred_casters_powered_or_passive(tmp_path):
+    passive = _load(tmp_path, bu.offset_caster_urdf(bu.Base(caster_offset=0.03)))
+    assert passive.is_differential  # the passive casters are support points, as before
+    powered = _load(tmp_path, bu.offset_caster_urdf(bu.Base(caster_offset=0.03), powered=True))
+    assert powered.base_kind == "caster" and powered.base.mobility == 3
+    assert all(w.role == "caster" and w.trail == pytest.approx(0.03) and w.steering_powered for w in powered.base.wheels)
+    assert "off-centred caster" in robot_info(powered)
+
+
+def test_a_car_has_one_freedom_and_one_steering_direction(tmp_path):
+    robot = _load(tmp_path, bu.car_urdf(bu.Base(arm=False)))
+    assert robot.base_kind == "steered" and (robot.base.mobility, robot.base.steerability) == (1, 1)
+    roles = {w.joint: (w.role, w.powered) for w in robot.base.wheels}
+    assert roles["wheel_front_left_joint"] == ("steered", False) and roles["wheel_rear_left_joint"] == ("fixed", True)
+    assert "wheel_front_left_joint" not in robot.actuators and "steer_front_left_joint" in robot.actuators
+
+
+def test_fixed_wheels_that_cannot_all_roll_are_refused(tmp_path):
+    """Two wheels on parallel axles and a third turned across them: no motion keeps all three from slipping."""
+    turned = wheel("right").replace('rpy="0 0 0"', 'rpy="0 0 0.5"').replace('xyz="0.0 ', 'xyz="-0.3 ')
+    front = wheel("left").replace("wheel_left", "front_left").replace('xyz="0.0 ', 'xyz="0.3 ')
+    steer = (link("steer_link") + joint("steer_joint", "base_link", "steer_link", "0.3 -0.25 0.1", axis="0 0 1",
+                                        extra='<limit effort="10" velocity="5"/>')  # fmt: skip
+             + wheel("left").replace("wheel_left", "steered").replace('"base_link"', '"steer_link"')
+             .replace('xyz="0.0 0.25 0.1"', 'xyz="0 0 0"'))  # fmt: skip
+    text = robot_text(wheel("left"), front, turned, steer)
+    with pytest.raises(RobotError, match="cannot all roll.*degree of mobility 0"):
+        _load(tmp_path, text)
+
+
+def test_bad_base_options_are_one_line(tmp_path):
+    text = bu.mecanum_urdf(bu.Base())
+    with pytest.raises(RobotError, match="base must be one of differential, mecanum, skid_steer, steered, caster"):
+        _load(tmp_path, text, base="omni")
+    with pytest.raises(RobotError, match="roller_angles names 'nope'"):
+        _load(tmp_path, text, base="mecanum", roller_angles={"nope": 45.0})
+    with pytest.raises(RobotError, match="track applies to a differential drive"):
+        _load(tmp_path, text, base="mecanum", track=0.4)
+    with pytest.raises(RobotError, match="needs a wheel below a powered vertical steering joint"):
+        _load(tmp_path, text, base="caster")
+    np.testing.assert_equal(_load(tmp_path, text, base="mecanum", wheel_radius=0.1).wheels[0].radius, 0.1)
