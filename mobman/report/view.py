@@ -31,14 +31,15 @@ def view_result(result: ResultFile, max_frames: int | None = None) -> str:
             raise ResultFileError(f"{source}: {name} is not finite at t={t[bad[0]]} s")
     check_frames(float(t[-1] - t[0]), max_frames)
     q = np.column_stack([columns[c] for c in coords])
-    if "theta_l" in columns and "theta_r" in columns:
-        wheel = np.column_stack([columns["theta_l"], columns["theta_r"]])
-    elif "theta_l_dot" in columns and "theta_r_dot" in columns:
-        rates = np.column_stack([columns["theta_l_dot"], columns["theta_r_dot"]])
+    stems = result.layout.base_stems  # theta_l, theta_r; or every wheel and steering joint of another base
+    if all(s in columns for s in stems):
+        wheel = np.column_stack([columns[s] for s in stems])
+    elif all(f"{s}_dot" in columns for s in stems):
+        rates = np.column_stack([columns[f"{s}_dot"] for s in stems])
         wheel = wheel_angles(t, rates)
     else:
         raise ResultFileError(
-            f"{source} has neither wheel angles (theta_l, theta_r) nor rates (theta_l_dot, theta_r_dot)"
+            f"{source} has neither wheel angles ({', '.join(stems)}) nor rates ({', '.join(s + '_dot' for s in stems)})"
         )
     if not np.all(np.isfinite(wheel)):
         raise ResultFileError(f"{source}: wheel angles or rates are not finite")

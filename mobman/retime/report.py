@@ -93,6 +93,9 @@ def run_retime(
     the scenario's motion (1: the scenario's own). ``max_samples``: the most samples of a retimed motion
     (default :data:`mobman.motion.MAX_SAMPLES`).
     """
+    from mobman.robot.bases import require_differential
+
+    require_differential(scenario.robot, "retime")
     robot, path = scenario.robot, GeometricPath.of_scenario(scenario)
     dt = float(scenario.t[1] - scenario.t[0])
     options = GroundOptions(scenario.mu, tip_margin, friction_margin) if ground else None

@@ -448,3 +448,11 @@ def with_mobility(base: Base, model: pin.Model, root_v: Sequence[int], source: s
         except ModelError as exc:
             raise RobotError(f"{source}: {exc}") from exc
     return replace(base, mobility=mob.mobility, steerability=mob.steerability, freedoms=freedoms)
+
+
+def require_differential(robot: object, what: str) -> None:
+    """A one-line :class:`RobotError` when ``robot`` does not stand on a differential drive: ``what`` (a command or
+    an analysis) models only that base, and would give a wrong answer on another."""
+    kind = getattr(robot, "base_kind", "differential")
+    if kind != "differential":
+        raise RobotError(f"{what} does not support {kind} bases yet")

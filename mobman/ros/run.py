@@ -88,7 +88,10 @@ def effort_units(result_robot) -> list[str]:  # type: ignore[no-untyped-def]
 
 def run_bag(recording: Recording, base: Scenario | None = None, warnings: Sequence[str] = ()) -> BagRun:
     """The torques of a recorded run and its summary (notes, encoders and the effort table first)."""
+    from mobman.robot.bases import require_differential
+
     scenario = recording_scenario(recording, base)
+    require_differential(scenario.robot, "torques of a recorded run (--bag, [source])")
     result = torques(scenario.robot, scenario.motion())
     encoders = encoder_check(recording, result)
     more = [encoders.line()] if encoders is not None and encoders.slips else []
@@ -117,7 +120,9 @@ def _with_recording(page: str, run: BagRun) -> str:
     table = (
         "<h2>Measured effort against the model's (measured - model)</h2>\n<table><tr><th>actuator</th><th>RMS</th>"
         "<th>peak</th><th>at t [s]</th><th>correlation</th><th>best offset [s]</th><th>unit</th></tr>"
-        f"{rows}</table>\n" if run.comparison else "<p>No efforts recorded (JointState.effort is empty).</p>\n"
+        f"{rows}</table>\n"
+        if run.comparison
+        else "<p>No efforts recorded (JointState.effort is empty).</p>\n"
     )
     block = "<h2>Recorded run</h2>\n<p>" + "<br>".join(e(x) for x in lines) + "</p>\n" + table
     return page.replace(LIMITS_HEADING, block + LIMITS_HEADING, 1)

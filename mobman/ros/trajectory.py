@@ -68,6 +68,9 @@ def motion_of_plan(columns: dict[str, Arr], joints: tuple[str, ...], where: str)
 
 def motion_of_result(result: Any) -> ExportedMotion:
     """A :class:`mobman.files.results.ResultFile`'s motion (its layout names the URDF joints)."""
+    from mobman.robot.bases import require_differential
+
+    require_differential(result.robot, "export")
     cols, data = result.layout, result.columns
     for name in (*cols.arm, "x_F", "y_F", "phi"):
         for suffix in ("_dot", "_ddot"):

@@ -246,6 +246,9 @@ def replay(
             (inertia-scaled, see :mod:`mobman.simulation.tracking`); None: open loop.
         tolerance: the divergence verdict's tolerance [m or rad].
     """
+    from mobman.robot.bases import require_differential
+
+    require_differential(result.robot, "simulate")
     from scipy.interpolate import CubicSpline
 
     from mobman.motion import check_times

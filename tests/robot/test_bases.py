@@ -76,7 +76,9 @@ def test_off_centred_casters_powered_or_passive(tmp_path):
     assert passive.is_differential  # the passive casters are support points, as before
     powered = _load(tmp_path, bu.offset_caster_urdf(bu.Base(caster_offset=0.03), powered=True))
     assert powered.base_kind == "caster" and powered.base.mobility == 3
-    assert all(w.role == "caster" and w.trail == pytest.approx(0.03) and w.steering_powered for w in powered.base.wheels)
+    assert all(
+        w.role == "caster" and w.trail == pytest.approx(0.03) and w.steering_powered for w in powered.base.wheels
+    )
     assert "off-centred caster" in robot_info(powered)
 
 
