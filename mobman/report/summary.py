@@ -93,7 +93,7 @@ def joint_notes(robot: Robot, held: Sequence[tuple[str, float]] = ()) -> list[st
     for c in robot.couplings:
         lines.append(f"{c.follower} follows {c.leader} ({c.source}): q = {c.multiplier:g} q_{c.leader} "
                      f"{'+' if c.offset >= 0 else '-'} {abs(c.offset):g}; its effort is in tau_{c.leader}")  # fmt: skip
-    rows = (robot.wheels[0].joint, robot.wheels[1].joint, *robot.driven_joints)
+    rows = (*robot.base_actuators, *robot.driven_joints)
     damping, friction = robot.dissipation()
     if robot.joint_friction and (np.any(damping) or np.any(friction)):
         lines.append(f"joint friction from the URDF's <dynamics> is in the efforts: d v + f tanh(v / {V_EPS:g}); "

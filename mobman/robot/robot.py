@@ -679,7 +679,7 @@ def robot_info(robot: Robot) -> str:
     if no_effort or no_velocity:
         lines.append(f"warning: no URDF effort limit: {', '.join(no_effort) or 'none'}; no velocity limit: "
                      f"{', '.join(no_velocity) or 'none'} (not checked)")  # fmt: skip
-    rows = (robot.wheels[0].joint, robot.wheels[1].joint, *robot.driven_joints)
+    rows = (*robot.base_actuators, *robot.driven_joints)
     damping, friction = robot.dissipation()
     listed = [f"{n} (d {d:g}, f {f:g})" for n, d, f in zip(rows, damping, friction) if d or f]
     if listed:
