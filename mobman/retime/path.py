@@ -124,7 +124,8 @@ def _rnea(model: pin.Model, q: Arr, v: Arr, a: Arr) -> Arr:
 def _sideways(robot: Robot, phi: Arr, lam: Arr) -> Arr:
     """The sideways no-slip force of formulation (b), as in :func:`mobman.dynamics.inverse.torques`."""
     normal = np.stack([-np.sin(phi), np.cos(phi)], -1)
-    return -sum(np.sum(lam[:, 2 * i : 2 * i + 2] * normal, axis=1) for i in range(len(robot.wheels)))
+    return np.asarray(-sum(np.sum(lam[:, 2 * i : 2 * i + 2] * normal, axis=1) for i in range(len(robot.wheels))),
+                      dtype=float)  # fmt: skip
 
 
 def path_coefficients(robot: Robot, path: Motion, angle_start: Arr | None = None) -> PathCoefficients:

@@ -466,16 +466,8 @@ def robot_from_urdf(
                 f"{source}: the new reference link is {-drive.axle_x} m ahead of the axle, not {reference_offset}"
             )
         offset = float(reference_offset)
-    reduced = pin.buildReducedModel(model, [model.getJointId(n) for n in (drive.left, drive.right)], pin.neutral(model))
-    followers = {c.follower for c in found}
-    arm = tuple(reduced.names[jid] for jid in range(2, reduced.njoints) if reduced.names[jid] not in followers)
-    if end_effector is None:
-        end_effector, rule = _end_effector(reduced, tree.root)
-    else:
-        if not isinstance(end_effector, str) or not reduced.existFrame(end_effector):
-            frames = [f.name for f in reduced.frames]
-            raise RobotError(f"{source} has no frame named {end_effector!r}{name_hint(str(end_effector), frames)}")
-        rule = "given"
+    pair = (drive.left, drive.right)
+    reduced, arm, end_effector, rule = _reduced(model, pair, found, end_effector, tree.root, source)
     robot = Robot(
         name=tree.name,
         urdf=text,
@@ -508,6 +500,23 @@ def robot_from_urdf(
     return robot
 
 
+def _reduced(  # type: ignore[no-untyped-def]
+    model: pin.Model, base_joints: Sequence[str], found, end_effector, root: str, source: str
+) -> tuple[pin.Model, tuple[str, ...], str, str]:
+    """The reduced model (the base's joints locked), the arm's actuated joints, the end effector and its rule."""
+    reduced = pin.buildReducedModel(model, [model.getJointId(n) for n in base_joints], pin.neutral(model))
+    followers = {c.follower for c in found}
+    arm = tuple(reduced.names[jid] for jid in range(2, reduced.njoints) if reduced.names[jid] not in followers)
+    if end_effector is None:
+        end_effector, rule = _end_effector(reduced, root)
+    else:
+        if not isinstance(end_effector, str) or not reduced.existFrame(end_effector):
+            frames = [f.name for f in reduced.frames]
+            raise RobotError(f"{source} has no frame named {end_effector!r}{name_hint(str(end_effector), frames)}")
+        rule = "given"
+    return reduced, arm, end_effector, rule
+
+
 def _general_robot(  # type: ignore[no-untyped-def]
     tree: UrdfTree,
     text,
@@ -532,16 +541,7 @@ def _general_robot(  # type: ignore[no-untyped-def]
         general = replace(general, wheels=tuple(replace(w, radius=float(wheel_radius)) for w in general.wheels))
     joint = model.joints[model.getJointId(ROOT_JOINT)]
     general = with_mobility(general, model, range(joint.idx_v, joint.idx_v + 3), source)
-    reduced = pin.buildReducedModel(model, [model.getJointId(n) for n in general.joints], pin.neutral(model))
-    followers = {c.follower for c in found}
-    arm = tuple(reduced.names[jid] for jid in range(2, reduced.njoints) if reduced.names[jid] not in followers)
-    if end_effector is None:
-        end_effector, rule = _end_effector(reduced, tree.root)
-    else:
-        if not isinstance(end_effector, str) or not reduced.existFrame(end_effector):
-            frames = [f.name for f in reduced.frames]
-            raise RobotError(f"{source} has no frame named {end_effector!r}{name_hint(str(end_effector), frames)}")
-        rule = "given"
+    reduced, arm, end_effector, rule = _reduced(model, general.joints, found, end_effector, tree.root, source)
     radius_source = "given (wheel_radius)" if wheel_radius is not None else "the wheels' shapes"
     return Robot(
         name=tree.name, urdf=text, model=model, reduced_model=reduced,

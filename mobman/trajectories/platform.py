@@ -176,6 +176,23 @@ class HeadingFromConstraint(HeadingAlongPath):
         super().__init__(PolynomialPlatform(x, y, [0.0]), l_G, t_span, phi0)
 
 
+def _clamped_splines(points: Sequence[Sequence[float]], what: str, width: int = 3):  # type: ignore[no-untyped-def]
+    """(t0, tf, clamped cubic splines of each column after t) of waypoint rows [t, ...] of ``width``, checked."""
+    from scipy.interpolate import CubicSpline
+
+    arr = np.asarray(points, dtype=float)
+    if arr.ndim != 2 or arr.shape[1] != width or len(arr) < 2:
+        raise TrajectoryError(f"{what}, got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise TrajectoryError("waypoints hold NaN or infinite values")
+    step = np.diff(arr[:, 0])
+    if np.any(step <= 0):
+        i = int(np.flatnonzero(step <= 0)[0])
+        raise TrajectoryError(f"waypoint times must increase strictly: {arr[i + 1, 0]} s follows {arr[i, 0]} s")
+    return float(arr[0, 0]), float(arr[-1, 0]), [CubicSpline(arr[:, 0], arr[:, k], bc_type="clamped")
+                                                 for k in range(1, width)]  # fmt: skip
+
+
 class WaypointPath(PlatformMotion):
     """F through waypoints (t_i, x_i, y_i): a clamped cubic spline, at rest at the first and last waypoint.
 
@@ -183,19 +200,7 @@ class WaypointPath(PlatformMotion):
     """
 
     def __init__(self, points: Sequence[Sequence[float]]) -> None:
-        from scipy.interpolate import CubicSpline
-
-        arr = np.asarray(points, dtype=float)
-        if arr.ndim != 2 or arr.shape[1] != 3 or len(arr) < 2:
-            raise TrajectoryError(f"waypoints must be at least two [t, x, y] triples, got shape {arr.shape}")
-        if not np.all(np.isfinite(arr)):
-            raise TrajectoryError("waypoints hold NaN or infinite values")
-        step = np.diff(arr[:, 0])
-        if np.any(step <= 0):
-            i = int(np.flatnonzero(step <= 0)[0])
-            raise TrajectoryError(f"waypoint times must increase strictly: {arr[i + 1, 0]} s follows {arr[i, 0]} s")
-        self.t0, self.tf = float(arr[0, 0]), float(arr[-1, 0])
-        self.splines = [CubicSpline(arr[:, 0], arr[:, k], bc_type="clamped") for k in (1, 2)]
+        self.t0, self.tf, self.splines = _clamped_splines(points, "waypoints must be at least two [t, x, y] triples")
 
     def at(self, t: ArrayLike) -> PlatformState:
         tt = np.clip(_times(t), self.t0, self.tf)
@@ -300,19 +305,8 @@ class PoseWaypoints(PlatformMotion):
     """The pose through waypoints (t_i, x_i, y_i, phi_i): a clamped cubic spline per axis, at rest at both ends."""
 
     def __init__(self, points: Sequence[Sequence[float]]) -> None:
-        from scipy.interpolate import CubicSpline
-
-        arr = np.asarray(points, dtype=float)
-        if arr.ndim != 2 or arr.shape[1] != 4 or len(arr) < 2:
-            raise TrajectoryError(f"pose waypoints must be at least two [t, x, y, phi], got shape {arr.shape}")
-        if not np.all(np.isfinite(arr)):
-            raise TrajectoryError("pose waypoints hold NaN or infinite values")
-        step = np.diff(arr[:, 0])
-        if np.any(step <= 0):
-            i = int(np.flatnonzero(step <= 0)[0])
-            raise TrajectoryError(f"waypoint times must increase strictly: {arr[i + 1, 0]} s follows {arr[i, 0]} s")
-        self.t0, self.tf = float(arr[0, 0]), float(arr[-1, 0])
-        self.splines = [CubicSpline(arr[:, 0], arr[:, k], bc_type="clamped") for k in (1, 2, 3)]
+        self.t0, self.tf, self.splines = _clamped_splines(points, "pose waypoints must be at least two [t, x, y, phi]",
+                                                          width=4)  # fmt: skip
 
     def at(self, t: ArrayLike) -> PlatformState:
         tt = _times(t)
