@@ -250,25 +250,25 @@ def _platform(spec: dict[str, Any], robot: Robot, duration: float) -> PlatformMo
         return Unicycle(speed, turn, robot.reference_offset, span, (start[0], start[1], start[2]))
     phi0 = _number(spec.get("phi0", 0.0), "platform.phi0")
     if kind == "waypoints":
-        path = WaypointPath(_points(spec, "[t, x, y]", duration))
+        path = _points(spec, "[t, x, y]", duration, WaypointPath)
         return HeadingAlongPath(path, robot.reference_offset, span, phi0)
     x, y = _numbers(spec.get("x", [0.0]), "platform.x"), _numbers(spec.get("y", [0.0]), "platform.y")
     return HeadingFromConstraint(x, y, robot.reference_offset, span, phi0)
 
 
-def _points(spec: dict[str, Any], row: str, duration: float) -> list[list[float]]:
-    """``platform.points``: at least two rows like ``row`` ("[t, x, y]"), spanning [0, duration] [s]."""
+def _points(spec: dict[str, Any], row: str, duration: float, build: Any) -> Any:
+    """``build`` (a waypoint platform class) of ``platform.points``: at least two rows like ``row``
+    ("[t, x, y]"), spanning [0, duration] [s]."""
     points = spec.get("points")
     if not isinstance(points, list) or len(points) < 2:
         raise ScenarioError(f"platform.points must be a list of at least two {row}, got {points!r}")
     rows = [_numbers(p, f"platform.points[{i}]") for i, p in enumerate(points)]
     if any(len(p) != row.count(",") + 1 for p in rows):
         raise ScenarioError(f"each of platform.points must be {row}")
-    times = [p[0] for p in rows]
-    if min(times) > 0.0 or max(times) < duration:
-        span = f"[{rows[0][0]}, {rows[-1][0]}]"
-        raise ScenarioError(f"platform.points span {span} s, not the scenario's [0, {duration}] s")
-    return rows
+    motion = build(rows)
+    if motion.t0 > 0.0 or motion.tf < duration:
+        raise ScenarioError(f"platform.points span [{motion.t0}, {motion.tf}] s, not the scenario's [0, {duration}] s")
+    return motion
 
 
 def _holonomic(spec: dict[str, Any], duration: float) -> PlatformMotion:
@@ -277,7 +277,7 @@ def _holonomic(spec: dict[str, Any], duration: float) -> PlatformMotion:
     if "points" in spec:
         if any(k in spec for k in ("x", "y", "phi")):
             raise ScenarioError("platform: a holonomic platform gives either points or x, y, phi, not both")
-        return PoseWaypoints(_points(spec, "[t, x, y, phi]", duration))
+        return _points(spec, "[t, x, y, phi]", duration, PoseWaypoints)
     parts = []
     for axis in ("x", "y", "phi"):
         value = spec.get(axis, [0.0])
