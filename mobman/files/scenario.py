@@ -77,10 +77,13 @@ from mobman.robot.pinocchio_model import LIMIT_NAMES, GivenLimits
 from mobman.robot.robot import Robot, load_robot, near_axle_note
 from mobman.tolerances import CUT_OFF_TOL, SLIP_TOLERANCE
 from mobman.trajectories import (
+    AxisPlatform,
+    AxisPolynomial,
     HeadingAlongPath,
     HeadingFromConstraint,
     PlatformMotion,
     PolynomialPlatform,
+    PoseWaypoints,
     Unicycle,
     WaypointPath,
     poly3,
@@ -98,7 +101,7 @@ else:  # pragma: no cover - Python 3.10
 
 TOP_KEYS = {"robot", "wheels", "reference_offset", "wheel_radius", "track", "passive", "end_effector", "time",
             "platform", "joints", "check", "outputs", "payload", "ground", "limits",
-            "couplings", "joint_friction"}  # fmt: skip
+            "couplings", "joint_friction", "base", "roller_angles"}  # fmt: skip
 COUPLING_KEYS = {"leader", "multiplier", "offset"}
 PAYLOAD_KEYS = {"mass", "link", "com", "inertia"}
 OUTPUT_KEYS = {"figures", "animation", "svg"}
@@ -109,7 +112,10 @@ PLATFORM_KEYS = {
     "unicycle": {"type", "speed", "turn_rate", "heading", "start"},
     "path": {"type", "x", "y", "phi0"},
     "waypoints": {"type", "points", "phi0"},
+    "holonomic": {"type", "x", "y", "phi", "points"},
 }
+DIFFERENTIAL_PLATFORMS = ("unicycle", "path", "waypoints")
+"""Platform types whose heading follows a differential drive's Eq. (1) (they need its l_G)."""
 JOINT_KEYS = {
     "soft_motion": {"type", "start", "goal", "jmax", "amax", "vmax", "v0", "a0", "vf", "af"},
     "poly7": {"type", "start", "goal", "t0", "tf"},
@@ -224,6 +230,13 @@ def _platform(spec: dict[str, Any], robot: Robot, duration: float) -> PlatformMo
         hint = _hint(kind, PLATFORM_KEYS)
         raise ScenarioError(f"platform.type must be one of {', '.join(sorted(PLATFORM_KEYS))}, got {kind!r}{hint}")
     _check_keys(spec, PLATFORM_KEYS[kind], "platform.")
+    if kind in DIFFERENTIAL_PLATFORMS and not robot.is_differential:
+        raise ScenarioError(
+            f"platform.type {kind!r} integrates a differential drive's heading (Eq. (1)); {robot.name} stands on a "
+            f'{robot.base_kind} base: use "holonomic" (x, y, phi each its own motion) or "polynomial"'
+        )
+    if kind == "holonomic":
+        return _holonomic(spec, duration)
     span = (0.0, duration)
     if kind == "polynomial":
         return PolynomialPlatform(*(_numbers(spec.get(k, [0.0]), f"platform.{k}") for k in ("x", "y", "phi")))
@@ -243,18 +256,42 @@ def _platform(spec: dict[str, Any], robot: Robot, duration: float) -> PlatformMo
         return Unicycle(speed, turn, robot.reference_offset, span, (start[0], start[1], start[2]))
     phi0 = _number(spec.get("phi0", 0.0), "platform.phi0")
     if kind == "waypoints":
-        points = spec.get("points")
-        if not isinstance(points, list) or len(points) < 2:
-            raise ScenarioError(f"platform.points must be a list of at least two [t, x, y], got {points!r}")
-        triples = [_numbers(p, f"platform.points[{i}]") for i, p in enumerate(points)]
-        if any(len(p) != 3 for p in triples):
-            raise ScenarioError("each of platform.points must be [t, x, y]")
-        path = WaypointPath(triples)
-        if path.t0 > 0.0 or path.tf < duration:
-            raise ScenarioError(f"platform.points span [{path.t0}, {path.tf}] s, not the scenario's [0, {duration}] s")
+        path = _points(spec, "[t, x, y]", duration, WaypointPath)
         return HeadingAlongPath(path, robot.reference_offset, span, phi0)
     x, y = _numbers(spec.get("x", [0.0]), "platform.x"), _numbers(spec.get("y", [0.0]), "platform.y")
     return HeadingFromConstraint(x, y, robot.reference_offset, span, phi0)
+
+
+def _points(spec: dict[str, Any], row: str, duration: float, build: Any) -> Any:
+    """``build`` (a waypoint platform class) of ``platform.points``: at least two rows like ``row``
+    ("[t, x, y]"), spanning [0, duration] [s]."""
+    points = spec.get("points")
+    if not isinstance(points, list) or len(points) < 2:
+        raise ScenarioError(f"platform.points must be a list of at least two {row}, got {points!r}")
+    rows = [_numbers(p, f"platform.points[{i}]") for i, p in enumerate(points)]
+    if any(len(p) != row.count(",") + 1 for p in rows):
+        raise ScenarioError(f"each of platform.points must be {row}")
+    motion = build(rows)
+    if motion.t0 > 0.0 or motion.tf < duration:
+        raise ScenarioError(f"platform.points span [{motion.t0}, {motion.tf}] s, not the scenario's [0, {duration}] s")
+    return motion
+
+
+def _holonomic(spec: dict[str, Any], duration: float) -> PlatformMotion:
+    """``type = "holonomic"``: x, y, phi each polynomial coefficients or a table like a joint's (soft_motion,
+    poly7/5/3, hold), or ``points = [[t, x, y, phi], ...]`` (a clamped cubic spline per axis)."""
+    if "points" in spec:
+        if any(k in spec for k in ("x", "y", "phi")):
+            raise ScenarioError("platform: a holonomic platform gives either points or x, y, phi, not both")
+        return _points(spec, "[t, x, y, phi]", duration, PoseWaypoints)
+    parts = []
+    for axis in ("x", "y", "phi"):
+        value = spec.get(axis, [0.0])
+        if isinstance(value, dict):
+            parts.append(_joint(axis, value, duration, where=f"platform.{axis}."))
+        else:
+            parts.append(AxisPolynomial(_numbers(value, f"platform.{axis}"), axis))
+    return AxisPlatform(*parts)
 
 
 def _csv_joint(name: str, spec: dict[str, Any], base: Path) -> SampledJoint:
@@ -271,8 +308,10 @@ def _csv_joint(name: str, spec: dict[str, Any], base: Path) -> SampledJoint:
     return SampledJoint(columns[time_column], columns[column], smoothing, f"{file}, column {column!r}")
 
 
-def _joint(name: str, spec: dict[str, Any], duration: float, base: Path = Path(".")) -> JointTrajectory:
-    where = f"joints.{name}."
+def _joint(
+    name: str, spec: dict[str, Any], duration: float, base: Path = Path("."), where: str | None = None
+) -> JointTrajectory:
+    where = f"joints.{name}." if where is None else where
     kind = spec.get("type", "hold")
     if kind not in JOINT_KEYS:
         hint = _hint(kind, JOINT_KEYS)
@@ -374,8 +413,18 @@ def _load_robot(source: str | Path | None, options: RobotOptions) -> Robot:
     return load_robot(source, **dict(options))
 
 
-ROBOT_KEYS = {"wheels", "reference_offset", "wheel_radius", "track", "passive", "end_effector", "couplings",
-              "joint_friction"}
+ROBOT_KEYS = {
+    "wheels",
+    "reference_offset",
+    "wheel_radius",
+    "track",
+    "passive",
+    "end_effector",
+    "couplings",
+    "joint_friction",
+    "base",
+    "roller_angles",
+}
 """Top-level scenario keys passed to :func:`mobman.robot.robot.load_robot`."""
 
 
@@ -399,12 +448,28 @@ def _robot_options(data: dict[str, Any]) -> RobotOptions:
         options["end_effector"] = data["end_effector"]
     if "couplings" in data:
         options["couplings"] = _couplings(_table(data["couplings"], "couplings"))
+    options.update(base_options(data))
     if "joint_friction" in data:
         if not isinstance(data["joint_friction"], bool):
             raise ScenarioError(f"joint_friction must be true or false, got {shown(data['joint_friction'])}")
         if not data["joint_friction"]:
             options["joint_friction"] = False
     return tuple(sorted(options.items()))
+
+
+def base_options(data: dict[str, Any]) -> dict[str, Any]:
+    """``base = "mecanum"`` and ``roller_angles = { wheel_joint = 45.0, ... }`` [deg] as load_robot's keywords."""
+    from mobman.robot.bases import BASE_KINDS
+
+    options: dict[str, Any] = {}
+    if "base" in data:
+        if data["base"] not in BASE_KINDS:
+            raise ScenarioError(f"base must be one of {', '.join(BASE_KINDS)}, got {shown(data['base'])}")
+        options["base"] = data["base"]
+    if "roller_angles" in data:
+        table = _table(data["roller_angles"], "roller_angles")
+        options["roller_angles"] = tuple(sorted((str(k), _number(v, f"roller_angles.{k}")) for k, v in table.items()))
+    return options
 
 
 def _couplings(table: dict[str, Any]) -> tuple[tuple[str, str, float, float], ...]:

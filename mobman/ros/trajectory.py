@@ -107,6 +107,9 @@ def check_export_times(t: Arr, where: str) -> None:
 
 def motion_of_result(result: Any) -> ExportedMotion:
     """A :class:`mobman.files.results.ResultFile`'s motion (its layout names the URDF joints)."""
+    from mobman.robot.bases import require_differential
+
+    require_differential(result.robot, "export")
     cols, data = result.layout, result.columns
     for name in (*cols.arm, "x_F", "y_F", "phi"):
         for suffix in ("_dot", "_ddot"):
