@@ -38,9 +38,13 @@ from numpy.typing import NDArray
 
 from constraints import JointActuation, orthogonal_complements, solve_constrained
 from constraints.inverse import batched_rnea
+from mobman.dynamics.inverse import TorqueResult, end_effector_positions, transmission
 from mobman.dynamics.skid_steer import V_SMOOTH
 from mobman.errors import DynamicsError
+from mobman.motion import Motion
 from mobman.robot.kinematics import wheel_angles
+from mobman.robot.robot import Robot
+from mobman.robot.skid_friction import SkidFriction
 
 Arr = NDArray[np.float64]
 
@@ -199,3 +203,132 @@ def skid_solution(
         icr_residual=(rows[:, -1] * v).sum(1),
         fit_residual=fit,
     )
+
+
+def skid_geometry(model: pin.Model, wheels: Sequence[tuple[str, float]]) -> tuple[list[SkidWheel], float]:
+    """The skid wheels of ``model`` at its neutral configuration (F at the world origin, heading x) and the
+    ground's height [m]: each wheel's contact lies r below its centre; its axis must be the base's +-y."""
+    data = model.createData()
+    q = pin.neutral(model)
+    pin.computeJointJacobians(model, data, q)
+    out, ground = [], []
+    for joint, radius in wheels:
+        jid = model.getJointId(joint)
+        if jid >= model.njoints or model.joints[jid].nv != 1:
+            raise DynamicsError(f"skid-steer: {joint!r} is not a one-velocity wheel joint of the model")
+        axis = pin.getJointJacobian(model, data, jid, pin.ReferenceFrame.WORLD)[3:, model.joints[jid].idx_v]
+        if abs(abs(axis[1]) - 1.0) > 1e-6:
+            raise DynamicsError(
+                f"skid-steer: wheel {joint!r} turns about {np.round(axis, 4).tolist()}, not the base's y"
+            )
+        centre = data.oMi[jid].translation
+        out.append(SkidWheel(joint, float(centre[0]), float(centre[1]), float(radius), float(np.sign(axis[1]))))
+        ground.append(float(centre[2]) - radius)
+    return out, min(ground)
+
+
+def root_link_x(model: pin.Model, root_link: str) -> float:
+    """How far ahead of F the URDF's root link's origin lies [m] (0 unless a reference offset moved F)."""
+    data = model.createData()
+    pin.framesForwardKinematics(model, data, pin.neutral(model))
+    return float(data.oMf[model.getFrameId(root_link)].translation[0]) if model.existFrame(root_link) else 0.0
+
+
+@dataclass(frozen=True)
+class SkidTorqueResult(TorqueResult):
+    """A :class:`TorqueResult` of a skid-steered robot, with what the model used and found.
+
+    ``lam`` is -lambda_ICR (the sideways force the ICR assumption needs, to the left [N]); ``residual`` is
+    -(v_y + x_ICR omega) [m/s] (positive to the right, as Eq. (11)'s); ``wheel_rate`` etc. one column per wheel.
+
+    Attributes:
+        skid: the model's solution (loads, side torques, traction, dissipation).
+        friction: the coefficients used (``friction.given``: those the scenario gave).
+        x_icr: the ICR ahead of F [m]; x_icr_com: ahead of the centre of mass at the first sample (Kozlowski
+            and Pazderski's x_ICR) [m].
+        mass: the robot's mass [kg].
+    """
+
+    skid: SkidSolution
+    friction: SkidFriction
+    x_icr: float
+    x_icr_com: float
+    mass: float
+
+
+def skid_torques(robot: Robot, motion: Motion) -> SkidTorqueResult:
+    """The skid-steer model (module docstring) for a robot loaded with ``base="skid_steer"``.
+
+    Coefficients and x_ICR from ``robot.skid`` (:class:`mobman.robot.skid_friction.SkidFriction`; its
+    defaults when the robot has none). The wheel torques are each wheel's (its joint's sign), the side's two
+    or more wheels sharing by the minimum-norm rule; joint friction and couplings as for every robot
+    (:func:`mobman.dynamics.inverse.transmission`).
+    """
+    friction = getattr(robot, "skid", None) or SkidFriction()
+    wheels, ground_z = skid_geometry(robot.model, [(w.joint, w.radius) for w in robot.wheels])
+    xs = [w.x for w in wheels]
+    x_icr = float(np.mean(xs)) if friction.x_icr is None else root_link_x(robot.model, robot.root_link) + friction.x_icr
+    if not min(xs) < x_icr < max(xs):
+        raise DynamicsError(f"skid-steer: x_icr puts the ICR {x_icr:.4g} m ahead of F, outside the wheelbase "
+                            f"[{min(xs):.4g}, {max(xs):.4g}] m")  # fmt: skip
+    root = (motion.q[:, :3], motion.q_dot[:, :3], motion.q_ddot[:, :3])
+    rate, acc, angle = skid_wheel_states(wheels, motion.t, *root)
+    q, v, a = robot.full_state(motion.q, motion.q_dot, motion.q_ddot, angle, rate, acc)
+    contacts = np.array([[w.x, w.y] for w in wheels])
+    loads = ground_loads(robot.model, q, v, a, contacts, ground_z)
+    sol = skid_solution(robot.model, wheels, robot.driven_joints, q, v, a, loads, friction.rolling_resistance,
+                        friction.lateral_friction, x_icr)  # fmt: skip
+    data = robot.model.createData()
+    com = pin.centerOfMass(robot.model, data, q[0])
+    c, s = np.cos(q[0, 2]), np.sin(q[0, 2])
+    x_com = c * (com[0] - q[0, 0]) + s * (com[1] - q[0, 1])
+    _, driven_rates, _ = robot.reduced_state(motion.q, motion.q_dot, motion.q_ddot)
+    return SkidTorqueResult(
+        motion=motion,
+        actuators=robot.actuators,
+        tau=transmission(robot, sol.tau, np.hstack([rate, driven_rates[:, 3:]])),
+        lam=sol.lateral_force,
+        residual=-sol.icr_residual,
+        wheel_rate=rate,
+        wheel_acc=acc,
+        wheel_angle=angle,
+        end_effector=end_effector_positions(robot, motion.q),
+        fit_residual=sol.fit_residual,
+        robot=robot,
+        skid=sol,
+        friction=friction,
+        x_icr=x_icr,
+        x_icr_com=float(x_icr - x_com),
+        mass=float(data.mass[0]),
+    )
+
+
+LIMITS = ("flat ground; Coulomb friction, one coefficient per direction, independent of speed; no longitudinal "
+          "slip; x_ICR constant (it moves with the turn rate and the loads in reality)")  # fmt: skip
+
+
+def skid_summary(result: SkidTorqueResult) -> list[str]:
+    """The summary's lines for a skid-steered robot: the model, its coefficients, what it found, its limits."""
+    f, sol, t = result.friction, result.skid, result.motion.t
+
+    def coefficient(key: str, symbol: str, value: float) -> str:
+        return f"{symbol} = {value:g}" + ("" if key in f.given else " (default)")
+
+    side = np.abs(sol.side_torques)
+    i, k = np.unravel_index(int(np.argmax(side)), side.shape)
+    j = int(np.argmax(np.abs(sol.lateral_force)))
+    weight = f.lateral_friction * result.mass * float(np.linalg.norm(result.robot.model.gravity.linear))
+    return [
+        "base: skid-steer, the model of Kozlowski and Pazderski (2004): ICR kinematics, rolling resistance "
+        f"{coefficient('rolling_resistance', 'f_r', f.rolling_resistance)}, lateral friction "
+        f"{coefficient('lateral_friction', 'mu', f.lateral_friction)}; ICR {result.x_icr:.4g} m ahead of F "
+        f"({result.x_icr_com:.4g} m ahead of the centre of mass"
+        + ("" if "x_icr" in f.given else ", default: the middle of the wheelbase")
+        + "); normal loads from the "
+        "ground reaction (centre of pressure at the ZMP, minimum-norm rule)",
+        f"skid-steer: the largest side torque is {side[i, k]:.4g} N m ({('left', 'right')[k]}, t={t[i]:.2f} s); "
+        f"friction takes up to {np.max(sol.dissipated):.4g} W",
+        f"skid-steer: the ICR assumption needs a sideways force up to {abs(sol.lateral_force[j]):.4g} N "
+        f"(t={t[j]:.2f} s), {abs(sol.lateral_force[j]) / weight:.1%} of mu m g: where it is large the ICR would move",
+        f"skid-steer model limits: {LIMITS}",
+    ]
