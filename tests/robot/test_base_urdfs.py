@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -47,3 +49,9 @@ def test_masses_add_up():
     for build, mass in expected.items():
         model = pin.buildModelFromXML(build(b))
         assert sum(inertia.mass for inertia in model.inertias) == pytest.approx(mass, rel=1e-12)
+
+
+def test_the_bases_shipped_in_urdf_are_current():
+    folder = Path(__file__).resolve().parents[2] / "urdf"
+    for name, build in bu.SHIPPED.items():
+        assert (folder / name).read_text() == build(), f"urdf/{name} is stale: run python -m tests.support.base_urdfs"

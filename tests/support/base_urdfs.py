@@ -26,6 +26,7 @@ fields of :class:`Base`; :meth:`Base.wheel_centres` gives the wheel centres a te
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass
 
 HALF_PI = math.pi / 2
@@ -131,8 +132,13 @@ def _arm_limit(effort: float) -> str:
     return f'<limit lower="-3" upper="3" effort="{effort!r}" velocity="1.5"/>'
 
 
+HEADER = "<!-- written by tests/support/base_urdfs.py (python -m tests.support.base_urdfs): a test base of mobman's -->"
+
+
 def robot(name: str, *parts: str) -> str:
-    return f'<?xml version="1.0"?>\n<robot name="{name}">{"".join(parts)}</robot>\n'
+    """The URDF document, one top-level element (link, joint, transmission, comment) a line."""
+    body = re.sub(r"(<link |<joint name=\"[^\"]*\" type=|<transmission |<!--)", r"\n  \1", "".join(parts))
+    return f'<?xml version="1.0"?>\n{HEADER}\n<robot name="{name}">{body}\n</robot>\n'
 
 
 def _fixed_wheel(b: Base, name: str, parent: str, xyz: tuple[float, float, float]) -> str:
@@ -275,3 +281,20 @@ def car_urdf(b: Base = Base(arm=False)) -> str:
     if b.arm:
         parts.append(arm("base_link", f"0 0 {b.body_com_z + 0.1!r}"))
     return robot("car", *parts)
+
+
+SHIPPED = {"skid_steer_arm.urdf": skid_steer_urdf, "pr2_like_casters.urdf": caster_pr2_urdf}
+"""The bases the examples load from urdf/ (a test keeps the files equal to these functions' text)."""
+
+
+def main() -> None:
+    """Write :data:`SHIPPED` into the repository's urdf/ folder."""
+    from pathlib import Path
+
+    folder = Path(__file__).resolve().parents[2] / "urdf"
+    for name, build in SHIPPED.items():
+        (folder / name).write_text(build())
+
+
+if __name__ == "__main__":
+    main()
