@@ -30,7 +30,7 @@ the loads); the smoothed sign makes a wheel at rest carry no friction.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import pinocchio as pin
@@ -234,9 +234,10 @@ def root_link_x(model: pin.Model, root_link: str) -> float:
     return float(data.oMf[model.getFrameId(root_link)].translation[0]) if model.existFrame(root_link) else 0.0
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class SkidTorqueResult(TorqueResult):
-    """A :class:`TorqueResult` of a skid-steered robot, with what the model used and found.
+    """A :class:`TorqueResult` of a skid-steered robot, with what the model used and found (``notes``: the
+    summary's lines of :func:`skid_summary`).
 
     ``lam`` is -lambda_ICR (the sideways force the ICR assumption needs, to the left [N]); ``residual`` is
     -(v_y + x_ICR omega) [m/s] (positive to the right, as Eq. (11)'s); ``wheel_rate`` etc. one column per wheel.
@@ -283,7 +284,7 @@ def skid_torques(robot: Robot, motion: Motion) -> SkidTorqueResult:
     c, s = np.cos(q[0, 2]), np.sin(q[0, 2])
     x_com = c * (com[0] - q[0, 0]) + s * (com[1] - q[0, 1])
     _, driven_rates, _ = robot.reduced_state(motion.q, motion.q_dot, motion.q_ddot)
-    return SkidTorqueResult(
+    result = SkidTorqueResult(
         motion=motion,
         actuators=robot.actuators,
         tau=transmission(robot, sol.tau, np.hstack([rate, driven_rates[:, 3:]])),
@@ -301,6 +302,7 @@ def skid_torques(robot: Robot, motion: Motion) -> SkidTorqueResult:
         x_icr_com=float(x_icr - x_com),
         mass=float(data.mass[0]),
     )
+    return replace(result, notes=tuple(skid_summary(result)))
 
 
 LIMITS = ("flat ground; Coulomb friction, one coefficient per direction, independent of speed; no longitudinal "

@@ -167,3 +167,63 @@ def test_power_balance_along_a_turning_motion_with_the_arm_moving():
     np.testing.assert_allclose(power, d_energy + sol.dissipated, atol=POWER_RTOL * np.max(np.abs(power)), rtol=0)
     assert np.all(sol.dissipated >= 0) and np.max(sol.dissipated) > 1.0  # friction takes energy, and much of it
     assert np.max(np.abs(sol.icr_residual)) < 1e-12
+
+
+def test_torques_of_a_loaded_skid_steer_robot_in_a_steady_turn_are_those_of_the_rigid_body_model(tmp_path):
+    """load_robot(base="skid_steer") -> torques(): the whole-robot path against mobman.dynamics.skid_steer's rigid
+    body (the same published model, coded on its own), its arm held, the loads the robot path found."""
+    from mobman import JointMotions, load_robot, sample_motion, time_grid, torques
+    from mobman.dynamics.skid_base import SkidTorqueResult
+    from mobman.dynamics.skid_steer import SkidSteerBase, skid_steer_torques
+    from mobman.motion import Hold
+    from mobman.trajectories import Unicycle
+    from tests.support.urdfs import write
+
+    b = Base(body_com_x=0.05)
+    robot = load_robot(write(tmp_path, skid_steer_urdf(b)), base="skid_steer")
+    v_x, omega = 0.4, 0.7
+    t = time_grid(1.0, 0.1)
+    platform = Unicycle([v_x], [omega], robot.reference_offset, (0.0, 1.0))
+    result = torques(robot, sample_motion(platform, JointMotions([Hold(0.0) for _ in robot.arm_joints]), t))
+    assert isinstance(result, SkidTorqueResult)
+    mass = b.body_mass + 4 * b.wheel_mass + 5.0
+    x_com = (b.body_mass * b.body_com_x + 2.0 * 0.2 + 1.0 * 0.55) / mass  # the arm's links at 0, 0.2, 0.55 m
+    assert result.mass == pytest.approx(mass, rel=1e-12)
+    assert result.x_icr == pytest.approx(0.0, abs=1e-12)  # the middle of the wheelbase: the root link's origin
+    assert result.x_icr_com == pytest.approx(-x_com, rel=1e-9)
+    wheels = tuple((x - x_com, y) for x, y, _ in b.wheel_centres().values())
+    for i in (0, 5, 10):
+        rigid = SkidSteerBase(mass, 1.0, b.radius, wheels, tuple(result.skid.loads[i]), 0.02, 0.5, x_icr=-x_com)
+        expected = skid_steer_torques(rigid, [v_x], [omega], [0.0], [0.0])  # yaw inertia: no yaw acceleration
+        side = result.skid.side_torques[i]
+        assert side[0] == pytest.approx(expected.tau_left[0], rel=TOL)
+        assert side[1] == pytest.approx(expected.tau_right[0], rel=TOL)
+        assert result.lam[i] == pytest.approx(-expected.lateral_force[0], rel=TOL)
+    assert np.max(np.abs(result.residual)) < 1e-12
+
+
+def test_the_loads_are_the_contact_analysis_loads_of_the_same_motion(tmp_path):
+    """The skid model's normal loads against mobman.analysis.contact's ground wrench, ZMP and minimum-norm rule
+    (separate code), along an accelerating turn with the arm moving."""
+    from mobman import JointMotions, load_robot, sample_motion, soft_motion, time_grid, torques
+    from mobman.analysis.contact import ground_wrench, minimum_norm_loads, zero_moment_point
+    from mobman.motion import Hold
+    from mobman.trajectories import Unicycle
+    from tests.support.urdfs import write
+
+    b = Base(body_com_x=0.03)
+    robot = load_robot(write(tmp_path, skid_steer_urdf(b)), base="skid_steer")
+    t = time_grid(2.0, 0.05)
+    platform = Unicycle([0.1, 0.3], [0.0, 0.4], robot.reference_offset, (0.0, 2.0))
+    arm = [soft_motion(0.0, 0.8, jmax=2.0, amax=1.0, vmax=0.6), Hold(0.2), Hold(-0.3)]
+    result = torques(robot, sample_motion(platform, JointMotions(arm), t))
+    wrench = ground_wrench(robot, result)
+    zmp = zero_moment_point(wrench, 0.0)
+    phi = result.motion.q[:, 2]
+    d = zmp - result.motion.q[:, :2]
+    c, s = np.cos(phi), np.sin(phi)
+    zmp_root = np.stack([c * d[:, 0] + s * d[:, 1], -s * d[:, 0] + c * d[:, 1]], -1)
+    points = np.array([[x, y] for x, y, _ in b.wheel_centres().values()])
+    expected = minimum_norm_loads(points, wrench.force[:, 2], zmp_root)
+    np.testing.assert_allclose(result.skid.loads, expected, rtol=TOL, atol=TOL * b.body_mass * G)
+    assert np.ptp(result.skid.loads[:, 0]) > 1.0  # the loads move with the motion: not statics
