@@ -265,10 +265,15 @@ def skid_torques(robot: Robot, motion: Motion) -> SkidTorqueResult:
     or more wheels sharing by the minimum-norm rule; joint friction and couplings as for every robot
     (:func:`mobman.dynamics.inverse.transmission`).
     """
-    friction = getattr(robot, "skid", None) or SkidFriction()
+    friction = robot.skid or SkidFriction()
     wheels, ground_z = skid_geometry(robot.model, [(w.joint, w.radius) for w in robot.wheels])
     xs = [w.x for w in wheels]
-    x_icr = float(np.mean(xs)) if friction.x_icr is None else root_link_x(robot.model, robot.root_link) + friction.x_icr
+    if robot.skid is not None:  # loaded as skid_steer: F lies -x_ICR ahead of the ICR (with_skid)
+        x_icr = -robot.reference_offset
+    elif friction.x_icr is None:  # a Robot built by hand: the middle of the wheelbase
+        x_icr = float(np.mean(xs))
+    else:
+        x_icr = root_link_x(robot.model, robot.root_link) + friction.x_icr
     if not min(xs) < x_icr < max(xs):
         raise DynamicsError(f"skid-steer: x_icr puts the ICR {x_icr:.4g} m ahead of F, outside the wheelbase "
                             f"[{min(xs):.4g}, {max(xs):.4g}] m")  # fmt: skip
@@ -309,6 +314,10 @@ LIMITS = ("flat ground; Coulomb friction, one coefficient per direction, indepen
           "slip; x_ICR constant (it moves with the turn rate and the loads in reality)")  # fmt: skip
 
 
+def _along(x: float) -> str:
+    return f"{abs(x):.4g} m {'ahead of' if x >= 0 else 'behind'}"
+
+
 def skid_summary(result: SkidTorqueResult) -> list[str]:
     """The summary's lines for a skid-steered robot: the model, its coefficients, what it found, its limits."""
     f, sol, t = result.friction, result.skid, result.motion.t
@@ -323,8 +332,8 @@ def skid_summary(result: SkidTorqueResult) -> list[str]:
     return [
         "base: skid-steer, the model of Kozlowski and Pazderski (2004): ICR kinematics, rolling resistance "
         f"{coefficient('rolling_resistance', 'f_r', f.rolling_resistance)}, lateral friction "
-        f"{coefficient('lateral_friction', 'mu', f.lateral_friction)}; ICR {result.x_icr:.4g} m ahead of F "
-        f"({result.x_icr_com:.4g} m ahead of the centre of mass"
+        f"{coefficient('lateral_friction', 'mu', f.lateral_friction)}; ICR {_along(result.x_icr)} F "
+        f"({_along(result.x_icr_com)} the centre of mass"
         + ("" if "x_icr" in f.given else ", default: the middle of the wheelbase")
         + "); normal loads from the "
         "ground reaction (centre of pressure at the ZMP, minimum-norm rule)",

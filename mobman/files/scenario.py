@@ -33,7 +33,9 @@ com = [0.0, 0.0, 0.05]           # centre of mass in that link's frame [m]
 inertia = [1e-3, 1e-3, 1e-3]     # about the com [kg m^2]: ixx, iyy, izz or ixx, ixy, ixz, iyy, iyz, izz
 ```
 
-A unicycle may give ``heading`` coefficients instead of ``turn_rate``.
+A unicycle may give ``heading`` coefficients instead of ``turn_rate``. A skid-steered base (``base =
+"skid_steer"``) takes the differential platforms and a ``[skid_steer]`` table (``rolling_resistance``,
+``lateral_friction``, ``x_icr``: :mod:`mobman.robot.skid_friction`, docs/bases.md).
 
 Polynomial platforms give x, y, phi coefficients; "path" gives x, y and
 ``phi0`` (heading integrated from Eq. (1)); "waypoints" gives ``points`` =
@@ -100,7 +102,7 @@ else:  # pragma: no cover - Python 3.10
 
 TOP_KEYS = {"robot", "wheels", "reference_offset", "wheel_radius", "track", "passive", "end_effector", "time",
             "platform", "joints", "check", "outputs", "payload", "ground", "limits",
-            "couplings", "joint_friction", "base", "roller_angles"}  # fmt: skip
+            "couplings", "joint_friction", "base", "roller_angles", "skid_steer"}  # fmt: skip
 COUPLING_KEYS = {"leader", "multiplier", "offset"}
 PAYLOAD_KEYS = {"mass", "link", "com", "inertia"}
 OUTPUT_KEYS = {"figures", "animation"}
@@ -224,7 +226,7 @@ def _platform(spec: dict[str, Any], robot: Robot, duration: float) -> PlatformMo
         hint = _hint(kind, PLATFORM_KEYS)
         raise ScenarioError(f"platform.type must be one of {', '.join(sorted(PLATFORM_KEYS))}, got {kind!r}{hint}")
     _check_keys(spec, PLATFORM_KEYS[kind], "platform.")
-    if kind in DIFFERENTIAL_PLATFORMS and not robot.is_differential:
+    if kind in DIFFERENTIAL_PLATFORMS and not (robot.is_differential or robot.skid is not None):
         raise ScenarioError(
             f"platform.type {kind!r} integrates a differential drive's heading (Eq. (1)); {robot.name} stands on a "
             f'{robot.base_kind} base: use "holonomic" (x, y, phi each its own motion) or "polynomial"'
@@ -467,6 +469,8 @@ def base_options(data: dict[str, Any]) -> dict[str, Any]:
     if "roller_angles" in data:
         table = _table(data["roller_angles"], "roller_angles")
         options["roller_angles"] = tuple(sorted((str(k), _number(v, f"roller_angles.{k}")) for k, v in table.items()))
+    if "skid_steer" in data:  # [skid_steer]: checked by mobman.robot.skid_friction
+        options["skid"] = tuple(sorted(_table(data["skid_steer"], "skid_steer").items()))
     return options
 
 

@@ -26,6 +26,7 @@ from constraints import Wheel
 from mobman.errors import RobotError
 from mobman.robot.bases import Base
 from mobman.robot.paper_parameters import PaperParameters
+from mobman.robot.skid_friction import SkidFriction
 from mobman.robot.units import ANGULAR as ANGULAR  # re-exported: a Robot's units are asked of it
 from mobman.robot.units import AXIS_KINDS as AXIS_KINDS
 from mobman.robot.units import LINEAR as LINEAR
@@ -180,6 +181,7 @@ class Robot:
         given_limits: (actuator, :class:`GivenLimits`) beside the URDF's (:meth:`with_limits`), in actuator order.
         base: the base's kind, wheels and roles (:class:`mobman.robot.bases.Base`); None: a differential drive
             (robots built by hand).
+        skid: a skid-steered base's friction coefficients and ICR (:mod:`mobman.robot.skid_friction`), else None.
     """
 
     name: str
@@ -211,6 +213,7 @@ class Robot:
     notes: tuple[str, ...] = ()
     given_limits: tuple[tuple[str, GivenLimits], ...] = ()
     base: Base | None = None
+    skid: SkidFriction | None = None
 
     @property
     def base_kind(self) -> str:

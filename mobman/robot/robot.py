@@ -57,6 +57,7 @@ from mobman.robot.pinocchio_model import ROOT_UNITS as ROOT_UNITS
 from mobman.robot.pinocchio_model import ActuatorLimits as ActuatorLimits
 from mobman.robot.pinocchio_model import GivenLimits as GivenLimits
 from mobman.robot.pinocchio_model import Units as Units
+from mobman.robot.skid_friction import with_skid
 from mobman.robot.urdf_tree import UrdfTree, ancestors, parse_tree, with_reference_link
 from mobman.robot.wheels import DriveGeometry, find_drive, wheel_names
 
@@ -169,6 +170,7 @@ def load_robot(
     contacts: Sequence[str | Sequence[float]] | None = None,
     base: str | None = None,
     roller_angles: Mapping[str, float] | None = None,
+    skid: Mapping[str, float] | Sequence[tuple[str, float]] | None = None,
 ) -> Robot:
     """Load a wheeled mobile manipulator (a differential drive or another base) with a planar root joint.
 
@@ -206,6 +208,8 @@ def load_robot(
         base: the base's kind (:data:`mobman.robot.bases.BASE_KINDS`) where the URDF cannot say it (four fixed
             wheels: "mecanum" or "skid_steer"); default: found (:mod:`mobman.robot.bases`).
         roller_angles: a mecanum wheel's roller angle gamma [deg] per wheel joint (default +-45, the X arrangement).
+        skid: a skid-steered base's friction and ICR (``rolling_resistance``, ``lateral_friction``, ``x_icr``:
+            :mod:`mobman.robot.skid_friction`, whose defaults apply without it).
 
     Every other revolute, prismatic or continuous joint is an actuator, except
     the followers of ``<mimic>`` elements and of ``couplings``; continuous
@@ -217,7 +221,7 @@ def load_robot(
                            ("wheel_radius", wheel_radius), ("passive", tuple(passive) or None),
                            ("couplings", tuple(couplings) or None), ("contacts", contacts),
                            ("base", None if base == "differential" else base),
-                           ("roller_angles", roller_angles)):  # fmt: skip
+                           ("roller_angles", roller_angles), ("skid", skid)):  # fmt: skip
             if value is not None:
                 hint = (
                     " (its F is l_G ahead of the axle: set PaperParameters(l_G=...))"
@@ -244,11 +248,11 @@ def load_robot(
              "passive": passive, "end_effector": end_effector, "track": track,
              "contacts": robot.contacts, "couplings": tuple(tuple(c) for c in couplings),
              "joint_friction": None if joint_friction else False, "base": base,
-             "roller_angles": None if roller_angles is None else tuple(sorted(dict(roller_angles).items()))
-             }  # fmt: skip
+             "roller_angles": None if roller_angles is None else tuple(sorted(dict(roller_angles).items())),
+             "skid": None if skid is None else tuple(sorted(dict(skid).items()))}  # fmt: skip
     options = tuple((k, tuple(v) if isinstance(v, (list, tuple)) else v) for k, v in given.items()
                     if v is not None and (not isinstance(v, (list, tuple)) or v or k == "contacts"))  # fmt: skip
-    return replace(robot, loaded_as=str(source), options=options)
+    return replace(with_skid(robot, skid), loaded_as=str(source), options=options)
 
 
 def _couplings(

@@ -9,10 +9,14 @@ skid=SkidFriction(...))``), with the defaults below stated in every summary.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
-from dataclasses import dataclass
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING
 
 from mobman.errors import RobotError
+
+if TYPE_CHECKING:
+    from mobman.robot.pinocchio_model import Robot
 
 ROLLING_RESISTANCE = 0.02
 """Default rolling-resistance coefficient f_r [-]: rubber tyres on a hard floor (0.01-0.03)."""
@@ -58,3 +62,25 @@ def skid_friction_from_table(table: Mapping[str, object], where: str = "skid_ste
         raise RobotError(f"unknown key {where}.{unknown[0]!r} (known: {', '.join(KEYS)})")
     values = {k: table[k] for k in KEYS if k in table}
     return SkidFriction(**values, given=tuple(values))  # type: ignore[arg-type]
+
+
+def with_skid(robot: Robot, given: Mapping[str, object] | Sequence[tuple[str, object]] | None) -> Robot:
+    """``robot`` with its skid-steer friction (``given``: the ``[skid_steer]`` table, or None for the defaults).
+
+    For a skid-steered base F stays the root link's origin, and ``reference_offset`` becomes -x_ICR: F lies that
+    far ahead of the ICR point, as a differential drive's F lies ahead of its axle midpoint, so the platform
+    motions of a differential drive keep v_y + x_ICR omega = 0. Other bases are returned as they are; ``given``
+    for one of them is an error.
+    """
+    if robot.base is None or robot.base.kind != "skid_steer":
+        if given is not None:
+            kind = "differential" if robot.base is None else robot.base.kind
+            raise RobotError(f"{robot.name}: skid_steer friction applies to a skid_steer base, not to a {kind} one")
+        return robot
+    friction = SkidFriction() if given is None else skid_friction_from_table(dict(given))
+    xs = [w.centre[0] for w in robot.base.wheels]
+    x_icr = float(sum(xs) / len(xs)) if friction.x_icr is None else float(friction.x_icr)
+    if not min(xs) < x_icr < max(xs):
+        raise RobotError(f"skid_steer.x_icr = {x_icr:g} m must lie within the wheelbase [{min(xs):g}, {max(xs):g}] m "
+                         "(along the root link's x)")  # fmt: skip
+    return replace(robot, skid=friction, reference_offset=-x_icr)

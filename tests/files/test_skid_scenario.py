@@ -1,0 +1,66 @@
+"""The [skid_steer] scenario table: coefficients and x_ICR reach the model, wrong ones are refused in one line."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from mobman import torques
+from mobman.files.scenario import load_scenario
+from tests.support.base_urdfs import Base, mecanum_urdf, skid_steer_urdf
+from tests.support.cli_run import run
+
+SCENARIO = """robot = "robot.urdf"
+base = "{base}"
+{table}
+[time]
+duration = 1.0
+dt = 0.05
+[platform]
+type = "unicycle"
+speed = [0.3]
+turn_rate = [0.5]
+"""
+
+
+def write(tmp_path, table: str, base: str = "skid_steer", urdf: str | None = None):
+    (tmp_path / "robot.urdf").write_text(skid_steer_urdf(Base(arm=False)) if urdf is None else urdf)
+    path = tmp_path / "s.toml"
+    path.write_text(SCENARIO.format(base=base, table=table))
+    return path
+
+
+def test_a_given_icr_is_where_the_unicycle_motion_turns(tmp_path):
+    path = write(tmp_path, "[skid_steer]\nx_icr = 0.1\nrolling_resistance = 0.04\nlateral_friction = 0.7")
+    scenario = load_scenario(path)
+    result = torques(scenario.robot, scenario.motion())
+    assert result.x_icr == pytest.approx(0.1, abs=1e-12)
+    assert scenario.robot.skid.given == ("rolling_resistance", "lateral_friction", "x_icr")
+    q, qd = result.motion.q, result.motion.q_dot
+    v_y = -np.sin(q[:, 2]) * qd[:, 0] + np.cos(q[:, 2]) * qd[:, 1]
+    np.testing.assert_allclose(v_y + 0.1 * qd[:, 2], 0.0, atol=1e-12)  # F's sideways speed: the ICR 0.1 m ahead
+    assert np.max(np.abs(result.residual)) < 1e-12
+    assert "f_r = 0.04," in result.notes[0] and "mu = 0.7;" in result.notes[0] and "(default)" not in result.notes[0]
+
+
+def test_defaults_are_said(tmp_path):
+    scenario = load_scenario(write(tmp_path, ""))
+    note = torques(scenario.robot, scenario.motion()).notes[0]
+    assert "f_r = 0.02 (default)" in note and "mu = 0.5 (default)" in note and "the middle of the wheelbase" in note
+
+
+@pytest.mark.parametrize(
+    ("table", "base", "message"),
+    [
+        ("[skid_steer]\nx_icr = 0.4", "skid_steer", "skid_steer.x_icr = 0.4 m must lie within the wheelbase"),
+        ("[skid_steer]\nlateral_friction = -0.1", "skid_steer", "skid_steer.lateral_friction must be a finite number"),
+        ("[skid_steer]\nrolling = 0.1", "skid_steer", "unknown key skid_steer.'rolling'"),
+        ("[skid_steer]\nlateral_friction = 0.5", "mecanum", "applies to a skid_steer base, not to a mecanum one"),
+    ],  # fmt: skip
+)
+def test_wrong_skid_steer_tables_are_refused_in_one_line(tmp_path, capsys, table, base, message):
+    urdf = mecanum_urdf(Base(arm=False)) if base == "mecanum" else None
+    out = run(capsys, "torques", str(write(tmp_path, table, base, urdf)), "--out", str(tmp_path / "out"))
+    assert out.returncode == 2
+    assert message in out.stderr and len(out.stderr.strip().splitlines()) == 1
+    assert not (tmp_path / "out").exists()
