@@ -30,15 +30,15 @@ the loads); the smoothed sign makes a wheel at rest carry no friction.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, fields, replace
 
 import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
-from constraints import JointActuation, orthogonal_complements, solve_constrained
+from constraints import InverseDynamics, JointActuation, orthogonal_complements, solve_constrained
 from constraints.inverse import batched_rnea
-from mobman.dynamics.inverse import TorqueResult, end_effector_positions, transmission
+from mobman.dynamics.inverse import TorqueResult, _result
 from mobman.dynamics.skid_steer import V_SMOOTH
 from mobman.errors import DynamicsError
 from mobman.motion import Motion
@@ -288,25 +288,12 @@ def skid_torques(robot: Robot, motion: Motion) -> SkidTorqueResult:
     com = pin.centerOfMass(robot.model, data, q[0])
     c, s = np.cos(q[0, 2]), np.sin(q[0, 2])
     x_com = c * (com[0] - q[0, 0]) + s * (com[1] - q[0, 1])
-    _, driven_rates, _ = robot.reduced_state(motion.q, motion.q_dot, motion.q_ddot)
-    result = SkidTorqueResult(
-        motion=motion,
-        actuators=robot.actuators,
-        tau=transmission(robot, sol.tau, np.hstack([rate, driven_rates[:, 3:]])),
-        lam=sol.lateral_force,
-        residual=-sol.icr_residual,
-        wheel_rate=rate,
-        wheel_acc=acc,
-        wheel_angle=angle,
-        end_effector=end_effector_positions(robot, motion.q),
-        fit_residual=sol.fit_residual,
-        robot=robot,
-        skid=sol,
-        friction=friction,
-        x_icr=x_icr,
-        x_icr_com=float(x_icr - x_com),
-        mass=float(data.mass[0]),
-    )
+    solution = InverseDynamics(sol.tau, sol.lateral_force[:, None], sol.fit_residual, np.abs(sol.icr_residual))
+    common = _result(robot, motion, solution, sol.lateral_force, (rate, acc, angle))  # efforts through transmission
+    values = {f.name: getattr(common, f.name) for f in fields(TorqueResult)}
+    values["residual"] = -sol.icr_residual  # Eq. (11)'s, with the ICR for the axle midpoint
+    result = SkidTorqueResult(**values, skid=sol, friction=friction, x_icr=x_icr, x_icr_com=float(x_icr - x_com),
+                              mass=float(data.mass[0]))  # fmt: skip
     return replace(result, notes=tuple(skid_summary(result)))
 
 
