@@ -266,6 +266,10 @@ def skid_torques(robot: Robot, motion: Motion) -> SkidTorqueResult:
     (:func:`mobman.dynamics.inverse.transmission`).
     """
     friction = robot.skid or SkidFriction()
+    passive = [w.joint for w in robot.base.wheels if not w.powered] if robot.base is not None else []
+    if passive:
+        raise DynamicsError(f"skid-steer: every wheel needs a motor, and {', '.join(passive)} has none (no "
+                            "<transmission> names it): the model drives each side through all its wheels")  # fmt: skip
     wheels, ground_z = skid_geometry(robot.model, [(w.joint, w.radius) for w in robot.wheels])
     xs = [w.x for w in wheels]
     if robot.skid is not None:  # loaded as skid_steer: F lies -x_ICR ahead of the ICR (with_skid)

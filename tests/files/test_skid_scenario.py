@@ -64,3 +64,12 @@ def test_wrong_skid_steer_tables_are_refused_in_one_line(tmp_path, capsys, table
     assert out.returncode == 2
     assert message in out.stderr and len(out.stderr.strip().splitlines()) == 1
     assert not (tmp_path / "out").exists()
+
+
+def test_a_skid_steer_wheel_without_a_motor_is_refused(tmp_path, capsys):
+    text = skid_steer_urdf(Base(arm=False))
+    start = text.index('<transmission name="wheel_rear_left_joint_trans">')
+    text = text[:start] + text[text.index("</transmission>", start) + len("</transmission>") :]
+    out = run(capsys, "torques", str(write(tmp_path, "", urdf=text)), "--out", str(tmp_path / "out"))
+    assert out.returncode == 2
+    assert "skid-steer: every wheel needs a motor, and wheel_rear_left_joint has none" in out.stderr
