@@ -22,7 +22,7 @@ from mobman.errors import BudgetError
 from mobman.files.results import file_checks, layout, result_columns, result_files
 from mobman.files.scenario import Outputs
 from mobman.report.drawing import Drawing, drawing, formats
-from mobman.report.summary import Summary, slip_verdict
+from mobman.report.summary import Summary, is_skid_steer, slip_verdict
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -207,7 +207,8 @@ def scenario_index_html(summary: Summary, source: str, files: dict[str, str | by
                 f"<td>{c.position_margin:.4g}</td></tr>"
             )
         )
-    verdict = slip_verdict(summary.residual, summary.residual_time, summary.slip_tolerance)
+    verdict = slip_verdict(summary.residual, summary.residual_time, summary.slip_tolerance,
+                           is_skid_steer(summary.verdict))  # fmt: skip
     warning_items = "".join(f"<li>{e(w)}</li>" for w in summary.warnings)
     warnings = f'<div class="warning"><p>Warnings:</p><ul>{warning_items}</ul></div>' if summary.warnings else ""
     exceeded = [c.name for c in summary.checks if c.exceeded]

@@ -72,13 +72,27 @@ class Summary:
         self.verdict.raise_for_strict()
 
 
-def slip_verdict(residual: float, at: float, tolerance: float) -> str:
+def slip_verdict(residual: float, at: float, tolerance: float, skid_steer: bool = False) -> str:
+    """The residual's line. ``skid_steer``: the residual is the ICR constraint's (its wheels slide by design)."""
+    if skid_steer:
+        what = "the ICR constraint v_y + x_ICR omega = 0 of the skid-steer model"
+        if residual > tolerance:
+            return (f"!! SLIPS: {what} is violated by {residual:.4g} m/s at t={at:.2f} s (tolerance {tolerance:g} "
+                    "m/s): the platform would have to slide beyond the model's sideways sliding")  # fmt: skip
+        return (f"{what} holds: largest residual {residual:.3g} m/s at t={at:.2f} s (tolerance {tolerance:g} m/s); "
+                "the wheels slide sideways by design (the friction above)")  # fmt: skip
     if residual > tolerance:
         return (
             f"!! SLIPS: the no-slip constraint is violated by {residual:.4g} m/s at t={at:.2f} s "
             f"(tolerance {tolerance:g} m/s): the wheels would have to slide sideways"
         )
     return f"no slip: largest residual {residual:.3g} m/s at t={at:.2f} s (tolerance {tolerance:g} m/s)"
+
+
+def is_skid_steer(verdict: Verdict) -> bool:
+    """Is the verdict's robot a skid-steered base (its residual the ICR constraint's)?"""
+    base = verdict.result.robot.base
+    return base is not None and base.kind == "skid_steer"
 
 
 def _values(names: Sequence[str], values: Any, unit: str) -> str:
@@ -146,7 +160,7 @@ def motion_summary(verdict: Verdict, title: str, held: Sequence[tuple[str, float
         title,
         f"robot {robot.name} from {robot.source}; {len(t)} samples over {t[-1] - t[0]:g} s",
         *_base_lines(result),
-        slip_verdict(verdict.residual, verdict.residual_time, verdict.slip_tolerance),
+        slip_verdict(verdict.residual, verdict.residual_time, verdict.slip_tolerance, is_skid_steer(verdict)),
         f"{'sideways constraint force' if robot.is_differential else 'ground force across the platform'} lambda: "
         f"peak {abs(result.lam[k]):.4g} N at t={t[k]:.2f} s",
         *(contact_summary(verdict.contact) if verdict.contact is not None else []),

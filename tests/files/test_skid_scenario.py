@@ -73,3 +73,12 @@ def test_a_skid_steer_wheel_without_a_motor_is_refused(tmp_path, capsys):
     out = run(capsys, "torques", str(write(tmp_path, "", urdf=text)), "--out", str(tmp_path / "out"))
     assert out.returncode == 2
     assert "skid-steer: every wheel needs a motor, and wheel_rear_left_joint has none" in out.stderr
+
+
+def test_the_summary_does_not_call_a_sliding_base_no_slip(tmp_path, capsys):
+    """A skid-steered base turns by sliding sideways: its residual is the ICR constraint's, said as such."""
+    out = run(capsys, "torques", str(write(tmp_path, "")), "--out", str(tmp_path / "out"))
+    assert out.returncode == 0, out.stderr
+    assert "no slip" not in out.stdout
+    assert "the ICR constraint v_y + x_ICR omega = 0 of the skid-steer model holds" in out.stdout
+    assert "the wheels slide sideways by design" in (tmp_path / "out" / "index.html").read_text()
