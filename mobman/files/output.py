@@ -23,7 +23,7 @@ import shutil
 import signal
 import tempfile
 import threading
-from collections.abc import Iterable, Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from pathlib import Path
 
 from mobman.errors import OutputError, shown
@@ -235,9 +235,11 @@ def write_directory(out: Path, files: Mapping[str, str | bytes]) -> None:
     _remove_stale(parent, out.name)
     _replaceable(out)
     mode = 0o666 & ~_umask()
-    staging: Path | None = None
-    try:
-        staging = Path(tempfile.mkdtemp(prefix=f".{out.name}{_STAGING}{os.getpid()}-", dir=parent))
+
+    def make() -> Path:
+        return Path(tempfile.mkdtemp(prefix=f".{out.name}{_STAGING}{os.getpid()}-", dir=parent))
+
+    def fill(staging: Path) -> None:
         os.chmod(staging, 0o777 & ~_umask())
         for name, content in {MARKER: "written by mobman; replaced whole by its next run here\n", **files}.items():
             try:
@@ -245,24 +247,44 @@ def write_directory(out: Path, files: Mapping[str, str | bytes]) -> None:
                 _write_bytes(staging / name, content, mode)
             except OSError as exc:
                 raise _fail(out / name, exc) from exc
+
+    def publish(staging: Path) -> None:
+        if not out.exists():
+            os.rename(staging, out)
+        elif _exchange(staging, out):
+            shutil.rmtree(staging, ignore_errors=True)  # now the old set
+        else:
+            old = Path(tempfile.mkdtemp(prefix=f".{out.name}{_STAGING}{os.getpid()}-old-", dir=parent))
+            os.rename(out, old / "set")
+            os.rename(staging, out)
+            shutil.rmtree(old, ignore_errors=True)
+
+    _staged(out, make, fill, publish, lambda staging: shutil.rmtree(staging, ignore_errors=True))
+
+
+def _staged(
+    target: Path,
+    make: Callable[[], Path],
+    fill: Callable[[Path], None],
+    publish: Callable[[Path], None],
+    remove: Callable[[Path], None],
+) -> None:
+    """Write ``target`` whole or not at all: ``make`` a temporary beside it, ``fill`` it, then ``publish``
+    it onto ``target`` with signals blocked. On any failure or interruption ``remove`` takes the temporary
+    away; an OSError becomes an :class:`OutputError` naming ``target``."""
+    tmp: Path | None = None
+    try:
+        tmp = make()
+        fill(tmp)
         with _signals_blocked():
-            if out.exists():
-                if _exchange(staging, out):
-                    shutil.rmtree(staging, ignore_errors=True)  # now the old set
-                else:
-                    old = Path(tempfile.mkdtemp(prefix=f".{out.name}{_STAGING}{os.getpid()}-old-", dir=parent))
-                    os.rename(out, old / "set")
-                    os.rename(staging, out)
-                    shutil.rmtree(old, ignore_errors=True)
-            else:
-                os.rename(staging, out)
-            staging = None
-            written.append(out)
+            publish(tmp)
+            tmp = None
+            written.append(target)
     except OSError as exc:
-        raise _fail(out, exc) from exc
+        raise _fail(target, exc) from exc
     finally:
-        if staging is not None:
-            shutil.rmtree(staging, ignore_errors=True)
+        if tmp is not None:
+            remove(tmp)
 
 
 def _write_pieces(path: Path, pieces: Iterable[str]) -> None:
@@ -280,24 +302,22 @@ def write_file(path: Path, content: str | bytes | Iterable[str]) -> None:
     if path.is_dir():
         raise OutputError(f"cannot write {path}: it is a directory; give a file name")
     mode = 0o666 & ~_umask()
-    tmp: Path | None = None
     _make_parent(path.parent)
-    try:
+
+    def make() -> Path:
         fd, name = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
         os.close(fd)
-        tmp = Path(name)
+        return Path(name)
+
+    def fill(tmp: Path) -> None:
         os.chmod(tmp, mode)  # as open() would create it, not mkstemp's 0600
         if isinstance(content, (str, bytes)):
             tmp.write_bytes(content.encode("utf-8") if isinstance(content, str) else content)
         else:
             _write_pieces(tmp, content)
-        with _signals_blocked():
-            os.replace(tmp, path)
-            tmp = None
-            written.append(path)
-    except OSError as exc:
-        raise _fail(path, exc) from exc
-    finally:
-        if tmp is not None:
-            with contextlib.suppress(OSError):
-                tmp.unlink()
+
+    def remove(tmp: Path) -> None:
+        with contextlib.suppress(OSError):
+            tmp.unlink()
+
+    _staged(path, make, fill, lambda tmp: os.replace(tmp, path), remove)

@@ -43,29 +43,6 @@ def _stamp(header: Any, where: str) -> float:
         raise ScenarioError(f"{where}: no header.stamp with sec and nanosec") from None
 
 
-def _documents(path: Path, msgtype: str, topic: str | None) -> list[dict[str, Any]]:
-    """The messages of a YAML file (documents separated by ---) or of a bag topic, as plain dicts."""
-    from mobman.ros.trajectory import to_plain
-
-    where = shown(str(path))
-    if path.is_dir() or path.suffix in (".db3", ".mcap"):
-        from mobman.ros.bag import bag_topics, read_messages
-
-        if topic is None:
-            found = [t for t, kind in bag_topics(path).items() if kind == msgtype]
-            if len(found) != 1:
-                raise ScenarioError(f"bag {where} has {len(found)} {msgtype} topics ({', '.join(found)}): "
-                                    "name one with topic =")  # fmt: skip
-            topic = found[0]
-        return [to_plain(m.message) for m in read_messages(path, {topic: (msgtype,)})[topic]]
-    import yaml
-
-    try:
-        return [d for d in yaml.safe_load_all(path.read_text()) if d is not None]
-    except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
-        raise ScenarioError(f"cannot read {where}: {str(exc).splitlines()[0]}") from exc
-
-
 class TwistPlatform(PlatformMotion):
     """u(t), w(t) through samples, integrated from ``pose0`` = (x_F, y_F, phi) at the first time (module docstring)."""
 
@@ -134,8 +111,10 @@ class PosePath(PlatformMotion):
 
 def read_twists(path: Path, topic: str | None, robot: Any, pose0: tuple[float, float, float]) -> TwistPlatform:
     """A TwistStamped timeline (YAML or bag) as :class:`TwistPlatform`, times from the first stamp."""
+    from mobman.ros.trajectory import read_documents
+
     where = shown(str(path))
-    docs = _documents(path, TWIST_STAMPED, topic)
+    docs, _ = read_documents(path, TWIST_STAMPED, topic)
     rows = []
     for i, doc in enumerate(docs):
         here = f"{where}, message {i}"
@@ -160,10 +139,10 @@ def read_twists(path: Path, topic: str | None, robot: Any, pose0: tuple[float, f
 def read_path(path: Path, topic: str | None, robot: Any) -> PosePath:
     """A nav_msgs/Path (YAML or bag; its first message) of the root link as :class:`PosePath`, times from the first
     pose's stamp. Poses without distinct stamps (a planner's geometric path) are refused: they have no timing."""
-    from mobman.ros.trajectory import _base_offset
+    from mobman.ros.trajectory import _base_offset, read_documents
 
     where = shown(str(path))
-    docs = _documents(path, PATH, topic)
+    docs, _ = read_documents(path, PATH, topic)
     if not docs or not isinstance(docs[0], dict) or "poses" not in docs[0]:
         raise ScenarioError(f"{where}: not a {PATH} (no poses)")
     rows = []

@@ -228,34 +228,38 @@ def _points(joints: list[str], points: list[dict[str, Any]], where: str) -> Traj
                             arrays["accelerations"])  # fmt: skip
 
 
-def read_joint_trajectory(path: Path, topic: str | None = None, index: int = 0) -> TrajectoryPoints:
-    """Message ``index`` of a JointTrajectory YAML file (documents separated by ---) or bag topic."""
-    path = Path(path)
+def read_documents(path: Path, msgtype: str, topic: str | None) -> tuple[list[Any], str]:
+    """The messages of a YAML file (documents separated by ---) or of a bag topic, as plain dicts, and where from.
+
+    In a bag, ``topic`` None means its one topic of ``msgtype`` (refused when it has none or several).
+    The second value names the file, and the topic for a bag, for messages about them.
+    """
     where = shown(str(path))
     if path.is_dir() or path.suffix in (".db3", ".mcap"):
         from mobman.ros.bag import bag_topics, read_messages
 
         if topic is None:
-            found = [t for t, kind in bag_topics(path).items() if kind == JOINT_TRAJECTORY]
+            found = [t for t, kind in bag_topics(path).items() if kind == msgtype]
             if len(found) != 1:
-                raise ScenarioError(f"bag {where} has {len(found)} {JOINT_TRAJECTORY} topics ({', '.join(found)}): "
+                raise ScenarioError(f"bag {where} has {len(found)} {msgtype} topics ({', '.join(found)}): "
                                     "name one with topic =")  # fmt: skip
             topic = found[0]
-        items = read_messages(path, {topic: (JOINT_TRAJECTORY,)})[topic]
-        if not 0 <= index < len(items):
-            raise ScenarioError(f"bag {where}: {topic} has {len(items)} message(s), no message {index}")
-        msg = items[index].message
-        docs = [to_plain(msg)]
-        index = 0
-    else:
-        import yaml
+        return [to_plain(m.message) for m in read_messages(path, {topic: (msgtype,)})[topic]], f"bag {where}: {topic}"
+    import yaml
 
-        try:
-            docs = [d for d in yaml.safe_load_all(path.read_text()) if d is not None]
-        except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
-            raise ScenarioError(f"cannot read {where}: {str(exc).splitlines()[0]}") from exc
-        if not 0 <= index < len(docs):
-            raise ScenarioError(f"{where} has {len(docs)} message(s), no message {index}")
+    try:
+        return [d for d in yaml.safe_load_all(path.read_text()) if d is not None], where
+    except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
+        raise ScenarioError(f"cannot read {where}: {str(exc).splitlines()[0]}") from exc
+
+
+def read_joint_trajectory(path: Path, topic: str | None = None, index: int = 0) -> TrajectoryPoints:
+    """Message ``index`` of a JointTrajectory YAML file (documents separated by ---) or bag topic."""
+    path = Path(path)
+    docs, source = read_documents(path, JOINT_TRAJECTORY, topic)
+    if not 0 <= index < len(docs):
+        raise ScenarioError(f"{source} has {len(docs)} message(s), no message {index}")
+    where = shown(str(path))
     doc = docs[index]
     joints = _field(doc, "joint_names", where)
     if not isinstance(joints, list) or not all(isinstance(j, str) for j in joints) or not joints:

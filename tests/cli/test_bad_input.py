@@ -16,7 +16,6 @@ import json
 import math
 import os
 import shutil
-import signal
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -28,6 +27,7 @@ from mobman.cli import main
 from mobman.errors import DynamicsError, RobotError
 from mobman.files import output
 from mobman.files.results import read_csv
+from tests.support.hang import hang_guard
 
 CASE_SECONDS = 300
 """A hang guard, not a speed check [s]: about ten times the slowest case on a loaded 2-core machine."""
@@ -97,14 +97,8 @@ class Hung(Exception):
 
 @pytest.fixture(autouse=True)
 def _alarm():
-    def ring(signum, frame):
-        raise Hung(f"the case ran longer than {CASE_SECONDS} s")
-
-    old = signal.signal(signal.SIGALRM, ring)
-    signal.setitimer(signal.ITIMER_REAL, CASE_SECONDS)
-    yield
-    signal.setitimer(signal.ITIMER_REAL, 0)
-    signal.signal(signal.SIGALRM, old)
+    with hang_guard(CASE_SECONDS, Hung):
+        yield
 
 
 def scenario(d: Path, text: str, name: str = "s.toml") -> str:

@@ -32,6 +32,7 @@ from mobman.sweep.cases import CHECKS, METRICS, CaseContext
 from mobman.sweep.report import write_sweep
 from mobman.sweep.run import STAGING, SweepOptions, _part_text, run_sweep, staging_dir
 from mobman.sweep.spec import MAX_CASES, SweepError, load_sweep, sweep_from_data
+from tests.support.hang import hang_guard
 from tests.support.servers import loopback_server
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -41,14 +42,8 @@ HANG_SECONDS = 120  # [s]: a sweep of a few paper cases takes a few seconds; thi
 
 @pytest.fixture(autouse=True)
 def _hang_guard():
-    def ring(signum, frame):
-        raise TimeoutError(f"the case ran longer than {HANG_SECONDS} s: a hang")
-
-    old = signal.signal(signal.SIGALRM, ring)
-    signal.setitimer(signal.ITIMER_REAL, HANG_SECONDS)
-    yield
-    signal.setitimer(signal.ITIMER_REAL, 0)
-    signal.signal(signal.SIGALRM, old)
+    with hang_guard(HANG_SECONDS):
+        yield
 
 
 def _sweep_file(d: Path, masses: list[float]) -> Path:
