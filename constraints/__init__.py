@@ -43,6 +43,7 @@ _EXPORTS = {
     "orthogonal_complement": "constraints.nullspace",
     "orthogonal_complements": "constraints.nullspace",
     "partitioned_basis": "constraints.forward_dynamics",
+    "planar_root_joint": "constraints.planar_wheels",
     "rank_threshold": "constraints.nullspace",
     "reduced_forward_dynamics": "constraints.forward_dynamics",
     "require_mobility": "constraints.mobility",
@@ -87,5 +88,5 @@ if TYPE_CHECKING:
         rank_threshold,
     )
     from constraints.pfaffian import PfaffianConstraint, StackedConstraint
-    from constraints.planar_wheels import PlanarRollingConstraint, WheelGeometry
+    from constraints.planar_wheels import PlanarRollingConstraint, WheelGeometry, planar_root_joint
     from constraints.wheels import RollingWheelConstraint, Wheel

@@ -35,6 +35,15 @@ AXIS_TOL = 1e-9
 """Largest vertical component [-] of a unit wheel axis still taken as horizontal."""
 
 
+
+def planar_root_joint() -> pin.JointModelComposite:
+    """The root joint :meth:`PlanarRollingConstraint.from_model` expects: world-frame (x, y, phi), PX + PY + RZ."""
+    root = pin.JointModelComposite(3)
+    root.addJoint(pin.JointModelPX())
+    root.addJoint(pin.JointModelPY())
+    root.addJoint(pin.JointModelRZ())
+    return root
+
 @dataclass(frozen=True)
 class WheelGeometry:
     """A wheel on the root body.

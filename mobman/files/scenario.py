@@ -328,12 +328,17 @@ def load_scenario(
     the file's (the command line's ``--wheels``...).
     """
     path = Path(path)
+    return scenario_from_data(scenario_data(path, robot_options), path.parent, str(path), max_samples=max_samples)
+
+
+def scenario_data(path: Path, robot_options: dict[str, Any] | None = None) -> dict[str, Any]:
+    """A scenario file's tables with ``robot_options`` (:data:`ROBOT_KEYS`) in place of the file's own."""
     data = read_toml(path)
     for key, value in (robot_options or {}).items():
         if key not in ROBOT_KEYS:
             raise ScenarioError(f"{key} is not a robot option; robot options are {', '.join(sorted(ROBOT_KEYS))}")
         data[key] = list(value) if isinstance(value, tuple) else value
-    return scenario_from_data(data, path.parent, str(path), max_samples=max_samples)
+    return data
 
 
 def read_toml(path: Path) -> dict[str, Any]:

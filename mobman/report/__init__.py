@@ -4,12 +4,8 @@ Its public names are imported when first used (:mod:`mobman._lazy`)."""
 
 from mobman._lazy import exports
 
-__getattr__, __dir__, __all__ = exports(
-    __name__,
-    {
-        "mobman.report.pages": (
-            "MAX_FRAMES PAGE_STYLE SCENARIO_FIGURES check_frames contact_overlays result_animation "
-            "result_file_set scenario_files scenario_index_html"
-        ),
-    },
+_NAMES = (
+    "MAX_FRAMES PAGE_STYLE SCENARIO_FIGURES check_frames contact_overlays result_animation result_file_set "
+    "scenario_files scenario_index_html"
 )
+__getattr__, __dir__, __all__ = exports(__name__, {"mobman.report.pages": _NAMES})

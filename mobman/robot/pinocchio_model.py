@@ -23,6 +23,7 @@ import pinocchio as pin
 from numpy.typing import NDArray
 
 from constraints import Wheel
+from constraints.planar_wheels import planar_root_joint as planar_root_joint  # the root joint mobman builds
 from mobman.errors import RobotError
 from mobman.robot.paper_parameters import PaperParameters
 from mobman.robot.units import ANGULAR as ANGULAR  # re-exported: a Robot's units are asked of it
@@ -122,15 +123,6 @@ def dissipative_efforts(
     ``damping`` d [N m s/rad or N s/m] and ``friction`` f [N m or N] per joint, ``v`` (N, n) the joints' rates.
     """
     return damping * v + friction * np.tanh(v / V_EPS)
-
-
-def planar_root_joint() -> pin.JointModelComposite:
-    """Root joint with world-frame coordinates (x, y, phi): PX + PY + RZ."""
-    root = pin.JointModelComposite(3)
-    root.addJoint(pin.JointModelPX())
-    root.addJoint(pin.JointModelPY())
-    root.addJoint(pin.JointModelRZ())
-    return root
 
 
 @dataclass(frozen=True)

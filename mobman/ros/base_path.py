@@ -43,6 +43,17 @@ def _stamp(header: Any, where: str) -> float:
         raise ScenarioError(f"{where}: no header.stamp with sec and nanosec") from None
 
 
+def _spline_times(t: ArrayLike, source: str, items: str, kind: str) -> Arr:
+    """Stamps [s] that a not-a-knot cubic spline can join: increasing, at least 4 of them."""
+    try:
+        tt = check_times(t)
+    except TrajectoryError as exc:
+        raise TrajectoryError(f"{source}: {exc}") from None
+    if len(tt) < 4:
+        raise TrajectoryError(f"{source}: {len(tt)} {items}; a {kind} needs at least 4")
+    return tt
+
+
 class TwistPlatform(PlatformMotion):
     """u(t), w(t) through samples, integrated from ``pose0`` = (x_F, y_F, phi) at the first time (module docstring)."""
 
@@ -52,12 +63,7 @@ class TwistPlatform(PlatformMotion):
 
         from mobman.trajectories.platform import _integrate
 
-        try:
-            tt = check_times(t)
-        except TrajectoryError as exc:
-            raise TrajectoryError(f"{source}: {exc}") from None
-        if len(tt) < 4:
-            raise TrajectoryError(f"{source}: {len(tt)} twists; a timeline needs at least 4")
+        tt = _spline_times(t, source, "twists", "timeline")
         self.span = (float(tt[0]), float(tt[-1]))
         self.u, self.w = CubicSpline(tt, np.asarray(u, dtype=float)), CubicSpline(tt, np.asarray(w, dtype=float))
         x0, y0, phi0 = (float(v) for v in pose0)
@@ -93,12 +99,7 @@ class PosePath(PlatformMotion):
     def __init__(self, t: ArrayLike, pose: ArrayLike, source: str = "path") -> None:
         from scipy.interpolate import CubicSpline
 
-        try:
-            tt = check_times(t)
-        except TrajectoryError as exc:
-            raise TrajectoryError(f"{source}: {exc}") from None
-        if len(tt) < 4:
-            raise TrajectoryError(f"{source}: {len(tt)} poses; a path needs at least 4")
+        tt = _spline_times(t, source, "poses", "path")
         p = np.asarray(pose, dtype=float).copy()
         p[:, 2] = np.unwrap(p[:, 2])
         self.span = (float(tt[0]), float(tt[-1]))

@@ -41,7 +41,7 @@ from typing import Any
 import numpy as np
 
 from mobman.errors import BudgetError, ScenarioError, shown
-from mobman.files.scenario import ROBOT_KEYS, Scenario, read_toml, scenario_from_data
+from mobman.files.scenario import Scenario, scenario_data, scenario_from_data
 from mobman.motion import MAX_SAMPLES
 
 SOURCE_KEYS = {"bag", "joint_topic", "odom_topic", "odom_frame", "base_frame", "start", "end", "dt", "smoothing", "lam",
@@ -188,11 +188,7 @@ def load_any_scenario(
     ``robot_options``: robot keys that replace the file's, as :func:`mobman.files.scenario.load_scenario` takes.
     """
     path = Path(path)
-    data = read_toml(path)
-    for key, value in (robot_options or {}).items():
-        if key not in ROBOT_KEYS:
-            raise ScenarioError(f"{key} is not a robot option; robot options are {', '.join(sorted(ROBOT_KEYS))}")
-        data[key] = list(value) if isinstance(value, tuple) else value
+    data = scenario_data(path, robot_options)
     base = path.parent
     if "source" in data:
         from mobman.ros.recording import load_recording

@@ -28,6 +28,7 @@ from constraints import (
     solve_constrained,
 )
 from constraints.inverse import POOL_MIN_STATES
+from constraints.planar_wheels import planar_root_joint
 
 TOL = 1e-12
 AGREE_RTOL = 1e-12  # geometric and Jacobian rows, relative to the largest magnitude compared
@@ -37,15 +38,6 @@ FD_STEP = 1e-6
 FD_TOL = 1e-7
 CART_RADIUS, CART_TRACK, CART_AXLE_X = 0.2, 0.6, -0.5  # [m]: the axle 0.5 m behind the root origin
 CART_WHEELS = [Wheel("wheel_left", CART_RADIUS), Wheel("wheel_right", CART_RADIUS)]
-
-
-def planar_root_joint() -> pin.JointModelComposite:
-    """World-frame (x, y, phi): PX + PY + RZ."""
-    root = pin.JointModelComposite(3)
-    root.addJoint(pin.JointModelPX())
-    root.addJoint(pin.JointModelPY())
-    root.addJoint(pin.JointModelRZ())
-    return root
 
 
 def cart() -> pin.Model:

@@ -11,6 +11,7 @@ from mobman.dynamics.inverse import paper_torques, torques, wheel_torques
 from mobman.errors import SingularKinematicsError
 from mobman.robot.paper_description import DEFAULT_PATH
 from mobman.trajectories import HeadingAlongPath, Unicycle, WaypointPath
+from tests.support.rolling import largest_contact_speed
 
 POSE_TOL = 1e-12  # [m] frames placed by the model against the geometry of the offset
 TORQUE_TOL = 1e-9  # [N m or N] the same physical motion under two choices of F
@@ -110,14 +111,7 @@ def test_tiago_follows_waypoints_without_slip(tiagos):
     res = torques(robot, motion)
     assert np.max(np.abs(res.residual)) < SLIP_TOL
     assert np.ptp(motion.q[:, 2]) > 0.5  # it turns
-    q, v, _ = robot.full_state(motion.q, motion.q_dot, motion.q_ddot, res.wheel_angle, res.wheel_rate, res.wheel_acc)
-    data = robot.model.createData()
-    for qi, vi in zip(q, v):
-        pin.forwardKinematics(robot.model, data, qi, vi)
-        for wheel in robot.wheels:
-            vel = pin.getVelocity(robot.model, data, robot.model.getJointId(wheel.joint), pin.LOCAL_WORLD_ALIGNED)
-            contact = vel.linear + np.cross(vel.angular, [0.0, 0.0, -wheel.radius])
-            assert np.max(np.abs(contact[:2])) < SLIP_TOL
+    assert largest_contact_speed(robot, motion, res) < SLIP_TOL
     with pytest.raises(SingularKinematicsError, match="l_G=0"):
         HeadingAlongPath(path, tiagos[None].reference_offset, (0.0, 4.0))
 

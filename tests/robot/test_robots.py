@@ -15,6 +15,7 @@ from mobman.dynamics.inverse import torques, wheels_have_inertia
 from mobman.robot.robot import ANGULAR, LINEAR, Units
 from mobman.trajectories import Unicycle
 from tests.support.dissipation import dissipated_power
+from tests.support.rolling import largest_contact_speed
 
 POWER_RTOL = 1e-6
 LIMIT_TOL = 1e-12  # URDF limits read by two parsers
@@ -84,14 +85,7 @@ def test_wheel_contact_points_do_not_slip(tiago):
     platform, arm = _arc(tiago)
     m = sample_motion(platform, arm, time_grid(3.0, 0.1))
     res = torques(tiago, m)
-    q, v, _ = tiago.full_state(m.q, m.q_dot, m.q_ddot, res.wheel_angle, res.wheel_rate, res.wheel_acc)
-    data = tiago.model.createData()
-    for qi, vi in zip(q, v):
-        pin.forwardKinematics(tiago.model, data, qi, vi)
-        for wheel in tiago.wheels:
-            vel = pin.getVelocity(tiago.model, data, tiago.model.getJointId(wheel.joint), pin.LOCAL_WORLD_ALIGNED)
-            contact = vel.linear + np.cross(vel.angular, [0.0, 0.0, -wheel.radius])
-            assert np.max(np.abs(contact[:2])) < 1e-12
+    assert largest_contact_speed(tiago, m, res) < 1e-12
 
 
 WHEELLESS = '<robot name="box"><link name="base"><inertial><mass value="1"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link></robot>'  # noqa: E501
