@@ -11,22 +11,16 @@ or found first), and of batch mode's results; equal digests on two commits mean 
 from __future__ import annotations
 
 import hashlib
+import sys
+from pathlib import Path
 
 import numpy as np
 
-from mobman import soft_motion
-from mobman.trajectories.jerk import jerk_limited, one_axis, planner
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-
-def problems() -> list[np.ndarray]:
-    rng = np.random.default_rng(51)
-    n = 40_000
-    j, a, v = (10 ** rng.uniform(-1, 1.5, n) for _ in range(3))
-    v0, vf = rng.uniform(-1, 1, (2, n)) * v
-    a0, af = rng.uniform(-1, 1, (2, n)) * a
-    p0, pf = rng.uniform(-5, 5, (2, n))
-    ok = (np.abs(v0 + a0 * np.abs(a0) / (2 * j)) <= v) & (np.abs(vf - af * np.abs(af) / (2 * j)) <= v)
-    return [x[ok] for x in (p0, v0, a0, pf, vf, af, j, a, v)]
+from benchmarks.planner_problems import problems  # noqa: E402
+from mobman import soft_motion  # noqa: E402
+from mobman.trajectories.jerk import jerk_limited, one_axis, planner  # noqa: E402
 
 
 def digest(*arrays: np.ndarray) -> str:
@@ -37,7 +31,7 @@ def digest(*arrays: np.ndarray) -> str:
 
 
 def main() -> None:
-    args = problems()
+    args = problems(np.random.default_rng(51), 40_000)
     n = len(args[0])
     rows = list(zip(*(x.tolist() for x in args)))
     python = [one_axis.solve(*p) for p in rows]

@@ -47,8 +47,12 @@ from pathlib import Path
 import numpy as np
 import ruckig
 
-from mobman import TrajectoryError, soft_motion
-from mobman.trajectories.jerk import compiled, planner
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+from benchmarks.planner_problems import problems  # noqa: E402
+from mobman import TrajectoryError, soft_motion  # noqa: E402
+from mobman.trajectories.jerk import compiled, planner  # noqa: E402
 
 
 def best_of(repeat: int, fn, *args) -> float:
@@ -228,18 +232,6 @@ def cold_rows(general: list, counts: list[int], repeat: int) -> None:
             print(line, flush=True)
             print(f"{'':8} whole processes: python {python['wall']:.3f} s, empty cache {empty['wall']:.3f} s "
                   f"({empty['wall'] / python['wall']:.2f}x), compiled {fast['wall']:.3f} s", flush=True)
-
-
-def problems(rng, n: int, boundary: bool) -> list[np.ndarray]:
-    """Random limits (0.1 to 31.6), moves within +-5, boundary states inside the limits (or at rest)."""
-    j, a, v = (10 ** rng.uniform(-1, 1.5, n) for _ in range(3))
-    p0, pf = rng.uniform(-5, 5, (2, n))
-    v0, vf = rng.uniform(-1, 1, (2, n)) * v
-    a0, af = rng.uniform(-1, 1, (2, n)) * a
-    if not boundary:
-        v0, vf, a0, af = (np.zeros(n) for _ in range(4))
-    ok = (np.abs(v0 + a0 * np.abs(a0) / (2 * j)) <= v) & (np.abs(vf - af * np.abs(af) / (2 * j)) <= v)
-    return [x[ok] for x in (p0, v0, a0, pf, vf, af, j, a, v)]
 
 
 ROWS: list[tuple[str, bool | None]] = []

@@ -10,7 +10,7 @@ the best of ``--repeat`` runs of
   grid problem, the checks between grid points, the retimed motion sampled
   every 0.01 s with its torques), and its two main parts: the coefficients
   (three stacked states per point) and one solve of the grid problem;
-- toppra: the same path, limits and grid (tests/toppra_reference.py): its
+- toppra: the same path, limits and grid (benchmarks/toppra_reference.py): its
   ``TOPPRA`` set-up, which evaluates the constraints (its inverse-dynamics
   callable, three states per grid point, one call each), and
   ``compute_parameterization`` (its Cython Seidel LP per stage);
@@ -41,19 +41,12 @@ import toppra
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
+from benchmarks.toppra_reference import duration, effort_constraints, toppra_retime_ground  # noqa: E402
 from mobman import load_scenario  # noqa: E402
 from mobman.retime import GeometricPath, path_coefficients, retime, solve_reachability, urdf_limits  # noqa: E402
 from mobman.retime.between import DENSE, dense_points  # noqa: E402
 from mobman.retime.ground import GroundOptions  # noqa: E402
 from mobman.retime.report import run_retime  # noqa: E402
-from tests.support.toppra_reference import (  # noqa: E402
-    DiscretizationType,
-    JointVelocityConstraint,
-    ScenarioPath,
-    SecondOrderConstraint,
-    inverse_dynamics_callable,
-    toppra_retime_ground,
-)
 
 
 def best(repeat: int, fn, *args, **kwargs) -> tuple[float, object]:
@@ -68,26 +61,13 @@ def best(repeat: int, fn, *args, **kwargs) -> tuple[float, object]:
 
 def toppra_parts(robot, path, s):
     """(set-up seconds, parameterisation seconds, duration) of toppra on the grid ``s``."""
-    limits = urdf_limits(robot)
-    geo = ScenarioPath(robot, path)
-    bounds = limits.bounds
-    rows = np.flatnonzero(np.isfinite(bounds))
-    select = np.eye(len(bounds))[rows]
-    f, g = np.vstack([select, -select]), np.concatenate([bounds[rows], bounds[rows]])
-    dyn = SecondOrderConstraint(
-        inverse_dynamics_callable(robot, geo.n), lambda q: f, lambda q: g, geo.dof,
-        discretization_scheme=DiscretizationType.Interpolation,
-    )  # fmt: skip
-    vmax = np.full(geo.dof, 1e9)
-    vmax[3 : geo.n] = np.minimum(limits.velocity[2:], 1e9)
-    vmax[geo.n :] = np.minimum(limits.velocity[:2], 1e9)
-    speeds = JointVelocityConstraint(np.stack([-vmax, vmax], -1))
+    geo, constraints = effort_constraints(robot, path)
     t0 = time.perf_counter()
-    algo = toppra.algorithm.TOPPRA([speeds, dyn], geo, gridpoints=s, solver_wrapper="seidel")
+    algo = toppra.algorithm.TOPPRA(constraints, geo, gridpoints=s, solver_wrapper="seidel")
     t1 = time.perf_counter()
     _, sd, _, _ = algo.compute_parameterization(0.0, 0.0, return_data=True)
     t2 = time.perf_counter()
-    return t1 - t0, t2 - t1, float(np.sum(2.0 * np.diff(s) / (sd[:-1] + sd[1:])))
+    return t1 - t0, t2 - t1, duration(s, sd)
 
 
 def main() -> None:

@@ -21,8 +21,8 @@ A a + drift(q, v) = 0, two equivalent forms:
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from dataclasses import dataclass
-from typing import NamedTuple
 
 import numpy as np
 import pinocchio as pin
@@ -42,8 +42,9 @@ class ForwardDynamics:
     lam: Arr
 
 
-class ReducedAcceleration(NamedTuple):
-    """The reduced solve's a = S w + a_p (module docstring).
+@dataclass(frozen=True)
+class ReducedAcceleration:
+    """The reduced solve's a = S w + a_p (module docstring); unpacks as ``w, a``.
 
     Attributes:
         null_space_part: w (d,), coordinates along S's columns of a - a_p; not d nu/dt.
@@ -52,6 +53,9 @@ class ReducedAcceleration(NamedTuple):
 
     null_space_part: Arr
     a: Arr
+
+    def __iter__(self) -> Iterator[Arr]:
+        return iter((self.null_space_part, self.a))
 
 
 def _mass(model: pin.Model, data: pin.Data, q: Arr) -> Arr:

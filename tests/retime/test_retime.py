@@ -10,6 +10,7 @@ import pinocchio as pin
 import pytest
 from scipy.interpolate import BarycentricInterpolator
 
+from benchmarks.toppra_reference import toppra_fixed_base, toppra_retime
 from mobman import SimulationOptions, load_scenario, simulate
 from mobman.cli import main
 from mobman.dynamics.inverse import torques, wheel_solution
@@ -20,7 +21,6 @@ from mobman.retime.scaling import scale_uniformly, scaled_motion
 from mobman.robot.kinematics import wheel_accelerations, wheel_rates
 from tests.support.arm_on_cart import ARM_SCENARIO, ARM_URDF
 from tests.support.dissipation import dissipated_power
-from tests.support.toppra_reference import toppra_fixed_base, toppra_retime
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 TOPPRA_RTOL = 5e-3

@@ -12,6 +12,7 @@ import pinocchio as pin
 import pytest
 from matplotlib.figure import Figure
 
+from benchmarks.toppra_reference import toppra_retime_ground
 from mobman import load_scenario
 from mobman.analysis.contact import analyse_contact
 from mobman.analysis.verdicts import analyse
@@ -23,7 +24,6 @@ from mobman.retime.ground import GroundOptions, ground_path
 from mobman.retime.optimal import retimed_motion
 from mobman.retime.report import phase_plane_figure, run_retime, summary_text
 from tests.support.arm_on_cart import ARM_SCENARIO, ARM_URDF
-from tests.support.toppra_reference import toppra_retime_ground
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 TIP_MARGIN, FRICTION_MARGIN = 0.02, 0.1

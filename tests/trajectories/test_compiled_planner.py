@@ -20,10 +20,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from benchmarks.planner_problems import edge_cases, problems
 from mobman import soft_motion
 from mobman.trajectories.jerk import compiled, cruise, one_axis, planner, polynomials
 from mobman.trajectories.jerk.kernel import KERNELS, kernel
-from tests.support.planner_problems import edge_cases, problems
 
 ROOT = Path(__file__).resolve().parents[2]
 HANG_GUARD = 900  # [s] a build takes 15 s on an idle 2-core machine, 45 s on a loaded one (nice 19)
@@ -133,7 +133,7 @@ def test_with_an_empty_cache_planning_never_waits_and_gives_the_compiled_profile
         "import numpy as np\n"
         "from mobman import soft_motion\n"
         "from mobman.trajectories.jerk import planner\n"
-        "from tests.support.planner_problems import problems\n"
+        "from benchmarks.planner_problems import problems\n"
         "cases = list(zip(*(x.tolist() for x in problems(np.random.default_rng(3), 4000))))\n"
         "answers, names, longest = [], [], 0.0\n"
         "while planner.active().name == 'python':\n"

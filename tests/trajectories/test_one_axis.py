@@ -6,11 +6,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from benchmarks.planner_problems import SAME_ATOL, SAME_RTOL, edge_cases, problems
 from mobman import soft_motion
 from mobman.trajectories.jerk import jerk_limited, one_axis
 from mobman.trajectories.seven_segment import _OneAxis
 from tests.support import ruckig_reference as rk
-from tests.support.planner_problems import SAME_ATOL, SAME_RTOL, edge_cases, problems
 
 DURATION_RTOL = 1e-8  # against ruckig, as in test_soft_motion
 FD_TOL = 1e-6  # central differences, h = 1e-5 s

@@ -1,4 +1,5 @@
-"""toppra, the independent reference the retiming is held against (a test and benchmark dependency only).
+"""toppra, the independent reference the retiming is held against and timed against (a test and benchmark
+dependency only; benchmarks/retime.py times it, tests/retime/ compare durations with it).
 
 The path handed to toppra has the robot's coordinates and, appended, the two
 wheel angles, so that toppra's own ``JointVelocityConstraint`` bounds the
@@ -93,10 +94,10 @@ def inverse_dynamics_callable(robot: Robot, n: int):
     return one_b
 
 
-def toppra_retime(
-    robot: Robot, path: GeometricPath, s: np.ndarray, margin: float = 1.0, lateral_force: float | None = None
-) -> tuple[float, np.ndarray]:
-    """toppra's duration [s] and s' at the grid points ``s`` [s], rest to rest."""
+def effort_constraints(
+    robot: Robot, path: GeometricPath, margin: float = 1.0, lateral_force: float | None = None
+) -> tuple[ScenarioPath, list]:
+    """toppra's path and constraints for mobman's effort, lateral-force and speed limits (:func:`urdf_limits`)."""
     limits = urdf_limits(robot, margin, lateral_force)
     geo = ScenarioPath(robot, path)
     bounds = limits.bounds
@@ -111,15 +112,38 @@ def toppra_retime(
         geo.dof,
         discretization_scheme=DiscretizationType.Interpolation,
     )
+    return geo, [_speeds(geo, limits), dynamics]
+
+
+def _speeds(geo: ScenarioPath, limits) -> JointVelocityConstraint:  # type: ignore[no-untyped-def]
+    """The arm joints' and the wheels' speed limits on the augmented path (none on the platform coordinates)."""
     vmax = np.full(geo.dof, UNBOUNDED)
     vmax[3 : geo.n] = np.minimum(limits.velocity[2:], UNBOUNDED)
     vmax[geo.n :] = np.minimum(limits.velocity[:2], UNBOUNDED)
-    speeds = JointVelocityConstraint(np.stack([-vmax, vmax], -1))
-    algo = toppra.algorithm.TOPPRA([speeds, dynamics], geo, gridpoints=s, solver_wrapper="seidel")
+    return JointVelocityConstraint(np.stack([-vmax, vmax], -1))
+
+
+def parameterise(constraints: list, geo: AbstractGeometricPath, s: np.ndarray) -> np.ndarray:
+    """s' at the grid points ``s``, rest to rest, by toppra's Seidel solver."""
+    algo = toppra.algorithm.TOPPRA(constraints, geo, gridpoints=s, solver_wrapper="seidel")
     _, sd, _, _ = algo.compute_parameterization(0.0, 0.0, return_data=True)
     if sd is None:
         raise RuntimeError("toppra found the path infeasible")
-    return float(np.sum(2.0 * np.diff(s) / (sd[:-1] + sd[1:]))), sd
+    return sd
+
+
+def duration(s: np.ndarray, sd: np.ndarray) -> float:
+    """The time [s] to run the grid ``s`` at the speeds s' ``sd`` (the trapezoidal rule on 1 / s')."""
+    return float(np.sum(2.0 * np.diff(s) / (sd[:-1] + sd[1:])))
+
+
+def toppra_retime(
+    robot: Robot, path: GeometricPath, s: np.ndarray, margin: float = 1.0, lateral_force: float | None = None
+) -> tuple[float, np.ndarray]:
+    """toppra's duration [s] and s' at the grid points ``s`` [s], rest to rest."""
+    geo, constraints = effort_constraints(robot, path, margin, lateral_force)
+    sd = parameterise(constraints, geo, s)
+    return duration(s, sd), sd
 
 
 class ArmPath(AbstractGeometricPath):
@@ -154,11 +178,7 @@ def toppra_fixed_base(
         discretization_scheme=DiscretizationType.Interpolation,
     )
     speeds = JointVelocityConstraint(np.stack([-velocity, velocity], -1))
-    algo = toppra.algorithm.TOPPRA([speeds, torque], ArmPath(path, arm.nv), gridpoints=s, solver_wrapper="seidel")
-    _, sd, _, _ = algo.compute_parameterization(0.0, 0.0, return_data=True)
-    if sd is None:
-        raise RuntimeError("toppra found the path infeasible")
-    return float(np.sum(2.0 * np.diff(s) / (sd[:-1] + sd[1:])))
+    return duration(s, parameterise([speeds, torque], ArmPath(path, arm.nv), s))
 
 
 def _ground_quantities(robot: Robot, n: int):
@@ -213,12 +233,4 @@ def toppra_retime_ground(
         _ground_quantities(robot, geo.n), matrix, lambda q: offsets, geo.dof,
         discretization_scheme=DiscretizationType.Interpolation,
     )  # fmt: skip
-    vmax = np.full(geo.dof, UNBOUNDED)
-    vmax[3 : geo.n] = np.minimum(limits.velocity[2:], UNBOUNDED)
-    vmax[geo.n :] = np.minimum(limits.velocity[:2], UNBOUNDED)
-    speeds = JointVelocityConstraint(np.stack([-vmax, vmax], -1))
-    algo = toppra.algorithm.TOPPRA([speeds, dynamics], geo, gridpoints=s, solver_wrapper="seidel")
-    _, sd, _, _ = algo.compute_parameterization(0.0, 0.0, return_data=True)
-    if sd is None:
-        raise RuntimeError("toppra found the path infeasible")
-    return float(np.sum(2.0 * np.diff(s) / (sd[:-1] + sd[1:])))
+    return duration(s, parameterise([_speeds(geo, limits), dynamics], geo, s))

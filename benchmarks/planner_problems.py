@@ -1,4 +1,4 @@
-"""Planner problems shared by the float, batch and compiled planner tests."""
+"""Planner problems: the benchmarks' workload (planning.py, planner_digest.py), also the planner tests'."""
 
 from __future__ import annotations
 
@@ -10,12 +10,15 @@ SAME_RTOL = 1e-12  # float planner vs batch planner: durations, relative
 SAME_ATOL = 1e-12  # segment durations [s] and sampled states, relative to 1 + the profile's scale
 
 
-def problems(rng, n):
-    """Random limits and reachable boundary states, the benchmark's distribution."""
+def problems(rng, n: int, boundary: bool = True) -> list[np.ndarray]:
+    """Random limits (0.1 to 31.6), moves within +-5 and boundary states inside the limits (or at rest:
+    ``boundary`` False), those of the ``n`` drawn that are reachable: (p0, v0, a0, pf, vf, af, j, a, v)."""
     j, a, v = (10 ** rng.uniform(-1, 1.5, n) for _ in range(3))
     v0, vf = rng.uniform(-1, 1, (2, n)) * v
     a0, af = rng.uniform(-1, 1, (2, n)) * a
     p0, pf = rng.uniform(-5, 5, (2, n))
+    if not boundary:
+        v0, vf, a0, af = (np.zeros(n) for _ in range(4))
     ok = (np.abs(v0 + a0 * np.abs(a0) / (2 * j)) <= v) & (np.abs(vf - af * np.abs(af) / (2 * j)) <= v)
     return [x[ok] for x in (p0, v0, a0, pf, vf, af, j, a, v)]
 
