@@ -49,9 +49,11 @@ def test_view_and_tracked_replay_of_a_tiago_result(tiago_arc, tmp_path):
     assert (tmp_path / "v.html").stat().st_size > 1_000_000  # TIAGo's meshes inlined
     short = tmp_path / "short"
     # --max-seconds: a hang guard; TIAGo's URDF joint friction takes LSODA about 35 s of CPU (twice the frictionless
-    # DOP853 run), beyond the default wall-clock budget on a loaded machine
+    # DOP853 run) at the default rtol, beyond the default wall-clock budget on a loaded machine. --rtol 1e-8: the
+    # integration error stays orders below the 1e-3 checked (the deviation is the same to four digits), at half
+    # the CPU time
     assert main(["simulate", str(tiago_arc / "result.csv"), "--out", str(short), "--track", "400", "40",
-                 "--max-seconds", "1200"]) == 0  # fmt: skip
+                 "--rtol", "1e-8", "--max-seconds", "1200"]) == 0  # fmt: skip
     sim = read_csv(short / "simulated.csv", ("dev_arm_1_joint",))
     assert max(np.max(np.abs(v)) for k, v in sim.items() if k.startswith("dev_")) < 1e-3
 
@@ -93,7 +95,7 @@ def test_a_payload_is_kept_in_the_sidecar_and_replayed(tmp_path):
     doc = json.loads((tmp_path / "o" / "result.json").read_text())
     assert doc["robot"]["payloads"][0]["mass"] == 2.0
     assert main(["simulate", str(tmp_path / "o" / "result.csv"), "--out", str(tmp_path / "s"), "--track", "400",
-                 "40", "--max-seconds", "1200"]) == 0  # fmt: skip (a hang guard, as above)
+                 "40", "--rtol", "1e-8", "--max-seconds", "1200"]) == 0  # fmt: skip (as above)
     sim = read_csv(tmp_path / "s" / "simulated.csv", ("dev_arm_4_joint",))
     # 5.5e-3 rad with the payload replayed; 0.69 rad when the replay's robot lacked it
     assert max(np.max(np.abs(v)) for k, v in sim.items() if k.startswith("dev_")) < 2e-2

@@ -92,3 +92,32 @@ def test_the_layer_rule_sees_a_climbing_import(tmp_path):
     assert layer("mobman.robot.robot") < layer("mobman.report.pages")
     assert layer("mobman.trajectories.jerk.one_axis") < layer("mobman.motion")
     assert layer("mobman.files.results") > layer("mobman.analysis.limits")
+
+
+def test_benchmarks_never_import_the_tests():
+    wrong = [
+        f"{path.relative_to(ROOT)}:{line} imports {name}"
+        for path in sorted((ROOT / "benchmarks").rglob("*.py"))
+        for line, name in imports(path, "benchmarks")
+        if name == "tests" or name.startswith("tests.")
+    ]
+    assert not wrong, "\n".join(wrong)
+
+
+def test_the_architecture_page_names_every_part_and_module():
+    """docs/architecture.md's tree names every sub-package and every module, in the layers' order."""
+    text = (ROOT / "docs" / "architecture.md").read_text(encoding="utf-8")
+    tree = text[text.index("```\n") : text.index("```", text.index("```\n") + 4)]
+    missing = []
+    for package in ("mobman", "constraints"):
+        for path in sorted((ROOT / package).rglob("*.py")):
+            if path.name != "__init__.py" and path.stem not in tree:
+                missing.append(str(path.relative_to(ROOT)))
+        for folder in sorted(p for p in (ROOT / package).rglob("*") if (p / "__init__.py").is_file()):
+            if folder.name + "/" not in tree:
+                missing.append(str(folder.relative_to(ROOT)) + "/")
+    assert not missing, f"docs/architecture.md does not name {missing}"
+    parts = [prefix for prefixes in LAYERS[1:-1] for prefix in prefixes]
+    where = [next(tree.index(prefix.replace(".", "/") + end) for end in ("/", ".py") if prefix.replace(".", "/") + end
+                  in tree) for prefix in parts]  # fmt: skip
+    assert where == sorted(where), f"docs/architecture.md lists the layers out of order: {parts}"

@@ -243,7 +243,9 @@ def test_torques_bag_writes_the_scenario_files_and_the_comparison(tmp_path, arc)
     assert "measured_effort.png" in page and "Measured effort against the model" in page and "wheel_left_joint" in page
     assert "measured effort against the model's" in (out / "summary.txt").read_text()
     # the same through a scenario's [source] table
-    (tmp_path / "run.toml").write_text('robot = "tiago_no_hand"\n[source]\nbag = "run"\nsmoothing = "spline"\n')
+    # (the result file is compared: no figures, no animation, whose pages the first run checked)
+    (tmp_path / "run.toml").write_text('robot = "tiago_no_hand"\n[source]\nbag = "run"\nsmoothing = "spline"\n'
+                                       "[outputs]\nfigures = false\nanimation = false\n")  # fmt: skip
     proc = _cli("torques", tmp_path / "run.toml", "--out", tmp_path / "out2")
     assert proc.returncode == 0, proc.stderr
     assert (tmp_path / "out2" / "result.csv").read_text() == (out / "result.csv").read_text()

@@ -282,7 +282,8 @@ def test_sigkill_to_one_worker_of_the_command_line_sweep(reference, tmp_path):
     d, whole = reference
     big = tmp_path / "sweep.toml"
     shutil.copy(d / "paper.toml", tmp_path / "paper.toml")
-    big.write_text('scenario = "paper.toml"\n[vary]\n"payload.mass" = { start = 0.0, stop = 1.5, num = 40 }\n')
+    # 20 cases, one a chunk: the worker is killed once the first is staged, with the others still to come
+    big.write_text('scenario = "paper.toml"\n[vary]\n"payload.mass" = { start = 0.0, stop = 1.5, num = 20 }\n')
     out = tmp_path / "out"
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     proc = subprocess.Popen([sys.executable, "-m", "mobman", "sweep", str(big), "--out", str(out), "--workers", "2",
@@ -300,7 +301,7 @@ def test_sigkill_to_one_worker_of_the_command_line_sweep(reference, tmp_path):
         proc.wait()
     assert proc.returncode == 0, stderr
     table = pq.read_table(out / "sweep.parquet")
-    assert table.num_rows == 40 and table.column("status").to_pylist().count("error") == 0
+    assert table.num_rows == 20 and table.column("status").to_pylist().count("error") == 0
     reference_run = run_sweep(load_sweep(big), tmp_path / "again")
     assert table.drop_columns(["key"]).equals(reference_run.table.drop_columns(["key"]))
 
