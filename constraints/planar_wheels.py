@@ -35,7 +35,6 @@ AXIS_TOL = 1e-9
 """Largest vertical component [-] of a unit wheel axis still taken as horizontal."""
 
 
-
 def planar_root_joint() -> pin.JointModelComposite:
     """The root joint :meth:`PlanarRollingConstraint.from_model` expects: world-frame (x, y, phi), PX + PY + RZ."""
     root = pin.JointModelComposite(3)
@@ -43,6 +42,7 @@ def planar_root_joint() -> pin.JointModelComposite:
     root.addJoint(pin.JointModelPY())
     root.addJoint(pin.JointModelRZ())
     return root
+
 
 @dataclass(frozen=True)
 class WheelGeometry:

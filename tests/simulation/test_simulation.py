@@ -91,8 +91,9 @@ def test_zero_torque_conserves_kinetic_energy(robot):
 def test_saturation_clips_at_the_effort_limits(robot):
     planned, torque, nu0 = _planned(robot, "poly7")
     scaled = lambda t: 100.0 * torque(t)  # noqa: E731 (peaks far above the URDF limits of 20 and 30 N m)
+    # rtol 1e-6: what is checked are the efforts at the samples, not the path they drive
     sim = simulate(robot, scaled, planned.motion.t[:50], planned.motion.q[0], nu0,
-                   options=SimulationOptions(saturate=True, rtol=1e-6))  # fmt: skip (what is checked: the efforts)
+                   options=SimulationOptions(saturate=True, rtol=1e-6))  # fmt: skip
     limits = np.array([robot.model.effortLimit[robot.model.joints[robot.model.getJointId(n)].idx_v]
                        for n in robot.actuators])  # fmt: skip
     assert np.all(np.abs(sim.tau) <= limits + 1e-12)
