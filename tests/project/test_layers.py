@@ -77,13 +77,18 @@ def test_no_module_imports_a_layer_above_it():
     assert not wrong, "imports that climb a layer:\n" + "\n".join(wrong)
 
 
-def test_constraints_never_import_mobman():
-    wrong = [
+def imports_of(folder: str, package: str) -> list[str]:
+    """Every import in ``folder`` of ``package`` or one of its modules, as "file:line imports name"."""
+    return [
         f"{path.relative_to(ROOT)}:{line} imports {name}"
-        for path in sorted((ROOT / "constraints").rglob("*.py"))
-        for line, name in imports(path, "constraints")
-        if name == "mobman" or name.startswith("mobman.")
+        for path in sorted((ROOT / folder).rglob("*.py"))
+        for line, name in imports(path, folder)
+        if name == package or name.startswith(package + ".")
     ]
+
+
+def test_constraints_never_import_mobman():
+    wrong = imports_of("constraints", "mobman")
     assert not wrong, "\n".join(wrong)
 
 
@@ -95,12 +100,7 @@ def test_the_layer_rule_sees_a_climbing_import(tmp_path):
 
 
 def test_benchmarks_never_import_the_tests():
-    wrong = [
-        f"{path.relative_to(ROOT)}:{line} imports {name}"
-        for path in sorted((ROOT / "benchmarks").rglob("*.py"))
-        for line, name in imports(path, "benchmarks")
-        if name == "tests" or name.startswith("tests.")
-    ]
+    wrong = imports_of("benchmarks", "tests")
     assert not wrong, "\n".join(wrong)
 
 
