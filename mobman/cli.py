@@ -24,6 +24,8 @@ from typing import Any
 
 CSV_COPIES = 3
 """Arrays of each --csv column held at once: the profile's samples, the column and the block being formatted."""
+MAX_PLAN_DURATION = 1e9
+"""Longest profile ``mobman plan`` gives [s] (32 years): beyond it a limit is in the wrong unit, not a motion."""
 MAX_SAMPLES_HELP = "largest number of time samples (or animation frames) a run may compute (default 10^7)"
 
 
@@ -147,10 +149,11 @@ def _cmd_paper(args: argparse.Namespace) -> int:
 
     check_directory(Path(args.out))
     robot = load_robot()
-    from mobman.report.drawing import drawing
+    from mobman.report.drawing import drawing, formats
 
-    with drawing() as figures:  # the workers load matplotlib while the studies run; each study's figures start
-        from mobman.files.output import write_directory  # when it is done
+    kinds = formats(args.svg)
+    with drawing(kinds=kinds) as figures:  # the workers load matplotlib while the studies run; each study's figures
+        from mobman.files.output import write_directory  # start when it is done
         from mobman.paper.pages import paper_files, platform_recipes, study_recipes
         from mobman.paper.study import PLATFORMS, TOTAL_TIME, run_paper_study, summary_table
 
@@ -181,9 +184,9 @@ def _cmd_paper(args: argparse.Namespace) -> int:
 
 def _bag_source(args: argparse.Namespace) -> Any:
     from mobman.ros.recording import BagSource
-    from mobman.ros.resample import Smoothing
+    from mobman.ros.resample import paired_smoothing
 
-    smoothing = Smoothing(args.smoothing, args.lam, args.window)
+    smoothing = paired_smoothing(args.smoothing, args.lam, args.window)
     options = {k: getattr(args, k) for k in ("joint_topic", "odom_topic", "odom_frame", "base_frame", "start", "end",
                                              "dt", "max_gap", "slip_tolerance")}  # fmt: skip
     return BagSource(Path(args.bag), smoothing=smoothing, ignore=tuple(args.ignore_joint), **options)
@@ -215,6 +218,7 @@ def _write_bag_run(args: argparse.Namespace, recording: Any, base: Any, caught: 
     from mobman.ros.run import bag_files, run_bag
 
     run = run_bag(recording, base, _captured(caught))  # the library's warnings join the verdict
+    run = dataclasses.replace(run, scenario=_with_svg(run.scenario, args))
     summary = run.summary
     if args.strict:
         summary.raise_for_strict()
@@ -238,8 +242,10 @@ def _cmd_torques(args: argparse.Namespace) -> int:
 
     check_directory(Path(args.out), [args.scenario])
     from mobman.report.drawing import drawing as figure_workers
+    from mobman.report.drawing import formats
 
-    with figure_workers() as figures:  # the workers load matplotlib while the scenario loads and the dynamics run
+    kinds = formats(args.svg)  # the workers load matplotlib while the scenario loads and the dynamics run
+    with figure_workers(kinds=kinds) as figures:
         from mobman.files.output import write_directory
         from mobman.report.pages import scenario_files
         from mobman.report.summary import motion_summary
@@ -249,6 +255,7 @@ def _cmd_torques(args: argparse.Namespace) -> int:
             warnings.simplefilter("always")
             scenario, recording = load_any_scenario(args.scenario, max_samples=args.max_samples,
                                                     robot_options=_load_options(args))  # fmt: skip
+            scenario = _with_svg(scenario, args)
             result = None if recording is not None else torques(scenario.robot, scenario.motion())
         if result is not None:
             verdict = scenario.verdict(result, _captured(caught))
@@ -273,6 +280,17 @@ def _cmd_torques(args: argparse.Namespace) -> int:
     return 0
 
 
+def _with_svg(scenario: Any, args: argparse.Namespace) -> Any:
+    """The scenario, writing its figures as SVG too when ``--svg`` is given (or its ``[outputs] svg`` is true)."""
+    import dataclasses
+
+    return dataclasses.replace(scenario, svg=True) if args.svg and not scenario.svg else scenario
+
+
+def _svg_option(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--svg", action="store_true", help="write the figures as SVG too (default: PNG only)")
+
+
 def _load_options(args: argparse.Namespace) -> dict[str, Any]:
     """The robot load options given on the command line (``--wheels``...), as load_robot's keywords."""
     options: dict[str, Any] = {}
@@ -280,6 +298,8 @@ def _load_options(args: argparse.Namespace) -> dict[str, Any]:
         options["wheels"] = tuple(args.wheels)
     if args.passive is not None:
         options["passive"] = tuple(args.passive)
+    if getattr(args, "base", None) is not None:
+        options["base"] = args.base
     for key, name in (("wheel_radius", "wheel_radius"), ("track", "wheel_track"), ("reference_offset",) * 2):
         if getattr(args, name) is not None:
             options[key] = getattr(args, name)
@@ -300,8 +320,9 @@ def _cmd_retime(args: argparse.Namespace) -> int:
     from mobman.ros.scenario import load_any_scenario
 
     if args.jerk_scale != 1.0 and not args.jerk_bounded:
-        raise RetimeError(f"--jerk-scale {args.jerk_scale:g} sets the jerk limits of --jerk-bounded: add "
-                          "--jerk-bounded")
+        raise RetimeError(
+            f"--jerk-scale {args.jerk_scale:g} sets the jerk limits of --jerk-bounded: add --jerk-bounded"
+        )
     if args.no_ground and (args.tip_margin or args.friction_margin):
         given = "--tip-margin" if args.tip_margin else "--friction-margin"
         raise RetimeError(f"{given} is a ground condition and --no-ground turns them off: give one or the other")
@@ -310,6 +331,7 @@ def _cmd_retime(args: argparse.Namespace) -> int:
         warnings.simplefilter("always")
         scenario, _ = load_any_scenario(args.scenario, max_samples=args.max_samples,
                                         robot_options=_load_options(args))  # fmt: skip
+        scenario = _with_svg(scenario, args)
         run = run_retime(scenario, grid=args.grid, margin=args.margin, jerk_bounded=args.jerk_bounded,
                          max_samples=args.max_samples, ground=not args.no_ground, tip_margin=args.tip_margin,
                          friction_margin=args.friction_margin, allow_unlimited=args.allow_unlimited,
@@ -376,17 +398,17 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
 
 def _cmd_export(args: argparse.Namespace) -> int:
     from mobman.files.results import read_csv, read_result
+    from mobman.robot.robot import load_robot
     from mobman.ros.trajectory import motion_of_plan, motion_of_result, write_export
 
-    if args.joints:  # a mobman plan --csv profile: its axes are these joints; no robot, no platform
+    if args.joints:  # a mobman plan --csv profile: its axes are these joints (--robot's, checked); no platform
         columns = read_csv(Path(args.result), ("t", "axis_1", "axis_1_dot", "axis_1_ddot"))
-        motion, robot = motion_of_plan(columns, tuple(args.joints), args.result), None
+        named = None if args.robot is None else load_robot(args.robot)
+        motion, robot = motion_of_plan(columns, tuple(args.joints), args.result, named), None
     else:
-        from mobman.robot.robot import load_robot
-
         result = read_result(Path(args.result), None if args.robot is None else load_robot(args.robot))
         motion, robot = motion_of_result(result), result.robot
-    written = write_export(motion, robot, Path(args.out), args.format)
+    written = write_export(motion, robot, Path(args.out), args.format, args.result)
     what = "/joint_trajectory (trajectory_msgs/JointTrajectory)"
     if robot is not None:
         what += ", /cmd_vel (geometry_msgs/TwistStamped), /plan (nav_msgs/Path)"
@@ -435,7 +457,13 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     if args.independent and args.duration is not None:
         raise TrajectoryError("--independent plans each axis as fast as it can; it cannot go with --duration")
     limits = {k: _axes_option(k, getattr(args, k), n) for k in ("jmax", "amax", "vmax", "v0", "a0", "vf", "af")}
+    if args.duration is not None and args.duration > MAX_PLAN_DURATION:
+        raise TrajectoryError(f"--duration {args.duration:g} s is more than {MAX_PLAN_DURATION:g} s (32 years): "
+                              "give it in seconds")  # fmt: skip
     traj = soft_motion(args.start, args.goal, **limits, duration=args.duration, synchronize=not args.independent)
+    if traj.duration > MAX_PLAN_DURATION:  # consistent, but no machine moves that long: units, most likely
+        raise TrajectoryError(f"the profile lasts {traj.duration:.3g} s, more than {MAX_PLAN_DURATION:g} s (32 years): "
+                              "check the units of --jmax, --amax, --vmax and of the distance")  # fmt: skip
     if args.csv is not None:
         budget = args.max_samples or MAX_SAMPLES
         if traj.duration > args.dt:
@@ -484,9 +512,18 @@ def _cmd_compile(args: argparse.Namespace) -> int:
         ok = planner.load()
     if not ok:
         why = str(caught[-1].message) if caught else "MOBMAN_PLANNER=python keeps the Python planner"
-        raise DependencyError(f"the planner was not compiled: {why}")
+        prefix = "the planner was not compiled"
+        line = why if why.startswith(prefix) else f"{prefix}: {why}"  # the planner's warning says it already
+        if "cannot write" in why:
+            line += (" (the cache folder: $MOBMAN_CACHE_DIR, else $NUMBA_CACHE_DIR/mobman, $XDG_CACHE_HOME/mobman "
+                     "or ~/.cache/mobman)")  # fmt: skip
+        raise DependencyError(line)
     how = "found" if existed else f"built in {time.perf_counter() - start:.1f} s"
     print(f"compiled planner {how}: {path}")
+    _warn([] if existed else [f"the build: {line}" for line in compiled.build_warnings()])
+    removed = compiled.clean_cache()
+    if removed:
+        print(f"removed {len(removed)} files of old builds from {compiled.cache_dir()}")
     return 0
 
 
@@ -555,7 +592,7 @@ class _Parser(argparse.ArgumentParser):
         line = " ".join(message.split())
         if len(line) > 200:
             line = shown(line)
-        self.exit(2, f"{self.prog}: error: {line} (see {self.prog} --help)\n")
+        self.exit(2, f"mobman: error: {line} (see {self.prog} --help)\n")  # one form for every error
 
 
 def _bag_options(parser: argparse.ArgumentParser) -> None:
@@ -593,6 +630,8 @@ def _robot_options(parser: argparse.ArgumentParser, what: str, track: bool = Tru
     group = parser.add_argument_group("robot loading", f"replace {what}")
     group.add_argument("--wheels", nargs=2, metavar=("LEFT", "RIGHT"), help="the driven wheels' joint names")
     group.add_argument("--passive", nargs="+", metavar="JOINT", help="joints no motor drives (locked, not actuators)")
+    group.add_argument("--base", metavar="KIND", help="the base's kind where the URDF cannot say it: differential, "
+                       "mecanum, skid_steer, steered or caster")  # fmt: skip
     group.add_argument("--wheel-radius", type=_positive_float, metavar="M", help="the driven wheels' radius [m]")
     group.add_argument(*(("--track", "--wheel-track") if track else ("--wheel-track",)), dest="wheel_track",
                        type=_positive_float, metavar="M",
@@ -636,6 +675,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="published: the paper's x=y=0.1t, phi=0.15t^2 (slips); feasible: heading from Eq. (1)",
     )
     _max_samples(paper)
+    _svg_option(paper)
     paper.set_defaults(func=_cmd_paper)
 
     torq = sub.add_parser("torques", help="wheel and joint efforts of a scenario file (TOML)")
@@ -649,6 +689,7 @@ def build_parser() -> argparse.ArgumentParser:
     torq.add_argument("--strict", action="store_true", help="exceeded limits, slip or a cut-off profile are errors")
     _bag_options(torq)
     _max_samples(torq)
+    _svg_option(torq)
     _robot_options(torq, "the scenario's keys")
     torq.set_defaults(func=_cmd_torques)
 
@@ -735,6 +776,7 @@ def build_parser() -> argparse.ArgumentParser:
                      help="write a retimed motion that breaks a limit or a ground condition (default: "
                           "exit 1)")  # fmt: skip
     _max_samples(ret)
+    _svg_option(ret)
     _robot_options(ret, "the scenario's keys")
     ret.set_defaults(func=_cmd_retime)
 
@@ -812,12 +854,26 @@ def main(argv: Sequence[str] | None = None) -> int:
         late, _late = _late, None
         for signum, handler in handlers.items():
             signal.signal(signum, signal.SIG_IGN if argv is None else handler)
+    if status == 128 + signal.SIGINT or late:
+        _forget_escaped_interrupt()
     if late:
         number = late[0]
         print(f"mobman: interrupted ({signal.Signals(number).name}) as the run ended; its outputs are complete",
               file=sys.stderr)  # fmt: skip
         return 128 + number
     return status
+
+
+def _forget_escaped_interrupt() -> None:
+    """Clear CPython's note that a KeyboardInterrupt escaped code run through ``PyRun_String`` (as extension modules
+    run Python while they import): with it set, the interpreter ends by SIGINT itself at exit, even though mobman
+    caught the interrupt and said its line (the status was -2, not 130, in 12 of 32 runs of export interrupted at
+    1-2 s, while its libraries import). Running
+    an empty string the same way clears it."""
+    with contextlib.suppress(Exception):
+        import ctypes
+
+        ctypes.pythonapi.PyRun_SimpleString(b"")
 
 
 def _writable(folder: Path) -> bool:

@@ -24,7 +24,8 @@ velocity = 1.5                   # [rad/s or m/s]
 lower = -1.0                     # [rad or m]
 upper = 2.5                      # [rad or m]
 [outputs]
-figures = true                   # PNG and SVG figures
+figures = true                   # PNG figures
+svg = false                      # the figures as SVG too (as --svg; drawing them costs as much again)
 animation = true                 # animation.html
 [payload]                        # optional: a rigid body carried by a link (mobman.robot.payload)
 mass = 2.0                       # [kg]
@@ -33,7 +34,9 @@ com = [0.0, 0.0, 0.05]           # centre of mass in that link's frame [m]
 inertia = [1e-3, 1e-3, 1e-3]     # about the com [kg m^2]: ixx, iyy, izz or ixx, ixy, ixz, iyy, iyz, izz
 ```
 
-A unicycle may give ``heading`` coefficients instead of ``turn_rate``.
+A unicycle may give ``heading`` coefficients instead of ``turn_rate``. A skid-steered base (``base =
+"skid_steer"``) takes the differential platforms and a ``[skid_steer]`` table (``rolling_resistance``,
+``lateral_friction``, ``x_icr``: :mod:`mobman.robot.skid_friction`, docs/bases.md).
 
 Polynomial platforms give x, y, phi coefficients; "path" gives x, y and
 ``phi0`` (heading integrated from Eq. (1)); "waypoints" gives ``points`` =
@@ -76,10 +79,13 @@ from mobman.robot.pinocchio_model import LIMIT_NAMES, GivenLimits
 from mobman.robot.robot import Robot, load_robot, near_axle_note
 from mobman.tolerances import CUT_OFF_TOL, SLIP_TOLERANCE
 from mobman.trajectories import (
+    AxisPlatform,
+    AxisPolynomial,
     HeadingAlongPath,
     HeadingFromConstraint,
     PlatformMotion,
     PolynomialPlatform,
+    PoseWaypoints,
     Unicycle,
     WaypointPath,
     poly3,
@@ -97,17 +103,21 @@ else:  # pragma: no cover - Python 3.10
 
 TOP_KEYS = {"robot", "wheels", "reference_offset", "wheel_radius", "track", "passive", "end_effector", "time",
             "platform", "joints", "check", "outputs", "payload", "ground", "limits",
-            "couplings", "joint_friction"}  # fmt: skip
+            "couplings", "joint_friction", "base", "roller_angles", "skid_steer"}  # fmt: skip
 COUPLING_KEYS = {"leader", "multiplier", "offset"}
 PAYLOAD_KEYS = {"mass", "link", "com", "inertia"}
-OUTPUT_KEYS = {"figures", "animation"}
+OUTPUT_KEYS = {"figures", "animation", "svg"}
+_OUTPUT_DEFAULTS = {"figures": True, "animation": True, "svg": False}
 TIME_KEYS = {"duration", "dt"}
 PLATFORM_KEYS = {
     "polynomial": {"type", "x", "y", "phi"},
     "unicycle": {"type", "speed", "turn_rate", "heading", "start"},
     "path": {"type", "x", "y", "phi0"},
     "waypoints": {"type", "points", "phi0"},
+    "holonomic": {"type", "x", "y", "phi", "points"},
 }
+DIFFERENTIAL_PLATFORMS = ("unicycle", "path", "waypoints")
+"""Platform types whose heading follows a differential drive's Eq. (1) (they need its l_G)."""
 JOINT_KEYS = {
     "soft_motion": {"type", "start", "goal", "jmax", "amax", "vmax", "v0", "a0", "vf", "af"},
     "poly7": {"type", "start", "goal", "t0", "tf"},
@@ -152,10 +162,12 @@ def _numbers(value: Any, where: str) -> list[float]:
 
 @dataclass(frozen=True)
 class Outputs:
-    """What a scenario asks to be drawn beside its result files: figures (PNG, SVG), the animation."""
+    """What a scenario asks to be drawn beside its result files: figures (PNG; SVG too with ``svg``), the
+    animation."""
 
     figures: bool = True
     animation: bool = True
+    svg: bool = False
 
 
 @dataclass(frozen=True)
@@ -183,10 +195,12 @@ class Scenario:
     polynomial differentiated exactly (a JointTrajectory's points, a recorded run's splines), whose jerk may
     vary inside a segment more than the samples can resolve."""
     cut_off: tuple[CutOff, ...] = ()
+    svg: bool = False
+    """Write the figures as SVG too (``[outputs] svg``, or ``--svg``)."""
 
     @property
     def outputs(self) -> Outputs:
-        return Outputs(self.figures, self.animation)
+        return Outputs(self.figures, self.animation, self.svg)
 
     def verdict(
         self, result: TorqueResult, warnings: Sequence[str] = (), geometry: ContactGeometry | None = None
@@ -218,6 +232,13 @@ def _platform(spec: dict[str, Any], robot: Robot, duration: float) -> PlatformMo
         hint = _hint(kind, PLATFORM_KEYS)
         raise ScenarioError(f"platform.type must be one of {', '.join(sorted(PLATFORM_KEYS))}, got {kind!r}{hint}")
     _check_keys(spec, PLATFORM_KEYS[kind], "platform.")
+    if kind in DIFFERENTIAL_PLATFORMS and not (robot.is_differential or robot.skid is not None):
+        raise ScenarioError(
+            f"platform.type {kind!r} integrates a differential drive's heading (Eq. (1)); {robot.name} stands on a "
+            f'{robot.base_kind} base: use "holonomic" (x, y, phi each its own motion) or "polynomial"'
+        )
+    if kind == "holonomic":
+        return _holonomic(spec, duration)
     span = (0.0, duration)
     if kind == "polynomial":
         return PolynomialPlatform(*(_numbers(spec.get(k, [0.0]), f"platform.{k}") for k in ("x", "y", "phi")))
@@ -237,18 +258,42 @@ def _platform(spec: dict[str, Any], robot: Robot, duration: float) -> PlatformMo
         return Unicycle(speed, turn, robot.reference_offset, span, (start[0], start[1], start[2]))
     phi0 = _number(spec.get("phi0", 0.0), "platform.phi0")
     if kind == "waypoints":
-        points = spec.get("points")
-        if not isinstance(points, list) or len(points) < 2:
-            raise ScenarioError(f"platform.points must be a list of at least two [t, x, y], got {points!r}")
-        triples = [_numbers(p, f"platform.points[{i}]") for i, p in enumerate(points)]
-        if any(len(p) != 3 for p in triples):
-            raise ScenarioError("each of platform.points must be [t, x, y]")
-        path = WaypointPath(triples)
-        if path.t0 > 0.0 or path.tf < duration:
-            raise ScenarioError(f"platform.points span [{path.t0}, {path.tf}] s, not the scenario's [0, {duration}] s")
+        path = _points(spec, "[t, x, y]", duration, WaypointPath)
         return HeadingAlongPath(path, robot.reference_offset, span, phi0)
     x, y = _numbers(spec.get("x", [0.0]), "platform.x"), _numbers(spec.get("y", [0.0]), "platform.y")
     return HeadingFromConstraint(x, y, robot.reference_offset, span, phi0)
+
+
+def _points(spec: dict[str, Any], row: str, duration: float, build: Any) -> Any:
+    """``build`` (a waypoint platform class) of ``platform.points``: at least two rows like ``row``
+    ("[t, x, y]"), spanning [0, duration] [s]."""
+    points = spec.get("points")
+    if not isinstance(points, list) or len(points) < 2:
+        raise ScenarioError(f"platform.points must be a list of at least two {row}, got {points!r}")
+    rows = [_numbers(p, f"platform.points[{i}]") for i, p in enumerate(points)]
+    if any(len(p) != row.count(",") + 1 for p in rows):
+        raise ScenarioError(f"each of platform.points must be {row}")
+    motion = build(rows)
+    if motion.t0 > 0.0 or motion.tf < duration:
+        raise ScenarioError(f"platform.points span [{motion.t0}, {motion.tf}] s, not the scenario's [0, {duration}] s")
+    return motion
+
+
+def _holonomic(spec: dict[str, Any], duration: float) -> PlatformMotion:
+    """``type = "holonomic"``: x, y, phi each polynomial coefficients or a table like a joint's (soft_motion,
+    poly7/5/3, hold), or ``points = [[t, x, y, phi], ...]`` (a clamped cubic spline per axis)."""
+    if "points" in spec:
+        if any(k in spec for k in ("x", "y", "phi")):
+            raise ScenarioError("platform: a holonomic platform gives either points or x, y, phi, not both")
+        return _points(spec, "[t, x, y, phi]", duration, PoseWaypoints)
+    parts = []
+    for axis in ("x", "y", "phi"):
+        value = spec.get(axis, [0.0])
+        if isinstance(value, dict):
+            parts.append(_joint(axis, value, duration, where=f"platform.{axis}."))
+        else:
+            parts.append(AxisPolynomial(_numbers(value, f"platform.{axis}"), axis))
+    return AxisPlatform(*parts)
 
 
 def _csv_joint(name: str, spec: dict[str, Any], base: Path) -> SampledJoint:
@@ -265,8 +310,10 @@ def _csv_joint(name: str, spec: dict[str, Any], base: Path) -> SampledJoint:
     return SampledJoint(columns[time_column], columns[column], smoothing, f"{file}, column {column!r}")
 
 
-def _joint(name: str, spec: dict[str, Any], duration: float, base: Path = Path(".")) -> JointTrajectory:
-    where = f"joints.{name}."
+def _joint(
+    name: str, spec: dict[str, Any], duration: float, base: Path = Path("."), where: str | None = None
+) -> JointTrajectory:
+    where = f"joints.{name}." if where is None else where
     kind = spec.get("type", "hold")
     if kind not in JOINT_KEYS:
         hint = _hint(kind, JOINT_KEYS)
@@ -373,8 +420,18 @@ def _load_robot(source: str | Path | None, options: RobotOptions) -> Robot:
     return load_robot(source, **dict(options))
 
 
-ROBOT_KEYS = {"wheels", "reference_offset", "wheel_radius", "track", "passive", "end_effector", "couplings",
-              "joint_friction"}
+ROBOT_KEYS = {
+    "wheels",
+    "reference_offset",
+    "wheel_radius",
+    "track",
+    "passive",
+    "end_effector",
+    "couplings",
+    "joint_friction",
+    "base",
+    "roller_angles",
+}
 """Top-level scenario keys passed to :func:`mobman.robot.robot.load_robot`."""
 
 
@@ -398,12 +455,30 @@ def _robot_options(data: dict[str, Any]) -> RobotOptions:
         options["end_effector"] = data["end_effector"]
     if "couplings" in data:
         options["couplings"] = _couplings(_table(data["couplings"], "couplings"))
+    options.update(base_options(data))
     if "joint_friction" in data:
         if not isinstance(data["joint_friction"], bool):
             raise ScenarioError(f"joint_friction must be true or false, got {shown(data['joint_friction'])}")
         if not data["joint_friction"]:
             options["joint_friction"] = False
     return tuple(sorted(options.items()))
+
+
+def base_options(data: dict[str, Any]) -> dict[str, Any]:
+    """``base = "mecanum"`` and ``roller_angles = { wheel_joint = 45.0, ... }`` [deg] as load_robot's keywords."""
+    from mobman.robot.bases import BASE_KINDS
+
+    options: dict[str, Any] = {}
+    if "base" in data:
+        if data["base"] not in BASE_KINDS:
+            raise ScenarioError(f"base must be one of {', '.join(BASE_KINDS)}, got {shown(data['base'])}")
+        options["base"] = data["base"]
+    if "roller_angles" in data:
+        table = _table(data["roller_angles"], "roller_angles")
+        options["roller_angles"] = tuple(sorted((str(k), _number(v, f"roller_angles.{k}")) for k, v in table.items()))
+    if "skid_steer" in data:  # [skid_steer]: checked by mobman.robot.skid_friction
+        options["skid"] = tuple(sorted(_table(data["skid_steer"], "skid_steer").items()))
+    return options
 
 
 def _couplings(table: dict[str, Any]) -> tuple[tuple[str, str, float, float], ...]:
@@ -520,7 +595,7 @@ def scenario_from_data(
     _check_keys(outputs, OUTPUT_KEYS, "outputs.")
     flags = {}
     for key in sorted(OUTPUT_KEYS):
-        value = outputs.get(key, True)
+        value = outputs.get(key, _OUTPUT_DEFAULTS[key])
         if not isinstance(value, bool):
             raise ScenarioError(f"outputs.{key} must be true or false, got {value!r}")
         flags[key] = value
@@ -535,7 +610,7 @@ def scenario_from_data(
         warnings.append(f"the URDF gives {'; '.join(g for g in gaps if g)}: these are not checked (unlimited)")
     return Scenario(
         robot, t, platform, tuple(joints), tolerance, source, flags["figures"], flags["animation"], payload,
-        tuple(warnings), mu, tuple(held), cut_off=tuple(cut_off),
+        tuple(warnings), mu, tuple(held), cut_off=tuple(cut_off), svg=flags["svg"],
     )  # fmt: skip
 
 

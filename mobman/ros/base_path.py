@@ -115,7 +115,7 @@ def read_twists(path: Path, topic: str | None, robot: Any, pose0: tuple[float, f
     from mobman.ros.trajectory import read_documents
 
     where = shown(str(path))
-    docs, _ = read_documents(path, TWIST_STAMPED, topic)
+    docs, _ = read_documents(path, TWIST_STAMPED, topic, "platform")
     rows = []
     for i, doc in enumerate(docs):
         here = f"{where}, message {i}"
@@ -143,7 +143,7 @@ def read_path(path: Path, topic: str | None, robot: Any) -> PosePath:
     from mobman.ros.trajectory import _base_offset, read_documents
 
     where = shown(str(path))
-    docs, _ = read_documents(path, PATH, topic)
+    docs, _ = read_documents(path, PATH, topic, "platform")
     if not docs or not isinstance(docs[0], dict) or "poses" not in docs[0]:
         raise ScenarioError(f"{where}: not a {PATH} (no poses)")
     rows = []

@@ -54,20 +54,62 @@ class ExportedMotion:
     rates: Arr | None = None
 
 
-def motion_of_plan(columns: dict[str, Arr], joints: tuple[str, ...], where: str) -> ExportedMotion:
-    """A ``mobman plan --csv`` profile (columns axis_i, axis_i_dot, axis_i_ddot) with axis i named ``joints[i]``."""
+def motion_of_plan(columns: dict[str, Arr], joints: tuple[str, ...], where: str, robot: Any = None) -> ExportedMotion:
+    """A ``mobman plan --csv`` profile (columns axis_i, axis_i_dot, axis_i_ddot) with axis i named ``joints[i]``.
+
+    ``robot`` (``--robot``): each name must be one of its arm joints (a misspelt one is refused with a hint).
+    """
     n = len(joints)
     if len(set(joints)) != n:
         raise ScenarioError(f"--joints names a joint twice: {' '.join(joints)}")
+    if robot is not None:
+        from mobman.files.scenario import _joint_hint
+
+        for name in joints:
+            if name not in robot.arm_joints:
+                raise ScenarioError(f"--joints: {robot.name} has no arm joint {shown(name)}{_joint_hint(name, robot)}")
     axes = sorted({int(k.split("_")[1]) for k in columns if k.startswith("axis_") and k.split("_")[1].isdigit()})
     if axes != list(range(1, n + 1)):
         raise ScenarioError(f"{where} has {len(axes)} axes (axis_1 ...), --joints names {n}")
     stack = [np.column_stack([columns[f"axis_{i + 1}{s}"] for i in range(n)]) for s in ("", "_dot", "_ddot")]
+    for suffix, values in zip(("", "_dot", "_ddot"), stack):
+        bad = np.argwhere(~np.isfinite(values))
+        if bad.size:
+            row, axis = (int(k) for k in bad[0])
+            raise ScenarioError(f"{where}: axis_{axis + 1}{suffix} is {values[row, axis]} at row {row + 1}: "
+                                "not a profile to export")  # fmt: skip
     return ExportedMotion(columns["t"], tuple(joints), *stack)
+
+
+MAX_EXPORT_SECONDS = 2**31 - 1
+"""The longest motion a message can time [s]: builtin_interfaces' Duration and Time count seconds in an int32."""
+
+
+def check_export_times(t: Arr, where: str) -> None:
+    """Times a trajectory can carry: finite, increasing by at least a nanosecond (the messages' resolution), and
+    within :data:`MAX_EXPORT_SECONDS` of the first; a :class:`ScenarioError` naming the row otherwise."""
+    t = np.asarray(t, dtype=float)
+    bad = np.flatnonzero(~np.isfinite(t))
+    if bad.size:
+        raise ScenarioError(f"{where}: t is {t[bad[0]]} at row {bad[0] + 1}: times must be finite")
+    span = t - t[0]
+    far = np.flatnonzero(np.abs(span) > MAX_EXPORT_SECONDS)
+    if far.size:
+        raise ScenarioError(f"{where}: t = {t[far[0]]:.6g} s at row {far[0] + 1} is more than {MAX_EXPORT_SECONDS} s "
+                            "after the first (the messages' int32 seconds)")  # fmt: skip
+    ns = np.round(span * 1e9)
+    back = np.flatnonzero(np.diff(ns) <= 0)
+    if back.size:
+        i = int(back[0])
+        raise ScenarioError(f"{where}: t = {t[i + 1]:.12g} s at row {i + 2} does not follow t = {t[i]:.12g} s by a "
+                            "nanosecond or more: times must increase")  # fmt: skip
 
 
 def motion_of_result(result: Any) -> ExportedMotion:
     """A :class:`mobman.files.results.ResultFile`'s motion (its layout names the URDF joints)."""
+    from mobman.robot.bases import require_differential
+
+    require_differential(result.robot, "export")
     cols, data = result.layout, result.columns
     for name in (*cols.arm, "x_F", "y_F", "phi"):
         for suffix in ("_dot", "_ddot"):
@@ -90,10 +132,12 @@ def _base_offset(robot: Any) -> tuple[float, float, float]:
     return float(m.translation[0]), float(m.translation[1]), math.atan2(m.rotation[1, 0], m.rotation[0, 0])
 
 
-def export_messages(motion: ExportedMotion, robot: Any, frame: str = "odom") -> list[Any]:
-    """The motion as :class:`mobman.ros.bag.Outgoing` messages on :data:`TOPICS`, bag times from 0 s."""
+def export_messages(motion: ExportedMotion, robot: Any, frame: str = "odom", where: str = "the motion") -> list[Any]:
+    """The motion as :class:`mobman.ros.bag.Outgoing` messages on :data:`TOPICS`, bag times from 0 s (``where``:
+    the file, for the error of times the messages cannot carry)."""
     from mobman.ros.bag import Outgoing, split_seconds, typestore
 
+    check_export_times(motion.t, where)
     T = typestore().types
     Time, Duration = T["builtin_interfaces/msg/Time"], T["builtin_interfaces/msg/Duration"]
     Header = T["std_msgs/msg/Header"]
@@ -157,9 +201,9 @@ def yaml_text(messages: list[Any]) -> str:
                    for m in messages)  # fmt: skip
 
 
-def write_export(motion: ExportedMotion, robot: Any, out: Path, storage: str) -> list[str]:
+def write_export(motion: ExportedMotion, robot: Any, out: Path, storage: str, where: str = "the motion") -> list[str]:
     """Write the motion's messages: ``storage`` "yaml" (a directory of one file per topic), "sqlite3" or "mcap"."""
-    messages = export_messages(motion, robot)
+    messages = export_messages(motion, robot, where=where)
     if storage == "yaml":
         from mobman.files.output import write_directory
 
@@ -228,10 +272,11 @@ def _points(joints: list[str], points: list[dict[str, Any]], where: str) -> Traj
                             arrays["accelerations"])  # fmt: skip
 
 
-def read_documents(path: Path, msgtype: str, topic: str | None) -> tuple[list[Any], str]:
+def read_documents(path: Path, msgtype: str, topic: str | None, table: str) -> tuple[list[Any], str]:
     """The messages of a YAML file (documents separated by ---) or of a bag topic, as plain dicts, and where from.
 
-    In a bag, ``topic`` None means its one topic of ``msgtype`` (refused when it has none or several).
+    In a bag, ``topic`` None means its one topic of ``msgtype`` (refused when it has none or several); a
+    YAML file has no topics: a ``topic`` given for one is refused, named as the scenario's ``[table]`` key.
     The second value names the file, and the topic for a bag, for messages about them.
     """
     where = shown(str(path))
@@ -247,6 +292,9 @@ def read_documents(path: Path, msgtype: str, topic: str | None) -> tuple[list[An
         return [to_plain(m.message) for m in read_messages(path, {topic: (msgtype,)})[topic]], f"bag {where}: {topic}"
     import yaml
 
+    if topic is not None:
+        raise ScenarioError(f"{table}.topic = {shown(topic)} chooses a topic of a bag, but {where} is a YAML file "
+                            "(its messages have no topic): drop it")  # fmt: skip
     try:
         return [d for d in yaml.safe_load_all(path.read_text()) if d is not None], where
     except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
@@ -256,7 +304,7 @@ def read_documents(path: Path, msgtype: str, topic: str | None) -> tuple[list[An
 def read_joint_trajectory(path: Path, topic: str | None = None, index: int = 0) -> TrajectoryPoints:
     """Message ``index`` of a JointTrajectory YAML file (documents separated by ---) or bag topic."""
     path = Path(path)
-    docs, source = read_documents(path, JOINT_TRAJECTORY, topic)
+    docs, source = read_documents(path, JOINT_TRAJECTORY, topic, "trajectory")
     if not 0 <= index < len(docs):
         raise ScenarioError(f"{source} has {len(docs)} message(s), no message {index}")
     where = shown(str(path))

@@ -35,8 +35,19 @@ MAX_SECONDS = 20.0
 """... or after this many seconds of wall-clock time."""
 
 
+SOLUTIONS_KEPT = 64
+"""Integrations kept per process by their inputs (a sweep's cases share their platform motion)."""
+_SOLUTIONS: dict[str, object] = {}
+
+
 class _TooLong(Exception):
     pass
+
+
+def _key(*parts: object) -> str:
+    """The exact inputs of an integration: names, and numbers by their bits (float.hex: 0.0 and -0.0 apart)."""
+    return "|".join(p if isinstance(p, str) else ",".join(float(v).hex() for v in np.ravel(np.asarray(p, dtype=float)))
+                    for p in parts)  # fmt: skip
 
 
 def _times(t: ArrayLike) -> NDArray[np.float64]:
@@ -53,12 +64,27 @@ def _span(t_span: tuple[float, float]) -> tuple[float, float]:
     return t0, tf
 
 
-def _integrate(rate, span: tuple[float, float], y0: list[float], what: str):  # type: ignore[no-untyped-def]
+def _integrate(rate, span: tuple[float, float], y0: list[float], what: str, key: str | None = None):  # type: ignore[no-untyped-def]
     """Dense DOP853 solution of y' = rate(t, y) over ``span`` at :data:`INTEGRATION_TOLERANCE`.
 
     Bounded: more than :data:`MAX_EVALUATIONS` evaluations (a path so fast that the heading turns
-    millions of times) is a :class:`TrajectoryError` naming the time reached.
+    millions of times) is a :class:`TrajectoryError` naming the time reached. ``key``: the exact inputs
+    the rate is made of (:func:`_key`); the solution of the same key is computed once per process (the
+    last :data:`SOLUTIONS_KEPT` are kept; the same object, so the same samples to the bit).
     """
+    if key is not None:  # (the tolerance and the limits too: a test may change them)
+        key = _key(key, INTEGRATION_TOLERANCE, MAX_EVALUATIONS, MAX_SECONDS)
+        if key in _SOLUTIONS:
+            return _SOLUTIONS[key]
+    solution = _solve(rate, span, y0, what)
+    if key is not None:
+        if len(_SOLUTIONS) >= SOLUTIONS_KEPT:
+            _SOLUTIONS.pop(next(iter(_SOLUTIONS)))
+        _SOLUTIONS[key] = solution
+    return solution
+
+
+def _solve(rate, span: tuple[float, float], y0: list[float], what: str):  # type: ignore[no-untyped-def]
     import time
 
     from scipy.integrate import solve_ivp
@@ -114,12 +140,13 @@ class PolynomialPlatform(PlatformMotion):
             if arr.ndim != 1 or arr.size == 0 or not np.all(np.isfinite(arr)):
                 raise TrajectoryError(f"platform {name} coefficients must be a non-empty list of finite numbers")
             self.polys.append(Polynomial(arr))
+        self._rates = [p.deriv(1) for p in self.polys], [p.deriv(2) for p in self.polys]  # (once, not per call)
 
     def at(self, t: ArrayLike) -> PlatformState:
         tt = _times(t)
         pose = np.stack([p(tt) for p in self.polys], -1)
-        vel = np.stack([p.deriv(1)(tt) for p in self.polys], -1)
-        acc = np.stack([p.deriv(2)(tt) for p in self.polys], -1)
+        vel = np.stack([p(tt) for p in self._rates[0]], -1)
+        acc = np.stack([p(tt) for p in self._rates[1]], -1)
         return pose, vel, acc
 
 
@@ -138,7 +165,9 @@ class HeadingAlongPath(PlatformMotion):
         phi0: heading at t0 [rad].
     """
 
-    def __init__(self, path: PlatformMotion, l_G: float, t_span: tuple[float, float], phi0: float = 0.0) -> None:
+    def __init__(
+        self, path: PlatformMotion, l_G: float, t_span: tuple[float, float], phi0: float = 0.0, key: str | None = None
+    ) -> None:
         if abs(l_G) < SINGULAR_L_G:
             raise SingularKinematicsError(
                 f"cannot integrate the heading: l_G={l_G} m puts F on the wheel axle, "
@@ -151,7 +180,8 @@ class HeadingAlongPath(PlatformMotion):
             vel = path.at([t])[1][0]
             return (vel[1] * np.cos(phi) - vel[0] * np.sin(phi)) / self.l_G
 
-        self._phi = _integrate(rate, self.span, [float(phi0)], "heading")
+        self._phi = _integrate(rate, self.span, [float(phi0)], "heading",
+                               None if key is None else _key(key, self.l_G, self.span, phi0))  # fmt: skip
 
     def at(self, t: ArrayLike) -> PlatformState:
         tt = _inside(t, self.span, "heading")
@@ -173,7 +203,25 @@ class HeadingFromConstraint(HeadingAlongPath):
     def __init__(
         self, x: Sequence[float], y: Sequence[float], l_G: float, t_span: tuple[float, float], phi0: float = 0.0
     ) -> None:
-        super().__init__(PolynomialPlatform(x, y, [0.0]), l_G, t_span, phi0)
+        path = PolynomialPlatform(x, y, [0.0])
+        super().__init__(path, l_G, t_span, phi0, _key("polynomial", path.polys[0].coef, "y", path.polys[1].coef))
+
+
+def _clamped_splines(points: Sequence[Sequence[float]], what: str, width: int = 3):  # type: ignore[no-untyped-def]
+    """(t0, tf, clamped cubic splines of each column after t) of waypoint rows [t, ...] of ``width``, checked."""
+    from scipy.interpolate import CubicSpline
+
+    arr = np.asarray(points, dtype=float)
+    if arr.ndim != 2 or arr.shape[1] != width or len(arr) < 2:
+        raise TrajectoryError(f"{what}, got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise TrajectoryError("waypoints hold NaN or infinite values")
+    step = np.diff(arr[:, 0])
+    if np.any(step <= 0):
+        i = int(np.flatnonzero(step <= 0)[0])
+        raise TrajectoryError(f"waypoint times must increase strictly: {arr[i + 1, 0]} s follows {arr[i, 0]} s")
+    return float(arr[0, 0]), float(arr[-1, 0]), [CubicSpline(arr[:, 0], arr[:, k], bc_type="clamped")
+                                                 for k in range(1, width)]  # fmt: skip
 
 
 class WaypointPath(PlatformMotion):
@@ -183,19 +231,7 @@ class WaypointPath(PlatformMotion):
     """
 
     def __init__(self, points: Sequence[Sequence[float]]) -> None:
-        from scipy.interpolate import CubicSpline
-
-        arr = np.asarray(points, dtype=float)
-        if arr.ndim != 2 or arr.shape[1] != 3 or len(arr) < 2:
-            raise TrajectoryError(f"waypoints must be at least two [t, x, y] triples, got shape {arr.shape}")
-        if not np.all(np.isfinite(arr)):
-            raise TrajectoryError("waypoints hold NaN or infinite values")
-        step = np.diff(arr[:, 0])
-        if np.any(step <= 0):
-            i = int(np.flatnonzero(step <= 0)[0])
-            raise TrajectoryError(f"waypoint times must increase strictly: {arr[i + 1, 0]} s follows {arr[i, 0]} s")
-        self.t0, self.tf = float(arr[0, 0]), float(arr[-1, 0])
-        self.splines = [CubicSpline(arr[:, 0], arr[:, k], bc_type="clamped") for k in (1, 2)]
+        self.t0, self.tf, self.splines = _clamped_splines(points, "waypoints must be at least two [t, x, y] triples")
 
     def at(self, t: ArrayLike) -> PlatformState:
         tt = np.clip(_times(t), self.t0, self.tf)
@@ -245,15 +281,73 @@ class Unicycle(PlatformMotion):
                 [u * np.cos(phi) - self.l_G * w * np.sin(phi), u * np.sin(phi) + self.l_G * w * np.cos(phi)]
             )
 
-        self._xy = _integrate(rate, self.span, [x0, y0], "unicycle")
+        self._xy = _integrate(rate, self.span, [x0, y0], "unicycle",
+                              _key("unicycle", self.u.coef, "w", self.w.coef, self.l_G, self.span, pose0))  # fmt: skip
+        self._rates = self.u.deriv(1), self.w.deriv(1)
 
     def at(self, t: ArrayLike) -> PlatformState:
         tt = _inside(t, self.span, "the unicycle")
         phi, u, w = self.heading(tt), self.u(tt), self.w(tt)
-        ud, wd = self.u.deriv(1)(tt), self.w.deriv(1)(tt)
+        ud, wd = self._rates[0](tt), self._rates[1](tt)
         c, s, lg = np.cos(phi), np.sin(phi), self.l_G
         x, y = self._xy(np.clip(tt, *self.span))
         xd, yd = u * c - lg * w * s, u * s + lg * w * c
         xdd = ud * c - u * w * s - lg * (wd * s + w * w * c)
         ydd = ud * s + u * w * c + lg * (wd * c - w * w * s)
         return np.stack([x, y, phi], -1), np.stack([xd, yd, w], -1), np.stack([xdd, ydd, wd], -1)
+
+
+class AxisPlatform(PlatformMotion):
+    """x(t), y(t) and phi(t) each its own single-axis trajectory: a holonomic base's motion (mecanum, casters).
+
+    Each part has ``at(t) -> (pos, vel, acc, jerk)`` with one column (a ``soft_motion`` or ``poly7`` of one axis,
+    :class:`mobman.motion.Hold`, :class:`AxisPolynomial`...): the platform moves sideways, ahead and turns
+    independently. A differential drive cannot follow such a motion unless it satisfies Eq. (1); its
+    residual says how far it is from it.
+    """
+
+    def __init__(self, x: object, y: object, phi: object) -> None:
+        self.parts = (x, y, phi)
+        for name, part in zip(("x", "y", "phi"), self.parts):
+            if not callable(getattr(part, "at", None)):
+                raise TrajectoryError(f"platform {name} must be a trajectory with at(t), got {type(part).__name__}")
+
+    def at(self, t: ArrayLike) -> PlatformState:
+        tt = _times(t)
+        samples = [part.at(tt) for part in self.parts]  # type: ignore[attr-defined]
+        out = [np.hstack([np.asarray(s[k], dtype=float).reshape(len(tt), -1)[:, :1] for s in samples])
+               for k in range(3)]  # fmt: skip
+        return out[0], out[1], out[2]
+
+
+class AxisPolynomial:
+    """One axis as polynomial coefficients in t (lowest order first): ``at(t) -> (pos, vel, acc, jerk)``."""
+
+    def __init__(self, coef: Sequence[float], name: str = "axis") -> None:
+        arr = np.asarray(coef, dtype=float)
+        if arr.ndim != 1 or arr.size == 0 or not np.all(np.isfinite(arr)):
+            raise TrajectoryError(f"platform {name} coefficients must be a non-empty list of finite numbers")
+        self.poly = Polynomial(arr)
+
+    def at(self, t: ArrayLike) -> tuple[NDArray[np.float64], ...]:
+        tt = _times(t)
+        return tuple(self.poly.deriv(k)(tt)[:, None] if k else self.poly(tt)[:, None] for k in range(4))
+
+
+class PoseWaypoints(PlatformMotion):
+    """The pose through waypoints (t_i, x_i, y_i, phi_i): a clamped cubic spline per axis, at rest at both ends."""
+
+    def __init__(self, points: Sequence[Sequence[float]]) -> None:
+        self.t0, self.tf, self.splines = _clamped_splines(points, "pose waypoints must be at least two [t, x, y, phi]",
+                                                          width=4)  # fmt: skip
+
+    def at(self, t: ArrayLike) -> PlatformState:
+        tt = _times(t)
+        inside = np.clip(tt, self.t0, self.tf)
+        out = []
+        for order in range(3):
+            values = np.stack([s(inside, order) for s in self.splines], -1)
+            if order:  # at rest outside the span
+                values[(tt < self.t0) | (tt > self.tf)] = 0.0
+            out.append(values)
+        return out[0], out[1], out[2]

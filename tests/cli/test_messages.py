@@ -78,3 +78,62 @@ def test_a_signal_while_working_still_interrupts(tmp_path, capsys, monkeypatch):
     assert main(["torques", str(tmp_path / "s.toml"), "--out", str(tmp_path / "out")]) == 128 + signal.SIGHUP
     assert "interrupted (SIGHUP); nothing written" in capsys.readouterr().err
     assert not (tmp_path / "out").exists()
+
+
+PLAN = ["plan", "--start", "0", "--goal", "1", "--jmax", "1", "--amax", "1", "--vmax", "1"]
+
+
+def test_argparse_and_mobman_errors_read_alike(capsys):
+    """One form for every error (issue 24, leftover 3): argparse's own said "mobman plan: error: argument ..."
+    where mobman's say "mobman: error: ...". Both are one line, status 2, "mobman: error: " first."""
+    refusals = {
+        "argparse, a bad number": [*PLAN[:4], "x", *PLAN[5:]],
+        "argparse, an unknown command": ["plann"],
+        "argparse, a missing option": ["plan", "--start", "0"],
+        "argparse, a bad choice": ["torques", "s.toml", "--out", "o", "--smoothing", "lowess"],
+        "mobman, after parsing": ["plan", "--start", "0", "0", *PLAN[3:]],
+    }
+    for what, argv in refusals.items():
+        done = run(capsys, *argv)
+        lines = done.stderr.splitlines()
+        assert done.returncode == 2 and len(lines) == 1, (what, done.stderr)
+        assert lines[0].startswith("mobman: error: "), (what, lines[0])
+    assert "(see mobman plan --help)" in run(capsys, *PLAN[:4], "x", *PLAN[5:]).stderr  # the command still named
+
+
+def test_an_unwritable_planner_cache_is_one_line_naming_the_folder_once(tmp_path):
+    """`mobman compile` where the cache folder cannot be made (its parent is a file): the line said "the planner
+    was not compiled: the planner was not compiled: cannot write ..." (leftover 4); now once, naming the folder
+    and the variables that choose it."""
+    (tmp_path / "file").write_text("not a folder")
+    env = {k: v for k, v in os.environ.items() if k not in ("NUMBA_CACHE_DIR", "MOBMAN_PLANNER")}
+    env.update(MOBMAN_CACHE_DIR=str(tmp_path / "file" / "cache"), PYTHONPATH=str(ROOT))
+    proc = subprocess.run([sys.executable, "-m", "mobman", "compile"], capture_output=True, text=True, env=env,
+                          timeout=300)  # fmt: skip (a hang guard)
+    lines = proc.stderr.splitlines()
+    assert proc.returncode == 2 and len(lines) == 1, proc.stderr
+    assert lines[0].count("the planner was not compiled") == 1, lines[0]
+    assert f"cannot write {tmp_path / 'file' / 'cache'}" in lines[0] and "$MOBMAN_CACHE_DIR" in lines[0], lines[0]
+
+
+def test_an_interrupt_that_escaped_an_extensions_python_still_ends_with_130(tmp_path):
+    """SIGINT landing while an extension module runs Python through PyRun_String (some do while they import) left
+    CPython's "unhandled KeyboardInterrupt" note set: mobman caught the interrupt, said its line and chose 130, and
+    the interpreter then killed itself by SIGINT at exit (status -2, no line of its own: 2 of the attack's 24
+    interrupted runs, 12 of 32 runs of export interrupted at 1-2 s). Here the note is set the way the extension
+    set it."""
+    code = (
+        "import ctypes, sys\n"
+        "import mobman.cli as cli\n"
+        "def interrupted(args):\n"
+        "    ctypes.pythonapi.PyRun_SimpleString(b'raise KeyboardInterrupt')\n"
+        "    raise KeyboardInterrupt\n"
+        "cli._cmd_info = interrupted\n"
+        "sys.exit(cli.main(['info', 'paper']))\n"
+    )
+    (tmp_path / "interrupted_info.py").write_text(code)  # run with -m, as the console script runs: python -c exits
+    env = {**os.environ, "PYTHONPATH": f"{ROOT}{os.pathsep}{tmp_path}"}  # another way, past the note
+    proc = subprocess.run([sys.executable, "-m", "interrupted_info"], capture_output=True, text=True, env=env,
+                          timeout=300)  # fmt: skip (a hang guard)
+    assert proc.returncode == 130, (proc.returncode, proc.stderr[-500:])
+    assert proc.stderr.splitlines()[-1] == "mobman: interrupted (SIGINT); nothing written", proc.stderr[-500:]
