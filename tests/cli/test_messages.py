@@ -37,11 +37,15 @@ def test_matplotlib_says_nothing_when_home_cannot_be_written(tmp_path):
     (tmp_path / "s.toml").write_text(SCENARIO)
     env = {k: v for k, v in os.environ.items() if k not in ("MPLCONFIGDIR", "XDG_CONFIG_HOME", "XDG_CACHE_HOME")}
     env.update(HOME=str(tmp_path / "home"), PYTHONPATH=str(ROOT))
-    proc = subprocess.run([sys.executable, "-m", "mobman", "torques", str(tmp_path / "s.toml"), "--out",
-                           str(tmp_path / "out")], capture_output=True, text=True, env=env, timeout=300)  # fmt: skip
-    assert proc.returncode == 0, proc.stderr
-    assert proc.stderr == "", proc.stderr  # was "mkdir -p failed ..." and "Matplotlib created a temporary ..."
+    with subprocess.Popen([sys.executable, "-m", "mobman", "torques", str(tmp_path / "s.toml"), "--out",
+                           str(tmp_path / "out")], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                          env=env) as proc:  # fmt: skip
+        _, stderr = proc.communicate(timeout=300)  # a hang guard
+    assert proc.returncode == 0, stderr
+    assert stderr == "", stderr  # was "mkdir -p failed ..." and "Matplotlib created a temporary ..."
     assert (tmp_path / "out" / "torques.png").stat().st_size > 1000
+    # its temporary matplotlib folder goes with it (other processes' folders may be there: CompletedProcess had no
+    # pid, so this line raised AttributeError whenever one was)
     assert not [p for p in Path("/tmp").glob("mobman-matplotlib-*") if str(proc.pid) in p.name]
 
 
