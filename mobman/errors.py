@@ -16,9 +16,13 @@ MAX_SHOWN = 80
 
 
 def shown(value: object) -> str:
-    """``repr(value)``, cut to :data:`MAX_SHOWN` characters (a 1 MB value is not echoed whole)."""
+    """``repr(value)``, cut to about :data:`MAX_SHOWN` characters (a 1 MB value is not echoed whole): its start and
+    its end, where a path keeps its file name."""
     text = repr(value)
-    return text if len(text) <= MAX_SHOWN else f"{text[: MAX_SHOWN - 20]}... ({len(text)} characters)"
+    if len(text) <= MAX_SHOWN:
+        return text
+    half = (MAX_SHOWN - 20) // 2
+    return f"{text[:half]}...{text[-half:]} ({len(text)} characters)"
 
 
 class MobmanError(Exception):

@@ -141,3 +141,14 @@ def test_an_interrupt_that_escaped_an_extensions_python_still_ends_with_130(tmp_
                           timeout=300)  # fmt: skip (a hang guard)
     assert proc.returncode == 130, (proc.returncode, proc.stderr[-500:])
     assert proc.stderr.splitlines()[-1] == "mobman: interrupted (SIGINT); nothing written", proc.stderr[-500:]
+
+
+def test_a_long_value_is_shown_by_its_start_and_its_end():
+    """A long path keeps its file name in a message (the start alone lost it under a deep temporary folder)."""
+    from mobman.errors import MAX_SHOWN, shown
+
+    path = "/tmp/" + "deep/" * 40 + "a\0b.csv"
+    text = shown(path)
+    assert len(text) < MAX_SHOWN + 25
+    assert text.startswith("'/tmp/deep/") and "a\\x00b.csv'" in text and f"({len(repr(path))} characters)" in text
+    assert shown("short") == "'short'"
