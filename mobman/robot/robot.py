@@ -390,6 +390,8 @@ def robot_from_urdf(
         if isinstance(value, str) or not (value is None or all(isinstance(v, str) for v in value)):
             raise RobotError(f"{key} must be a sequence of joint names, got {value!r}")
     declared = None if contacts is None else _declared_contacts(contacts)
+    if roller_angles is not None:
+        roller_angles = dict(roller_angles)  # a mapping or (joint, angle) pairs (a scenario's, hashable)
     tree = parse_tree(text, source)
     general = find_base(tree, efforts(text), source, base_kind, package_dirs, base, roller_angles, wheels)
     if general is not None:

@@ -1,0 +1,35 @@
+"""A scenario's base keys reach the model: roller_angles per wheel change the mecanum formula."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from mobman.dynamics.bases import base_kinematics
+from mobman.files.scenario import load_scenario
+from tests.support.base_urdfs import Base, mecanum_urdf
+
+CORNERS = ("front_left", "front_right", "rear_left", "rear_right")
+
+
+def test_roller_angles_of_a_scenario_give_the_rates_of_that_arrangement(tmp_path):
+    """Rollers at +45 degrees on every wheel: r w_i = v_x - v_y - (x_i + y_i) omega (Lynch and Park, Eq. (13.10)).
+
+    The scenario's table used to reach the loader as (name, angle) pairs, refused as unknown wheel names."""
+    b = Base(arm=False)
+    (tmp_path / "robot.urdf").write_text(mecanum_urdf(b))
+    angles = ", ".join(f"wheel_{c}_joint = 45.0" for c in CORNERS)
+    (tmp_path / "s.toml").write_text(
+        f'robot = "robot.urdf"\nbase = "mecanum"\nroller_angles = {{ {angles} }}\n'
+        '[time]\nduration = 1.0\ndt = 0.05\n[platform]\ntype = "holonomic"\nx = [0.0, 0.1]\ny = [0.0, 0.2]\n'
+        "phi = [0.0, 0.3]\n"
+    )
+    scenario = load_scenario(tmp_path / "s.toml")
+    motion = scenario.motion()
+    kin = base_kinematics(scenario.robot, motion)
+    phi = motion.q[:, 2]
+    vx = np.cos(phi) * motion.q_dot[:, 0] + np.sin(phi) * motion.q_dot[:, 1]
+    vy = -np.sin(phi) * motion.q_dot[:, 0] + np.cos(phi) * motion.q_dot[:, 1]
+    w = motion.q_dot[:, 2]
+    for corner, (x, y, _) in b.wheel_centres().items():
+        rate = kin.rate[:, kin.joints.index(f"wheel_{corner}_joint")]
+        np.testing.assert_allclose(rate * b.radius, vx - vy - (x + y) * w, rtol=0, atol=1e-12)
