@@ -402,6 +402,8 @@ def robot_from_urdf(
         names: tuple[str, ...] = general.joints
         notes: list[str] = []
     else:
+        if roller_angles:
+            raise RobotError(f"{source}: roller_angles apply to a mecanum base, not to a differential drive")
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
             names = wheel_names(tree, source, wheels, package_dirs, base)

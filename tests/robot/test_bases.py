@@ -114,3 +114,10 @@ def test_bad_base_options_are_one_line(tmp_path):
     with pytest.raises(RobotError, match="needs a wheel below a powered vertical steering joint"):
         _load(tmp_path, text, base="caster")
     np.testing.assert_equal(_load(tmp_path, text, base="mecanum", wheel_radius=0.1).wheels[0].radius, 0.1)
+
+
+def test_roller_angles_on_a_differential_drive_are_refused(tmp_path):
+    """They were dropped silently (exit 0): a differential drive has no rollers, the user meant another robot."""
+    text = bu.offset_caster_urdf(bu.Base(caster_offset=0.03))
+    with pytest.raises(RobotError, match="roller_angles apply to a mecanum base, not to a differential drive"):
+        _load(tmp_path, text, roller_angles={"wheel_left_joint": 45.0})
