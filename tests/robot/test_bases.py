@@ -121,3 +121,13 @@ def test_roller_angles_on_a_differential_drive_are_refused(tmp_path):
     text = bu.offset_caster_urdf(bu.Base(caster_offset=0.03))
     with pytest.raises(RobotError, match="roller_angles apply to a mecanum base, not to a differential drive"):
         _load(tmp_path, text, roller_angles={"wheel_left_joint": 45.0})
+
+
+def test_a_steered_base_named_differential_is_refused(tmp_path):
+    """A car named base = "differential" crashed (ValueError from max()) or, with an arm, ran its steered front
+    wheels as arm joints off the ground: a wrong model."""
+    for arm in (False, True):
+        folder = tmp_path / str(arm)
+        folder.mkdir()
+        with pytest.raises(RobotError, match="base = 'differential', but wheels below powered steering joints"):
+            _load(folder, bu.car_urdf(bu.Base(arm=arm)), base="differential")
