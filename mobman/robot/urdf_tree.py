@@ -144,6 +144,14 @@ def _number(element: ET.Element, key: str, what: str, source: str) -> float | No
     return None if text is None else _floats(text, 1, f"{what} {key}", source, ())[0]
 
 
+def _size(element: ET.Element, key: str, what: str, source: str) -> float | None:
+    """A shape's radius or length [m]: a number >= 0 (a negative one would move the shape's lowest point)."""
+    value = _number(element, key, what, source)
+    if value is not None and value < 0.0:
+        raise RobotError(f"{source}: {what} {key} must be >= 0 [m], got {element.get(key)!r}")
+    return value
+
+
 def _geometry(element: ET.Element, what: str, source: str) -> Geometry:
     origin = _origin(element.find("origin"), what, source)
     shape = element.find("geometry")
@@ -152,10 +160,10 @@ def _geometry(element: ET.Element, what: str, source: str) -> Geometry:
         return Geometry("unknown", origin)
     if first.tag == "cylinder":
         return Geometry(
-            "cylinder", origin, _number(first, "radius", what, source), _number(first, "length", what, source)
+            "cylinder", origin, _size(first, "radius", what, source), _size(first, "length", what, source)
         )
     if first.tag == "sphere":
-        return Geometry("sphere", origin, _number(first, "radius", what, source))
+        return Geometry("sphere", origin, _size(first, "radius", what, source))
     if first.tag == "mesh":
         scale = _floats(first.get("scale"), 3, f"{what} mesh scale", source, (1.0, 1.0, 1.0))
         return Geometry("mesh", origin, filename=first.get("filename"), scale=(scale[0], scale[1], scale[2]))

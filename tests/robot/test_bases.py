@@ -131,3 +131,12 @@ def test_a_steered_base_named_differential_is_refused(tmp_path):
         folder.mkdir()
         with pytest.raises(RobotError, match="base = 'differential', but wheels below powered steering joints"):
             _load(folder, bu.car_urdf(bu.Base(arm=arm)), base="differential")
+
+
+def test_a_wheel_of_negative_radius_is_refused(tmp_path):
+    """A cylinder of radius -0.08 m dropped that wheel from the base (its lowest point 0.16 m up) and the base ran
+    on three wheels, exit 0."""
+    b = bu.Base()
+    text = bu.mecanum_urdf(b).replace(f'radius="{b.radius!r}"', 'radius="-0.08"', 1)
+    with pytest.raises(RobotError, match="link 'wheel_front_left_link' collision radius must be >= 0 \\[m\\], got '-0.08'"):
+        _load(tmp_path, text, base="mecanum")
