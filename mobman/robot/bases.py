@@ -344,6 +344,8 @@ def find_base(
             f"{source}: base = {kind!r} needs three or more fixed wheels on the ground and no steered ones; found "
             f"{len(fixed)} fixed ({', '.join(f.joint.name for f in fixed) or 'none'}) and {len(steered)} steered"
         )
+    if roller_angles and steered:
+        raise RobotError(f"{source}: roller_angles apply to a mecanum base, not to one with steered wheels")
     if steered:
         wheels = [_steered_wheel(f, tree, model) if f.steering is not None else _fixed_wheel(f, tree, model)
                   for f in ground if f.steering is None or f in steered]  # fmt: skip
@@ -363,6 +365,8 @@ def find_base(
             )
     else:
         rule = _rule(kind, "")
+    if roller_angles and kind != "mecanum":
+        raise RobotError(f"{source}: roller_angles apply to a mecanum base, not to a {kind} one")
     base_wheels = [_fixed_wheel(f, tree, model) for f in fixed]
     if kind == "mecanum":
         base_wheels = _rollers(base_wheels, roller_angles or {}, source)

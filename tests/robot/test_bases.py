@@ -140,3 +140,14 @@ def test_a_wheel_of_negative_radius_is_refused(tmp_path):
     text = bu.mecanum_urdf(b).replace(f'radius="{b.radius!r}"', 'radius="-0.08"', 1)
     with pytest.raises(RobotError, match="link 'wheel_front_left_link' collision radius must be >= 0 \\[m\\], got '-0.08'"):
         _load(tmp_path, text, base="mecanum")
+
+
+def test_roller_angles_on_a_steered_or_skid_base_found_by_the_rule_are_refused(tmp_path):
+    """A car (steered, found from the geometry) or a base whose wheel names say skid took them silently."""
+    car = tmp_path / "car"
+    car.mkdir()
+    with pytest.raises(RobotError, match="roller_angles apply to a mecanum base, not to one with steered wheels"):
+        _load(car, bu.car_urdf(), roller_angles={"wheel_front_left_joint": 45.0})
+    skid = bu.skid_steer_urdf(bu.Base(arm=False)).replace("wheel_", "skid_wheel_")
+    with pytest.raises(RobotError, match="roller_angles apply to a mecanum base, not to a skid_steer one"):
+        _load(tmp_path, skid, roller_angles={"skid_wheel_front_left_joint": 45.0})
