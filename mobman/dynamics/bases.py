@@ -270,6 +270,7 @@ def base_solution(robot: Robot, motion: Motion, swivels: dict[str, float] | None
     joints = (*robot.base_actuators, *robot.driven_joints)
     actuation = JointActuation(robot.model, joints)
     sol = inverse_dynamics(robot.model, constraint, actuation, q, v, a)
+    _require_balance(robot, motion, sol.fit_residual)
     mats = constraint.matrices(q)
     generalised = -(np.swapaxes(mats, 1, 2) @ sol.lam[..., None])[..., 0]
     root = robot.model.joints[robot.model.getJointId("root_joint")].idx_v
@@ -277,6 +278,23 @@ def base_solution(robot: Robot, motion: Motion, swivels: dict[str, float] | None
     null = constraint.null_spaces(q, mats)
     return BaseSolution(kin, joints, sol.tau, sol.lam, generalised[:, root : root + 2], sol.fit_residual,
                         internal_torques(np.swapaxes(null, 1, 2) @ e))  # fmt: skip
+
+
+UNBALANCED = 1e-6
+"""[-] Largest fit residual of Eq. (14), as a fraction of the robot's weight (plus 1 N), the motors may leave."""
+
+
+def _require_balance(robot: Robot, motion: Motion, fit: Arr) -> None:
+    """Refuse a motion the base's motors cannot produce: Eq. (14) left unbalanced (a platform direction no motor
+    drives, e.g. every mecanum roller at the same angle), where least squares would give huge, wrong torques."""
+    weight = 9.81 * sum(inertia.mass for inertia in robot.model.inertias)
+    worst = int(np.argmax(fit)) if len(fit) else 0
+    if len(fit) and not float(fit[worst]) <= UNBALANCED * (1.0 + weight):
+        raise DynamicsError(
+            f"the {robot.base_kind} base's motors cannot produce this motion: Eq. (14) stays unbalanced by "
+            f"{float(fit[worst]):.3g} N at t={float(motion.t[worst]):.6g} s (a direction of the platform or of a joint "
+            "that no motor drives: check roller_angles and the transmissions)"
+        )
 
 
 def internal_torques(p: Arr) -> Arr:

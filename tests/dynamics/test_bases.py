@@ -196,3 +196,19 @@ def test_the_differential_drive_through_the_general_assembly_equals_todays_resul
         x, y = getattr(today, field), getattr(general, field)
         assert np.abs(x - y).max() <= 1e-12 * max(1.0, np.abs(x).max()), field
     assert np.abs(general.fit_residual).max() <= 1e-12 * max(1.0, np.abs(today.tau).max())
+
+
+def test_a_motion_no_motor_can_drive_is_refused(tmp_path):
+    """Rollers at +45 degrees on every wheel: r w_i = v_x - v_y - (x_i + y_i) omega leaves (v_x, v_y) = (1, 1)
+    turning no wheel, so no motor pushes that way. Accelerating along it gave 3e15 N m with exit 0 (least squares
+    on an unbalanced Eq. (14)); the X arrangement drives the same motion with Eq. (14) balanced."""
+    from mobman.errors import DynamicsError
+
+    b = bu.Base(arm=False)
+    diagonal = PolynomialPlatform([0.0, 0.0, 0.1], [0.0, 0.0, 0.1], [0.0])
+    angles = {f"wheel_{c}_joint": 45.0 for c in ("front_left", "front_right", "rear_left", "rear_right")}
+    alike = _load(tmp_path, bu.mecanum_urdf(b), base="mecanum", roller_angles=angles)
+    with pytest.raises(DynamicsError, match="motors cannot produce this motion: Eq. \\(14\\) stays unbalanced"):
+        torques(alike, _motion(alike, diagonal))
+    x_arrangement = _load(tmp_path, bu.mecanum_urdf(b), base="mecanum")
+    assert np.max(torques(x_arrangement, _motion(x_arrangement, diagonal)).fit_residual) < 1e-9
