@@ -25,6 +25,10 @@ LATERAL_FRICTION = 0.5
 KEYS = ("rolling_resistance", "lateral_friction", "x_icr")
 
 
+MAX_COEFFICIENT = 10.0
+"""[-] Largest rolling resistance or lateral friction coefficient taken (beyond, a typo, not a floor)."""
+
+
 @dataclass(frozen=True)
 class SkidFriction:
     """Friction and ICR of a skid-steered base.
@@ -48,6 +52,9 @@ class SkidFriction:
                            ("lateral_friction", self.lateral_friction)):  # fmt: skip
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value < 0:
                 raise RobotError(f"skid_steer.{key} must be a finite number >= 0 [-], got {value!r}")
+            if value > MAX_COEFFICIENT:
+                raise RobotError(f"skid_steer.{key} must be at most {MAX_COEFFICIENT:g} [-] (a tyre on a floor: below 2), "
+                                 f"got {value!r}")  # fmt: skip
         if self.lateral_friction == 0:
             raise RobotError("skid_steer.lateral_friction must be positive: a skid-steered base turns against it")
         x = self.x_icr

@@ -55,6 +55,9 @@ def test_defaults_are_said(tmp_path):
         ("[skid_steer]\nx_icr = 0.4", "skid_steer", "skid_steer.x_icr = 0.4 m must lie within the wheelbase"),
         ("[skid_steer]\nlateral_friction = -0.1", "skid_steer", "skid_steer.lateral_friction must be a finite number"),
         ("[skid_steer]\nrolling = 0.1", "skid_steer", "unknown key skid_steer.'rolling'"),
+        # 1e300 overflowed the dynamics: "fit_residual is not finite ... check the motion's magnitudes"
+        ("[skid_steer]\nrolling_resistance = 1e300", "skid_steer", "skid_steer.rolling_resistance must be at most 10"),
+        ("[skid_steer]\nlateral_friction = 1e300", "skid_steer", "skid_steer.lateral_friction must be at most 10"),
         ("[skid_steer]\nlateral_friction = 0.5", "mecanum", "applies to a skid_steer base, not to a mecanum one"),
     ],  # fmt: skip
 )
