@@ -37,11 +37,15 @@ def test_matplotlib_says_nothing_when_home_cannot_be_written(tmp_path):
     (tmp_path / "s.toml").write_text(SCENARIO)
     env = {k: v for k, v in os.environ.items() if k not in ("MPLCONFIGDIR", "XDG_CONFIG_HOME", "XDG_CACHE_HOME")}
     env.update(HOME=str(tmp_path / "home"), PYTHONPATH=str(ROOT))
-    proc = subprocess.run([sys.executable, "-m", "mobman", "torques", str(tmp_path / "s.toml"), "--out",
-                           str(tmp_path / "out")], capture_output=True, text=True, env=env, timeout=300)  # fmt: skip
-    assert proc.returncode == 0, proc.stderr
-    assert proc.stderr == "", proc.stderr  # was "mkdir -p failed ..." and "Matplotlib created a temporary ..."
+    with subprocess.Popen([sys.executable, "-m", "mobman", "torques", str(tmp_path / "s.toml"), "--out",
+                           str(tmp_path / "out")], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                          env=env) as proc:  # fmt: skip
+        _, stderr = proc.communicate(timeout=300)  # a hang guard
+    assert proc.returncode == 0, stderr
+    assert stderr == "", stderr  # was "mkdir -p failed ..." and "Matplotlib created a temporary ..."
     assert (tmp_path / "out" / "torques.png").stat().st_size > 1000
+    # its temporary matplotlib folder goes with it (other processes' folders may be there: CompletedProcess had no
+    # pid, so this line raised AttributeError whenever one was)
     assert not [p for p in Path("/tmp").glob("mobman-matplotlib-*") if str(proc.pid) in p.name]
 
 
@@ -137,3 +141,14 @@ def test_an_interrupt_that_escaped_an_extensions_python_still_ends_with_130(tmp_
                           timeout=300)  # fmt: skip (a hang guard)
     assert proc.returncode == 130, (proc.returncode, proc.stderr[-500:])
     assert proc.stderr.splitlines()[-1] == "mobman: interrupted (SIGINT); nothing written", proc.stderr[-500:]
+
+
+def test_a_long_value_is_shown_by_its_start_and_its_end():
+    """A long path keeps its file name in a message (the start alone lost it under a deep temporary folder)."""
+    from mobman.errors import MAX_SHOWN, shown
+
+    path = "/tmp/" + "deep/" * 40 + "a\0b.csv"
+    text = shown(path)
+    assert len(text) < MAX_SHOWN + 25
+    assert text.startswith("'/tmp/deep/") and "a\\x00b.csv'" in text and f"({len(repr(path))} characters)" in text
+    assert shown("short") == "'short'"

@@ -33,6 +33,7 @@ from mobman.sweep.cases import CHECKS, METRICS, CaseContext
 from mobman.sweep.report import write_sweep
 from mobman.sweep.run import STAGING, SweepOptions, _part_text, run_sweep, staging_dir
 from mobman.sweep.spec import MAX_CASES, SweepError, load_sweep, sweep_from_data
+from tests.support.hang import hang_guard
 from tests.support.servers import loopback_server
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -42,14 +43,8 @@ HANG_SECONDS = 120  # [s]: a sweep of a few paper cases takes a few seconds; thi
 
 @pytest.fixture(autouse=True)
 def _hang_guard():
-    def ring(signum, frame):
-        raise TimeoutError(f"the case ran longer than {HANG_SECONDS} s: a hang")
-
-    old = signal.signal(signal.SIGALRM, ring)
-    signal.setitimer(signal.ITIMER_REAL, HANG_SECONDS)
-    yield
-    signal.setitimer(signal.ITIMER_REAL, 0)
-    signal.signal(signal.SIGALRM, old)
+    with hang_guard(HANG_SECONDS):
+        yield
 
 
 def _sweep_file(d: Path, masses: list[float]) -> Path:
@@ -288,7 +283,8 @@ def test_sigkill_to_one_worker_of_the_command_line_sweep(reference, tmp_path):
     d, whole = reference
     big = tmp_path / "sweep.toml"
     shutil.copy(d / "paper.toml", tmp_path / "paper.toml")
-    big.write_text('scenario = "paper.toml"\n[vary]\n"payload.mass" = { start = 0.0, stop = 1.5, num = 40 }\n')
+    # 20 cases, one a chunk: the worker is killed once the first is staged, with the others still to come
+    big.write_text('scenario = "paper.toml"\n[vary]\n"payload.mass" = { start = 0.0, stop = 1.5, num = 20 }\n')
     out = tmp_path / "out"
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     proc = subprocess.Popen([sys.executable, "-m", "mobman", "sweep", str(big), "--out", str(out), "--workers", "2",
@@ -306,7 +302,7 @@ def test_sigkill_to_one_worker_of_the_command_line_sweep(reference, tmp_path):
         proc.wait()
     assert proc.returncode == 0, stderr
     table = pq.read_table(out / "sweep.parquet")
-    assert table.num_rows == 40 and table.column("status").to_pylist().count("error") == 0
+    assert table.num_rows == 20 and table.column("status").to_pylist().count("error") == 0
     reference_run = run_sweep(load_sweep(big), tmp_path / "again")
     assert table.drop_columns(["key"]).equals(reference_run.table.drop_columns(["key"]))
 
