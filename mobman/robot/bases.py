@@ -330,7 +330,7 @@ def find_base(
         raise RobotError(
             f"{source}: base = 'differential', but wheels below powered steering joints touch the ground "
             f"({', '.join(f.joint.name for f in steered)}): a steered base, which a differential drive would model "
-            "wrongly (its steering joints as an arm); leave base out or name it base = \"steered\""
+            'wrongly (its steering joints as an arm); leave base out or name it base = "steered"'
         )
     if kind == "differential" or (kind is None and not steered and len(fixed) <= 2):
         return None

@@ -53,8 +53,8 @@ class SkidFriction:
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value < 0:
                 raise RobotError(f"skid_steer.{key} must be a finite number >= 0 [-], got {value!r}")
             if value > MAX_COEFFICIENT:
-                raise RobotError(f"skid_steer.{key} must be at most {MAX_COEFFICIENT:g} [-] (a tyre on a floor: below 2), "
-                                 f"got {value!r}")  # fmt: skip
+                raise RobotError(f"skid_steer.{key} must be at most {MAX_COEFFICIENT:g} [-] (a tyre on a floor: "
+                                 f"below 2), got {value!r}")  # fmt: skip
         if self.lateral_friction == 0:
             raise RobotError("skid_steer.lateral_friction must be positive: a skid-steered base turns against it")
         x = self.x_icr

@@ -159,9 +159,7 @@ def _geometry(element: ET.Element, what: str, source: str) -> Geometry:
     if first is None:
         return Geometry("unknown", origin)
     if first.tag == "cylinder":
-        return Geometry(
-            "cylinder", origin, _size(first, "radius", what, source), _size(first, "length", what, source)
-        )
+        return Geometry("cylinder", origin, _size(first, "radius", what, source), _size(first, "length", what, source))
     if first.tag == "sphere":
         return Geometry("sphere", origin, _size(first, "radius", what, source))
     if first.tag == "mesh":

@@ -138,7 +138,8 @@ def test_a_wheel_of_negative_radius_is_refused(tmp_path):
     on three wheels, exit 0."""
     b = bu.Base()
     text = bu.mecanum_urdf(b).replace(f'radius="{b.radius!r}"', 'radius="-0.08"', 1)
-    with pytest.raises(RobotError, match="link 'wheel_front_left_link' collision radius must be >= 0 \\[m\\], got '-0.08'"):
+    message = "link 'wheel_front_left_link' collision radius must be >= 0 \\[m\\], got '-0.08'"
+    with pytest.raises(RobotError, match=message):
         _load(tmp_path, text, base="mecanum")
 
 
