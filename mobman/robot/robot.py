@@ -390,6 +390,8 @@ def robot_from_urdf(
         if isinstance(value, str) or not (value is None or all(isinstance(v, str) for v in value)):
             raise RobotError(f"{key} must be a sequence of joint names, got {value!r}")
     declared = None if contacts is None else _declared_contacts(contacts)
+    if roller_angles is not None:
+        roller_angles = dict(roller_angles)  # a mapping or (joint, angle) pairs (a scenario's, hashable)
     tree = parse_tree(text, source)
     general = find_base(tree, efforts(text), source, base_kind, package_dirs, base, roller_angles, wheels)
     if general is not None:
@@ -400,6 +402,8 @@ def robot_from_urdf(
         names: tuple[str, ...] = general.joints
         notes: list[str] = []
     else:
+        if roller_angles:
+            raise RobotError(f"{source}: roller_angles apply to a mecanum base, not to a differential drive")
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
             names = wheel_names(tree, source, wheels, package_dirs, base)

@@ -114,3 +114,41 @@ def test_bad_base_options_are_one_line(tmp_path):
     with pytest.raises(RobotError, match="needs a wheel below a powered vertical steering joint"):
         _load(tmp_path, text, base="caster")
     np.testing.assert_equal(_load(tmp_path, text, base="mecanum", wheel_radius=0.1).wheels[0].radius, 0.1)
+
+
+def test_roller_angles_on_a_differential_drive_are_refused(tmp_path):
+    """They were dropped silently (exit 0): a differential drive has no rollers, the user meant another robot."""
+    text = bu.offset_caster_urdf(bu.Base(caster_offset=0.03))
+    with pytest.raises(RobotError, match="roller_angles apply to a mecanum base, not to a differential drive"):
+        _load(tmp_path, text, roller_angles={"wheel_left_joint": 45.0})
+
+
+def test_a_steered_base_named_differential_is_refused(tmp_path):
+    """A car named base = "differential" crashed (ValueError from max()) or, with an arm, ran its steered front
+    wheels as arm joints off the ground: a wrong model."""
+    for arm in (False, True):
+        folder = tmp_path / str(arm)
+        folder.mkdir()
+        with pytest.raises(RobotError, match="base = 'differential', but wheels below powered steering joints"):
+            _load(folder, bu.car_urdf(bu.Base(arm=arm)), base="differential")
+
+
+def test_a_wheel_of_negative_radius_is_refused(tmp_path):
+    """A cylinder of radius -0.08 m dropped that wheel from the base (its lowest point 0.16 m up) and the base ran
+    on three wheels, exit 0."""
+    b = bu.Base()
+    text = bu.mecanum_urdf(b).replace(f'radius="{b.radius!r}"', 'radius="-0.08"', 1)
+    message = "link 'wheel_front_left_link' collision radius must be >= 0 \\[m\\], got '-0.08'"
+    with pytest.raises(RobotError, match=message):
+        _load(tmp_path, text, base="mecanum")
+
+
+def test_roller_angles_on_a_steered_or_skid_base_found_by_the_rule_are_refused(tmp_path):
+    """A car (steered, found from the geometry) or a base whose wheel names say skid took them silently."""
+    car = tmp_path / "car"
+    car.mkdir()
+    with pytest.raises(RobotError, match="roller_angles apply to a mecanum base, not to one with steered wheels"):
+        _load(car, bu.car_urdf(), roller_angles={"wheel_front_left_joint": 45.0})
+    skid = bu.skid_steer_urdf(bu.Base(arm=False)).replace("wheel_", "skid_wheel_")
+    with pytest.raises(RobotError, match="roller_angles apply to a mecanum base, not to a skid_steer one"):
+        _load(tmp_path, skid, roller_angles={"skid_wheel_front_left_joint": 45.0})
