@@ -272,12 +272,27 @@ def _found_wheels(tree: UrdfTree, source: str, package_dirs: Sequence[str], base
         except RobotError:
             continue
         if shape is None:
+            _refuse_zero_size(tree, joint.name, joint.child, source)
             continue
         point = placements[steering.child][:3, 3] if steering is not None else None
         sign = 1.0 if steering is None else float(np.sign((placements[steering.child][:3, :3] @ steering.axis)[2]))
         out.append(_Found(joint, placement[:3, 3], axis / np.linalg.norm(axis), shape.radius, shape.tread, steering,
                           point, sign))  # fmt: skip
     return out
+
+
+def _refuse_zero_size(tree: UrdfTree, joint: str, link: str, source: str) -> None:
+    """A wheel-like joint (continuous, horizontal axis, on the base) whose collision shape has no size is a broken
+    wheel, not a support to leave out: the base would run on the others with exit 0."""
+    for geom in tree.link(link).collisions:
+        empty = (geom.kind in ("cylinder", "sphere") and geom.radius == 0.0) or (
+            geom.kind == "box" and geom.size is not None and min(geom.size) == 0.0
+        )
+        if empty:
+            raise RobotError(
+                f"{source}: joint {joint!r} turns about a horizontal axis like a wheel, but its link {link!r} has a "
+                f"collision {geom.kind} of size 0: give the wheel its shape"
+            )
 
 
 def _named(found: Sequence[_Found], words: Sequence[str]) -> bool:

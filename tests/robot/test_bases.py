@@ -143,6 +143,15 @@ def test_a_wheel_of_negative_radius_is_refused(tmp_path):
         _load(tmp_path, text, base="mecanum")
 
 
+def test_a_wheel_of_zero_radius_is_refused(tmp_path):
+    """A cylinder of radius 0 made that wheel a locked caster and a mecanum base ran on three wheels, exit 0."""
+    b = bu.Base()
+    text = bu.mecanum_urdf(b).replace(f'radius="{b.radius!r}"', 'radius="0"', 1)
+    message = "joint 'wheel_front_left_joint' turns about a horizontal axis like a wheel, but its link"
+    with pytest.raises(RobotError, match=message):
+        _load(tmp_path, text, base="mecanum")
+
+
 def test_roller_angles_on_a_steered_or_skid_base_found_by_the_rule_are_refused(tmp_path):
     """A car (steered, found from the geometry) or a base whose wheel names say skid took them silently."""
     car = tmp_path / "car"
