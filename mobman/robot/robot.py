@@ -455,8 +455,12 @@ def robot_from_urdf(
         raise RobotError(f"reference_offset must be a finite number of metres, got {reference_offset!r}")
     model = _lock(_build(text, source), tree, locked)
     if general is not None:
-        return _general_robot(tree, text, source, model, general, found, tuple(kinds), passive, suspension,
-                              end_effector, package_dirs, wheel_radius, joint_friction, wheels, declared)  # fmt: skip
+        robot = _general_robot(tree, text, source, model, general, found, tuple(kinds), passive, suspension,
+                               end_effector, package_dirs, wheel_radius, joint_friction, wheels, declared)  # fmt: skip
+        robot = replace(robot, notes=robot.notes + _roller_notes(source, robot.base, roller_angles or {}))
+        for note in robot.notes:
+            warnings.warn(note, MobmanWarning, stacklevel=2)
+        return robot
     pair = (names[0], names[1])
     drive = find_drive(tree, model, pin.neutral(model), source, pair, wheel_radius, package_dirs, base, track)
     offset = 0.0 - drive.axle_x  # (not -axle_x: no negative zero)
@@ -560,6 +564,19 @@ def _general_robot(  # type: ignore[no-untyped-def]
         track_source="", suspension=tuple(dict.fromkeys(suspension)), wheels_rule=general.rule, contacts=declared,
         notes=(), base=general,
     )  # fmt: skip
+
+
+def _roller_notes(source: str, base: Base | None, given: Mapping[str, float]) -> tuple[str, ...]:
+    """A warning where mecanum roller angles are the default: a URDF rarely models the rollers, and their
+    handedness changes the wheel rates' signs."""
+    wheels = base.wheels if base is not None else ()
+    assumed = [w.joint for w in wheels if w.role == "swedish" and w.joint not in given]
+    if not assumed:
+        return ()
+    return (
+        f"{source}: the URDF models no rollers: the roller angles of {', '.join(assumed)} are assumed, the usual X "
+        "arrangement's (+-45 deg by the wheel's quadrant); give them with roller_angles if the base differs",
+    )
 
 
 def _guess_notes(source: str, drive: DriveGeometry) -> tuple[str, ...]:

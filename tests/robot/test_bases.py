@@ -161,3 +161,22 @@ def test_roller_angles_on_a_steered_or_skid_base_found_by_the_rule_are_refused(t
     skid = bu.skid_steer_urdf(bu.Base(arm=False)).replace("wheel_", "skid_wheel_")
     with pytest.raises(RobotError, match="roller_angles apply to a mecanum base, not to a skid_steer one"):
         _load(tmp_path, skid, roller_angles={"skid_wheel_front_left_joint": 45.0})
+
+
+def test_assumed_roller_angles_are_said_and_given_ones_are_not(tmp_path):
+    """A URDF rarely models the rollers: the X arrangement's default is an assumption, warned; given angles are not."""
+    from mobman.errors import MobmanWarning
+
+    path = write(tmp_path, bu.mecanum_urdf(bu.Base()))
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        robot = load_robot(path, base="mecanum", roller_angles={"wheel_front_left_joint": 45.0})
+    said = [str(w.message) for w in caught if issubclass(w.category, MobmanWarning)]
+    assert len(said) == 1 and said == list(robot.notes), said
+    assumed = said[0].split("the roller angles of ")[1].split(" are assumed")[0].split(", ")
+    assert sorted(assumed) == ["wheel_front_right_joint", "wheel_rear_left_joint", "wheel_rear_right_joint"], said
+    every = {w.joint: 45.0 for w in robot.base.wheels}
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        load_robot(path, base="mecanum", roller_angles=every)
+    assert not [w for w in caught if issubclass(w.category, MobmanWarning)]
