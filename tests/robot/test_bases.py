@@ -133,21 +133,18 @@ def test_a_steered_base_named_differential_is_refused(tmp_path):
             _load(folder, bu.car_urdf(bu.Base(arm=arm)), base="differential")
 
 
-def test_a_wheel_of_negative_radius_is_refused(tmp_path):
-    """A cylinder of radius -0.08 m dropped that wheel from the base (its lowest point 0.16 m up) and the base ran
-    on three wheels, exit 0."""
+@pytest.mark.parametrize(
+    ("radius", "message"),
+    [
+        ("-0.08", "link 'wheel_front_left_link' collision radius must be >= 0 \\[m\\], got '-0.08'"),
+        ("0", "joint 'wheel_front_left_joint' turns about a horizontal axis like a wheel, but its link"),
+    ],
+)
+def test_a_wheel_of_negative_or_zero_radius_is_refused(tmp_path, radius, message):
+    """A cylinder of radius -0.08 m (its lowest point 0.16 m up) or 0 (a locked caster then) dropped that wheel
+    from the base, and the base ran on three wheels, exit 0."""
     b = bu.Base()
-    text = bu.mecanum_urdf(b).replace(f'radius="{b.radius!r}"', 'radius="-0.08"', 1)
-    message = "link 'wheel_front_left_link' collision radius must be >= 0 \\[m\\], got '-0.08'"
-    with pytest.raises(RobotError, match=message):
-        _load(tmp_path, text, base="mecanum")
-
-
-def test_a_wheel_of_zero_radius_is_refused(tmp_path):
-    """A cylinder of radius 0 made that wheel a locked caster and a mecanum base ran on three wheels, exit 0."""
-    b = bu.Base()
-    text = bu.mecanum_urdf(b).replace(f'radius="{b.radius!r}"', 'radius="0"', 1)
-    message = "joint 'wheel_front_left_joint' turns about a horizontal axis like a wheel, but its link"
+    text = bu.mecanum_urdf(b).replace(f'radius="{b.radius!r}"', f'radius="{radius}"', 1)
     with pytest.raises(RobotError, match=message):
         _load(tmp_path, text, base="mecanum")
 
