@@ -22,6 +22,29 @@ if TYPE_CHECKING:
 SEED = 20261213
 
 
+LONGEST_FIRST = (
+    "tests/project/test_readme.py",  # a fresh venv: 60-150 s in one test
+    "tests/sweep/test_robustness.py",  # a Dask worker killed twice: 40-120 s in one test
+    "tests/cli/test_signals.py",
+    "tests/ros/test_ros.py",
+    "tests/project/test_api_docs.py",
+    "tests/trajectories/test_compiled_planner.py",
+    "tests/files/test_result_files_of_any_robot.py",
+    "tests/simulation/test_replay.py",
+    "tests/report/test_figure_rendering.py",
+    "tests/sweep/test_sweep.py",
+    "tests/report/test_browser.py",
+    "tests/report/test_reproducible.py",
+)
+"""The modules whose tests take longest (``--durations``, 2026-12-24), run first, each whole, in this order: the
+README's ``pytest -n 2 --dist worksteal`` then ends on short tests, no process waiting for the other's long one."""
+
+
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    rank = {path: k for k, path in enumerate(LONGEST_FIRST)}
+    items.sort(key=lambda item: rank.get(item.nodeid.split("::")[0], len(rank)))  # stable: the rest keep their order
+
+
 @pytest.fixture(scope="session")
 def robot() -> Robot:
     from mobman import load_robot

@@ -10,7 +10,7 @@ the new set, whole), no staging directory is left (after SIGKILL the next
 run removes it), no process of the run outlives it and none of them
 listened on a socket beyond loopback. The moments are found by watching the
 process (its caught-signal mask in /proc, the staging directory, a flag
-file); the writes are slowed in the child, never the parent's code. Every
+file); the writes and the dynamics are slowed in the child, never the parent's code. Every
 wait is bounded.
 """
 
@@ -62,6 +62,15 @@ if flag:
         time.sleep(0.5)
         return False if os.environ.get("SWAP_FALLBACK") else exchange(a, b)
     o._exchange = held
+computing = os.environ.get("COMPUTE_FLAG")
+if computing:
+    import mobman.dynamics.inverse as inverse
+    dynamics = inverse.torques
+    def holding(*args, **kwargs):
+        open(computing, "w").close()
+        time.sleep(30.0)  # the signal ends this wait, raised here as anywhere in the computation
+        return dynamics(*args, **kwargs)
+    inverse.torques = holding
 from mobman.cli import main
 from mobman.files.results import read_csv
 sys.exit(main(sys.argv[1:]))
@@ -236,12 +245,13 @@ def test_signal_as_soon_as_the_handlers_are_in_place(place, earlier, signum) -> 
 
 
 @pytest.mark.parametrize("signum", SIGNALS, ids=lambda s: s.name)
-def test_signal_while_computing(place, earlier, signum) -> None:
-    run = Run(_argv(place))
-    run.wait_for("mobman's SIGTERM handler", lambda: _caught(run.proc.pid, signal.SIGTERM))
-    end = time.monotonic() + 1.0  # inside loading the robot, the dynamics or the figures
-    run.wait_for("a second of work", lambda: time.monotonic() > end)
-    assert not _staging(place), "the run was already writing"
+def test_signal_while_computing(place, earlier, tmp_path_factory, signum) -> None:
+    """The signal lands in the dynamics, held there by the child (a run signalled a chosen second after its
+    handlers were in place had, on a loaded machine, already ended: status 0)."""
+    flag = tmp_path_factory.mktemp("flag") / "computing"
+    run = Run(_argv(place), {"COMPUTE_FLAG": str(flag)}, harness=True)
+    run.wait_for("the dynamics", flag.exists)
+    assert _caught(run.proc.pid, signal.SIGTERM) and not _staging(place), "the run was not computing"
     run.proc.send_signal(signum)
     _check_interrupted(*run.finish(), signum, place, earlier[1])
 

@@ -49,11 +49,10 @@ def test_view_and_tracked_replay_of_a_tiago_result(tiago_arc, tmp_path):
     assert (tmp_path / "v.html").stat().st_size > 1_000_000  # TIAGo's meshes inlined
     short = tmp_path / "short"
     # --max-seconds: a hang guard; TIAGo's URDF joint friction takes LSODA about 35 s of CPU (twice the frictionless
-    # DOP853 run) at the default rtol, beyond the default wall-clock budget on a loaded machine. --rtol 1e-8: the
-    # integration error stays orders below the 1e-3 checked (the deviation is the same to four digits), at half
-    # the CPU time
+    # DOP853 run) at the default rtol, beyond the default wall-clock budget on a loaded machine. --rtol 1e-6 (as
+    # tests/simulation/test_replay.py's TRACK): the integration error stays orders below the 1e-3 checked
     assert main(["simulate", str(tiago_arc / "result.csv"), "--out", str(short), "--track", "400", "40",
-                 "--rtol", "1e-8", "--max-seconds", "1200"]) == 0  # fmt: skip
+                 "--rtol", "1e-6", "--max-seconds", "1200"]) == 0  # fmt: skip
     sim = read_csv(short / "simulated.csv", ("dev_arm_1_joint",))
     assert max(np.max(np.abs(v)) for k, v in sim.items() if k.startswith("dev_")) < 1e-3
 

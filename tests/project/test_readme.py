@@ -56,6 +56,9 @@ def test_main_command_on_a_fresh_checkout(tmp_path):
     work = tmp_path / "mobman"
     shutil.copytree(ROOT, work, ignore=IGNORE)
     env = {k: v for k, v in os.environ.items() if k not in ("VIRTUAL_ENV", "PYTHONPATH")}
+    # pip byte-compiles none of the 6,000 files it installs (10 of the install's 60 s of CPU): the run compiles
+    # what it imports; what is installed, and from where, is the README's
+    env["PIP_NO_COMPILE"] = "1"
     proc = subprocess.run(
         ["bash", "-euo", "pipefail", "-c", command("main")],
         cwd=work,

@@ -19,7 +19,9 @@ from mobman.ros.interpolation import PointTrajectory
 from mobman.ros.recording import BagSource, load_recording
 from mobman.ros.resample import Smoothing, clean_stamps
 from mobman.ros.run import run_bag
+from tests.support.cli_run import run_here
 from tests.support.ros_bags import run_messages, write_run_bag
+from tests.support.scenarios import QUIET, example_scenario
 
 ROOT = Path(__file__).resolve().parents[2]
 ARC = ROOT / "examples" / "tiago_arc.toml"
@@ -140,6 +142,12 @@ def test_stamps_out_of_order_and_repeated_are_handled():
 
 
 def _cli(*argv):
+    """``mobman ARGV`` in this process: its status and output (a traceback fails the test, as it would a user)."""
+    return run_here(*argv)
+
+
+def _process(*argv):
+    """``python -m mobman ARGV`` in a fresh interpreter (the smoke test of ``torques --bag``)."""
     return subprocess.run([sys.executable, "-m", "mobman", *map(str, argv)], capture_output=True, text=True,
                           cwd=ROOT, timeout=600)  # fmt: skip
 
@@ -233,7 +241,7 @@ def test_a_joint_that_appears_late_is_refused(tmp_path, arc):
 def test_torques_bag_writes_the_scenario_files_and_the_comparison(tmp_path, arc):
     scenario, result = arc
     bag = write_run_bag(tmp_path / "run", scenario.robot, result, "mcap")
-    proc = _cli("torques", "--bag", bag, "--robot", "tiago_no_hand", "--out", tmp_path / "out")
+    proc = _process("torques", "--bag", bag, "--robot", "tiago_no_hand", "--out", tmp_path / "out")
     assert proc.returncode == 0, proc.stderr
     out = tmp_path / "out"
     for name in ("result.csv", "result.json", "summary.txt", "index.html", "effort_comparison.csv",
@@ -287,8 +295,9 @@ def test_best_offset_finds_a_known_delay():
 
 @pytest.fixture(scope="module")
 def retimed(tmp_path_factory):
-    out = tmp_path_factory.mktemp("retime") / "retimed"
-    assert _cli("retime", ARC, "--out", out).returncode == 0
+    folder = tmp_path_factory.mktemp("retime")
+    out = folder / "retimed"
+    assert _cli("retime", example_scenario(folder, ARC.name), "--out", out).returncode == 0  # no figures: unused
     return out / "result.csv"
 
 
@@ -302,7 +311,7 @@ def test_a_retimed_motion_exported_and_read_back_is_the_same_to_1e9(tmp_path, re
     proc = _cli("export", retimed, "--out", out, "--format", fmt)
     assert proc.returncode == 0, proc.stderr
     file = "yaml/joint_trajectory.yaml" if fmt == "yaml" else "bag"
-    (tmp_path / "back.toml").write_text(f'robot = "tiago_no_hand"\n[trajectory]\nfile = "{file}"\n')
+    (tmp_path / "back.toml").write_text(f'robot = "tiago_no_hand"\n[trajectory]\nfile = "{file}"\n' + QUIET)
     scenario, _ = load_any_scenario(tmp_path / "back.toml")
     from mobman.ros.trajectory import read_joint_trajectory
 
@@ -362,7 +371,7 @@ del dataclasses, math
 def arc_export(tmp_path_factory):
     """mobman torques on TIAGo's arc, exported as YAML."""
     root = tmp_path_factory.mktemp("arc")
-    assert _cli("torques", ARC, "--out", root / "arc").returncode == 0
+    assert _cli("torques", example_scenario(root, ARC.name), "--out", root / "arc").returncode == 0  # no figures
     assert _cli("export", root / "arc" / "result.csv", "--out", root / "yaml", "--format", "yaml").returncode == 0
     return root
 

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import contextlib
+import io
 import subprocess
 import sys
 from collections.abc import Sequence
@@ -25,14 +27,30 @@ def run(capsys: pytest.CaptureFixture[str], *argv: str) -> Run:
     Any other exception is not caught: it fails the test, as a traceback would fail a user.
     """
     capsys.readouterr()  # drop what the test printed before
+    code = _status(list(argv))
+    captured = capsys.readouterr()
+    return Run(code, captured.out, captured.err)
+
+
+def run_here(*argv: object) -> Run:
+    """``mobman ARGV`` in this process, what it prints caught here (also in module fixtures, which have no capsys).
+
+    Arguments are passed as ``str(arg)`` (paths welcome); an exception is not caught, as in ``run``.
+    """
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        code = _status([str(arg) for arg in argv])
+    return Run(code, out.getvalue(), err.getvalue())
+
+
+def _status(argv: list[str]) -> int:
+    """The exit status of ``mobman.cli.main(argv)``; argparse's refusals (SystemExit) give theirs."""
     from mobman.cli import main
 
     try:
-        code = main(list(argv))
+        return main(argv)
     except SystemExit as exc:
-        code = 0 if exc.code is None else exc.code if isinstance(exc.code, int) else 1
-    captured = capsys.readouterr()
-    return Run(code, captured.out, captured.err)
+        return 0 if exc.code is None else exc.code if isinstance(exc.code, int) else 1
 
 
 def run_process(argv: Sequence[str]) -> Run:
