@@ -138,16 +138,22 @@ def ground_contact(
 
 
 def _lifted_wheel(contact: ContactResult) -> str:
-    """The line for a drive wheel without load that must transmit traction ("" when none): its friction usage
+    """The line for a wheel without load that must transmit traction ("" when none): its friction usage
     has no value there (traction over a zero or negative capacity)."""
     wheels = contact.normal[:, list(contact.geometry.drive)]
     bad = (wheels <= 0.0) & ~np.isfinite(contact.friction_usage)
     if not bad.any():
         return ""
     i, k = (int(v) for v in np.argwhere(bad)[0])
-    side = ("left", "right")[k]
-    return (f"!! A DRIVE WHEEL LIFTS: the {side} drive wheel's normal load is {wheels[i, k]:.4g} N at "
-            f"t={contact.t[i]:.2f} s while it must transmit traction (the robot tips onto its casters); "
+    margin = float(contact.tip_margin[i])
+    if margin < 0:
+        why = f"the robot tips: its ZMP lies {-margin:.4g} m outside the support polygon"
+    elif contact.differential:
+        why = "the robot tips onto its casters"
+    else:
+        why = "the minimum-norm loads would pull it down: the base rocks onto its other wheels"
+    return (f"!! A {'DRIVE ' if contact.differential else ''}WHEEL LIFTS: the {contact.wheel_name(k)}'s normal load is "
+            f"{wheels[i, k]:.4g} N at t={contact.t[i]:.2f} s while it must transmit traction ({why}); "
             "no contact columns written")  # fmt: skip
 
 

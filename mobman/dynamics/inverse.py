@@ -65,6 +65,8 @@ class TorqueResult:
             torques per state (efforts that move nothing: ``tau`` plus any combination of them gives the same
             motion); ``tau`` is the minimum-norm solution, orthogonal to them. None on a differential drive.
         notes: how the base's joints were found (steering accelerations...), one line each, for the summary.
+        multipliers: on a base that is not a differential drive, (N, k) the multipliers of every wheel's rows of
+            :class:`constraints.RollingWheelConstraint` (per-wheel ground forces); None on a differential drive.
 
     On a base that is not a differential drive (:mod:`mobman.dynamics.bases`) the wheel columns are
     ``robot.base_joints`` (every wheel, then every steering joint), ``lam`` is the ground's total force across
@@ -84,6 +86,7 @@ class TorqueResult:
     robot: Robot
     internal: NDArray[np.float64] | None = None
     notes: tuple[str, ...] = ()
+    multipliers: NDArray[np.float64] | None = None
 
     @property
     def max_residual(self) -> tuple[float, float]:
@@ -295,6 +298,7 @@ def _general(robot: Robot, motion: Motion) -> TorqueResult:
         robot=robot,
         internal=sol.internal if redundant else None,
         notes=tuple(notes),
+        multipliers=None if robot.is_differential else sol.lam,
     )
 
 

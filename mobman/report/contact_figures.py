@@ -53,11 +53,11 @@ def contact_figure(res: ContactResult, title: str = "ground contact") -> Figure:
     value, at = res.min_tip_margin
     margin_ax.set_title(f"tip-over margin: min {value:.4f} m at t={at:.2f} s" + ("  TIPS" if res.tips else ""))
     margin_ax.set_ylabel("margin [m]")
-    for k, side in enumerate(("left", "right")):
-        usage_ax.plot(res.t, res.friction_usage[:, k], label=f"{side} wheel")
+    for k in range(res.friction_usage.shape[1]):
+        usage_ax.plot(res.t, res.friction_usage[:, k], label=res.wheel_name(k).replace(" drive", ""))
     usage_ax.axhline(1.0, color="r", linewidth=1)
     usage_ax.set_ylabel(f"friction usage [-] (mu={res.mu:g})")
-    legend_beside(usage_ax, 2)
+    legend_beside(usage_ax, res.friction_usage.shape[1])
     for k, name in enumerate(geom.names):
         load_ax.plot(res.t, res.normal[:, k], label=name)
     load_ax.axhline(0.0, color="k", linewidth=0.8)

@@ -4,6 +4,9 @@
 - :mod:`mobman.analysis.contact.wrench`: the ground wrench from the centroidal momentum, the ZMP, the
   force-angle measure.
 - :mod:`mobman.analysis.contact.loads`: the load distribution rule and the drive wheels' traction.
+- :mod:`mobman.analysis.contact.wheels`: every base's wheels: contacts moving with their steering, per-wheel
+  ground forces from the multipliers of each wheel's rows (Swedish wheels along their rollers' axes) or the
+  skid-steer friction model.
 - :mod:`mobman.analysis.contact.analysis`: :func:`analyse_contact`, its :class:`ContactResult`, columns and summary.
 """
 

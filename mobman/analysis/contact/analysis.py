@@ -16,15 +16,22 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from mobman.analysis.contact.geometry import ContactError, ContactGeometry, contact_geometry, signed_distance
+from mobman.analysis.contact.geometry import (
+    ContactError,
+    ContactGeometry,
+    contact_geometry,
+    convex_hull,
+    signed_distance,
+)
 from mobman.analysis.contact.loads import LoadDistribution, minimum_norm_loads, wheel_traction
+from mobman.analysis.contact.wheels import ideal_wheel_forces, skid_wheel_forces, wheel_frames
 from mobman.analysis.contact.wrench import GroundWrench, force_angle_measure, ground_wrench, zero_moment_point
 from mobman.dynamics.inverse import TorqueResult
 from mobman.numbers import finite_number
 from mobman.robot.robot import Robot
 
 DEFAULT_MU = 0.8
-"""Friction coefficient between the drive wheels and the ground when a scenario gives none [-]."""
+"""Friction coefficient between the wheels and the ground when a scenario gives none [-]."""
 MIN_MU = 1e-6
 """The smallest friction coefficient accepted [-]: real grounds are above 0.01, and the friction usage
 demand / (mu N) overflows for a mu near the smallest floats (it would read as a wheel without load)."""
@@ -33,12 +40,12 @@ GROUND_KEYS = ("mu", "contacts")  # contacts: the robot's, read by mobman.files.
 
 @dataclass(frozen=True)
 class ContactResult:
-    """Ground contact along a motion (N samples, K contacts); world frame unless stated.
+    """Ground contact along a motion (N samples, K contacts, W wheels); world frame unless stated.
 
     Attributes:
         t: (N,) times [s].
-        pose: (N, 3) world (x, y, phi) of the root frame, in which the contacts are fixed [m, m, rad].
-        geometry: the contacts and the support polygon (root frame).
+        pose: (N, 3) world (x, y, phi) of the root frame, in which the contacts are given [m, m, rad].
+        geometry: the contacts and the support polygon (root frame) at the neutral configuration.
         wrench: ground reaction force [N] and moment about the centre of mass [N m], the centre of mass [m].
         zmp: (N, 2) zero-moment point on the ground [m]; NaN where the ground does not push (F_z <= 0).
         zmp_root: (N, 2) the same in the root frame (x ahead, y left) [m].
@@ -46,9 +53,14 @@ class ContactResult:
             negative: the robot tips (-inf where it lifts off).
         force_angle: (N,) force-angle stability measure (Papadopoulos and Rey) [N rad]; negative: tips.
         normal: (N, K) normal load at each contact [N]; negative: that contact lifts off.
-        longitudinal, lateral: (N, 2) ground force on the left, right drive wheel, ahead and to the left [N].
-        friction_usage: (N, 2) |F_t| / (mu N) of the left, right drive wheel [-]; above 1: it slides.
+        longitudinal, lateral: (N, W) ground force on each wheel (``geometry.drive``) along its rolling direction
+            and its axle [N] (:mod:`mobman.analysis.contact.wheels`; the left, right drive wheel ahead and to
+            the left on a differential drive).
+        friction_usage: (N, W) |F_t| / (mu N) of each wheel [-]; above 1: it slides.
         mu: the wheels' friction coefficient [-].
+        points: (N, K, 2) the contacts at each sample, root frame [m] (steered wheels and casters move with their
+            steering joints); None: fixed at ``geometry.points``.
+        differential: the labels are a differential drive's (left, right drive wheel).
     """
 
     t: NDArray[np.float64]
@@ -64,16 +76,37 @@ class ContactResult:
     lateral: NDArray[np.float64]
     friction_usage: NDArray[np.float64]
     mu: float
+    points: NDArray[np.float64] | None = None
+    differential: bool = True
 
     def to_world(self, points: NDArray[np.float64]) -> NDArray[np.float64]:
-        """(N, P, 2) world (x, y) [m] of points (P, 2) fixed in the root frame, at every sample."""
+        """(N, P, 2) world (x, y) [m] of points fixed in the root frame (P, 2), or given per sample (N, P, 2)."""
         c, s = np.cos(self.pose[:, 2])[:, None], np.sin(self.pose[:, 2])[:, None]
-        x, y = points[None, :, 0], points[None, :, 1]
+        pts = points if points.ndim == 3 else points[None]
+        x, y = pts[..., 0], pts[..., 1]
         return np.stack([self.pose[:, :1] + c * x - s * y, self.pose[:, 1:2] + s * x + c * y], -1)
 
+    def polygons(self) -> list[NDArray[np.float64]]:
+        """The support polygon (P_i, 2) of every sample, root frame [m]."""
+        if self.points is None:
+            return [self.geometry.polygon] * len(self.t)
+        return [convex_hull(p) for p in self.points]
+
     def polygon_world(self) -> NDArray[np.float64]:
-        """(N, P, 2) the support polygon's vertices in the world at every sample [m] (for an animation overlay)."""
-        return self.to_world(self.geometry.polygon)
+        """(N, P, 2) the support polygon's vertices in the world at every sample [m] (for an animation overlay);
+        a sample whose polygon has fewer vertices repeats its last one."""
+        if self.points is None:
+            return self.to_world(self.geometry.polygon)
+        polys = self.polygons()
+        size = max(len(p) for p in polys)
+        padded = np.stack([np.vstack([p, np.repeat(p[-1:], size - len(p), 0)]) for p in polys])
+        return self.to_world(padded)
+
+    def wheel_name(self, k: int) -> str:
+        """How the summary names wheel k: "left drive wheel" on a differential drive, else "wheel 'joint'"."""
+        if self.differential:
+            return f"{('left', 'right')[k]} drive wheel"
+        return f"wheel {self.geometry.names[self.geometry.drive[k]]!r}"
 
     @property
     def min_tip_margin(self) -> tuple[float, float]:
@@ -83,7 +116,7 @@ class ContactResult:
 
     @property
     def max_friction_usage(self) -> tuple[float, float, int]:
-        """Largest friction usage [-], its time [s] and the wheel (0 left, 1 right)."""
+        """Largest friction usage [-], its time [s] and the wheel (its index in ``geometry.drive``)."""
         i, k = np.unravel_index(int(np.argmax(self.friction_usage)), self.friction_usage.shape)
         return float(self.friction_usage[i, k]), float(self.t[i]), int(k)
 
@@ -94,7 +127,7 @@ class ContactResult:
 
     @property
     def slides(self) -> bool:
-        """Does a drive wheel need more than mu times its normal load at some sample?"""
+        """Does a wheel need more than mu times its normal load at some sample?"""
         return self.max_friction_usage[0] > 1.0
 
     def violations(self) -> list[str]:
@@ -107,11 +140,11 @@ class ContactResult:
             usage, at, wheel = self.max_friction_usage
             if not math.isfinite(usage):
                 load = float(self.normal[int(np.argmin(np.abs(self.t - at))), self.geometry.drive[wheel]])
-                out.append(f"the {('left', 'right')[wheel]} drive wheel lifts off: its normal load is {load:.4g} N "
+                out.append(f"the {self.wheel_name(wheel)} lifts off: its normal load is {load:.4g} N "
                            f"at t={at:.2f} s while it must transmit traction")  # fmt: skip
                 return out
             out.append(
-                f"the {('left', 'right')[wheel]} drive wheel slides: it needs {usage:.3g} times the friction "
+                f"the {self.wheel_name(wheel)} slides: it needs {usage:.3g} times the friction "
                 f"mu N (mu={self.mu:g}) at t={at:.2f} s"
             )
         return out
@@ -126,16 +159,17 @@ def analyse_contact(
 ) -> ContactResult:
     """Ground reaction, ZMP, tip-over margin, normal loads and friction usage along ``result``'s motion.
 
+    Every base: each wheel is a contact, steered wheels and casters where their steering puts them at each
+    sample (:mod:`mobman.analysis.contact.wheels`), and the support polygon is that sample's.
+
     Args:
         robot: the robot the torques were computed for.
         result: :func:`mobman.dynamics.inverse.torques` of a motion.
-        mu: friction coefficient of the drive wheels on the ground [-], positive.
+        mu: friction coefficient of the wheels on the ground [-], positive.
         distribution: the load distribution rule over more than three contacts.
         geometry: the contacts (default: :func:`contact_geometry` of ``robot``).
     """
     mu = check_mu(mu, "mu")
-    if not robot.is_differential:  # its wheel traction splits two drive wheels' torques
-        raise ContactError(f"the ground-contact analysis does not support {robot.base_kind} bases yet")
     geom = contact_geometry(robot) if geometry is None else geometry
     wrench = ground_wrench(robot, result)
     zmp = zero_moment_point(wrench, geom.ground_z)
@@ -145,14 +179,35 @@ def analyse_contact(
     origin = pose[:, :2]
     zmp_root = np.einsum("nji,nj->ni", rot, zmp - origin)
     lifted = ~np.isfinite(zmp_root[:, 0])
-    margin = signed_distance(np.where(lifted[:, None], 0.0, zmp_root), geom.polygon)
-    margin = np.where(lifted, -np.inf, margin)
-    polygon_world = origin[:, None, :] + np.einsum("nij,pj->npi", rot, geom.polygon)  # (N, P, 2)
-    beta = force_angle_measure(wrench, polygon_world, geom.ground_z)
+    cop = np.where(lifted[:, None], 0.0, zmp_root)
     vertical = np.maximum(wrench.force[:, 2], 0.0)
-    normal = distribution(geom.points[:, :2], vertical, np.where(lifted[:, None], 0.0, zmp_root))
-    wheel_normal = normal[:, list(geom.drive)]
-    longitudinal, lateral = wheel_traction(robot, result, wheel_normal)
+    drive = list(geom.drive)
+    frames = None if robot.is_differential else wheel_frames(robot, result)
+    moving = frames is not None and any(w.steering is not None for w in (robot.base.wheels if robot.base else ()))
+    if frames is not None and moving:
+        points = np.repeat(geom.points[None, :, :2], len(pose), 0)
+        points[:, drive] = frames.contact
+        polys = [convex_hull(p) for p in points]
+        margin = np.array([signed_distance(cop[i : i + 1], polys[i])[0] for i in range(len(pose))])
+        beta = np.concatenate([
+            force_angle_measure(_sample(wrench, i), (origin[i] + polys[i] @ rot[i].T)[None], geom.ground_z)
+            for i in range(len(pose))
+        ])  # fmt: skip
+        normal = np.vstack([distribution(points[i], vertical[i : i + 1], cop[i : i + 1]) for i in range(len(pose))])
+    else:
+        points = None
+        margin = signed_distance(cop, geom.polygon)
+        polygon_world = origin[:, None, :] + np.einsum("nij,pj->npi", rot, geom.polygon)  # (N, P, 2)
+        beta = force_angle_measure(wrench, polygon_world, geom.ground_z)
+        normal = distribution(geom.points[:, :2], vertical, cop)
+    margin = np.where(lifted, -np.inf, margin)
+    wheel_normal = normal[:, drive]
+    if frames is None:
+        longitudinal, lateral = wheel_traction(robot, result, wheel_normal)
+    elif robot.base_kind == "skid_steer":
+        longitudinal, lateral = skid_wheel_forces(result)
+    else:
+        longitudinal, lateral = ideal_wheel_forces(robot, result, frames.world_axis)
     demand = np.hypot(longitudinal, lateral)
     capacity = mu * wheel_normal
     usage = np.divide(demand, capacity, out=np.full_like(demand, np.inf), where=capacity > 0)
@@ -160,8 +215,13 @@ def analyse_contact(
     return ContactResult(
         t=result.motion.t, pose=pose, geometry=geom, wrench=wrench, zmp=zmp, zmp_root=zmp_root,
         tip_margin=margin, force_angle=beta, normal=normal, longitudinal=longitudinal, lateral=lateral,
-        friction_usage=usage, mu=mu,
+        friction_usage=usage, mu=mu, points=points, differential=robot.is_differential,
     )  # fmt: skip
+
+
+def _sample(wrench: GroundWrench, i: int) -> GroundWrench:
+    """Sample ``i`` of ``wrench`` as a one-sample wrench."""
+    return GroundWrench(wrench.force[i : i + 1], wrench.moment[i : i + 1], wrench.com[i : i + 1], wrench.mass)
 
 
 def check_mu(value: Any, where: str) -> float:
@@ -200,9 +260,10 @@ def contact_columns(res: ContactResult) -> tuple[dict[str, NDArray[np.float64]],
     for k, name in enumerate(res.geometry.names):
         cols[f"normal_{name}"] = res.normal[:, k]
         units[f"normal_{name}"] = "N"
-    for k, side in enumerate("lr"):
-        cols[f"friction_usage_{side}"] = res.friction_usage[:, k]
-        units[f"friction_usage_{side}"] = "-"
+    labels = "lr" if res.differential else [res.geometry.names[k] for k in res.geometry.drive]
+    for k, label in enumerate(labels):
+        cols[f"friction_usage_{label}"] = res.friction_usage[:, k]
+        units[f"friction_usage_{label}"] = "-"
     return cols, units
 
 
@@ -213,13 +274,13 @@ def contact_summary(res: ContactResult) -> list[str]:
     tip = "  !! TIPS" if res.tips else ""
     usage, when, wheel = res.max_friction_usage
     slide = "  !! SLIDES" if res.slides else ""
-    side = ("left", "right")[wheel]
     lowest = float(np.min(res.normal))
     k = int(np.argmin(np.min(res.normal, axis=0)))
     return [
         f"tip-over margin (ZMP to support polygon edge): min {margin:.4f} m at t={at:.2f} s; "
         f"force-angle measure min {beta:.4g} N rad{tip}",
-        f"friction (mu={res.mu:g}): peak usage {usage:.3f} ({side} wheel) at t={when:.2f} s, "
+        f"friction (mu={res.mu:g}): peak usage {usage:.3f} ({res.wheel_name(wheel).replace(' drive', '')}) "
+        f"at t={when:.2f} s, "
         f"reserve {1.0 - usage:.3f}{slide}",
         f"lowest normal load {lowest:.2f} N at {res.geometry.names[k]}"
         + ("  (negative: that contact lifts off)" if lowest < 0 else ""),

@@ -65,7 +65,8 @@ class ContactGeometry:
         names: one per contact: the drive wheels' joint names, then each caster's link name.
         points: (K, 3) contact points in the root link's frame [m]; all at z = ``ground_z``.
         ground_z: height of the ground in the root link's frame [m] (world z of the ground too).
-        drive: indices of the left and right drive wheels in ``names``.
+        drive: indices in ``names`` of the wheels that carry tangential forces: the left and right drive wheels of
+            a differential drive, every wheel of another base (its first ``len(robot.wheels)`` contacts).
         polygon: (P, 2) support polygon, the convex hull of the points' (x, y), counter-clockwise [m].
         heights: (K,) each contact shape's lowest point above the ground [m] (negative: into it; 0 for wheels
             and declared points).
@@ -75,7 +76,7 @@ class ContactGeometry:
     names: tuple[str, ...]
     points: NDArray[np.float64]
     ground_z: float
-    drive: tuple[int, int]
+    drive: tuple[int, ...]
     polygon: NDArray[np.float64]
     heights: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
     sources: tuple[str, ...] = ()
@@ -205,7 +206,7 @@ def contact_geometry(robot: Robot) -> ContactGeometry:
         else:  # every wheel of another base below its centre, steering and swivels at 0
             points.append(np.array([centre[0], centre[1], centre[2] - wheel.radius]))
         heights.append(0.0)
-        sources.append("drive wheel")
+        sources.append("drive wheel" if robot.is_differential else "wheel")
     ground = float(np.mean([p[2] for p in points]))
     tree = parse_tree(robot.urdf, robot.source)
     platform = {
@@ -248,7 +249,8 @@ def contact_geometry(robot: Robot) -> ContactGeometry:
             f"polygon; give its casters collision shapes within {CONTACT_TOL * 1e3:g} mm of the ground, or declare "
             "them ([ground] contacts = [link names or [x, y] points])"
         )
-    return ContactGeometry(tuple(names), pts, ground, (0, 1), polygon, np.array(heights), tuple(sources))
+    drive = tuple(range(len(robot.wheels)))
+    return ContactGeometry(tuple(names), pts, ground, drive, polygon, np.array(heights), tuple(sources))
 
 
 def contact_info(robot: Robot) -> list[str]:
