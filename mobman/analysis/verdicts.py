@@ -152,7 +152,9 @@ def _lifted_wheel(contact: ContactResult) -> str:
         why = "the robot tips onto its casters"
     else:
         why = "the minimum-norm loads would pull it down: the base rocks onto its other wheels"
-    return (f"!! A {'DRIVE ' if contact.differential else ''}WHEEL LIFTS: the {contact.wheel_name(k)}'s normal load is "
+    name = contact.wheel_name(k)
+    whose = f"the {name}'s normal load" if contact.differential else f"the normal load of the {name}"
+    return (f"!! A {'DRIVE ' if contact.differential else ''}WHEEL LIFTS: {whose} is "
             f"{wheels[i, k]:.4g} N at t={contact.t[i]:.2f} s while it must transmit traction ({why}); "
             "no contact columns written")  # fmt: skip
 
