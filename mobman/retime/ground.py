@@ -42,7 +42,7 @@ and the others in fractions of the weight. The dense checks of
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import pinocchio as pin
@@ -51,6 +51,7 @@ from numpy.typing import NDArray
 from mobman.analysis.contact.geometry import ContactGeometry, contact_geometry
 from mobman.dynamics.inverse import wheels_have_inertia
 from mobman.motion import Motion
+from mobman.retime.path import PathCoefficients
 from mobman.retime.reachability import RetimeError
 from mobman.robot.kinematics import wheel_accelerations, wheel_rates
 from mobman.robot.robot import Robot
@@ -235,16 +236,7 @@ def ground_path(
     parts[2][:, :3] -= mass * gravity  # F = dh/dt - m g
     a, bb, c = efforts
     ya, yb, yc = (np.hstack([p[:, :6], e[:, :2], p[:, 6:], e[:, -1:]]) for p, e in zip(parts, (a, bb, c)))
-    z = np.zeros((n, 3, Y_SIZE))
-    h = com[:, 2] - geom.ground_z
-    dx, dy = com[:, 0] - q[:, 0], com[:, 1] - q[:, 1]
-    z[:, 0, 2] = 1.0
-    world = np.zeros((n, 2, Y_SIZE))  # F_z (p - o) in the world: (c - o) F_z - h F_xy - (N_y, -N_x)
-    world[:, 0, 2], world[:, 0, 0], world[:, 0, 4] = dx, -h, -1.0
-    world[:, 1, 2], world[:, 1, 1], world[:, 1, 3] = dy, -h, 1.0
-    cos, sin = np.cos(phi)[:, None], np.sin(phi)[:, None]
-    z[:, 1] = cos * world[:, 0] + sin * world[:, 1]  # R^T: world -> root frame
-    z[:, 2] = -sin * world[:, 0] + cos * world[:, 1]
+    z = pressure_map(q, com, geom.ground_z, Y_SIZE)
     poly = geom.polygon
     point_names = {(round(float(p[0]), 12), round(float(p[1]), 12)): name for p, name in zip(geom.points, geom.names)}
     vertex = [point_names.get((round(float(p[0]), 12), round(float(p[1]), 12)), "?") for p in poly]
@@ -257,3 +249,121 @@ def ground_path(
         kinds += ["friction"] * FACETS
     return GroundPath(ya, yb, yc, z, geom, options, mass * float(np.linalg.norm(gravity)), r, tuple(names),
                       tuple(kinds))  # fmt: skip
+
+
+@dataclass(frozen=True)
+class BaseGroundPath(GroundPath):
+    """The ground rows on an ideal base that is not a differential drive (mecanum, steered, caster).
+
+    y = [F_ground (3), N_ground about the centre of mass (3), each wheel's world (x, y) ground force (2 W)]:
+    the wheel forces come from the multipliers of that wheel's rows (:mod:`mobman.analysis.contact.wheels`:
+    a Swedish wheel's along its roller axis), affine in (s'', s'^2) like the efforts, so the friction rows
+    are exactly linear in y (no share to linearise). The contacts move with the steering angles and caster
+    swivels, which are functions of s (:mod:`mobman.retime.path`): each path point has its own contacts, its
+    own minimum-norm load map and its own support polygon (padded to a common number of edges by repeating
+    its last edge, a duplicate row).
+
+    Attributes (beyond :class:`GroundPath`'s):
+        spread: (N, K, 3) the minimum-norm load map of each point: N = spread @ Z y.
+        normals, offsets: (N, P, 2) inward unit edge normals and (N, P) n . v + tip margin of its polygon.
+        wheels: W, the wheels (the first W contacts).
+    """
+
+    spread: Arr = field(default_factory=lambda: np.zeros((0, 0, 3)))
+    normals: Arr = field(default_factory=lambda: np.zeros((0, 0, 2)))
+    offsets: Arr = field(default_factory=lambda: np.zeros((0, 0)))
+    wheels: int = 0
+
+    def loads(self, y: Arr, rows: slice | NDArray[np.int64] = slice(None)) -> Arr:
+        return np.einsum("nkj,nj->nk", self.spread[rows], self.pressure(y, rows))
+
+    def share(self, y: Arr, rows: slice | NDArray[np.int64] = slice(None)) -> Arr:
+        """No share: every wheel's force is its own (an empty (n, 0) array for the callers that pass one)."""
+        return np.zeros((len(y), 0))
+
+    def matrix(self, share: Arr | None, rows: slice | NDArray[np.int64] = slice(None)) -> Arr:
+        z = self.z[rows]
+        n, size = len(z), z.shape[-1]
+        normals, offsets = self.normals[rows], self.offsets[rows]
+        tip = -(np.einsum("nej,njy->ney", normals, z[:, 1:]) - offsets[:, :, None] * z[:, None, 0])
+        loads = np.einsum("nkj,njy->nky", self.spread[rows], z)[:, : self.wheels]
+        d, reach = self._facets()
+        friction = []
+        for k in range(self.wheels):
+            force = np.zeros((n, 2, size))
+            force[:, 0, 6 + 2 * k] = force[:, 1, 7 + 2 * k] = 1.0
+            friction.append(np.einsum("pj,njy->npy", d, force) - reach * loads[:, None, k])
+        return np.concatenate([tip, -loads, *friction], axis=1) / self.weight
+
+    def exact_rows(self, y: Arr, rows: slice | NDArray[np.int64] = slice(None)) -> Arr:
+        return np.einsum("nry,ny->nr", self.matrix(None, rows), y)
+
+
+def base_ground_path(
+    robot: Robot,
+    co: PathCoefficients,
+    options: GroundOptions,
+    geometry: ContactGeometry | None = None,
+) -> BaseGroundPath:
+    """:class:`BaseGroundPath` along the path samples of ``co`` (:func:`mobman.retime.path.base_coefficients`)."""
+    from mobman.analysis.contact.geometry import convex_hull
+    from mobman.analysis.contact.wheels import wheel_frames_at, world_wheel_forces
+
+    if co.states is None or co.lam is None:
+        raise RetimeError("the ground rows of this base need the path coefficients of mobman.retime.path")
+    geom = contact_geometry(robot) if geometry is None else geometry
+    model = robot.model
+    qq, vv, aa = co.states
+    n = len(co.s)
+    frames = wheel_frames_at(robot, qq[:n])
+    w = len(robot.wheels)
+    forces = [world_wheel_forces(robot, lam, frames.world_axis).reshape(n, 2 * w) for lam in co.lam]  # a, b, c
+    dh, com = _centroidal(model, qq, vv, aa)
+    parts = [dh[n : 2 * n], dh[2 * n :], dh[:n].copy()]  # the s'' term (+ c), the s'^2 term (+ c), at rest
+    parts[0] -= dh[:n]
+    parts[1] -= dh[:n]
+    mass = float(pin.computeTotalMass(model))
+    gravity = np.asarray(model.gravity.linear)
+    parts[2][:, :3] -= mass * gravity  # F = dh/dt - m g
+    ya, yb, yc = (np.hstack([p, f]) for p, f in zip(parts, forces))
+    q = co.path.q
+    z = pressure_map(q, com[:n], geom.ground_z, 6 + 2 * w)
+    points = np.repeat(geom.points[None, :, :2], n, 0)
+    points[:, :w] = frames.contact
+    basis = np.concatenate([np.ones((n, 1, len(geom.names))), np.swapaxes(points, 1, 2)], 1)  # (N, 3, K)
+    spread = np.linalg.pinv(basis)  # (N, K, 3)
+    polygons = [convex_hull(p) for p in points]
+    edges = max(len(p) for p in polygons)
+    normals, offsets = np.zeros((n, edges, 2)), np.zeros((n, edges))
+    for i, poly in enumerate(polygons):
+        edge = np.roll(poly, -1, axis=0) - poly
+        normal = np.stack([-edge[:, 1], edge[:, 0]], -1) / np.linalg.norm(edge, axis=1)[:, None]
+        offset = np.sum(normal * poly, axis=1) + options.tip_margin
+        pad = edges - len(poly)
+        normals[i] = np.vstack([normal, np.repeat(normal[-1:], pad, 0)])
+        offsets[i] = np.append(offset, np.repeat(offset[-1], pad))
+    wheel_names = geom.names[:w]
+    names = [f"support polygon edge {e + 1}" for e in range(edges)] + list(wheel_names)
+    kinds = ["tip-over"] * edges + ["normal load"] * w
+    for name in wheel_names:
+        names += [name] * FACETS
+        kinds += ["friction"] * FACETS
+    return BaseGroundPath(ya, yb, yc, z, geom, options, mass * float(np.linalg.norm(gravity)), robot.wheels[0].radius,
+                          tuple(names), tuple(kinds), spread, normals, offsets, w)  # fmt: skip
+
+
+def pressure_map(q: Arr, com: Arr, ground_z: float, size: int) -> Arr:
+    """(N, 3, size) Z(q): y -> [F_z, F_z p_x, F_z p_y] in the root frame, y's first six entries the ground force
+    and its moment about the centre of mass (module docstring)."""
+    n = len(q)
+    z = np.zeros((n, 3, size))
+    h = com[:, 2] - ground_z
+    dx, dy = com[:, 0] - q[:, 0], com[:, 1] - q[:, 1]
+    z[:, 0, 2] = 1.0
+    world = np.zeros((n, 2, size))  # F_z (p - o) in the world: (c - o) F_z - h F_xy - (N_y, -N_x)
+    world[:, 0, 2], world[:, 0, 0], world[:, 0, 4] = dx, -h, -1.0
+    world[:, 1, 2], world[:, 1, 1], world[:, 1, 3] = dy, -h, 1.0
+    cos, sin = np.cos(q[:, 2])[:, None], np.sin(q[:, 2])[:, None]
+    z[:, 1] = cos * world[:, 0] + sin * world[:, 1]  # R^T: world -> root frame
+    z[:, 2] = -sin * world[:, 0] + cos * world[:, 1]
+    return z

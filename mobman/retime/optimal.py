@@ -32,7 +32,7 @@ from mobman.dynamics.inverse import TorqueResult, torques
 from mobman.errors import BudgetError
 from mobman.motion import MAX_SAMPLES, Motion
 from mobman.retime.between import DENSE, dense_law, dense_points, interval_extremes, interval_samples
-from mobman.retime.ground import GroundOptions, GroundPath, ground_path
+from mobman.retime.ground import GroundOptions, GroundPath, base_ground_path, ground_path
 from mobman.retime.limits import RetimeLimits, check_limited, check_standstill, urdf_limits
 from mobman.retime.path import GeometricPath, PathCoefficients, path_coefficients
 from mobman.retime.reachability import (
@@ -249,6 +249,8 @@ def ground_for(robot: Robot, co: PathCoefficients, options: GroundOptions | None
     if options is None:
         return None, "not applied (turned off)"
     try:
+        if co.states is not None:  # a base that is not a differential drive
+            return base_ground_path(robot, co, options), ""
         return ground_path(robot, co.path, co.wheel_angle, (co.a, co.b, co.c), options), ""
     except ContactError as exc:
         return None, f"not applied: {exc}"

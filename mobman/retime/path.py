@@ -16,6 +16,25 @@ solve are too:
 with c = tau(q, 0, 0) (gravity), a = tau(q, 0, q_s) - c and
 b = tau(q, q_s, q_ss) - c: three states per point, solved as one stack. The
 wheel rates scale with s' (theta_dot = w(s) s'), as do the arm joint speeds.
+
+Every ideal base (mecanum, steered, caster; :mod:`mobman.dynamics.bases`) keeps this form, because its own
+joints are functions of the path's geometry for s' > 0 (Campion, Bastin and d'Andrea-Novel, 1996: every
+wheel's rows A(q) v = 0 are linear and homogeneous in v):
+
+- a steered wheel's angle beta points its axle at the instantaneous centre of rotation, i.e. across the
+  velocity v_P of its steering point P; v_P = v_P,s s' has the direction of v_P,s for s' > 0, so beta(s);
+- an off-centred caster's swivel follows s beta_dot = a(beta) . v_P / d - phi_dot (its sideways row), linear
+  and homogeneous in the velocities: with d/dt = s' d/ds it becomes d beta / ds = s (a(beta) . v_P,s / d -
+  phi_s), an ODE in s alone from the same initial angle, so beta(t) = beta(s(t));
+- the wheel spins (and the rest of the base's joints) solve A_u v_u = -A_k v_k, linear in the velocities:
+  v_u = v_u,s s'.
+
+So the base's joint velocities are V_s s' and their accelerations V_s s'' + V_ss s'^2, with V_s, V_ss the
+base kinematics of the path taken as a motion in s (:func:`mobman.dynamics.bases.base_kinematics`), and the
+minimum-norm efforts (a pseudo-inverse, linear in h) and the multipliers of every wheel's rows stay affine
+in (s'', s'^2). A steered wheel's V_ss is a finite difference of its exact V_s, as in ``torques()``.
+A skid-steer base is refused: its Coulomb friction, proportional to loads that themselves depend on
+(s'', s'^2) and signed by the sliding velocity, is not affine in them.
 """
 
 from __future__ import annotations
@@ -28,7 +47,14 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
-from constraints import Actuation, JointActuation, PfaffianConstraint, RollingWheelConstraint, solve_constrained
+from constraints import (
+    Actuation,
+    JointActuation,
+    PfaffianConstraint,
+    RollingWheelConstraint,
+    solve_constrained,
+)
+from constraints.inverse import batched_rnea
 from mobman.dynamics.inverse import paper_formulation, wheels_have_inertia
 from mobman.files.scenario import Scenario
 from mobman.motion import Motion, check_times
@@ -100,8 +126,13 @@ class PathCoefficients:
         a, b, c: (N, m + 1): the actuators of ``robot.actuators`` then the
             lateral force lambda of Eq. (14) [N m or N; lambda in N].
         w: (N, m) actuator speed per unit s' (wheel rates, then arm joints) [rad/s or m/s].
-        wheel_angle: (N, 2) wheel angles along the path [rad] (they enter formulation (b) only).
+        wheel_angle: (N, 2) wheel angles along the path [rad] (they enter formulation (b) only); on another
+            base (N, len(robot.base_joints)): the base's joints (wheels, then steering joints).
         path: the path samples at s (q, q_s, q_ss, arm q_sss).
+        lam: on a base that is not a differential drive, (a, b, c) of the multipliers of every wheel's rows
+            (:class:`constraints.RollingWheelConstraint`), each (N, k) [N]; None on a differential drive.
+        states: on such a base, the full model's states (q, v, a), each stacked for the c, a + c and b + c
+            states (3 N rows) that the coefficients come from; None on a differential drive.
     """
 
     s: Arr
@@ -111,6 +142,8 @@ class PathCoefficients:
     w: Arr
     wheel_angle: Arr
     path: Motion
+    lam: tuple[Arr, Arr, Arr] | None = None
+    states: tuple[Arr, Arr, Arr] | None = None
 
 
 def _rnea(model: pin.Model, q: Arr, v: Arr, a: Arr) -> Arr:
@@ -135,6 +168,8 @@ def path_coefficients(robot: Robot, path: Motion, angle_start: Arr | None = None
     included; the joints' damping and friction are not (d v is linear in s', outside this form).
     The wheel angles are ``angle_start`` [rad] (default 0) plus the trapezoidal integral of the rates over s.
     """
+    if not robot.is_differential:
+        return base_coefficients(robot, path)
     q, qs, qss = path.q, path.q_dot, path.q_ddot
     n = len(q)
     zero = np.zeros_like(qs)
@@ -172,3 +207,49 @@ def path_coefficients(robot: Robot, path: Motion, angle_start: Arr | None = None
     eff = np.hstack([tau, lateral[:, None]])
     c, ac, bc = eff[:n], eff[n : 2 * n], eff[2 * n :]
     return PathCoefficients(path.t, ac - c, bc - c, c, w, angle, path)
+
+
+SKID_STEER_REFUSAL = (
+    "retime does not support skid_steer bases: their Coulomb friction (proportional to normal loads that depend "
+    "on s'' and s'^2, signed by the sliding speed) is not affine in (s'', s'^2), which the time-optimal law needs"
+)
+
+
+def refuse_skid_steer(robot: Robot) -> None:
+    """A one-line RetimeError on a skid-steered base (:data:`SKID_STEER_REFUSAL`)."""
+    from mobman.retime.reachability import RetimeError
+
+    if robot.base_kind == "skid_steer":
+        raise RetimeError(SKID_STEER_REFUSAL)
+
+
+def base_coefficients(robot: Robot, path: Motion) -> PathCoefficients:
+    """a, b, c, w and the multipliers' coefficients on an ideal base that is not a differential drive (module
+    docstring): the base kinematics of the path in s, then Eq. (14) on the full model for the three states."""
+    from mobman.dynamics.bases import base_kinematics
+
+    refuse_skid_steer(robot)
+    kin = base_kinematics(robot, path)
+    q, qs, qss = path.q, path.q_dot, path.q_ddot
+    n = len(q)
+    zero = np.zeros_like(qs)
+    zero_base = np.zeros_like(kin.rate)
+    states = [(zero, zero, zero_base, zero_base), (zero, qs, zero_base, kin.rate), (qs, qss, kin.rate, kin.acc)]
+    full = [robot.full_state(q, v, acc, kin.angle, rate, base_acc) for v, acc, rate, base_acc in states]
+    qq, vv, aa = (np.concatenate([f[k] for f in full]) for k in range(3))
+    constraint = RollingWheelConstraint(robot.model, list(robot.wheels))
+    actuation = JointActuation(robot.model, (*robot.base_actuators, *robot.driven_joints))
+    h = batched_rnea(robot.model, qq, vv, aa)
+    mats = constraint.matrices(qq)
+    tau, lam, _ = solve_constrained(h, actuation.matrices(qq), mats, constraint.null_spaces(qq, mats))
+    tau = tau @ robot.coupling_matrix()
+    root = robot.model.joints[robot.model.getJointId("root_joint")].idx_v
+    force = -(np.swapaxes(mats, 1, 2) @ lam[..., None])[:, root : root + 2, 0]  # the ground's, world (x, y)
+    phi = np.concatenate([q[:, 2]] * 3)
+    lateral = -np.sin(phi) * force[:, 0] + np.cos(phi) * force[:, 1]  # across the platform, as torques()' lam
+    eff = np.hstack([tau, lateral[:, None]])
+    c, ac, bc = eff[:n], eff[n : 2 * n], eff[2 * n :]
+    lc, la, lb = lam[:n], lam[n : 2 * n], lam[2 * n :]
+    motors = kin.rate[:, [kin.joints.index(m) for m in robot.base_actuators]]
+    w = np.hstack([motors, qs[:, 3:]])  # robot.actuators: the base's motors, then the arm joints
+    return PathCoefficients(path.t, ac - c, bc - c, c, w, kin.angle, path, (la - lc, lb - lc, lc), (qq, vv, aa))

@@ -20,7 +20,7 @@ from mobman.files.scenario import Scenario
 from mobman.report.pages import scenario_files
 from mobman.report.summary import motion_summary
 from mobman.retime.between import DENSE
-from mobman.retime.ground import FACETS, GroundOptions
+from mobman.retime.ground import FACETS, BaseGroundPath, GroundOptions
 from mobman.retime.jerk import (
     CHECK,
     PER_SPAN,
@@ -32,7 +32,7 @@ from mobman.retime.jerk import (
 )
 from mobman.retime.limits import unlimited_actuators
 from mobman.retime.optimal import Retiming, retime
-from mobman.retime.path import GeometricPath
+from mobman.retime.path import GeometricPath, refuse_skid_steer
 from mobman.retime.reachability import RetimeError
 from mobman.retime.scaling import UniformScaling, scale_uniformly
 
@@ -93,9 +93,12 @@ def run_retime(
     the scenario's motion (1: the scenario's own). ``max_samples``: the most samples of a retimed motion
     (default :data:`mobman.motion.MAX_SAMPLES`).
     """
-    from mobman.robot.bases import require_differential
-
-    require_differential(scenario.robot, "retime")
+    refuse_skid_steer(scenario.robot)
+    if jerk_bounded and not scenario.robot.is_differential:
+        raise RetimeError(
+            f"retime --jerk-bounded supports the differential drive only (its wheels' jerks along the path); this is "
+            f"a {scenario.robot.base_kind} base: retime it without --jerk-bounded"
+        )
     robot, path = scenario.robot, GeometricPath.of_scenario(scenario)
     dt = float(scenario.t[1] - scenario.t[0])
     options = GroundOptions(scenario.mu, tip_margin, friction_margin) if ground else None
@@ -151,7 +154,10 @@ def violations(run: RetimeRun, contact: object | None = None) -> list[str]:
     """
     out = list(run.optimal.violations if run.jerk is None else run.jerk.violations)
     res, limits = run.written, run.optimal.limits
-    speeds = np.hstack([res.wheel_rate, res.motion.q_dot[:, 3:]])
+    robot = res.robot
+    motors = res.wheel_rate if robot.is_differential else res.wheel_rate[:, [robot.base_joints.index(m)
+                                                                             for m in robot.base_actuators]]  # fmt: skip
+    speeds = np.hstack([motors, res.motion.q_dot[:, 3:]])
     for k, name in enumerate(limits.names):
         for what, values, bound in (("effort", res.tau[:, k], limits.effort[k]),
                                     ("speed", speeds[:, k], limits.velocity[k])):  # fmt: skip
@@ -169,7 +175,8 @@ def violations(run: RetimeRun, contact: object | None = None) -> list[str]:
                            f"{run.ground.tip_margin:g} m")  # fmt: skip
             usage, at, wheel = contact.max_friction_usage  # type: ignore[attr-defined]
             if usage > 1 - run.ground.friction_margin + VERDICT_RTOL:
-                out.append(f"the {('left', 'right')[wheel]} drive wheel's friction usage reaches {usage:.4g} at "
+                name = contact.wheel_name(wheel)  # type: ignore[attr-defined]
+                out.append(f"the {name}'s friction usage reaches {usage:.4g} at "
                            f"t={at:.3f} s, above 1 - {run.ground.friction_margin:g}")  # fmt: skip
     return out
 
@@ -179,6 +186,14 @@ def _ground_lines(run: RetimeRun) -> list[str]:
     if opt.ground is None:
         return [f"ground conditions {opt.ground_note}"]
     g = opt.ground.options
+    if isinstance(opt.ground, BaseGroundPath):
+        return [
+            f"ground conditions kept: ZMP at least {g.tip_margin:g} m inside each point's support polygon (the "
+            f"contacts where the steering puts them), every wheel's friction usage <= {1 - g.friction_margin:g} "
+            f"(mu={g.mu:g}, a {FACETS}-facet pyramid inside the cone, the force from that wheel's multipliers), "
+            "every wheel's load >= 0",
+            f"  (exact linear rows of every stage, checked on {DENSE} samples per interval and tightened until they hold)",
+        ]
     return [
         f"ground conditions kept: ZMP at least {g.tip_margin:g} m inside the support polygon, drive-wheel friction "
         f"usage <= {1 - g.friction_margin:g} (mu={g.mu:g}, a {FACETS}-facet pyramid inside the cone), drive-wheel "

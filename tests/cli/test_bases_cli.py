@@ -67,13 +67,12 @@ def test_view_works_and_the_others_refuse_naming_the_base(tmp_path, capsys):
     scenario = str(tmp_path / "s.toml")
     for argv, what in (
         (("simulate", str(out / "result.csv"), "--out", str(tmp_path / "sim")), "simulate"),
-        (("retime", scenario, "--out", str(tmp_path / "retimed")), "retime"),
         (("export", str(out / "result.csv"), "--out", str(tmp_path / "exp")), "export"),
     ):
         refused = run(capsys, *argv)
         assert refused.returncode != 0
         assert refused.stderr.strip().splitlines() == [f"mobman: error: {what} does not support mecanum bases yet"]
-    assert not (tmp_path / "sim").exists() and not (tmp_path / "retimed").exists()
+    assert not (tmp_path / "sim").exists()
 
 
 def test_info_names_the_base_and_base_is_a_command_line_option(tmp_path, capsys):

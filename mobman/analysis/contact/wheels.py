@@ -62,6 +62,11 @@ def wheel_frames(robot: Robot, result: TorqueResult) -> WheelFrames:
     """The base wheels' contacts below their centres and their spin axes at every sample (forward kinematics)."""
     m = result.motion
     q, _, _ = robot.full_state(m.q, m.q_dot, m.q_ddot, result.wheel_angle, result.wheel_rate, result.wheel_acc)
+    return wheel_frames_at(robot, q)
+
+
+def wheel_frames_at(robot: Robot, q: Arr) -> WheelFrames:
+    """:func:`wheel_frames` at full-model configurations ``q`` (N, nq)."""
     model = robot.model
     data = model.createData()
     ids = [model.getJointId(w.joint) for w in robot.wheels]
@@ -81,14 +86,9 @@ def wheel_frames(robot: Robot, result: TorqueResult) -> WheelFrames:
     return WheelFrames(contact, axis, world)
 
 
-def ideal_wheel_forces(robot: Robot, result: TorqueResult, world_axis: Arr) -> tuple[Arr, Arr]:
-    """(N, W) rolling-direction and lateral ground forces on each wheel of an ideal base from the multipliers [N].
-
-    ``world_axis`` (N, W, 2): each wheel's spin axis in the world (:func:`wheel_frames`).
-    """
-    lam = result.multipliers
-    if lam is None:
-        raise ValueError("the torque result carries no multipliers of the wheels' rows")
+def world_wheel_forces(robot: Robot, lam: Arr, world_axis: Arr) -> Arr:
+    """(N, W, 2) the world (x, y) ground force on each wheel of an ideal base from the multipliers ``lam`` (N, k)
+    of its rows [N] (module docstring: a standard wheel's two rows, a Swedish wheel's one along its roller axis)."""
     n, w = world_axis.shape[:2]
     force = np.empty((n, w, 2))
     row = 0
@@ -102,6 +102,18 @@ def ideal_wheel_forces(robot: Robot, result: TorqueResult, world_axis: Arr) -> t
             u = np.cos(g) * a + np.sin(g) * np.stack([-a[:, 1], a[:, 0]], -1)  # cos g a + sin g (z x a)
             force[:, j] = -lam[:, row : row + 1] * u
             row += 1
+    return force
+
+
+def ideal_wheel_forces(robot: Robot, result: TorqueResult, world_axis: Arr) -> tuple[Arr, Arr]:
+    """(N, W) rolling-direction and lateral ground forces on each wheel of an ideal base from the multipliers [N].
+
+    ``world_axis`` (N, W, 2): each wheel's spin axis in the world (:func:`wheel_frames`).
+    """
+    lam = result.multipliers
+    if lam is None:
+        raise ValueError("the torque result carries no multipliers of the wheels' rows")
+    force = world_wheel_forces(robot, lam, world_axis)
     rolling = np.stack([world_axis[..., 1], -world_axis[..., 0]], -1)  # a x z
     return np.sum(force * rolling, -1), np.sum(force * world_axis, -1)
 
