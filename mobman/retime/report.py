@@ -155,8 +155,8 @@ def violations(run: RetimeRun, contact: object | None = None) -> list[str]:
     out = list(run.optimal.violations if run.jerk is None else run.jerk.violations)
     res, limits = run.written, run.optimal.limits
     robot = res.robot
-    motors = res.wheel_rate if robot.is_differential else res.wheel_rate[:, [robot.base_joints.index(m)
-                                                                             for m in robot.base_actuators]]  # fmt: skip
+    columns = slice(None) if robot.is_differential else [robot.base_joints.index(m) for m in robot.base_actuators]
+    motors = res.wheel_rate[:, columns]
     speeds = np.hstack([motors, res.motion.q_dot[:, 3:]])
     for k, name in enumerate(limits.names):
         for what, values, bound in (("effort", res.tau[:, k], limits.effort[k]),
@@ -192,7 +192,8 @@ def _ground_lines(run: RetimeRun) -> list[str]:
             f"contacts where the steering puts them), every wheel's friction usage <= {1 - g.friction_margin:g} "
             f"(mu={g.mu:g}, a {FACETS}-facet pyramid inside the cone, the force from that wheel's multipliers), "
             "every wheel's load >= 0",
-            f"  (exact linear rows of every stage, checked on {DENSE} samples per interval and tightened until they hold)",
+            f"  (exact linear rows of every stage, checked on {DENSE} samples per interval and tightened until they "
+            "hold)",
         ]
     return [
         f"ground conditions kept: ZMP at least {g.tip_margin:g} m inside the support polygon, drive-wheel friction "

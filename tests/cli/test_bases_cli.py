@@ -64,7 +64,6 @@ def test_view_works_and_the_others_refuse_naming_the_base(tmp_path, capsys):
     assert done.returncode == 0, done.stderr
     viewed = run(capsys, "view", str(out / "result.csv"), "--out", str(tmp_path / "view.html"))
     assert viewed.returncode == 0 and (tmp_path / "view.html").stat().st_size > 0
-    scenario = str(tmp_path / "s.toml")
     for argv, what in (
         (("simulate", str(out / "result.csv"), "--out", str(tmp_path / "sim")), "simulate"),
         (("export", str(out / "result.csv"), "--out", str(tmp_path / "exp")), "export"),

@@ -215,9 +215,10 @@ def test_a_casters_swivel_is_a_function_of_s_alone(tmp_path):
 def test_skid_steer_is_refused_before_any_work(tmp_path, capsys):
     write(tmp_path, bu.skid_steer_urdf(bu.Base(arm=False)), "skid.urdf")
     text = MECANUM.replace('robot = "mecanum.urdf"\nbase = "mecanum"', 'robot = "skid.urdf"\nbase = "skid_steer"')
-    text = text.replace('type = "holonomic"', 'type = "polynomial"').replace("{ type = \"poly5\", start = [0.0], "
-                                                                             "goal = [0.4] }", "[0.0, 0.1]")  # fmt: skip
-    text = text[: text.index("y = ")] + "y = [0.0]\nphi = [0.0, 0.0, 0.05]\n[outputs]\nfigures = false\n"
+    text = text[: text.index("[platform]")] + (
+        '[platform]\ntype = "polynomial"\nx = [0.0, 0.1]\ny = [0.0]\nphi = [0.0, 0.0, 0.05]\n'
+        "[outputs]\nfigures = false\n"
+    )
     (tmp_path / "skid.toml").write_text(text)
     assert main(["retime", str(tmp_path / "skid.toml"), "--out", str(tmp_path / "out")]) != 0
     err = capsys.readouterr().err.strip().splitlines()

@@ -1,4 +1,4 @@
-"""A sweep on a mecanum base: each row's ok is ``mobman torques --strict``'s verdict, a tip-over and a slide included."""
+"""A sweep on a mecanum base: each row's ok is ``mobman torques --strict``'s verdict, a tip and a slide included."""
 
 from __future__ import annotations
 
