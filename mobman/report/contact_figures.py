@@ -14,10 +14,11 @@ from mobman.report.figures import legend_beside
 
 
 def contact_figure(res: ContactResult, title: str = "ground contact") -> Figure:
-    """Left: the support polygon, the contacts and the ZMP path in the platform's frame (x ahead, y left).
+    """Left: the support polygon, the contacts and the ZMP path in the platform's frame (x ahead, y left); where
+    the contacts move with their steering (casters), also the polygon of the sample with the smallest margin.
 
     Right, against time: the tip-over margin [m], each drive wheel's friction
-    usage [-] and every contact's normal load [N].
+    usage [-] (every wheel's on a base that is not a differential drive) and every contact's normal load [N].
     """
     fig = Figure(figsize=(12, 6.5), layout="constrained")
     grid = fig.add_gridspec(3, 2, width_ratios=(1.0, 1.3))
@@ -40,6 +41,12 @@ def contact_figure(res: ContactResult, title: str = "ground contact") -> Figure:
     plan.plot(com[:, 0], com[:, 1], "r--", linewidth=1, label="centre of mass (ground projection)")
     worst = int(np.argmin(res.tip_margin))
     plan.plot(*zmp[worst], "rx", markersize=10, label=f"smallest margin, t={res.t[worst]:.2f} s")
+    if res.points is not None:  # contacts that move with their steering: the polygon where the margin is least
+        moved = res.polygons()[worst]
+        ring = np.vstack([moved, moved[:1]])
+        plan.plot(ring[:, 0], ring[:, 1], color="tab:orange", linestyle="--",
+                  label=f"support polygon at t={res.t[worst]:.2f} s")  # fmt: skip
+        plan.plot(res.points[worst, :, 0], res.points[worst, :, 1], "o", color="tab:orange", markersize=4)
     fig.colorbar(points, ax=plan, label="time [s]", shrink=0.6)
     plan.set_aspect("equal", adjustable="datalim")
     plan.set_xlabel("x ahead [m]")

@@ -74,7 +74,13 @@ class JerkTerms:
 
 
 def jerk_terms(robot: Robot, path: GeometricPath, s: Arr) -> JerkTerms:
-    """q_s, q_ss, q_sss of the wheels (rolling angles) and the arm joints at path points ``s`` [s]."""
+    """q_s, q_ss, q_sss of the wheels (rolling angles) and the arm joints at path points ``s`` [s].
+
+    A differential drive's only (its wheel rates of Eq. (2)); another base is a :class:`RetimeError`.
+    """
+    if not robot.is_differential:
+        raise RetimeError(f"the jerk-bounded retiming supports the differential drive only, not a {robot.base_kind} "
+                          "base (its wheels' jerks along the path are the differential drive's)")  # fmt: skip
     r, b = robot.wheels[0].radius, robot.track
 
     def wheels(points: Arr) -> tuple[Motion, Arr, Arr]:
