@@ -564,11 +564,15 @@ def scenario_from_data(
             raise ScenarioError(f"joints.{name}: {robot.name} has no actuated joint {name!r}{_joint_hint(name, robot)}")
     joints: list[JointTrajectory] = []
     warnings = []
-    held = []
+    held: list[tuple[str, float]] = []
     cut_off = []
     kind = _table(data.get("platform", {}), "platform").get("type")
     if kind in ("path", "waypoints") and (note := near_axle_note(robot)) is not None:
         warnings.append(f"platform: {note}")
+    if kind in ("holonomic", "polynomial"):  # an axis left out holds 0, said beside the joints that hold still
+        spec = _table(data.get("platform", {}), "platform")
+        units = {"x": "m", "y": "m", "phi": "rad"}
+        held += [(f"platform {a} [{units[a]}]", 0.0) for a in units if a not in spec and "points" not in spec]
     for name in robot.arm_joints:
         if name not in joint_specs:
             held.append((name, robot.hold_value(name)))

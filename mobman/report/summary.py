@@ -21,7 +21,7 @@ from mobman.analysis.verdicts import Verdict
 from mobman.dynamics.inverse import TorqueResult
 from mobman.errors import MobmanError
 from mobman.files.scenario import Scenario
-from mobman.robot.robot import Robot
+from mobman.robot.robot import Robot, transmission_notes
 
 
 @dataclass(frozen=True)
@@ -116,6 +116,7 @@ def joint_notes(robot: Robot, held: Sequence[tuple[str, float]] = ()) -> list[st
     elif not robot.joint_friction:
         lines.append("joint friction: turned off (joint_friction = false): the URDF's joint damping and friction "
                      "are not in the efforts")  # fmt: skip
+    lines += transmission_notes(robot)
     if held:
         lines.append("joints the scenario does not move hold still at: "
                      + ", ".join(f"{n} {v:g}" for n, v in held))  # fmt: skip

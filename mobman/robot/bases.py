@@ -37,7 +37,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
-from mobman.errors import RobotError
+from mobman.errors import RobotError, shown
 from mobman.robot.urdf_tree import Joint, UrdfTree, ancestors, link_placements
 
 BASE_KINDS = ("differential", "mecanum", "skid_steer", "steered", "caster")
@@ -47,6 +47,9 @@ ON_AXIS_TOL = 1e-3  # [m] a contact this close to the steering axis (along the r
 DEFAULT_ROLLER_DEG = 45.0
 """|gamma| [deg] of a mecanum wheel's rollers unless given: the usual X arrangement (module docstring of
 :func:`default_roller_angle` for the sign)."""
+MIN_ROLLER_DEG = 5.0
+"""Smallest |gamma| [deg] (from 0 or 180) of a Swedish wheel's rollers: nearer its spin axis, the wheel's rate
+grows as cot(gamma) (more than 11 times the sideways speed / r), a wheel no base is built with."""
 MECANUM_WORDS = ("mecanum", "omni", "swedish")
 SKID_WORDS = ("skid",)
 
@@ -95,9 +98,11 @@ class BaseWheel:
         elif self.role == "fixed":
             what = "fixed standard wheel"
         elif self.role == "steered":
-            where = f", {self.beside:+.4f} m beside its axis along the axle" if abs(self.beside) > ON_AXIS_TOL else ""
-            what = (f"steered standard wheel, steering joint {self.steering!r} "
-                    f"({'powered' if self.steering_powered else 'passive'}){where}")  # fmt: skip
+            pair = abs(self.beside) > ON_AXIS_TOL
+            where = f", {self.beside:+.4f} m beside its axis along the axle" if pair else ""
+            kind = "caster wheel (a steered standard wheel of a pair)" if pair else "steered standard wheel"
+            power = "powered" if self.steering_powered else "passive"
+            what = f"{kind}, steering joint {self.steering!r} ({power}){where}"
         else:
             what = (f"off-centred caster, swivel {self.steering!r} ({'powered' if self.steering_powered else 'passive'}"
                     f"), trail {self.trail:.4f} m")  # fmt: skip
@@ -168,7 +173,8 @@ class Base:
         redundancy = self.redundancy if self.kind != "skid_steer" else 0
         lines = [
             f"base: {self.kind} ({self.rule}); Campion's (delta_m, delta_s) = ({self.mobility}, {self.steerability}); "
-            f"{len(self.actuated)} base motors for {self.freedoms} free motions"
+            f"{len(self.actuated)} base motors for {self.freedoms} free motions at q = 0 (platform, wheel spins and "
+            "steering)"
             + (
                 f" ({redundancy} redundant: minimum-norm torques, {redundancy}-dimensional internal torques free)"
                 if redundancy > 0
@@ -365,6 +371,7 @@ def find_base(
         wheels = [_steered_wheel(f, tree, model) if f.steering is not None else _fixed_wheel(f, tree, model)
                   for f in ground if f.steering is None or f in steered]  # fmt: skip
         auto = "caster" if any(w.role == "caster" or abs(w.beside) > ON_AXIS_TOL for w in wheels) else "steered"
+        _check_steered_kind(kind, auto, wheels, source)
         return Base(kind or auto, tuple(wheels), rule=_rule(kind, "from the geometry"), supports=supports)
     names = ", ".join(f.joint.name for f in fixed)
     if kind is None:
@@ -386,6 +393,23 @@ def find_base(
     if kind == "mecanum":
         base_wheels = _rollers(base_wheels, roller_angles or {}, source)
     return Base(kind, tuple(base_wheels), rule=rule, supports=supports)
+
+
+def _check_steered_kind(kind: str | None, auto: str, wheels: Sequence[BaseWheel], source: str) -> None:
+    """A one-line :class:`RobotError` where the base named does not fit its steered wheels: ``caster`` where every
+    contact lies on its steering axis (a car-like base), ``steered`` where wheels trail behind theirs."""
+    on_axis = [w.joint for w in wheels if w.role == "steered" and abs(w.beside) <= ON_AXIS_TOL]
+    if kind == "caster" and auto == "steered":
+        raise RobotError(
+            f"{source}: base = 'caster', but every steered wheel touches the ground on its steering axis "
+            f"({', '.join(on_axis)}): steered standard wheels, not casters; leave base out or name it base = 'steered'"
+        )
+    trailing = [f"{w.joint} ({w.trail:+.4f} m)" for w in wheels if w.role == "caster"]
+    if kind == "steered" and trailing:
+        raise RobotError(
+            f"{source}: base = 'steered', but wheels trail behind their steering axes ({', '.join(trailing)}): "
+            "off-centred casters, whose swivel angles follow the motion's history; name it base = 'caster'"
+        )
 
 
 def _mesh_hint(tree: UrdfTree, found: Sequence[_Found]) -> str:
@@ -422,6 +446,11 @@ def _steered_wheel(f: _Found, tree: UrdfTree, model: Mapping[str, float]) -> Bas
                      float(f.steering_axis_point[1])), steering_sign=f.steering_up)  # fmt: skip
 
 
+def _cot(degrees: float) -> str:
+    tan = math.tan(math.radians(degrees))
+    return f"{abs(1.0 / tan):.4g}" if tan != 0.0 else "infinity"
+
+
 def _rollers(wheels: list[BaseWheel], given: Mapping[str, float], source: str) -> list[BaseWheel]:
     """Mecanum wheels with their roller angles: ``given`` [deg] per joint, else :func:`default_roller_angle`."""
     unknown = [name for name in given if name not in {w.joint for w in wheels}]
@@ -434,10 +463,16 @@ def _rollers(wheels: list[BaseWheel], given: Mapping[str, float], source: str) -
     for w in wheels:
         if w.joint in given:
             value = given[w.joint]
-            if not (isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
-                    and abs(math.sin(math.radians(value))) > 1e-6):  # fmt: skip
-                raise RobotError(f"{source}: roller angle of {w.joint!r} must be a number of degrees not a multiple "
-                                 f"of 180, got {value!r}")  # fmt: skip
+            if not (isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)):
+                raise RobotError(f"{source}: roller angle of {w.joint!r} must be a number of degrees, got "
+                                 f"{shown(value)}")  # fmt: skip
+            if abs(math.sin(math.radians(value))) < math.sin(math.radians(MIN_ROLLER_DEG)):
+                raise RobotError(
+                    f"{source}: roller angle of {w.joint!r} is {value!r} deg, within {MIN_ROLLER_DEG:g} deg of its "
+                    "spin axis: such rollers barely roll (the wheel would spin cot(gamma) = "
+                    f"{_cot(value)} times the platform's speed along its axle, divided by r); mecanum wheels have "
+                    "45 deg, omni wheels 90"
+                )
             gamma = math.radians(float(value))
         else:
             x, y = w.centre[0] - cx, w.centre[1] - cy

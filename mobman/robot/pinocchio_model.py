@@ -174,6 +174,9 @@ class Robot:
         base: the base's kind, wheels and roles (:class:`mobman.robot.bases.Base`); None: a differential drive
             (robots built by hand).
         skid: a skid-steered base's friction coefficients and ICR (:mod:`mobman.robot.skid_friction`), else None.
+        reductions: (joint, n) of the URDF's simple transmissions with a mechanical reduction n != 1
+            (:attr:`mobman.robot.urdf_tree.UrdfTree.reductions`); efforts and rates stay joint-side.
+        coupled_transmissions: joints of transmissions that couple several joints or actuators.
     """
 
     name: str
@@ -206,6 +209,8 @@ class Robot:
     given_limits: tuple[tuple[str, GivenLimits], ...] = ()
     base: Base | None = None
     skid: SkidFriction | None = None
+    reductions: tuple[tuple[str, float], ...] = ()
+    coupled_transmissions: tuple[str, ...] = ()
 
     @property
     def base_kind(self) -> str:

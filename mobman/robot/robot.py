@@ -506,6 +506,8 @@ def robot_from_urdf(
         contacts=declared,
         notes=tuple(notes) + _guess_notes(source, drive),
         base=differential_base(drive.left, drive.right, drive.radius, drive.track, drive.axle_x),
+        reductions=tree.reductions,
+        coupled_transmissions=tree.coupled,
     )
     for note in robot.notes:
         warnings.warn(note, MobmanWarning, stacklevel=2)
@@ -562,7 +564,7 @@ def _general_robot(  # type: ignore[no-untyped-def]
         package_dirs=package_dirs, joint_kinds=kinds, passive=passive, end_effector_rule=rule,
         wheel_radius_source=radius_source, root_link=tree.root, couplings=found, joint_friction=bool(joint_friction),
         track_source="", suspension=tuple(dict.fromkeys(suspension)), wheels_rule=general.rule, contacts=declared,
-        notes=(), base=general,
+        notes=(), base=general, reductions=tree.reductions, coupled_transmissions=tree.coupled,
     )  # fmt: skip
 
 
@@ -735,10 +737,32 @@ def _general_info(robot: Robot) -> str:
 
 
 def _joint_lines(robot: Robot) -> list[str]:
-    lines = ["limits: lower and upper position [rad or m], velocity [rad/s or m/s], effort [N m or N]; '-': none"]
+    lines = [
+        *transmission_notes(robot),
+        "limits: lower and upper position [rad or m], velocity [rad/s or m/s], effort [N m or N]; '-': none",
+    ]
     lines.append(
         "flat, rigid ground: the dynamics keep the platform on it (gravity acts on the arm); the ground contact"
     )
     lines.append("(ZMP, tip-over margin, wheel and caster loads, friction usage) is analysed from the motion by")
     lines.append("mobman.analysis.contact; locked joints move with the body they belong to (their mass counts)")
+    return lines
+
+
+def transmission_notes(robot: Robot) -> list[str]:
+    """What the URDF's transmissions change for motor sizing: the efforts and rates here are the joints'."""
+    actuators = set(robot.actuators)
+    by_n: dict[float, list[str]] = {}
+    for name, n in robot.reductions:
+        if name in actuators:
+            by_n.setdefault(abs(n), []).append(name)
+    lines = []
+    if by_n:
+        groups = "; ".join(f"|n| = {n:.6g}: {', '.join(names)}" for n, names in by_n.items())
+        lines.append("transmissions: efforts and rates are the joints' (as the URDF's limits are); a motor behind a "
+                     f"mechanical reduction n gives effort / |n| at |n| times the rate: {groups}")  # fmt: skip
+    coupled = [name for name in robot.coupled_transmissions if name in actuators]
+    if coupled:
+        lines.append(f"transmissions couple {', '.join(coupled)} (several joints or actuators in one): their motors' "
+                     "efforts mix these joints' efforts and are not computed here")  # fmt: skip
     return lines

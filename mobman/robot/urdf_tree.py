@@ -85,6 +85,10 @@ class UrdfTree:
     """The links and joints of a URDF, in file order, with its root link.
 
     transmitted: the joints that a ``<transmission>`` names (actuated, as ROS control sees them).
+    reductions: (joint, n) for each simple transmission (one joint, one actuator) whose ``<mechanicalReduction>``
+        n is not 1: the motor turns n times the joint and delivers 1/n of its effort (ROS transmission_interface).
+    coupled: the joints of transmissions with more than one joint or actuator (PR2's wrist differential), whose
+        motor efforts mix several joints' efforts.
     """
 
     name: str
@@ -92,6 +96,8 @@ class UrdfTree:
     joints: tuple[Joint, ...]
     root: str
     transmitted: tuple[str, ...] = ()
+    reductions: tuple[tuple[str, float], ...] = ()
+    coupled: tuple[str, ...] = ()
 
     def link(self, name: str) -> Link:
         return next(link for link in self.links if link.name == name)
@@ -297,7 +303,31 @@ def parse_tree(text: str, source: str) -> UrdfTree:
         actuated for element in root.iter("transmission") for j in element.findall("joint")
         if (actuated := j.get("name"))
     )
-    return UrdfTree(robot_name, tuple(links), tuple(joints), roots[0], transmitted)
+    reductions, coupled = _reductions(root)
+    return UrdfTree(robot_name, tuple(links), tuple(joints), roots[0], transmitted, reductions, coupled)
+
+
+def _reductions(root: ET.Element) -> tuple[tuple[tuple[str, float], ...], tuple[str, ...]]:
+    """:attr:`UrdfTree.reductions` and :attr:`UrdfTree.coupled` of a URDF's ``<transmission>`` elements (the
+    ``<mechanicalReduction>`` under ``<actuator>``, or directly under ``<transmission>`` in the older format);
+    a reduction that is not a finite non-zero number is left out (the efforts are joint-side either way)."""
+    reductions: dict[str, float] = {}
+    coupled: dict[str, None] = {}
+    for element in root.iter("transmission"):
+        joints = [name for j in element.findall("joint") if (name := j.get("name"))]
+        if len(joints) > 1 or len(element.findall("actuator")) > 1:
+            coupled.update(dict.fromkeys(joints))
+            continue
+        found = element.find(".//mechanicalReduction")
+        if not joints or found is None or found.text is None:
+            continue
+        try:
+            n = float(found.text)
+        except ValueError:
+            continue
+        if math.isfinite(n) and n != 0.0 and n != 1.0:
+            reductions[joints[0]] = n
+    return tuple(reductions.items()), tuple(coupled)
 
 
 def link_placements(tree: UrdfTree) -> dict[str, NDArray[np.float64]]:

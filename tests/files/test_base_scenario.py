@@ -33,3 +33,22 @@ def test_roller_angles_of_a_scenario_give_the_rates_of_that_arrangement(tmp_path
     for corner, (x, y, _) in b.wheel_centres().items():
         rate = kin.rate[:, kin.joints.index(f"wheel_{corner}_joint")]
         np.testing.assert_allclose(rate * b.radius, vx - vy - (x + y) * w, rtol=0, atol=1e-12)
+
+
+def test_platform_axes_a_scenario_leaves_out_are_said_to_hold_zero(tmp_path):
+    """A holonomic platform giving x and phi only held y at 0 without a word: now listed with the joints that hold
+    still (the motion itself: y and its rate 0 throughout)."""
+    from mobman.dynamics.inverse import torques
+    from mobman.report.summary import scenario_summary
+
+    (tmp_path / "robot.urdf").write_text(mecanum_urdf(Base(arm=False)))
+    (tmp_path / "s.toml").write_text(
+        'robot = "robot.urdf"\nbase = "mecanum"\n[time]\nduration = 1.0\ndt = 0.05\n'
+        '[platform]\ntype = "holonomic"\nx = [0.0, 0.1]\nphi = [0.0, 0.3]\n'
+    )
+    scenario = load_scenario(tmp_path / "s.toml")
+    assert scenario.held == (("platform y [m]", 0.0),)
+    motion = scenario.motion()
+    assert not np.any(motion.q[:, 1]) and not np.any(motion.q_dot[:, 1])
+    text = scenario_summary(scenario, torques(scenario.robot, motion), ()).text
+    assert "hold still at: platform y [m] 0" in text, text

@@ -177,3 +177,54 @@ def test_assumed_roller_angles_are_said_and_given_ones_are_not(tmp_path):
         warnings.simplefilter("always")
         load_robot(path, base="mecanum", roller_angles=every)
     assert not [w for w in caught if issubclass(w.category, MobmanWarning)]
+
+
+def test_a_base_named_caster_or_steered_must_fit_its_wheels(tmp_path):
+    """base = "caster" was taken on a car (its wheels on their steering axes) and "steered" on trailing casters:
+    the kind printed and the wheels' roles then disagreed, and a caster's swivel history was not what the user said."""
+    with pytest.raises(RobotError, match="base = 'caster', but every steered wheel touches the ground on its steering"):
+        _load(tmp_path, bu.car_urdf(bu.Base(arm=False)), base="caster")
+    offset = bu.offset_caster_urdf(bu.Base(caster_offset=0.03), powered=True)
+    with pytest.raises(RobotError, match=r"base = 'steered', but wheels trail .*\+0\.0300 m.*name it base = 'caster'"):
+        _load(tmp_path, offset, base="steered")
+    assert _load(tmp_path, bu.car_urdf(bu.Base(arm=False)), base="steered").base_kind == "steered"
+    pr2 = _load(tmp_path, bu.caster_pr2_urdf(), base="steered")  # wheel pairs beside the axis: steered wheels
+    assert pr2.base_kind == "steered" and all(w.role == "steered" for w in pr2.base.wheels)
+    info = robot_info(_load(tmp_path, bu.caster_pr2_urdf()))
+    assert info.count("caster wheel (a steered standard wheel of a pair)") == 8, info
+
+
+@pytest.mark.parametrize("angle", [0.001, -0.001, 179.999, 4.9, -175.5])
+def test_roller_angles_near_the_spin_axis_are_refused(tmp_path, angle):
+    """Rollers at 0.001 deg to the spin axis were taken: the wheel rate grows as cot(gamma) (57,296 times the
+    sideways speed / r there), a wheel no base is built with."""
+    text = bu.mecanum_urdf(bu.Base())
+    with pytest.raises(RobotError, match=rf"roller angle of 'wheel_front_left_joint' is {angle!r} deg, within 5 deg"):
+        _load(tmp_path, text, base="mecanum", roller_angles={"wheel_front_left_joint": angle})
+
+
+def test_roller_angles_just_beyond_the_bound_load(tmp_path):
+    robot = _load(tmp_path, bu.mecanum_urdf(bu.Base()), base="mecanum", roller_angles={"wheel_front_left_joint": 5.1})
+    gamma = {w.joint: w.roller_angle for w in robot.base.wheels}["wheel_front_left_joint"]
+    assert gamma == pytest.approx(math.radians(5.1))
+
+
+def test_transmission_reductions_are_read_and_said(tmp_path):
+    """PR2's wheel and caster transmissions reduce by 79.2 and TIAGo's wrist is a differential: the efforts are the
+    joints' while a user sizing motors needs the motor side; said in info and the summary instead of left out."""
+    from mobman.robot.urdf_tree import parse_tree
+
+    older = ('<transmission name="t_old"><type>pr2_mechanism_model/SimpleTransmission</type>'
+             '<joint name="arm_2_joint"/><actuator name="m_old"/><mechanicalReduction>50</mechanicalReduction>'
+             "</transmission>")  # fmt: skip
+    coupled = ('<transmission name="wrist"><type>DifferentialTransmission</type><joint name="arm_1_joint"/>'
+               '<joint name="arm_3_joint"/><actuator name="a"/><actuator name="b"/></transmission>')  # fmt: skip
+    text = bu.caster_pr2_urdf().replace("</robot>", older + coupled + "</robot>")
+    tree = parse_tree(text, "test")
+    reductions = dict(tree.reductions)
+    assert reductions["fl_caster_rotation_joint"] == -bu.CASTER_REDUCTION and reductions["arm_2_joint"] == 50.0
+    assert "torso_lift_joint" not in reductions  # n = 1: nothing to say
+    assert tree.coupled == ("arm_1_joint", "arm_3_joint")
+    info = robot_info(_load(tmp_path, text))
+    assert f"|n| = {bu.CASTER_REDUCTION:.6g}: fl_caster_rotation_joint" in info and "|n| = 50: arm_2_joint" in info
+    assert "transmissions couple arm_1_joint, arm_3_joint" in info
