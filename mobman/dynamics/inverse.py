@@ -63,7 +63,8 @@ class TorqueResult:
         robot: the robot the efforts are computed for (its limits, units and layout go with them).
         internal: on a base with redundant motors, (N, len(actuators), r) an orthonormal basis of the internal
             torques per state (efforts that move nothing: ``tau`` plus any combination of them gives the same
-            motion); ``tau`` is the minimum-norm solution, orthogonal to them. None on a differential drive.
+            motion); ``tau`` is the minimum-norm solution, orthogonal to them (unless ``robot.redundancy`` is
+            "minimum_peak": :mod:`mobman.dynamics.redundancy`). None on a differential drive.
         notes: how the base's joints were found (steering accelerations...), one line each, for the summary.
 
     On a base that is not a differential drive (:mod:`mobman.dynamics.bases`) the wheel columns are
@@ -281,10 +282,18 @@ def _general(robot: Robot, motion: Motion) -> TorqueResult:
                      f"{kin.steering_acc_rule}")  # fmt: skip
     if any(w.role == "caster" for w in robot.base.wheels) if robot.base is not None else False:
         notes.append("casters: swivel angles integrated from 0 (their ODE), rates and accelerations exact")
+    tau = transmission(robot, sol.tau, rates)
+    if redundant and robot.redundancy == "minimum_peak":
+        from mobman.dynamics.redundancy import minimum_peak
+
+        limits = np.array([robot.actuator_limits(name).effort for name in robot.actuators])
+        tau = minimum_peak(tau, sol.internal, limits, robot.actuators)
+        notes.append("redundant motors: the least peak utilisation |tau_i| / effort limit, state by state "
+                     "(redundancy = 'minimum_peak'; of its minimisers, the nearest the minimum-norm one)")
     return TorqueResult(
         motion=motion,
         actuators=robot.actuators,
-        tau=transmission(robot, sol.tau, rates),
+        tau=tau,
         lam=np.asarray(sideways, dtype=float),
         residual=np.asarray(residual, dtype=float),
         wheel_rate=kin.rate,

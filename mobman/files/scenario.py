@@ -103,7 +103,7 @@ else:  # pragma: no cover - Python 3.10
 
 TOP_KEYS = {"robot", "wheels", "reference_offset", "wheel_radius", "track", "passive", "end_effector", "time",
             "platform", "joints", "check", "outputs", "payload", "ground", "limits",
-            "couplings", "joint_friction", "base", "roller_angles", "skid_steer"}  # fmt: skip
+            "couplings", "joint_friction", "base", "roller_angles", "skid_steer", "redundancy"}  # fmt: skip
 COUPLING_KEYS = {"leader", "multiplier", "offset"}
 PAYLOAD_KEYS = {"mass", "link", "com", "inertia"}
 OUTPUT_KEYS = {"figures", "animation", "svg"}
@@ -431,6 +431,7 @@ ROBOT_KEYS = {
     "joint_friction",
     "base",
     "roller_angles",
+    "redundancy",
 }
 """Top-level scenario keys passed to :func:`mobman.robot.robot.load_robot`."""
 
@@ -466,7 +467,7 @@ def _robot_options(data: dict[str, Any]) -> RobotOptions:
 
 def base_options(data: dict[str, Any]) -> dict[str, Any]:
     """``base = "mecanum"`` and ``roller_angles = { wheel_joint = 45.0, ... }`` [deg] as load_robot's keywords."""
-    from mobman.robot.bases import BASE_KINDS
+    from mobman.robot.bases import BASE_KINDS, REDUNDANCY
 
     options: dict[str, Any] = {}
     if "base" in data:
@@ -476,6 +477,10 @@ def base_options(data: dict[str, Any]) -> dict[str, Any]:
     if "roller_angles" in data:
         table = _table(data["roller_angles"], "roller_angles")
         options["roller_angles"] = tuple(sorted((str(k), _number(v, f"roller_angles.{k}")) for k, v in table.items()))
+    if "redundancy" in data:
+        if data["redundancy"] not in REDUNDANCY:
+            raise ScenarioError(f"redundancy must be one of {', '.join(REDUNDANCY)}, got {shown(data['redundancy'])}")
+        options["redundancy"] = data["redundancy"]
     if "skid_steer" in data:  # [skid_steer]: checked by mobman.robot.skid_friction
         options["skid"] = tuple(sorted(_table(data["skid_steer"], "skid_steer").items()))
     return options

@@ -141,8 +141,10 @@ def _base_lines(result: TorqueResult) -> list[str]:
         return [f"reference point F: {robot.reference_offset + 0.0:.4f} m ahead of the wheel axle; "
                 f"end effector: frame {robot.end_effector!r}"]  # fmt: skip
     base = robot.base
+    choice = ("the least-peak torques (redundancy = 'minimum_peak'; the" if robot.redundancy == "minimum_peak"
+              else "the minimum-norm torques (orthogonal to the")  # fmt: skip
     redundant = "" if result.internal is None else (
-        f"; {len(base.actuated)} base motors, redundant: the minimum-norm torques (orthogonal to the "
+        f"; {len(base.actuated)} base motors, redundant: {choice} "
         f"{result.internal.shape[2]} internal torque direction(s), which move nothing)")  # fmt: skip
     return [
         f"base: {base.kind} ({base.rule}), {len(base.wheels)} wheels, Campion's (delta_m, delta_s) = "

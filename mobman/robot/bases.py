@@ -42,6 +42,9 @@ from mobman.robot.urdf_tree import Joint, UrdfTree, ancestors, link_placements
 
 BASE_KINDS = ("differential", "mecanum", "skid_steer", "steered", "caster")
 ROLES = ("fixed", "steered", "caster", "swedish")
+REDUNDANCY = ("minimum_norm", "minimum_peak")
+"""How redundant base motors share the effort (:mod:`mobman.dynamics.redundancy`): Eq. (14)'s pseudo-inverse, or
+the least peak utilisation."""
 VERTICAL_TOL = 1e-2  # [-] a steering axis has |z| above 1 - this in the root frame
 ON_AXIS_TOL = 1e-3  # [m] a contact this close to the steering axis (along the rolling direction) is on it
 DEFAULT_ROLLER_DEG = 45.0

@@ -177,6 +177,8 @@ class Robot:
         reductions: (joint, n) of the URDF's simple transmissions with a mechanical reduction n != 1
             (:attr:`mobman.robot.urdf_tree.UrdfTree.reductions`); efforts and rates stay joint-side.
         coupled_transmissions: joints of transmissions that couple several joints or actuators.
+        redundancy: how redundant base motors share the effort (:mod:`mobman.dynamics.redundancy`):
+            "minimum_norm" (default) or "minimum_peak".
     """
 
     name: str
@@ -211,6 +213,7 @@ class Robot:
     skid: SkidFriction | None = None
     reductions: tuple[tuple[str, float], ...] = ()
     coupled_transmissions: tuple[str, ...] = ()
+    redundancy: str = "minimum_norm"
 
     @property
     def base_kind(self) -> str:

@@ -171,6 +171,7 @@ def load_robot(
     base: str | None = None,
     roller_angles: Mapping[str, float] | None = None,
     skid: Mapping[str, float] | Sequence[tuple[str, float]] | None = None,
+    redundancy: str | None = None,
 ) -> Robot:
     """Load a wheeled mobile manipulator (a differential drive or another base) with a planar root joint.
 
@@ -210,6 +211,9 @@ def load_robot(
         roller_angles: a mecanum wheel's roller angle gamma [deg] per wheel joint (default +-45, the X arrangement).
         skid: a skid-steered base's friction and ICR (``rolling_resistance``, ``lateral_friction``, ``x_icr``:
             :mod:`mobman.robot.skid_friction`, whose defaults apply without it).
+        redundancy: how redundant base motors share the effort: "minimum_norm" (default, Eq. (14)'s
+            pseudo-inverse) or "minimum_peak" (the least peak utilisation |tau_i| / effort limit,
+            :mod:`mobman.dynamics.redundancy`).
 
     Every other revolute, prismatic or continuous joint is an actuator, except
     the followers of ``<mimic>`` elements and of ``couplings``; continuous
@@ -221,7 +225,7 @@ def load_robot(
                            ("wheel_radius", wheel_radius), ("passive", tuple(passive) or None),
                            ("couplings", tuple(couplings) or None), ("contacts", contacts),
                            ("base", None if base == "differential" else base),
-                           ("roller_angles", roller_angles), ("skid", skid)):  # fmt: skip
+                           ("roller_angles", roller_angles), ("skid", skid), ("redundancy", redundancy)):  # fmt: skip
             if value is not None:
                 hint = (
                     " (its F is l_G ahead of the axle: set PaperParameters(l_G=...))"
@@ -249,10 +253,20 @@ def load_robot(
              "contacts": robot.contacts, "couplings": tuple(tuple(c) for c in couplings),
              "joint_friction": None if joint_friction else False, "base": base,
              "roller_angles": None if roller_angles is None else tuple(sorted(dict(roller_angles).items())),
-             "skid": None if skid is None else tuple(sorted(dict(skid).items()))}  # fmt: skip
+             "skid": None if skid is None else tuple(sorted(dict(skid).items())), "redundancy": redundancy}  # fmt: skip
     options = tuple((k, tuple(v) if isinstance(v, (list, tuple)) else v) for k, v in given.items()
                     if v is not None and (not isinstance(v, (list, tuple)) or v or k == "contacts"))  # fmt: skip
-    return replace(with_skid(robot, skid), loaded_as=str(source), options=options)
+    robot = replace(with_skid(robot, skid), loaded_as=str(source), options=options)
+    return robot if redundancy is None else with_redundancy(robot, redundancy)
+
+
+def with_redundancy(robot: Robot, redundancy: str) -> Robot:
+    """``robot`` whose redundant base motors share the effort by ``redundancy`` (``load_robot``'s keyword)."""
+    from mobman.robot.bases import REDUNDANCY
+
+    if redundancy not in REDUNDANCY:
+        raise RobotError(f"redundancy must be one of {', '.join(REDUNDANCY)}, got {shown(redundancy)}")
+    return replace(robot, redundancy=redundancy)
 
 
 def _couplings(
