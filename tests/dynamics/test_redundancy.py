@@ -90,3 +90,5 @@ def test_least_peak_needs_every_shared_motor_limited_and_a_known_choice(tmp_path
     with pytest.raises(RobotError, match="redundancy must be one of minimum_norm, minimum_peak, got 'least'"):
         _robot(tmp_path, redundancy="least")
     assert _robot(tmp_path, redundancy="minimum_peak").redundancy == "minimum_peak"
+    with pytest.raises(RobotError, match="redundancy = 'minimum_peak' chooses .* differential base has none"):
+        with_redundancy(load_robot("tiago"), "minimum_peak")
