@@ -141,11 +141,12 @@ def _base_lines(result: TorqueResult) -> list[str]:
         return [f"reference point F: {robot.reference_offset + 0.0:.4f} m ahead of the wheel axle; "
                 f"end effector: frame {robot.end_effector!r}"]  # fmt: skip
     base = robot.base
-    choice = ("the least-peak torques (redundancy = 'minimum_peak'; the" if robot.redundancy == "minimum_peak"
-              else "the minimum-norm torques (orthogonal to the")  # fmt: skip
-    redundant = "" if result.internal is None else (
-        f"; {len(base.actuated)} base motors, redundant: {choice} "
-        f"{result.internal.shape[2]} internal torque direction(s), which move nothing)")  # fmt: skip
+    r = 0 if result.internal is None else result.internal.shape[2]
+    moving = f"{r} internal torque direction(s)"
+    choice = (f"the least-peak torques (redundancy = 'minimum_peak'; {moving} move nothing)"
+              if robot.redundancy == "minimum_peak"
+              else f"the minimum-norm torques (orthogonal to the {moving}, which move nothing)")  # fmt: skip
+    redundant = "" if result.internal is None else f"; {len(base.actuated)} base motors, redundant: {choice}"
     return [
         f"base: {base.kind} ({base.rule}), {len(base.wheels)} wheels, Campion's (delta_m, delta_s) = "
         f"({base.mobility}, {base.steerability}){redundant}",
