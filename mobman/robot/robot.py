@@ -171,6 +171,7 @@ def load_robot(
     base: str | None = None,
     roller_angles: Mapping[str, float] | None = None,
     skid: Mapping[str, float] | Sequence[tuple[str, float]] | None = None,
+    redundancy: str | None = None,
 ) -> Robot:
     """Load a wheeled mobile manipulator (a differential drive or another base) with a planar root joint.
 
@@ -210,6 +211,9 @@ def load_robot(
         roller_angles: a mecanum wheel's roller angle gamma [deg] per wheel joint (default +-45, the X arrangement).
         skid: a skid-steered base's friction and ICR (``rolling_resistance``, ``lateral_friction``, ``x_icr``:
             :mod:`mobman.robot.skid_friction`, whose defaults apply without it).
+        redundancy: how redundant base motors share the effort: "minimum_norm" (default, Eq. (14)'s
+            pseudo-inverse) or "minimum_peak" (the least peak utilisation |tau_i| / effort limit,
+            :mod:`mobman.dynamics.redundancy`).
 
     Every other revolute, prismatic or continuous joint is an actuator, except
     the followers of ``<mimic>`` elements and of ``couplings``; continuous
@@ -221,7 +225,7 @@ def load_robot(
                            ("wheel_radius", wheel_radius), ("passive", tuple(passive) or None),
                            ("couplings", tuple(couplings) or None), ("contacts", contacts),
                            ("base", None if base == "differential" else base),
-                           ("roller_angles", roller_angles), ("skid", skid)):  # fmt: skip
+                           ("roller_angles", roller_angles), ("skid", skid), ("redundancy", redundancy)):  # fmt: skip
             if value is not None:
                 hint = (
                     " (its F is l_G ahead of the axle: set PaperParameters(l_G=...))"
@@ -249,10 +253,26 @@ def load_robot(
              "contacts": robot.contacts, "couplings": tuple(tuple(c) for c in couplings),
              "joint_friction": None if joint_friction else False, "base": base,
              "roller_angles": None if roller_angles is None else tuple(sorted(dict(roller_angles).items())),
-             "skid": None if skid is None else tuple(sorted(dict(skid).items()))}  # fmt: skip
+             "skid": None if skid is None else tuple(sorted(dict(skid).items())), "redundancy": redundancy}  # fmt: skip
     options = tuple((k, tuple(v) if isinstance(v, (list, tuple)) else v) for k, v in given.items()
                     if v is not None and (not isinstance(v, (list, tuple)) or v or k == "contacts"))  # fmt: skip
-    return replace(with_skid(robot, skid), loaded_as=str(source), options=options)
+    robot = replace(with_skid(robot, skid), loaded_as=str(source), options=options)
+    return robot if redundancy is None else with_redundancy(robot, redundancy)
+
+
+def with_redundancy(robot: Robot, redundancy: str) -> Robot:
+    """``robot`` whose redundant base motors share the effort by ``redundancy`` (``load_robot``'s keyword)."""
+    from mobman.robot.bases import REDUNDANCY
+
+    if redundancy not in REDUNDANCY:
+        raise RobotError(f"redundancy must be one of {', '.join(REDUNDANCY)}, got {shown(redundancy)}")
+    base = robot.base
+    if redundancy != "minimum_norm" and (base is None or base.kind == "skid_steer" or base.redundancy == 0):
+        raise RobotError(
+            f"redundancy = {redundancy!r} chooses among the torques of redundant base motors, and {robot.name}'s "
+            f"{robot.base_kind} base has none (each free motion has its own motor)"
+        )
+    return replace(robot, redundancy=redundancy)
 
 
 def _couplings(
@@ -506,6 +526,8 @@ def robot_from_urdf(
         contacts=declared,
         notes=tuple(notes) + _guess_notes(source, drive),
         base=differential_base(drive.left, drive.right, drive.radius, drive.track, drive.axle_x),
+        reductions=tree.reductions,
+        coupled_transmissions=tree.coupled,
     )
     for note in robot.notes:
         warnings.warn(note, MobmanWarning, stacklevel=2)
@@ -562,7 +584,7 @@ def _general_robot(  # type: ignore[no-untyped-def]
         package_dirs=package_dirs, joint_kinds=kinds, passive=passive, end_effector_rule=rule,
         wheel_radius_source=radius_source, root_link=tree.root, couplings=found, joint_friction=bool(joint_friction),
         track_source="", suspension=tuple(dict.fromkeys(suspension)), wheels_rule=general.rule, contacts=declared,
-        notes=(), base=general,
+        notes=(), base=general, reductions=tree.reductions, coupled_transmissions=tree.coupled,
     )  # fmt: skip
 
 
@@ -735,10 +757,32 @@ def _general_info(robot: Robot) -> str:
 
 
 def _joint_lines(robot: Robot) -> list[str]:
-    lines = ["limits: lower and upper position [rad or m], velocity [rad/s or m/s], effort [N m or N]; '-': none"]
+    lines = [
+        *transmission_notes(robot),
+        "limits: lower and upper position [rad or m], velocity [rad/s or m/s], effort [N m or N]; '-': none",
+    ]
     lines.append(
         "flat, rigid ground: the dynamics keep the platform on it (gravity acts on the arm); the ground contact"
     )
     lines.append("(ZMP, tip-over margin, wheel and caster loads, friction usage) is analysed from the motion by")
     lines.append("mobman.analysis.contact; locked joints move with the body they belong to (their mass counts)")
+    return lines
+
+
+def transmission_notes(robot: Robot) -> list[str]:
+    """What the URDF's transmissions change for motor sizing: the efforts and rates here are the joints'."""
+    actuators = set(robot.actuators)
+    by_n: dict[float, list[str]] = {}
+    for name, n in robot.reductions:
+        if name in actuators:
+            by_n.setdefault(abs(n), []).append(name)
+    lines = []
+    if by_n:
+        groups = "; ".join(f"|n| = {n:.6g}: {', '.join(names)}" for n, names in by_n.items())
+        lines.append("transmissions: efforts and rates are the joints' (as the URDF's limits are); a motor behind a "
+                     f"mechanical reduction n gives effort / |n| at |n| times the rate: {groups}")  # fmt: skip
+    coupled = [name for name in robot.coupled_transmissions if name in actuators]
+    if coupled:
+        lines.append(f"transmissions couple {', '.join(coupled)} (several joints or actuators in one): their motors' "
+                     "efforts mix these joints' efforts and are not computed here")  # fmt: skip
     return lines
