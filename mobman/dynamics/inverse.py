@@ -286,11 +286,14 @@ def _general(robot: Robot, motion: Motion) -> TorqueResult:
     if any(w.role == "caster" for w in robot.base.wheels) if robot.base is not None else False:
         notes.append("casters: swivel angles integrated from 0 (their ODE), rates and accelerations exact")
     tau = transmission(robot, sol.tau, rates)
+    multipliers = sol.lam
     if redundant and robot.redundancy == "minimum_peak":
         from mobman.dynamics.redundancy import minimum_peak
 
         limits = np.array([robot.actuator_limits(name).effort for name in robot.actuators])
-        tau = minimum_peak(tau, sol.internal, limits, robot.actuators)
+        peak = minimum_peak(tau, sol.internal, limits, robot.actuators)
+        multipliers = internal_multipliers(robot, motion, kin, sol.lam, peak - tau)
+        tau = peak
         notes.append("redundant motors: the least peak utilisation |tau_i| / effort limit, state by state "
                      "(redundancy = 'minimum_peak'; of its minimisers, the nearest the minimum-norm one)")
     return TorqueResult(
@@ -307,8 +310,25 @@ def _general(robot: Robot, motion: Motion) -> TorqueResult:
         robot=robot,
         internal=sol.internal if redundant else None,
         notes=tuple(notes),
-        multipliers=None if robot.is_differential else sol.lam,
+        multipliers=None if robot.is_differential else multipliers,
     )
+
+
+def internal_multipliers(robot: Robot, motion: Motion, kin, lam: NDArray[np.float64],  # noqa: ANN001
+                         change: NDArray[np.float64]) -> NDArray[np.float64]:  # fmt: skip
+    """The wheels' multipliers after internal torques ``change`` (N, m) are added: they move nothing
+    (S^T E change = 0), so E change = A^T d lambda, the wheels pushing against each other through the ground."""
+    from constraints import JointActuation, RollingWheelConstraint
+
+    q, _, _ = robot.full_state(motion.q, motion.q_dot, motion.q_ddot, kin.angle, kin.rate, kin.acc)
+    mats = RollingWheelConstraint(robot.model, list(robot.wheels)).matrices(q)
+    joints = (*robot.base_actuators, *robot.driven_joints)
+    e = JointActuation(robot.model, joints).matrices(q)
+    motors = len(robot.base_actuators)  # the internal torques are the base motors' (the arm's are not redundant)
+    on_joints = np.zeros((len(q), len(joints)))
+    on_joints[:, :motors] = change[:, :motors]
+    push = (e @ on_joints[..., None])[..., 0]
+    return lam + np.stack([np.linalg.lstsq(a.T, p, rcond=None)[0] for a, p in zip(mats, push)])
 
 
 def _skid(robot: Robot, motion: Motion) -> TorqueResult:

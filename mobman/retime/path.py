@@ -216,11 +216,17 @@ SKID_STEER_REFUSAL = (
 
 
 def refuse_skid_steer(robot: Robot) -> None:
-    """A one-line RetimeError on a skid-steered base (:data:`SKID_STEER_REFUSAL`)."""
+    """A one-line RetimeError on a skid-steered base (:data:`SKID_STEER_REFUSAL`), or on redundant motors sharing
+    by the least peak (a linear programme per state: not affine in (s'', s'^2) either)."""
     from mobman.retime.reachability import RetimeError
 
     if robot.base_kind == "skid_steer":
         raise RetimeError(SKID_STEER_REFUSAL)
+    if getattr(robot, "redundancy", None) == "minimum_peak" and robot.base is not None and robot.base.redundancy:
+        raise RetimeError(
+            "retime needs torques affine in (s'', s'^2): redundancy = 'minimum_peak' solves a linear programme per "
+            "state, which is not; retime with the minimum-norm torques (redundancy = 'minimum_norm')"
+        )
 
 
 def base_coefficients(robot: Robot, path: Motion) -> PathCoefficients:

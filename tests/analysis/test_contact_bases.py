@@ -142,3 +142,19 @@ def test_a_casters_contact_trails_its_swivel_and_moves_the_support_polygon(tmp_p
     assert abs(contact.tip_margin[-1] - at_zero) > 0.01  # the swivel-0 polygon would say otherwise
     assert contact.polygon_world().shape == (n, 4, 2)
     assert math.isfinite(contact.max_friction_usage[0])
+
+
+def test_least_peak_torques_move_the_wheels_ground_forces_with_them(tmp_path):
+    """redundancy = 'minimum_peak' adds internal torques (the wheels pushing against each other): each wheel's
+    rolling-direction force still equals its torque / r, and the forces still add up to the centripetal one."""
+    b = bu.Base(arm=False, body_com_x=0.05)
+    robot = _load(tmp_path, bu.mecanum_urdf(b), base="mecanum", redundancy="minimum_peak")
+    radius, omega = 1.5, 0.8
+    result = torques(robot, _circle(radius, omega, np.linspace(0.0, 2.0, 21)))
+    contact = analyse_contact(robot, result)
+    wheels = [robot.actuators.index(w.joint) for w in robot.base.wheels]
+    plain = torques(_load(tmp_path / "..", bu.mecanum_urdf(b), base="mecanum"), result.motion)
+    assert np.max(np.abs(result.tau[:, wheels] - plain.tau[:, wheels])) > 1e-3  # the internal torques moved them
+    np.testing.assert_allclose(contact.longitudinal, result.tau[:, wheels] / b.radius, rtol=1e-9, atol=1e-9)
+    mass = _mass(b)
+    np.testing.assert_allclose(contact.lateral.sum(1), mass * omega**2 * radius, rtol=1e-9)

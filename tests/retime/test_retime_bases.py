@@ -22,6 +22,7 @@ from mobman.retime import GeometricPath, RetimeError, path_coefficients, retime,
 from mobman.retime.ground import GroundOptions
 from mobman.retime.optimal import retimed_motion
 from mobman.retime.report import run_retime
+from mobman.robot.robot import load_robot
 from tests.support import base_urdfs as bu
 from tests.support.urdfs import write
 
@@ -226,3 +227,10 @@ def test_skid_steer_is_refused_before_any_work(tmp_path, capsys):
     assert not (tmp_path / "out").exists()
     with pytest.raises(RetimeError, match="not affine"):
         run_retime(load_scenario(tmp_path / "skid.toml"))
+
+
+def test_least_peak_redundancy_is_refused(mecanum, tmp_path):
+    """The least-peak torques are a linear programme per state, not affine in (s'', s'^2)."""
+    robot = load_robot(mecanum.robot.source, base="mecanum", redundancy="minimum_peak")
+    with pytest.raises(RetimeError, match="minimum_peak"):
+        retime(robot, GeometricPath.of_scenario(mecanum), grid=GRID)
