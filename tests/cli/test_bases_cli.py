@@ -97,8 +97,8 @@ def test_the_tiago_pro_example_slides_sideways_within_its_wheel_limits(tmp_path,
     from pathlib import Path
 
     example = Path(__file__).resolve().parents[2] / "examples" / "tiago_pro_sideways.toml"
-    done = run(capsys, "torques", str(example), "--out", str(tmp_path / "out"))
-    assert done.returncode == 0, done.stderr
+    done = run(capsys, "torques", str(example), "--out", str(tmp_path / "out"), "--strict")
+    assert done.returncode == 0, done.stderr  # --strict: no warning (its roller angles are given), no slide or tip
     assert "base: mecanum" in done.stdout and "no slip" in done.stdout
     wheel_rows = [line for line in done.stdout.splitlines() if line.startswith("wheel_")]
     assert len(wheel_rows) == 4 and not any("EXCEEDS" in line for line in wheel_rows)
