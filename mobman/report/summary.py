@@ -21,7 +21,7 @@ from mobman.analysis.verdicts import Verdict
 from mobman.dynamics.inverse import TorqueResult
 from mobman.errors import MobmanError
 from mobman.files.scenario import Scenario
-from mobman.robot.robot import Robot
+from mobman.robot.robot import Robot, transmission_notes
 
 
 @dataclass(frozen=True)
@@ -116,6 +116,7 @@ def joint_notes(robot: Robot, held: Sequence[tuple[str, float]] = ()) -> list[st
     elif not robot.joint_friction:
         lines.append("joint friction: turned off (joint_friction = false): the URDF's joint damping and friction "
                      "are not in the efforts")  # fmt: skip
+    lines += transmission_notes(robot)
     if held:
         lines.append("joints the scenario does not move hold still at: "
                      + ", ".join(f"{n} {v:g}" for n, v in held))  # fmt: skip
@@ -140,9 +141,12 @@ def _base_lines(result: TorqueResult) -> list[str]:
         return [f"reference point F: {robot.reference_offset + 0.0:.4f} m ahead of the wheel axle; "
                 f"end effector: frame {robot.end_effector!r}"]  # fmt: skip
     base = robot.base
-    redundant = "" if result.internal is None else (
-        f"; {len(base.actuated)} base motors, redundant: the minimum-norm torques (orthogonal to the "
-        f"{result.internal.shape[2]} internal torque direction(s), which move nothing)")  # fmt: skip
+    r = 0 if result.internal is None else result.internal.shape[2]
+    moving = f"{r} internal torque direction(s)"
+    choice = (f"the least-peak torques (redundancy = 'minimum_peak'; {moving} move nothing)"
+              if robot.redundancy == "minimum_peak"
+              else f"the minimum-norm torques (orthogonal to the {moving}, which move nothing)")  # fmt: skip
+    redundant = "" if result.internal is None else f"; {len(base.actuated)} base motors, redundant: {choice}"
     return [
         f"base: {base.kind} ({base.rule}), {len(base.wheels)} wheels, Campion's (delta_m, delta_s) = "
         f"({base.mobility}, {base.steerability}){redundant}",
