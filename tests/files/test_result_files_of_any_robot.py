@@ -94,9 +94,9 @@ def test_a_payload_is_kept_in_the_sidecar_and_replayed(tmp_path):
     doc = json.loads((tmp_path / "o" / "result.json").read_text())
     assert doc["robot"]["payloads"][0]["mass"] == 2.0
     assert main(["simulate", str(tmp_path / "o" / "result.csv"), "--out", str(tmp_path / "s"), "--track", "400",
-                 "40", "--rtol", "1e-8", "--max-seconds", "1200"]) == 0  # fmt: skip (as above)
+                 "40", "--rtol", "1e-6", "--max-seconds", "1200"]) == 0  # fmt: skip (as above)
     sim = read_csv(tmp_path / "s" / "simulated.csv", ("dev_arm_4_joint",))
-    # 5.5e-3 rad with the payload replayed; 0.69 rad when the replay's robot lacked it
+    # 2.1e-5 rad with the payload replayed (the same at rtol 1e-8 and 1e-6); 0.69 rad when the replay's robot lacked it
     assert max(np.max(np.abs(v)) for k, v in sim.items() if k.startswith("dev_")) < 2e-2
 
 
