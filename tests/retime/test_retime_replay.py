@@ -16,10 +16,10 @@ def test_a_retimed_motion_is_replayed_by_simulate_with_tracking(tmp_path):
     scenario.write_text(scenario.read_text().replace("dt = 0.01", "dt = 0.002"))
     assert main(["retime", str(scenario), "--out", str(tmp_path / "r"), "--grid", "200"]) == 0
     assert (tmp_path / "r" / "result.json").exists()
-    # --rtol 1e-8: the integration error stays four orders below the 1e-3 checked (the deviation, 1.2e-4, is
-    # the same to three digits at the default 1e-10), at 60 % of its CPU time; --max-seconds: a hang guard (130 s
-    # wall at load 15 here)
+    # --rtol 1e-6: the integration error stays far below the 1e-3 checked (the deviation, 1.20e-4, is the same
+    # to three digits at 1e-8 and at the default 1e-10), at 55 % of 1e-8's CPU time; --max-seconds: a hang guard
+    # (130 s wall at load 15 here)
     assert main(["simulate", str(tmp_path / "r" / "result.csv"), "--out", str(tmp_path / "sim"), "--track",
-                 "400", "40", "--rtol", "1e-8", "--max-seconds", "1200"]) == 0  # fmt: skip
+                 "400", "40", "--rtol", "1e-6", "--max-seconds", "1200"]) == 0  # fmt: skip
     sim = read_csv(tmp_path / "sim" / "simulated.csv", ("dev_theta_1",))
     assert max(np.max(np.abs(v)) for k, v in sim.items() if k.startswith("dev_")) < 1e-3
