@@ -2,7 +2,10 @@
 
 The file's columns come from :func:`mobman.files.results.layout` of its robot (the
 sidecar names the robot), so the paper's files, TIAGo's and a URDF's given
-by path replay alike. The replay starts from the file's first state (the
+by path replay alike, on every ideal base: a differential drive through
+:mod:`mobman.simulation.forward`, a mecanum, steered or caster base through
+:mod:`mobman.simulation.base_forward` (from the file's platform rates and base joints' states; a skid-steer
+base is refused before anything is simulated). The replay starts from the file's first state (the
 coordinates, the actuated rates and the wheel angles) and interpolates the
 effort columns by a cubic spline (scipy's not-a-knot ``CubicSpline``): exact
 for polynomial efforts of degree <= 3 and O(dt^4) for smooth ones; at a kink
@@ -27,8 +30,9 @@ from numpy.typing import NDArray
 from mobman.errors import ResultFileError
 from mobman.files.results import Layout, ResultFile, names_list, result_files
 from mobman.robot.robot import Robot
+from mobman.simulation.base_forward import simulate_base
 from mobman.simulation.forward import Simulation, SimulationOptions, effort_limits, simulate
-from mobman.simulation.tracking import Reference, Tracking, scaled_gains
+from mobman.simulation.tracking import Reference, Tracking, motor_stems, scaled_gains
 from mobman.tolerances import SLIP_TOLERANCE
 
 Arr = NDArray[np.float64]
@@ -45,7 +49,11 @@ def needed_columns(layout: Layout, tracked: bool) -> tuple[str, ...]:
     (The plan the replay is compared with, :class:`mobman.simulation.tracking.Reference`, needs the accelerations
     whether or not it is tracked; ``tracked`` is kept for callers that ask for tracking.)
     """
-    return tuple(dict.fromkeys([*layout.rates, *layout.efforts, *(f"{a}_ddot" for a in layout.arm)]))
+    needed = [*layout.rates, *layout.efforts, *(f"{a}_ddot" for a in layout.arm)]
+    if layout.base:  # another base starts from the platform's rates and every base joint's state
+        needed += [f"{c}_dot" for c in layout.coordinates]
+        needed += [f"{j}{end}" for j in layout.base for end in ("", "_dot", "_ddot")]
+    return tuple(dict.fromkeys(needed))
 
 
 @dataclass(frozen=True)
@@ -76,11 +84,14 @@ class Replay:
     slip_tolerance: float = SLIP_HINT_TOL
 
     def deviations(self) -> dict[str, Arr]:
-        """dev_<coordinate> (simulated minus planned, on the file's samples) and dev_theta_l, dev_theta_r."""
+        """dev_<coordinate> (simulated minus planned, on the file's samples) and dev_<motor> of the base's motors
+        (dev_theta_l, dev_theta_r on a differential drive)."""
         sim = self.simulation
         out = {f"dev_{n}": sim.q[:, i] - self.planned[n] for i, n in enumerate(self.layout.coordinates)}
-        planned = np.array([self.reference.at(float(s))[0][:2] for s in sim.t])
-        out["dev_theta_l"], out["dev_theta_r"] = (sim.wheel_angle - planned).T
+        motors = motor_stems(self.layout)
+        planned = np.array([self.reference.at(float(s))[0][: len(motors)] for s in sim.t])
+        for k, stem in enumerate(motors):
+            out[f"dev_{stem}"] = sim.positions[:, k] - planned[:, k]
         return out
 
     def largest_deviation(self) -> tuple[float, str, float]:
@@ -148,15 +159,16 @@ class Replay:
     def tracking_table(self) -> str:
         """Per actuator: largest tracking error (and, when tracked, the gains and the feedback effort)."""
         sim, devs, units = self.simulation, self.deviations(), self.layout.units()
-        stems = ("theta_l", "theta_r", *self.layout.arm)
-        head = f"{'actuator':<22} {'largest |error|':>16} {'at t [s]':>8}"
+        stems = (*motor_stems(self.layout), *self.layout.arm)
+        width = max(22, *(len(a) + 1 for a in self.robot.actuators))
+        head = f"{'actuator':<{width}} {'largest |error|':>16} {'at t [s]':>8}"
         if self.gains is not None:
             head += f" {'kp [SI]':>10} {'kd [SI]':>10} {'largest |feedback|':>19} {'at t [s]':>8}"
         lines = [head]
         for k, (actuator, stem, effort) in enumerate(zip(self.robot.actuators, stems, self.layout.efforts)):
             err = np.abs(devs[f"dev_{stem}"])
             i = int(np.argmax(err))
-            line = f"{actuator:<22} {err[i]:>9.3g} {units[stem]:<6} {sim.t[i]:>8.3g}"
+            line = f"{actuator:<{width}} {err[i]:>9.3g} {units[stem]:<6} {sim.t[i]:>8.3g}"
             if self.gains is not None:
                 fb = np.abs(sim.tau_feedback[:, k])
                 j = int(np.argmax(fb))
@@ -192,13 +204,19 @@ class Replay:
         cols: dict[str, Arr] = {"t": sim.t}
         for i, name in enumerate(lay.coordinates):
             cols[name], cols[f"{name}_dot"], cols[f"{name}_ddot"] = sim.q[:, i], sim.q_dot[:, i], sim.q_ddot[:, i]
-        cols["theta_l_dot"], cols["theta_r_dot"] = sim.wheel_rate.T
+        base = lay.base_stems
+        for k, name in enumerate(base):
+            cols[f"{name}_dot"] = sim.wheel_rate[:, k]
         for k, name in enumerate(lay.efforts):
             cols[name] = sim.tau[:, k]
         phi, qd = sim.q[:, 2], sim.q_dot
-        cols["residual"] = qd[:, 0] * np.sin(phi) - qd[:, 1] * np.cos(phi) + self.robot.reference_offset * qd[:, 2]
+        if lay.base:  # the wheel rows' residual |A v| (the file's residual column on such a base)
+            cols["residual"] = sim.residual
+        else:
+            cols["residual"] = qd[:, 0] * np.sin(phi) - qd[:, 1] * np.cos(phi) + self.robot.reference_offset * qd[:, 2]
         cols["x_E"], cols["y_E"], cols["z_E"] = end_effector_positions(self.robot, sim.q).T
-        cols["theta_l"], cols["theta_r"] = sim.wheel_angle.T
+        for k, name in enumerate(base):
+            cols[name] = sim.wheel_angle[:, k]
         cols["wheel_residual"] = sim.residual
         cols["kinetic_energy"] = sim.kinetic_energy
         cols.update(self.deviations())
@@ -213,7 +231,8 @@ class Replay:
     def extra_units(self) -> dict[str, str]:
         """Units of the columns a replay adds to the layout's."""
         units = self.layout.units()
-        out = {"wheel_residual": "m/s", "kinetic_energy": "J", "dev_theta_l": "rad", "dev_theta_r": "rad"}
+        out = {"wheel_residual": "m/s", "kinetic_energy": "J"}
+        out.update({f"dev_{m}": "rad" for m in motor_stems(self.layout)})
         out.update({f"dev_{n}": units[n] for n in self.layout.coordinates})
         for name in self.layout.efforts:
             out[f"feedback_{name}"] = out[f"command_{name}"] = units[name]
@@ -246,12 +265,12 @@ def replay(
             (inertia-scaled, see :mod:`mobman.simulation.tracking`); None: open loop.
         tolerance: the divergence verdict's tolerance [m or rad].
     """
-    from mobman.robot.bases import require_differential
-
-    require_differential(result.robot, "simulate")
     from scipy.interpolate import CubicSpline
 
     from mobman.motion import check_times
+    from mobman.simulation.base_forward import require_ideal
+
+    require_ideal(result.robot)
 
     robot, lay, columns, source = result.robot, result.layout, result.columns, str(result.path)
     missing = [c for c in ("t", *lay.coordinates, *needed_columns(lay, track is not None)) if c not in columns]
@@ -283,14 +302,20 @@ def replay(
 
     q0 = np.array([columns[c][0] for c in lay.coordinates])
     nu0 = np.array([columns[c][0] for c in lay.rates])
-    angles0 = np.array([columns[c][0] if c in columns else 0.0 for c in ("theta_l", "theta_r")])
+    stems = lay.base_stems
+    angles0 = np.array([columns[c][0] if c in columns else 0.0 for c in stems])
     reference = Reference(columns, lay)
     gains, feedback = None, None
     if track is not None:
-        zeros = np.zeros((1, len(q0)))
-        q_full = robot.full_state(q0[None], zeros, zeros, angles0[None], np.zeros((1, 2)), np.zeros((1, 2)))[0][0]
+        zeros, none = np.zeros((1, len(q0))), np.zeros((1, len(stems)))
+        q_full = robot.full_state(q0[None], zeros, zeros, angles0[None], none, none)[0][0]
         gains = scaled_gains(robot, q_full, *track)
         feedback = Tracking(gains[0], gains[1], reference)
-    sim = simulate(robot, torque, t, q0, nu0, angles0, options, feedback)
+    if lay.base:
+        q_dot0 = np.array([columns[f"{c}_dot"][0] for c in lay.coordinates])
+        rates0 = np.array([columns[f"{c}_dot"][0] for c in stems])
+        sim = simulate_base(robot, torque, t, q0, q_dot0, angles0, rates0, options, feedback)
+    else:
+        sim = simulate(robot, torque, t, q0, nu0, angles0, options, feedback)
     return Replay(robot, lay, dict(columns), sim, reference, gains, tolerance, options.saturate, source,
                   result.slip_tolerance)  # fmt: skip

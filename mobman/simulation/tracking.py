@@ -1,6 +1,7 @@
 """What a real controller does: feed-forward torques plus joint-space PD about the planned motion.
 
-Each actuator i (left wheel, right wheel, then the arm joints) gets
+Each actuator i (left wheel, right wheel, then the arm joints; on another base its motors: wheel spins and
+steering joints, then the arm joints) gets
 
     tau_i = tau_ff,i(t) + kp_i (p_ref,i(t) - p_i) + kd_i (v_ref,i(t) - v_i),
 
@@ -47,7 +48,8 @@ class Reference:
     Args:
         columns: the file's columns; needs the arm coordinates with ``_dot`` and
             ``_ddot``, ``theta_l_dot``, ``theta_r_dot``; uses ``theta_l``,
-            ``theta_r`` (first angles) and ``theta_l_ddot``, ``theta_r_ddot`` when present.
+            ``theta_r`` (first angles) and ``theta_l_ddot``, ``theta_r_ddot`` when present. On another base
+            the motors' columns alike (``<joint>``, ``<joint>_dot``, ``<joint>_ddot``: :func:`motor_stems`).
     """
 
     def __init__(self, columns: Mapping[str, Arr], layout: Layout) -> None:
@@ -55,13 +57,14 @@ class Reference:
 
         t = np.asarray(columns["t"], dtype=float)
         self.t0, self.t1 = float(t[0]), float(t[-1])
-        rates = np.column_stack([columns["theta_l_dot"], columns["theta_r_dot"]])
-        if "theta_l_ddot" in columns and "theta_r_ddot" in columns:
-            acc = np.column_stack([columns["theta_l_ddot"], columns["theta_r_ddot"]])
+        motors = motor_stems(layout)
+        rates = np.column_stack([columns[f"{m}_dot"] for m in motors])
+        if all(f"{m}_ddot" in columns for m in motors):
+            acc = np.column_stack([columns[f"{m}_ddot"] for m in motors])
             wheel_rate = CubicHermiteSpline(t, rates, acc)
         else:
             wheel_rate = CubicSpline(t, rates) if len(t) >= 4 else CubicHermiteSpline(t, rates, np.zeros_like(rates))
-        first = np.array([float(columns[c][0]) if c in columns else 0.0 for c in ("theta_l", "theta_r")])
+        first = np.array([float(columns[c][0]) if c in columns else 0.0 for c in motors])
         angle = wheel_rate.antiderivative()  # quartic pieces, zero at t[0]
         angle.c[-1] += first  # the constant terms: the angle starts at the file's first angle
         pieces = [angle.c, _quartic(wheel_rate.c)]
@@ -73,12 +76,17 @@ class Reference:
             pieces.append(_quartic(CubicHermiteSpline(t, vel, acc).c))
         # One piecewise polynomial for every value: [wheel angles, arm positions, wheel rates, arm rates].
         self._poly = PPoly(np.concatenate(pieces, axis=2), t, extrapolate=False)
-        self._m = 2 + len(layout.arm)
+        self._m = len(motors) + len(layout.arm)
 
     def at(self, time: float) -> tuple[Arr, Arr]:
         """Planned (positions, rates) of every actuator at ``time`` [s] (held at the ends of the file)."""
         values = self._poly(min(max(time, self.t0), self.t1))
         return values[: self._m], values[self._m :]
+
+
+def motor_stems(layout: Layout) -> tuple[str, ...]:
+    """The column stems of the base's motors: ``theta_l``, ``theta_r`` on a differential drive, else the joints."""
+    return layout.motors if layout.base else ("theta_l", "theta_r")
 
 
 def _quartic(c: Arr) -> Arr:
@@ -109,6 +117,8 @@ def actuator_inertias(robot: Robot, q: Arr) -> Arr:
     """Effective inertia 1 / [(S^T M S)^-1]_ii of each actuator at full configuration ``q`` [kg m^2 or kg]."""
     model = robot.model
     data = model.createData()
+    if not robot.is_differential:
+        return _base_inertias(robot, q)
     joints = (robot.wheels[0].joint, robot.wheels[1].joint, *robot.driven_joints)
     independent = np.array([model.joints[model.getJointId(n)].idx_v for n in joints])
     s = partitioned_basis(RollingWheelConstraint(model, robot.wheels).matrix(q), independent)
@@ -116,6 +126,24 @@ def actuator_inertias(robot: Robot, q: Arr) -> Arr:
     m = pin.crba(model, data, q)
     m = np.triu(m) + np.triu(m, 1).T
     return 1.0 / np.diag(np.linalg.inv(s.T @ m @ s))
+
+
+def _base_inertias(robot: Robot, q: Arr) -> Arr:
+    """Another base: the actuators' rates are G nu (G: the rows of S(q) of their joints, nu the free motions of
+    :mod:`mobman.simulation.base_forward`), so actuator i alone feels 1 / [G (S^T M S)^-1 G^T]_ii (the same as
+    above when S's columns are the actuators': G = I); a redundant motor shares its motion with the others."""
+    from mobman.simulation.base_forward import BaseDynamics
+    from mobman.simulation.forward import SimulationOptions
+
+    zeros = np.zeros(len(robot.actuators))
+    dyn = BaseDynamics(robot, q, np.zeros(len(robot.base_joints)), np.zeros(len(robot.arm_joints)),
+                       lambda _t: zeros, None, SimulationOptions())  # fmt: skip
+    s, _ = dyn.basis(q, dyn.constraint.matrix(q))
+    g = s[np.concatenate([dyn.motor_v, dyn.arm_act_v])]
+    m = pin.crba(robot.model, dyn.data, q)
+    m = np.triu(m) + np.triu(m, 1).T
+    felt = np.einsum("ij,jk,ik->i", g, np.linalg.inv(s.T @ m @ s), g)
+    return np.where(felt > 1e-12, 1.0 / np.maximum(felt, 1e-12), 0.0)  # a motor that moves nothing: no gain
 
 
 def scaled_gains(robot: Robot, q: Arr, kp: float, kd: float) -> tuple[Arr, Arr]:
