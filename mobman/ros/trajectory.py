@@ -10,6 +10,11 @@ or ``retime``) as
 - ``/cmd_vel`` (geometry_msgs/msg/TwistStamped, one per sample): linear.x
   the axle midpoint's forward speed u = x_F_dot cos phi + y_F_dot sin phi
   [m/s], angular.z = phi_dot [rad/s], what a diff_drive_controller takes;
+  on another base (mecanum, steered, caster, skid-steer) the root link's velocity in its own frame
+  (vx, vy, omega): linear.x = x_dot cos phi + y_dot sin phi, linear.y = -x_dot sin phi + y_dot cos phi
+  [m/s], angular.z = phi_dot [rad/s], what a holonomic base's controller takes, and the joint trajectory
+  also carries every wheel and steering joint (after the arm's: angle, rate and acceleration of the file's
+  ``<joint>``, ``<joint>_dot``, ``<joint>_ddot`` columns);
 - ``/plan`` (nav_msgs/msg/Path, one message): the root link's pose in
   ``odom`` at every sample, stamped with t.
 
@@ -52,6 +57,8 @@ class ExportedMotion:
     accelerations: Arr
     pose: Arr | None = None
     rates: Arr | None = None
+    holonomic: bool = False
+    """cmd_vel carries the sideways speed too (a base that is not a differential drive)."""
 
 
 def motion_of_plan(columns: dict[str, Arr], joints: tuple[str, ...], where: str, robot: Any = None) -> ExportedMotion:
@@ -107,20 +114,23 @@ def check_export_times(t: Arr, where: str) -> None:
 
 def motion_of_result(result: Any) -> ExportedMotion:
     """A :class:`mobman.files.results.ResultFile`'s motion (its layout names the URDF joints)."""
-    from mobman.robot.bases import require_differential
-
-    require_differential(result.robot, "export")
     cols, data = result.layout, result.columns
-    for name in (*cols.arm, "x_F", "y_F", "phi"):
-        for suffix in ("_dot", "_ddot"):
+    base = tuple(cols.base)  # another base's wheels and steering joints: columns named by their joints
+    for name in (*cols.arm, "x_F", "y_F", "phi", *base):
+        for suffix in ("", "_dot", "_ddot") if name in base else ("_dot", "_ddot"):
             if f"{name}{suffix}" not in data:
                 raise ScenarioError(f"{result.path} has no column {name}{suffix}: it is not a mobman motion")
-    stack = lambda names, suffix: np.column_stack([data[f"{n}{suffix}"] for n in names]) if names else np.zeros(  # noqa: E731
-        (len(data["t"]), 0)
+    stack = lambda names, suffix: (
+        np.column_stack([data[f"{n}{suffix}"] for n in names])
+        if names
+        else np.zeros(  # noqa: E731
+            (len(data["t"]), 0)
+        )
     )
+    stems = (*cols.arm, *base)
     return ExportedMotion(
-        data["t"], cols.joints, stack(cols.arm, ""), stack(cols.arm, "_dot"), stack(cols.arm, "_ddot"),
-        stack(("x_F", "y_F", "phi"), ""), stack(("x_F", "y_F", "phi"), "_dot"),
+        data["t"], (*cols.joints, *base), stack(stems, ""), stack(stems, "_dot"), stack(stems, "_ddot"),
+        stack(("x_F", "y_F", "phi"), ""), stack(("x_F", "y_F", "phi"), "_dot"), holonomic=bool(base),
     )  # fmt: skip
 
 
@@ -157,20 +167,23 @@ def export_messages(motion: ExportedMotion, robot: Any, frame: str = "odom", whe
         return out
     phi = motion.pose[:, 2]
     forward = motion.rates[:, 0] * np.cos(phi) + motion.rates[:, 1] * np.sin(phi)
+    sideways = -motion.rates[:, 0] * np.sin(phi) + motion.rates[:, 1] * np.cos(phi) if motion.holonomic else 0 * phi
     dx, dy, dyaw = _base_offset(robot)
     poses = []
     for i, ti in enumerate(t):
         sec, nsec = split_seconds(float(ti))
         header = Header(stamp=Time(sec=sec, nanosec=nsec), frame_id="")
-        twist = T["geometry_msgs/msg/Twist"](linear=Vector3(x=float(forward[i]), y=0.0, z=0.0),
+        twist = T["geometry_msgs/msg/Twist"](linear=Vector3(x=float(forward[i]), y=float(sideways[i]), z=0.0),
                                              angular=Vector3(x=0.0, y=0.0, z=float(motion.rates[i, 2])))  # fmt: skip
         out.append(Outgoing("/cmd_vel", TWIST_STAMPED, float(ti), T[TWIST_STAMPED](header=header, twist=twist)))
         c, s = math.cos(phi[i]), math.sin(phi[i])
         yaw = phi[i] + dyaw
         pose = T["geometry_msgs/msg/Pose"](
-            position=T["geometry_msgs/msg/Point"](x=motion.pose[i, 0] + c * dx - s * dy,
-                                                  y=motion.pose[i, 1] + s * dx + c * dy, z=0.0),
-            orientation=T["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=math.sin(yaw / 2), w=math.cos(yaw / 2)))
+            position=T["geometry_msgs/msg/Point"](
+                x=motion.pose[i, 0] + c * dx - s * dy, y=motion.pose[i, 1] + s * dx + c * dy, z=0.0
+            ),
+            orientation=T["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=math.sin(yaw / 2), w=math.cos(yaw / 2)),
+        )
         poses.append(T["geometry_msgs/msg/PoseStamped"](header=Header(stamp=header.stamp, frame_id=frame), pose=pose))
     out.append(Outgoing("/plan", PATH, 0.0, T[PATH](header=Header(stamp=Time(sec=0, nanosec=0), frame_id=frame),
                                                     poses=poses)))  # fmt: skip

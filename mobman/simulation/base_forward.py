@@ -163,7 +163,7 @@ class BaseDynamics:
         try:
             w = np.linalg.solve(s.T @ m @ s, s.T @ (force - bias - m @ a_p))
         except np.linalg.LinAlgError as exc:
-            raise ConstraintError("the reduced mass matrix S^T M S is singular: some free motion has no inertia") from exc
+            raise ConstraintError("the reduced mass matrix S^T M S is singular: a free motion has no inertia") from exc
         return np.asarray(s @ w + a_p, dtype=float)
 
     def efforts(self, time: float, positions: Arr, rates: Arr) -> tuple[Arr, Arr, Arr]:

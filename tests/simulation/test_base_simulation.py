@@ -112,7 +112,8 @@ def test_steered_replay_error_is_second_order_in_the_step(tmp_path):
 def _states(robot, sim, dyn):  # type: ignore[no-untyped-def]
     """The simulated samples as the full model's (q, v, a), a from the simulator's right-hand side."""
     zeros = np.zeros_like(sim.q)
-    qf, vf, _ = robot.full_state(sim.q, sim.q_dot, zeros, sim.wheel_angle, sim.wheel_rate, np.zeros_like(sim.wheel_rate))
+    still = np.zeros_like(sim.wheel_rate)
+    qf, vf, _ = robot.full_state(sim.q, sim.q_dot, zeros, sim.wheel_angle, sim.wheel_rate, still)
     out = []
     for i in range(len(sim.t)):
         y = np.concatenate([pin.difference(robot.model, dyn.q_start, qf[i]), vf[i][dyn.kept], vf[i][dyn.arm_act_v]])
