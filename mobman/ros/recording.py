@@ -281,10 +281,31 @@ def _choose_topic(topics: dict[str, str], source: BagSource) -> tuple[str, str, 
     return topic, ODOMETRY, []
 
 
+def require_recordable(robot: Robot) -> None:
+    """One line refusing a recorded run of a base this reader would get wrong, said before any bag is read."""
+    kind = robot.base_kind
+    if kind == "skid_steer":
+        raise ScenarioError(
+            "torques of a recorded run (--bag, [source]) do not support skid_steer bases: their wheels slide "
+            "sideways to turn, so neither the odometry's path nor the encoders' rates give the rolling motion the "
+            "recording is checked against"
+        )
+    if kind != "differential":
+        raise ScenarioError(
+            f"torques of a recorded run (--bag, [source]) do not support {kind} bases yet: the base path is "
+            "rebuilt from odometry as a differential drive's (heading along the path's tangent), wrong for a base "
+            "that moves sideways"
+        )
+
+
 def load_recording(source: BagSource, robot: Robot, max_samples: int | None = None) -> Recording:
-    """Read, check and smooth a recorded run of ``robot`` (see the module docstring for what is refused)."""
+    """Read, check and smooth a recorded run of ``robot`` (see the module docstring for what is refused).
+
+    A base that is not a differential drive is refused before the bag is opened (:func:`require_recordable`).
+    """
     from mobman.ros.bag import bag_topics
 
+    require_recordable(robot)
     topics = bag_topics(source.bag)
     notes: list[str] = []
     warnings: list[str] = []

@@ -120,13 +120,11 @@ def motion_of_result(result: Any) -> ExportedMotion:
         for suffix in ("", "_dot", "_ddot") if name in base else ("_dot", "_ddot"):
             if f"{name}{suffix}" not in data:
                 raise ScenarioError(f"{result.path} has no column {name}{suffix}: it is not a mobman motion")
-    stack = lambda names, suffix: (
-        np.column_stack([data[f"{n}{suffix}"] for n in names])
-        if names
-        else np.zeros(  # noqa: E731
-            (len(data["t"]), 0)
-        )
-    )
+    rows = len(data["t"])
+
+    def stack(names: tuple[str, ...], suffix: str) -> Arr:
+        return np.column_stack([data[f"{n}{suffix}"] for n in names]) if names else np.zeros((rows, 0))
+
     stems = (*cols.arm, *base)
     return ExportedMotion(
         data["t"], (*cols.joints, *base), stack(stems, ""), stack(stems, "_dot"), stack(stems, "_ddot"),
