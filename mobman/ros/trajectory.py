@@ -85,7 +85,7 @@ def motion_of_plan(columns: dict[str, Arr], joints: tuple[str, ...], where: str,
             row, axis = (int(k) for k in bad[0])
             raise ScenarioError(f"{where}: axis_{axis + 1}{suffix} is {values[row, axis]} at row {row + 1}: "
                                 "not a profile to export")  # fmt: skip
-    return ExportedMotion(columns["t"], tuple(joints), *stack)
+    return ExportedMotion(columns["t"], tuple(joints), stack[0], stack[1], stack[2])
 
 
 MAX_EXPORT_SECONDS = 2**31 - 1
