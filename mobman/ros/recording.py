@@ -101,7 +101,8 @@ class Recording:
         platform: F's pose as a smooth trajectory; joints: each arm joint's, in the robot's order.
         window: (start, end) [s after the bag's first stamp]; dt: the grid step [s].
         measured_effort: {actuator: (N,) recorded effort on the grid [N m or N], NaN where not recorded}.
-        encoder_rate: (N, 2) left and right wheel rates from the encoders [rad/s], or None.
+        encoder_rate: (N, 2) left and right wheel rates from the encoders [rad/s] (another base: (N, k) of its
+            ground wheels, ``robot.wheels``, as joint rates), or None.
         notes: what was read and how (for the summary); warnings: what mobman guessed.
         source: the bag, for messages; smoothing: how the signals were smoothed.
     """
@@ -194,7 +195,7 @@ def _joint_rows(
 ) -> tuple[dict[str, list[tuple]], list[str]]:
     """{joint: [(stamp, received, position, effort)]} of the URDF's joints, and notes of the ones left out."""
     wheels = {w.joint for w in robot.wheels}
-    known = set(robot.arm_joints) | wheels
+    known = set(robot.arm_joints) | wheels | set(robot.base_joints)  # another base's steering joints too
     left_out = set(robot.locked) | set(source.ignore)
     rows: dict[str, list[tuple]] = {}
     skipped: set[str] = set()
@@ -282,26 +283,22 @@ def _choose_topic(topics: dict[str, str], source: BagSource) -> tuple[str, str, 
 
 
 def require_recordable(robot: Robot) -> None:
-    """One line refusing a recorded run of a base this reader would get wrong, said before any bag is read."""
-    kind = robot.base_kind
-    if kind == "skid_steer":
+    """One line refusing a recorded run of a skid-steer base, said before any bag is read: its wheels slide
+    sideways to turn, so neither the odometry's path nor the encoders' rates give a rolling motion."""
+    if robot.base_kind == "skid_steer":
         raise ScenarioError(
             "torques of a recorded run (--bag, [source]) do not support skid_steer bases: their wheels slide "
             "sideways to turn, so neither the odometry's path nor the encoders' rates give the rolling motion the "
             "recording is checked against"
-        )
-    if kind != "differential":
-        raise ScenarioError(
-            f"torques of a recorded run (--bag, [source]) do not support {kind} bases yet: the base path is "
-            "rebuilt from odometry as a differential drive's (heading along the path's tangent), wrong for a base "
-            "that moves sideways"
         )
 
 
 def load_recording(source: BagSource, robot: Robot, max_samples: int | None = None) -> Recording:
     """Read, check and smooth a recorded run of ``robot`` (see the module docstring for what is refused).
 
-    A base that is not a differential drive is refused before the bag is opened (:func:`require_recordable`).
+    A skid-steer base is refused before the bag is opened (:func:`require_recordable`). On any other base the
+    platform's x_F, y_F and phi are each smoothed from the odometry on their own (a mecanum or caster base's
+    heading is not its path's tangent), and the encoders of every ground wheel are compared.
     """
     from mobman.ros.bag import bag_topics
 
@@ -368,7 +365,8 @@ def load_recording(source: BagSource, robot: Robot, max_samples: int | None = No
         else:
             joints.append(Hold(0.0))
             warnings.append(f"{source.joint_topic} never gives joint {name!r}: it is held at 0 (a guess)")
-    signs = wheel_signs(robot)
+    signs = wheel_signs(robot) if robot.is_differential else tuple(1.0 for _ in robot.wheels)  # joint rates there
+    sign_of = {w.joint: sign for w, sign in zip(robot.wheels, signs)}
     encoder = None
     if all(w.joint in rows for w in robot.wheels):
         encoder = np.hstack([smooth(signals[w.joint], 0, s).at(grid)[1] for w, s in zip(robot.wheels, signs)])
@@ -380,7 +378,7 @@ def load_recording(source: BagSource, robot: Robot, max_samples: int | None = No
         if got is None or not np.isfinite(got.y[:, 1]).any():
             continue
         ok = np.isfinite(got.y[:, 1])
-        sign = signs[k] if k < 2 else 1.0
+        sign = sign_of.get(name, 1.0)
         measured[name] = sign * np.interp(grid + start, got.t[ok], got.y[ok, 1], left=np.nan, right=np.nan)
     method = (
         "cubic smoothing spline (scipy make_smoothing_spline)" if smoothing.method == "spline"

@@ -64,10 +64,13 @@ def encoder_check(recording: Recording, result: TorqueResult) -> EncoderCheck | 
     """r |theta_dot (encoders) - theta_dot (Eq. (2) of the odometry)| at its largest, or None without encoders."""
     if recording.encoder_rate is None:
         return None
-    r = recording.robot.wheels[0].radius
-    diff = np.abs(recording.encoder_rate - result.wheel_rate) * r
+    wheels = recording.robot.wheels
+    radii = np.array([w.radius for w in wheels])
+    k_wheels = recording.encoder_rate.shape[1]  # a base's wheel columns come first (robot.base_joints)
+    diff = np.abs(recording.encoder_rate - result.wheel_rate[:, :k_wheels]) * radii[:k_wheels]
     i, k = np.unravel_index(int(np.argmax(diff)), diff.shape)
-    return EncoderCheck(float(diff[i, k]), float(recording.t[i]), ("left", "right")[k], recording.slip_tolerance)
+    names = ("left", "right") if recording.robot.is_differential else tuple(w.joint for w in wheels)
+    return EncoderCheck(float(diff[i, k]), float(recording.t[i]), names[k], recording.slip_tolerance)
 
 
 @dataclass(frozen=True)
@@ -88,10 +91,10 @@ def effort_units(result_robot) -> list[str]:  # type: ignore[no-untyped-def]
 
 def run_bag(recording: Recording, base: Scenario | None = None, warnings: Sequence[str] = ()) -> BagRun:
     """The torques of a recorded run and its summary (notes, encoders and the effort table first)."""
-    from mobman.robot.bases import require_differential
+    from mobman.ros.recording import require_recordable
 
     scenario = recording_scenario(recording, base)
-    require_differential(scenario.robot, "torques of a recorded run (--bag, [source])")
+    require_recordable(scenario.robot)
     result = torques(scenario.robot, scenario.motion())
     encoders = encoder_check(recording, result)
     more = [encoders.line()] if encoders is not None and encoders.slips else []
