@@ -373,7 +373,7 @@ def load_recording(source: BagSource, robot: Robot, max_samples: int | None = No
     else:
         notes.append(f"{source.joint_topic} has no wheel joints: the wheel encoders are not compared")
     measured: dict[str, Arr] = {}
-    for k, name in enumerate(robot.actuators):
+    for name in robot.actuators:
         got = signals.get(name)
         if got is None or not np.isfinite(got.y[:, 1]).any():
             continue

@@ -20,8 +20,8 @@ from mobman.motion import JointMotions, sample_motion
 from mobman.robot.robot import load_robot
 from mobman.ros.recording import BagSource, load_recording
 from mobman.ros.run import run_bag
-from mobman.trajectories.polynomial import poly5
 from mobman.trajectories.platform import PolynomialPlatform
+from mobman.trajectories.polynomial import poly5
 from tests.support import base_urdfs as bu
 from tests.support.ros_bags import EPOCH
 from tests.support.urdfs import write
@@ -56,7 +56,8 @@ def _bag(path, robot, result):  # type: ignore[no-untyped-def]
         x, y, phi = m.q[i, :3]
         pose = T["geometry_msgs/msg/Pose"](
             position=T["geometry_msgs/msg/Point"](x=x, y=y, z=0.0),
-            orientation=T["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=math.sin(phi / 2), w=math.cos(phi / 2)))
+            orientation=T["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=math.sin(phi / 2), w=math.cos(phi / 2)),
+        )
         cov = np.zeros(36)
         still = T["geometry_msgs/msg/Twist"](linear=Vector3(x=0.0, y=0.0, z=0.0), angular=Vector3(x=0.0, y=0.0, z=0.0))
         odom = T["nav_msgs/msg/Odometry"](
@@ -74,7 +75,8 @@ def test_a_mecanum_run_driving_sideways_gives_back_its_motion_and_efforts(tmp_pa
     # sideways (y) while turning, barely ahead: the heading is nowhere near the path's tangent
     platform = PolynomialPlatform([0.0, 0.0, 0.02, -0.005], [0.0, 0.0, 0.15, -0.05], [0.0, 0.0, 0.12, -0.04])
     t = np.linspace(0.0, 2.0, 201)
-    joints = JointMotions([poly5(0.0, 2.0, (0.0, 0.0, 0.0), (0.2 * (k + 1), 0.0, 0.0)) for k in range(len(robot.arm_joints))])
+    rest = (0.0, 0.0, 0.0)
+    joints = JointMotions([poly5(0.0, 2.0, rest, (0.2 * (k + 1), 0.0, 0.0)) for k in range(len(robot.arm_joints))])
     result = torques(robot, sample_motion(platform, joints, t))
     recording = load_recording(BagSource(_bag(tmp_path / "run", robot, result)), robot)
     run = run_bag(recording)
