@@ -41,6 +41,8 @@ class Motion:
         t: times (N,) [s], strictly increasing.
         q: (N, 3 + n) [m, m, rad, rad...]; q_dot, q_ddot: its derivatives.
         joint_jerk: (N, n) arm joint jerks [rad/s^3].
+        platform_jerk: (N, 3) d^3/dt^3 of (x_F, y_F, phi) [m/s^3, rad/s^3] where the platform motion gives it
+            (:meth:`mobman.trajectories.PlatformMotion.jerk`), else None.
     """
 
     t: NDArray[np.float64]
@@ -48,6 +50,7 @@ class Motion:
     q_dot: NDArray[np.float64]
     q_ddot: NDArray[np.float64]
     joint_jerk: NDArray[np.float64]
+    platform_jerk: NDArray[np.float64] | None = None
 
 
 def time_grid(duration: float, dt: float, max_samples: int = MAX_SAMPLES) -> NDArray[np.float64]:
@@ -120,7 +123,11 @@ def sample_motion(
     pose, vel, acc = platform.at(tt)
     jp, jv, ja, jj = (np.asarray(x, dtype=float) for x in joints.at(tt))
     q = np.hstack([pose, jp])
-    motion = Motion(tt, q, np.hstack([vel, jv]), np.hstack([acc, ja]), jj)
+    jerk = platform.jerk(tt)
+    if jerk is not None and not np.all(np.isfinite(jerk)):
+        jerk = None  # the steering accelerations fall back to finite differences
+    motion = Motion(tt, q, np.hstack([vel, jv]), np.hstack([acc, ja]), jj,
+                    None if jerk is None else np.asarray(jerk, dtype=float))  # fmt: skip
     for name in ("q", "q_dot", "q_ddot", "joint_jerk"):
         values = getattr(motion, name)
         bad = np.argwhere(~np.isfinite(values))

@@ -8,8 +8,10 @@ the wheels' no-slip rows A(q) v = 0 (:class:`constraints.RollingWheelConstraint`
   their offset lies along the axle), so beta = angle(v_P) - pi/2 - angle(a_0), the branch (mod pi) nearest the
   previous sample; where P stands still the angle is held (back-filled from the first moving sample at the
   start). The rate is exact from the platform's velocity and acceleration, beta_dot = (v_P x v_P')_z / |v_P|^2;
-  the acceleration would need the platform's jerk, which the platform motions do not give: it is the
-  second-order finite difference of the exact rates (``numpy.gradient``), stated in the summary.
+  the acceleration is its exact derivative, beta_ddot = (v_P x v_P'')_z / |v_P|^2 - 2 beta_dot (v_P . v_P') /
+  |v_P|^2 (v_P'' from the platform's jerk, :attr:`mobman.motion.Motion.platform_jerk`: polynomial, soft-motion
+  and per-axis platforms give it); a motion without jerk (a path, waypoints, a retimed or recorded motion) gets
+  the second-order finite difference of the exact rates (``numpy.gradient``), stated in the summary.
 - swivel angles of off-centred casters (role ``caster``, trail d): an ODE from the initial angle (0 unless given,
   the URDF's), s beta_dot = a(beta) . v_P / d - phi_dot (the caster's sideways row), integrated by DOP853 on the
   platform motion's cubic Hermite interpolant (the samples' velocities and accelerations) at 1e-10.
@@ -50,6 +52,8 @@ STILL = 1e-9
 """[m/s] A steering point slower than this (and than 1e-9 of the motion's largest speed) stands still."""
 SWIVEL_TOL = 1e-10
 """Relative and absolute tolerance of the casters' swivel integration [rad]."""
+FD_RULE = "second-order finite differences of the exact steering rates"
+"""How steering accelerations are found on a platform motion that gives no jerk."""
 IK_TOL = 1e-8
 """[m/s] A base whose no-slip rows leave more than this residual after the solve cannot make the motion."""
 
@@ -79,19 +83,37 @@ def _rot(phi: Arr, vec: Arr) -> Arr:
     return np.stack([c * vec[:, 0] + s * vec[:, 1], -s * vec[:, 0] + c * vec[:, 1]], -1)
 
 
-def _point_velocity(pose: Arr, vel: Arr, acc: Arr, pivot: tuple[float, float]) -> tuple[Arr, Arr]:
-    """Body-frame velocity of the platform point at ``pivot`` and its time derivative in the body frame."""
+def _perp(u: Arr) -> Arr:
+    """z x u for stacks of planar vectors (N, 2)."""
+    return np.stack([-u[:, 1], u[:, 0]], -1)
+
+
+def _point_velocity(pose: Arr, vel: Arr, acc: Arr, pivot: tuple[float, float],
+                    jerk: Arr | None = None) -> tuple[Arr, Arr, Arr | None]:  # fmt: skip
+    """Body-frame velocity of the platform point at ``pivot`` and its first two time derivatives in the body frame
+    (the second None without ``jerk``).
+
+    u = R(phi)^T v, u' = R^T a - w z x u, u'' = R^T j - w z x R^T a - w' z x u - w z x u'; the point adds
+    w z x p, w' z x p and w'' z x p.
+    """
     phi, wz, az = pose[:, 2], vel[:, 2], acc[:, 2]
     u = _rot(phi, vel[:, :2])
-    du = _rot(phi, acc[:, :2]) - wz[:, None] * np.stack([-u[:, 1], u[:, 0]], -1)
+    du = _rot(phi, acc[:, :2]) - wz[:, None] * _perp(u)
     p = np.asarray(pivot)
     zp = np.array([-p[1], p[0]])  # z x p
-    return u + wz[:, None] * zp, du + az[:, None] * zp
+    ddv = None
+    if jerk is not None:
+        ra = _rot(phi, acc[:, :2])
+        ddu = _rot(phi, jerk[:, :2]) - wz[:, None] * _perp(ra) - az[:, None] * _perp(u) - wz[:, None] * _perp(du)
+        ddv = ddu + jerk[:, 2:3] * zp
+    return u + wz[:, None] * zp, du + az[:, None] * zp, ddv
 
 
-def steering_angles(wheel: BaseWheel, t: Arr, pose: Arr, vel: Arr, acc: Arr) -> tuple[Arr, Arr, Arr]:
-    """Steering angle, rate and acceleration of a steered wheel (module docstring) [rad, rad/s, rad/s^2]."""
-    vp, dvp = _point_velocity(pose, vel, acc, wheel.pivot)
+def steering_angles(wheel: BaseWheel, t: Arr, pose: Arr, vel: Arr, acc: Arr,
+                    jerk: Arr | None = None) -> tuple[Arr, Arr, Arr]:  # fmt: skip
+    """Steering angle, rate and acceleration of a steered wheel (module docstring) [rad, rad/s, rad/s^2]; the
+    acceleration exact with the platform's ``jerk`` (N, 3), else finite differences of the exact rates."""
+    vp, dvp, ddvp = _point_velocity(pose, vel, acc, wheel.pivot, jerk)
     speed = np.hypot(vp[:, 0], vp[:, 1])
     moving = speed > max(STILL, 1e-9 * float(speed.max(initial=0.0)))
     a0 = math.atan2(wheel.axis[1], wheel.axis[0])
@@ -119,7 +141,15 @@ def steering_angles(wheel: BaseWheel, t: Arr, pose: Arr, vel: Arr, acc: Arr) -> 
                 value = previous
             angle[i] = value
         cross = vp[:, 0] * dvp[:, 1] - vp[:, 1] * dvp[:, 0]
-        rate = np.where(moving, s * cross / np.where(moving, speed**2, 1.0), 0.0)
+        square = np.where(moving, speed**2, 1.0)
+        rate = np.where(moving, s * cross / square, 0.0)
+        if ddvp is not None:
+            cross2 = vp[:, 0] * ddvp[:, 1] - vp[:, 1] * ddvp[:, 0]
+            dot = np.sum(vp * dvp, axis=1)
+            exact = s * (cross2 / square - 2.0 * cross * dot / square**2)
+            return angle, rate, np.where(moving, exact, 0.0)
+    if ddvp is not None:
+        return angle, rate, np.zeros(len(t))
     accel = np.gradient(rate, t, edge_order=2) if len(t) > 2 else np.zeros(len(t))
     return angle, rate, accel
 
@@ -165,6 +195,7 @@ def base_kinematics(robot: Robot, motion: Motion, swivels: dict[str, float] | No
     n, k = len(motion.t), len(joints)
     angle, rate, acc = np.zeros((n, k)), np.zeros((n, k)), np.zeros((n, k))
     pose, vel, accel = motion.q[:, :3], motion.q_dot[:, :3], motion.q_ddot[:, :3]
+    jerk = getattr(motion, "platform_jerk", None)
     given = dict(swivels or {})
     unknown = [name for name in given if name not in base.steering_joints]
     if unknown:
@@ -175,9 +206,10 @@ def base_kinematics(robot: Robot, motion: Motion, swivels: dict[str, float] | No
         wheel = next(w for w in base.wheels if w.steering == name)
         col = joints.index(name)
         if wheel.role == "steered":
-            angle[:, col], rate[:, col], acc[:, col] = steering_angles(wheel, motion.t, pose, vel, accel)
+            angle[:, col], rate[:, col], acc[:, col] = steering_angles(wheel, motion.t, pose, vel, accel, jerk)
             known_steering.append(col)
-            steered_rule = "second-order finite differences of the exact steering rates (no platform jerk)"
+            exact = "exact differentiation (the platform motion's jerk)"
+            steered_rule = exact if jerk is not None else f"{FD_RULE} (no platform jerk)"
         else:
             angle[:, col] = swivel_angles(wheel, motion, given.get(name, 0.0))
     model = robot.model

@@ -219,11 +219,8 @@ def load_any_scenario(
         grid = None
         platform = None
         if platform_spec is not None:
-            platform = ros_platform_motion(
-                platform_spec,
-                base,
-                scenario_from_data({**rest, "time": {"duration": 1.0, "dt": 0.5}}, base, str(path)).robot,
-            )  # the robot, for l_G
+            platform = ros_platform_motion(platform_spec, base, scenario_from_data(
+                {**rest, "time": {"duration": 1.0, "dt": 0.5}}, base, str(path)).robot)  # the robot, for l_G
         if "time" not in rest and spec is None:
             end = platform.span[1]  # type: ignore[union-attr]
             steps = max(1, int(np.ceil(end / DEFAULT_DT - 1e-9)))  # a whole number of steps: the grid ends there

@@ -177,11 +177,9 @@ def export_messages(motion: ExportedMotion, robot: Any, frame: str = "odom", whe
         c, s = math.cos(phi[i]), math.sin(phi[i])
         yaw = phi[i] + dyaw
         pose = T["geometry_msgs/msg/Pose"](
-            position=T["geometry_msgs/msg/Point"](
-                x=motion.pose[i, 0] + c * dx - s * dy, y=motion.pose[i, 1] + s * dx + c * dy, z=0.0
-            ),
-            orientation=T["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=math.sin(yaw / 2), w=math.cos(yaw / 2)),
-        )
+            position=T["geometry_msgs/msg/Point"](x=motion.pose[i, 0] + c * dx - s * dy,
+                                                  y=motion.pose[i, 1] + s * dx + c * dy, z=0.0),
+            orientation=T["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=math.sin(yaw / 2), w=math.cos(yaw / 2)))
         poses.append(T["geometry_msgs/msg/PoseStamped"](header=Header(stamp=header.stamp, frame_id=frame), pose=pose))
     out.append(Outgoing("/plan", PATH, 0.0, T[PATH](header=Header(stamp=Time(sec=0, nanosec=0), frame_id=frame),
                                                     poses=poses)))  # fmt: skip

@@ -129,6 +129,11 @@ class PlatformMotion(ABC):
     def at(self, t: ArrayLike) -> PlatformState:
         """(pose, velocity, acceleration) at times ``t``, each (len(t), 3): [m, m, rad] and derivatives."""
 
+    def jerk(self, t: ArrayLike) -> NDArray[np.float64] | None:
+        """d^3/dt^3 of (x, y, phi) at times ``t``, (len(t), 3) [m/s^3, rad/s^3], or None where the motion does
+        not give it (the steering accelerations of steered wheels are then finite differences)."""
+        return None
+
 
 class PolynomialPlatform(PlatformMotion):
     """x(t), y(t), phi(t) given as polynomial coefficients in t (lowest order first)."""
@@ -148,6 +153,10 @@ class PolynomialPlatform(PlatformMotion):
         vel = np.stack([p(tt) for p in self._rates[0]], -1)
         acc = np.stack([p(tt) for p in self._rates[1]], -1)
         return pose, vel, acc
+
+    def jerk(self, t: ArrayLike) -> NDArray[np.float64]:
+        tt = _times(t)
+        return np.stack([p.deriv(3)(tt) for p in self.polys], -1)
 
 
 def published_platform() -> PolynomialPlatform:
@@ -318,6 +327,14 @@ class AxisPlatform(PlatformMotion):
         out = [np.hstack([np.asarray(s[k], dtype=float).reshape(len(tt), -1)[:, :1] for s in samples])
                for k in range(3)]  # fmt: skip
         return out[0], out[1], out[2]
+
+    def jerk(self, t: ArrayLike) -> NDArray[np.float64] | None:
+        """Each part's jerk (the fourth of its ``at``), or None when a part gives none."""
+        tt = _times(t)
+        samples = [part.at(tt) for part in self.parts]  # type: ignore[attr-defined]
+        if any(len(s) < 4 for s in samples):
+            return None
+        return np.hstack([np.asarray(s[3], dtype=float).reshape(len(tt), -1)[:, :1] for s in samples])
 
 
 class AxisPolynomial:

@@ -36,13 +36,19 @@ from tests.support.urdfs import write
 
 DURATION = 2.0
 EXACT_TOL = 1e-6
-"""[m or rad] Mecanum and off-centred caster bases: the efforts are exact at the samples and smooth, so the
-replay's error is the cubic spline's between samples (O(dt^4), about 1e-10 here) and the integrator's (rtol
-1e-10), amplified by the open-loop arm (measured: 2e-9 mecanum, 5e-6 ... casters' arm at dt = 0.01 s)."""
+"""[m or rad] Mecanum, off-centred casters and PR2-like casters on a polynomial platform (its jerk gives the
+steering accelerations exactly): the efforts are exact at the samples and smooth, so the replay's error is the
+cubic spline's between samples (O(dt^4), about 1e-10 here) and the integrator's (rtol 1e-10), amplified by the
+open-loop arm (measured at dt = 0.01 s: 2e-9 mecanum, 3e-9 PR2-like, 5e-6 the casters' arm)."""
 STEERED_TOL = 1e-3
-"""[m or rad] Steered wheels (PR2-like, car): their steering accelerations are second-order finite differences
-(mobman.dynamics.bases: the platform motions carry no jerk), so the efforts are off by O(dt^2) and so is the
-replay (measured 3e-5 m PR2-like, 1.2e-4 rad car at dt = 0.01 s); the test checks that order too."""
+"""[m or rad] The car's platform (heading from its rear axle's constraint, integrated) has no jerk: its steering
+accelerations are second-order finite differences (mobman.dynamics.bases), so the efforts are off by O(dt^2)
+and so is the replay (measured 1.2e-4 rad at dt = 0.01 s); the test checks that order too."""
+RESIDUAL_TOL = {"mecanum": 1e-12, "casters": 1e-12, "pr2": 1e-8, "car": 1e-4}
+"""[m/s] The simulated motion's no-slip residual |A v|: zero by construction where every base joint follows
+from the platform (mecanum, casters); where steered wheels must agree on one centre of rotation, the
+integrator's error (PR2-like: 1.7e-10 m/s measured) or the car's O(dt^2) efforts (2.4e-5 m/s) turn them
+slightly apart."""
 
 
 def _load(folder: Path, text: str, **options):  # type: ignore[no-untyped-def]
@@ -68,7 +74,7 @@ def _case(name: str, tmp_path: Path):  # type: ignore[no-untyped-def]
     if name == "casters":
         return _load(folder, bu.offset_caster_urdf(bu.Base(caster_offset=0.03), powered=True)), _platform(2), EXACT_TOL
     if name == "pr2":
-        return _load(folder, bu.caster_pr2_urdf()), _platform(3), STEERED_TOL
+        return _load(folder, bu.caster_pr2_urdf()), _platform(3), EXACT_TOL
     b = bu.Base(arm=False)
     car = HeadingFromConstraint([0.0, 0.2, 0.1, -0.03], [0.0, 0.05, 0.06, -0.02], b.wheelbase / 2, (0.0, DURATION))
     return _load(folder, bu.car_urdf(b)), car, STEERED_TOL
@@ -90,9 +96,7 @@ def test_replay_of_the_computed_torques_follows_the_plan(name, tmp_path):
     value, where, at = done.largest_deviation()
     assert value <= tol, (name, value, where, at)
     assert done.verdict().startswith("the open-loop replay follows the plan"), done.verdict()
-    # no-slip |A v| [m/s]: ~0 where every base joint follows from the platform; on steered bases the O(dt^2)
-    # efforts turn the steering joints slightly apart (measured 2.4e-5 m/s car, 1.4e-5 m/s PR2-like)
-    assert float(np.max(done.simulation.residual)) <= (1e-12 if tol == EXACT_TOL else 0.1 * tol), name
+    assert float(np.max(done.simulation.residual)) <= RESIDUAL_TOL[name], name
     files = done.files()
     header = files["simulated.csv"].splitlines()[0].split(",")
     for joint in robot.base_joints:  # one column per wheel and steering joint
@@ -100,10 +104,10 @@ def test_replay_of_the_computed_torques_follows_the_plan(name, tmp_path):
     assert "dev_" + robot.base_actuators[0] in header
 
 
-def test_steered_replay_error_is_second_order_in_the_step(tmp_path):
-    """The steered bases' replay error comes from the finite-difference steering accelerations: halving the
-    step divides it by about 4 (a modelling error in the simulator would not shrink with the step)."""
-    robot, platform, _ = _case("pr2", tmp_path)
+def test_a_steered_replay_without_platform_jerk_errs_at_second_order_in_the_step(tmp_path):
+    """The car's replay error comes from its finite-difference steering accelerations: halving the step divides
+    it by about 4 (a modelling error in the simulator would not shrink with the step)."""
+    robot, platform, _ = _case("car", tmp_path)
     coarse = replay(_result_file(robot, platform, tmp_path, 101)).largest_deviation()[0]
     fine = replay(_result_file(robot, platform, tmp_path, 201)).largest_deviation()[0]
     assert 2.5 <= coarse / fine <= 6.0, (coarse, fine)

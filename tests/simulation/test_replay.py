@@ -200,10 +200,8 @@ def test_a_slipping_file_says_why_it_drifts(files, tmp_path, capsys):
 def test_unbounded_work_is_refused(files, tmp_path, capsys):
     src = files / "feasible" / "poly7.csv"
     long = _cut(src, tmp_path / "long.csv", 2, t_end=1e5)  # 2 rows spanning 1e5 s
-    assert (
-        main(["simulate", str(long), "--out", str(tmp_path / "a"), "--max-evaluations", "2000", "--allow-inconsistent"])
-        == 2
-    )
+    assert main(["simulate", str(long), "--out", str(tmp_path / "a"), "--max-evaluations", "2000",
+                 "--allow-inconsistent"]) == 2
     err = capsys.readouterr().err
     assert "simulation stopped after 1024 right-hand-side evaluations: at its pace so far it would need" in err
     assert "the limit of 2000 (raise it with --max-evaluations" in err
