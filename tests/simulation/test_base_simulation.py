@@ -204,3 +204,25 @@ def test_a_skid_steer_base_is_refused_with_the_reason(tmp_path):
     with pytest.raises(SimulationError, match="skid_steer bases: their wheels slide sideways"):
         simulate_base(robot, lambda _t: np.zeros(len(robot.actuators)), np.linspace(0, 1, 3), np.zeros(n),
                       np.zeros(n), np.zeros(k), np.zeros(k))  # fmt: skip
+
+
+def test_simulate_on_the_command_line_writes_every_base_joint_and_refuses_skid_steer(tmp_path, capsys):
+    from mobman.cli import main
+
+    robot, platform, _ = _case("mecanum", tmp_path)
+    result = _result_file(robot, platform, tmp_path, 51)
+    assert main(["simulate", str(result.path), "--out", str(tmp_path / "sim")]) == 0
+    out = capsys.readouterr().out
+    assert "the open-loop replay follows the plan" in out
+    again = read_result(tmp_path / "sim" / "simulated.csv")  # the simulated motion is a result file of its own
+    for joint in robot.base_joints:
+        np.testing.assert_allclose(again.columns[f"{joint}_dot"], result.columns[f"{joint}_dot"], atol=1e-6)
+    skid = _load(tmp_path / "skid", bu.skid_steer_urdf(), base="skid_steer")
+    t = np.linspace(0.0, 1.0, 11)
+    motion = sample_motion(PolynomialPlatform([0.0, 0.3], [0.0], [0.0, 0.0, 0.2]), JointMotions([Hold()] * 3), t)
+    files = result_files("result", skid, result_columns(torques(skid, motion), layout(skid)))
+    write_directory(tmp_path / "skid_run", files)
+    code = main(["simulate", str(tmp_path / "skid_run" / "result.csv"), "--out", str(tmp_path / "skid_sim")])
+    err = capsys.readouterr().err
+    assert code == 2 and "simulate does not support skid_steer bases" in err and len(err.strip().splitlines()) == 1
+    assert not (tmp_path / "skid_sim").exists()  # nothing half-written
