@@ -8,4 +8,6 @@ _NAMES = (
     "Arr Feedback METHODS MIN_RTOL PROJECTION_FACTOR Simulation SimulationOptions TorqueInput "
     "check_commutative effort_limits simulate"
 )
-__getattr__, __dir__, __all__ = exports(__name__, {"mobman.simulation.forward": _NAMES})
+__getattr__, __dir__, __all__ = exports(
+    __name__, {"mobman.simulation.forward": _NAMES, "mobman.simulation.base_forward": "require_ideal simulate_base"}
+)

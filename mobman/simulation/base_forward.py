@@ -43,16 +43,16 @@ from mobman.motion import check_times
 from mobman.robot.pinocchio_model import dissipative_efforts
 from mobman.robot.robot import Robot
 from mobman.simulation.forward import (
+    Efforts,
     Feedback,
     Simulation,
     SimulationOptions,
     TorqueInput,
-    _Budget,
-    _Progress,
-    _Stop,
     check_commutative,
     effort_limits,
+    integrate,
     integrator,
+    samples,
 )
 
 Arr = NDArray[np.float64]
@@ -74,7 +74,7 @@ def _v_index(robot: Robot, name: str) -> int:
     return int(model.joints[model.getJointId(name)].idx_v)
 
 
-class BaseDynamics:
+class BaseDynamics(Efforts):
     """The right-hand side of a base's forward dynamics and what follows from a state y = [delta, xi, nu_arm].
 
     delta (nv,): the integrated velocity; xi: the kept velocities (module docstring: platform, then steering
@@ -166,16 +166,6 @@ class BaseDynamics:
             raise ConstraintError("the reduced mass matrix S^T M S is singular: a free motion has no inertia") from exc
         return np.asarray(s @ w + a_p, dtype=float)
 
-    def efforts(self, time: float, positions: Arr, rates: Arr) -> tuple[Arr, Arr, Arr]:
-        """(applied, commanded, feedback) efforts at ``time`` (as :mod:`mobman.simulation.forward`)."""
-        tau = np.asarray(self.torque(time), dtype=float)
-        if tau.shape != (self.n,) or not np.all(np.isfinite(tau)):
-            raise SimulationError(f"torque input must give {self.n} finite values at t={time} s, got {tau}")
-        fb = np.zeros(self.n) if self.feedback is None else np.asarray(self.feedback(time, positions, rates))
-        command = tau + fb
-        applied = np.clip(command, -self.limits, self.limits) if self.options.saturate else command
-        return applied, command, fb
-
     def evaluate(self, time: float, y: Arr) -> tuple[Arr, Arr, Arr, Arr, tuple[Arr, Arr, Arr]]:
         """q, v, a, actuator positions (base motors, then arm) and the efforts at state y."""
         nv = self.model.nv
@@ -234,57 +224,7 @@ def simulate_base(
     model = robot.model
     xi0 = v_start[0][dyn.kept]
     nu_arm0 = q_dot0[3:] if n_arm else np.zeros(0)
-    progress = _Progress(float(t[-1] - t[0]), options.progress)
-    budget = _Budget(options, float(t[0]), float(t[-1] - t[0]))
-
-    def rhs(time: float, y: Arr) -> Arr:
-        budget.spend(time)
-        if not np.all(np.isfinite(y)):
-            raise _Stop("stopped: its state is no longer finite")
-        _, v, a, _, _ = dyn.evaluate(time, y)
-        progress.update(time - t[0])
-        return np.concatenate([v, a[dyn.kept], a[dyn.arm_act_v]])
-
-    from scipy.integrate import solve_ivp
-
     y0 = np.concatenate([np.zeros(model.nv), xi0, nu_arm0])
-    try:
-        with np.errstate(all="ignore"):
-            sol = solve_ivp(rhs, (t[0], t[-1]), y0, method=integrator(robot, options), t_eval=t, rtol=options.rtol,
-                            atol=options.atol)  # fmt: skip
-    except _Stop as stop:
-        error = SimulationError(f"simulation {stop} at t={budget.reached:.6g} s of [{t[0]:g}, {t[-1]:g}] s: "
-                                "the motion is stiff or diverging, or the span is long")  # fmt: skip
-        vars(error).update(time=budget.reached, option=stop.option, limit=stop.limit)
-        raise error from None
-    except (ConstraintError, np.linalg.LinAlgError) as exc:
-        raise SimulationError(f"simulation failed at t={budget.reached:.6g} s: {exc}") from exc
-    finally:
-        progress.close()
-    ts = np.asarray(sol.t, dtype=float).ravel()
-    if not sol.success or ts.size != t.size:
-        at = ts[-1] if ts.size else budget.reached
-        raise SimulationError(f"simulation failed at t={at:.6g} s: {sol.message}")
-    return _samples(dyn, np.asarray(sol.y).T, t, budget.count)
-
-
-def _samples(dyn: BaseDynamics, ys: Arr, t: Arr, evaluations: int) -> Simulation:
-    robot, model = dyn.robot, dyn.model
-    n, m, k = len(t), dyn.n, len(robot.base_joints)
-    q_out, qd_out, qdd_out = (np.empty((n, 3 + len(robot.arm_joints))) for _ in range(3))
-    angle, rate = np.empty((n, k)), np.empty((n, k))
-    applied, command, feedback, positions = (np.empty((n, m)) for _ in range(4))
-    residual, energy = np.empty(n), np.empty(n)
-    nv = model.nv
-    for i, y in enumerate(ys):
-        q, v, a, pos, (tau, cmd, fb) = dyn.evaluate(float(t[i]), y)
-        q_out[i] = np.concatenate([q[:3], dyn.arm0 + y[dyn.arm_act_v]])
-        qd_out[i] = np.concatenate([v[:3], v[dyn.arm_act_v]])
-        qdd_out[i] = np.concatenate([a[:3], a[dyn.arm_act_v]])
-        angle[i] = dyn.angles0 + y[:nv][dyn.base_v]
-        rate[i] = v[dyn.base_v]
-        applied[i], command[i], feedback[i], positions[i] = tau, cmd, fb, pos
-        residual[i] = np.max(np.abs(dyn.constraint.matrix(q) @ v))
-        energy[i] = pin.computeKineticEnergy(model, dyn.data, q, v)
-    return Simulation(t, q_out, qd_out, qdd_out, angle, rate, applied, command, feedback, positions, residual,
-                      energy, evaluations)  # fmt: skip
+    rates = np.concatenate([dyn.kept, dyn.arm_act_v])  # the kept velocities and the arm's are states themselves
+    ys, count = integrate(dyn, rates, t, y0, integrator(robot, options), options)
+    return samples(dyn, ys, t, count, dyn.arm_act_v, dyn.base_v)

@@ -34,6 +34,7 @@ import sys
 import time as clock
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 import pinocchio as pin
@@ -211,7 +212,30 @@ def check_commutative(model: pin.Model) -> None:
             )
 
 
-class _Dynamics:
+class Efforts:
+    """The efforts a right-hand side applies: feed-forward ``torque`` plus ``feedback``, clipped when saturating.
+
+    Subclasses set ``torque``, ``feedback``, ``options``, ``limits`` (per actuator) and ``n`` (actuators).
+    """
+
+    torque: TorqueInput
+    feedback: Feedback | None
+    options: SimulationOptions
+    limits: Arr
+    n: int
+
+    def efforts(self, time: float, positions: Arr, rates: Arr) -> tuple[Arr, Arr, Arr]:
+        """(applied, commanded, feedback) efforts at ``time``."""
+        tau = np.asarray(self.torque(time), dtype=float)
+        if tau.shape != (self.n,) or not np.all(np.isfinite(tau)):
+            raise SimulationError(f"torque input must give {self.n} finite values at t={time} s, got {tau}")
+        fb = np.zeros(self.n) if self.feedback is None else np.asarray(self.feedback(time, positions, rates))
+        command = tau + fb
+        applied = np.clip(command, -self.limits, self.limits) if self.options.saturate else command
+        return applied, command, fb
+
+
+class _Dynamics(Efforts):
     """The right-hand side and the quantities derived from a state y = [delta (nv), nu (m)]."""
 
     def __init__(self, robot: Robot, q_start: Arr, angles0: Arr, arm0: Arr, torque: TorqueInput,
@@ -231,16 +255,6 @@ class _Dynamics:
         self.q_start, self.angles0, self.arm0 = q_start, angles0, arm0
         self.torque, self.feedback, self.options = torque, feedback, options
         self.n = len(self.independent)
-
-    def efforts(self, time: float, positions: Arr, rates: Arr) -> tuple[Arr, Arr, Arr]:
-        """(applied, commanded, feedback) efforts at ``time``."""
-        tau = np.asarray(self.torque(time), dtype=float)
-        if tau.shape != (self.n,) or not np.all(np.isfinite(tau)):
-            raise SimulationError(f"torque input must give {self.n} finite values at t={time} s, got {tau}")
-        fb = np.zeros(self.n) if self.feedback is None else np.asarray(self.feedback(time, positions, rates))
-        command = tau + fb
-        applied = np.clip(command, -self.limits, self.limits) if self.options.saturate else command
-        return applied, command, fb
 
     def evaluate(self, time: float, y: Arr) -> tuple[Arr, Arr, Arr, Arr, tuple[Arr, Arr, Arr]]:
         """q, v, a, actuator positions and the efforts at state y."""
@@ -299,6 +313,35 @@ def simulate(
     q_start = robot.full_state(q0[None], zeros, zeros, angles0[None], np.zeros((1, 2)), np.zeros((1, 2)))[0][0]
     dyn = _Dynamics(robot, q_start, angles0, q0[3:], torque, feedback, options)
     model = robot.model
+    # nu are the independent velocities themselves, so their rates are those entries of a
+    # (the reduced coordinate nu_dot differs from them by the particular solution a_p).
+    y0 = np.concatenate([np.zeros(model.nv), nu0])
+    ys, count = integrate(dyn, dyn.independent, t, y0, integrator(robot, options), options)
+    return samples(dyn, ys, t, count, dyn.arm_v, dyn.wheel_v)
+
+
+class Evaluates(Protocol):
+    """A right-hand side's dynamics: ``evaluate(time, y) -> (q, v, a, positions, efforts)``, its robot and model,
+    the rolling constraint, and the arm's and base joints' starting positions (arm0, angles0)."""
+
+    robot: Robot
+    model: pin.Model
+    data: pin.Data
+    constraint: RollingWheelConstraint
+    arm0: Arr
+    angles0: Arr
+
+    def evaluate(self, time: float, y: Arr) -> tuple[Arr, Arr, Arr, Arr, tuple[Arr, Arr, Arr]]: ...
+
+
+def integrate(dyn: Evaluates, rates: NDArray[np.intp], t: Arr, y0: Arr, method: str,
+              options: SimulationOptions) -> tuple[Arr, int]:  # fmt: skip
+    """solve_ivp of y' = [v, a[rates]] (``dyn.evaluate``) from ``y0`` over t's span, sampled at ``t``: the states
+    (len(t), len(y0)) and the right-hand-side evaluations it took, within ``options``' budget.
+
+    A spent budget, a constraint that cannot be solved or a failed step is a :class:`SimulationError` (a spent
+    budget's has the attributes ``time`` [s], ``option`` and ``limit``).
+    """
     progress = _Progress(float(t[-1] - t[0]), options.progress)
     budget = _Budget(options, float(t[0]), float(t[-1] - t[0]))
 
@@ -308,23 +351,19 @@ def simulate(
             raise _Stop("stopped: its state is no longer finite")
         _, v, a, _, _ = dyn.evaluate(time, y)
         progress.update(time - t[0])
-        # nu are the independent velocities themselves, so their rates are those entries of a
-        # (the reduced coordinate nu_dot differs from them by the particular solution a_p).
-        return np.concatenate([v, a[dyn.independent]])
+        return np.concatenate([v, a[rates]])
 
     from scipy.integrate import solve_ivp
 
-    y0 = np.concatenate([np.zeros(model.nv), nu0])
     try:
         with np.errstate(all="ignore"):  # overflow shows as a non-finite state or a failed step, reported below
-            sol = solve_ivp(rhs, (t[0], t[-1]), y0, method=integrator(robot, options), t_eval=t, rtol=options.rtol,
-                            atol=options.atol)  # fmt: skip
+            sol = solve_ivp(rhs, (t[0], t[-1]), y0, method=method, t_eval=t, rtol=options.rtol, atol=options.atol)
     except _Stop as stop:
         error = SimulationError(f"simulation {stop} at t={budget.reached:.6g} s of [{t[0]:g}, {t[-1]:g}] s: "
                                 "the motion is stiff or diverging, or the span is long")  # fmt: skip
         vars(error).update(time=budget.reached, option=stop.option, limit=stop.limit)  # values for programs
         raise error from None
-    except ConstraintError as exc:
+    except (ConstraintError, np.linalg.LinAlgError) as exc:
         raise SimulationError(f"simulation failed at t={budget.reached:.6g} s: {exc}") from exc
     finally:
         progress.close()
@@ -332,26 +371,30 @@ def simulate(
     if not sol.success or ts.size != t.size:
         at = ts[-1] if ts.size else budget.reached
         raise SimulationError(f"simulation failed at t={at:.6g} s: {sol.message}")
-    return _samples(dyn, np.asarray(sol.y).T, t, budget.count)
+    return np.asarray(sol.y).T, budget.count
 
 
-def _samples(dyn: _Dynamics, ys: Arr, t: Arr, evaluations: int) -> Simulation:
-    robot, model = dyn.robot, dyn.model
-    n, m = len(t), dyn.n
+def samples(dyn: Evaluates, ys: Arr, t: Arr, evaluations: int, arm_v: NDArray[np.intp],
+            base_v: NDArray[np.intp]) -> Simulation:  # fmt: skip
+    """The :class:`Simulation` of states ``ys`` at ``t``: the arm's coordinates at the velocity indices ``arm_v``,
+    the base joints' (wheels') at ``base_v``, each its start (``dyn.arm0``, ``dyn.angles0``) plus its displacement."""
+    robot, model, data = dyn.robot, dyn.model, dyn.data
+    arm0, angles0, constraint = dyn.arm0, dyn.angles0, dyn.constraint
+    n, m, k = len(t), len(robot.actuators), len(base_v)
     q_out, qd_out, qdd_out = (np.empty((n, 3 + len(robot.arm_joints))) for _ in range(3))
-    angle, rate = np.empty((n, 2)), np.empty((n, 2))
+    angle, rate = np.empty((n, k)), np.empty((n, k))
     applied, command, feedback, positions = (np.empty((n, m)) for _ in range(4))
     residual, energy = np.empty(n), np.empty(n)
     for i, y in enumerate(ys):
         q, v, a, pos, (tau, cmd, fb) = dyn.evaluate(float(t[i]), y)
-        q_out[i] = np.concatenate([q[:3], pos[2:]])
-        qd_out[i] = np.concatenate([v[:3], v[dyn.arm_v]])
-        qdd_out[i] = np.concatenate([a[:3], a[dyn.arm_v]])
-        angle[i] = pos[:2]
-        rate[i] = v[dyn.wheel_v]
+        q_out[i] = np.concatenate([q[:3], arm0 + y[arm_v]])
+        qd_out[i] = np.concatenate([v[:3], v[arm_v]])
+        qdd_out[i] = np.concatenate([a[:3], a[arm_v]])
+        angle[i] = angles0 + y[base_v]
+        rate[i] = v[base_v]
         applied[i], command[i], feedback[i], positions[i] = tau, cmd, fb, pos
-        residual[i] = np.max(np.abs(dyn.constraint.matrix(q) @ v))
-        energy[i] = pin.computeKineticEnergy(model, dyn.data, q, v)
+        residual[i] = np.max(np.abs(constraint.matrix(q) @ v))
+        energy[i] = pin.computeKineticEnergy(model, data, q, v)
     return Simulation(t, q_out, qd_out, qdd_out, angle, rate, applied, command, feedback, positions, residual,
                       energy, evaluations)  # fmt: skip
 

@@ -126,6 +126,20 @@ def _states(robot, sim, dyn):  # type: ignore[no-untyped-def]
     return out
 
 
+def _power_and_energy_rate(robot, sim, effort):  # type: ignore[no-untyped-def]
+    """sum(tau q_dot) [W] of ``effort`` at the simulated samples, and dE/dt there from Pinocchio's energies."""
+    k = len(robot.base_joints)
+    zeros, still = np.zeros((1, sim.q.shape[1])), np.zeros((1, k))
+    q_start = robot.full_state(sim.q[:1], zeros, zeros, sim.wheel_angle[:1], still, still)[0][0]
+    dyn = BaseDynamics(robot, q_start, sim.wheel_angle[0], sim.q[0, 3:], effort, None, SimulationOptions())
+    joints = (*robot.base_actuators, *robot.driven_joints)
+    e = CoupledActuation(robot.model, joints, robot.actuators, robot.coupling_matrix()).matrix(q_start)
+    states = _states(robot, sim, dyn)
+    q, v, a = (np.array([s[j] for s in states]) for j in range(3))
+    power = np.einsum("ni,ni->n", np.array([e @ s[3] for s in states]), v)
+    return power, energy_rate(robot, q, v, a)
+
+
 @pytest.mark.parametrize("name", ["mecanum", "casters"])
 def test_power_balance_along_a_simulation_under_arbitrary_efforts(name, tmp_path):
     """sum(tau q_dot) = dE/dt (Pinocchio's energies) at every simulated sample, for efforts that are not a plan's
@@ -145,15 +159,7 @@ def test_power_balance_along_a_simulation_under_arbitrary_efforts(name, tmp_path
     qd0[0] = 0.3
     sim = simulate_base(robot, effort, t, q0, qd0, np.zeros(k), np.zeros(k), SimulationOptions(rtol=1e-10))
     assert float(np.max(sim.residual)) <= 1e-10
-    zeros = np.zeros((1, n))
-    q_start = robot.full_state(q0[None], zeros, zeros, np.zeros((1, k)), np.zeros((1, k)), np.zeros((1, k)))[0][0]
-    dyn = BaseDynamics(robot, q_start, np.zeros(k), q0[3:], effort, None, SimulationOptions())
-    joints = (*robot.base_actuators, *robot.driven_joints)
-    e = CoupledActuation(robot.model, joints, robot.actuators, robot.coupling_matrix()).matrix(q_start)
-    states = _states(robot, sim, dyn)
-    q, v, a = (np.array([s[j] for s in states]) for j in range(3))
-    power = np.einsum("ni,ni->n", np.array([e @ s[3] for s in states]), v)
-    rate = energy_rate(robot, q, v, a)
+    power, rate = _power_and_energy_rate(robot, sim, effort)
     scale = max(1.0, float(np.abs(rate).max()))
     assert np.abs(power - rate).max() <= 1e-8 * scale, np.abs(power - rate).max()
     assert np.abs(rate).max() > 0.1  # the test moves something
@@ -164,21 +170,11 @@ def test_power_balance_of_a_steered_replay(tmp_path):
     robot, platform, _ = _case("pr2", tmp_path)
     done = replay(_result_file(robot, platform, tmp_path, 101))
     sim = done.simulation
-    k = len(robot.base_joints)
-    zeros = np.zeros((1, sim.q.shape[1]))
-    q_start = robot.full_state(sim.q[:1], zeros, zeros, sim.wheel_angle[:1], np.zeros((1, k)), np.zeros((1, k)))[0][0]
-    tau = done.simulation.tau
 
     def effort(time: float) -> np.ndarray:
-        return tau[int(np.argmin(np.abs(sim.t - time)))]
+        return sim.tau[int(np.argmin(np.abs(sim.t - time)))]
 
-    dyn = BaseDynamics(robot, q_start, sim.wheel_angle[0], sim.q[0, 3:], effort, None, SimulationOptions())
-    joints = (*robot.base_actuators, *robot.driven_joints)
-    e = CoupledActuation(robot.model, joints, robot.actuators, robot.coupling_matrix()).matrix(q_start)
-    states = _states(robot, sim, dyn)
-    q, v, a = (np.array([s[j] for s in states]) for j in range(3))
-    power = np.einsum("ni,ni->n", np.array([e @ s[3] for s in states]), v)
-    rate = energy_rate(robot, q, v, a)
+    power, rate = _power_and_energy_rate(robot, sim, effort)
     assert np.abs(power - rate).max() <= 1e-8 * max(1.0, float(np.abs(rate).max()))
 
 
