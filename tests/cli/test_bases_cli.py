@@ -59,21 +59,19 @@ def test_torques_of_a_sideways_and_turning_mecanum_motion_end_to_end(tmp_path, c
     assert side["robot"]["options"]["base"] == "mecanum"
 
 
-def test_view_works_and_the_others_refuse_naming_the_base(tmp_path, capsys):
+def test_view_simulate_and_export_work_and_retime_refuses_naming_the_base(tmp_path, capsys):
     done, out = _mecanum_run(tmp_path, capsys)
     assert done.returncode == 0, done.stderr
     viewed = run(capsys, "view", str(out / "result.csv"), "--out", str(tmp_path / "view.html"))
     assert viewed.returncode == 0 and (tmp_path / "view.html").stat().st_size > 0
-    scenario = str(tmp_path / "s.toml")
-    for argv, what in (
-        (("simulate", str(out / "result.csv"), "--out", str(tmp_path / "sim")), "simulate"),
-        (("retime", scenario, "--out", str(tmp_path / "retimed")), "retime"),
-        (("export", str(out / "result.csv"), "--out", str(tmp_path / "exp")), "export"),
-    ):
-        refused = run(capsys, *argv)
-        assert refused.returncode != 0
-        assert refused.stderr.strip().splitlines() == [f"mobman: error: {what} does not support mecanum bases yet"]
-    assert not (tmp_path / "sim").exists() and not (tmp_path / "retimed").exists()
+    for argv in (("simulate", str(out / "result.csv"), "--out", str(tmp_path / "sim")),
+                 ("export", str(out / "result.csv"), "--out", str(tmp_path / "exp"))):  # fmt: skip
+        assert run(capsys, *argv).returncode == 0, argv
+    assert (tmp_path / "sim" / "simulated.csv").is_file() and (tmp_path / "exp").exists()  # a bag by default
+    refused = run(capsys, "retime", str(tmp_path / "s.toml"), "--out", str(tmp_path / "retimed"))
+    assert refused.returncode != 0
+    assert refused.stderr.strip().splitlines() == ["mobman: error: retime does not support mecanum bases yet"]
+    assert not (tmp_path / "retimed").exists()
 
 
 def test_info_names_the_base_and_base_is_a_command_line_option(tmp_path, capsys):
