@@ -59,7 +59,7 @@ def test_torques_of_a_sideways_and_turning_mecanum_motion_end_to_end(tmp_path, c
     assert side["robot"]["options"]["base"] == "mecanum"
 
 
-def test_view_simulate_and_export_work_and_retime_refuses_naming_the_base(tmp_path, capsys):
+def test_view_simulate_and_export_work_on_a_mecanum_base(tmp_path, capsys):
     done, out = _mecanum_run(tmp_path, capsys)
     assert done.returncode == 0, done.stderr
     viewed = run(capsys, "view", str(out / "result.csv"), "--out", str(tmp_path / "view.html"))
@@ -68,10 +68,6 @@ def test_view_simulate_and_export_work_and_retime_refuses_naming_the_base(tmp_pa
                  ("export", str(out / "result.csv"), "--out", str(tmp_path / "exp"))):  # fmt: skip
         assert run(capsys, *argv).returncode == 0, argv
     assert (tmp_path / "sim" / "simulated.csv").is_file() and (tmp_path / "exp").exists()  # a bag by default
-    refused = run(capsys, "retime", str(tmp_path / "s.toml"), "--out", str(tmp_path / "retimed"))
-    assert refused.returncode != 0
-    assert refused.stderr.strip().splitlines() == ["mobman: error: retime does not support mecanum bases yet"]
-    assert not (tmp_path / "retimed").exists()
 
 
 def test_info_names_the_base_and_base_is_a_command_line_option(tmp_path, capsys):
@@ -97,8 +93,8 @@ def test_the_tiago_pro_example_slides_sideways_within_its_wheel_limits(tmp_path,
     from pathlib import Path
 
     example = Path(__file__).resolve().parents[2] / "examples" / "tiago_pro_sideways.toml"
-    done = run(capsys, "torques", str(example), "--out", str(tmp_path / "out"))
-    assert done.returncode == 0, done.stderr
+    done = run(capsys, "torques", str(example), "--out", str(tmp_path / "out"), "--strict")
+    assert done.returncode == 0, done.stderr  # --strict: no warning (its roller angles are given), no slide or tip
     assert "base: mecanum" in done.stdout and "no slip" in done.stdout
     wheel_rows = [line for line in done.stdout.splitlines() if line.startswith("wheel_")]
     assert len(wheel_rows) == 4 and not any("EXCEEDS" in line for line in wheel_rows)
