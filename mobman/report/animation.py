@@ -29,6 +29,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from mobman.errors import ViewerError
 from mobman.report.scene import Keyframes, MeshFile, Recorder
+from mobman.report.stl_meshes import StlMesh, without_stl_meshes
 from mobman.report.visuals import drawable_urdf
 from mobman.robot.robot import Robot
 
@@ -124,12 +125,15 @@ def _own_colours(path: Path) -> MeshFile | None:
     return None
 
 
-def _visual(obj: pin.GeometryObject) -> tuple[Any, mg.Material | None, NDArray[np.float64]]:
+def _visual(obj: pin.GeometryObject, stl: StlMesh | None = None) -> tuple[Any, mg.Material | None, NDArray[np.float64]]:
     """A geometry object's meshcat object (or geometry and material) and its placement in the geometry's frame.
 
     The placement carries a mesh's URDF scale (an animation moves and turns,
-    it does not scale) and turns meshcat's y-axis cylinders onto URDF's z axis.
+    it does not scale) and turns meshcat's y-axis cylinders onto URDF's z axis. ``stl``: the STL mesh
+    that Pinocchio was not given for this object (:mod:`mobman.report.stl_meshes`).
     """
+    if stl is not None:  # an STL file carries no colours of its own
+        return mg.StlMeshGeometry.from_file(str(stl.path)), _material(obj.meshColor), np.diag([*stl.scale, 1.0])
     geometry = obj.geometry
     kind = type(geometry).__name__
     path = Path(obj.meshPath) if obj.meshPath else None
@@ -155,12 +159,15 @@ def _path_line(points: NDArray[np.float64], color: int) -> mg.Line:
     return mg.Line(mg.PointsGeometry(xyz), mg.LineBasicMaterial(color=color, linewidth=2))
 
 
-def _local_boxes(geom: pin.GeometryModel) -> NDArray[np.float64]:
-    """The 8 corners of each geometry's bounding box in its own frame, (G, 8, 3) [m]."""
+def _local_boxes(geom: pin.GeometryModel, stl: dict[str, StlMesh]) -> NDArray[np.float64]:
+    """The 8 corners of each geometry's bounding box in its own frame, (G, 8, 3) [m] (an STL mesh's from ``stl``)."""
     corners = []
     for obj in geom.geometryObjects:
-        obj.geometry.computeLocalAABB()
-        lo, hi = np.asarray(obj.geometry.aabb_local.min_), np.asarray(obj.geometry.aabb_local.max_)
+        if obj.name in stl:
+            lo, hi = stl[obj.name].lo, stl[obj.name].hi
+        else:
+            obj.geometry.computeLocalAABB()
+            lo, hi = np.asarray(obj.geometry.aabb_local.min_), np.asarray(obj.geometry.aabb_local.max_)
         corners.append([[(lo, hi)[i >> b & 1][b] for b in range(3)] for i in range(8)])
     return np.array(corners, dtype=float).reshape(len(corners), 8, 3)
 
@@ -237,6 +244,19 @@ def _overlay_tracks(anim: Keyframes, node: Recorder, o: Overlay, lower: NDArray[
         anim.track(node[str(j)], "scale", "vector3", [[1.0, length, 1.0] for length in lengths])
 
 
+def _visuals(robot: Robot, urdf: str) -> tuple[pin.GeometryModel, dict[str, StlMesh]]:
+    """The robot's visual geometry placed by Pinocchio, its STL meshes read here (by visual name)."""
+    light, stl = without_stl_meshes(urdf)
+    dirs = list(robot.package_dirs)
+    try:
+        geom = pin.buildGeomFromUrdfString(robot.model, light, pin.GeometryType.VISUAL, package_dirs=dirs)
+        if not stl.keys() <= {g.name for g in geom.geometryObjects}:  # named otherwise: Pinocchio reads them all
+            geom, stl = pin.buildGeomFromUrdfString(robot.model, urdf, pin.GeometryType.VISUAL, package_dirs=dirs), {}
+    except ValueError as exc:
+        raise ViewerError(f"cannot build the robot's visuals: {exc}") from exc
+    return geom, stl
+
+
 def animation_html(
     robot: Robot, t: NDArray[np.float64], q_full: NDArray[np.float64], *, overlays: Sequence[Overlay] = ()
 ) -> str:
@@ -260,15 +280,12 @@ def animation_html(
             raise ViewerError(f"two overlays are named {o.name!r}")
     source = Path(robot.source)
     urdf = drawable_urdf(robot.urdf, tuple(robot.package_dirs), source.parent if source.is_file() else None)
-    try:
-        geom = pin.buildGeomFromUrdfString(model, urdf, pin.GeometryType.VISUAL, package_dirs=list(robot.package_dirs))
-    except ValueError as exc:
-        raise ViewerError(f"cannot build the robot's visuals: {exc}") from exc
+    geom, stl = _visuals(robot, urdf)
     data, gdata = model.createData(), geom.createData()
     frame_times = np.arange(0.0, t[-1] - t[0] + 1e-12, 1.0 / FRAME_RATE) + t[0]
     lower = np.clip(np.searchsorted(t, frame_times, side="right") - 1, 0, len(t) - 2)
     alphas = np.clip((frame_times - t[lower]) / (t[lower + 1] - t[lower]), 0.0, 1.0)
-    visuals = [(g.name, *_visual(g)) for g in geom.geometryObjects]
+    visuals = [(g.name, *_visual(g, stl.get(g.name))) for g in geom.geometryObjects]
     rec = Recorder()
     for name, shape, material, local in visuals:  # the animation moves robot/<name>; its shape sits below
         rec["robot"][name]["shape"].set_object(shape, material)
@@ -291,7 +308,7 @@ def animation_html(
         _overlay_tracks(anim, rec["overlays"][o.name], o, lower, alphas)
     rec["paths"]["F"].set_object(_path_line(np.array(traces["F"]), 0xE0A000))
     rec["paths"]["end_effector"].set_object(_path_line(np.array(traces["E"]), 0xD01010))
-    corners = _local_boxes(geom)
+    corners = _local_boxes(geom, stl)
     swept = np.einsum("kgij,gcj->kgci", placements[..., :3, :3], corners) + placements[:, :, None, :3, 3]
     swept = np.concatenate([swept.reshape(-1, 3), *(o.points.reshape(-1, 3) for o in overlays)])
     if not swept.size:  # a robot without visuals: frame the path of F (and its end effector)
