@@ -16,6 +16,7 @@ import io
 import re
 import threading
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 from matplotlib.figure import Figure
@@ -198,6 +199,52 @@ def _collect(rendered: Iterable[tuple[str, dict[str, bytes]]]) -> dict[str, byte
     return out
 
 
+_TICKS = threading.local()  # .cache: {(axis, view interval, axes box, dpi): its ticks} while a figure is drawn
+
+
+def _remembered_ticks(update: Callable[[Any], list[Any]]) -> Callable[[Any], list[Any]]:
+    """``Axis._update_ticks`` remembered while :func:`figure_files` draws a figure.
+
+    The layout asks each axis for its ticks many times over (every spine's extent, each tick-label box,
+    each pass) and so does the drawing, for the same view interval and axes box: the ticks and their
+    labels are then the same (the locator sees the interval and the room, the formatter the locations),
+    so they are computed once per interval, box and resolution. Outside :func:`figure_files` nothing
+    is remembered.
+    """
+
+    def ticks(axis: Any) -> list[Any]:
+        cache = getattr(_TICKS, "cache", None)
+        if cache is None:
+            return update(axis)
+        figure = axis.get_figure(root=True)
+        key = (id(axis), tuple(axis.get_view_interval()), tuple(axis.axes.bbox.bounds), figure.dpi)
+        if key not in cache:
+            cache[key] = (axis, update(axis))  # the axis kept with its ticks: its id stays its own
+        return list(cache[key][1])
+
+    return ticks
+
+
+def _remember_ticks() -> None:
+    from matplotlib.axis import Axis
+
+    update = getattr(Axis, "_update_ticks", None)
+    if update is not None and not getattr(update, "remembered", False):  # matplotlib's private method, if there
+        remembered = _remembered_ticks(update)
+        remembered.remembered = True  # type: ignore[attr-defined]
+        Axis._update_ticks = remembered  # type: ignore[method-assign,attr-defined]
+
+
+@contextlib.contextmanager
+def _ticks_remembered() -> Iterator[None]:
+    _remember_ticks()
+    _TICKS.cache = {}
+    try:
+        yield
+    finally:
+        _TICKS.cache = None
+
+
 _NO_DATE = {"png": None, "svg": {"Date": None}}  # a PNG from the Agg backend carries no date
 DPI = 110  # the PNG's resolution [dots per inch]; the SVG is laid out at the same one
 
@@ -222,7 +269,7 @@ def figure_files(fig: Figure, kinds: tuple[str, ...] = FORMATS) -> dict[str, byt
     out = {}
     # No random salt in the SVG's ids; no layout engine from the user's rc when the figure's is removed.
     with matplotlib.rc_context({"svg.hashsalt": "mobman", "figure.autolayout": False,
-                                "figure.constrained_layout.use": False}):  # fmt: skip
+                                "figure.constrained_layout.use": False}), _ticks_remembered():  # fmt: skip
         engine = fig.get_layout_engine()
         if engine is not None:
             dpi = fig.dpi

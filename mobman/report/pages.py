@@ -122,6 +122,11 @@ def scenario_recipes(summary: Summary) -> list[tuple[str, str, tuple[Any, ...]]]
     return recipes
 
 
+DRAWN_FIRST = ("joint_motion", "ground_contact")
+"""The figures that take longest to draw (about twice the others: benchmarks/end_to_end.py), handed to the
+workers first."""
+
+
 SCENARIO_FIGURES = (
     ("joint_motion", "Joint motion: position, velocity, acceleration and jerk of every arm joint"),
     ("torques", "Actuator efforts: wheel torques, joint torques [N m] and forces [N]"),
@@ -158,8 +163,8 @@ def scenario_files(
         if outputs.figures:
             if figures is None:
                 figures = stack.enter_context(drawing(kinds=kinds))
-            for recipe in scenario_recipes(summary):
-                figures.draw(*recipe, kinds=kinds)
+            for recipe in sorted(scenario_recipes(summary), key=lambda r: r[0] not in DRAWN_FIRST):
+                figures.draw(*recipe, kinds=kinds)  # the longest first, so that the workers end together
         if outputs.animation:  # recorded while the figures are drawn
             files["animation.html"] = result_animation(result, max_frames, contact=summary.contact)
         if outputs.figures and figures is not None:  # figures is set above whenever they are on

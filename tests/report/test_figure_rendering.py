@@ -88,3 +88,21 @@ def test_torques_command_leaves_matplotlib_to_the_workers(tmp_path):
     assert (tmp_path / "out" / "torques.png").stat().st_size > 0
     assert not (tmp_path / "out" / "torques.svg").exists()  # SVG on request only (--svg)
     assert 'href="torques.svg"' not in (tmp_path / "out" / "index.html").read_text(encoding="utf-8")
+
+
+@pytest.mark.filterwarnings("ignore::mobman.errors.SlipWarning")
+def test_ticks_remembered_while_drawing_give_the_bytes_of_ticks_computed_afresh(robot, monkeypatch):
+    """The paper's figures (shared time axes, equal-aspect paths, legends beside, constrained layout resizing the
+    axes between its passes) are the same PNG and SVG bytes whether each axis's ticks are computed once per view
+    interval and axes box, or at every ask."""
+    import contextlib
+
+    from mobman.report import figures
+
+    by = {p: run_paper_study(dt=0.05, platform=p, robot=robot) for p in PLATFORMS}
+    remembered = render_files(_figures(by["feasible"], by), workers=1, kinds=WITH_SVG)
+    monkeypatch.setattr(figures, "_ticks_remembered", contextlib.nullcontext)
+    afresh = render_files(_figures(by["feasible"], by), workers=1, kinds=WITH_SVG)
+    assert sorted(remembered) == sorted(afresh) and len(afresh) == 16
+    for name in afresh:
+        assert remembered[name] == afresh[name], name
