@@ -19,7 +19,6 @@ mostly time spent waiting for a core.
 from __future__ import annotations
 
 import argparse
-import io
 import os
 import resource
 import statistics
@@ -33,6 +32,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 GOAL = 2.0
+IDLE_LOAD = 0.25  # load average per core below which the machine counts as idle
 IMPORTS = (
     "import pinocchio, scipy.interpolate, scipy.integrate, scipy.optimize, matplotlib.figure, "
     "matplotlib.backends.backend_agg, matplotlib.backends.backend_svg, meshcat.geometry, meshcat.animation"
@@ -60,9 +60,9 @@ def _run(cmd: list[str], out: bool, tree: Path = ROOT) -> tuple[float, float]:
 def _timed(fn: Callable[[], object], repeat: int) -> float:
     times = []
     for _ in range(repeat):
-        start = time.perf_counter()
+        start = time.process_time()
         fn()
-        times.append(time.perf_counter() - start)
+        times.append(time.process_time() - start)
     return statistics.median(times)
 
 
@@ -91,10 +91,21 @@ def commands(repeat: int, before: Path | None) -> None:
     for label in runs:
         wall, cpu = statistics.median(walls[label]), statistics.median(cpus[label])
         print(f"  {label:40} {wall:9.2f} {wall / base:7.2f} {cpu:8.2f} {cpu / base_cpu:7.2f}")
+    load = os.getloadavg()[0]
     for label in list(runs)[1:3]:
-        ratio = statistics.median(walls[label]) / base
-        print(f"goal: {label}: within {GOAL:g}x the imports' wall time -> {ratio:.2f}x, "
-              f"{'met' if ratio <= GOAL else 'NOT met'}")  # fmt: skip
+        wall = statistics.median(walls[label]) / base
+        cpu = statistics.median(cpus[label]) / base_cpu
+        print(f"GOAL {label}: within {GOAL:g}x the imports, wall {wall:.2f}x {_met(wall)}; "
+              f"CPU {cpu:.2f}x {_met(cpu)}")  # fmt: skip
+    idle = load < IDLE_LOAD * (os.cpu_count() or 1)
+    print(
+        f"(the goal is the wall-clock ratio on an idle machine; load average {load:.1f} now: "
+        + ("idle enough, the wall ratio counts)" if idle else "not idle, read the CPU ratio; the wall one is noise)")
+    )
+
+
+def _met(ratio: float) -> str:
+    return "met" if ratio <= GOAL else "NOT met"
 
 
 def parts(repeat: int) -> None:
@@ -108,10 +119,12 @@ def parts(repeat: int) -> None:
     from mobman.files.scenario import load_scenario
     from mobman.paper.pages import platform_recipes, study_recipes
     from mobman.paper.study import PLATFORMS, run_paper_study
+    from mobman.report.animation import _visuals
     from mobman.report.drawing import _figure
-    from mobman.report.figures import DPI
+    from mobman.report.figures import figure_files
     from mobman.report.pages import result_animation, scenario_recipes
     from mobman.report.summary import scenario_summary
+    from mobman.report.visuals import drawable_urdf
     from mobman.robot import load_robot
 
     scenario = load_scenario(ROOT / "examples/tiago_arc.toml")
@@ -127,34 +140,35 @@ def parts(repeat: int) -> None:
                          by["published"].results["soft_motion"], None),
     }  # fmt: skip
     _figure(*scenario_recipes(summary)[0][1:])  # fonts loaded, as the workers do first
-    print(f"in this process, median of {repeat} (one core; the commands draw figures in workers beside the rest):")
+    print(f"in this process, CPU seconds, median of {repeat} (the commands draw figures in workers beside the rest):")
     for label, (dynamics, recipes, animated, contact) in cases.items():
         robot = animated.robot
         print(f"  {label}")
         print(f"    {'dynamics':<36} {_timed(dynamics, repeat):7.3f} s")
-        build = layout = png = svg = 0.0
+        build = png = svg = 0.0
         for _, builder, args in recipes:
-            t0 = time.perf_counter()
+            t0 = time.process_time()
             fig = _figure(builder, args)
-            t1 = time.perf_counter()
-            fig.dpi = DPI
-            fig.get_layout_engine().execute(fig)
-            fig.set_layout_engine(None)
-            t2 = time.perf_counter()
-            fig.savefig(io.BytesIO(), format="png", dpi=DPI)
-            t3 = time.perf_counter()
-            fig.savefig(io.BytesIO(), format="svg", dpi=DPI)
-            t4 = time.perf_counter()
-            build, layout, png, svg = build + t1 - t0, layout + t2 - t1, png + t3 - t2, svg + t4 - t3
+            t1 = time.process_time()
+            figure_files(fig, ("png",))
+            t2 = time.process_time()
+            other = _figure(builder, args)
+            t3 = time.process_time()
+            figure_files(other, ("svg",))
+            t4 = time.process_time()
+            build, png, svg = build + t1 - t0, png + t2 - t1, svg + t4 - t3
         print(f"    {f'{len(recipes)} figures: build':<36} {build:7.3f} s")
-        print(f"    {'  layout (once each)':<36} {layout:7.3f} s")
-        print(f"    {'  PNG':<36} {png:7.3f} s")
-        print(f"    {'  SVG (only with --svg)':<36} {svg:7.3f} s")
+        print(f"    {'  layout and PNG':<36} {png:7.3f} s")
+        print(f"    {'  layout and SVG (only with --svg)':<36} {svg:7.3f} s")
         anim = _timed(lambda: result_animation(animated, contact=contact), repeat)  # noqa: B023
         dirs = list(robot.package_dirs)
-        visuals = _timed(lambda: pin.buildGeomFromUrdfString(robot.model, robot.urdf, VISUAL, package_dirs=dirs),  # noqa: B023
-                         repeat)  # fmt: skip
-        print(f"    {'animation.html':<36} {anim:7.3f} s  (of which building the visuals {visuals:.3f} s)")
+        source = Path(robot.source)
+        drawable = drawable_urdf(robot.urdf, tuple(dirs), source.parent if source.is_file() else None)
+        visuals = _timed(lambda: _visuals(robot, drawable), repeat)  # noqa: B023
+        assimp = _timed(lambda: pin.buildGeomFromUrdfString(robot.model, robot.urdf, VISUAL, package_dirs=dirs),  # noqa: B023
+                        repeat)  # fmt: skip
+        print(f"    {'animation.html':<36} {anim:7.3f} s  (of which building the visuals {visuals:.3f} s; "
+              f"Pinocchio reading every mesh, as before, {assimp:.3f} s)")  # fmt: skip
 
 
 def main() -> None:

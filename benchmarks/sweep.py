@@ -2,7 +2,7 @@
 beside a loop of ``mobman torques`` subprocess calls on the same cases (figures and animation off).
 
     python benchmarks/sweep.py [--cases N]
-    python benchmarks/sweep.py --scaling      # issue 23: 40 and 10 000 cases, total time against compute time
+    python benchmarks/sweep.py --scaling [40,10000]  # issue 23: total time against compute time
 
 Runs the example sweep (TIAGo without its hand, payload x arm speed, 231
 cases; ``--cases`` keeps the first N) and prints, per executor, the cases per
@@ -135,13 +135,13 @@ def main() -> None:
 
 def _scaled(cases: int) -> Sweep:
     """``cases`` cases of the paper's robot (a 3.5 s motion at dt = 0.05 s: 71 samples), payload x joint speed."""
-    side = max(1, round(cases**0.5))
+    side = max(k for k in range(1, int(cases**0.5) + 1) if cases % k == 0)  # side x (cases / side): exactly `cases`
     data = {
         "scenario": str(ROOT / "examples" / "paper.toml"),
         "vary": {
             "time.dt": [0.05],
             "payload.mass": {"start": 0.0, "stop": 2.0, "num": side},
-            "joints.joint_1.vmax": {"start": 0.5, "stop": 1.5, "num": max(1, cases // side)},
+            "joints.joint_1.vmax": {"start": 0.5, "stop": 1.5, "num": cases // side},
         },
     }
     from mobman.sweep.spec import sweep_from_data
@@ -149,7 +149,10 @@ def _scaled(cases: int) -> Sweep:
     return sweep_from_data(data, ROOT / "examples", f"paper x {cases}")
 
 
-def scaling() -> None:
+GOAL = 1.5  # issue 23: the whole sweep within this many times the compute it reports
+
+
+def scaling(sizes: tuple[int, ...] = (40, 10_000)) -> None:
     """Issue 23's goal: the whole ``run_sweep`` (validation, workers, parts, table) within 1.5x the compute time the
     sweep reports (the workers' busy time over their number), for 40 and 10 000 cases, locally and on Dask."""
     import resource
@@ -170,7 +173,8 @@ def scaling() -> None:
         out = Path(tmp)
         warm = _scaled(4)
         run_sweep(warm, out / "warm", SweepOptions(scheduler=cluster.scheduler_address, chunk_size=1))
-        for n in (40, 10_000):
+        goals = []
+        for n in sizes:
             sweep = _scaled(n)
             dask = SweepOptions(scheduler=cluster.scheduler_address)
             for label, options in (("2 local workers", SweepOptions(workers=2)), ("Dask LocalCluster, 2", dask)):
@@ -182,11 +186,18 @@ def scaling() -> None:
                 print(f"{sweep.source:<18} {label:<26} {run.computed:>6} {total:>10.2f} {compute:>12.2f} "
                       f"{total / compute:>6.2f} {run.computed / run.busy:>15.1f} {run.cpu:>11.2f} {parent:>11.2f} "
                       f"{1e3 * parent / run.computed:>15.2f}", flush=True)  # fmt: skip
-    print(f"load average {os.getloadavg()[0]:.1f} (1 min) at the end")
+                goals.append((f"{run.computed} cases, {label}", total / compute))
+    for label, ratio in goals:
+        print(f"GOAL sweep of {label}: total within {GOAL:g}x the compute -> {ratio:.2f}x, "
+              f"{'met' if ratio <= GOAL else 'NOT met'}")  # fmt: skip
+    print(f"load average {os.getloadavg()[0]:.1f} (1 min) at the end (on a loaded machine the workers wait for "
+          "cores inside their compute time, which flatters the ratio: read the parent's CPU per case too)")
 
 
 if __name__ == "__main__":
-    if "--scaling" in sys.argv:
-        scaling()
+    if "--scaling" in sys.argv:  # --scaling [N,N...]: the sweep sizes (default 40,10000)
+        at = sys.argv.index("--scaling") + 1
+        sizes = sys.argv[at] if at < len(sys.argv) and not sys.argv[at].startswith("-") else "40,10000"
+        scaling(tuple(int(n) for n in sizes.split(",")))
     else:
         main()
