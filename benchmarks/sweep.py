@@ -159,8 +159,10 @@ def scaling(sizes: tuple[int, ...] = (40, 10_000)) -> None:
 
     from distributed import LocalCluster
 
-    print(f"load average {os.getloadavg()[0]:.1f} (1 min) on {os.cpu_count()} CPUs at the start; the parent's CPU "
-          "[s] (this process: validation, chunks, scheduling, parts, table) and its time per case beside the workers'")
+    print(
+        f"load average {os.getloadavg()[0]:.1f} (1 min) on {os.cpu_count()} CPUs at the start; the parent's CPU "
+        "[s] (this process: validation, chunks, scheduling, parts, table) and its time per case beside the workers'"
+    )
     print(f"{'sweep':<18} {'executor':<26} {'cases':>6} {'total [s]':>10} {'compute [s]':>12} {'ratio':>6} "
           f"{'cases/s/worker':>15} {'worker CPU':>11} {'parent CPU':>11} {'parent ms/case':>15}  "
           "(goal: ratio <= 1.5)")  # fmt: skip
@@ -190,8 +192,10 @@ def scaling(sizes: tuple[int, ...] = (40, 10_000)) -> None:
     for label, ratio in goals:
         print(f"GOAL sweep of {label}: total within {GOAL:g}x the compute -> {ratio:.2f}x, "
               f"{'met' if ratio <= GOAL else 'NOT met'}")  # fmt: skip
-    print(f"load average {os.getloadavg()[0]:.1f} (1 min) at the end (on a loaded machine the workers wait for "
-          "cores inside their compute time, which flatters the ratio: read the parent's CPU per case too)")
+    print(
+        f"load average {os.getloadavg()[0]:.1f} (1 min) at the end (on a loaded machine the workers wait for "
+        "cores inside their compute time, which flatters the ratio: read the parent's CPU per case too)"
+    )
 
 
 if __name__ == "__main__":
