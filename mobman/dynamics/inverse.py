@@ -136,7 +136,7 @@ def _result(robot: Robot, motion: Motion, sol: InverseDynamics, lam: NDArray[np.
     qd = motion.q_dot
     residual = qd[:, 0] * np.sin(phi) - qd[:, 1] * np.cos(phi) + robot.reference_offset * qd[:, 2]  # Eq. (11)
     rate, acc, angle = wheels
-    _, driven_rates, _ = robot.reduced_state(motion.q, motion.q_dot, motion.q_ddot)
+    reduced_q, driven_rates, _ = robot.reduced_state(motion.q, motion.q_dot, motion.q_ddot)
     rates = np.hstack([rate, driven_rates[:, 3:]])
     return TorqueResult(
         motion=motion,
@@ -147,7 +147,7 @@ def _result(robot: Robot, motion: Motion, sol: InverseDynamics, lam: NDArray[np.
         wheel_rate=rate,
         wheel_acc=acc,
         wheel_angle=angle,
-        end_effector=end_effector_positions(robot, motion.q),
+        end_effector=frame_positions(robot.reduced_model, robot.end_effector, reduced_q),  # as end_effector_positions
         fit_residual=sol.fit_residual,
         robot=robot,
     )
