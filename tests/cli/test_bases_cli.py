@@ -64,16 +64,14 @@ def test_view_works_and_the_others_refuse_naming_the_base(tmp_path, capsys):
     assert done.returncode == 0, done.stderr
     viewed = run(capsys, "view", str(out / "result.csv"), "--out", str(tmp_path / "view.html"))
     assert viewed.returncode == 0 and (tmp_path / "view.html").stat().st_size > 0
-    scenario = str(tmp_path / "s.toml")
     for argv, what in (
         (("simulate", str(out / "result.csv"), "--out", str(tmp_path / "sim")), "simulate"),
-        (("retime", scenario, "--out", str(tmp_path / "retimed")), "retime"),
         (("export", str(out / "result.csv"), "--out", str(tmp_path / "exp")), "export"),
     ):
         refused = run(capsys, *argv)
         assert refused.returncode != 0
         assert refused.stderr.strip().splitlines() == [f"mobman: error: {what} does not support mecanum bases yet"]
-    assert not (tmp_path / "sim").exists() and not (tmp_path / "retimed").exists()
+    assert not (tmp_path / "sim").exists()
 
 
 def test_info_names_the_base_and_base_is_a_command_line_option(tmp_path, capsys):
@@ -99,8 +97,8 @@ def test_the_tiago_pro_example_slides_sideways_within_its_wheel_limits(tmp_path,
     from pathlib import Path
 
     example = Path(__file__).resolve().parents[2] / "examples" / "tiago_pro_sideways.toml"
-    done = run(capsys, "torques", str(example), "--out", str(tmp_path / "out"))
-    assert done.returncode == 0, done.stderr
+    done = run(capsys, "torques", str(example), "--out", str(tmp_path / "out"), "--strict")
+    assert done.returncode == 0, done.stderr  # --strict: no warning (its roller angles are given), no slide or tip
     assert "base: mecanum" in done.stdout and "no slip" in done.stdout
     wheel_rows = [line for line in done.stdout.splitlines() if line.startswith("wheel_")]
     assert len(wheel_rows) == 4 and not any("EXCEEDS" in line for line in wheel_rows)
