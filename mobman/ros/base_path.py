@@ -7,7 +7,8 @@
   would make the accelerations infinite), then integrated as a unicycle:
   phi = phi_0 + integral of w (the spline's exact antiderivative), x and y
   of the axle midpoint by DOP853 quadrature; F lies l_G ahead,
-  v_F = u e(phi) + l_G w n(phi) (Eq. (1)). Feasible by construction.
+  v_F = u e(phi) + l_G w n(phi) (Eq. (1)). Feasible by construction. On a base that is not a differential
+  drive (mecanum, steered, caster; F the root link's origin, l_G = 0), linear.y = v adds v n(phi) to v_F.
 - Path (:class:`PosePath`): the poses of the root link at their stamps; F's
   pose from each, and x_F, y_F and the unwrapped heading each joined by a
   not-a-knot cubic spline. Nothing makes a path respect the no-slip
@@ -58,7 +59,8 @@ class TwistPlatform(PlatformMotion):
     """u(t), w(t) through samples, integrated from ``pose0`` = (x_F, y_F, phi) at the first time (module docstring)."""
 
     def __init__(self, t: ArrayLike, u: ArrayLike, w: ArrayLike, l_G: float,
-                 pose0: tuple[float, float, float] = (0.0, 0.0, 0.0), source: str = "twist") -> None:  # fmt: skip
+                 pose0: tuple[float, float, float] = (0.0, 0.0, 0.0), source: str = "twist",
+                 v: ArrayLike | None = None) -> None:  # fmt: skip
         from scipy.interpolate import CubicSpline
 
         from mobman.trajectories.platform import _integrate
@@ -66,6 +68,7 @@ class TwistPlatform(PlatformMotion):
         tt = _spline_times(t, source, "twists", "timeline")
         self.span = (float(tt[0]), float(tt[-1]))
         self.u, self.w = CubicSpline(tt, np.asarray(u, dtype=float)), CubicSpline(tt, np.asarray(w, dtype=float))
+        self.v = None if v is None else CubicSpline(tt, np.asarray(v, dtype=float))  # sideways: holonomic bases
         x0, y0, phi0 = (float(v) for v in pose0)
         self.heading = self.w.antiderivative()
         self.phi0 = phi0 - float(self.heading(tt[0]))
@@ -75,8 +78,9 @@ class TwistPlatform(PlatformMotion):
 
         def rate(time: float, xy: Arr) -> Arr:
             phi = self.phi0 + float(self.heading(time))
-            speed = float(self.u(time))
-            return np.array([speed * math.cos(phi), speed * math.sin(phi)])
+            speed, side = float(self.u(time)), 0.0 if self.v is None else float(self.v(time))
+            c, s = math.cos(phi), math.sin(phi)
+            return np.array([speed * c - side * s, speed * s + side * c])
 
         self._g = _integrate(rate, self.span, [gx0, gy0], f"{source}: the unicycle")
 
@@ -90,6 +94,10 @@ class TwistPlatform(PlatformMotion):
         xd, yd = u * c - lg * w * s, u * s + lg * w * c
         xdd = ud * c - u * w * s - lg * (wd * s + w * w * c)
         ydd = ud * s + u * w * c + lg * (wd * c - w * w * s)
+        if self.v is not None:  # body-frame sideways speed v: + v (-sin phi, cos phi) and its derivative
+            v, vd = self.v(tt), self.v(tt, 1)
+            xd, yd = xd - v * s, yd + v * c
+            xdd, ydd = xdd - vd * s - v * w * c, ydd + vd * c - v * w * s
         return np.stack([x, y, phi], -1), np.stack([xd, yd, w], -1), np.stack([xdd, ydd, wd], -1)
 
 
@@ -129,12 +137,14 @@ def read_twists(path: Path, topic: str | None, robot: Any, pose0: tuple[float, f
             raise ScenarioError(f"{here}: twist needs linear.x, linear.y and angular.z") from None
     arr = np.array(rows, dtype=float).reshape(-1, 4)
     sideways = np.flatnonzero(np.abs(arr[:, 3]) > 0)
-    if sideways.size:
+    free = not getattr(robot, "is_differential", True) and getattr(robot, "skid", None) is None
+    if sideways.size and not free:
         i = int(sideways[0])
-        raise ScenarioError(f"{where}, message {i}: linear.y = {arr[i, 3]:g} m/s: a differential drive cannot move "
-                            "sideways")  # fmt: skip
+        kind = "a skid-steered base's ICR model" if getattr(robot, "skid", None) is not None else "a differential drive"
+        raise ScenarioError(f"{where}, message {i}: linear.y = {arr[i, 3]:g} m/s: {kind} cannot move sideways")
     t = arr[:, 0] - (arr[0, 0] if len(arr) else 0.0)
-    return TwistPlatform(t, arr[:, 1], arr[:, 2], robot.reference_offset, pose0, f"twists {path}")
+    side = arr[:, 3] if free and sideways.size else None
+    return TwistPlatform(t, arr[:, 1], arr[:, 2], robot.reference_offset, pose0, f"twists {path}", side)
 
 
 def read_path(path: Path, topic: str | None, robot: Any) -> PosePath:

@@ -66,3 +66,31 @@ def test_every_base_joint_and_the_holonomic_twist_round_trip(tmp_path, name, tex
         write_export(motion_of_result(result), robot, tmp_path / "bag", "sqlite3")
         bag = read_joint_trajectory(tmp_path / "bag")
         np.testing.assert_allclose(bag.velocities, back.velocities, atol=ROUND_TRIP_TOL)
+
+
+def test_a_sideways_twist_timeline_drives_a_holonomic_base(tmp_path):
+    """A constant body twist (u, v, w) from the origin: phi = w t, x = (u sin wt + v (cos wt - 1)) / w,
+    y = (u (1 - cos wt) + v sin wt) / w (integrated by hand); the mecanum wheels then roll without slip. The
+    twist's linear.y was refused on every base (a differential drive's rule)."""
+    from mobman.dynamics.bases import base_kinematics
+    from mobman.ros.scenario import load_any_scenario
+
+    u, v, w = 0.2, -0.15, 0.4
+    twists = [{"header": {"stamp": {"sec": i, "nanosec": 0}, "frame_id": ""},
+               "twist": {"linear": {"x": u, "y": v, "z": 0.0}, "angular": {"x": 0.0, "y": 0.0, "z": w}}}
+              for i in range(4)]  # fmt: skip
+    (tmp_path / "cmd.yaml").write_text(yaml.safe_dump_all(twists))
+    (tmp_path / "robot.urdf").write_text(bu.mecanum_urdf(bu.Base()))
+    (tmp_path / "s.toml").write_text('robot = "robot.urdf"\nbase = "mecanum"\n[time]\nduration = 3.0\ndt = 0.05\n'
+                                     '[platform]\ntype = "twist"\nfile = "cmd.yaml"\n')  # fmt: skip
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        scenario, _ = load_any_scenario(tmp_path / "s.toml")
+    motion = scenario.motion()
+    t = motion.t
+    expected = np.stack([(u * np.sin(w * t) + v * (np.cos(w * t) - 1)) / w,
+                         (u * (1 - np.cos(w * t)) + v * np.sin(w * t)) / w, w * t], -1)  # fmt: skip
+    np.testing.assert_allclose(motion.q[:, :3], expected, atol=1e-7)
+    phi = motion.q[:, 2]
+    np.testing.assert_allclose(-np.sin(phi) * motion.q_dot[:, 0] + np.cos(phi) * motion.q_dot[:, 1], v, atol=1e-7)
+    assert base_kinematics(scenario.robot, motion).residual.max() < 1e-12
