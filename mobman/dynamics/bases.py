@@ -218,9 +218,11 @@ def base_kinematics(robot: Robot, motion: Motion, swivels: dict[str, float] | No
     unknown_cols = [c for c in range(k) if c not in known_steering]
     u_idx = [idx[c] for c in unknown_cols]
     residual = np.zeros(n)
+    # every state at once: the columns solved for below are still 0 here, and the wheels' spin angles (0 until
+    # integrated after the loop) do not move their contacts
+    qs, vs, accs = robot.full_state(motion.q, motion.q_dot, motion.q_ddot, angle, rate, acc)
     for i in range(n):
-        q, v, a = robot.full_state(motion.q[i : i + 1], motion.q_dot[i : i + 1], motion.q_ddot[i : i + 1],
-                                   angle[i : i + 1], rate[i : i + 1], acc[i : i + 1])  # fmt: skip
+        q, v, a = qs[i : i + 1], vs[i : i + 1], accs[i : i + 1]
         mat = constraint.matrix(q[0])
         a_u = mat[:, u_idx]
         v0 = v[0].copy()
