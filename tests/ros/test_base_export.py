@@ -1,0 +1,96 @@
+"""mobman export on bases that are not a differential drive: wheel and steering joints in the JointTrajectory,
+the platform command as (vx, vy, omega) in /cmd_vel; read back (YAML as ros2 topic echo prints, and a bag)."""
+
+from __future__ import annotations
+
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from mobman.dynamics.inverse import torques
+from mobman.files.output import write_directory
+from mobman.files.results import layout, read_result, result_columns, result_files
+from mobman.motion import Hold, JointMotions, sample_motion
+from mobman.robot.robot import load_robot
+from mobman.ros.trajectory import motion_of_result, read_joint_trajectory, write_export
+from mobman.trajectories.platform import PolynomialPlatform
+from tests.support import base_urdfs as bu
+from tests.support.urdfs import write
+
+ROUND_TRIP_TOL = 1e-12
+"""Values go through YAML in their shortest exact form (and the bag in binary): equal to rounding."""
+
+
+def _result(tmp_path: Path, text: str, **options):  # type: ignore[no-untyped-def]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        robot = load_robot(write(tmp_path, text), **options)
+    platform = PolynomialPlatform([0.0, 0.2, 0.05, -0.02], [0.0, 0.1, -0.04, 0.01], [0.0, 0.1, 0.1, -0.03])
+    t = np.linspace(0.0, 2.0, 41)
+    motion = sample_motion(platform, JointMotions([Hold(0.1) for _ in robot.arm_joints]), t)
+    result = torques(robot, motion)
+    write_directory(tmp_path / "run", result_files("result", robot, result_columns(result, layout(robot))))
+    return read_result(tmp_path / "run" / "result.csv")
+
+
+@pytest.mark.parametrize("name, text, options", [
+    ("mecanum", bu.mecanum_urdf(), {"base": "mecanum"}),
+    ("pr2", bu.caster_pr2_urdf(), {}),
+])  # fmt: skip
+def test_every_base_joint_and_the_holonomic_twist_round_trip(tmp_path, name, text, options):
+    result = _result(tmp_path, text, **options)
+    robot, cols = result.robot, result.columns
+    write_export(motion_of_result(result), robot, tmp_path / "yaml", "yaml")
+    back = read_joint_trajectory(tmp_path / "yaml" / "joint_trajectory.yaml")
+    for joint in robot.base_joints:  # one column per wheel and steering joint
+        k = back.joints.index(joint)
+        for values, suffix in ((back.positions, ""), (back.velocities, "_dot"), (back.accelerations, "_ddot")):
+            np.testing.assert_allclose(values[:, k], cols[f"{joint}{suffix}"], rtol=0, atol=ROUND_TRIP_TOL)
+    for joint in robot.arm_joints:
+        np.testing.assert_allclose(back.positions[:, back.joints.index(joint)], cols[joint], atol=ROUND_TRIP_TOL)
+    twists = list(yaml.safe_load_all((tmp_path / "yaml" / "cmd_vel.yaml").read_text()))
+    twists = [d for d in twists if d]
+    phi, xd, yd = cols["phi"], cols["x_F_dot"], cols["y_F_dot"]
+    vx = np.array([d["twist"]["linear"]["x"] for d in twists])
+    vy = np.array([d["twist"]["linear"]["y"] for d in twists])
+    wz = np.array([d["twist"]["angular"]["z"] for d in twists])
+    # the body-frame velocity, written here: R(phi)^T (x_dot, y_dot)
+    np.testing.assert_allclose(vx, np.cos(phi) * xd + np.sin(phi) * yd, atol=ROUND_TRIP_TOL)
+    np.testing.assert_allclose(vy, -np.sin(phi) * xd + np.cos(phi) * yd, atol=ROUND_TRIP_TOL)
+    np.testing.assert_allclose(wz, cols["phi_dot"], atol=ROUND_TRIP_TOL)
+    assert np.abs(vy).max() > 0.05  # the motion moves sideways
+    if name == "mecanum":  # a bag carries the same points
+        write_export(motion_of_result(result), robot, tmp_path / "bag", "sqlite3")
+        bag = read_joint_trajectory(tmp_path / "bag")
+        np.testing.assert_allclose(bag.velocities, back.velocities, atol=ROUND_TRIP_TOL)
+
+
+def test_a_sideways_twist_timeline_drives_a_holonomic_base(tmp_path):
+    """A constant body twist (u, v, w) from the origin: phi = w t, x = (u sin wt + v (cos wt - 1)) / w,
+    y = (u (1 - cos wt) + v sin wt) / w (integrated by hand); the mecanum wheels then roll without slip. The
+    twist's linear.y was refused on every base (a differential drive's rule)."""
+    from mobman.dynamics.bases import base_kinematics
+    from mobman.ros.scenario import load_any_scenario
+
+    u, v, w = 0.2, -0.15, 0.4
+    twists = [{"header": {"stamp": {"sec": i, "nanosec": 0}, "frame_id": ""},
+               "twist": {"linear": {"x": u, "y": v, "z": 0.0}, "angular": {"x": 0.0, "y": 0.0, "z": w}}}
+              for i in range(4)]  # fmt: skip
+    (tmp_path / "cmd.yaml").write_text(yaml.safe_dump_all(twists))
+    (tmp_path / "robot.urdf").write_text(bu.mecanum_urdf(bu.Base()))
+    (tmp_path / "s.toml").write_text('robot = "robot.urdf"\nbase = "mecanum"\n[time]\nduration = 3.0\ndt = 0.05\n'
+                                     '[platform]\ntype = "twist"\nfile = "cmd.yaml"\n')  # fmt: skip
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        scenario, _ = load_any_scenario(tmp_path / "s.toml")
+    motion = scenario.motion()
+    t = motion.t
+    expected = np.stack([(u * np.sin(w * t) + v * (np.cos(w * t) - 1)) / w,
+                         (u * (1 - np.cos(w * t)) + v * np.sin(w * t)) / w, w * t], -1)  # fmt: skip
+    np.testing.assert_allclose(motion.q[:, :3], expected, atol=1e-7)
+    phi = motion.q[:, 2]
+    np.testing.assert_allclose(-np.sin(phi) * motion.q_dot[:, 0] + np.cos(phi) * motion.q_dot[:, 1], v, atol=1e-7)
+    assert base_kinematics(scenario.robot, motion).residual.max() < 1e-12
