@@ -11,7 +11,6 @@ for Pinocchio to read (and to refuse).
 
 from __future__ import annotations
 
-import re
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
@@ -19,9 +18,9 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
-_HEADER = 80  # bytes before a binary STL's triangle count
-_RECORD = np.dtype([("normal", "<f4", 3), ("vertices", "<f4", (3, 3)), ("attribute", "<u2")])
-_VERTEX = re.compile(rb"vertex\s+(\S+)\s+(\S+)\s+(\S+)")
+from mobman.robot.stl import stl_vertices
+
+__all__ = ["StlMesh", "stl_vertices", "without_stl_meshes"]
 
 
 @dataclass(frozen=True)
@@ -39,28 +38,6 @@ class StlMesh:
     lo: NDArray[np.float64]
     hi: NDArray[np.float64]
 
-
-def stl_vertices(path: Path) -> NDArray[np.float64] | None:
-    """The vertices (n, 3) of a binary or ASCII STL file [file units], or None when it does not read as one."""
-    try:
-        data = path.read_bytes()
-    except OSError:
-        return None
-    if len(data) >= _HEADER + 4:
-        count = int(np.frombuffer(data, "<u4", 1, _HEADER)[0])
-        if count > 0 and len(data) == _HEADER + 4 + count * _RECORD.itemsize:
-            records = np.frombuffer(data, _RECORD, count, _HEADER + 4)
-            vertices = records["vertices"].reshape(-1, 3).astype(float)
-            return vertices if np.all(np.isfinite(vertices)) else None
-    if data.lstrip()[:5].lower() != b"solid":
-        return None
-    try:
-        vertices = np.array(_VERTEX.findall(data), dtype=float)
-    except ValueError:
-        return None
-    if vertices.ndim != 2 or len(vertices) < 3 or not np.all(np.isfinite(vertices)):
-        return None
-    return vertices
 
 
 def _scale(mesh: ET.Element) -> tuple[float, float, float] | None:

@@ -117,20 +117,33 @@ def resolve_mesh(filename: str, package_dirs: Sequence[str], base: Path | None, 
 
 
 def mesh_vertices(geom: Geometry, package_dirs: Sequence[str], base: Path | None, source: str) -> NDArray[np.float64]:
-    """A mesh shape's vertices (n, 3) in its link's frame [m]: scaled and placed by its origin."""
-    import trimesh  # heavy (about 1 s): only when a mesh must be measured
+    """A mesh shape's vertices (n, 3) in its link's frame [m]: scaled and placed by its origin.
+
+    An STL file is read by :mod:`mobman.robot.stl` (trimesh's vertices, without importing it); other formats,
+    and a file that does not read as STL, by trimesh."""
+    from mobman.robot.stl import merged_vertices, stl_vertices
 
     path = resolve_mesh(str(geom.filename), package_dirs, base, source)
+    raw = stl_vertices(path) if path.suffix.lower() == ".stl" else None
+    if raw is not None:
+        vertices = merged_vertices(raw)
+    else:
+        vertices = _trimesh_vertices(path, source)
+    if vertices.ndim != 2 or len(vertices) == 0:
+        raise RobotError(f"{source}: mesh {path} has no vertices")
+    return (vertices * np.asarray(geom.scale)) @ geom.origin[:3, :3].T + geom.origin[:3, 3]
+
+
+def _trimesh_vertices(path: Path, source: str) -> NDArray[np.float64]:
+    import trimesh  # heavy (0.3-1 s): only for a mesh that is not STL
+
     try:
         mesh: Any = trimesh.load(str(path), force="mesh")
-        vertices = np.asarray(mesh.vertices, dtype=float)
+        return np.asarray(mesh.vertices, dtype=float)
     except Exception as exc:  # trimesh raises many types for unreadable files
         raise RobotError(
             f"{source}: mesh {path} does not load: {str(exc).splitlines()[0] if str(exc) else exc}"
         ) from exc
-    if vertices.ndim != 2 or len(vertices) == 0:
-        raise RobotError(f"{source}: mesh {path} has no vertices")
-    return (vertices * np.asarray(geom.scale)) @ geom.origin[:3, :3].T + geom.origin[:3, 3]
 
 
 def _across(axis: NDArray[np.float64], down: NDArray[np.float64]) -> list[NDArray[np.float64]]:
