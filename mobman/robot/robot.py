@@ -267,7 +267,12 @@ def with_redundancy(robot: Robot, redundancy: str) -> Robot:
     if redundancy not in REDUNDANCY:
         raise RobotError(f"redundancy must be one of {', '.join(REDUNDANCY)}, got {shown(redundancy)}")
     base = robot.base
-    if redundancy != "minimum_norm" and (base is None or base.kind == "skid_steer" or base.redundancy == 0):
+    if redundancy != "minimum_norm" and base is not None and base.kind == "skid_steer":
+        raise RobotError(
+            f"redundancy = {redundancy!r} chooses among an ideal base's torques; {robot.name}'s skid-steered wheels "
+            "share theirs by the sliding model's rule (docs/bases.md)"
+        )
+    if redundancy != "minimum_norm" and (base is None or base.redundancy == 0):
         raise RobotError(
             f"redundancy = {redundancy!r} chooses among the torques of redundant base motors, and {robot.name}'s "
             f"{robot.base_kind} base has none (each free motion has its own motor)"

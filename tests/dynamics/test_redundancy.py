@@ -92,3 +92,8 @@ def test_least_peak_needs_every_shared_motor_limited_and_a_known_choice(tmp_path
     assert _robot(tmp_path, redundancy="minimum_peak").redundancy == "minimum_peak"
     with pytest.raises(RobotError, match="redundancy = 'minimum_peak' chooses .* differential base has none"):
         with_redundancy(load_robot("tiago"), "minimum_peak")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        skid = load_robot(write(tmp_path, bu.skid_steer_urdf(bu.Base())), base="skid_steer")
+    with pytest.raises(RobotError, match="skid-steered wheels share theirs by the sliding model's rule"):
+        with_redundancy(skid, "minimum_peak")
