@@ -571,11 +571,11 @@ def scenario_from_data(
     warnings = []
     held: list[tuple[str, float]] = []
     cut_off = []
-    kind = _table(data.get("platform", {}), "platform").get("type")
+    spec = _table(data.get("platform", {}), "platform")
+    kind = spec.get("type")
     if kind in ("path", "waypoints") and (note := near_axle_note(robot)) is not None:
         warnings.append(f"platform: {note}")
     if kind in ("holonomic", "polynomial"):  # an axis left out holds 0, said beside the joints that hold still
-        spec = _table(data.get("platform", {}), "platform")
         units = {"x": "m", "y": "m", "phi": "rad"}
         held += [(f"platform {a} [{units[a]}]", 0.0) for a in units if a not in spec and "points" not in spec]
     for name in robot.arm_joints:
