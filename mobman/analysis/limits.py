@@ -112,8 +112,7 @@ def check_limits(result: TorqueResult) -> list[ActuatorCheck]:
     """Every actuator's peaks along ``result`` against its robot's limits."""
     robot = result.robot
     t = result.motion.t
-    speeds = np.hstack([result.wheel_rate, result.motion.q_dot[:, 3:]])
-    positions = np.hstack([result.wheel_angle, result.motion.q[:, 3:]])
+    positions, speeds = result.actuator_states()
     wheels = {w.joint for w in robot.wheels}
     out = []
     for k, name in enumerate(robot.actuators):

@@ -89,6 +89,18 @@ class TorqueResult:
     notes: tuple[str, ...] = ()
     multipliers: NDArray[np.float64] | None = None
 
+    def actuator_states(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """(positions, speeds), each (N, len(actuators)): every actuator's joint along the motion [rad or m,
+        rad/s or m/s], in ``actuators`` order. A base's motors are picked by name among ``robot.base_joints`` (the
+        wheel columns hold every base joint, unpowered wheels and steering joints among them); the arm's are the
+        motion's coordinates after x, y, phi."""
+        base = self.robot.base_joints
+        n_base = len(self.robot.base_actuators)
+        cols = [base.index(name) for name in self.actuators[:n_base]]
+        positions = np.hstack([self.wheel_angle[:, cols], self.motion.q[:, 3:]])
+        speeds = np.hstack([self.wheel_rate[:, cols], self.motion.q_dot[:, 3:]])
+        return positions, speeds
+
     @property
     def max_residual(self) -> tuple[float, float]:
         """Largest |A(q) q_dot| [m/s] and the time it occurs [s]."""

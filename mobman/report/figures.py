@@ -324,7 +324,7 @@ def utilisation_figure(
     wrist); the 100 % line is the limit. Actuators without a limit are left out.
     """
     t = result.motion.t
-    speeds = np.hstack([result.wheel_rate, result.motion.q_dot[:, 3:]])
+    _, speeds = result.actuator_states()
     fig = Figure(figsize=(9, 6.5), layout="constrained")
     axes = fig.subplots(2, 1, sharex=True)
     for ax, values, limits, what in ((axes[0], result.tau, effort_limits, "|effort|"), (axes[1], speeds,

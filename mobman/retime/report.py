@@ -154,10 +154,7 @@ def violations(run: RetimeRun, contact: object | None = None) -> list[str]:
     """
     out = list(run.optimal.violations if run.jerk is None else run.jerk.violations)
     res, limits = run.written, run.optimal.limits
-    robot = res.robot
-    columns = slice(None) if robot.is_differential else [robot.base_joints.index(m) for m in robot.base_actuators]
-    motors = res.wheel_rate[:, columns]
-    speeds = np.hstack([motors, res.motion.q_dot[:, 3:]])
+    _, speeds = res.actuator_states()
     for k, name in enumerate(limits.names):
         for what, values, bound in (("effort", res.tau[:, k], limits.effort[k]),
                                     ("speed", speeds[:, k], limits.velocity[k])):  # fmt: skip

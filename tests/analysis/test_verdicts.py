@@ -115,3 +115,37 @@ def test_a_replay_judges_slip_with_the_tolerance_the_file_was_made_with(tmp_path
         assert ("the planned motion makes the wheels slip" in capsys.readouterr().out) is slips
     assert read_sidecar(tmp_path / "l" / "result.csv")["checks"] == {"slip_tolerance": 1e-3}
     assert "checks" not in read_sidecar(tmp_path / "d" / "result.csv")  # the default is not written
+
+
+def test_each_actuators_limits_are_checked_on_its_own_joint_on_a_base_with_unpowered_wheels(tmp_path):
+    """A car's front wheels are not motors: the limit check took the actuators' speeds and positions by position
+    among every base joint, so a steering joint was judged by a rear wheel's speed and the arm's first joint by
+    a steering angle (its 0..3.5 rad passed as ok, exit 0). Each actuator's peaks are its own result columns."""
+    import warnings
+
+    import numpy as np
+
+    from mobman.analysis.limits import check_limits
+    from mobman.dynamics.inverse import torques
+    from mobman.files.results import layout, result_columns
+    from mobman.motion import Hold, JointMotions, sample_motion
+    from mobman.robot.robot import load_robot
+    from mobman.trajectories.platform import HeadingFromConstraint
+    from mobman.trajectories.polynomial import poly5
+    from tests.support import base_urdfs as bu
+    from tests.support.urdfs import write
+
+    b = bu.Base()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        robot = load_robot(write(tmp_path, bu.car_urdf(b)))
+    assert set(robot.base.wheel_joints) - set(robot.actuators)  # the front wheels roll unpowered
+    platform = HeadingFromConstraint([0.0, 0.2, 0.1, -0.03], [0.0, 0.05, 0.06, -0.02], b.wheelbase / 2, (0.0, 2.0))
+    arm = [poly5(0.0, 2.0, [0.0, 0.0, 0.0], [3.5, 0.0, 0.0])] + [Hold(0.0) for _ in robot.arm_joints[1:]]
+    result = torques(robot, sample_motion(platform, JointMotions(arm), np.linspace(0.0, 2.0, 81)))
+    cols = result_columns(result, layout(robot))
+    for check in check_limits(result):
+        assert check.peak_speed == pytest.approx(np.abs(cols[f"{check.name}_dot"]).max(), abs=1e-12), check.name
+        assert check.position_max == pytest.approx(cols[check.name].max(), abs=1e-12), check.name
+    first = next(c for c in check_limits(result) if c.name == robot.arm_joints[0])
+    assert first.position_max == pytest.approx(3.5) and first.position_max > first.upper_limit
