@@ -25,20 +25,22 @@ from mobman.tolerances import SLIP_TOLERANCE
 
 @dataclass(frozen=True)
 class CutOff:
-    """A joint's planned profile that ends after the motion does: it never reaches its goal.
+    """A joint's (or the platform's) planned profile that ends after the motion does: it never reaches its goal.
 
-    Attributes: joint (the URDF joint); ends: when the profile ends [s]; duration: the motion's [s].
+    Attributes: joint (the URDF joint, or "platform"); ends: when the profile ends [s]; duration: the
+    motion's [s]; where: the scenario table it comes from (default ``joints.<joint>``).
     """
 
     joint: str
     ends: float
     duration: float
+    where: str = ""
 
     @property
     def text(self) -> str:
         return (
-            f"joints.{self.joint}: its motion lasts until t={self.ends:.4g} s, beyond the scenario's "
-            f"{self.duration:g} s: it is cut off"
+            f"{self.where or f'joints.{self.joint}'}: its motion lasts until t={self.ends:.4g} s, beyond the "
+            f"scenario's {self.duration:g} s: it is cut off"
         )
 
 

@@ -573,6 +573,10 @@ def scenario_from_data(
     cut_off = []
     spec = _table(data.get("platform", {}), "platform")
     kind = spec.get("type")
+    end = platform_end(platform)
+    if end is not None and end > duration + CUT_OFF_TOL:
+        cut_off.append(CutOff("platform", end, duration, "platform"))
+        warnings.append(cut_off[-1].text)
     if kind in ("path", "waypoints") and (note := near_axle_note(robot)) is not None:
         warnings.append(f"platform: {note}")
     if kind in ("holonomic", "polynomial"):  # an axis left out holds 0, said beside the joints that hold still
@@ -684,6 +688,21 @@ def _joint_hint(name: str, robot: Robot) -> str:
     if len(joints) > MAX_LISTED_JOINTS:
         listed += f" and {len(joints) - MAX_LISTED_JOINTS} more (mobman info lists them)"
     return f"; its arm joints are {listed}"
+
+
+def platform_end(platform: PlatformMotion) -> float | None:
+    """When a platform motion's own plan ends [s]: its axes' profiles (a holonomic platform), its points or
+    timeline (``tf``, or a path's), its span; None for one defined at every time (polynomials)."""
+    parts = getattr(platform, "parts", None)
+    if parts is not None:
+        ends = [end for part in parts if (end := _end_time(part)) is not None]
+        return max(ends) if ends else None
+    inner = getattr(platform, "path", None)
+    for source in (platform, inner):
+        if source is not None and getattr(source, "tf", None) is not None:
+            return float(np.max(getattr(source, "tf")))  # noqa: B009
+    span = getattr(platform, "span", None)
+    return None if span is None else float(span[1])
 
 
 def _end_time(joint: JointTrajectory) -> float | None:

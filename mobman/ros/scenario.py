@@ -40,9 +40,11 @@ from typing import Any
 
 import numpy as np
 
+from mobman.analysis.verdicts import CutOff
 from mobman.errors import BudgetError, ScenarioError, shown
 from mobman.files.scenario import Scenario, scenario_data, scenario_from_data
 from mobman.motion import MAX_SAMPLES
+from mobman.tolerances import CUT_OFF_TOL
 
 SOURCE_KEYS = {"bag", "joint_topic", "odom_topic", "odom_frame", "base_frame", "start", "end", "dt", "smoothing", "lam",
                "window", "max_gap", "ignore", "slip_tolerance"}  # fmt: skip
@@ -244,6 +246,10 @@ def load_any_scenario(
                 raise ScenarioError(f"platform {platform_spec.get('file')}: it covers [{lo:g}, {hi:g}] s, the "
                                     f"scenario [{scenario.t[0]:g}, {scenario.t[-1]:g}] s")  # fmt: skip
             scenario = dataclasses.replace(scenario, platform=platform, sampled_check=False)
+            if hi > scenario.t[-1] + CUT_OFF_TOL:  # a timeline longer than the scenario: cut off, said
+                cut = CutOff("platform", hi, float(scenario.t[-1]), f"platform {platform_spec.get('file')}")
+                scenario = dataclasses.replace(scenario, cut_off=(*scenario.cut_off, cut),
+                                               warnings=(*scenario.warnings, cut.text))  # fmt: skip
         if spec is not None:
             scenario = _with_trajectory(scenario, data, spec, base)
         return scenario, None

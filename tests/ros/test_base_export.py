@@ -94,3 +94,22 @@ def test_a_sideways_twist_timeline_drives_a_holonomic_base(tmp_path):
     phi = motion.q[:, 2]
     np.testing.assert_allclose(-np.sin(phi) * motion.q_dot[:, 0] + np.cos(phi) * motion.q_dot[:, 1], v, atol=1e-7)
     assert base_kinematics(scenario.robot, motion).residual.max() < 1e-12
+
+
+def test_a_twist_timeline_longer_than_the_scenario_is_said_to_be_cut_off(tmp_path):
+    """Twists over 3 s in a 2 s scenario ended mid-motion with exit 0 and no word."""
+    from mobman.ros.scenario import load_any_scenario
+
+    twists = [{"header": {"stamp": {"sec": i, "nanosec": 0}, "frame_id": ""},
+               "twist": {"linear": {"x": 0.2, "y": 0.1, "z": 0.0}, "angular": {"x": 0.0, "y": 0.0, "z": 0.3}}}
+              for i in range(4)]  # fmt: skip
+    (tmp_path / "cmd.yaml").write_text(yaml.safe_dump_all(twists))
+    (tmp_path / "robot.urdf").write_text(bu.mecanum_urdf(bu.Base()))
+    (tmp_path / "s.toml").write_text('robot = "robot.urdf"\nbase = "mecanum"\n[time]\nduration = 2.0\ndt = 0.05\n'
+                                     '[platform]\ntype = "twist"\nfile = "cmd.yaml"\n')  # fmt: skip
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        scenario, _ = load_any_scenario(tmp_path / "s.toml")
+    assert [(c.ends, c.duration) for c in scenario.cut_off] == [(3.0, 2.0)]
+    assert any("cmd.yaml: its motion lasts until t=3 s, beyond the scenario's 2 s: it is cut off" in w
+               for w in scenario.warnings)  # fmt: skip
