@@ -137,11 +137,19 @@ def read_twists(path: Path, topic: str | None, robot: Any, pose0: tuple[float, f
             raise ScenarioError(f"{here}: twist needs linear.x, linear.y and angular.z") from None
     arr = np.array(rows, dtype=float).reshape(-1, 4)
     sideways = np.flatnonzero(np.abs(arr[:, 3]) > 0)
-    free = not getattr(robot, "is_differential", True) and getattr(robot, "skid", None) is None
-    if sideways.size and not free:
+    skid = getattr(robot, "skid", None) is not None
+    free = not getattr(robot, "is_differential", True) and not skid
+    if skid:  # F lies l_G ahead of the ICR point, which cannot move sideways: F's sideways speed is l_G w
+        implied = float(robot.reference_offset) * arr[:, 2]
+        off = np.flatnonzero(np.abs(arr[:, 3] - implied) > 1e-9 + 1e-6 * np.abs(implied))
+        if off.size:
+            i = int(off[0])
+            raise ScenarioError(f"{where}, message {i}: linear.y = {arr[i, 3]:g} m/s: a skid-steered base's F moves "
+                                f"sideways only with its turn, l_G angular.z = {implied[i]:g} m/s (the ICR model)")
+    elif sideways.size and not free:
         i = int(sideways[0])
-        kind = "a skid-steered base's ICR model" if getattr(robot, "skid", None) is not None else "a differential drive"
-        raise ScenarioError(f"{where}, message {i}: linear.y = {arr[i, 3]:g} m/s: {kind} cannot move sideways")
+        raise ScenarioError(f"{where}, message {i}: linear.y = {arr[i, 3]:g} m/s: a differential drive cannot move "
+                            "sideways")  # fmt: skip
     t = arr[:, 0] - (arr[0, 0] if len(arr) else 0.0)
     side = arr[:, 3] if free and sideways.size else None
     return TwistPlatform(t, arr[:, 1], arr[:, 2], robot.reference_offset, pose0, f"twists {path}", side)

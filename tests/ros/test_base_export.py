@@ -113,3 +113,35 @@ def test_a_twist_timeline_longer_than_the_scenario_is_said_to_be_cut_off(tmp_pat
     assert [(c.ends, c.duration) for c in scenario.cut_off] == [(3.0, 2.0)]
     assert any("cmd.yaml: its motion lasts until t=3 s, beyond the scenario's 2 s: it is cut off" in w
                for w in scenario.warnings)  # fmt: skip
+
+
+def test_a_skid_steer_twist_carries_the_sideways_speed_its_icr_implies(tmp_path):
+    """mobman export writes F's body twist; on a skid-steered base F lies l_G = -x_ICR ahead of the ICR point, so
+    linear.y = l_G omega. Reading it back refused any linear.y ("cannot move sideways"); now that one is taken
+    (the motion rolls about the ICR) and any other is refused, naming the implied value."""
+    from mobman.errors import ScenarioError
+    from mobman.ros.scenario import load_any_scenario
+
+    x_icr, u, w = 0.1, 0.2, 0.4
+
+    def write_twists(side: float) -> None:
+        twists = [{"header": {"stamp": {"sec": i, "nanosec": 0}, "frame_id": ""},
+                   "twist": {"linear": {"x": u, "y": side, "z": 0.0}, "angular": {"x": 0.0, "y": 0.0, "z": w}}}
+                  for i in range(4)]  # fmt: skip
+        (tmp_path / "cmd.yaml").write_text(yaml.safe_dump_all(twists))
+
+    (tmp_path / "robot.urdf").write_text(bu.skid_steer_urdf(bu.Base()))
+    (tmp_path / "s.toml").write_text(f'robot = "robot.urdf"\nbase = "skid_steer"\n[skid_steer]\nx_icr = {x_icr}\n'
+                                     '[platform]\ntype = "twist"\nfile = "cmd.yaml"\n')  # fmt: skip
+    write_twists(-x_icr * w)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        scenario, _ = load_any_scenario(tmp_path / "s.toml")
+        motion = scenario.motion()
+    phi = motion.q[:, 2]
+    lateral = -np.sin(phi) * motion.q_dot[:, 0] + np.cos(phi) * motion.q_dot[:, 1]
+    np.testing.assert_allclose(lateral, -x_icr * w, atol=1e-9)  # F's sideways speed: the ICR's turn
+    write_twists(0.05)
+    with warnings.catch_warnings(), pytest.raises(ScenarioError, match=r"linear.y = 0.05 m/s: .* = -0.04 m/s"):
+        warnings.simplefilter("ignore")
+        load_any_scenario(tmp_path / "s.toml")
