@@ -304,8 +304,8 @@ def find_wheels(
         names = ", ".join(c.joint.name for c in touching)
         raise RobotError(
             f"{source}: {len(touching)} wheels touch the ground and none is a caster ({names}): a skid-steer or "
-            "mecanum base, which mobman's robot loading does not support yet (it models a differential drive: "
-            "two driven wheels and casters or support points)"
+            "mecanum base, not a differential drive (two driven wheels and casters or support points); name it "
+            'with base = "mecanum" or base = "skid_steer" (--base mecanum | skid_steer)'
         )
     a, b = min(pairs, key=lambda p: min(p[0].lowest, p[1].lowest))
     transmitted = [j.name for j in tree.joints if j.type == "continuous" and j.name in tree.transmitted]

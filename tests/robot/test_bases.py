@@ -228,3 +228,11 @@ def test_transmission_reductions_are_read_and_said(tmp_path):
     info = robot_info(_load(tmp_path, text))
     assert f"|n| = {bu.CASTER_REDUCTION:.6g}: fl_caster_rotation_joint" in info and "|n| = 50: arm_2_joint" in info
     assert "transmissions couple arm_1_joint, arm_3_joint" in info
+
+
+def test_four_fixed_wheels_named_differential_point_at_the_base_keys(tmp_path):
+    """The refusal said mecanum and skid-steer bases were not supported yet (they are): it names the keys now."""
+    with pytest.raises(RobotError) as info:
+        _load(tmp_path, bu.mecanum_urdf(bu.Base()), base="differential")
+    assert 'name it with base = "mecanum" or base = "skid_steer"' in str(info.value)
+    assert "not support" not in str(info.value)
