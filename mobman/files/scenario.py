@@ -105,6 +105,8 @@ TOP_KEYS = {"robot", "wheels", "reference_offset", "wheel_radius", "track", "pas
             "platform", "joints", "check", "outputs", "payload", "ground", "limits",
             "couplings", "joint_friction", "base", "roller_angles", "skid_steer", "redundancy"}  # fmt: skip
 COUPLING_KEYS = {"leader", "multiplier", "offset"}
+ROS_PLATFORMS = ("twist", "ros_path")
+"""Platform types read from ROS files (:data:`mobman.ros.scenario.PLATFORM_KEYS`, which a test holds equal)."""
 PAYLOAD_KEYS = {"mass", "link", "com", "inertia"}
 OUTPUT_KEYS = {"figures", "animation", "svg"}
 _OUTPUT_DEFAULTS = {"figures": True, "animation": True, "svg": False}
@@ -228,6 +230,11 @@ class Scenario:
 
 def _platform(spec: dict[str, Any], robot: Robot, duration: float) -> PlatformMotion:
     kind = spec.get("type")
+    if kind in ROS_PLATFORMS:
+        raise ScenarioError(
+            f"platform.type {kind!r} reads a ROS file, which mobman.ros.scenario.load_any_scenario does (mobman "
+            "torques and retime); a sweep's cases and load_scenario take the platforms written in the scenario"
+        )
     if kind not in PLATFORM_KEYS:
         hint = _hint(kind, PLATFORM_KEYS)
         raise ScenarioError(f"platform.type must be one of {', '.join(sorted(PLATFORM_KEYS))}, got {kind!r}{hint}")

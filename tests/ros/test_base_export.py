@@ -145,3 +145,15 @@ def test_a_skid_steer_twist_carries_the_sideways_speed_its_icr_implies(tmp_path)
     with warnings.catch_warnings(), pytest.raises(ScenarioError, match=r"linear.y = 0.05 m/s: .* = -0.04 m/s"):
         warnings.simplefilter("ignore")
         load_any_scenario(tmp_path / "s.toml")
+
+
+def test_a_sweep_case_with_a_ros_platform_is_refused_saying_where_it_is_read():
+    """A sweep's case with platform.type "twist" was refused as an unknown type, listing the others."""
+    from mobman.errors import ScenarioError
+    from mobman.files.scenario import ROS_PLATFORMS, scenario_from_data
+    from mobman.ros.scenario import PLATFORM_KEYS
+
+    assert set(ROS_PLATFORMS) == set(PLATFORM_KEYS)  # one list of ROS platform types, held equal
+    data = {"robot": "paper", "time": {"duration": 1.0}, "platform": {"type": "twist", "file": "cmd.yaml"}}
+    with pytest.raises(ScenarioError, match="platform.type 'twist' reads a ROS file, which .*load_any_scenario"):
+        scenario_from_data(data, Path("."), "case")
