@@ -24,6 +24,26 @@ ROUND_TRIP_TOL = 1e-12
 """Values go through YAML in their shortest exact form (and the bag in binary): equal to rounding."""
 
 
+def _write_twists(path: Path, u: float, v: float, w: float, seconds: int = 3) -> None:
+    """A constant TwistStamped (linear.x u, linear.y v [m/s], angular.z w [rad/s]) each second, as YAML."""
+    twists = [{"header": {"stamp": {"sec": i, "nanosec": 0}, "frame_id": ""},
+               "twist": {"linear": {"x": u, "y": v, "z": 0.0}, "angular": {"x": 0.0, "y": 0.0, "z": w}}}
+              for i in range(seconds + 1)]  # fmt: skip
+    path.write_text(yaml.safe_dump_all(twists))
+
+
+def _mecanum_twist_scenario(folder: Path, duration: float):  # type: ignore[no-untyped-def]
+    """The scenario of a mecanum base driven by folder/cmd.yaml for ``duration`` [s], loaded quietly."""
+    from mobman.ros.scenario import load_any_scenario
+
+    (folder / "robot.urdf").write_text(bu.mecanum_urdf(bu.Base()))
+    (folder / "s.toml").write_text(f'robot = "robot.urdf"\nbase = "mecanum"\n[time]\nduration = {duration}\n'
+                                   'dt = 0.05\n[platform]\ntype = "twist"\nfile = "cmd.yaml"\n')  # fmt: skip
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return load_any_scenario(folder / "s.toml")[0]
+
+
 def _result(tmp_path: Path, text: str, **options):  # type: ignore[no-untyped-def]
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
@@ -73,19 +93,10 @@ def test_a_sideways_twist_timeline_drives_a_holonomic_base(tmp_path):
     y = (u (1 - cos wt) + v sin wt) / w (integrated by hand); the mecanum wheels then roll without slip. The
     twist's linear.y was refused on every base (a differential drive's rule)."""
     from mobman.dynamics.bases import base_kinematics
-    from mobman.ros.scenario import load_any_scenario
 
     u, v, w = 0.2, -0.15, 0.4
-    twists = [{"header": {"stamp": {"sec": i, "nanosec": 0}, "frame_id": ""},
-               "twist": {"linear": {"x": u, "y": v, "z": 0.0}, "angular": {"x": 0.0, "y": 0.0, "z": w}}}
-              for i in range(4)]  # fmt: skip
-    (tmp_path / "cmd.yaml").write_text(yaml.safe_dump_all(twists))
-    (tmp_path / "robot.urdf").write_text(bu.mecanum_urdf(bu.Base()))
-    (tmp_path / "s.toml").write_text('robot = "robot.urdf"\nbase = "mecanum"\n[time]\nduration = 3.0\ndt = 0.05\n'
-                                     '[platform]\ntype = "twist"\nfile = "cmd.yaml"\n')  # fmt: skip
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        scenario, _ = load_any_scenario(tmp_path / "s.toml")
+    _write_twists(tmp_path / "cmd.yaml", u, v, w)
+    scenario = _mecanum_twist_scenario(tmp_path, 3.0)
     motion = scenario.motion()
     t = motion.t
     expected = np.stack([(u * np.sin(w * t) + v * (np.cos(w * t) - 1)) / w,
@@ -98,18 +109,8 @@ def test_a_sideways_twist_timeline_drives_a_holonomic_base(tmp_path):
 
 def test_a_twist_timeline_longer_than_the_scenario_is_said_to_be_cut_off(tmp_path):
     """Twists over 3 s in a 2 s scenario ended mid-motion with exit 0 and no word."""
-    from mobman.ros.scenario import load_any_scenario
-
-    twists = [{"header": {"stamp": {"sec": i, "nanosec": 0}, "frame_id": ""},
-               "twist": {"linear": {"x": 0.2, "y": 0.1, "z": 0.0}, "angular": {"x": 0.0, "y": 0.0, "z": 0.3}}}
-              for i in range(4)]  # fmt: skip
-    (tmp_path / "cmd.yaml").write_text(yaml.safe_dump_all(twists))
-    (tmp_path / "robot.urdf").write_text(bu.mecanum_urdf(bu.Base()))
-    (tmp_path / "s.toml").write_text('robot = "robot.urdf"\nbase = "mecanum"\n[time]\nduration = 2.0\ndt = 0.05\n'
-                                     '[platform]\ntype = "twist"\nfile = "cmd.yaml"\n')  # fmt: skip
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        scenario, _ = load_any_scenario(tmp_path / "s.toml")
+    _write_twists(tmp_path / "cmd.yaml", 0.2, 0.1, 0.3)
+    scenario = _mecanum_twist_scenario(tmp_path, 2.0)
     assert [(c.ends, c.duration) for c in scenario.cut_off] == [(3.0, 2.0)]
     assert any("cmd.yaml: its motion lasts until t=3 s, beyond the scenario's 2 s: it is cut off" in w
                for w in scenario.warnings)  # fmt: skip
@@ -124,16 +125,10 @@ def test_a_skid_steer_twist_carries_the_sideways_speed_its_icr_implies(tmp_path)
 
     x_icr, u, w = 0.1, 0.2, 0.4
 
-    def write_twists(side: float) -> None:
-        twists = [{"header": {"stamp": {"sec": i, "nanosec": 0}, "frame_id": ""},
-                   "twist": {"linear": {"x": u, "y": side, "z": 0.0}, "angular": {"x": 0.0, "y": 0.0, "z": w}}}
-                  for i in range(4)]  # fmt: skip
-        (tmp_path / "cmd.yaml").write_text(yaml.safe_dump_all(twists))
-
     (tmp_path / "robot.urdf").write_text(bu.skid_steer_urdf(bu.Base()))
     (tmp_path / "s.toml").write_text(f'robot = "robot.urdf"\nbase = "skid_steer"\n[skid_steer]\nx_icr = {x_icr}\n'
                                      '[platform]\ntype = "twist"\nfile = "cmd.yaml"\n')  # fmt: skip
-    write_twists(-x_icr * w)
+    _write_twists(tmp_path / "cmd.yaml", u, -x_icr * w, w)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         scenario, _ = load_any_scenario(tmp_path / "s.toml")
@@ -141,7 +136,7 @@ def test_a_skid_steer_twist_carries_the_sideways_speed_its_icr_implies(tmp_path)
     phi = motion.q[:, 2]
     lateral = -np.sin(phi) * motion.q_dot[:, 0] + np.cos(phi) * motion.q_dot[:, 1]
     np.testing.assert_allclose(lateral, -x_icr * w, atol=1e-9)  # F's sideways speed: the ICR's turn
-    write_twists(0.05)
+    _write_twists(tmp_path / "cmd.yaml", u, 0.05, w)
     with warnings.catch_warnings(), pytest.raises(ScenarioError, match=r"linear.y = 0.05 m/s: .* = -0.04 m/s"):
         warnings.simplefilter("ignore")
         load_any_scenario(tmp_path / "s.toml")
