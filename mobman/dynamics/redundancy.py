@@ -79,9 +79,3 @@ def minimum_peak(tau: Arr, internal: Arr, limits: Arr, names: tuple[str, ...]) -
         z = qp.x if qp.success and np.all(gap(qp.x) >= -1e-9 * (1.0 + np.tile(bound, 2))) else start
         out[k, involved] = t + n @ z
     return out
-
-
-def peak_utilisation(tau: Arr, limits: Arr) -> Arr:
-    """(N,) max_i |tau_i| / L_i over the motors with a limit."""
-    has = np.isfinite(limits) & (limits > 0)
-    return np.max(np.abs(tau[:, has]) / limits[has], axis=1) if np.any(has) else np.zeros(len(tau))

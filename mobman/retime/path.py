@@ -32,7 +32,8 @@ wheel's rows A(q) v = 0 are linear and homogeneous in v):
 So the base's joint velocities are V_s s' and their accelerations V_s s'' + V_ss s'^2, with V_s, V_ss the
 base kinematics of the path taken as a motion in s (:func:`mobman.dynamics.bases.base_kinematics`), and the
 minimum-norm efforts (a pseudo-inverse, linear in h) and the multipliers of every wheel's rows stay affine
-in (s'', s'^2). A steered wheel's V_ss is a finite difference of its exact V_s, as in ``torques()``.
+in (s'', s'^2). A steered wheel's V_ss is a finite difference of its exact V_s (a path in s carries no jerk;
+``torques()`` is exact where the motion gives its platform's jerk).
 A skid-steer base is refused: its Coulomb friction, proportional to loads that themselves depend on
 (s'', s'^2) and signed by the sliding velocity, is not affine in them.
 """
@@ -222,7 +223,7 @@ def refuse_skid_steer(robot: Robot) -> None:
 
     if robot.base_kind == "skid_steer":
         raise RetimeError(SKID_STEER_REFUSAL)
-    if getattr(robot, "redundancy", None) == "minimum_peak" and robot.base is not None and robot.base.redundancy:
+    if robot.redundancy == "minimum_peak":  # (only a base with redundant motors can have it: with_redundancy)
         raise RetimeError(
             "retime needs torques affine in (s'', s'^2): redundancy = 'minimum_peak' solves a linear programme per "
             "state, which is not; retime with the minimum-norm torques (redundancy = 'minimum_norm')"
