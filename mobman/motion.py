@@ -43,6 +43,10 @@ class Motion:
         joint_jerk: (N, n) arm joint jerks [rad/s^3].
         platform_jerk: (N, 3) d^3/dt^3 of (x_F, y_F, phi) [m/s^3, rad/s^3] where the platform motion gives it
             (:meth:`mobman.trajectories.PlatformMotion.jerk`), else None.
+        base_angle: (N, len(robot.base_joints)) the base's own joint angles (wheel spins, steering and swivel
+            angles) [rad] where the motion determines them beyond its samples, else None (they are then found
+            from the samples: :func:`mobman.dynamics.bases.base_kinematics`). A retimed path's are functions of
+            the path parameter s, found once on the path's dense grid (:func:`mobman.retime.optimal.retimed_motion`).
     """
 
     t: NDArray[np.float64]
@@ -51,6 +55,7 @@ class Motion:
     q_ddot: NDArray[np.float64]
     joint_jerk: NDArray[np.float64]
     platform_jerk: NDArray[np.float64] | None = None
+    base_angle: NDArray[np.float64] | None = None
 
 
 def time_grid(duration: float, dt: float, max_samples: int = MAX_SAMPLES) -> NDArray[np.float64]:

@@ -109,10 +109,13 @@ def _point_velocity(pose: Arr, vel: Arr, acc: Arr, pivot: tuple[float, float],
     return u + wz[:, None] * zp, du + az[:, None] * zp, ddv
 
 
-def steering_angles(wheel: BaseWheel, t: Arr, pose: Arr, vel: Arr, acc: Arr,
-                    jerk: Arr | None = None) -> tuple[Arr, Arr, Arr]:  # fmt: skip
+def steering_angles(wheel: BaseWheel, t: Arr, pose: Arr, vel: Arr, acc: Arr, jerk: Arr | None = None,
+                    given: Arr | None = None) -> tuple[Arr, Arr, Arr]:  # fmt: skip
     """Steering angle, rate and acceleration of a steered wheel (module docstring) [rad, rad/s, rad/s^2]; the
-    acceleration exact with the platform's ``jerk`` (N, 3), else finite differences of the exact rates."""
+    acceleration exact with the platform's ``jerk`` (N, 3), else finite differences of the exact rates.
+
+    ``given`` (N,) [rad]: the angles the motion gives (:attr:`mobman.motion.Motion.base_angle`): each moving
+    sample takes the branch (mod pi) nearest it, a still one takes it (instead of holding the last)."""
     vp, dvp, ddvp = _point_velocity(pose, vel, acc, wheel.pivot, jerk)
     speed = np.hypot(vp[:, 0], vp[:, 1])
     moving = speed > max(STILL, 1e-9 * float(speed.max(initial=0.0)))
@@ -121,7 +124,9 @@ def steering_angles(wheel: BaseWheel, t: Arr, pose: Arr, vel: Arr, acc: Arr,
     raw = s * (np.arctan2(vp[:, 1], vp[:, 0]) - math.pi / 2 - a0)
     angle = np.zeros(len(t))
     rate = np.zeros(len(t))
-    if moving.any():
+    if given is not None:
+        angle = np.where(moving, raw + math.pi * np.round((given - raw) / math.pi), given)
+    elif moving.any():
         first = int(np.argmax(moving))
         previous = 0.0
         for i in range(len(t)):
@@ -140,6 +145,7 @@ def steering_angles(wheel: BaseWheel, t: Arr, pose: Arr, vel: Arr, acc: Arr,
             else:
                 value = previous
             angle[i] = value
+    if moving.any():
         cross = vp[:, 0] * dvp[:, 1] - vp[:, 1] * dvp[:, 0]
         square = np.where(moving, speed**2, 1.0)
         rate = np.where(moving, s * cross / square, 0.0)
@@ -186,13 +192,16 @@ def swivel_angles(wheel: BaseWheel, motion: Motion, initial: float = 0.0) -> Arr
 def base_kinematics(robot: Robot, motion: Motion, swivels: dict[str, float] | None = None) -> BaseMotion:
     """The base's joint angles, rates and accelerations along ``motion`` (module docstring), checked.
 
-    ``swivels``: the casters' initial swivel angles [rad] by swivel joint (default 0, the URDF's).
+    ``swivels``: the casters' initial swivel angles [rad] by swivel joint (default 0, the URDF's). A motion that
+    gives its base's angles (:attr:`mobman.motion.Motion.base_angle`) has them used (a steered wheel's on the
+    branch of its exact angle), the rates and accelerations still solved from its samples.
     """
     if robot.base is None:
         raise DynamicsError(f"{robot.name} has no base description")
     base = robot.base
     joints = robot.base_joints
     n, k = len(motion.t), len(joints)
+    given_angle = _given_angles(motion, (n, k))
     angle, rate, acc = np.zeros((n, k)), np.zeros((n, k)), np.zeros((n, k))
     pose, vel, accel = motion.q[:, :3], motion.q_dot[:, :3], motion.q_ddot[:, :3]
     jerk = getattr(motion, "platform_jerk", None)
@@ -206,10 +215,14 @@ def base_kinematics(robot: Robot, motion: Motion, swivels: dict[str, float] | No
         wheel = next(w for w in base.wheels if w.steering == name)
         col = joints.index(name)
         if wheel.role == "steered":
-            angle[:, col], rate[:, col], acc[:, col] = steering_angles(wheel, motion.t, pose, vel, accel, jerk)
+            angle[:, col], rate[:, col], acc[:, col] = steering_angles(
+                wheel, motion.t, pose, vel, accel, jerk, None if given_angle is None else given_angle[:, col]
+            )
             known_steering.append(col)
             exact = "exact differentiation (the platform motion's jerk)"
             steered_rule = exact if jerk is not None else f"{FD_RULE} (no platform jerk)"
+        elif given_angle is not None:
+            angle[:, col] = given_angle[:, col]
         else:
             angle[:, col] = swivel_angles(wheel, motion, given.get(name, 0.0))
     model = robot.model
@@ -238,8 +251,21 @@ def base_kinematics(robot: Robot, motion: Motion, swivels: dict[str, float] | No
         rhs = -(mat @ a0) - constraint.drift(q[0], v0)
         acc[i, unknown_cols] = np.linalg.lstsq(a_u, rhs, rcond=None)[0] + np.linalg.solve(a_u.T @ a_u, rate_u.T @ slip)
     wheel_cols = [joints.index(w.joint) for w in base.wheels]
-    angle[:, wheel_cols] = _integrate(motion.t, rate[:, wheel_cols])
+    spins = _integrate(motion.t, rate[:, wheel_cols]) if given_angle is None else given_angle[:, wheel_cols]
+    angle[:, wheel_cols] = spins
     return BaseMotion(joints, angle, rate, acc, residual, steered_rule)
+
+
+def _given_angles(motion: Motion, shape: tuple[int, int]) -> Arr | None:
+    """The motion's base angles (:attr:`mobman.motion.Motion.base_angle`), checked: None when it gives none."""
+    given = getattr(motion, "base_angle", None)
+    if given is None:
+        return None
+    values = np.asarray(given, dtype=float)
+    if values.shape != shape or not np.all(np.isfinite(values)):
+        raise DynamicsError(f"the motion's base angles must be {shape[0]} x {shape[1]} finite values (one per "
+                            f"sample and base joint), got shape {values.shape}")  # fmt: skip
+    return values
 
 
 def _unknown_rate(constraint: RollingWheelConstraint, v: Arr, a_u: Arr) -> Arr:

@@ -579,11 +579,20 @@ def _slip_tolerance(doc: dict[str, Any] | None, where: str) -> float:
 
 RATE_RTOL = 1e-3
 """How far a position may drift from the integral of its rate, relative to the largest change of that
-position or of the integral over the file [-]. The integral is the corrected trapezoid rule (the trapezoid
-plus the first Euler-Maclaurin term), exact for cubic motions between samples; mobman's own files agree
-with it to 1e-5 of their range or better (the wheel angles, which it integrates by the plain trapezoid)."""
+position or of the integral over the file [-], beyond the rule's own error (:data:`RULE_ERROR`). The
+integral is the corrected trapezoid rule (the trapezoid plus the first Euler-Maclaurin term), exact for
+motions quartic between samples; mobman's own files agree with it to 1e-5 of their range or better where
+their motion is smooth between samples."""
 RATE_ATOL = 1e-6
 """The same, absolute [m or rad]: positions near rest."""
+RULE_ERROR = 1 / 12
+"""Where the acceleration jumps between two samples (a time-optimal law's s'' does; a caster's swivel, pulled
+round from rest, takes its acceleration within milliseconds), the corrected trapezoid errs by up to
+h^2 D / 12 over the step, D the jump (at most, when it is at an end of the step; h^2 D / 24 in its middle).
+That much is allowed too, summed up to each row, with D the larger second difference of the accelerations at
+the step's two ends, which sees such a jump (and is about h^2 |a''| where the motion is smooth: a smooth file
+keeps about its 1e-3 of the range). A retimed caster base's swivel drifts by up to 0.7 of the sum (measured,
+grid 1000)."""
 
 
 def _integral(t: NDArray[np.float64], v: NDArray[np.float64], a: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -593,8 +602,19 @@ def _integral(t: NDArray[np.float64], v: NDArray[np.float64], a: NDArray[np.floa
     return np.concatenate([[0.0], np.cumsum(steps)])
 
 
+def _rule_error(t: NDArray[np.float64], a: NDArray[np.float64]) -> NDArray[np.float64]:
+    """The corrected trapezoid's error allowed up to every sample (:data:`RULE_ERROR`), accelerations ``a``."""
+    if len(t) < 3:
+        return np.zeros(len(t))
+    bend = np.abs(np.diff(a, 2))  # at the inner samples: a jump between two samples shows at both
+    kink = np.maximum(np.append(bend[:1], bend), np.append(bend, bend[-1:]))  # the larger at the step's ends
+    steps = RULE_ERROR * np.diff(t) ** 2 * kink
+    return np.concatenate([[0.0], np.cumsum(np.where(np.isfinite(steps), steps, 0.0))])
+
+
 def rate_drift(data: Mapping[str, NDArray[np.float64]], name: str) -> tuple[float, float, int] | None:
-    """(largest |x - x0 - int x_dot dt|, the allowed drift, its row) of a column and its ``_dot``; None without one.
+    """(|x - x0 - int x_dot dt|, the drift allowed there, the row) at the row that most exceeds what is allowed
+    (or comes nearest) of a column and its ``_dot``; None without one.
 
     Accelerations come from ``name_ddot`` when the file has it, else from finite differences of the rate.
     """
@@ -609,9 +629,10 @@ def rate_drift(data: Mapping[str, NDArray[np.float64]], name: str) -> tuple[floa
         integral = _integral(t, rate, acc)
         drift = np.abs(x - x[0] - integral)
         drift = np.where(np.isfinite(drift), drift, np.inf)
-    scale = max(float(np.ptp(x)), float(np.ptp(_integral(t, rate, np.zeros_like(rate)))))
-    row = int(np.argmax(drift))
-    return float(drift[row]), RATE_RTOL * scale + RATE_ATOL, row
+        scale = max(float(np.ptp(x)), float(np.ptp(_integral(t, rate, np.zeros_like(rate)))))
+        allowed = RATE_RTOL * scale + RATE_ATOL + _rule_error(t, acc)
+        row = int(np.argmax(np.where(np.isfinite(drift), drift / allowed, np.inf)))
+    return float(drift[row]), float(allowed[row]), row
 
 
 def check_rates(path: Path, columns: Layout, data: Mapping[str, NDArray[np.float64]]) -> None:

@@ -139,20 +139,30 @@ def time_law(s: Arr, t_grid: Arr, x: Arr, u: Arr, t: Arr) -> tuple[Arr, Arr, Arr
     return ss, sd, u[i]
 
 
-def retimed_motion(path: GeometricPath, t: Arr, s: Arr, sd: Arr, sdd: Arr, sddd: Arr | None = None) -> Motion:
-    """q(s(t)) with q_dot = q_s s', q_ddot = q_s s'' + q_ss s'^2 and the arm jerk.
+def retimed_motion(path: GeometricPath, t: Arr, s: Arr, sd: Arr, sdd: Arr, sddd: Arr | None = None,
+                   base: PathCoefficients | None = None) -> Motion:  # fmt: skip
+    """q(s(t)) with q_dot = q_s s', q_ddot = q_s s'' + q_ss s'^2 and the jerks (the arm's; the platform's where
+    the path gives it).
 
     The jerk is q_sss s'^3 + 3 q_ss s' s'' + q_s s''', with ``sddd`` = s''' at ``t`` (None: 0, as between
-    the switches of a grid law).
+    the switches of a grid law). ``base``: the path's coefficients on its dense grid, whose base angles in s
+    (:meth:`PathCoefficients.base_angle_at`) become the motion's ``base_angle`` on a base that is not a
+    differential drive (its rates and accelerations, solved from these samples, then agree with them).
     """
     values, inverse = np.unique(s, return_inverse=True)
     p = path.sample(values)
     q, qs, qss, qsss = p.q[inverse], p.q_dot[inverse], p.q_ddot[inverse], p.joint_jerk[inverse]
     sd_, sdd_ = sd[:, None], sdd[:, None]
-    jerk = qsss * sd_**3 + 3.0 * qss[:, 3:] * sd_ * sdd_
-    if sddd is not None:
-        jerk = jerk + qs[:, 3:] * np.asarray(sddd, dtype=float)[:, None]
-    return Motion(np.asarray(t, dtype=float), q, qs * sd_, qs * sdd_ + qss * sd_**2, jerk)
+    third = None if sddd is None else np.asarray(sddd, dtype=float)[:, None]
+
+    def jerk_of(d3: Arr, cols: slice) -> Arr:
+        out = d3 * sd_**3 + 3.0 * qss[:, cols] * sd_ * sdd_
+        return out if third is None else out + qs[:, cols] * third
+
+    platform = None if p.platform_jerk is None else jerk_of(p.platform_jerk[inverse], slice(0, 3))
+    angles = None if base is None else base.base_angle_at(np.asarray(s, dtype=float))
+    return Motion(np.asarray(t, dtype=float), q, qs * sd_, qs * sdd_ + qss * sd_**2, jerk_of(qsss, slice(3, None)),
+                  platform, angles)  # fmt: skip
 
 
 def output_times(duration: float, dt: float, max_samples: int | None = None, nv: int = 0) -> Arr:
@@ -514,7 +524,7 @@ def _result(
         names += list(ground.names)
         kinds += list(ground.kinds)
     times = output_times(float(t[-1]), dt, max_samples, robot.model.nv)
-    motion = retimed_motion(path, times, *time_law(s, t, sol.x, sol.u, times))
+    motion = retimed_motion(path, times, *time_law(s, t, sol.x, sol.u, times), base=co)
     return Retiming(
         s=s,
         t=t,

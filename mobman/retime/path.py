@@ -134,6 +134,8 @@ class PathCoefficients:
             (:class:`constraints.RollingWheelConstraint`), each (N, k) [N]; None on a differential drive.
         states: on such a base, the full model's states (q, v, a), each stacked for the c, a + c and b + c
             states (3 N rows) that the coefficients come from; None on a differential drive.
+        base_rate: on such a base, (N, len(robot.base_joints)) d/ds of ``wheel_angle`` (V_s) [rad/s]; None on a
+            differential drive.
     """
 
     s: Arr
@@ -145,6 +147,20 @@ class PathCoefficients:
     path: Motion
     lam: tuple[Arr, Arr, Arr] | None = None
     states: tuple[Arr, Arr, Arr] | None = None
+    base_rate: Arr | None = None
+
+    def base_angle_at(self, s: Arr) -> Arr | None:
+        """The base's joint angles at path points ``s`` [rad] (None on a differential drive): the cubic Hermite
+        interpolant of ``wheel_angle`` with its exact slopes ``base_rate`` (error of order ds^4, ds the spacing
+        of ``self.s``). They are functions of s alone (module docstring), so a retimed motion's base angles are
+        these at s(t): its samples in time give a caster's swivel or a still steering point's angle less well
+        (the law's s'' jumps between them)."""
+        if self.base_rate is None:
+            return None
+        from scipy.interpolate import CubicHermiteSpline
+
+        spline = CubicHermiteSpline(self.s, self.wheel_angle, self.base_rate)
+        return np.asarray(spline(np.clip(s, self.s[0], self.s[-1])), dtype=float)
 
 
 def _rnea(model: pin.Model, q: Arr, v: Arr, a: Arr) -> Arr:
@@ -259,4 +275,5 @@ def base_coefficients(robot: Robot, path: Motion) -> PathCoefficients:
     lc, la, lb = lam[:n], lam[n : 2 * n], lam[2 * n :]
     motors = kin.rate[:, [kin.joints.index(m) for m in robot.base_actuators]]
     w = np.hstack([motors, qs[:, 3:]])  # robot.actuators: the base's motors, then the arm joints
-    return PathCoefficients(path.t, ac - c, bc - c, c, w, kin.angle, path, (la - lc, lb - lc, lc), (qq, vv, aa))
+    return PathCoefficients(path.t, ac - c, bc - c, c, w, kin.angle, path, (la - lc, lb - lc, lc), (qq, vv, aa),
+                            kin.rate)  # fmt: skip

@@ -7,6 +7,7 @@ from __future__ import annotations
 import warnings
 
 import numpy as np
+import pinocchio as pin
 import pytest
 import toppra
 from toppra.constraint import DiscretizationType, JointVelocityConstraint, SecondOrderConstraint
@@ -24,6 +25,7 @@ from mobman.retime.optimal import retimed_motion
 from mobman.retime.report import run_retime
 from mobman.robot.robot import load_robot
 from tests.support import base_urdfs as bu
+from tests.support.scenarios import EXAMPLES
 from tests.support.urdfs import write
 
 GRID = 80
@@ -211,6 +213,39 @@ def test_a_casters_swivel_is_a_function_of_s_alone(tmp_path):
     # points): 1.5e-4 rad on the 95 output samples, 1.4e-6 rad on these 1201
     np.testing.assert_allclose(in_time[:, swivels], in_s[:, swivels], atol=1e-5)
     assert np.ptp(in_s[:, swivels]) > 0.5  # they turn
+    # the retimed motion's own swivels (at its 10 ms samples) are those of the dense integration in time: its
+    # base angles are the path's at s(t); integrated on its own samples they were 1.5e-4 rad off
+    dense = np.union1d(t, ours.motion.t)
+    fine = torques(robot, retimed_motion(path, dense, *ours.time_law(dense))).wheel_angle
+    written = ours.result.wheel_angle
+    np.testing.assert_allclose(written[:, swivels], fine[np.searchsorted(dense, ours.motion.t)][:, swivels], atol=1e-5)
+
+
+def test_a_retimed_steered_wheel_points_along_its_motion_at_rest_too(tmp_path):
+    """At the retimed motion's first and last samples (rest) each steered wheel's axle, from Pinocchio's
+    kinematics of the written angles, is across the direction its steering point leaves (or reaches) rest in:
+    the path's velocity at P just inside its ends, the platform's rates with phi_s z x (P - F). They were held
+    from the neighbouring samples: cosines 1.5e-4 to 3.9e-4 off; now 4e-5 at most (the dense grid's last step)."""
+    scenario = load_scenario(EXAMPLES / "pr2_casters.toml")
+    robot, path = scenario.robot, GeometricPath.of_scenario(scenario)
+    res = retime(robot, path, grid=GRID, ground=None, dt=0.02).result  # the scenario's step, as mobman retime's
+    worst = 0.0
+    model = robot.model
+    data = model.createData()
+    for row, s in ((0, 1e-6 * path.length), (len(res.motion.t) - 1, (1 - 1e-6) * path.length)):
+        at = path.sample(np.array([s, s + 1e-9]))
+        q, zero = res.motion.q[row : row + 1], np.zeros((1, res.motion.q.shape[1]))
+        angle, still = res.wheel_angle[row : row + 1], np.zeros((1, len(robot.base_joints)))
+        full = robot.full_state(q, zero, zero, angle, still, still)[0][0]
+        pin.forwardKinematics(model, data, full)
+        pin.computeJointJacobians(model, data, full)
+        for wheel in robot.base.wheels:
+            spin = model.getJointId(wheel.joint)
+            axle = pin.getJointJacobian(model, data, spin, pin.LOCAL_WORLD_ALIGNED)[3:5, model.joints[spin].idx_v]
+            arm = data.oMi[model.getJointId(wheel.steering)].translation[:2] - q[0, :2]
+            v_p = at.q_dot[0, :2] + at.q_dot[0, 2] * np.array([-arm[1], arm[0]])
+            worst = max(worst, abs(axle @ v_p) / (np.linalg.norm(axle) * np.linalg.norm(v_p)))
+    assert worst < 1e-4
 
 
 def test_skid_steer_is_refused_before_any_work(tmp_path, capsys):

@@ -2,11 +2,22 @@
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
+import pytest
 
 from mobman.cli import main
 from mobman.files.results import read_csv
-from tests.support.scenarios import example_scenario
+from mobman.robot.robot import load_robot
+from tests.retime.test_retime_bases import GRID, MECANUM
+from tests.support import base_urdfs as bu
+from tests.support.cli_run import run_here
+from tests.support.scenarios import EXAMPLES, QUIET, example_scenario, write_scenario
+from tests.support.urdfs import write
+
+REPLAY_TOL = 1e-3
+"""[m, rad] The tracked replay of a retimed base against its plan (its coordinates; the wheels' rolled distance)."""
 
 
 def test_a_retimed_motion_is_replayed_by_simulate_with_tracking(tmp_path):
@@ -23,3 +34,63 @@ def test_a_retimed_motion_is_replayed_by_simulate_with_tracking(tmp_path):
                  "400", "40", "--rtol", "1e-6", "--max-seconds", "1200"]) == 0  # fmt: skip
     sim = read_csv(tmp_path / "sim" / "simulated.csv", ("dev_theta_1",))
     assert max(np.max(np.abs(v)) for k, v in sim.items() if k.startswith("dev_")) < 1e-3
+
+
+def _base_scenario(folder, kind: str):  # type: ignore[no-untyped-def]
+    """(scenario, robot) of a base: the mecanum path of tests/retime/test_retime_bases.py on a mecanum base or
+    on four powered off-centred casters (their swivels follow an ODE), or examples/pr2_casters.toml (four
+    powered centred casters: steered wheels, each angle algebraic where its axis moves, held where it stands)."""
+    if kind == "steered":
+        source = EXAMPLES.parent / "urdf" / "pr2_like_casters.urdf"
+        text = (EXAMPLES / "pr2_casters.toml").read_text().replace('"../urdf/pr2_like_casters.urdf"', repr(str(source)))
+        return write_scenario(folder, text + QUIET, "steered.toml"), load_robot(source)
+    if kind == "mecanum":
+        urdf = write(folder, bu.mecanum_urdf(bu.Base()), "mecanum.urdf")
+        text = MECANUM
+    else:
+        casters = bu.offset_caster_urdf(bu.Base(caster_offset=0.03, arm=False), powered=True)
+        urdf = write(folder, casters, "casters.urdf")
+        text = MECANUM.replace('robot = "mecanum.urdf"\nbase = "mecanum"', 'robot = "casters.urdf"')
+        text = text[: text.index("[joints.arm_2_joint]")] + "[outputs]\nfigures = false\nanimation = false\n"
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # the roller angles are the default X arrangement's
+        robot = load_robot(urdf, base=kind)
+    return write_scenario(folder, text, f"{kind}.toml"), robot
+
+
+@pytest.mark.parametrize("kind", ["mecanum", "caster", "steered"])
+def test_a_retimed_base_is_simulated_viewed_and_exported_as_written(tmp_path, kind):
+    """retime -> simulate, view and export on a mecanum, an off-centred caster and a steered (PR2-like) base,
+    without --allow-inconsistent (each reads the file checking its angles against the integrals of their rates),
+    and the tracked replay (forward dynamics of the written efforts) follows the plan.
+
+    Before, the steered wheels' angles at the retimed motion's first and last samples (its platform at rest) were
+    held from the next sample, 2.6e-4 rad off, and the file was refused (5e-4 rad against 4.4e-4 allowed); now
+    every base angle is the path's at s(t). The casters' swivels, pulled round from rest, take their acceleration
+    within milliseconds: on those exact samples the file check's rule erred by 2.3e-3 rad in the first step, and
+    it now allows its own error (mobman.files.results.RULE_ERROR)."""
+    scenario, robot = _base_scenario(tmp_path, kind)
+    out = tmp_path / "r"
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # the roller angles are the default X arrangement's
+        done = run_here("retime", scenario, "--out", out, "--grid", GRID)
+    assert done.returncode == 0, done.stderr
+    result = out / "result.csv"
+    sim = run_here("simulate", result, "--out", tmp_path / "sim", "--track", "400", "40", "--rtol", "1e-8",
+                   "--max-seconds", "600")  # fmt: skip
+    assert sim.returncode == 0, sim.stderr
+    assert "diverges" not in sim.stderr and "the tracked replay follows the plan" in sim.stdout
+    replay = read_csv(tmp_path / "sim" / "simulated.csv")
+    coordinates = ("x_F", "y_F", "phi", *robot.arm_joints)
+    assert max(float(np.max(np.abs(replay[f"dev_{name}"]))) for name in coordinates) < REPLAY_TOL
+    for wheel in robot.wheels:  # a wheel's angle as the distance it rolls: 6e-3 rad measured on the mecanum base
+        assert float(np.max(np.abs(replay[f"dev_{wheel.joint}"]))) * wheel.radius < REPLAY_TOL
+    # the replay's platform against the plan's, read from the two files (not from the replay's dev_ columns)
+    plan = read_csv(result, ("t", "x_F", "y_F", "phi"))
+    for name in ("x_F", "y_F", "phi"):
+        np.testing.assert_allclose(replay[name], plan[name], atol=REPLAY_TOL)
+    view = run_here("view", result, "--out", tmp_path / "view.html")
+    assert view.returncode == 0, view.stderr
+    export = run_here("export", result, "--out", tmp_path / "exported", "--format", "yaml")
+    assert export.returncode == 0, export.stderr
+    assert any((tmp_path / "exported").iterdir())
