@@ -734,7 +734,7 @@ def build_parser() -> argparse.ArgumentParser:
     simulate_p.add_argument("--track", type=_finite_float, nargs=2, metavar=("KP", "KD"), dest="pd",
                             help="PD about the planned motion, gains scaled by each actuator's inertia "
                                  "[1/s^2, 1/s] (e.g. 400 40)")  # fmt: skip
-    simulate_p.add_argument("--saturate", action="store_true", help="clip the efforts at the URDF effort limits")
+    simulate_p.add_argument("--saturate", action="store_true", help="clip efforts at their limits (URDF, [limits])")
     simulate_p.add_argument("--rtol", type=_positive_float, default=1e-10, help="integrator tolerance (1e-10)")
     simulate_p.add_argument("--tolerance", type=_positive_float, default=1e-3,
                             help="largest deviation from the plan that still follows it [m or rad] (1e-3)")  # fmt: skip

@@ -90,6 +90,12 @@ class SlipError(MobmanError):
         )
 
 
+def limit_words(source: str) -> str:
+    """How a message names an actuator's limit from ``source`` (:meth:`mobman.robot.ActuatorLimits.source`):
+    "its URDF limit", or "its limit from [limits]" (a scenario's table)."""
+    return "its URDF limit" if source == "URDF" else f"its limit from {source}"
+
+
 class LimitError(MobmanError):
     """An actuator exceeds a limit. Attributes: actuator, quantity, value, limit, time [s], source.
 
@@ -103,7 +109,7 @@ class LimitError(MobmanError):
         self.actuator, self.quantity, self.value, self.limit, self.time = actuator, quantity, value, limit, time
         self.source = source
         u = f" {unit}" if unit else ""
-        which = "its URDF limit" if source == "URDF" else f"its limit from {source}"
+        which = limit_words(source)
         relation = "<" if quantity == "position" and value < limit else ">"
         super().__init__(
             f"{actuator} exceeds {which}: {quantity} {value:.4g} {relation} {limit:.4g}{u} at t={time:.2f} s (--strict)"

@@ -14,6 +14,7 @@ import numpy as np
 
 from mobman.dynamics.inverse import TorqueResult
 from mobman.errors import LimitError
+from mobman.robot.pinocchio_model import ActuatorLimits
 from mobman.robot.units import ANGULAR, Units
 
 INF = float("inf")
@@ -75,8 +76,10 @@ class ActuatorCheck:
         return self.torque_margin < 0 or self.speed_margin < 0 or self.position_margin < 0
 
     def source(self, limit: str) -> str:
-        """Where ``limit`` ("lower", "upper", "velocity", "effort") comes from: "URDF" or "[limits]"."""
-        return "[limits]" if limit in self.given else "URDF"
+        """Where ``limit`` ("lower", "upper", "velocity", "effort") comes from: "URDF" or "[limits]", by
+        :meth:`mobman.robot.ActuatorLimits.source` (the one owner of the rule)."""
+        return ActuatorLimits(self.lower_limit, self.upper_limit, self.velocity_limit, self.effort_limit,
+                              self.given).source(limit)  # fmt: skip
 
     def error(self) -> LimitError:
         """The first exceeded limit as an error (effort, then speed, then position)."""

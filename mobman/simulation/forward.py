@@ -73,7 +73,8 @@ class SimulationOptions:
         method: its integrator (one of :data:`METHODS`); "auto": DOP853, or LSODA (which switches to a stiff
             method) when joint damping or friction acts: the friction's slope f / V_EPS on a light joint
             (TIAGo's wrist) makes the dynamics too stiff for an explicit method.
-        saturate: clip the applied efforts at the URDF effort limits.
+        saturate: clip the applied efforts at their effort limits (:func:`effort_limits`: the URDF's, or a
+            scenario's ``[limits]``).
         progress: a progress bar on stderr; None: only on a terminal.
         max_evaluations: right-hand-side evaluations allowed (CLI ``--max-evaluations``).
         max_seconds: wall-clock budget [s] (CLI ``--max-seconds``).

@@ -27,7 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from mobman.errors import ResultFileError
+from mobman.errors import ResultFileError, limit_words
 from mobman.files.results import Layout, ResultFile, names_list, result_files
 from mobman.robot.robot import Robot
 from mobman.simulation.base_forward import simulate_base
@@ -67,7 +67,7 @@ class Replay:
         reference: the planned actuator motion (what ``dev_theta_l``... are measured against).
         gains: per-actuator (kp, kd) in SI units when tracked, else None.
         tolerance: the divergence tolerance [m or rad].
-        saturate: whether efforts were clipped at the URDF limits.
+        saturate: whether efforts were clipped at their limits (the URDF's, or a scenario's ``[limits]``).
         source: the file's name for messages.
         slip_tolerance: the no-slip residual [m/s] beyond which the file's motion slips (its sidecar's).
     """
@@ -126,6 +126,7 @@ class Replay:
             return []
         sim, t = self.simulation, self.simulation.t
         limits = effort_limits(self.robot)
+        sources = [self.robot.actuator_limits(a).source("effort") for a in self.robot.actuators]
         weights = np.diff(t, prepend=t[0]) / 2 + np.diff(t, append=t[-1]) / 2
         units = self.layout.units()
         lines = []
@@ -139,9 +140,16 @@ class Replay:
             lines.append(
                 f"saturated: {actuator} clipped on {clipped.sum()} of {len(t)} samples ({weights[clipped].sum():.3g} s "
                 f"between t={t[clipped][0]:.3g} and {t[clipped][-1]:.3g} s), largest excess {excess[i]:.4g} {u} over "
-                f"its limit {limits[k]:g} {u} at t={t[i]:.3g} s"
+                f"{limit_words(sources[k])} {limits[k]:g} {u} at t={t[i]:.3g} s"
             )
-        return lines or ["saturation: no effort reached its URDF limit; nothing was clipped"]
+        if lines:
+            return lines
+        given = [a for a, source in zip(self.robot.actuators, sources) if source != "URDF"]
+        if not given:
+            return ["saturation: no effort reached its URDF limit; nothing was clipped"]
+        others = "; the others' from the URDF" if len(given) < len(sources) else ""
+        return [f"saturation: no effort reached its limit ({', '.join(given)}: from [limits]{others}); nothing was "
+                "clipped"]  # fmt: skip
 
     def slip_hint(self) -> str | None:
         """Why a file whose motion slips drifts in the replay (None when it does not slip)."""

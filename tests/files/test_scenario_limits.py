@@ -90,10 +90,23 @@ def test_simulate_saturates_at_the_given_limit(tmp_path, capsys):
     assert main(["torques", str(path), "--out", str(tmp_path / "o")]) == 0
     assert main(["simulate", str(tmp_path / "o" / "result.csv"), "--out", str(tmp_path / "sim"), "--saturate"]) == 0
     out = capsys.readouterr().out
-    assert "saturated: joint_1 clipped on" in out and "its limit 0.5 N m" in out
+    line = next(x for x in out.splitlines() if x.startswith("saturated: joint_1 clipped on"))
+    assert "over its limit from [limits] 0.5 N m" in line and "URDF" not in line  # it said "its limit" alone
     applied = read_csv(tmp_path / "sim" / "simulated.csv")["tau_1"]  # the efforts the simulation applied [N m]
     planned = read_csv(tmp_path / "o" / "result.csv")["tau_1"]
     assert float(np.max(np.abs(planned))) > 0.5 and float(np.max(np.abs(applied))) <= 0.5 * (1 + 1e-12)
+
+
+def test_simulate_says_where_the_limits_it_did_not_reach_come_from(tmp_path, capsys):
+    """Nothing clipped under a [limits] effort limit: the line said "no effort reached its URDF limit"."""
+    short = PAPER.replace("duration = 3.5", "duration = 1.0")
+    path = write_scenario(tmp_path, short + "[limits.joint_1]\neffort = 1000.0\n")
+    assert main(["torques", str(path), "--out", str(tmp_path / "o")]) == 0
+    assert main(["simulate", str(tmp_path / "o" / "result.csv"), "--out", str(tmp_path / "sim"), "--saturate"]) == 0
+    out = capsys.readouterr().out
+    assert ("saturation: no effort reached its limit (joint_1: from [limits]; the others' from the URDF); nothing "
+            "was clipped") in out  # fmt: skip
+    assert "URDF limit" not in out
 
 
 @pytest.mark.parametrize(
