@@ -25,8 +25,13 @@ LATERAL_FRICTION = 0.5
 KEYS = ("rolling_resistance", "lateral_friction", "x_icr")
 
 
-MAX_COEFFICIENT = 10.0
-"""[-] Largest rolling resistance or lateral friction coefficient taken (beyond, a typo, not a floor)."""
+RANGES = {
+    "rolling_resistance": (0.0, 0.3, "a tyre's rolling resistance: 0.01-0.03 on a hard floor, 0.3 in loose sand"),
+    "lateral_friction": (0.05, 2.0, "a tyre's sliding friction: 0.1 on ice, 0.3-0.8 indoors, 1-2 on dry asphalt"),
+}
+"""[-] The coefficients a tyre on a floor can have (closed ranges; the lateral friction's from 0.05, since a
+skid-steered base turns against it): beyond, a typo or another unit, not a floor. 1e300 overflowed the dynamics
+with a message blaming the motion."""
 
 
 @dataclass(frozen=True)
@@ -52,11 +57,15 @@ class SkidFriction:
                            ("lateral_friction", self.lateral_friction)):  # fmt: skip
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value < 0:
                 raise RobotError(f"skid_steer.{key} must be a finite number >= 0 [-], got {value!r}")
-            if value > MAX_COEFFICIENT:
-                raise RobotError(f"skid_steer.{key} must be at most {MAX_COEFFICIENT:g} [-] (a tyre on a floor: "
-                                 f"below 2), got {value!r}")  # fmt: skip
-        if self.lateral_friction == 0:
-            raise RobotError("skid_steer.lateral_friction must be positive: a skid-steered base turns against it")
+            low, high, what = RANGES[key]
+            if not low <= value <= high:
+                raise RobotError(f"skid_steer.{key} = {value!r} [-] is outside {low:g}..{high:g}, {what}")
+        if self.rolling_resistance >= self.lateral_friction:
+            raise RobotError(
+                f"skid_steer.rolling_resistance = {self.rolling_resistance!r} [-] is not below lateral_friction = "
+                f"{self.lateral_friction!r}: a wheel that resists rolling more than the floor holds it slides instead "
+                "(the model's wheels roll without longitudinal slip)"
+            )
         x = self.x_icr
         if x is not None and (isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x)):
             raise RobotError(f"skid_steer.x_icr must be a finite number [m], got {x!r}")

@@ -56,8 +56,18 @@ def test_defaults_are_said(tmp_path):
         ("[skid_steer]\nlateral_friction = -0.1", "skid_steer", "skid_steer.lateral_friction must be a finite number"),
         ("[skid_steer]\nrolling = 0.1", "skid_steer", "unknown key skid_steer.'rolling'"),
         # 1e300 overflowed the dynamics: "fit_residual is not finite ... check the motion's magnitudes"
-        ("[skid_steer]\nrolling_resistance = 1e300", "skid_steer", "skid_steer.rolling_resistance must be at most 10"),
-        ("[skid_steer]\nlateral_friction = 1e300", "skid_steer", "skid_steer.lateral_friction must be at most 10"),
+        ("[skid_steer]\nrolling_resistance = 1e300", "skid_steer", "skid_steer.rolling_resistance = 1e+300 [-] is "
+                                                                  "outside 0..0.3, a tyre's rolling resistance"),
+        ("[skid_steer]\nlateral_friction = 1e300", "skid_steer", "skid_steer.lateral_friction = 1e+300 [-] is "
+                                                                "outside 0.05..2, a tyre's sliding friction"),
+        # each of these was taken (below 10): a rolling resistance of 5, a floor 5 times as grippy as asphalt
+        ("[skid_steer]\nrolling_resistance = 0.45\nlateral_friction = 0.9", "skid_steer",
+         "skid_steer.rolling_resistance = 0.45 [-] is outside 0..0.3"),
+        ("[skid_steer]\nlateral_friction = 5.0", "skid_steer", "skid_steer.lateral_friction = 5.0 [-] is outside "
+                                                              "0.05..2"),
+        ("[skid_steer]\nlateral_friction = 0.01", "skid_steer", "skid_steer.lateral_friction = 0.01 [-] is outside"),
+        ("[skid_steer]\nrolling_resistance = 0.2\nlateral_friction = 0.1", "skid_steer",
+         "skid_steer.rolling_resistance = 0.2 [-] is not below lateral_friction = 0.1"),
         ("[skid_steer]\nlateral_friction = 0.5", "mecanum", "applies to a skid_steer base, not to a mecanum one"),
     ],  # fmt: skip
 )
