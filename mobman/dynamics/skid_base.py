@@ -322,8 +322,8 @@ def skid_summary(result: SkidTorqueResult) -> list[str]:
     weight = f.lateral_friction * result.mass * float(np.linalg.norm(result.robot.model.gravity.linear))
     return [
         "base: skid-steer, the model of Kozlowski and Pazderski (2004): ICR kinematics, rolling resistance "
-        f"{coefficient('rolling_resistance', 'f_r', f.rolling_resistance)}, lateral friction "
-        f"{coefficient('lateral_friction', 'mu', f.lateral_friction)}; ICR {_along(result.x_icr)} F "
+        f"{coefficient('rolling_resistance', 'f_r', f.rolling_resistance)}, lateral (sliding) friction "
+        f"{coefficient('lateral_friction', 'mu_lat', f.lateral_friction)}; ICR {_along(result.x_icr)} F "
         f"({_along(result.x_icr_com)} the centre of mass"
         + ("" if "x_icr" in f.given else ", default: the middle of the wheelbase")
         + "); normal loads from the "
@@ -331,6 +331,7 @@ def skid_summary(result: SkidTorqueResult) -> list[str]:
         f"skid-steer: the largest side torque is {side[i, k]:.4g} N m ({('left', 'right')[k]}, t={t[i]:.2f} s); "
         f"friction takes up to {np.max(sol.dissipated):.4g} W",
         f"skid-steer: the ICR assumption needs a sideways force up to {abs(sol.lateral_force[j]):.4g} N "
-        f"(t={t[j]:.2f} s), {abs(sol.lateral_force[j]) / weight:.1%} of mu m g: where it is large the ICR would move",
+        f"(t={t[j]:.2f} s), {abs(sol.lateral_force[j]) / weight:.1%} of mu_lat m g: where it is large the ICR "
+        "would move",
         f"skid-steer model limits: {LIMITS}",
     ]

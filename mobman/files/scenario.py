@@ -66,7 +66,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from mobman.analysis.contact import ContactGeometry
-from mobman.analysis.contact.analysis import DEFAULT_MU, parse_ground
+from mobman.analysis.contact.analysis import DEFAULT_MU, check_sliding_friction, parse_ground
 from mobman.analysis.verdicts import CutOff, Verdict, analyse
 from mobman.dynamics.inverse import TorqueResult
 from mobman.errors import MobmanError, ScenarioError, SingularKinematicsError, TrajectoryError, shown
@@ -621,6 +621,8 @@ def scenario_from_data(
         flags[key] = value
     try:
         mu = parse_ground(data.get("ground"))
+        given_mu = isinstance(data.get("ground"), dict) and "mu" in data["ground"]
+        check_sliding_friction(robot, mu, "ground.mu" if given_mu else "ground.mu (its default)")
     except MobmanError as exc:
         raise ScenarioError(str(exc)) from None
     no_effort, no_velocity = robot.unlimited_actuators()

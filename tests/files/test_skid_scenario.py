@@ -40,13 +40,14 @@ def test_a_given_icr_is_where_the_unicycle_motion_turns(tmp_path):
     v_y = -np.sin(q[:, 2]) * qd[:, 0] + np.cos(q[:, 2]) * qd[:, 1]
     np.testing.assert_allclose(v_y + 0.1 * qd[:, 2], 0.0, atol=1e-12)  # F's sideways speed: the ICR 0.1 m ahead
     assert np.max(np.abs(result.residual)) < 1e-12
-    assert "f_r = 0.04," in result.notes[0] and "mu = 0.7;" in result.notes[0] and "(default)" not in result.notes[0]
+    note = result.notes[0]
+    assert "f_r = 0.04," in note and "mu_lat = 0.7;" in note and "(default)" not in note
 
 
 def test_defaults_are_said(tmp_path):
     scenario = load_scenario(write(tmp_path, ""))
     note = torques(scenario.robot, scenario.motion()).notes[0]
-    assert "f_r = 0.02 (default)" in note and "mu = 0.5 (default)" in note and "the middle of the wheelbase" in note
+    assert "f_r = 0.02 (default)" in note and "mu_lat = 0.5 (default)" in note and "the middle of the wheelbase" in note
 
 
 @pytest.mark.parametrize(
@@ -69,6 +70,11 @@ def test_defaults_are_said(tmp_path):
         ("[skid_steer]\nrolling_resistance = 0.2\nlateral_friction = 0.1", "skid_steer",
          "skid_steer.rolling_resistance = 0.2 [-] is not below lateral_friction = 0.1"),
         ("[skid_steer]\nlateral_friction = 0.5", "mecanum", "applies to a skid_steer base, not to a mecanum one"),
+        # two numbers for one floor that contradict each other (it was taken, every sliding wheel "slid")
+        ("[skid_steer]\nlateral_friction = 0.9\n[ground]\nmu = 0.6", "skid_steer",
+         "skid_steer.lateral_friction = 0.9 is above ground.mu = 0.6: the floor's sliding friction cannot exceed"),
+        ("[skid_steer]\nlateral_friction = 0.9", "skid_steer",
+         "skid_steer.lateral_friction = 0.9 is above ground.mu (its default) = 0.8"),
     ],  # fmt: skip
 )
 def test_wrong_skid_steer_tables_are_refused_in_one_line(tmp_path, capsys, table, base, message):
@@ -95,3 +101,27 @@ def test_the_summary_does_not_call_a_sliding_base_no_slip(tmp_path, capsys):
     assert "no slip" not in out.stdout
     assert "the ICR constraint v_y + x_ICR omega = 0 of the skid-steer model holds" in out.stdout
     assert "the wheels slide sideways by design" in (tmp_path / "out" / "index.html").read_text()
+
+
+def test_the_friction_usage_is_judged_against_the_grounds_mu_and_says_so(tmp_path, capsys):
+    """One floor, two numbers: [ground] mu (its grip) judges the usage, [skid_steer] lateral_friction is the
+    model's sliding friction inside each wheel's force. The usage is |F| / (mu N) with F from the model:
+    doubling mu halves it; the wheels sliding sideways carry mu_lat N across."""
+    from mobman.analysis.contact import analyse_contact
+    from mobman.analysis.contact.geometry import ContactError
+
+    scenario = load_scenario(write(tmp_path, "[skid_steer]\nlateral_friction = 0.4\n[ground]\nmu = 0.5"))
+    result = torques(scenario.robot, scenario.motion())
+    one, two = analyse_contact(scenario.robot, result, 0.5), analyse_contact(scenario.robot, result, 1.0)
+    np.testing.assert_allclose(two.friction_usage, one.friction_usage / 2, rtol=1e-12)
+    sliding = np.abs(result.skid.sliding) > 0.05  # [m/s], where tanh(v / 1 mm/s) is 1 to 1e-40
+    np.testing.assert_allclose(np.abs(one.lateral[sliding]), 0.4 * result.skid.loads[sliding], rtol=1e-12)
+    force = np.hypot(one.longitudinal, one.lateral)
+    np.testing.assert_allclose(one.friction_usage * 0.5 * one.normal[:, list(one.geometry.drive)], force, rtol=1e-12)
+    with pytest.raises(ContactError, match="skid_steer.lateral_friction = 0.4 is above mu = 0.3"):
+        analyse_contact(scenario.robot, result, 0.3)
+    out = run(capsys, "torques", str(tmp_path / "s.toml"), "--out", str(tmp_path / "out"))
+    assert out.returncode == 0, out.stderr
+    assert ("friction (mu=0.5, the ground's grip, which judges the usage; mu_lat=0.4, the skid-steer model's "
+            "sideways sliding friction, is part of each wheel's force): peak usage") in out.stdout  # fmt: skip
+    assert "lateral (sliding) friction mu_lat = 0.4;" in out.stdout

@@ -53,7 +53,7 @@ def test_the_skid_steer_example_states_its_model_and_balances_power(tmp_path, ca
     assert out.returncode == 0, out.stderr
     summary = (tmp_path / "summary.txt").read_text()
     assert "the model of Kozlowski and Pazderski (2004)" in summary
-    assert "f_r = 0.03," in summary and "mu = 0.4;" in summary and "skid-steer model limits:" in summary
+    assert "f_r = 0.03," in summary and "mu_lat = 0.4;" in summary and "skid-steer model limits:" in summary
 
     scenario = load_scenario(EXAMPLES / "skid_steer_turn.toml")
     robot = scenario.robot
@@ -73,7 +73,8 @@ def test_the_skid_steer_example_states_its_model_and_balances_power(tmp_path, ca
     d_energy = (energy(t + h) - energy(t - h)) / (2 * h)
     np.testing.assert_allclose(power, d_energy + result.skid.dissipated, atol=POWER_RTOL * np.max(np.abs(power)))
     assert np.max(result.skid.dissipated) > 1.0
-    assert "!! SLIDES" not in summary and "friction (mu=0.8): peak usage 0.8" in summary, summary
+    assert "!! SLIDES" not in summary and "peak usage 0.8" in summary, summary
+    assert "friction (mu=0.8, the ground's grip, which judges the usage; mu_lat=0.4" in summary
 
 
 def test_the_pr2_example_runs_from_the_command_line(tmp_path, capsys):

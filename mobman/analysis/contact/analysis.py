@@ -61,6 +61,9 @@ class ContactResult:
         points: (N, K, 2) the contacts at each sample, root frame [m] (steered wheels and casters move with their
             steering joints); None: fixed at ``geometry.points``.
         differential: the labels are a differential drive's (left, right drive wheel).
+        sliding_friction: on a skid-steered base, its model's sideways sliding friction mu_lat [-]
+            (:class:`mobman.robot.skid_friction.SkidFriction`), part of every wheel's force; None elsewhere. The
+            usage is judged against ``mu``, the ground's grip, which it may not exceed (:func:`check_sliding_friction`).
     """
 
     t: NDArray[np.float64]
@@ -78,6 +81,7 @@ class ContactResult:
     mu: float
     points: NDArray[np.float64] | None = None
     differential: bool = True
+    sliding_friction: float | None = None
 
     def to_world(self, points: NDArray[np.float64]) -> NDArray[np.float64]:
         """(N, P, 2) world (x, y) [m] of points fixed in the root frame (P, 2), or given per sample (N, P, 2)."""
@@ -170,6 +174,7 @@ def analyse_contact(
         geometry: the contacts (default: :func:`contact_geometry` of ``robot``).
     """
     mu = check_mu(mu, "mu")
+    check_sliding_friction(robot, mu)
     geom = contact_geometry(robot) if geometry is None else geometry
     wrench = ground_wrench(robot, result)
     zmp = zero_moment_point(wrench, geom.ground_z)
@@ -216,7 +221,21 @@ def analyse_contact(
         t=result.motion.t, pose=pose, geometry=geom, wrench=wrench, zmp=zmp, zmp_root=zmp_root,
         tip_margin=margin, force_angle=beta, normal=normal, longitudinal=longitudinal, lateral=lateral,
         friction_usage=usage, mu=mu, points=points, differential=robot.is_differential,
+        sliding_friction=None if robot.skid is None else robot.skid.lateral_friction,
     )  # fmt: skip
+
+
+def check_sliding_friction(robot: Robot, mu: float, where: str = "mu") -> None:
+    """On a skid-steered base, its sideways sliding friction mu_lat may not exceed the ground's grip ``mu``
+    (``where`` names it): one floor cannot hold a tyre sliding across it harder than it holds one that grips,
+    and every wheel that slid would use more than its friction by construction. A :class:`ContactError`."""
+    skid = getattr(robot, "skid", None)
+    if skid is not None and skid.lateral_friction > mu:
+        raise ContactError(
+            f"skid_steer.lateral_friction = {skid.lateral_friction:g} is above {where} = {mu:g}: the floor's sliding "
+            "friction cannot exceed its grip; give the ground's mu (its [ground] table) at least the lateral friction, "
+            "or a smaller lateral_friction"
+        )
 
 
 def _sample(wrench: GroundWrench, i: int) -> GroundWrench:
@@ -267,6 +286,14 @@ def contact_columns(res: ContactResult) -> tuple[dict[str, NDArray[np.float64]],
     return cols, units
 
 
+def _sliding(res: ContactResult) -> str:
+    """What the friction line adds on a skid-steered base: the two coefficients and which judges the usage."""
+    if res.sliding_friction is None:
+        return ""
+    return (f", the ground's grip, which judges the usage; mu_lat={res.sliding_friction:g}, the skid-steer "
+            "model's sideways sliding friction, is part of each wheel's force")  # fmt: skip
+
+
 def contact_summary(res: ContactResult) -> list[str]:
     """Summary lines: the smallest tip-over margin and friction reserve with their times, flagged when broken."""
     margin, at = res.min_tip_margin
@@ -279,7 +306,8 @@ def contact_summary(res: ContactResult) -> list[str]:
     return [
         f"tip-over margin (ZMP to support polygon edge): min {margin:.4f} m at t={at:.2f} s; "
         f"force-angle measure min {beta:.4g} N rad{tip}",
-        f"friction (mu={res.mu:g}): peak usage {usage:.3f} ({res.wheel_name(wheel).replace(' drive', '')}) "
+        f"friction (mu={res.mu:g}{_sliding(res)}): peak usage {usage:.3f} "
+        f"({res.wheel_name(wheel).replace(' drive', '')}) "
         f"at t={when:.2f} s, "
         f"reserve {1.0 - usage:.3f}{slide}",
         f"lowest normal load {lowest:.2f} N at {res.geometry.names[k]}"
