@@ -10,11 +10,14 @@ the wheels' no-slip rows A(q) v = 0 (:class:`constraints.RollingWheelConstraint`
   start). The rate is exact from the platform's velocity and acceleration, beta_dot = (v_P x v_P')_z / |v_P|^2;
   the acceleration is its exact derivative, beta_ddot = (v_P x v_P'')_z / |v_P|^2 - 2 beta_dot (v_P . v_P') /
   |v_P|^2 (v_P'' from the platform's jerk, :attr:`mobman.motion.Motion.platform_jerk`: polynomial, soft-motion
-  and per-axis platforms give it); a motion without jerk (a path, waypoints, a retimed or recorded motion) gets
-  the second-order finite difference of the exact rates (``numpy.gradient``), stated in the summary.
+  and per-axis platforms give it, and motions retimed from them); a motion without jerk (unicycle, path and
+  waypoint platforms, a recorded motion) gets the second-order finite difference of the exact rates
+  (``numpy.gradient``), stated in the summary.
 - swivel angles of off-centred casters (role ``caster``, trail d): an ODE from the initial angle (0 unless given,
   the URDF's), s beta_dot = a(beta) . v_P / d - phi_dot (the caster's sideways row), integrated by DOP853 on the
   platform motion's cubic Hermite interpolant (the samples' velocities and accelerations) at 1e-10.
+- a motion that gives its base's angles (:attr:`mobman.motion.Motion.base_angle`: a retimed path's, functions
+  of s) has them used instead of the two rules above and of the spins' integration below.
 - wheel spins and caster swivel rates: the least-squares solution of A_u v_u = -A_k v_k (u: the spins and the
   casters' swivels, k: platform, arm and steered joints), then the accelerations as its exact time derivative,
   v_u' = A_u^+ (-(A_k a_k + A_dot v)) + (A_u^T A_u)^-1 A_u_dot^T r (r = -A v, the residual: the second term

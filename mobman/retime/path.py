@@ -32,8 +32,10 @@ wheel's rows A(q) v = 0 are linear and homogeneous in v):
 So the base's joint velocities are V_s s' and their accelerations V_s s'' + V_ss s'^2, with V_s, V_ss the
 base kinematics of the path taken as a motion in s (:func:`mobman.dynamics.bases.base_kinematics`), and the
 minimum-norm efforts (a pseudo-inverse, linear in h) and the multipliers of every wheel's rows stay affine
-in (s'', s'^2). A steered wheel's V_ss is a finite difference of its exact V_s (a path in s carries no jerk;
-``torques()`` is exact where the motion gives its platform's jerk).
+in (s'', s'^2). A steered wheel's V_ss is exact where the path's platform gives its jerk (polynomial,
+soft-motion and per-axis platforms: the path in s carries it, as ``torques()`` takes it), else a finite
+difference of its exact V_s. The base's angles along the path (``wheel_angle``, with V_s as
+``base_rate``) give the retimed motion's (:meth:`PathCoefficients.base_angle_at`).
 A skid-steer base is refused: its Coulomb friction, proportional to loads that themselves depend on
 (s'', s'^2) and signed by the sliding velocity, is not affine in them.
 """

@@ -124,9 +124,11 @@ def _all_bounds(
 
 
 def scaled_motion(path: GeometricPath, k: float, t: Arr) -> Motion:
-    """q(k t) and its exact derivatives k q_s, k^2 q_ss, k^3 q_sss at times ``t`` [s]."""
+    """q(k t) and its exact derivatives k q_s, k^2 q_ss, k^3 q_sss at times ``t`` [s] (the platform's jerk too,
+    where the path gives it)."""
     p = path.sample(np.minimum(k * np.asarray(t, dtype=float), path.length))
-    return Motion(np.asarray(t, dtype=float), p.q, k * p.q_dot, k**2 * p.q_ddot, k**3 * p.joint_jerk)
+    platform = None if p.platform_jerk is None else k**3 * p.platform_jerk
+    return Motion(np.asarray(t, dtype=float), p.q, k * p.q_dot, k**2 * p.q_ddot, k**3 * p.joint_jerk, platform)
 
 
 def scale_uniformly(
