@@ -11,9 +11,10 @@ A grid only enforces the limits at its points. Between them the quantities
 still vary with s, so after each solve every quantity (efforts, speeds and
 the ground rows with the exact lateral share) is evaluated on the grid ten
 times denser (:mod:`mobman.retime.between`); where one exceeds its bound on
-an interval, that interval's bound is tightened by the excess and the grid
-problem is solved again, until nothing exceeds (at most :data:`ROUNDS`
-solves). Whatever still exceeds then is listed in ``Retiming.violations``:
+an interval, that interval's bound is tightened by the excess below the row's
+value at the interval's ends (:func:`_tightened`, :func:`_gain`; a speed's cap
+from the law's own s'^2 there) and the grid problem is solved again, until
+nothing exceeds (at most :data:`ROUNDS` solves). Whatever still exceeds then is listed in ``Retiming.violations``:
 the motion is returned, but it does not keep its limits, and
 ``mobman retime`` refuses to write it.
 """
@@ -349,6 +350,7 @@ def retime(
     xmax = speed_limit.copy()
     share = None if ground_rows is None else ground_rows.share(ground_rows.yc[on_grid], on_grid)
     rounds = 0
+    before: tuple[Arr, Arr, Arr, Arr] | None = None  # the last round's excesses and end values (the gains)
     while True:
         rounds += 1
         a, b, c, gmat = _grid_rows(problem, ground_rows, share, on_grid)
@@ -359,7 +361,7 @@ def retime(
         except StageInfeasible as exc:
             where = s[min(exc.stage, len(s) - 1)]
             raise RetimeError(f"cannot retime the path: {exc} (s={where:.4g} s of the path)") from exc
-        top, bottom, speed = _between(problem, ground_rows, co, s, sol)
+        top, bottom, speed, ends = _between(problem, ground_rows, co, s, sol)
         over_hi = top - np.append(problem.bound, np.zeros(n_g))  # excess over the true bound (ground rows: <= 0)
         over_lo = np.full_like(over_hi, -np.inf)
         over_lo[:, :n_e] = -problem.bound - bottom[:, :n_e]
@@ -368,11 +370,16 @@ def retime(
         exceeds = (over_hi > tol).any() or (over_lo > tol).any() or (vratio > 1 + EXCESS_RTOL).any()
         if not (check_between and exceeds) or rounds == ROUNDS:
             break
-        hi -= np.where(over_hi > tol, over_hi * 1.01 + tol, 0.0)
-        lo += np.where(over_lo > tol, over_lo * 1.01 + tol, 0.0)
-        shrink = np.where(vratio > 1 + EXCESS_RTOL, (1 - EXCESS_RTOL) / vratio**2, 1.0)
-        xmax[:-1] *= shrink
-        xmax[1:] *= shrink
+        small = np.append(problem.bound, np.ones(n_g)) * GAIN_BELOW  # the excesses a gain may multiply
+        up = over_hi * 1.01 * _gain(over_hi, ends[0], None if before is None else before[::2], small) + tol
+        down = over_lo * 1.01 * _gain(over_lo, -ends[1], None if before is None else before[1::2], small) + tol
+        before = (over_hi, over_lo, ends[0], -ends[1])
+        hi = np.where(over_hi > tol, _tightened(hi, ends[0], ends[2], up), hi)
+        lo = -np.where(over_lo > tol, _tightened(-lo, -ends[1], -ends[3], down), -lo)
+        fast = vratio > 1 + EXCESS_RTOL  # a speed peaks above its limit between the grid points: s'^2, linear in s
+        shrink = np.where(fast, (1 - EXCESS_RTOL) / vratio**2, 1.0)  # on the interval, scales it by 1 / vratio
+        xmax[:-1] = np.where(fast, np.minimum(xmax[:-1], sol.x[:-1]) * shrink, xmax[:-1])  # from the law's own
+        xmax[1:] = np.minimum(xmax[1:], np.where(fast, np.minimum(xmax[1:], sol.x[1:]) * shrink, xmax[1:]))
         if ground_rows is not None and rounds < RELINEARISE:
             share = ground_rows.share(_quantities(ground_rows, sol, on_grid), on_grid)
     violations = _violations(problem, ground_rows, top, bottom, speed, vmax, limits, s)
@@ -399,22 +406,67 @@ def _quantities(ground: GroundPath, sol: Reachability, on_grid: NDArray[np.int64
     return ground.ya[on_grid] * u[:, None] + ground.yb[on_grid] * sol.x[:, None] + ground.yc[on_grid]
 
 
+GAIN = (1.0, 10.0)
+"""Least and largest tightening per unit of excess between the grid points (:func:`_gain`)."""
+GAIN_BELOW = 1e-4
+"""A gain applies to excesses below this fraction of their bound (ground rows: of 1 m or the weight): the
+tightening never loosens, so an overshoot would slow the law for good; below it, by at most 1e-3 of a limit."""
+
+
+def _gain(over: Arr, end: Arr, before: tuple[Arr, Arr] | None, small: Arr) -> Arr:
+    """How far each row's value at the interval's ends must fall for its excess between them to fall by one: the
+    last round's fall of the end value over the fall of the excess (a secant), within :data:`GAIN` (1 without a
+    last round, where either did not fall or where the excess is not ``small``). Where a row peaks between the
+    grid points its excess falls by less than its ends (by half on MPO-700's steered base near the start): a
+    gain of 1 would take a solve per halving.
+    """
+    if before is None:
+        return np.ones_like(over)
+    last_over, last_end = before
+    with np.errstate(invalid="ignore", divide="ignore"):
+        fell, lowered = last_over - over, last_end - end
+        gain = np.where((fell > 0) & (lowered > 0) & (over < small), lowered / fell, 1.0)
+    return np.clip(np.nan_to_num(gain, nan=1.0, posinf=GAIN[1]), *GAIN)
+
+
+def _tightened(bound: Arr, end: Arr, rest: Arr, excess: Arr) -> Arr:
+    """An interval's upper bound on a row that exceeded it between the grid points by ``excess``.
+
+    The bound is lowered by the excess below the row's larger value at the interval's two ends under the last
+    law (``end``), not only below the bound itself: a row with slack at the ends (it peaks between them) would
+    otherwise need as many solves as its slack holds excesses (MPO-700's steered base, a friction row at
+    grid 200: 16 solves, still broken; now 7). That step stops halfway to the row's value at rest there
+    (``rest``), which the grid problem must keep feasible, but never short of the bound minus the excess.
+    """
+    reached = np.minimum(bound, end)
+    floor = rest + 0.5 * (reached - rest)
+    return np.minimum(bound - excess, np.maximum(reached - excess, floor))
+
+
 def _between(
     problem: _Problem, ground: GroundPath | None, co: PathCoefficients, s: Arr, sol: Reachability
-) -> tuple[Arr, Arr, Arr]:
-    """Per interval: the largest and smallest value of every row (ground rows with the exact share) and |speed|."""
+) -> tuple[Arr, Arr, Arr, tuple[Arr, Arr, Arr, Arr]]:
+    """Per interval: the largest and smallest value of every row (ground rows with the exact share), |speed|,
+    and at the interval's two ends (the grid points) the row's larger and smaller value under the law and at
+    rest."""
     xd, ud = dense_law(sol.x, sol.u)
     idx = interval_samples(len(s))
     x3, u3 = xd[..., None], ud[..., None]
     values = problem.a[idx] * u3 + problem.b[idx] * x3 + problem.c[idx]
+    rest = problem.c[idx[:, [0, -1]]]
     if ground is not None:
         y = ground.ya[idx] * u3 + ground.yb[idx] * x3 + ground.yc[idx]
         flat = y.reshape(-1, y.shape[-1])
         rows = ground.exact_rows(flat, idx.ravel()).reshape(idx.shape + (-1,))
         values = np.concatenate([values, rows], axis=-1)
+        at_ends = idx[:, [0, -1]]
+        still = ground.exact_rows(ground.yc[at_ends].reshape(-1, flat.shape[-1]), at_ends.ravel())
+        rest = np.concatenate([rest, still.reshape(at_ends.shape + (-1,))], axis=-1)
     top, bottom = interval_extremes(values)
     vtop, vbottom = interval_extremes(co.w[idx] * np.sqrt(x3))
-    return top, bottom, np.maximum(vtop, -vbottom)
+    ends = values[:, [0, -1]]
+    extremes = (ends.max(axis=1), ends.min(axis=1), rest.max(axis=1), rest.min(axis=1))
+    return top, bottom, np.maximum(vtop, -vbottom), extremes
 
 
 def _violations(

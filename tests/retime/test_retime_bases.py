@@ -269,3 +269,42 @@ def test_least_peak_redundancy_is_refused(mecanum, tmp_path):
     robot = load_robot(mecanum.robot.source, base="mecanum", redundancy="minimum_peak")
     with pytest.raises(RetimeError, match="minimum_peak"):
         retime(robot, GeometricPath.of_scenario(mecanum), grid=GRID)
+
+
+MPO_LIKE = """robot = "steered.urdf"
+[time]
+duration = 4.0
+dt = 0.02
+[platform]
+type = "holonomic"
+x = { type = "soft_motion", start = 0.0, goal = 0.3, jmax = 1.0, amax = 0.3, vmax = 0.25 }
+y = { type = "soft_motion", start = 0.0, goal = 0.5, jmax = 1.0, amax = 0.3, vmax = 0.3 }
+phi = { type = "poly5", start = [0.0], goal = [0.6] }
+[outputs]
+figures = false
+animation = false
+"""
+
+
+def test_the_tightening_between_grid_points_converges_where_a_row_peaks_between_them(tmp_path):
+    """Four powered wheel pairs in MPO-700's layout (0.48 m by 0.36 m, wheels 0.045 m beside their axes, as PR2's)
+    slide sideways while turning, mu = 0.6, grid 380: a friction row near the start peaks between two grid
+    points, its excess halving with each solve, and a speed elsewhere peaks where its ends had slack. The
+    tightening took all 16 solves (on MPO-700's own description at grid 200 it ended still broken, and retime
+    refused its own law); it now follows each row's ends and its observed gain: 7. The retimed motion's own
+    contact analysis (torques and ground forces recomputed at 10 samples per interval) keeps every wheel's
+    friction usage within mu."""
+    from mobman.retime.optimal import ROUNDS
+
+    b = bu.Base(wheelbase=0.48, track=0.36, radius=0.09, wheel_width=0.04, wheel_mass=1.0, caster_mass=2.0,
+                wheel_offset_y=0.045)  # fmt: skip
+    write(tmp_path, bu.caster_pr2_urdf(b), "steered.urdf")
+    (tmp_path / "mpo.toml").write_text(MPO_LIKE)
+    scenario = load_scenario(tmp_path / "mpo.toml")
+    robot, path = scenario.robot, GeometricPath.of_scenario(scenario)
+    assert robot.base_kind == "caster"  # PR2's kind: wheel pairs beside their powered rotation axes
+    ours = retime(robot, path, grid=380, ground=GroundOptions(0.6))
+    assert ours.violations == () and ours.rounds <= ROUNDS // 2, ours.rounds
+    t = np.linspace(0.0, ours.duration, 10 * 380 + 1)
+    contact = analyse_contact(robot, torques(robot, retimed_motion(path, t, *ours.time_law(t))), 0.6)
+    assert contact.max_friction_usage[0] <= 1 + LIMIT_RTOL
