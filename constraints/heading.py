@@ -151,7 +151,8 @@ def solve_in_heading_frame(
                 "the actuators cannot move the robot along every free direction (S^T E is singular)"
             ) from exc
         tau = h_h @ (s_h @ inverse.T)  # tau = P^-1 S_h^T T h, one constant (nv, m) map
-        r = tau @ e_heading.T - h_h  # T (E tau - h), (N, nv)
+        r = tau @ e_heading.T
+        r -= h_h  # T (E tau - h), (N, nv)
     else:
         if e is None:
             raise ShapeError("solve_in_heading_frame needs E(q) or a constant T E")
@@ -162,7 +163,8 @@ def solve_in_heading_frame(
         tau = solve_projected(p, b)
         r = (e_h @ tau[..., None])[..., 0] - h_h
     mu = r @ frame.multiplier_map.T  # heading-frame multipliers, (N, k)
-    fit = _norms(r - mu @ frame.matrix)
+    misfit = mu @ frame.matrix
+    fit = _norms(np.subtract(r, misfit, out=misfit))
     lam = frame.rows_to_world(mu, c, s)
     residual = _norms(frame.to_heading(vs, c, s) @ frame.matrix.T)
     return np.asarray(tau, dtype=float), lam, fit, residual

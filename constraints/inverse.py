@@ -32,7 +32,7 @@ stacked per-state matrices and null spaces (:func:`solve_constrained`).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 import numpy as np
 import pinocchio as pin
@@ -112,16 +112,18 @@ def batched_rnea(
     v: NDArray[np.float64],
     a: NDArray[np.float64],
     data: pin.Data | None = None,
+    pool: pin.ModelPool | None = None,
 ) -> NDArray[np.float64]:
     """M(q) a + V(q, v) for states stacked by row (N, nq), (N, nv), (N, nv): shape (N, nv).
 
     Pinocchio's ``rneaInParallel`` on one thread where this Pinocchio has it (4.1 does)
-    for :data:`POOL_MIN_STATES` states or more, a ``pin.rnea`` loop (reusing ``data``) otherwise.
+    for :data:`POOL_MIN_STATES` states or more (over ``pool`` when given, a ``pin.ModelPool(model, 1)``),
+    a ``pin.rnea`` loop (reusing ``data``) otherwise.
     """
     n = q.shape[0]
     if n >= POOL_MIN_STATES and hasattr(pin, "rneaInParallel"):
         out = np.empty((model.nv, n), order="F")  # out.T is (N, nv), C-ordered
-        pool = pin.ModelPool(model, 1)
+        pool = pin.ModelPool(model, 1) if pool is None else pool
         # (N, nq) C-ordered arrays are (nq, N) Fortran-ordered ones once transposed: no copy.
         pin.rneaInParallel(1, pool, q.T, v.T, a.T, out)
         return out.T
@@ -162,7 +164,30 @@ def inverse_dynamics(
             f"constraint (nq={constraint.nq}, nv={constraint.nv}) and actuation (nv={actuation.nv}) "
             f"do not fit the model (nq={model.nq}, nv={model.nv})"
         )
-    h = batched_rnea(model, q, v, a, data)
+    if n <= BLOCK_STATES:
+        return _solve(model, constraint, actuation, q, v, a, data, None)
+    pool = pin.ModelPool(model, 1) if hasattr(pin, "rneaInParallel") else None
+    blocks = [
+        _solve(model, constraint, actuation, q[i : i + BLOCK_STATES], v[i : i + BLOCK_STATES],
+               a[i : i + BLOCK_STATES], data, pool)
+        for i in range(0, n, BLOCK_STATES)
+    ]  # fmt: skip
+    return InverseDynamics(*(np.concatenate([getattr(b, f.name) for b in blocks]) for f in fields(InverseDynamics)))
+
+
+BLOCK_STATES = 2048
+"""States solved together by :func:`inverse_dynamics`: a longer motion is solved block by block, so that each
+block's temporaries (the RNEA's output, the solve's products: a few (2048, nv) arrays) are small and the allocator
+hands the same memory to the next block, instead of mapping fresh pages for every array of every state at once
+(one page fault per 4 KiB, 2-3 us each on a virtual machine: about 1,000 faults, a sixth of the RNEA's time, for
+4,001 TIAGo states solved at once)."""
+
+
+def _solve(model: pin.Model, constraint: PfaffianConstraint, actuation: Actuation, q: NDArray[np.float64],
+           v: NDArray[np.float64], a: NDArray[np.float64], data: pin.Data | None, pool: pin.ModelPool | None,
+           ) -> InverseDynamics:  # fmt: skip
+    """:func:`inverse_dynamics` for checked states, all at once."""
+    h = batched_rnea(model, q, v, a, data, pool)
     frame = constraint.heading_frame
     if frame is not None:
         e_heading = actuation.heading_matrix(frame)

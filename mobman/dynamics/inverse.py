@@ -32,7 +32,6 @@ from numpy.typing import NDArray
 from constraints import (
     InverseDynamics,
     JointActuation,
-    ModelError,
     PlanarRollingConstraint,
     RollingWheelConstraint,
     inverse_dynamics,
@@ -40,10 +39,9 @@ from constraints import (
 from mobman.dynamics.paper_model import PaperActuation, PaperConstraint
 from mobman.errors import DynamicsError, NonFiniteError
 from mobman.motion import Motion
-from mobman.robot.frames import frame_positions
 from mobman.robot.kinematics import wheel_accelerations, wheel_angles, wheel_rates
 from mobman.robot.pinocchio_model import dissipative_efforts
-from mobman.robot.robot import ROOT_JOINT, Robot
+from mobman.robot.robot import Robot
 
 
 @dataclass(frozen=True)
@@ -128,7 +126,10 @@ def transmission(robot: Robot, joint_efforts: NDArray[np.float64], rates: NDArra
     times its multiplier.
     """
     damping, friction = robot.dissipation()
-    total = joint_efforts + dissipative_efforts(damping, friction, rates)
+    total = dissipative_efforts(damping, friction, rates)
+    total += joint_efforts
+    if (*robot.base_actuators, *robot.driven_joints) == robot.actuators:  # C = I: no joint follows another
+        return total
     return total @ robot.coupling_matrix()
 
 
@@ -143,27 +144,30 @@ def _wheels(robot: Robot, motion: Motion) -> tuple[NDArray[np.float64], ...]:
 
 def end_effector_positions(robot: Robot, q: NDArray[np.float64]) -> NDArray[np.float64]:
     """World (x, y, z) [m] of the end-effector frame for motion coordinates (N, 3 + n_arm), all at once."""
-    return frame_positions(robot.reduced_model, robot.end_effector, robot.reduced_configurations(q))
+    return robot.end_effector_chain.positions(robot.reduced_configurations(q))
 
 
-def _result(robot: Robot, motion: Motion, sol: InverseDynamics, lam: NDArray[np.float64], wheels) -> TorqueResult:
-    """A TorqueResult with the Eq. (11) residual and the end-effector positions of ``motion``."""
-    phi = motion.q[:, 2]
+def _result(robot: Robot, motion: Motion, sol: InverseDynamics, lam: NDArray[np.float64], wheels,  # noqa: ANN001
+            end_effector: NDArray[np.float64] | None = None, heading: tuple[NDArray[np.float64], ...] | None = None,
+            ) -> TorqueResult:  # fmt: skip
+    """A TorqueResult with the Eq. (11) residual and the end-effector positions of ``motion`` (unless the caller
+    has them, ``end_effector``); ``heading``: cos phi, sin phi of the motion when the caller has them."""
+    c, s = (np.cos(motion.q[:, 2]), np.sin(motion.q[:, 2])) if heading is None else heading
     qd = motion.q_dot
-    residual = qd[:, 0] * np.sin(phi) - qd[:, 1] * np.cos(phi) + robot.reference_offset * qd[:, 2]  # Eq. (11)
+    residual = qd[:, 0] * s - qd[:, 1] * c + robot.reference_offset * qd[:, 2]  # Eq. (11)
     rate, acc, angle = wheels
-    reduced_q, driven_rates, _ = robot.reduced_state(motion.q, motion.q_dot, motion.q_ddot)
-    rates = np.hstack([rate, driven_rates[:, 3:]])
+    if end_effector is None:
+        end_effector = end_effector_positions(robot, motion.q)
     return TorqueResult(
         motion=motion,
         actuators=robot.actuators,
-        tau=transmission(robot, sol.tau, rates),
+        tau=transmission(robot, sol.tau, np.hstack([rate, robot.driven_rates(qd)])),
         lam=lam,
         residual=residual,
         wheel_rate=rate,
         wheel_acc=acc,
         wheel_angle=angle,
-        end_effector=frame_positions(robot.reduced_model, robot.end_effector, reduced_q),  # as end_effector_positions
+        end_effector=end_effector,
         fit_residual=sol.fit_residual,
         robot=robot,
     )
@@ -184,7 +188,7 @@ def _formulation_a(robot: Robot, motion: Motion) -> TorqueResult:
     constraint, actuation = paper_formulation(robot)
     q, v, a = robot.reduced_state(motion.q, motion.q_dot, motion.q_ddot)
     sol = inverse_dynamics(robot.reduced_model, constraint, actuation, q, v, a)
-    return _result(robot, motion, sol, sol.lam[:, 0], _wheels(robot, motion))
+    return _result(robot, motion, sol, sol.lam[:, 0], _wheels(robot, motion), robot.end_effector_chain.positions(q))
 
 
 def wheels_have_inertia(robot: Robot) -> bool:
@@ -287,9 +291,8 @@ def _general(robot: Robot, motion: Motion) -> TorqueResult:
         residual = qd[:, 0] * np.sin(phi) - qd[:, 1] * np.cos(phi) + robot.reference_offset * qd[:, 2]  # Eq. (11)
     else:
         residual = kin.residual
-    _, driven_rates, _ = robot.reduced_state(motion.q, motion.q_dot, motion.q_ddot)
     motor_rates = kin.rate[:, [kin.joints.index(m) for m in robot.base_actuators]]
-    rates = np.hstack([motor_rates, driven_rates[:, 3:]])
+    rates = np.hstack([motor_rates, robot.driven_rates(motion.q_dot)])
     redundant = sol.internal.shape[2] if sol.internal.ndim == 3 else 0
     notes = []
     if kin.steering_acc_rule:
@@ -357,12 +360,15 @@ def _skid(robot: Robot, motion: Motion) -> TorqueResult:
 
 def _formulation_b(robot: Robot, motion: Motion) -> TorqueResult:
     """Formulation (b) as a TorqueResult; ``lam`` the sideways force (module docstring of :func:`torques`)."""
-    wheels = _wheels(robot, motion)
-    sol = wheel_solution(robot, motion, wheels)
-    phi = motion.q[:, 2]
-    normal = np.stack([-np.sin(phi), np.cos(phi)], -1)
-    sideways = -sum(np.sum(sol.lam[:, 2 * i : 2 * i + 2] * normal, axis=1) for i in range(len(robot.wheels)))
-    return _result(robot, motion, sol, np.asarray(sideways, dtype=float), wheels)
+    wheels = rate, acc, angle = _wheels(robot, motion)
+    q, v, a = robot.full_state(motion.q, motion.q_dot, motion.q_ddot, angle, rate, acc)
+    sol = _wheel_solve(robot, q, v, a)
+    c, s = heading = np.cos(motion.q[:, 2]), np.sin(motion.q[:, 2])
+    sideways = np.zeros(len(c))  # the world (x, y) force on wheel i is -lam[:, 2i:2i + 2]; n(phi) = (-sin, cos)
+    for i in range(len(robot.wheels)):
+        sideways = sideways + (sol.lam[:, 2 * i] * -s + sol.lam[:, 2 * i + 1] * c)
+    lam = -sideways
+    return _result(robot, motion, sol, lam, wheels, robot.full_end_effector_chain.positions(q), heading)
 
 
 def wheel_solution(
@@ -383,11 +389,14 @@ def wheel_solution(
     root body, else from the wheel Jacobians state by state.
     """
     rate, acc, angle = _wheels(robot, motion) if wheels is None else wheels
-    q, v, a = robot.full_state(motion.q, motion.q_dot, motion.q_ddot, angle, rate, acc)
-    constraint: PlanarRollingConstraint | RollingWheelConstraint
-    try:
-        constraint = PlanarRollingConstraint.from_model(robot.model, ROOT_JOINT, robot.wheels)
-    except ModelError:  # e.g. a wheel behind a suspension joint: the general path
+    return _wheel_solve(robot, *robot.full_state(motion.q, motion.q_dot, motion.q_ddot, angle, rate, acc))
+
+
+def _wheel_solve(robot: Robot, q: NDArray[np.float64], v: NDArray[np.float64], a: NDArray[np.float64]
+                 ) -> InverseDynamics:  # fmt: skip
+    """:func:`wheel_solution` for the full model's states."""
+    constraint: PlanarRollingConstraint | RollingWheelConstraint | None = robot.planar_wheel_rows
+    if constraint is None:  # e.g. a wheel behind a suspension joint: the general path
         constraint = RollingWheelConstraint(robot.model, robot.wheels)
     joints = (robot.wheels[0].joint, robot.wheels[1].joint, *robot.driven_joints)
     actuation = JointActuation(robot.model, joints)

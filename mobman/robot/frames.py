@@ -65,47 +65,79 @@ def _chain(model: pin.Model, joint_id: int) -> list[tuple[pin.SE3, str, Arr, int
     return steps
 
 
-def _rotate(p: Arr, axis: Arr, c: Arr, s: Arr) -> Arr:
-    """Points (N, 3) turned about a unit axis by angles given as cos, sin (N,)."""
+Column = Arr | float
+"""One coordinate of the carried point over every configuration (N,), or a constant while no joint has moved it."""
+
+
+def _sum(terms: list[tuple[float, Column]], constant: float) -> Column:
+    """constant + sum of coefficient * value, leaving out zero coefficients (an exact 0 adds nothing)."""
+    out: Column = constant
+    for k, value in terms:
+        if k != 0.0:
+            out = out + (value if k == 1.0 else -value if k == -1.0 else k * value)
+    return out
+
+
+def _turn(p: list[Column], axis: Arr, c: Arr, s: Arr) -> list[Column]:
+    """The point's coordinates turned about a unit axis by angles given as cos, sin (N,)."""
     i = int(np.argmax(np.abs(axis)))
     if abs(axis[i]) == 1.0:  # a coordinate axis (+-x, y or z): turn the other two coordinates
         j, k = (i + 1) % 3, (i + 2) % 3
         s = s if axis[i] > 0 else -s
-        out = p.copy()
-        out[:, j] = c * p[:, j] - s * p[:, k]
-        out[:, k] = s * p[:, j] + c * p[:, k]
+        out = list(p)
+        out[j] = c * p[j] - s * p[k]
+        out[k] = s * p[j] + c * p[k]
         return out
-    along = (p @ axis)[:, None] * axis  # Rodrigues' formula
-    return c[:, None] * (p - along) + s[:, None] * np.cross(axis, p) + along
+    along = _sum([(float(axis[m]), p[m]) for m in range(3)], 0.0)  # Rodrigues' formula
+    cross = (axis[1] * p[2] - axis[2] * p[1], axis[2] * p[0] - axis[0] * p[2], axis[0] * p[1] - axis[1] * p[0])
+    return [c * (p[m] - along * axis[m]) + s * cross[m] + along * axis[m] for m in range(3)]
+
+
+class FrameChain:
+    """The chain from the world to one frame of a model, read once; :meth:`positions` for many configurations.
+
+    The frame's origin is carried from the leaf to the root, p <- M_j X_j(q_j) p, one coordinate array at a
+    time: points only, no rotation matrices per state, and a placement's zero entries (most of a URDF's
+    quarter turns) cost nothing.
+    """
+
+    def __init__(self, model: pin.Model, frame: str) -> None:
+        self.model, self.frame_id = model, model.getFrameId(frame)
+        target = model.frames[self.frame_id]
+        self.origin = tuple(float(x) for x in target.placement.translation)
+        chain = _chain(model, target.parentJoint)
+        self.steps = None if chain is None else [
+            (kind, axis, iq, None if np.array_equal(m.rotation, np.eye(3)) else m.rotation.copy(), m.translation.copy())
+            for m, kind, axis, iq in reversed(chain)
+        ]  # fmt: skip
+
+    def positions(self, q: Arr) -> Arr:
+        """World position [m] of the frame for configurations (N, nq): shape (N, 3)."""
+        q = np.asarray(q, dtype=float)
+        n = len(q)
+        out = np.empty((n, 3))
+        if self.steps is None:  # a joint the chain does not know: Pinocchio, state by state
+            data = self.model.createData()
+            for i, qi in enumerate(q):
+                pin.framesForwardKinematics(self.model, data, qi)
+                out[i] = data.oMf[self.frame_id].translation
+            return out
+        p: list[Column] = list(self.origin)
+        for kind, axis, iq, rotation, translation in self.steps:
+            if kind == "P":
+                p = [p[m] + axis[m] * q[:, iq] if axis[m] != 0.0 else p[m] for m in range(3)]
+            elif kind == "R":
+                p = _turn(p, axis, np.cos(q[:, iq]), np.sin(q[:, iq]))
+            else:  # "C": (cos, sin) stored
+                p = _turn(p, axis, q[:, iq], q[:, iq + 1])
+            if rotation is not None:
+                p = [_sum([(float(rotation[m, k]), p[k]) for k in range(3)], 0.0) for m in range(3)]
+            p = [p[m] + translation[m] if translation[m] != 0.0 else p[m] for m in range(3)]
+        for m in range(3):
+            out[:, m] = p[m]
+        return out
 
 
 def frame_positions(model: pin.Model, frame: str, q: Arr) -> Arr:
-    """World position [m] of ``frame`` for configurations (N, nq): shape (N, 3).
-
-    The frame's origin is carried from the leaf to the root: p <- M_j X_j(q_j) p,
-    points only, no rotation matrices per state.
-    """
-    q = np.asarray(q, dtype=float)
-    fid = model.getFrameId(frame)
-    target = model.frames[fid]
-    steps = _chain(model, target.parentJoint)
-    n = len(q)
-    if steps is None:
-        data = model.createData()
-        out = np.empty((n, 3))
-        for i, qi in enumerate(q):
-            pin.framesForwardKinematics(model, data, qi)
-            out[i] = data.oMf[fid].translation
-        return out
-    p = np.broadcast_to(target.placement.translation, (n, 3))
-    for placement, kind, axis, iq in reversed(steps):
-        if kind == "P":
-            p = p + q[:, iq, None] * axis
-        elif kind == "R":
-            p = _rotate(p, axis, np.cos(q[:, iq]), np.sin(q[:, iq]))
-        else:  # "C": (cos, sin) stored
-            p = _rotate(p, axis, q[:, iq], q[:, iq + 1])
-        if not np.array_equal(placement.rotation, np.eye(3)):
-            p = p @ placement.rotation.T
-        p = p + placement.translation
-    return p
+    """World position [m] of ``frame`` for configurations (N, nq): shape (N, 3) (:class:`FrameChain`)."""
+    return FrameChain(model, frame).positions(q)

@@ -17,15 +17,17 @@ import difflib
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
+from functools import cached_property
 
 import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
-from constraints import Wheel
+from constraints import ModelError, PlanarRollingConstraint, Wheel
 from constraints.planar_wheels import planar_root_joint as planar_root_joint  # the root joint mobman builds
 from mobman.errors import RobotError
 from mobman.robot.bases import Base
+from mobman.robot.frames import FrameChain
 from mobman.robot.paper_parameters import PaperParameters
 from mobman.robot.skid_friction import SkidFriction
 from mobman.robot.units import ANGULAR as ANGULAR  # re-exported: a Robot's units are asked of it
@@ -133,7 +135,11 @@ def dissipative_efforts(
 
     ``damping`` d [N m s/rad or N s/m] and ``friction`` f [N m or N] per joint, ``v`` (N, n) the joints' rates.
     """
-    return damping * v + friction * np.tanh(v / V_EPS)
+    out = np.tanh(v / V_EPS)
+    out *= friction
+    if np.any(damping):
+        out += damping * v
+    return out
 
 
 @dataclass(frozen=True)
@@ -262,34 +268,72 @@ class Robot:
                 return self.actuators.index(c.leader), c.multiplier, c.offset
         return self.actuators.index(joint), 1.0, 0.0
 
-    def _configurations(self, model: pin.Model, q, v, a):  # type: ignore[no-untyped-def]
-        """Fill ``model``'s root and driven joints from motion rows (N, 3 + n_arm): angles to (cos, sin)."""
-        n = q.shape[0]
-        qf, vf, af = np.zeros((n, model.nq)), np.zeros((n, model.nv)), np.zeros((n, model.nv))
-        qf[:, :3], vf[:, :3], af[:, :3] = q[:, :3], v[:, :3], a[:, :3]  # the root joint comes first in both
-        for name in self.driven_joints:
-            column, multiplier, offset = self._source(name)
-            k = 3 + column - len(self.base_actuators)  # the motion's arm columns follow x_F, y_F, phi
-            dst = model.joints[model.getJointId(name)]
-            angle = multiplier * q[:, k] + offset
-            if dst.nq == 2:  # unbounded revolute (a continuous joint): (cos, sin)
-                qf[:, dst.idx_q], qf[:, dst.idx_q + 1] = np.cos(angle), np.sin(angle)
-            else:
-                qf[:, dst.idx_q] = angle
-            vf[:, dst.idx_v], af[:, dst.idx_v] = multiplier * v[:, k], multiplier * a[:, k]
+    @cached_property
+    def planar_wheel_rows(self) -> PlanarRollingConstraint | None:
+        """The driven wheels' no-slip rows in ``model`` from their geometry (formulation (b)), built once; None
+        when a wheel does not hang on the root body (a suspension: then their Jacobians give the rows)."""
+        try:
+            return PlanarRollingConstraint.from_model(self.model, ROOT_JOINT, self.wheels)
+        except ModelError:
+            return None
+
+    @cached_property
+    def end_effector_chain(self) -> FrameChain:
+        """The end-effector frame's chain in ``reduced_model`` (:class:`mobman.robot.frames.FrameChain`), read once."""
+        return FrameChain(self.reduced_model, self.end_effector)
+
+    @cached_property
+    def full_end_effector_chain(self) -> FrameChain:
+        """The end-effector frame's chain in ``model`` (wheels as joints), read once."""
+        return FrameChain(self.model, self.end_effector)
+
+    def driven_rates(self, q_dot: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Rates of :attr:`driven_joints` (N, k) [rad/s or m/s] from motion rows' rates (N, 3 + n_arm): each
+        follower its leader's times the coupling's multiplier (a view of ``q_dot`` where they are its columns)."""
+        runs = self._state_maps[id(self.reduced_model)].runs
+        rows = np.atleast_2d(np.asarray(q_dot, dtype=float))
+        parts = [run.joint_rates(rows) for run in runs]
+        return parts[0] if len(parts) == 1 else np.hstack(parts) if parts else np.zeros((len(rows), 0))
+
+    @cached_property
+    def _state_maps(self) -> dict[int, _StateMap]:
+        """One :class:`_StateMap` per model (``model``, ``reduced_model``), by ``id``, built once."""
+        return {id(m): _StateMap.of(self, m) for m in (self.model, self.reduced_model)}
+
+    def _configurations(self, model: pin.Model, q, v, a, rates: bool = True):  # type: ignore[no-untyped-def]
+        """Fill ``model``'s root and driven joints from motion rows (N, 3 + n_arm): angles to (cos, sin).
+
+        With ``rates`` False only the configurations are built (the velocities and accelerations are None).
+        """
+        n, plan = q.shape[0], self._state_maps[id(model)]
+        qf = np.zeros((n, model.nq))
+        qf[:, :3] = q[:, :3]  # the root joint comes first in both models
+        for run in plan.runs:
+            if run.q_sin is None:
+                qf[:, run.q] = run.joint_values(q)
+            else:  # unbounded revolute (a continuous joint): (cos, sin)
+                angle = run.joint_values(q)
+                qf[:, run.q], qf[:, run.q_sin] = np.cos(angle), np.sin(angle)
+        if not rates:
+            return qf, None, None
+        vf, af = np.zeros((n, model.nv)), np.zeros((n, model.nv))
+        for out, x in ((vf, v), (af, a)):
+            out[:, :3] = x[:, :3]
+            for run in plan.runs:
+                out[:, run.v] = run.joint_rates(x)
         return qf, vf, af
 
     def reduced_state(
         self, q: NDArray[np.float64], v: NDArray[np.float64], a: NDArray[np.float64]
     ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
         """Motion rows (N, 3 + n_arm) as ``reduced_model``'s (q, v, a): followers filled, continuous as (cos, sin)."""
-        rows = (np.atleast_2d(np.asarray(x, dtype=float)) for x in (q, v, a))
-        return self._configurations(self.reduced_model, *rows)
+        q, v, a = (np.atleast_2d(np.asarray(x, dtype=float)) for x in (q, v, a))
+        return self._configurations(self.reduced_model, q, v, a)
 
     def reduced_configurations(self, q: NDArray[np.float64]) -> NDArray[np.float64]:
         """``reduced_model`` configurations (N, nq) of motion rows (N, 3 + n_arm)."""
         q = np.atleast_2d(np.asarray(q, dtype=float))
-        return self._configurations(self.reduced_model, q, q, q)[0]
+        return self._configurations(self.reduced_model, q, q, q, rates=False)[0]
 
     def dissipation(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """URDF damping [N m s/rad or N s/m] and friction [N m or N] of the wheels then the driven joints.
@@ -423,16 +467,23 @@ class Robot:
         continuous joints are stored as (cos, sin).
         """
         qf, vf, af = self._configurations(self.model, q, v, a)
-        for k, name in enumerate(self.base_joints):
-            j = self.model.joints[self.model.getJointId(name)]
-            if j.nq == 2:
-                qf[:, j.idx_q] = np.cos(wheel_angle[:, k])
-                qf[:, j.idx_q + 1] = np.sin(wheel_angle[:, k])
-            else:
-                qf[:, j.idx_q] = wheel_angle[:, k]
-            vf[:, j.idx_v] = wheel_rate[:, k]
-            af[:, j.idx_v] = wheel_acc[:, k]
+        bounded, q_bounded, unbounded, q_cos, idx_v = self._base_map
+        qf[:, q_bounded] = wheel_angle[:, bounded]
+        if unbounded.size:
+            turned = wheel_angle[:, unbounded]
+            qf[:, q_cos], qf[:, q_cos + 1] = np.cos(turned), np.sin(turned)
+        vf[:, idx_v], af[:, idx_v] = wheel_rate, wheel_acc
         return qf, vf, af
+
+    @cached_property
+    def _base_map(self) -> tuple[NDArray[np.intp], ...]:
+        """:attr:`base_joints` in ``model``: (columns stored as an angle, their q indices, columns stored as
+        (cos, sin), their q indices, every column's v index), for :meth:`full_state`."""
+        joints = [self.model.joints[self.model.getJointId(name)] for name in self.base_joints]
+        two = np.array([j.nq == 2 for j in joints], dtype=bool)
+        q = np.array([j.idx_q for j in joints], dtype=np.intp)
+        v = np.array([j.idx_v for j in joints], dtype=np.intp)
+        return np.flatnonzero(~two), q[~two], np.flatnonzero(two), q[two], v
 
     @property
     def base_joints(self) -> tuple[str, ...]:
@@ -440,6 +491,64 @@ class Robot:
         if self.is_differential or self.base is None:
             return (self.wheels[0].joint, self.wheels[1].joint)
         return self.base.joints
+
+
+@dataclass(frozen=True)
+class _Run:
+    """Consecutive driven joints that take consecutive motion columns ``src`` to consecutive q and v indices, with
+    one coupling (``multiplier``, ``offset``; 1 and 0 for actuators); ``unbounded``: continuous joints, stored as
+    (cos, sin) at q indices ``q`` (cos) and ``q_sin``. Slices, so that filling a state copies without temporaries."""
+
+    src: slice
+    q: slice
+    q_sin: slice | None
+    v: slice
+    multiplier: float
+    offset: float
+
+    def joint_values(self, rows: NDArray[np.float64]) -> NDArray[np.float64]:
+        """The joints' positions from motion columns: the leader's times the multiplier plus the offset."""
+        x = rows[:, self.src]
+        return x if self.multiplier == 1.0 and self.offset == 0.0 else x * self.multiplier + self.offset
+
+    def joint_rates(self, rows: NDArray[np.float64]) -> NDArray[np.float64]:
+        x = rows[:, self.src]
+        return x if self.multiplier == 1.0 else x * self.multiplier
+
+
+@dataclass(frozen=True)
+class _StateMap:
+    """Where the driven joints' motion columns land in one model's (q, v), as runs (:class:`_Run`), in
+    :attr:`Robot.driven_joints` order, for :meth:`Robot._configurations`."""
+
+    runs: tuple[_Run, ...]
+
+    @classmethod
+    def of(cls, robot: Robot, model: pin.Model) -> _StateMap:
+        joints = []  # (src, q, v, multiplier, offset, unbounded) per driven joint
+        for name in robot.driven_joints:
+            column, mult, off = robot._source(name)
+            joint = model.joints[model.getJointId(name)]
+            src = 3 + column - len(robot.base_actuators)  # the motion's arm columns follow x_F, y_F, phi
+            joints.append((src, joint.idx_q, joint.idx_v, float(mult), float(off), joint.nq == 2))
+        groups: list[list[tuple[int, int, int, float, float, bool]]] = []
+        for j in joints:
+            last = groups[-1][-1] if groups else None
+            if (
+                last is not None
+                and j[3:] == last[3:]
+                and (j[0], j[1], j[2]) == (last[0] + 1, last[1] + (2 if j[5] else 1), last[2] + 1)
+            ):
+                groups[-1].append(j)
+            else:
+                groups.append([j])
+        runs = []
+        for g in groups:
+            (src, q, v, mult, off, unbounded), k = g[0], len(g)
+            step = 2 if unbounded else 1
+            sin = slice(q + 1, q + 2 * k, 2) if unbounded else None
+            runs.append(_Run(slice(src, src + k), slice(q, q + step * k, step), sin, slice(v, v + k), mult, off))
+        return cls(tuple(runs))
 
 
 def name_hint(name: str, choices: Sequence[str]) -> str:
