@@ -34,13 +34,21 @@ def _start_worker(then: Callable[[], None] | None = None) -> None:  # pragma: no
     signal.signal(signal.SIGTERM, signal.SIG_DFL)  # ended by the pool: quietly
     signal.signal(signal.SIGHUP, signal.SIG_DFL)
     signal.pthread_sigmask(signal.SIG_UNBLOCK, SIGNALS)
+    die_with_parent()
+    if then is not None:
+        then()
+
+
+def die_with_parent() -> None:  # pragma: no cover - runs in the worker
+    """Have the kernel kill this process (SIGKILL) when its parent ends; exit at once if it has ended already.
+
+    Linux's PR_SET_PDEATHSIG, which a fork does not inherit: each process forked asks again.
+    """
     if sys.platform.startswith("linux"):
         with contextlib.suppress(OSError, AttributeError):
             ctypes.CDLL(None, use_errno=True).prctl(1, int(signal.SIGKILL))  # PR_SET_PDEATHSIG
         if os.getppid() == 1:  # the parent died before prctl
             os._exit(1)
-    if then is not None:
-        then()
 
 
 @contextlib.contextmanager
