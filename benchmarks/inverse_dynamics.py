@@ -20,10 +20,12 @@ state and the ratio to the baseline, the bare Python loop
 Goals (issue 11): (a) at most 1.0x the bare loop, (b) at most 1.5x.
 
 Then the whole ``torques()`` call on TIAGo over a sampled motion of ``--motion-states`` states
-(4,001 by default), against the bare loop over the same full states, broken down into its parts:
-the input checks, the wheel states (rates, accelerations, angles and the full-model state), the
-constraint and actuation set-up, the solve, the sideways force, the Eq. (11) residual, the
-end-effector positions and the finiteness check. Goal (issue 23): at most 1.5x the bare loop.
+(4,001 by default), against the bare loop over the same full states, broken down into its parts,
+each timed alone: the input checks, the wheel states (rates, accelerations, angles), the full-model
+states, the solve (blocks of ``constraints.inverse.BLOCK_STATES``), the sideways force, the Eq. (11)
+residual, the end-effector positions, the joint friction and couplings and the finiteness check. Timed
+alone, a part reuses memory that, inside the call, is fresh (its page faults are the difference).
+Goal (issue 23): at most 1.5x the bare loop.
 
 Everything runs on one thread, like the bare loop: OpenBLAS is limited to one
 thread (``OPENBLAS_NUM_THREADS=1`` unless set otherwise), and each candidate is
@@ -150,36 +152,38 @@ def formulation_b(label: str, robot: Robot, n: int, rep: int, rng: np.random.Gen
 
 
 def torques_breakdown(n: int, rep: int) -> tuple[list[tuple[str, float]], float]:
-    """(part, seconds) of one ``torques()`` call on TIAGo over n states, and the bare loop's seconds."""
+    """(part, seconds) of one ``torques()`` call on TIAGo over n states, and the bare loop's seconds.
+
+    The parts are the steps of formulation (b) (``mobman.dynamics.inverse._formulation_b``), each timed alone.
+    """
     from mobman.dynamics import inverse as dyn
 
     robot = load_robot("tiago_no_hand")
     motion = arc_motion(robot, n)
     rate, acc, angle = wheels = dyn._wheels(robot, motion)
     q, v, a = robot.full_state(motion.q, motion.q_dot, motion.q_ddot, angle, rate, acc)
-    constraint = PlanarRollingConstraint.from_model(robot.model, ROOT_JOINT, robot.wheels)
-    actuation = JointActuation(robot.model, robot.actuators)
+    constraint = robot.planar_wheel_rows
+    assert constraint is not None
+    actuation = JointActuation(robot.model, (robot.wheels[0].joint, robot.wheels[1].joint, *robot.driven_joints))
     sol = inverse_dynamics(robot.model, constraint, actuation, q, v, a)
     result = torques(robot, motion)
-    paper_constraint, _ = paper_formulation(robot)
     phi = motion.q[:, 2]
+    c, s = np.cos(phi), np.sin(phi)
 
     def sideways() -> object:
-        normal = np.stack([-np.sin(phi), np.cos(phi)], -1)
-        return -sum(np.sum(sol.lam[:, 2 * i : 2 * i + 2] * normal, axis=1) for i in range(len(robot.wheels)))
+        return -sum(sol.lam[:, 2 * i] * -s + sol.lam[:, 2 * i + 1] * c for i in range(len(robot.wheels)))
 
+    qd = motion.q_dot
     parts: list[tuple[str, Callable[[], object]]] = [
         ("input checks (times, wheel inertia)", lambda: (dyn._check_times(motion), dyn.wheels_have_inertia(robot))),
         ("wheel states (rates, accelerations, angles)", lambda: dyn._wheels(robot, motion)),
         ("full-model states", lambda: robot.full_state(motion.q, motion.q_dot, motion.q_ddot, angle, rate, acc)),
-        ("constraint and actuation set-up", lambda: (
-            PlanarRollingConstraint.from_model(robot.model, ROOT_JOINT, robot.wheels),
-            JointActuation(robot.model, robot.actuators))),
-        ("the solve (constraints.inverse_dynamics)",
-         lambda: inverse_dynamics(robot.model, constraint, actuation, q, v, a)),
-        ("sideways force", sideways),
-        ("Eq. (11) residual", lambda: (paper_constraint.matrices(motion.q) @ motion.q_dot[..., None])[:, 0, 0]),
-        ("end-effector positions", lambda: dyn.end_effector_positions(robot, motion.q)),
+        ("the solve (constraints.inverse_dynamics)", lambda: dyn._wheel_solve(robot, q, v, a)),
+        ("sideways force (with cos, sin of the heading)", lambda: (np.cos(phi), np.sin(phi), sideways())),
+        ("Eq. (11) residual", lambda: qd[:, 0] * s - qd[:, 1] * c + robot.reference_offset * qd[:, 2]),
+        ("end-effector positions", lambda: robot.full_end_effector_chain.positions(q)),
+        ("joint friction and couplings (transmission)",
+         lambda: dyn.transmission(robot, sol.tau, np.hstack([rate, robot.driven_rates(qd)]))),
         ("finiteness check", lambda: dyn._check_finite(result)),
     ]  # fmt: skip
     loop = bare_loop(robot.model, q, v, a)
@@ -220,7 +224,7 @@ def main() -> None:
           f"bare loop {base / m * 1e6:.2f} us/state")  # fmt: skip
     for label, t in parts:
         print(f"{label:52} {m:>7} {t / m * 1e6:>9.2f} {t / base:>7.2f}")
-    beyond = parts[0][1] - parts[5][1]
+    beyond = parts[0][1] - parts[4][1]  # the whole call less the solve
     label = "  beyond the solve (the whole call less the solve)"
     print(f"{label:52} {m:>7} {beyond / m * 1e6:>9.2f} {beyond / base:>7.2f}")
     goals.append(("torques() on TIAGo, 4,001 states" if m == 4001 else f"torques() on TIAGo, {m} states",
