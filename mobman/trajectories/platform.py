@@ -16,6 +16,7 @@
 
 from __future__ import annotations
 
+import math
 from abc import ABC, abstractmethod
 from collections.abc import Sequence
 
@@ -64,8 +65,11 @@ def _span(t_span: tuple[float, float]) -> tuple[float, float]:
     return t0, tf
 
 
-def _integrate(rate, span: tuple[float, float], y0: list[float], what: str, key: str | None = None):  # type: ignore[no-untyped-def]
-    """Dense DOP853 solution of y' = rate(t, y) over ``span`` at :data:`INTEGRATION_TOLERANCE`.
+def _integrate(rate, span: tuple[float, float], y0: list[float], what: str, key: str | None = None,  # type: ignore[no-untyped-def]
+               turn: float | None = None):  # fmt: skip
+    """Dense DOP853 solution of y' = rate(t, y) over ``span`` at :data:`INTEGRATION_TOLERANCE`; where the rate
+    depends on t only (``rate(t)``, vectorised) and ``turn`` bounds how far its direction turns [rad], the
+    quadrature :class:`_Quadrature` instead.
 
     Bounded: more than :data:`MAX_EVALUATIONS` evaluations (a path so fast that the heading turns
     millions of times) is a :class:`TrajectoryError` naming the time reached. ``key``: the exact inputs
@@ -76,7 +80,7 @@ def _integrate(rate, span: tuple[float, float], y0: list[float], what: str, key:
         key = _key(key, INTEGRATION_TOLERANCE, MAX_EVALUATIONS, MAX_SECONDS)
         if key in _SOLUTIONS:
             return _SOLUTIONS[key]
-    solution = _solve(rate, span, y0, what)
+    solution = _solve(rate, span, y0, what) if turn is None else _Quadrature(rate, span, y0, turn, what)
     if key is not None:
         if len(_SOLUTIONS) >= SOLUTIONS_KEPT:
             _SOLUTIONS.pop(next(iter(_SOLUTIONS)))
@@ -111,6 +115,51 @@ def _solve(rate, span: tuple[float, float], y0: list[float], what: str):  # type
     if not sol.success:
         raise TrajectoryError(f"{what} integration failed: {sol.message}")
     return sol.sol
+
+
+QUADRATURE_NODES = 16
+"""Gauss-Legendre nodes per panel of :class:`_Quadrature`."""
+PANEL_TURN = 0.25
+"""[rad] The most the integrand's direction turns within one panel of :class:`_Quadrature`; over such a panel a
+16-node rule integrates u(t) cos(phi(t)) to rounding (its error goes as 0.25^32 / 32!)."""
+
+
+class _Quadrature:
+    """y(t) = y0 + the integral of rate(s) from t0 to t, for a rate of t alone, as a callable (y at times t: (2, n)).
+
+    A unicycle's velocity is such a rate (its heading is a polynomial, known exactly), so its position needs
+    no ODE solver (nor SciPy's integrate package: 0.4 CPU s to import): the span is cut into equal panels in
+    which the velocity turns by at most :data:`PANEL_TURN` (``turn`` bounds its whole turn [rad]), each
+    integrated by the Gauss-Legendre rule of :data:`QUADRATURE_NODES` nodes, and y(t) is the panels before t
+    plus the same rule on [panel start, t].
+    """
+
+    def __init__(self, rate, span: tuple[float, float], y0: list[float], turn: float, what: str) -> None:  # type: ignore[no-untyped-def]
+        t0, tf = span
+        panels = max(1, math.ceil((tf - t0) / 0.5), math.ceil(turn / PANEL_TURN))
+        if panels * QUADRATURE_NODES > MAX_EVALUATIONS:
+            raise TrajectoryError(
+                f"{what} integration gave up: its heading turns by {turn:.6g} rad over [{t0}, {tf}] s, "
+                f"{panels} panels of {QUADRATURE_NODES} evaluations (limits: {MAX_EVALUATIONS} steps): the motion "
+                "is too fast to integrate (check its speed and turn rate)"
+            )
+        self.rate, self.t0, self.y0 = rate, t0, np.asarray(y0, dtype=float)
+        self.nodes, self.weights = np.polynomial.legendre.leggauss(QUADRATURE_NODES)
+        self.edges = np.linspace(t0, tf, panels + 1)
+        self.step = (tf - t0) / panels
+        whole = self._over(self.edges[:-1], self.edges[1:])  # (2, panels)
+        self.before = np.concatenate([np.zeros((len(y0), 1)), np.cumsum(whole, axis=1)], axis=1)
+
+    def _over(self, a: NDArray[np.float64], b: NDArray[np.float64]) -> NDArray[np.float64]:
+        """The integral of the rate over each [a_i, b_i]: (2, len(a))."""
+        mid, half = (a + b) / 2, (b - a) / 2
+        values = self.rate(mid[:, None] + half[:, None] * self.nodes)  # (2, n, nodes)
+        return (values @ self.weights) * half
+
+    def __call__(self, t: ArrayLike) -> NDArray[np.float64]:
+        tt = np.asarray(t, dtype=float)
+        k = np.clip(((tt - self.t0) // self.step).astype(int), 0, len(self.edges) - 2)
+        return self.y0[:, None] + self.before[:, k] + self._over(self.edges[k], tt)
 
 
 def _inside(t: ArrayLike, span: tuple[float, float], what: str) -> NDArray[np.float64]:
@@ -260,8 +309,8 @@ class Unicycle(PlatformMotion):
     """Forward speed u(t) of the axle midpoint and turn rate w(t), integrated: feasible by construction.
 
     F lies l_G ahead of the axle midpoint, so v_F = u e(phi) + l_G w n(phi);
-    phi = phi0 + integral of w (exact), x and y by DOP853 quadrature, and the
-    derivatives from those formulas.
+    phi = phi0 + integral of w (exact), x and y by Gauss-Legendre quadrature of
+    that velocity (:class:`_Quadrature`, to rounding), and the derivatives from those formulas.
 
     Args:
         speed, turn_rate: polynomial coefficients in t [m/s, rad/s, ...], lowest order first.
@@ -284,14 +333,19 @@ class Unicycle(PlatformMotion):
         x0, y0, phi0 = (float(v) for v in pose0)
         self.heading = self.w.integ(1, lbnd=self.span[0], k=phi0)
 
-        def rate(t: float, xy: NDArray[np.float64]) -> NDArray[np.float64]:
+        def rate(t: NDArray[np.float64]) -> NDArray[np.float64]:
             phi, u, w = self.heading(t), self.u(t), self.w(t)
-            return np.array(
-                [u * np.cos(phi) - self.l_G * w * np.sin(phi), u * np.sin(phi) + self.l_G * w * np.cos(phi)]
-            )
+            c, s = np.cos(phi), np.sin(phi)
+            return np.stack([u * c - self.l_G * w * s, u * s + self.l_G * w * c])
 
+        # How far the velocity turns: the heading's travel, bounded from 2049 samples (and at least their step's
+        # worth beyond, for a turn rate that peaks between them)
+        grid = np.linspace(*self.span, 2049)
+        turn = float(np.sum(np.abs(np.diff(self.heading(grid))))) + float(np.max(np.abs(self.w(grid)))) * (
+            grid[1] - grid[0])
         self._xy = _integrate(rate, self.span, [x0, y0], "unicycle",
-                              _key("unicycle", self.u.coef, "w", self.w.coef, self.l_G, self.span, pose0))  # fmt: skip
+                              _key("unicycle", self.u.coef, "w", self.w.coef, self.l_G, self.span, pose0),
+                              turn=turn)  # fmt: skip
         self._rates = self.u.deriv(1), self.w.deriv(1)
 
     def at(self, t: ArrayLike) -> PlatformState:

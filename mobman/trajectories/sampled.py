@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.interpolate import make_interp_spline, make_smoothing_spline
 
 import mobman.memory as memory
 from mobman.errors import TrajectoryError
@@ -46,6 +45,8 @@ class SampledJoint:
             raise TrajectoryError(f"{source}: a smoothing spline needs at least 5 samples, got {len(tt)}")
         memory.check(memory.spline_bytes(len(tt)), f"a spline through {len(tt)} samples of {source}")
         self.t0, self.tf = float(tt[0]), float(tt[-1])
+        from scipy.interpolate import make_interp_spline, make_smoothing_spline  # (0.3 s: only where sampled)
+
         self.spline = make_interp_spline(tt, p, k=5) if smoothing == 0 else make_smoothing_spline(tt, p, lam=smoothing)
         self.derivatives = [self.spline.derivative(k) for k in (1, 2, 3)]
 
