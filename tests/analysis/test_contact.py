@@ -181,6 +181,34 @@ def test_straight_acceleration_friction_usage_with_three_contacts():
     np.testing.assert_allclose(res.friction_usage, usage, rtol=1e-12)
 
 
+@pytest.mark.parametrize("accel", [1.2, -1.2])
+def test_wheel_joint_damping_and_friction_push_nothing_on_the_ground(accel):
+    """URDF damping and friction act inside the wheel joint (between wheel and chassis): the motors spend them,
+    the ground does not see them. Each wheel still pushes m a / 2 (a closed form), so the friction usage is the
+    robot's without them. Braking (a < 0) while rolling ahead, the old traction tau / r took the damping for a
+    forward push; with the Stretch's wheels (d 21.75, f 10.48) it read a usage of 474 at 0.3 m/s."""
+    text = _three_contact_robot().urdf
+    for joint in ("wheel_left_joint", "wheel_right_joint"):
+        start = text.index(f'<joint name="{joint}"')
+        end = text.index("</joint>", start)
+        text = text[:end] + '<dynamics damping="3.0" friction="1.5"/>' + text[end:]
+    robot = robot_from_urdf(text, "paper robot, one caster, damped wheels")
+    assert robot.dissipation()[0][:2].tolist() == [3.0, 3.0]
+    t = np.linspace(0, 1, 3)
+    motion = straight((0, 0, 0), (0.0, 0.0), accel, t)
+    if accel < 0:  # rolling ahead at 1 m/s while it brakes
+        ahead = np.outer(t, [1.0, 0, 0, 0, 0])
+        motion = Motion(t, motion.q + ahead, motion.q_dot + ahead / t[-1], motion.q_ddot, motion.joint_jerk)
+    mu = 0.5
+    res = analyse_contact(robot, torques(robot, motion), mu)
+    np.testing.assert_allclose(res.longitudinal, MASS * accel / 2, rtol=1e-9)
+    com = paper_com((0, 0, 0), (0.0, 0.0))
+    weight = MASS * G
+    x_wheels, x_caster = -PAPER.l_G, -PAPER.l_G + 0.8 * PAPER.l_G
+    caster = weight * (com[0] - com[2] * accel / G - x_wheels) / (x_caster - x_wheels)
+    np.testing.assert_allclose(res.friction_usage, abs(MASS * accel / 2) / (mu * (weight - caster) / 2), rtol=1e-9)
+
+
 def test_minimum_norm_loads_are_an_equal_stiffness_suspension(tiago):
     """Equal springs under a rigid chassis deflect in a plane: loads are affine in the contact positions."""
     geom = contact_geometry(tiago)

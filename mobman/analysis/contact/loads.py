@@ -20,9 +20,12 @@ pull (contacts lift off). Any callable with the signature of
 
 Traction: casters roll and swivel freely (no tangential force), so the
 drive wheels carry the whole horizontal ground force. Along its heading a
-drive wheel transmits F_long = (tau - tau_w) / r, its spin balance: motor
-torque tau, and tau_w the torque the wheel body's own motion takes (RNEA of
-the wheel, I_w theta_ddot for a balanced wheel of axle inertia I_w). Sideways the two
+drive wheel transmits F_long = (tau - tau_d - tau_w) / r, its spin balance: motor
+torque tau, tau_d = d theta_dot + f tanh(theta_dot / V_EPS) what the joint's
+URDF damping d and friction f take (they act inside the joint, between wheel
+and chassis, and push nothing on the ground), and tau_w the torque the wheel
+body's own motion takes (RNEA of the wheel, I_w theta_ddot for a balanced
+wheel of axle inertia I_w). Sideways the two
 wheels share the no-slip force: the constraint force -A^T lambda of
 Eq. (14) is lambda n(phi), n = (-sin phi, cos phi) the platform's left, so
 lambda > 0 means the ground pushes the platform to its left. Only the sum is
@@ -39,6 +42,7 @@ import pinocchio as pin
 from numpy.typing import NDArray
 
 from mobman.dynamics.inverse import TorqueResult, wheels_have_inertia
+from mobman.robot.pinocchio_model import dissipative_efforts
 from mobman.robot.robot import Robot
 
 LoadDistribution = Callable[[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]], NDArray[np.float64]]
@@ -113,7 +117,9 @@ def wheel_traction(
     share of the sideways force (equal shares where both are zero).
     """
     radius = robot.wheels[0].radius
-    longitudinal = (result.tau[:, :2] - wheel_spin_torques(robot, result)) / radius
+    damping, friction = robot.dissipation()
+    inside = dissipative_efforts(damping[:2], friction[:2], result.wheel_rate)  # the joints' own, not the ground's
+    longitudinal = (result.tau[:, :2] - inside - wheel_spin_torques(robot, result)) / radius
     total = wheel_normal.sum(axis=1, keepdims=True)
     share = np.divide(wheel_normal, total, out=np.full_like(wheel_normal, 0.5), where=np.abs(total) > 0)
     lateral = result.lam[:, None] * share
