@@ -27,6 +27,7 @@ it ("mecanum", "omni", "swedish"; "skid").
 
 from __future__ import annotations
 
+import contextlib
 import math
 import re
 from collections.abc import Mapping, Sequence
@@ -255,12 +256,37 @@ def _powered(tree: UrdfTree, model: Mapping[str, float], name: str) -> bool:
     return math.isfinite(effort) and effort > 0
 
 
-def _found_wheels(tree: UrdfTree, source: str, package_dirs: Sequence[str], base: Path | None) -> list[_Found]:
-    """Every continuous joint with a round shape and a horizontal axis, fixed or below one vertical steering joint."""
+def _suspension(
+    tree: UrdfTree,
+    model: Mapping[str, float],
+    placements: Mapping[str, NDArray[np.float64]],
+    joint: Joint,
+    passive: Sequence[str],
+) -> bool:
+    """A joint between the root link and a wheel that only carries it: prismatic (TIAGo's springs), or revolute
+    about an axis that is not vertical (so it cannot steer) and driven by no motor or named passive (Ridgeback's
+    roll rocker). Locked like a passive joint (``Robot.suspension``); the wheel below it is a ground wheel."""
+    if joint.type == "prismatic":
+        return True
+    up = placements[joint.child][:3, :3] @ joint.axis
+    unpowered = joint.name in passive or not _powered(tree, model, joint.name)
+    return joint.type == "revolute" and abs(abs(up[2]) - 1.0) > VERTICAL_TOL and unpowered
+
+
+def _found_wheels(
+    tree: UrdfTree,
+    model: Mapping[str, float],
+    source: str,
+    package_dirs: Sequence[str],
+    base: Path | None,
+    passive: Sequence[str] = (),
+) -> tuple[list[_Found], list[tuple[str, str, float]]]:
+    """Every continuous joint with a round shape and a horizontal axis, fixed or below one vertical steering joint
+    (suspension joints aside), and (joint, the joint it hangs from, its lowest point [m]) for each other one."""
     from mobman.robot.wheels import HORIZONTAL_TOL, wheel_shape
 
     placements = link_placements(tree)
-    out = []
+    out, hanging = [], []
     for joint in tree.joints:
         if joint.type != "continuous":
             continue
@@ -268,13 +294,18 @@ def _found_wheels(tree: UrdfTree, source: str, package_dirs: Sequence[str], base
         axis = placement[:3, :3] @ joint.axis
         if abs(axis[2]) > HORIZONTAL_TOL:
             continue
-        above = [j for j in ancestors(tree, joint.name) if j.type in ("revolute", "continuous", "prismatic")]
+        above = [j for j in ancestors(tree, joint.name) if j.type in ("revolute", "continuous", "prismatic")
+                 and not _suspension(tree, model, placements, j, passive)]  # fmt: skip
         steering = None
         if above:
             first = above[0]
             up = placements[first.child][:3, :3] @ first.axis
-            if first.type == "prismatic" or abs(abs(up[2]) - 1.0) > VERTICAL_TOL or len(above) > 1:
-                continue  # on an arm, a suspension or a tilted joint: not a ground wheel found here
+            if abs(abs(up[2]) - 1.0) > VERTICAL_TOL or len(above) > 1:
+                with contextlib.suppress(RobotError):  # on an arm or a tilted joint: not a ground wheel found here
+                    shape = wheel_shape(tree, joint, placement[:3, :3], package_dirs, base, source)
+                    if shape is not None:
+                        hanging.append((joint.name, first.name, float(placement[2, 3] - shape.radius)))
+                continue
             steering = first
         try:
             shape = wheel_shape(tree, joint, placement[:3, :3], package_dirs, base, source)
@@ -287,7 +318,7 @@ def _found_wheels(tree: UrdfTree, source: str, package_dirs: Sequence[str], base
         sign = 1.0 if steering is None else float(np.sign((placements[steering.child][:3, :3] @ steering.axis)[2]))
         out.append(_Found(joint, placement[:3, 3], axis / np.linalg.norm(axis), shape.radius, shape.tread, steering,
                           point, sign))  # fmt: skip
-    return out
+    return out, hanging
 
 
 def _refuse_zero_size(tree: UrdfTree, joint: str, link: str, source: str) -> None:
@@ -318,12 +349,14 @@ def find_base(
     folder: Path | None = None,
     roller_angles: Mapping[str, float] | None = None,
     named: Sequence[str] | None = None,
+    passive: Sequence[str] = (),
 ) -> Base | None:
     """The base of a URDF that is not a differential drive, or None when it is one (then :mod:`mobman.robot.wheels`).
 
     ``model``: the URDF's effort limits per joint (:func:`efforts`). ``kind``: the base named by the user (one of
     :data:`BASE_KINDS`) or None; ``roller_angles``: gamma per mecanum wheel joint [deg]; ``named``: the
-    differential drive's wheels when the user named them. A base that cannot be told apart, or that the kind
+    differential drive's wheels when the user named them; ``passive``: the joints named passive (a revolute one
+    above a wheel is a suspension). A base that cannot be told apart, or that the kind
     given does not fit, is a one-line
     :class:`RobotError`; none suggests a model that would be wrong.
     """
@@ -331,10 +364,18 @@ def find_base(
 
     if kind is not None and kind not in BASE_KINDS:
         raise RobotError(f"base must be one of {', '.join(BASE_KINDS)}, got {kind!r}")
-    found = _found_wheels(tree, source, package_dirs, folder)
+    found, hanging = _found_wheels(tree, model, source, package_dirs, folder, passive)
     if not found:
         return None  # the differential wheel rule says what is missing
     low = min(f.lowest for f in found)
+    touching = [(name, joint) for name, joint, lowest in hanging if lowest <= low + GROUND_TOL]
+    if touching:
+        listed = ", ".join(f"{name} (below {joint})" for name, joint in touching)
+        raise RobotError(
+            f"{source}: wheels on the ground hang from powered joints that cannot steer them (not vertical): "
+            f"{listed}; mobman would take them for arm joints turning in the air. A joint that only carries a wheel "
+            "(a suspension) is locked when it is named passive (passive = [...], --passive)"
+        )
     ground = [f for f in found if f.lowest <= low + GROUND_TOL]
     fixed = [f for f in ground if f.steering is None]
     steered = [f for f in ground if f.steering is not None and _powered(tree, model, f.steering.name)]

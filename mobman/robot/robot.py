@@ -418,7 +418,7 @@ def robot_from_urdf(
     if roller_angles is not None:
         roller_angles = dict(roller_angles)  # a mapping or (joint, angle) pairs (a scenario's, hashable)
     tree = parse_tree(text, source)
-    general = find_base(tree, efforts(text), source, base_kind, package_dirs, base, roller_angles, wheels)
+    general = find_base(tree, efforts(text), source, base_kind, package_dirs, base, roller_angles, wheels, passive)
     if general is not None:
         for key, given in (("wheels", wheels), ("track", track), ("reference_offset", reference_offset)):
             if given is not None:

@@ -236,3 +236,35 @@ def test_four_fixed_wheels_named_differential_point_at_the_base_keys(tmp_path):
         _load(tmp_path, bu.mecanum_urdf(bu.Base()), base="differential")
     assert 'name it with base = "mecanum" or base = "skid_steer"' in str(info.value)
     assert "not support" not in str(info.value)
+
+
+ROCKER_WHEELS = ("front_left_wheel_joint", "front_right_wheel_joint", "rear_left_wheel_joint", "rear_right_wheel_joint")
+
+
+def test_wheels_on_an_unpowered_rocker_are_ground_wheels(tmp_path):
+    """Ridgeback's front wheels hang from a roll rocker (revolute about x, no motor). They were skipped as arm
+    joints: the rear pair loaded as a differential drive with the rocker and both front wheels as actuators
+    turning in the air, exit 0. They are ground wheels; the rocker is a suspension, locked."""
+    text = bu.rocker_urdf(bu.Base())
+    with pytest.raises(RobotError, match=r"4 fixed wheels touch the ground \(front_left_wheel_joint") as info:
+        _load(tmp_path, text)
+    assert 'base = "mecanum" or base = "skid_steer"' in str(info.value) and "\n" not in str(info.value)
+    robot = _load(tmp_path, text, base="mecanum")
+    assert sorted(robot.base.wheel_joints) == sorted(ROCKER_WHEELS) and robot.actuators == robot.base.wheel_joints
+    assert robot.suspension == ("front_rocker",) and robot.joint_kind("front_rocker") == "passive"
+    b = bu.Base()
+    centres = {w.joint: w.centre for w in robot.base.wheels}
+    assert centres["front_left_wheel_joint"] == pytest.approx(b.wheel_centres()["front_left"])
+    assert centres["rear_right_wheel_joint"] == pytest.approx(b.wheel_centres()["rear_right"])
+    assert all(w.radius == pytest.approx(b.radius) for w in robot.base.wheels)
+
+
+def test_ground_wheels_below_a_powered_tilted_joint_are_refused_unless_it_is_named_passive(tmp_path):
+    """A motor on the rocker: it could be an arm joint, so the wheels below it are not taken as ground wheels,
+    but they touch the ground: refused, naming them (the base would run on the rear pair with exit 0)."""
+    text = bu.rocker_urdf(bu.Base(), rocker_transmission=True)
+    with pytest.raises(RobotError, match=r"front_left_wheel_joint \(below front_rocker\)") as info:
+        _load(tmp_path, text, base="mecanum")
+    assert "passive" in str(info.value) and "\n" not in str(info.value)
+    robot = _load(tmp_path, text, base="mecanum", passive=["front_rocker"])
+    assert sorted(robot.base.wheel_joints) == sorted(ROCKER_WHEELS)

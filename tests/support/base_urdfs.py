@@ -16,6 +16,7 @@ Each reproduces the structure of a real base (never its file) with numbers a clo
 - :func:`offset_caster_urdf`: a differential drive (two driven wheels at x = 0) with two passive off-centred
   casters (a swivel about z, its wheel ``caster_offset`` behind it); ``powered=True`` makes it a base on
   four off-centred casters with a transmission on every swivel and wheel.
+- :func:`rocker_urdf`: four fixed wheels like Ridgeback's, the front pair on an unpowered roll rocker.
 - :func:`car_urdf`: a car: a driven rear axle and two steered front wheels (a ``revolute`` steering joint
   about z carrying the wheel joint), transmissions on the rear wheels and the steering joints.
 
@@ -187,6 +188,26 @@ def skid_steer_urdf(b: Base = Base()) -> str:
     if b.arm:
         parts.append(arm("base_link", f"0 0 {b.body_com_z + 0.1!r}"))
     return robot("skid_steer_arm", *parts)
+
+
+def rocker_urdf(b: Base = Base(), rocker_transmission: bool = False) -> str:
+    """Four fixed wheels like Ridgeback's: the rear pair on a fixed axle link, the front pair on a rocker that rolls
+    about x (``revolute``, +-5 degrees, effort and velocity 0, no transmission: a suspension), a transmission on
+    every wheel; no arm. ``rocker_transmission`` gives the rocker a motor (it is then a powered joint)."""
+    parts = [body(b)]
+    for end, sx in (("front", 1), ("rear", -1)):
+        x = b.x_offset + sx * b.wheelbase / 2
+        kind = "revolute" if end == "front" else "fixed"
+        limit = '<limit lower="-0.0873" upper="0.0873" effort="0" velocity="0"/>'
+        parts.append(link(f"{end}_rocker_link", inertial(2.0, 0.05, 0.01, 0.05)))
+        parts.append(joint(f"{end}_rocker", kind, "base_link", f"{end}_rocker_link", f"{x!r} 0 {b.radius!r}",
+                           axis="1 0 0", limit=limit))  # fmt: skip
+        for side, sy in (("left", 1), ("right", -1)):
+            parts.append(_fixed_wheel(b, f"{end}_{side}_wheel", f"{end}_rocker_link", (0.0, sy * b.track / 2, 0.0)))
+            parts.append(transmission(f"{end}_{side}_wheel_joint"))
+    if rocker_transmission:
+        parts.append(transmission("front_rocker"))
+    return robot("rocker_base", *parts)
 
 
 CASTER_REDUCTION = 624 / 35 * 80 / 18
