@@ -680,12 +680,6 @@ def robot_info(robot: Robot) -> str:
         where = f"the frame {REFERENCE_LINK!r} added by reference_offset; root link {robot.root_link!r} hangs from it"
     else:
         where = f"the root link {robot.root_link!r}'s origin"
-    named = [j for j in robot.passive if j not in robot.suspension]
-    passive = ", ".join(named) if named else "none named"
-    if robot.suspension:
-        passive += f"; found (between the root link and a driven wheel: a suspension): {', '.join(robot.suspension)}"
-    casters = ", ".join(n for n, k in robot.joint_kinds if k == "locked caster") or "none"
-    width = max([28, *(len(name) + 1 for name, _ in robot.joint_kinds)])  # wide names widen the column
     if not robot.is_differential:
         return _general_info(robot)
     lines = [
@@ -709,6 +703,23 @@ def robot_info(robot: Robot) -> str:
         + f"; wheels {robot.wheels_rule}",
         "base: differential drive; Campion's (delta_m, delta_s) = (2, 0); its wheels fixed standard wheels, powered",
         f"end effector: {robot.end_effector!r} ({robot.end_effector_rule})",
+        *_joint_table(robot),
+    ]
+    lines += _joint_lines(robot)
+    return "\n".join(lines)
+
+
+def _joint_table(robot: Robot) -> list[str]:
+    """The passive joints, every joint with its kind, mass, limits and units, the actuators, the limits that are
+    missing and the joints' damping and friction: one table for every base."""
+    model = robot.model
+    named = [j for j in robot.passive if j not in robot.suspension]
+    passive = ", ".join(named) if named else "none named"
+    if robot.suspension:
+        passive += f"; found (between the root link and a driven wheel: a suspension): {', '.join(robot.suspension)}"
+    casters = ", ".join(n for n, k in robot.joint_kinds if k == "locked caster") or "none"
+    width = max([28, *(len(name) + 1 for name, _ in robot.joint_kinds)])  # wide names widen the column
+    lines = [
         f"passive joints (locked, not actuators): {passive}; locked casters: {casters}",
         f"{'joint':<{width}} {'kind':<17} {'mass [kg]':>9} {'lower':>9} {'upper':>9} {'velocity':>9} "
         f"{'effort':>9}  units",
@@ -722,7 +733,7 @@ def robot_info(robot: Robot) -> str:
                          f"[{units.position}, {units.velocity}, {units.effort}]")  # fmt: skip
         elif kind == "follower":
             c = next(c for c in robot.couplings if c.follower == name)
-            lines.append(f"{name:<28} {kind:<17} {'-':>9} {'-':>9} {'-':>9} {'-':>9} {'-':>9}  "
+            lines.append(f"{name:<{width}} {kind:<17} {'-':>9} {'-':>9} {'-':>9} {'-':>9} {'-':>9}  "
                          f"(q = {c.multiplier:g} q_{c.leader} + {c.offset:g}, {c.source})")  # fmt: skip
         else:
             lines.append(f"{name:<{width}} {kind:<17} {'-':>9} {'-':>9} {'-':>9} {'-':>9} {'-':>9}  (locked)")
@@ -739,8 +750,7 @@ def robot_info(robot: Robot) -> str:
                      f"as d v + f tanh(v / {V_EPS:g}): {', '.join(listed)}")  # fmt: skip
     elif not robot.joint_friction:
         lines.append("joint damping and friction: turned off (joint_friction=False)")
-    lines += _joint_lines(robot)
-    return "\n".join(lines)
+    return lines
 
 
 def _general_info(robot: Robot) -> str:
@@ -753,9 +763,7 @@ def _general_info(robot: Robot) -> str:
         f"the root link {robot.root_link!r}'s origin",
         *robot.base.describe(),
         f"end effector: {robot.end_effector!r} ({robot.end_effector_rule})",
-        f"{'joint':<28} kind",
-        *(f"{name:<28} {kind}" for name, kind in robot.joint_kinds),
-        f"actuators ({len(robot.actuators)}): {', '.join(robot.actuators)}",
+        *_joint_table(robot),
     ]
     lines += _joint_lines(robot)
     return "\n".join(lines)

@@ -268,3 +268,19 @@ def test_ground_wheels_below_a_powered_tilted_joint_are_refused_unless_it_is_nam
     assert "passive" in str(info.value) and "\n" not in str(info.value)
     robot = _load(tmp_path, text, base="mecanum", passive=["front_rocker"])
     assert sorted(robot.base.wheel_joints) == sorted(ROCKER_WHEELS)
+
+
+def test_info_of_any_base_lists_every_joint_with_its_limits(tmp_path):
+    """info on a base that is not a differential drive printed only "joint kind" (no mass, limits or units, no
+    word of a missing limit or of the suspension found) under the legend of the limits it did not show."""
+    folder = tmp_path / "mecanum"
+    folder.mkdir()
+    text = robot_info(_load(folder, bu.mecanum_urdf(bu.Base()), base="mecanum"))
+    row = next(line for line in text.splitlines() if line.startswith("wheel_front_left_joint "))
+    assert row.split() == ["wheel_front_left_joint", "continuous", "wheel", "1.000", "-", "-", "20", "10",
+                           "[rad,", "rad/s,", "N", "m]"]  # fmt: skip
+    assert "mass [kg]" in text and "arm_2_joint" in text
+    text = robot_info(_load(tmp_path, bu.rocker_urdf(bu.Base()).replace('<limit effort="10" velocity="20"/>', ""),
+                            base="skid_steer"))  # fmt: skip
+    assert "a suspension): front_rocker" in text
+    assert "warning: no URDF effort limit: front_left_wheel_joint" in text
