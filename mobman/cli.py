@@ -377,13 +377,15 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     from mobman.simulation.replay import needed_columns, replay
 
     check_directory(Path(args.out), [args.result, sidecar_path(Path(args.result))])
-    robot = _result_robot(args)
-    track = None if args.pd is None else (args.pd[0], args.pd[1])
-    required = needed_columns(layout(robot), track is not None) if robot is not None else ()
-    result = read_result(Path(args.result), robot, required, allow_inconsistent=args.allow_inconsistent)
-    options = SimulationOptions(rtol=args.rtol, atol=args.rtol * 1e-2, saturate=args.saturate,
-                                max_evaluations=args.max_evaluations, max_seconds=args.max_seconds)  # fmt: skip
-    done = replay(result, options, track, args.tolerance)
+    with warnings.catch_warnings(record=True) as caught:  # the robot's, reloaded: said as torques says them
+        warnings.simplefilter("always")
+        robot = _result_robot(args)
+        track = None if args.pd is None else (args.pd[0], args.pd[1])
+        required = needed_columns(layout(robot), track is not None) if robot is not None else ()
+        result = read_result(Path(args.result), robot, required, allow_inconsistent=args.allow_inconsistent)
+        options = SimulationOptions(rtol=args.rtol, atol=args.rtol * 1e-2, saturate=args.saturate,
+                                    max_evaluations=args.max_evaluations, max_seconds=args.max_seconds)  # fmt: skip
+        done = replay(result, options, track, args.tolerance)
     out = Path(args.out)
     write_directory(out, done.files())
     verdict = done.verdict()
@@ -393,6 +395,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         else:
             print(line)
     print(f"wrote {out / 'simulated.csv'}, simulated.json and summary.txt")
+    _warn(_captured(caught))
     return 0
 
 
@@ -401,19 +404,22 @@ def _cmd_export(args: argparse.Namespace) -> int:
     from mobman.robot.robot import load_robot
     from mobman.ros.trajectory import motion_of_plan, motion_of_result, write_export
 
-    if args.joints:  # a mobman plan --csv profile: its axes are these joints (--robot's, checked); no platform
-        columns = read_csv(Path(args.result), ("t", "axis_1", "axis_1_dot", "axis_1_ddot"))
-        named = None if args.robot is None else load_robot(args.robot)
-        motion, robot = motion_of_plan(columns, tuple(args.joints), args.result, named), None
-    else:
-        result = read_result(Path(args.result), None if args.robot is None else load_robot(args.robot))
-        motion, robot = motion_of_result(result), result.robot
-    written = write_export(motion, robot, Path(args.out), args.format, args.result)
+    with warnings.catch_warnings(record=True) as caught:  # the robot's, reloaded: said as torques says them
+        warnings.simplefilter("always")
+        if args.joints:  # a mobman plan --csv profile: its axes are these joints (--robot's, checked); no platform
+            columns = read_csv(Path(args.result), ("t", "axis_1", "axis_1_dot", "axis_1_ddot"))
+            named = None if args.robot is None else load_robot(args.robot)
+            motion, robot = motion_of_plan(columns, tuple(args.joints), args.result, named), None
+        else:
+            result = read_result(Path(args.result), None if args.robot is None else load_robot(args.robot))
+            motion, robot = motion_of_result(result), result.robot
+        written = write_export(motion, robot, Path(args.out), args.format, args.result)
     what = "/joint_trajectory (trajectory_msgs/JointTrajectory)"
     if robot is not None:
         what += ", /cmd_vel (geometry_msgs/TwistStamped), /plan (nav_msgs/Path)"
     where = f"{args.out}/: {', '.join(written)}" if args.format == "yaml" else f"the {args.format} bag {args.out}"
     print(f"wrote {what} to {where}")
+    _warn(_captured(caught))
     return 0
 
 

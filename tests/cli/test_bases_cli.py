@@ -66,7 +66,10 @@ def test_view_simulate_and_export_work_on_a_mecanum_base(tmp_path, capsys):
     assert viewed.returncode == 0 and (tmp_path / "view.html").stat().st_size > 0
     for argv in (("simulate", str(out / "result.csv"), "--out", str(tmp_path / "sim")),
                  ("export", str(out / "result.csv"), "--out", str(tmp_path / "exp"))):  # fmt: skip
-        assert run(capsys, *argv).returncode == 0, argv
+        done = run(capsys, *argv)
+        assert done.returncode == 0, argv
+        # the reloaded robot's warning said as torques says it (it went out raw, with a source line, or not at all)
+        assert "warning: " in done.stderr and "models no rollers" in done.stderr, argv
     assert (tmp_path / "sim" / "simulated.csv").is_file() and (tmp_path / "exp").exists()  # a bag by default
 
 
