@@ -353,7 +353,9 @@ def read_csv(path: Path, required: tuple[str, ...] = ("t",), max_bytes: int = MA
     except OSError as exc:
         raise ResultFileError(f"cannot read {path}: {exc.strerror or exc}") from exc
     if not regular:
-        raise ResultFileError(f"cannot read {path}: it {what}")
+        inside = path / "result.csv"
+        hint = f" (a run's folder: give its {inside})" if path.is_dir() and inside.is_file() else ""
+        raise ResultFileError(f"cannot read {path}: it {what}{hint}")
     if size > max_bytes:
         raise ResultFileError(f"{path} has {size} bytes, more than the limit of {max_bytes} bytes")
     try:

@@ -148,6 +148,12 @@ def file_at(name: str, data: str | bytes) -> Callable[[Path], object]:
     return lambda d: result_csv(d, data, name)
 
 
+def run_folder(d: Path) -> None:
+    """A folder ``run`` as torques writes it: result.csv inside."""
+    (d / "run").mkdir()
+    result_csv(d / "run", ROWS, "result.csv")
+
+
 def foreign_dir(name: str) -> Callable[[Path], object]:
     """A folder holding a file that mobman did not write."""
 
@@ -242,6 +248,8 @@ CASES = [
     Case("hold_1e308", torques(BASE.replace("figures = false", "figures = true") +
                                '[joints.joint_1]\ntype = "hold"\nvalue = 1e308\n'),
          ("joints.joint_1.value is 1e+308",), previous=True),
+    Case("simulate_a_run_folder", then(run_folder, lambda d: ["simulate", str(d / "run"), "--out", str(d / "out")]),
+         ("run: it is a directory (a run's folder: give its", "run/result.csv)"), previous=True),
     Case("view_out_existing_dir", then(foreign_dir("out"), view(f"{ROWS}1,0,0,0,0,0,0,0\n")),
          ("out", "is a directory")),
     Case("plan_csv_existing_dir", then(foreign_dir("out"), lambda d: [*PLAN, "--csv", str(d / "out")]),
