@@ -296,7 +296,7 @@ def find_wheels(
         others = f"; not wheels: {', '.join(rejected)}" if rejected else ""
         raise RobotError(
             f"{source}: no coaxial pair of wheels on either side of the base (continuous joints with a lateral axis "
-            f"and a round shape: {listed or 'none'}{others}); {WHEELS_HINT}"
+            f"and a round shape: {listed or 'none'}{others}){_not_continuous(tree)}; {WHEELS_HINT}"
         )
     low = min(min(a.lowest, b.lowest) for a, b in pairs)
     touching = [c for c in candidates if c.lowest <= low + GROUND_TOL]
@@ -318,6 +318,20 @@ def find_wheels(
             stacklevel=3,
         )
     return a.joint.name, b.joint.name
+
+
+def _not_continuous(tree: UrdfTree) -> str:
+    """Joints named like wheels that are not continuous (Neobotix's MP-400 fixes its wheels, MPO-700 makes them
+    revolute within +-1e16 rad), said where no wheel is found: naming them would not help."""
+    named = [
+        f"{j.name} ({j.type})"
+        for j in tree.joints
+        if j.type != "continuous" and "wheel" in f"{j.name} {j.child}".lower()
+    ]
+    if not named:
+        return ""
+    listed = ", ".join(named[:6]) + (f" and {len(named) - 6} more" if len(named) > 6 else "")
+    return f"; joints named as wheels are not continuous: {listed}: a wheel mobman drives is a continuous joint"
 
 
 def wheel_names(
@@ -387,7 +401,11 @@ def find_drive(
                 f"{source}: wheel {name!r} turns about {axis.round(6).tolist()} in the root frame, not sideways"
             )
         if axis[1] < 0:
-            raise RobotError(f"{source}: wheel {name!r} has its axis along -y: a positive rate would roll backwards")
+            raise RobotError(
+                f"{source}: wheel {name!r} has its axis along -y: a positive rate would roll backwards; mobman's "
+                "differential drive needs both wheels' axes along +y in the root frame (turn its <axis> in a copy of "
+                "the URDF: the rates and torques of that wheel change sign)"
+            )
         shapes.append(None if radius is not None and track is not None
                       else wheel_shape(tree, joint, placement.rotation, package_dirs, base, source))  # fmt: skip
     if radius is not None:

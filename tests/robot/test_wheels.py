@@ -136,6 +136,32 @@ def test_no_wheels_names_the_candidates_and_a_command_line_that_works(tmp_path):
     assert "\n" not in message
 
 
+def test_wheel_joints_that_are_not_continuous_are_named_in_the_refusal(tmp_path):
+    """Neobotix's MP-400 description fixes its wheel joints, MPO-700's makes them revolute (+-1e16 rad): the
+    refusal said "continuous joints ...: none" and pointed at --wheels, which refuses them too."""
+    fixed = wheel("left").replace('type="continuous"', 'type="fixed"')
+    revolute = (
+        wheel("right")
+        .replace('type="continuous"', 'type="revolute"')
+        .replace('effort="10"', 'lower="-1e16" upper="1e16" effort="10"')
+    )
+    with pytest.raises(RobotError) as info:
+        load_robot(write(tmp_path, robot_text(fixed, revolute)))
+    message = str(info.value)
+    assert "joints named as wheels are not continuous: wheel_left_joint (fixed), wheel_right_joint (revolute)" in (
+        message
+    )
+    assert "a wheel mobman drives is a continuous joint" in message and "\n" not in message
+
+
+def test_a_wheel_axis_along_minus_y_is_refused_saying_what_to_change(tmp_path):
+    flipped = wheel("right").replace('<axis xyz="0 1 0"/>', '<axis xyz="0 -1 0"/>')
+    with pytest.raises(
+        RobotError, match=r"'wheel_right_joint' has its axis along -y.*axes along \+y in the root frame"
+    ):
+        load_robot(write(tmp_path, robot_text(wheel("left"), flipped)))
+
+
 def test_joints_between_root_and_wheels_are_found_passive(tmp_path):
     """A suspension: prismatic joints carrying the wheels are locked without being named, and said so."""
 
