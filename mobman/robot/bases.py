@@ -48,6 +48,10 @@ REDUNDANCY = ("minimum_norm", "minimum_peak")
 the least peak utilisation."""
 VERTICAL_TOL = 1e-2  # [-] a steering axis has |z| above 1 - this in the root frame
 ON_AXIS_TOL = 1e-3  # [m] a contact this close to the steering axis (along the rolling direction) is on it
+SNAP_TOL = 1e-12
+"""[m] a steered wheel whose contact lies farther than this (and within :data:`ON_AXIS_TOL`) off its steering axis
+is moved onto it (:attr:`Base.moved`): the steered kinematics assume it there, and 72 um (MPO-700's rpy 3.14 for pi)
+left its wheels slipping by 1e-4 m/s and Eq. (14) unbalanced."""
 DEFAULT_ROLLER_DEG = 45.0
 """|gamma| [deg] of a mecanum wheel's rollers unless given: the usual X arrangement (module docstring of
 :func:`default_roller_angle` for the sign)."""
@@ -128,6 +132,9 @@ class Base:
         freedoms: the base's free motions (platform, wheel spins and steering, every rate free): the velocities
             of the root and the base's joints less the rank of the wheels' rows; motors beyond them are
             redundant (:attr:`redundancy`).
+        moved: (wheel joint, its new origin xyz in its parent link [m], the trail removed [m]) for each steered
+            wheel whose contact lay within :data:`ON_AXIS_TOL` of its steering axis but not on it (a rounded angle
+            such as rpy 3.14 for pi): the model puts it on the axis, which the steered kinematics assume.
     """
 
     kind: str
@@ -137,6 +144,7 @@ class Base:
     rule: str = "from the geometry"
     supports: tuple[str, ...] = ()
     freedoms: int = 2
+    moved: tuple[tuple[str, tuple[float, float, float], float], ...] = ()
 
     @property
     def wheel_joints(self) -> tuple[str, ...]:
@@ -416,7 +424,9 @@ def find_base(
                   for f in ground if f.steering is None or f in steered]  # fmt: skip
         auto = "caster" if any(w.role == "caster" or abs(w.beside) > ON_AXIS_TOL for w in wheels) else "steered"
         _check_steered_kind(kind, auto, wheels, source)
-        return Base(kind or auto, tuple(wheels), rule=_rule(kind, "from the geometry"), supports=supports)
+        moved = tuple(_onto_axis(tree, w) for w in wheels if w.role == "steered" and abs(w.trail) > SNAP_TOL)
+        return Base(kind or auto, tuple(wheels), rule=_rule(kind, "from the geometry"), supports=supports,
+                    moved=moved)  # fmt: skip
     names = ", ".join(f.joint.name for f in fixed)
     if kind is None:
         if _named(fixed, MECANUM_WORDS):
@@ -490,6 +500,18 @@ def _steered_wheel(f: _Found, tree: UrdfTree, model: Mapping[str, float]) -> Bas
                      float(f.steering_axis_point[1])), steering_sign=f.steering_up)  # fmt: skip
 
 
+def _onto_axis(tree: UrdfTree, wheel: BaseWheel) -> tuple[str, tuple[float, float, float], float]:
+    """(joint, origin xyz in its parent link [m], trail [m]) that puts a steered wheel's contact on its steering
+    axis: the joint origin moved by -trail along the rolling direction (horizontal, in the root frame)."""
+    joint = tree.joint(wheel.joint)
+    assert joint is not None
+    rolling = np.array([-wheel.axis[1], wheel.axis[0], 0.0])
+    rolling /= np.linalg.norm(rolling)
+    parent = link_placements(tree)[joint.parent][:3, :3]
+    xyz = joint.origin[:3, 3] - parent.T @ (wheel.trail * rolling)
+    return wheel.joint, (float(xyz[0]), float(xyz[1]), float(xyz[2])), wheel.trail
+
+
 def _cot(degrees: float) -> str:
     tan = math.tan(math.radians(degrees))
     return f"{abs(1.0 / tan):.4g}" if tan != 0.0 else "infinity"
@@ -547,8 +569,14 @@ def with_mobility(base: Base, model: pin.Model, root_v: Sequence[int], source: s
     columns = [*root_v, *(model.joints[model.getJointId(n)].idx_v for n in base.joints)]
     freedoms = len(columns) - matrix_rank(constraint.matrix(q)[:, columns])
     if base.kind != "skid_steer":
+        fixed = [w for w, b in zip(wheels, base.wheels) if b.steering is None]
+        check = mob
+        if mob.mobility == 0 and len(fixed) < len(wheels):
+            # steered wheels at their URDF angle 0 need not agree on a centre of rotation (MPO-700's right wheels
+            # turned by rpy 3.14, not pi): they steer. Only the fixed wheels can over-constrain the base.
+            check = base_mobility(RollingWheelConstraint(model, fixed), q, root_v) if fixed else mob.__class__(3, 0)
         try:
-            require_mobility(mob, base.wheel_joints)
+            require_mobility(check, [b.joint for b in base.wheels if b.steering is None] or base.wheel_joints)
         except ModelError as exc:
             raise RobotError(f"{source}: {exc}") from exc
     return replace(base, mobility=mob.mobility, steerability=mob.steerability, freedoms=freedoms)

@@ -58,7 +58,7 @@ from mobman.robot.pinocchio_model import ActuatorLimits as ActuatorLimits
 from mobman.robot.pinocchio_model import GivenLimits as GivenLimits
 from mobman.robot.pinocchio_model import Units as Units
 from mobman.robot.skid_friction import with_skid
-from mobman.robot.urdf_tree import UrdfTree, ancestors, parse_tree, with_reference_link
+from mobman.robot.urdf_tree import UrdfTree, ancestors, parse_tree, with_joint_origin, with_reference_link
 from mobman.robot.wheels import DriveGeometry, find_drive, wheel_names
 
 PAPER_ARM_JOINTS = ("joint_1", "joint_2")
@@ -419,6 +419,15 @@ def robot_from_urdf(
         roller_angles = dict(roller_angles)  # a mapping or (joint, angle) pairs (a scenario's, hashable)
     tree = parse_tree(text, source)
     general = find_base(tree, efforts(text), source, base_kind, package_dirs, base, roller_angles, wheels, passive)
+    moved = () if general is None else general.moved
+    if moved:  # steered wheels put exactly on their steering axes, as the steered kinematics assume
+        for joint_name, xyz, _ in moved:
+            text = with_joint_origin(text, joint_name, xyz)
+        tree = parse_tree(text, source)
+        general = find_base(tree, efforts(text), source, base_kind, package_dirs, base, roller_angles, wheels,
+                            passive)  # fmt: skip
+        assert general is not None
+        general = replace(general, moved=moved)
     if general is not None:
         for key, given in (("wheels", wheels), ("track", track), ("reference_offset", reference_offset)):
             if given is not None:
@@ -482,7 +491,8 @@ def robot_from_urdf(
     if general is not None:
         robot = _general_robot(tree, text, source, model, general, found, tuple(kinds), passive, suspension,
                                end_effector, package_dirs, wheel_radius, joint_friction, wheels, declared)  # fmt: skip
-        robot = replace(robot, notes=robot.notes + _roller_notes(source, robot.base, roller_angles or {}))
+        robot = replace(robot, notes=robot.notes + _roller_notes(source, robot.base, roller_angles or {})
+                        + _moved_notes(source, moved))  # fmt: skip
         for note in robot.notes:
             warnings.warn(note, MobmanWarning, stacklevel=2)
         return robot
@@ -591,6 +601,18 @@ def _general_robot(  # type: ignore[no-untyped-def]
         track_source="", suspension=tuple(dict.fromkeys(suspension)), wheels_rule=general.rule, contacts=declared,
         notes=(), base=general, reductions=tree.reductions, coupled_transmissions=tree.coupled,
     )  # fmt: skip
+
+
+def _moved_notes(source: str, moved: Sequence[tuple[str, tuple[float, float, float], float]]) -> tuple[str, ...]:
+    """What putting steered wheels on their steering axes changed (:attr:`mobman.robot.bases.Base.moved`)."""
+    if not moved:
+        return ()
+    listed = ", ".join(f"{name} by {abs(trail) * 1e6:.3g} um" for name, _, trail in moved)
+    return (
+        f"{source}: steered wheels whose contact lay off their steering axis by less than 1 mm are put on it: "
+        f"{listed} (a rounded angle, e.g. rpy 3.14 for pi, leaves such an offset; off the axis the steered "
+        "kinematics would slip)",
+    )
 
 
 def _roller_notes(source: str, base: Base | None, given: Mapping[str, float]) -> tuple[str, ...]:

@@ -377,3 +377,27 @@ def with_reference_link(text: str, root: str, shift: float, link: str, joint: st
         "  </joint>\n"
     )
     return text[:end] + addition + text[end:]
+
+
+def with_joint_origin(text: str, joint: str, xyz: tuple[float, float, float]) -> str:
+    """The URDF with joint ``joint``'s origin at ``xyz`` [m] in its parent link (its rpy kept)."""
+    opening = re.compile(r"<joint\b[^>]*\bname\s*=\s*([\"'])" + re.escape(joint) + r"\1[^>]*>")
+    start = opening.search(text)
+    if start is None:
+        raise RobotError(f"the URDF has no joint {joint!r} to move")
+    end = text.find("</joint>", start.end())
+    body = text[start.end() : end]
+    value = " ".join(repr(float(v)) for v in xyz)
+    origin = re.search(r"<origin\b[^>]*?/?>", body)
+    if origin is None:
+        body = f'<origin xyz="{value}"/>' + body
+    elif re.search(r"\bxyz\s*=", origin.group(0)):
+        tag = re.sub(r"\bxyz\s*=\s*([\"'])[^\"']*\1", f'xyz="{value}"', origin.group(0), count=1)
+        body = body[: origin.start()] + tag + body[origin.end() :]
+    else:
+        body = (
+            body[: origin.start()]
+            + origin.group(0).replace("<origin", f'<origin xyz="{value}"', 1)
+            + body[origin.end() :]
+        )
+    return text[: start.end()] + body + text[end:]

@@ -212,3 +212,27 @@ def test_a_motion_no_motor_can_drive_is_refused(tmp_path):
         torques(alike, _motion(alike, diagonal))
     x_arrangement = _load(tmp_path, bu.mecanum_urdf(b), base="mecanum")
     assert np.max(torques(x_arrangement, _motion(x_arrangement, diagonal)).fit_residual) < 1e-9
+
+
+def test_a_steered_wheel_a_rounded_angle_puts_off_its_axis_is_put_on_it(tmp_path):
+    """Neobotix MPO-700 turns its right wheels by rpy 3.14, not pi: their contacts lie 0.045 sin(0.0016) = 72 um
+    off their steering axes, within the 1 mm taken as on them. The steered kinematics assume them on it, so the
+    rows slipped by 1e-4 m/s and Eq. (14) stayed unbalanced (torques refused, blaming the roller angles and the
+    transmissions); at q = 0 the skewed axles did not meet and the base was refused as over-constrained. The
+    wheels are put on their axes (said), and the torques are those of the exact description to the offset."""
+    folder = tmp_path / "rounded"
+    folder.mkdir()
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        rounded = load_robot(write(folder, bu.steered_beside_urdf(right_yaw=3.14)))
+    exact = _load(tmp_path, bu.steered_beside_urdf(right_yaw=math.pi))
+    platform = _random_platform(5)
+    one, two = (torques(r, _motion(r, platform), "general") for r in (rounded, exact))
+    np.testing.assert_allclose(one.residual, 0.0, atol=1e-12)  # was 1.5e-4 m/s
+    scale = np.abs(two.tau).max()
+    np.testing.assert_allclose(one.tau, two.tau, atol=1e-3 * scale)  # the skew and offset of 72 um
+    trail = 0.045 * math.sin(math.pi - 3.14)
+    assert [name for name, _, _ in rounded.base.moved] == ["wheel_front_right_joint", "wheel_rear_right_joint"]
+    assert [abs(d) for _, _, d in rounded.base.moved] == pytest.approx([trail, trail], rel=1e-6)
+    assert any("put on it: wheel_front_right_joint by 71.7 um" in str(w.message) for w in caught)
+    assert exact.base.moved == ()

@@ -7,6 +7,7 @@ issue 19, which refused all of these robots ("name them with wheels=(left, right
 from __future__ import annotations
 
 import math
+import re
 import warnings
 
 import numpy as np
@@ -284,3 +285,19 @@ def test_info_of_any_base_lists_every_joint_with_its_limits(tmp_path):
                             base="skid_steer"))  # fmt: skip
     assert "a suspension): front_rocker" in text
     assert "warning: no URDF effort limit: front_left_wheel_joint" in text
+
+
+@pytest.mark.parametrize(
+    "element",
+    ['<joint name="w" type="continuous"><origin rpy="0 0 3.14" xyz="0 1 2"/></joint>',
+     "<joint type='continuous' name='w'><origin xyz='0 1 2' rpy='0 0 3.14'></origin></joint>",
+     '<joint name="w" type="continuous"><origin rpy="0 0 3.14"/></joint>',
+     '<joint name="w" type="continuous"><parent link="a"/></joint>'],
+)  # fmt: skip
+def test_a_joint_origin_is_moved_whatever_its_attributes(element):
+    from mobman.robot.urdf_tree import with_joint_origin
+
+    other = '<joint name="w2" type="fixed"><origin xyz="5 5 5"/></joint>'
+    text = with_joint_origin(f"<robot>{element}{other}</robot>", "w", (0.25, -1.0, 3.0))
+    assert re.search(r"""<joint [^>]*name=["']w["'][^>]*>.*?xyz="0.25 -1.0 3.0".*?</joint>""", text)
+    assert other in text and text.count("xyz=") == 2 and ("3.14" in text) == ("3.14" in element)

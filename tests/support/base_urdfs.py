@@ -17,6 +17,7 @@ Each reproduces the structure of a real base (never its file) with numbers a clo
   casters (a swivel about z, its wheel ``caster_offset`` behind it); ``powered=True`` makes it a base on
   four off-centred casters with a transmission on every swivel and wheel.
 - :func:`rocker_urdf`: four fixed wheels like Ridgeback's, the front pair on an unpowered roll rocker.
+- :func:`steered_beside_urdf`: four powered steering joints, each carrying one wheel beside its axis (MPO-700).
 - :func:`car_urdf`: a car: a driven rear axle and two steered front wheels (a ``revolute`` steering joint
   about z carrying the wheel joint), transmissions on the rear wheels and the steering joints.
 
@@ -244,6 +245,28 @@ def caster_pr2_urdf(b: Base = Base(wheelbase=0.4492, track=0.4492, radius=0.0748
     if b.arm:
         parts.append(arm("torso_lift_link", "0 0 0.3"))
     return robot("caster_pr2", *parts)
+
+
+def steered_beside_urdf(b: Base = Base(arm=False), right_yaw: float = math.pi, beside: float = 0.045) -> str:
+    """Four powered steering joints like Neobotix MPO-700's: a ``continuous`` joint about z at each corner of
+    :meth:`Base.wheel_centres`, its one wheel ``beside`` inward along the axle (on the steering link's y), the
+    right wheels' joints turned by rpy (0, 0, ``right_yaw``) (MPO-700 writes 3.14), every joint with a
+    transmission."""
+    parts = [body(b)]
+    for corner, (x, y, z) in b.wheel_centres().items():
+        side = 1.0 if y > 0 else -1.0
+        steer, wheel = f"steer_{corner}", f"wheel_{corner}"
+        parts.append(link(f"{steer}_link", inertial(b.caster_mass, 0.01, 0.01, 0.01)))
+        parts.append(joint(f"{steer}_joint", "continuous", "base_link", f"{steer}_link",
+                           f"{x!r} {y + side * beside!r} {z!r}", axis="0 0 1"))  # fmt: skip
+        parts.append(transmission(f"{steer}_joint"))
+        parts.append(link(f"{wheel}_link", cylinder_inertial(b.wheel_mass, b.radius, b.wheel_width, "y"),
+                          cylinder(b.radius, b.wheel_width, f"{HALF_PI!r} 0 0")))  # fmt: skip
+        yaw = right_yaw if side < 0 else 0.0
+        parts.append(joint(f"{wheel}_joint", "continuous", f"{steer}_link", f"{wheel}_link",
+                           f"0 {-side * beside!r} 0", rpy=f"0 0 {yaw!r}"))  # fmt: skip
+        parts.append(transmission(f"{wheel}_joint"))
+    return robot("steered_beside", *parts)
 
 
 def _caster(b: Base, name: str, x: float, y: float, powered: bool) -> str:
