@@ -14,7 +14,8 @@ coaxial pair of ``continuous`` joints
 
 Every other candidate wheel that reaches the same ground plane (within
 :data:`GROUND_TOL`) is a third driven wheel: a skid-steer or mecanum base,
-which is refused (mobman models a differential drive). The joints that
+which is not a differential drive (:mod:`mobman.robot.bases` finds such bases
+first and asks for their kind). The joints that
 ``<transmission>`` elements name are a hint: a chosen wheel without one is
 named in a warning when other continuous joints have one.
 
