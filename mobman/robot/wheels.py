@@ -297,7 +297,7 @@ def find_wheels(
         others = f"; not wheels: {', '.join(rejected)}" if rejected else ""
         raise RobotError(
             f"{source}: no coaxial pair of wheels on either side of the base (continuous joints with a lateral axis "
-            f"and a round shape: {listed or 'none'}{others}){_not_continuous(tree)}; {WHEELS_HINT}"
+            f"and a round shape: {listed or 'none'}{others}){_not_continuous(tree)}{_not_z_up(tree)}; {WHEELS_HINT}"
         )
     low = min(min(a.lowest, b.lowest) for a, b in pairs)
     touching = [c for c in candidates if c.lowest <= low + GROUND_TOL]
@@ -333,6 +333,22 @@ def _not_continuous(tree: UrdfTree) -> str:
         return ""
     listed = ", ".join(named[:6]) + (f" and {len(named) - 6} more" if len(named) > 6 else "")
     return f"; joints named as wheels are not continuous: {listed}: a wheel mobman drives is a continuous joint"
+
+
+def _not_z_up(tree: UrdfTree) -> str:
+    """A hint where every continuous joint on the base turns about the root frame's vertical: a CAD export whose
+    root link has y (or x) up, as AgileX's Ranger Mini v2 (mobman takes the root link's z as up)."""
+    placements = link_placements(tree)
+    on_base = [j for j in tree.joints if j.type == "continuous"
+               and not any(a.type != "fixed" for a in ancestors(tree, j.name))]  # fmt: skip
+    vertical = [j for j in on_base if abs((placements[j.child][:3, :3] @ j.axis)[2]) > 1.0 - HORIZONTAL_TOL]
+    carrying = {a.name for j in tree.joints if j.type != "fixed" for a in ancestors(tree, j.name)}
+    if len(vertical) < 2 or len(vertical) != len(on_base) or any(j.name in carrying for j in vertical):
+        return ""  # caster swivels carry their wheels: those turn about z
+    return (
+        f"; every continuous joint on the base turns about the root link's z ({', '.join(j.name for j in vertical)}): "
+        "mobman takes that z as up; is the root link's frame turned (a CAD export with y up)?"
+    )
 
 
 def wheel_names(

@@ -154,6 +154,23 @@ def test_wheel_joints_that_are_not_continuous_are_named_in_the_refusal(tmp_path)
     assert "a wheel mobman drives is a continuous joint" in message and "\n" not in message
 
 
+def test_wheels_turning_about_the_root_z_ask_whether_the_root_frame_has_y_up(tmp_path):
+    """AgileX's Ranger Mini v2 is a CAD export whose root link has y up: every wheel turns about its z. The
+    refusal said each axis "is not lateral"; it now asks about the frame. Caster swivels (about z, carrying
+    their wheels) do not raise the question."""
+    turned = [
+        link(f"wheel_{side}_link", CYLINDER.replace("1.5707963267948966 0 0", "0 0 0"))
+        + joint(f"wheel_{side}_joint", "base_link", f"wheel_{side}_link", f"0 {R} {sign * B / 2}", axis="0 0 1")
+        for side, sign in (("left", 1), ("right", -1))
+    ]
+    with pytest.raises(RobotError, match=r"turns about the root link's z \(wheel_left_joint, wheel_right_joint\)"):
+        load_robot(write(tmp_path, robot_text(*turned)))
+    swivels = caster("front", 0.3, 0.0) + caster("rear", -0.3, 0.0)
+    with pytest.raises(RobotError) as info:
+        load_robot(write(tmp_path, robot_text(swivels), "casters.urdf"))
+    assert "root link's z" not in str(info.value)
+
+
 def test_a_wheel_axis_along_minus_y_is_refused_saying_what_to_change(tmp_path):
     flipped = wheel("right").replace('<axis xyz="0 1 0"/>', '<axis xyz="0 -1 0"/>')
     with pytest.raises(
