@@ -27,6 +27,7 @@ it ("mecanum", "omni", "swedish"; "skid").
 
 from __future__ import annotations
 
+import contextlib
 import math
 import re
 from collections.abc import Mapping, Sequence
@@ -47,6 +48,10 @@ REDUNDANCY = ("minimum_norm", "minimum_peak")
 the least peak utilisation."""
 VERTICAL_TOL = 1e-2  # [-] a steering axis has |z| above 1 - this in the root frame
 ON_AXIS_TOL = 1e-3  # [m] a contact this close to the steering axis (along the rolling direction) is on it
+SNAP_TOL = 1e-12
+"""[m] a steered wheel whose contact lies farther than this (and within :data:`ON_AXIS_TOL`) off its steering axis
+is moved onto it (:attr:`Base.moved`): the steered kinematics assume it there, and 72 um (MPO-700's rpy 3.14 for pi)
+left its wheels slipping by 1e-4 m/s and Eq. (14) unbalanced."""
 DEFAULT_ROLLER_DEG = 45.0
 """|gamma| [deg] of a mecanum wheel's rollers unless given: the usual X arrangement (module docstring of
 :func:`default_roller_angle` for the sign)."""
@@ -127,6 +132,9 @@ class Base:
         freedoms: the base's free motions (platform, wheel spins and steering, every rate free): the velocities
             of the root and the base's joints less the rank of the wheels' rows; motors beyond them are
             redundant (:attr:`redundancy`).
+        moved: (wheel joint, its new origin xyz in its parent link [m], the trail removed [m]) for each steered
+            wheel whose contact lay within :data:`ON_AXIS_TOL` of its steering axis but not on it (a rounded angle
+            such as rpy 3.14 for pi): the model puts it on the axis, which the steered kinematics assume.
     """
 
     kind: str
@@ -136,6 +144,7 @@ class Base:
     rule: str = "from the geometry"
     supports: tuple[str, ...] = ()
     freedoms: int = 2
+    moved: tuple[tuple[str, tuple[float, float, float], float], ...] = ()
 
     @property
     def wheel_joints(self) -> tuple[str, ...]:
@@ -255,12 +264,37 @@ def _powered(tree: UrdfTree, model: Mapping[str, float], name: str) -> bool:
     return math.isfinite(effort) and effort > 0
 
 
-def _found_wheels(tree: UrdfTree, source: str, package_dirs: Sequence[str], base: Path | None) -> list[_Found]:
-    """Every continuous joint with a round shape and a horizontal axis, fixed or below one vertical steering joint."""
+def _suspension(
+    tree: UrdfTree,
+    model: Mapping[str, float],
+    placements: Mapping[str, NDArray[np.float64]],
+    joint: Joint,
+    passive: Sequence[str],
+) -> bool:
+    """A joint between the root link and a wheel that only carries it: prismatic (TIAGo's springs), or revolute
+    about an axis that is not vertical (so it cannot steer) and driven by no motor or named passive (Ridgeback's
+    roll rocker). Locked like a passive joint (``Robot.suspension``); the wheel below it is a ground wheel."""
+    if joint.type == "prismatic":
+        return True
+    up = placements[joint.child][:3, :3] @ joint.axis
+    unpowered = joint.name in passive or not _powered(tree, model, joint.name)
+    return joint.type == "revolute" and abs(abs(up[2]) - 1.0) > VERTICAL_TOL and unpowered
+
+
+def _found_wheels(
+    tree: UrdfTree,
+    model: Mapping[str, float],
+    source: str,
+    package_dirs: Sequence[str],
+    base: Path | None,
+    passive: Sequence[str] = (),
+) -> tuple[list[_Found], list[tuple[str, str, float]]]:
+    """Every continuous joint with a round shape and a horizontal axis, fixed or below one vertical steering joint
+    (suspension joints aside), and (joint, the joint it hangs from, its lowest point [m]) for each other one."""
     from mobman.robot.wheels import HORIZONTAL_TOL, wheel_shape
 
     placements = link_placements(tree)
-    out = []
+    out, hanging = [], []
     for joint in tree.joints:
         if joint.type != "continuous":
             continue
@@ -268,13 +302,18 @@ def _found_wheels(tree: UrdfTree, source: str, package_dirs: Sequence[str], base
         axis = placement[:3, :3] @ joint.axis
         if abs(axis[2]) > HORIZONTAL_TOL:
             continue
-        above = [j for j in ancestors(tree, joint.name) if j.type in ("revolute", "continuous", "prismatic")]
+        above = [j for j in ancestors(tree, joint.name) if j.type in ("revolute", "continuous", "prismatic")
+                 and not _suspension(tree, model, placements, j, passive)]  # fmt: skip
         steering = None
         if above:
             first = above[0]
             up = placements[first.child][:3, :3] @ first.axis
-            if first.type == "prismatic" or abs(abs(up[2]) - 1.0) > VERTICAL_TOL or len(above) > 1:
-                continue  # on an arm, a suspension or a tilted joint: not a ground wheel found here
+            if abs(abs(up[2]) - 1.0) > VERTICAL_TOL or len(above) > 1:
+                with contextlib.suppress(RobotError):  # on an arm or a tilted joint: not a ground wheel found here
+                    shape = wheel_shape(tree, joint, placement[:3, :3], package_dirs, base, source)
+                    if shape is not None:
+                        hanging.append((joint.name, first.name, float(placement[2, 3] - shape.radius)))
+                continue
             steering = first
         try:
             shape = wheel_shape(tree, joint, placement[:3, :3], package_dirs, base, source)
@@ -287,7 +326,7 @@ def _found_wheels(tree: UrdfTree, source: str, package_dirs: Sequence[str], base
         sign = 1.0 if steering is None else float(np.sign((placements[steering.child][:3, :3] @ steering.axis)[2]))
         out.append(_Found(joint, placement[:3, 3], axis / np.linalg.norm(axis), shape.radius, shape.tread, steering,
                           point, sign))  # fmt: skip
-    return out
+    return out, hanging
 
 
 def _refuse_zero_size(tree: UrdfTree, joint: str, link: str, source: str) -> None:
@@ -318,12 +357,14 @@ def find_base(
     folder: Path | None = None,
     roller_angles: Mapping[str, float] | None = None,
     named: Sequence[str] | None = None,
+    passive: Sequence[str] = (),
 ) -> Base | None:
     """The base of a URDF that is not a differential drive, or None when it is one (then :mod:`mobman.robot.wheels`).
 
     ``model``: the URDF's effort limits per joint (:func:`efforts`). ``kind``: the base named by the user (one of
     :data:`BASE_KINDS`) or None; ``roller_angles``: gamma per mecanum wheel joint [deg]; ``named``: the
-    differential drive's wheels when the user named them. A base that cannot be told apart, or that the kind
+    differential drive's wheels when the user named them; ``passive``: the joints named passive (a revolute one
+    above a wheel is a suspension). A base that cannot be told apart, or that the kind
     given does not fit, is a one-line
     :class:`RobotError`; none suggests a model that would be wrong.
     """
@@ -331,10 +372,18 @@ def find_base(
 
     if kind is not None and kind not in BASE_KINDS:
         raise RobotError(f"base must be one of {', '.join(BASE_KINDS)}, got {kind!r}")
-    found = _found_wheels(tree, source, package_dirs, folder)
+    found, hanging = _found_wheels(tree, model, source, package_dirs, folder, passive)
     if not found:
         return None  # the differential wheel rule says what is missing
     low = min(f.lowest for f in found)
+    touching = [(name, joint) for name, joint, lowest in hanging if lowest <= low + GROUND_TOL]
+    if touching:
+        listed = ", ".join(f"{name} (below {joint})" for name, joint in touching)
+        raise RobotError(
+            f"{source}: wheels on the ground hang from powered joints that cannot steer them (not vertical): "
+            f"{listed}; mobman would take them for arm joints turning in the air. A joint that only carries a wheel "
+            "(a suspension) is locked when it is named passive (passive = [...], --passive)"
+        )
     ground = [f for f in found if f.lowest <= low + GROUND_TOL]
     fixed = [f for f in ground if f.steering is None]
     steered = [f for f in ground if f.steering is not None and _powered(tree, model, f.steering.name)]
@@ -375,7 +424,9 @@ def find_base(
                   for f in ground if f.steering is None or f in steered]  # fmt: skip
         auto = "caster" if any(w.role == "caster" or abs(w.beside) > ON_AXIS_TOL for w in wheels) else "steered"
         _check_steered_kind(kind, auto, wheels, source)
-        return Base(kind or auto, tuple(wheels), rule=_rule(kind, "from the geometry"), supports=supports)
+        moved = tuple(_onto_axis(tree, w) for w in wheels if w.role == "steered" and abs(w.trail) > SNAP_TOL)
+        return Base(kind or auto, tuple(wheels), rule=_rule(kind, "from the geometry"), supports=supports,
+                    moved=moved)  # fmt: skip
     names = ", ".join(f.joint.name for f in fixed)
     if kind is None:
         if _named(fixed, MECANUM_WORDS):
@@ -449,6 +500,18 @@ def _steered_wheel(f: _Found, tree: UrdfTree, model: Mapping[str, float]) -> Bas
                      float(f.steering_axis_point[1])), steering_sign=f.steering_up)  # fmt: skip
 
 
+def _onto_axis(tree: UrdfTree, wheel: BaseWheel) -> tuple[str, tuple[float, float, float], float]:
+    """(joint, origin xyz in its parent link [m], trail [m]) that puts a steered wheel's contact on its steering
+    axis: the joint origin moved by -trail along the rolling direction (horizontal, in the root frame)."""
+    joint = tree.joint(wheel.joint)
+    assert joint is not None
+    rolling = np.array([-wheel.axis[1], wheel.axis[0], 0.0])
+    rolling /= np.linalg.norm(rolling)
+    parent = link_placements(tree)[joint.parent][:3, :3]
+    xyz = joint.origin[:3, 3] - parent.T @ (wheel.trail * rolling)
+    return wheel.joint, (float(xyz[0]), float(xyz[1]), float(xyz[2])), wheel.trail
+
+
 def _cot(degrees: float) -> str:
     tan = math.tan(math.radians(degrees))
     return f"{abs(1.0 / tan):.4g}" if tan != 0.0 else "infinity"
@@ -506,8 +569,14 @@ def with_mobility(base: Base, model: pin.Model, root_v: Sequence[int], source: s
     columns = [*root_v, *(model.joints[model.getJointId(n)].idx_v for n in base.joints)]
     freedoms = len(columns) - matrix_rank(constraint.matrix(q)[:, columns])
     if base.kind != "skid_steer":
+        fixed = [w for w, b in zip(wheels, base.wheels) if b.steering is None]
+        check = mob
+        if mob.mobility == 0 and len(fixed) < len(wheels):
+            # steered wheels at their URDF angle 0 need not agree on a centre of rotation (MPO-700's right wheels
+            # turned by rpy 3.14, not pi): they steer. Only the fixed wheels can over-constrain the base.
+            check = base_mobility(RollingWheelConstraint(model, fixed), q, root_v) if fixed else mob.__class__(3, 0)
         try:
-            require_mobility(mob, base.wheel_joints)
+            require_mobility(check, [b.joint for b in base.wheels if b.steering is None] or base.wheel_joints)
         except ModelError as exc:
             raise RobotError(f"{source}: {exc}") from exc
     return replace(base, mobility=mob.mobility, steerability=mob.steerability, freedoms=freedoms)

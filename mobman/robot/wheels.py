@@ -14,7 +14,8 @@ coaxial pair of ``continuous`` joints
 
 Every other candidate wheel that reaches the same ground plane (within
 :data:`GROUND_TOL`) is a third driven wheel: a skid-steer or mecanum base,
-which is refused (mobman models a differential drive). The joints that
+which is not a differential drive (:mod:`mobman.robot.bases` finds such bases
+first and asks for their kind). The joints that
 ``<transmission>`` elements name are a hint: a chosen wheel without one is
 named in a warning when other continuous joints have one.
 
@@ -296,7 +297,7 @@ def find_wheels(
         others = f"; not wheels: {', '.join(rejected)}" if rejected else ""
         raise RobotError(
             f"{source}: no coaxial pair of wheels on either side of the base (continuous joints with a lateral axis "
-            f"and a round shape: {listed or 'none'}{others}); {WHEELS_HINT}"
+            f"and a round shape: {listed or 'none'}{others}){_not_continuous(tree)}{_not_z_up(tree)}; {WHEELS_HINT}"
         )
     low = min(min(a.lowest, b.lowest) for a, b in pairs)
     touching = [c for c in candidates if c.lowest <= low + GROUND_TOL]
@@ -318,6 +319,36 @@ def find_wheels(
             stacklevel=3,
         )
     return a.joint.name, b.joint.name
+
+
+def _not_continuous(tree: UrdfTree) -> str:
+    """Joints named like wheels that are not continuous (Neobotix's MP-400 fixes its wheels, MPO-700 makes them
+    revolute within +-1e16 rad), said where no wheel is found: naming them would not help."""
+    named = [
+        f"{j.name} ({j.type})"
+        for j in tree.joints
+        if j.type != "continuous" and "wheel" in f"{j.name} {j.child}".lower()
+    ]
+    if not named:
+        return ""
+    listed = ", ".join(named[:6]) + (f" and {len(named) - 6} more" if len(named) > 6 else "")
+    return f"; joints named as wheels are not continuous: {listed}: a wheel mobman drives is a continuous joint"
+
+
+def _not_z_up(tree: UrdfTree) -> str:
+    """A hint where every continuous joint on the base turns about the root frame's vertical: a CAD export whose
+    root link has y (or x) up, as AgileX's Ranger Mini v2 (mobman takes the root link's z as up)."""
+    placements = link_placements(tree)
+    on_base = [j for j in tree.joints if j.type == "continuous"
+               and not any(a.type != "fixed" for a in ancestors(tree, j.name))]  # fmt: skip
+    vertical = [j for j in on_base if abs((placements[j.child][:3, :3] @ j.axis)[2]) > 1.0 - HORIZONTAL_TOL]
+    carrying = {a.name for j in tree.joints if j.type != "fixed" for a in ancestors(tree, j.name)}
+    if len(vertical) < 2 or len(vertical) != len(on_base) or any(j.name in carrying for j in vertical):
+        return ""  # caster swivels carry their wheels: those turn about z
+    return (
+        f"; every continuous joint on the base turns about the root link's z ({', '.join(j.name for j in vertical)}): "
+        "mobman takes that z as up; is the root link's frame turned (a CAD export with y up)?"
+    )
 
 
 def wheel_names(
@@ -387,7 +418,11 @@ def find_drive(
                 f"{source}: wheel {name!r} turns about {axis.round(6).tolist()} in the root frame, not sideways"
             )
         if axis[1] < 0:
-            raise RobotError(f"{source}: wheel {name!r} has its axis along -y: a positive rate would roll backwards")
+            raise RobotError(
+                f"{source}: wheel {name!r} has its axis along -y: a positive rate would roll backwards; mobman's "
+                "differential drive needs both wheels' axes along +y in the root frame (turn its <axis> in a copy of "
+                "the URDF: the rates and torques of that wheel change sign)"
+            )
         shapes.append(None if radius is not None and track is not None
                       else wheel_shape(tree, joint, placement.rotation, package_dirs, base, source))  # fmt: skip
     if radius is not None:
