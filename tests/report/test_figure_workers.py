@@ -60,6 +60,22 @@ def test_every_worker_draws_and_ends_with_the_block(tmp_path):
     assert [pid for pid in pids if not _gone(pid)] == []
 
 
+def test_every_worker_ends_when_the_block_is_left_by_an_exception(tmp_path):
+    record = tmp_path / "pids.txt"
+    with pytest.raises(KeyError), drawing(workers=3) as figures:
+        for k in range(6):
+            figures.draw(f"f{k}", f"{__name__}:pid_figure", (str(record),))
+        deadline = time.monotonic() + HANG_GUARD
+        while len(record.read_text().split() if record.exists() else []) < 2 and time.monotonic() < deadline:
+            time.sleep(0.05)  # (figures under way)
+        raise KeyError("the command failed while the figures were drawn")
+    pids = {int(line) for line in record.read_text().split()}
+    deadline = time.monotonic() + HANG_GUARD
+    while not all(_gone(pid) for pid in pids) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert pids and [pid for pid in pids if not _gone(pid)] == []
+
+
 def test_a_recipe_that_raises_raises_here():
     with pytest.raises(ValueError, match="no data for this figure"), drawing(workers=2) as figures:
         figures.draw("bad", f"{__name__}:failing_figure")
