@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -66,7 +68,9 @@ def test_wheel_torques_fall_back_to_the_jacobian_rows(robots, monkeypatch):
         raise ModelError("wheel not on the root body")
 
     monkeypatch.setattr(PlanarRollingConstraint, "from_model", refuse)
-    general = wheel_solution(robot, motion)
+    fresh = dataclasses.replace(robot)  # the robot keeps its rows once built: a copy builds them again
+    assert fresh.planar_wheel_rows is None
+    general = wheel_solution(fresh, motion)
     np.testing.assert_allclose(fast.tau, general.tau, atol=AGREE_RTOL * np.max(np.abs(general.tau)), rtol=0)
 
 
@@ -113,3 +117,23 @@ def test_left_turn_sideways_force_with_wheels_as_joints(robots, name):
     expected, _ = _sideways_newton(robot.model, qf, motion, robot.reference_offset, u, omega)
     np.testing.assert_allclose(res.lam, expected, atol=TURN_TOL, rtol=0)
     assert np.all(res.lam > 0)
+
+
+def test_a_long_motion_solved_in_blocks_is_the_motion_solved_at_once(robots, monkeypatch):
+    """inverse_dynamics solves BLOCK_STATES states at a time: blocks of 7 (the last one short) give the solve of
+    all 61 states at once, and the blocks join in order (a turn whose sideways force changes along it)."""
+    import constraints.inverse as inverse
+
+    robot = robots["heavy paper"]
+    z = np.zeros(len(robot.arm_joints))
+    arm = poly7(0.0, 2.0, (z, z, z, z), (z + 0.3, z, z, z))
+    motion = sample_motion(Unicycle([0.1, 0.4], [0.0, 0.6], robot.reference_offset, (0.0, 2.0)), arm,
+                           np.linspace(0.0, 2.0, 61))  # fmt: skip
+    whole = wheel_solution(robot, motion)
+    monkeypatch.setattr(inverse, "BLOCK_STATES", 7)
+    blocks = wheel_solution(robot, motion)
+    for name in ("tau", "lam", "fit_residual", "constraint_residual"):
+        a, b = getattr(whole, name), getattr(blocks, name)
+        assert a.shape == b.shape, name
+        np.testing.assert_allclose(b, a, rtol=1e-13, atol=1e-13 * np.max(np.abs(a)), err_msg=name)
+    assert np.ptp(whole.lam[:, 1]) > 1.0  # the states differ: a misplaced block would show
