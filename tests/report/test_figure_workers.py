@@ -1,38 +1,70 @@
 """The figure workers (mobman.report.drawing): the first loads matplotlib and forks the others; every one of
 them ends with the block, a recipe's exception reaches the caller, and a worker that dies is said, not waited
-for."""
+for.
+
+Each case runs in a fresh process: drawing() forks only from a process without other threads (a test
+process may run some: a Dask client's, say), and a worker killed here must not be this process.
+"""
 
 from __future__ import annotations
 
-import os
-import signal
+import json
+import subprocess
+import sys
 import time
 from pathlib import Path
 
 import pytest
-from matplotlib.figure import Figure
 
+HANG_GUARD = 120.0  # [s] (each case takes a few seconds, matplotlib's import included)
+
+SCRIPT = r"""
+import json, os, signal, sys, time
+from matplotlib.figure import Figure
 from mobman.report.drawing import PainterDied, drawing
 
-HANG_GUARD = 60.0  # [s] (a figure takes well under a second)
+record = sys.argv[2]
 
-
-def pid_figure(path: str) -> Figure:
-    """A small figure; writes the pid of the process drawing it to ``path`` (one line per figure)."""
-    with open(path, "a", encoding="utf-8") as f:
+def pid_figure():
+    with open(record, "a", encoding="utf-8") as f:
         f.write(f"{os.getpid()}\n")
     fig = Figure(figsize=(2, 2))
     fig.subplots().plot([0, 1], [1, 0])
     return fig
 
-
-def failing_figure() -> Figure:
+def failing_figure():
     raise ValueError("no data for this figure")
 
-
-def dying_figure() -> Figure:
+def dying_figure():
     os.kill(os.getpid(), signal.SIGKILL)  # as the out-of-memory killer would
-    raise AssertionError("unreachable")
+
+case, out = sys.argv[1], {"parent": os.getpid()}
+if case == "draw":
+    with drawing(workers=3) as figures:
+        for k in range(9):
+            figures.draw(f"f{k}", "__main__:pid_figure")
+        files = figures.files()
+    out["files"] = sorted(files)
+    out["png"] = all(content.startswith(b"\x89PNG") for content in files.values())
+elif case == "exception":
+    try:
+        with drawing(workers=3) as figures:
+            for k in range(6):
+                figures.draw(f"f{k}", "__main__:pid_figure")
+            while len(open(record).read().split() if os.path.exists(record) else []) < 2:
+                time.sleep(0.05)  # (figures under way)
+            raise KeyError("the command failed while the figures were drawn")
+    except KeyError as exc:
+        out["raised"] = str(exc)
+else:
+    try:
+        with drawing(workers=2) as figures:
+            figures.draw("f", "__main__:failing_figure" if case == "raises" else "__main__:dying_figure")
+            figures.files()
+    except Exception as exc:
+        out["raised"] = f"{type(exc).__name__}: {exc}"
+print(json.dumps(out))
+"""
 
 
 def _gone(pid: int) -> bool:
@@ -44,47 +76,37 @@ def _gone(pid: int) -> bool:
     return state in ("Z", "X")
 
 
-def test_every_worker_draws_and_ends_with_the_block(tmp_path):
-    record = tmp_path / "pids.txt"
-    with drawing(workers=3) as figures:
-        for k in range(9):
-            figures.draw(f"f{k}", f"{__name__}:pid_figure", (str(record),))
-        files = figures.files()
-    assert sorted(files) == sorted(f"f{k}.png" for k in range(9))
-    assert all(content.startswith(b"\x89PNG") for content in files.values())
-    pids = {int(line) for line in record.read_text().split()}
-    assert os.getpid() not in pids and 1 <= len(pids) <= 3
+def _run(case: str, tmp_path: Path) -> tuple[dict, set[int]]:
+    record = tmp_path / f"{case}.pids"
+    run = subprocess.run([sys.executable, "-c", SCRIPT, case, str(record)], capture_output=True, text=True,
+                         timeout=HANG_GUARD)  # fmt: skip
+    assert run.returncode == 0, run.stderr
+    out = json.loads(run.stdout.strip().splitlines()[-1])
+    pids = {int(line) for line in record.read_text().split()} if record.exists() else set()
     deadline = time.monotonic() + HANG_GUARD
     while not all(_gone(pid) for pid in pids) and time.monotonic() < deadline:
         time.sleep(0.05)
+    return out, pids
+
+
+def test_every_worker_draws_and_ends_with_the_block(tmp_path):
+    out, pids = _run("draw", tmp_path)
+    assert out["files"] == sorted(f"f{k}.png" for k in range(9)) and out["png"]
+    assert out["parent"] not in pids and 1 <= len(pids) <= 3  # drawn by workers, not by the command
     assert [pid for pid in pids if not _gone(pid)] == []
 
 
 def test_every_worker_ends_when_the_block_is_left_by_an_exception(tmp_path):
-    record = tmp_path / "pids.txt"
-    with pytest.raises(KeyError), drawing(workers=3) as figures:
-        for k in range(6):
-            figures.draw(f"f{k}", f"{__name__}:pid_figure", (str(record),))
-        deadline = time.monotonic() + HANG_GUARD
-        while len(record.read_text().split() if record.exists() else []) < 2 and time.monotonic() < deadline:
-            time.sleep(0.05)  # (figures under way)
-        raise KeyError("the command failed while the figures were drawn")
-    pids = {int(line) for line in record.read_text().split()}
-    deadline = time.monotonic() + HANG_GUARD
-    while not all(_gone(pid) for pid in pids) and time.monotonic() < deadline:
-        time.sleep(0.05)
-    assert pids and [pid for pid in pids if not _gone(pid)] == []
+    out, pids = _run("exception", tmp_path)
+    assert "the command failed" in out["raised"]
+    assert pids and out["parent"] not in pids
+    assert [pid for pid in pids if not _gone(pid)] == []
 
 
-def test_a_recipe_that_raises_raises_here():
-    with pytest.raises(ValueError, match="no data for this figure"), drawing(workers=2) as figures:
-        figures.draw("bad", f"{__name__}:failing_figure")
-        figures.files()
-
-
-def test_a_worker_that_dies_is_said_not_waited_for():
-    start = time.monotonic()
-    with pytest.raises(PainterDied, match="figure worker ended"), drawing(workers=2) as figures:
-        figures.draw("dies", f"{__name__}:dying_figure")
-        figures.files()
-    assert time.monotonic() - start < HANG_GUARD
+@pytest.mark.parametrize(
+    ("case", "expected"),
+    [("raises", "ValueError: no data for this figure"), ("dies", "PainterDied: a figure worker ended")],
+)
+def test_a_recipe_that_raises_or_a_worker_that_dies_is_said_here(tmp_path, case, expected):
+    out, _ = _run(case, tmp_path)
+    assert out["raised"].startswith(expected), out
