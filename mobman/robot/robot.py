@@ -58,7 +58,7 @@ from mobman.robot.pinocchio_model import ActuatorLimits as ActuatorLimits
 from mobman.robot.pinocchio_model import GivenLimits as GivenLimits
 from mobman.robot.pinocchio_model import Units as Units
 from mobman.robot.skid_friction import with_skid
-from mobman.robot.urdf_tree import UrdfTree, ancestors, parse_tree, with_reference_link
+from mobman.robot.urdf_tree import UrdfTree, ancestors, parse_tree, with_joint_origin, with_reference_link
 from mobman.robot.wheels import DriveGeometry, find_drive, wheel_names
 
 PAPER_ARM_JOINTS = ("joint_1", "joint_2")
@@ -418,7 +418,16 @@ def robot_from_urdf(
     if roller_angles is not None:
         roller_angles = dict(roller_angles)  # a mapping or (joint, angle) pairs (a scenario's, hashable)
     tree = parse_tree(text, source)
-    general = find_base(tree, efforts(text), source, base_kind, package_dirs, base, roller_angles, wheels)
+    general = find_base(tree, efforts(text), source, base_kind, package_dirs, base, roller_angles, wheels, passive)
+    moved = () if general is None else general.moved
+    if moved:  # steered wheels put exactly on their steering axes, as the steered kinematics assume
+        for joint_name, xyz, _ in moved:
+            text = with_joint_origin(text, joint_name, xyz)
+        tree = parse_tree(text, source)
+        general = find_base(tree, efforts(text), source, base_kind, package_dirs, base, roller_angles, wheels,
+                            passive)  # fmt: skip
+        assert general is not None
+        general = replace(general, moved=moved)
     if general is not None:
         for key, given in (("wheels", wheels), ("track", track), ("reference_offset", reference_offset)):
             if given is not None:
@@ -482,7 +491,8 @@ def robot_from_urdf(
     if general is not None:
         robot = _general_robot(tree, text, source, model, general, found, tuple(kinds), passive, suspension,
                                end_effector, package_dirs, wheel_radius, joint_friction, wheels, declared)  # fmt: skip
-        robot = replace(robot, notes=robot.notes + _roller_notes(source, robot.base, roller_angles or {}))
+        robot = replace(robot, notes=robot.notes + _roller_notes(source, robot.base, roller_angles or {})
+                        + _moved_notes(source, moved))  # fmt: skip
         for note in robot.notes:
             warnings.warn(note, MobmanWarning, stacklevel=2)
         return robot
@@ -593,6 +603,18 @@ def _general_robot(  # type: ignore[no-untyped-def]
     )  # fmt: skip
 
 
+def _moved_notes(source: str, moved: Sequence[tuple[str, tuple[float, float, float], float]]) -> tuple[str, ...]:
+    """What putting steered wheels on their steering axes changed (:attr:`mobman.robot.bases.Base.moved`)."""
+    if not moved:
+        return ()
+    listed = ", ".join(f"{name} by {abs(trail) * 1e6:.3g} um" for name, _, trail in moved)
+    return (
+        f"{source}: steered wheels whose contact lay off their steering axis by less than 1 mm are put on it: "
+        f"{listed} (a rounded angle, e.g. rpy 3.14 for pi, leaves such an offset; off the axis the steered "
+        "kinematics would slip)",
+    )
+
+
 def _roller_notes(source: str, base: Base | None, given: Mapping[str, float]) -> tuple[str, ...]:
     """A warning where mecanum roller angles are the default: a URDF rarely models the rollers, and their
     handedness changes the wheel rates' signs."""
@@ -680,12 +702,6 @@ def robot_info(robot: Robot) -> str:
         where = f"the frame {REFERENCE_LINK!r} added by reference_offset; root link {robot.root_link!r} hangs from it"
     else:
         where = f"the root link {robot.root_link!r}'s origin"
-    named = [j for j in robot.passive if j not in robot.suspension]
-    passive = ", ".join(named) if named else "none named"
-    if robot.suspension:
-        passive += f"; found (between the root link and a driven wheel: a suspension): {', '.join(robot.suspension)}"
-    casters = ", ".join(n for n, k in robot.joint_kinds if k == "locked caster") or "none"
-    width = max([28, *(len(name) + 1 for name, _ in robot.joint_kinds)])  # wide names widen the column
     if not robot.is_differential:
         return _general_info(robot)
     lines = [
@@ -709,6 +725,23 @@ def robot_info(robot: Robot) -> str:
         + f"; wheels {robot.wheels_rule}",
         "base: differential drive; Campion's (delta_m, delta_s) = (2, 0); its wheels fixed standard wheels, powered",
         f"end effector: {robot.end_effector!r} ({robot.end_effector_rule})",
+        *_joint_table(robot),
+    ]
+    lines += _joint_lines(robot)
+    return "\n".join(lines)
+
+
+def _joint_table(robot: Robot) -> list[str]:
+    """The passive joints, every joint with its kind, mass, limits and units, the actuators, the limits that are
+    missing and the joints' damping and friction: one table for every base."""
+    model = robot.model
+    named = [j for j in robot.passive if j not in robot.suspension]
+    passive = ", ".join(named) if named else "none named"
+    if robot.suspension:
+        passive += f"; found (between the root link and a driven wheel: a suspension): {', '.join(robot.suspension)}"
+    casters = ", ".join(n for n, k in robot.joint_kinds if k == "locked caster") or "none"
+    width = max([28, *(len(name) + 1 for name, _ in robot.joint_kinds)])  # wide names widen the column
+    lines = [
         f"passive joints (locked, not actuators): {passive}; locked casters: {casters}",
         f"{'joint':<{width}} {'kind':<17} {'mass [kg]':>9} {'lower':>9} {'upper':>9} {'velocity':>9} "
         f"{'effort':>9}  units",
@@ -722,7 +755,7 @@ def robot_info(robot: Robot) -> str:
                          f"[{units.position}, {units.velocity}, {units.effort}]")  # fmt: skip
         elif kind == "follower":
             c = next(c for c in robot.couplings if c.follower == name)
-            lines.append(f"{name:<28} {kind:<17} {'-':>9} {'-':>9} {'-':>9} {'-':>9} {'-':>9}  "
+            lines.append(f"{name:<{width}} {kind:<17} {'-':>9} {'-':>9} {'-':>9} {'-':>9} {'-':>9}  "
                          f"(q = {c.multiplier:g} q_{c.leader} + {c.offset:g}, {c.source})")  # fmt: skip
         else:
             lines.append(f"{name:<{width}} {kind:<17} {'-':>9} {'-':>9} {'-':>9} {'-':>9} {'-':>9}  (locked)")
@@ -739,8 +772,7 @@ def robot_info(robot: Robot) -> str:
                      f"as d v + f tanh(v / {V_EPS:g}): {', '.join(listed)}")  # fmt: skip
     elif not robot.joint_friction:
         lines.append("joint damping and friction: turned off (joint_friction=False)")
-    lines += _joint_lines(robot)
-    return "\n".join(lines)
+    return lines
 
 
 def _general_info(robot: Robot) -> str:
@@ -753,9 +785,7 @@ def _general_info(robot: Robot) -> str:
         f"the root link {robot.root_link!r}'s origin",
         *robot.base.describe(),
         f"end effector: {robot.end_effector!r} ({robot.end_effector_rule})",
-        f"{'joint':<28} kind",
-        *(f"{name:<28} {kind}" for name, kind in robot.joint_kinds),
-        f"actuators ({len(robot.actuators)}): {', '.join(robot.actuators)}",
+        *_joint_table(robot),
     ]
     lines += _joint_lines(robot)
     return "\n".join(lines)

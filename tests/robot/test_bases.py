@@ -7,6 +7,7 @@ issue 19, which refused all of these robots ("name them with wheels=(left, right
 from __future__ import annotations
 
 import math
+import re
 import warnings
 
 import numpy as np
@@ -236,3 +237,67 @@ def test_four_fixed_wheels_named_differential_point_at_the_base_keys(tmp_path):
         _load(tmp_path, bu.mecanum_urdf(bu.Base()), base="differential")
     assert 'name it with base = "mecanum" or base = "skid_steer"' in str(info.value)
     assert "not support" not in str(info.value)
+
+
+ROCKER_WHEELS = ("front_left_wheel_joint", "front_right_wheel_joint", "rear_left_wheel_joint", "rear_right_wheel_joint")
+
+
+def test_wheels_on_an_unpowered_rocker_are_ground_wheels(tmp_path):
+    """Ridgeback's front wheels hang from a roll rocker (revolute about x, no motor). They were skipped as arm
+    joints: the rear pair loaded as a differential drive with the rocker and both front wheels as actuators
+    turning in the air, exit 0. They are ground wheels; the rocker is a suspension, locked."""
+    text = bu.rocker_urdf(bu.Base())
+    with pytest.raises(RobotError, match=r"4 fixed wheels touch the ground \(front_left_wheel_joint") as info:
+        _load(tmp_path, text)
+    assert 'base = "mecanum" or base = "skid_steer"' in str(info.value) and "\n" not in str(info.value)
+    robot = _load(tmp_path, text, base="mecanum")
+    assert sorted(robot.base.wheel_joints) == sorted(ROCKER_WHEELS) and robot.actuators == robot.base.wheel_joints
+    assert robot.suspension == ("front_rocker",) and robot.joint_kind("front_rocker") == "passive"
+    b = bu.Base()
+    centres = {w.joint: w.centre for w in robot.base.wheels}
+    assert centres["front_left_wheel_joint"] == pytest.approx(b.wheel_centres()["front_left"])
+    assert centres["rear_right_wheel_joint"] == pytest.approx(b.wheel_centres()["rear_right"])
+    assert all(w.radius == pytest.approx(b.radius) for w in robot.base.wheels)
+
+
+def test_ground_wheels_below_a_powered_tilted_joint_are_refused_unless_it_is_named_passive(tmp_path):
+    """A motor on the rocker: it could be an arm joint, so the wheels below it are not taken as ground wheels,
+    but they touch the ground: refused, naming them (the base would run on the rear pair with exit 0)."""
+    text = bu.rocker_urdf(bu.Base(), rocker_transmission=True)
+    with pytest.raises(RobotError, match=r"front_left_wheel_joint \(below front_rocker\)") as info:
+        _load(tmp_path, text, base="mecanum")
+    assert "passive" in str(info.value) and "\n" not in str(info.value)
+    robot = _load(tmp_path, text, base="mecanum", passive=["front_rocker"])
+    assert sorted(robot.base.wheel_joints) == sorted(ROCKER_WHEELS)
+
+
+def test_info_of_any_base_lists_every_joint_with_its_limits(tmp_path):
+    """info on a base that is not a differential drive printed only "joint kind" (no mass, limits or units, no
+    word of a missing limit or of the suspension found) under the legend of the limits it did not show."""
+    folder = tmp_path / "mecanum"
+    folder.mkdir()
+    text = robot_info(_load(folder, bu.mecanum_urdf(bu.Base()), base="mecanum"))
+    row = next(line for line in text.splitlines() if line.startswith("wheel_front_left_joint "))
+    assert row.split() == ["wheel_front_left_joint", "continuous", "wheel", "1.000", "-", "-", "20", "10",
+                           "[rad,", "rad/s,", "N", "m]"]  # fmt: skip
+    assert "mass [kg]" in text and "arm_2_joint" in text
+    text = robot_info(_load(tmp_path, bu.rocker_urdf(bu.Base()).replace('<limit effort="10" velocity="20"/>', ""),
+                            base="skid_steer"))  # fmt: skip
+    assert "a suspension): front_rocker" in text
+    assert "warning: no URDF effort limit: front_left_wheel_joint" in text
+
+
+@pytest.mark.parametrize(
+    "element",
+    ['<joint name="w" type="continuous"><origin rpy="0 0 3.14" xyz="0 1 2"/></joint>',
+     "<joint type='continuous' name='w'><origin xyz='0 1 2' rpy='0 0 3.14'></origin></joint>",
+     '<joint name="w" type="continuous"><origin rpy="0 0 3.14"/></joint>',
+     '<joint name="w" type="continuous"><parent link="a"/></joint>'],
+)  # fmt: skip
+def test_a_joint_origin_is_moved_whatever_its_attributes(element):
+    from mobman.robot.urdf_tree import with_joint_origin
+
+    other = '<joint name="w2" type="fixed"><origin xyz="5 5 5"/></joint>'
+    text = with_joint_origin(f"<robot>{element}{other}</robot>", "w", (0.25, -1.0, 3.0))
+    assert re.search(r"""<joint [^>]*name=["']w["'][^>]*>.*?xyz="0.25 -1.0 3.0".*?</joint>""", text)
+    assert other in text and text.count("xyz=") == 2 and ("3.14" in text) == ("3.14" in element)
