@@ -84,12 +84,17 @@ def test_a_sweep_varies_a_given_limit(tmp_path):
     assert rows[1]["effort_margin_joint_1"] == pytest.approx(100.0 - peak, abs=1e-12)
 
 
-def test_simulate_saturates_at_the_given_limit(tmp_path, capsys):
+def _saturated(tmp_path, capsys, effort: float) -> str:  # type: ignore[no-untyped-def]
+    """What ``simulate --saturate`` prints of 1 s of the paper's scenario with joint_1's effort limited in [limits]."""
     short = PAPER.replace("duration = 3.5", "duration = 1.0")
-    path = write_scenario(tmp_path, short + "[limits.joint_1]\neffort = 0.5\n")
+    path = write_scenario(tmp_path, short + f"[limits.joint_1]\neffort = {effort!r}\n")
     assert main(["torques", str(path), "--out", str(tmp_path / "o")]) == 0
     assert main(["simulate", str(tmp_path / "o" / "result.csv"), "--out", str(tmp_path / "sim"), "--saturate"]) == 0
-    out = capsys.readouterr().out
+    return capsys.readouterr().out
+
+
+def test_simulate_saturates_at_the_given_limit(tmp_path, capsys):
+    out = _saturated(tmp_path, capsys, 0.5)
     line = next(x for x in out.splitlines() if x.startswith("saturated: joint_1 clipped on"))
     assert "over its limit from [limits] 0.5 N m" in line and "URDF" not in line  # it said "its limit" alone
     applied = read_csv(tmp_path / "sim" / "simulated.csv")["tau_1"]  # the efforts the simulation applied [N m]
@@ -99,11 +104,7 @@ def test_simulate_saturates_at_the_given_limit(tmp_path, capsys):
 
 def test_simulate_says_where_the_limits_it_did_not_reach_come_from(tmp_path, capsys):
     """Nothing clipped under a [limits] effort limit: the line said "no effort reached its URDF limit"."""
-    short = PAPER.replace("duration = 3.5", "duration = 1.0")
-    path = write_scenario(tmp_path, short + "[limits.joint_1]\neffort = 1000.0\n")
-    assert main(["torques", str(path), "--out", str(tmp_path / "o")]) == 0
-    assert main(["simulate", str(tmp_path / "o" / "result.csv"), "--out", str(tmp_path / "sim"), "--saturate"]) == 0
-    out = capsys.readouterr().out
+    out = _saturated(tmp_path, capsys, 1000.0)
     assert ("saturation: no effort reached its limit (joint_1: from [limits]; the others' from the URDF); nothing "
             "was clipped") in out  # fmt: skip
     assert "URDF limit" not in out
