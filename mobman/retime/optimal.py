@@ -435,8 +435,9 @@ def _tightened(bound: Arr, end: Arr, rest: Arr, excess: Arr) -> Arr:
     The bound is lowered by the excess below the row's larger value at the interval's two ends under the last
     law (``end``), not only below the bound itself: a row with slack at the ends (it peaks between them) would
     otherwise need as many solves as its slack holds excesses (MPO-700's steered base, a friction row at
-    grid 200: 16 solves, still broken; now 7). That step stops halfway to the row's value at rest there
-    (``rest``), which the grid problem must keep feasible, but never short of the bound minus the excess.
+    grid 200: 16 solves, still broken; 7 with this, 4 with :func:`_gain`). That step stops halfway to the
+    row's value at rest there (``rest``), which the grid problem must keep feasible, but never short of the
+    bound minus the excess.
     """
     reached = np.minimum(bound, end)
     floor = rest + 0.5 * (reached - rest)
