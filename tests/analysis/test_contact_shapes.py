@@ -101,3 +101,20 @@ def test_info_lists_the_contacts_with_their_heights(tmp_path):
     assert "  ball_right: x -0.3000 m, y -0.1000 m, -2.0 mm above the ground (collision sphere)" in lines
     bare = contact_info(_robot(tmp_path))
     assert len(bare) == 1 and "declare them ([ground] contacts = [" in bare[0]
+
+
+@pytest.mark.parametrize("rpy", ["1.5707963267948966 0 0", "-1.5707963267948966 0 0", "1.5707963267948966 0 0.7"])
+def test_a_level_cylinder_wheel_touches_at_the_middle_of_its_bottom_line(tmp_path, rpy):
+    """A caster wheel as URDFs write one: a 4 cm wide cylinder turned level by rpy (pi/2 leaves 6e-17 in its
+    axis' z): it touches below its centre, not at one end of its bottom line (2 cm sideways)."""
+    radius = 0.04
+
+    def roller(name: str, y: float) -> str:
+        geometry = f'<origin rpy="{rpy}"/><geometry><cylinder radius="{radius}" length="0.04"/></geometry>'
+        return link(name, geometry) + joint(f"{name}_joint", "base_link", name, f"{CASTER_X} {y} {radius}",
+                                            kind="fixed")  # fmt: skip
+
+    geom = contact_geometry(_robot(tmp_path, roller("roller_left", 0.1), roller("roller_right", -0.1)))
+    assert geom.names[2:] == ("roller_left", "roller_right")
+    np.testing.assert_allclose(geom.points[2:, :2], [[CASTER_X, 0.1], [CASTER_X, -0.1]], atol=POINT_TOL)
+    np.testing.assert_allclose(geom.heights[2:], [0.0, 0.0], atol=POINT_TOL)

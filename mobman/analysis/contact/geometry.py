@@ -47,6 +47,8 @@ CLUSTER_GAP = 0.03
 """[m] a mesh's vertices near the ground farther apart than this (across the ground) are separate contacts."""
 COLLINEAR_TOL = 1e-9
 """[m^2] twice the area below which three points count as collinear (hull construction)."""
+LEVEL_TOL = 1e-9
+"""A cylinder whose axis rises by less than this (its z component) is level: it touches along its bottom line."""
 
 
 class ContactError(MobmanError, ValueError):
@@ -92,7 +94,10 @@ def _lowest_point(kind: str, size: tuple[float, float], placement: pin.SE3) -> N
     side = np.array([0.0, 0.0, -1.0]) + axis[2] * axis  # -z minus its component along the axis
     norm = float(np.linalg.norm(side))
     rim = radius * side / norm if norm > 1e-12 else np.zeros(3)  # an upright cylinder stands on its face centre
-    return centre - half * np.sign(axis[2]) * axis + rim
+    # A tilted cylinder touches at the rim of its lower face; a level one (a wheel: rpy pi/2 leaves cos(pi/2) =
+    # 6e-17 in its axis) along its whole bottom line, whose middle is the contact, not one end.
+    tilt = axis[2] if abs(axis[2]) > LEVEL_TOL else 0.0
+    return centre - half * np.sign(tilt) * axis + rim
 
 
 def _lowest_of(points: NDArray[np.float64]) -> NDArray[np.float64]:
