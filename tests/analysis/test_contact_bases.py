@@ -158,3 +158,26 @@ def test_least_peak_torques_move_the_wheels_ground_forces_with_them(tmp_path):
     np.testing.assert_allclose(contact.longitudinal, result.tau[:, wheels] / b.radius, rtol=1e-9, atol=1e-9)
     mass = _mass(b)
     np.testing.assert_allclose(contact.lateral.sum(1), mass * omega**2 * radius, rtol=1e-9)
+
+
+@pytest.mark.parametrize("offset", [0.03, 0.0])
+def test_passive_casters_of_a_differential_drive_trailing_their_swivel_are_said(tmp_path, offset):
+    """A differential drive's passive casters are taken at swivel 0: where a caster's wheel trails its swivel
+    axis (by the URDF's offset: 30 mm), the summary says that its contact, and so the margin, may lie that far
+    elsewhere; centred casters say nothing."""
+    from mobman import Unicycle, poly7, sample_motion
+    from mobman.analysis.contact import contact_summary
+    from mobman.analysis.contact.geometry import TRAIL_TOL, contact_geometry
+
+    robot = _load(tmp_path, bu.offset_caster_urdf(bu.Base(caster_offset=offset)))
+    geom = contact_geometry(robot)
+    np.testing.assert_allclose(geom.trails, [0.0, 0.0, offset, offset], atol=1e-12)
+    z = np.zeros(len(robot.arm_joints))
+    motion = sample_motion(Unicycle([0.2], [0.3], robot.reference_offset, (0.0, 1.0)),
+                           poly7(0.0, 1.0, (z, z, z, z), (z, z, z, z)), np.linspace(0.0, 1.0, 11))  # fmt: skip
+    lines = contact_summary(analyse_contact(robot, torques(robot, motion), mu=0.8))
+    said = [line for line in lines if line.startswith("casters taken at swivel 0")]
+    if offset > TRAIL_TOL:
+        assert len(said) == 1 and "caster_front_wheel_link 30 mm" in said[0] and "up to 0.03 m" in said[0]
+    else:
+        assert said == []

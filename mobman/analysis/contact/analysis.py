@@ -19,6 +19,7 @@ from numpy.typing import NDArray
 from mobman.analysis.contact.geometry import (
     ContactError,
     ContactGeometry,
+    caster_note,
     contact_geometry,
     convex_hull,
     signed_distance,
@@ -284,4 +285,5 @@ def contact_summary(res: ContactResult) -> list[str]:
         f"reserve {1.0 - usage:.3f}{slide}",
         f"lowest normal load {lowest:.2f} N at {res.geometry.names[k]}"
         + ("  (negative: that contact lifts off)" if lowest < 0 else ""),
+        *([note] if (note := caster_note(res.geometry)) is not None else []),
     ]

@@ -33,7 +33,7 @@ from numpy.typing import NDArray
 
 from mobman.errors import MobmanError, MobmanWarning, RobotError, ScenarioError
 from mobman.robot.robot import Robot
-from mobman.robot.urdf_tree import Geometry, parse_tree
+from mobman.robot.urdf_tree import Geometry, link_placements, parse_tree
 from mobman.robot.wheels import GROUND_TOL, mesh_vertices
 
 CONTACT_TOL = GROUND_TOL
@@ -73,6 +73,9 @@ class ContactGeometry:
         heights: (K,) each contact shape's lowest point above the ground [m] (negative: into it; 0 for wheels
             and declared points).
         sources: one per contact: how it was found ("drive wheel", "collision sphere", "declared point"...).
+        trails: one per contact: on a differential drive, how far a passive caster's contact lies from its
+            swivel's axis [m] (0 for the others): taken at swivel 0, it may lie that far elsewhere as the caster
+            turns (:func:`caster_note`).
     """
 
     names: tuple[str, ...]
@@ -82,6 +85,45 @@ class ContactGeometry:
     polygon: NDArray[np.float64]
     heights: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
     sources: tuple[str, ...] = ()
+    trails: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
+
+
+TRAIL_TOL = 1e-3
+"""[m] a caster whose contact lies farther than this from its swivel's axis is said to be taken at swivel 0."""
+
+
+def _swivel_trail(robot: Robot, tree, placements: dict[str, NDArray[np.float64]], link: str,  # noqa: ANN001
+                  point: NDArray[np.float64]) -> float:  # fmt: skip
+    """How far ``point`` (root frame, swivels at 0) lies across the axis of the locked caster swivel that carries
+    ``link`` [m]; 0 when no such swivel does."""
+    kinds = dict(robot.joint_kinds)
+    by_child = {j.child: j for j in tree.joints}
+    at = link.split("[")[0]
+    while at in by_child:
+        joint = by_child[at]
+        if joint.type in ("revolute", "continuous") and kinds.get(joint.name) == "locked caster":
+            place = placements[joint.parent] @ joint.origin
+            axis = place[:3, :3] @ (joint.axis / np.linalg.norm(joint.axis))
+            if abs(axis[2]) < 0.9:  # not a swivel (a caster's wheel spin): keep looking up
+                at = joint.parent
+                continue
+            d = point - place[:3, 3]
+            return float(np.linalg.norm(d - (d @ axis) * axis))
+        at = joint.parent
+    return 0.0
+
+
+def caster_note(geometry: ContactGeometry) -> str | None:
+    """A summary line when passive casters of a differential drive trail their swivel (their angles are not
+    computed: the polygon takes them at swivel 0), else None."""
+    far = [(name, d) for name, d in zip(geometry.names, geometry.trails) if d > TRAIL_TOL]
+    if not far:
+        return None
+    worst = max(d for _, d in far)
+    listed = ", ".join(f"{name} {d * 1e3:.0f} mm" for name, d in far)
+    return (f"casters taken at swivel 0 (their angles are not computed): their contacts trail their swivel axes "
+            f"({listed}), so the support polygon's corners, and the tip-over margin, may be off by up to "
+            f"{worst:.3g} m as they turn")
 
 
 def _lowest_point(kind: str, size: tuple[float, float], placement: pin.SE3) -> NDArray[np.float64]:
@@ -255,7 +297,13 @@ def contact_geometry(robot: Robot) -> ContactGeometry:
             "them ([ground] contacts = [link names or [x, y] points])"
         )
     drive = tuple(range(len(robot.wheels)))
-    return ContactGeometry(tuple(names), pts, ground, drive, polygon, np.array(heights), tuple(sources))
+    trails = np.zeros(len(names))
+    if robot.is_differential and any(kind == "locked caster" for _, kind in robot.joint_kinds):
+        placements = link_placements(tree)
+        for k, (name, point) in enumerate(zip(names, pts)):
+            if k >= len(robot.wheels) and sources[k] != "declared point":
+                trails[k] = _swivel_trail(robot, tree, placements, name, point)
+    return ContactGeometry(tuple(names), pts, ground, drive, polygon, np.array(heights), tuple(sources), trails)
 
 
 def contact_info(robot: Robot) -> list[str]:
