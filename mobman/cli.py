@@ -45,11 +45,24 @@ _late: list[int] | None = None
 """Signals that came once the command's work was done (None while it works): reported by :func:`main`."""
 
 
+_raised: list[int] = []
+"""Signals raised into the run (:func:`_raise_terminated`, :func:`_interrupt`): whatever exception then ends the
+run is their doing, even where an extension module's import turned it into another (NumPy's: 'PyCapsule_Import
+could not import module "datetime"', an ImportError, for a SIGHUP that landed in its C initialisation)."""
+
+
 def _raise_terminated(signum: int, frame: object) -> None:
     if _late is not None:  # the run is complete: say so and end with 128 + signal, outputs whole
         _late.append(signum)
         return
+    _raised.append(signum)
     raise Terminated(signum)
+
+
+def _interrupt(signum: int, frame: Any) -> None:
+    """Python's own Ctrl-C handler (KeyboardInterrupt), the signal noted in :data:`_raised` first."""
+    _raised.append(signum)
+    signal.default_int_handler(signum, frame)
 
 
 def _number(text: str, *, positive: bool = False) -> float:
@@ -935,10 +948,13 @@ def _main(argv: Sequence[str] | None, handlers: dict[int, Any]) -> int:
     memory.set_limit(getattr(args, "max_memory", None))
     _matplotlib_folder()
     before = len(output.written)
+    _raised.clear()
     try:  # the handlers are installed inside: a signal that comes while they are is caught too
-        for caught in (signal.SIGTERM, signal.SIGHUP):
+        for caught, handler in ((signal.SIGTERM, _raise_terminated), (signal.SIGHUP, _raise_terminated),
+                                (signal.SIGINT, _interrupt)):  # fmt: skip
             try:
-                handlers[caught] = signal.signal(caught, _raise_terminated)
+                if caught != signal.SIGINT or signal.getsignal(caught) is signal.default_int_handler:
+                    handlers[caught] = signal.signal(caught, handler)
             except ValueError:  # not the main thread: leave signals alone
                 pass
         with warnings.catch_warnings():
@@ -954,22 +970,28 @@ def _main(argv: Sequence[str] | None, handlers: dict[int, Any]) -> int:
         print(f"mobman: error: {_first_line(exc)}", file=sys.stderr)
         return 2
     except OSError as exc:
+        if _raised:
+            return _interrupted(_raised[0], output.written[before:])
         if exc.errno != errno.ENAMETOOLONG:
             raise
         where = shown(exc.filename) if exc.filename else "a path"
         print(f"mobman: error: cannot use {where}: the name is longer than the file system allows", file=sys.stderr)
         return 2
     except KeyboardInterrupt as exc:
-        number = exc.signum if isinstance(exc, Terminated) else int(signal.SIGINT)
-        print(f"mobman: interrupted ({signal.Signals(number).name}); {_written(output.written[before:])}",
-              file=sys.stderr)  # fmt: skip
-        return 128 + number
+        return _interrupted(exc.signum if isinstance(exc, Terminated) else int(signal.SIGINT), output.written[before:])
     except Exception as exc:  # a ConstraintError that the library did not translate is one line too
+        if _raised:  # the signal's exception, turned into another where it landed (an extension's import)
+            return _interrupted(_raised[0], output.written[before:])
         constraint_errors = sys.modules.get("constraints.errors")  # never imported here: pinocchio is slow to load
         if constraint_errors is None or not isinstance(exc, constraint_errors.ConstraintError):
             raise
         print(f"mobman: error: {_first_line(exc)}", file=sys.stderr)
         return 2
+
+
+def _interrupted(number: int, written: Sequence[object]) -> int:
+    print(f"mobman: interrupted ({signal.Signals(number).name}); {_written(written)}", file=sys.stderr)
+    return 128 + number
 
 
 if __name__ == "__main__":

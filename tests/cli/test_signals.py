@@ -245,6 +245,30 @@ def test_signal_as_soon_as_the_handlers_are_in_place(place, earlier, signum) -> 
 
 
 @pytest.mark.parametrize("signum", SIGNALS, ids=lambda s: s.name)
+def test_a_signal_an_extension_turned_into_another_exception_is_still_the_interruption(place, earlier, signum,
+                                                                                      monkeypatch, capsys):  # fmt: skip
+    """A signal landing inside an extension module's import comes out as that import's error (NumPy's C
+    initialisation turned a SIGHUP into 'ImportError: PyCapsule_Import could not import module "datetime"', and
+    the run ended with a traceback): the run still ends as interrupted, nothing written, 128 + signal."""
+    import mobman.cli as cli
+
+    def mangled(args):  # noqa: ANN001, ANN202 - a command's signature
+        try:
+            os.kill(os.getpid(), signum)
+            time.sleep(5.0)  # (the handler raises here)
+        except BaseException:  # noqa: BLE001 - dropped, as PyCapsule_Import drops it
+            pass
+        raise ImportError('PyCapsule_Import could not import module "datetime"')
+
+    monkeypatch.setattr(cli, "_cmd_torques", mangled)
+    code = main(_argv(place))
+    assert code == 128 + signum
+    name = signal.Signals(signum).name
+    assert capsys.readouterr().err.splitlines() == [f"mobman: interrupted ({name}); nothing written"]
+    assert _snapshot(place / "out") == earlier[1]
+
+
+@pytest.mark.parametrize("signum", SIGNALS, ids=lambda s: s.name)
 def test_signal_while_computing(place, earlier, tmp_path_factory, signum) -> None:
     """The signal lands in the dynamics, held there by the child (a run signalled a chosen second after its
     handlers were in place had, on a loaded machine, already ended: status 0)."""
