@@ -149,12 +149,29 @@ def _scaled(cases: int) -> Sweep:
     return sweep_from_data(data, ROOT / "examples", f"paper x {cases}")
 
 
+def _tiago(cases: int) -> Sweep:
+    """``cases`` cases of TIAGo's arc (``examples/tiago_arc.toml``: 201 samples of a 15-velocity model), payload x
+    arm speed: the sweep the issue timed (40 of them: 0.9 s of compute, 10.1 s wall then)."""
+    side = max(k for k in range(1, int(cases**0.5) + 1) if cases % k == 0)
+    data = {
+        "scenario": str(ROOT / "examples" / "tiago_arc.toml"),
+        "vary": {
+            "payload.mass": {"start": 0.0, "stop": 2.0, "num": side},
+            "joints.arm_1_joint.vmax": {"start": 0.4, "stop": 0.8, "num": cases // side},
+        },
+    }
+    from mobman.sweep.spec import sweep_from_data
+
+    return sweep_from_data(data, ROOT / "examples", f"tiago_arc x {cases}")
+
+
 GOAL = 1.5  # issue 23: the whole sweep within this many times the compute it reports
 
 
 def scaling(sizes: tuple[int, ...] = (40, 10_000)) -> None:
     """Issue 23's goal: the whole ``run_sweep`` (validation, workers, parts, table) within 1.5x the compute time the
-    sweep reports (the workers' busy time over their number), for 40 and 10 000 cases, locally and on Dask."""
+    sweep reports (the workers' busy time over their number), for 40 and 10 000 cases, locally and on Dask: the
+    paper's robot (71 samples a case), and for the sizes up to 1000 also TIAGo's arc (the issue's 40 cases)."""
     import resource
 
     from distributed import LocalCluster
@@ -176,19 +193,20 @@ def scaling(sizes: tuple[int, ...] = (40, 10_000)) -> None:
         warm = _scaled(4)
         run_sweep(warm, out / "warm", SweepOptions(scheduler=cluster.scheduler_address, chunk_size=1))
         goals = []
-        for n in sizes:
-            sweep = _scaled(n)
+        sweeps = [_scaled(n) for n in sizes] + [_tiago(n) for n in sizes if n <= 1000]
+        for sweep in sweeps:
+            n = len(sweep.cases)
             dask = SweepOptions(scheduler=cluster.scheduler_address)
             for label, options in (("2 local workers", SweepOptions(workers=2)), ("Dask LocalCluster, 2", dask)):
                 start, before = time.perf_counter(), resource.getrusage(resource.RUSAGE_SELF)
-                run = run_sweep(sweep, out / f"{n}-{label[:4]}", options)
+                run = run_sweep(sweep, out / f"{sweep.source.split()[0]}-{n}-{label[:4]}", options)
                 total, after = time.perf_counter() - start, resource.getrusage(resource.RUSAGE_SELF)
                 parent = after.ru_utime - before.ru_utime + after.ru_stime - before.ru_stime
                 compute = run.busy / run.workers
                 print(f"{sweep.source:<18} {label:<26} {run.computed:>6} {total:>10.2f} {compute:>12.2f} "
                       f"{total / compute:>6.2f} {run.computed / run.busy:>15.1f} {run.cpu:>11.2f} {parent:>11.2f} "
                       f"{1e3 * parent / run.computed:>15.2f}", flush=True)  # fmt: skip
-                goals.append((f"{run.computed} cases, {label}", total / compute))
+                goals.append((f"{run.computed} cases of {sweep.source.split(' x ')[0]}, {label}", total / compute))
     for label, ratio in goals:
         print(f"GOAL sweep of {label}: total within {GOAL:g}x the compute -> {ratio:.2f}x, "
               f"{'met' if ratio <= GOAL else 'NOT met'}")  # fmt: skip
