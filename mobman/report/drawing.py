@@ -27,6 +27,8 @@ from collections.abc import Iterator
 from multiprocessing.connection import Connection
 from typing import Any
 
+from mobman.errors import MobmanError
+
 FIGURE_WORKERS = None
 """Processes that draw a report's figures by default: None, one per core."""
 FORMATS = ("png",)
@@ -100,8 +102,9 @@ class Drawing:
         return out
 
 
-class PainterDied(RuntimeError):
-    """A figure worker ended before it had drawn the figures handed to it (killed, out of memory...)."""
+class PainterDied(MobmanError, RuntimeError):
+    """A figure worker ended before it had drawn the figures handed to it (killed, out of memory...): the
+    command's one-line error."""
 
 
 class Painters:
