@@ -496,8 +496,9 @@ class Robot:
 @dataclass(frozen=True)
 class _Run:
     """Consecutive driven joints that take consecutive motion columns ``src`` to consecutive q and v indices, with
-    one coupling (``multiplier``, ``offset``; 1 and 0 for actuators); ``unbounded``: continuous joints, stored as
-    (cos, sin) at q indices ``q`` (cos) and ``q_sin``. Slices, so that filling a state copies without temporaries."""
+    one coupling (``multiplier``, ``offset``; 1 and 0 for actuators). Continuous joints (``q_sin`` set) are stored
+    as (cos, sin) at q indices ``q`` (cos) and ``q_sin``. Slices, so that filling a state copies without
+    temporaries."""
 
     src: slice
     q: slice
