@@ -717,8 +717,7 @@ def build_parser() -> argparse.ArgumentParser:
     view.add_argument("--out", type=_out_file, required=True, help="the HTML file to write")
     view.add_argument("--robot", help="the robot to use instead of the sidecar's ('paper', a name or a URDF path); "
                       "the sidecar's load options are kept")  # fmt: skip
-    view.add_argument("--allow-inconsistent", action="store_true",
-                      help="use a file whose positions are not the integrals of their rates")  # fmt: skip
+    _allow_inconsistent(view)
     _max_samples(view)
     _robot_options(view, "the sidecar's load options")
     view.set_defaults(func=_cmd_view)
@@ -761,8 +760,7 @@ def build_parser() -> argparse.ArgumentParser:
                             help="right-hand-side evaluations allowed (200000)")  # fmt: skip
     simulate_p.add_argument("--max-seconds", type=_positive_float, default=120.0,
                             help="wall-clock budget of the integration [s] (120)")  # fmt: skip
-    simulate_p.add_argument("--allow-inconsistent", action="store_true",
-                            help="use a file whose positions are not the integrals of their rates")  # fmt: skip
+    _allow_inconsistent(simulate_p)
     _robot_options(simulate_p, "the sidecar's load options", track=False)
     simulate_p.set_defaults(func=_cmd_simulate)
     ret = sub.add_parser("retime", help="the fastest time law of a scenario's motion under the URDF limits")
@@ -838,6 +836,13 @@ def build_parser() -> argparse.ArgumentParser:
     for command in sub.choices.values():
         _max_memory(command)
     return parser
+
+
+def _allow_inconsistent(parser: argparse.ArgumentParser) -> None:
+    """``--allow-inconsistent`` of the commands that read a result file for a look (view, simulate). ``export`` has
+    none: what it writes goes to a robot's controllers, whose positions must be the integrals of their rates."""
+    parser.add_argument("--allow-inconsistent", action="store_true",
+                        help="use a file whose positions are not the integrals of their rates")  # fmt: skip
 
 
 def _written(done: Sequence[object], shown: int = 3) -> str:

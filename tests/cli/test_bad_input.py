@@ -343,6 +343,13 @@ CASES = [
     Case("view_duplicate_column", view(f"{RESULT_HEADER},tau_l,tau_l\n0{',0' * 9}\n"),
          ("r.csv", "names the column(s) tau_l more than once")),
     Case("view_positions_and_rates_swapped", view(SWAPPED), ("r.csv", "x_F is not the integral of x_F_dot")),
+    # export has no --allow-inconsistent: what it writes goes to a robot's controllers
+    Case("export_positions_and_rates_swapped", lambda d: ["export", result_csv(d, SWAPPED), "--robot", "paper",
+                                                          "--out", str(d / "bag")],
+         ("r.csv", "x_F is not the integral of x_F_dot")),
+    Case("export_allow_inconsistent", lambda d: ["export", result_csv(d, SWAPPED), "--robot", "paper",
+                                                 "--out", str(d / "bag"), "--allow-inconsistent"],
+         ("unrecognized arguments: --allow-inconsistent",)),
     Case("simulate_second_tau_l_column", lambda d: ["simulate", result_csv(d, SECOND_TAU_L), "--robot", "paper",
                                                     "--out", str(d / "out")],
          ("r.csv", "names the column(s) tau_l more than once")),
