@@ -133,6 +133,7 @@ class Workers:
         self._function = function
         self._processes = max(1, processes)
         self._running: list[tuple[BaseProcess, Connection]] = []
+        self._released: set[BaseProcess] = set()
 
     def _start(self) -> tuple[BaseProcess, Connection]:
         ours, theirs = self._context.Pipe(duplex=True)
@@ -147,27 +148,30 @@ class Workers:
         return process, ours
 
     def run(self, tasks: Sequence[Any], retries: int = 1) -> Iterator[tuple[int, Any]]:
-        """``(index, result)`` of each task as it ends (a result may be :class:`WorkerDied` or :class:`TaskFailed`)."""
+        """``(index, result)`` of each task as it ends (a result may be :class:`WorkerDied` or :class:`TaskFailed`).
+
+        Idle workers are given their next task before the results that freed them are handed on (what the caller
+        does with a result, such as writing it, does not keep a worker waiting), and are told to end as soon as no
+        task is left for them (they exit while the others finish; :meth:`close` joins them).
+        """
         queue = deque(range(len(tasks)))
         attempts = [0] * len(tasks)
         busy: dict[Connection, tuple[BaseProcess, int]] = {}
         idle: list[tuple[BaseProcess, Connection]] = []
+        finished: list[tuple[int, Any]] = []
         wanted = min(self._processes, len(tasks))
         for _ in range(wanted):
             idle.append(self._start())
-        while queue or busy:
-            while queue and idle:
-                process, connection = idle.pop()
-                index = queue.popleft()
-                attempts[index] += 1
-                try:
-                    connection.send(tasks[index])
-                    busy[connection] = (process, index)
-                except (OSError, ValueError):  # the worker died while idle: the task waits for a fresh one
-                    queue.appendleft(index)
-                    attempts[index] -= 1
-                    self._retire(process, connection)
-                    idle.append(self._start())
+            self._dispatch(tasks, queue, idle, busy, attempts)  # the first starts while the next one forks
+        while queue or busy or finished:
+            self._dispatch(tasks, queue, idle, busy, attempts)
+            if not queue:
+                while idle:
+                    self._release(*idle.pop())
+            yield from finished
+            finished.clear()
+            if not busy:
+                continue
             ready = mp_connection.wait([*busy, *(p.sentinel for p, _ in busy.values())])
             for connection in [c for c in busy if c in ready or busy[c][0].sentinel in ready]:
                 process, index = busy.pop(connection)
@@ -178,16 +182,38 @@ class Workers:
                     done = False
                 if done:
                     idle.append((process, connection))
-                    yield index, answer
+                    finished.append((index, answer))
                     continue
                 process.join(5)
                 self._retire(process, connection)
                 if attempts[index] <= retries:
                     queue.appendleft(index)
                 else:
-                    yield index, WorkerDied(process.exitcode)
+                    finished.append((index, WorkerDied(process.exitcode)))
                 if queue:
                     idle.append(self._start())
+
+    def _dispatch(self, tasks: Sequence[Any], queue: deque[int], idle: list[tuple[BaseProcess, Connection]],
+                  busy: dict[Connection, tuple[BaseProcess, int]], attempts: list[int]) -> None:  # fmt: skip
+        """The next queued tasks to the idle workers (a worker found dead is replaced, its task kept queued)."""
+        while queue and idle:
+            process, connection = idle.pop()
+            index = queue.popleft()
+            attempts[index] += 1
+            try:
+                connection.send(tasks[index])
+                busy[connection] = (process, index)
+            except (OSError, ValueError):  # the worker died while idle: the task waits for a fresh one
+                queue.appendleft(index)
+                attempts[index] -= 1
+                self._retire(process, connection)
+                idle.append(self._start())
+
+    def _release(self, process: BaseProcess, connection: Connection) -> None:
+        """Tell an idle worker to end (it is still joined by :meth:`close`)."""
+        with contextlib.suppress(OSError, ValueError):
+            connection.send(None)
+        self._released.add(process)
 
     def _retire(self, process: BaseProcess, connection: Connection) -> None:
         with contextlib.suppress(OSError):
@@ -196,9 +222,10 @@ class Workers:
 
     def close(self) -> None:
         """Ask every worker to stop, then end those that do not within a second; join them all."""
-        for _, connection in self._running:
-            with contextlib.suppress(OSError, ValueError):
-                connection.send(None)
+        for process, connection in self._running:
+            if process not in self._released:
+                with contextlib.suppress(OSError, ValueError):
+                    connection.send(None)
         for process, connection in self._running:
             process.join(1)
             if process.is_alive():
@@ -210,6 +237,7 @@ class Workers:
             with contextlib.suppress(OSError):
                 connection.close()
         self._running = []
+        self._released.clear()
 
 
 @contextlib.contextmanager
