@@ -1,8 +1,8 @@
 """Design sweeps: many scenarios in chunks on local worker processes or a Dask cluster, one table of rows.
 
-The flow: :func:`mobman.sweep.spec.load_sweep` resolves the cases; every
-case is validated like a scenario before anything runs (:func:`validate`);
-the cases not yet computed are cut into chunks, each chunk is one task
+The flow: :func:`mobman.sweep.spec.load_sweep` resolves the cases; each
+value of each key is validated like a scenario before anything runs
+(:func:`validate`), every case as its worker builds it; the cases not yet computed are cut into chunks, each chunk is one task
 (:func:`mobman.sweep.cases.run_chunk`) for a local process pool (``workers``)
 or an existing Dask scheduler (``scheduler``); only the submission differs.
 Each finished chunk's rows are written at once into a staging folder inside
@@ -24,7 +24,7 @@ import shutil
 import sys
 import time
 from collections.abc import Callable, Iterable, Iterator, Sequence
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -144,61 +144,72 @@ class SweepRun:
 
 
 EVERY_CASE = 1000
-"""Sweeps of up to this many cases have every case built before anything runs; larger ones, each value."""
+"""Sweeps of up to this many cases are refused for any case their scenario refuses; larger ones have such cases
+as error rows (those that only their combination of values makes bad)."""
 MOST_VALUES = 20
 """A varied key with more distinct numbers than this (a long range, uniform draws) has its smallest and largest
 built: a scenario's checks are bounds (positive, finite, below a magnitude), which the extremes meet if any do."""
 
 
-def _distinct(column: Sequence[Any]) -> list[Any]:
-    """The values of a key's column, each once (in order); of a long range or a column of many numbers, its
-    extremes (a range of 10^6 values is not built)."""
+def _distinct(column: Sequence[Any]) -> list[int]:
+    """Where in a key's column each of its values first appears; of a long range or a column of many numbers,
+    where its extremes do (a range of 10^6 values is not built)."""
     if isinstance(column, Range):
-        return [column[0]] if len(column) == 1 else sorted([column[0], column[-1]])
-    try:
-        values = list(dict.fromkeys(column))
-    except TypeError:  # tables and lists as values: told apart by their JSON
-        values = list({json.dumps(v, sort_keys=True): v for v in column}.values())
-    if len(values) > MOST_VALUES and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in values):
-        values = [min(values), max(values)]
-    return values
+        return [0] if len(column) == 1 else sorted([0, len(column) - 1], key=column.__getitem__)
+    first: dict[Any, int] = {}
+    for position, value in enumerate(column):
+        first.setdefault(json.dumps(value, sort_keys=True), position)
+    if len(first) > MOST_VALUES and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in column):
+        return [min(range(len(column)), key=column.__getitem__), max(range(len(column)), key=column.__getitem__)]
+    return list(first.values())
 
 
 def _probes(sweep: Sweep) -> list[Case]:
-    """The cases :func:`validate` builds: every case of a small sweep; of a large one, the first case, and the
-    first case with each distinct value of each key put in (its extremes, for a key of many numbers)."""
-    if len(sweep.cases) <= EVERY_CASE:
-        return list(sweep.cases)
-    first = sweep.cases[0]
-    probes = [first]
+    """The cases :func:`validate` builds: the first case, and for each distinct value of each key (its extremes,
+    for a key of many numbers) the first case that has it."""
     cases = sweep.cases
+    found = {0: None}
     for k in range(len(sweep.keys)):
-        column = cases.column(k) if isinstance(cases, Cases) else [case.values[k] for case in cases]
-        for value in _distinct(column):
-            if json.dumps(value, sort_keys=True) != json.dumps(first.values[k], sort_keys=True):
-                probe = (*first.values[:k], value, *first.values[k + 1 :])
-                probes.append(replace(first, values=probe))
-    return probes
+        if isinstance(cases, Cases):
+            found.update((cases.first_at(k, position), None) for position in _distinct(cases.column(k)))
+        else:
+            found.update((position, None) for position in _distinct([case.values[k] for case in cases]))
+    return [cases[i] for i in found]
+
+
+def _check_case(sweep: Sweep, case: Case, max_samples: int | None) -> int | None:
+    """The actuators of the case's robot; a scenario the case makes bad is a :class:`SweepError` naming the case and
+    the key; None for any other error (the run's: it becomes the case's error row)."""
+    try:
+        scenario = build_case(case.data, sweep.base, f"{sweep.source} {case.label(sweep.keys)}", max_samples)
+    except (ScenarioError, RobotError) as exc:
+        raise SweepError(f"{sweep.source}: {case.label(sweep.keys)}: {exc}") from None
+    except Exception:  # noqa: BLE001 - judged when the case runs, where it becomes an error row
+        return None
+    return len(scenario.robot.actuators)
 
 
 def validate(sweep: Sweep, max_samples: int | None = None) -> int:
     """Build the scenario of the cases of :func:`_probes`; a bad one is a :class:`SweepError` naming the case and
     the key. Returns the most actuators a built case's robot has (their metrics are the table's columns).
 
-    Errors of the dynamics itself (a limit that cannot be met, singular kinematics) and a time grid
-    beyond ``max_samples`` are left to the run: they become rows with their error, as do the cases of a large
-    sweep that only their combination of values makes bad.
+    A value that is bad on its own is refused here, before anything runs. A case that only its combination of
+    values makes bad is built by its worker like every case: in a sweep of up to :data:`EVERY_CASE` cases its
+    error row ends the run with the same refusal (:func:`_refuse_bad_case`, before any table is written: each
+    case is built once, by its worker, not also here); in a larger one it stays an error row. Errors of the
+    dynamics itself (a limit that cannot be met, singular kinematics) and a time grid beyond ``max_samples``
+    are left to the run: they become rows with their error.
     """
-    actuators = 0
-    for case in _probes(sweep):
-        try:
-            scenario = build_case(case.data, sweep.base, f"{sweep.source} {case.label(sweep.keys)}", max_samples)
-        except (ScenarioError, RobotError) as exc:
-            raise SweepError(f"{sweep.source}: {case.label(sweep.keys)}: {exc}") from None
-        except Exception:  # noqa: BLE001 - judged when the case runs, where it becomes an error row
-            continue
-        actuators = max(actuators, len(scenario.robot.actuators))
-    return actuators
+    return max((n for n in (_check_case(sweep, case, max_samples) for case in _probes(sweep)) if n), default=0)
+
+
+def _refuse_bad_case(sweep: Sweep, rows: Iterable[dict[str, Value]], cases: dict[str, Case],
+                     max_samples: int | None) -> None:  # fmt: skip
+    """Of a sweep of up to :data:`EVERY_CASE` cases: the refusal :func:`validate` would give a case whose row is an
+    error its scenario raised (the case is built again here to know; only error rows are)."""
+    for row in rows:
+        if row["status"] == "error" and not str(row["error"]).startswith(WORKER_DIED):
+            _check_case(sweep, cases[str(row["key"])], max_samples)
 
 
 def check_table_memory(sweep: Sweep, actuators: int) -> None:
@@ -414,7 +425,9 @@ def _dask(client: Any, chunks: Sequence[Chunk]) -> Iterator[ChunkResult]:
                 cause = f"{type(exc).__name__}: " + (str(exc).splitlines()[0] if str(exc) else "")
                 yield _failed_rows(chunks[i], f"{WORKER_DIED} the Dask task failed twice (retried once): {cause}")
     finally:
-        client.cancel(live)
+        unfinished = [future for future in live if not future.done()]
+        if unfinished:  # an error or Ctrl-C midway (a round trip to the scheduler, skipped when all are done)
+            client.cancel(unfinished)
 
 
 def _chunks(tasks: list[Task], workers: int, size: int | None, options: SweepOptions) -> list[Chunk]:
@@ -566,7 +579,23 @@ def run_sweep(sweep: Sweep, out: str | Path, options: SweepOptions | None = None
             seen.add(case.key)
             source = f"{sweep.source} {case.label(sweep.keys)}"
             tasks.append(Task(case.key, case.data, sweep.base, source, options.max_samples))
+    every = {case.key: case for case in sweep.cases} if len(sweep.cases) <= EVERY_CASE else None
+    if every is not None:
+        _refuse_bad_case(sweep, (done[k] for k in wanted & set(done)), every, options.max_samples)
     folder = staging_dir(out) / f"run-{os.getpid()}-{secrets.token_hex(4)}"
+    try:
+        return _compute(sweep, tasks, done, reused, folder, every, options)
+    except SweepError:  # a case refused midway: what this run wrote goes with it
+        shutil.rmtree(folder, ignore_errors=True)
+        with contextlib.suppress(OSError):
+            staging_dir(out).rmdir()
+        raise
+
+
+def _compute(sweep: Sweep, tasks: list[Task], done: dict[str, dict[str, Value]], reused: int, folder: Path,
+             every: dict[str, Case] | None, options: SweepOptions) -> SweepRun:  # fmt: skip
+    """:func:`run_sweep`'s run of ``tasks``: rows into ``done``, each finished chunk's into a part in ``folder``."""
+    note = options.notify or (lambda line: None)
     start = time.perf_counter()
     busy, cpu, n_chunks, workers, failed = 0.0, 0.0, 0, 0, 0
     with contextlib.ExitStack() as stack:
@@ -583,6 +612,8 @@ def run_sweep(sweep: Sweep, out: str | Path, options: SweepOptions | None = None
         bar = stack.enter_context(_progress(len(tasks), options.progress))
         computed, told = 0, False
         for result in results:
+            if every is not None:
+                _refuse_bad_case(sweep, result.rows, every, options.max_samples)
             write_file(folder / _part_name(result.rows), _part_text(result.rows))
             for row in result.rows:
                 done[str(row["key"])] = row
@@ -596,8 +627,8 @@ def run_sweep(sweep: Sweep, out: str | Path, options: SweepOptions | None = None
                 told = True
                 left = elapsed / computed * (len(tasks) - computed)
                 note(f"{computed} of {len(tasks)} cases in {elapsed:.0f} s: about {left:.0f} s more")
-    wall = time.perf_counter() - start
-    table = sweep_table(sweep, done)
+        wall = time.perf_counter() - start
+        table = sweep_table(sweep, done)  # while the local workers, told that nothing is left, end
     return SweepRun(sweep, table, len(tasks), reused, n_chunks, workers, wall, busy, cpu, options.max_samples,
                     folder, failed)  # fmt: skip
 

@@ -48,7 +48,7 @@ SWEEP_KEYS = {"scenario", "mode", "samples", "seed", "vary"}
 MODES = ("grid", "zip", "random")
 RANGE_KEYS = {"start", "stop", "num"}
 MAX_CASES = 1_000_000
-"""The most cases one sweep may have (each is validated and kept as a table row before anything runs)."""
+"""The most cases one sweep may have (each is kept as a table row; a resume reads them back)."""
 UNIFORM_KEYS = {"low", "high"}
 
 
@@ -125,6 +125,13 @@ class Cases(Sequence[Case]):
         if self.rows is None:
             return self.choices[k]
         return [row[k] for row in self.rows]
+
+    def first_at(self, k: int, position: int) -> int:
+        """The index of the first case whose key ``k`` has the value at ``position`` of :meth:`column` (in a grid,
+        the other keys at their first values)."""
+        if self.rows is not None or self.mode == "zip":
+            return position
+        return position * math.prod(len(c) for c in self.choices[k + 1 :])
 
     def __getitem__(self, i: Any) -> Any:
         if isinstance(i, slice):

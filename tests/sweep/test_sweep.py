@@ -107,6 +107,66 @@ def test_a_bad_case_stops_the_sweep_before_anything_runs(tmp_path):
     assert not (tmp_path / "out").exists()
 
 
+def _combination_sweep(tmp_path: Path) -> Path:
+    """A 2 x 2 grid whose values are each fine but whose last case is not: poly5 takes at most 3 goal values."""
+    scenario = tmp_path / "poly.toml"
+    scenario.write_text((EXAMPLES / "paper.toml").read_text().replace(
+        '[joints.joint_1]\ntype = "soft_motion"\ngoal = 0.5\njmax = 0.5\namax = 0.75\nvmax = 1.0',
+        '[joints.joint_1]\ntype = "poly7"\ngoal = [0.5]'))  # fmt: skip
+    assert tomllib.loads(scenario.read_text())["joints"]["joint_1"] == {"type": "poly7", "goal": [0.5]}
+    sweep = tmp_path / "sweep.toml"
+    sweep.write_text('scenario = "poly.toml"\n[vary]\n"joints.joint_1.type" = ["poly7", "poly5"]\n'
+                     '"joints.joint_1.goal" = [[0.5], [0.5, 0.0, 0.0, 0.0]]\n')  # fmt: skip
+    return sweep
+
+
+def test_the_cases_validated_before_the_run_are_real_cases_with_each_value():
+    """Each distinct value of each key is built in the first case that has it (so a refusal names a case that
+    exists, with its own values), in a grid, a zip and a random sweep."""
+    from mobman.sweep.run import _probes
+
+    grid = sweep_from_data(_paper_sweep({"payload.mass": [0.0, 1.0, 2.0], "joints.joint_1.vmax": [0.5, 1.0]}),
+                           EXAMPLES, "g")  # fmt: skip
+    assert [p.index for p in _probes(grid)] == [0, 2, 4, 1]
+    assert all(p.values == grid.cases[p.index].values and p.key == grid.cases[p.index].key for p in _probes(grid))
+    zipped = sweep_from_data(_paper_sweep({"payload.mass": [1.0, 1.0, 2.0], "time.dt": [0.01, 0.02, 0.03]}, "zip"),
+                             EXAMPLES, "z")  # fmt: skip
+    assert [(p.index, p.values) for p in _probes(zipped)] == [(0, (1.0, 0.01)), (2, (2.0, 0.03)), (1, (1.0, 0.02))]
+    drawn = sweep_from_data(_paper_sweep({"payload.mass": {"low": 0.0, "high": 5.0}, "time.dt": [0.01, 0.02]},
+                                         "random", samples=40, seed=3), EXAMPLES, "r")  # fmt: skip
+    masses = [c.values[0] for c in drawn.cases]
+    probes = _probes(drawn)
+    assert {p.values[0] for p in probes} >= {min(masses), max(masses)}  # 40 numbers: their extremes
+    assert {p.values[1] for p in probes} == {0.01, 0.02}
+    assert all(p.values == drawn.cases[p.index].values for p in probes)
+
+
+@pytest.mark.parametrize("workers", [1, 2])
+def test_a_case_only_its_combination_makes_bad_is_refused_with_nothing_left(tmp_path, workers):
+    """The values are each built before the run; the case that only their combination makes bad is built by its
+    worker, and its error ends the run with the same refusal, naming it: no output directory, no parts."""
+    from mobman.sweep.run import _probes
+
+    sweep = load_sweep(_combination_sweep(tmp_path))
+    assert 3 not in [p.index for p in _probes(sweep)]
+    out = tmp_path / "out"
+    refused = r"case 3 \(joints.joint_1.type='poly5', joints.joint_1.goal=\[0.5, 0.0, 0.0, 0.0\]\).*at most 3"
+    with pytest.raises(SweepError, match=refused):
+        run_sweep(sweep, out, SweepOptions(workers=workers, chunk_size=1))
+    assert not out.exists() and not staging_dir(out).exists()
+    code = main(["sweep", str(tmp_path / "sweep.toml"), "--out", str(out), "--workers", str(workers)])
+    assert code == 2 and not out.exists() and not staging_dir(out).exists()
+
+
+def test_in_a_large_sweep_a_case_only_its_combination_makes_bad_is_an_error_row(tmp_path, monkeypatch):
+    import mobman.sweep.run as sweep_run
+
+    monkeypatch.setattr(sweep_run, "EVERY_CASE", 3)  # this sweep's 4 cases count as a large sweep
+    rows = run_sweep(load_sweep(_combination_sweep(tmp_path)), tmp_path / "out").table.to_pylist()
+    assert [r["status"] for r in rows] == ["ok", "ok", "ok", "error"]
+    assert rows[3]["error"].startswith("ScenarioError: ") and "poly5 takes at most 3" in rows[3]["error"]
+
+
 def test_rows_hold_the_symbolic_hub_torques_and_a_failing_case_is_a_row(tmp_path):
     vary = {"payload.mass": PAYLOADS, "joints.joint_1.v0": [0.0, 5.0]}  # v0 = 5 > vmax = 1: cannot be planned
     sweep = sweep_from_data(_paper_sweep(vary), EXAMPLES, "paper sweep")
