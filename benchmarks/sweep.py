@@ -6,8 +6,8 @@ beside a loop of ``mobman torques`` subprocess calls on the same cases (figures 
 
 Runs the example sweep (TIAGo without its hand, payload x arm speed, 231
 cases; ``--cases`` keeps the first N) and prints, per executor, the cases per
-second of the computation (validation of every case, done once before any
-run, is timed on its own), the scheduling overhead (1 - worker time / (workers
+second of the computation (validation of each value of each key, done once
+before any run, is timed on its own), the scheduling overhead (1 - worker time / (workers
 x wall time)), the wall-clock and CPU time per case inside the workers (they
 differ when other processes share the cores) and the parallel efficiency on 2 workers (rate on 2 / (2 x rate
 on 1); goal: at least 80 %). The machine's load average is printed too: on a
@@ -91,7 +91,7 @@ def main() -> None:
     start = time.perf_counter()
     validate(sweep)  # also loads TIAGo once; forked workers inherit it, Dask workers load it themselves
     checked = time.perf_counter() - start
-    print(f"{EXAMPLE.name}: {len(sweep.cases)} cases; validating every case took {checked:.2f} s "
+    print(f"{EXAMPLE.name}: {len(sweep.cases)} cases; validating each value of each key took {checked:.2f} s "
           f"({len(sweep.cases) / checked:.0f} cases/s); load average {os.getloadavg()[0]:.1f} on "
           f"{os.cpu_count()} CPUs")  # fmt: skip
     print(
