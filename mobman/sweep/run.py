@@ -2,9 +2,9 @@
 
 The flow: :func:`mobman.sweep.spec.load_sweep` resolves the cases; each
 value of each key is validated like a scenario before anything runs
-(:func:`validate`), every case as its worker builds it; the cases not yet computed are cut into chunks, each chunk is one task
-(:func:`mobman.sweep.cases.run_chunk`) for a local process pool (``workers``)
-or an existing Dask scheduler (``scheduler``); only the submission differs.
+(:func:`validate`), every case as its worker builds it; the cases not yet
+computed are cut into chunks, each chunk is one task (:func:`mobman.sweep.cases.run_chunk`)
+for a local process pool (``workers``) or an existing Dask scheduler (``scheduler``); only the submission differs.
 Each finished chunk's rows are written at once into a staging folder inside
 the output directory, so an interrupted sweep resumes (``resume=True``) with
 only the missing cases; the table is assembled from rows by case key, so it
