@@ -121,22 +121,23 @@ def ground_contact(
         contact = analyse_contact(result.robot, result, mu, geometry=geometry)
     except ContactError as exc:
         return None, [f"no ground-contact analysis: {exc}"]
+    notes = list(contact.geometry.notes)  # what the contacts may miss, said whatever the analysis finds
     lifts = ~np.isfinite(contact.zmp).all(axis=1)
     if lifts.any():
         at = float(contact.t[int(np.argmax(lifts))])
         return None, [f"!! LIFTS OFF: the ground would have to pull the robot down at t={at:.2f} s; "
-                      "no zero-moment point or loads there (no contact columns written)"]  # fmt: skip
+                      "no zero-moment point or loads there (no contact columns written)", *notes]  # fmt: skip
     lifted = _lifted_wheel(contact)
     if lifted:
-        return None, [lifted]
+        return None, [lifted, *notes]
     columns, _ = contact_columns(contact)
     for name, values in columns.items():
         bad = ~np.isfinite(values)
         if bad.any():
             at = float(contact.t[int(np.argmax(bad))])
             return None, [f"!! {name} is not finite at t={at:.2f} s (a contact without load: the robot lifts off "
-                          "a wheel or the ground cannot carry it); no contact columns written"]  # fmt: skip
-    return contact, []
+                          "a wheel or the ground cannot carry it); no contact columns written", *notes]  # fmt: skip
+    return contact, notes
 
 
 def _lifted_wheel(contact: ContactResult) -> str:

@@ -118,3 +118,29 @@ def test_a_level_cylinder_wheel_touches_at_the_middle_of_its_bottom_line(tmp_pat
     assert geom.names[2:] == ("roller_left", "roller_right")
     np.testing.assert_allclose(geom.points[2:, :2], [[CASTER_X, 0.1], [CASTER_X, -0.1]], atol=POINT_TOL)
     np.testing.assert_allclose(geom.heights[2:], [0.0, 0.0], atol=POINT_TOL)
+
+
+def _unread_mesh_link() -> str:
+    """A platform link whose collision mesh is not there (a mesh package not installed: LoCoBot's Create 3
+    without its meshes, HSR's base without hsrb_meshes)."""
+    shape = '<geometry><mesh filename="package://missing_meshes/meshes/bump_caster.stl"/></geometry>'
+    return link("bump_caster_link", shape) + joint("bump_caster_joint", "base_link", "bump_caster_link",
+                                                   f"{CASTER_X} 0 0.01", kind="fixed")  # fmt: skip
+
+
+def test_a_collision_mesh_that_cannot_be_read_is_said_with_the_contacts(tmp_path):
+    robot = _robot(tmp_path, _ball("ball_left", 0.1, 0.0), _ball("ball_right", -0.1, 0.0), _unread_mesh_link())
+    geom = contact_geometry(robot)
+    assert geom.names[2:] == ("ball_left", "ball_right")
+    assert len(geom.notes) == 1
+    assert "'bump_caster_link' (bump_caster.stl: not found)" in geom.notes[0]
+    assert "left out of the support polygon" in geom.notes[0]
+    from mobman.analysis.contact.geometry import contact_info
+
+    assert f"warning: {geom.notes[0]}" in contact_info(robot)
+
+
+def test_no_support_polygon_says_which_collision_meshes_could_not_be_read(tmp_path):
+    robot = _robot(tmp_path, _unread_mesh_link())
+    with pytest.raises(ContactError, match=r"collinear points .*'bump_caster_link' \(bump_caster\.stl: not found\)"):
+        contact_geometry(robot)

@@ -68,3 +68,24 @@ def test_contact_without_load_is_said_not_written_as_inf(tmp_path, capsys):
     assert "is not finite" not in err
     cols = read_csv(tmp_path / "o" / "result.csv")
     assert "friction_usage_l" not in cols and all(np.all(np.isfinite(v)) for v in cols.values())
+
+
+def test_a_collision_mesh_left_out_of_the_contacts_is_a_warning_and_strict_refuses(tmp_path, capsys):
+    """The contacts without a platform link whose mesh is not found: the summary says so (not a stray Python
+    warning line), and --strict refuses, as for every warning."""
+    from tests.support.urdfs import joint, link, robot_text, wheel, write
+
+    ball = link("ball", '<geometry><sphere radius="0.03"/></geometry>') + joint(
+        "ball_joint", "base_link", "ball", "-0.3 0 0.03", kind="fixed")
+    unread = link("plate_link", '<geometry><mesh filename="package://missing_meshes/plate.stl"/></geometry>')
+    unread += joint("plate_joint", "base_link", "plate_link", "0 0 0.2", kind="fixed")
+    urdf = write(tmp_path, robot_text(wheel("left"), wheel("right"), ball, unread))
+    text = f'robot = "{urdf}"\n[time]\nduration = 0.4\ndt = 0.05\n' + QUIET
+    path = write_scenario(tmp_path, text)
+    assert main(["torques", str(path), "--out", str(tmp_path / "o")]) == 0
+    err = capsys.readouterr().err
+    assert "MobmanWarning" not in err
+    assert "'plate_link' (plate.stl: not found)" in (tmp_path / "o" / "summary.txt").read_text()
+    assert main(["torques", str(path), "--out", str(tmp_path / "s"), "--strict"]) == 2
+    err = capsys.readouterr().err
+    assert "'plate_link' (plate.stl: not found)" in err and "(--strict)" in err and not (tmp_path / "s").exists()

@@ -76,6 +76,8 @@ class ContactGeometry:
         trails: one per contact: on a differential drive, how far a passive caster's contact lies from its
             swivel's axis [m] (0 for the others): taken at swivel 0, it may lie that far elsewhere as the caster
             turns (:func:`caster_note`).
+        notes: what the contacts may miss, one line each (a link whose collision mesh is not found is left out):
+            every verdict and summary on these contacts says them (:func:`left_out_note`).
     """
 
     names: tuple[str, ...]
@@ -86,6 +88,7 @@ class ContactGeometry:
     heights: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
     sources: tuple[str, ...] = ()
     trails: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
+    notes: tuple[str, ...] = ()
 
 
 TRAIL_TOL = 1e-3
@@ -198,19 +201,34 @@ def replace_origin(geom: Geometry) -> Geometry:
     return Geometry(geom.kind, np.eye(4), geom.radius, geom.length, geom.filename, geom.scale, geom.size)
 
 
-def _link_contacts(robot: Robot, model: pin.Model, data: pin.Data, tree, link, ground: float, tol: float):  # noqa: ANN001, ANN202
-    """A platform link's contacts as (name, point, height, source); a missing collision mesh is a warning."""
+def _link_contacts(robot: Robot, model: pin.Model, data: pin.Data, tree, link, ground: float, tol: float,  # noqa: ANN001
+                   missing: list[tuple[str, str]]):  # fmt: skip  # noqa: ANN202
+    """A platform link's contacts as (name, point, height, source); a collision mesh that cannot be read is added
+    to ``missing`` as (link, why) and left out."""
     frame = data.oMf[model.getFrameId(link.name, pin.FrameType.BODY)]
     found = []
     for geom in link.collisions:
         try:
             found += _shape_contacts(geom, frame * pin.SE3(np.asarray(geom.origin, dtype=float)), robot, ground, tol)
         except RobotError as exc:
-            warnings.warn(f"{exc}: link {link.name!r} is left out of the ground contacts", MobmanWarning, stacklevel=4)
+            why = "not found" if " is not found" in str(exc) else str(exc).split(": ", 1)[-1]
+            missing.append((link.name, f"{Path(str(geom.filename)).name}: {why}"))
     if not np.isfinite(tol) and found:  # a declared link: its lowest shape only
         found = [min(found, key=lambda f: f[0][2])]
     return [(link.name if len(found) == 1 else f"{link.name}[{i + 1}]", p, float(p[2] - ground), f"collision {kind}")
             for i, (p, kind) in enumerate(found)]  # fmt: skip
+
+
+def left_out_note(missing: list[tuple[str, str]]) -> str | None:
+    """The line that says which platform links the contacts leave out (their collision mesh cannot be read), or
+    None: their shapes may touch the ground, so the support polygon and the tip-over margin may miss contacts."""
+    if not missing:
+        return None
+    listed = "; ".join(f"{link!r} ({why})" for link, why in missing)
+    return (f"ground contacts: {len(missing)} collision mesh{'es' if len(missing) > 1 else ''} of the platform "
+            f"cannot be read, so {'their links are' if len(missing) > 1 else 'its link is'} left out of the "
+            f"support polygon and the tip-over margin may miss a contact: {listed}; put the meshes where the "
+            "URDF's paths lead, or declare the contacts ([ground] contacts)")  # fmt: skip
 
 
 def convex_hull(points: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -262,9 +280,10 @@ def contact_geometry(robot: Robot) -> ContactGeometry:
         if model.existFrame(link.name, pin.FrameType.BODY)
         and model.frames[model.getFrameId(link.name, pin.FrameType.BODY)].parentJoint == 1
     }  # links carried rigidly by the platform (not arm links, not the drive wheels)
+    missing: list[tuple[str, str]] = []
     if robot.contacts is None:
         found = [c for link in platform.values() for c in _link_contacts(robot, model, data, tree, link, ground,
-                                                                         CONTACT_TOL)]  # fmt: skip
+                                                                         CONTACT_TOL, missing)]  # fmt: skip
     else:
         found = []
         for i, item in enumerate(robot.contacts):
@@ -274,10 +293,12 @@ def contact_geometry(robot: Robot) -> ContactGeometry:
                     raise DeclaredContactError(
                         f"[ground] contacts: {item!r} {where}{'the platform' if 'ride' in where else ''}"
                     )
-                listed = _link_contacts(robot, model, data, tree, platform[item], ground, np.inf)
+                unread: list[tuple[str, str]] = []
+                listed = _link_contacts(robot, model, data, tree, platform[item], ground, np.inf, unread)
                 if not listed:
+                    why = f" (its collision mesh {unread[0][1]})" if unread else ""
                     raise DeclaredContactError(
-                        f"[ground] contacts: {item!r} has no collision shape to touch the ground with"
+                        f"[ground] contacts: {item!r} has no collision shape to touch the ground with{why}"
                     )
                 name, point, height, how = listed[0]
                 found.append((item, point, height, f"declared link ({how})"))
@@ -290,11 +311,12 @@ def contact_geometry(robot: Robot) -> ContactGeometry:
         sources.append(how)
     pts = np.array(points)
     polygon = convex_hull(pts[:, :2])
+    note = left_out_note(missing)
     if len(polygon) < 3:
         raise ContactError(
             f"{robot.name} touches the ground at {len(names)} collinear points ({', '.join(names)}): no support "
             f"polygon; give its casters collision shapes within {CONTACT_TOL * 1e3:g} mm of the ground, or declare "
-            "them ([ground] contacts = [link names or [x, y] points])"
+            "them ([ground] contacts = [link names or [x, y] points])" + ("" if note is None else f"; {note}")
         )
     drive = tuple(range(len(robot.wheels)))
     trails = np.zeros(len(names))
@@ -303,7 +325,8 @@ def contact_geometry(robot: Robot) -> ContactGeometry:
         for k, (name, point) in enumerate(zip(names, pts)):
             if k >= len(robot.wheels) and sources[k] != "declared point":
                 trails[k] = _swivel_trail(robot, tree, placements, name, point)
-    return ContactGeometry(tuple(names), pts, ground, drive, polygon, np.array(heights), tuple(sources), trails)
+    return ContactGeometry(tuple(names), pts, ground, drive, polygon, np.array(heights), tuple(sources), trails,
+                           () if note is None else (note,))  # fmt: skip
 
 
 def contact_info(robot: Robot) -> list[str]:
@@ -323,6 +346,7 @@ def contact_info(robot: Robot) -> list[str]:
         lines.append(f"  {name}: x {point[0]:+.4f} m, y {point[1]:+.4f} m, {height * 1e3:+.1f} mm above the ground "
                      f"({how})")  # fmt: skip
     lines += [f"warning: {w.message}" for w in caught if issubclass(w.category, MobmanWarning)]
+    lines += [f"warning: {note}" for note in geom.notes]
     return lines
 
 
