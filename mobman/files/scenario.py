@@ -564,7 +564,10 @@ def scenario_from_data(
         raise ScenarioError("time.duration is missing")
     duration = _number(time_spec["duration"], "time.duration", positive=True)
     dt = _number(time_spec.get("dt", 0.01), "time.dt", positive=True)
-    t = time_grid(duration, dt, MAX_SAMPLES if max_samples is None else max_samples)
+    try:
+        t = time_grid(duration, dt, MAX_SAMPLES if max_samples is None else max_samples)
+    except TrajectoryError as exc:  # a time grid without a motion is the file's mistake (a budget is the run's)
+        raise ScenarioError(f"time: {exc}") from None
     check_motion(len(t), robot.model.nv, robot.name)
     try:
         platform = _platform(_table(data.get("platform", {"type": "polynomial"}), "platform"), robot, duration)

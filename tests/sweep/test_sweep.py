@@ -158,6 +158,25 @@ def test_a_case_only_its_combination_makes_bad_is_refused_with_nothing_left(tmp_
     assert code == 2 and not out.exists() and not staging_dir(out).exists()
 
 
+def test_a_time_step_longer_than_the_duration_is_refused_like_torques_refuses_it(tmp_path, capsys):
+    """dt = 5 s on its own, and dt = 1 s with a duration of 0.5 s (only their combination): a scenario without a
+    motion is bad input to `mobman torques` (exit 2), so it is to a sweep, never an error row with exit 0."""
+    paper = (EXAMPLES / "paper.toml").resolve()
+    alone = tmp_path / "alone.toml"
+    alone.write_text(f'scenario = "{paper}"\n[vary]\n"time.dt" = [0.01, 5.0]\n')
+    with pytest.raises(SweepError, match=r"case 1 \(time.dt=5.0\): time: time step dt=5.0 s is longer than the "
+                                         r"duration 3.5 s"):  # fmt: skip
+        run_sweep(load_sweep(alone), tmp_path / "a")
+    assert not (tmp_path / "a").exists()
+    both = tmp_path / "both.toml"
+    both.write_text(f'scenario = "{paper}"\n[vary]\n"time.duration" = [3.5, 0.5]\n"time.dt" = [0.01, 1.0]\n')
+    out = tmp_path / "b"
+    assert main(["sweep", str(both), "--out", str(out), "--workers", "1", "--no-figures"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "case 3 (time.duration=0.5, time.dt=1.0): time: time step dt=1.0 s" in err
+    assert not out.exists() and not staging_dir(out).exists()
+
+
 def test_in_a_large_sweep_a_case_only_its_combination_makes_bad_is_an_error_row(tmp_path, monkeypatch):
     import mobman.sweep.run as sweep_run
 
