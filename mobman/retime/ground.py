@@ -306,7 +306,7 @@ def base_ground_path(
     geometry: ContactGeometry | None = None,
 ) -> BaseGroundPath:
     """:class:`BaseGroundPath` along the path samples of ``co`` (:func:`mobman.retime.path.base_coefficients`)."""
-    from mobman.analysis.contact.geometry import convex_hull
+    from mobman.analysis.contact.geometry import carried_points, convex_hull
     from mobman.analysis.contact.wheels import wheel_frames_at, world_wheel_forces
 
     if co.states is None or co.lam is None:
@@ -330,6 +330,8 @@ def base_ground_path(
     z = pressure_map(q, com[:n], geom.ground_z, 6 + 2 * w)
     points = np.repeat(geom.points[None, :, :2], n, 0)
     points[:, :w] = frames.contact
+    carried, at = carried_points(robot, geom, qq[:n])  # shapes a steering joint turns
+    points[:, carried] = at
     basis = np.concatenate([np.ones((n, 1, len(geom.names))), np.swapaxes(points, 1, 2)], 1)  # (N, 3, K)
     spread = np.linalg.pinv(basis)  # (N, K, 3)
     polygons = [convex_hull(p) for p in points]

@@ -144,6 +144,36 @@ def test_a_casters_contact_trails_its_swivel_and_moves_the_support_polygon(tmp_p
     assert math.isfinite(contact.max_friction_usage[0])
 
 
+def test_casters_on_a_turntable_turn_with_it(tmp_path):
+    """HSR's base: the driven wheels and two ball casters ride on one powered turntable, the wheels d = 0.11 m
+    behind its axis. The balls are contacts (without them the wheels alone span no polygon), and as the base
+    drives to the left the turntable turns to trail (beta -> pi/2): each ball's contact is its angle-0 point
+    turned by beta about the axis, and the tip margin is the ZMP's distance to that sample's polygon."""
+    b = bu.Base(radius=0.04, track=0.266, caster_offset=0.11, arm=False, body_com_x=0.08)  # the mass ahead
+    robot = _load(tmp_path, bu.turntable_urdf(b))
+    assert robot.base_kind == "caster"
+    t = np.linspace(0.0, 6.0, 601)
+    n, speed = len(t), 0.2
+    q = np.stack([np.zeros(n), speed * t, np.zeros(n)], -1)
+    qd = np.tile([0.0, speed, 0.0], (n, 1))
+    result = torques(robot, _platform_motion(t, q, qd, np.zeros((n, 3))))
+    contact = analyse_contact(robot, result)
+    names = contact.geometry.names
+    assert names[2:] == ("ball_left_z_link", "ball_right_z_link")
+    assert contact.geometry.carriers == (None, None, "turntable_joint", "turntable_joint")
+    beta = result.wheel_angle[:, robot.base_joints.index("turntable_joint")]
+    assert beta[-1] == pytest.approx(math.pi / 2, abs=1e-3)
+    c, s = np.cos(beta)[:, None], np.sin(beta)[:, None]
+    for k, sy in ((2, 1), (3, -1)):
+        x0, y0 = bu.BALL_AHEAD[0], sy * bu.BALL_AHEAD[1]
+        np.testing.assert_allclose(contact.points[:, k], np.hstack([c * x0 - s * y0, s * x0 + c * y0]), atol=1e-12)
+    corners = contact.points[-1]
+    last = contact.zmp_root[-1:]
+    np.testing.assert_allclose(contact.tip_margin[-1], signed_distance(last, convex_hull(corners))[0], atol=1e-12)
+    assert abs(contact.tip_margin[-1] - signed_distance(last, contact.geometry.polygon)[0]) > 0.01
+    np.testing.assert_allclose(contact.normal.sum(1), (_mass(b, wheels=2) + b.caster_mass + 6 * 0.1) * G, rtol=1e-9)
+
+
 def test_least_peak_torques_move_the_wheels_ground_forces_with_them(tmp_path):
     """redundancy = 'minimum_peak' adds internal torques (the wheels pushing against each other): each wheel's
     rolling-direction force still equals its torque / r, and the forces still add up to the centripetal one."""

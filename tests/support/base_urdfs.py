@@ -20,6 +20,9 @@ Each reproduces the structure of a real base (never its file) with numbers a clo
 - :func:`steered_beside_urdf`: four powered steering joints, each carrying one wheel beside its axis (MPO-700).
 - :func:`car_urdf`: a car: a driven rear axle and two steered front wheels (a ``revolute`` steering joint
   about z carrying the wheel joint), transmissions on the rear wheels and the steering joints.
+- :func:`turntable_urdf`: a turntable like Toyota HSR's base: a powered ``continuous`` joint about z at the root's
+  origin carrying the two driven wheels ``caster_offset`` behind it and two ball casters ahead (each ball below
+  three ``continuous`` joints about x, y and z, a collision sphere), the body and an arm on the root link.
 
 The wheels' lowest points lie on z = 0 of the root link (the ground) in every one. The numbers are the
 fields of :class:`Base`; :meth:`Base.wheel_centres` gives the wheel centres a test needs.
@@ -301,6 +304,36 @@ def offset_caster_urdf(b: Base = Base(caster_offset=0.03), powered: bool = False
     if b.arm:
         parts.append(arm("base_link", f"0 0 {b.body_com_z + 0.1!r}"))
     return robot("offset_casters_powered" if powered else "offset_casters", *parts)
+
+
+BALL = 0.03
+"""[m] the turntable's ball casters' radius."""
+BALL_AHEAD = (0.15, 0.055)
+"""[m] the turntable's ball casters at (x, +-y) on the turntable (HSR's: 0.1495, +-0.055)."""
+
+
+def turntable_urdf(b: Base = Base(radius=0.04, track=0.266, caster_offset=0.11, arm=False)) -> str:
+    """The turntable base (module docstring): the wheels at (-caster_offset, +-track / 2), the balls at
+    (:data:`BALL_AHEAD`) on the turntable, every contact on z = 0 at the turntable's angle 0."""
+    parts = [body(b),
+             link("turntable_link", inertial(b.caster_mass, 0.05, 0.05, 0.1)),
+             joint("turntable_joint", "continuous", "base_link", "turntable_link", "0 0 0", axis="0 0 1"),
+             transmission("turntable_joint")]  # fmt: skip
+    for side, sy in (("left", 1), ("right", -1)):
+        parts.append(_fixed_wheel(b, f"wheel_{side}", "turntable_link", (-b.caster_offset, sy * b.track / 2, b.radius)))
+        parts.append(transmission(f"wheel_{side}_joint"))
+        ball = f"ball_{side}"
+        parent = "turntable_link"
+        xyz = f"{BALL_AHEAD[0]!r} {sy * BALL_AHEAD[1]!r} {BALL!r}"
+        for axis, name in (("1 0 0", "x"), ("0 1 0", "y"), ("0 0 1", "z")):
+            child = f"{ball}_{name}_link"
+            sphere = f'<geometry><sphere radius="{BALL!r}"/></geometry>' if name == "z" else None
+            parts += [link(child, inertial(0.1, 1e-4, 1e-4, 1e-4), sphere),
+                      joint(f"{ball}_{name}_joint", "continuous", parent, child, xyz, axis=axis)]  # fmt: skip
+            parent, xyz = child, "0 0 0"
+    if b.arm:
+        parts.append(arm("base_link", f"0 0 {b.body_com_z + 0.1!r}"))
+    return robot("turntable", *parts)
 
 
 STEER_LIMIT = 0.6

@@ -19,6 +19,7 @@ from numpy.typing import NDArray
 from mobman.analysis.contact.geometry import (
     ContactError,
     ContactGeometry,
+    carried_points,
     caster_note,
     contact_geometry,
     convex_hull,
@@ -193,6 +194,11 @@ def analyse_contact(
     if frames is not None and moving:
         points = np.repeat(geom.points[None, :, :2], len(pose), 0)
         points[:, drive] = frames.contact
+        if any(geom.carriers):  # shapes on a steering joint's link turn with it (HSR's casters on its turntable)
+            m = result.motion
+            q, _, _ = robot.full_state(m.q, m.q_dot, m.q_ddot, result.wheel_angle, result.wheel_rate, result.wheel_acc)
+            carried, at = carried_points(robot, geom, q)
+            points[:, carried] = at
         polys = [convex_hull(p) for p in points]
         margin = np.array([signed_distance(cop[i : i + 1], polys[i])[0] for i in range(len(pose))])
         beta = np.concatenate([

@@ -14,7 +14,11 @@ contact is the centre of its shape's lowest points (those within
 :data:`FLAT_BAND` of the lowest: a sphere's or a lying cylinder's lowest
 point, a box's or an upright cylinder's bottom face centre), put on the
 ground. Casters are taken at their neutral configuration and as
-frictionless (a free swivel or a ball): they carry normal forces only.
+frictionless (a free swivel or a ball): they carry normal forces only. On a
+base that is not a differential drive, the collision shapes carried by a
+steering joint's link (HSR's ball casters ride on the turntable that carries
+its drive wheels) are contacts too, turned by that joint at every sample
+(:func:`carried_points`).
 
 Points are expressed in the root link's frame (x ahead, y left), whose
 origin is F; the planar root joint keeps that frame's z axis vertical, so the
@@ -78,6 +82,9 @@ class ContactGeometry:
             turns (:func:`caster_note`).
         notes: what the contacts may miss, one line each (a link whose collision mesh is not found is left out):
             every verdict and summary on these contacts says them (:func:`left_out_note`).
+        carriers: one per contact: the steering joint whose link carries it (its point above is at that joint's
+            angle 0 and turns with it: :func:`carried_points`), or None: fixed in the root frame (the wheels have
+            their own frames: :mod:`mobman.analysis.contact.wheels`). Empty: none is carried.
     """
 
     names: tuple[str, ...]
@@ -89,6 +96,7 @@ class ContactGeometry:
     sources: tuple[str, ...] = ()
     trails: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
     notes: tuple[str, ...] = ()
+    carriers: tuple[str | None, ...] = ()
 
 
 TRAIL_TOL = 1e-3
@@ -252,6 +260,45 @@ def convex_hull(points: NDArray[np.float64]) -> NDArray[np.float64]:
     return np.array(lower[:-1] + upper[:-1], dtype=float)
 
 
+def _carried_links(robot: Robot, model: pin.Model, tree) -> dict[str, str]:  # noqa: ANN001
+    """On a base that is not a differential drive: the links a steering joint turns (its link, and the links fixed
+    or locked below it, not its wheels), each with that joint's name."""
+    if robot.is_differential or robot.base is None:
+        return {}
+    steering = {model.getJointId(name): name for name in robot.base.steering_joints}
+    carried = {}
+    for link in tree.links:
+        if model.existFrame(link.name, pin.FrameType.BODY):
+            parent = model.frames[model.getFrameId(link.name, pin.FrameType.BODY)].parentJoint
+            if parent in steering:
+                carried[link.name] = steering[parent]
+    return carried
+
+
+def carried_points(
+    robot: Robot, geom: ContactGeometry, q: NDArray[np.float64]
+) -> tuple[list[int], NDArray[np.float64]]:
+    """The contacts a steering joint turns (``geom.carriers``): their indices and their (N, C, 2) points in the root
+    frame at full-model configurations ``q`` (N, nq), by forward kinematics (a steering axis is vertical: the point
+    stays on the ground)."""
+    index = [k for k, joint in enumerate(geom.carriers) if joint is not None]
+    out = np.empty((len(q), len(index), 2))
+    if not index:
+        return index, out
+    model = robot.model
+    data = model.createData()
+    pin.forwardKinematics(model, data, pin.neutral(model))
+    joints = [model.getJointId(str(geom.carriers[k])) for k in index]
+    local = [data.oMi[j].actInv(geom.points[k]) for j, k in zip(joints, index)]  # at neutral the root is the world
+    root = model.getJointId("root_joint")
+    for i in range(len(q)):
+        pin.forwardKinematics(model, data, q[i])
+        base = data.oMi[root]
+        for c, (j, point) in enumerate(zip(joints, local)):
+            out[i, c] = (base.rotation.T @ (data.oMi[j].act(point) - base.translation))[:2]
+    return index, out
+
+
 def contact_geometry(robot: Robot) -> ContactGeometry:
     """The drive wheels' and the other ground contacts of ``robot`` and its support polygon.
 
@@ -280,35 +327,43 @@ def contact_geometry(robot: Robot) -> ContactGeometry:
         if model.existFrame(link.name, pin.FrameType.BODY)
         and model.frames[model.getFrameId(link.name, pin.FrameType.BODY)].parentJoint == 1
     }  # links carried rigidly by the platform (not arm links, not the drive wheels)
+    carried = _carried_links(robot, model, tree)
+    links = {link.name: link for link in tree.links if link.name in platform or link.name in carried}
+    turned = ", turned by {!r}"
     missing: list[tuple[str, str]] = []
+    found: list[tuple[str, NDArray[np.float64], float, str, str | None]] = []
     if robot.contacts is None:
-        found = [c for link in platform.values() for c in _link_contacts(robot, model, data, tree, link, ground,
-                                                                         CONTACT_TOL, missing)]  # fmt: skip
+        for link in links.values():
+            by = carried.get(link.name)
+            listed = _link_contacts(robot, model, data, tree, link, ground, CONTACT_TOL, missing)
+            found += [(n, p, h, how + ("" if by is None else turned.format(by)), by) for n, p, h, how in listed]
     else:
-        found = []
         for i, item in enumerate(robot.contacts):
             if isinstance(item, str):
-                if item not in platform:
+                if item not in links:
                     where = "is not a link" if not any(lk.name == item for lk in tree.links) else "does not ride on "
                     raise DeclaredContactError(
                         f"[ground] contacts: {item!r} {where}{'the platform' if 'ride' in where else ''}"
                     )
                 unread: list[tuple[str, str]] = []
-                listed = _link_contacts(robot, model, data, tree, platform[item], ground, np.inf, unread)
+                listed = _link_contacts(robot, model, data, tree, links[item], ground, np.inf, unread)
                 if not listed:
                     why = f" (its collision mesh {unread[0][1]})" if unread else ""
                     raise DeclaredContactError(
                         f"[ground] contacts: {item!r} has no collision shape to touch the ground with{why}"
                     )
                 name, point, height, how = listed[0]
-                found.append((item, point, height, f"declared link ({how})"))
+                by = carried.get(item)
+                found.append((item, point, height, f"declared link ({how})" + ("" if by is None else turned.format(by)),
+                              by))  # fmt: skip
             else:
-                found.append((f"point[{i + 1}]", np.array([item[0], item[1], ground]), 0.0, "declared point"))
-    for name, point, height, how in found:
+                found.append((f"point[{i + 1}]", np.array([item[0], item[1], ground]), 0.0, "declared point", None))
+    for name, point, height, how, _ in found:
         names.append(name)
         points.append(np.array([point[0], point[1], ground]))
         heights.append(height)
         sources.append(how)
+    carriers = (None,) * len(robot.wheels) + tuple(by for *_, by in found) if any(f[4] for f in found) else ()
     pts = np.array(points)
     polygon = convex_hull(pts[:, :2])
     note = left_out_note(missing)
@@ -326,7 +381,7 @@ def contact_geometry(robot: Robot) -> ContactGeometry:
             if k >= len(robot.wheels) and sources[k] != "declared point":
                 trails[k] = _swivel_trail(robot, tree, placements, name, point)
     return ContactGeometry(tuple(names), pts, ground, drive, polygon, np.array(heights), tuple(sources), trails,
-                           () if note is None else (note,))  # fmt: skip
+                           () if note is None else (note,), carriers)  # fmt: skip
 
 
 def contact_info(robot: Robot) -> list[str]:
