@@ -18,6 +18,7 @@ one process); the scenario's and the robot's are.
 from __future__ import annotations
 
 import functools
+import hashlib
 import threading
 import time
 import warnings
@@ -106,8 +107,21 @@ CHECKS: list[Check] = [limits_check, slip_check, ground_check, warnings_check]
 _LOADING = threading.RLock()  # re-entered: the geometry loads its robot
 
 
+def file_stamp(source: str | Path | None) -> str | None:
+    """The SHA-256 of a robot's URDF file, None for a named robot: part of the caches' keys, so a process that
+    outlives an edit of the file (a Dask worker, a library user's) loads it again."""
+    if source is None or not str(source).endswith(".urdf"):
+        return None
+    digest = hashlib.sha256()
+    try:
+        digest.update(Path(source).read_bytes())
+    except (OSError, ValueError):
+        return None  # the loader says why
+    return digest.hexdigest()
+
+
 @functools.lru_cache(maxsize=8)
-def _loaded(source: str | Path | None, options: RobotOptions) -> tuple[Robot, tuple[str, ...]]:
+def _loaded(source: str | Path | None, options: RobotOptions, stamp: str | None) -> tuple[Robot, tuple[str, ...]]:
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         robot = load_robot(source, **dict(options))
@@ -120,7 +134,7 @@ def _loaded(source: str | Path | None, options: RobotOptions) -> tuple[Robot, tu
 def loaded_robot(source: str | Path | None, options: RobotOptions) -> tuple[Robot, tuple[str, ...]]:
     """:func:`load_robot`, once per process and robot, and the warnings its loading gave (every case gets them)."""
     with _LOADING:
-        return _loaded(source, options)
+        return _loaded(source, options, file_stamp(source))
 
 
 def cached_robot(source: str | Path | None, options: RobotOptions) -> Robot:
@@ -129,7 +143,7 @@ def cached_robot(source: str | Path | None, options: RobotOptions) -> Robot:
 
 
 @functools.lru_cache(maxsize=8)
-def _geometry(source: str | Path | None, options: RobotOptions) -> ContactGeometry | None:
+def _geometry(source: str | Path | None, options: RobotOptions, stamp: str | None) -> ContactGeometry | None:
     try:
         return contact_geometry(cached_robot(source, options))
     except ContactError:  # the verdict finds it again and says why
@@ -139,7 +153,7 @@ def _geometry(source: str | Path | None, options: RobotOptions) -> ContactGeomet
 def cached_geometry(source: str | Path | None, options: RobotOptions) -> ContactGeometry | None:
     """The robot's ground contacts, once per process and robot (a payload or [limits] does not move them)."""
     with _LOADING:
-        return _geometry(source, options)
+        return _geometry(source, options, file_stamp(source))
 
 
 def build_case(data: dict[str, Any], base: Path, source: str, max_samples: int | None = None) -> Scenario:

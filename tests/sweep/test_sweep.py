@@ -319,3 +319,27 @@ def test_resuming_a_finished_sweep_computes_nothing(tmp_path):
     again = run_sweep(sweep, tmp_path, SweepOptions(resume=True))
     assert (first.computed, again.computed, again.reused) == (2, 0, 2)
     assert again.table.equals(first.table)
+
+
+def _edited_robot_sweep(tmp_path: Path) -> tuple[Path, Path]:
+    """The paper's study on two copies of the paper's URDF (a.urdf, b.urdf), varied as the robot, and two
+    payloads: 4 cases. Returns the sweep file and b.urdf."""
+    urdf = (ROOT / "urdf" / "paper_robot.urdf").read_text()
+    for name in ("a.urdf", "b.urdf"):
+        (tmp_path / name).write_text(urdf)
+    scenario = (EXAMPLES / "paper.toml").read_text().replace('robot = "paper"', 'robot = "a.urdf"')
+    (tmp_path / "paper.toml").write_text(scenario)
+    sweep = tmp_path / "sweep.toml"
+    sweep.write_text('scenario = "paper.toml"\n[vary]\n"robot" = ["a.urdf", "b.urdf"]\n"payload.mass" = [0.0, 1.0]\n')
+    return sweep, tmp_path / "b.urdf"
+
+
+def test_a_process_that_outlives_an_edit_of_the_robot_file_loads_it_again(tmp_path):
+    """Robots are cached per process (a Dask worker's lives across sweeps): a second sweep after b.urdf is
+    edited gets the edited robot, not the one its first sweep loaded."""
+    sweep_file, b_urdf = _edited_robot_sweep(tmp_path)
+    before = run_sweep(load_sweep(sweep_file), tmp_path / "one").table.to_pylist()
+    b_urdf.write_text(b_urdf.read_text().replace('<mass value="4"/>', '<mass value="8"/>'))
+    after = run_sweep(load_sweep(sweep_file), tmp_path / "two").table.to_pylist()
+    assert [r["peak_effort_joint_1"] for r in after[:2]] == [r["peak_effort_joint_1"] for r in before[:2]]
+    assert all(a["peak_effort_joint_1"] > b["peak_effort_joint_1"] + 0.01 for a, b in zip(after[2:], before[2:]))
