@@ -18,7 +18,6 @@ one process); the scenario's and the robot's are.
 from __future__ import annotations
 
 import functools
-import hashlib
 import threading
 import time
 import warnings
@@ -112,12 +111,9 @@ def file_stamp(source: str | Path | None) -> str | None:
     outlives an edit of the file (a Dask worker, a library user's) loads it again."""
     if source is None or not str(source).endswith(".urdf"):
         return None
-    digest = hashlib.sha256()
-    try:
-        digest.update(Path(source).read_bytes())
-    except (OSError, ValueError):
-        return None  # the loader says why
-    return digest.hexdigest()
+    from mobman.sweep.inputs import file_digest
+
+    return file_digest(Path(), str(source))
 
 
 @functools.lru_cache(maxsize=8)

@@ -20,10 +20,12 @@ the same length; in ``random`` mode each case draws every key independently
 uniform), with ``np.random.default_rng(seed)``.
 
 Each case's key is a hash of the base scenario (its tables and the folder
-relative paths are taken from), the varied key paths and the case's values,
-so a resumed sweep recognises the cases it has already computed, whatever
-their order. Cases are resolved when asked (:attr:`Case.data`), sharing the
-base scenario's tables: a sweep of 10^6 cases holds their values, not 10^6
+relative paths are taken from), the varied key paths, the case's values and
+the contents of the files they name (the robot's URDF, csv samples:
+:mod:`mobman.sweep.inputs`), so a resumed sweep recognises the cases it has
+already computed, whatever their order, and never those of an edited robot.
+Cases are resolved when asked (:attr:`Case.data`), sharing the base
+scenario's tables: a sweep of 10^6 cases holds their values, not 10^6
 scenarios.
 """
 
@@ -171,12 +173,23 @@ def _canonical(value: Any) -> bytes:
 
 def case_keys(data: dict[str, Any], base: Path, paths: tuple[str, ...]) -> Callable[[tuple[Any, ...]], str]:
     """The key of a case from its values: SHA-256 (first 20 hex digits) of the canonical JSON of the base
-    scenario, its folder and the varied key paths, then of the values; the common part is hashed once."""
-    common = hashlib.sha256(_canonical({"base": str(base.resolve()), "scenario": data, "paths": list(paths)}))
+    scenario, its folder, the varied key paths, mobman's version and the contents of the files the scenario
+    names (:mod:`mobman.sweep.inputs`: its URDF, csv samples...), then of the values and of the files they name;
+    the common part is hashed once, each file read once."""
+    from mobman.sweep.inputs import contents, named_files, value_files
+    from mobman.version import __version__
+
+    known: dict[str, str] = {}
+    files = contents(list(named_files(data)), base, known)
+    common = hashlib.sha256(_canonical({"base": str(base.resolve()), "scenario": data, "paths": list(paths),
+                                        "mobman": __version__, "files": files}))  # fmt: skip
 
     def key(values: tuple[Any, ...]) -> str:
         digest = common.copy()
         digest.update(_canonical(list(values)))
+        for path, value in zip(paths, values):
+            if isinstance(value, (str, dict, list)) and (names := value_files(path, value)):
+                digest.update(_canonical(contents(names, base, known)))
         return digest.hexdigest()[:20]
 
     return key

@@ -334,6 +334,26 @@ def _edited_robot_sweep(tmp_path: Path) -> tuple[Path, Path]:
     return sweep, tmp_path / "b.urdf"
 
 
+def test_a_resume_after_the_robot_file_changed_computes_its_cases_again(tmp_path):
+    """The case key holds the contents of the files a case names: after b.urdf's link_1 goes from 4 to 8 kg
+    (the file's name and the sweep unchanged), a resume computes b's cases again and keeps a's; the table is a
+    fresh run's (before, it kept b's old rows: joint_1's peak effort 1.908 N m for 2.015 on a real sweep)."""
+    sweep_file, b_urdf = _edited_robot_sweep(tmp_path)
+    out = tmp_path / "out"
+    first = run_sweep(load_sweep(sweep_file), out)
+    write_sweep(first, out, figures=False)
+    text = b_urdf.read_text()
+    assert text.count('<mass value="4"/>') == 1
+    b_urdf.write_text(text.replace('<mass value="4"/>', '<mass value="8"/>'))
+    again = run_sweep(load_sweep(sweep_file), out, SweepOptions(resume=True))
+    assert (again.computed, again.reused) == (2, 2)
+    fresh = run_sweep(load_sweep(sweep_file), tmp_path / "fresh").table
+    assert again.table.equals(fresh)
+    peaks = [row["peak_effort_joint_1"] for row in fresh.to_pylist()]
+    assert peaks[2] > peaks[0] + 0.01 and peaks[3] > peaks[1] + 0.01  # the heavier link_1 needs more
+    assert [row["peak_effort_joint_1"] for row in first.table.to_pylist()][2:] == pytest.approx(peaks[:2], abs=1e-12)
+
+
 def test_a_process_that_outlives_an_edit_of_the_robot_file_loads_it_again(tmp_path):
     """Robots are cached per process (a Dask worker's lives across sweeps): a second sweep after b.urdf is
     edited gets the edited robot, not the one its first sweep loaded."""
@@ -343,3 +363,31 @@ def test_a_process_that_outlives_an_edit_of_the_robot_file_loads_it_again(tmp_pa
     after = run_sweep(load_sweep(sweep_file), tmp_path / "two").table.to_pylist()
     assert [r["peak_effort_joint_1"] for r in after[:2]] == [r["peak_effort_joint_1"] for r in before[:2]]
     assert all(a["peak_effort_joint_1"] > b["peak_effort_joint_1"] + 0.01 for a, b in zip(after[2:], before[2:]))
+
+
+def test_case_keys_hold_the_files_a_case_names_and_no_other():
+    """A csv joint's samples (a varied table naming its file) and the base's URDF are in the key; a file the
+    scenario does not name is not."""
+    import tempfile
+
+    from mobman.sweep.spec import case_keys
+
+    with tempfile.TemporaryDirectory() as folder:
+        base = Path(folder)
+        for name in ("robot.urdf", "a.csv", "other.txt"):
+            (base / name).write_text("1")
+        data = {"robot": "robot.urdf", "time": {"duration": 1.0}}
+        paths = ("joints.j.csv_table",)
+        values = ({"type": "csv", "file": "a.csv", "column": "q"},)
+
+        def key() -> str:
+            return case_keys(data, base, paths)(values)
+
+        first = key()
+        (base / "other.txt").write_text("2")
+        assert key() == first
+        (base / "a.csv").write_text("2")
+        second = key()
+        assert second != first
+        (base / "robot.urdf").write_text("2")
+        assert key() not in (first, second)
