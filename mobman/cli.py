@@ -415,8 +415,9 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
 def _cmd_export(args: argparse.Namespace) -> int:
     from mobman.files.results import read_csv, read_result
     from mobman.robot.robot import load_robot
-    from mobman.ros.trajectory import motion_of_plan, motion_of_result, write_export
+    from mobman.ros.trajectory import check_export_name, motion_of_plan, motion_of_result, write_export
 
+    check_export_name(Path(args.out), args.format)  # before the result is read
     with warnings.catch_warnings(record=True) as caught:  # the robot's, reloaded: said as torques says them
         warnings.simplefilter("always")
         if args.joints:  # a mobman plan --csv profile: its axes are these joints (--robot's, checked); no platform

@@ -33,7 +33,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from mobman.errors import ScenarioError, shown
+from mobman.errors import OutputError, ScenarioError, shown
 from mobman.ros.interpolation import PointTrajectory
 
 Arr = NDArray[np.float64]
@@ -210,8 +210,26 @@ def yaml_text(messages: list[Any]) -> str:
                    for m in messages)  # fmt: skip
 
 
+STORAGE_SUFFIXES = {".yaml": "yaml", ".yml": "yaml", ".mcap": "mcap", ".db3": "sqlite3"}
+"""An output name ending so names a file of that storage: another storage under that name is refused."""
+
+
+def check_export_name(out: Path, storage: str) -> None:
+    """Refuse an output named as a file of another storage (``--out plan.yaml`` with the default sqlite3 would
+    be a bag directory called plan.yaml): an :class:`OutputError` naming both."""
+    named = STORAGE_SUFFIXES.get(out.suffix.lower())
+    if named is not None and named != storage:
+        kind = {"yaml": "a YAML", "mcap": "an MCAP", "sqlite3": "a SQLite"}[named]
+        writes = "a directory of YAML files" if storage == "yaml" else f"a {storage} bag directory"
+        raise OutputError(f"--out {shown(str(out))} ends in {out.suffix}, {kind} file's name, but --format {storage} "
+                          f"writes {writes}: give --format {named}, or a name without {out.suffix}")  # fmt: skip
+
+
 def write_export(motion: ExportedMotion, robot: Any, out: Path, storage: str, where: str = "the motion") -> list[str]:
-    """Write the motion's messages: ``storage`` "yaml" (a directory of one file per topic), "sqlite3" or "mcap"."""
+    """Write the motion's messages: ``storage`` "yaml" (a directory of one file per topic), "sqlite3" or "mcap".
+
+    An ``out`` named as another storage's file (:func:`check_export_name`) is refused before anything is written."""
+    check_export_name(out, storage)
     messages = export_messages(motion, robot, where=where)
     if storage == "yaml":
         from mobman.files.output import write_directory

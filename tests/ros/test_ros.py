@@ -210,6 +210,19 @@ def test_a_bag_that_cannot_be_written_is_one_line(tmp_path, arc_export):
     _refused(proc, "cannot write the bag")
 
 
+@pytest.mark.parametrize("name, fmt, says", [
+    ("plan.yaml", "sqlite3", "ends in .yaml, a YAML file's name, but --format sqlite3 writes a sqlite3 bag directory"),
+    ("plan.mcap", "sqlite3", "ends in .mcap, an MCAP file's name, but --format sqlite3"),
+    ("plan.db3", "yaml", "ends in .db3, a SQLite file's name, but --format yaml writes a directory of YAML files"),
+])  # fmt: skip
+def test_an_output_named_as_another_storage_is_refused(tmp_path, arc_export, name, fmt, says):
+    """`--out plan.yaml` without --format yaml was a SQLite bag directory called plan.yaml, exit 0."""
+    result = arc_export / "arc" / "result.csv"
+    proc = _cli("export", result, "--out", tmp_path / name, "--format", fmt)
+    _refused(proc, says, f"give --format {name.split('.')[1].replace('db3', 'sqlite3')}")
+    assert not (tmp_path / name).exists()
+
+
 def test_a_window_after_a_long_gap_is_read(tmp_path, arc):
     """The 10-second pause after t = 2 s is refused in the whole run, not in a window after it."""
     scenario, result = arc
