@@ -379,6 +379,19 @@ def _end_effector(model: pin.Model, root_link: str) -> tuple[str, str]:
     return name, f"the link farthest ({best:.4f} m) from {where}; name another with end_effector="
 
 
+def _base_role(general: Base | None, name: str, names: Sequence[str]) -> str:
+    """What joint ``name`` is to the base, for the refusal to make it passive: fixed, a driven wheel, or a powered
+    steering joint (its transmission or effort limit says a motor turns it: youBot's caster joints)."""
+    if name not in names:
+        return "fixed"
+    steered = [] if general is None else [w.joint for w in general.wheels if w.steering == name]
+    if not steered:
+        return "a driven wheel"
+    return (f"the powered steering joint of {', '.join(steered)} (a transmission or an effort limit says a motor "
+            "turns it); a steering joint that is not there (a wheel modelled below one) needs a copy of the URDF "
+            "with that joint fixed")
+
+
 def _actuated_ancestor(tree: UrdfTree, name: str, passive: Sequence[str]) -> str | None:
     """The nearest revolute or prismatic joint (not passive) between joint ``name`` and the root, or None."""
     by_child = {j.child: j for j in tree.joints}
@@ -454,9 +467,7 @@ def robot_from_urdf(
                 f"{source} has no joint {name!r} to make passive{name_hint(name, [j.name for j in tree.joints])}"
             )
         if joint.type == "fixed" or name in names:
-            raise RobotError(
-                f"{source}: joint {name!r} cannot be passive: it is {'a driven wheel' if name in names else 'fixed'}"
-            )
+            raise RobotError(f"{source}: joint {name!r} cannot be passive: it is {_base_role(general, name, names)}")
     kinds = []
     for joint in tree.joints:
         if joint.type == "fixed":

@@ -301,3 +301,13 @@ def test_a_joint_origin_is_moved_whatever_its_attributes(element):
     text = with_joint_origin(f"<robot>{element}{other}</robot>", "w", (0.25, -1.0, 3.0))
     assert re.search(r"""<joint [^>]*name=["']w["'][^>]*>.*?xyz="0.25 -1.0 3.0".*?</joint>""", text)
     assert other in text and text.count("xyz=") == 2 and ("3.14" in text) == ("3.14" in element)
+
+
+def test_a_powered_steering_joint_named_passive_is_said_to_be_one(tmp_path):
+    """youBot's description puts each wheel below a powered caster joint (its mecanum wheels modelled for
+    Gazebo): naming that joint passive was refused as 'a driven wheel'; the refusal names what it is."""
+    with pytest.raises(RobotError, match=r"'steer_front_left_joint' cannot be passive: it is the powered steering "
+                                         r"joint of wheel_front_left_joint \(a transmission"):  # fmt: skip
+        _load(tmp_path, bu.steered_beside_urdf(beside=0.0), passive=("steer_front_left_joint",))
+    with pytest.raises(RobotError, match=r"'wheel_front_left_joint' cannot be passive: it is a driven wheel$"):
+        _load(tmp_path, bu.steered_beside_urdf(beside=0.0), passive=("wheel_front_left_joint",))
