@@ -134,12 +134,19 @@ def given_limits_line(verdict: Verdict) -> list[str]:
     return [f"limits from the scenario's [limits] (the others are the URDF's): {'; '.join(parts)}"] if parts else []
 
 
+def _payload_lines(robot: Robot) -> list[str]:
+    """One line per payload the robot carries: its mass, its frame and its centre of mass there."""
+    return [f"payload: {float(p['mass']):g} kg at frame {p['link']!r}"  # type: ignore[arg-type]
+            f"{' (the end effector)' if p['link'] == robot.end_effector else ''}, its centre of mass at "
+            f"{[float(c) for c in p['com']]} m in that frame" for p in robot.payloads]  # type: ignore[attr-defined]  # fmt: skip
+
+
 def _base_lines(result: TorqueResult) -> list[str]:
     """Where F is and, on a base that is not a differential drive, the base and how its torques were chosen."""
     robot = result.robot
     if robot.is_differential or robot.base is None:
         return [f"reference point F: {robot.reference_offset + 0.0:.4f} m ahead of the wheel axle; "
-                f"end effector: frame {robot.end_effector!r}"]  # fmt: skip
+                f"end effector: frame {robot.end_effector!r}", *_payload_lines(robot)]  # fmt: skip
     base = robot.base
     r = 0 if result.internal is None else result.internal.shape[2]
     moving = f"{r} internal torque direction(s)"
@@ -151,6 +158,7 @@ def _base_lines(result: TorqueResult) -> list[str]:
         f"base: {base.kind} ({base.rule}), {len(base.wheels)} wheels, Campion's (delta_m, delta_s) = "
         f"({base.mobility}, {base.steerability}){redundant}",
         f"reference point F: the root link's origin; end effector: frame {robot.end_effector!r}",
+        *_payload_lines(robot),
         *(f"  {note}" for note in result.notes),
     ]
 

@@ -372,11 +372,24 @@ def _end_effector(model: pin.Model, root_link: str) -> tuple[str, str]:
     best = max(np.linalg.norm(f.placement.translation) for f in candidates)
     name = [f.name for f in candidates if np.linalg.norm(f.placement.translation) >= best - DISTANCE_TOL][-1]
     where = f"{model.names[joint]!r}"
+    if len(tips) > 1 and best <= DISTANCE_TOL:  # nothing reaches out of the joint where the chains part: arms
+        return name, (f"{GUESS}: the link of {where} itself, where the {len(tips)} deepest chains of actuated joints "
+                      "branch (several arms?); name another with end_effector= (a [payload] without a link is carried "
+                      "there)")  # fmt: skip
     if len(tips) > 1:
         where += f", where the {len(tips)} deepest chains of actuated joints branch"
     else:
         where += f", the end of the longest chain of actuated joints ({deepest})"
     return name, f"the link farthest ({best:.4f} m) from {where}; name another with end_effector="
+
+
+GUESS = "a guess"
+"""Said in an end-effector rule that is a guess: the robot's notes (its warnings) repeat that rule."""
+
+
+def _end_effector_notes(source: str, end_effector: str, rule: str) -> tuple[str, ...]:
+    """A warning where the default end effector is a guess (several arms branch at its joint: TIAGo++'s torso)."""
+    return (f"{source}: end effector {end_effector!r} is {rule}",) if rule.startswith(f"{GUESS}:") else ()
 
 
 def _base_role(general: Base | None, name: str, names: Sequence[str]) -> str:
@@ -550,7 +563,7 @@ def robot_from_urdf(
         suspension=tuple(dict.fromkeys(suspension)),
         wheels_rule="given" if wheels is not None else "found by the wheel rule",
         contacts=declared,
-        notes=tuple(notes) + _guess_notes(source, drive),
+        notes=tuple(notes) + _guess_notes(source, drive) + _end_effector_notes(source, end_effector, rule),
         base=differential_base(drive.left, drive.right, drive.radius, drive.track, drive.axle_x),
         reductions=tree.reductions,
         coupled_transmissions=tree.coupled,
@@ -610,7 +623,8 @@ def _general_robot(  # type: ignore[no-untyped-def]
         package_dirs=package_dirs, joint_kinds=kinds, passive=passive, end_effector_rule=rule,
         wheel_radius_source=radius_source, root_link=tree.root, couplings=found, joint_friction=bool(joint_friction),
         track_source="", suspension=tuple(dict.fromkeys(suspension)), wheels_rule=general.rule, contacts=declared,
-        notes=(), base=general, reductions=tree.reductions, coupled_transmissions=tree.coupled,
+        notes=_end_effector_notes(source, end_effector, rule), base=general, reductions=tree.reductions,
+        coupled_transmissions=tree.coupled,
     )  # fmt: skip
 
 

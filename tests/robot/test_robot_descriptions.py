@@ -139,6 +139,60 @@ def test_end_effector_default_rule_and_names():
     assert tiago.reduced_model.names[frame.parentJoint] == "arm_7_joint"
 
 
+def _two_arms(tmp_path: Path) -> Path:
+    """TIAGo++'s structure: a torso (prismatic) carrying two arms of two revolute joints each, on two wheels and
+    a ball caster."""
+    from tests.support.urdfs import joint, link, robot_text, wheel, write
+
+    limit = '<limit lower="-2" upper="2" effort="20" velocity="2"/>'
+    lift = '<limit lower="0" upper="0.3" effort="500" velocity="0.1"/>'
+    parts = [link("ball", '<geometry><sphere radius="0.03"/></geometry>'),
+             joint("ball_joint", "base_link", "ball", "-0.3 0 0.03", kind="fixed"),
+             link("torso_link"),
+             joint("torso_joint", "base_link", "torso_link", "0 0 0.5", kind="prismatic", axis="0 0 1", extra=lift)]
+    for side, y in (("left", 0.2), ("right", -0.2)):
+        parts += [link(f"arm_{side}_1_link"),
+                  joint(f"arm_{side}_1_joint", "torso_link", f"arm_{side}_1_link", f"0 {y} 0", kind="revolute",
+                        axis="0 0 1", extra=limit),
+                  link(f"arm_{side}_2_link"),
+                  joint(f"arm_{side}_2_joint", f"arm_{side}_1_link", f"arm_{side}_2_link", "0.3 0 0", kind="revolute",
+                        extra=limit),
+                  link(f"hand_{side}_link"),
+                  joint(f"hand_{side}_joint", f"arm_{side}_2_link", f"hand_{side}_link", "0.3 0 0",
+                        kind="fixed")]  # fmt: skip
+    return write(tmp_path, robot_text(wheel("left"), wheel("right"), *parts))
+
+
+def test_an_end_effector_where_two_arms_branch_is_said_to_be_a_guess(tmp_path, capsys):
+    """TIAGo++ (tiago_dual): the deepest chains are its two arms, which part at the torso joint, so the default
+    end effector is the torso's own link and a [payload] without a link sat there, said nowhere. Now a warning
+    says the end effector is a guess, and the summary names the payload's frame."""
+    import warnings as w
+
+    from mobman.errors import MobmanWarning
+
+    urdf = _two_arms(tmp_path)
+    with pytest.warns(MobmanWarning, match=r"end effector 'torso_link' is a guess: the link of 'torso_joint' itself, "
+                                           r"where the 2 deepest chains"):  # fmt: skip
+        robot = load_robot(urdf)
+    assert robot.end_effector == "torso_link"
+    with w.catch_warnings():
+        w.simplefilter("error", MobmanWarning)
+        named = load_robot(urdf, end_effector="hand_left_link")  # named: no guess, no warning
+    assert named.end_effector_rule == "given"
+    from mobman.cli import main
+
+    scenario = tmp_path / "s.toml"
+    scenario.write_text(f'robot = "{urdf}"\n[time]\nduration = 0.2\ndt = 0.1\n[payload]\nmass = 2.0\n'
+                        '[outputs]\nfigures = false\nanimation = false\n')  # fmt: skip
+    assert main(["torques", str(scenario), "--out", str(tmp_path / "o")]) == 0
+    summary = (tmp_path / "o" / "summary.txt").read_text()
+    assert "payload: 2 kg at frame 'torso_link' (the end effector)" in summary
+    assert "end effector 'torso_link' is a guess" in summary
+    assert main(["torques", str(scenario), "--out", str(tmp_path / "s"), "--strict"]) == 2
+    assert "is a guess" in capsys.readouterr().err
+
+
 BASE = '<link name="base"/>'
 WHEEL = '<link name="{0}"/><joint name="{0}_joint" type="continuous"><parent link="{1}"/><child link="{0}"/></joint>'
 
