@@ -372,10 +372,12 @@ def _end_effector(model: pin.Model, root_link: str) -> tuple[str, str]:
     best = max(np.linalg.norm(f.placement.translation) for f in candidates)
     name = [f.name for f in candidates if np.linalg.norm(f.placement.translation) >= best - DISTANCE_TOL][-1]
     where = f"{model.names[joint]!r}"
-    if len(tips) > 1 and best <= DISTANCE_TOL:  # nothing reaches out of the joint where the chains part: arms
-        return name, (f"{GUESS}: the link of {where} itself, where the {len(tips)} deepest chains of actuated joints "
-                      "branch (several arms?); name another with end_effector= (a [payload] without a link is carried "
-                      "there)")  # fmt: skip
+    parts = {chain(t)[chain(t).index(joint) - 1] for t in tips if t != joint}  # the first joint of each branch
+    arms = [j for j in parts if sum(model.inertias[k].mass for k in model.subtrees[j]) >= ARM_MASS]
+    if len(arms) > 1:  # arms, not a hand's fingers, part there: no one of them is the end effector
+        return name, (f"{GUESS}: the link farthest ({best:.4f} m) from {where}, where {len(arms)} arms (chains of "
+                      f"actuated joints carrying {ARM_MASS:g} kg or more each) part; name another with end_effector= "
+                      "(a [payload] without a link is carried there)")  # fmt: skip
     if len(tips) > 1:
         where += f", where the {len(tips)} deepest chains of actuated joints branch"
     else:
@@ -383,6 +385,9 @@ def _end_effector(model: pin.Model, root_link: str) -> tuple[str, str]:
     return name, f"the link farthest ({best:.4f} m) from {where}; name another with end_effector="
 
 
+ARM_MASS = 1.0
+"""[kg] A branch of the deepest chains that carries this much is an arm (TIAGo Pro's 6.6 kg, TIAGo++'s 10 kg), not a
+finger (TIAGo's 0.08 kg, HSR's 0.11 kg)."""
 GUESS = "a guess"
 """Said in an end-effector rule that is a guess: the robot's notes (its warnings) repeat that rule."""
 

@@ -166,14 +166,15 @@ def _two_arms(tmp_path: Path) -> Path:
 def test_an_end_effector_where_two_arms_branch_is_said_to_be_a_guess(tmp_path, capsys):
     """TIAGo++ (tiago_dual): the deepest chains are its two arms, which part at the torso joint, so the default
     end effector is the torso's own link and a [payload] without a link sat there, said nowhere. Now a warning
-    says the end effector is a guess, and the summary names the payload's frame."""
+    says the end effector is a guess (two branches of 1 kg or more: arms, not a hand's fingers), and the summary
+    names the payload's frame."""
     import warnings as w
 
     from mobman.errors import MobmanWarning
 
     urdf = _two_arms(tmp_path)
-    with pytest.warns(MobmanWarning, match=r"end effector 'torso_link' is a guess: the link of 'torso_joint' itself, "
-                                           r"where the 2 deepest chains"):  # fmt: skip
+    with pytest.warns(MobmanWarning, match=r"end effector 'torso_link' is a guess: the link farthest \(0.0000 m\) "
+                                           r"from 'torso_joint', where 2 arms \(chains"):  # fmt: skip
         robot = load_robot(urdf)
     assert robot.end_effector == "torso_link"
     with w.catch_warnings():
