@@ -295,9 +295,12 @@ def find_wheels(
     if not pairs:
         listed = ", ".join(f"{c.joint.name} (y={c.centre[1]:.4g} m, z={c.centre[2]:.4g} m)" for c in candidates)
         others = f"; not wheels: {', '.join(rejected)}" if rejected else ""
+        fixed = _not_continuous(tree)
+        hint = "; make them continuous in a copy of the URDF (naming them does not: --wheels needs continuous joints)"
         raise RobotError(
             f"{source}: no coaxial pair of wheels on either side of the base (continuous joints with a lateral axis "
-            f"and a round shape: {listed or 'none'}{others}){_not_continuous(tree)}{_not_z_up(tree)}; {WHEELS_HINT}"
+            f"and a round shape: {listed or 'none'}{others}){fixed}{_not_z_up(tree)}"
+            + (hint if fixed and not candidates else f"; {WHEELS_HINT}")
         )
     low = min(min(a.lowest, b.lowest) for a, b in pairs)
     touching = [c for c in candidates if c.lowest <= low + GROUND_TOL]

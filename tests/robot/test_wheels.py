@@ -152,6 +152,8 @@ def test_wheel_joints_that_are_not_continuous_are_named_in_the_refusal(tmp_path)
         message
     )
     assert "a wheel mobman drives is a continuous joint" in message and "\n" not in message
+    assert message.endswith("make them continuous in a copy of the URDF (naming them does not: --wheels needs "
+                            "continuous joints)")  # it pointed at --wheels, which refuses them  # fmt: skip
 
 
 def test_wheels_turning_about_the_root_z_ask_whether_the_root_frame_has_y_up(tmp_path):
