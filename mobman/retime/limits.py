@@ -86,7 +86,8 @@ def check_limited(limits: RetimeLimits) -> None:
         raise RetimeError(
             f"{', '.join(free)} {'has' if len(free) == 1 else 'have'} no effort or velocity limit: the retiming would "
             f"drive {'it' if len(free) == 1 else 'them'} as fast as the other limits allow; give limits in the "
-            "URDF or the scenario's [limits], or pass --allow-unlimited"
+            "URDF or the scenario's [limits], name passive the joints no motor drives (passive = [...]), or pass "
+            "--allow-unlimited"
         )
 
 

@@ -337,3 +337,27 @@ def test_outputs_and_heading_options(tmp_path):
         load_scenario(_write(tmp_path, text.replace("figures = false", 'figures = "yes"')))
     with pytest.raises(ScenarioError, match="either heading or turn_rate"):
         load_scenario(_write(tmp_path, text.replace("speed = [0.2]", "speed = [0.2]\nturn_rate = [0.1]")))
+
+
+def test_a_joint_without_limits_is_said_with_how_to_lock_it(tmp_path):
+    """HSR's bumpers are revolute joints with effort and velocity 0 and no transmission: the warning that they
+    are unchecked says to name them passive, and naming them so leaves no warning."""
+    import warnings as w
+
+    from tests.support.urdfs import joint, link, robot_text, wheel, write
+
+    ball = link("ball", '<geometry><sphere radius="0.03"/></geometry>') + joint(
+        "ball_joint", "base_link", "ball", "-0.3 0 0.03", kind="fixed")
+    bumper = link("bumper_link") + joint("bumper_joint", "base_link", "bumper_link", "0.3 0 0.1", kind="revolute",
+                                         extra='<limit effort="0" lower="0" upper="0" velocity="0"/>')  # fmt: skip
+    urdf = write(tmp_path, robot_text(wheel("left"), wheel("right"), ball, bumper))
+    text = f'robot = "{urdf}"\n[time]\nduration = 0.2\ndt = 0.1\n'
+    (tmp_path / "s.toml").write_text(text)
+    with w.catch_warnings():
+        w.simplefilter("ignore")
+        said = load_scenario(tmp_path / "s.toml").warnings
+    assert any("no effort limit: bumper_joint" in x and "name passive the joints no motor drives" in x for x in said)
+    (tmp_path / "p.toml").write_text(text.replace("[time]", 'passive = ["bumper_joint"]\n[time]'))
+    with w.catch_warnings():
+        w.simplefilter("ignore")
+        assert not any("no effort limit" in x for x in load_scenario(tmp_path / "p.toml").warnings)
