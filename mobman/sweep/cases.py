@@ -18,6 +18,7 @@ one process); the scenario's and the robot's are.
 from __future__ import annotations
 
 import functools
+import os
 import threading
 import time
 import warnings
@@ -106,14 +107,28 @@ CHECKS: list[Check] = [limits_check, slip_check, ground_check, warnings_check]
 _LOADING = threading.RLock()  # re-entered: the geometry loads its robot
 
 
+_DIGESTS: dict[tuple[str, int, int, int], str] = {}
+"""A URDF's SHA-256 by (path, inode, size, modification time [ns]): read again only once the file changes."""
+
+
 def file_stamp(source: str | Path | None) -> str | None:
     """The SHA-256 of a robot's URDF file, None for a named robot: part of the caches' keys, so a process that
-    outlives an edit of the file (a Dask worker, a library user's) loads it again."""
+    outlives an edit of the file (a Dask worker, a library user's) loads it again. Each case asks: the file is
+    read again only when its inode, size or modification time changed."""
     if source is None or not str(source).endswith(".urdf"):
         return None
     from mobman.sweep.inputs import file_digest
 
-    return file_digest(Path(), str(source))
+    try:
+        info = os.stat(source)
+    except (OSError, ValueError):
+        return None  # the loader says why
+    key = (str(source), info.st_ino, info.st_size, info.st_mtime_ns)
+    if key not in _DIGESTS:
+        if len(_DIGESTS) > 64:
+            _DIGESTS.clear()
+        _DIGESTS[key] = file_digest(Path(), str(source))
+    return _DIGESTS[key]
 
 
 @functools.lru_cache(maxsize=8)
