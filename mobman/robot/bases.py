@@ -385,9 +385,13 @@ def find_base(
             "(a suspension) is locked when it is named passive (passive = [...], --passive)"
         )
     ground = [f for f in found if f.lowest <= low + GROUND_TOL]
-    fixed = [f for f in ground if f.steering is None]
-    steered = [f for f in ground if f.steering is not None and _powered(tree, model, f.steering.name)]
-    supports = tuple(f.joint.name for f in ground if f.steering is not None and f not in steered)
+    # On a base named mecanum or skid-steer, a steering joint named passive is locked at 0: its wheel is fixed
+    # (youBot's description puts each mecanum wheel below a powered caster joint, for Gazebo)
+    locked = set(passive) if kind in ("mecanum", "skid_steer") else set()
+    fixed = [f for f in ground if f.steering is None or f.steering.name in locked]
+    steered = [f for f in ground
+               if f.steering is not None and f not in fixed and _powered(tree, model, f.steering.name)]
+    supports = tuple(f.joint.name for f in ground if f.steering is not None and f not in steered and f not in fixed)
     if roller_angles and kind not in (None, "mecanum"):
         raise RobotError(f"{source}: roller_angles apply to a mecanum base, not to a {kind} one")
     if kind in (None, "differential") and named is not None and not steered:
@@ -413,9 +417,11 @@ def find_base(
             f"(wheels on the ground: {', '.join(f.joint.name for f in ground)})"
         )
     if kind in ("mecanum", "skid_steer") and (steered or len(fixed) < 3):
+        lock = (f"; name their steering joints passive to lock them at 0 and make those wheels fixed (passive = "
+                f"[{', '.join(repr(f.steering.name) for f in steered if f.steering is not None)}])" if steered else "")
         raise RobotError(
             f"{source}: base = {kind!r} needs three or more fixed wheels on the ground and no steered ones; found "
-            f"{len(fixed)} fixed ({', '.join(f.joint.name for f in fixed) or 'none'}) and {len(steered)} steered"
+            f"{len(fixed)} fixed ({', '.join(f.joint.name for f in fixed) or 'none'}) and {len(steered)} steered{lock}"
         )
     if roller_angles and steered:
         raise RobotError(f"{source}: roller_angles apply to a mecanum base, not to one with steered wheels")

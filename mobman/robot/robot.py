@@ -406,8 +406,8 @@ def _base_role(general: Base | None, name: str, names: Sequence[str]) -> str:
     if not steered:
         return "a driven wheel"
     return (f"the powered steering joint of {', '.join(steered)} (a transmission or an effort limit says a motor "
-            "turns it); a steering joint that is not there (a wheel modelled below one) needs a copy of the URDF "
-            "with that joint fixed")
+            "turns it); a steering joint that is not there (a mecanum wheel modelled below one, as youBot's) is locked "
+            'with the base named: base = "mecanum" (--base mecanum) and passive = [its steering joints]')
 
 
 def _actuated_ancestor(tree: UrdfTree, name: str, passive: Sequence[str]) -> str | None:

@@ -311,3 +311,35 @@ def test_a_powered_steering_joint_named_passive_is_said_to_be_one(tmp_path):
         _load(tmp_path, bu.steered_beside_urdf(beside=0.0), passive=("steer_front_left_joint",))
     with pytest.raises(RobotError, match=r"'wheel_front_left_joint' cannot be passive: it is a driven wheel$"):
         _load(tmp_path, bu.steered_beside_urdf(beside=0.0), passive=("wheel_front_left_joint",))
+
+
+def test_wheels_below_powered_steering_joints_named_passive_make_a_named_mecanum_base(tmp_path):
+    """youBot's description models each mecanum wheel below a powered caster joint (for Gazebo): mobman took it
+    for a swerve drive and base = "mecanum" was refused with no way out. Its steering joints named passive are
+    locked at 0 and the wheels below them are the mecanum base's fixed wheels: the spins are Lynch and Park's X
+    arrangement, r w = v_x -+ v_y -+ (l + w) omega, to 1e-12."""
+    from mobman.dynamics.inverse import torques
+    from mobman.motion import Motion
+
+    text = bu.steered_beside_urdf(bu.Base(arm=False), right_yaw=0.0, beside=0.0)
+    steering = tuple(f"steer_{c}_joint" for c in ("front_left", "front_right", "rear_left", "rear_right"))
+    with pytest.raises(RobotError, match=r"name their steering joints passive to lock them at 0 and make those "
+                                         r"wheels fixed \(passive = \['steer_front_left_joint'"):  # fmt: skip
+        _load(tmp_path, text, base="mecanum")
+    robot = _load(tmp_path, text, base="mecanum", passive=steering)
+    assert robot.base_kind == "mecanum" and [w.role for w in robot.base.wheels] == ["swedish"] * 4
+    assert all(robot.joint_kind(name) == "passive" for name in steering)
+    t = np.linspace(0.0, 1.0, 11)
+    n = len(t)
+    vel = np.tile([0.3, -0.2, 0.5], (n, 1))  # world frame, heading 0 at t = 0
+    pose = np.column_stack([0.3 * t, -0.2 * t, 0.5 * t])
+    result = torques(robot, Motion(t, pose, vel, np.zeros((n, 3)), np.zeros((n, 0))))
+    c, s = np.cos(pose[:, 2]), np.sin(pose[:, 2])
+    vx, vy, om = c * vel[:, 0] + s * vel[:, 1], -s * vel[:, 0] + c * vel[:, 1], vel[:, 2]
+    b = bu.Base(arm=False)
+    lw = b.wheelbase / 2 + b.track / 2
+    expected = {"front_left": vx - vy - lw * om, "front_right": vx + vy + lw * om,
+                "rear_left": vx + vy - lw * om, "rear_right": vx - vy + lw * om}  # fmt: skip
+    for corner, rate in expected.items():
+        k = robot.base_joints.index(f"wheel_{corner}_joint")
+        np.testing.assert_allclose(b.radius * result.wheel_rate[:, k], rate, atol=1e-12)
