@@ -312,7 +312,9 @@ def find_wheels(
             'with base = "mecanum" or base = "skid_steer" (--base mecanum | skid_steer)'
         )
     a, b = min(pairs, key=lambda p: min(p[0].lowest, p[1].lowest))
-    transmitted = [j.name for j in tree.joints if j.type == "continuous" and j.name in tree.transmitted]
+    transmitted = [j.name for j in tree.joints if j.type == "continuous" and j.name in tree.transmitted
+                   and not any(a.type in ("revolute", "continuous", "prismatic") for a in ancestors(tree, j.name))]
+    # (a continuous joint an arm carries, LoCoBot's gripper, is no wheel the transmissions could mean)
     missing = [c.joint.name for c in (a, b) if c.joint.name not in tree.transmitted]
     if transmitted and missing:
         warnings.warn(

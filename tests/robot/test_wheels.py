@@ -221,3 +221,17 @@ def test_wide_names_keep_the_info_table_aligned(tmp_path):
     assert row.index("revolute") == header.index("kind")
     assert row.split()[3:5] == ["-", "-"]  # equal lower and upper limits: none, as the summary prints them
     assert math.isinf(robot.actuator_limits(long_name).upper)
+
+
+def test_a_transmitted_continuous_joint_an_arm_carries_is_not_taken_for_a_wheel(tmp_path):
+    """LoCoBot (Create 3): its transmissions name the arm's joints, its continuous gripper among them, and none
+    of its wheels; the warning said the transmissions name 'gripper' and not the wheels, as if the gripper could
+    be one. A continuous joint below an arm joint is left out of that comparison."""
+    arm = link("arm_link") + joint("arm_joint", "base_link", "arm_link", "0 0 0.4", kind="revolute", axis="0 0 1",
+                                   extra='<limit lower="-1" upper="1" effort="5" velocity="1"/>')  # fmt: skip
+    grip = link("grip_link", CYLINDER) + joint("grip_joint", "arm_link", "grip_link", "0.2 0 0")
+    transmission = '<transmission name="t"><joint name="grip_joint"/></transmission>'
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", MobmanWarning)
+        robot = load_robot(write(tmp_path, robot_text(wheel("left"), wheel("right"), arm, grip, transmission)))
+    assert robot.actuators[:2] == ("wheel_left_joint", "wheel_right_joint")
