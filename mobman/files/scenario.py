@@ -564,7 +564,10 @@ def scenario_from_data(
         raise ScenarioError("time.duration is missing")
     duration = _number(time_spec["duration"], "time.duration", positive=True)
     dt = _number(time_spec.get("dt", 0.01), "time.dt", positive=True)
-    t = time_grid(duration, dt, MAX_SAMPLES if max_samples is None else max_samples)
+    try:
+        t = time_grid(duration, dt, MAX_SAMPLES if max_samples is None else max_samples)
+    except TrajectoryError as exc:  # a time grid without a motion is the file's mistake (a budget is the run's)
+        raise ScenarioError(f"time: {exc}") from None
     check_motion(len(t), robot.model.nv, robot.name)
     try:
         platform = _platform(_table(data.get("platform", {"type": "polynomial"}), "platform"), robot, duration)
@@ -629,7 +632,9 @@ def scenario_from_data(
     if no_effort or no_velocity:
         gaps = [f"no effort limit: {', '.join(no_effort)}" if no_effort else "",
                 f"no velocity limit: {', '.join(no_velocity)}" if no_velocity else ""]  # fmt: skip
-        warnings.append(f"the URDF gives {'; '.join(g for g in gaps if g)}: these are not checked (unlimited)")
+        warnings.append(f"the URDF gives {'; '.join(g for g in gaps if g)}: these are not checked (unlimited); give "
+                        "them in [limits], or name passive the joints no motor drives (passive = [...]: HSR's "
+                        "bumpers)")  # fmt: skip
     return Scenario(
         robot, t, platform, tuple(joints), tolerance, source, flags["figures"], flags["animation"], payload,
         tuple(warnings), mu, tuple(held), cut_off=tuple(cut_off), svg=flags["svg"],

@@ -372,11 +372,42 @@ def _end_effector(model: pin.Model, root_link: str) -> tuple[str, str]:
     best = max(np.linalg.norm(f.placement.translation) for f in candidates)
     name = [f.name for f in candidates if np.linalg.norm(f.placement.translation) >= best - DISTANCE_TOL][-1]
     where = f"{model.names[joint]!r}"
+    parts = {chain(t)[chain(t).index(joint) - 1] for t in tips if t != joint}  # the first joint of each branch
+    arms = [j for j in parts if sum(model.inertias[k].mass for k in model.subtrees[j]) >= ARM_MASS]
+    if len(arms) > 1:  # arms, not a hand's fingers, part there: no one of them is the end effector
+        return name, (f"{GUESS}: the link farthest ({best:.4f} m) from {where}, where {len(arms)} arms (chains of "
+                      f"actuated joints carrying {ARM_MASS:g} kg or more each) part; name another with end_effector= "
+                      "(a [payload] without a link is carried there)")  # fmt: skip
     if len(tips) > 1:
         where += f", where the {len(tips)} deepest chains of actuated joints branch"
     else:
         where += f", the end of the longest chain of actuated joints ({deepest})"
     return name, f"the link farthest ({best:.4f} m) from {where}; name another with end_effector="
+
+
+ARM_MASS = 1.0
+"""[kg] A branch of the deepest chains that carries this much is an arm (TIAGo Pro's 6.6 kg, TIAGo++'s 10 kg), not a
+finger (TIAGo's 0.08 kg, HSR's 0.11 kg)."""
+GUESS = "a guess"
+"""Said in an end-effector rule that is a guess: the robot's notes (its warnings) repeat that rule."""
+
+
+def _end_effector_notes(source: str, end_effector: str, rule: str) -> tuple[str, ...]:
+    """A warning where the default end effector is a guess (several arms branch at its joint: TIAGo++'s torso)."""
+    return (f"{source}: end effector {end_effector!r} is {rule}",) if rule.startswith(f"{GUESS}:") else ()
+
+
+def _base_role(general: Base | None, name: str, names: Sequence[str]) -> str:
+    """What joint ``name`` is to the base, for the refusal to make it passive: fixed, a driven wheel, or a powered
+    steering joint (its transmission or effort limit says a motor turns it: youBot's caster joints)."""
+    if name not in names:
+        return "fixed"
+    steered = [] if general is None else [w.joint for w in general.wheels if w.steering == name]
+    if not steered:
+        return "a driven wheel"
+    return (f"the powered steering joint of {', '.join(steered)} (a transmission or an effort limit says a motor "
+            "turns it); a steering joint that is not there (a mecanum wheel modelled below one, as youBot's) is locked "
+            'with the base named: base = "mecanum" (--base mecanum) and passive = [its steering joints]')
 
 
 def _actuated_ancestor(tree: UrdfTree, name: str, passive: Sequence[str]) -> str | None:
@@ -454,9 +485,7 @@ def robot_from_urdf(
                 f"{source} has no joint {name!r} to make passive{name_hint(name, [j.name for j in tree.joints])}"
             )
         if joint.type == "fixed" or name in names:
-            raise RobotError(
-                f"{source}: joint {name!r} cannot be passive: it is {'a driven wheel' if name in names else 'fixed'}"
-            )
+            raise RobotError(f"{source}: joint {name!r} cannot be passive: it is {_base_role(general, name, names)}")
     kinds = []
     for joint in tree.joints:
         if joint.type == "fixed":
@@ -539,7 +568,7 @@ def robot_from_urdf(
         suspension=tuple(dict.fromkeys(suspension)),
         wheels_rule="given" if wheels is not None else "found by the wheel rule",
         contacts=declared,
-        notes=tuple(notes) + _guess_notes(source, drive),
+        notes=tuple(notes) + _guess_notes(source, drive) + _end_effector_notes(source, end_effector, rule),
         base=differential_base(drive.left, drive.right, drive.radius, drive.track, drive.axle_x),
         reductions=tree.reductions,
         coupled_transmissions=tree.coupled,
@@ -599,7 +628,8 @@ def _general_robot(  # type: ignore[no-untyped-def]
         package_dirs=package_dirs, joint_kinds=kinds, passive=passive, end_effector_rule=rule,
         wheel_radius_source=radius_source, root_link=tree.root, couplings=found, joint_friction=bool(joint_friction),
         track_source="", suspension=tuple(dict.fromkeys(suspension)), wheels_rule=general.rule, contacts=declared,
-        notes=(), base=general, reductions=tree.reductions, coupled_transmissions=tree.coupled,
+        notes=_end_effector_notes(source, end_effector, rule), base=general, reductions=tree.reductions,
+        coupled_transmissions=tree.coupled,
     )  # fmt: skip
 
 

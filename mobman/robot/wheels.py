@@ -295,9 +295,12 @@ def find_wheels(
     if not pairs:
         listed = ", ".join(f"{c.joint.name} (y={c.centre[1]:.4g} m, z={c.centre[2]:.4g} m)" for c in candidates)
         others = f"; not wheels: {', '.join(rejected)}" if rejected else ""
+        fixed = _not_continuous(tree)
+        hint = "; make them continuous in a copy of the URDF (naming them does not: --wheels needs continuous joints)"
         raise RobotError(
             f"{source}: no coaxial pair of wheels on either side of the base (continuous joints with a lateral axis "
-            f"and a round shape: {listed or 'none'}{others}){_not_continuous(tree)}{_not_z_up(tree)}; {WHEELS_HINT}"
+            f"and a round shape: {listed or 'none'}{others}){fixed}{_not_z_up(tree)}"
+            + (hint if fixed and not candidates else f"; {WHEELS_HINT}")
         )
     low = min(min(a.lowest, b.lowest) for a, b in pairs)
     touching = [c for c in candidates if c.lowest <= low + GROUND_TOL]
@@ -309,7 +312,9 @@ def find_wheels(
             'with base = "mecanum" or base = "skid_steer" (--base mecanum | skid_steer)'
         )
     a, b = min(pairs, key=lambda p: min(p[0].lowest, p[1].lowest))
-    transmitted = [j.name for j in tree.joints if j.type == "continuous" and j.name in tree.transmitted]
+    transmitted = [j.name for j in tree.joints if j.type == "continuous" and j.name in tree.transmitted
+                   and not any(a.type in ("revolute", "continuous", "prismatic") for a in ancestors(tree, j.name))]
+    # (a continuous joint an arm carries, LoCoBot's gripper, is no wheel the transmissions could mean)
     missing = [c.joint.name for c in (a, b) if c.joint.name not in tree.transmitted]
     if transmitted and missing:
         warnings.warn(

@@ -18,6 +18,7 @@ one process); the scenario's and the robot's are.
 from __future__ import annotations
 
 import functools
+import os
 import threading
 import time
 import warnings
@@ -106,8 +107,32 @@ CHECKS: list[Check] = [limits_check, slip_check, ground_check, warnings_check]
 _LOADING = threading.RLock()  # re-entered: the geometry loads its robot
 
 
+_DIGESTS: dict[tuple[str, int, int, int], str] = {}
+"""A URDF's SHA-256 by (path, inode, size, modification time [ns]): read again only once the file changes."""
+
+
+def file_stamp(source: str | Path | None) -> str | None:
+    """The SHA-256 of a robot's URDF file, None for a named robot: part of the caches' keys, so a process that
+    outlives an edit of the file (a Dask worker, a library user's) loads it again. Each case asks: the file is
+    read again only when its inode, size or modification time changed."""
+    if source is None or not str(source).endswith(".urdf"):
+        return None
+    from mobman.sweep.inputs import file_digest
+
+    try:
+        info = os.stat(source)
+    except (OSError, ValueError):
+        return None  # the loader says why
+    key = (str(source), info.st_ino, info.st_size, info.st_mtime_ns)
+    if key not in _DIGESTS:
+        if len(_DIGESTS) > 64:
+            _DIGESTS.clear()
+        _DIGESTS[key] = file_digest(Path(), str(source))
+    return _DIGESTS[key]
+
+
 @functools.lru_cache(maxsize=8)
-def _loaded(source: str | Path | None, options: RobotOptions) -> tuple[Robot, tuple[str, ...]]:
+def _loaded(source: str | Path | None, options: RobotOptions, stamp: str | None) -> tuple[Robot, tuple[str, ...]]:
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         robot = load_robot(source, **dict(options))
@@ -120,7 +145,7 @@ def _loaded(source: str | Path | None, options: RobotOptions) -> tuple[Robot, tu
 def loaded_robot(source: str | Path | None, options: RobotOptions) -> tuple[Robot, tuple[str, ...]]:
     """:func:`load_robot`, once per process and robot, and the warnings its loading gave (every case gets them)."""
     with _LOADING:
-        return _loaded(source, options)
+        return _loaded(source, options, file_stamp(source))
 
 
 def cached_robot(source: str | Path | None, options: RobotOptions) -> Robot:
@@ -129,7 +154,7 @@ def cached_robot(source: str | Path | None, options: RobotOptions) -> Robot:
 
 
 @functools.lru_cache(maxsize=8)
-def _geometry(source: str | Path | None, options: RobotOptions) -> ContactGeometry | None:
+def _geometry(source: str | Path | None, options: RobotOptions, stamp: str | None) -> ContactGeometry | None:
     try:
         return contact_geometry(cached_robot(source, options))
     except ContactError:  # the verdict finds it again and says why
@@ -139,7 +164,7 @@ def _geometry(source: str | Path | None, options: RobotOptions) -> ContactGeomet
 def cached_geometry(source: str | Path | None, options: RobotOptions) -> ContactGeometry | None:
     """The robot's ground contacts, once per process and robot (a payload or [limits] does not move them)."""
     with _LOADING:
-        return _geometry(source, options)
+        return _geometry(source, options, file_stamp(source))
 
 
 def build_case(data: dict[str, Any], base: Path, source: str, max_samples: int | None = None) -> Scenario:

@@ -14,7 +14,11 @@ contact is the centre of its shape's lowest points (those within
 :data:`FLAT_BAND` of the lowest: a sphere's or a lying cylinder's lowest
 point, a box's or an upright cylinder's bottom face centre), put on the
 ground. Casters are taken at their neutral configuration and as
-frictionless (a free swivel or a ball): they carry normal forces only.
+frictionless (a free swivel or a ball): they carry normal forces only. On a
+base that is not a differential drive, the collision shapes carried by a
+steering joint's link (HSR's ball casters ride on the turntable that carries
+its drive wheels) are contacts too, turned by that joint at every sample
+(:func:`carried_points`).
 
 Points are expressed in the root link's frame (x ahead, y left), whose
 origin is F; the planar root joint keeps that frame's z axis vertical, so the
@@ -76,6 +80,11 @@ class ContactGeometry:
         trails: one per contact: on a differential drive, how far a passive caster's contact lies from its
             swivel's axis [m] (0 for the others): taken at swivel 0, it may lie that far elsewhere as the caster
             turns (:func:`caster_note`).
+        notes: what the contacts may miss, one line each (a link whose collision mesh is not found is left out):
+            every verdict and summary on these contacts says them (:func:`left_out_note`).
+        carriers: one per contact: the steering joint whose link carries it (its point above is at that joint's
+            angle 0 and turns with it: :func:`carried_points`), or None: fixed in the root frame (the wheels have
+            their own frames: :mod:`mobman.analysis.contact.wheels`). Empty: none is carried.
     """
 
     names: tuple[str, ...]
@@ -86,6 +95,8 @@ class ContactGeometry:
     heights: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
     sources: tuple[str, ...] = ()
     trails: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
+    notes: tuple[str, ...] = ()
+    carriers: tuple[str | None, ...] = ()
 
 
 TRAIL_TOL = 1e-3
@@ -198,19 +209,34 @@ def replace_origin(geom: Geometry) -> Geometry:
     return Geometry(geom.kind, np.eye(4), geom.radius, geom.length, geom.filename, geom.scale, geom.size)
 
 
-def _link_contacts(robot: Robot, model: pin.Model, data: pin.Data, tree, link, ground: float, tol: float):  # noqa: ANN001, ANN202
-    """A platform link's contacts as (name, point, height, source); a missing collision mesh is a warning."""
+def _link_contacts(robot: Robot, model: pin.Model, data: pin.Data, tree, link, ground: float, tol: float,  # noqa: ANN001
+                   missing: list[tuple[str, str]]):  # fmt: skip  # noqa: ANN202
+    """A platform link's contacts as (name, point, height, source); a collision mesh that cannot be read is added
+    to ``missing`` as (link, why) and left out."""
     frame = data.oMf[model.getFrameId(link.name, pin.FrameType.BODY)]
     found = []
     for geom in link.collisions:
         try:
             found += _shape_contacts(geom, frame * pin.SE3(np.asarray(geom.origin, dtype=float)), robot, ground, tol)
         except RobotError as exc:
-            warnings.warn(f"{exc}: link {link.name!r} is left out of the ground contacts", MobmanWarning, stacklevel=4)
+            why = "not found" if " is not found" in str(exc) else str(exc).split(": ", 1)[-1]
+            missing.append((link.name, f"{Path(str(geom.filename)).name}: {why}"))
     if not np.isfinite(tol) and found:  # a declared link: its lowest shape only
         found = [min(found, key=lambda f: f[0][2])]
     return [(link.name if len(found) == 1 else f"{link.name}[{i + 1}]", p, float(p[2] - ground), f"collision {kind}")
             for i, (p, kind) in enumerate(found)]  # fmt: skip
+
+
+def left_out_note(missing: list[tuple[str, str]]) -> str | None:
+    """The line that says which platform links the contacts leave out (their collision mesh cannot be read), or
+    None: their shapes may touch the ground, so the support polygon and the tip-over margin may miss contacts."""
+    if not missing:
+        return None
+    listed = "; ".join(f"{link!r} ({why})" for link, why in missing)
+    return (f"ground contacts: {len(missing)} collision mesh{'es' if len(missing) > 1 else ''} of the platform "
+            f"cannot be read, so {'their links are' if len(missing) > 1 else 'its link is'} left out of the "
+            f"support polygon and the tip-over margin may miss a contact: {listed}; put the meshes where the "
+            "URDF's paths lead, or declare the contacts ([ground] contacts)")  # fmt: skip
 
 
 def convex_hull(points: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -232,6 +258,45 @@ def convex_hull(points: NDArray[np.float64]) -> NDArray[np.float64]:
         return np.array(pts, dtype=float).reshape(-1, 2)
     lower, upper = chain(pts), chain(pts[::-1])
     return np.array(lower[:-1] + upper[:-1], dtype=float)
+
+
+def _carried_links(robot: Robot, model: pin.Model, tree) -> dict[str, str]:  # noqa: ANN001
+    """On a base that is not a differential drive: the links a steering joint turns (its link, and the links fixed
+    or locked below it, not its wheels), each with that joint's name."""
+    if robot.is_differential or robot.base is None:
+        return {}
+    steering = {model.getJointId(name): name for name in robot.base.steering_joints}
+    carried = {}
+    for link in tree.links:
+        if model.existFrame(link.name, pin.FrameType.BODY):
+            parent = model.frames[model.getFrameId(link.name, pin.FrameType.BODY)].parentJoint
+            if parent in steering:
+                carried[link.name] = steering[parent]
+    return carried
+
+
+def carried_points(
+    robot: Robot, geom: ContactGeometry, q: NDArray[np.float64]
+) -> tuple[list[int], NDArray[np.float64]]:
+    """The contacts a steering joint turns (``geom.carriers``): their indices and their (N, C, 2) points in the root
+    frame at full-model configurations ``q`` (N, nq), by forward kinematics (a steering axis is vertical: the point
+    stays on the ground)."""
+    index = [k for k, joint in enumerate(geom.carriers) if joint is not None]
+    out = np.empty((len(q), len(index), 2))
+    if not index:
+        return index, out
+    model = robot.model
+    data = model.createData()
+    pin.forwardKinematics(model, data, pin.neutral(model))
+    joints = [model.getJointId(str(geom.carriers[k])) for k in index]
+    local = [data.oMi[j].actInv(geom.points[k]) for j, k in zip(joints, index)]  # at neutral the root is the world
+    root = model.getJointId("root_joint")
+    for i in range(len(q)):
+        pin.forwardKinematics(model, data, q[i])
+        base = data.oMi[root]
+        for c, (j, point) in enumerate(zip(joints, local)):
+            out[i, c] = (base.rotation.T @ (data.oMi[j].act(point) - base.translation))[:2]
+    return index, out
 
 
 def contact_geometry(robot: Robot) -> ContactGeometry:
@@ -262,39 +327,51 @@ def contact_geometry(robot: Robot) -> ContactGeometry:
         if model.existFrame(link.name, pin.FrameType.BODY)
         and model.frames[model.getFrameId(link.name, pin.FrameType.BODY)].parentJoint == 1
     }  # links carried rigidly by the platform (not arm links, not the drive wheels)
+    carried = _carried_links(robot, model, tree)
+    links = {link.name: link for link in tree.links if link.name in platform or link.name in carried}
+    turned = ", turned by {!r}"
+    missing: list[tuple[str, str]] = []
+    found: list[tuple[str, NDArray[np.float64], float, str, str | None]] = []
     if robot.contacts is None:
-        found = [c for link in platform.values() for c in _link_contacts(robot, model, data, tree, link, ground,
-                                                                         CONTACT_TOL)]  # fmt: skip
+        for link in links.values():
+            by = carried.get(link.name)
+            listed = _link_contacts(robot, model, data, tree, link, ground, CONTACT_TOL, missing)
+            found += [(n, p, h, how + ("" if by is None else turned.format(by)), by) for n, p, h, how in listed]
     else:
-        found = []
         for i, item in enumerate(robot.contacts):
             if isinstance(item, str):
-                if item not in platform:
+                if item not in links:
                     where = "is not a link" if not any(lk.name == item for lk in tree.links) else "does not ride on "
                     raise DeclaredContactError(
                         f"[ground] contacts: {item!r} {where}{'the platform' if 'ride' in where else ''}"
                     )
-                listed = _link_contacts(robot, model, data, tree, platform[item], ground, np.inf)
+                unread: list[tuple[str, str]] = []
+                listed = _link_contacts(robot, model, data, tree, links[item], ground, np.inf, unread)
                 if not listed:
+                    why = f" (its collision mesh {unread[0][1]})" if unread else ""
                     raise DeclaredContactError(
-                        f"[ground] contacts: {item!r} has no collision shape to touch the ground with"
+                        f"[ground] contacts: {item!r} has no collision shape to touch the ground with{why}"
                     )
                 name, point, height, how = listed[0]
-                found.append((item, point, height, f"declared link ({how})"))
+                by = carried.get(item)
+                found.append((item, point, height, f"declared link ({how})" + ("" if by is None else turned.format(by)),
+                              by))  # fmt: skip
             else:
-                found.append((f"point[{i + 1}]", np.array([item[0], item[1], ground]), 0.0, "declared point"))
-    for name, point, height, how in found:
+                found.append((f"point[{i + 1}]", np.array([item[0], item[1], ground]), 0.0, "declared point", None))
+    for name, point, height, how, _ in found:
         names.append(name)
         points.append(np.array([point[0], point[1], ground]))
         heights.append(height)
         sources.append(how)
+    carriers = (None,) * len(robot.wheels) + tuple(by for *_, by in found) if any(f[4] for f in found) else ()
     pts = np.array(points)
     polygon = convex_hull(pts[:, :2])
+    note = left_out_note(missing)
     if len(polygon) < 3:
         raise ContactError(
             f"{robot.name} touches the ground at {len(names)} collinear points ({', '.join(names)}): no support "
             f"polygon; give its casters collision shapes within {CONTACT_TOL * 1e3:g} mm of the ground, or declare "
-            "them ([ground] contacts = [link names or [x, y] points])"
+            "them ([ground] contacts = [link names or [x, y] points])" + ("" if note is None else f"; {note}")
         )
     drive = tuple(range(len(robot.wheels)))
     trails = np.zeros(len(names))
@@ -303,7 +380,8 @@ def contact_geometry(robot: Robot) -> ContactGeometry:
         for k, (name, point) in enumerate(zip(names, pts)):
             if k >= len(robot.wheels) and sources[k] != "declared point":
                 trails[k] = _swivel_trail(robot, tree, placements, name, point)
-    return ContactGeometry(tuple(names), pts, ground, drive, polygon, np.array(heights), tuple(sources), trails)
+    return ContactGeometry(tuple(names), pts, ground, drive, polygon, np.array(heights), tuple(sources), trails,
+                           () if note is None else (note,), carriers)  # fmt: skip
 
 
 def contact_info(robot: Robot) -> list[str]:
@@ -323,6 +401,7 @@ def contact_info(robot: Robot) -> list[str]:
         lines.append(f"  {name}: x {point[0]:+.4f} m, y {point[1]:+.4f} m, {height * 1e3:+.1f} mm above the ground "
                      f"({how})")  # fmt: skip
     lines += [f"warning: {w.message}" for w in caught if issubclass(w.category, MobmanWarning)]
+    lines += [f"warning: {note}" for note in geom.notes]
     return lines
 
 
