@@ -11,6 +11,8 @@ instead. The meshes a URDF names are not read here: replacing a mesh under the s
 from __future__ import annotations
 
 import hashlib
+import os
+import stat
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -45,11 +47,14 @@ def value_files(path: str, value: Any) -> list[str]:
 
 
 def file_digest(folder: Path, name: str) -> str:
-    """SHA-256 of the bytes of file ``name`` (relative to ``folder``); a file that cannot be read gets a marker
-    (the case's validation says why)."""
+    """SHA-256 of the bytes of file ``name`` (relative to ``folder``); a file that cannot be read, or is not a
+    regular file (never opened: a FIFO would block), gets a marker (the case's validation says why)."""
     digest = hashlib.sha256()
     try:
-        with open(folder / name, "rb") as handle:
+        path = folder / name
+        if not stat.S_ISREG(os.stat(path).st_mode):  # a FIFO or a device would block or never end
+            return f"not a regular file {name}"
+        with open(path, "rb") as handle:
             while block := handle.read(BLOCK):
                 digest.update(block)
     except (OSError, ValueError):

@@ -391,3 +391,18 @@ def test_case_keys_hold_the_files_a_case_names_and_no_other():
         assert second != first
         (base / "robot.urdf").write_text("2")
         assert key() not in (first, second)
+
+
+def test_a_robot_that_is_a_fifo_is_refused_not_read_for_the_case_keys(tmp_path):
+    """The case keys hash the files a sweep names: a FIFO named as the robot must not be opened (it would block
+    for ever); the case's validation refuses it in one line. (In a process of its own: the key may be made off
+    the main thread, where no alarm reaches; the timeout is the hang guard.)"""
+    os.mkfifo(tmp_path / "fifo.urdf")
+    (tmp_path / "paper.toml").write_text((EXAMPLES / "paper.toml").read_text())
+    sweep = tmp_path / "sweep.toml"
+    sweep.write_text('scenario = "paper.toml"\n[vary]\n"robot" = ["paper", "fifo.urdf"]\n')
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    proc = subprocess.run([sys.executable, "-m", "mobman", "sweep", str(sweep), "--out", str(tmp_path / "out")],
+                          env=env, capture_output=True, text=True, timeout=120)  # fmt: skip
+    assert proc.returncode == 2 and proc.stderr.count("\n") == 1, proc.stderr
+    assert "case 1 (robot='fifo.urdf')" in proc.stderr and "is not a regular file" in proc.stderr
