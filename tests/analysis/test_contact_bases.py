@@ -122,11 +122,8 @@ def test_a_casters_contact_trails_its_swivel_and_moves_the_support_polygon(tmp_p
     b = bu.Base(arm=False, caster_offset=d)
     robot = _load(tmp_path, bu.offset_caster_urdf(b, powered=True))
     assert robot.base_kind == "caster"
-    t = np.linspace(0.0, 3.0, 301)
-    n, speed = len(t), 0.2
-    q = np.stack([np.zeros(n), speed * t, np.zeros(n)], -1)
-    qd = np.tile([0.0, speed, 0.0], (n, 1))
-    result = torques(robot, _platform_motion(t, q, qd, np.zeros((n, 3))))
+    result = _drive_left(robot, 3.0)
+    n = len(result.motion.t)
     contact = analyse_contact(robot, result)
     assert contact.points is not None
     pivots = {w.joint: np.array(w.pivot) for w in robot.base.wheels}
@@ -144,6 +141,16 @@ def test_a_casters_contact_trails_its_swivel_and_moves_the_support_polygon(tmp_p
     assert math.isfinite(contact.max_friction_usage[0])
 
 
+def _drive_left(robot, duration: float, speed: float = 0.2):
+    """torques() of the base driving to its left at ``speed`` [m/s] for ``duration`` [s] (100 samples a second),
+    its heading held at 0."""
+    t = np.linspace(0.0, duration, round(100 * duration) + 1)
+    n = len(t)
+    q = np.stack([np.zeros(n), speed * t, np.zeros(n)], -1)
+    qd = np.tile([0.0, speed, 0.0], (n, 1))
+    return torques(robot, _platform_motion(t, q, qd, np.zeros((n, 3))))
+
+
 def test_casters_on_a_turntable_turn_with_it(tmp_path):
     """HSR's base: the driven wheels and two ball casters ride on one powered turntable, the wheels d = 0.11 m
     behind its axis. The balls are contacts (without them the wheels alone span no polygon), and as the base
@@ -152,11 +159,7 @@ def test_casters_on_a_turntable_turn_with_it(tmp_path):
     b = bu.Base(radius=0.04, track=0.266, caster_offset=0.11, arm=False, body_com_x=0.08)  # the mass ahead
     robot = _load(tmp_path, bu.turntable_urdf(b))
     assert robot.base_kind == "caster"
-    t = np.linspace(0.0, 6.0, 601)
-    n, speed = len(t), 0.2
-    q = np.stack([np.zeros(n), speed * t, np.zeros(n)], -1)
-    qd = np.tile([0.0, speed, 0.0], (n, 1))
-    result = torques(robot, _platform_motion(t, q, qd, np.zeros((n, 3))))
+    result = _drive_left(robot, 6.0)
     contact = analyse_contact(robot, result)
     names = contact.geometry.names
     assert names[2:] == ("ball_left_z_link", "ball_right_z_link")
