@@ -93,6 +93,40 @@ def bag_source(spec: dict[str, Any], base: Path) -> Any:
     return BagSource(base / spec["bag"], smoothing=paired_smoothing(method, lam, window, names), **options)
 
 
+BASE_JOINT_STILL = 1e-9
+"""A base joint whose positions in a trajectory span less than this [rad] does not move."""
+
+
+def _without_base_joints(points: Any, robot: Any, file: str, platform: bool) -> tuple[Any, list[str]]:
+    """``points`` without the base's wheel and steering joints (``mobman export`` writes them on every base that is
+    not a differential drive), and the warning that says so: the platform's motion ([platform]) sets them.
+
+    A trajectory that moves them without a ``[platform]`` is refused: the platform would hold still."""
+    base = [k for k, name in enumerate(points.joints) if name in robot.base_joints]
+    if not base:
+        return points, []
+    names = ", ".join(points.joints[k] for k in base)
+    span = np.ptp(points.positions[:, base], axis=0)
+    if not platform and span.max() > BASE_JOINT_STILL:
+        moving = points.joints[base[int(np.argmax(span))]]
+        raise ScenarioError(f"trajectory {file} moves the base's joint {moving!r} ({span.max():.4g} rad): the base's "
+                            "joints follow from the platform's motion, which this scenario does not give; add "
+                            "[platform] (mobman export writes it as cmd_vel.yaml and plan.yaml)")  # fmt: skip
+    keep = [k for k in range(len(points.joints)) if k not in base]
+    if not keep:
+        raise ScenarioError(f"trajectory {file} names only the base's joints ({names}): no arm joint to move")
+
+    def columns(values: Any) -> Any:
+        return None if values is None else values[:, keep]
+
+    kept = dataclasses.replace(
+        points, joints=tuple(points.joints[k] for k in keep), positions=points.positions[:, keep],
+        velocities=columns(points.velocities), accelerations=columns(points.accelerations),
+    )  # fmt: skip
+    note = f"trajectory {file}: its base joints ({names}) are left out: the platform's motion ([platform]) sets them"
+    return kept, [note]
+
+
 def _with_trajectory(scenario: Scenario, data: dict[str, Any], spec: dict[str, Any], base: Path) -> Scenario:
     from mobman.ros.trajectory import read_joint_trajectory
 
@@ -109,6 +143,8 @@ def _with_trajectory(scenario: Scenario, data: dict[str, Any], spec: dict[str, A
     topic = spec.get("topic")
     points = read_joint_trajectory(base / spec["file"], topic, message)
     robot = scenario.robot
+    points, warnings = _without_base_joints(points, robot, spec["file"], "platform" in data)
+    warnings = [*scenario.warnings, *warnings]
     listed = data.get("joints", {})
     for name in points.joints:
         if name not in robot.arm_joints:
@@ -117,7 +153,6 @@ def _with_trajectory(scenario: Scenario, data: dict[str, Any], spec: dict[str, A
                                 f"{robot.name}'s URDF{wheel}")  # fmt: skip
         if name in listed:
             raise ScenarioError(f"joints.{name}: the trajectory moves {name} already")
-    warnings = list(scenario.warnings)
     t, p, v, a = points.t, points.positions, points.velocities, points.accelerations
     if t[0] > 0:  # ros2_control starts from the robot's state, which a file does not hold: at rest at the first point
         t = np.concatenate([[0.0], t])

@@ -11,6 +11,7 @@ import pytest
 import yaml
 
 from mobman.dynamics.inverse import torques
+from mobman.errors import ScenarioError
 from mobman.files.output import write_directory
 from mobman.files.results import layout, read_result, result_columns, result_files
 from mobman.motion import Hold, JointMotions, sample_motion
@@ -152,3 +153,43 @@ def test_a_sweep_case_with_a_ros_platform_is_refused_saying_where_it_is_read():
     data = {"robot": "paper", "time": {"duration": 1.0}, "platform": {"type": "twist", "file": "cmd.yaml"}}
     with pytest.raises(ScenarioError, match="platform.type 'twist' reads a ROS file, which .*load_any_scenario"):
         scenario_from_data(data, Path("."), "case")
+
+
+def _scenario_of_export(folder: Path, platform: bool):  # type: ignore[no-untyped-def]
+    """A scenario whose arm motion is folder/yaml/joint_trajectory.yaml (and, with ``platform``, its platform
+    folder/yaml/cmd_vel.yaml), on folder/robot.urdf, a mecanum base."""
+    from mobman.ros.scenario import load_any_scenario
+
+    twist = '[platform]\ntype = "twist"\nfile = "yaml/cmd_vel.yaml"\n' if platform else ""
+    (folder / "s.toml").write_text('robot = "robot.urdf"\nbase = "mecanum"\n[trajectory]\n'
+                                   f'file = "yaml/joint_trajectory.yaml"\n{twist}')  # fmt: skip
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return load_any_scenario(folder / "s.toml")[0]
+
+
+def test_an_exported_trajectory_reads_back_as_a_scenario_on_a_mecanum_base(tmp_path):
+    """mobman export writes every wheel joint into the JointTrajectory of a mecanum base; read back as a
+    scenario's [trajectory] it was refused ("joint 'wheel_fl_joint' is not an actuated arm joint"). The wheels
+    are left out, said in a warning, and the platform from cmd_vel.yaml drives them: the wheel rates of the
+    scenario's motion are the file's."""
+    result = _result(tmp_path, bu.mecanum_urdf(), base="mecanum")
+    (tmp_path / "robot.urdf").write_text(bu.mecanum_urdf())
+    write_export(motion_of_result(result), result.robot, tmp_path / "yaml", "yaml")
+    scenario = _scenario_of_export(tmp_path, platform=True)
+    wheels = [w.joint for w in scenario.robot.wheels]
+    assert any(f"its base joints ({', '.join(wheels)}) are left out" in w for w in scenario.warnings)
+    back = torques(scenario.robot, scenario.motion())
+    cols = result_columns(back, layout(scenario.robot))
+    for wheel in wheels:  # the twists are splines through the samples: the rates come back to their error
+        np.testing.assert_allclose(np.interp(result.columns["t"], cols["t"], cols[f"{wheel}_dot"]),
+                                   result.columns[f"{wheel}_dot"], atol=1e-2)  # fmt: skip
+        assert np.abs(result.columns[f"{wheel}_dot"]).max() > 0.5  # the wheels turn
+
+
+def test_an_exported_trajectory_that_turns_the_wheels_needs_a_platform(tmp_path):
+    result = _result(tmp_path, bu.mecanum_urdf(), base="mecanum")
+    (tmp_path / "robot.urdf").write_text(bu.mecanum_urdf())
+    write_export(motion_of_result(result), result.robot, tmp_path / "yaml", "yaml")
+    with pytest.raises(ScenarioError, match=r"moves the base's joint '\w+' \(.* rad\).*add \[platform\]"):
+        _scenario_of_export(tmp_path, platform=False)
