@@ -35,6 +35,7 @@ from mobman.retime.optimal import Retiming, retime
 from mobman.retime.path import GeometricPath, refuse_skid_steer
 from mobman.retime.reachability import RetimeError
 from mobman.retime.scaling import UniformScaling, scale_uniformly
+from mobman.robot.units import units_of
 
 
 @dataclass(frozen=True)
@@ -201,6 +202,32 @@ def _ground_lines(run: RetimeRun) -> list[str]:
     ]
 
 
+MOVING_END = 1e-9
+"""A path whose rate at an end exceeds this [m/s, rad/s] moves there (a profile's final state rounds to rest)."""
+
+
+def moving_ends(scenario: Scenario) -> list[str]:
+    """Where the scenario's own motion moves at its start or end, how: F's speed, the turn rate and the fastest
+    joint's rate; the time-optimal law goes rest to rest, so its motion starts (ends) at rest where the
+    scenario's moves. [] when the path is at rest at both ends."""
+    path = GeometricPath.of_scenario(scenario)
+    ends = path.sample(np.array([0.0, path.length]))
+    robot = scenario.robot
+    out = []
+    for end, rates in zip(("start", "end"), ends.q_dot):
+        parts = []
+        if (speed := float(np.hypot(rates[0], rates[1]))) > MOVING_END:
+            parts.append(f"F at {speed:.4g} m/s")
+        if abs(rates[2]) > MOVING_END:
+            parts.append(f"phi at {rates[2]:.4g} rad/s")
+        if robot.arm_joints and abs(rates[3 + (k := int(np.argmax(np.abs(rates[3:]))))]) > MOVING_END:
+            name = robot.arm_joints[k]
+            parts.append(f"{name} at {rates[3 + k]:.4g} {units_of(robot.axis_kind(name)).velocity}")
+        if parts:
+            out.append(f"at its {end} {', '.join(parts)}")
+    return out
+
+
 def summary_text(run: RetimeRun) -> str:
     """Durations, which limit governs where, the jerk-bounded comparison and the limit margins."""
     opt, robot = run.optimal, run.scenario.robot
@@ -211,6 +238,11 @@ def summary_text(run: RetimeRun) -> str:
         *_ground_lines(run),
         f"time-optimal, rest to rest: {opt.duration:.4f} s ({opt.duration / opt.path_duration:.3f} of the original; "
         f"{opt.rounds} solves)",
+        *(
+            [f"note: the scenario's motion is not at rest at its ends ({'; '.join(moving)}): the time-optimal law "
+             "starts and ends at rest, so its motion leaves from (arrives at) another state than the scenario's"]
+            if (moving := moving_ends(run.scenario)) else []
+        ),  # fmt: skip
         "which limit governs the time law (switch: one interval between accelerating and braking):",
         f"  {'t [s]':>17}  {'s [s]':>17}  limit",
     ]

@@ -343,3 +343,17 @@ def test_cli_infeasible_path_is_one_line(tiago, capsys):
     err = capsys.readouterr().err.strip()
     assert code == 2 and err.count("\n") == 0
     assert "arm_2_joint" in err and "at rest at s=" in err
+
+
+def test_a_path_moving_at_its_ends_is_said_to_start_and_end_elsewhere(paper, tmp_path):
+    """The time-optimal law goes rest to rest; TIAGo braking from 0.9 m/s (tiago_brake_hard) was retimed into a
+    motion that starts at rest, 1.435 times the original's duration, and the summary said only 'rest to rest'.
+    The paper's platform moves at 0.1 sqrt(2) m/s at both ends (x_F = y_F = 0.1 t), turning at 0.2 rad/s at its
+    start; a scenario that starts and ends at rest gets no such line."""
+    run = run_retime(paper, grid=40)
+    assert ("note: the scenario's motion is not at rest at its ends (at its start F at 0.1414 m/s, phi at 0.2 rad/s; "
+            "at its end F at 0.1414 m/s, phi at") in summary_text(run)  # fmt: skip
+    assert run.optimal.motion.q_dot[0].tolist() == [0.0] * paper.motion().q_dot.shape[1]  # it starts at rest
+    scenario = tmp_path / "arm.toml"
+    scenario.write_text('robot = "paper"\n[time]\nduration = 1.0\n[joints.joint_1]\ntype = "poly5"\ngoal = [0.5]\n')
+    assert "not at rest" not in summary_text(run_retime(load_scenario(scenario), grid=40))
