@@ -27,7 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from mobman.errors import ResultFileError, limit_words
+from mobman.errors import ResultFileError, SimulationError, limit_words
 from mobman.files.results import Layout, ResultFile, names_list, result_files
 from mobman.robot.robot import Robot
 from mobman.simulation.base_forward import simulate_base
@@ -260,6 +260,20 @@ class Replay:
         return files
 
 
+def stiff_gains_hint(track: tuple[float, float] | None, t: Arr) -> str | None:
+    """Why a tracked replay failed where its loops are faster than the file's samples: each loop's natural
+    frequency sqrt(KP) [rad/s] or damping rate KD [1/s] above 1 / (the shortest sample step), else None."""
+    if track is None:
+        return None
+    kp, kd = track
+    rate = 1.0 / float(np.min(np.diff(t)))
+    if max(np.sqrt(kp), kd) <= rate:
+        return None
+    return (f"--track {kp:g} {kd:g} gives every loop a natural frequency sqrt(KP) = {np.sqrt(kp):.3g} rad/s and a "
+            f"damping rate KD = {kd:.3g} /s, beyond 1 / the file's shortest sample step ({rate:.3g} /s): gains this "
+            "high make the replay stiff; lower them")  # fmt: skip
+
+
 def replay(
     result: ResultFile,
     options: SimulationOptions = SimulationOptions(),  # noqa: B008 (frozen)
@@ -319,11 +333,19 @@ def replay(
         q_full = robot.full_state(q0[None], zeros, zeros, angles0[None], none, none)[0][0]
         gains = scaled_gains(robot, q_full, *track)
         feedback = Tracking(gains[0], gains[1], reference)
-    if lay.base:
-        q_dot0 = np.array([columns[f"{c}_dot"][0] for c in lay.coordinates])
-        rates0 = np.array([columns[f"{c}_dot"][0] for c in stems])
-        sim = simulate_base(robot, torque, t, q0, q_dot0, angles0, rates0, options, feedback)
-    else:
-        sim = simulate(robot, torque, t, q0, nu0, angles0, options, feedback)
+    try:
+        if lay.base:
+            q_dot0 = np.array([columns[f"{c}_dot"][0] for c in lay.coordinates])
+            rates0 = np.array([columns[f"{c}_dot"][0] for c in stems])
+            sim = simulate_base(robot, torque, t, q0, q_dot0, angles0, rates0, options, feedback)
+        else:
+            sim = simulate(robot, torque, t, q0, nu0, angles0, options, feedback)
+    except SimulationError as exc:
+        hint = stiff_gains_hint(track, t)
+        if hint is None:
+            raise
+        error = SimulationError(f"{str(exc).rstrip('.')}; {hint}")
+        vars(error).update(vars(exc))  # a spent budget's time, option and limit
+        raise error from exc
     return Replay(robot, lay, dict(columns), sim, reference, gains, tolerance, options.saturate, source,
                   result.slip_tolerance)  # fmt: skip

@@ -216,6 +216,23 @@ def test_unbounded_work_is_refused(files, tmp_path, capsys):
     assert not (tmp_path / "c").exists()
 
 
+def test_gains_too_high_for_the_file_are_named(files, tmp_path, capsys):
+    """--track 1e30 1e15 on the paper's file stopped with the integrator's words only ('Unexpected istate in
+    LSODA' on TIAGo, a spent budget here), nothing saying that the gains made the replay stiff."""
+    src = str(files / "feasible" / "poly7.csv")
+    assert main(["simulate", src, "--out", str(tmp_path / "a"), "--track", "1e30", "1e15",
+                 "--max-evaluations", "2000"]) == 2  # fmt: skip
+    err = capsys.readouterr().err
+    assert ("--track 1e+30 1e+15 gives every loop a natural frequency sqrt(KP) = 1e+15 rad/s and a damping rate "
+            "KD = 1e+15 /s, beyond 1 / the file's shortest sample step (50 /s)") in err  # fmt: skip
+    assert "lower them" in err and len(err.strip().splitlines()) == 1 and not (tmp_path / "a").exists()
+    # gains within the samples (sqrt(400) = 20 and 40 below 50 /s) and a budget too small: the budget alone
+    assert main(["simulate", src, "--out", str(tmp_path / "b"), "--track", "400", "40",
+                 "--max-evaluations", "50"]) == 2  # fmt: skip
+    err = capsys.readouterr().err
+    assert "--max-evaluations" in err and "natural frequency" not in err
+
+
 @pytest.mark.parametrize(
     ("option", "message"),
     [
