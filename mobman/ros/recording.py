@@ -197,8 +197,10 @@ def _joint_rows(
     wheels = {w.joint for w in robot.wheels}
     known = set(robot.arm_joints) | wheels | set(robot.base_joints)  # another base's steering joints too
     left_out = set(robot.locked) | set(source.ignore)
+    followers = {c.follower: c for c in robot.couplings}  # <mimic>: their positions follow their leaders'
     rows: dict[str, list[tuple]] = {}
     skipped: set[str] = set()
+    followed: dict[str, float] = {}  # follower: largest |q_follower - (multiplier q_leader + offset)| recorded
     for item in messages:
         msg = item.message
         stamp = stamp_seconds(msg.header.stamp)
@@ -211,6 +213,13 @@ def _joint_rows(
             )
         for k, name in enumerate(names):
             if name not in known:
+                if name in followers and name not in source.ignore:
+                    c = followers[name]
+                    gap = 0.0
+                    if c.leader in names and k < len(pos) and names.index(c.leader) < len(pos):
+                        gap = abs(float(pos[k]) - (c.multiplier * float(pos[names.index(c.leader)]) + c.offset))
+                    followed[name] = max(followed.get(name, 0.0), gap)
+                    continue
                 if name in left_out:
                     skipped.add(name)
                     continue
@@ -224,6 +233,12 @@ def _joint_rows(
             effort = float(eff[k]) if len(eff) == len(names) else math.nan
             rows.setdefault(name, []).append((stamp, item.received, float(pos[k]), effort))
     notes = [f"{source.joint_topic}: left out {', '.join(sorted(skipped))} (locked or ignored)"] if skipped else []
+    for name, gap in sorted(followed.items()):
+        c = followers[name]
+        unit = robot.actuator_units(c.leader).position  # a <mimic> joins joints of the same kind
+        notes.append(f"{source.joint_topic}: left out {name}, which follows {c.leader} ({c.source}: "
+                     f"{c.multiplier:g} x {c.leader} + {c.offset:g}); the recording's {name} differs from that by "
+                     f"up to {gap:.3g} {unit}")  # fmt: skip
     return rows, notes
 
 

@@ -479,3 +479,19 @@ def test_options_a_bag_would_not_use_are_refused(tmp_path, arc):
             _read(bag, scenario.robot)
     finally:
         memory.set_limit(None)
+
+
+def test_a_recorded_mimic_follower_is_left_out_and_compared_with_its_leader(tmp_path):
+    """A /joint_states that names a <mimic> follower (robot_state_publisher needs it: LoCoBot's right_finger,
+    HSR's torso_lift_joint) was refused as 'not an actuated joint ... (a joint the URDF locks)'. It is left
+    out, and the note gives its largest difference from multiplier x leader + offset: here the bag holds the
+    follower at 0 while its leader stays at 0, against a coupling offset of 0.1 rad."""
+    text = ARC.read_text() + '\n[couplings]\nhead_2_joint = { leader = "head_1_joint", offset = 0.1 }\n'
+    (tmp_path / "coupled.toml").write_text(text)
+    scenario = load_scenario(tmp_path / "coupled.toml")
+    assert "head_2_joint" not in scenario.robot.arm_joints
+    result = torques(scenario.robot, scenario.motion())
+    bag = write_run_bag(tmp_path / "run", scenario.robot, result, extra_joints=["head_2_joint"])
+    recording = _read(bag, scenario.robot)
+    assert any("left out head_2_joint, which follows head_1_joint (couplings: 1 x head_1_joint + 0.1); the "
+               "recording's head_2_joint differs from that by up to 0.1 rad" in n for n in recording.notes)  # fmt: skip
