@@ -92,10 +92,16 @@ MAX_EXPORT_SECONDS = 2**31 - 1
 """The longest motion a message can time [s]: builtin_interfaces' Duration and Time count seconds in an int32."""
 
 
+MIN_POINTS = 2
+"""The fewest points a trajectory has (one point is a pose, not a motion)."""
+
+
 def check_export_times(t: Arr, where: str) -> None:
     """Times a trajectory can carry: finite, increasing by at least a nanosecond (the messages' resolution), and
     within :data:`MAX_EXPORT_SECONDS` of the first; a :class:`ScenarioError` naming the row otherwise."""
     t = np.asarray(t, dtype=float)
+    if len(t) < MIN_POINTS:  # what a reader of the trajectory (mobman's [trajectory] among them) refuses
+        raise ScenarioError(f"{where}: {len(t)} sample(s); a trajectory needs at least {MIN_POINTS}")
     bad = np.flatnonzero(~np.isfinite(t))
     if bad.size:
         raise ScenarioError(f"{where}: t is {t[bad[0]]} at row {bad[0] + 1}: times must be finite")
@@ -272,8 +278,8 @@ class TrajectoryPoints:
 
 def _points(joints: list[str], points: list[dict[str, Any]], where: str) -> TrajectoryPoints:
     n = len(joints)
-    if len(points) < 2:
-        raise ScenarioError(f"{where}: {len(points)} point(s); a trajectory needs at least 2")
+    if len(points) < MIN_POINTS:
+        raise ScenarioError(f"{where}: {len(points)} point(s); a trajectory needs at least {MIN_POINTS}")
     times: list[float] = []
     columns: dict[str, list[list[Any]]] = {"positions": [], "velocities": [], "accelerations": []}
     for i, point in enumerate(points):

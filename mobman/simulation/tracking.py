@@ -151,5 +151,7 @@ def scaled_gains(robot: Robot, q: Arr, kp: float, kd: float) -> tuple[Arr, Arr]:
     for name, value in (("KP", kp), ("KD", kd)):
         if not (np.isfinite(value) and value >= 0):
             raise SimulationError(f"tracking gain {name}={value!r} must be finite and not negative")
+    if kp == 0 and kd == 0:  # it would be the open-loop replay, said to be tracked
+        raise SimulationError("tracking gains KP=0, KD=0 close no loop: leave --track out for the open-loop replay")
     inertia = actuator_inertias(robot, q)
     return kp * inertia, kd * inertia

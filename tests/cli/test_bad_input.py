@@ -385,6 +385,9 @@ CASES = [
     Case("export_plan_time_1e300", lambda d: ["export", result_csv(d, PLAN_CSV.replace("0.2,", "1e300,")),
                                               "--joints", "joint_1", "--out", str(d / "out")],
          ("t = 1e+300 s at row 3", "int32 seconds")),
+    Case("export_plan_of_one_row", lambda d: ["export", result_csv(d, "t,axis_1,axis_1_dot,axis_1_ddot\n0,0,0,0\n"),
+                                              "--joints", "joint_1", "--out", str(d / "out"), "--format", "yaml"],
+         ("1 sample(s); a trajectory needs at least 2",)),  # its own reader refuses such a file
     Case("export_result_time_3e9", lambda d: ["export", result_csv(d, PLAN_CSV.replace("0.2,", "3e9,")),
                                               "--joints", "joint_1", "--out", str(d / "out"), "--format", "yaml"],
          ("t = 3e+09 s at row 3",)),

@@ -237,6 +237,7 @@ def test_gains_too_high_for_the_file_are_named(files, tmp_path, capsys):
     ("option", "message"),
     [
         (["--track", "-1", "5"], "tracking gain KP=-1.0 must be finite and not negative"),
+        (["--track", "0", "0"], "KP=0, KD=0 close no loop: leave --track out for the open-loop replay"),
         (["--max-evaluations", "0"], "max_evaluations=0 must be a positive whole number"),
     ],
 )
