@@ -632,9 +632,10 @@ def scenario_from_data(
     if no_effort or no_velocity:
         gaps = [f"no effort limit: {', '.join(no_effort)}" if no_effort else "",
                 f"no velocity limit: {', '.join(no_velocity)}" if no_velocity else ""]  # fmt: skip
+        lock = (", or name passive the joints no motor drives (passive = [...]: HSR's bumpers)"
+                if robot.lockable((*no_effort, *no_velocity)) else "")  # fmt: skip
         warnings.append(f"the URDF gives {'; '.join(g for g in gaps if g)}: these are not checked (unlimited); give "
-                        "them in [limits], or name passive the joints no motor drives (passive = [...]: HSR's "
-                        "bumpers)")  # fmt: skip
+                        f"them in [limits]{lock}")  # fmt: skip
     return Scenario(
         robot, t, platform, tuple(joints), tolerance, source, flags["figures"], flags["animation"], payload,
         tuple(warnings), mu, tuple(held), cut_off=tuple(cut_off), svg=flags["svg"],

@@ -79,15 +79,15 @@ def unlimited_actuators(limits: RetimeLimits) -> tuple[str, ...]:
     return tuple(name for name, f in zip(limits.names, free) if f)
 
 
-def check_limited(limits: RetimeLimits) -> None:
+def check_limited(limits: RetimeLimits, robot: Robot) -> None:
     """A RetimeError naming the actuators without any limit (a retiming would run them as fast as the others allow)."""
     free = unlimited_actuators(limits)
     if free:
+        lock = "name passive the joints no motor drives (passive = [...]), " if robot.lockable(free) else ""
         raise RetimeError(
             f"{', '.join(free)} {'has' if len(free) == 1 else 'have'} no effort or velocity limit: the retiming would "
             f"drive {'it' if len(free) == 1 else 'them'} as fast as the other limits allow; give limits in the "
-            "URDF or the scenario's [limits], name passive the joints no motor drives (passive = [...]), or pass "
-            "--allow-unlimited"
+            f"URDF or the scenario's [limits], {lock}or pass --allow-unlimited"
         )
 
 

@@ -323,7 +323,7 @@ def retime(
     memory.check(memory.retime_grid_bytes(grid, robot.model.nv), f"a retiming grid of {grid} points (--grid)")
     limits = urdf_limits(robot, margin, lateral_force)
     if not allow_unlimited:
-        check_limited(limits)
+        check_limited(limits, robot)
     s = path.grid(grid)
     co = path_coefficients(robot, path.sample(dense_points(s)))
     check_standstill(robot, co, limits)

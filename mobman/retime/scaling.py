@@ -159,7 +159,7 @@ def scale_uniformly(
         raise RetimeError(f"the grid needs at least 3 points, got {grid!r}")
     limits = urdf_limits(robot, margin, lateral_force)
     if not allow_unlimited:
-        check_limited(limits)
+        check_limited(limits, robot)
     s = path.grid(2 * grid - 1)
     co = path_coefficients(robot, path.sample(s))
     check_standstill(robot, co, limits)

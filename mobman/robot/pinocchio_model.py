@@ -410,6 +410,11 @@ class Robot:
         return (tuple(n for n, lim in checks if math.isinf(lim.effort)),
                 tuple(n for n, lim in checks if math.isinf(lim.velocity)))  # fmt: skip
 
+    def lockable(self, names: Sequence[str]) -> bool:
+        """Whether any of the actuators ``names`` could be named passive (locked): one that is not a base motor (a
+        wheel's motor drives the base: naming it passive is refused)."""
+        return any(name not in self.base_actuators for name in names)
+
     def with_limits(self, limits: Mapping[str, GivenLimits]) -> Robot:
         """This robot with ``limits`` given per actuator beside (over) the URDF's, after any given before.
 

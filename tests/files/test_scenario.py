@@ -361,3 +361,22 @@ def test_a_joint_without_limits_is_said_with_how_to_lock_it(tmp_path):
     with w.catch_warnings():
         w.simplefilter("ignore")
         assert not any("no effort limit" in x for x in load_scenario(tmp_path / "p.toml").warnings)
+
+
+def test_wheels_without_limits_are_said_without_the_passive_way_out(tmp_path):
+    """TurtleBot3's wheels give no limits: the warning asks for [limits] and does not offer to name them passive
+    (a wheel's motor drives the base; naming it passive is refused)."""
+    import warnings as w
+
+    from tests.support.urdfs import joint, link, robot_text, wheel, write
+
+    ball = link("ball", '<geometry><sphere radius="0.03"/></geometry>') + joint(
+        "ball_joint", "base_link", "ball", "-0.3 0 0.03", kind="fixed")
+    text = robot_text(wheel("left"), wheel("right"), ball).replace('<limit effort="10" velocity="20"/>', "")
+    urdf = write(tmp_path, text)
+    (tmp_path / "s.toml").write_text(f'robot = "{urdf}"\n[time]\nduration = 0.2\ndt = 0.1\n')
+    with w.catch_warnings():
+        w.simplefilter("ignore")
+        said = [x for x in load_scenario(tmp_path / "s.toml").warnings if "no effort limit" in x]
+    assert len(said) == 1 and "wheel_left_joint, wheel_right_joint" in said[0] and "give them in [limits]" in said[0]
+    assert "name passive" not in said[0]

@@ -143,6 +143,7 @@ def test_an_actuator_without_limits_is_refused_unless_allowed(tmp_path, capsys):
     assert main(["retime", str(tmp_path / "arm.toml"), "--out", str(out), "--grid", "40"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "wheel_left_joint" in err[0] and "--allow-unlimited" in err[0]
+    assert "name passive" not in err[0]  # a wheel's motor drives the base: it cannot be named passive
     assert not out.exists()
 
 
